@@ -1,0 +1,302 @@
+//! Baking: rasterising a program over the unit square into images, and writing PNGs.
+//!
+//! Pixel `(x, y)` of a `W x H` bake is evaluated at `u = (x + 0.5) / W`,
+//! `v = (y + 0.5) / H` (v grows downwards, like image rows), `p = (u, v, 0)`,
+//! `n = (0, 0, 1)`. Bands of rows are spread over rayon's threads; each pixel depends only
+//! on its own coordinates, so the bytes do not depend on the thread count.
+
+use crate::compile::Program;
+use crate::kernels::clamp01;
+use crate::nodes::normal::{normal_from_slopes, slopes};
+use crate::value::{Batch, MAX_LANES};
+use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+use image::{ExtendedColorType, ImageEncoder};
+use rayon::prelude::*;
+use std::path::Path;
+
+/// A material channel a bake can write.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Channel {
+    /// Albedo, sRGB-encoded RGB.
+    BaseColor,
+    /// Height, grey.
+    Height,
+    /// Tangent-space normal map derived from height, OpenGL convention (+y up the image).
+    Normal,
+    /// Roughness, grey.
+    Roughness,
+    /// Metallic, grey.
+    Metallic,
+    /// Alpha, grey.
+    Alpha,
+}
+
+impl Channel {
+    /// Every channel, in the order `--channel all` writes them.
+    pub const ALL: [Channel; 6] =
+        [Channel::BaseColor, Channel::Height, Channel::Normal, Channel::Roughness, Channel::Metallic, Channel::Alpha];
+
+    /// The stable name used on the command line and in file names.
+    pub fn name(self) -> &'static str {
+        match self {
+            Channel::BaseColor => "base_color",
+            Channel::Height => "height",
+            Channel::Normal => "normal",
+            Channel::Roughness => "roughness",
+            Channel::Metallic => "metallic",
+            Channel::Alpha => "alpha",
+        }
+    }
+
+    /// The channel called `name`.
+    pub fn from_name(name: &str) -> Option<Channel> {
+        Channel::ALL.into_iter().find(|c| c.name() == name)
+    }
+
+    /// 3 for colour images, 1 for grey ones.
+    pub fn components(self) -> usize {
+        match self {
+            Channel::BaseColor | Channel::Normal => 3,
+            _ => 1,
+        }
+    }
+}
+
+/// Bits per component of a written PNG.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BitDepth {
+    /// 0..=255.
+    Eight,
+    /// 0..=65535.
+    Sixteen,
+}
+
+/// A baked channel before quantisation: values in [0, 1] (encoded for display where
+/// the channel is), row-major, `components` interleaved.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    /// Which channel this is.
+    pub channel: Channel,
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// `width * height * channel.components()` values.
+    pub data: Vec<f32>,
+}
+
+/// Why a bake could not be done.
+#[derive(Debug, thiserror::Error)]
+pub enum BakeError {
+    /// Zero or absurd dimensions.
+    #[error("cannot bake {width} x {height}: {reason}")]
+    Size {
+        /// Requested width.
+        width: u64,
+        /// Requested height.
+        height: u64,
+        /// Why not.
+        reason: String,
+    },
+    /// The PNG could not be encoded or written.
+    #[error("cannot write {path}: {message}")]
+    Write {
+        /// The output file.
+        path: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// The bake was cancelled by its caller.
+    #[error("bake cancelled")]
+    Cancelled,
+}
+
+/// The most memory a bake may plan to use.
+pub const MEMORY_LIMIT: u64 = 8 << 30;
+
+/// The memory a bake of these channels needs: the f32 images plus the encoded PNG buffer.
+pub fn memory_needed(width: u64, height: u64, channels: &[Channel], bits: BitDepth) -> u64 {
+    let bytes = match bits {
+        BitDepth::Eight => 1,
+        BitDepth::Sixteen => 2,
+    };
+    let comps: u64 = channels.iter().map(|c| c.components() as u64).sum();
+    let widest = channels.iter().map(|c| c.components() as u64).max().unwrap_or(0);
+    width * height * (comps * 4 + widest * bytes)
+}
+
+/// Refuses empty or absurd sizes, saying how much memory they would need.
+pub fn check_size(width: u64, height: u64, channels: &[Channel], bits: BitDepth) -> Result<(), BakeError> {
+    let fail = |reason: String| Err(BakeError::Size { width, height, reason });
+    if width == 0 || height == 0 {
+        return fail("width and height must be at least 1".into());
+    }
+    if width > 65536 || height > 65536 {
+        return fail(format!(
+            "the largest side is 65536 pixels (and it would need {})",
+            gib(memory_needed(width, height, channels, bits))
+        ));
+    }
+    let need = memory_needed(width, height, channels, bits);
+    if need > MEMORY_LIMIT {
+        return fail(format!("it would need {} of memory; the limit is {}", gib(need), gib(MEMORY_LIMIT)));
+    }
+    Ok(())
+}
+
+fn gib(bytes: u64) -> String {
+    format!("{:.1} GiB", bytes as f64 / (1u64 << 30) as f64)
+}
+
+/// sRGB transfer function (IEC 61966-2-1), linear [0, 1] -> encoded [0, 1].
+pub fn srgb_encode(c: f32) -> f32 {
+    let c = clamp01(c);
+    if c <= 0.003_130_8 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// Rows per parallel task: small enough to balance cores, large enough to amortise.
+const BAND_ROWS: u32 = 8;
+
+/// Bakes `channels` of `program` at `width x height`. `progress(done_rows, total_rows)`
+/// is called from worker threads as bands finish; `cancel` returning true stops early.
+pub fn bake(
+    program: &Program,
+    width: u32,
+    height: u32,
+    channels: &[Channel],
+    progress: &(dyn Fn(u64, u64) + Sync),
+    cancel: &(dyn Fn() -> bool + Sync),
+) -> Result<Vec<Image>, BakeError> {
+    let bands = height.div_ceil(BAND_ROWS);
+    let done = std::sync::atomic::AtomicU64::new(0);
+    let results: Vec<Option<Vec<Vec<f32>>>> = (0..bands)
+        .into_par_iter()
+        .map(|band| {
+            if cancel() {
+                return None;
+            }
+            let rows = band * BAND_ROWS..((band + 1) * BAND_ROWS).min(height);
+            let out = bake_rows(program, width, height, rows.clone(), channels);
+            let d = done.fetch_add(rows.len() as u64, std::sync::atomic::Ordering::Relaxed) + rows.len() as u64;
+            progress(d, height as u64);
+            Some(out)
+        })
+        .collect();
+    let mut images: Vec<Image> = channels
+        .iter()
+        .map(|&channel| Image {
+            channel,
+            width,
+            height,
+            data: Vec::with_capacity(width as usize * height as usize * channel.components()),
+        })
+        .collect();
+    for band in results {
+        let band = band.ok_or(BakeError::Cancelled)?;
+        for (image, data) in images.iter_mut().zip(band) {
+            image.data.extend_from_slice(&data);
+        }
+    }
+    Ok(images)
+}
+
+/// One band of rows, each channel's values interleaved.
+fn bake_rows(
+    program: &Program,
+    width: u32,
+    height: u32,
+    rows: std::ops::Range<u32>,
+    channels: &[Channel],
+) -> Vec<Vec<f32>> {
+    let pixels = rows.len() * width as usize;
+    let mut out: Vec<Vec<f32>> = channels.iter().map(|c| Vec::with_capacity(pixels * c.components())).collect();
+    let eps = 1.0 / width.max(height) as f32;
+    let (fw, fh) = (width as f32, height as f32);
+    let first = rows.start as usize * width as usize;
+    let strength = program.nodes[program.output].float("normal_strength").unwrap_or(0.0);
+    let mut start = 0;
+    while start < pixels {
+        let n = (pixels - start).min(MAX_LANES);
+        let (mut u, mut v) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        for k in first + start..first + start + n {
+            let (x, y) = ((k % width as usize) as f32, (k / width as usize) as f32);
+            u.push((x + 0.5) / fw);
+            v.push((y + 0.5) / fh);
+        }
+        let batch = Batch::flat(u, v);
+        let material = program.eval_output(&batch);
+        for (c, buf) in channels.iter().zip(out.iter_mut()) {
+            match c {
+                Channel::BaseColor => {
+                    for i in 0..n {
+                        for ch in 0..3 {
+                            buf.push(srgb_encode(material[0].channel(ch)[i]));
+                        }
+                    }
+                }
+                Channel::Normal => {
+                    let (dx, dy) = slopes(&batch, eps, |b| program.eval_output(b)[1].channel(0).to_vec());
+                    for i in 0..n {
+                        let [nx, ny, nz] = normal_from_slopes(dx[i], dy[i], strength);
+                        // v grows down the image; OpenGL normal maps have +y up the image.
+                        buf.extend_from_slice(&[0.5 + 0.5 * nx, 0.5 - 0.5 * ny, 0.5 + 0.5 * nz]);
+                    }
+                }
+                Channel::Height => buf.extend_from_slice(material[1].channel(0)),
+                Channel::Roughness => buf.extend_from_slice(material[2].channel(0)),
+                Channel::Metallic => buf.extend_from_slice(material[3].channel(0)),
+                Channel::Alpha => buf.extend_from_slice(material[4].channel(0)),
+            }
+        }
+        start += n;
+    }
+    out
+}
+
+/// `v` in [0, 1] to an integer level of `max` (NaN gives 0).
+pub fn quantize(v: f32, max: f32) -> f32 {
+    if v.is_nan() {
+        0.0
+    } else {
+        (clamp01(v) * max).round()
+    }
+}
+
+/// The PNG file bytes of `image`, with fast compression (a 2048^2 RGBA8 image encodes in
+/// tens of milliseconds rather than seconds).
+pub fn encode_png(image: &Image, bits: BitDepth) -> Result<Vec<u8>, String> {
+    let color = match (image.channel.components(), bits) {
+        (3, BitDepth::Eight) => ExtendedColorType::Rgb8,
+        (3, BitDepth::Sixteen) => ExtendedColorType::Rgb16,
+        (_, BitDepth::Eight) => ExtendedColorType::L8,
+        (_, BitDepth::Sixteen) => ExtendedColorType::L16,
+    };
+    let raw: Vec<u8> = match bits {
+        BitDepth::Eight => image.data.iter().map(|&v| quantize(v, 255.0) as u8).collect(),
+        // The encoder takes native-endian 16-bit samples and writes them big-endian.
+        BitDepth::Sixteen => image.data.iter().flat_map(|&v| (quantize(v, 65535.0) as u16).to_ne_bytes()).collect(),
+    };
+    let mut png = Vec::new();
+    PngEncoder::new_with_quality(&mut png, CompressionType::Fast, FilterType::Adaptive)
+        .write_image(&raw, image.width, image.height, color)
+        .map_err(|e| e.to_string())?;
+    Ok(png)
+}
+
+/// Encodes and writes `image` to `path` atomically (temporary file, then rename).
+pub fn write_png(image: &Image, bits: BitDepth, path: &Path) -> Result<(), BakeError> {
+    let err = |message: String| BakeError::Write { path: path.display().to_string(), message };
+    let png = encode_png(image, bits).map_err(err)?;
+    crate::file::write_atomic(path, &png).map_err(|e| err(e.to_string()))
+}
+
+/// The file a channel is written to by `--channel all`: `wood.png` -> `wood_height.png`.
+pub fn channel_path(out: &Path, channel: Channel) -> std::path::PathBuf {
+    let stem = out.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "bake".into());
+    let ext = out.extension().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "png".into());
+    out.with_file_name(format!("{stem}_{}.{ext}", channel.name()))
+}

@@ -1,0 +1,535 @@
+//! Validation: from a [`Graph`] (anything a file may say) to a [`Program`] (a graph the
+//! evaluator can run), with diagnostics keyed by node id.
+//!
+//! Every problem in a graph becomes a [`Diagnostic`] here; nothing downstream of a
+//! `Program` has to handle bad input.
+
+use crate::graph::{is_valid_id, Graph, NodeId, ParamValue};
+use crate::node::{InputDefault, InputType, NodeDef, OutputType, ParamKind};
+use crate::nodes;
+use crate::value::ValueType;
+use std::collections::BTreeMap;
+use std::fmt;
+
+/// How bad a diagnostic is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Severity {
+    /// The graph still evaluates; something is probably not what the author meant.
+    Warning,
+    /// The graph cannot be evaluated.
+    Error,
+}
+
+/// One problem found in a graph.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Diagnostic {
+    /// The node it is about, or `None` for the graph as a whole.
+    pub node: Option<NodeId>,
+    /// Error or warning.
+    pub severity: Severity,
+    /// What is wrong, naming the parameter or port.
+    pub message: String,
+}
+
+impl fmt::Display for Diagnostic {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let level = match self.severity {
+            Severity::Error => "error",
+            Severity::Warning => "warning",
+        };
+        match &self.node {
+            Some(n) => write!(f, "{level}: node `{n}`: {}", self.message),
+            None => write!(f, "{level}: {}", self.message),
+        }
+    }
+}
+
+/// A parameter value after validation, typed by its declaration.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParamVal {
+    /// A float parameter.
+    Float(f32),
+    /// An integer parameter.
+    Int(i32),
+    /// A switch.
+    Bool(bool),
+    /// The index of the chosen option in the declaration's option list.
+    Enum(usize),
+    /// A colour.
+    Color([f32; 4]),
+    /// A vector.
+    Vec3([f32; 3]),
+    /// Colour-ramp stops sorted by position (at least one).
+    Ramp(Vec<(f32, [f32; 4])>),
+}
+
+/// Where a compiled input gets its value.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Binding {
+    /// From output `output` of compiled node `node`.
+    Wire {
+        /// Index into [`Program::nodes`].
+        node: usize,
+        /// Index into that node's outputs.
+        output: usize,
+    },
+    /// Unconnected: this constant lane (already of the input's resolved type).
+    Constant(Vec<f32>),
+    /// Unconnected, and the node computes something of its own instead.
+    Builtin,
+}
+
+/// A node after validation.
+#[derive(Clone, Debug)]
+pub struct CompiledNode {
+    /// The node's id in the graph.
+    pub id: NodeId,
+    /// Its type.
+    pub def: &'static NodeDef,
+    /// Parameter values in declaration order.
+    pub params: Vec<ParamVal>,
+    /// Input bindings in declaration order.
+    pub inputs: Vec<Binding>,
+    /// The resolved type of each input.
+    pub input_types: Vec<ValueType>,
+    /// The resolved type of each output.
+    pub output_types: Vec<ValueType>,
+}
+
+impl CompiledNode {
+    /// The value of float parameter `name`, if the node has one.
+    pub fn float(&self, name: &str) -> Option<f32> {
+        let i = self.def.params.iter().position(|p| p.name == name)?;
+        match self.params[i] {
+            ParamVal::Float(f) => Some(f),
+            _ => None,
+        }
+    }
+}
+
+/// A validated graph, ready to evaluate: nodes in topological order (every wire goes from
+/// a lower index to a higher one), the output node last among its ancestors.
+#[derive(Clone, Debug)]
+pub struct Program {
+    /// Compiled nodes, topologically sorted.
+    pub nodes: Vec<CompiledNode>,
+    /// Node id -> index in `nodes`.
+    pub index: BTreeMap<NodeId, usize>,
+    /// Index of the Output node.
+    pub output: usize,
+    /// Added to every `seed` parameter (the `--seed` of a bake).
+    pub seed_offset: u32,
+    /// Warnings found while compiling (the graph is still valid).
+    pub warnings: Vec<Diagnostic>,
+}
+
+/// The node type id of the material output node.
+pub const OUTPUT_KIND: &str = "output";
+
+/// All diagnostics of a graph, errors first then warnings, each group in node order.
+pub fn validate(graph: &Graph) -> Vec<Diagnostic> {
+    match compile(graph) {
+        Ok(p) => p.warnings,
+        Err(d) => d,
+    }
+}
+
+/// Validates `graph` and compiles it, or returns every diagnostic (errors and warnings).
+pub fn compile(graph: &Graph) -> Result<Program, Vec<Diagnostic>> {
+    let mut diags = Vec::new();
+    let err =
+        |node: &str, message: String| Diagnostic { node: Some(node.to_string()), severity: Severity::Error, message };
+
+    // 1. Node types and parameters.
+    let mut defs: BTreeMap<&str, &'static NodeDef> = BTreeMap::new();
+    let mut params: BTreeMap<&str, Vec<ParamVal>> = BTreeMap::new();
+    for (id, node) in &graph.nodes {
+        if !is_valid_id(id) {
+            diags.push(err(id, "node ids may only hold letters, digits, `_` and `-`".into()));
+            continue;
+        }
+        let Some(def) = nodes::find(&node.kind) else {
+            diags.push(err(id, format!("unknown node type `{}` (see `patina nodes`)", node.kind)));
+            continue;
+        };
+        for name in node.params.keys() {
+            if def.param(name).is_none() {
+                let known: Vec<_> = def.params.iter().map(|p| p.name).collect();
+                diags.push(err(
+                    id,
+                    format!("unknown parameter `{name}` for `{}` (it has: {})", def.id, known.join(", ")),
+                ));
+            }
+        }
+        let mut values = Vec::with_capacity(def.params.len());
+        for p in def.params {
+            match resolve_param(&p.kind, node.params.get(p.name)) {
+                Ok(v) => values.push(v),
+                Err(m) => {
+                    diags.push(err(id, format!("parameter `{}`: {m}", p.name)));
+                    values.push(resolve_param(&p.kind, None).expect("defaults are valid"));
+                }
+            }
+        }
+        defs.insert(id, def);
+        params.insert(id, values);
+    }
+
+    // 2. The output node.
+    let outputs: Vec<&str> =
+        graph.nodes.iter().filter(|(_, n)| n.kind == OUTPUT_KIND).map(|(id, _)| id.as_str()).collect();
+    match outputs.len() {
+        0 => diags.push(Diagnostic {
+            node: None,
+            severity: Severity::Error,
+            message: "the graph has no `output` node".into(),
+        }),
+        1 => {}
+        _ => {
+            for id in &outputs[1..] {
+                diags.push(err(id, format!("a graph has one `output` node; `{}` is the first", outputs[0])));
+            }
+        }
+    }
+
+    // 3. Wires: every input names a real port of a real node.
+    let mut wires: BTreeMap<&str, Vec<(usize, &str, usize)>> = BTreeMap::new();
+    for (id, node) in &graph.nodes {
+        let Some(def) = defs.get(id.as_str()) else { continue };
+        let mut ws = Vec::new();
+        for (port, source) in &node.inputs {
+            let Some(input) = def.input_index(port) else {
+                let known: Vec<_> = def.inputs.iter().map(|p| p.name).collect();
+                diags.push(err(id, format!("`{}` has no input `{port}` (it has: {})", def.id, known.join(", "))));
+                continue;
+            };
+            let Some(src_def) = defs.get(source.node.as_str()) else {
+                if !graph.nodes.contains_key(&source.node) {
+                    diags.push(err(
+                        id,
+                        format!("input `{port}` is wired to `{source}`, but there is no node `{}`", source.node),
+                    ));
+                }
+                continue;
+            };
+            let output = match &source.output {
+                None => 0,
+                Some(o) => match src_def.output_index(o) {
+                    Some(i) => i,
+                    None => {
+                        let known: Vec<_> = src_def.outputs.iter().map(|p| p.name).collect();
+                        diags.push(err(
+                            id,
+                            format!(
+                                "input `{port}` is wired to `{source}`, but `{}` has no output `{o}` (it has: {})",
+                                src_def.id,
+                                known.join(", ")
+                            ),
+                        ));
+                        continue;
+                    }
+                },
+            };
+            ws.push((input, source.node.as_str(), output));
+        }
+        wires.insert(id, ws);
+    }
+
+    // 4. Topological order, reporting cycles.
+    let order = match topological_order(&defs, &wires) {
+        Ok(order) => order,
+        Err(cycle) => {
+            let path = cycle.join(" -> ");
+            for id in &cycle[..cycle.len() - 1] {
+                diags.push(err(id, format!("this node is part of a cycle: {path}")));
+            }
+            Vec::new()
+        }
+    };
+
+    // 5. Types, in topological order, and defaults of unconnected inputs.
+    let index: BTreeMap<NodeId, usize> = order.iter().enumerate().map(|(i, id)| (id.to_string(), i)).collect();
+    let mut compiled: Vec<CompiledNode> = Vec::with_capacity(order.len());
+    let mut warnings = Vec::new();
+    for id in &order {
+        let def = defs[id];
+        let node_params = params.remove(id).expect("every typed node has params");
+        let mut inputs = Vec::with_capacity(def.inputs.len());
+        let mut input_types = Vec::with_capacity(def.inputs.len());
+        for (i, input) in def.inputs.iter().enumerate() {
+            let wire = wires[id].iter().find(|w| w.0 == i);
+            match wire {
+                Some(&(_, src, output)) => {
+                    let src_index = index[src];
+                    let src_ty = compiled[src_index].output_types[output];
+                    let ty = match input.ty {
+                        InputType::Fixed(t) => {
+                            if !src_ty.converts_to(t) {
+                                diags.push(err(
+                                    id,
+                                    format!(
+                                        "input `{}` takes a {} but `{}` gives a {} (use `split` to pick a component)",
+                                        input.name,
+                                        t.name(),
+                                        graph.nodes[*id].inputs[input.name],
+                                        src_ty.name()
+                                    ),
+                                ));
+                            }
+                            t
+                        }
+                        InputType::Any => src_ty,
+                    };
+                    inputs.push(Binding::Wire { node: src_index, output });
+                    input_types.push(ty);
+                }
+                None => {
+                    let ty = match input.ty {
+                        InputType::Fixed(t) => t,
+                        InputType::Any => ValueType::Scalar,
+                    };
+                    let binding = match input.default {
+                        InputDefault::Builtin => Binding::Builtin,
+                        InputDefault::Constant(c) => Binding::Constant(constant_lane(ty, c)),
+                        InputDefault::Required(c) => {
+                            warnings.push(Diagnostic {
+                                node: Some(id.to_string()),
+                                severity: Severity::Warning,
+                                message: format!("input `{}` is not connected; using {c}", input.name),
+                            });
+                            Binding::Constant(constant_lane(ty, c))
+                        }
+                        InputDefault::Param(name) => {
+                            let p = def.params.iter().position(|p| p.name == name).expect("declared default param");
+                            Binding::Constant(param_lane(&node_params[p], ty))
+                        }
+                    };
+                    inputs.push(binding);
+                    input_types.push(ty);
+                }
+            }
+        }
+        let output_types = def
+            .outputs
+            .iter()
+            .map(|o| match o.ty {
+                OutputType::Fixed(t) => t,
+                OutputType::Widest(names) => names
+                    .iter()
+                    .map(|n| input_types[def.input_index(n).expect("declared widest input")])
+                    .max()
+                    .unwrap_or(ValueType::Scalar),
+            })
+            .collect();
+        compiled.push(CompiledNode { id: id.to_string(), def, params: node_params, inputs, input_types, output_types });
+    }
+
+    if diags.iter().any(|d| d.severity == Severity::Error) {
+        diags.sort_by(|a, b| b.severity.cmp(&a.severity).then(a.node.cmp(&b.node)));
+        diags.extend(warnings);
+        return Err(diags);
+    }
+    let output = index[outputs[0]];
+    Ok(Program { nodes: compiled, index, output, seed_offset: 0, warnings })
+}
+
+/// Depth-first topological sort; on a cycle returns its path, first node repeated at the end.
+fn topological_order<'g>(
+    defs: &BTreeMap<&'g str, &'static NodeDef>,
+    wires: &BTreeMap<&'g str, Vec<(usize, &'g str, usize)>>,
+) -> Result<Vec<&'g str>, Vec<String>> {
+    #[derive(Clone, Copy, PartialEq)]
+    enum Mark {
+        New,
+        Active,
+        Done,
+    }
+    let mut mark: BTreeMap<&str, Mark> = defs.keys().map(|k| (*k, Mark::New)).collect();
+    let mut order = Vec::with_capacity(defs.len());
+    // Iterative DFS so that a long chain of nodes cannot overflow the stack.
+    for &start in defs.keys() {
+        if mark[start] != Mark::New {
+            continue;
+        }
+        let mut stack: Vec<(&str, usize)> = vec![(start, 0)];
+        mark.insert(start, Mark::Active);
+        while let Some(&mut (node, ref mut next)) = stack.last_mut() {
+            let deps = wires.get(node).map(Vec::as_slice).unwrap_or(&[]);
+            if let Some(&(_, dep, _)) = deps.get(*next) {
+                *next += 1;
+                match mark.get(dep).copied() {
+                    Some(Mark::New) => {
+                        mark.insert(dep, Mark::Active);
+                        stack.push((dep, 0));
+                    }
+                    Some(Mark::Active) => {
+                        let from = stack.iter().position(|(n, _)| *n == dep).expect("active is on stack");
+                        let mut cycle: Vec<String> = stack[from..].iter().map(|(n, _)| n.to_string()).collect();
+                        cycle.push(dep.to_string());
+                        // Wires point from consumer to source here; show the data flow.
+                        cycle.reverse();
+                        return Err(cycle);
+                    }
+                    _ => {}
+                }
+            } else {
+                mark.insert(node, Mark::Done);
+                order.push(node);
+                stack.pop();
+            }
+        }
+    }
+    Ok(order)
+}
+
+fn constant_lane(ty: ValueType, c: f32) -> Vec<f32> {
+    match ty {
+        ValueType::Color => vec![c, c, c, 1.0],
+        _ => vec![c; ty.channels()],
+    }
+}
+
+/// The lane an unconnected input takes from its parameter, converted to the input's type.
+fn param_lane(p: &ParamVal, ty: ValueType) -> Vec<f32> {
+    match (p, ty) {
+        (ParamVal::Float(f), _) => constant_lane(ty, *f),
+        (ParamVal::Int(i), _) => constant_lane(ty, *i as f32),
+        (ParamVal::Color(c), ValueType::Color) => c.to_vec(),
+        (ParamVal::Color(c), ValueType::Vec3) => c[..3].to_vec(),
+        (ParamVal::Color(c), ValueType::Scalar) => {
+            vec![crate::value::LUMINANCE.iter().zip(c).map(|(w, x)| w * x).sum()]
+        }
+        (ParamVal::Vec3(v), ValueType::Color) => vec![v[0], v[1], v[2], 1.0],
+        (ParamVal::Vec3(v), _) => v[..ty.channels()].to_vec(),
+        _ => constant_lane(ty, 0.0),
+    }
+}
+
+/// Reads a file value against its declaration; `None` gives the default.
+pub fn resolve_param(kind: &ParamKind, value: Option<&ParamValue>) -> Result<ParamVal, String> {
+    let number = |v: &ParamValue| -> Result<f64, String> {
+        let x = v.as_f64().ok_or_else(|| format!("expected a number, found {}", describe(v)))?;
+        if !x.is_finite() {
+            return Err(format!("{x} is not a finite number"));
+        }
+        Ok(x)
+    };
+    let numbers = |v: &ParamValue, lens: &[usize]| -> Result<Vec<f32>, String> {
+        let ParamValue::List(items) = v else {
+            return Err(format!("expected a list of {} numbers, found {}", lens[0], describe(v)));
+        };
+        if !lens.contains(&items.len()) {
+            return Err(format!("expected {} numbers, found {}", lens[0], items.len()));
+        }
+        items.iter().map(|i| number(i).map(|x| x as f32)).collect()
+    };
+    let in_range = |x: f64, min: f64, max: f64| -> Result<(), String> {
+        if x < min || x > max {
+            Err(format!("{x} is out of range [{min}, {max}]"))
+        } else {
+            Ok(())
+        }
+    };
+    Ok(match kind {
+        ParamKind::Float { default, min, max } => match value {
+            None => ParamVal::Float(*default),
+            Some(v) => {
+                let x = number(v)?;
+                in_range(x, *min as f64, *max as f64)?;
+                ParamVal::Float(x as f32)
+            }
+        },
+        ParamKind::Int { default, min, max } => match value {
+            None => ParamVal::Int(*default),
+            Some(v) => {
+                let x = number(v)?;
+                if x.fract() != 0.0 {
+                    return Err(format!("expected a whole number, found {x}"));
+                }
+                in_range(x, *min as f64, *max as f64)?;
+                ParamVal::Int(x as i32)
+            }
+        },
+        ParamKind::Bool { default } => match value {
+            None => ParamVal::Bool(*default),
+            Some(ParamValue::Bool(b)) => ParamVal::Bool(*b),
+            Some(v) => return Err(format!("expected true or false, found {}", describe(v))),
+        },
+        ParamKind::Enum { default, options } => {
+            let name = match value {
+                None => *default,
+                Some(ParamValue::Text(t)) => t.as_str(),
+                Some(v) => return Err(format!("expected one of {}, found {}", quoted(options), describe(v))),
+            };
+            match options.iter().position(|o| *o == name) {
+                Some(i) => ParamVal::Enum(i),
+                None => return Err(format!("`{name}` is not one of {}", quoted(options))),
+            }
+        }
+        ParamKind::Color { default } => match value {
+            None => ParamVal::Color(*default),
+            Some(v) => ParamVal::Color(color(numbers(v, &[4, 3])?)?),
+        },
+        ParamKind::Vec3 { default, min, max } => match value {
+            None => ParamVal::Vec3(*default),
+            Some(v) => {
+                let xs = numbers(v, &[3])?;
+                for &x in &xs {
+                    in_range(x as f64, *min as f64, *max as f64)?;
+                }
+                ParamVal::Vec3([xs[0], xs[1], xs[2]])
+            }
+        },
+        ParamKind::Ramp { default } => {
+            let mut stops = match value {
+                None => default.to_vec(),
+                Some(ParamValue::List(items)) => {
+                    let mut stops = Vec::with_capacity(items.len());
+                    for (k, item) in items.iter().enumerate() {
+                        let ParamValue::List(pair) = item else {
+                            return Err(format!(
+                                "stop {k}: expected [position, [r, g, b, a]], found {}",
+                                describe(item)
+                            ));
+                        };
+                        let [pos, col] = pair.as_slice() else {
+                            return Err(format!("stop {k}: expected [position, [r, g, b, a]]"));
+                        };
+                        let pos = number(pos).map_err(|m| format!("stop {k}: {m}"))?;
+                        in_range(pos, 0.0, 1.0).map_err(|m| format!("stop {k}: position {m}"))?;
+                        let col = numbers(col, &[4, 3]).and_then(color).map_err(|m| format!("stop {k}: {m}"))?;
+                        stops.push((pos as f32, col));
+                    }
+                    stops
+                }
+                Some(v) => return Err(format!("expected a list of stops, found {}", describe(v))),
+            };
+            if stops.is_empty() {
+                return Err("a colour ramp needs at least one stop".into());
+            }
+            stops.sort_by(|a, b| a.0.total_cmp(&b.0));
+            ParamVal::Ramp(stops)
+        }
+    })
+}
+
+fn color(xs: Vec<f32>) -> Result<[f32; 4], String> {
+    if let Some(x) = xs.iter().find(|x| !(0.0..=1.0).contains(*x)) {
+        return Err(format!("colour channel {x} is out of range [0, 1]"));
+    }
+    Ok([xs[0], xs[1], xs[2], xs.get(3).copied().unwrap_or(1.0)])
+}
+
+fn quoted(options: &[&str]) -> String {
+    options.iter().map(|o| format!("`{o}`")).collect::<Vec<_>>().join(", ")
+}
+
+fn describe(v: &ParamValue) -> String {
+    match v {
+        ParamValue::Int(i) => format!("the integer {i}"),
+        ParamValue::Float(f) => format!("the number {f}"),
+        ParamValue::Bool(b) => format!("`{b}`"),
+        ParamValue::Text(t) => format!("the string \"{t}\""),
+        ParamValue::List(l) => format!("a list of {} items", l.len()),
+    }
+}

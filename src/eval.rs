@@ -1,0 +1,205 @@
+//! The CPU evaluator: runs a [`Program`] over a [`Batch`] of contexts.
+//!
+//! Within one batch every node is computed at most once (value inputs are shared). A field
+//! input is different: the consumer asks for its upstream subgraph at new points through
+//! [`Eval::sample`], which evaluates that subgraph afresh on the transformed batch.
+
+use crate::compile::{Binding, CompiledNode, ParamVal, Program};
+use crate::node::{ParamKind, Sampling};
+use crate::value::{Batch, Value, ValueType};
+
+impl Program {
+    /// Every output of node `node` over `batch`.
+    pub fn eval_node(&self, node: usize, batch: &Batch) -> Vec<Value> {
+        let mut memo: Vec<Option<Vec<Value>>> = vec![None; self.nodes.len()];
+        self.ensure(node, batch, &mut memo);
+        memo[node].take().expect("ensure fills the memo")
+    }
+
+    /// The Output node's channels over `batch`, in its declaration order.
+    pub fn eval_output(&self, batch: &Batch) -> Vec<Value> {
+        self.eval_node(self.output, batch)
+    }
+
+    /// Computes `node` and its value-input ancestors into `memo`.
+    fn ensure(&self, node: usize, batch: &Batch, memo: &mut [Option<Vec<Value>>]) {
+        if memo[node].is_some() {
+            return;
+        }
+        let compiled = &self.nodes[node];
+        let mut inputs = Vec::with_capacity(compiled.inputs.len());
+        for (i, binding) in compiled.inputs.iter().enumerate() {
+            let ty = compiled.input_types[i];
+            let value = match binding {
+                _ if compiled.def.inputs[i].sampling == Sampling::Field => None,
+                Binding::Wire { node: src, output } => {
+                    self.ensure(*src, batch, memo);
+                    let v = &memo[*src].as_ref().expect("just ensured")[*output];
+                    Some(v.convert(ty))
+                }
+                Binding::Constant(lane) => Some(Value::splat(ty, batch.len(), lane)),
+                Binding::Builtin => None,
+            };
+            inputs.push(value);
+        }
+        let outputs = compiled.output_types.iter().map(|&t| Value::zeros(t, batch.len())).collect();
+        let mut call = Eval { program: self, node: compiled, batch, inputs, outputs };
+        (compiled.def.eval)(&mut call);
+        memo[node] = Some(call.outputs);
+    }
+}
+
+/// One node's evaluation over one batch: what a node kernel reads and writes.
+pub struct Eval<'a> {
+    program: &'a Program,
+    node: &'a CompiledNode,
+    batch: &'a Batch,
+    inputs: Vec<Option<Value>>,
+    outputs: Vec<Value>,
+}
+
+impl<'a> Eval<'a> {
+    /// The contexts being evaluated.
+    pub fn batch(&self) -> &'a Batch {
+        self.batch
+    }
+
+    /// Number of lanes.
+    pub fn len(&self) -> usize {
+        self.batch.len()
+    }
+
+    /// Whether there are no lanes.
+    pub fn is_empty(&self) -> bool {
+        self.batch.is_empty()
+    }
+
+    fn param(&self, name: &str) -> &'a ParamVal {
+        let i = self.node.def.params.iter().position(|p| p.name == name);
+        let i = i.unwrap_or_else(|| panic!("node `{}` declares no parameter `{name}`", self.node.def.id));
+        &self.node.params[i]
+    }
+
+    /// A float parameter.
+    pub fn float(&self, name: &str) -> f32 {
+        match self.param(name) {
+            ParamVal::Float(f) => *f,
+            other => panic!("parameter `{name}` is {other:?}, not a float"),
+        }
+    }
+
+    /// An integer parameter.
+    pub fn int(&self, name: &str) -> i32 {
+        match self.param(name) {
+            ParamVal::Int(i) => *i,
+            other => panic!("parameter `{name}` is {other:?}, not an integer"),
+        }
+    }
+
+    /// A `seed` parameter, with the program's seed offset added.
+    pub fn seed(&self, name: &str) -> u32 {
+        (self.int(name) as u32).wrapping_add(self.program.seed_offset)
+    }
+
+    /// A bool parameter.
+    pub fn flag(&self, name: &str) -> bool {
+        match self.param(name) {
+            ParamVal::Bool(b) => *b,
+            other => panic!("parameter `{name}` is {other:?}, not a bool"),
+        }
+    }
+
+    /// The chosen option of an enum parameter, by its stable name.
+    pub fn choice(&self, name: &str) -> &'static str {
+        let def = self.node.def.param(name).expect("declared parameter");
+        match (self.param(name), &def.kind) {
+            (ParamVal::Enum(i), ParamKind::Enum { options, .. }) => options[*i],
+            (other, _) => panic!("parameter `{name}` is {other:?}, not an enum"),
+        }
+    }
+
+    /// A colour parameter.
+    pub fn color(&self, name: &str) -> [f32; 4] {
+        match self.param(name) {
+            ParamVal::Color(c) => *c,
+            other => panic!("parameter `{name}` is {other:?}, not a colour"),
+        }
+    }
+
+    /// A vector parameter.
+    pub fn vec3(&self, name: &str) -> [f32; 3] {
+        match self.param(name) {
+            ParamVal::Vec3(v) => *v,
+            other => panic!("parameter `{name}` is {other:?}, not a vector"),
+        }
+    }
+
+    /// A colour-ramp parameter's stops, sorted by position.
+    pub fn ramp(&self, name: &str) -> &'a [(f32, [f32; 4])] {
+        match self.param(name) {
+            ParamVal::Ramp(r) => r,
+            other => panic!("parameter `{name}` is {other:?}, not a ramp"),
+        }
+    }
+
+    fn input_index(&self, name: &str) -> usize {
+        self.node
+            .def
+            .input_index(name)
+            .unwrap_or_else(|| panic!("node `{}` declares no input `{name}`", self.node.def.id))
+    }
+
+    /// Whether a wire feeds input `name`.
+    pub fn is_connected(&self, name: &str) -> bool {
+        matches!(self.node.inputs[self.input_index(name)], Binding::Wire { .. })
+    }
+
+    /// The resolved type of input `name`.
+    pub fn input_type(&self, name: &str) -> ValueType {
+        self.node.input_types[self.input_index(name)]
+    }
+
+    /// A value input at this batch's contexts, converted to the input's type.
+    pub fn input(&self, name: &str) -> &Value {
+        self.inputs[self.input_index(name)]
+            .as_ref()
+            .unwrap_or_else(|| panic!("input `{name}` is a field or builtin: use `sample`"))
+    }
+
+    /// A value input moved out of the call (each input can be taken once), so a kernel
+    /// can read it while writing outputs.
+    pub fn take(&mut self, name: &str) -> Value {
+        let i = self.input_index(name);
+        self.inputs[i].take().unwrap_or_else(|| panic!("input `{name}` is a field, builtin or already taken"))
+    }
+
+    /// A field input re-sampled at `batch` (an unconnected one gives its default).
+    pub fn sample(&self, name: &str, batch: &Batch) -> Value {
+        let i = self.input_index(name);
+        let ty = self.node.input_types[i];
+        match &self.node.inputs[i] {
+            Binding::Wire { node, output } => {
+                let mut outs = self.program.eval_node(*node, batch);
+                outs.swap_remove(*output).convert(ty)
+            }
+            Binding::Constant(lane) => Value::splat(ty, batch.len(), lane),
+            Binding::Builtin => Value::zeros(ty, batch.len()),
+        }
+    }
+
+    /// The type output `i` must be written as.
+    pub fn output_type(&self, i: usize) -> ValueType {
+        self.outputs[i].ty()
+    }
+
+    /// Output `i` to write.
+    pub fn out(&mut self, i: usize) -> &mut Value {
+        &mut self.outputs[i]
+    }
+
+    /// Replaces output `i` with `v` (which must have the output's type).
+    pub fn set_out(&mut self, i: usize, v: Value) {
+        debug_assert_eq!(v.ty(), self.outputs[i].ty());
+        self.outputs[i] = v;
+    }
+}

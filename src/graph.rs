@@ -1,0 +1,204 @@
+//! The graph model: nodes, their parameters and the wires between them.
+//!
+//! This is what a graph file holds and what the editor edits. It knows nothing of the
+//! node library's meaning (that is [`crate::compile`]'s job), of egui or of wgpu, so it
+//! can hold anything a file says, even nodes this build does not know, and lose none of it.
+
+use serde::de::{self, Visitor};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use std::collections::BTreeMap;
+use std::fmt;
+
+/// A node's stable id inside its graph (letters, digits, `_` and `-`). Wires name nodes
+/// by this id, so it never changes once a node exists.
+pub type NodeId = String;
+
+/// A whole texture graph.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Graph {
+    /// The nodes by id. A `BTreeMap` so that files are written in a stable order.
+    pub nodes: BTreeMap<NodeId, Node>,
+    /// Where each node sits on the canvas. Kept apart from `nodes` so that moving a node
+    /// is a diff in this section only and can never change the texture.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub layout: BTreeMap<NodeId, Position>,
+}
+
+/// One node: its type, its parameter values and what feeds its inputs.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Node {
+    /// The stable type id from the node library, for example `"gradient_noise_3d"`.
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// Parameter values by stable parameter name. Missing parameters take their default.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub params: BTreeMap<String, ParamValue>,
+    /// Wires into this node: input port name -> the output that feeds it.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub inputs: BTreeMap<String, Source>,
+}
+
+/// A node's place on the canvas, in canvas units.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Position {
+    /// Horizontal position.
+    pub x: f32,
+    /// Vertical position.
+    pub y: f32,
+}
+
+/// The upstream end of a wire: a node and one of its outputs. Written `"node"` for the
+/// node's first output or `"node.output"` for a named one.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Source {
+    /// The node the wire comes from.
+    pub node: NodeId,
+    /// The output port; `None` means the node's first output.
+    pub output: Option<String>,
+}
+
+impl Source {
+    /// A wire from `node`'s first output.
+    pub fn node(node: &str) -> Source {
+        Source { node: node.to_string(), output: None }
+    }
+
+    /// A wire from `node`'s output `output`.
+    pub fn port(node: &str, output: &str) -> Source {
+        Source { node: node.to_string(), output: Some(output.to_string()) }
+    }
+}
+
+impl fmt::Display for Source {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match &self.output {
+            Some(o) => write!(f, "{}.{}", self.node, o),
+            None => write!(f, "{}", self.node),
+        }
+    }
+}
+
+impl std::str::FromStr for Source {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Source, String> {
+        let (node, output) = match s.split_once('.') {
+            Some((n, o)) => (n, Some(o)),
+            None => (s, None),
+        };
+        if !is_valid_id(node) {
+            return Err(format!("`{s}` is not a wire source: expected `node` or `node.output`"));
+        }
+        if let Some(o) = output {
+            if !is_valid_id(o) {
+                return Err(format!("`{s}` has an invalid output name `{o}`"));
+            }
+        }
+        Ok(Source { node: node.to_string(), output: output.map(str::to_string) })
+    }
+}
+
+impl Serialize for Source {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
+impl<'de> Deserialize<'de> for Source {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Source, D::Error> {
+        let s = String::deserialize(d)?;
+        s.parse().map_err(de::Error::custom)
+    }
+}
+
+/// Whether `s` may be a node id or a port name: non-empty ASCII letters, digits, `_`, `-`.
+pub fn is_valid_id(s: &str) -> bool {
+    !s.is_empty() && s.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-')
+}
+
+/// A parameter value as the file holds it, before the node library gives it a type.
+///
+/// Untyped on purpose: a file with an unknown node or a parameter this build does not
+/// know keeps its values through load and save. [`crate::compile`] reads them against
+/// each parameter's declaration.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParamValue {
+    /// An integer literal such as `7`.
+    Int(i64),
+    /// A number with a fractional part or exponent, such as `4.0` (also `NaN`, `inf`).
+    Float(f64),
+    /// `true` or `false`.
+    Bool(bool),
+    /// A string: enum choices such as `"quintic"`.
+    Text(String),
+    /// A list: colours `[r, g, b, a]`, vectors `[x, y, z]`, ramp stops `[[pos, [r, g, b, a]], ...]`.
+    List(Vec<ParamValue>),
+}
+
+impl ParamValue {
+    /// The value as a number, if it is one.
+    pub fn as_f64(&self) -> Option<f64> {
+        match *self {
+            ParamValue::Int(i) => Some(i as f64),
+            ParamValue::Float(f) => Some(f),
+            _ => None,
+        }
+    }
+
+    /// A list of numbers, as colours and vectors are written.
+    pub fn numbers(values: &[f32]) -> ParamValue {
+        ParamValue::List(values.iter().map(|&v| ParamValue::Float(v as f64)).collect())
+    }
+}
+
+impl Serialize for ParamValue {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            ParamValue::Int(i) => s.serialize_i64(*i),
+            ParamValue::Float(f) => s.serialize_f64(*f),
+            ParamValue::Bool(b) => s.serialize_bool(*b),
+            ParamValue::Text(t) => s.serialize_str(t),
+            ParamValue::List(items) => items.serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for ParamValue {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<ParamValue, D::Error> {
+        struct ParamVisitor;
+        impl<'de> Visitor<'de> for ParamVisitor {
+            type Value = ParamValue;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a number, a bool, a string or a list")
+            }
+            fn visit_bool<E>(self, v: bool) -> Result<ParamValue, E> {
+                Ok(ParamValue::Bool(v))
+            }
+            fn visit_i64<E>(self, v: i64) -> Result<ParamValue, E> {
+                Ok(ParamValue::Int(v))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<ParamValue, E> {
+                i64::try_from(v).map(ParamValue::Int).map_err(|_| E::custom(format!("integer {v} is too large")))
+            }
+            fn visit_f64<E>(self, v: f64) -> Result<ParamValue, E> {
+                Ok(ParamValue::Float(v))
+            }
+            fn visit_str<E>(self, v: &str) -> Result<ParamValue, E> {
+                Ok(ParamValue::Text(v.to_string()))
+            }
+            fn visit_string<E>(self, v: String) -> Result<ParamValue, E> {
+                Ok(ParamValue::Text(v))
+            }
+            fn visit_seq<A: de::SeqAccess<'de>>(self, mut seq: A) -> Result<ParamValue, A::Error> {
+                let mut items = Vec::new();
+                while let Some(item) = seq.next_element()? {
+                    items.push(item);
+                }
+                Ok(ParamValue::List(items))
+            }
+        }
+        d.deserialize_any(ParamVisitor)
+    }
+}

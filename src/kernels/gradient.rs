@@ -1,0 +1,158 @@
+//! Gradient noise (Perlin 1985 / 2002) on a hashed lattice, 2D and 3D, any smoothing,
+//! optionally periodic. Zero at every lattice point; see the `bounded` tests for its range.
+
+use super::hash::{finalize, PRIME_X, PRIME_Y, PRIME_Z};
+use super::{floor_i, lerp, smooth, wrap, Smoothing};
+
+/// Settings shared by a batch of gradient-noise evaluations.
+#[derive(Clone, Copy, Debug)]
+pub struct LatticeParams {
+    /// Already passed through [`super::hash::seed_hash`].
+    pub seed: u32,
+    /// Lattice period in cells (tiling); 0 disables it.
+    pub period: i32,
+    /// The interpolation polynomial.
+    pub smoothing: Smoothing,
+}
+
+/// Perlin's 2002 gradient choice: 12 cube edges (4 repeated), picked by the low 4 bits.
+#[inline(always)]
+pub fn grad3(h: u32, x: f32, y: f32, z: f32) -> f32 {
+    let h = h & 15;
+    let u = if h < 8 { x } else { y };
+    let v = if h < 4 {
+        y
+    } else if h == 12 || h == 14 {
+        x
+    } else {
+        z
+    };
+    (if h & 1 == 0 { u } else { -u }) + (if h & 2 == 0 { v } else { -v })
+}
+
+/// 2D gradients: the 4 diagonals `(+-1, +-1)` and the 4 axes, picked by the low 3 bits.
+#[inline(always)]
+pub fn grad2(h: u32, x: f32, y: f32) -> f32 {
+    let h = h & 7;
+    let sx = if h & 1 == 0 { x } else { -x };
+    let sy = if h & 2 == 0 { y } else { -y };
+    if h < 4 {
+        sx + sy
+    } else if h & 2 == 0 {
+        sx
+    } else {
+        if h & 1 == 0 {
+            y
+        } else {
+            -y
+        }
+    }
+}
+
+/// 3D gradient noise at one point.
+#[inline(always)]
+pub fn gradient3(x: f32, y: f32, z: f32, p: &LatticeParams) -> f32 {
+    gradient3_k(p.smoothing as u8, x, y, z, p.seed, p.period)
+}
+
+/// 2D gradient noise at one point.
+#[inline(always)]
+pub fn gradient2(x: f32, y: f32, p: &LatticeParams) -> f32 {
+    gradient2_k(p.smoothing as u8, x, y, p.seed, p.period)
+}
+
+#[inline(always)]
+fn gradient3_k(kind: u8, x: f32, y: f32, z: f32, seed: u32, period: i32) -> f32 {
+    let (ix, iy, iz) = (floor_i(x), floor_i(y), floor_i(z));
+    let (fx, fy, fz) = (x - ix as f32, y - iy as f32, z - iz as f32);
+    let hx0 = (wrap(ix, period) as u32).wrapping_mul(PRIME_X);
+    let hx1 = (wrap(ix + 1, period) as u32).wrapping_mul(PRIME_X);
+    let hy0 = (wrap(iy, period) as u32).wrapping_mul(PRIME_Y);
+    let hy1 = (wrap(iy + 1, period) as u32).wrapping_mul(PRIME_Y);
+    let hz0 = (wrap(iz, period) as u32).wrapping_mul(PRIME_Z) ^ seed;
+    let hz1 = (wrap(iz + 1, period) as u32).wrapping_mul(PRIME_Z) ^ seed;
+    let n000 = grad3(finalize(hx0 ^ hy0 ^ hz0), fx, fy, fz);
+    let n100 = grad3(finalize(hx1 ^ hy0 ^ hz0), fx - 1.0, fy, fz);
+    let n010 = grad3(finalize(hx0 ^ hy1 ^ hz0), fx, fy - 1.0, fz);
+    let n110 = grad3(finalize(hx1 ^ hy1 ^ hz0), fx - 1.0, fy - 1.0, fz);
+    let n001 = grad3(finalize(hx0 ^ hy0 ^ hz1), fx, fy, fz - 1.0);
+    let n101 = grad3(finalize(hx1 ^ hy0 ^ hz1), fx - 1.0, fy, fz - 1.0);
+    let n011 = grad3(finalize(hx0 ^ hy1 ^ hz1), fx, fy - 1.0, fz - 1.0);
+    let n111 = grad3(finalize(hx1 ^ hy1 ^ hz1), fx - 1.0, fy - 1.0, fz - 1.0);
+    let (u, v, w) = (smooth(kind, fx), smooth(kind, fy), smooth(kind, fz));
+    let nx00 = lerp(n000, n100, u);
+    let nx10 = lerp(n010, n110, u);
+    let nx01 = lerp(n001, n101, u);
+    let nx11 = lerp(n011, n111, u);
+    lerp(lerp(nx00, nx10, v), lerp(nx01, nx11, v), w)
+}
+
+#[inline(always)]
+fn gradient2_k(kind: u8, x: f32, y: f32, seed: u32, period: i32) -> f32 {
+    let (ix, iy) = (floor_i(x), floor_i(y));
+    let (fx, fy) = (x - ix as f32, y - iy as f32);
+    let hx0 = (wrap(ix, period) as u32).wrapping_mul(PRIME_X) ^ seed;
+    let hx1 = (wrap(ix + 1, period) as u32).wrapping_mul(PRIME_X) ^ seed;
+    let hy0 = (wrap(iy, period) as u32).wrapping_mul(PRIME_Y);
+    let hy1 = (wrap(iy + 1, period) as u32).wrapping_mul(PRIME_Y);
+    let n00 = grad2(finalize(hx0 ^ hy0), fx, fy);
+    let n10 = grad2(finalize(hx1 ^ hy0), fx - 1.0, fy);
+    let n01 = grad2(finalize(hx0 ^ hy1), fx, fy - 1.0);
+    let n11 = grad2(finalize(hx1 ^ hy1), fx - 1.0, fy - 1.0);
+    let (u, v) = (smooth(kind, fx), smooth(kind, fy));
+    lerp(lerp(n00, n10, u), lerp(n01, n11, u), v)
+}
+
+/// Generates a batch function that specialises the kernel per smoothing kind and lets
+/// LLVM vectorise the lane loop, with an AVX2 copy chosen at run time. Both copies do the
+/// same IEEE operations (no FMA contraction in Rust), so results are bit-identical.
+macro_rules! batch_kernel {
+    ($(#[$doc:meta])* $name:ident, $kernel:ident, ($($c:ident),+)) => {
+        $(#[$doc])*
+        pub fn $name($($c: &[f32],)+ out: &mut [f32], p: &LatticeParams) {
+            #[inline(always)]
+            fn run<const K: u8>($($c: &[f32],)+ out: &mut [f32], seed: u32, period: i32) {
+                let n = out.len();
+                $(let $c = &$c[..n];)+
+                if period <= 0 {
+                    for i in 0..n {
+                        out[i] = $kernel(K, $($c[i],)+ seed, 0);
+                    }
+                } else {
+                    for i in 0..n {
+                        out[i] = $kernel(K, $($c[i],)+ seed, period);
+                    }
+                }
+            }
+            #[inline(always)]
+            fn dispatch($($c: &[f32],)+ out: &mut [f32], p: &LatticeParams) {
+                match p.smoothing {
+                    Smoothing::Cubic => run::<0>($($c,)+ out, p.seed, p.period),
+                    Smoothing::Quintic => run::<1>($($c,)+ out, p.seed, p.period),
+                    Smoothing::Septic => run::<2>($($c,)+ out, p.seed, p.period),
+                }
+            }
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2")]
+                unsafe fn avx2($($c: &[f32],)+ out: &mut [f32], p: &LatticeParams) {
+                    dispatch($($c,)+ out, p)
+                }
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU supports AVX2, checked just above.
+                    return unsafe { avx2($($c,)+ out, p) };
+                }
+            }
+            dispatch($($c,)+ out, p)
+        }
+    };
+}
+
+batch_kernel!(
+    /// 3D gradient noise over a batch of points.
+    gradient3_batch, gradient3_k, (x, y, z)
+);
+batch_kernel!(
+    /// 2D gradient noise over a batch of points (`z` is ignored).
+    gradient2_batch, gradient2_k, (x, y)
+);

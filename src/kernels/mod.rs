@@ -1,0 +1,91 @@
+//! Point-wise maths shared by several nodes: integer hashes, smoothing polynomials,
+//! lattice noises and cellular noise.
+//!
+//! Each function here has a WGSL twin with the same name under `shaders/`, written with
+//! the same integer hash, the same constants and the same order of f32 operations, so
+//! that the CPU and the GPU compute the same bits wherever the hardware allows. Nothing
+//! here may use `f32::mul_add`, `sin`-based hashes or platform-dependent intrinsics.
+
+pub mod gradient;
+pub mod hash;
+pub mod perlin2002;
+pub mod value_noise;
+pub mod voronoi;
+
+/// The interpolation polynomial of a lattice noise (lecture: "Détails d'implémentation").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Smoothing {
+    /// `3t^2 - 2t^3`: C1, the 1985 noise.
+    Cubic,
+    /// `6t^5 - 15t^4 + 10t^3`: C2, the 2002 improved noise.
+    Quintic,
+    /// `-20t^7 + 70t^6 - 84t^5 + 35t^4`: C3.
+    Septic,
+}
+
+impl Smoothing {
+    /// The option names of a `smoothing` parameter, in order.
+    pub const OPTIONS: &'static [&'static str] = &["cubic", "quintic", "septic"];
+
+    /// Parses an option name of [`Smoothing::OPTIONS`].
+    pub fn from_name(name: &str) -> Smoothing {
+        match name {
+            "cubic" => Smoothing::Cubic,
+            "septic" => Smoothing::Septic,
+            _ => Smoothing::Quintic,
+        }
+    }
+
+    /// Evaluates the polynomial at `t` in `[0, 1]`.
+    #[inline(always)]
+    pub fn apply(self, t: f32) -> f32 {
+        smooth(self as u8, t)
+    }
+}
+
+/// The smoothing polynomial number `kind` (0 cubic, 1 quintic, 2 septic), in Horner form.
+/// A `const`-friendly free function so that kernels specialise on it.
+#[inline(always)]
+pub fn smooth(kind: u8, t: f32) -> f32 {
+    match kind {
+        0 => t * t * (3.0 - 2.0 * t),
+        1 => t * t * t * (t * (t * 6.0 - 15.0) + 10.0),
+        _ => t * t * t * t * (35.0 + t * (-84.0 + t * (70.0 - 20.0 * t))),
+    }
+}
+
+/// `floor(x)` as an integer, written so that it vectorises on plain SSE2 (where
+/// `f32::floor` is a library call). Exact for `|x| < 2^31`; WGSL uses `i32(floor(x))`.
+#[inline(always)]
+pub fn floor_i(x: f32) -> i32 {
+    let i = x as i32;
+    i - ((i as f32 > x) as i32)
+}
+
+/// `a + t (b - a)`, the interpolation every kernel uses (not WGSL's `mix`, whose
+/// formula differs in rounding).
+#[inline(always)]
+pub fn lerp(a: f32, b: f32, t: f32) -> f32 {
+    a + t * (b - a)
+}
+
+/// `x` clamped to `[0, 1]`, with NaN going to 0 (`f32::clamp` would keep the NaN).
+#[inline(always)]
+#[allow(clippy::manual_clamp)]
+pub fn clamp01(x: f32) -> f32 {
+    x.max(0.0).min(1.0)
+}
+
+/// Wraps a lattice coordinate into `[0, period)`; `period <= 0` means no wrapping.
+#[inline(always)]
+pub fn wrap(i: i32, period: i32) -> i32 {
+    if period <= 0 {
+        return i;
+    }
+    let r = i % period;
+    if r < 0 {
+        r + period
+    } else {
+        r
+    }
+}

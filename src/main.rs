@@ -1,0 +1,254 @@
+//! The `patina` command line: bake, check, sample, list nodes.
+//!
+//! Exit codes scripts can trust: 0 success, 1 an invalid graph or an I/O error (one clear
+//! message on stderr), 2 bad usage (clap's own code).
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand, ValueEnum};
+use patina::bake::{self, BitDepth, Channel};
+use patina::compile::{self, Program, Severity};
+use patina::node::ParamKind;
+use patina::value::Batch;
+use patina::{file, nodes};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "patina", version, about = "Procedural texture graphs: bake, check and inspect them.")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Bake a graph to PNG.
+    Bake(BakeArgs),
+    /// Validate a graph file and print its diagnostics; exit 0 only when it is valid.
+    Check {
+        /// The graph file (.ron).
+        graph: PathBuf,
+    },
+    /// Print the values of a node's outputs at one point (for debugging a graph).
+    Sample {
+        /// The graph file (.ron).
+        graph: PathBuf,
+        /// The point `x,y,z` (uv is taken as `x,y`, the normal as `0,0,1`).
+        #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+        at: [f32; 3],
+        /// The node to sample; the output node if omitted.
+        #[arg(long)]
+        node: Option<String>,
+    },
+    /// List the node library with parameters, ports and docs.
+    Nodes {
+        /// Show only this node type.
+        id: Option<String>,
+    },
+}
+
+#[derive(clap::Args)]
+struct BakeArgs {
+    /// The graph file (.ron).
+    graph: PathBuf,
+    /// The PNG to write (with `--channel all`, one file per channel beside it: OUT_height.png, ...).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Square size in pixels (default 1024).
+    #[arg(long, conflicts_with_all = ["width", "height"])]
+    size: Option<u64>,
+    /// Width in pixels (with --height).
+    #[arg(long, requires = "height")]
+    width: Option<u64>,
+    /// Height in pixels (with --width).
+    #[arg(long, requires = "width")]
+    height: Option<u64>,
+    /// Which material channel to write.
+    #[arg(long, value_enum, default_value_t = ChannelArg::BaseColor)]
+    channel: ChannelArg,
+    /// Bits per component.
+    #[arg(long, default_value = "8", value_parser = parse_bits)]
+    bits: u8,
+    /// Added to every node's seed: the same graph with another pattern.
+    #[arg(long, default_value_t = 0)]
+    seed: u32,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+#[value(rename_all = "snake_case")]
+enum ChannelArg {
+    BaseColor,
+    Height,
+    Normal,
+    Roughness,
+    Metallic,
+    Alpha,
+    All,
+}
+
+fn parse_bits(s: &str) -> Result<u8, String> {
+    match s {
+        "8" => Ok(8),
+        "16" => Ok(16),
+        _ => Err(format!("`{s}` bits: PNGs here are 8 or 16 bits per component")),
+    }
+}
+
+fn parse_point(s: &str) -> Result<[f32; 3], String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if parts.len() != 3 {
+        return Err(format!("expected x,y,z, found `{s}`"));
+    }
+    let mut p = [0.0; 3];
+    for (o, t) in p.iter_mut().zip(parts) {
+        *o = t.trim().parse::<f32>().map_err(|e| format!("`{t}`: {e}"))?;
+        if !o.is_finite() {
+            return Err(format!("`{t}` is not a finite number"));
+        }
+    }
+    Ok(p)
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<ExitCode> {
+    match cli.command {
+        Command::Bake(args) => bake_command(args).map(|()| ExitCode::SUCCESS),
+        Command::Check { graph } => check_command(&graph),
+        Command::Sample { graph, at, node } => sample_command(&graph, at, node.as_deref()).map(|()| ExitCode::SUCCESS),
+        Command::Nodes { id } => nodes_command(id.as_deref()).map(|()| ExitCode::SUCCESS),
+    }
+}
+
+/// Loads and compiles a graph, turning diagnostics into one error message.
+fn load_program(path: &Path) -> Result<Program> {
+    let graph = file::load(path)?;
+    match compile::compile(&graph) {
+        Ok(p) => {
+            for w in &p.warnings {
+                eprintln!("{}: {w}", path.display());
+            }
+            Ok(p)
+        }
+        Err(diags) => {
+            let text: Vec<String> = diags.iter().map(|d| format!("{}: {d}", path.display())).collect();
+            bail!("{} is not a valid graph:\n{}", path.display(), text.join("\n"))
+        }
+    }
+}
+
+fn bake_command(args: BakeArgs) -> Result<()> {
+    let (width, height) = match (args.size, args.width, args.height) {
+        (Some(s), _, _) => (s, s),
+        (None, Some(w), Some(h)) => (w, h),
+        _ => (1024, 1024),
+    };
+    let channels: Vec<Channel> = match args.channel {
+        ChannelArg::All => Channel::ALL.to_vec(),
+        ChannelArg::BaseColor => vec![Channel::BaseColor],
+        ChannelArg::Height => vec![Channel::Height],
+        ChannelArg::Normal => vec![Channel::Normal],
+        ChannelArg::Roughness => vec![Channel::Roughness],
+        ChannelArg::Metallic => vec![Channel::Metallic],
+        ChannelArg::Alpha => vec![Channel::Alpha],
+    };
+    let bits = if args.bits == 16 { BitDepth::Sixteen } else { BitDepth::Eight };
+    bake::check_size(width, height, &channels, bits)?;
+    let mut program = load_program(&args.graph)?;
+    program.seed_offset = args.seed;
+
+    let bar = indicatif::ProgressBar::new(height);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} rows ({eta})")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    bar.set_message(format!("baking {}", args.graph.display()));
+    let images =
+        bake::bake(&program, width as u32, height as u32, &channels, &|done, _| bar.set_position(done), &|| false)?;
+    bar.finish_and_clear();
+
+    for image in &images {
+        let path =
+            if channels.len() > 1 { bake::channel_path(&args.output, image.channel) } else { args.output.clone() };
+        bake::write_png(image, bits, &path)?;
+        eprintln!("wrote {} ({} x {}, {}, {}-bit)", path.display(), width, height, image.channel.name(), args.bits);
+    }
+    Ok(())
+}
+
+fn check_command(path: &Path) -> Result<ExitCode> {
+    let graph = file::load(path)?;
+    let diags = compile::validate(&graph);
+    for d in &diags {
+        println!("{}: {d}", path.display());
+    }
+    let errors = diags.iter().filter(|d| d.severity == Severity::Error).count();
+    if errors > 0 {
+        eprintln!("{}: {errors} error(s)", path.display());
+        return Ok(ExitCode::from(1));
+    }
+    println!("{}: ok ({} nodes, {} warning(s))", path.display(), graph.nodes.len(), diags.len());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn sample_command(path: &Path, at: [f32; 3], node: Option<&str>) -> Result<()> {
+    let program = load_program(path)?;
+    let index = match node {
+        None => program.output,
+        Some(id) => *program.index.get(id).with_context(|| format!("{} has no node `{id}`", path.display()))?,
+    };
+    let compiled = &program.nodes[index];
+    let batch = Batch::points(vec![at[0]], vec![at[1]], vec![at[2]]);
+    let values = program.eval_node(index, &batch);
+    for (def, value) in compiled.def.outputs.iter().zip(&values) {
+        let lane: Vec<String> = value.lane(0).iter().map(|v| format!("{v}")).collect();
+        println!("{}.{} ({}) = [{}]", compiled.id, def.name, value.ty().name(), lane.join(", "));
+    }
+    Ok(())
+}
+
+fn nodes_command(only: Option<&str>) -> Result<()> {
+    if let Some(id) = only {
+        if nodes::find(id).is_none() {
+            bail!("no node type `{id}` (run `patina nodes` for the list)");
+        }
+    }
+    for def in nodes::REGISTRY.iter().filter(|d| only.is_none_or(|id| d.id == id)) {
+        println!("{} ({}, {})\n    {}", def.id, def.label, def.category, def.doc);
+        for p in def.params {
+            let kind = match &p.kind {
+                ParamKind::Float { default, min, max } => format!("float {default} in [{min}, {max}]"),
+                ParamKind::Int { default, min, max } => format!("int {default} in [{min}, {max}]"),
+                ParamKind::Bool { default } => format!("bool {default}"),
+                ParamKind::Enum { default, options } => format!("\"{default}\" of {}", options.join("|")),
+                ParamKind::Color { default } => format!("colour {default:?}"),
+                ParamKind::Vec3 { default, min, max } => format!("vec3 {default:?} in [{min}, {max}]"),
+                ParamKind::Ramp { default } => format!("ramp of {} stops", default.len()),
+            };
+            println!("    param  {}: {kind}. {}", p.name, p.doc);
+        }
+        for i in def.inputs {
+            let ty = match i.ty {
+                patina::node::InputType::Fixed(t) => t.name(),
+                patina::node::InputType::Any => "any",
+            };
+            let field = if i.sampling == patina::node::Sampling::Field { ", field" } else { "" };
+            println!("    input  {} ({ty}{field}): {}", i.name, i.doc);
+        }
+        for o in def.outputs {
+            println!("    output {}: {}", o.name, o.doc);
+        }
+        println!();
+    }
+    Ok(())
+}

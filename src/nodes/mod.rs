@@ -1,0 +1,78 @@
+//! The node library. One file per node or node family; each declares its `static`
+//! [`NodeDef`]s (parameters, ports, docs, CPU kernel). [`REGISTRY`] lists them all: adding
+//! a node is its file plus one line there, and the registry-wide tests cover it.
+
+use crate::node::NodeDef;
+
+pub mod adjust;
+pub mod blend;
+pub mod channels;
+pub mod checker;
+pub mod color_ramp;
+pub mod constant;
+pub mod fractal;
+pub mod gradient_noise;
+pub mod inputs;
+pub mod marble;
+pub mod math;
+pub mod normal;
+pub mod output;
+pub mod perlin_2002;
+pub mod rings;
+pub mod transform;
+pub mod value_noise;
+pub mod voronoi;
+pub mod warp;
+pub mod wood;
+
+/// Every node type, in menu order.
+pub static REGISTRY: &[&NodeDef] = &[
+    &constant::VALUE,
+    &constant::COLOR,
+    &constant::VECTOR,
+    &inputs::POSITION,
+    &inputs::UV,
+    &inputs::NORMAL,
+    &transform::TRANSFORM,
+    &warp::WARP,
+    &checker::CHECKER,
+    &rings::RINGS,
+    &gradient_noise::GRADIENT_NOISE_2D,
+    &gradient_noise::GRADIENT_NOISE_3D,
+    &perlin_2002::PERLIN_2002,
+    &value_noise::VALUE_NOISE,
+    &fractal::FBM,
+    &fractal::TURBULENCE,
+    &fractal::RIDGED,
+    &voronoi::VORONOI,
+    &wood::WOOD,
+    &marble::MARBLE,
+    &color_ramp::COLOR_RAMP,
+    &math::MATH,
+    &math::CLAMP,
+    &math::REMAP,
+    &math::SMOOTHSTEP,
+    &math::MIX,
+    &blend::BLEND,
+    &adjust::INVERT,
+    &adjust::LEVELS,
+    &channels::SPLIT,
+    &channels::COMBINE,
+    &normal::NORMAL_FROM_HEIGHT,
+    &output::OUTPUT,
+];
+
+/// The node type with stable id `id`.
+pub fn find(id: &str) -> Option<&'static NodeDef> {
+    REGISTRY.iter().copied().find(|d| d.id == id)
+}
+
+/// Writes `a + t (b - a)` per lane into colour output `out` (shared by wood and marble).
+pub(crate) fn mix_colors(call: &mut crate::eval::Eval<'_>, out: usize, a: [f32; 4], b: [f32; 4], t: &[f32]) {
+    let o = call.out(out);
+    for c in 0..4 {
+        for (x, t) in o.channel_mut(c).iter_mut().zip(t) {
+            *x = crate::kernels::lerp(a[c], b[c], *t);
+        }
+    }
+}
