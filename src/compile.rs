@@ -221,7 +221,8 @@ pub fn compile(graph: &Graph) -> Result<Program, Vec<Diagnostic>> {
                         diags.push(err(
                             id,
                             format!(
-                                "input `{port}` is wired to `{source}`, but `{}` has no output `{o}` (it has: {})",
+                                "input `{port}` is wired to `{source}`, but node `{}` ({}) has no output `{o}` (it has: {})",
+                                source.node,
                                 src_def.id,
                                 known.join(", ")
                             ),

@@ -45,13 +45,14 @@ pub enum LoadError {
 }
 
 #[derive(Deserialize)]
+#[serde(rename = "Graph")]
 struct VersionOnly {
     version: u32,
 }
 
 /// The on-disk shape of version 1: the graph's sections after the version.
 #[derive(Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(rename = "Graph", deny_unknown_fields)]
 struct FileV1 {
     version: u32,
     nodes: BTreeMap<NodeId, Node>,

@@ -1,0 +1,122 @@
+//! The command line as scripts use it: outputs, exit codes and messages.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn patina(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_patina"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the binary runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("patina-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The exit code is `code` and stderr mentions each of `needles`.
+fn check_exit(out: &Output, code: i32, needles: &[&str]) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(code), "stderr: {stderr}");
+    for n in needles {
+        assert!(stderr.contains(n), "stderr lacks `{n}`: {stderr}");
+    }
+    assert!(!stderr.contains("panicked") && !stderr.contains("RUST_BACKTRACE"), "{stderr}");
+}
+
+fn png_info(path: &Path) -> (u32, u32, image::ColorType) {
+    let img = image::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    (img.width(), img.height(), img.color())
+}
+
+#[test]
+fn bake_writes_a_png_of_the_requested_size_and_depth() {
+    let dir = scratch("bake");
+    let out = dir.join("wood.png");
+    let o = out.to_str().unwrap();
+    check_exit(&patina(&["bake", "graphs/wood.ron", "-o", o, "--width", "40", "--height", "24"]), 0, &["wrote"]);
+    assert_eq!(png_info(&out), (40, 24, image::ColorType::Rgb8));
+    check_exit(
+        &patina(&["bake", "graphs/wood.ron", "-o", o, "--size", "16", "--bits", "16", "--channel", "height"]),
+        0,
+        &[],
+    );
+    assert_eq!(png_info(&out), (16, 16, image::ColorType::L16));
+}
+
+#[test]
+fn channel_all_writes_one_png_per_channel_beside_the_output() {
+    let dir = scratch("all");
+    let out = dir.join("m.png");
+    check_exit(
+        &patina(&["bake", "graphs/marble.ron", "-o", out.to_str().unwrap(), "--size", "8", "--channel", "all"]),
+        0,
+        &[],
+    );
+    for c in ["base_color", "height", "normal", "roughness", "metallic", "alpha"] {
+        assert!(dir.join(format!("m_{c}.png")).exists(), "missing m_{c}.png");
+    }
+}
+
+#[test]
+fn bakes_are_deterministic_and_the_seed_changes_them() {
+    let dir = scratch("det");
+    let bake = |name: &str, seed: &str| {
+        let p = dir.join(name);
+        check_exit(
+            &patina(&["bake", "graphs/fbm.ron", "-o", p.to_str().unwrap(), "--size", "32", "--seed", seed]),
+            0,
+            &[],
+        );
+        std::fs::read(p).unwrap()
+    };
+    assert_eq!(bake("a.png", "0"), bake("b.png", "0"));
+    assert_ne!(bake("a.png", "0"), bake("c.png", "5"));
+}
+
+#[test]
+fn errors_exit_1_with_a_clear_message_and_usage_errors_exit_2() {
+    let dir = scratch("err");
+    let o = dir.join("x.png");
+    let o = o.to_str().unwrap();
+    check_exit(&patina(&["bake", "tests/broken/cycle.ron", "-o", o]), 1, &["node `a`", "cycle"]);
+    check_exit(&patina(&["bake", "tests/broken/syntax.ron", "-o", o]), 1, &["syntax.ron:6:"]);
+    check_exit(&patina(&["bake", "no/such/graph.ron", "-o", o]), 1, &["cannot read no/such/graph.ron"]);
+    check_exit(&patina(&["bake", "graphs/wood.ron", "-o", o, "--size", "100000"]), 1, &["100000 x 100000", "GiB"]);
+    check_exit(&patina(&["bake", "graphs/wood.ron", "-o", o, "--size", "0"]), 1, &["at least 1"]);
+    check_exit(&patina(&["bake", "graphs/wood.ron", "-o", "/no/such/dir/x.png", "--size", "4"]), 1, &["cannot write"]);
+    check_exit(&patina(&["bake", "graphs/wood.ron", "-o", o, "--bits", "12"]), 2, &["8 or 16"]);
+    check_exit(&patina(&["bake", "graphs/wood.ron"]), 2, &["--output"]);
+    check_exit(&patina(&["frobnicate"]), 2, &[]);
+    assert!(!Path::new(o).exists(), "a failed bake must not leave an output");
+}
+
+#[test]
+fn check_sample_and_nodes_commands() {
+    let ok = patina(&["check", "graphs/voronoi.ron"]);
+    assert_eq!(ok.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&ok.stdout).contains("ok"));
+    let bad = patina(&["check", "tests/broken/type_mismatch.ron"]);
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stdout).contains("takes a scalar"));
+
+    let s = patina(&["sample", "graphs/checker.ron", "--at", "-0.05,0.01,0", "--node", "checker"]);
+    assert_eq!(s.status.code(), Some(0), "{}", String::from_utf8_lossy(&s.stderr));
+    let text = String::from_utf8_lossy(&s.stdout);
+    assert!(text.contains("checker.mask (scalar) = [1]"), "{text}");
+    check_exit(&patina(&["sample", "graphs/checker.ron", "--at", "1,2", "--node", "checker"]), 2, &["x,y,z"]);
+    check_exit(&patina(&["sample", "graphs/checker.ron", "--at", "1,2,3", "--node", "nope"]), 1, &["no node `nope`"]);
+
+    let list = String::from_utf8_lossy(&patina(&["nodes"]).stdout).into_owned();
+    for def in patina::nodes::REGISTRY {
+        assert!(list.contains(&format!("{} (", def.id)), "`patina nodes` lacks {}", def.id);
+    }
+    check_exit(&patina(&["nodes", "nope"]), 1, &["no node type `nope`"]);
+    for cmd in ["bake", "check", "sample", "nodes"] {
+        assert_eq!(patina(&[cmd, "--help"]).status.code(), Some(0), "{cmd} --help");
+    }
+}

@@ -1,0 +1,168 @@
+//! Sweeps over the whole node registry: adding a node adds no test code here.
+
+mod common;
+
+use common::Rng;
+use patina::compile::{compile, resolve_param};
+use patina::graph::{Graph, Node, ParamValue, Source};
+use patina::node::{InputDefault, InputType, NodeDef, OutputType, ParamKind};
+use patina::nodes::REGISTRY;
+use patina::value::ValueType;
+use std::collections::BTreeSet;
+
+#[test]
+fn declarations_are_complete_and_consistent() {
+    let mut ids = BTreeSet::new();
+    for def in REGISTRY {
+        assert!(ids.insert(def.id), "duplicate node id {}", def.id);
+        assert!(patina::graph::is_valid_id(def.id), "{}: id", def.id);
+        assert!(!def.doc.is_empty() && !def.label.is_empty(), "{}: needs a label and a doc", def.id);
+        assert!(!def.outputs.is_empty(), "{}: a node needs an output", def.id);
+        let mut names = BTreeSet::new();
+        for p in def.params {
+            assert!(names.insert(p.name), "{}: duplicate parameter {}", def.id, p.name);
+            assert!(!p.doc.is_empty(), "{}.{}: needs a doc", def.id, p.name);
+            resolve_param(&p.kind, None).unwrap_or_else(|e| panic!("{}.{}: bad default: {e}", def.id, p.name));
+            match p.kind {
+                ParamKind::Float { default, min, max } => {
+                    assert!(min <= default && default <= max, "{}.{}", def.id, p.name)
+                }
+                ParamKind::Int { default, min, max } => {
+                    assert!(min <= default && default <= max, "{}.{}", def.id, p.name)
+                }
+                _ => {}
+            }
+        }
+        let mut ports = BTreeSet::new();
+        for i in def.inputs {
+            assert!(ports.insert(i.name), "{}: duplicate input {}", def.id, i.name);
+            if let InputDefault::Param(name) = i.default {
+                assert!(def.param(name).is_some(), "{}.{}: defaults to missing parameter {name}", def.id, i.name);
+            }
+        }
+        let mut outs = BTreeSet::new();
+        for o in def.outputs {
+            assert!(outs.insert(o.name), "{}: duplicate output {}", def.id, o.name);
+            if let OutputType::Widest(names) = o.ty {
+                for n in names {
+                    let input = def.inputs.iter().find(|i| i.name == *n);
+                    assert!(
+                        input.is_some_and(|i| i.ty == InputType::Any),
+                        "{}.{}: widest of non-generic {n}",
+                        def.id,
+                        o.name
+                    );
+                }
+            }
+        }
+    }
+    assert!(patina::nodes::find("output").is_some());
+}
+
+/// A random value for a parameter, within its declared range (huge ranges narrowed so
+/// that the values stay meaningful for a texture).
+fn random_param(kind: &ParamKind, rng: &mut Rng) -> ParamValue {
+    let narrow = |min: f32, max: f32| (min.max(-20.0), max.min(40.0));
+    match *kind {
+        ParamKind::Float { min, max, .. } => {
+            let (lo, hi) = narrow(min, max);
+            ParamValue::Float(rng.range(lo, hi) as f64)
+        }
+        ParamKind::Int { min, max, .. } => {
+            let (lo, hi) = (min.max(-20), max.min(12));
+            ParamValue::Int((lo as f32 + rng.next_f32() * (hi - lo + 1) as f32).floor().min(hi as f32) as i64)
+        }
+        ParamKind::Bool { .. } => ParamValue::Bool(rng.next_f32() < 0.5),
+        ParamKind::Enum { options, .. } => {
+            ParamValue::Text(options[(rng.next_f32() * options.len() as f32) as usize % options.len()].into())
+        }
+        ParamKind::Color { .. } => {
+            ParamValue::numbers(&[rng.next_f32(), rng.next_f32(), rng.next_f32(), rng.next_f32()])
+        }
+        ParamKind::Vec3 { min, max, .. } => {
+            let (lo, hi) = narrow(min, max);
+            ParamValue::numbers(&[rng.range(lo, hi), rng.range(lo, hi), rng.range(lo, hi)])
+        }
+        ParamKind::Ramp { .. } => ParamValue::List(
+            (0..1 + (rng.next_f32() * 5.0) as usize)
+                .map(|_| {
+                    let c = [rng.next_f32(), rng.next_f32(), rng.next_f32(), 1.0];
+                    ParamValue::List(vec![ParamValue::Float(rng.next_f32() as f64), ParamValue::numbers(&c)])
+                })
+                .collect(),
+        ),
+    }
+}
+
+/// Feeds for each input type: a noise for scalars, a position for vectors, a coloured
+/// Voronoi for colours.
+fn feed_for(ty: InputType) -> Source {
+    match ty {
+        InputType::Fixed(ValueType::Scalar) | InputType::Any => Source::node("feed_scalar"),
+        InputType::Fixed(ValueType::Vec3) => Source::port("feed_vec3", "point"),
+        InputType::Fixed(ValueType::Color) => Source::port("feed_color", "color"),
+    }
+}
+
+fn graph_for(def: &NodeDef, params: Vec<(String, ParamValue)>, wired: bool) -> Graph {
+    let mut g = Graph::default();
+    let node = |kind: &str| Node { kind: kind.into(), ..Node::default() };
+    g.nodes.insert("feed_scalar".into(), node("gradient_noise_3d"));
+    g.nodes.insert("feed_vec3".into(), node("position"));
+    g.nodes.insert("feed_color".into(), node("voronoi"));
+    let inputs = if wired {
+        def.inputs.iter().map(|i| (i.name.to_string(), feed_for(i.ty))).collect()
+    } else {
+        Default::default()
+    };
+    g.nodes.insert("n".into(), Node { kind: def.id.into(), params: params.into_iter().collect(), inputs });
+    if def.id != "output" {
+        g.nodes.insert("out".into(), node("output"));
+    }
+    g
+}
+
+/// Every output of node `n` is finite at a spread of points.
+fn check_finite_outputs(def: &NodeDef, graph: &Graph, what: &str) {
+    let p = compile(graph).unwrap_or_else(|d| panic!("{} ({what}): {d:?}", def.id));
+    let points = Rng(99).points(300, -3.0, 3.0);
+    let outs = p.eval_node(p.index["n"], &common::batch(&points));
+    assert_eq!(outs.len(), def.outputs.len());
+    for (o, v) in def.outputs.iter().zip(&outs) {
+        for c in 0..v.ty().channels() {
+            if let Some(x) = v.channel(c).iter().find(|x| !x.is_finite()) {
+                panic!("{}.{} ({what}): non-finite value {x}", def.id, o.name);
+            }
+        }
+    }
+}
+
+#[test]
+fn every_node_evaluates_with_defaults_and_unconnected_inputs() {
+    for def in REGISTRY {
+        check_finite_outputs(def, &graph_for(def, vec![], false), "defaults");
+    }
+}
+
+#[test]
+fn every_node_evaluates_with_random_parameters_and_wired_inputs() {
+    let mut rng = Rng(2024);
+    for def in REGISTRY {
+        for round in 0..12 {
+            let params = def.params.iter().map(|p| (p.name.to_string(), random_param(&p.kind, &mut rng))).collect();
+            check_finite_outputs(def, &graph_for(def, params, round % 2 == 0), &format!("random round {round}"));
+        }
+    }
+}
+
+#[test]
+fn every_node_round_trips_through_a_file_with_all_parameters_written() {
+    for def in REGISTRY {
+        let mut rng = Rng(def.id.len() as u64);
+        let params = def.params.iter().map(|p| (p.name.to_string(), random_param(&p.kind, &mut rng))).collect();
+        let g = graph_for(def, params, true);
+        let again = patina::file::from_str(&patina::file::to_string(&g), def.id).unwrap();
+        assert_eq!(g, again, "{}", def.id);
+        compile(&again).unwrap_or_else(|d| panic!("{}: {d:?}", def.id));
+    }
+}
