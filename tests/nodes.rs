@@ -1,5 +1,9 @@
 //! Properties of the node kernels that the lecture and the references state.
 
+// 3.14 is the reference implementation's published test input, not an approximation of pi.
+#![allow(clippy::approx_constant)]
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use common::{eval_single, f, i, t, Rng};
