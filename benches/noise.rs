@@ -1,1 +1,223 @@
-fn main() {}
+//! Patina's CPU evaluator against the noise crates users would otherwise pick, on the same
+//! work, side by side in one run: `cargo bench` (set `PATINA_BENCH_SIZE` for a smaller image).
+//!
+//! Each case fills a SIZE x SIZE image with the noise at 4 cells across (8 octaves for
+//! fBm), once on one thread and once on all threads, and reports the best of 3 runs in
+//! Msamples/s, plus Patina's speed as a ratio of each competitor's.
+//! Patina runs through its real path: a compiled graph baked by `patina::bake`.
+
+use fastnoise_lite::{CellularDistanceFunction, CellularReturnType, FastNoiseLite, FractalType, NoiseType};
+use noise::{Fbm, MultiFractal, NoiseFn, Perlin, Worley};
+use patina::bake::{bake, Channel};
+use patina::compile::{compile, Program};
+use rayon::prelude::*;
+use std::time::Instant;
+
+const CELLS: f32 = 4.0;
+
+fn patina_program(node: &str) -> Program {
+    let text = format!(r#"(version: 1, nodes: {{ "n": {node}, "out": (type: "output", inputs: {{"height": "n"}}) }})"#);
+    compile(&patina::file::from_str(&text, "bench").expect("bench graph parses")).expect("bench graph is valid")
+}
+
+/// Fills a size x size image row by row with `f(x, y)` in pixel units, on the current pool.
+fn fill(size: usize, f: impl Fn(usize, usize) -> f32 + Sync) -> Vec<f32> {
+    let mut out = vec![0.0f32; size * size];
+    out.par_chunks_mut(size).enumerate().for_each(|(y, row)| {
+        for (x, o) in row.iter_mut().enumerate() {
+            *o = f(x, y);
+        }
+    });
+    out
+}
+
+/// Best-of-3 seconds of `work` on a pool of `threads` threads.
+fn time(threads: usize, work: &(dyn Fn() -> f32 + Sync)) -> f64 {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("thread pool");
+    pool.install(|| {
+        let mut best = f64::MAX;
+        for _ in 0..3 {
+            let t = Instant::now();
+            std::hint::black_box(work());
+            best = best.min(t.elapsed().as_secs_f64());
+        }
+        best
+    })
+}
+
+struct Case {
+    name: &'static str,
+    runs: Vec<(&'static str, Box<dyn Fn() -> f32 + Sync>)>,
+}
+
+fn main() {
+    let size: usize = std::env::var("PATINA_BENCH_SIZE").ok().and_then(|s| s.parse().ok()).unwrap_or(2048);
+    let all = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let scale = CELLS / size as f32;
+    let bake_height = move |p: Program| {
+        move || {
+            let images = bake(&p, size as u32, size as u32, &[Channel::Height], &|_, _| {}, &|| false).unwrap();
+            images[0].data[size * size / 2]
+        }
+    };
+
+    let fbm_noise = Fbm::<Perlin>::new(1).set_octaves(8);
+    let perlin_noise = Perlin::new(1);
+    let fnl = |noise: NoiseType, fractal: Option<FractalType>| {
+        let mut n = FastNoiseLite::with_seed(1);
+        n.set_noise_type(Some(noise));
+        n.set_frequency(Some(scale));
+        n.set_fractal_type(fractal);
+        n.set_fractal_octaves(Some(8));
+        n.set_cellular_return_type(Some(CellularReturnType::Distance));
+        n.set_cellular_distance_function(Some(CellularDistanceFunction::Euclidean));
+        n
+    };
+    let fnl_fbm = fnl(NoiseType::Perlin, Some(FractalType::FBm));
+    let fnl_perlin = fnl(NoiseType::Perlin, None);
+    let fnl_cell = fnl(NoiseType::Cellular, None);
+    let s = size;
+
+    let cases = vec![
+        Case {
+            name: "fBm-8 Perlin 3D",
+            runs: vec![
+                (
+                    "patina",
+                    Box::new(bake_height(patina_program(
+                        r#"(type: "fbm", params: {"octaves": 8, "wavelength": 0.25, "amplitude": 0.5, "basis": "gradient_3d"})"#,
+                    ))),
+                ),
+                (
+                    "noise",
+                    Box::new(move || {
+                        fill(s, |x, y| {
+                            fbm_noise.get([(x as f32 * scale) as f64, (y as f32 * scale) as f64, 0.5]) as f32
+                        })[s]
+                    }),
+                ),
+                ("fastnoise-lite", Box::new(move || fill(s, |x, y| fnl_fbm.get_noise_3d(x as f32, y as f32, 0.5))[s])),
+                (
+                    "simdnoise",
+                    Box::new(move || {
+                        let rows: Vec<Vec<f32>> = (0..s)
+                            .into_par_iter()
+                            .step_by(64)
+                            .map(|y| {
+                                simdnoise::NoiseBuilder::fbm_3d_offset(0.0, s, y as f32, 64.min(s - y), 0.5, 1)
+                                    .with_freq(scale)
+                                    .with_octaves(8)
+                                    .generate()
+                                    .0
+                            })
+                            .collect();
+                        rows[0][0]
+                    }),
+                ),
+            ],
+        },
+        Case {
+            name: "Perlin 3D",
+            runs: vec![
+                (
+                    "patina",
+                    Box::new(bake_height(patina_program(r#"(type: "gradient_noise_3d", params: {"frequency": 4.0})"#))),
+                ),
+                (
+                    "noise",
+                    Box::new(move || {
+                        fill(s, |x, y| {
+                            perlin_noise.get([(x as f32 * scale) as f64, (y as f32 * scale) as f64, 0.5]) as f32
+                        })[s]
+                    }),
+                ),
+                (
+                    "fastnoise-lite",
+                    Box::new(move || fill(s, |x, y| fnl_perlin.get_noise_3d(x as f32, y as f32, 0.5))[s]),
+                ),
+                (
+                    "simdnoise",
+                    Box::new(move || {
+                        let rows: Vec<Vec<f32>> = (0..s)
+                            .into_par_iter()
+                            .step_by(64)
+                            .map(|y| {
+                                simdnoise::NoiseBuilder::gradient_3d_offset(0.0, s, y as f32, 64.min(s - y), 0.5, 1)
+                                    .with_freq(scale)
+                                    .generate()
+                                    .0
+                            })
+                            .collect();
+                        rows[0][0]
+                    }),
+                ),
+            ],
+        },
+        Case {
+            name: "Voronoi F1 2D",
+            runs: vec![
+                (
+                    "patina",
+                    Box::new(bake_height(patina_program(
+                        r#"(type: "voronoi", params: {"scale": 4.0, "feature": "f1", "dimensions": "2d"})"#,
+                    ))),
+                ),
+                (
+                    "noise",
+                    Box::new(move || {
+                        // `Worley` holds an `Rc`, so each row gets its own (cheap to build).
+                        let mut out = vec![0.0f32; s * s];
+                        out.par_chunks_mut(s).enumerate().for_each(|(y, row)| {
+                            let w = Worley::new(1);
+                            for (x, o) in row.iter_mut().enumerate() {
+                                *o = w.get([(x as f32 * scale) as f64, (y as f32 * scale) as f64]) as f32;
+                            }
+                        });
+                        out[s]
+                    }),
+                ),
+                ("fastnoise-lite", Box::new(move || fill(s, |x, y| fnl_cell.get_noise_2d(x as f32, y as f32))[s])),
+                (
+                    "simdnoise",
+                    Box::new(move || {
+                        let rows: Vec<Vec<f32>> = (0..s)
+                            .into_par_iter()
+                            .step_by(64)
+                            .map(|y| {
+                                simdnoise::NoiseBuilder::cellular_2d_offset(0.0, s, y as f32, 64.min(s - y))
+                                    .with_freq(scale)
+                                    .with_return_type(simdnoise::CellReturnType::Distance)
+                                    .generate()
+                                    .0
+                            })
+                            .collect();
+                        rows[0][0]
+                    }),
+                ),
+            ],
+        },
+    ];
+
+    println!("{size} x {size} samples, best of 3; Msamples/s (ratio = patina / that crate); {all} threads available\n");
+    for case in &cases {
+        println!("{}", case.name);
+        println!(
+            "  {:<16} {:>12} {:>12} {:>11} {:>11}",
+            "crate",
+            "1 thread",
+            format!("{all} threads"),
+            "ratio 1t",
+            format!("ratio {all}t")
+        );
+        let mut patina = (0.0, 0.0);
+        for (k, (who, run)) in case.runs.iter().enumerate() {
+            let one = (size * size) as f64 / time(1, run.as_ref()) / 1e6;
+            let many = (size * size) as f64 / time(all, run.as_ref()) / 1e6;
+            if k == 0 {
+                patina = (one, many);
+            }
+            println!("  {who:<16} {one:>12.1} {many:>12.1} {:>10.2}x {:>10.2}x", patina.0 / one, patina.1 / many);
+        }
+        println!();
+    }
+}

@@ -204,7 +204,8 @@ pub fn bake(
     Ok(images)
 }
 
-/// One band of rows, each channel's values interleaved.
+/// One band of rows, each channel's values interleaved. Batches run along rows (a row's
+/// `u` values are computed once), at most [`MAX_LANES`] pixels each.
 fn bake_rows(
     program: &Program,
     width: u32,
@@ -216,43 +217,38 @@ fn bake_rows(
     let mut out: Vec<Vec<f32>> = channels.iter().map(|c| Vec::with_capacity(pixels * c.components())).collect();
     let eps = 1.0 / width.max(height) as f32;
     let (fw, fh) = (width as f32, height as f32);
-    let first = rows.start as usize * width as usize;
     let strength = program.nodes[program.output].float("normal_strength").unwrap_or(0.0);
-    let mut start = 0;
-    while start < pixels {
-        let n = (pixels - start).min(MAX_LANES);
-        let (mut u, mut v) = (Vec::with_capacity(n), Vec::with_capacity(n));
-        for k in first + start..first + start + n {
-            let (x, y) = ((k % width as usize) as f32, (k / width as usize) as f32);
-            u.push((x + 0.5) / fw);
-            v.push((y + 0.5) / fh);
-        }
-        let batch = Batch::flat(u, v);
-        let material = program.eval_output(&batch);
-        for (c, buf) in channels.iter().zip(out.iter_mut()) {
-            match c {
-                Channel::BaseColor => {
-                    for i in 0..n {
-                        for ch in 0..3 {
-                            buf.push(srgb_encode(material[0].channel(ch)[i]));
+    let u_row: Vec<f32> = (0..width).map(|x| (x as f32 + 0.5) / fw).collect();
+    for y in rows {
+        let v = (y as f32 + 0.5) / fh;
+        for u in u_row.chunks(MAX_LANES) {
+            let n = u.len();
+            let batch = Batch::flat(u.to_vec(), vec![v; n]);
+            let material = program.eval_output(&batch);
+            for (c, buf) in channels.iter().zip(out.iter_mut()) {
+                match c {
+                    Channel::BaseColor => {
+                        let (r, g, b) = (material[0].channel(0), material[0].channel(1), material[0].channel(2));
+                        for i in 0..n {
+                            buf.extend_from_slice(&[srgb_encode(r[i]), srgb_encode(g[i]), srgb_encode(b[i])]);
                         }
                     }
-                }
-                Channel::Normal => {
-                    let (dx, dy) = slopes(&batch, eps, |b| program.eval_output(b)[1].channel(0).to_vec());
-                    for i in 0..n {
-                        let [nx, ny, nz] = normal_from_slopes(dx[i], dy[i], strength);
-                        // v grows down the image; OpenGL normal maps have +y up the image.
-                        buf.extend_from_slice(&[0.5 + 0.5 * nx, 0.5 - 0.5 * ny, 0.5 + 0.5 * nz]);
+                    Channel::Normal => {
+                        let (dx, dy) =
+                            slopes(&batch, eps, |b| program.eval_output(b).swap_remove(1).channel(0).to_vec());
+                        for i in 0..n {
+                            let [nx, ny, nz] = normal_from_slopes(dx[i], dy[i], strength);
+                            // v grows down the image; OpenGL normal maps have +y up the image.
+                            buf.extend_from_slice(&[0.5 + 0.5 * nx, 0.5 - 0.5 * ny, 0.5 + 0.5 * nz]);
+                        }
                     }
+                    Channel::Height => buf.extend_from_slice(material[1].channel(0)),
+                    Channel::Roughness => buf.extend_from_slice(material[2].channel(0)),
+                    Channel::Metallic => buf.extend_from_slice(material[3].channel(0)),
+                    Channel::Alpha => buf.extend_from_slice(material[4].channel(0)),
                 }
-                Channel::Height => buf.extend_from_slice(material[1].channel(0)),
-                Channel::Roughness => buf.extend_from_slice(material[2].channel(0)),
-                Channel::Metallic => buf.extend_from_slice(material[3].channel(0)),
-                Channel::Alpha => buf.extend_from_slice(material[4].channel(0)),
             }
         }
-        start += n;
     }
     out
 }

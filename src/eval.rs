@@ -42,10 +42,17 @@ impl Program {
             };
             inputs.push(value);
         }
-        let outputs = compiled.output_types.iter().map(|&t| Value::zeros(t, batch.len())).collect();
+        let outputs = vec![None; compiled.output_types.len()];
         let mut call = Eval { program: self, node: compiled, batch, inputs, outputs };
         (compiled.def.eval)(&mut call);
-        memo[node] = Some(call.outputs);
+        // A kernel that never touched an output leaves it zero.
+        let outputs = call
+            .outputs
+            .into_iter()
+            .zip(&compiled.output_types)
+            .map(|(v, &t)| v.unwrap_or_else(|| Value::zeros(t, batch.len())))
+            .collect();
+        memo[node] = Some(outputs);
     }
 }
 
@@ -55,7 +62,8 @@ pub struct Eval<'a> {
     node: &'a CompiledNode,
     batch: &'a Batch,
     inputs: Vec<Option<Value>>,
-    outputs: Vec<Value>,
+    /// Created on first write, so that kernels which `set_out` a whole value allocate once.
+    outputs: Vec<Option<Value>>,
 }
 
 impl<'a> Eval<'a> {
@@ -189,17 +197,18 @@ impl<'a> Eval<'a> {
 
     /// The type output `i` must be written as.
     pub fn output_type(&self, i: usize) -> ValueType {
-        self.outputs[i].ty()
+        self.node.output_types[i]
     }
 
-    /// Output `i` to write.
+    /// Output `i` to write (zero until written).
     pub fn out(&mut self, i: usize) -> &mut Value {
-        &mut self.outputs[i]
+        let (ty, len) = (self.node.output_types[i], self.batch.len());
+        self.outputs[i].get_or_insert_with(|| Value::zeros(ty, len))
     }
 
     /// Replaces output `i` with `v` (which must have the output's type).
     pub fn set_out(&mut self, i: usize, v: Value) {
-        debug_assert_eq!(v.ty(), self.outputs[i].ty());
-        self.outputs[i] = v;
+        debug_assert_eq!(v.ty(), self.node.output_types[i]);
+        self.outputs[i] = Some(v);
     }
 }

@@ -1,7 +1,7 @@
 //! Gradient noise (Perlin 1985 / 2002) on a hashed lattice, 2D and 3D, any smoothing,
 //! optionally periodic. Zero at every lattice point; see the `bounded` tests for its range.
 
-use super::hash::{finalize, PRIME_X, PRIME_Y, PRIME_Z};
+use super::hash::{lattice, PRIME_X, PRIME_Y, PRIME_Z};
 use super::{floor_i, lerp, smooth, wrap, Smoothing};
 
 /// Settings shared by a batch of gradient-noise evaluations.
@@ -20,14 +20,18 @@ pub struct LatticeParams {
 pub fn grad3(h: u32, x: f32, y: f32, z: f32) -> f32 {
     let h = h & 15;
     let u = if h < 8 { x } else { y };
+    // `h & 13 == 12` is `h == 12 || h == 14`.
     let v = if h < 4 {
         y
-    } else if h == 12 || h == 14 {
+    } else if h & 13 == 12 {
         x
     } else {
         z
     };
-    (if h & 1 == 0 { u } else { -u }) + (if h & 2 == 0 { v } else { -v })
+    // Negation as a sign-bit flip: the same bits as `-u`, without a select.
+    let u = f32::from_bits(u.to_bits() ^ ((h & 1) << 31));
+    let v = f32::from_bits(v.to_bits() ^ ((h & 2) << 30));
+    u + v
 }
 
 /// 2D gradients: the 4 diagonals `(+-1, +-1)` and the 4 axes, picked by the low 3 bits.
@@ -71,14 +75,14 @@ fn gradient3_k(kind: u8, x: f32, y: f32, z: f32, seed: u32, period: i32) -> f32 
     let hy1 = (wrap(iy + 1, period) as u32).wrapping_mul(PRIME_Y);
     let hz0 = (wrap(iz, period) as u32).wrapping_mul(PRIME_Z) ^ seed;
     let hz1 = (wrap(iz + 1, period) as u32).wrapping_mul(PRIME_Z) ^ seed;
-    let n000 = grad3(finalize(hx0 ^ hy0 ^ hz0), fx, fy, fz);
-    let n100 = grad3(finalize(hx1 ^ hy0 ^ hz0), fx - 1.0, fy, fz);
-    let n010 = grad3(finalize(hx0 ^ hy1 ^ hz0), fx, fy - 1.0, fz);
-    let n110 = grad3(finalize(hx1 ^ hy1 ^ hz0), fx - 1.0, fy - 1.0, fz);
-    let n001 = grad3(finalize(hx0 ^ hy0 ^ hz1), fx, fy, fz - 1.0);
-    let n101 = grad3(finalize(hx1 ^ hy0 ^ hz1), fx - 1.0, fy, fz - 1.0);
-    let n011 = grad3(finalize(hx0 ^ hy1 ^ hz1), fx, fy - 1.0, fz - 1.0);
-    let n111 = grad3(finalize(hx1 ^ hy1 ^ hz1), fx - 1.0, fy - 1.0, fz - 1.0);
+    let n000 = grad3(lattice(hx0 ^ hy0 ^ hz0), fx, fy, fz);
+    let n100 = grad3(lattice(hx1 ^ hy0 ^ hz0), fx - 1.0, fy, fz);
+    let n010 = grad3(lattice(hx0 ^ hy1 ^ hz0), fx, fy - 1.0, fz);
+    let n110 = grad3(lattice(hx1 ^ hy1 ^ hz0), fx - 1.0, fy - 1.0, fz);
+    let n001 = grad3(lattice(hx0 ^ hy0 ^ hz1), fx, fy, fz - 1.0);
+    let n101 = grad3(lattice(hx1 ^ hy0 ^ hz1), fx - 1.0, fy, fz - 1.0);
+    let n011 = grad3(lattice(hx0 ^ hy1 ^ hz1), fx, fy - 1.0, fz - 1.0);
+    let n111 = grad3(lattice(hx1 ^ hy1 ^ hz1), fx - 1.0, fy - 1.0, fz - 1.0);
     let (u, v, w) = (smooth(kind, fx), smooth(kind, fy), smooth(kind, fz));
     let nx00 = lerp(n000, n100, u);
     let nx10 = lerp(n010, n110, u);
@@ -95,10 +99,10 @@ fn gradient2_k(kind: u8, x: f32, y: f32, seed: u32, period: i32) -> f32 {
     let hx1 = (wrap(ix + 1, period) as u32).wrapping_mul(PRIME_X) ^ seed;
     let hy0 = (wrap(iy, period) as u32).wrapping_mul(PRIME_Y);
     let hy1 = (wrap(iy + 1, period) as u32).wrapping_mul(PRIME_Y);
-    let n00 = grad2(finalize(hx0 ^ hy0), fx, fy);
-    let n10 = grad2(finalize(hx1 ^ hy0), fx - 1.0, fy);
-    let n01 = grad2(finalize(hx0 ^ hy1), fx, fy - 1.0);
-    let n11 = grad2(finalize(hx1 ^ hy1), fx - 1.0, fy - 1.0);
+    let n00 = grad2(lattice(hx0 ^ hy0), fx, fy);
+    let n10 = grad2(lattice(hx1 ^ hy0), fx - 1.0, fy);
+    let n01 = grad2(lattice(hx0 ^ hy1), fx, fy - 1.0);
+    let n11 = grad2(lattice(hx1 ^ hy1), fx - 1.0, fy - 1.0);
     let (u, v) = (smooth(kind, fx), smooth(kind, fy));
     lerp(lerp(n00, n10, u), lerp(n01, n11, u), v)
 }
@@ -134,9 +138,21 @@ macro_rules! batch_kernel {
             }
             #[cfg(target_arch = "x86_64")]
             {
+                #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw")]
+                unsafe fn avx512($($c: &[f32],)+ out: &mut [f32], p: &LatticeParams) {
+                    dispatch($($c,)+ out, p)
+                }
                 #[target_feature(enable = "avx2")]
                 unsafe fn avx2($($c: &[f32],)+ out: &mut [f32], p: &LatticeParams) {
                     dispatch($($c,)+ out, p)
+                }
+                if std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("avx512vl")
+                    && std::arch::is_x86_feature_detected!("avx512dq")
+                    && std::arch::is_x86_feature_detected!("avx512bw")
+                {
+                    // SAFETY: the CPU supports these features, checked just above.
+                    return unsafe { avx512($($c,)+ out, p) };
                 }
                 if std::arch::is_x86_feature_detected!("avx2") {
                     // SAFETY: the CPU supports AVX2, checked just above.

@@ -19,6 +19,15 @@ pub fn finalize(mut h: u32) -> u32 {
     h
 }
 
+/// The cheap hash of a lattice corner for gradient noise, whose result only picks one of 16
+/// gradients: one multiply (the per-axis products are shared by the corners) and a shift
+/// that folds the well-mixed high bits into the low ones. FastNoise uses the same scheme.
+#[inline(always)]
+pub fn lattice(h: u32) -> u32 {
+    let h = h.wrapping_mul(0x27d4_eb2d);
+    h ^ (h >> 15)
+}
+
 /// A seed turned into a value to xor into lattice hashes.
 #[inline(always)]
 pub fn seed_hash(seed: u32) -> u32 {

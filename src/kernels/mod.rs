@@ -54,12 +54,17 @@ pub fn smooth(kind: u8, t: f32) -> f32 {
     }
 }
 
-/// `floor(x)` as an integer, written so that it vectorises on plain SSE2 (where
-/// `f32::floor` is a library call). Exact for `|x| < 2^31`; WGSL uses `i32(floor(x))`.
+/// `floor(x)` as an integer, exact for `|x| < 2^31` (WGSL: `i32(floor(x))`); NaN gives the
+/// lowest cell. Written so that it vectorises everywhere: `f32::floor` is a library call on
+/// plain SSE2, and Rust's saturating `as i32` is lowered lane by lane, so the value is
+/// clamped first and then converted with the plain truncating instruction.
 #[inline(always)]
 pub fn floor_i(x: f32) -> i32 {
-    let i = x as i32;
-    i - ((i as f32 > x) as i32)
+    // f32::max returns the non-NaN operand, so NaN becomes the lower bound here.
+    let c = x.max(-2_147_483_520.0).min(2_147_483_520.0);
+    // SAFETY: `c` is finite and inside i32's range (2147483520 is the largest f32 below 2^31).
+    let i = unsafe { c.to_int_unchecked::<i32>() };
+    i - ((i as f32 > c) as i32)
 }
 
 /// `a + t (b - a)`, the interpolation every kernel uses (not WGSL's `mix`, whose
