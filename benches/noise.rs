@@ -45,9 +45,12 @@ fn time(threads: usize, work: &(dyn Fn() -> f32 + Sync)) -> f64 {
     })
 }
 
+/// One contender's work: fill the image, return a sample so the work is not optimised away.
+type Run = Box<dyn Fn() -> f32 + Sync>;
+
 struct Case {
     name: &'static str,
-    runs: Vec<(&'static str, Box<dyn Fn() -> f32 + Sync>)>,
+    runs: Vec<(&'static str, Run)>,
 }
 
 fn main() {

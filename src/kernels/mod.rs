@@ -59,6 +59,7 @@ pub fn smooth(kind: u8, t: f32) -> f32 {
 /// plain SSE2, and Rust's saturating `as i32` is lowered lane by lane, so the value is
 /// clamped first and then converted with the plain truncating instruction.
 #[inline(always)]
+#[allow(clippy::manual_clamp)] // `clamp` would keep a NaN, which the conversion below must never see.
 pub fn floor_i(x: f32) -> i32 {
     // f32::max returns the non-NaN operand, so NaN becomes the lower bound here.
     let c = x.max(-2_147_483_520.0).min(2_147_483_520.0);
