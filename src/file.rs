@@ -61,6 +61,11 @@ struct FileV1 {
 }
 
 /// Parses graph text. `origin` names the text in error messages (usually its path).
+///
+/// ```
+/// let err = patina::file::from_str("(version: 1, nodes: {\n  \"a\": (type: 3)})", "g.ron").unwrap_err();
+/// assert!(err.to_string().starts_with("g.ron:2:"), "{err}");
+/// ```
 pub fn from_str(text: &str, origin: &str) -> Result<Graph, LoadError> {
     let syntax = |e: ron::error::SpannedError| LoadError::Syntax {
         origin: origin.to_string(),

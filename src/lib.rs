@@ -5,6 +5,25 @@
 //! by [`compile`] into a [`compile::Program`], which [`eval`] runs over batches of points
 //! and [`bake`] rasterises into PNG images. The node library is [`nodes`]. See
 //! `ARCHITECTURE.md` for the map and the invariants.
+//!
+//! ```
+//! use patina::value::Batch;
+//!
+//! let text = r#"(
+//!     version: 1,
+//!     nodes: {
+//!         "cells": (type: "checker", params: {"scale": 2.0}),
+//!         "out": (type: "output", inputs: {"height": "cells.mask"}),
+//!     },
+//! )"#;
+//! let graph = patina::file::from_str(text, "example.ron")?;
+//! let program = patina::compile::compile(&graph).expect("a valid graph");
+//! // Two points: in the first square, and one square to the right.
+//! let batch = Batch::points(vec![0.25, 0.75], vec![0.25, 0.25], vec![0.0, 0.0]);
+//! let height = &program.eval_output(&batch)[1];
+//! assert_eq!(height.channel(0), &[0.0, 1.0]);
+//! # Ok::<(), patina::file::LoadError>(())
+//! ```
 
 // Structure-of-arrays kernels index several lane arrays with one loop counter.
 #![allow(clippy::needless_range_loop)]

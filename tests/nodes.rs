@@ -11,7 +11,7 @@ use patina::graph::ParamValue;
 use patina::kernels::gradient::{gradient3, LatticeParams};
 use patina::kernels::hash::{hash2, seed_hash};
 use patina::kernels::perlin2002::{perlin2002, PERMUTATION};
-use patina::kernels::voronoi::{cells2, feature_offset, CellParams, Metric};
+use patina::kernels::voronoi::{cells2, cells2_batch, feature_offset, CellParams, Metric};
 use patina::kernels::Smoothing;
 
 const NOISES: &[&str] = &["gradient_noise_2d", "gradient_noise_3d", "perlin_2002"];
@@ -246,6 +246,27 @@ fn voronoi_matches_brute_force_and_f1_is_at_most_f2() {
                 assert!((c.f1 - f1).abs() < 1e-5, "{metric:?} jitter {jitter} at {p:?}: F1 {} vs {f1}", c.f1);
                 if jitter <= 0.5 && metric != Metric::Manhattan {
                     assert!((c.f2 - f2).abs() < 1e-5, "{metric:?} jitter {jitter} at {p:?}: F2 {} vs {f2}", c.f2);
+                }
+            }
+        }
+    }
+    // The batch kernel the node uses gives the same bits as the point-wise search.
+    for period in [0, 5] {
+        for metric in [Metric::Euclidean, Metric::Manhattan, Metric::Chebyshev] {
+            for (jitter, need_f2) in [(1.0, false), (1.0, true), (0.3, true)] {
+                let params = CellParams { seed: seed_hash(2), period, jitter, metric, need_f2 };
+                let (x, y): (Vec<f32>, Vec<f32>) = points.iter().map(|p| (p[0], p[1])).unzip();
+                let mut batch = vec![cells2(0.0, 0.0, &params); points.len()];
+                cells2_batch(&x, &y, &params, &mut batch);
+                for (k, b) in batch.iter().enumerate() {
+                    let one = cells2(x[k], y[k], &params);
+                    assert_eq!(
+                        (b.f1.to_bits(), b.f2.to_bits(), b.cell),
+                        (one.f1.to_bits(), one.f2.to_bits(), one.cell),
+                        "{metric:?} period {period} at ({}, {})",
+                        x[k],
+                        y[k]
+                    );
                 }
             }
         }

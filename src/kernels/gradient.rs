@@ -108,8 +108,7 @@ fn gradient2_k(kind: u8, x: f32, y: f32, seed: u32, period: i32) -> f32 {
 }
 
 /// Generates a batch function that specialises the kernel per smoothing kind and lets
-/// LLVM vectorise the lane loop, with an AVX2 copy chosen at run time. Both copies do the
-/// same IEEE operations (no FMA contraction in Rust), so results are bit-identical.
+/// LLVM vectorise the lane loop, in SIMD copies chosen at run time ([`super::simd_call`]).
 macro_rules! batch_kernel {
     ($(#[$doc:meta])* $name:ident, $kernel:ident, ($($c:ident),+)) => {
         $(#[$doc])*
@@ -136,30 +135,7 @@ macro_rules! batch_kernel {
                     Smoothing::Septic => run::<2>($($c,)+ out, p.seed, p.period),
                 }
             }
-            #[cfg(target_arch = "x86_64")]
-            {
-                #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw")]
-                unsafe fn avx512($($c: &[f32],)+ out: &mut [f32], p: &LatticeParams) {
-                    dispatch($($c,)+ out, p)
-                }
-                #[target_feature(enable = "avx2")]
-                unsafe fn avx2($($c: &[f32],)+ out: &mut [f32], p: &LatticeParams) {
-                    dispatch($($c,)+ out, p)
-                }
-                if std::arch::is_x86_feature_detected!("avx512f")
-                    && std::arch::is_x86_feature_detected!("avx512vl")
-                    && std::arch::is_x86_feature_detected!("avx512dq")
-                    && std::arch::is_x86_feature_detected!("avx512bw")
-                {
-                    // SAFETY: the CPU supports these features, checked just above.
-                    return unsafe { avx512($($c,)+ out, p) };
-                }
-                if std::arch::is_x86_feature_detected!("avx2") {
-                    // SAFETY: the CPU supports AVX2, checked just above.
-                    return unsafe { avx2($($c,)+ out, p) };
-                }
-            }
-            dispatch($($c,)+ out, p)
+            super::simd_call!(dispatch($($c: &[f32],)+ out: &mut [f32], p: &LatticeParams))
         }
     };
 }

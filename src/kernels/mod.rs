@@ -6,6 +6,45 @@
 //! that the CPU and the GPU compute the same bits wherever the hardware allows. Nothing
 //! here may use `f32::mul_add`, `sin`-based hashes or platform-dependent intrinsics.
 
+/// Calls `f(args)` through a copy of `f` compiled for AVX-512 or AVX2 when the CPU has it
+/// (checked at run time), else the baseline build. `f` must be `#[inline(always)]` so that
+/// each copy is compiled with its target's instructions. The copies do the same IEEE
+/// operations (Rust never contracts to FMA), so the results are bit-identical.
+macro_rules! simd_call {
+    ($f:ident($($a:ident: $t:ty),* $(,)?)) => {{
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw")]
+            unsafe fn avx512($($a: $t),*) {
+                $f($($a),*)
+            }
+            #[target_feature(enable = "avx2")]
+            unsafe fn avx2($($a: $t),*) {
+                $f($($a),*)
+            }
+            if $crate::kernels::has_avx512() {
+                // SAFETY: the CPU supports these features, checked at run time.
+                return unsafe { avx512($($a),*) };
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: as above.
+                return unsafe { avx2($($a),*) };
+            }
+        }
+        $f($($a),*)
+    }};
+}
+pub(crate) use simd_call;
+
+/// Whether the CPU has the AVX-512 subsets the kernels' fast copies use.
+#[cfg(target_arch = "x86_64")]
+pub fn has_avx512() -> bool {
+    std::arch::is_x86_feature_detected!("avx512f")
+        && std::arch::is_x86_feature_detected!("avx512vl")
+        && std::arch::is_x86_feature_detected!("avx512dq")
+        && std::arch::is_x86_feature_detected!("avx512bw")
+}
+
 pub mod gradient;
 pub mod hash;
 pub mod perlin2002;

@@ -114,6 +114,86 @@ pub fn cells2(x: f32, y: f32, p: &CellParams) -> Cells {
     c
 }
 
+/// [`cells2`] over a batch of points, with the same results bit for bit: the 3x3 search
+/// runs cell by cell across all lanes (branch-free, so it vectorises), and only the few
+/// lanes that need the outer ring visit it one by one, in the same order as `cells2`.
+pub fn cells2_batch(x: &[f32], y: &[f32], p: &CellParams, out: &mut [Cells]) {
+    #[inline(always)]
+    fn dispatch(x: &[f32], y: &[f32], p: &CellParams, out: &mut [Cells]) {
+        match (p.metric, p.period > 0) {
+            (Metric::Euclidean, false) => cells2_batch_k::<0, false>(x, y, p, out),
+            (Metric::Manhattan, false) => cells2_batch_k::<1, false>(x, y, p, out),
+            (Metric::Chebyshev, false) => cells2_batch_k::<2, false>(x, y, p, out),
+            (Metric::Euclidean, true) => cells2_batch_k::<0, true>(x, y, p, out),
+            (Metric::Manhattan, true) => cells2_batch_k::<1, true>(x, y, p, out),
+            (Metric::Chebyshev, true) => cells2_batch_k::<2, true>(x, y, p, out),
+        }
+    }
+    super::simd_call!(dispatch(x: &[f32], y: &[f32], p: &CellParams, out: &mut [Cells]))
+}
+
+#[inline(always)]
+fn distance_k<const M: u8>(dx: f32, dy: f32) -> f32 {
+    match M {
+        0 => Metric::Euclidean.distance(dx, dy, 0.0),
+        1 => Metric::Manhattan.distance(dx, dy, 0.0),
+        _ => Metric::Chebyshev.distance(dx, dy, 0.0),
+    }
+}
+
+#[inline(always)]
+fn cells2_batch_k<const M: u8, const TILE: bool>(x: &[f32], y: &[f32], p: &CellParams, out: &mut [Cells]) {
+    let n = out.len();
+    // Without tiling the period is 0 and `wrap` folds away, leaving a branch-free loop.
+    let period = if TILE { p.period } else { 0 };
+    let (x, y) = (&x[..n], &y[..n]);
+    let (mut f1, mut f2, mut cell) = (vec![f32::MAX; n], vec![f32::MAX; n], vec![0u32; n]);
+    let (f1, f2, cell) = (&mut f1[..n], &mut f2[..n], &mut cell[..n]);
+    // One lane per iteration with the 3 x 3 cells unrolled into straight-line selects:
+    // LLVM vectorises across lanes.
+    for i in 0..n {
+        let (ix, iy) = (floor_i(x[i]), floor_i(y[i]));
+        let (fx, fy) = (x[i] - ix as f32, y[i] - iy as f32);
+        let (mut a, mut b, mut c) = (f32::MAX, f32::MAX, 0u32);
+        for dy in -1..=1i32 {
+            for dx in -1..=1i32 {
+                let h = hash2(wrap(ix + dx, period), wrap(iy + dy, period), p.seed);
+                let px = dx as f32 + feature_offset(h, 0, p.jitter) - fx;
+                let py = dy as f32 + feature_offset(h, 1, p.jitter) - fy;
+                let d = distance_k::<M>(px, py);
+                // `consider`, without branches: when d >= a, `b.min(d)` is "d if d < b",
+                // and a NaN d leaves b alone.
+                let lt = d < a;
+                b = if lt { a } else { b.min(d) };
+                a = if lt { d } else { a };
+                c = if lt { h } else { c };
+            }
+        }
+        f1[i] = a;
+        f2[i] = b;
+        cell[i] = c;
+    }
+    for i in 0..n {
+        let mut c = Cells { f1: f1[i], f2: f2[i], cell: cell[i] };
+        let (ix, iy) = (floor_i(x[i]), floor_i(y[i]));
+        let (fx, fy) = (x[i] - ix as f32, y[i] - iy as f32);
+        let reach = 1.0 + fx.min(1.0 - fx).min(fy).min(1.0 - fy);
+        if (if p.need_f2 { c.f2 } else { c.f1 }) > reach {
+            for dy in -2..=2i32 {
+                for dx in -2..=2i32 {
+                    if dx.abs() == 2 || dy.abs() == 2 {
+                        let h = hash2(wrap(ix + dx, period), wrap(iy + dy, period), p.seed);
+                        let px = dx as f32 + feature_offset(h, 0, p.jitter) - fx;
+                        let py = dy as f32 + feature_offset(h, 1, p.jitter) - fy;
+                        consider(&mut c, distance_k::<M>(px, py), h);
+                    }
+                }
+            }
+        }
+        out[i] = c;
+    }
+}
+
 /// 3D cellular noise, with the same two-stage search as [`cells2`] (27 cells, then the
 /// 98 of the next shell when needed).
 pub fn cells3(x: f32, y: f32, z: f32, p: &CellParams) -> Cells {

@@ -97,10 +97,14 @@ impl Fractal {
         for k in 0..self.octaves {
             // The lecture's incremental loop: R_k = R_{k-1} R_theta, lambda_k = lambda_{k-1} / beta.
             let inv = 1.0 / lambda;
-            for i in 0..n {
-                q[0][i] = (c * p[0][i] - s * p[1][i]) * inv;
-                q[1][i] = (s * p[0][i] + c * p[1][i]) * inv;
-                q[2][i] = p[2][i] * inv;
+            // Zipped slices rather than indexing, so that this loop has no bounds checks
+            // and vectorises.
+            let [qx, qy, qz] = &mut q;
+            let points = p[0].iter().zip(&p[1]).zip(&p[2]);
+            for ((((px, py), pz), qx), (qy, qz)) in points.zip(qx.iter_mut()).zip(qy.iter_mut().zip(qz.iter_mut())) {
+                *qx = (c * px - s * py) * inv;
+                *qy = (s * px + c * py) * inv;
+                *qz = pz * inv;
             }
             match source {
                 Some(call) => {

@@ -1,7 +1,7 @@
 //! Voronoi / cellular noise (Worley 1996).
 
 use crate::kernels::hash::{rehash, seed_hash, to_unit};
-use crate::kernels::voronoi::{cells2, cells3, CellParams, Metric};
+use crate::kernels::voronoi::{cells2_batch, cells3, CellParams, Cells, Metric};
 use crate::node::{choice, color_out, float, int, scalar_out, seed, NodeDef};
 
 /// What the `value` output reports.
@@ -53,14 +53,19 @@ pub static VORONOI: NodeDef = NodeDef {
         };
         let p = &call.batch().p;
         let n = call.len();
+        let mut found = vec![Cells { f1: 0.0, f2: 0.0, cell: 0 }; n];
+        if three_d {
+            for (i, c) in found.iter_mut().enumerate() {
+                *c = cells3(p[0][i] * s, p[1][i] * s, p[2][i] * s, &params);
+            }
+        } else {
+            let x: Vec<f32> = p[0].iter().map(|v| v * s).collect();
+            let y: Vec<f32> = p[1].iter().map(|v| v * s).collect();
+            cells2_batch(&x, &y, &params, &mut found);
+        }
         let mut value = vec![0.0; n];
         let mut cells = vec![0u32; n];
-        for i in 0..n {
-            let c = if three_d {
-                cells3(p[0][i] * s, p[1][i] * s, p[2][i] * s, &params)
-            } else {
-                cells2(p[0][i] * s, p[1][i] * s, &params)
-            };
+        for (i, c) in found.iter().enumerate() {
             value[i] = match feature {
                 "f2" => c.f2,
                 "f2_minus_f1" => c.f2 - c.f1,
