@@ -123,6 +123,10 @@ pub struct Program {
     pub warnings: Vec<Diagnostic>,
 }
 
+/// How deeply field inputs may nest (a warp of a warp of ...): each level is a nested
+/// evaluation of its subgraph.
+pub const MAX_FIELD_DEPTH: usize = 64;
+
 /// The node type id of the material output node.
 pub const OUTPUT_KIND: &str = "output";
 
@@ -323,6 +327,29 @@ pub fn compile(graph: &Graph) -> Result<Program, Vec<Diagnostic>> {
             })
             .collect();
         compiled.push(CompiledNode { id: id.to_string(), def, params: node_params, inputs, input_types, output_types });
+    }
+
+    // 6. Field nesting: each field input re-evaluates its subgraph inside its consumer's
+    // evaluation, so the nesting depth bounds the evaluator's stack (and its cost).
+    let mut depth = vec![0usize; compiled.len()];
+    let mut reported = false;
+    for (i, node) in compiled.iter().enumerate() {
+        for (k, binding) in node.inputs.iter().enumerate() {
+            if let Binding::Wire { node: src, .. } = binding {
+                let field = node.def.inputs[k].sampling == crate::node::Sampling::Field;
+                depth[i] = depth[i].max(depth[*src] + field as usize);
+            }
+        }
+        if depth[i] > MAX_FIELD_DEPTH && !reported {
+            reported = true;
+            diags.push(err(
+                &node.id,
+                format!(
+                    "re-sampled inputs (warp, transform, fractal or normal sources) nest {} deep here; the limit is {MAX_FIELD_DEPTH}",
+                    depth[i]
+                ),
+            ));
+        }
     }
 
     if diags.iter().any(|d| d.severity == Severity::Error) {

@@ -10,10 +10,33 @@ use crate::value::{Batch, Value, ValueType};
 
 impl Program {
     /// Every output of node `node` over `batch`.
+    ///
+    /// Iterative, not recursive, so that a long chain of nodes cannot overflow the stack:
+    /// wires always go from a lower index to a higher one, so one backward sweep marks the
+    /// value-input ancestors of `node` and one forward sweep computes them.
     pub fn eval_node(&self, node: usize, batch: &Batch) -> Vec<Value> {
-        let mut memo: Vec<Option<Vec<Value>>> = vec![None; self.nodes.len()];
-        self.ensure(node, batch, &mut memo);
-        memo[node].take().expect("ensure fills the memo")
+        let mut needed = vec![false; node + 1];
+        needed[node] = true;
+        for i in (0..=node).rev() {
+            if !needed[i] {
+                continue;
+            }
+            let compiled = &self.nodes[i];
+            for (k, binding) in compiled.inputs.iter().enumerate() {
+                if let Binding::Wire { node: src, .. } = binding {
+                    if compiled.def.inputs[k].sampling == Sampling::Value {
+                        needed[*src] = true;
+                    }
+                }
+            }
+        }
+        let mut memo: Vec<Option<Vec<Value>>> = vec![None; node + 1];
+        for i in 0..=node {
+            if needed[i] {
+                memo[i] = Some(self.compute(i, batch, &memo));
+            }
+        }
+        memo[node].take().expect("the requested node is computed")
     }
 
     /// The Output node's channels over `batch`, in its declaration order.
@@ -21,11 +44,8 @@ impl Program {
         self.eval_node(self.output, batch)
     }
 
-    /// Computes `node` and its value-input ancestors into `memo`.
-    fn ensure(&self, node: usize, batch: &Batch, memo: &mut [Option<Vec<Value>>]) {
-        if memo[node].is_some() {
-            return;
-        }
+    /// Runs node `node`'s kernel; its value inputs are already in `memo`.
+    fn compute(&self, node: usize, batch: &Batch, memo: &[Option<Vec<Value>>]) -> Vec<Value> {
         let compiled = &self.nodes[node];
         let mut inputs = Vec::with_capacity(compiled.inputs.len());
         for (i, binding) in compiled.inputs.iter().enumerate() {
@@ -33,9 +53,7 @@ impl Program {
             let value = match binding {
                 _ if compiled.def.inputs[i].sampling == Sampling::Field => None,
                 Binding::Wire { node: src, output } => {
-                    self.ensure(*src, batch, memo);
-                    let v = &memo[*src].as_ref().expect("just ensured")[*output];
-                    Some(v.convert(ty))
+                    Some(memo[*src].as_ref().expect("ancestors are computed first")[*output].convert(ty))
                 }
                 Binding::Constant(lane) => Some(Value::splat(ty, batch.len(), lane)),
                 Binding::Builtin => None,
@@ -46,13 +64,11 @@ impl Program {
         let mut call = Eval { program: self, node: compiled, batch, inputs, outputs };
         (compiled.def.eval)(&mut call);
         // A kernel that never touched an output leaves it zero.
-        let outputs = call
-            .outputs
+        call.outputs
             .into_iter()
             .zip(&compiled.output_types)
             .map(|(v, &t)| v.unwrap_or_else(|| Value::zeros(t, batch.len())))
-            .collect();
-        memo[node] = Some(outputs);
+            .collect()
     }
 }
 

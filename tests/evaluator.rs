@@ -101,3 +101,30 @@ fn fbm_with_a_source_resamples_it_per_octave() {
     let builtin = p.eval_node(p.index["n"], &common::batch(&pts))[0].channel(0).to_vec();
     assert_eq!(wired, builtin);
 }
+
+#[test]
+fn long_chains_evaluate_and_over_deep_field_nesting_is_refused() {
+    // 20 000 value nodes in a chain: no recursion in the evaluator, so no stack overflow.
+    let mut g = patina::graph::Graph::default();
+    g.nodes.insert("m0".into(), node("value", &[("value", f(0.0))], &[]));
+    for k in 1..20_000 {
+        let prev = format!("m{}", k - 1);
+        g.nodes.insert(format!("m{k}"), node("math", &[("b", f(1.0))], &[("a", prev.as_str())]));
+    }
+    g.nodes.insert("out".into(), node("output", &[], &[("height", "m19999")]));
+    let p = compile(&g).unwrap();
+    let h = p.eval_output(&common::batch(&[[0.0; 3]]))[1].lane(0);
+    assert_eq!(h, vec![19_999.0]);
+
+    // Warps nested deeper than the limit are an error on the node where the limit is passed.
+    let mut g = patina::graph::Graph::default();
+    g.nodes.insert("w0".into(), node("gradient_noise_3d", &[], &[]));
+    for k in 1..=70 {
+        let prev = format!("w{}", k - 1);
+        g.nodes.insert(format!("w{k}"), node("warp", &[], &[("source", prev.as_str()), ("offset", "w0")]));
+    }
+    g.nodes.insert("out".into(), node("output", &[], &[("height", "w70")]));
+    let diags = compile(&g).unwrap_err();
+    let d = diags.iter().find(|d| d.message.contains("nest")).expect("a nesting diagnostic");
+    assert_eq!(d.node.as_deref(), Some(format!("w{}", patina::compile::MAX_FIELD_DEPTH + 1).as_str()));
+}
