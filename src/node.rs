@@ -24,6 +24,9 @@ pub struct NodeDef {
     pub inputs: &'static [InputDef],
     /// Output ports; the first is the default one a wire `"node"` refers to.
     pub outputs: &'static [OutputDef],
+    /// The WGSL twin of `eval` (`shaders/nodes/<id>.wgsl`): the body of the node's
+    /// function, written in the template language of [`crate::wgsl`].
+    pub wgsl: &'static str,
     /// The CPU kernel: reads inputs and parameters from the call, writes every output.
     pub eval: fn(&mut Eval<'_>),
 }

@@ -38,6 +38,7 @@ pub static INVERT: NodeDef = NodeDef {
     params: &[],
     inputs: ANY_VALUE,
     outputs: SAME_OUT,
+    wgsl: include_str!("../../shaders/nodes/invert.wgsl"),
     eval: |call| per_channel(call, |x| 1.0 - x),
 };
 
@@ -74,6 +75,7 @@ pub static LEVELS: NodeDef = NodeDef {
     ],
     inputs: ANY_VALUE,
     outputs: SAME_OUT,
+    wgsl: include_str!("../../shaders/nodes/levels.wgsl"),
     eval: |call| {
         let (ib, iw, g) = (call.float("in_black"), call.float("in_white"), call.float("gamma"));
         let (ob, ow) = (call.float("out_black"), call.float("out_white"));

@@ -69,6 +69,7 @@ pub static BLEND: NodeDef = NodeDef {
         scalar_in("opacity", "How much of the blended result is used."),
     ],
     outputs: &[color_out("color", "The composite.")],
+    wgsl: include_str!("../../shaders/nodes/blend.wgsl"),
     eval: |call| {
         let mode = MODES.iter().position(|m| *m == call.choice("mode")).unwrap_or(0);
         let (base, layer, opacity) = (call.take("base"), call.take("layer"), call.take("opacity"));

@@ -17,6 +17,7 @@ pub static SPLIT: NodeDef = NodeDef {
         scalar_out("b", "Blue, or z."),
         scalar_out("a", "Alpha."),
     ],
+    wgsl: include_str!("../../shaders/nodes/split.wgsl"),
     eval: |call| {
         let c = call.take("color");
         for ch in 0..4 {
@@ -44,6 +45,7 @@ pub static COMBINE: NodeDef = NodeDef {
         scalar_in("a", "Alpha."),
     ],
     outputs: &[color_out("color", "`(r, g, b, a)`."), vec3_out("vector", "`(r, g, b)`.")],
+    wgsl: include_str!("../../shaders/nodes/combine.wgsl"),
     eval: |call| {
         let parts = ["r", "g", "b", "a"].map(|n| call.take(n));
         for (ch, p) in parts.iter().enumerate() {

@@ -17,6 +17,7 @@ pub static CHECKER: NodeDef = NodeDef {
     ],
     inputs: &[],
     outputs: &[color_out("color", "The chosen colour."), scalar_out("mask", "`m`: 0 or 1.")],
+    wgsl: include_str!("../../shaders/nodes/checker.wgsl"),
     eval: |call| {
         let s = call.float("scale");
         let (a, b) = (call.color("color_a"), call.color("color_b"));

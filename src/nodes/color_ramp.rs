@@ -53,6 +53,7 @@ pub static COLOR_RAMP: NodeDef = NodeDef {
     ],
     inputs: &[required_in("value", "The number to map.", ValueType::Scalar, 0.0)],
     outputs: &[color_out("color", "The ramp's colour.")],
+    wgsl: include_str!("../../shaders/nodes/color_ramp.wgsl"),
     eval: |call| {
         let stops = call.ramp("stops");
         let mode = MODES.iter().position(|m| *m == call.choice("interpolation")).unwrap_or(0);

@@ -12,6 +12,7 @@ pub static VALUE: NodeDef = NodeDef {
     params: &[float("value", "The number.", 0.5, -1.0e6, 1.0e6)],
     inputs: &[],
     outputs: &[scalar_out("value", "The number.")],
+    wgsl: include_str!("../../shaders/nodes/value.wgsl"),
     eval: |call| {
         let v = call.float("value");
         call.out(0).channel_mut(0).fill(v);
@@ -27,6 +28,7 @@ pub static COLOR: NodeDef = NodeDef {
     params: &[color("color", "The colour.", [0.5, 0.5, 0.5, 1.0])],
     inputs: &[],
     outputs: &[color_out("color", "The colour.")],
+    wgsl: include_str!("../../shaders/nodes/color.wgsl"),
     eval: |call| {
         let c = call.color("color");
         fill(call, &c);
@@ -46,6 +48,7 @@ pub static VECTOR: NodeDef = NodeDef {
     }],
     inputs: &[],
     outputs: &[vec3_out("vector", "The vector.")],
+    wgsl: include_str!("../../shaders/nodes/vector.wgsl"),
     eval: |call| {
         let v = call.vec3("vector");
         fill(call, &v);

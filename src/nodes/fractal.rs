@@ -114,7 +114,8 @@ impl Fractal {
                 None => {
                     let lp = LatticeParams {
                         seed: seed_hash(self.seed.wrapping_add(k as u32)),
-                        period: period.round() as i32,
+                        // Half away from zero, written so that WGSL (whose `round` is half to even) agrees.
+                        period: (period + 0.5).floor() as i32,
                         smoothing: self.smoothing,
                     };
                     basis(self.basis, &q, &mut noise, &lp);
@@ -214,6 +215,7 @@ pub static FBM: NodeDef = NodeDef {
     params: FRACTAL_PARAMS,
     inputs: SOURCE,
     outputs: &[scalar_out("value", "The sum.")],
+    wgsl: include_str!("../../shaders/nodes/fbm.wgsl"),
     eval: |call| eval_with(call, Combine::Sum),
 };
 
@@ -227,6 +229,7 @@ pub static TURBULENCE: NodeDef = NodeDef {
     params: FRACTAL_PARAMS,
     inputs: SOURCE,
     outputs: &[scalar_out("value", "The sum.")],
+    wgsl: include_str!("../../shaders/nodes/turbulence.wgsl"),
     eval: |call| eval_with(call, Combine::Abs),
 };
 
@@ -240,5 +243,6 @@ pub static RIDGED: NodeDef = NodeDef {
     params: FRACTAL_PARAMS,
     inputs: SOURCE,
     outputs: &[scalar_out("value", "The sum.")],
+    wgsl: include_str!("../../shaders/nodes/ridged.wgsl"),
     eval: |call| eval_with(call, Combine::Ridged),
 };

@@ -63,6 +63,7 @@ pub static GRADIENT_NOISE_2D: NodeDef = NodeDef {
     params: LATTICE_PARAMS,
     inputs: &[],
     outputs: NOISE_OUTPUTS,
+    wgsl: include_str!("../../shaders/nodes/gradient_noise_2d.wgsl"),
     eval: |call| {
         let (f, p) = lattice_params(call);
         let b = call.batch();
@@ -82,6 +83,7 @@ pub static GRADIENT_NOISE_3D: NodeDef = NodeDef {
     params: LATTICE_PARAMS,
     inputs: &[],
     outputs: NOISE_OUTPUTS,
+    wgsl: include_str!("../../shaders/nodes/gradient_noise_3d.wgsl"),
     eval: |call| {
         let (f, p) = lattice_params(call);
         let b = call.batch();

@@ -17,6 +17,7 @@ pub static POSITION: NodeDef = NodeDef {
         scalar_out("y", "`p.y`."),
         scalar_out("z", "`p.z`."),
     ],
+    wgsl: include_str!("../../shaders/nodes/position.wgsl"),
     eval: |call| {
         let b = call.batch();
         for c in 0..3 {
@@ -35,6 +36,7 @@ pub static UV: NodeDef = NodeDef {
     params: &[],
     inputs: &[],
     outputs: &[vec3_out("uv", "`(u, v, 0)`."), scalar_out("u", "`u`."), scalar_out("v", "`v`.")],
+    wgsl: include_str!("../../shaders/nodes/uv.wgsl"),
     eval: |call| {
         let b = call.batch();
         for c in 0..2 {
@@ -53,6 +55,7 @@ pub static NORMAL: NodeDef = NodeDef {
     params: &[],
     inputs: &[],
     outputs: &[vec3_out("normal", "`n`.")],
+    wgsl: include_str!("../../shaders/nodes/normal.wgsl"),
     eval: |call| {
         let b = call.batch();
         for c in 0..3 {

@@ -22,6 +22,7 @@ pub static MARBLE: NodeDef = NodeDef {
     ],
     inputs: &[],
     outputs: &[color_out("color", "The marble colour."), scalar_out("veins", "`r`, in [0, 1].")],
+    wgsl: include_str!("../../shaders/nodes/marble.wgsl"),
     eval: |call| {
         let f = Fractal::turbulence(call.int("octaves"), call.float("wavelength"), call.seed("seed"));
         let (freq, amount) = (call.float("frequency"), call.float("amount"));

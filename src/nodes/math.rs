@@ -76,6 +76,7 @@ pub static MATH: NodeDef = NodeDef {
     ],
     inputs: &[scalar_in("a", "First operand."), scalar_in("b", "Second operand.")],
     outputs: &[scalar_out("value", "The result.")],
+    wgsl: include_str!("../../shaders/nodes/math.wgsl"),
     eval: |call| {
         let op = OPS.iter().position(|o| *o == call.choice("op")).unwrap_or(0);
         binary(call, |a, b| apply(op, a, b));
@@ -95,6 +96,7 @@ pub static CLAMP: NodeDef = NodeDef {
     ],
     inputs: &[scalar_in("value", "The number to clamp.")],
     outputs: &[scalar_out("value", "The clamped number.")],
+    wgsl: include_str!("../../shaders/nodes/clamp.wgsl"),
     eval: |call| {
         let (lo, hi) = (call.float("min"), call.float("max"));
         let v = call.take("value");
@@ -122,6 +124,7 @@ pub static REMAP: NodeDef = NodeDef {
     ],
     inputs: &[scalar_in("value", "The number to remap.")],
     outputs: &[scalar_out("value", "The remapped number.")],
+    wgsl: include_str!("../../shaders/nodes/remap.wgsl"),
     eval: |call| {
         let (a, b) = (call.float("from_min"), call.float("from_max"));
         let (c, d) = (call.float("to_min"), call.float("to_max"));
@@ -152,6 +155,7 @@ pub static SMOOTHSTEP: NodeDef = NodeDef {
     ],
     inputs: &[scalar_in("value", "The number.")],
     outputs: &[scalar_out("value", "In [0, 1].")],
+    wgsl: include_str!("../../shaders/nodes/smoothstep.wgsl"),
     eval: |call| {
         let (e0, e1) = (call.float("edge0"), call.float("edge1"));
         let v = call.take("value");
@@ -187,6 +191,7 @@ pub static MIX: NodeDef = NodeDef {
     ],
     inputs: &[any_in("a", "Value at t = 0."), any_in("b", "Value at t = 1."), scalar_in("t", "The blend factor.")],
     outputs: &[OutputDef { name: "value", doc: "The blend.", ty: OutputType::Widest(&["a", "b"]) }],
+    wgsl: include_str!("../../shaders/nodes/mix.wgsl"),
     eval: |call| {
         let ty = call.output_type(0);
         let (a, b, t) = (call.take("a").convert(ty), call.take("b").convert(ty), call.take("t"));

@@ -48,6 +48,7 @@ pub static NORMAL_FROM_HEIGHT: NodeDef = NodeDef {
         default: InputDefault::Required(0.0),
     }],
     outputs: &[vec3_out("normal", "The unit normal."), color_out("color", "`0.5 + 0.5 n`, alpha 1.")],
+    wgsl: include_str!("../../shaders/nodes/normal_from_height.wgsl"),
     eval: |call| {
         let (strength, eps) = (call.float("strength"), call.float("eps"));
         let (dx, dy) = slopes(call.batch(), eps, |b| call.sample("height", b).channel(0).to_vec());

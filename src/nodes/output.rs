@@ -41,6 +41,7 @@ pub static OUTPUT: NodeDef = NodeDef {
         scalar_out("metallic", "Metallic."),
         scalar_out("alpha", "Alpha."),
     ],
+    wgsl: include_str!("../../shaders/nodes/output.wgsl"),
     eval: |call| {
         for (i, name) in ["base_color", "height", "roughness", "metallic", "alpha"].into_iter().enumerate() {
             let v = call.take(name);

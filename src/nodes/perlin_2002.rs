@@ -25,6 +25,7 @@ pub static PERLIN_2002: NodeDef = NodeDef {
     params: &[float("frequency", "Lattice cells per unit.", 8.0, 0.001, 1.0e4), seed()],
     inputs: &[],
     outputs: NOISE_OUTPUTS,
+    wgsl: include_str!("../../shaders/nodes/perlin_2002.wgsl"),
     eval: |call| {
         let f = call.float("frequency");
         let off = seed_offset(call.seed("seed"));

@@ -20,6 +20,7 @@ pub static RINGS: NodeDef = NodeDef {
     ],
     inputs: &[],
     outputs: &[scalar_out("value", "In [0, 1]; 1 on the axis.")],
+    wgsl: include_str!("../../shaders/nodes/rings.wgsl"),
     eval: |call| {
         let f = call.float("frequency");
         let c = call.vec3("center");

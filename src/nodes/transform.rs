@@ -44,6 +44,7 @@ pub static TRANSFORM: NodeDef = NodeDef {
         doc: "`source` at the transformed point.",
         ty: OutputType::Widest(&["source"]),
     }],
+    wgsl: include_str!("../../shaders/nodes/transform.wgsl"),
     eval: |call| {
         let (s, t) = (call.vec3("scale"), call.vec3("translate"));
         let m = euler_matrix(call.vec3("rotate"));

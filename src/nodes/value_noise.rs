@@ -15,6 +15,7 @@ pub static VALUE_NOISE: NodeDef = NodeDef {
     params: LATTICE_PARAMS,
     inputs: &[],
     outputs: NOISE_OUTPUTS,
+    wgsl: include_str!("../../shaders/nodes/value_noise.wgsl"),
     eval: |call| {
         let (f, p) = lattice_params(call);
         let b = call.batch();

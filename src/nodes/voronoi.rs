@@ -40,6 +40,7 @@ pub static VORONOI: NodeDef = NodeDef {
     ],
     inputs: &[],
     outputs: &[scalar_out("value", "The chosen feature."), color_out("color", "A random colour per cell.")],
+    wgsl: include_str!("../../shaders/nodes/voronoi.wgsl"),
     eval: |call| {
         let s = call.float("scale");
         let feature = call.choice("feature");

@@ -23,6 +23,7 @@ pub static WARP: NodeDef = NodeDef {
         required_in("offset", "The displacement `t(p)`, evaluated at the original point.", ValueType::Vec3, 0.0),
     ],
     outputs: &[OutputDef { name: "value", doc: "`source` at the warped point.", ty: OutputType::Widest(&["source"]) }],
+    wgsl: include_str!("../../shaders/nodes/warp.wgsl"),
     eval: |call| {
         let s = call.float("strength");
         let offset = call.take("offset");

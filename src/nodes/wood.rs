@@ -27,6 +27,7 @@ pub static WOOD: NodeDef = NodeDef {
     ],
     inputs: &[],
     outputs: &[color_out("color", "The wood colour."), scalar_out("rings", "`r`, in [0, 1].")],
+    wgsl: include_str!("../../shaders/nodes/wood.wgsl"),
     eval: |call| {
         let f = Fractal::turbulence(call.int("octaves"), call.float("wavelength"), call.seed("seed"));
         let (rings, amount, c) = (call.float("rings"), call.float("amount"), call.vec3("center"));

@@ -1,0 +1,72 @@
+// Gradient noise, twin of src/kernels/gradient.rs.
+
+fn patina_grad3(h0: u32, x: f32, y: f32, z: f32) -> f32 {
+    let h = h0 & 15u;
+    let u = select(y, x, h < 8u);
+    let v = select(select(z, x, (h & 13u) == 12u), y, h < 4u);
+    let su = bitcast<f32>(bitcast<u32>(u) ^ ((h & 1u) << 31u));
+    let sv = bitcast<f32>(bitcast<u32>(v) ^ ((h & 2u) << 30u));
+    return su + sv;
+}
+
+fn patina_grad2(h0: u32, x: f32, y: f32) -> f32 {
+    let h = h0 & 7u;
+    let sx = select(-x, x, (h & 1u) == 0u);
+    let sy = select(-y, y, (h & 2u) == 0u);
+    if (h < 4u) {
+        return sx + sy;
+    }
+    if ((h & 2u) == 0u) {
+        return sx;
+    }
+    return select(-y, y, (h & 1u) == 0u);
+}
+
+fn patina_gradient3(kind: u32, x: f32, y: f32, z: f32, seed: u32, period: i32) -> f32 {
+    let ix = patina_floor_i(x);
+    let iy = patina_floor_i(y);
+    let iz = patina_floor_i(z);
+    let fx = x - f32(ix);
+    let fy = y - f32(iy);
+    let fz = z - f32(iz);
+    let hx0 = bitcast<u32>(patina_wrap(ix, period)) * PATINA_PRIME_X;
+    let hx1 = bitcast<u32>(patina_wrap(ix + 1, period)) * PATINA_PRIME_X;
+    let hy0 = bitcast<u32>(patina_wrap(iy, period)) * PATINA_PRIME_Y;
+    let hy1 = bitcast<u32>(patina_wrap(iy + 1, period)) * PATINA_PRIME_Y;
+    let hz0 = (bitcast<u32>(patina_wrap(iz, period)) * PATINA_PRIME_Z) ^ seed;
+    let hz1 = (bitcast<u32>(patina_wrap(iz + 1, period)) * PATINA_PRIME_Z) ^ seed;
+    let n000 = patina_grad3(patina_lattice(hx0 ^ hy0 ^ hz0), fx, fy, fz);
+    let n100 = patina_grad3(patina_lattice(hx1 ^ hy0 ^ hz0), fx - 1.0, fy, fz);
+    let n010 = patina_grad3(patina_lattice(hx0 ^ hy1 ^ hz0), fx, fy - 1.0, fz);
+    let n110 = patina_grad3(patina_lattice(hx1 ^ hy1 ^ hz0), fx - 1.0, fy - 1.0, fz);
+    let n001 = patina_grad3(patina_lattice(hx0 ^ hy0 ^ hz1), fx, fy, fz - 1.0);
+    let n101 = patina_grad3(patina_lattice(hx1 ^ hy0 ^ hz1), fx - 1.0, fy, fz - 1.0);
+    let n011 = patina_grad3(patina_lattice(hx0 ^ hy1 ^ hz1), fx, fy - 1.0, fz - 1.0);
+    let n111 = patina_grad3(patina_lattice(hx1 ^ hy1 ^ hz1), fx - 1.0, fy - 1.0, fz - 1.0);
+    let u = patina_smooth(kind, fx);
+    let v = patina_smooth(kind, fy);
+    let w = patina_smooth(kind, fz);
+    let nx00 = patina_lerp(n000, n100, u);
+    let nx10 = patina_lerp(n010, n110, u);
+    let nx01 = patina_lerp(n001, n101, u);
+    let nx11 = patina_lerp(n011, n111, u);
+    return patina_lerp(patina_lerp(nx00, nx10, v), patina_lerp(nx01, nx11, v), w);
+}
+
+fn patina_gradient2(kind: u32, x: f32, y: f32, seed: u32, period: i32) -> f32 {
+    let ix = patina_floor_i(x);
+    let iy = patina_floor_i(y);
+    let fx = x - f32(ix);
+    let fy = y - f32(iy);
+    let hx0 = (bitcast<u32>(patina_wrap(ix, period)) * PATINA_PRIME_X) ^ seed;
+    let hx1 = (bitcast<u32>(patina_wrap(ix + 1, period)) * PATINA_PRIME_X) ^ seed;
+    let hy0 = bitcast<u32>(patina_wrap(iy, period)) * PATINA_PRIME_Y;
+    let hy1 = bitcast<u32>(patina_wrap(iy + 1, period)) * PATINA_PRIME_Y;
+    let n00 = patina_grad2(patina_lattice(hx0 ^ hy0), fx, fy);
+    let n10 = patina_grad2(patina_lattice(hx1 ^ hy0), fx - 1.0, fy);
+    let n01 = patina_grad2(patina_lattice(hx0 ^ hy1), fx, fy - 1.0);
+    let n11 = patina_grad2(patina_lattice(hx1 ^ hy1), fx - 1.0, fy - 1.0);
+    let u = patina_smooth(kind, fx);
+    let v = patina_smooth(kind, fy);
+    return patina_lerp(patina_lerp(n00, n10, u), patina_lerp(n01, n11, u), v);
+}

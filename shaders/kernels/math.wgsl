@@ -1,0 +1,20 @@
+// The `math` node's operators, twin of `apply` in src/nodes/math.rs (same domain rules).
+
+fn patina_math(op: u32, a: f32, b: f32) -> f32 {
+    switch op {
+        case 0u: { return a + b; }
+        case 1u: { return a - b; }
+        case 2u: { return a * b; }
+        case 3u: { return select(a / b, 0.0, b == 0.0); }
+        case 4u: { return min(a, b); }
+        case 5u: { return max(a, b); }
+        case 6u: { return select(pow(a, b), 0.0, a <= 0.0); }
+        case 7u: { return select(a - b * floor(a / b), 0.0, b == 0.0); }
+        case 8u: { return abs(a); }
+        case 9u: { return sin(a); }
+        case 10u: { return cos(a); }
+        case 11u: { return f32(patina_floor_i(a)); }
+        case 12u: { return a - f32(patina_floor_i(a)); }
+        default: { return sqrt(max(a, 0.0)); }
+    }
+}

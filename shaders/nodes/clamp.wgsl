@@ -1,0 +1,1 @@
+return $out(min(max(in_value, $p.min), $p.max));

@@ -1,0 +1,1 @@
+return $out(patina_invert_$S.value(in_value));

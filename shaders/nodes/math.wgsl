@@ -1,0 +1,1 @@
+return $out(patina_math($enum.op, in_a, in_b));

@@ -1,0 +1,355 @@
+//! Headless GPU evaluation through wgpu: the generated WGSL in compute passes, read back
+//! as `f32`, for `patina bake --gpu` and the CPU = GPU conformance tests.
+//!
+//! wgpu panics on invalid shaders by default; here every module is validated by naga
+//! first, pipeline creation runs inside an error scope, and an uncaptured-error handler is
+//! installed, so a GPU failure is an error value, never a panic.
+
+use crate::bake::{srgb_encode, Channel, Image};
+use crate::compile::{Diagnostic, Program};
+use crate::wgsl::{self, ParamSource, Root};
+use std::sync::{Arc, Mutex};
+use wgpu::util::DeviceExt;
+
+/// Why a GPU evaluation could not be done.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    /// No adapter: no GPU, or no Vulkan driver.
+    #[error(
+        "no GPU adapter found (without a GPU, Mesa's software Vulkan works: apt-get install mesa-vulkan-drivers libvulkan1)"
+    )]
+    NoAdapter,
+    /// The adapter refused to open a device.
+    #[error("cannot open the GPU device: {0}")]
+    Device(String),
+    /// The generated module failed naga validation.
+    #[error("the generated shader is invalid: {}", .0.iter().map(ToString::to_string).collect::<Vec<_>>().join("; "))]
+    Shader(Vec<Diagnostic>),
+    /// wgpu reported an error (pipeline creation, a buffer, a lost device).
+    #[error("GPU error: {0}")]
+    Runtime(String),
+}
+
+/// An open GPU device.
+pub struct Gpu {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    /// The adapter's name and backend, for messages ("llvmpipe (LLVM 15.0.6, 256 bits), Vulkan").
+    pub adapter: String,
+    uncaptured: Arc<Mutex<Vec<String>>>,
+}
+
+/// Evaluates `patina_root` at explicit points (`uv = p.xy`, `n = (0, 0, 1)`, as
+/// [`crate::value::Batch::points`]).
+const POINTS_HARNESS: &str = r#"
+@group(0) @binding(1) var<storage, read> patina_points: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read_write> patina_values: array<vec4<f32>>;
+
+@compute @workgroup_size(64)
+fn patina_eval_points(@builtin(global_invocation_id) id: vec3<u32>) {
+    _ = patina_params[0];
+    let i = id.y * 4194304u + id.x;
+    if (i >= arrayLength(&patina_values)) {
+        return;
+    }
+    let q = patina_points[i].xyz;
+    patina_values[i] = patina_root(PatinaContext(q, vec3<f32>(0.0, 0.0, 1.0), q.xy));
+}
+"#;
+
+/// Bakes a band of rows of the unit square, as `bake::bake_rows` does on the CPU.
+const BAKE_HARNESS: &str = r#"
+struct PatinaBake {
+    width: u32,
+    height: u32,
+    row0: u32,
+    rows: u32,
+    normals: u32,
+    eps: f32,
+    strength: f32,
+    pad: u32,
+}
+
+@group(0) @binding(1) var<uniform> patina_bake: PatinaBake;
+@group(0) @binding(2) var<storage, read_write> patina_color: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read_write> patina_data: array<vec4<f32>>;
+@group(0) @binding(4) var<storage, read_write> patina_normal: array<vec4<f32>>;
+
+@compute @workgroup_size(8, 8)
+fn patina_bake_rows(@builtin(global_invocation_id) id: vec3<u32>) {
+    _ = patina_params[0];
+    if (id.x >= patina_bake.width || id.y >= patina_bake.rows) {
+        return;
+    }
+    let y = patina_bake.row0 + id.y;
+    let u = (f32(id.x) + 0.5) / f32(patina_bake.width);
+    let v = (f32(y) + 0.5) / f32(patina_bake.height);
+    let ctx = PatinaContext(vec3<f32>(u, v, 0.0), vec3<f32>(0.0, 0.0, 1.0), vec2<f32>(u, v));
+    let m = patina_material(ctx);
+    let i = id.y * patina_bake.width + id.x;
+    patina_color[i] = m.base_color;
+    patina_data[i] = vec4<f32>(m.height, m.roughness, m.metallic, m.alpha);
+    if (patina_bake.normals != 0u) {
+        let eps = patina_bake.eps;
+        var c = ctx;
+        c.p.x = u + eps;
+        let xp = patina_material(c).height;
+        c.p.x = u + -eps;
+        let xm = patina_material(c).height;
+        c = ctx;
+        c.p.y = v + eps;
+        let yp = patina_material(c).height;
+        c.p.y = v + -eps;
+        let ym = patina_material(c).height;
+        let inv = 1.0 / (2.0 * eps);
+        let n = patina_normal_from_slopes((xp - xm) * inv, (yp - ym) * inv, patina_bake.strength);
+        patina_normal[i] = vec4<f32>(0.5 + 0.5 * n.x, 0.5 - 0.5 * n.y, 0.5 + 0.5 * n.z, 1.0);
+    } else {
+        patina_normal[0] = patina_normal[0];
+    }
+}
+"#;
+
+impl Gpu {
+    /// Opens the first GPU adapter wgpu finds (Vulkan), or says there is none.
+    pub fn new() -> Result<Gpu, GpuError> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        desc.backends = wgpu::Backends::VULKAN;
+        let instance = wgpu::Instance::new(desc);
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            ..Default::default()
+        }))
+        .map_err(|_| GpuError::NoAdapter)?;
+        let info = adapter.get_info();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("patina"),
+            required_limits: adapter.limits(),
+            ..Default::default()
+        }))
+        .map_err(|e| GpuError::Device(e.to_string()))?;
+        let uncaptured = Arc::new(Mutex::new(Vec::new()));
+        let sink = uncaptured.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            if let Ok(mut errors) = sink.lock() {
+                errors.push(e.to_string());
+            }
+        }));
+        Ok(Gpu { device, queue, adapter: format!("{} ({:?})", info.name, info.backend), uncaptured })
+    }
+
+    /// Fails with any error wgpu reported outside an error scope since the last check.
+    fn check_uncaptured(&self) -> Result<(), GpuError> {
+        let mut errors = self.uncaptured.lock().map_err(|_| GpuError::Runtime("error log poisoned".into()))?;
+        if errors.is_empty() {
+            Ok(())
+        } else {
+            Err(GpuError::Runtime(std::mem::take(&mut *errors).join("; ")))
+        }
+    }
+
+    /// Builds a compute pipeline from a validated module plus a harness.
+    fn pipeline(&self, module: &wgsl::Module, harness: &str, entry: &str) -> Result<wgpu::ComputePipeline, GpuError> {
+        let checked = module.with_appended(harness);
+        checked.validate().map_err(GpuError::Shader)?;
+        let source = checked.source;
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let shader = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("patina graph"),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
+        let pipeline = self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(entry),
+            layout: None,
+            module: &shader,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Runtime(e.to_string()));
+        }
+        Ok(pipeline)
+    }
+
+    fn storage(&self, label: &str, bytes: &[u8], writable: bool) -> wgpu::Buffer {
+        let mut usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC;
+        if !writable {
+            usage |= wgpu::BufferUsages::COPY_DST;
+        }
+        self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents: bytes, usage })
+    }
+
+    fn output(&self, label: &str, bytes: u64) -> wgpu::Buffer {
+        self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: bytes.max(16),
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        })
+    }
+
+    /// Runs `pipeline` with `buffers` bound at 0.. and reads back the buffers listed in
+    /// `read` (indices into `buffers`) as `f32`s.
+    fn run(
+        &self,
+        pipeline: &wgpu::ComputePipeline,
+        buffers: &[&wgpu::Buffer],
+        workgroups: (u32, u32),
+        read: &[usize],
+    ) -> Result<Vec<Vec<f32>>, GpuError> {
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let layout = pipeline.get_bind_group_layout(0);
+        let entries: Vec<wgpu::BindGroupEntry> = buffers
+            .iter()
+            .enumerate()
+            .map(|(i, b)| wgpu::BindGroupEntry { binding: i as u32, resource: b.as_entire_binding() })
+            .collect();
+        let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: None,
+            layout: &layout,
+            entries: &entries,
+        });
+        let staging: Vec<wgpu::Buffer> = read
+            .iter()
+            .map(|&i| {
+                self.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("readback"),
+                    size: buffers[i].size(),
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                })
+            })
+            .collect();
+        let mut encoder = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+        {
+            let mut pass =
+                encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: None, timestamp_writes: None });
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &bind, &[]);
+            pass.dispatch_workgroups(workgroups.0, workgroups.1, 1);
+        }
+        for (&i, s) in read.iter().zip(&staging) {
+            encoder.copy_buffer_to_buffer(buffers[i], 0, s, 0, buffers[i].size());
+        }
+        self.queue.submit([encoder.finish()]);
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Runtime(e.to_string()));
+        }
+        let mut out = Vec::with_capacity(staging.len());
+        for s in &staging {
+            let (tx, rx) = std::sync::mpsc::channel();
+            s.map_async(wgpu::MapMode::Read, .., move |r| {
+                let _ = tx.send(r);
+            });
+            self.device
+                .poll(wgpu::PollType::Wait { submission_index: None, timeout: None })
+                .map_err(|e| GpuError::Runtime(e.to_string()))?;
+            rx.recv().map_err(|e| GpuError::Runtime(e.to_string()))?.map_err(|e| GpuError::Runtime(e.to_string()))?;
+            let view = s.get_mapped_range(..).map_err(|e| GpuError::Runtime(format!("{e:?}")))?;
+            out.push(view.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect());
+            drop(view);
+            s.unmap();
+        }
+        self.check_uncaptured()?;
+        Ok(out)
+    }
+
+    /// Output `output` of node `node` at `points`, each padded to 4 channels.
+    pub fn eval_node(
+        &self,
+        program: &Program,
+        node: usize,
+        output: usize,
+        points: &[[f32; 3]],
+    ) -> Result<Vec<[f32; 4]>, GpuError> {
+        let module =
+            wgsl::generate(program, Root::Node { node, output }, ParamSource::Buffer).map_err(GpuError::Shader)?;
+        let pipeline = self.pipeline(&module, POINTS_HARNESS, "patina_eval_points")?;
+        let params = self.storage("params", as_bytes(&wgsl::pack_params(program)), false);
+        let mut result = Vec::with_capacity(points.len());
+        // One dispatch covers up to 4M points (x: 65536 groups of 64, y: rows of that).
+        for chunk in points.chunks(1 << 22) {
+            let packed: Vec<f32> = chunk.iter().flat_map(|p| [p[0], p[1], p[2], 0.0]).collect();
+            let pts = self.storage("points", as_bytes_f32(&packed), false);
+            let values = self.output("values", chunk.len() as u64 * 16);
+            let groups = (chunk.len() as u32).div_ceil(64);
+            let out = self.run(&pipeline, &[&params, &pts, &values], (groups, 1), &[2])?;
+            result.extend(out[0].chunks_exact(4).take(chunk.len()).map(|c| [c[0], c[1], c[2], c[3]]));
+        }
+        Ok(result)
+    }
+
+    /// Bakes `channels` of `program` like [`crate::bake::bake`], on the GPU: the same
+    /// pixel contexts, the same normal derivation, then the same encoding on the CPU.
+    pub fn bake(
+        &self,
+        program: &Program,
+        width: u32,
+        height: u32,
+        channels: &[Channel],
+    ) -> Result<Vec<Image>, GpuError> {
+        let module = wgsl::generate(program, Root::Material, ParamSource::Buffer).map_err(GpuError::Shader)?;
+        let pipeline = self.pipeline(&module, BAKE_HARNESS, "patina_bake_rows")?;
+        let params = self.storage("params", as_bytes(&wgsl::pack_params(program)), false);
+        let normals = channels.contains(&Channel::Normal);
+        let strength = program.nodes[program.output].float("normal_strength").unwrap_or(0.0);
+        let eps = 1.0 / width.max(height) as f32;
+        // Bands of rows keep GPU memory bounded (three f32 RGBA buffers of about 16 MiB).
+        let band = (1u32 << 20).div_euclid(width.max(1)).clamp(1, height.max(1));
+        let mut images: Vec<Image> = channels
+            .iter()
+            .map(|&channel| Image {
+                channel,
+                width,
+                height,
+                data: Vec::with_capacity((width * height) as usize * channel.components()),
+            })
+            .collect();
+        let mut row0 = 0;
+        while row0 < height {
+            let rows = band.min(height - row0);
+            let uniform: [u32; 8] = [width, height, row0, rows, normals as u32, eps.to_bits(), strength.to_bits(), 0];
+            let dims = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("bake"),
+                contents: as_bytes(&uniform),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            let pixels = (width * rows) as u64;
+            let color = self.output("color", pixels * 16);
+            let data = self.output("data", pixels * 16);
+            let normal = self.output("normal", if normals { pixels * 16 } else { 16 });
+            let out = self.run(
+                &pipeline,
+                &[&params, &dims, &color, &data, &normal],
+                (width.div_ceil(8), rows.div_ceil(8)),
+                &[2, 3, 4],
+            )?;
+            let (color, data, normal) = (&out[0], &out[1], &out[2]);
+            for image in &mut images {
+                for i in 0..pixels as usize {
+                    let px = &color[i * 4..i * 4 + 4];
+                    let d = &data[i * 4..i * 4 + 4];
+                    match image.channel {
+                        Channel::BaseColor => image.data.extend(px[..3].iter().map(|&c| srgb_encode(c))),
+                        Channel::Normal => image.data.extend_from_slice(&normal[i * 4..i * 4 + 3]),
+                        Channel::Height => image.data.push(d[0]),
+                        Channel::Roughness => image.data.push(d[1]),
+                        Channel::Metallic => image.data.push(d[2]),
+                        Channel::Alpha => image.data.push(d[3]),
+                    }
+                }
+            }
+            row0 += rows;
+        }
+        Ok(images)
+    }
+}
+
+fn as_bytes(words: &[u32]) -> &[u8] {
+    bytemuck::cast_slice(words)
+}
+
+fn as_bytes_f32(values: &[f32]) -> &[u8] {
+    bytemuck::cast_slice(values)
+}
