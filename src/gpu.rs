@@ -30,6 +30,13 @@ pub enum GpuError {
     Runtime(String),
 }
 
+/// A compiled bake pipeline for one graph structure.
+pub struct BakePipeline {
+    pipeline: wgpu::ComputePipeline,
+    /// The generated WGSL it was built from.
+    pub source: String,
+}
+
 /// An open GPU device.
 pub struct Gpu {
     device: wgpu::Device,
@@ -280,6 +287,14 @@ impl Gpu {
         Ok(result)
     }
 
+    /// Generates, validates and builds the bake pipeline of `program`'s structure. It can
+    /// be reused for every parameter edit of the same structure ([`Gpu::bake_with`]).
+    pub fn prepare_bake(&self, program: &Program) -> Result<BakePipeline, GpuError> {
+        let module = wgsl::generate(program, Root::Material, ParamSource::Buffer).map_err(GpuError::Shader)?;
+        let pipeline = self.pipeline(&module, BAKE_HARNESS, "patina_bake_rows")?;
+        Ok(BakePipeline { pipeline, source: module.source })
+    }
+
     /// Bakes `channels` of `program` like [`crate::bake::bake`], on the GPU: the same
     /// pixel contexts, the same normal derivation, then the same encoding on the CPU.
     pub fn bake(
@@ -289,8 +304,20 @@ impl Gpu {
         height: u32,
         channels: &[Channel],
     ) -> Result<Vec<Image>, GpuError> {
-        let module = wgsl::generate(program, Root::Material, ParamSource::Buffer).map_err(GpuError::Shader)?;
-        let pipeline = self.pipeline(&module, BAKE_HARNESS, "patina_bake_rows")?;
+        let prepared = self.prepare_bake(program)?;
+        self.bake_with(&prepared, program, width, height, channels)
+    }
+
+    /// [`Gpu::bake`] with a pipeline prepared for a graph of the same structure.
+    pub fn bake_with(
+        &self,
+        prepared: &BakePipeline,
+        program: &Program,
+        width: u32,
+        height: u32,
+        channels: &[Channel],
+    ) -> Result<Vec<Image>, GpuError> {
+        let pipeline = &prepared.pipeline;
         let params = self.storage("params", as_bytes(&wgsl::pack_params(program)), false);
         let normals = channels.contains(&Channel::Normal);
         let strength = program.nodes[program.output].float("normal_strength").unwrap_or(0.0);
@@ -320,7 +347,7 @@ impl Gpu {
             let data = self.output("data", pixels * 16);
             let normal = self.output("normal", if normals { pixels * 16 } else { 16 });
             let out = self.run(
-                &pipeline,
+                pipeline,
                 &[&params, &dims, &color, &data, &normal],
                 (width.div_ceil(8), rows.div_ceil(8)),
                 &[2, 3, 4],

@@ -9,6 +9,7 @@ use patina::bake::{self, BitDepth, Channel};
 use patina::compile::{self, Program, Severity};
 use patina::node::ParamKind;
 use patina::value::Batch;
+use patina::wgsl::{self, ParamSource, Root};
 use patina::{file, nodes};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -39,6 +40,15 @@ enum Command {
         /// The node to sample; the output node if omitted.
         #[arg(long)]
         node: Option<String>,
+    },
+    /// Print the graph's generated WGSL module (validated by naga).
+    Wgsl {
+        /// The graph file (.ron).
+        graph: PathBuf,
+        /// A self-contained module: parameter values written in, no buffer binding, ready
+        /// to paste into another wgpu or Bevy shader and call `patina_material(ctx)`.
+        #[arg(long)]
+        standalone: bool,
     },
     /// List the node library with parameters, ports and docs.
     Nodes {
@@ -72,6 +82,9 @@ struct BakeArgs {
     /// Added to every node's seed: the same graph with another pattern.
     #[arg(long, default_value_t = 0)]
     seed: u32,
+    /// Render on the GPU (wgpu, Vulkan) instead of the CPU; fails if no adapter is found.
+    #[arg(long)]
+    gpu: bool,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -125,6 +138,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Bake(args) => bake_command(args).map(|()| ExitCode::SUCCESS),
         Command::Check { graph } => check_command(&graph),
         Command::Sample { graph, at, node } => sample_command(&graph, at, node.as_deref()).map(|()| ExitCode::SUCCESS),
+        Command::Wgsl { graph, standalone } => wgsl_command(&graph, standalone).map(|()| ExitCode::SUCCESS),
         Command::Nodes { id } => nodes_command(id.as_deref()).map(|()| ExitCode::SUCCESS),
     }
 }
@@ -166,16 +180,23 @@ fn bake_command(args: BakeArgs) -> Result<()> {
     let mut program = load_program(&args.graph)?;
     program.seed_offset = args.seed;
 
-    let bar = indicatif::ProgressBar::new(height);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} rows ({eta})")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
-    bar.set_message(format!("baking {}", args.graph.display()));
-    let images =
-        bake::bake(&program, width as u32, height as u32, &channels, &|done, _| bar.set_position(done), &|| false)?;
-    bar.finish_and_clear();
+    let images = if args.gpu {
+        let gpu = patina::gpu::Gpu::new()?;
+        eprintln!("baking on {}", gpu.adapter);
+        gpu.bake(&program, width as u32, height as u32, &channels)?
+    } else {
+        let bar = indicatif::ProgressBar::new(height);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} rows ({eta})")
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        bar.set_message(format!("baking {}", args.graph.display()));
+        let images =
+            bake::bake(&program, width as u32, height as u32, &channels, &|done, _| bar.set_position(done), &|| false)?;
+        bar.finish_and_clear();
+        images
+    };
 
     for image in &images {
         let path =
@@ -183,6 +204,19 @@ fn bake_command(args: BakeArgs) -> Result<()> {
         bake::write_png(image, bits, &path)?;
         eprintln!("wrote {} ({} x {}, {}, {}-bit)", path.display(), width, height, image.channel.name(), args.bits);
     }
+    Ok(())
+}
+
+fn wgsl_command(path: &Path, standalone: bool) -> Result<()> {
+    let program = load_program(path)?;
+    let params = if standalone { ParamSource::Inline } else { ParamSource::Buffer };
+    let fail = |diags: Vec<patina::compile::Diagnostic>| {
+        let text: Vec<String> = diags.iter().map(|d| format!("{}: {d}", path.display())).collect();
+        anyhow::anyhow!("{}", text.join("\n"))
+    };
+    let module = wgsl::generate(&program, Root::Material, params).map_err(fail)?;
+    module.validate().map_err(fail)?;
+    print!("{}", module.source);
     Ok(())
 }
 

@@ -24,6 +24,10 @@ pub struct NodeDef {
     pub inputs: &'static [InputDef],
     /// Output ports; the first is the default one a wire `"node"` refers to.
     pub outputs: &'static [OutputDef],
+    /// Where the node's output may jump, and why, or `None` for a continuous node. The
+    /// CPU = GPU conformance tests allow a small fraction of samples to differ there
+    /// (rounding may put a point on either side of a jump) instead of a bound on every one.
+    pub discontinuity: Option<&'static str>,
     /// The WGSL twin of `eval` (`shaders/nodes/<id>.wgsl`): the body of the node's
     /// function, written in the template language of [`crate::wgsl`].
     pub wgsl: &'static str,

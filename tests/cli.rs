@@ -120,3 +120,17 @@ fn check_sample_and_nodes_commands() {
         assert_eq!(patina(&[cmd, "--help"]).status.code(), Some(0), "{cmd} --help");
     }
 }
+
+#[test]
+fn wgsl_prints_a_module_and_standalone_needs_no_binding() {
+    let out = patina(&["wgsl", "graphs/wood.ron"]);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("fn patina_material(ctx: PatinaContext) -> PatinaMaterial"));
+    assert!(text.contains("@group(0) @binding(0) var<storage, read> patina_params"));
+    let standalone = String::from_utf8_lossy(&patina(&["wgsl", "graphs/wood.ron", "--standalone"]).stdout).into_owned();
+    assert!(!standalone.contains("@group"), "a standalone module binds nothing");
+    assert!(standalone.contains("var<private> patina_params"));
+    naga::front::wgsl::parse_str(&standalone).expect("the standalone module parses");
+    check_exit(&patina(&["wgsl", "tests/broken/cycle.ron"]), 1, &["cycle"]);
+}

@@ -2,12 +2,11 @@
 
 mod common;
 
-use common::Rng;
+use common::{graph_for, random_param, Rng};
 use patina::compile::{compile, resolve_param};
-use patina::graph::{Graph, Node, ParamValue, Source};
+use patina::graph::Graph;
 use patina::node::{InputDefault, InputType, NodeDef, OutputType, ParamKind};
 use patina::nodes::REGISTRY;
-use patina::value::ValueType;
 use std::collections::BTreeSet;
 
 #[test]
@@ -57,69 +56,6 @@ fn declarations_are_complete_and_consistent() {
         }
     }
     assert!(patina::nodes::find("output").is_some());
-}
-
-/// A random value for a parameter, within its declared range (huge ranges narrowed so
-/// that the values stay meaningful for a texture).
-fn random_param(kind: &ParamKind, rng: &mut Rng) -> ParamValue {
-    let narrow = |min: f32, max: f32| (min.max(-20.0), max.min(40.0));
-    match *kind {
-        ParamKind::Float { min, max, .. } => {
-            let (lo, hi) = narrow(min, max);
-            ParamValue::Float(rng.range(lo, hi) as f64)
-        }
-        ParamKind::Int { min, max, .. } => {
-            let (lo, hi) = (min.max(-20), max.min(12));
-            ParamValue::Int((lo as f32 + rng.next_f32() * (hi - lo + 1) as f32).floor().min(hi as f32) as i64)
-        }
-        ParamKind::Bool { .. } => ParamValue::Bool(rng.next_f32() < 0.5),
-        ParamKind::Enum { options, .. } => {
-            ParamValue::Text(options[(rng.next_f32() * options.len() as f32) as usize % options.len()].into())
-        }
-        ParamKind::Color { .. } => {
-            ParamValue::numbers(&[rng.next_f32(), rng.next_f32(), rng.next_f32(), rng.next_f32()])
-        }
-        ParamKind::Vec3 { min, max, .. } => {
-            let (lo, hi) = narrow(min, max);
-            ParamValue::numbers(&[rng.range(lo, hi), rng.range(lo, hi), rng.range(lo, hi)])
-        }
-        ParamKind::Ramp { .. } => ParamValue::List(
-            (0..1 + (rng.next_f32() * 5.0) as usize)
-                .map(|_| {
-                    let c = [rng.next_f32(), rng.next_f32(), rng.next_f32(), 1.0];
-                    ParamValue::List(vec![ParamValue::Float(rng.next_f32() as f64), ParamValue::numbers(&c)])
-                })
-                .collect(),
-        ),
-    }
-}
-
-/// Feeds for each input type: a noise for scalars, a position for vectors, a coloured
-/// Voronoi for colours.
-fn feed_for(ty: InputType) -> Source {
-    match ty {
-        InputType::Fixed(ValueType::Scalar) | InputType::Any => Source::node("feed_scalar"),
-        InputType::Fixed(ValueType::Vec3) => Source::port("feed_vec3", "point"),
-        InputType::Fixed(ValueType::Color) => Source::port("feed_color", "color"),
-    }
-}
-
-fn graph_for(def: &NodeDef, params: Vec<(String, ParamValue)>, wired: bool) -> Graph {
-    let mut g = Graph::default();
-    let node = |kind: &str| Node { kind: kind.into(), ..Node::default() };
-    g.nodes.insert("feed_scalar".into(), node("gradient_noise_3d"));
-    g.nodes.insert("feed_vec3".into(), node("position"));
-    g.nodes.insert("feed_color".into(), node("voronoi"));
-    let inputs = if wired {
-        def.inputs.iter().map(|i| (i.name.to_string(), feed_for(i.ty))).collect()
-    } else {
-        Default::default()
-    };
-    g.nodes.insert("n".into(), Node { kind: def.id.into(), params: params.into_iter().collect(), inputs });
-    if def.id != "output" {
-        g.nodes.insert("out".into(), node("output"));
-    }
-    g
 }
 
 /// Every output of node `n` is finite at a spread of points.

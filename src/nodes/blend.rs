@@ -52,6 +52,7 @@ const fn color_in(name: &'static str, doc: &'static str) -> InputDef {
 /// The blend node.
 pub static BLEND: NodeDef = NodeDef {
     id: "blend",
+    discontinuity: None,
     label: "Blend",
     category: "color",
     doc: "Composites `layer` over `base`: `rgb = base + opacity * layer.a * (mode(base, layer) - base)`; \

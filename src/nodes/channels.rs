@@ -6,6 +6,7 @@ use crate::value::ValueType;
 /// The split node.
 pub static SPLIT: NodeDef = NodeDef {
     id: "split",
+    discontinuity: None,
     label: "Split channels",
     category: "color",
     doc: "A colour's r, g, b, a as numbers (a vector wired in gives x, y, z and a = 1).",
@@ -29,6 +30,7 @@ pub static SPLIT: NodeDef = NodeDef {
 /// The combine node.
 pub static COMBINE: NodeDef = NodeDef {
     id: "combine",
+    discontinuity: None,
     label: "Combine channels",
     category: "color",
     doc: "Builds a colour `(r, g, b, a)` and a vector `(r, g, b)` from four numbers.",

@@ -6,6 +6,7 @@ use crate::node::{color, color_out, float, scalar_out, vec3_out, NodeDef, ParamD
 /// A constant number.
 pub static VALUE: NodeDef = NodeDef {
     id: "value",
+    discontinuity: None,
     label: "Value",
     category: "input",
     doc: "A constant number.",
@@ -22,6 +23,7 @@ pub static VALUE: NodeDef = NodeDef {
 /// A constant colour.
 pub static COLOR: NodeDef = NodeDef {
     id: "color",
+    discontinuity: None,
     label: "Colour",
     category: "input",
     doc: "A constant linear RGBA colour.",
@@ -38,6 +40,7 @@ pub static COLOR: NodeDef = NodeDef {
 /// A constant vector.
 pub static VECTOR: NodeDef = NodeDef {
     id: "vector",
+    discontinuity: None,
     label: "Vector",
     category: "input",
     doc: "A constant vector, for offsets and points.",

@@ -207,6 +207,7 @@ fn eval_with(call: &mut Eval<'_>, combine: Combine) {
 /// Fractional Brownian motion.
 pub static FBM: NodeDef = NodeDef {
     id: "fbm",
+    discontinuity: None,
     label: "fBm",
     category: "fractal",
     doc: "Fractional Brownian motion: `sum_k a_k n(R_k p / lambda_k)` with `a_k = a_0 gain^k`, \
@@ -222,6 +223,7 @@ pub static FBM: NodeDef = NodeDef {
 /// Turbulence.
 pub static TURBULENCE: NodeDef = NodeDef {
     id: "turbulence",
+    discontinuity: None,
     label: "Turbulence",
     category: "fractal",
     doc: "Turbulence (Ebert 1998): the fBm sum over `|n|`, `sum_k a_k |n(R_k p / lambda_k)|`. \
@@ -236,6 +238,7 @@ pub static TURBULENCE: NodeDef = NodeDef {
 /// Ridged fractal.
 pub static RIDGED: NodeDef = NodeDef {
     id: "ridged",
+    discontinuity: None,
     label: "Ridged",
     category: "fractal",
     doc: "Ridged fractal: `sum_k a_k (1 - |n(R_k p / lambda_k)|)^2`, sharp crests where \

@@ -55,6 +55,7 @@ fn scaled(v: &[f32], f: f32) -> Vec<f32> {
 /// 2D gradient noise.
 pub static GRADIENT_NOISE_2D: NodeDef = NodeDef {
     id: "gradient_noise_2d",
+    discontinuity: None,
     label: "Gradient noise 2D",
     category: "noise",
     doc: "Perlin gradient noise of `frequency * p.xy`: random gradients (8 directions) at \
@@ -76,6 +77,7 @@ pub static GRADIENT_NOISE_2D: NodeDef = NodeDef {
 /// 3D gradient noise.
 pub static GRADIENT_NOISE_3D: NodeDef = NodeDef {
     id: "gradient_noise_3d",
+    discontinuity: None,
     label: "Gradient noise 3D",
     category: "noise",
     doc: "Perlin gradient noise of `frequency * p`: Perlin's 12 edge gradients at hashed \

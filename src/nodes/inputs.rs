@@ -5,6 +5,7 @@ use crate::node::{scalar_out, vec3_out, NodeDef};
 /// The point being shaded.
 pub static POSITION: NodeDef = NodeDef {
     id: "position",
+    discontinuity: None,
     label: "Position",
     category: "input",
     doc: "The point `p` being evaluated: object space in 3D, `(u, v, 0)` in a flat bake \
@@ -30,6 +31,7 @@ pub static POSITION: NodeDef = NodeDef {
 /// The surface texture coordinates.
 pub static UV: NodeDef = NodeDef {
     id: "uv",
+    discontinuity: None,
     label: "UV",
     category: "input",
     doc: "The surface's texture coordinates `(u, v)`; in a flat bake the pixel's position in [0, 1].",
@@ -49,6 +51,7 @@ pub static UV: NodeDef = NodeDef {
 /// The surface normal.
 pub static NORMAL: NodeDef = NodeDef {
     id: "normal",
+    discontinuity: None,
     label: "Normal",
     category: "input",
     doc: "The surface normal `n` (unit length); `(0, 0, 1)` in a flat bake.",

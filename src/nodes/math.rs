@@ -64,6 +64,7 @@ fn binary(call: &mut Eval<'_>, f: impl Fn(f32, f32) -> f32) {
 /// The math node.
 pub static MATH: NodeDef = NodeDef {
     id: "math",
+    discontinuity: Some("floor, fract and modulo jump at whole numbers"),
     label: "Math",
     category: "math",
     doc: "`op(a, b)` on numbers. One-argument operators (absolute, sine, cosine, floor, \
@@ -86,6 +87,7 @@ pub static MATH: NodeDef = NodeDef {
 /// The clamp node.
 pub static CLAMP: NodeDef = NodeDef {
     id: "clamp",
+    discontinuity: None,
     label: "Clamp",
     category: "math",
     doc: "`min(max(value, min), max)`.",
@@ -109,6 +111,7 @@ pub static CLAMP: NodeDef = NodeDef {
 /// The remap node.
 pub static REMAP: NodeDef = NodeDef {
     id: "remap",
+    discontinuity: None,
     label: "Remap",
     category: "math",
     doc: "Maps `[from_min, from_max]` linearly onto `[to_min, to_max]`: \
@@ -144,6 +147,7 @@ pub static REMAP: NodeDef = NodeDef {
 /// The smoothstep node.
 pub static SMOOTHSTEP: NodeDef = NodeDef {
     id: "smoothstep",
+    discontinuity: Some("equal edges make a step"),
     label: "Smoothstep",
     category: "math",
     doc: "`t = clamp((value - edge0) / (edge1 - edge0), 0, 1)`, then `3t^2 - 2t^3` \
@@ -180,6 +184,7 @@ const fn any_in(name: &'static str, doc: &'static str) -> InputDef {
 /// The mix node.
 pub static MIX: NodeDef = NodeDef {
     id: "mix",
+    discontinuity: None,
     label: "Mix",
     category: "math",
     doc: "`a + t (b - a)` per channel, on numbers, vectors or colours (the output has the \

@@ -16,6 +16,7 @@ const fn channel(name: &'static str, doc: &'static str, ty: ValueType, default: 
 /// The output node; a graph has exactly one.
 pub static OUTPUT: NodeDef = NodeDef {
     id: "output",
+    discontinuity: None,
     label: "Material output",
     category: "output",
     doc: "The material's channels. Unconnected channels take their defaults. The normal \

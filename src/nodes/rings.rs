@@ -6,6 +6,7 @@ use std::f32::consts::TAU;
 /// The rings node.
 pub static RINGS: NodeDef = NodeDef {
     id: "rings",
+    discontinuity: None,
     label: "Axial rings",
     category: "pattern",
     doc: "Concentric rings around an axis parallel to z: `r = length(p.xy - center.xy)`, \

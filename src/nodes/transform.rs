@@ -22,6 +22,7 @@ pub fn euler_matrix(deg: [f32; 3]) -> [[f32; 3]; 3] {
 /// The transform node.
 pub static TRANSFORM: NodeDef = NodeDef {
     id: "transform",
+    discontinuity: None,
     label: "Transform",
     category: "transform",
     doc: "Evaluates `source` at `p' = R (s * p) + t`: scale (per axis) first, then rotate \

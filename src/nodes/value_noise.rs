@@ -7,6 +7,7 @@ use crate::node::NodeDef;
 /// The value noise node.
 pub static VALUE_NOISE: NodeDef = NodeDef {
     id: "value_noise",
+    discontinuity: None,
     label: "Value noise",
     category: "noise",
     doc: "3D value noise of `frequency * p`: a hashed random value in [-1, 1] at each \

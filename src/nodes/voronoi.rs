@@ -10,6 +10,7 @@ pub const FEATURES: &[&str] = &["f1", "f2", "f2_minus_f1", "cell_value"];
 /// The Voronoi node.
 pub static VORONOI: NodeDef = NodeDef {
     id: "voronoi",
+    discontinuity: Some("cell borders: where two feature points are nearly equidistant, rounding may pick either cell (cell value, colour, F2 - F1's kink)"),
     label: "Voronoi",
     category: "noise",
     doc: "Cellular noise of `scale * p`: one feature point per lattice cell at a hashed \

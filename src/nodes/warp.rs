@@ -6,6 +6,7 @@ use crate::value::ValueType;
 /// The warp node.
 pub static WARP: NodeDef = NodeDef {
     id: "warp",
+    discontinuity: None,
     label: "Warp",
     category: "transform",
     doc: "Evaluates `source` at `w(p) = p + strength * offset(p)`. A scalar offset is \

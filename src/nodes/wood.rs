@@ -7,6 +7,7 @@ use std::f32::consts::TAU;
 /// The wood node.
 pub static WOOD: NodeDef = NodeDef {
     id: "wood",
+    discontinuity: None,
     label: "Wood",
     category: "pattern",
     doc: "The lecture's wood: `q = p + amount * turbulence(p)`, \

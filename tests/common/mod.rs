@@ -98,3 +98,176 @@ pub fn i(x: i64) -> ParamValue {
 pub fn t(x: &str) -> ParamValue {
     ParamValue::Text(x.into())
 }
+
+/// A random value for a parameter, within its declared range (huge ranges narrowed so
+/// that the values stay meaningful for a texture).
+pub fn random_param(kind: &patina::node::ParamKind, rng: &mut Rng) -> ParamValue {
+    let narrow = |min: f32, max: f32| (min.max(-20.0), max.min(40.0));
+    match *kind {
+        patina::node::ParamKind::Float { min, max, .. } => {
+            let (lo, hi) = narrow(min, max);
+            ParamValue::Float(rng.range(lo, hi) as f64)
+        }
+        patina::node::ParamKind::Int { min, max, .. } => {
+            let (lo, hi) = (min.max(-20), max.min(12));
+            ParamValue::Int((lo as f32 + rng.next_f32() * (hi - lo + 1) as f32).floor().min(hi as f32) as i64)
+        }
+        patina::node::ParamKind::Bool { .. } => ParamValue::Bool(rng.next_f32() < 0.5),
+        patina::node::ParamKind::Enum { options, .. } => {
+            ParamValue::Text(options[(rng.next_f32() * options.len() as f32) as usize % options.len()].into())
+        }
+        patina::node::ParamKind::Color { .. } => {
+            ParamValue::numbers(&[rng.next_f32(), rng.next_f32(), rng.next_f32(), rng.next_f32()])
+        }
+        patina::node::ParamKind::Vec3 { min, max, .. } => {
+            let (lo, hi) = narrow(min, max);
+            ParamValue::numbers(&[rng.range(lo, hi), rng.range(lo, hi), rng.range(lo, hi)])
+        }
+        patina::node::ParamKind::Ramp { .. } => ParamValue::List(
+            (0..1 + (rng.next_f32() * 5.0) as usize)
+                .map(|_| {
+                    let c = [rng.next_f32(), rng.next_f32(), rng.next_f32(), 1.0];
+                    ParamValue::List(vec![ParamValue::Float(rng.next_f32() as f64), ParamValue::numbers(&c)])
+                })
+                .collect(),
+        ),
+    }
+}
+
+/// A random valid graph of up to `max_nodes` nodes: random node types, parameters in
+/// range, and wires from earlier nodes of compatible types (field inputs nest at most
+/// three deep and fractals keep few octaves, so that evaluation stays cheap).
+pub fn random_graph(rng: &mut Rng, max_nodes: usize) -> Graph {
+    use patina::node::{InputType, OutputType, ParamKind, Sampling};
+    use patina::value::ValueType;
+    let kinds: Vec<&patina::node::NodeDef> =
+        patina::nodes::REGISTRY.iter().copied().filter(|d| d.id != "output").collect();
+    let count = 1 + (rng.next_f32() * max_nodes as f32) as usize % max_nodes;
+    let mut g = Graph::default();
+    /// A node made so far: id, (output name, type) list, field-nesting depth.
+    type Made = (String, Vec<(String, ValueType)>, usize);
+    let mut made: Vec<Made> = Vec::new();
+    let pick = |rng: &mut Rng, n: usize| (rng.next_f32() * n as f32) as usize % n.max(1);
+    for k in 0..count {
+        let def = kinds[pick(rng, kinds.len())];
+        let mut node = Node { kind: def.id.into(), ..Node::default() };
+        for p in def.params {
+            if rng.next_f32() < 0.7 {
+                let mut v = random_param(&p.kind, rng);
+                if p.name == "octaves" {
+                    if let ParamKind::Int { .. } = p.kind {
+                        v = ParamValue::Int(1 + pick(rng, 4) as i64);
+                    }
+                }
+                node.params.insert(p.name.into(), v);
+            }
+        }
+        let mut input_types = Vec::new();
+        let mut depth = 0;
+        for input in def.inputs {
+            let mut ty = match input.ty {
+                InputType::Fixed(t) => t,
+                InputType::Any => ValueType::Scalar,
+            };
+            let field = input.sampling == Sampling::Field;
+            let candidates: Vec<(usize, usize)> = made
+                .iter()
+                .enumerate()
+                .flat_map(|(i, (_, outs, d))| outs.iter().enumerate().map(move |(o, (_, t))| (i, o, *t, *d)))
+                .filter(|&(_, _, t, d)| {
+                    let ok_type = match input.ty {
+                        InputType::Fixed(want) => t.converts_to(want),
+                        InputType::Any => true,
+                    };
+                    ok_type && (!field || d < 3)
+                })
+                .map(|(i, o, _, _)| (i, o))
+                .collect();
+            if !candidates.is_empty() && rng.next_f32() < 0.75 {
+                let (i, o) = candidates[pick(rng, candidates.len())];
+                let (id, outs, d) = &made[i];
+                node.inputs.insert(input.name.into(), Source::port(id, &outs[o].0));
+                if input.ty == InputType::Any {
+                    ty = outs[o].1;
+                }
+                depth = depth.max(d + field as usize);
+            }
+            input_types.push((input.name, ty));
+        }
+        let outs = def
+            .outputs
+            .iter()
+            .map(|o| {
+                let t = match o.ty {
+                    OutputType::Fixed(t) => t,
+                    OutputType::Widest(names) => names
+                        .iter()
+                        .map(|n| input_types.iter().find(|(m, _)| m == n).map(|(_, t)| *t).unwrap_or(ValueType::Scalar))
+                        .max()
+                        .unwrap_or(ValueType::Scalar),
+                };
+                (o.name.to_string(), t)
+            })
+            .collect();
+        let id = format!("{}{k}", def.id.replace('_', ""));
+        g.nodes.insert(id.clone(), node);
+        made.push((id, outs, depth));
+    }
+    let mut out = Node { kind: "output".into(), ..Node::default() };
+    for (channel, want) in
+        [("base_color", ValueType::Color), ("height", ValueType::Scalar), ("roughness", ValueType::Scalar)]
+    {
+        let candidates: Vec<(usize, usize)> = made
+            .iter()
+            .enumerate()
+            .flat_map(|(i, (_, outs, _))| outs.iter().enumerate().map(move |(o, (_, t))| (i, o, *t)))
+            .filter(|&(_, _, t)| t.converts_to(want))
+            .map(|(i, o, _)| (i, o))
+            .collect();
+        if !candidates.is_empty() {
+            let (i, o) = candidates[pick(rng, candidates.len())];
+            out.inputs.insert(channel.into(), Source::port(&made[i].0, &made[i].1[o].0));
+        }
+    }
+    g.nodes.insert("out".into(), out);
+    g
+}
+
+/// Feeds for each input type: a noise for scalars, a position for vectors, a colour ramp
+/// of the noise for colours (all continuous, so that they add no jumps of their own).
+pub fn feed_for(ty: patina::node::InputType) -> Source {
+    match ty {
+        patina::node::InputType::Fixed(patina::value::ValueType::Scalar) | patina::node::InputType::Any => {
+            Source::node("feed_scalar")
+        }
+        patina::node::InputType::Fixed(patina::value::ValueType::Vec3) => Source::port("feed_vec3", "point"),
+        patina::node::InputType::Fixed(patina::value::ValueType::Color) => Source::node("feed_color"),
+    }
+}
+
+pub fn graph_for(def: &patina::node::NodeDef, params: Vec<(String, ParamValue)>, wired: bool) -> Graph {
+    let mut g = Graph::default();
+    let node = |kind: &str| Node { kind: kind.into(), ..Node::default() };
+    g.nodes.insert("feed_scalar".into(), node("gradient_noise_3d"));
+    g.nodes.insert("feed_vec3".into(), node("position"));
+    let mut ramp = node("color_ramp");
+    ramp.inputs.insert("value".into(), Source::port("feed_scalar", "unsigned"));
+    ramp.params.insert(
+        "stops".into(),
+        ParamValue::List(vec![
+            ParamValue::List(vec![ParamValue::Float(0.0), ParamValue::numbers(&[0.1, 0.8, 0.3, 0.6])]),
+            ParamValue::List(vec![ParamValue::Float(1.0), ParamValue::numbers(&[0.9, 0.2, 0.7, 1.0])]),
+        ]),
+    );
+    g.nodes.insert("feed_color".into(), ramp);
+    let inputs = if wired {
+        def.inputs.iter().map(|i| (i.name.to_string(), feed_for(i.ty))).collect()
+    } else {
+        Default::default()
+    };
+    g.nodes.insert("n".into(), Node { kind: def.id.into(), params: params.into_iter().collect(), inputs });
+    if def.id != "output" {
+        g.nodes.insert("out".into(), node("output"));
+    }
+    g
+}

@@ -1,0 +1,228 @@
+//! CPU = GPU conformance on a real adapter (Mesa's lavapipe in CI): every node of the
+//! registry, every example graph, and a sample of random graphs.
+//!
+//! Without an adapter these tests fail when `CI` is set (CI installs lavapipe, so a
+//! missing adapter is a broken set-up) and are skipped with a printed reason otherwise.
+
+mod common;
+
+use common::{example_graphs, graph_for, program, random_graph, random_param, Rng};
+use patina::bake::{bake, quantize, Channel};
+use patina::compile::{compile, Program};
+use patina::gpu::Gpu;
+use patina::node::{NodeDef, ParamKind};
+use patina::nodes::REGISTRY;
+use std::sync::OnceLock;
+
+/// The shared device, or `None` (with the reason printed) where there is none outside CI.
+fn gpu() -> Option<&'static Gpu> {
+    static GPU: OnceLock<Result<Gpu, String>> = OnceLock::new();
+    match GPU.get_or_init(|| Gpu::new().map_err(|e| e.to_string())) {
+        Ok(g) => Some(g),
+        Err(e) if std::env::var_os("CI").is_some() || std::env::var_os("PATINA_REQUIRE_GPU").is_some() => {
+            panic!("CI must have a GPU adapter (lavapipe): {e}")
+        }
+        Err(e) => {
+            eprintln!("skipping GPU test: {e}");
+            None
+        }
+    }
+}
+
+/// |cpu - gpu| relative to the value's size (1 for values below 1): f32 rounding
+/// differences grow with magnitude. Equal non-finite values count as equal.
+fn difference(c: f32, g: f32) -> f32 {
+    if c == g || (c.is_nan() && g.is_nan()) {
+        0.0
+    } else if !c.is_finite() || !g.is_finite() {
+        f32::INFINITY
+    } else {
+        (c - g).abs() / c.abs().max(1.0)
+    }
+}
+
+/// The bound for continuous outputs.
+const TOLERANCE: f32 = 1e-4;
+/// Where a node declares a discontinuity, the fraction of samples allowed past
+/// [`TOLERANCE`]: a sample differs only when rounding puts it on the other side of a jump,
+/// so the differing samples lie within an ulp-wide band around the jump lines.
+const DISCONTINUOUS_FRACTION: f64 = 0.01;
+
+/// Statistics of one comparison.
+#[derive(Default, Clone, Copy)]
+struct Stats {
+    max: f32,
+    sum: f64,
+    count: usize,
+    over: usize,
+}
+
+/// CPU and GPU agree on every output of node `n` in `graph` at `points`.
+fn check_node_parity(gpu: &Gpu, def: &NodeDef, p: &Program, points: &[[f32; 3]], what: &str) -> Stats {
+    let node = p.index["n"];
+    let cpu = p.eval_node(node, &common::batch(points));
+    let mut stats = Stats::default();
+    for (output, value) in cpu.iter().enumerate() {
+        let gpu_values = gpu.eval_node(p, node, output, points).unwrap_or_else(|e| panic!("{} ({what}): {e}", def.id));
+        let mut local = Stats::default();
+        for (k, g) in gpu_values.iter().enumerate() {
+            for (c, gc) in g.iter().enumerate().take(value.ty().channels()) {
+                let d = difference(value.channel(c)[k], *gc);
+                local.max = local.max.max(d);
+                local.sum += d.min(1.0) as f64;
+                local.count += 1;
+                local.over += (d > TOLERANCE) as usize;
+            }
+        }
+        let name = format!("{}.{} ({what})", def.id, def.outputs[output].name);
+        match def.discontinuity {
+            None => assert!(local.max <= TOLERANCE, "{name}: max |cpu - gpu| = {} > {TOLERANCE}", local.max),
+            Some(why) => {
+                let fraction = local.over as f64 / local.count as f64;
+                assert!(
+                    fraction <= DISCONTINUOUS_FRACTION,
+                    "{name}: {:.2}% of samples differ ({why})",
+                    fraction * 100.0
+                );
+            }
+        }
+        stats.max = stats.max.max(local.max);
+        stats.sum += local.sum;
+        stats.count += local.count;
+        stats.over += local.over;
+    }
+    stats
+}
+
+/// Random parameters kept where f32 coordinates still carry fractional precision
+/// (lattice coordinates below about 2^12), so that fused multiply-adds on the GPU cannot
+/// move a sample to another lattice cell: the lecture's textures live far inside that.
+fn parity_param(kind: &ParamKind, name: &str, rng: &mut Rng) -> patina::graph::ParamValue {
+    use patina::graph::ParamValue;
+    match (name, kind) {
+        ("octaves", _) => ParamValue::Int(1 + (rng.next_f32() * 6.0) as i64),
+        ("lacunarity", _) => ParamValue::Float(rng.range(1.0, 3.0) as f64),
+        ("wavelength", _) => ParamValue::Float(rng.range(0.05, 4.0) as f64),
+        _ => random_param(kind, rng),
+    }
+}
+
+/// A parameter setting to compare: a name, parameter values, whether inputs are wired.
+type Setting = (String, Vec<(String, patina::graph::ParamValue)>, bool);
+
+#[test]
+fn every_node_agrees_on_cpu_and_gpu() {
+    let Some(gpu) = gpu() else { return };
+    let points = Rng(31).points(512, -2.0, 2.0);
+    let mut rng = Rng(4096);
+    let mut report = Vec::new();
+    for def in REGISTRY {
+        let mut settings: Vec<Setting> =
+            vec![("defaults".into(), vec![], false), ("defaults, wired".into(), vec![], true)];
+        for round in 0..4 {
+            let params =
+                def.params.iter().map(|p| (p.name.to_string(), parity_param(&p.kind, p.name, &mut rng))).collect();
+            settings.push((format!("random {round}"), params, round % 2 == 0));
+        }
+        for p in def.params {
+            if let ParamKind::Enum { options, .. } = p.kind {
+                for o in options {
+                    let params = vec![(p.name.to_string(), patina::graph::ParamValue::Text(o.to_string()))];
+                    settings.push((format!("{} = {o}", p.name), params, true));
+                }
+            }
+        }
+        let mut total = Stats::default();
+        for (what, params, wired) in settings {
+            let program = compile(&graph_for(def, params, wired)).unwrap();
+            let s = check_node_parity(gpu, def, &program, &points, &what);
+            total.max = total.max.max(s.max);
+            total.sum += s.sum;
+            total.count += s.count;
+            total.over += s.over;
+        }
+        report.push(format!(
+            "{:<20} max {:.2e}  mean {:.2e}  differing {}/{}",
+            def.id,
+            total.max,
+            total.sum / total.count as f64,
+            total.over,
+            total.count
+        ));
+    }
+    println!("CPU vs GPU on {}:\n{}", gpu.adapter, report.join("\n"));
+}
+
+#[test]
+fn every_example_graph_bakes_the_same_on_cpu_and_gpu_to_one_level() {
+    let Some(gpu) = gpu() else { return };
+    for (name, path) in example_graphs() {
+        let p = program(&path);
+        let cpu = bake(&p, 96, 64, &Channel::ALL, &|_, _| {}, &|| false).unwrap();
+        let gpu_images = gpu.bake(&p, 96, 64, &Channel::ALL).unwrap();
+        for (c, g) in cpu.iter().zip(&gpu_images) {
+            assert_eq!(c.data.len(), g.data.len());
+            let worst = c
+                .data
+                .iter()
+                .zip(&g.data)
+                .map(|(a, b)| (quantize(*a, 255.0) - quantize(*b, 255.0)).abs())
+                .fold(0.0, f32::max);
+            assert!(worst <= 1.0, "{name}: {} differs by {worst} levels", c.channel.name());
+        }
+    }
+}
+
+#[test]
+fn random_graphs_agree_on_cpu_and_gpu() {
+    let Some(gpu) = gpu() else { return };
+    let points = Rng(8).points(256, -1.0, 2.0);
+    let mut failures = Vec::new();
+    for seed in 0..60u64 {
+        let graph = random_graph(&mut Rng(10_000 + seed), 20);
+        let p = compile(&graph).unwrap();
+        let cpu = p.eval_output(&common::batch(&points));
+        // Compare the base colour through the output node's first output.
+        let g = gpu.eval_node(&p, p.output, 0, &points).unwrap();
+        let over = (0..points.len())
+            .filter(|&k| (0..4).any(|c| difference(cpu[0].channel(c)[k], g[k][c]) > TOLERANCE))
+            .count();
+        // Random graphs mix discontinuous nodes and chains that amplify rounding, so the
+        // bound is on the fraction of differing samples.
+        if over as f64 > 0.02 * points.len() as f64 {
+            failures.push(format!(
+                "seed {seed}: {over}/{} samples differ\n{}",
+                points.len(),
+                patina::file::to_string(&graph)
+            ));
+        }
+    }
+    assert!(failures.len() <= 1, "{} of 60 random graphs disagree; first:\n{}", failures.len(), failures[0]);
+}
+
+#[test]
+fn bake_with_gpu_writes_the_same_png_as_the_cpu_to_one_level() {
+    if gpu().is_none() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("patina-gpu-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |name: &str, gpu_flag: bool| {
+        let out = dir.join(name);
+        let mut args = vec!["bake", "graphs/marble.ron", "-o", out.to_str().unwrap(), "--size", "48"];
+        if gpu_flag {
+            args.push("--gpu");
+        }
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_patina"))
+            .args(&args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        image::open(out).unwrap().to_rgb8()
+    };
+    let (cpu, gpu_png) = (run("cpu.png", false), run("gpu.png", true));
+    let worst = cpu.as_raw().iter().zip(gpu_png.as_raw()).map(|(a, b)| a.abs_diff(*b)).max().unwrap();
+    assert!(worst <= 1, "--gpu differs from the CPU bake by {worst} levels");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
