@@ -31,6 +31,12 @@ fn fill(size: usize, f: impl Fn(usize, usize) -> f32 + Sync) -> Vec<f32> {
     out
 }
 
+/// simdnoise fills whole blocks: bands of 64 rows, `band(y, rows)` each, on the current pool.
+fn simd_bands(size: usize, band: impl Fn(usize, usize) -> Vec<f32> + Sync) -> f32 {
+    let rows: Vec<Vec<f32>> = (0..size).into_par_iter().step_by(64).map(|y| band(y, 64.min(size - y))).collect();
+    rows[0][0]
+}
+
 /// Best-of-3 seconds of `work` on a pool of `threads` threads.
 fn time(threads: usize, work: &(dyn Fn() -> f32 + Sync)) -> f64 {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("thread pool");
@@ -103,18 +109,13 @@ fn main() {
                 (
                     "simdnoise",
                     Box::new(move || {
-                        let rows: Vec<Vec<f32>> = (0..s)
-                            .into_par_iter()
-                            .step_by(64)
-                            .map(|y| {
-                                simdnoise::NoiseBuilder::fbm_3d_offset(0.0, s, y as f32, 64.min(s - y), 0.5, 1)
-                                    .with_freq(scale)
-                                    .with_octaves(8)
-                                    .generate()
-                                    .0
-                            })
-                            .collect();
-                        rows[0][0]
+                        simd_bands(s, |y, rows| {
+                            simdnoise::NoiseBuilder::fbm_3d_offset(0.0, s, y as f32, rows, 0.5, 1)
+                                .with_freq(scale)
+                                .with_octaves(8)
+                                .generate()
+                                .0
+                        })
                     }),
                 ),
             ],
@@ -141,17 +142,12 @@ fn main() {
                 (
                     "simdnoise",
                     Box::new(move || {
-                        let rows: Vec<Vec<f32>> = (0..s)
-                            .into_par_iter()
-                            .step_by(64)
-                            .map(|y| {
-                                simdnoise::NoiseBuilder::gradient_3d_offset(0.0, s, y as f32, 64.min(s - y), 0.5, 1)
-                                    .with_freq(scale)
-                                    .generate()
-                                    .0
-                            })
-                            .collect();
-                        rows[0][0]
+                        simd_bands(s, |y, rows| {
+                            simdnoise::NoiseBuilder::gradient_3d_offset(0.0, s, y as f32, rows, 0.5, 1)
+                                .with_freq(scale)
+                                .generate()
+                                .0
+                        })
                     }),
                 ),
             ],
@@ -183,18 +179,13 @@ fn main() {
                 (
                     "simdnoise",
                     Box::new(move || {
-                        let rows: Vec<Vec<f32>> = (0..s)
-                            .into_par_iter()
-                            .step_by(64)
-                            .map(|y| {
-                                simdnoise::NoiseBuilder::cellular_2d_offset(0.0, s, y as f32, 64.min(s - y))
-                                    .with_freq(scale)
-                                    .with_return_type(simdnoise::CellReturnType::Distance)
-                                    .generate()
-                                    .0
-                            })
-                            .collect();
-                        rows[0][0]
+                        simd_bands(s, |y, rows| {
+                            simdnoise::NoiseBuilder::cellular_2d_offset(0.0, s, y as f32, rows)
+                                .with_freq(scale)
+                                .with_return_type(simdnoise::CellReturnType::Distance)
+                                .generate()
+                                .0
+                        })
                     }),
                 ),
             ],

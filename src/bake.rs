@@ -85,6 +85,14 @@ pub struct Image {
     pub data: Vec<f32>,
 }
 
+impl Image {
+    /// An image with no pixels yet, with room for all of them.
+    pub fn empty(channel: Channel, width: u32, height: u32) -> Image {
+        let capacity = width as usize * height as usize * channel.components();
+        Image { channel, width, height, data: Vec::with_capacity(capacity) }
+    }
+}
+
 /// Why a bake could not be done.
 #[derive(Debug, thiserror::Error)]
 pub enum BakeError {
@@ -186,15 +194,7 @@ pub fn bake(
             Some(out)
         })
         .collect();
-    let mut images: Vec<Image> = channels
-        .iter()
-        .map(|&channel| Image {
-            channel,
-            width,
-            height,
-            data: Vec::with_capacity(width as usize * height as usize * channel.components()),
-        })
-        .collect();
+    let mut images: Vec<Image> = channels.iter().map(|&c| Image::empty(c, width, height)).collect();
     for band in results {
         let band = band.ok_or(BakeError::Cancelled)?;
         for (image, data) in images.iter_mut().zip(band) {

@@ -324,15 +324,7 @@ impl Gpu {
         let eps = 1.0 / width.max(height) as f32;
         // Bands of rows keep GPU memory bounded (three f32 RGBA buffers of about 16 MiB).
         let band = (1u32 << 20).div_euclid(width.max(1)).clamp(1, height.max(1));
-        let mut images: Vec<Image> = channels
-            .iter()
-            .map(|&channel| Image {
-                channel,
-                width,
-                height,
-                data: Vec::with_capacity((width * height) as usize * channel.components()),
-            })
-            .collect();
+        let mut images: Vec<Image> = channels.iter().map(|&c| Image::empty(c, width, height)).collect();
         let mut row0 = 0;
         while row0 < height {
             let rows = band.min(height - row0);

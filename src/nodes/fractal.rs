@@ -216,7 +216,7 @@ pub static FBM: NodeDef = NodeDef {
     params: FRACTAL_PARAMS,
     inputs: SOURCE,
     outputs: &[scalar_out("value", "The sum.")],
-    wgsl: include_str!("../../shaders/nodes/fbm.wgsl"),
+    wgsl: concat!("const combine = 0u;\n", include_str!("../../shaders/nodes/fractal.wgsl")),
     eval: |call| eval_with(call, Combine::Sum),
 };
 
@@ -231,7 +231,7 @@ pub static TURBULENCE: NodeDef = NodeDef {
     params: FRACTAL_PARAMS,
     inputs: SOURCE,
     outputs: &[scalar_out("value", "The sum.")],
-    wgsl: include_str!("../../shaders/nodes/turbulence.wgsl"),
+    wgsl: concat!("const combine = 1u;\n", include_str!("../../shaders/nodes/fractal.wgsl")),
     eval: |call| eval_with(call, Combine::Abs),
 };
 
@@ -246,6 +246,6 @@ pub static RIDGED: NodeDef = NodeDef {
     params: FRACTAL_PARAMS,
     inputs: SOURCE,
     outputs: &[scalar_out("value", "The sum.")],
-    wgsl: include_str!("../../shaders/nodes/ridged.wgsl"),
+    wgsl: concat!("const combine = 2u;\n", include_str!("../../shaders/nodes/fractal.wgsl")),
     eval: |call| eval_with(call, Combine::Ridged),
 };

@@ -1,4 +1,5 @@
-// Fractal::eval in fractal.rs, step by step (combine 1).
+// Fractal::eval in fractal.rs, step by step. `combine` is declared by each node of the
+// family just before this text (0 fBm, 1 turbulence, 2 ridged).
 let st = sin($p.rotation * 0.017453292);
 let ct = cos($p.rotation * 0.017453292);
 var c = 1.0;
@@ -18,7 +19,7 @@ for (var k = 0; k < $p.octaves; k++) {
     } else {
         n = patina_fractal_basis($enum.basis, $enum.smoothing, q, patina_seed_hash($seed.seed + u32(k)), i32(floor(period + 0.5)));
     }
-    acc += a * patina_fractal_combine(1u, n);
+    acc += a * patina_fractal_combine(combine, n);
     a *= $p.gain;
     lambda /= $p.lacunarity;
     period *= $p.lacunarity;
