@@ -181,6 +181,11 @@ fn bake_command(args: BakeArgs) -> Result<()> {
     program.seed_offset = args.seed;
 
     let images = if args.gpu {
+        if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+            // Mesa's Vulkan drivers complain on every start without one (headless
+            // machines, CI). Still single-threaded here, so setting it is sound.
+            std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
+        }
         let gpu = patina::gpu::Gpu::new()?;
         eprintln!("baking on {}", gpu.adapter);
         gpu.bake(&program, width as u32, height as u32, &channels)?
