@@ -31,6 +31,7 @@
 
 pub mod bake;
 pub mod compile;
+pub mod editor;
 pub mod eval;
 pub mod file;
 pub mod gpu;

@@ -17,12 +17,18 @@ use std::process::ExitCode;
 #[derive(Parser)]
 #[command(name = "patina", version, about = "Procedural texture graphs: bake, check and inspect them.")]
 struct Cli {
+    /// Without a command, the editor opens.
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Subcommand)]
 enum Command {
+    /// Open the editor (the default when no command is given).
+    Edit {
+        /// The graph file to open; the example wood graph if omitted.
+        graph: Option<PathBuf>,
+    },
     /// Bake a graph to PNG.
     Bake(BakeArgs),
     /// Validate a graph file and print its diagnostics; exit 0 only when it is valid.
@@ -134,7 +140,15 @@ fn main() -> ExitCode {
 }
 
 fn run(cli: Cli) -> Result<ExitCode> {
-    match cli.command {
+    let Some(command) = cli.command else {
+        patina::editor::run(None).map_err(|e| anyhow::anyhow!("the editor failed: {e}"))?;
+        return Ok(ExitCode::SUCCESS);
+    };
+    match command {
+        Command::Edit { graph } => {
+            patina::editor::run(graph).map_err(|e| anyhow::anyhow!("the editor failed: {e}"))?;
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Bake(args) => bake_command(args).map(|()| ExitCode::SUCCESS),
         Command::Check { graph } => check_command(&graph),
         Command::Sample { graph, at, node } => sample_command(&graph, at, node.as_deref()).map(|()| ExitCode::SUCCESS),

@@ -1,0 +1,149 @@
+//! Graph edits the editor performs: adding, deleting, duplicating, copying and pasting
+//! nodes, and wiring with a refusal that says why. Plain functions on the model, so the
+//! tests can drive them without a window.
+
+use crate::compile::{compile, resolve_param, Diagnostic, Severity};
+use crate::graph::{Graph, Node, NodeId, ParamValue, Position, Source};
+use crate::node::{NodeDef, ParamKind};
+use crate::nodes;
+use std::collections::{BTreeMap, BTreeSet};
+
+/// A node of type `def` with every parameter written out at its default (so that a later
+/// change of default never changes a saved graph).
+pub fn new_node(def: &NodeDef) -> Node {
+    let params = def.params.iter().map(|p| (p.name.to_string(), default_value(&p.kind))).collect();
+    Node { kind: def.id.into(), params, inputs: BTreeMap::new() }
+}
+
+/// The file value of a parameter's default.
+pub fn default_value(kind: &ParamKind) -> ParamValue {
+    match resolve_param(kind, None).expect("declared defaults are valid") {
+        crate::compile::ParamVal::Float(f) => ParamValue::Float(f as f64),
+        crate::compile::ParamVal::Int(i) => ParamValue::Int(i as i64),
+        crate::compile::ParamVal::Bool(b) => ParamValue::Bool(b),
+        crate::compile::ParamVal::Enum(i) => match kind {
+            ParamKind::Enum { options, .. } => ParamValue::Text(options[i].to_string()),
+            _ => unreachable!("enum values come from enum kinds"),
+        },
+        crate::compile::ParamVal::Color(c) => ParamValue::numbers(&c),
+        crate::compile::ParamVal::Vec3(v) => ParamValue::numbers(&v),
+        crate::compile::ParamVal::Ramp(stops) => ramp_value(&stops),
+    }
+}
+
+/// The file value of ramp stops.
+pub fn ramp_value(stops: &[(f32, [f32; 4])]) -> ParamValue {
+    ParamValue::List(
+        stops
+            .iter()
+            .map(|(p, c)| ParamValue::List(vec![ParamValue::Float(*p as f64), ParamValue::numbers(c)]))
+            .collect(),
+    )
+}
+
+/// A fresh node id for a node of type `kind`: `kind`, `kind2`, `kind3`, ...
+pub fn fresh_id(graph: &Graph, kind: &str, taken: &BTreeSet<NodeId>) -> NodeId {
+    let base: String = kind.chars().filter(|c| *c != '_').collect();
+    (1..)
+        .map(|n| if n == 1 { base.clone() } else { format!("{base}{n}") })
+        .find(|id| !graph.nodes.contains_key(id) && !taken.contains(id))
+        .expect("an unbounded search finds a free id")
+}
+
+/// Adds a node of type `kind` at `pos`; returns its id.
+pub fn add_node(graph: &mut Graph, kind: &str, pos: Position) -> Option<NodeId> {
+    let def = nodes::find(kind)?;
+    let id = fresh_id(graph, kind, &BTreeSet::new());
+    graph.nodes.insert(id.clone(), new_node(def));
+    graph.layout.insert(id.clone(), pos);
+    Some(id)
+}
+
+/// Removes nodes and every wire that reads from them.
+pub fn delete_nodes(graph: &mut Graph, ids: &BTreeSet<NodeId>) {
+    for id in ids {
+        graph.nodes.remove(id);
+        graph.layout.remove(id);
+    }
+    for node in graph.nodes.values_mut() {
+        node.inputs.retain(|_, s| !ids.contains(&s.node));
+    }
+}
+
+fn errors(graph: &Graph) -> Vec<Diagnostic> {
+    match compile(graph) {
+        Ok(_) => Vec::new(),
+        Err(d) => d.into_iter().filter(|d| d.severity == Severity::Error).collect(),
+    }
+}
+
+/// Wires `from` into input `input` of node `to`, unless that would make a cycle or join
+/// types that do not convert: then the graph is unchanged and the reason returned.
+pub fn connect(graph: &mut Graph, from: Source, to: &str, input: &str) -> Result<(), String> {
+    if from.node == to {
+        return Err("a node cannot feed itself".into());
+    }
+    let before = errors(graph);
+    let mut tentative = graph.clone();
+    let node = tentative.nodes.get_mut(to).ok_or_else(|| format!("there is no node `{to}`"))?;
+    node.inputs.insert(input.to_string(), from);
+    let after = errors(&tentative);
+    if let Some(new) = after.iter().find(|d| !before.contains(d)) {
+        return Err(new.message.clone());
+    }
+    *graph = tentative;
+    Ok(())
+}
+
+/// Removes the wire into input `input` of node `to`.
+pub fn disconnect(graph: &mut Graph, to: &str, input: &str) -> Option<Source> {
+    graph.nodes.get_mut(to)?.inputs.remove(input)
+}
+
+/// The selected nodes as graph-file text (with their layout and the wires among them),
+/// for the clipboard: another window or a text editor can read it.
+pub fn copy_text(graph: &Graph, ids: &BTreeSet<NodeId>) -> String {
+    let mut part = Graph::default();
+    for id in ids {
+        if let Some(node) = graph.nodes.get(id) {
+            let mut node = node.clone();
+            node.inputs.retain(|_, s| ids.contains(&s.node));
+            part.nodes.insert(id.clone(), node);
+            if let Some(p) = graph.layout.get(id) {
+                part.layout.insert(id.clone(), *p);
+            }
+        }
+    }
+    crate::file::to_string(&part)
+}
+
+/// Pastes graph-file text: its nodes get fresh ids (wires among them follow), shifted by
+/// `offset`. Returns the new ids, or why the text is not a graph.
+pub fn paste_text(graph: &mut Graph, text: &str, offset: Position) -> Result<BTreeSet<NodeId>, String> {
+    let part = crate::file::from_str(text, "clipboard").map_err(|e| e.to_string())?;
+    let mut taken = BTreeSet::new();
+    let mut renamed = BTreeMap::new();
+    for (id, node) in &part.nodes {
+        let fresh = fresh_id(graph, &node.kind, &taken);
+        taken.insert(fresh.clone());
+        renamed.insert(id.clone(), fresh);
+    }
+    for (id, node) in part.nodes {
+        let mut node = node;
+        node.inputs.retain(|_, s| renamed.contains_key(&s.node));
+        for s in node.inputs.values_mut() {
+            s.node = renamed[&s.node].clone();
+        }
+        let new = renamed[&id].clone();
+        let p = part.layout.get(&id).copied().unwrap_or_default();
+        graph.layout.insert(new.clone(), Position { x: p.x + offset.x, y: p.y + offset.y });
+        graph.nodes.insert(new, node);
+    }
+    Ok(taken)
+}
+
+/// Duplicates the selected nodes (Ctrl+D) beside themselves; returns the copies' ids.
+pub fn duplicate(graph: &mut Graph, ids: &BTreeSet<NodeId>) -> BTreeSet<NodeId> {
+    let text = copy_text(graph, ids);
+    paste_text(graph, &text, Position { x: 30.0, y: 30.0 }).unwrap_or_default()
+}

@@ -1,0 +1,193 @@
+//! The inspector: the selected node's parameters as widgets, with their ranges, a
+//! re-roll for seeds, colour pickers, a colour-ramp editor and reset to default.
+
+use super::edit::{default_value, ramp_value};
+use crate::compile::{resolve_param, ParamVal};
+use crate::graph::{Node, ParamValue};
+use crate::node::{NodeDef, ParamDef, ParamKind};
+use egui::{Color32, Pos2, Rect, Sense, Stroke, StrokeKind, Vec2};
+
+/// Shows the parameters of `node` (of type `def`) and applies edits to it.
+pub fn show(ui: &mut egui::Ui, id: &str, node: &mut Node, def: &NodeDef) {
+    ui.heading(def.label);
+    ui.label(egui::RichText::new(format!("{id} · {}", def.id)).weak());
+    ui.label(def.doc);
+    ui.separator();
+    if def.params.is_empty() {
+        ui.weak("No parameters.");
+    }
+    egui::Grid::new(("inspector", id)).num_columns(3).striped(true).show(ui, |ui| {
+        for p in def.params {
+            param_row(ui, node, p);
+            ui.end_row();
+        }
+    });
+}
+
+fn param_row(ui: &mut egui::Ui, node: &mut Node, p: &ParamDef) {
+    ui.label(p.name).on_hover_text(p.doc);
+    // Values that do not resolve (a hand-edited file) show their default until edited.
+    let value = resolve_param(&p.kind, node.params.get(p.name))
+        .unwrap_or_else(|_| resolve_param(&p.kind, None).expect("declared defaults are valid"));
+    let mut set = |v: ParamValue| {
+        node.params.insert(p.name.to_string(), v);
+    };
+    match (&p.kind, value) {
+        (ParamKind::Float { min, max, .. }, ParamVal::Float(mut f)) => {
+            let changed = if max - min <= 1000.0 {
+                ui.add(egui::Slider::new(&mut f, *min..=*max).clamping(egui::SliderClamping::Always)).changed()
+            } else {
+                ui.add(egui::DragValue::new(&mut f).range(*min..=*max).speed(0.01)).changed()
+            };
+            if changed {
+                set(ParamValue::Float(f as f64));
+            }
+        }
+        (ParamKind::Int { min, max, .. }, ParamVal::Int(mut i)) => {
+            ui.horizontal(|ui| {
+                let changed = if (*max as i64 - *min as i64) <= 64 {
+                    ui.add(egui::Slider::new(&mut i, *min..=*max)).changed()
+                } else {
+                    ui.add(egui::DragValue::new(&mut i).range(*min..=*max)).changed()
+                };
+                let reroll = p.name == "seed" && ui.button("🎲").on_hover_text("Another random seed").clicked();
+                if reroll {
+                    i = reroll_seed(i, ui.input(|inp| inp.time));
+                }
+                if changed || reroll {
+                    set(ParamValue::Int(i as i64));
+                }
+            });
+        }
+        (ParamKind::Bool { .. }, ParamVal::Bool(mut b)) => {
+            if ui.checkbox(&mut b, "").changed() {
+                set(ParamValue::Bool(b));
+            }
+        }
+        (ParamKind::Enum { options, .. }, ParamVal::Enum(k)) => {
+            let mut chosen = k;
+            egui::ComboBox::from_id_salt(("enum", p.name)).selected_text(options[k]).show_ui(ui, |ui| {
+                for (j, o) in options.iter().enumerate() {
+                    ui.selectable_value(&mut chosen, j, *o);
+                }
+            });
+            if chosen != k {
+                set(ParamValue::Text(options[chosen].to_string()));
+            }
+        }
+        (ParamKind::Color { .. }, ParamVal::Color(mut c)) => {
+            if ui.color_edit_button_rgba_unmultiplied(&mut c).changed() {
+                set(ParamValue::numbers(&c));
+            }
+        }
+        (ParamKind::Vec3 { min, max, .. }, ParamVal::Vec3(mut v)) => {
+            let mut changed = false;
+            ui.horizontal(|ui| {
+                for x in &mut v {
+                    changed |= ui.add(egui::DragValue::new(x).range(*min..=*max).speed(0.01)).changed();
+                }
+            });
+            if changed {
+                set(ParamValue::numbers(&v));
+            }
+        }
+        (ParamKind::Ramp { .. }, ParamVal::Ramp(mut stops)) => {
+            if ramp_editor(ui, &mut stops, p.name) {
+                set(ramp_value(&stops));
+            }
+        }
+        _ => {
+            ui.weak("?");
+        }
+    }
+    if ui.small_button("↺").on_hover_text("Reset to default").clicked() {
+        node.params.insert(p.name.to_string(), default_value(&p.kind));
+    }
+}
+
+/// A new seed from the current time, different from `old`.
+fn reroll_seed(old: i32, time: f64) -> i32 {
+    let h = crate::kernels::hash::finalize(time.to_bits() as u32 ^ (time.to_bits() >> 32) as u32 ^ old as u32);
+    let seed = (h & 0x7fff_ffff) as i32;
+    if seed == old {
+        seed ^ 1
+    } else {
+        seed
+    }
+}
+
+/// The colour-ramp editor: a gradient bar whose stops can be dragged; a click on the bar
+/// adds a stop; each stop has a position, a colour and a delete button.
+fn ramp_editor(ui: &mut egui::Ui, stops: &mut Vec<(f32, [f32; 4])>, name: &str) -> bool {
+    let mut changed = false;
+    ui.vertical(|ui| {
+        let (rect, response) = ui.allocate_exact_size(Vec2::new(220.0, 26.0), Sense::click_and_drag());
+        let painter = ui.painter_at(rect);
+        let steps = 64;
+        for k in 0..steps {
+            let t = (k as f32 + 0.5) / steps as f32;
+            let c = crate::nodes::color_ramp::ramp_at(stops, 0, t);
+            let x0 = rect.min.x + rect.width() * k as f32 / steps as f32;
+            let x1 = rect.min.x + rect.width() * (k + 1) as f32 / steps as f32;
+            painter.rect_filled(
+                Rect::from_min_max(Pos2::new(x0, rect.min.y), Pos2::new(x1, rect.max.y)),
+                0.0,
+                to_color32(c),
+            );
+        }
+        painter.rect_stroke(rect, 0.0, Stroke::new(1.0, Color32::GRAY), StrokeKind::Inside);
+        let id = egui::Id::unique(("patina-ramp-drag", name));
+        let mut dragging: Option<usize> = ui.data(|d| d.get_temp(id)).flatten();
+        for (k, (pos, _)) in stops.iter().enumerate() {
+            let x = rect.min.x + rect.width() * pos;
+            let marker = [
+                Pos2::new(x, rect.max.y - 8.0),
+                Pos2::new(x - 5.0, rect.max.y + 2.0),
+                Pos2::new(x + 5.0, rect.max.y + 2.0),
+            ];
+            let color = if dragging == Some(k) { Color32::YELLOW } else { Color32::WHITE };
+            painter.add(egui::Shape::convex_polygon(marker.to_vec(), color, Stroke::new(1.0, Color32::BLACK)));
+        }
+        if let Some(p) = response.interact_pointer_pos() {
+            let t = ((p.x - rect.min.x) / rect.width()).clamp(0.0, 1.0);
+            if response.drag_started() {
+                dragging = stops.iter().position(|(pos, _)| ((rect.min.x + rect.width() * pos) - p.x).abs() < 6.0);
+            }
+            if response.dragged() {
+                if let Some(k) = dragging {
+                    stops[k].0 = t;
+                    changed = true;
+                }
+            }
+            if response.clicked() && !stops.iter().any(|(pos, _)| ((rect.min.x + rect.width() * pos) - p.x).abs() < 6.0)
+            {
+                stops.push((t, crate::nodes::color_ramp::ramp_at(stops, 0, t)));
+                changed = true;
+            }
+        }
+        if response.drag_stopped() {
+            dragging = None;
+        }
+        ui.data_mut(|d| d.insert_temp(id, dragging));
+        let mut remove = None;
+        for (k, (pos, color)) in stops.iter_mut().enumerate() {
+            ui.horizontal(|ui| {
+                changed |= ui.add(egui::DragValue::new(pos).range(0.0..=1.0).speed(0.005)).changed();
+                changed |= ui.color_edit_button_rgba_unmultiplied(color).changed();
+                if ui.small_button("✕").on_hover_text("Delete this stop").clicked() {
+                    remove = Some(k);
+                }
+            });
+        }
+        if let Some(k) = remove.filter(|_| stops.len() > 1) {
+            stops.remove(k);
+            changed = true;
+        }
+    });
+    changed
+}
+
+fn to_color32(c: [f32; 4]) -> Color32 {
+    let q = |v: f32| (crate::bake::srgb_encode(v) * 255.0).round() as u8;
+    Color32::from_rgb(q(c[0]), q(c[1]), q(c[2]))
+}

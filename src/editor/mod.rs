@@ -1,0 +1,753 @@
+//! The Patina editor (eframe + egui): node canvas, inspector, previews, files, undo.
+//!
+//! [`Editor`] holds the document (the model) and all UI state; [`Editor::ui`] draws one
+//! frame. It does not need a window: the tests drive it with egui_kittest.
+
+pub mod canvas;
+pub mod edit;
+pub mod history;
+pub mod inspector;
+pub mod render;
+
+use crate::bake::{self, BitDepth, Channel};
+use crate::compile::{compile, Diagnostic, Severity};
+use crate::file;
+use crate::graph::{Graph, NodeId};
+use canvas::CanvasState;
+use history::History;
+use render::{PreviewTarget, Renderer};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
+
+/// The graph a new editor opens on: it shows off the library.
+pub const DEFAULT_GRAPH: &str = include_str!("../../graphs/wood.ron");
+
+/// Side of node thumbnails, in pixels.
+const THUMBNAIL: u32 = 64;
+/// Side of the 2D preview, in pixels.
+const PREVIEW: u32 = 256;
+
+/// An action that would lose unsaved changes, waiting for the user's answer.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Guarded {
+    /// File > New.
+    New,
+    /// Open this file.
+    Open(PathBuf),
+    /// Close the window.
+    Close,
+}
+
+/// A bake running on its own thread.
+struct BakeJob {
+    done_rows: Arc<AtomicU64>,
+    total_rows: u64,
+    cancel: Arc<AtomicBool>,
+    result: std::sync::mpsc::Receiver<Result<Vec<PathBuf>, String>>,
+}
+
+/// The bake dialog's settings.
+struct BakeDialog {
+    open: bool,
+    size: u32,
+    channels: BTreeMap<&'static str, bool>,
+    sixteen: bool,
+    folder: String,
+    job: Option<BakeJob>,
+    message: String,
+}
+
+impl Default for BakeDialog {
+    fn default() -> Self {
+        BakeDialog {
+            open: false,
+            size: 1024,
+            channels: Channel::ALL.iter().map(|c| (c.name(), *c == Channel::BaseColor)).collect(),
+            sixteen: false,
+            folder: ".".into(),
+            job: None,
+            message: String::new(),
+        }
+    }
+}
+
+/// The editor: document, history and UI state.
+pub struct Editor {
+    /// The graph being edited.
+    pub graph: Graph,
+    /// Where it was loaded from or last saved to.
+    pub path: Option<PathBuf>,
+    saved: Graph,
+    /// Undo and redo.
+    pub history: History,
+    /// Pan, zoom, selection, menus.
+    pub canvas: CanvasState,
+    /// The last load, save or wiring problem, shown in the status bar.
+    pub status: String,
+    /// Diagnostics of the current graph.
+    pub diagnostics: Vec<Diagnostic>,
+    /// What the 2D preview shows when no node is selected.
+    pub preview_channel: Channel,
+    /// Whether the preview repeats the texture 2 x 2 (to see whether it tiles).
+    pub preview_tiled: bool,
+    preview_zoom: f32,
+    preview_pan: egui::Vec2,
+    renderer: Renderer,
+    rendered_graph: Option<(Graph, Option<PreviewTarget>)>,
+    thumbnails: BTreeMap<NodeId, egui::TextureHandle>,
+    preview: Option<egui::TextureHandle>,
+    /// How long the last thumbnail refresh took, from the edit to the last image.
+    pub last_refresh: Option<std::time::Duration>,
+    /// Files opened or saved recently, newest first.
+    pub recent: Vec<PathBuf>,
+    /// The action waiting on the unsaved-changes question.
+    pub pending: Option<Guarded>,
+    bake: BakeDialog,
+    close_allowed: bool,
+}
+
+impl Editor {
+    /// An editor on `graph` (from `path`, if it came from a file).
+    pub fn new(graph: Graph, path: Option<PathBuf>) -> Editor {
+        let diagnostics = crate::compile::validate(&graph);
+        Editor {
+            history: History::new(&graph),
+            saved: graph.clone(),
+            graph,
+            path,
+            canvas: CanvasState::default(),
+            status: String::new(),
+            diagnostics,
+            preview_channel: Channel::BaseColor,
+            preview_tiled: false,
+            preview_zoom: 1.0,
+            preview_pan: egui::Vec2::ZERO,
+            renderer: Renderer::new(),
+            rendered_graph: None,
+            thumbnails: BTreeMap::new(),
+            preview: None,
+            last_refresh: None,
+            recent: load_recent(),
+            pending: None,
+            bake: BakeDialog::default(),
+            close_allowed: false,
+        }
+    }
+
+    /// An editor on the default example graph.
+    pub fn with_default_graph() -> Editor {
+        let graph = file::from_str(DEFAULT_GRAPH, "default graph").expect("the default graph parses");
+        Editor::new(graph, None)
+    }
+
+    /// Whether the graph differs from the file.
+    pub fn is_dirty(&self) -> bool {
+        self.graph != self.saved
+    }
+
+    /// The window title: file name and a dirty marker.
+    pub fn title(&self) -> String {
+        let name = self
+            .path
+            .as_ref()
+            .and_then(|p| p.file_name())
+            .map_or("untitled".into(), |n| n.to_string_lossy().into_owned());
+        format!("{}{name} — Patina", if self.is_dirty() { "● " } else { "" })
+    }
+
+    /// Opens a graph file. On failure the current graph is untouched and the error shown.
+    pub fn open_path(&mut self, path: &Path) -> Result<(), String> {
+        match file::load(path) {
+            Ok(graph) => {
+                self.history.reset(&graph);
+                self.saved = graph.clone();
+                self.graph = graph;
+                self.path = Some(path.to_path_buf());
+                self.canvas = CanvasState::default();
+                self.remember(path);
+                self.status = format!("Opened {}", path.display());
+                Ok(())
+            }
+            Err(e) => {
+                self.status = e.to_string();
+                Err(self.status.clone())
+            }
+        }
+    }
+
+    /// Saves atomically to `path` (which becomes the document's path).
+    pub fn save_to(&mut self, path: &Path) -> Result<(), String> {
+        file::save(&self.graph, path).map_err(|e| {
+            self.status = format!("Cannot save {}: {e}", path.display());
+            self.status.clone()
+        })?;
+        self.saved = self.graph.clone();
+        self.path = Some(path.to_path_buf());
+        self.remember(path);
+        self.status = format!("Saved {}", path.display());
+        Ok(())
+    }
+
+    /// A new, empty-but-for-an-output graph.
+    pub fn new_document(&mut self) {
+        let mut graph = Graph::default();
+        edit::add_node(&mut graph, "output", crate::graph::Position { x: 400.0, y: 100.0 });
+        self.history.reset(&graph);
+        self.saved = graph.clone();
+        self.graph = graph;
+        self.path = None;
+        self.canvas = CanvasState::default();
+    }
+
+    /// Undoes the last step.
+    pub fn undo(&mut self) {
+        if let Some(g) = self.history.undo(&self.graph) {
+            self.graph = g;
+        }
+    }
+
+    /// Redoes the last undone step.
+    pub fn redo(&mut self) {
+        if let Some(g) = self.history.redo() {
+            self.graph = g;
+        }
+    }
+
+    /// Runs `action` now, or asks first when it would lose unsaved changes.
+    pub fn guarded(&mut self, action: Guarded) {
+        if self.is_dirty() {
+            self.pending = Some(action);
+        } else {
+            self.perform(action);
+        }
+    }
+
+    fn perform(&mut self, action: Guarded) {
+        match action {
+            Guarded::New => self.new_document(),
+            Guarded::Open(path) => {
+                let _ = self.open_path(&path);
+            }
+            Guarded::Close => self.close_allowed = true,
+        }
+    }
+
+    fn remember(&mut self, path: &Path) {
+        let path = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+        self.recent.retain(|p| *p != path);
+        self.recent.insert(0, path);
+        self.recent.truncate(10);
+        save_recent(&self.recent);
+    }
+
+    /// Whether the window may close now (no unsaved changes, or the user agreed).
+    pub fn close_allowed(&self) -> bool {
+        self.close_allowed || !self.is_dirty()
+    }
+
+    /// Draws one frame of the whole editor.
+    pub fn ui(&mut self, ui: &mut egui::Ui) {
+        let ctx = ui.ctx().clone();
+        self.shortcuts(&ctx);
+        self.receive_renders(&ctx);
+        self.dropped_files(&ctx);
+
+        egui::Panel::top("menu").show(ui, |ui| self.menu_bar(ui));
+        egui::Panel::bottom("status").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                let errors = self.diagnostics.iter().filter(|d| d.severity == Severity::Error).count();
+                if errors > 0 {
+                    ui.colored_label(egui::Color32::from_rgb(240, 110, 100), format!("{errors} error(s)"));
+                }
+                ui.label(&self.status);
+                ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                    if let Some(t) = self.last_refresh {
+                        ui.weak(format!("previews {:.0} ms", t.as_secs_f64() * 1000.0));
+                    }
+                    ui.weak(format!(
+                        "{} nodes · undo {} · redo {}",
+                        self.graph.nodes.len(),
+                        self.history.undo_len(),
+                        self.history.redo_len()
+                    ));
+                });
+            });
+        });
+        egui::Panel::right("side").default_size(330.0).show(ui, |ui| self.side_panel(ui));
+        egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| {
+            let out = canvas::show(ui, &mut self.canvas, &mut self.graph, &self.diagnostics, &self.thumbnails);
+            if out.selection_changed {
+                self.preview_pan = egui::Vec2::ZERO;
+            }
+        });
+        self.bake_window(&ctx);
+        self.unsaved_modal(&ctx);
+
+        // After the frame's edits: validation, history, previews, title.
+        if self.rendered_graph.as_ref().is_none_or(|(g, _)| *g != self.graph) {
+            self.diagnostics = crate::compile::validate(&self.graph);
+        }
+        let interacting = ctx.input(|i| i.pointer.any_down());
+        self.history.update(&self.graph, interacting);
+        self.request_renders();
+        ctx.send_viewport_cmd(egui::ViewportCommand::Title(self.title()));
+    }
+
+    fn shortcuts(&mut self, ctx: &egui::Context) {
+        use egui::{Key, KeyboardShortcut, Modifiers};
+        let (undo, redo, redo_y, save, open, new) = ctx.input_mut(|i| {
+            (
+                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Z)),
+                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z)),
+                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Y)),
+                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::S)),
+                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::O)),
+                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::N)),
+            )
+        });
+        // Shift+Z is matched first so that Ctrl+Shift+Z is not taken as Ctrl+Z.
+        if redo || redo_y {
+            self.redo();
+        } else if undo {
+            self.undo();
+        }
+        if save {
+            self.save();
+        }
+        if open {
+            self.open_dialog();
+        }
+        if new {
+            self.guarded(Guarded::New);
+        }
+    }
+
+    fn save(&mut self) {
+        match self.path.clone() {
+            Some(p) => {
+                let _ = self.save_to(&p);
+            }
+            None => self.save_as_dialog(),
+        }
+    }
+
+    fn open_dialog(&mut self) {
+        if let Some(path) = rfd::FileDialog::new().add_filter("Patina graph", &["ron"]).pick_file() {
+            self.guarded(Guarded::Open(path));
+        }
+    }
+
+    fn save_as_dialog(&mut self) {
+        if let Some(path) =
+            rfd::FileDialog::new().add_filter("Patina graph", &["ron"]).set_file_name("graph.ron").save_file()
+        {
+            let _ = self.save_to(&path);
+        }
+    }
+
+    fn dropped_files(&mut self, ctx: &egui::Context) {
+        let dropped = ctx.input(|i| i.raw.dropped_files.clone());
+        if let Some(path) =
+            dropped.iter().map(|f| f.path().to_path_buf()).find(|p| p.extension().is_some_and(|e| e == "ron"))
+        {
+            self.guarded(Guarded::Open(path));
+        }
+    }
+
+    fn menu_bar(&mut self, ui: &mut egui::Ui) {
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| {
+                if ui.button("New").clicked() {
+                    self.guarded(Guarded::New);
+                }
+                if ui.button("Open…").clicked() {
+                    self.open_dialog();
+                }
+                ui.menu_button("Open recent", |ui| {
+                    if self.recent.is_empty() {
+                        ui.weak("none yet");
+                    }
+                    for p in self.recent.clone() {
+                        if ui.button(p.display().to_string()).clicked() {
+                            self.guarded(Guarded::Open(p));
+                        }
+                    }
+                });
+                if ui.button("Save").clicked() {
+                    self.save();
+                }
+                if ui.button("Save as…").clicked() {
+                    self.save_as_dialog();
+                }
+                ui.separator();
+                if ui.button("Bake…").clicked() {
+                    self.bake.open = true;
+                }
+            });
+            ui.menu_button("Edit", |ui| {
+                if ui.add_enabled(self.history.undo_len() > 0 || self.is_dirty(), egui::Button::new("Undo")).clicked() {
+                    self.undo();
+                }
+                if ui.add_enabled(self.history.redo_len() > 0, egui::Button::new("Redo")).clicked() {
+                    self.redo();
+                }
+            });
+            ui.menu_button("View", |ui| {
+                if ui.button("Frame all (F)").clicked() {
+                    self.canvas.frame_all = true;
+                }
+                ui.checkbox(&mut self.preview_tiled, "Tiled preview (2 × 2)");
+            });
+        });
+    }
+
+    fn side_panel(&mut self, ui: &mut egui::Ui) {
+        let selected: Vec<NodeId> = self.canvas.selection.iter().cloned().collect();
+        egui::ScrollArea::vertical().max_height(ui.available_height() * 0.55).show(ui, |ui| {
+            match selected.as_slice() {
+                [id] => {
+                    if let Some(node) = self.graph.nodes.get_mut(id) {
+                        match crate::nodes::find(&node.kind) {
+                            Some(def) => inspector::show(ui, id, node, def),
+                            None => {
+                                ui.colored_label(
+                                    egui::Color32::LIGHT_RED,
+                                    format!("Unknown node type `{}`", node.kind),
+                                );
+                            }
+                        }
+                    }
+                    for d in self.diagnostics.iter().filter(|d| d.node.as_deref() == Some(id.as_str())) {
+                        ui.colored_label(
+                            if d.severity == Severity::Error {
+                                egui::Color32::LIGHT_RED
+                            } else {
+                                egui::Color32::YELLOW
+                            },
+                            &d.message,
+                        );
+                    }
+                }
+                [] => {
+                    ui.weak("Select a node to edit its parameters. Right click, Tab or Space on the canvas adds one.");
+                    for d in self.diagnostics.iter().filter(|d| d.node.is_none()) {
+                        ui.colored_label(egui::Color32::LIGHT_RED, &d.message);
+                    }
+                }
+                many => {
+                    ui.label(format!("{} nodes selected", many.len()));
+                }
+            }
+        });
+        ui.separator();
+        ui.horizontal(|ui| {
+            ui.label("Preview");
+            if self.preview_target_node().is_none() {
+                egui::ComboBox::from_id_salt("preview-channel").selected_text(self.preview_channel.name()).show_ui(
+                    ui,
+                    |ui| {
+                        for c in Channel::ALL {
+                            ui.selectable_value(&mut self.preview_channel, c, c.name());
+                        }
+                    },
+                );
+            } else {
+                ui.weak("selected node");
+            }
+            ui.checkbox(&mut self.preview_tiled, "2 × 2");
+            if ui.small_button("reset view").clicked() {
+                self.preview_zoom = 1.0;
+                self.preview_pan = egui::Vec2::ZERO;
+            }
+        });
+        let size = ui.available_width().min(ui.available_height()).max(64.0);
+        let (rect, response) = ui.allocate_exact_size(egui::Vec2::splat(size), egui::Sense::drag());
+        if response.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            self.preview_zoom = (self.preview_zoom * (scroll * 0.002).exp()).clamp(0.25, 16.0);
+        }
+        self.preview_pan += response.drag_delta();
+        let painter = ui.painter_at(rect);
+        painter.rect_filled(rect, 0.0, egui::Color32::from_gray(20));
+        if let Some(t) = &self.preview {
+            let tiles = if self.preview_tiled { 2 } else { 1 };
+            let side = size * self.preview_zoom / tiles as f32;
+            let start = rect.center() + self.preview_pan - egui::Vec2::splat(side * tiles as f32 / 2.0);
+            for ty in 0..tiles {
+                for tx in 0..tiles {
+                    let r = egui::Rect::from_min_size(
+                        start + egui::Vec2::new(tx as f32, ty as f32) * side,
+                        egui::Vec2::splat(side),
+                    );
+                    painter.image(
+                        t.id(),
+                        r,
+                        egui::Rect::from_min_max(egui::Pos2::ZERO, egui::Pos2::new(1.0, 1.0)),
+                        egui::Color32::WHITE,
+                    );
+                }
+            }
+        }
+    }
+
+    fn preview_target_node(&self) -> Option<NodeId> {
+        match self.canvas.selection.iter().collect::<Vec<_>>().as_slice() {
+            [id] if self.graph.nodes.get(*id).is_some_and(|n| n.kind != "output") => Some((*id).clone()),
+            _ => None,
+        }
+    }
+
+    fn request_renders(&mut self) {
+        let target = Some(match self.preview_target_node() {
+            Some(id) => PreviewTarget::Node(id),
+            None => PreviewTarget::Channel(self.preview_channel),
+        });
+        let key = (self.graph.clone(), target.clone());
+        if self.rendered_graph.as_ref() != Some(&key) {
+            let thumbs = if self.rendered_graph.as_ref().is_none_or(|(g, _)| *g != self.graph) { THUMBNAIL } else { 0 };
+            self.renderer.request(&self.graph, target.map(|t| (t, PREVIEW)), thumbs);
+            self.rendered_graph = Some(key);
+        }
+    }
+
+    fn receive_renders(&mut self, ctx: &egui::Context) {
+        let newest = self.renderer.generation();
+        let mut any = false;
+        for r in self.renderer.poll() {
+            any = true;
+            let image = egui::ColorImage::from_rgba_unmultiplied([r.size as usize, r.size as usize], &r.rgba);
+            match r.node {
+                None => match &mut self.preview {
+                    Some(t) => t.set(image, egui::TextureOptions::LINEAR),
+                    None => self.preview = Some(ctx.load_texture("preview", image, egui::TextureOptions::LINEAR)),
+                },
+                Some(id) => {
+                    if r.generation == newest {
+                        self.last_refresh = Some(r.elapsed);
+                    }
+                    match self.thumbnails.get_mut(&id) {
+                        Some(t) => t.set(image, egui::TextureOptions::LINEAR),
+                        None => {
+                            let t = ctx.load_texture(format!("thumb-{id}"), image, egui::TextureOptions::LINEAR);
+                            self.thumbnails.insert(id, t);
+                        }
+                    }
+                }
+            }
+        }
+        self.thumbnails.retain(|id, _| self.graph.nodes.contains_key(id));
+        if any || self.rendered_graph.is_some() {
+            // Results arrive from the worker: keep polling for a while without input.
+            ctx.request_repaint_after(std::time::Duration::from_millis(50));
+        }
+    }
+
+    fn bake_window(&mut self, ctx: &egui::Context) {
+        if !self.bake.open {
+            return;
+        }
+        let mut open = true;
+        egui::Window::new("Bake").open(&mut open).resizable(false).show(ctx, |ui| {
+            egui::Grid::new("bake-grid").num_columns(2).show(ui, |ui| {
+                ui.label("Size");
+                ui.add(egui::DragValue::new(&mut self.bake.size).range(1..=16384).suffix(" px"));
+                ui.end_row();
+                ui.label("Bit depth");
+                ui.horizontal(|ui| {
+                    ui.radio_value(&mut self.bake.sixteen, false, "8");
+                    ui.radio_value(&mut self.bake.sixteen, true, "16");
+                });
+                ui.end_row();
+                ui.label("Channels");
+                ui.vertical(|ui| {
+                    for (name, on) in self.bake.channels.iter_mut() {
+                        ui.checkbox(on, *name);
+                    }
+                });
+                ui.end_row();
+                ui.label("Folder");
+                ui.horizontal(|ui| {
+                    ui.text_edit_singleline(&mut self.bake.folder);
+                    if ui.button("Choose…").clicked() {
+                        if let Some(dir) = rfd::FileDialog::new().pick_folder() {
+                            self.bake.folder = dir.display().to_string();
+                        }
+                    }
+                });
+                ui.end_row();
+            });
+            match &self.bake.job {
+                Some(job) => {
+                    let done = job.done_rows.load(Ordering::Relaxed) as f32 / job.total_rows.max(1) as f32;
+                    ui.add(egui::ProgressBar::new(done).show_percentage());
+                    if ui.button("Cancel").clicked() {
+                        job.cancel.store(true, Ordering::Relaxed);
+                    }
+                    match job.result.try_recv() {
+                        Ok(Ok(paths)) => {
+                            self.bake.message = format!(
+                                "Wrote {}",
+                                paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
+                            );
+                            self.bake.job = None;
+                        }
+                        Ok(Err(e)) => {
+                            self.bake.message = e;
+                            self.bake.job = None;
+                        }
+                        Err(_) => ctx.request_repaint_after(std::time::Duration::from_millis(100)),
+                    }
+                }
+                None => {
+                    if ui.button("Bake").clicked() {
+                        self.start_bake();
+                    }
+                }
+            }
+            if !self.bake.message.is_empty() {
+                ui.label(&self.bake.message);
+            }
+        });
+        self.bake.open = open;
+    }
+
+    /// Starts the bake dialog's bake on a worker thread (the same code as `patina bake`).
+    fn start_bake(&mut self) {
+        let channels: Vec<Channel> =
+            Channel::ALL.into_iter().filter(|c| self.bake.channels.get(c.name()).copied().unwrap_or(false)).collect();
+        let bits = if self.bake.sixteen { BitDepth::Sixteen } else { BitDepth::Eight };
+        let size = self.bake.size;
+        if let Err(e) = bake::check_size(size as u64, size as u64, &channels, bits) {
+            self.bake.message = e.to_string();
+            return;
+        }
+        let program = match compile(&self.graph) {
+            Ok(p) => p,
+            Err(d) => {
+                self.bake.message = format!("The graph is not valid: {}", d[0]);
+                return;
+            }
+        };
+        let stem =
+            self.path.as_ref().and_then(|p| p.file_stem()).map_or("bake".into(), |s| s.to_string_lossy().into_owned());
+        let out = PathBuf::from(&self.bake.folder).join(format!("{stem}.png"));
+        let (done_rows, cancel) = (Arc::new(AtomicU64::new(0)), Arc::new(AtomicBool::new(false)));
+        let (tx, rx) = std::sync::mpsc::channel();
+        let (d, c) = (done_rows.clone(), cancel.clone());
+        std::thread::spawn(move || {
+            let result =
+                bake::bake(&program, size, size, &channels, &|done, _| d.store(done, Ordering::Relaxed), &|| {
+                    c.load(Ordering::Relaxed)
+                })
+                .map_err(|e| e.to_string())
+                .and_then(|images| {
+                    let mut paths = Vec::new();
+                    for image in &images {
+                        let path = if images.len() > 1 { bake::channel_path(&out, image.channel) } else { out.clone() };
+                        bake::write_png(image, bits, &path).map_err(|e| e.to_string())?;
+                        paths.push(path);
+                    }
+                    Ok(paths)
+                });
+            let _ = tx.send(result);
+        });
+        self.bake.job = Some(BakeJob { done_rows, total_rows: size as u64, cancel, result: rx });
+        self.bake.message.clear();
+    }
+
+    fn unsaved_modal(&mut self, ctx: &egui::Context) {
+        let Some(action) = self.pending.clone() else { return };
+        let mut answer = None;
+        egui::Modal::new(egui::Id::unique("unsaved")).show(ctx, |ui| {
+            ui.heading("Unsaved changes");
+            ui.label("The graph has changes that are not saved.");
+            ui.horizontal(|ui| {
+                if ui.button("Save").clicked() {
+                    answer = Some("save");
+                }
+                if ui.button("Discard").clicked() {
+                    answer = Some("discard");
+                }
+                if ui.button("Cancel").clicked() {
+                    answer = Some("cancel");
+                }
+            });
+        });
+        match answer {
+            Some("save") => {
+                self.save();
+                self.pending = None;
+                if !self.is_dirty() {
+                    self.perform(action);
+                }
+            }
+            Some("discard") => {
+                self.pending = None;
+                self.saved = self.graph.clone();
+                self.perform(action);
+            }
+            Some(_) => self.pending = None,
+            None => {}
+        }
+    }
+}
+
+/// Where the recent-files list lives.
+fn recent_file() -> Option<PathBuf> {
+    std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".config/patina/recent.txt"))
+}
+
+fn load_recent() -> Vec<PathBuf> {
+    recent_file()
+        .and_then(|f| std::fs::read_to_string(f).ok())
+        .map(|t| t.lines().filter(|l| !l.is_empty()).map(PathBuf::from).collect())
+        .unwrap_or_default()
+}
+
+fn save_recent(list: &[PathBuf]) {
+    if let Some(f) = recent_file() {
+        if let Some(dir) = f.parent() {
+            let _ = std::fs::create_dir_all(dir);
+        }
+        let text: String = list.iter().map(|p| format!("{}\n", p.display())).collect();
+        let _ = file::write_atomic(&f, text.as_bytes());
+    }
+}
+
+/// The eframe application around an [`Editor`].
+pub struct App {
+    /// The editor.
+    pub editor: Editor,
+}
+
+impl eframe::App for App {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        if ui.ctx().input(|i| i.viewport().close_requested()) && !self.editor.close_allowed() {
+            ui.ctx().send_viewport_cmd(egui::ViewportCommand::CancelClose);
+            self.editor.guarded(Guarded::Close);
+        }
+        self.editor.ui(ui);
+        if self.editor.close_allowed && self.editor.pending.is_none() {
+            ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+        }
+    }
+}
+
+/// Opens the editor window on `path` (or the default graph).
+pub fn run(path: Option<PathBuf>) -> Result<(), eframe::Error> {
+    let mut editor = Editor::with_default_graph();
+    if let Some(p) = &path {
+        let _ = editor.open_path(p);
+    }
+    let options = eframe::NativeOptions {
+        renderer: eframe::Renderer::Wgpu,
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([1440.0, 900.0])
+            .with_drag_and_drop(true)
+            .with_title("Patina"),
+        ..Default::default()
+    };
+    eframe::run_native("Patina", options, Box::new(|_cc| Ok(Box::new(App { editor }))))
+}

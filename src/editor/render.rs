@@ -1,0 +1,174 @@
+//! Thumbnails and the 2D preview, rendered on the CPU on a worker thread so that the UI
+//! never waits: the UI sends the graph whenever it changes and shows the newest images
+//! it has; stale jobs are dropped unread.
+
+use crate::bake::{self, srgb_encode, Channel};
+use crate::compile::{compile, Program};
+use crate::graph::{Graph, NodeId};
+use crate::kernels::clamp01;
+use crate::value::{Batch, ValueType};
+use rayon::prelude::*;
+use std::sync::mpsc::{channel, Receiver, Sender};
+use std::time::{Duration, Instant};
+
+/// What the 2D preview shows.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PreviewTarget {
+    /// The first output of a node.
+    Node(NodeId),
+    /// A material channel of the output node, as baked.
+    Channel(Channel),
+}
+
+/// A rendering request.
+struct Job {
+    generation: u64,
+    graph: Graph,
+    preview: Option<(PreviewTarget, u32)>,
+    thumbnails: u32,
+}
+
+/// A finished image: RGBA8, square.
+pub struct Rendered {
+    /// The job it answers.
+    pub generation: u64,
+    /// `None` for the preview, else the node whose thumbnail it is.
+    pub node: Option<NodeId>,
+    /// Side in pixels.
+    pub size: u32,
+    /// `size * size * 4` bytes.
+    pub rgba: Vec<u8>,
+    /// How long the whole job had taken when this image was done.
+    pub elapsed: Duration,
+}
+
+/// The worker thread and its queues.
+pub struct Renderer {
+    jobs: Sender<Job>,
+    done: Receiver<Rendered>,
+    generation: u64,
+}
+
+impl Default for Renderer {
+    fn default() -> Self {
+        Renderer::new()
+    }
+}
+
+impl Renderer {
+    /// Starts the worker.
+    pub fn new() -> Renderer {
+        let (jobs, inbox) = channel::<Job>();
+        let (outbox, done) = channel();
+        std::thread::Builder::new()
+            .name("patina-previews".into())
+            .spawn(move || worker(inbox, outbox))
+            .expect("the preview thread starts");
+        Renderer { jobs, done, generation: 0 }
+    }
+
+    /// Asks for new thumbnails (`thumbnails` pixels, 0 for none) and a preview; returns
+    /// the job's generation.
+    pub fn request(&mut self, graph: &Graph, preview: Option<(PreviewTarget, u32)>, thumbnails: u32) -> u64 {
+        self.generation += 1;
+        let _ = self.jobs.send(Job { generation: self.generation, graph: graph.clone(), preview, thumbnails });
+        self.generation
+    }
+
+    /// Images finished since the last call.
+    pub fn poll(&self) -> Vec<Rendered> {
+        self.done.try_iter().collect()
+    }
+
+    /// The newest generation requested.
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+}
+
+fn worker(inbox: Receiver<Job>, outbox: Sender<Rendered>) {
+    while let Ok(mut job) = inbox.recv() {
+        // Only the newest request matters.
+        while let Ok(newer) = inbox.try_recv() {
+            job = newer;
+        }
+        let start = Instant::now();
+        let Ok(program) = compile(&job.graph) else { continue };
+        if let Some((target, size)) = &job.preview {
+            let rgba = match target {
+                PreviewTarget::Node(id) => program.index.get(id).map(|&n| render_node(&program, n, *size)),
+                PreviewTarget::Channel(c) => Some(render_channel(&program, *c, *size)),
+            };
+            if let Some(rgba) = rgba {
+                let r =
+                    Rendered { generation: job.generation, node: None, size: *size, rgba, elapsed: start.elapsed() };
+                if outbox.send(r).is_err() {
+                    return;
+                }
+            }
+        }
+        if job.thumbnails > 0 {
+            for (i, node) in program.nodes.iter().enumerate() {
+                let rgba = render_node(&program, i, job.thumbnails);
+                let r = Rendered {
+                    generation: job.generation,
+                    node: Some(node.id.clone()),
+                    size: job.thumbnails,
+                    rgba,
+                    elapsed: start.elapsed(),
+                };
+                if outbox.send(r).is_err() {
+                    return;
+                }
+            }
+        }
+    }
+}
+
+/// The first output of node `node` over the unit square, as display RGBA8: numbers as
+/// grey (clamped to [0, 1]), vectors as `0.5 + 0.5 v`, colours sRGB-encoded.
+pub fn render_node(program: &Program, node: usize, size: u32) -> Vec<u8> {
+    let rows: Vec<Vec<u8>> = (0..size)
+        .into_par_iter()
+        .map(|y| {
+            let v = (y as f32 + 0.5) / size as f32;
+            let u: Vec<f32> = (0..size).map(|x| (x as f32 + 0.5) / size as f32).collect();
+            let batch = Batch::flat(u, vec![v; size as usize]);
+            let value = program.eval_node(node, &batch).swap_remove(0);
+            let mut row = Vec::with_capacity(size as usize * 4);
+            for i in 0..size as usize {
+                let px = match value.ty() {
+                    ValueType::Scalar => {
+                        let g = clamp01(value.channel(0)[i]);
+                        [g, g, g]
+                    }
+                    ValueType::Vec3 => [0, 1, 2].map(|c| clamp01(0.5 + 0.5 * value.channel(c)[i])),
+                    ValueType::Color => [0, 1, 2].map(|c| srgb_encode(value.channel(c)[i])),
+                };
+                row.extend(px.iter().map(|&c| bake::quantize(c, 255.0) as u8));
+                row.push(255);
+            }
+            row
+        })
+        .collect();
+    rows.concat()
+}
+
+/// A material channel baked exactly as `patina bake` does, as RGBA8.
+pub fn render_channel(program: &Program, channel: Channel, size: u32) -> Vec<u8> {
+    let images = bake::bake(program, size, size, &[channel], &|_, _| {}, &|| false).unwrap_or_default();
+    let Some(image) = images.first() else { return vec![0; (size * size * 4) as usize] };
+    let comps = channel.components();
+    image
+        .data
+        .chunks(comps)
+        .flat_map(|px| {
+            let q = |v: f32| bake::quantize(v, 255.0) as u8;
+            if comps == 3 {
+                [q(px[0]), q(px[1]), q(px[2]), 255]
+            } else {
+                [q(px[0]), q(px[0]), q(px[0]), 255]
+            }
+        })
+        .collect()
+}
