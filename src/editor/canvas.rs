@@ -35,6 +35,9 @@ pub struct CanvasState {
     pub toast: Option<(String, f64)>,
     /// Whether "frame all" should run on the next frame (set by F / Home and on load).
     pub frame_all: bool,
+    /// Where the canvas was drawn last frame, on screen.
+    pub rect: Rect,
+    typing: bool,
 }
 
 impl Default for CanvasState {
@@ -47,6 +50,8 @@ impl Default for CanvasState {
             menu: None,
             toast: None,
             frame_all: true,
+            rect: Rect::NOTHING,
+            typing: false,
         }
     }
 }
@@ -132,6 +137,25 @@ fn positions(graph: &Graph) -> BTreeMap<NodeId, Pos2> {
         .collect()
 }
 
+impl CanvasState {
+    /// Where a node's box was drawn last frame, on screen.
+    pub fn node_rect(&self, graph: &Graph, id: &str) -> Option<Rect> {
+        let p = *positions(graph).get(id)?;
+        let def = nodes::find(&graph.nodes.get(id)?.kind)?;
+        let min = self.rect.min + self.pan + p.to_vec2() * self.zoom;
+        Some(Rect::from_min_size(min, Vec2::new(NODE_WIDTH, node_height(def)) * self.zoom))
+    }
+
+    /// Where input (`output == false`) or output port `port` of node `id` was drawn.
+    pub fn port_pos(&self, graph: &Graph, id: &str, output: bool, port: &str) -> Option<Pos2> {
+        let r = self.node_rect(graph, id)?;
+        let def = nodes::find(&graph.nodes.get(id)?.kind)?;
+        let k = if output { def.output_index(port)? } else { def.input_index(port)? };
+        let y = r.min.y + (HEADER + THUMB + 8.0 + ROW / 2.0 + k as f32 * ROW) * self.zoom;
+        Some(Pos2::new(if output { r.max.x } else { r.min.x }, y))
+    }
+}
+
 /// What the canvas did this frame that the editor must know.
 #[derive(Default)]
 pub struct CanvasOutput {
@@ -150,6 +174,7 @@ pub fn show(
     let mut out = CanvasOutput::default();
     let (response, painter) = ui.allocate_painter(ui.available_size(), Sense::click_and_drag());
     let rect = response.rect;
+    state.rect = rect;
     painter.rect_filled(rect, 0.0, Color32::from_rgb(28, 30, 34));
     let pos = positions(graph);
 
@@ -197,7 +222,10 @@ pub fn show(
     let input = ui.input(|i| i.clone());
     let pointer = input.pointer.interact_pos().or(input.pointer.hover_pos());
     let over_canvas = pointer.is_some_and(|p| rect.contains(p)) && response.hovered();
-    let typing = ui.ctx().egui_wants_keyboard_input();
+    // Whether a text field had the keyboard before this frame: egui's Tab focus traversal
+    // runs first and would otherwise make every Tab look like typing.
+    let typing = state.typing;
+    state.typing = ui.ctx().egui_wants_keyboard_input();
 
     // Zoom around the cursor.
     if over_canvas && state.menu.is_none() {
@@ -350,6 +378,12 @@ pub fn show(
     // Keyboard.
     if over_canvas && !typing && state.menu.is_none() {
         if input.key_pressed(Key::Tab) || (input.key_pressed(Key::Space) && !input.pointer.any_down()) {
+            // Take the keyboard back from whatever Tab focused.
+            ui.ctx().memory_mut(|m| {
+                if let Some(id) = m.focused() {
+                    m.surrender_focus(id);
+                }
+            });
             if let Some(p) = pointer {
                 state.menu = Some(AddMenu {
                     screen: p,

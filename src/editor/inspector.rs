@@ -25,7 +25,7 @@ pub fn show(ui: &mut egui::Ui, id: &str, node: &mut Node, def: &NodeDef) {
 }
 
 fn param_row(ui: &mut egui::Ui, node: &mut Node, p: &ParamDef) {
-    ui.label(p.name).on_hover_text(p.doc);
+    let label = ui.label(p.name).on_hover_text(p.doc).id;
     // Values that do not resolve (a hand-edited file) show their default until edited.
     let value = resolve_param(&p.kind, node.params.get(p.name))
         .unwrap_or_else(|_| resolve_param(&p.kind, None).expect("declared defaults are valid"));
@@ -50,7 +50,7 @@ fn param_row(ui: &mut egui::Ui, node: &mut Node, p: &ParamDef) {
                 } else {
                     ui.add(egui::DragValue::new(&mut i).range(*min..=*max)).changed()
                 };
-                let reroll = p.name == "seed" && ui.button("🎲").on_hover_text("Another random seed").clicked();
+                let reroll = p.name == "seed" && ui.button("re-roll").on_hover_text("Another random seed").clicked();
                 if reroll {
                     i = reroll_seed(i, ui.input(|inp| inp.time));
                 }
@@ -66,11 +66,15 @@ fn param_row(ui: &mut egui::Ui, node: &mut Node, p: &ParamDef) {
         }
         (ParamKind::Enum { options, .. }, ParamVal::Enum(k)) => {
             let mut chosen = k;
-            egui::ComboBox::from_id_salt(("enum", p.name)).selected_text(options[k]).show_ui(ui, |ui| {
-                for (j, o) in options.iter().enumerate() {
-                    ui.selectable_value(&mut chosen, j, *o);
-                }
-            });
+            egui::ComboBox::from_id_salt(("enum", p.name))
+                .selected_text(options[k])
+                .show_ui(ui, |ui| {
+                    for (j, o) in options.iter().enumerate() {
+                        ui.selectable_value(&mut chosen, j, *o);
+                    }
+                })
+                .response
+                .labelled_by(label);
             if chosen != k {
                 set(ParamValue::Text(options[chosen].to_string()));
             }
@@ -100,7 +104,7 @@ fn param_row(ui: &mut egui::Ui, node: &mut Node, p: &ParamDef) {
             ui.weak("?");
         }
     }
-    if ui.small_button("↺").on_hover_text("Reset to default").clicked() {
+    if ui.small_button("reset").on_hover_text("Reset to default").clicked() {
         node.params.insert(p.name.to_string(), default_value(&p.kind));
     }
 }
@@ -174,7 +178,7 @@ fn ramp_editor(ui: &mut egui::Ui, stops: &mut Vec<(f32, [f32; 4])>, name: &str) 
             ui.horizontal(|ui| {
                 changed |= ui.add(egui::DragValue::new(pos).range(0.0..=1.0).speed(0.005)).changed();
                 changed |= ui.color_edit_button_rgba_unmultiplied(color).changed();
-                if ui.small_button("✕").on_hover_text("Delete this stop").clicked() {
+                if ui.small_button("delete").on_hover_text("Delete this stop").clicked() {
                     remove = Some(k);
                 }
             });

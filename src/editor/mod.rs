@@ -97,9 +97,14 @@ pub struct Editor {
     renderer: Renderer,
     rendered_graph: Option<(Graph, Option<PreviewTarget>)>,
     thumbnails: BTreeMap<NodeId, egui::TextureHandle>,
+    thumbnail_generation: BTreeMap<NodeId, u64>,
+    thumbnail_request: u64,
     preview: Option<egui::TextureHandle>,
+    preview_generation: u64,
     /// How long the last thumbnail refresh took, from the edit to the last image.
     pub last_refresh: Option<std::time::Duration>,
+    /// Whether the status bar shows timings (off for pixel snapshots, which must not vary).
+    pub show_timings: bool,
     /// Files opened or saved recently, newest first.
     pub recent: Vec<PathBuf>,
     /// The action waiting on the unsaved-changes question.
@@ -127,8 +132,12 @@ impl Editor {
             renderer: Renderer::new(),
             rendered_graph: None,
             thumbnails: BTreeMap::new(),
+            thumbnail_generation: BTreeMap::new(),
+            thumbnail_request: 0,
             preview: None,
+            preview_generation: 0,
             last_refresh: None,
+            show_timings: true,
             recent: load_recent(),
             pending: None,
             bake: BakeDialog::default(),
@@ -140,6 +149,12 @@ impl Editor {
     pub fn with_default_graph() -> Editor {
         let graph = file::from_str(DEFAULT_GRAPH, "default graph").expect("the default graph parses");
         Editor::new(graph, None)
+    }
+
+    /// Whether every node has a thumbnail and the preview is drawn, for the current graph.
+    pub fn previews_ready(&self) -> bool {
+        self.preview_generation == self.renderer.generation()
+            && self.graph.nodes.keys().all(|id| self.thumbnail_generation.get(id) == Some(&self.thumbnail_request))
     }
 
     /// Whether the graph differs from the file.
@@ -263,7 +278,7 @@ impl Editor {
                 }
                 ui.label(&self.status);
                 ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-                    if let Some(t) = self.last_refresh {
+                    if let Some(t) = self.last_refresh.filter(|_| self.show_timings) {
                         ui.weak(format!("previews {:.0} ms", t.as_secs_f64() * 1000.0));
                     }
                     ui.weak(format!(
@@ -297,17 +312,18 @@ impl Editor {
 
     fn shortcuts(&mut self, ctx: &egui::Context) {
         use egui::{Key, KeyboardShortcut, Modifiers};
-        let (undo, redo, redo_y, save, open, new) = ctx.input_mut(|i| {
+        let (redo, undo, redo_y, save, open, new) = ctx.input_mut(|i| {
+            // Shift+Z first: egui matches shortcuts ignoring extra Shift, so Ctrl+Z would
+            // also take Ctrl+Shift+Z.
             (
-                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Z)),
                 i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z)),
+                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Z)),
                 i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Y)),
                 i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::S)),
                 i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::O)),
                 i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::N)),
             )
         });
-        // Shift+Z is matched first so that Ctrl+Shift+Z is not taken as Ctrl+Z.
         if redo || redo_y {
             self.redo();
         } else if undo {
@@ -445,14 +461,11 @@ impl Editor {
         ui.horizontal(|ui| {
             ui.label("Preview");
             if self.preview_target_node().is_none() {
-                egui::ComboBox::from_id_salt("preview-channel").selected_text(self.preview_channel.name()).show_ui(
-                    ui,
-                    |ui| {
-                        for c in Channel::ALL {
-                            ui.selectable_value(&mut self.preview_channel, c, c.name());
-                        }
-                    },
-                );
+                egui::ComboBox::from_label("channel").selected_text(self.preview_channel.name()).show_ui(ui, |ui| {
+                    for c in Channel::ALL {
+                        ui.selectable_value(&mut self.preview_channel, c, c.name());
+                    }
+                });
             } else {
                 ui.weak("selected node");
             }
@@ -507,7 +520,10 @@ impl Editor {
         let key = (self.graph.clone(), target.clone());
         if self.rendered_graph.as_ref() != Some(&key) {
             let thumbs = if self.rendered_graph.as_ref().is_none_or(|(g, _)| *g != self.graph) { THUMBNAIL } else { 0 };
-            self.renderer.request(&self.graph, target.map(|t| (t, PREVIEW)), thumbs);
+            let generation = self.renderer.request(&self.graph, target.map(|t| (t, PREVIEW)), thumbs);
+            if thumbs > 0 {
+                self.thumbnail_request = generation;
+            }
             self.rendered_graph = Some(key);
         }
     }
@@ -519,14 +535,18 @@ impl Editor {
             any = true;
             let image = egui::ColorImage::from_rgba_unmultiplied([r.size as usize, r.size as usize], &r.rgba);
             match r.node {
-                None => match &mut self.preview {
-                    Some(t) => t.set(image, egui::TextureOptions::LINEAR),
-                    None => self.preview = Some(ctx.load_texture("preview", image, egui::TextureOptions::LINEAR)),
-                },
+                None => {
+                    self.preview_generation = self.preview_generation.max(r.generation);
+                    match &mut self.preview {
+                        Some(t) => t.set(image, egui::TextureOptions::LINEAR),
+                        None => self.preview = Some(ctx.load_texture("preview", image, egui::TextureOptions::LINEAR)),
+                    }
+                }
                 Some(id) => {
                     if r.generation == newest {
                         self.last_refresh = Some(r.elapsed);
                     }
+                    self.thumbnail_generation.insert(id.clone(), r.generation);
                     match self.thumbnails.get_mut(&id) {
                         Some(t) => t.set(image, egui::TextureOptions::LINEAR),
                         None => {
