@@ -37,12 +37,20 @@ pub struct BakePipeline {
     pub source: String,
 }
 
+/// A compiled pipeline evaluating one node output at points.
+pub struct NodePipeline {
+    pipeline: wgpu::ComputePipeline,
+    /// The generated WGSL it was built from (equal sources can share the pipeline).
+    pub source: String,
+}
+
 /// An open GPU device.
 pub struct Gpu {
     device: wgpu::Device,
     queue: wgpu::Queue,
     /// The adapter's name and backend, for messages ("llvmpipe (LLVM 15.0.6, 256 bits), Vulkan").
     pub adapter: String,
+    software: bool,
     uncaptured: Arc<Mutex<Vec<String>>>,
 }
 
@@ -142,7 +150,8 @@ impl Gpu {
                 errors.push(e.to_string());
             }
         }));
-        Ok(Gpu { device, queue, adapter: format!("{} ({:?})", info.name, info.backend), uncaptured })
+        let software = info.device_type == wgpu::DeviceType::Cpu;
+        Ok(Gpu { device, queue, adapter: format!("{} ({:?})", info.name, info.backend), software, uncaptured })
     }
 
     /// Fails with any error wgpu reported outside an error scope since the last check.
@@ -262,6 +271,20 @@ impl Gpu {
         Ok(out)
     }
 
+    /// Whether the adapter is a software rasteriser (lavapipe, llvmpipe, WARP).
+    pub fn is_software(&self) -> bool {
+        self.software
+    }
+
+    /// Generates, validates and builds the pipeline evaluating output `output` of node
+    /// `node`. Reusable for every parameter edit of the same structure.
+    pub fn prepare_node(&self, program: &Program, node: usize, output: usize) -> Result<NodePipeline, GpuError> {
+        let module =
+            wgsl::generate(program, Root::Node { node, output }, ParamSource::Buffer).map_err(GpuError::Shader)?;
+        let pipeline = self.pipeline(&module, POINTS_HARNESS, "patina_eval_points")?;
+        Ok(NodePipeline { pipeline, source: module.source })
+    }
+
     /// Output `output` of node `node` at `points`, each padded to 4 channels.
     pub fn eval_node(
         &self,
@@ -270,9 +293,17 @@ impl Gpu {
         output: usize,
         points: &[[f32; 3]],
     ) -> Result<Vec<[f32; 4]>, GpuError> {
-        let module =
-            wgsl::generate(program, Root::Node { node, output }, ParamSource::Buffer).map_err(GpuError::Shader)?;
-        let pipeline = self.pipeline(&module, POINTS_HARNESS, "patina_eval_points")?;
+        let prepared = self.prepare_node(program, node, output)?;
+        self.eval_prepared(&prepared, program, points)
+    }
+
+    /// [`Gpu::eval_node`] with a prepared pipeline: uploads `program`'s parameters only.
+    pub fn eval_prepared(
+        &self,
+        prepared: &NodePipeline,
+        program: &Program,
+        points: &[[f32; 3]],
+    ) -> Result<Vec<[f32; 4]>, GpuError> {
         let params = self.storage("params", as_bytes(&wgsl::pack_params(program)), false);
         let mut result = Vec::with_capacity(points.len());
         // One dispatch covers up to 4M points (x: 65536 groups of 64, y: rows of that).
@@ -281,7 +312,7 @@ impl Gpu {
             let pts = self.storage("points", as_bytes_f32(&packed), false);
             let values = self.output("values", chunk.len() as u64 * 16);
             let groups = (chunk.len() as u32).div_ceil(64);
-            let out = self.run(&pipeline, &[&params, &pts, &values], (groups, 1), &[2])?;
+            let out = self.run(&prepared.pipeline, &[&params, &pts, &values], (groups, 1), &[2])?;
             result.extend(out[0].chunks_exact(4).take(chunk.len()).map(|c| [c[0], c[1], c[2], c[3]]));
         }
         Ok(result)

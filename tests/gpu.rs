@@ -226,3 +226,47 @@ fn bake_with_gpu_writes_the_same_png_as_the_cpu_to_one_level() {
     assert!(worst <= 1, "--gpu differs from the CPU bake by {worst} levels");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn editor_thumbnails_on_the_gpu_match_the_cpu_ones() {
+    use patina::editor::render::{render_node, Device, Renderer};
+    if gpu().is_none() {
+        return;
+    }
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("graphs/warped_fbm.ron");
+    let graph = patina::file::load(&path).unwrap();
+    let program = compile(&graph).unwrap();
+    let mut renderer = Renderer::on(Device::Gpu);
+    let generation = renderer.request(&graph, None, 32);
+    let mut got = std::collections::BTreeMap::new();
+    let start = std::time::Instant::now();
+    while got.len() < program.nodes.len() {
+        assert!(start.elapsed().as_secs() < 120, "thumbnails did not arrive");
+        for r in renderer.poll() {
+            if let (Some(id), true) = (r.node, r.generation == generation) {
+                got.insert(id, r.rgba);
+            }
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    // The GPU path itself (the renderer falls back to the CPU on a GPU failure).
+    let mut pipelines = std::collections::HashMap::new();
+    for (i, node) in program.nodes.iter().enumerate() {
+        let cpu = render_node(&program, i, 32);
+        let direct = patina::editor::render::render_node_gpu(gpu().unwrap(), &mut pipelines, &program, i, 32)
+            .unwrap_or_else(|| panic!("the GPU thumbnail of `{}` failed", node.id));
+        for (what, img) in [("renderer", &got[&node.id]), ("direct", &direct)] {
+            let worst = cpu.iter().zip(img).map(|(a, b)| a.abs_diff(*b)).max().unwrap();
+            assert!(worst <= 1, "{what} thumbnail of `{}` differs by {worst} levels", node.id);
+        }
+    }
+    // A parameter edit reuses every pipeline: same sources, new parameter buffer only.
+    let built = pipelines.len();
+    let mut edited = graph.clone();
+    edited.nodes.get_mut("fbm").unwrap().params.insert("wavelength".into(), patina::graph::ParamValue::Float(0.17));
+    let edited = compile(&edited).unwrap();
+    let i = edited.index["fbm"];
+    let after = patina::editor::render::render_node_gpu(gpu().unwrap(), &mut pipelines, &edited, i, 32).unwrap();
+    assert_eq!(pipelines.len(), built, "a parameter edit built a new pipeline");
+    assert_ne!(after, render_node(&program, i, 32), "the edit shows");
+}

@@ -105,6 +105,8 @@ pub struct Editor {
     pub last_refresh: Option<std::time::Duration>,
     /// Whether the status bar shows timings (off for pixel snapshots, which must not vary).
     pub show_timings: bool,
+    /// CPU time of the last frame, as eframe measures it.
+    pub frame_time: Option<f32>,
     /// Files opened or saved recently, newest first.
     pub recent: Vec<PathBuf>,
     /// The action waiting on the unsaved-changes question.
@@ -116,7 +118,7 @@ pub struct Editor {
 impl Editor {
     /// An editor on `graph` (from `path`, if it came from a file).
     pub fn new(graph: Graph, path: Option<PathBuf>) -> Editor {
-        let diagnostics = crate::compile::validate(&graph);
+        let diagnostics = diagnose(&graph);
         Editor {
             history: History::new(&graph),
             saved: graph.clone(),
@@ -138,6 +140,7 @@ impl Editor {
             preview_generation: 0,
             last_refresh: None,
             show_timings: true,
+            frame_time: None,
             recent: load_recent(),
             pending: None,
             bake: BakeDialog::default(),
@@ -281,6 +284,9 @@ impl Editor {
                     if let Some(t) = self.last_refresh.filter(|_| self.show_timings) {
                         ui.weak(format!("previews {:.0} ms", t.as_secs_f64() * 1000.0));
                     }
+                    if let Some(t) = self.frame_time.filter(|_| self.show_timings) {
+                        ui.weak(format!("frame {:.1} ms", t * 1000.0));
+                    }
                     ui.weak(format!(
                         "{} nodes · undo {} · redo {}",
                         self.graph.nodes.len(),
@@ -302,7 +308,7 @@ impl Editor {
 
         // After the frame's edits: validation, history, previews, title.
         if self.rendered_graph.as_ref().is_none_or(|(g, _)| *g != self.graph) {
-            self.diagnostics = crate::compile::validate(&self.graph);
+            self.diagnostics = diagnose(&self.graph);
         }
         let interacting = ctx.input(|i| i.pointer.any_down());
         self.history.update(&self.graph, interacting);
@@ -714,6 +720,22 @@ impl Editor {
     }
 }
 
+/// Validation diagnostics, and for a valid graph naga's verdict on its generated WGSL
+/// (on the node whose code it is in): what the GPU path would refuse shows on the canvas.
+fn diagnose(graph: &Graph) -> Vec<Diagnostic> {
+    match compile(graph) {
+        Err(d) => d,
+        Ok(program) => {
+            let mut d = program.warnings.clone();
+            match crate::wgsl::generate(&program, crate::wgsl::Root::Material, crate::wgsl::ParamSource::Buffer) {
+                Ok(module) => d.extend(module.validate().err().unwrap_or_default()),
+                Err(errors) => d.extend(errors),
+            }
+            d
+        }
+    }
+}
+
 /// Where the recent-files list lives.
 fn recent_file() -> Option<PathBuf> {
     std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".config/patina/recent.txt"))
@@ -743,7 +765,8 @@ pub struct App {
 }
 
 impl eframe::App for App {
-    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        self.editor.frame_time = frame.info().cpu_usage;
         if ui.ctx().input(|i| i.viewport().close_requested()) && !self.editor.close_allowed() {
             ui.ctx().send_viewport_cmd(egui::ViewportCommand::CancelClose);
             self.editor.guarded(Guarded::Close);

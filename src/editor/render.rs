@@ -42,6 +42,18 @@ pub struct Rendered {
     pub elapsed: Duration,
 }
 
+/// Where thumbnails are computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Device {
+    /// On a hardware GPU if there is one, else on the CPU (a software rasteriser is
+    /// slower than the CPU evaluator, so it is not used by default).
+    Auto,
+    /// Always on the CPU.
+    Cpu,
+    /// On whatever GPU adapter there is, software ones included (tests use this).
+    Gpu,
+}
+
 /// The worker thread and its queues.
 pub struct Renderer {
     jobs: Sender<Job>,
@@ -56,13 +68,25 @@ impl Default for Renderer {
 }
 
 impl Renderer {
-    /// Starts the worker.
+    /// Starts the worker, choosing the device automatically.
     pub fn new() -> Renderer {
+        Renderer::on(Device::Auto)
+    }
+
+    /// Starts the worker on `device`.
+    pub fn on(device: Device) -> Renderer {
         let (jobs, inbox) = channel::<Job>();
         let (outbox, done) = channel();
         std::thread::Builder::new()
             .name("patina-previews".into())
-            .spawn(move || worker(inbox, outbox))
+            .spawn(move || {
+                let gpu = match device {
+                    Device::Cpu => None,
+                    Device::Auto => crate::gpu::Gpu::new().ok().filter(|g| !g.is_software()),
+                    Device::Gpu => crate::gpu::Gpu::new().ok(),
+                };
+                worker(inbox, outbox, gpu)
+            })
             .expect("the preview thread starts");
         Renderer { jobs, done, generation: 0 }
     }
@@ -86,7 +110,10 @@ impl Renderer {
     }
 }
 
-fn worker(inbox: Receiver<Job>, outbox: Sender<Rendered>) {
+fn worker(inbox: Receiver<Job>, outbox: Sender<Rendered>, gpu: Option<crate::gpu::Gpu>) {
+    // Pipelines by generated source: a parameter edit keeps the source, so it reuses the
+    // pipeline and only uploads new parameters.
+    let mut pipelines: std::collections::HashMap<String, crate::gpu::NodePipeline> = Default::default();
     while let Ok(mut job) = inbox.recv() {
         // Only the newest request matters.
         while let Ok(newer) = inbox.try_recv() {
@@ -109,7 +136,8 @@ fn worker(inbox: Receiver<Job>, outbox: Sender<Rendered>) {
         }
         if job.thumbnails > 0 {
             for (i, node) in program.nodes.iter().enumerate() {
-                let rgba = render_node(&program, i, job.thumbnails);
+                let on_gpu = gpu.as_ref().and_then(|g| render_node_gpu(g, &mut pipelines, &program, i, job.thumbnails));
+                let rgba = on_gpu.unwrap_or_else(|| render_node(&program, i, job.thumbnails));
                 let r = Rendered {
                     generation: job.generation,
                     node: Some(node.id.clone()),
@@ -125,6 +153,45 @@ fn worker(inbox: Receiver<Job>, outbox: Sender<Rendered>) {
     }
 }
 
+/// [`render_node`] on the GPU, or `None` (the caller falls back to the CPU) if the GPU
+/// path fails.
+pub fn render_node_gpu(
+    gpu: &crate::gpu::Gpu,
+    pipelines: &mut std::collections::HashMap<String, crate::gpu::NodePipeline>,
+    program: &Program,
+    node: usize,
+    size: u32,
+) -> Option<Vec<u8>> {
+    let source =
+        crate::wgsl::generate(program, crate::wgsl::Root::Node { node, output: 0 }, crate::wgsl::ParamSource::Buffer)
+            .ok()?
+            .source;
+    if !pipelines.contains_key(&source) {
+        let prepared = gpu.prepare_node(program, node, 0).ok()?;
+        pipelines.insert(source.clone(), prepared);
+    }
+    let points: Vec<[f32; 3]> = (0..size * size)
+        .map(|k| [((k % size) as f32 + 0.5) / size as f32, ((k / size) as f32 + 0.5) / size as f32, 0.0])
+        .collect();
+    let values = gpu.eval_prepared(&pipelines[&source], program, &points).ok()?;
+    let ty = program.nodes[node].output_types[0];
+    Some(values.iter().flat_map(|v| display_pixel(ty, |c| v[c])).collect())
+}
+
+/// One display pixel of a value of type `ty` whose channel `c` is `channel(c)`.
+fn display_pixel(ty: ValueType, channel: impl Fn(usize) -> f32) -> [u8; 4] {
+    let px = match ty {
+        ValueType::Scalar => {
+            let g = clamp01(channel(0));
+            [g, g, g]
+        }
+        ValueType::Vec3 => [0, 1, 2].map(|c| clamp01(0.5 + 0.5 * channel(c))),
+        ValueType::Color => [0, 1, 2].map(|c| srgb_encode(channel(c))),
+    };
+    let q = |c: f32| bake::quantize(c, 255.0) as u8;
+    [q(px[0]), q(px[1]), q(px[2]), 255]
+}
+
 /// The first output of node `node` over the unit square, as display RGBA8: numbers as
 /// grey (clamped to [0, 1]), vectors as `0.5 + 0.5 v`, colours sRGB-encoded.
 pub fn render_node(program: &Program, node: usize, size: u32) -> Vec<u8> {
@@ -135,20 +202,7 @@ pub fn render_node(program: &Program, node: usize, size: u32) -> Vec<u8> {
             let u: Vec<f32> = (0..size).map(|x| (x as f32 + 0.5) / size as f32).collect();
             let batch = Batch::flat(u, vec![v; size as usize]);
             let value = program.eval_node(node, &batch).swap_remove(0);
-            let mut row = Vec::with_capacity(size as usize * 4);
-            for i in 0..size as usize {
-                let px = match value.ty() {
-                    ValueType::Scalar => {
-                        let g = clamp01(value.channel(0)[i]);
-                        [g, g, g]
-                    }
-                    ValueType::Vec3 => [0, 1, 2].map(|c| clamp01(0.5 + 0.5 * value.channel(c)[i])),
-                    ValueType::Color => [0, 1, 2].map(|c| srgb_encode(value.channel(c)[i])),
-                };
-                row.extend(px.iter().map(|&c| bake::quantize(c, 255.0) as u8));
-                row.push(255);
-            }
-            row
+            (0..size as usize).flat_map(|i| display_pixel(value.ty(), |c| value.channel(c)[i])).collect::<Vec<u8>>()
         })
         .collect();
     rows.concat()
