@@ -198,3 +198,31 @@ fn default_graph_snapshot_with_the_wgpu_renderer() {
     steps(&mut h, 3);
     h.snapshot("default_graph");
 }
+
+#[test]
+fn space_alone_opens_the_menu_and_space_drag_pans() {
+    let mut h = harness(Editor::with_default_graph(), false);
+    steps(&mut h, 3);
+    let empty = h.state().canvas.rect.min + Vec2::new(30.0, 30.0);
+    h.hover_at(empty);
+    h.step();
+    h.key_press(Key::Space);
+    steps(&mut h, 2);
+    assert!(h.state().canvas.menu.is_some(), "Space opens the add-node menu");
+    h.key_press(Key::Escape);
+    steps(&mut h, 2);
+    assert!(h.state().canvas.menu.is_none(), "Escape closes it");
+
+    let pan = h.state().canvas.pan;
+    h.key_down(Key::Space);
+    h.step();
+    drag(&mut h, empty, empty + Vec2::new(120.0, 40.0));
+    h.key_up(Key::Space);
+    steps(&mut h, 2);
+    assert!(h.state().canvas.menu.is_none(), "a Space drag pans without opening the menu");
+    assert!(
+        (h.state().canvas.pan - pan - Vec2::new(120.0, 40.0)).length() < 1.0,
+        "pan moved by {:?}",
+        h.state().canvas.pan - pan
+    );
+}

@@ -38,6 +38,7 @@ pub struct CanvasState {
     /// Where the canvas was drawn last frame, on screen.
     pub rect: Rect,
     typing: bool,
+    space_menu: bool,
 }
 
 impl Default for CanvasState {
@@ -52,6 +53,7 @@ impl Default for CanvasState {
             frame_all: true,
             rect: Rect::NOTHING,
             typing: false,
+            space_menu: false,
         }
     }
 }
@@ -211,7 +213,8 @@ pub fn show(
         let inputs = def.map_or(vec![], |d| {
             (0..d.inputs.len()).map(|k| Pos2::new(r.min.x, row0 + k as f32 * ROW * zoom)).collect()
         });
-        let outputs = def.map_or(vec![], |d| {
+        let wireable = def.filter(|d| d.id != crate::compile::OUTPUT_KIND);
+        let outputs = wireable.map_or(vec![], |d| {
             (0..d.outputs.len()).map(|k| Pos2::new(r.max.x, row0 + k as f32 * ROW * zoom)).collect()
         });
         geo.insert(id.clone(), Geo { rect: r, def, inputs, outputs });
@@ -377,7 +380,15 @@ pub fn show(
 
     // Keyboard.
     if over_canvas && !typing && state.menu.is_none() {
-        if input.key_pressed(Key::Tab) || (input.key_pressed(Key::Space) && !input.pointer.any_down()) {
+        // Space opens the menu when it is released without having been used to pan.
+        if input.key_pressed(Key::Space) {
+            state.space_menu = true;
+        }
+        if input.key_down(Key::Space) && input.pointer.any_down() {
+            state.space_menu = false;
+        }
+        let space_menu = input.key_released(Key::Space) && std::mem::take(&mut state.space_menu);
+        if input.key_pressed(Key::Tab) || space_menu {
             // Take the keyboard back from whatever Tab focused.
             ui.ctx().memory_mut(|m| {
                 if let Some(id) = m.focused() {
@@ -511,7 +522,9 @@ pub fn show(
                     Color32::from_gray(210),
                 );
             }
-            for (k, o) in def.outputs.iter().enumerate() {
+            // The material output's outputs are the bake's channels, not something to wire.
+            let outputs = if def.id == crate::compile::OUTPUT_KIND { &[][..] } else { def.outputs };
+            for (k, o) in outputs.iter().enumerate() {
                 let p = g.outputs[k];
                 painter.circle_filled(p, port_radius, type_color(output_type(graph, id, k, 0)));
                 painter.text(
