@@ -39,6 +39,7 @@ pub struct CanvasState {
     pub rect: Rect,
     typing: bool,
     space_menu: bool,
+    auto_frame: bool,
 }
 
 impl Default for CanvasState {
@@ -54,6 +55,7 @@ impl Default for CanvasState {
             rect: Rect::NOTHING,
             typing: false,
             space_menu: false,
+            auto_frame: true,
         }
     }
 }
@@ -176,6 +178,10 @@ pub fn show(
     let mut out = CanvasOutput::default();
     let (response, painter) = ui.allocate_painter(ui.available_size(), Sense::click_and_drag());
     let rect = response.rect;
+    // Until the user pans or zooms, keep the graph framed as the panels settle their sizes.
+    if state.auto_frame && state.rect != rect {
+        state.frame_all = true;
+    }
     state.rect = rect;
     painter.rect_filled(rect, 0.0, Color32::from_rgb(28, 30, 34));
     let pos = positions(graph);
@@ -237,6 +243,7 @@ pub fn show(
         if (factor - 1.0).abs() > 1e-4 {
             if let Some(p) = pointer {
                 let c = to_canvas(p);
+                state.auto_frame = false;
                 state.zoom = (state.zoom * factor).clamp(0.15, 4.0);
                 state.pan = p - origin - c.to_vec2() * state.zoom;
             }
@@ -317,7 +324,10 @@ pub fn show(
     // Drags in progress.
     let delta = input.pointer.delta();
     match &mut state.drag {
-        Some(Drag::Pan) => state.pan += delta,
+        Some(Drag::Pan) => {
+            state.auto_frame = false;
+            state.pan += delta;
+        }
         Some(Drag::Move { last }) => {
             if let Some(p) = pointer {
                 let d = (p - *last) / zoom;
