@@ -226,3 +226,35 @@ fn space_alone_opens_the_menu_and_space_drag_pans() {
         h.state().canvas.pan - pan
     );
 }
+
+#[test]
+fn the_bake_dialog_bakes_off_the_ui_thread_with_the_same_code_as_the_cli() {
+    let dir = std::env::temp_dir().join(format!("patina-bake-dialog-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut h = harness(Editor::with_default_graph(), false);
+    steps(&mut h, 3);
+    h.get_by_label("File").click();
+    steps(&mut h, 2);
+    h.get_by_label("Bake…").click();
+    steps(&mut h, 2);
+    h.get_by_role(egui::accesskit::Role::SpinButton).set_value_accesskit(40.0);
+    steps(&mut h, 2);
+    h.get_by_role(egui::accesskit::Role::TextInput).focus();
+    h.step();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.step();
+    h.get_by_role(egui::accesskit::Role::TextInput).type_text(dir.to_str().unwrap());
+    steps(&mut h, 2);
+    h.get_by_role_and_label(egui::accesskit::Role::Button, "Bake").click();
+    for _ in 0..500 {
+        h.step();
+        if h.query_by_label_contains("Wrote").is_some() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert!(h.query_by_label_contains("Wrote").is_some(), "the bake did not finish: {:?}", h.state().bake_message());
+    let png = image::open(dir.join("bake.png")).unwrap();
+    assert_eq!((png.width(), png.height()), (40, 40));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -160,6 +160,11 @@ impl Editor {
             && self.graph.nodes.keys().all(|id| self.thumbnail_generation.get(id) == Some(&self.thumbnail_request))
     }
 
+    /// The bake dialog's last message ("Wrote ...", or what went wrong).
+    pub fn bake_message(&self) -> &str {
+        &self.bake.message
+    }
+
     /// Whether the graph differs from the file.
     pub fn is_dirty(&self) -> bool {
         self.graph != self.saved
