@@ -83,6 +83,13 @@ pub struct AddMenu {
     focused: bool,
 }
 
+impl AddMenu {
+    /// A menu opening at `screen`, adding its node at canvas point `at`.
+    fn new(screen: Pos2, at: Pos2, wire: Option<(Source, ValueType)>) -> AddMenu {
+        AddMenu { screen, at: pos2_to_position(at), search: String::new(), wire, focused: false }
+    }
+}
+
 /// Colour of a port type.
 pub fn type_color(t: ValueType) -> Color32 {
     match t {
@@ -311,13 +318,7 @@ pub fn show(
                 }
             };
         } else if input.pointer.secondary_clicked() {
-            state.menu = Some(AddMenu {
-                screen: p,
-                at: pos2_to_position(to_canvas(p)),
-                search: String::new(),
-                wire: None,
-                focused: false,
-            });
+            state.menu = Some(AddMenu::new(p, to_canvas(p), None));
         }
     }
 
@@ -360,13 +361,7 @@ pub fn show(
                     }
                     _ => {
                         if let Some(p) = pointer.filter(|p| rect.contains(*p)) {
-                            state.menu = Some(AddMenu {
-                                screen: p,
-                                at: pos2_to_position(to_canvas(p)),
-                                search: String::new(),
-                                wire: Some((from, ty)),
-                                focused: false,
-                            });
+                            state.menu = Some(AddMenu::new(p, to_canvas(p), Some((from, ty))));
                         }
                     }
                 }
@@ -406,13 +401,7 @@ pub fn show(
                 }
             });
             if let Some(p) = pointer {
-                state.menu = Some(AddMenu {
-                    screen: p,
-                    at: pos2_to_position(to_canvas(p)),
-                    search: String::new(),
-                    wire: None,
-                    focused: false,
-                });
+                state.menu = Some(AddMenu::new(p, to_canvas(p), None));
             }
         }
         if input.key_pressed(Key::F) || input.key_pressed(Key::Home) {
