@@ -54,8 +54,8 @@ pub struct Gpu {
     uncaptured: Arc<Mutex<Vec<String>>>,
 }
 
-/// Evaluates `patina_root` at explicit points (`uv = p.xy`, `n = (0, 0, 1)`, as
-/// [`crate::value::Batch::points`]).
+/// Evaluates `patina_root` at explicit contexts: point `p` and normal `n` (two vec4s
+/// each), `uv = p.xy` as in [`crate::value::Batch::points`].
 const POINTS_HARNESS: &str = r#"
 @group(0) @binding(1) var<storage, read> patina_points: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read_write> patina_values: array<vec4<f32>>;
@@ -67,8 +67,9 @@ fn patina_eval_points(@builtin(global_invocation_id) id: vec3<u32>) {
     if (i >= arrayLength(&patina_values)) {
         return;
     }
-    let q = patina_points[i].xyz;
-    patina_values[i] = patina_root(PatinaContext(q, vec3<f32>(0.0, 0.0, 1.0), q.xy));
+    let q = patina_points[2u * i].xyz;
+    let n = patina_points[2u * i + 1u].xyz;
+    patina_values[i] = patina_root(PatinaContext(q, n, q.xy));
 }
 "#;
 
@@ -304,11 +305,24 @@ impl Gpu {
         program: &Program,
         points: &[[f32; 3]],
     ) -> Result<Vec<[f32; 4]>, GpuError> {
+        let flat: Vec<[f32; 3]> = vec![[0.0, 0.0, 1.0]; points.len()];
+        self.eval_contexts(prepared, program, points, &flat)
+    }
+
+    /// [`Gpu::eval_prepared`] with a normal per point (tri-planar and mappings read it).
+    pub fn eval_contexts(
+        &self,
+        prepared: &NodePipeline,
+        program: &Program,
+        points: &[[f32; 3]],
+        normals: &[[f32; 3]],
+    ) -> Result<Vec<[f32; 4]>, GpuError> {
         let params = self.storage("params", as_bytes(&wgsl::pack_params(program)), false);
         let mut result = Vec::with_capacity(points.len());
         // One dispatch covers up to 4M points (x: 65536 groups of 64, y: rows of that).
-        for chunk in points.chunks(1 << 22) {
-            let packed: Vec<f32> = chunk.iter().flat_map(|p| [p[0], p[1], p[2], 0.0]).collect();
+        for (chunk, normals) in points.chunks(1 << 22).zip(normals.chunks(1 << 22)) {
+            let packed: Vec<f32> =
+                chunk.iter().zip(normals).flat_map(|(p, n)| [p[0], p[1], p[2], 0.0, n[0], n[1], n[2], 0.0]).collect();
             let pts = self.storage("points", as_bytes_f32(&packed), false);
             let values = self.output("values", chunk.len() as u64 * 16);
             let groups = (chunk.len() as u32).div_ceil(64);

@@ -60,10 +60,25 @@ struct Stats {
 /// CPU and GPU agree on every output of node `n` in `graph` at `points`.
 fn check_node_parity(gpu: &Gpu, def: &NodeDef, p: &Program, points: &[[f32; 3]], what: &str) -> Stats {
     let node = p.index["n"];
-    let cpu = p.eval_node(node, &common::batch(points));
+    // Unit normals in every direction, so that tri-planar and the mappings see slopes.
+    let normals: Vec<[f32; 3]> = Rng(17)
+        .points(points.len(), -1.0, 1.0)
+        .into_iter()
+        .map(|v| {
+            let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt().max(1e-3);
+            [v[0] / l, v[1] / l, v[2] / l]
+        })
+        .collect();
+    let mut batch = common::batch(points);
+    for c in 0..3 {
+        batch.n[c] = normals.iter().map(|n| n[c]).collect();
+    }
+    let cpu = p.eval_node(node, &batch);
     let mut stats = Stats::default();
     for (output, value) in cpu.iter().enumerate() {
-        let gpu_values = gpu.eval_node(p, node, output, points).unwrap_or_else(|e| panic!("{} ({what}): {e}", def.id));
+        let prepared = gpu.prepare_node(p, node, output).unwrap_or_else(|e| panic!("{} ({what}): {e}", def.id));
+        let gpu_values =
+            gpu.eval_contexts(&prepared, p, points, &normals).unwrap_or_else(|e| panic!("{} ({what}): {e}", def.id));
         let mut local = Stats::default();
         for (k, g) in gpu_values.iter().enumerate() {
             for (c, gc) in g.iter().enumerate().take(value.ty().channels()) {

@@ -363,3 +363,64 @@ fn periodic_nodes_tile_left_to_right_and_top_to_bottom() {
         assert!(left.iter().any(|v| (v - left[0]).abs() > 1e-3), "{kind}: the edge is constant");
     }
 }
+
+#[test]
+fn mappings_match_hand_computed_coordinates() {
+    // (mode, axis, point, expected (u, v)) with h = 2 and l = 2.
+    let cases: &[(&str, &str, [f32; 3], [f32; 2])] = &[
+        ("cylindrical", "xy", [0.0, 1.0, 0.5], [0.75, 0.25]),
+        ("cylindrical", "xy", [-1.0, 0.0, 0.0], [1.0, 0.0]),
+        ("cylindrical", "xy", [1.0, 0.0, 3.0], [0.5, 1.5]),
+        ("spherical", "xy", [0.0, 0.0, 2.0], [0.5, 1.0]),
+        ("spherical", "xy", [1.0, 0.0, 0.0], [0.5, 0.5]),
+        ("spherical", "xy", [0.0, -1.0, 1.0], [0.25, 0.75]),
+        ("planar", "xy", [2.0, 5.0, 4.0], [1.0, 2.5]),
+        ("planar", "xz", [2.0, 5.0, 4.0], [1.0, 2.0]),
+        ("planar", "yz", [2.0, 5.0, 4.0], [2.5, 2.0]),
+    ];
+    for (mode, axis, p, expected) in cases {
+        let extra = [("src", patina::graph::Node { kind: "position".into(), ..Default::default() })];
+        let g = common::graph_with(
+            "mapping",
+            &[("mode", t(mode)), ("axis", t(axis)), ("height", f(2.0)), ("scale", f(2.0))],
+            &[("source", "src.point")],
+            &extra,
+        );
+        let program = patina::compile::compile(&g).unwrap();
+        let got = program.eval_node(program.index["n"], &common::batch(&[*p]))[0].lane(0);
+        assert!(
+            (got[0] - expected[0]).abs() < 1e-6 && (got[1] - expected[1]).abs() < 1e-6,
+            "{mode} {axis} at {p:?}: {got:?}"
+        );
+        assert_eq!(got[2], 0.0, "the texture is sampled at p = (u, v, 0)");
+    }
+    // Solid texturing is the identity and mesh uv reads the surface coordinates.
+    let g = common::graph_with(
+        "mapping",
+        &[("mode", t("solid"))],
+        &[("source", "src.point")],
+        &[("src", patina::graph::Node { kind: "position".into(), ..Default::default() })],
+    );
+    let program = patina::compile::compile(&g).unwrap();
+    assert_eq!(
+        program.eval_node(program.index["n"], &common::batch(&[[0.3, -2.0, 7.0]]))[0].lane(0),
+        vec![0.3, -2.0, 7.0]
+    );
+}
+
+#[test]
+fn triplanar_weights_sum_to_one_and_follow_the_normal() {
+    use patina::nodes::mapping::triplanar_weights;
+    let mut rng = Rng(5);
+    for _ in 0..5000 {
+        let v = [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)];
+        let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt().max(1e-3);
+        let n = [v[0] / l, v[1] / l, v[2] / l];
+        let w = triplanar_weights(n, rng.range(0.5, 64.0), rng.range(0.0, 2.0));
+        assert!((w.iter().sum::<f32>() - 1.0).abs() < 1e-5, "{w:?}");
+        assert!(w.iter().all(|x| (0.0..=1.0).contains(x)));
+    }
+    assert_eq!(triplanar_weights([0.0, 0.0, 1.0], 4.0, 0.0), [1.0, 0.0, 0.0], "a flat bake sees only t(u, v)");
+    let sharp = triplanar_weights([0.6, 0.0, 0.8], 32.0, 0.0);
+    assert!(sharp[0] > 0.99, "a high exponent picks the dominant axis: {sharp:?}");
+}

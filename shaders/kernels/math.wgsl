@@ -18,3 +18,15 @@ fn patina_math(op: u32, a: f32, b: f32) -> f32 {
         default: { return sqrt(max(a, 0.0)); }
     }
 }
+
+// `triplanar_weights` in src/nodes/mapping.rs: (xy, xz, yz) weights summing to 1.
+fn patina_triplanar_weights(n: vec3<f32>, mu: f32, noise: f32) -> vec3<f32> {
+    let z = select(pow(abs(n.z), mu), 0.0, n.z == 0.0) + noise;
+    let y = select(pow(abs(n.y), mu), 0.0, n.y == 0.0) + noise;
+    let x = select(pow(abs(n.x), mu), 0.0, n.x == 0.0) + noise;
+    let sum = z + y + x;
+    if (sum > 0.0) {
+        return vec3<f32>(z / sum, y / sum, x / sum);
+    }
+    return vec3<f32>(1.0, 0.0, 0.0);
+}

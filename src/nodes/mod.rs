@@ -13,6 +13,7 @@ pub mod constant;
 pub mod fractal;
 pub mod gradient_noise;
 pub mod inputs;
+pub mod mapping;
 pub mod marble;
 pub mod math;
 pub mod normal;
@@ -35,6 +36,8 @@ pub static REGISTRY: &[&NodeDef] = &[
     &inputs::NORMAL,
     &transform::TRANSFORM,
     &warp::WARP,
+    &mapping::MAPPING,
+    &mapping::TRIPLANAR,
     &checker::CHECKER,
     &rings::RINGS,
     &gradient_noise::GRADIENT_NOISE_2D,
