@@ -37,6 +37,7 @@ pub mod file;
 pub mod gpu;
 pub mod graph;
 pub mod kernels;
+pub mod mesh;
 pub mod node;
 pub mod nodes;
 pub mod value;
