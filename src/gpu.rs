@@ -272,6 +272,16 @@ impl Gpu {
         Ok(out)
     }
 
+    /// The wgpu device (for renderers that draw with it, such as the 3D preview).
+    pub fn device(&self) -> &wgpu::Device {
+        &self.device
+    }
+
+    /// The wgpu queue.
+    pub fn queue(&self) -> &wgpu::Queue {
+        &self.queue
+    }
+
     /// Whether the adapter is a software rasteriser (lavapipe, llvmpipe, WARP).
     pub fn is_software(&self) -> bool {
         self.software

@@ -40,5 +40,6 @@ pub mod kernels;
 pub mod mesh;
 pub mod node;
 pub mod nodes;
+pub mod preview3d;
 pub mod value;
 pub mod wgsl;

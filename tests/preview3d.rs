@@ -1,0 +1,123 @@
+//! The 3D preview on a real adapter (lavapipe in CI): one mapping per mesh against
+//! snapshots, displacement and alpha visibly at work, parameter edits without pipeline
+//! builds, and a failed build keeping the last good picture.
+
+mod common;
+
+use patina::compile::compile;
+use patina::mesh::Shape;
+use patina::preview3d::{read_back, render_offscreen, AlphaMode, Mapping, Preview3d, Settings};
+use std::path::PathBuf;
+
+const SIZE: (u32, u32) = (200, 150);
+
+fn gpu() -> Option<patina::gpu::Gpu> {
+    match patina::gpu::Gpu::new() {
+        Ok(g) => Some(g),
+        Err(e) => {
+            assert!(std::env::var_os("CI").is_none(), "CI must have a GPU adapter (lavapipe): {e}");
+            eprintln!("skipping 3D preview test: {e}");
+            None
+        }
+    }
+}
+
+fn program(name: &str) -> patina::compile::Program {
+    common::program(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("graphs/{name}.ron")))
+}
+
+/// Fraction of pixels that are not the background.
+fn coverage(rgba: &[u8], background: [u8; 3]) -> f32 {
+    let px = rgba.chunks(4).filter(|p| p[..3].iter().zip(background).any(|(a, b)| a.abs_diff(b) > 3)).count();
+    px as f32 / (rgba.len() / 4) as f32
+}
+
+/// The picture matches `tests/snapshots/<name>.png` (to 3 levels on 99.5% of pixels), or
+/// writes it with `UPDATE_SNAPSHOTS=1`.
+fn check_snapshot(name: &str, rgba: &[u8]) {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("tests/snapshots/{name}.png"));
+    let image = image::RgbaImage::from_raw(SIZE.0, SIZE.1, rgba.to_vec()).unwrap();
+    if std::env::var_os("UPDATE_SNAPSHOTS").is_some() {
+        image.save(&path).unwrap();
+        return;
+    }
+    let expected =
+        image::open(&path).unwrap_or_else(|_| panic!("{name}: no snapshot; run with UPDATE_SNAPSHOTS=1")).to_rgba8();
+    let off = expected
+        .as_raw()
+        .chunks(4)
+        .zip(rgba.chunks(4))
+        .filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| x.abs_diff(*y) > 3))
+        .count();
+    assert!((off as f32) < 0.005 * (SIZE.0 * SIZE.1) as f32, "{name}: {off} pixels differ from the snapshot");
+}
+
+#[test]
+fn one_mapping_per_mesh_matches_its_snapshot() {
+    let Some(gpu) = gpu() else { return };
+    let wood = program("wood");
+    let cases = [
+        (Shape::Plane, Mapping::MeshUv),
+        (Shape::Sphere, Mapping::Spherical),
+        (Shape::Cube, Mapping::Triplanar),
+        (Shape::Cylinder, Mapping::Cylindrical),
+        (Shape::Torus, Mapping::Solid),
+    ];
+    for (shape, mapping) in cases {
+        let settings = Settings { shape, mapping, detail: 64, ..Default::default() };
+        let rgba = render_offscreen(&gpu, &wood, &settings, SIZE).unwrap();
+        let bg = settings.background.map(|c| (patina::bake::srgb_encode(c) * 255.0).round() as u8);
+        assert!(coverage(&rgba, bg) > 0.03, "{}: the mesh is not visible", shape.name());
+        check_snapshot(&format!("preview_{}_{}", shape.name(), mapping.name().replace([' ', '-'], "_")), &rgba);
+    }
+}
+
+#[test]
+fn displacement_moves_the_silhouette_and_cutout_alpha_removes_pixels() {
+    let Some(gpu) = gpu() else { return };
+    let p = program("voronoi");
+    let flat = Settings { shape: Shape::Sphere, detail: 96, ..Default::default() };
+    let bumpy = Settings { displacement: 0.25, ..flat.clone() };
+    let bg = flat.background.map(|c| (patina::bake::srgb_encode(c) * 255.0).round() as u8);
+    let a = coverage(&render_offscreen(&gpu, &p, &flat, SIZE).unwrap(), bg);
+    let b = coverage(&render_offscreen(&gpu, &p, &bumpy, SIZE).unwrap(), bg);
+    assert!(b > a * 1.05, "displacement along the normal grows the silhouette ({a} -> {b})");
+
+    // Alpha from a checker: cut-out removes half the squares.
+    let text = r#"(version: 1, nodes: {"c": (type: "checker", params: {"scale": 6.0}), "out": (type: "output", inputs: {"base_color": "c", "alpha": "c.mask"})})"#;
+    let p = compile(&patina::file::from_str(text, "alpha").unwrap()).unwrap();
+    let plane = Settings { shape: Shape::Plane, pitch: 1.2, distance: 2.0, ..Default::default() };
+    let opaque = coverage(&render_offscreen(&gpu, &p, &plane, SIZE).unwrap(), bg);
+    let cut = coverage(
+        &render_offscreen(&gpu, &p, &Settings { alpha: AlphaMode::Cutout, ..plane.clone() }, SIZE).unwrap(),
+        bg,
+    );
+    assert!(cut < opaque * 0.7 && cut > opaque * 0.3, "cut-out keeps about half: {opaque} -> {cut}");
+}
+
+#[test]
+fn parameter_edits_build_no_pipeline_and_a_failed_build_keeps_the_last_picture() {
+    let Some(gpu) = gpu() else { return };
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("graphs/marble.ron");
+    let mut graph = patina::file::load(&path).unwrap();
+    let settings = Settings { detail: 48, ..Default::default() };
+    let mut preview = Preview3d::new();
+    preview.update(gpu.device(), gpu.queue(), &compile(&graph).unwrap(), &settings, SIZE).unwrap();
+    let before = read_back(&gpu, &preview, SIZE).unwrap();
+    graph.nodes.get_mut("marble").unwrap().params.insert("frequency".into(), patina::graph::ParamValue::Float(7.0));
+    preview.update(gpu.device(), gpu.queue(), &compile(&graph).unwrap(), &settings, SIZE).unwrap();
+    let after = read_back(&gpu, &preview, SIZE).unwrap();
+    assert_eq!(preview.pipelines_built, 1, "a parameter edit rebuilt the pipeline");
+    assert_ne!(before, after, "the edit shows");
+
+    // A structural change whose shader fails: the error comes back, the old picture stays.
+    static BROKEN: patina::node::NodeDef =
+        patina::node::NodeDef { wgsl: "return $out(vec3<f32>(1.0));", ..patina::nodes::constant::VALUE };
+    let text = r#"(version: 1, nodes: {"v": (type: "value"), "out": (type: "output", inputs: {"height": "v"})})"#;
+    let mut broken = compile(&patina::file::from_str(text, "broken").unwrap()).unwrap();
+    let v = broken.index["v"];
+    broken.nodes[v].def = &BROKEN;
+    let err = preview.update(gpu.device(), gpu.queue(), &broken, &settings, SIZE).unwrap_err();
+    assert!(err.to_string().contains("`v`"), "the error names the node: {err}");
+    assert_eq!(read_back(&gpu, &preview, SIZE).unwrap(), after, "the last good picture is kept");
+}
