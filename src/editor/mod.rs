@@ -8,6 +8,7 @@ pub mod edit;
 pub mod history;
 pub mod inspector;
 pub mod render;
+pub mod view3d;
 
 use crate::bake::{self, BitDepth, Channel};
 use crate::compile::{compile, Diagnostic, Severity};
@@ -113,6 +114,10 @@ pub struct Editor {
     pub pending: Option<Guarded>,
     bake: BakeDialog,
     close_allowed: bool,
+    /// The 3D preview, where the editor runs on eframe's wgpu renderer.
+    pub view3d: Option<view3d::View3d>,
+    /// Whether the preview panel shows 3D (else 2D).
+    pub show_3d: bool,
 }
 
 impl Editor {
@@ -145,6 +150,8 @@ impl Editor {
             pending: None,
             bake: BakeDialog::default(),
             close_allowed: false,
+            view3d: None,
+            show_3d: false,
         }
     }
 
@@ -314,6 +321,9 @@ impl Editor {
         // After the frame's edits: validation, history, previews, title.
         if self.rendered_graph.as_ref().is_none_or(|(g, _)| *g != self.graph) {
             self.diagnostics = diagnose(&self.graph);
+            if let (Some(v), Ok(p)) = (&mut self.view3d, compile(&self.graph)) {
+                v.program = Some(std::sync::Arc::new(p));
+            }
         }
         let interacting = ctx.input(|i| i.pointer.any_down());
         self.history.update(&self.graph, interacting);
@@ -469,6 +479,21 @@ impl Editor {
             }
         });
         ui.separator();
+        if self.view3d.is_some() {
+            ui.horizontal(|ui| {
+                ui.selectable_value(&mut self.show_3d, false, "2D");
+                ui.selectable_value(&mut self.show_3d, true, "3D");
+            });
+        }
+        if self.show_3d {
+            if let Some(v) = &mut self.view3d {
+                if v.program.is_none() {
+                    v.program = compile(&self.graph).ok().map(std::sync::Arc::new);
+                }
+                v.ui(ui);
+                return;
+            }
+        }
         ui.horizontal(|ui| {
             ui.label("Preview");
             if self.preview_target_node().is_none() {
@@ -797,5 +822,16 @@ pub fn run(path: Option<PathBuf>) -> Result<(), eframe::Error> {
             .with_title("Patina"),
         ..Default::default()
     };
-    eframe::run_native("Patina", options, Box::new(|_cc| Ok(Box::new(App { editor }))))
+    eframe::run_native(
+        "Patina",
+        options,
+        Box::new(|cc| {
+            if let Some(rs) = &cc.wgpu_render_state {
+                view3d::install(rs);
+                editor.view3d = Some(view3d::View3d::default());
+                editor.show_3d = true;
+            }
+            Ok(Box::new(App { editor }))
+        }),
+    )
 }

@@ -1,0 +1,200 @@
+//! The 3D preview panel: [`crate::preview3d`] drawn inside egui through an egui_wgpu
+//! paint callback. The preview renders into its own texture in `prepare` (with its own
+//! depth buffer), and `paint` copies that texture into egui's pass.
+
+use crate::compile::Program;
+use crate::preview3d::{Preview3d, Settings};
+use std::sync::{Arc, Mutex};
+
+/// GPU resources kept in egui_wgpu's callback resources.
+pub struct Resources {
+    preview: Preview3d,
+    blit: wgpu::RenderPipeline,
+    sampler: wgpu::Sampler,
+    bind: Option<wgpu::BindGroup>,
+}
+
+const BLIT: &str = r#"
+@group(0) @binding(0) var picture: texture_2d<f32>;
+@group(0) @binding(1) var picture_sampler: sampler;
+
+struct Blit {
+    @builtin(position) position: vec4<f32>,
+    @location(0) uv: vec2<f32>,
+}
+
+@vertex
+fn blit_vs(@builtin(vertex_index) i: u32) -> Blit {
+    let uv = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u));
+    return Blit(vec4<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, 0.0, 1.0), uv);
+}
+
+@fragment
+fn blit_fs(v: Blit) -> @location(0) vec4<f32> {
+    return textureSample(picture, picture_sampler, v.uv);
+}
+"#;
+
+/// Sets up the preview's resources in eframe's wgpu renderer.
+pub fn install(render_state: &eframe::egui_wgpu::RenderState) {
+    let device = &render_state.device;
+    let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("blit"), source: wgpu::ShaderSource::Wgsl(BLIT.into()) });
+    let blit = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("patina preview blit"),
+        layout: None,
+        vertex: wgpu::VertexState { module: &shader, entry_point: Some("blit_vs"), compilation_options: Default::default(), buffers: &[] },
+        fragment: Some(wgpu::FragmentState {
+            module: &shader,
+            entry_point: Some("blit_fs"),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::ColorTargetState { format: render_state.target_format, blend: None, write_mask: wgpu::ColorWrites::ALL })],
+        }),
+        primitive: Default::default(),
+        depth_stencil: None,
+        multisample: Default::default(),
+        multiview_mask: None,
+        cache: None,
+    });
+    let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        ..Default::default()
+    });
+    render_state.renderer.write().callback_resources.insert(Resources { preview: Preview3d::new(), blit, sampler, bind: None });
+}
+
+/// One frame's request to draw the preview.
+pub struct PreviewCallback {
+    /// The graph to show.
+    pub program: Arc<Program>,
+    /// Camera, mesh, mapping, lights.
+    pub settings: Settings,
+    /// Size in physical pixels.
+    pub size: (u32, u32),
+    /// Where a failed build reports (the last good picture stays).
+    pub error: Arc<Mutex<Option<String>>>,
+}
+
+impl eframe::egui_wgpu::CallbackTrait for PreviewCallback {
+    fn prepare(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        _screen: &eframe::egui_wgpu::ScreenDescriptor,
+        encoder: &mut wgpu::CommandEncoder,
+        resources: &mut eframe::egui_wgpu::CallbackResources,
+    ) -> Vec<wgpu::CommandBuffer> {
+        let Some(r) = resources.get_mut::<Resources>() else { return Vec::new() };
+        let result = r.preview.update(device, queue, &self.program, &self.settings, self.size);
+        if let Ok(mut e) = self.error.lock() {
+            *e = result.err().map(|e| e.to_string());
+        }
+        r.preview.draw(encoder);
+        if let Some(texture) = r.preview.texture() {
+            let view = texture.create_view(&Default::default());
+            r.bind = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: None,
+                layout: &r.blit.get_bind_group_layout(0),
+                entries: &[
+                    wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&view) },
+                    wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::Sampler(&r.sampler) },
+                ],
+            }));
+        }
+        Vec::new()
+    }
+
+    fn paint(&self, _info: egui::PaintCallbackInfo, pass: &mut wgpu::RenderPass<'static>, resources: &eframe::egui_wgpu::CallbackResources) {
+        let Some(r) = resources.get::<Resources>() else { return };
+        let Some(bind) = &r.bind else { return };
+        pass.set_pipeline(&r.blit);
+        pass.set_bind_group(0, bind, &[]);
+        pass.draw(0..3, 0..1);
+    }
+}
+
+/// The editor's 3D preview state.
+pub struct View3d {
+    /// Camera, mesh, mapping and lights.
+    pub settings: Settings,
+    /// The last graph that compiled (a graph with errors keeps showing this one).
+    pub program: Option<Arc<Program>>,
+    /// The last build error, if the newest graph's shader failed.
+    pub error: Arc<Mutex<Option<String>>>,
+}
+
+impl Default for View3d {
+    fn default() -> Self {
+        View3d { settings: Settings::default(), program: None, error: Arc::new(Mutex::new(None)) }
+    }
+}
+
+impl View3d {
+    /// The panel: settings, then the picture with orbit (drag), pan (secondary or middle
+    /// drag), zoom (wheel) and light direction (Shift + drag).
+    pub fn ui(&mut self, ui: &mut egui::Ui) {
+        use crate::mesh::Shape;
+        use crate::preview3d::{AlphaMode, Mapping};
+        let s = &mut self.settings;
+        ui.horizontal_wrapped(|ui| {
+            egui::ComboBox::from_label("mesh").selected_text(s.shape.name()).show_ui(ui, |ui| {
+                for shape in Shape::ALL {
+                    ui.selectable_value(&mut s.shape, shape, shape.name());
+                }
+            });
+            egui::ComboBox::from_label("mapping").selected_text(s.mapping.name()).show_ui(ui, |ui| {
+                for m in Mapping::ALL {
+                    ui.selectable_value(&mut s.mapping, m, m.name());
+                }
+            });
+        });
+        ui.horizontal_wrapped(|ui| {
+            ui.add(egui::Slider::new(&mut s.detail, 8..=256).text("detail"));
+            ui.add(egui::Slider::new(&mut s.displacement, 0.0..=0.5).text("displace"));
+        });
+        ui.horizontal_wrapped(|ui| {
+            ui.label("alpha");
+            ui.selectable_value(&mut s.alpha, AlphaMode::Opaque, "opaque");
+            ui.selectable_value(&mut s.alpha, AlphaMode::Cutout, "cut-out");
+            ui.selectable_value(&mut s.alpha, AlphaMode::Blend, "blend");
+            let light = s.background[0] > 0.5;
+            if ui.selectable_label(light, "light bg").clicked() {
+                s.background = if light { [0.03, 0.035, 0.04] } else { [0.8, 0.8, 0.82] };
+            }
+            if ui.button("reset view").clicked() {
+                let d = Settings::default();
+                (s.yaw, s.pitch, s.distance, s.target, s.light) = (d.yaw, d.pitch, d.distance, d.target, d.light);
+            }
+        });
+        let side = ui.available_width().min(ui.available_height()).max(64.0);
+        let (rect, response) = ui.allocate_exact_size(egui::Vec2::splat(side), egui::Sense::click_and_drag());
+        let d = response.drag_delta();
+        let shift = ui.input(|i| i.modifiers.shift);
+        if response.dragged_by(egui::PointerButton::Primary) && shift {
+            s.light[0] -= d.x * 0.01;
+            s.light[1] = (s.light[1] + d.y * 0.01).clamp(-1.5, 1.5);
+        } else if response.dragged_by(egui::PointerButton::Primary) {
+            s.yaw -= d.x * 0.01;
+            s.pitch = (s.pitch + d.y * 0.01).clamp(-1.5, 1.5);
+        } else if response.dragged_by(egui::PointerButton::Secondary) || response.dragged_by(egui::PointerButton::Middle) {
+            let k = s.distance * 0.002;
+            let (sy, cy) = s.yaw.sin_cos();
+            s.target[0] += (sy * d.x) * k;
+            s.target[1] -= (cy * d.x) * k;
+            s.target[2] += d.y * k;
+        }
+        if response.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            s.distance = (s.distance * (-scroll * 0.002).exp()).clamp(0.5, 20.0);
+        }
+        if let Some(program) = &self.program {
+            let ppp = ui.ctx().pixels_per_point();
+            let size = ((rect.width() * ppp) as u32, (rect.height() * ppp) as u32);
+            let callback = PreviewCallback { program: program.clone(), settings: s.clone(), size, error: self.error.clone() };
+            ui.painter().add(eframe::egui_wgpu::Callback::new_paint_callback(rect, callback));
+        }
+        if let Some(e) = self.error.lock().ok().and_then(|e| e.clone()) {
+            ui.colored_label(egui::Color32::LIGHT_RED, format!("Preview keeps the last good picture: {e}"));
+        }
+    }
+}
