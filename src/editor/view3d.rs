@@ -9,6 +9,9 @@ use std::sync::{Arc, Mutex};
 /// GPU resources kept in egui_wgpu's callback resources.
 pub struct Resources {
     preview: Preview3d,
+    /// What the texture shows now: the program (by identity), settings and size. The
+    /// preview is only redrawn when one of them changes, so an idle editor costs nothing.
+    shown: Option<(usize, Settings, (u32, u32))>,
     blit: wgpu::RenderPipeline,
     sampler: wgpu::Sampler,
     bind: Option<wgpu::BindGroup>,
@@ -38,16 +41,28 @@ fn blit_fs(v: Blit) -> @location(0) vec4<f32> {
 /// Sets up the preview's resources in eframe's wgpu renderer.
 pub fn install(render_state: &eframe::egui_wgpu::RenderState) {
     let device = &render_state.device;
-    let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("blit"), source: wgpu::ShaderSource::Wgsl(BLIT.into()) });
+    let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("blit"),
+        source: wgpu::ShaderSource::Wgsl(BLIT.into()),
+    });
     let blit = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some("patina preview blit"),
         layout: None,
-        vertex: wgpu::VertexState { module: &shader, entry_point: Some("blit_vs"), compilation_options: Default::default(), buffers: &[] },
+        vertex: wgpu::VertexState {
+            module: &shader,
+            entry_point: Some("blit_vs"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
         fragment: Some(wgpu::FragmentState {
             module: &shader,
             entry_point: Some("blit_fs"),
             compilation_options: Default::default(),
-            targets: &[Some(wgpu::ColorTargetState { format: render_state.target_format, blend: None, write_mask: wgpu::ColorWrites::ALL })],
+            targets: &[Some(wgpu::ColorTargetState {
+                format: render_state.target_format,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
         }),
         primitive: Default::default(),
         depth_stencil: None,
@@ -60,7 +75,13 @@ pub fn install(render_state: &eframe::egui_wgpu::RenderState) {
         min_filter: wgpu::FilterMode::Linear,
         ..Default::default()
     });
-    render_state.renderer.write().callback_resources.insert(Resources { preview: Preview3d::new(), blit, sampler, bind: None });
+    render_state.renderer.write().callback_resources.insert(Resources {
+        preview: Preview3d::new(),
+        shown: None,
+        blit,
+        sampler,
+        bind: None,
+    });
 }
 
 /// One frame's request to draw the preview.
@@ -85,6 +106,11 @@ impl eframe::egui_wgpu::CallbackTrait for PreviewCallback {
         resources: &mut eframe::egui_wgpu::CallbackResources,
     ) -> Vec<wgpu::CommandBuffer> {
         let Some(r) = resources.get_mut::<Resources>() else { return Vec::new() };
+        let key = (Arc::as_ptr(&self.program) as usize, self.settings.clone(), self.size);
+        if r.shown.as_ref() == Some(&key) && r.bind.is_some() {
+            return Vec::new();
+        }
+        r.shown = Some(key);
         let result = r.preview.update(device, queue, &self.program, &self.settings, self.size);
         if let Ok(mut e) = self.error.lock() {
             *e = result.err().map(|e| e.to_string());
@@ -104,7 +130,12 @@ impl eframe::egui_wgpu::CallbackTrait for PreviewCallback {
         Vec::new()
     }
 
-    fn paint(&self, _info: egui::PaintCallbackInfo, pass: &mut wgpu::RenderPass<'static>, resources: &eframe::egui_wgpu::CallbackResources) {
+    fn paint(
+        &self,
+        _info: egui::PaintCallbackInfo,
+        pass: &mut wgpu::RenderPass<'static>,
+        resources: &eframe::egui_wgpu::CallbackResources,
+    ) {
         let Some(r) = resources.get::<Resources>() else { return };
         let Some(bind) = &r.bind else { return };
         pass.set_pipeline(&r.blit);
@@ -176,7 +207,9 @@ impl View3d {
         } else if response.dragged_by(egui::PointerButton::Primary) {
             s.yaw -= d.x * 0.01;
             s.pitch = (s.pitch + d.y * 0.01).clamp(-1.5, 1.5);
-        } else if response.dragged_by(egui::PointerButton::Secondary) || response.dragged_by(egui::PointerButton::Middle) {
+        } else if response.dragged_by(egui::PointerButton::Secondary)
+            || response.dragged_by(egui::PointerButton::Middle)
+        {
             let k = s.distance * 0.002;
             let (sy, cy) = s.yaw.sin_cos();
             s.target[0] += (sy * d.x) * k;
@@ -190,7 +223,8 @@ impl View3d {
         if let Some(program) = &self.program {
             let ppp = ui.ctx().pixels_per_point();
             let size = ((rect.width() * ppp) as u32, (rect.height() * ppp) as u32);
-            let callback = PreviewCallback { program: program.clone(), settings: s.clone(), size, error: self.error.clone() };
+            let callback =
+                PreviewCallback { program: program.clone(), settings: s.clone(), size, error: self.error.clone() };
             ui.painter().add(eframe::egui_wgpu::Callback::new_paint_callback(rect, callback));
         }
         if let Some(e) = self.error.lock().ok().and_then(|e| e.clone()) {
