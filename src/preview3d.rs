@@ -63,11 +63,29 @@ pub enum AlphaMode {
     Blend,
 }
 
+/// A mesh the user loaded (an OBJ file). Compared by identity, not by content, so that
+/// checking whether the preview must redraw stays cheap.
+#[derive(Clone, Debug)]
+pub struct UserMesh {
+    /// Where it came from, for display.
+    pub name: String,
+    /// The mesh, fitted into the unit sphere.
+    pub mesh: std::sync::Arc<Mesh>,
+}
+
+impl PartialEq for UserMesh {
+    fn eq(&self, other: &UserMesh) -> bool {
+        std::sync::Arc::ptr_eq(&self.mesh, &other.mesh)
+    }
+}
+
 /// What the preview shows and from where.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Settings {
     /// The mesh.
     pub shape: Shape,
+    /// A loaded mesh shown instead of `shape`.
+    pub user_mesh: Option<UserMesh>,
     /// Its tessellation.
     pub detail: u32,
     /// How the graph's point is formed.
@@ -96,6 +114,7 @@ impl Default for Settings {
     fn default() -> Self {
         Settings {
             shape: Shape::Sphere,
+            user_mesh: None,
             detail: 128,
             mapping: Mapping::MeshUv,
             yaw: 0.6,
@@ -123,7 +142,7 @@ pub struct Preview3d {
     /// How many pipelines were built (a parameter edit must not add one).
     pub pipelines_built: usize,
     pipeline: Option<(String, wgpu::RenderPipeline)>,
-    mesh: Option<((Shape, u32), wgpu::Buffer, wgpu::Buffer, u32)>,
+    mesh: Option<((Shape, u32, usize), wgpu::Buffer, wgpu::Buffer, u32)>,
     targets: Option<((u32, u32), wgpu::Texture, wgpu::TextureView, wgpu::TextureView)>,
     bind: Option<wgpu::BindGroup>,
     clear: wgpu::Color,
@@ -173,9 +192,13 @@ impl Preview3d {
             self.pipeline = Some((checked.source, pipeline));
             self.pipelines_built += 1;
         }
-        let key = (settings.shape, settings.detail);
+        let user = settings.user_mesh.as_ref().map_or(0, |u| std::sync::Arc::as_ptr(&u.mesh) as usize);
+        let key = (settings.shape, settings.detail, user);
         if self.mesh.as_ref().is_none_or(|m| m.0 != key) {
-            let mesh = settings.shape.mesh(settings.detail);
+            let mesh = match &settings.user_mesh {
+                Some(u) => (*u.mesh).clone(),
+                None => settings.shape.mesh(settings.detail),
+            };
             let (vertices, indices) = buffers(device, &mesh);
             self.mesh = Some((key, vertices, indices, mesh.indices.len() as u32));
         }

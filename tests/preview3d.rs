@@ -121,3 +121,24 @@ fn parameter_edits_build_no_pipeline_and_a_failed_build_keeps_the_last_picture()
     assert!(err.to_string().contains("`v`"), "the error names the node: {err}");
     assert_eq!(read_back(&gpu, &preview, SIZE).unwrap(), after, "the last good picture is kept");
 }
+
+#[test]
+fn a_user_obj_mesh_is_shown() {
+    let Some(gpu) = gpu() else { return };
+    let dir = std::env::temp_dir().join(format!("patina-obj-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("tetra.obj");
+    std::fs::write(&path, "v 0 0 3\nv 3 0 -1\nv -2 2 -1\nv -2 -2 -1\nf 1 2 3\nf 1 3 4\nf 1 4 2\nf 2 4 3\n").unwrap();
+    let user = patina::editor::view3d::load_obj(&path).unwrap();
+    assert!(
+        user.mesh.positions.iter().all(|p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() <= 1.0 + 1e-5),
+        "fitted"
+    );
+    let settings = Settings { user_mesh: Some(user), mapping: Mapping::Solid, ..Default::default() };
+    let rgba = render_offscreen(&gpu, &program("marble"), &settings, SIZE).unwrap();
+    let bg = settings.background.map(|c| (patina::bake::srgb_encode(c) * 255.0).round() as u8);
+    assert!(coverage(&rgba, bg) > 0.05, "the tetrahedron is visible");
+    let err = patina::editor::view3d::load_obj(&dir.join("missing.obj")).unwrap_err();
+    assert!(err.contains("cannot read"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

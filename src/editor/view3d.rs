@@ -152,11 +152,22 @@ pub struct View3d {
     pub program: Option<Arc<Program>>,
     /// The last build error, if the newest graph's shader failed.
     pub error: Arc<Mutex<Option<String>>>,
+    /// Why the last OBJ file could not be loaded.
+    pub load_error: Option<String>,
+}
+
+/// Reads an OBJ file into a preview mesh fitted into the unit sphere.
+pub fn load_obj(path: &std::path::Path) -> Result<crate::preview3d::UserMesh, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let mut mesh = crate::mesh::Mesh::from_obj(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    mesh.fit_unit();
+    let name = path.file_name().map_or("mesh".into(), |n| n.to_string_lossy().into_owned());
+    Ok(crate::preview3d::UserMesh { name, mesh: Arc::new(mesh) })
 }
 
 impl Default for View3d {
     fn default() -> Self {
-        View3d { settings: Settings::default(), program: None, error: Arc::new(Mutex::new(None)) }
+        View3d { settings: Settings::default(), program: None, error: Arc::new(Mutex::new(None)), load_error: None }
     }
 }
 
@@ -168,11 +179,23 @@ impl View3d {
         use crate::preview3d::{AlphaMode, Mapping};
         let s = &mut self.settings;
         ui.horizontal_wrapped(|ui| {
-            egui::ComboBox::from_label("mesh").selected_text(s.shape.name()).show_ui(ui, |ui| {
+            let shown = s.user_mesh.as_ref().map_or(s.shape.name().to_string(), |u| u.name.clone());
+            egui::ComboBox::from_label("mesh").selected_text(shown).show_ui(ui, |ui| {
                 for shape in Shape::ALL {
-                    ui.selectable_value(&mut s.shape, shape, shape.name());
+                    if ui.selectable_label(s.user_mesh.is_none() && s.shape == shape, shape.name()).clicked() {
+                        s.shape = shape;
+                        s.user_mesh = None;
+                    }
                 }
             });
+            if ui.button("OBJ…").on_hover_text("Show a mesh of your own (Wavefront OBJ)").clicked() {
+                if let Some(path) = rfd::FileDialog::new().add_filter("Wavefront OBJ", &["obj"]).pick_file() {
+                    match load_obj(&path) {
+                        Ok(u) => s.user_mesh = Some(u),
+                        Err(e) => self.load_error = Some(e),
+                    }
+                }
+            }
             egui::ComboBox::from_label("mapping").selected_text(s.mapping.name()).show_ui(ui, |ui| {
                 for m in Mapping::ALL {
                     ui.selectable_value(&mut s.mapping, m, m.name());
@@ -226,6 +249,9 @@ impl View3d {
             let callback =
                 PreviewCallback { program: program.clone(), settings: s.clone(), size, error: self.error.clone() };
             ui.painter().add(eframe::egui_wgpu::Callback::new_paint_callback(rect, callback));
+        }
+        if let Some(e) = &self.load_error {
+            ui.colored_label(egui::Color32::LIGHT_RED, e);
         }
         if let Some(e) = self.error.lock().ok().and_then(|e| e.clone()) {
             ui.colored_label(egui::Color32::LIGHT_RED, format!("Preview keeps the last good picture: {e}"));
