@@ -137,12 +137,15 @@ pub const HARNESS: &str = include_str!("../shaders/preview3d.wgsl");
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
+/// A mesh uploaded for drawing: (shape, detail, user mesh identity), vertices, indices, index count.
+type GpuMesh = ((Shape, u32, usize), wgpu::Buffer, wgpu::Buffer, u32);
+
 /// GPU state of the preview: pipeline (rebuilt only when the WGSL changes), mesh, targets.
 pub struct Preview3d {
     /// How many pipelines were built (a parameter edit must not add one).
     pub pipelines_built: usize,
     pipeline: Option<(String, wgpu::RenderPipeline)>,
-    mesh: Option<((Shape, u32, usize), wgpu::Buffer, wgpu::Buffer, u32)>,
+    mesh: Option<GpuMesh>,
     targets: Option<((u32, u32), wgpu::Texture, wgpu::TextureView, wgpu::TextureView)>,
     bind: Option<wgpu::BindGroup>,
     clear: wgpu::Color,
