@@ -145,6 +145,7 @@ pub struct Preview3d {
     /// How many pipelines were built (a parameter edit must not add one).
     pub pipelines_built: usize,
     pipeline: Option<(String, wgpu::RenderPipeline)>,
+    building: Option<(String, std::thread::JoinHandle<Result<wgpu::RenderPipeline, GpuError>>)>,
     mesh: Option<GpuMesh>,
     targets: Option<((u32, u32), wgpu::Texture, wgpu::TextureView, wgpu::TextureView)>,
     bind: Option<wgpu::BindGroup>,
@@ -163,6 +164,7 @@ impl Preview3d {
         Preview3d {
             pipelines_built: 0,
             pipeline: None,
+            building: None,
             mesh: None,
             targets: None,
             bind: None,
@@ -170,9 +172,10 @@ impl Preview3d {
         }
     }
 
-    /// Brings the GPU state up to date with `program` and `settings` at `size`. A
-    /// parameter edit only uploads buffers; a structural edit builds a new pipeline, and
-    /// if that fails the last good one is kept and the error returned.
+    /// Brings the GPU state up to date with `program` and `settings` at `size`, building
+    /// a new pipeline first if the structure changed. A parameter edit only uploads
+    /// buffers; if a build fails, the last good pipeline and picture are kept and the error
+    /// returned.
     pub fn update(
         &mut self,
         device: &wgpu::Device,
@@ -181,18 +184,51 @@ impl Preview3d {
         settings: &Settings,
         size: (u32, u32),
     ) -> Result<(), GpuError> {
+        self.update_with(device, queue, program, settings, size, true).map(|_| ())
+    }
+
+    /// [`Preview3d::update`] that does not wait for a new pipeline: a structural edit
+    /// starts the build on another thread and returns `Ok(false)` (the old picture stays
+    /// on screen, untouched) until the pipeline is ready; then the picture updates.
+    pub fn update_with(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        program: &Program,
+        settings: &Settings,
+        size: (u32, u32),
+        wait: bool,
+    ) -> Result<bool, GpuError> {
         let _ = queue;
         let size = (size.0.max(1), size.1.max(1));
         let module = wgsl::generate(program, Root::Material, ParamSource::Buffer).map_err(GpuError::Shader)?;
         let checked = module.with_appended(HARNESS);
         if self.pipeline.as_ref().is_none_or(|(s, _)| *s != checked.source) {
-            checked.validate().map_err(GpuError::Shader)?;
-            let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-            let pipeline = build_pipeline(device, &checked.source);
-            if let Some(e) = pollster::block_on(scope.pop()) {
-                return Err(GpuError::Runtime(e.to_string()));
+            // A build for an older structure is dropped when it finishes.
+            if self.building.as_ref().is_none_or(|(s, _)| *s != checked.source) {
+                if let Some((_, handle)) = self.building.take() {
+                    let _ = handle.join();
+                }
+                let (device, source) = (device.clone(), checked.source.clone());
+                let module = checked.clone();
+                let handle = std::thread::spawn(move || {
+                    module.validate().map_err(GpuError::Shader)?;
+                    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+                    let pipeline = build_pipeline(&device, &source);
+                    match pollster::block_on(scope.pop()) {
+                        Some(e) => Err(GpuError::Runtime(e.to_string())),
+                        None => Ok(pipeline),
+                    }
+                });
+                self.building = Some((checked.source.clone(), handle));
             }
-            self.pipeline = Some((checked.source, pipeline));
+            let finished = self.building.as_ref().is_some_and(|(_, h)| h.is_finished());
+            if !wait && !finished {
+                return Ok(false);
+            }
+            let (source, handle) = self.building.take().expect("a build was started");
+            let built = handle.join().map_err(|_| GpuError::Runtime("the pipeline build panicked".into()))?;
+            self.pipeline = Some((source, built?));
             self.pipelines_built += 1;
         }
         let user = settings.user_mesh.as_ref().map_or(0, |u| std::sync::Arc::as_ptr(&u.mesh) as usize);
@@ -249,7 +285,7 @@ impl Preview3d {
         }));
         let [r, g, b] = settings.background.map(|c| crate::bake::srgb_encode(c) as f64);
         self.clear = wgpu::Color { r, g, b, a: 1.0 };
-        Ok(())
+        Ok(true)
     }
 
     /// Records the draw into `encoder`.

@@ -142,3 +142,28 @@ fn a_user_obj_mesh_is_shown() {
     assert!(err.contains("cannot read"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_structural_edit_builds_off_the_critical_path_while_the_old_picture_stays() {
+    let Some(gpu) = gpu() else { return };
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("graphs/marble.ron");
+    let mut graph = patina::file::load(&path).unwrap();
+    let settings = Settings { detail: 48, ..Default::default() };
+    let mut preview = Preview3d::new();
+    preview.update(gpu.device(), gpu.queue(), &compile(&graph).unwrap(), &settings, SIZE).unwrap();
+    let old = read_back(&gpu, &preview, SIZE).unwrap();
+    // Rewire: structure changes, so the WGSL does.
+    graph.nodes.get_mut("out").unwrap().inputs.insert("base_color".into(), patina::graph::Source::port("marble", "veins"));
+    let new = compile(&graph).unwrap();
+    let first = preview.update_with(gpu.device(), gpu.queue(), &new, &settings, SIZE, false).unwrap();
+    if !first {
+        assert_eq!(read_back(&gpu, &preview, SIZE).unwrap(), old, "the old picture stays while building");
+    }
+    let start = std::time::Instant::now();
+    while !preview.update_with(gpu.device(), gpu.queue(), &new, &settings, SIZE, false).unwrap() {
+        assert!(start.elapsed().as_secs() < 120, "the build never finished");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    assert_ne!(read_back(&gpu, &preview, SIZE).unwrap(), old, "the new structure shows once built");
+    assert_eq!(preview.pipelines_built, 2);
+}

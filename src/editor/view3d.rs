@@ -94,6 +94,8 @@ pub struct PreviewCallback {
     pub size: (u32, u32),
     /// Where a failed build reports (the last good picture stays).
     pub error: Arc<Mutex<Option<String>>>,
+    /// Set while a new pipeline is building, so the panel keeps repainting.
+    pub building: Arc<std::sync::atomic::AtomicBool>,
 }
 
 impl eframe::egui_wgpu::CallbackTrait for PreviewCallback {
@@ -111,7 +113,15 @@ impl eframe::egui_wgpu::CallbackTrait for PreviewCallback {
             return Vec::new();
         }
         r.shown = Some(key);
-        let result = r.preview.update(device, queue, &self.program, &self.settings, self.size);
+        // The pipeline of a new structure builds on another thread; until it is ready the
+        // last picture stays and the frame is asked for again.
+        let result = r.preview.update_with(device, queue, &self.program, &self.settings, self.size, false);
+        if matches!(result, Ok(false)) {
+            r.shown = None;
+            self.building.store(true, std::sync::atomic::Ordering::Relaxed);
+            return Vec::new();
+        }
+        self.building.store(false, std::sync::atomic::Ordering::Relaxed);
         if let Ok(mut e) = self.error.lock() {
             *e = result.err().map(|e| e.to_string());
         }
@@ -154,6 +164,8 @@ pub struct View3d {
     pub error: Arc<Mutex<Option<String>>>,
     /// Why the last OBJ file could not be loaded.
     pub load_error: Option<String>,
+    /// Set by the paint callback while a pipeline builds.
+    pub building: Arc<std::sync::atomic::AtomicBool>,
 }
 
 /// Reads an OBJ file into a preview mesh fitted into the unit sphere.
@@ -167,7 +179,13 @@ pub fn load_obj(path: &std::path::Path) -> Result<crate::preview3d::UserMesh, St
 
 impl Default for View3d {
     fn default() -> Self {
-        View3d { settings: Settings::default(), program: None, error: Arc::new(Mutex::new(None)), load_error: None }
+        View3d {
+            settings: Settings::default(),
+            program: None,
+            error: Arc::new(Mutex::new(None)),
+            load_error: None,
+            building: Default::default(),
+        }
     }
 }
 
@@ -246,9 +264,18 @@ impl View3d {
         if let Some(program) = &self.program {
             let ppp = ui.ctx().pixels_per_point();
             let size = ((rect.width() * ppp) as u32, (rect.height() * ppp) as u32);
-            let callback =
-                PreviewCallback { program: program.clone(), settings: s.clone(), size, error: self.error.clone() };
+            let callback = PreviewCallback {
+                program: program.clone(),
+                settings: s.clone(),
+                size,
+                error: self.error.clone(),
+                building: self.building.clone(),
+            };
             ui.painter().add(eframe::egui_wgpu::Callback::new_paint_callback(rect, callback));
+        }
+        if self.building.load(std::sync::atomic::Ordering::Relaxed) {
+            ui.weak("building the new shader…");
+            ui.ctx().request_repaint_after(std::time::Duration::from_millis(30));
         }
         if let Some(e) = &self.load_error {
             ui.colored_label(egui::Color32::LIGHT_RED, e);
