@@ -52,6 +52,17 @@ fn check_snapshot(name: &str, rgba: &[u8]) {
     assert!((off as f32) < 0.005 * (SIZE.0 * SIZE.1) as f32, "{name}: {off} pixels differ from the snapshot");
 }
 
+/// The marble graph drawn once: the graph, its settings, the preview and its picture.
+fn marble_preview(gpu: &patina::gpu::Gpu) -> (patina::graph::Graph, Settings, Preview3d, Vec<u8>) {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("graphs/marble.ron");
+    let graph = patina::file::load(&path).unwrap();
+    let settings = Settings { detail: 48, ..Default::default() };
+    let mut preview = Preview3d::new();
+    preview.update(gpu.device(), gpu.queue(), &compile(&graph).unwrap(), &settings, SIZE).unwrap();
+    let picture = read_back(gpu, &preview, SIZE).unwrap();
+    (graph, settings, preview, picture)
+}
+
 #[test]
 fn one_mapping_per_mesh_matches_its_snapshot() {
     let Some(gpu) = gpu() else { return };
@@ -98,12 +109,7 @@ fn displacement_moves_the_silhouette_and_cutout_alpha_removes_pixels() {
 #[test]
 fn parameter_edits_build_no_pipeline_and_a_failed_build_keeps_the_last_picture() {
     let Some(gpu) = gpu() else { return };
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("graphs/marble.ron");
-    let mut graph = patina::file::load(&path).unwrap();
-    let settings = Settings { detail: 48, ..Default::default() };
-    let mut preview = Preview3d::new();
-    preview.update(gpu.device(), gpu.queue(), &compile(&graph).unwrap(), &settings, SIZE).unwrap();
-    let before = read_back(&gpu, &preview, SIZE).unwrap();
+    let (mut graph, settings, mut preview, before) = marble_preview(&gpu);
     graph.nodes.get_mut("marble").unwrap().params.insert("frequency".into(), patina::graph::ParamValue::Float(7.0));
     preview.update(gpu.device(), gpu.queue(), &compile(&graph).unwrap(), &settings, SIZE).unwrap();
     let after = read_back(&gpu, &preview, SIZE).unwrap();
@@ -146,14 +152,14 @@ fn a_user_obj_mesh_is_shown() {
 #[test]
 fn a_structural_edit_builds_off_the_critical_path_while_the_old_picture_stays() {
     let Some(gpu) = gpu() else { return };
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("graphs/marble.ron");
-    let mut graph = patina::file::load(&path).unwrap();
-    let settings = Settings { detail: 48, ..Default::default() };
-    let mut preview = Preview3d::new();
-    preview.update(gpu.device(), gpu.queue(), &compile(&graph).unwrap(), &settings, SIZE).unwrap();
-    let old = read_back(&gpu, &preview, SIZE).unwrap();
+    let (mut graph, settings, mut preview, old) = marble_preview(&gpu);
     // Rewire: structure changes, so the WGSL does.
-    graph.nodes.get_mut("out").unwrap().inputs.insert("base_color".into(), patina::graph::Source::port("marble", "veins"));
+    graph
+        .nodes
+        .get_mut("out")
+        .unwrap()
+        .inputs
+        .insert("base_color".into(), patina::graph::Source::port("marble", "veins"));
     let new = compile(&graph).unwrap();
     let first = preview.update_with(gpu.device(), gpu.queue(), &new, &settings, SIZE, false).unwrap();
     if !first {
