@@ -123,7 +123,7 @@ pub struct Editor {
 impl Editor {
     /// An editor on `graph` (from `path`, if it came from a file).
     pub fn new(graph: Graph, path: Option<PathBuf>) -> Editor {
-        let diagnostics = diagnose(&graph);
+        let (diagnostics, _) = diagnose(&graph);
         Editor {
             history: History::new(&graph),
             saved: graph.clone(),
@@ -320,8 +320,9 @@ impl Editor {
 
         // After the frame's edits: validation, history, previews, title.
         if self.rendered_graph.as_ref().is_none_or(|(g, _)| *g != self.graph) {
-            self.diagnostics = diagnose(&self.graph);
-            if let (Some(v), Ok(p)) = (&mut self.view3d, compile(&self.graph)) {
+            let (diagnostics, program) = diagnose(&self.graph);
+            self.diagnostics = diagnostics;
+            if let (Some(v), Some(p)) = (&mut self.view3d, program) {
                 v.program = Some(std::sync::Arc::new(p));
             }
         }
@@ -553,14 +554,16 @@ impl Editor {
             Some(id) => PreviewTarget::Node(id),
             None => PreviewTarget::Channel(self.preview_channel),
         });
-        let key = (self.graph.clone(), target.clone());
-        if self.rendered_graph.as_ref() != Some(&key) {
-            let thumbs = if self.rendered_graph.as_ref().is_none_or(|(g, _)| *g != self.graph) { THUMBNAIL } else { 0 };
-            let generation = self.renderer.request(&self.graph, target.map(|t| (t, PREVIEW)), thumbs);
+        // Compare before cloning: this runs every frame and the graph rarely changes.
+        let graph_changed = self.rendered_graph.as_ref().is_none_or(|(g, _)| *g != self.graph);
+        let target_changed = self.rendered_graph.as_ref().is_none_or(|(_, t)| *t != target);
+        if graph_changed || target_changed {
+            let thumbs = if graph_changed { THUMBNAIL } else { 0 };
+            let generation = self.renderer.request(&self.graph, target.clone().map(|t| (t, PREVIEW)), thumbs);
             if thumbs > 0 {
                 self.thumbnail_request = generation;
             }
-            self.rendered_graph = Some(key);
+            self.rendered_graph = Some((self.graph.clone(), target));
         }
     }
 
@@ -752,16 +755,17 @@ impl Editor {
 
 /// Validation diagnostics, and for a valid graph naga's verdict on its generated WGSL
 /// (on the node whose code it is in): what the GPU path would refuse shows on the canvas.
-fn diagnose(graph: &Graph) -> Vec<Diagnostic> {
+/// Also returns the compiled program, so that the caller does not compile twice.
+fn diagnose(graph: &Graph) -> (Vec<Diagnostic>, Option<crate::compile::Program>) {
     match compile(graph) {
-        Err(d) => d,
+        Err(d) => (d, None),
         Ok(program) => {
             let mut d = program.warnings.clone();
             match crate::wgsl::generate(&program, crate::wgsl::Root::Material, crate::wgsl::ParamSource::Buffer) {
                 Ok(module) => d.extend(module.validate().err().unwrap_or_default()),
                 Err(errors) => d.extend(errors),
             }
-            d
+            (d, Some(program))
         }
     }
 }
