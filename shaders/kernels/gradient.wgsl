@@ -22,19 +22,43 @@ fn patina_grad2(h0: u32, x: f32, y: f32) -> f32 {
     return select(-y, y, (h & 1u) == 0u);
 }
 
-fn patina_gradient3(kind: u32, x: f32, y: f32, z: f32, seed: u32, period: i32) -> f32 {
+// `cell3` in gradient.rs: per-axis hash terms of the cell's two corners (lo, hi) and the
+// fractions; the z terms carry the seed.
+struct PatinaCell3 {
+    lo: vec3<u32>,
+    hi: vec3<u32>,
+    f: vec3<f32>,
+}
+
+fn patina_cell3(x: f32, y: f32, z: f32, seed: u32, period: i32) -> PatinaCell3 {
     let ix = patina_floor_i(x);
     let iy = patina_floor_i(y);
     let iz = patina_floor_i(z);
-    let fx = x - f32(ix);
-    let fy = y - f32(iy);
-    let fz = z - f32(iz);
-    let hx0 = bitcast<u32>(patina_wrap(ix, period)) * PATINA_PRIME_X;
-    let hx1 = bitcast<u32>(patina_wrap(ix + 1, period)) * PATINA_PRIME_X;
-    let hy0 = bitcast<u32>(patina_wrap(iy, period)) * PATINA_PRIME_Y;
-    let hy1 = bitcast<u32>(patina_wrap(iy + 1, period)) * PATINA_PRIME_Y;
-    let hz0 = (bitcast<u32>(patina_wrap(iz, period)) * PATINA_PRIME_Z) ^ seed;
-    let hz1 = (bitcast<u32>(patina_wrap(iz + 1, period)) * PATINA_PRIME_Z) ^ seed;
+    let f = vec3<f32>(x - f32(ix), y - f32(iy), z - f32(iz));
+    let lo = vec3<u32>(
+        bitcast<u32>(patina_wrap(ix, period)) * PATINA_PRIME_X,
+        bitcast<u32>(patina_wrap(iy, period)) * PATINA_PRIME_Y,
+        (bitcast<u32>(patina_wrap(iz, period)) * PATINA_PRIME_Z) ^ seed,
+    );
+    let hi = vec3<u32>(
+        bitcast<u32>(patina_wrap(ix + 1, period)) * PATINA_PRIME_X,
+        bitcast<u32>(patina_wrap(iy + 1, period)) * PATINA_PRIME_Y,
+        (bitcast<u32>(patina_wrap(iz + 1, period)) * PATINA_PRIME_Z) ^ seed,
+    );
+    return PatinaCell3(lo, hi, f);
+}
+
+fn patina_gradient3(kind: u32, x: f32, y: f32, z: f32, seed: u32, period: i32) -> f32 {
+    let cell = patina_cell3(x, y, z, seed, period);
+    let fx = cell.f.x;
+    let fy = cell.f.y;
+    let fz = cell.f.z;
+    let hx0 = cell.lo.x;
+    let hx1 = cell.hi.x;
+    let hy0 = cell.lo.y;
+    let hy1 = cell.hi.y;
+    let hz0 = cell.lo.z;
+    let hz1 = cell.hi.z;
     let n000 = patina_grad3(patina_lattice(hx0 ^ hy0 ^ hz0), fx, fy, fz);
     let n100 = patina_grad3(patina_lattice(hx1 ^ hy0 ^ hz0), fx - 1.0, fy, fz);
     let n010 = patina_grad3(patina_lattice(hx0 ^ hy1 ^ hz0), fx, fy - 1.0, fz);

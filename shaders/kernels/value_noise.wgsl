@@ -5,18 +5,16 @@ fn patina_value_corner(h: u32) -> f32 {
 }
 
 fn patina_value3(kind: u32, x: f32, y: f32, z: f32, seed: u32, period: i32) -> f32 {
-    let ix = patina_floor_i(x);
-    let iy = patina_floor_i(y);
-    let iz = patina_floor_i(z);
-    let fx = x - f32(ix);
-    let fy = y - f32(iy);
-    let fz = z - f32(iz);
-    let hx0 = bitcast<u32>(patina_wrap(ix, period)) * PATINA_PRIME_X;
-    let hx1 = bitcast<u32>(patina_wrap(ix + 1, period)) * PATINA_PRIME_X;
-    let hy0 = bitcast<u32>(patina_wrap(iy, period)) * PATINA_PRIME_Y;
-    let hy1 = bitcast<u32>(patina_wrap(iy + 1, period)) * PATINA_PRIME_Y;
-    let hz0 = (bitcast<u32>(patina_wrap(iz, period)) * PATINA_PRIME_Z) ^ seed;
-    let hz1 = (bitcast<u32>(patina_wrap(iz + 1, period)) * PATINA_PRIME_Z) ^ seed;
+    let cell = patina_cell3(x, y, z, seed, period);
+    let fx = cell.f.x;
+    let fy = cell.f.y;
+    let fz = cell.f.z;
+    let hx0 = cell.lo.x;
+    let hx1 = cell.hi.x;
+    let hy0 = cell.lo.y;
+    let hy1 = cell.hi.y;
+    let hz0 = cell.lo.z;
+    let hz1 = cell.hi.z;
     let u = patina_smooth(kind, fx);
     let v = patina_smooth(kind, fy);
     let w = patina_smooth(kind, fz);

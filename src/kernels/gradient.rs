@@ -65,16 +65,27 @@ pub fn gradient2(x: f32, y: f32, p: &LatticeParams) -> f32 {
     gradient2_k(p.smoothing as u8, x, y, p.seed, p.period)
 }
 
+/// The 3D lattice cell around a point, shared by gradient and value noise: the per-axis
+/// hash terms of its two corners on each axis, `[x0, x1, y0, y1, z0, z1]` (the z terms
+/// carry the seed; a corner's hash is the xor of one term per axis), and the fractions.
+#[inline(always)]
+pub fn cell3(x: f32, y: f32, z: f32, seed: u32, period: i32) -> ([u32; 6], [f32; 3]) {
+    let (ix, iy, iz) = (floor_i(x), floor_i(y), floor_i(z));
+    let f = [x - ix as f32, y - iy as f32, z - iz as f32];
+    let h = [
+        (wrap(ix, period) as u32).wrapping_mul(PRIME_X),
+        (wrap(ix + 1, period) as u32).wrapping_mul(PRIME_X),
+        (wrap(iy, period) as u32).wrapping_mul(PRIME_Y),
+        (wrap(iy + 1, period) as u32).wrapping_mul(PRIME_Y),
+        (wrap(iz, period) as u32).wrapping_mul(PRIME_Z) ^ seed,
+        (wrap(iz + 1, period) as u32).wrapping_mul(PRIME_Z) ^ seed,
+    ];
+    (h, f)
+}
+
 #[inline(always)]
 fn gradient3_k(kind: u8, x: f32, y: f32, z: f32, seed: u32, period: i32) -> f32 {
-    let (ix, iy, iz) = (floor_i(x), floor_i(y), floor_i(z));
-    let (fx, fy, fz) = (x - ix as f32, y - iy as f32, z - iz as f32);
-    let hx0 = (wrap(ix, period) as u32).wrapping_mul(PRIME_X);
-    let hx1 = (wrap(ix + 1, period) as u32).wrapping_mul(PRIME_X);
-    let hy0 = (wrap(iy, period) as u32).wrapping_mul(PRIME_Y);
-    let hy1 = (wrap(iy + 1, period) as u32).wrapping_mul(PRIME_Y);
-    let hz0 = (wrap(iz, period) as u32).wrapping_mul(PRIME_Z) ^ seed;
-    let hz1 = (wrap(iz + 1, period) as u32).wrapping_mul(PRIME_Z) ^ seed;
+    let ([hx0, hx1, hy0, hy1, hz0, hz1], [fx, fy, fz]) = cell3(x, y, z, seed, period);
     let n000 = grad3(lattice(hx0 ^ hy0 ^ hz0), fx, fy, fz);
     let n100 = grad3(lattice(hx1 ^ hy0 ^ hz0), fx - 1.0, fy, fz);
     let n010 = grad3(lattice(hx0 ^ hy1 ^ hz0), fx, fy - 1.0, fz);

@@ -1,8 +1,8 @@
 //! Value noise: random values in `[-1, 1]` at lattice points, smoothly interpolated.
 
-use super::gradient::LatticeParams;
-use super::hash::{finalize, to_unit, PRIME_X, PRIME_Y, PRIME_Z};
-use super::{floor_i, lerp, wrap};
+use super::gradient::{cell3, LatticeParams};
+use super::hash::{finalize, to_unit};
+use super::lerp;
 
 #[inline(always)]
 fn corner(h: u32) -> f32 {
@@ -12,14 +12,7 @@ fn corner(h: u32) -> f32 {
 /// 3D value noise at one point, in `[-1, 1]`.
 #[inline(always)]
 pub fn value3(x: f32, y: f32, z: f32, p: &LatticeParams) -> f32 {
-    let (ix, iy, iz) = (floor_i(x), floor_i(y), floor_i(z));
-    let (fx, fy, fz) = (x - ix as f32, y - iy as f32, z - iz as f32);
-    let hx0 = (wrap(ix, p.period) as u32).wrapping_mul(PRIME_X);
-    let hx1 = (wrap(ix + 1, p.period) as u32).wrapping_mul(PRIME_X);
-    let hy0 = (wrap(iy, p.period) as u32).wrapping_mul(PRIME_Y);
-    let hy1 = (wrap(iy + 1, p.period) as u32).wrapping_mul(PRIME_Y);
-    let hz0 = (wrap(iz, p.period) as u32).wrapping_mul(PRIME_Z) ^ p.seed;
-    let hz1 = (wrap(iz + 1, p.period) as u32).wrapping_mul(PRIME_Z) ^ p.seed;
+    let ([hx0, hx1, hy0, hy1, hz0, hz1], [fx, fy, fz]) = cell3(x, y, z, p.seed, p.period);
     let (u, v, w) = (p.smoothing.apply(fx), p.smoothing.apply(fy), p.smoothing.apply(fz));
     let nx00 = lerp(corner(hx0 ^ hy0 ^ hz0), corner(hx1 ^ hy0 ^ hz0), u);
     let nx10 = lerp(corner(hx0 ^ hy1 ^ hz0), corner(hx1 ^ hy1 ^ hz0), u);
