@@ -61,6 +61,8 @@ pub enum ParamVal {
     Vec3([f32; 3]),
     /// Colour-ramp stops sorted by position (at least one).
     Ramp(Vec<(f32, [f32; 4])>),
+    /// A file path as written (relative to the graph file), possibly empty.
+    Text(String),
 }
 
 /// Where a compiled input gets its value.
@@ -97,6 +99,12 @@ pub struct CompiledNode {
 }
 
 impl CompiledNode {
+    /// The value of parameter `name`, if the node declares one.
+    pub fn param(&self, name: &str) -> Option<&ParamVal> {
+        let i = self.def.params.iter().position(|p| p.name == name)?;
+        Some(&self.params[i])
+    }
+
     /// The value of float parameter `name`, if the node has one.
     pub fn float(&self, name: &str) -> Option<f32> {
         let i = self.def.params.iter().position(|p| p.name == name)?;
@@ -121,6 +129,10 @@ pub struct Program {
     pub seed_offset: u32,
     /// Warnings found while compiling (the graph is still valid).
     pub warnings: Vec<Diagnostic>,
+    /// The images of buffer nodes, by node index, once
+    /// [`Program::prepare_buffers`](crate::buffer) has computed them (`None` before: such
+    /// a node then reads as zero).
+    pub buffers: Vec<Option<std::sync::Arc<crate::buffer::BufferImage>>>,
 }
 
 /// How deeply field inputs may nest (a warp of a warp of ...): each level is a nested
@@ -358,7 +370,8 @@ pub fn compile(graph: &Graph) -> Result<Program, Vec<Diagnostic>> {
         return Err(diags);
     }
     let output = index[outputs[0]];
-    Ok(Program { nodes: compiled, index, output, seed_offset: 0, warnings })
+    let buffers = vec![None; compiled.len()];
+    Ok(Program { nodes: compiled, index, output, seed_offset: 0, warnings, buffers })
 }
 
 /// Depth-first topological sort; on a cycle returns its path, first node repeated at the end.
@@ -538,6 +551,11 @@ pub fn resolve_param(kind: &ParamKind, value: Option<&ParamValue>) -> Result<Par
             stops.sort_by(|a, b| a.0.total_cmp(&b.0));
             ParamVal::Ramp(stops)
         }
+        ParamKind::Path { .. } => match value {
+            None => ParamVal::Text(String::new()),
+            Some(ParamValue::Text(t)) => ParamVal::Text(t.clone()),
+            Some(v) => return Err(format!("expected a file path in quotes, found {}", describe(v))),
+        },
     })
 }
 

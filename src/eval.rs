@@ -61,7 +61,7 @@ impl Program {
             inputs.push(value);
         }
         let outputs = vec![None; compiled.output_types.len()];
-        let mut call = Eval { program: self, node: compiled, batch, inputs, outputs };
+        let mut call = Eval { program: self, index: node, node: compiled, batch, inputs, outputs };
         (compiled.def.eval)(&mut call);
         // A kernel that never touched an output leaves it zero.
         call.outputs
@@ -75,6 +75,7 @@ impl Program {
 /// One node's evaluation over one batch: what a node kernel reads and writes.
 pub struct Eval<'a> {
     program: &'a Program,
+    index: usize,
     node: &'a CompiledNode,
     batch: &'a Batch,
     inputs: Vec<Option<Value>>,
@@ -99,9 +100,13 @@ impl<'a> Eval<'a> {
     }
 
     fn param(&self, name: &str) -> &'a ParamVal {
-        let i = self.node.def.params.iter().position(|p| p.name == name);
-        let i = i.unwrap_or_else(|| panic!("node `{}` declares no parameter `{name}`", self.node.def.id));
-        &self.node.params[i]
+        let node: &'a CompiledNode = self.node;
+        node.param(name).unwrap_or_else(|| panic!("node `{}` declares no parameter `{name}`", node.def.id))
+    }
+
+    /// This buffer node's image, once computed (see [`crate::buffer`]).
+    pub fn buffer_image(&self) -> Option<&'a crate::buffer::BufferImage> {
+        self.program.buffers.get(self.index)?.as_deref()
     }
 
     /// A float parameter.
@@ -209,6 +214,11 @@ impl<'a> Eval<'a> {
             Binding::Constant(lane) => Value::splat(ty, batch.len(), lane),
             Binding::Builtin => Value::zeros(ty, batch.len()),
         }
+    }
+
+    /// Number of outputs.
+    pub fn outputs(&self) -> usize {
+        self.node.output_types.len()
     }
 
     /// The type output `i` must be written as.

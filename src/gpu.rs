@@ -33,6 +33,7 @@ pub enum GpuError {
 /// A compiled bake pipeline for one graph structure.
 pub struct BakePipeline {
     pipeline: wgpu::ComputePipeline,
+    uses_buffers: bool,
     /// The generated WGSL it was built from.
     pub source: String,
 }
@@ -40,6 +41,7 @@ pub struct BakePipeline {
 /// A compiled pipeline evaluating one node output at points.
 pub struct NodePipeline {
     pipeline: wgpu::ComputePipeline,
+    uses_buffers: bool,
     /// The generated WGSL it was built from (equal sources can share the pipeline).
     pub source: String,
 }
@@ -206,16 +208,30 @@ impl Gpu {
         })
     }
 
-    /// Runs `pipeline` with `buffers` bound at 0.. and reads back the buffers listed in
-    /// `read` (indices into `buffers`) as `f32`s.
+    /// The buffer images of `program` ([`crate::buffer::atlas`]) in a storage buffer, if
+    /// the module reads them.
+    fn atlas(&self, program: &Program, uses_buffers: bool) -> Option<wgpu::Buffer> {
+        uses_buffers.then(|| self.storage("buffers", as_bytes_f32(&crate::buffer::atlas(program)), false))
+    }
+
+    /// Runs `pipeline` with `buffers` bound at 0.. (and `atlas` at group 1) and reads back
+    /// the buffers listed in `read` (indices into `buffers`) as `f32`s.
     fn run(
         &self,
         pipeline: &wgpu::ComputePipeline,
         buffers: &[&wgpu::Buffer],
+        atlas: Option<&wgpu::Buffer>,
         workgroups: (u32, u32),
         read: &[usize],
     ) -> Result<Vec<Vec<f32>>, GpuError> {
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let atlas_group = atlas.map(|a| {
+            self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("buffers"),
+                layout: &pipeline.get_bind_group_layout(1),
+                entries: &[wgpu::BindGroupEntry { binding: 0, resource: a.as_entire_binding() }],
+            })
+        });
         let layout = pipeline.get_bind_group_layout(0);
         let entries: Vec<wgpu::BindGroupEntry> = buffers
             .iter()
@@ -244,6 +260,9 @@ impl Gpu {
                 encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: None, timestamp_writes: None });
             pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &bind, &[]);
+            if let Some(group) = &atlas_group {
+                pass.set_bind_group(1, group, &[]);
+            }
             pass.dispatch_workgroups(workgroups.0, workgroups.1, 1);
         }
         for (&i, s) in read.iter().zip(&staging) {
@@ -293,7 +312,7 @@ impl Gpu {
         let module =
             wgsl::generate(program, Root::Node { node, output }, ParamSource::Buffer).map_err(GpuError::Shader)?;
         let pipeline = self.pipeline(&module, POINTS_HARNESS, "patina_eval_points")?;
-        Ok(NodePipeline { pipeline, source: module.source })
+        Ok(NodePipeline { pipeline, uses_buffers: module.uses_buffers, source: module.source })
     }
 
     /// Output `output` of node `node` at `points`, each padded to 4 channels.
@@ -328,6 +347,7 @@ impl Gpu {
         normals: &[[f32; 3]],
     ) -> Result<Vec<[f32; 4]>, GpuError> {
         let params = self.storage("params", as_bytes(&wgsl::pack_params(program)), false);
+        let atlas = self.atlas(program, prepared.uses_buffers);
         let mut result = Vec::with_capacity(points.len());
         // One dispatch covers up to 4M points (x: 65536 groups of 64, y: rows of that).
         for (chunk, normals) in points.chunks(1 << 22).zip(normals.chunks(1 << 22)) {
@@ -336,7 +356,7 @@ impl Gpu {
             let pts = self.storage("points", as_bytes_f32(&packed), false);
             let values = self.output("values", chunk.len() as u64 * 16);
             let groups = (chunk.len() as u32).div_ceil(64);
-            let out = self.run(&prepared.pipeline, &[&params, &pts, &values], (groups, 1), &[2])?;
+            let out = self.run(&prepared.pipeline, &[&params, &pts, &values], atlas.as_ref(), (groups, 1), &[2])?;
             result.extend(out[0].chunks_exact(4).take(chunk.len()).map(|c| [c[0], c[1], c[2], c[3]]));
         }
         Ok(result)
@@ -347,7 +367,7 @@ impl Gpu {
     pub fn prepare_bake(&self, program: &Program) -> Result<BakePipeline, GpuError> {
         let module = wgsl::generate(program, Root::Material, ParamSource::Buffer).map_err(GpuError::Shader)?;
         let pipeline = self.pipeline(&module, BAKE_HARNESS, "patina_bake_rows")?;
-        Ok(BakePipeline { pipeline, source: module.source })
+        Ok(BakePipeline { pipeline, uses_buffers: module.uses_buffers, source: module.source })
     }
 
     /// Bakes `channels` of `program` like [`crate::bake::bake`], on the GPU: the same
@@ -374,6 +394,7 @@ impl Gpu {
     ) -> Result<Vec<Image>, GpuError> {
         let pipeline = &prepared.pipeline;
         let params = self.storage("params", as_bytes(&wgsl::pack_params(program)), false);
+        let atlas = self.atlas(program, prepared.uses_buffers);
         let normals = channels.contains(&Channel::Normal);
         let strength = program.nodes[program.output].float("normal_strength").unwrap_or(0.0);
         let eps = 1.0 / width.max(height) as f32;
@@ -396,6 +417,7 @@ impl Gpu {
             let out = self.run(
                 pipeline,
                 &[&params, &dims, &color, &data, &normal],
+                atlas.as_ref(),
                 (width.div_ceil(8), rows.div_ceil(8)),
                 &[2, 3, 4],
             )?;

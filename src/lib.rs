@@ -30,6 +30,7 @@
 #![warn(missing_docs)]
 
 pub mod bake;
+pub mod buffer;
 pub mod compile;
 pub mod editor;
 pub mod eval;

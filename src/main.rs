@@ -174,6 +174,33 @@ fn load_program(path: &Path) -> Result<Program> {
     }
 }
 
+/// Computes the buffer nodes upstream of node `root` (reaction-diffusion, quilting...),
+/// with a progress bar; relative paths are read from the graph file's folder.
+fn prepare_buffers(program: &mut Program, path: &Path, root: usize) -> Result<()> {
+    if !program.has_buffers() {
+        return Ok(());
+    }
+    let bar = indicatif::ProgressBar::new(1000);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {percent}%")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    let progress = |node: &str, fraction: f32| {
+        bar.set_message(format!("computing `{node}`"));
+        bar.set_position((fraction.clamp(0.0, 1.0) * 1000.0) as u64);
+    };
+    let cache = patina::buffer::BufferCache::new();
+    let env = patina::buffer::BufferEnv { progress: &progress, ..patina::buffer::BufferEnv::new(&cache) }
+        .with_base_dir(path.parent());
+    let result = program.prepare_buffers(&env, Some(root));
+    bar.finish_and_clear();
+    result.map_err(|e| {
+        let text: Vec<String> = e.to_string().lines().map(|l| format!("{}: {l}", path.display())).collect();
+        anyhow::anyhow!("{}", text.join("\n"))
+    })
+}
+
 fn bake_command(args: BakeArgs) -> Result<()> {
     let (width, height) = match (args.size, args.width, args.height) {
         (Some(s), _, _) => (s, s),
@@ -193,6 +220,8 @@ fn bake_command(args: BakeArgs) -> Result<()> {
     bake::check_size(width, height, &channels, bits)?;
     let mut program = load_program(&args.graph)?;
     program.seed_offset = args.seed;
+    let output = program.output;
+    prepare_buffers(&mut program, &args.graph, output)?;
 
     let images = if args.gpu {
         if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
@@ -255,11 +284,12 @@ fn check_command(path: &Path) -> Result<ExitCode> {
 }
 
 fn sample_command(path: &Path, at: [f32; 3], node: Option<&str>) -> Result<()> {
-    let program = load_program(path)?;
+    let mut program = load_program(path)?;
     let index = match node {
         None => program.output,
         Some(id) => *program.index.get(id).with_context(|| format!("{} has no node `{id}`", path.display()))?,
     };
+    prepare_buffers(&mut program, path, index)?;
     let compiled = &program.nodes[index];
     let batch = Batch::points(vec![at[0]], vec![at[1]], vec![at[2]]);
     let values = program.eval_node(index, &batch);
@@ -287,6 +317,7 @@ fn nodes_command(only: Option<&str>) -> Result<()> {
                 ParamKind::Color { default } => format!("colour {default:?}"),
                 ParamKind::Vec3 { default, min, max } => format!("vec3 {default:?} in [{min}, {max}]"),
                 ParamKind::Ramp { default } => format!("ramp of {} stops", default.len()),
+                ParamKind::Path { extensions } => format!("path to a {} file (empty: built-in)", extensions.join("|")),
             };
             println!("    param  {}: {kind}. {}", p.name, p.doc);
         }

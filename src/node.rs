@@ -32,8 +32,16 @@ pub struct NodeDef {
     /// function, written in the template language of [`crate::wgsl`].
     pub wgsl: &'static str,
     /// The CPU kernel: reads inputs and parameters from the call, writes every output.
+    /// A buffer node's kernel is [`crate::buffer::sample`], which reads its image.
     pub eval: fn(&mut Eval<'_>),
+    /// For a buffer node (see [`crate::buffer`]): computes its image from its rasterised
+    /// inputs, before any point is evaluated. `None` for a point-wise node.
+    pub buffer: Option<BufferFn>,
 }
+
+/// How a buffer node computes its image; an `Err` is a message about the node's input
+/// (an unreadable example image, say), shown on the node.
+pub type BufferFn = fn(&mut crate::buffer::BufferJob<'_>) -> Result<crate::buffer::BufferImage, String>;
 
 impl NodeDef {
     /// The parameter called `name`.
@@ -115,6 +123,12 @@ pub enum ParamKind {
     Ramp {
         /// Stops of a new node.
         default: &'static [(f32, [f32; 4])],
+    },
+    /// A file path, relative to the graph file's folder (or absolute); empty means the
+    /// node's built-in default. Read when buffers are computed, not by `compile`.
+    Path {
+        /// File name extensions offered by the file picker (`png`).
+        extensions: &'static [&'static str],
     },
 }
 
@@ -255,4 +269,39 @@ impl std::fmt::Debug for NodeDef {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "NodeDef({})", self.id)
     }
+}
+
+/// Shorthand for a re-sampled (field) input of a fixed type with a default that warns
+/// when used: what buffer nodes rasterise.
+pub const fn field_in(name: &'static str, doc: &'static str, ty: ValueType, default: f32) -> InputDef {
+    InputDef {
+        name,
+        doc,
+        ty: InputType::Fixed(ty),
+        sampling: Sampling::Field,
+        default: InputDefault::Required(default),
+    }
+}
+
+/// Shorthand for a re-sampled (field) input whose unconnected value is the parameter of
+/// the same name.
+pub const fn scalar_field_in(name: &'static str, doc: &'static str) -> InputDef {
+    InputDef {
+        name,
+        doc,
+        ty: InputType::Fixed(ValueType::Scalar),
+        sampling: Sampling::Field,
+        default: InputDefault::Param(name),
+    }
+}
+
+/// Shorthand for the `resolution` parameter of a buffer node.
+pub const fn resolution(default: i32) -> ParamDef {
+    int(
+        "resolution",
+        "Side of the node's image in texels; downstream nodes sample it bilinearly.",
+        default,
+        16,
+        crate::buffer::MAX_RESOLUTION,
+    )
 }

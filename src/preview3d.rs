@@ -149,6 +149,8 @@ pub struct Preview3d {
     mesh: Option<GpuMesh>,
     targets: Option<((u32, u32), wgpu::Texture, wgpu::TextureView, wgpu::TextureView)>,
     bind: Option<wgpu::BindGroup>,
+    /// The buffer images (group 1), for graphs with buffer nodes.
+    atlas: Option<wgpu::BindGroup>,
     clear: wgpu::Color,
 }
 
@@ -168,6 +170,7 @@ impl Preview3d {
             mesh: None,
             targets: None,
             bind: None,
+            atlas: None,
             clear: wgpu::Color::BLACK,
         }
     }
@@ -283,6 +286,18 @@ impl Preview3d {
                 wgpu::BindGroupEntry { binding: 1, resource: view.as_entire_binding() },
             ],
         }));
+        self.atlas = module.uses_buffers.then(|| {
+            let images = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("buffers"),
+                contents: bytemuck::cast_slice(&crate::buffer::atlas(program)),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("buffers"),
+                layout: &pipeline.get_bind_group_layout(1),
+                entries: &[wgpu::BindGroupEntry { binding: 0, resource: images.as_entire_binding() }],
+            })
+        });
         let [r, g, b] = settings.background.map(|c| crate::bake::srgb_encode(c) as f64);
         self.clear = wgpu::Color { r, g, b, a: 1.0 };
         Ok(true)
@@ -314,6 +329,9 @@ impl Preview3d {
         });
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, bind, &[]);
+        if let Some(atlas) = &self.atlas {
+            pass.set_bind_group(1, atlas, &[]);
+        }
         pass.set_vertex_buffer(0, vertices.slice(..));
         pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
         pass.draw_indexed(0..*count, 0, 0..1);

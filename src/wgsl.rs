@@ -15,10 +15,16 @@
 //! | `$to_out.NAME` | value input NAME converted to the type of output 0 (generic nodes) |
 //! | `$S.NAME` | `f32`, `vec3` or `vec4` after the type of input NAME (generic helpers) |
 //! | `$out` | the node's output struct, built with its outputs in declaration order |
+//! | `$buffer` | a buffer node's output struct read from its image (`shaders/nodes/buffer.wgsl`) |
 //!
 //! Parameter values never appear in the source: they are words of a storage buffer
 //! ([`pack_params`]), so editing a number re-uploads the buffer and recompiles nothing.
 //! Only structure (nodes, wires, enum choices, ramp stop counts) changes the text.
+//!
+//! A buffer node ([`crate::buffer`]) is computed on the CPU; its image is read from one
+//! storage buffer of all images (`patina_buffers`, `@group(1) @binding(0)`, declared only
+//! when the module has a buffer node), at a place and size held in two hidden parameter
+//! words after the node's own. Its upstream subgraph is not generated at all.
 
 use crate::compile::{Binding, CompiledNode, Diagnostic, ParamVal, Program, Severity};
 use crate::node::{InputDefault, ParamKind, Sampling};
@@ -66,11 +72,17 @@ pub enum ParamSource {
     Inline,
 }
 
+/// The twin of [`crate::buffer::sample`], added to modules that read buffers.
+pub const BUFFER_KERNEL: &str = include_str!("../shaders/kernels/buffer.wgsl");
+
 /// A generated module and the map from its text back to the nodes that produced it.
 #[derive(Clone, Debug)]
 pub struct Module {
     /// The WGSL source.
     pub source: String,
+    /// Whether it reads buffer images (`patina_buffers` at `@group(1) @binding(0)`, whose
+    /// contents are [`crate::buffer::atlas`]).
+    pub uses_buffers: bool,
     /// Byte ranges of the source and the node id whose code they hold.
     spans: Vec<(Range<usize>, String)>,
 }
@@ -78,7 +90,11 @@ pub struct Module {
 impl Module {
     /// This module with `text` (an entry point using it) added at the end.
     pub fn with_appended(&self, text: &str) -> Module {
-        Module { source: format!("{}\n{text}", self.source), spans: self.spans.clone() }
+        Module {
+            source: format!("{}\n{text}", self.source),
+            uses_buffers: self.uses_buffers,
+            spans: self.spans.clone(),
+        }
     }
 
     /// The node whose generated code contains byte `offset`, if any.
@@ -111,7 +127,8 @@ impl Module {
 }
 
 /// Where each node's parameters start in the parameter buffer. Word 0 is the seed offset.
-/// Depends only on structure, so it is the same for every parameter edit.
+/// Depends only on structure, so it is the same for every parameter edit. A buffer node
+/// has two more words after its parameters: its image's place in the atlas and its side.
 pub fn layout(program: &Program) -> (Vec<u32>, u32) {
     let mut next = 1u32;
     let bases = program
@@ -119,17 +136,25 @@ pub fn layout(program: &Program) -> (Vec<u32>, u32) {
         .iter()
         .map(|n| {
             let base = next;
-            next += n.params.iter().map(param_words).sum::<u32>();
+            next += n.params.iter().map(param_words).sum::<u32>() + hidden_words(n);
             base
         })
         .collect();
     (bases, next)
 }
 
+fn hidden_words(n: &CompiledNode) -> u32 {
+    if n.def.buffer.is_some() {
+        2
+    } else {
+        0
+    }
+}
+
 fn param_words(p: &ParamVal) -> u32 {
     match p {
         ParamVal::Float(_) | ParamVal::Int(_) | ParamVal::Bool(_) => 1,
-        ParamVal::Enum(_) => 0,
+        ParamVal::Enum(_) | ParamVal::Text(_) => 0,
         ParamVal::Color(_) => 4,
         ParamVal::Vec3(_) => 3,
         ParamVal::Ramp(stops) => 5 * stops.len() as u32,
@@ -139,13 +164,14 @@ fn param_words(p: &ParamVal) -> u32 {
 /// The parameter buffer's contents for `program`, in the order of [`layout`].
 pub fn pack_params(program: &Program) -> Vec<u32> {
     let mut words = vec![program.seed_offset];
-    for node in &program.nodes {
+    let places = crate::buffer::atlas_places(program);
+    for (node, place) in program.nodes.iter().zip(places) {
         for p in &node.params {
             match p {
                 ParamVal::Float(f) => words.push(f.to_bits()),
                 ParamVal::Int(i) => words.push(*i as u32),
                 ParamVal::Bool(b) => words.push(*b as u32),
-                ParamVal::Enum(_) => {}
+                ParamVal::Enum(_) | ParamVal::Text(_) => {}
                 ParamVal::Color(c) => words.extend(c.iter().map(|x| x.to_bits())),
                 ParamVal::Vec3(v) => words.extend(v.iter().map(|x| x.to_bits())),
                 ParamVal::Ramp(stops) => {
@@ -155,6 +181,9 @@ pub fn pack_params(program: &Program) -> Vec<u32> {
                     }
                 }
             }
+        }
+        if node.def.buffer.is_some() {
+            words.extend([place.0, place.1]);
         }
     }
     words
@@ -242,16 +271,23 @@ pub fn generate(program: &Program, root: Root, params: ParamSource) -> Result<Mo
             .expect("write to String");
         }
     }
-    g.source.push_str(PRELUDE);
-    for (name, text) in KERNELS {
-        writeln!(g.source, "\n// ---- kernels/{name}.wgsl\n{text}").expect("write to String");
-    }
-
     let (root_node, entry) = match root {
         Root::Material => (program.output, None),
         Root::Node { node, output } => (node, Some(output)),
     };
-    for k in reachable(program, root_node) {
+    let nodes = reachable(program, root_node);
+    let uses_buffers = nodes.iter().any(|&k| program.nodes[k].def.buffer.is_some());
+    if uses_buffers {
+        g.source.push_str("@group(1) @binding(0) var<storage, read> patina_buffers: array<f32>;\n\n");
+    }
+    g.source.push_str(PRELUDE);
+    for (name, text) in KERNELS {
+        writeln!(g.source, "\n// ---- kernels/{name}.wgsl\n{text}").expect("write to String");
+    }
+    if uses_buffers {
+        writeln!(g.source, "\n// ---- kernels/buffer.wgsl\n{BUFFER_KERNEL}").expect("write to String");
+    }
+    for k in nodes {
         g.node_function(k);
     }
     let start = g.source.len();
@@ -285,18 +321,19 @@ pub fn generate(program: &Program, root: Root, params: ParamSource) -> Result<Mo
     }
     g.spans.push((start..g.source.len(), node.id.clone()));
     if g.errors.is_empty() {
-        Ok(Module { source: g.source, spans: g.spans })
+        Ok(Module { source: g.source, uses_buffers, spans: g.spans })
     } else {
         Err(g.errors)
     }
 }
 
-/// Nodes reachable from `root` through any wire, in topological order.
+/// Nodes reachable from `root` through any wire, in topological order; a buffer node's
+/// inputs are not followed (the GPU reads its image, computed on the CPU).
 fn reachable(program: &Program, root: usize) -> Vec<usize> {
     let mut seen = vec![false; root + 1];
     seen[root] = true;
     for i in (0..=root).rev() {
-        if seen[i] {
+        if seen[i] && program.nodes[i].def.buffer.is_none() {
             for b in &program.nodes[i].inputs {
                 if let Binding::Wire { node, .. } = b {
                     seen[*node] = true;
@@ -415,7 +452,7 @@ impl Generator<'_> {
         }
         text.push_str("}\n");
         for (k, input) in n.def.inputs.iter().enumerate() {
-            if input.sampling != Sampling::Field {
+            if input.sampling != Sampling::Field || n.def.buffer.is_some() {
                 continue;
             }
             let ty = n.input_types[k];
@@ -479,6 +516,27 @@ impl Generator<'_> {
         let word = |p: usize| self.bases[i] + n.params[..p].iter().map(param_words).sum::<u32>();
         match (kind, arg) {
             ("out", None) => Ok(format!("{name}_out")),
+            ("buffer", None) => {
+                if n.def.buffer.is_none() {
+                    return Err("`$buffer` in a node that is not a buffer node".into());
+                }
+                let w = self.bases[i] + n.params.iter().map(param_words).sum::<u32>();
+                let mut plane = 0;
+                let mut fields = Vec::new();
+                for ty in &n.output_types {
+                    let taps: Vec<String> = (0..ty.channels())
+                        .map(|_| {
+                            plane += 1;
+                            format!("patina_buffer_sample({w}u, {}u, ctx.p.xy)", plane - 1)
+                        })
+                        .collect();
+                    fields.push(match ty {
+                        ValueType::Scalar => taps[0].clone(),
+                        _ => format!("{}({})", wgsl_type(*ty), taps.join(", ")),
+                    });
+                }
+                Ok(format!("{name}_out({})", fields.join(", ")))
+            }
             ("p", Some(a)) => {
                 let p = param(a)?;
                 let w = word(p);

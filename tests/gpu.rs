@@ -149,7 +149,8 @@ fn every_node_agrees_on_cpu_and_gpu() {
         }
         let mut total = Stats::default();
         for (what, params, wired) in settings {
-            let program = compile(&graph_for(def, params, wired)).unwrap();
+            let mut program = compile(&graph_for(def, params, wired)).unwrap();
+            common::prepare_small(&mut program);
             let s = check_node_parity(gpu, def, &program, &points, &what);
             total.max = total.max.max(s.max);
             total.sum += s.sum;
@@ -195,7 +196,8 @@ fn random_graphs_agree_on_cpu_and_gpu() {
     let mut failures = Vec::new();
     for seed in 0..60u64 {
         let graph = random_graph(&mut Rng(10_000 + seed), 20);
-        let p = compile(&graph).unwrap();
+        let mut p = compile(&graph).unwrap();
+        common::prepare_small(&mut p);
         let cpu = p.eval_output(&common::batch(&points));
         // Compare the base colour through the output node's first output.
         let g = gpu.eval_node(&p, p.output, 0, &points).unwrap();

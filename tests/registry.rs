@@ -60,7 +60,8 @@ fn declarations_are_complete_and_consistent() {
 
 /// Every output of node `n` is finite at a spread of points.
 fn check_finite_outputs(def: &NodeDef, graph: &Graph, what: &str) {
-    let p = compile(graph).unwrap_or_else(|d| panic!("{} ({what}): {d:?}", def.id));
+    let mut p = compile(graph).unwrap_or_else(|d| panic!("{} ({what}): {d:?}", def.id));
+    common::prepare_small(&mut p);
     let points = Rng(99).points(300, -3.0, 3.0);
     let outs = p.eval_node(p.index["n"], &common::batch(&points));
     assert_eq!(outs.len(), def.outputs.len());

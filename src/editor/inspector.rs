@@ -7,8 +7,9 @@ use crate::graph::{Node, ParamValue};
 use crate::node::{NodeDef, ParamDef, ParamKind};
 use egui::{Color32, Pos2, Rect, Sense, Stroke, StrokeKind, Vec2};
 
-/// Shows the parameters of `node` (of type `def`) and applies edits to it.
-pub fn show(ui: &mut egui::Ui, id: &str, node: &mut Node, def: &NodeDef) {
+/// Shows the parameters of `node` (of type `def`) and applies edits to it. Paths are
+/// written relative to `base_dir` (the graph file's folder) when they lie under it.
+pub fn show(ui: &mut egui::Ui, id: &str, node: &mut Node, def: &NodeDef, base_dir: Option<&std::path::Path>) {
     ui.heading(def.label);
     ui.label(egui::RichText::new(format!("{id} · {}", def.id)).weak());
     ui.label(def.doc);
@@ -18,13 +19,13 @@ pub fn show(ui: &mut egui::Ui, id: &str, node: &mut Node, def: &NodeDef) {
     }
     egui::Grid::new(("inspector", id)).num_columns(3).striped(true).show(ui, |ui| {
         for p in def.params {
-            param_row(ui, node, p);
+            param_row(ui, node, p, base_dir);
             ui.end_row();
         }
     });
 }
 
-fn param_row(ui: &mut egui::Ui, node: &mut Node, p: &ParamDef) {
+fn param_row(ui: &mut egui::Ui, node: &mut Node, p: &ParamDef, base_dir: Option<&std::path::Path>) {
     let label = ui.label(p.name).on_hover_text(p.doc).id;
     // Values that do not resolve (a hand-edited file) show their default until edited.
     let value = resolve_param(&p.kind, node.params.get(p.name))
@@ -99,6 +100,27 @@ fn param_row(ui: &mut egui::Ui, node: &mut Node, p: &ParamDef) {
             if ramp_editor(ui, &mut stops, p.name) {
                 set(ramp_value(&stops));
             }
+        }
+        (ParamKind::Path { extensions }, ParamVal::Text(mut text)) => {
+            let before = text.clone();
+            ui.horizontal(|ui| {
+                let edit = ui.add(egui::TextEdit::singleline(&mut text).hint_text("built-in").desired_width(150.0));
+                let mut changed = edit.changed();
+                if ui.button("Browse...").on_hover_text("Choose a file").clicked() {
+                    let mut dialog = rfd::FileDialog::new().add_filter("image", extensions);
+                    if let Some(dir) = base_dir {
+                        dialog = dialog.set_directory(dir);
+                    }
+                    if let Some(path) = dialog.pick_file() {
+                        let relative = base_dir.and_then(|d| path.strip_prefix(d).ok()).unwrap_or(&path);
+                        text = relative.to_string_lossy().into_owned();
+                        changed = true;
+                    }
+                }
+                if changed && text != before {
+                    set(ParamValue::Text(text));
+                }
+            });
         }
         _ => {
             ui.weak("?");

@@ -89,6 +89,12 @@ pub struct Editor {
     pub status: String,
     /// Diagnostics of the current graph.
     pub diagnostics: Vec<Diagnostic>,
+    /// Buffer nodes the worker could not compute (an unreadable example image...).
+    pub buffer_errors: Vec<Diagnostic>,
+    /// What the worker is computing for buffer nodes, shown in the status bar.
+    buffer_progress: Option<(NodeId, f32)>,
+    /// The buffer cache generation the 3D view's program last took its images from.
+    buffers_seen: u64,
     /// What the 2D preview shows when no node is selected.
     pub preview_channel: Channel,
     /// Whether the preview repeats the texture 2 x 2 (to see whether it tiles).
@@ -144,6 +150,9 @@ impl Editor {
             preview: None,
             preview_generation: 0,
             last_refresh: None,
+            buffer_errors: Vec::new(),
+            buffer_progress: None,
+            buffers_seen: 0,
             show_timings: true,
             frame_time: None,
             recent: load_recent(),
@@ -287,11 +296,16 @@ impl Editor {
         egui::Panel::top("menu").show(ui, |ui| self.menu_bar(ui));
         egui::Panel::bottom("status").show(ui, |ui| {
             ui.horizontal(|ui| {
-                let errors = self.diagnostics.iter().filter(|d| d.severity == Severity::Error).count();
+                let errors = self.diagnostics.iter().chain(&self.buffer_errors);
+                let errors = errors.filter(|d| d.severity == Severity::Error).count();
                 if errors > 0 {
                     ui.colored_label(egui::Color32::from_rgb(240, 110, 100), format!("{errors} error(s)"));
                 }
                 ui.label(&self.status);
+                if let Some((node, fraction)) = &self.buffer_progress {
+                    ui.add(egui::ProgressBar::new(*fraction).desired_width(120.0).text(format!("computing `{node}`")));
+                    ui.ctx().request_repaint_after(std::time::Duration::from_millis(100));
+                }
                 ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
                     if let Some(t) = self.last_refresh.filter(|_| self.show_timings) {
                         ui.weak(format!("previews {:.0} ms", t.as_secs_f64() * 1000.0));
@@ -310,7 +324,8 @@ impl Editor {
         });
         egui::Panel::right("side").default_size(330.0).show(ui, |ui| self.side_panel(ui));
         egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| {
-            let out = canvas::show(ui, &mut self.canvas, &mut self.graph, &self.diagnostics, &self.thumbnails);
+            let shown: Vec<Diagnostic> = self.diagnostics.iter().chain(&self.buffer_errors).cloned().collect();
+            let out = canvas::show(ui, &mut self.canvas, &mut self.graph, &shown, &self.thumbnails);
             if out.selection_changed {
                 self.preview_pan = egui::Vec2::ZERO;
             }
@@ -322,8 +337,19 @@ impl Editor {
         if self.rendered_graph.as_ref().is_none_or(|(g, _)| *g != self.graph) {
             let (diagnostics, program) = diagnose(&self.graph);
             self.diagnostics = diagnostics;
-            if let (Some(v), Some(p)) = (&mut self.view3d, program) {
+            if let (Some(v), Some(mut p)) = (&mut self.view3d, program) {
+                self.buffers_seen = self.renderer.cache.generation();
+                p.attach_cached_buffers(&buffer_env(&self.renderer.cache, self.path.as_deref()));
                 v.program = Some(std::sync::Arc::new(p));
+            }
+        } else if self.renderer.cache.generation() != self.buffers_seen {
+            // The worker computed buffer images: the 3D view's program takes them.
+            self.buffers_seen = self.renderer.cache.generation();
+            let env = buffer_env(&self.renderer.cache, self.path.as_deref());
+            if let Some(program) = self.view3d.as_mut().and_then(|v| v.program.as_mut()) {
+                if program.has_buffers() {
+                    std::sync::Arc::make_mut(program).attach_cached_buffers(&env);
+                }
             }
         }
         let interacting = ctx.input(|i| i.pointer.any_down());
@@ -446,9 +472,10 @@ impl Editor {
         egui::ScrollArea::vertical().max_height(ui.available_height() * 0.55).show(ui, |ui| {
             match selected.as_slice() {
                 [id] => {
+                    let base_dir = self.path.as_deref().and_then(Path::parent).map(Path::to_path_buf);
                     if let Some(node) = self.graph.nodes.get_mut(id) {
                         match crate::nodes::find(&node.kind) {
-                            Some(def) => inspector::show(ui, id, node, def),
+                            Some(def) => inspector::show(ui, id, node, def, base_dir.as_deref()),
                             None => {
                                 ui.colored_label(
                                     egui::Color32::LIGHT_RED,
@@ -457,7 +484,8 @@ impl Editor {
                             }
                         }
                     }
-                    for d in self.diagnostics.iter().filter(|d| d.node.as_deref() == Some(id.as_str())) {
+                    let about = |d: &&Diagnostic| d.node.as_deref() == Some(id.as_str());
+                    for d in self.diagnostics.iter().chain(&self.buffer_errors).filter(about) {
                         ui.colored_label(
                             if d.severity == Severity::Error {
                                 egui::Color32::LIGHT_RED
@@ -550,6 +578,7 @@ impl Editor {
     }
 
     fn request_renders(&mut self) {
+        self.renderer.base_dir = self.path.as_deref().and_then(Path::parent).map(Path::to_path_buf);
         let target = Some(match self.preview_target_node() {
             Some(id) => PreviewTarget::Node(id),
             None => PreviewTarget::Channel(self.preview_channel),
@@ -569,6 +598,11 @@ impl Editor {
 
     fn receive_renders(&mut self, ctx: &egui::Context) {
         let newest = self.renderer.generation();
+        let status = self.renderer.buffer_status();
+        if status.generation == newest {
+            self.buffer_errors = status.errors;
+            self.buffer_progress = status.computing;
+        }
         let mut any = false;
         for r in self.renderer.poll() {
             any = true;
@@ -682,13 +716,15 @@ impl Editor {
             self.bake.message = e.to_string();
             return;
         }
-        let program = match compile(&self.graph) {
+        let mut program = match compile(&self.graph) {
             Ok(p) => p,
             Err(d) => {
                 self.bake.message = format!("The graph is not valid: {}", d[0]);
                 return;
             }
         };
+        let cache = self.renderer.cache.clone();
+        let base_dir = self.path.as_deref().and_then(Path::parent).map(Path::to_path_buf);
         let stem =
             self.path.as_ref().and_then(|p| p.file_stem()).map_or("bake".into(), |s| s.to_string_lossy().into_owned());
         let out = PathBuf::from(&self.bake.folder).join(format!("{stem}.png"));
@@ -696,11 +732,17 @@ impl Editor {
         let (tx, rx) = std::sync::mpsc::channel();
         let (d, c) = (done_rows.clone(), cancel.clone());
         std::thread::spawn(move || {
-            let result =
-                bake::bake(&program, size, size, &channels, &|done, _| d.store(done, Ordering::Relaxed), &|| {
-                    c.load(Ordering::Relaxed)
-                })
+            let cancelled = || c.load(Ordering::Relaxed);
+            let env = crate::buffer::BufferEnv { cancel: &cancelled, ..crate::buffer::BufferEnv::new(&cache) }
+                .with_base_dir(base_dir.as_deref());
+            let root = Some(program.output);
+            let result = program
+                .prepare_buffers(&env, root)
                 .map_err(|e| e.to_string())
+                .and_then(|()| {
+                    bake::bake(&program, size, size, &channels, &|done, _| d.store(done, Ordering::Relaxed), &cancelled)
+                        .map_err(|e| e.to_string())
+                })
                 .and_then(|images| {
                     let mut paths = Vec::new();
                     for image in &images {
@@ -768,6 +810,11 @@ fn diagnose(graph: &Graph) -> (Vec<Diagnostic>, Option<crate::compile::Program>)
             (d, Some(program))
         }
     }
+}
+
+/// How the UI thread looks up buffer images the worker computed (it computes none).
+fn buffer_env<'a>(cache: &'a crate::buffer::BufferCache, graph_path: Option<&Path>) -> crate::buffer::BufferEnv<'a> {
+    crate::buffer::BufferEnv::new(cache).with_base_dir(graph_path.and_then(Path::parent))
 }
 
 /// Where the recent-files list lives.

@@ -3,12 +3,16 @@
 //! it has; stale jobs are dropped unread.
 
 use crate::bake::{self, srgb_encode, Channel};
-use crate::compile::{compile, Program};
+use crate::buffer::{BufferCache, BufferEnv, PrepareError};
+use crate::compile::{compile, Diagnostic, Program};
 use crate::graph::{Graph, NodeId};
 use crate::kernels::clamp01;
 use crate::value::{Batch, ValueType};
 use rayon::prelude::*;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{channel, Receiver, Sender};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// What the 2D preview shows.
@@ -24,6 +28,7 @@ pub enum PreviewTarget {
 struct Job {
     generation: u64,
     graph: Graph,
+    base_dir: Option<PathBuf>,
     preview: Option<(PreviewTarget, u32)>,
     thumbnails: u32,
 }
@@ -54,11 +59,29 @@ pub enum Device {
     Gpu,
 }
 
+/// What the worker reports about buffer nodes (reaction-diffusion, quilting, ...), whose
+/// images it computes before drawing.
+#[derive(Clone, Debug, Default)]
+pub struct BufferStatus {
+    /// The job this is about.
+    pub generation: u64,
+    /// The node being computed and how far along it is, in `[0, 1]`.
+    pub computing: Option<(NodeId, f32)>,
+    /// Buffers that could not be computed (an unreadable example image...), by node.
+    pub errors: Vec<Diagnostic>,
+}
+
 /// The worker thread and its queues.
 pub struct Renderer {
     jobs: Sender<Job>,
     done: Receiver<Rendered>,
     generation: u64,
+    latest: Arc<AtomicU64>,
+    status: Arc<Mutex<BufferStatus>>,
+    /// Buffer images computed by the worker, shared with the 3D view.
+    pub cache: Arc<BufferCache>,
+    /// The folder relative paths in the graph are read from (the graph file's).
+    pub base_dir: Option<PathBuf>,
 }
 
 impl Default for Renderer {
@@ -77,6 +100,10 @@ impl Renderer {
     pub fn on(device: Device) -> Renderer {
         let (jobs, inbox) = channel::<Job>();
         let (outbox, done) = channel();
+        let latest = Arc::new(AtomicU64::new(0));
+        let status = Arc::new(Mutex::new(BufferStatus::default()));
+        let cache = Arc::new(BufferCache::new());
+        let shared = Shared { latest: latest.clone(), status: status.clone(), cache: cache.clone() };
         std::thread::Builder::new()
             .name("patina-previews".into())
             .spawn(move || {
@@ -85,17 +112,30 @@ impl Renderer {
                     Device::Auto => crate::gpu::Gpu::new().ok().filter(|g| !g.is_software()),
                     Device::Gpu => crate::gpu::Gpu::new().ok(),
                 };
-                worker(inbox, outbox, gpu)
+                worker(inbox, outbox, gpu, shared)
             })
             .expect("the preview thread starts");
-        Renderer { jobs, done, generation: 0 }
+        Renderer { jobs, done, generation: 0, latest, status, cache, base_dir: None }
+    }
+
+    /// The worker's latest word on buffer nodes.
+    pub fn buffer_status(&self) -> BufferStatus {
+        self.status.lock().map(|s| s.clone()).unwrap_or_default()
     }
 
     /// Asks for new thumbnails (`thumbnails` pixels, 0 for none) and a preview; returns
     /// the job's generation.
     pub fn request(&mut self, graph: &Graph, preview: Option<(PreviewTarget, u32)>, thumbnails: u32) -> u64 {
         self.generation += 1;
-        let _ = self.jobs.send(Job { generation: self.generation, graph: graph.clone(), preview, thumbnails });
+        self.latest.store(self.generation, Ordering::Relaxed);
+        let job = Job {
+            generation: self.generation,
+            graph: graph.clone(),
+            base_dir: self.base_dir.clone(),
+            preview,
+            thumbnails,
+        };
+        let _ = self.jobs.send(job);
         self.generation
     }
 
@@ -110,7 +150,43 @@ impl Renderer {
     }
 }
 
-fn worker(inbox: Receiver<Job>, outbox: Sender<Rendered>, gpu: Option<crate::gpu::Gpu>) {
+/// What the worker shares with the UI thread.
+struct Shared {
+    latest: Arc<AtomicU64>,
+    status: Arc<Mutex<BufferStatus>>,
+    cache: Arc<BufferCache>,
+}
+
+/// Computes `program`'s buffers through the shared cache, reporting progress and errors;
+/// `false` if a newer job made the work pointless.
+fn prepare(program: &mut Program, job: &Job, shared: &Shared) -> bool {
+    if !program.has_buffers() {
+        if let Ok(mut s) = shared.status.lock() {
+            *s = BufferStatus { generation: job.generation, ..Default::default() };
+        }
+        return true;
+    }
+    let cancel = || shared.latest.load(Ordering::Relaxed) != job.generation;
+    let progress = |node: &str, fraction: f32| {
+        if let Ok(mut s) = shared.status.lock() {
+            s.generation = job.generation;
+            s.computing = (fraction < 1.0).then(|| (node.to_string(), fraction));
+        }
+    };
+    let env = BufferEnv { cancel: &cancel, progress: &progress, ..BufferEnv::new(&shared.cache) }
+        .with_base_dir(job.base_dir.as_deref());
+    let errors = match program.prepare_buffers(&env, None) {
+        Ok(()) => Vec::new(),
+        Err(PrepareError::Cancelled) => return false,
+        Err(PrepareError::Failed(errors)) => errors,
+    };
+    if let Ok(mut s) = shared.status.lock() {
+        *s = BufferStatus { generation: job.generation, computing: None, errors };
+    }
+    true
+}
+
+fn worker(inbox: Receiver<Job>, outbox: Sender<Rendered>, gpu: Option<crate::gpu::Gpu>, shared: Shared) {
     // Pipelines by generated source: a parameter edit keeps the source, so it reuses the
     // pipeline and only uploads new parameters.
     let mut pipelines: std::collections::HashMap<String, crate::gpu::NodePipeline> = Default::default();
@@ -120,7 +196,10 @@ fn worker(inbox: Receiver<Job>, outbox: Sender<Rendered>, gpu: Option<crate::gpu
             job = newer;
         }
         let start = Instant::now();
-        let Ok(program) = compile(&job.graph) else { continue };
+        let Ok(mut program) = compile(&job.graph) else { continue };
+        if !prepare(&mut program, &job, &shared) {
+            continue;
+        }
         if let Some((target, size)) = &job.preview {
             let rgba = match target {
                 PreviewTarget::Node(id) => program.index.get(id).map(|&n| render_node(&program, n, *size)),

@@ -47,6 +47,7 @@ pub fn has_avx512() -> bool {
 
 pub mod gradient;
 pub mod hash;
+pub mod image;
 pub mod perlin2002;
 pub mod value_noise;
 pub mod voronoi;

@@ -33,6 +33,7 @@ fn per_channel(call: &mut Eval<'_>, f: impl Fn(f32) -> f32) {
 pub static INVERT: NodeDef = NodeDef {
     id: "invert",
     discontinuity: None,
+    buffer: None,
     label: "Invert",
     category: "color",
     doc: "`1 - x` per channel (a colour keeps its alpha).",
@@ -64,6 +65,7 @@ pub fn levels(x: f32, in_black: f32, in_white: f32, gamma: f32, out_black: f32, 
 pub static LEVELS: NodeDef = NodeDef {
     id: "levels",
     discontinuity: Some("equal input black and white make a step"),
+    buffer: None,
     label: "Levels",
     category: "color",
     doc: "Photo-editor levels per channel: `t = clamp((x - in_black) / (in_white - in_black), 0, 1)^(1 / gamma)`, \

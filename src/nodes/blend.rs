@@ -53,6 +53,7 @@ const fn color_in(name: &'static str, doc: &'static str) -> InputDef {
 pub static BLEND: NodeDef = NodeDef {
     id: "blend",
     discontinuity: None,
+    buffer: None,
     label: "Blend",
     category: "color",
     doc: "Composites `layer` over `base`: `rgb = base + opacity * layer.a * (mode(base, layer) - base)`; \

@@ -7,6 +7,7 @@ use crate::value::ValueType;
 pub static SPLIT: NodeDef = NodeDef {
     id: "split",
     discontinuity: None,
+    buffer: None,
     label: "Split channels",
     category: "color",
     doc: "A colour's r, g, b, a as numbers (a vector wired in gives x, y, z and a = 1).",
@@ -31,6 +32,7 @@ pub static SPLIT: NodeDef = NodeDef {
 pub static COMBINE: NodeDef = NodeDef {
     id: "combine",
     discontinuity: None,
+    buffer: None,
     label: "Combine channels",
     category: "color",
     doc: "Builds a colour `(r, g, b, a)` and a vector `(r, g, b)` from four numbers.",

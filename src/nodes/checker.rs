@@ -7,6 +7,7 @@ use crate::node::{color, color_out, float, scalar_out, NodeDef};
 pub static CHECKER: NodeDef = NodeDef {
     id: "checker",
     discontinuity: Some("square edges: a point within rounding of an edge may fall in either square"),
+    buffer: None,
     label: "Checker",
     category: "pattern",
     doc: "A 3D checkerboard: with `q = scale * p`, `m = (floor(q.x) + floor(q.y) + floor(q.z)) mod 2` \

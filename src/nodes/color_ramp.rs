@@ -40,6 +40,7 @@ pub fn ramp_at(stops: &[(f32, [f32; 4])], mode: usize, v: f32) -> [f32; 4] {
 pub static COLOR_RAMP: NodeDef = NodeDef {
     id: "color_ramp",
     discontinuity: Some("the constant interpolation jumps at each stop"),
+    buffer: None,
     label: "Colour ramp",
     category: "color",
     doc: "Maps a number to a colour through key colours `c_k` at positions `v_k`, with \

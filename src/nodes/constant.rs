@@ -7,6 +7,7 @@ use crate::node::{color, color_out, float, scalar_out, vec3_out, NodeDef, ParamD
 pub static VALUE: NodeDef = NodeDef {
     id: "value",
     discontinuity: None,
+    buffer: None,
     label: "Value",
     category: "input",
     doc: "A constant number.",
@@ -24,6 +25,7 @@ pub static VALUE: NodeDef = NodeDef {
 pub static COLOR: NodeDef = NodeDef {
     id: "color",
     discontinuity: None,
+    buffer: None,
     label: "Colour",
     category: "input",
     doc: "A constant linear RGBA colour.",
@@ -41,6 +43,7 @@ pub static COLOR: NodeDef = NodeDef {
 pub static VECTOR: NodeDef = NodeDef {
     id: "vector",
     discontinuity: None,
+    buffer: None,
     label: "Vector",
     category: "input",
     doc: "A constant vector, for offsets and points.",

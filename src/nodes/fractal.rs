@@ -208,6 +208,7 @@ fn eval_with(call: &mut Eval<'_>, combine: Combine) {
 pub static FBM: NodeDef = NodeDef {
     id: "fbm",
     discontinuity: None,
+    buffer: None,
     label: "fBm",
     category: "fractal",
     doc: "Fractional Brownian motion: `sum_k a_k n(R_k p / lambda_k)` with `a_k = a_0 gain^k`, \
@@ -224,6 +225,7 @@ pub static FBM: NodeDef = NodeDef {
 pub static TURBULENCE: NodeDef = NodeDef {
     id: "turbulence",
     discontinuity: None,
+    buffer: None,
     label: "Turbulence",
     category: "fractal",
     doc: "Turbulence (Ebert 1998): the fBm sum over `|n|`, `sum_k a_k |n(R_k p / lambda_k)|`. \
@@ -239,6 +241,7 @@ pub static TURBULENCE: NodeDef = NodeDef {
 pub static RIDGED: NodeDef = NodeDef {
     id: "ridged",
     discontinuity: None,
+    buffer: None,
     label: "Ridged",
     category: "fractal",
     doc: "Ridged fractal: `sum_k a_k (1 - |n(R_k p / lambda_k)|)^2`, sharp crests where \

@@ -56,6 +56,7 @@ fn scaled(v: &[f32], f: f32) -> Vec<f32> {
 pub static GRADIENT_NOISE_2D: NodeDef = NodeDef {
     id: "gradient_noise_2d",
     discontinuity: None,
+    buffer: None,
     label: "Gradient noise 2D",
     category: "noise",
     doc: "Perlin gradient noise of `frequency * p.xy`: random gradients (8 directions) at \
@@ -78,6 +79,7 @@ pub static GRADIENT_NOISE_2D: NodeDef = NodeDef {
 pub static GRADIENT_NOISE_3D: NodeDef = NodeDef {
     id: "gradient_noise_3d",
     discontinuity: None,
+    buffer: None,
     label: "Gradient noise 3D",
     category: "noise",
     doc: "Perlin gradient noise of `frequency * p`: Perlin's 12 edge gradients at hashed \

@@ -6,6 +6,7 @@ use crate::node::{scalar_out, vec3_out, NodeDef};
 pub static POSITION: NodeDef = NodeDef {
     id: "position",
     discontinuity: None,
+    buffer: None,
     label: "Position",
     category: "input",
     doc: "The point `p` being evaluated: object space in 3D, `(u, v, 0)` in a flat bake \
@@ -32,6 +33,7 @@ pub static POSITION: NodeDef = NodeDef {
 pub static UV: NodeDef = NodeDef {
     id: "uv",
     discontinuity: None,
+    buffer: None,
     label: "UV",
     category: "input",
     doc: "The surface's texture coordinates `(u, v)`; in a flat bake the pixel's position in [0, 1].",
@@ -52,6 +54,7 @@ pub static UV: NodeDef = NodeDef {
 pub static NORMAL: NodeDef = NodeDef {
     id: "normal",
     discontinuity: None,
+    buffer: None,
     label: "Normal",
     category: "input",
     doc: "The surface normal `n` (unit length); `(0, 0, 1)` in a flat bake.",

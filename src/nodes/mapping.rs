@@ -56,6 +56,7 @@ const SAME_OUT: &[OutputDef] =
 pub static MAPPING: NodeDef = NodeDef {
     id: "mapping",
     discontinuity: Some("the seam where atan2 wraps (cylindrical and spherical), and the poles"),
+    buffer: None,
     label: "Mapping",
     category: "transform",
     doc: "Places a flat texture on a surface by inverse coordinates `(u, v) = f^-1(p)`: the \
@@ -110,6 +111,7 @@ pub fn triplanar_weights(n: [f32; 3], mu: f32, noise: f32) -> [f32; 3] {
 pub static TRIPLANAR: NodeDef = NodeDef {
     id: "triplanar",
     discontinuity: None,
+    buffer: None,
     label: "Tri-planar",
     category: "transform",
     doc: "Tri-planar projection, no parameterisation needed: with `u = x / l, v = y / l, \

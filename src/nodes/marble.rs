@@ -8,6 +8,7 @@ use std::f32::consts::TAU;
 pub static MARBLE: NodeDef = NodeDef {
     id: "marble",
     discontinuity: None,
+    buffer: None,
     label: "Marble",
     category: "pattern",
     doc: "Marble veins: `r = 0.5 (1 + sin(2 pi frequency (p.x + amount * turbulence(p))))`, \

@@ -65,6 +65,7 @@ fn binary(call: &mut Eval<'_>, f: impl Fn(f32, f32) -> f32) {
 pub static MATH: NodeDef = NodeDef {
     id: "math",
     discontinuity: Some("floor, fract and modulo jump at whole numbers"),
+    buffer: None,
     label: "Math",
     category: "math",
     doc: "`op(a, b)` on numbers. One-argument operators (absolute, sine, cosine, floor, \
@@ -88,6 +89,7 @@ pub static MATH: NodeDef = NodeDef {
 pub static CLAMP: NodeDef = NodeDef {
     id: "clamp",
     discontinuity: None,
+    buffer: None,
     label: "Clamp",
     category: "math",
     doc: "`min(max(value, min), max)`.",
@@ -112,6 +114,7 @@ pub static CLAMP: NodeDef = NodeDef {
 pub static REMAP: NodeDef = NodeDef {
     id: "remap",
     discontinuity: None,
+    buffer: None,
     label: "Remap",
     category: "math",
     doc: "Maps `[from_min, from_max]` linearly onto `[to_min, to_max]`: \
@@ -148,6 +151,7 @@ pub static REMAP: NodeDef = NodeDef {
 pub static SMOOTHSTEP: NodeDef = NodeDef {
     id: "smoothstep",
     discontinuity: Some("equal edges make a step"),
+    buffer: None,
     label: "Smoothstep",
     category: "math",
     doc: "`t = clamp((value - edge0) / (edge1 - edge0), 0, 1)`, then `3t^2 - 2t^3` \
@@ -185,6 +189,7 @@ const fn any_in(name: &'static str, doc: &'static str) -> InputDef {
 pub static MIX: NodeDef = NodeDef {
     id: "mix",
     discontinuity: None,
+    buffer: None,
     label: "Mix",
     category: "math",
     doc: "`a + t (b - a)` per channel, on numbers, vectors or colours (the output has the \

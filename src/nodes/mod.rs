@@ -6,6 +6,7 @@ use crate::node::NodeDef;
 
 pub mod adjust;
 pub mod blend;
+pub mod buffers;
 pub mod channels;
 pub mod checker;
 pub mod color_ramp;
@@ -19,11 +20,14 @@ pub mod math;
 pub mod normal;
 pub mod output;
 pub mod perlin_2002;
+pub mod quilt;
+pub mod reaction_diffusion;
 pub mod rings;
 pub mod transform;
 pub mod value_noise;
 pub mod voronoi;
 pub mod warp;
+pub mod weathering;
 pub mod wood;
 
 /// Every node type, in menu order.
@@ -62,6 +66,15 @@ pub static REGISTRY: &[&NodeDef] = &[
     &channels::SPLIT,
     &channels::COMBINE,
     &normal::NORMAL_FROM_HEIGHT,
+    &buffers::CACHE,
+    &buffers::BLUR,
+    &buffers::SOBEL_NORMAL,
+    &reaction_diffusion::REACTION_DIFFUSION,
+    &quilt::QUILT,
+    &weathering::RUST,
+    &weathering::DIRT,
+    &weathering::EDGE_WEAR,
+    &weathering::STREAKS,
     &output::OUTPUT,
 ];
 

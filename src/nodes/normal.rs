@@ -32,6 +32,7 @@ pub fn slopes(batch: &Batch, eps: f32, mut height: impl FnMut(&Batch) -> Vec<f32
 pub static NORMAL_FROM_HEIGHT: NodeDef = NodeDef {
     id: "normal_from_height",
     discontinuity: None,
+    buffer: None,
     label: "Normal from height",
     category: "transform",
     doc: "The normal of the surface `z = strength * height(p)`, from central differences \

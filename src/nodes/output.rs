@@ -17,6 +17,7 @@ const fn channel(name: &'static str, doc: &'static str, ty: ValueType, default: 
 pub static OUTPUT: NodeDef = NodeDef {
     id: "output",
     discontinuity: None,
+    buffer: None,
     label: "Material output",
     category: "output",
     doc: "The material's channels. Unconnected channels take their defaults. The normal \

@@ -18,6 +18,7 @@ pub fn seed_offset(seed: u32) -> [i32; 3] {
 pub static PERLIN_2002: NodeDef = NodeDef {
     id: "perlin_2002",
     discontinuity: None,
+    buffer: None,
     label: "Perlin 2002 (reference)",
     category: "noise",
     doc: "Perlin's published improved noise of `frequency * p`, with his permutation \

@@ -7,6 +7,7 @@ use std::f32::consts::TAU;
 pub static RINGS: NodeDef = NodeDef {
     id: "rings",
     discontinuity: None,
+    buffer: None,
     label: "Axial rings",
     category: "pattern",
     doc: "Concentric rings around an axis parallel to z: `r = length(p.xy - center.xy)`, \

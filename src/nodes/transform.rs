@@ -23,6 +23,7 @@ pub fn euler_matrix(deg: [f32; 3]) -> [[f32; 3]; 3] {
 pub static TRANSFORM: NodeDef = NodeDef {
     id: "transform",
     discontinuity: None,
+    buffer: None,
     label: "Transform",
     category: "transform",
     doc: "Evaluates `source` at `p' = R (s * p) + t`: scale (per axis) first, then rotate \

@@ -8,6 +8,7 @@ use crate::node::NodeDef;
 pub static VALUE_NOISE: NodeDef = NodeDef {
     id: "value_noise",
     discontinuity: None,
+    buffer: None,
     label: "Value noise",
     category: "noise",
     doc: "3D value noise of `frequency * p`: a hashed random value in [-1, 1] at each \

@@ -11,6 +11,7 @@ pub const FEATURES: &[&str] = &["f1", "f2", "f2_minus_f1", "cell_value"];
 pub static VORONOI: NodeDef = NodeDef {
     id: "voronoi",
     discontinuity: Some("cell borders: where two feature points are nearly equidistant, rounding may pick either cell (cell value, colour, F2 - F1's kink)"),
+    buffer: None,
     label: "Voronoi",
     category: "noise",
     doc: "Cellular noise of `scale * p`: one feature point per lattice cell at a hashed \

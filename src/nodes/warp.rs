@@ -7,6 +7,7 @@ use crate::value::ValueType;
 pub static WARP: NodeDef = NodeDef {
     id: "warp",
     discontinuity: None,
+    buffer: None,
     label: "Warp",
     category: "transform",
     doc: "Evaluates `source` at `w(p) = p + strength * offset(p)`. A scalar offset is \

@@ -8,6 +8,7 @@ use std::f32::consts::TAU;
 pub static WOOD: NodeDef = NodeDef {
     id: "wood",
     discontinuity: None,
+    buffer: None,
     label: "Wood",
     category: "pattern",
     doc: "The lecture's wood: `q = p + amount * turbulence(p)`, \

@@ -20,10 +20,28 @@ pub fn example_graphs() -> Vec<(String, PathBuf)> {
     out
 }
 
-/// Loads and compiles a graph file, panicking with its diagnostics.
+/// One buffer cache per test binary: every example graph's buffers are computed once.
+pub fn cache() -> &'static patina::buffer::BufferCache {
+    static CACHE: std::sync::OnceLock<patina::buffer::BufferCache> = std::sync::OnceLock::new();
+    CACHE.get_or_init(patina::buffer::BufferCache::new)
+}
+
+/// Loads and compiles a graph file and computes its buffers at full resolution (paths
+/// relative to the file), panicking with its diagnostics.
 pub fn program(path: &std::path::Path) -> Program {
     let graph = patina::file::load(path).unwrap_or_else(|e| panic!("{e}"));
-    compile::compile(&graph).unwrap_or_else(|d| panic!("{}: {d:?}", path.display()))
+    let mut program = compile::compile(&graph).unwrap_or_else(|d| panic!("{}: {d:?}", path.display()));
+    let env = patina::buffer::BufferEnv::new(cache()).with_base_dir(path.parent());
+    program.prepare_buffers(&env, None).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    program
+}
+
+/// Computes `program`'s buffers small (64 texels, 40 iterations) for the registry-wide
+/// sweeps, where every node type and random parameters meet: buffer nodes are then
+/// checked on real images, not on zeros.
+pub fn prepare_small(program: &mut Program) {
+    let env = patina::buffer::BufferEnv::new(cache()).with_limits(64, 40);
+    program.prepare_buffers(&env, None).unwrap_or_else(|e| panic!("buffers: {e}"));
 }
 
 /// A graph holding one node `n` of type `kind` with `params`, wired inputs `inputs`
@@ -109,7 +127,7 @@ pub fn random_param(kind: &patina::node::ParamKind, rng: &mut Rng) -> ParamValue
             ParamValue::Float(rng.range(lo, hi) as f64)
         }
         patina::node::ParamKind::Int { min, max, .. } => {
-            let (lo, hi) = (min.max(-20), max.min(12));
+            let (lo, hi) = (min.max(-20), max.min(12).max(min));
             ParamValue::Int((lo as f32 + rng.next_f32() * (hi - lo + 1) as f32).floor().min(hi as f32) as i64)
         }
         patina::node::ParamKind::Bool { .. } => ParamValue::Bool(rng.next_f32() < 0.5),
@@ -123,6 +141,8 @@ pub fn random_param(kind: &patina::node::ParamKind, rng: &mut Rng) -> ParamValue
             let (lo, hi) = narrow(min, max);
             ParamValue::numbers(&[rng.range(lo, hi), rng.range(lo, hi), rng.range(lo, hi)])
         }
+        // Empty: the node's built-in default (a file would make the sweeps depend on one).
+        patina::node::ParamKind::Path { .. } => ParamValue::Text(String::new()),
         patina::node::ParamKind::Ramp { .. } => ParamValue::List(
             (0..1 + (rng.next_f32() * 5.0) as usize)
                 .map(|_| {

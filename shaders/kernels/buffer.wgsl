@@ -1,0 +1,28 @@
+// Twin of src/buffer.rs (`Taps` and `sample`): a buffer node's image bilinearly sampled
+// at `p`, wrapping. The images lie one after the other in `patina_buffers`; the node's
+// hidden parameter words `w` and `w + 1` hold its image's first index and side.
+fn patina_buffer_sample(w: u32, plane: u32, p: vec2<f32>) -> f32 {
+    let base = patina_params[w];
+    let size = patina_params[w + 1u];
+    if (size == 0u) {
+        return 0.0;
+    }
+    let s = f32(size);
+    let fx = p.x * s - 0.5;
+    let fy = p.y * s - 0.5;
+    let ix = patina_floor_i(fx);
+    let iy = patina_floor_i(fy);
+    let tx = fx - f32(ix);
+    let ty = fy - f32(iy);
+    let n = i32(size);
+    let x0 = u32(patina_wrap(ix, n));
+    let y0 = u32(patina_wrap(iy, n));
+    let x1 = u32(patina_wrap(i32(x0) + 1, n));
+    let y1 = u32(patina_wrap(i32(y0) + 1, n));
+    let start = base + plane * size * size;
+    let row0 = start + y0 * size;
+    let row1 = start + y1 * size;
+    let a = patina_lerp(patina_buffers[row0 + x0], patina_buffers[row0 + x1], tx);
+    let b = patina_lerp(patina_buffers[row1 + x0], patina_buffers[row1 + x1], tx);
+    return patina_lerp(a, b, ty);
+}

@@ -1,0 +1,2 @@
+// Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
+return $buffer;

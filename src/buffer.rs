@@ -1,0 +1,626 @@
+//! Buffer nodes: textures that are not a function of one point (blur, reaction-diffusion,
+//! example-based synthesis, weathering).
+//!
+//! A buffer node rasterises its inputs over the texture domain (the unit square, `p.xy`
+//! in `[0, 1)^2`) at a resolution it chooses, computes an image from them
+//! ([`crate::node::BufferFn`]), and is then read like any other field: at a context `p`
+//! its outputs are the image bilinearly sampled at `p.xy`, wrapping (the domain repeats,
+//! so a periodic image tiles). Images are computed before any point is evaluated, by
+//! [`Program::prepare_buffers`], in topological order (a buffer may read another one), and
+//! kept in a [`BufferCache`] under a hash of everything upstream plus the node's own
+//! parameters, so an edit elsewhere in the graph does not recompute them.
+//!
+//! The CPU computes every image (the reference, multi-threaded with rayon). The GPU reads
+//! the same images: [`atlas`] concatenates them into one storage buffer bound at
+//! `@group(1) @binding(0)` of the generated module, and the WGSL twin of [`sample`]
+//! (`shaders/kernels/buffer.wgsl`) does the same bilinear arithmetic.
+
+use crate::compile::{Binding, CompiledNode, Diagnostic, ParamVal, Program, Severity};
+use crate::eval::Eval;
+use crate::kernels::{floor_i, lerp, wrap};
+use crate::node::ParamKind;
+use crate::value::{Batch, Value, ValueType, MAX_LANES};
+use rayon::prelude::*;
+use std::collections::{HashMap, VecDeque};
+use std::hash::{Hash, Hasher};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+
+/// The WGSL template of every buffer node: its outputs read from its image.
+pub const SAMPLE_WGSL: &str = include_str!("../shaders/nodes/buffer.wgsl");
+
+/// The largest resolution a buffer node may ask for.
+pub const MAX_RESOLUTION: i32 = 4096;
+
+/// A computed buffer: `channels` square planes of `size x size` texels, row-major, one
+/// after the other. The channels are the node's outputs' channels in declaration order.
+#[derive(Clone, PartialEq)]
+pub struct BufferImage {
+    /// Side in texels.
+    pub size: usize,
+    /// Number of planes.
+    pub channels: usize,
+    /// `channels * size * size` values, plane after plane.
+    pub data: Vec<f32>,
+}
+
+impl std::fmt::Debug for BufferImage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "BufferImage({}x{}, {} channels)", self.size, self.size, self.channels)
+    }
+}
+
+impl BufferImage {
+    /// An image of zeros.
+    pub fn new(size: usize, channels: usize) -> BufferImage {
+        BufferImage { size, channels, data: vec![0.0; size * size * channels] }
+    }
+
+    /// An image whose planes are the channels of `values` (each `size * size` long), in order.
+    pub fn from_values(size: usize, values: &[&Value]) -> BufferImage {
+        let channels = values.iter().map(|v| v.ty().channels()).sum();
+        let mut data = Vec::with_capacity(size * size * channels);
+        for v in values {
+            for c in 0..v.ty().channels() {
+                data.extend_from_slice(v.channel(c));
+            }
+        }
+        BufferImage { size, channels, data }
+    }
+
+    /// Plane `c`.
+    pub fn plane(&self, c: usize) -> &[f32] {
+        let n = self.size * self.size;
+        &self.data[c * n..(c + 1) * n]
+    }
+
+    /// Plane `c`, writable.
+    pub fn plane_mut(&mut self, c: usize) -> &mut [f32] {
+        let n = self.size * self.size;
+        &mut self.data[c * n..(c + 1) * n]
+    }
+
+    /// Bytes of memory the texels take.
+    pub fn bytes(&self) -> usize {
+        self.data.len() * 4
+    }
+
+    /// Plane `c` bilinearly sampled at texture coordinate `(x, y)`, wrapping; texel
+    /// `(i, j)` has its centre at `((i + 0.5) / size, (j + 0.5) / size)`.
+    pub fn sample(&self, c: usize, x: f32, y: f32) -> f32 {
+        let t = Taps::at(self.size, x, y);
+        t.read(self.plane(c))
+    }
+}
+
+/// The four texels and weights of one bilinear sample (the same arithmetic as
+/// `patina_buffer_sample` in `shaders/kernels/buffer.wgsl`).
+#[derive(Clone, Copy)]
+struct Taps {
+    row0: usize,
+    row1: usize,
+    x0: usize,
+    x1: usize,
+    tx: f32,
+    ty: f32,
+}
+
+impl Taps {
+    #[inline(always)]
+    fn at(size: usize, x: f32, y: f32) -> Taps {
+        let s = size as f32;
+        let (fx, fy) = (x * s - 0.5, y * s - 0.5);
+        let (ix, iy) = (floor_i(fx), floor_i(fy));
+        let (tx, ty) = (fx - ix as f32, fy - iy as f32);
+        let n = size as i32;
+        let x0 = wrap(ix, n);
+        let y0 = wrap(iy, n);
+        let x1 = wrap(x0 + 1, n);
+        let y1 = wrap(y0 + 1, n);
+        Taps { row0: y0 as usize * size, row1: y1 as usize * size, x0: x0 as usize, x1: x1 as usize, tx, ty }
+    }
+
+    #[inline(always)]
+    fn read(&self, plane: &[f32]) -> f32 {
+        let a = lerp(plane[self.row0 + self.x0], plane[self.row0 + self.x1], self.tx);
+        let b = lerp(plane[self.row1 + self.x0], plane[self.row1 + self.x1], self.tx);
+        lerp(a, b, self.ty)
+    }
+}
+
+/// The CPU kernel of every buffer node: its outputs are its image sampled at `p.xy`
+/// (zero until the image is computed).
+pub fn sample(call: &mut Eval<'_>) {
+    let Some(image) = call.buffer_image() else { return };
+    if image.size == 0 {
+        return;
+    }
+    let batch = call.batch();
+    let taps: Vec<Taps> = batch.p[0].iter().zip(&batch.p[1]).map(|(&x, &y)| Taps::at(image.size, x, y)).collect();
+    let mut plane = 0;
+    for o in 0..call.outputs() {
+        let ty = call.output_type(o);
+        let out = call.out(o);
+        for c in 0..ty.channels() {
+            if plane < image.channels {
+                let texels = image.plane(plane);
+                for (v, t) in out.channel_mut(c).iter_mut().zip(&taps) {
+                    *v = t.read(texels);
+                }
+            }
+            plane += 1;
+        }
+    }
+}
+
+/// The images of every computed buffer of `program`, one after the other in node order,
+/// as the GPU reads them (never empty: wgpu refuses zero-sized bindings).
+pub fn atlas(program: &Program) -> Vec<f32> {
+    let mut data = Vec::new();
+    for image in program.buffers.iter().flatten() {
+        data.extend_from_slice(&image.data);
+    }
+    data.resize(data.len().max(4), 0.0);
+    data
+}
+
+/// Where each buffer node's image starts in [`atlas`] and its side, by node index
+/// (`(0, 0)` for a node without an image).
+pub fn atlas_places(program: &Program) -> Vec<(u32, u32)> {
+    let mut next = 0u32;
+    program
+        .buffers
+        .iter()
+        .map(|b| match b {
+            Some(image) => {
+                let at = next;
+                next = next.saturating_add(image.data.len() as u32);
+                (at, image.size as u32)
+            }
+            None => (0, 0),
+        })
+        .collect()
+}
+
+/// Computed images by the hash of what they depend on, bounded in memory (oldest out
+/// first). Shared between the editor's threads; a bake uses its own.
+pub struct BufferCache {
+    inner: Mutex<CacheInner>,
+    computed: AtomicUsize,
+    generation: AtomicU64,
+    limit: usize,
+}
+
+#[derive(Default)]
+struct CacheInner {
+    images: HashMap<u64, Arc<BufferImage>>,
+    order: VecDeque<u64>,
+    bytes: usize,
+}
+
+impl Default for BufferCache {
+    fn default() -> Self {
+        BufferCache::new()
+    }
+}
+
+impl BufferCache {
+    /// An empty cache holding up to 1 GiB of texels.
+    pub fn new() -> BufferCache {
+        BufferCache::with_limit(1 << 30)
+    }
+
+    /// An empty cache holding up to `bytes` of texels (the newest image is always kept).
+    pub fn with_limit(bytes: usize) -> BufferCache {
+        BufferCache {
+            inner: Mutex::new(CacheInner::default()),
+            computed: AtomicUsize::new(0),
+            generation: AtomicU64::new(0),
+            limit: bytes,
+        }
+    }
+
+    /// The image stored under `key`.
+    pub fn get(&self, key: u64) -> Option<Arc<BufferImage>> {
+        self.inner.lock().ok()?.images.get(&key).cloned()
+    }
+
+    fn insert(&self, key: u64, image: Arc<BufferImage>) {
+        let Ok(mut inner) = self.inner.lock() else { return };
+        inner.bytes += image.bytes();
+        if let Some(old) = inner.images.insert(key, image) {
+            inner.bytes -= old.bytes();
+        } else {
+            inner.order.push_back(key);
+        }
+        while inner.bytes > self.limit && inner.order.len() > 1 {
+            let Some(oldest) = inner.order.pop_front() else { break };
+            if let Some(old) = inner.images.remove(&oldest) {
+                inner.bytes -= old.bytes();
+            }
+        }
+        self.generation.fetch_add(1, Ordering::Relaxed);
+    }
+
+    /// How many images have been computed (not found) through this cache: what the
+    /// tests read to see that an unrelated edit recomputes nothing.
+    pub fn computed(&self) -> usize {
+        self.computed.load(Ordering::Relaxed)
+    }
+
+    /// Changes whenever an image is added, so a reader knows to look again.
+    pub fn generation(&self) -> u64 {
+        self.generation.load(Ordering::Relaxed)
+    }
+}
+
+/// What buffer computation needs from its caller.
+pub struct BufferEnv<'a> {
+    /// Where images are looked up and stored.
+    pub cache: &'a BufferCache,
+    /// The folder that relative paths (example images) are read from: the graph file's.
+    pub base_dir: Option<PathBuf>,
+    /// Caps every buffer's resolution (quick previews, tests); `u32::MAX` for none.
+    pub max_resolution: u32,
+    /// Caps every iteration count (simulation steps); `u32::MAX` for none.
+    pub max_iterations: u32,
+    /// Polled during long computations; `true` abandons them.
+    pub cancel: &'a (dyn Fn() -> bool + Sync),
+    /// Told which node is being computed and how far along it is, in `[0, 1]`.
+    pub progress: &'a (dyn Fn(&str, f32) + Sync),
+}
+
+impl<'a> BufferEnv<'a> {
+    /// Full resolution, no base folder, no progress, never cancelled.
+    pub fn new(cache: &'a BufferCache) -> BufferEnv<'a> {
+        BufferEnv {
+            cache,
+            base_dir: None,
+            max_resolution: u32::MAX,
+            max_iterations: u32::MAX,
+            cancel: &|| false,
+            progress: &|_, _| {},
+        }
+    }
+
+    /// This environment reading relative paths from `dir`.
+    pub fn with_base_dir(mut self, dir: Option<&Path>) -> BufferEnv<'a> {
+        self.base_dir = dir.map(Path::to_path_buf);
+        self
+    }
+
+    /// This environment with resolution and iteration caps.
+    pub fn with_limits(mut self, resolution: u32, iterations: u32) -> BufferEnv<'a> {
+        self.max_resolution = resolution;
+        self.max_iterations = iterations;
+        self
+    }
+}
+
+/// Why [`Program::prepare_buffers`] stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum PrepareError {
+    /// The caller's `cancel` said so.
+    #[error("buffer computation was cancelled")]
+    Cancelled,
+    /// Some buffers could not be computed (each diagnostic names its node); the others were.
+    #[error("{}", .0.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n"))]
+    Failed(Vec<Diagnostic>),
+}
+
+impl Program {
+    /// Whether any node of the program is a buffer node.
+    pub fn has_buffers(&self) -> bool {
+        self.nodes.iter().any(|n| n.def.buffer.is_some())
+    }
+
+    /// Computes (or finds in the cache) the image of every buffer node, or only of those
+    /// upstream of node `root`. A node that fails keeps no image (it reads as zero) and
+    /// is reported; the others are still computed.
+    pub fn prepare_buffers(&mut self, env: &BufferEnv<'_>, root: Option<usize>) -> Result<(), PrepareError> {
+        let wanted = match root {
+            Some(r) => ancestors(self, r),
+            None => vec![true; self.nodes.len()],
+        };
+        let keys = signatures(self, env);
+        let mut failed = Vec::new();
+        let mut broken = vec![false; self.nodes.len()];
+        for i in 0..self.nodes.len() {
+            let node = &self.nodes[i];
+            // A node downstream of a failed buffer is not computed from zeros.
+            broken[i] = node.inputs.iter().any(|b| matches!(b, Binding::Wire { node, .. } if broken[*node]));
+            let Some(compute) = node.def.buffer else { continue };
+            if !wanted[i] || broken[i] {
+                continue;
+            }
+            if let Some(image) = env.cache.get(keys[i]) {
+                self.buffers[i] = Some(image);
+                continue;
+            }
+            if (env.cancel)() {
+                return Err(PrepareError::Cancelled);
+            }
+            (env.progress)(&node.id, 0.0);
+            let size = resolution(node, env);
+            let mut job = BufferJob { program: self, index: i, node, env, size };
+            let result = compute(&mut job);
+            if (env.cancel)() {
+                return Err(PrepareError::Cancelled);
+            }
+            match result {
+                Ok(image) => {
+                    let expected: usize = node.output_types.iter().map(|t| t.channels()).sum();
+                    debug_assert_eq!(image.channels, expected, "`{}` computed the wrong channel count", node.def.id);
+                    let image = Arc::new(image);
+                    env.cache.computed.fetch_add(1, Ordering::Relaxed);
+                    env.cache.insert(keys[i], image.clone());
+                    self.buffers[i] = Some(image);
+                    (env.progress)(&self.nodes[i].id, 1.0);
+                }
+                Err(message) => {
+                    broken[i] = true;
+                    failed.push(Diagnostic { node: Some(node.id.clone()), severity: Severity::Error, message });
+                }
+            }
+        }
+        if failed.is_empty() {
+            Ok(())
+        } else {
+            Err(PrepareError::Failed(failed))
+        }
+    }
+
+    /// Fills in the images the cache already holds, computing nothing (what a UI thread
+    /// does while a worker computes the rest). Returns whether every buffer was found.
+    pub fn attach_cached_buffers(&mut self, env: &BufferEnv<'_>) -> bool {
+        let keys = signatures(self, env);
+        let mut all = true;
+        for i in 0..self.nodes.len() {
+            if self.nodes[i].def.buffer.is_some() {
+                self.buffers[i] = env.cache.get(keys[i]);
+                all &= self.buffers[i].is_some();
+            }
+        }
+        all
+    }
+}
+
+/// Nodes upstream of `root` through any wire (itself included).
+fn ancestors(program: &Program, root: usize) -> Vec<bool> {
+    let mut seen = vec![false; program.nodes.len()];
+    seen[root] = true;
+    for i in (0..=root).rev() {
+        if seen[i] {
+            for b in &program.nodes[i].inputs {
+                if let Binding::Wire { node, .. } = b {
+                    seen[*node] = true;
+                }
+            }
+        }
+    }
+    seen
+}
+
+/// The effective side of node `node`'s image: its `resolution` parameter, capped.
+fn resolution(node: &CompiledNode, env: &BufferEnv<'_>) -> usize {
+    let asked = match node.param("resolution") {
+        Some(ParamVal::Int(r)) => *r as u32,
+        _ => 256,
+    };
+    asked.clamp(1, env.max_resolution.max(1)) as usize
+}
+
+/// A hash of everything node `i`'s value depends on, for every node: its type, its
+/// parameters (a path also by the file's size and modification time), its inputs'
+/// hashes, the seed offset and the caps. Stable within a run (not written anywhere).
+fn signatures(program: &Program, env: &BufferEnv<'_>) -> Vec<u64> {
+    let mut keys: Vec<u64> = Vec::with_capacity(program.nodes.len());
+    for node in &program.nodes {
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        node.def.id.hash(&mut h);
+        program.seed_offset.hash(&mut h);
+        if node.def.buffer.is_some() {
+            (env.max_resolution, env.max_iterations).hash(&mut h);
+        }
+        for (p, def) in node.params.iter().zip(node.def.params) {
+            hash_param(p, &mut h);
+            if let (ParamVal::Text(t), ParamKind::Path { .. }) = (p, &def.kind) {
+                let path = resolve_path(env.base_dir.as_deref(), t);
+                path.hash(&mut h);
+                if let Ok(meta) = std::fs::metadata(&path) {
+                    meta.len().hash(&mut h);
+                    meta.modified().ok().hash(&mut h);
+                }
+            }
+        }
+        for (b, ty) in node.inputs.iter().zip(&node.input_types) {
+            (*ty as u8).hash(&mut h);
+            match b {
+                Binding::Wire { node, output } => (0u8, keys[*node], *output).hash(&mut h),
+                Binding::Constant(lane) => (1u8, lane.iter().map(|x| x.to_bits()).collect::<Vec<_>>()).hash(&mut h),
+                Binding::Builtin => 2u8.hash(&mut h),
+            }
+        }
+        keys.push(h.finish());
+    }
+    keys
+}
+
+fn hash_param(p: &ParamVal, h: &mut impl Hasher) {
+    match p {
+        ParamVal::Float(f) => (0u8, f.to_bits()).hash(h),
+        ParamVal::Int(i) => (1u8, *i).hash(h),
+        ParamVal::Bool(b) => (2u8, *b).hash(h),
+        ParamVal::Enum(k) => (3u8, *k).hash(h),
+        ParamVal::Color(c) => (4u8, c.map(f32::to_bits)).hash(h),
+        ParamVal::Vec3(v) => (5u8, v.map(f32::to_bits)).hash(h),
+        ParamVal::Ramp(stops) => {
+            6u8.hash(h);
+            for (pos, c) in stops {
+                (pos.to_bits(), c.map(f32::to_bits)).hash(h);
+            }
+        }
+        ParamVal::Text(t) => (7u8, t).hash(h),
+    }
+}
+
+/// `text` read relative to `base` (unless absolute).
+pub fn resolve_path(base: Option<&Path>, text: &str) -> PathBuf {
+    let path = Path::new(text);
+    match base {
+        Some(dir) if path.is_relative() => dir.join(path),
+        _ => path.to_path_buf(),
+    }
+}
+
+/// One buffer node's computation: what its [`crate::node::BufferFn`] reads.
+pub struct BufferJob<'a> {
+    program: &'a Program,
+    index: usize,
+    node: &'a CompiledNode,
+    env: &'a BufferEnv<'a>,
+    size: usize,
+}
+
+impl<'a> BufferJob<'a> {
+    /// The side of the image to compute, in texels.
+    pub fn size(&self) -> usize {
+        self.size
+    }
+
+    /// The node being computed.
+    pub fn node(&self) -> &'a CompiledNode {
+        self.node
+    }
+
+    fn param(&self, name: &str) -> &'a ParamVal {
+        let node: &'a CompiledNode = self.node;
+        node.param(name).unwrap_or_else(|| panic!("node `{}` declares no parameter `{name}`", node.def.id))
+    }
+
+    /// A float parameter.
+    pub fn float(&self, name: &str) -> f32 {
+        match self.param(name) {
+            ParamVal::Float(f) => *f,
+            other => panic!("parameter `{name}` is {other:?}, not a float"),
+        }
+    }
+
+    /// An integer parameter.
+    pub fn int(&self, name: &str) -> i32 {
+        match self.param(name) {
+            ParamVal::Int(i) => *i,
+            other => panic!("parameter `{name}` is {other:?}, not an integer"),
+        }
+    }
+
+    /// An iteration count parameter, capped by the environment.
+    pub fn iterations(&self, name: &str) -> u32 {
+        (self.int(name).max(0) as u32).min(self.env.max_iterations)
+    }
+
+    /// A `seed` parameter with the program's seed offset added.
+    pub fn seed(&self, name: &str) -> u32 {
+        (self.int(name) as u32).wrapping_add(self.program.seed_offset)
+    }
+
+    /// A bool parameter.
+    pub fn flag(&self, name: &str) -> bool {
+        match self.param(name) {
+            ParamVal::Bool(b) => *b,
+            other => panic!("parameter `{name}` is {other:?}, not a bool"),
+        }
+    }
+
+    /// The chosen option of an enum parameter.
+    pub fn choice(&self, name: &str) -> &'static str {
+        let def = self.node.def.param(name).expect("declared parameter");
+        match (self.param(name), &def.kind) {
+            (ParamVal::Enum(i), ParamKind::Enum { options, .. }) => options[*i],
+            (other, _) => panic!("parameter `{name}` is {other:?}, not an enum"),
+        }
+    }
+
+    /// A path parameter as written, and where it points (relative to the graph's folder).
+    pub fn path(&self, name: &str) -> (&'a str, PathBuf) {
+        match self.param(name) {
+            ParamVal::Text(t) => (t.as_str(), resolve_path(self.env.base_dir.as_deref(), t)),
+            other => panic!("parameter `{name}` is {other:?}, not a path"),
+        }
+    }
+
+    /// Whether a wire feeds input `name`.
+    pub fn is_connected(&self, name: &str) -> bool {
+        let i = self.node.def.input_index(name).expect("declared input");
+        matches!(self.node.inputs[i], Binding::Wire { .. })
+    }
+
+    /// Input `name` evaluated at every texel centre of a `size x size` grid over the unit
+    /// square (`p = ((x + 0.5) / size, (y + 0.5) / size, 0)`, flat normal), row-major.
+    pub fn raster(&self, name: &str) -> Value {
+        self.raster_at(name, self.size)
+    }
+
+    /// [`BufferJob::raster`] at another resolution.
+    pub fn raster_at(&self, name: &str, size: usize) -> Value {
+        let i = self.node.def.input_index(name).expect("declared input");
+        let ty = self.node.input_types[i];
+        let n = size * size;
+        match &self.node.inputs[i] {
+            Binding::Wire { node, output } => {
+                let rows: Vec<Value> = (0..size)
+                    .into_par_iter()
+                    .map(|y| {
+                        let v = (y as f32 + 0.5) / size as f32;
+                        let u: Vec<f32> = (0..size).map(|x| (x as f32 + 0.5) / size as f32).collect();
+                        let mut row = Value::zeros(ty, size);
+                        for (k, chunk) in u.chunks(MAX_LANES).enumerate() {
+                            let batch = Batch::flat(chunk.to_vec(), vec![v; chunk.len()]);
+                            let value = self.program.eval_node(*node, &batch).swap_remove(*output).convert(ty);
+                            for c in 0..ty.channels() {
+                                row.channel_mut(c)[k * MAX_LANES..k * MAX_LANES + chunk.len()]
+                                    .copy_from_slice(value.channel(c));
+                            }
+                        }
+                        row
+                    })
+                    .collect();
+                let mut out = Value::zeros(ty, n);
+                for (y, row) in rows.iter().enumerate() {
+                    for c in 0..ty.channels() {
+                        out.channel_mut(c)[y * size..(y + 1) * size].copy_from_slice(row.channel(c));
+                    }
+                }
+                out
+            }
+            Binding::Constant(lane) => Value::splat(ty, n, lane),
+            Binding::Builtin => Value::zeros(ty, n),
+        }
+    }
+
+    /// The type of input `name`.
+    pub fn input_type(&self, name: &str) -> ValueType {
+        self.node.input_types[self.node.def.input_index(name).expect("declared input")]
+    }
+
+    /// The type of output `i`.
+    pub fn output_type(&self, i: usize) -> ValueType {
+        self.node.output_types[i]
+    }
+
+    /// Reports progress in `[0, 1]`.
+    pub fn progress(&self, fraction: f32) {
+        (self.env.progress)(&self.node.id, fraction);
+    }
+
+    /// Whether the caller wants the computation abandoned (its result is then dropped).
+    pub fn cancelled(&self) -> bool {
+        (self.env.cancel)()
+    }
+
+    /// The node's index in the program.
+    pub fn index(&self) -> usize {
+        self.index
+    }
+}

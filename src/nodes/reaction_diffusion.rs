@@ -1,0 +1,183 @@
+//! Reaction-diffusion (Turk 1991), the Gray-Scott model, as a buffer node.
+
+use crate::buffer::{BufferImage, BufferJob, SAMPLE_WGSL};
+use crate::kernels::hash::{hash2, rehash, seed_hash, to_unit};
+use crate::node::{
+    choice, float, int, resolution, scalar_field_in, scalar_out, seed, InputDef, InputDefault, InputType, NodeDef,
+    Sampling,
+};
+use crate::value::ValueType;
+use rayon::prelude::*;
+
+/// Named `(feed, kill)` pairs for diffusion rates 1 and 0.5 and the 3x3 Laplacian below.
+pub const PRESETS: &[(&str, f32, f32)] = &[
+    ("spots", 0.03, 0.062),
+    ("stripes", 0.078, 0.061),
+    ("labyrinth", 0.037, 0.06),
+    ("coral", 0.0545, 0.062),
+    ("mitosis", 0.0367, 0.0649),
+];
+
+/// The rates of one Gray-Scott simulation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GrayScott {
+    /// Diffusion rate of A.
+    pub da: f32,
+    /// Diffusion rate of B.
+    pub db: f32,
+    /// Time step.
+    pub dt: f32,
+}
+
+impl GrayScott {
+    /// One explicit Euler step on a periodic `size x size` grid:
+    /// `a' = a + dt (Da lap(a) - a b^2 + F (1 - a))`,
+    /// `b' = b + dt (Db lap(b) + a b^2 - (F + k) b)`, where `lap` is the 3x3 stencil with
+    /// weight -1 at the centre, 0.2 at the four sides and 0.05 at the four corners, and
+    /// `F`, `k` are per texel.
+    #[allow(clippy::too_many_arguments)]
+    pub fn step(
+        &self,
+        size: usize,
+        a: &[f32],
+        b: &[f32],
+        feed: &[f32],
+        kill: &[f32],
+        next_a: &mut [f32],
+        next_b: &mut [f32],
+    ) {
+        let n = size;
+        next_a.par_chunks_mut(n).zip(next_b.par_chunks_mut(n)).enumerate().for_each(|(y, (out_a, out_b))| {
+            let up = (y + n - 1) % n;
+            let down = (y + 1) % n;
+            let (au, ac, ad) = (&a[up * n..][..n], &a[y * n..][..n], &a[down * n..][..n]);
+            let (bu, bc, bd) = (&b[up * n..][..n], &b[y * n..][..n], &b[down * n..][..n]);
+            let (f, k) = (&feed[y * n..][..n], &kill[y * n..][..n]);
+            let mut cell = |x: usize, l: usize, r: usize| {
+                let lap = |u: &[f32], c: &[f32], d: &[f32]| {
+                    0.2 * (c[l] + c[r] + u[x] + d[x]) + 0.05 * (u[l] + u[r] + d[l] + d[r]) - c[x]
+                };
+                let (la, lb) = (lap(au, ac, ad), lap(bu, bc, bd));
+                let (av, bv) = (ac[x], bc[x]);
+                let abb = av * bv * bv;
+                out_a[x] = av + self.dt * (self.da * la - abb + f[x] * (1.0 - av));
+                out_b[x] = bv + self.dt * (self.db * lb + abb - (f[x] + k[x]) * bv);
+            };
+            // The edges wrap; the interior loop has plain neighbours so that it vectorises.
+            cell(0, n - 1, 1 % n);
+            for x in 1..n.saturating_sub(1) {
+                cell(x, x - 1, x + 1);
+            }
+            if n > 1 {
+                cell(n - 1, n - 2, 0);
+            }
+        });
+    }
+}
+
+/// The starting concentration of B: a few seeded square blobs (A is 1 everywhere).
+pub fn initial_b(size: usize, seed: u32) -> Vec<f32> {
+    let mut b = vec![0.0; size * size];
+    // One chance of a blob per 16 x 16 texels: the pattern's scale is in texels (it is set
+    // by the diffusion rates), so the seeding is too.
+    let cell = 16;
+    let cells = size.div_ceil(cell);
+    let s = seed_hash(seed);
+    for cy in 0..cells {
+        for cx in 0..cells {
+            let h = hash2(cx as i32, cy as i32, s);
+            if to_unit(h) > 0.35 {
+                continue;
+            }
+            let ox = cx * cell + (to_unit(rehash(h, 1)) * cell as f32) as usize;
+            let oy = cy * cell + (to_unit(rehash(h, 2)) * cell as f32) as usize;
+            for dy in 0..5 {
+                for dx in 0..5 {
+                    b[((oy + dy) % size) * size + (ox + dx) % size] = 1.0;
+                }
+            }
+        }
+    }
+    b
+}
+
+/// The reaction-diffusion node.
+pub static REACTION_DIFFUSION: NodeDef = NodeDef {
+    id: "reaction_diffusion",
+    discontinuity: None,
+    buffer: Some(compute),
+    label: "Reaction-diffusion",
+    category: "synthesis",
+    doc: "Gray-Scott reaction-diffusion (Turk 1991): `da/dt = Da lap(a) - a b^2 + F (1 - a)`, \
+          `db/dt = Db lap(b) + a b^2 - (F + k) b` on a periodic grid (tileable), explicit steps \
+          of `dt`, from A = 1 and seeded blobs of B (or the `init` input). A preset picks F and k \
+          (spots, stripes, labyrinth, coral, mitosis); `custom` uses the parameters; wiring \
+          `feed` or `kill` varies them over the texture. Outputs the concentration of B and A.",
+    params: &[
+        resolution(256),
+        choice(
+            "preset",
+            "Named feed/kill pairs; `custom` uses `feed` and `kill`.",
+            "coral",
+            &["custom", "spots", "stripes", "labyrinth", "coral", "mitosis"],
+        ),
+        float("feed", "F: how fast A is fed (custom preset, or where `feed` is unwired).", 0.0545, 0.0, 0.12),
+        float("kill", "k: how fast B is removed.", 0.062, 0.0, 0.08),
+        float("da", "Diffusion rate of A.", 1.0, 0.0, 1.0),
+        float("db", "Diffusion rate of B.", 0.5, 0.0, 1.0),
+        float("dt", "Time step (above 1 may diverge).", 1.0, 0.01, 1.5),
+        int("iterations", "Number of steps.", 4000, 0, 100_000),
+        seed(),
+    ],
+    inputs: &[
+        scalar_field_in("feed", "F per point (overrides the preset where wired)."),
+        scalar_field_in("kill", "k per point (overrides the preset where wired)."),
+        InputDef {
+            name: "init",
+            doc: "Starting concentration of B (unwired: seeded blobs).",
+            ty: InputType::Fixed(ValueType::Scalar),
+            sampling: Sampling::Field,
+            default: InputDefault::Constant(0.0),
+        },
+    ],
+    outputs: &[scalar_out("b", "Concentration of B."), scalar_out("a", "Concentration of A.")],
+    wgsl: SAMPLE_WGSL,
+    eval: crate::buffer::sample,
+};
+
+fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+    let n = job.size();
+    let preset = PRESETS.iter().find(|p| p.0 == job.choice("preset"));
+    let rate = |name: &str, preset_value: Option<f32>| -> Vec<f32> {
+        match preset_value {
+            Some(v) if !job.is_connected(name) => vec![v; n * n],
+            _ => job.raster(name).channel(0).to_vec(),
+        }
+    };
+    let feed = rate("feed", preset.map(|p| p.1));
+    let kill = rate("kill", preset.map(|p| p.2));
+    let mut a = vec![1.0f32; n * n];
+    let mut b = if job.is_connected("init") {
+        job.raster("init").channel(0).iter().map(|x| crate::kernels::clamp01(*x)).collect()
+    } else {
+        initial_b(n, job.seed("seed"))
+    };
+    let model = GrayScott { da: job.float("da"), db: job.float("db"), dt: job.float("dt") };
+    let steps = job.iterations("iterations");
+    let (mut next_a, mut next_b) = (vec![0.0; n * n], vec![0.0; n * n]);
+    for i in 0..steps {
+        model.step(n, &a, &b, &feed, &kill, &mut next_a, &mut next_b);
+        std::mem::swap(&mut a, &mut next_a);
+        std::mem::swap(&mut b, &mut next_b);
+        if i % 64 == 63 {
+            if job.cancelled() {
+                return Err("cancelled".into());
+            }
+            job.progress(i as f32 / steps as f32);
+        }
+    }
+    let mut image = BufferImage::new(n, 2);
+    image.plane_mut(0).copy_from_slice(&b);
+    image.plane_mut(1).copy_from_slice(&a);
+    Ok(image)
+}
