@@ -134,3 +134,31 @@ fn wgsl_prints_a_module_and_standalone_needs_no_binding() {
     naga::front::wgsl::parse_str(&standalone).expect("the standalone module parses");
     check_exit(&patina(&["wgsl", "tests/broken/cycle.ron"]), 1, &["cycle"]);
 }
+
+#[test]
+fn an_unreadable_example_image_fails_the_bake_naming_the_node_and_the_file() {
+    let dir = scratch("example");
+    let graph = dir.join("quilt.ron");
+    // A relative path is read beside the graph file, wherever the command runs from.
+    std::fs::write(
+        &graph,
+        r#"(version: 1, nodes: {
+            "synth": (type: "quilt", params: {"example": "stones.png", "resolution": 32, "patch": 8, "overlap": 2}),
+            "out": (type: "output", inputs: {"base_color": "synth"}),
+        })"#,
+    )
+    .unwrap();
+    let out = dir.join("q.png");
+    let args = ["bake", graph.to_str().unwrap(), "-o", out.to_str().unwrap(), "--size", "16"];
+    check_exit(&patina(&args), 1, &["node `synth`", "stones.png", "cannot read example image"]);
+    assert!(!out.exists(), "nothing written");
+    // Not an image at all: also an error on the node.
+    std::fs::write(dir.join("stones.png"), b"not a png").unwrap();
+    check_exit(&patina(&args), 1, &["node `synth`", "stones.png"]);
+    // A real image beside the graph: the bake works and is deterministic.
+    std::fs::copy(Path::new(env!("CARGO_MANIFEST_DIR")).join("graphs/images/cells.png"), dir.join("stones.png")).unwrap();
+    check_exit(&patina(&args), 0, &["wrote"]);
+    let first = std::fs::read(&out).unwrap();
+    check_exit(&patina(&args), 0, &["wrote"]);
+    assert_eq!(std::fs::read(&out).unwrap(), first);
+}

@@ -1,0 +1,72 @@
+//! Buffer nodes (`cargo bench --bench buffers`): Gray-Scott reaction-diffusion at 512^2
+//! for 5000 steps, image quilting from a 64^2 example to a 512^2 output, and the whole
+//! buffer preparation of the weathering example, each on one thread and on all cores.
+
+use patina::buffer::{BufferCache, BufferEnv};
+use patina::nodes::quilt::{quilt, Example, Quilting};
+use patina::nodes::reaction_diffusion::{initial_b, GrayScott, PRESETS};
+use std::time::{Duration, Instant};
+
+fn on_threads<T>(threads: usize, f: impl FnOnce() -> T + Send) -> (T, Duration)
+where
+    T: Send,
+{
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("thread pool");
+    pool.install(|| {
+        let t = Instant::now();
+        let out = f();
+        (out, t.elapsed())
+    })
+}
+
+fn reaction_diffusion(n: usize, steps: usize) {
+    let (_, f, k) = PRESETS.iter().find(|p| p.0 == "coral").copied().expect("coral preset");
+    let (feed, kill) = (vec![f; n * n], vec![k; n * n]);
+    let model = GrayScott { da: 1.0, db: 0.5, dt: 1.0 };
+    let (mut a, mut b) = (vec![1.0f32; n * n], initial_b(n, 1));
+    let (mut na, mut nb) = (vec![0.0; n * n], vec![0.0; n * n]);
+    for _ in 0..steps {
+        model.step(n, &a, &b, &feed, &kill, &mut na, &mut nb);
+        std::mem::swap(&mut a, &mut na);
+        std::mem::swap(&mut b, &mut nb);
+    }
+    std::hint::black_box(&b);
+}
+
+fn main() {
+    let all = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads: Vec<usize> = if all > 1 { vec![1, all] } else { vec![1] };
+    let (n, steps) = (512, 5000);
+    for &t in &threads {
+        let (_, time) = on_threads(t, || reaction_diffusion(n, steps));
+        let rate = (n * n * steps) as f64 / time.as_secs_f64() / 1e6;
+        println!("reaction-diffusion {n}^2 x {steps} steps, {t} thread(s): {time:.2?} ({rate:.0} Mcell-steps/s)");
+    }
+
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("graphs");
+    let examples = [
+        ("built-in bricks", Example::builtin()),
+        ("images/cells.png", Example::load(&dir.join("images/cells.png")).expect("example image")),
+    ];
+    for (name, example) in &examples {
+        for &t in &threads {
+            let q = Quilting { size: 512, patch: 24, overlap: 6, seed: 1, tileable: true, tolerance: 0.1 };
+            let (_, time) = on_threads(t, || quilt(example, &q, &|_| {}, &|| false));
+            println!(
+                "quilting {}x{} ({name}) -> 512^2, patch 24, overlap 6, tileable, {t} thread(s): {time:.2?}",
+                example.width, example.height
+            );
+        }
+    }
+
+    let path = dir.join("aged_metal.ron");
+    let graph = patina::file::load(&path).expect("example graph");
+    for &t in &threads {
+        let ((), time) = on_threads(t, || {
+            let mut program = patina::compile::compile(&graph).expect("valid");
+            let cache = BufferCache::new();
+            program.prepare_buffers(&BufferEnv::new(&cache).with_base_dir(Some(&dir)), None).expect("buffers");
+        });
+        println!("aged_metal.ron buffers (rust, dirt, edge wear, streaks at 512^2), {t} thread(s): {time:.2?}");
+    }
+}
