@@ -156,7 +156,8 @@ fn an_unreadable_example_image_fails_the_bake_naming_the_node_and_the_file() {
     std::fs::write(dir.join("stones.png"), b"not a png").unwrap();
     check_exit(&patina(&args), 1, &["node `synth`", "stones.png"]);
     // A real image beside the graph: the bake works and is deterministic.
-    std::fs::copy(Path::new(env!("CARGO_MANIFEST_DIR")).join("graphs/images/cells.png"), dir.join("stones.png")).unwrap();
+    std::fs::copy(Path::new(env!("CARGO_MANIFEST_DIR")).join("graphs/images/cells.png"), dir.join("stones.png"))
+        .unwrap();
     check_exit(&patina(&args), 0, &["wrote"]);
     let first = std::fs::read(&out).unwrap();
     check_exit(&patina(&args), 0, &["wrote"]);

@@ -258,3 +258,44 @@ fn the_bake_dialog_bakes_off_the_ui_thread_with_the_same_code_as_the_cli() {
     assert_eq!((png.width(), png.height()), (40, 40));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn buffer_nodes_compute_off_the_ui_thread_with_progress_and_errors_on_the_node() {
+    let text = r#"(version: 1, nodes: {
+        "rd": (type: "reaction_diffusion", params: {"preset": "spots", "resolution": 128, "iterations": 30000}),
+        "tiles": (type: "checker", params: {"scale": 4.0}),
+        "out": (type: "output", inputs: {"height": "rd.b", "base_color": "tiles"}),
+    })"#;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("graphs");
+    let graph = patina::file::from_str(text, "rd").unwrap();
+    let mut h = harness(Editor::new(graph, Some(dir.join("untitled.ron"))), false);
+    h.state_mut().show_timings = false;
+    // Frames keep coming while the simulation runs, and the status bar says what runs.
+    step_until(&mut h, "progress on the reaction-diffusion", |e| {
+        e.buffer_progress().is_some_and(|(node, f)| node == "rd" && *f > 0.0)
+    });
+    h.get_by_label_contains("computing `rd`");
+    step_until(&mut h, "the reaction-diffusion to finish", Editor::previews_ready);
+    assert!(h.state().buffer_progress().is_none());
+    assert_eq!(h.state().buffer_cache().computed(), 1);
+
+    // Editing a node outside its upstream recomputes nothing.
+    h.state_mut()
+        .graph
+        .nodes
+        .get_mut("tiles")
+        .unwrap()
+        .params
+        .insert("scale".into(), patina::graph::ParamValue::Float(6.0));
+    step_until(&mut h, "the previews after an unrelated edit", Editor::previews_ready);
+    assert_eq!(h.state().buffer_cache().computed(), 1, "the simulation was not rerun");
+
+    // A quilt whose example image is missing: the error is on the node, the rest still renders.
+    let mut quilt = edit::new_node(patina::nodes::find("quilt").unwrap());
+    quilt.params.insert("example".into(), patina::graph::ParamValue::Text("images/missing.png".into()));
+    h.state_mut().graph.nodes.insert("synth".into(), quilt);
+    step_until(&mut h, "the quilt's error", |e| e.buffer_errors.iter().any(|d| d.node.as_deref() == Some("synth")));
+    let message = &h.state().buffer_errors[0].message;
+    assert!(message.contains("images/missing.png"), "{message}");
+    step_until(&mut h, "previews with the failed node", Editor::previews_ready);
+}

@@ -176,6 +176,17 @@ impl Editor {
             && self.graph.nodes.keys().all(|id| self.thumbnail_generation.get(id) == Some(&self.thumbnail_request))
     }
 
+    /// The buffer node the worker is computing and how far along it is (shown in the
+    /// status bar), or `None`.
+    pub fn buffer_progress(&self) -> Option<&(NodeId, f32)> {
+        self.buffer_progress.as_ref()
+    }
+
+    /// The buffer images computed for this editor (the worker's cache).
+    pub fn buffer_cache(&self) -> &crate::buffer::BufferCache {
+        &self.renderer.cache
+    }
+
     /// The bake dialog's last message ("Wrote ...", or what went wrong).
     pub fn bake_message(&self) -> &str {
         &self.bake.message
