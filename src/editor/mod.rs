@@ -528,7 +528,11 @@ impl Editor {
         if self.show_3d {
             if let Some(v) = &mut self.view3d {
                 if v.program.is_none() {
-                    v.program = compile(&self.graph).ok().map(std::sync::Arc::new);
+                    let env = buffer_env(&self.renderer.cache, self.path.as_deref());
+                    v.program = compile(&self.graph).ok().map(|mut p| {
+                        p.attach_cached_buffers(&env);
+                        std::sync::Arc::new(p)
+                    });
                 }
                 v.ui(ui);
                 return;

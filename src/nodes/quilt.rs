@@ -158,11 +158,14 @@ pub fn quilt(
             let chosen = if known.is_empty() {
                 candidates[(to_unit(hash2(placement, -1, seed)) * candidates.len() as f32) as usize % candidates.len()]
             } else {
+                // The overlap's pixels and their offsets in the example, gathered once.
+                let offsets: Vec<usize> = known.iter().map(|&(i, j)| j * example.width + i).collect();
+                let values: Vec<[f32; 3]> = known.iter().map(|&(i, j)| image[at(i, j)]).collect();
                 let costs: Vec<f32> = candidates
                     .par_iter()
                     .map(|&c| {
-                        let (sx, sy) = (c % cols, c / cols);
-                        known.iter().map(|&(i, j)| distance(example.at(sx + i, sy + j), image[at(i, j)])).sum()
+                        let base = (c / cols) * example.width + c % cols;
+                        offsets.iter().zip(&values).map(|(o, v)| distance(example.pixels[base + o], *v)).sum()
                     })
                     .collect();
                 let best = costs.iter().copied().fold(f32::INFINITY, f32::min);

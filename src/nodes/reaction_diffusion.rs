@@ -47,31 +47,109 @@ impl GrayScott {
         next_b: &mut [f32],
     ) {
         let n = size;
+        let model = *self;
         next_a.par_chunks_mut(n).zip(next_b.par_chunks_mut(n)).enumerate().for_each(|(y, (out_a, out_b))| {
             let up = (y + n - 1) % n;
             let down = (y + 1) % n;
-            let (au, ac, ad) = (&a[up * n..][..n], &a[y * n..][..n], &a[down * n..][..n]);
-            let (bu, bc, bd) = (&b[up * n..][..n], &b[y * n..][..n], &b[down * n..][..n]);
-            let (f, k) = (&feed[y * n..][..n], &kill[y * n..][..n]);
-            let mut cell = |x: usize, l: usize, r: usize| {
-                let lap = |u: &[f32], c: &[f32], d: &[f32]| {
-                    0.2 * (c[l] + c[r] + u[x] + d[x]) + 0.05 * (u[l] + u[r] + d[l] + d[r]) - c[x]
-                };
-                let (la, lb) = (lap(au, ac, ad), lap(bu, bc, bd));
-                let (av, bv) = (ac[x], bc[x]);
-                let abb = av * bv * bv;
-                out_a[x] = av + self.dt * (self.da * la - abb + f[x] * (1.0 - av));
-                out_b[x] = bv + self.dt * (self.db * lb + abb - (f[x] + k[x]) * bv);
+            let rows = Rows {
+                au: &a[up * n..(up + 1) * n],
+                ac: &a[y * n..(y + 1) * n],
+                ad: &a[down * n..(down + 1) * n],
+                bu: &b[up * n..(up + 1) * n],
+                bc: &b[y * n..(y + 1) * n],
+                bd: &b[down * n..(down + 1) * n],
+                feed: &feed[y * n..(y + 1) * n],
+                kill: &kill[y * n..(y + 1) * n],
             };
-            // The edges wrap; the interior loop has plain neighbours so that it vectorises.
-            cell(0, n - 1, 1 % n);
-            for x in 1..n.saturating_sub(1) {
-                cell(x, x - 1, x + 1);
-            }
-            if n > 1 {
-                cell(n - 1, n - 2, 0);
-            }
+            step_row_dispatch(&rows, out_a, out_b, &model);
         });
+    }
+}
+
+/// The three rows of A and B around one row, and its feed and kill rates.
+struct Rows<'a> {
+    au: &'a [f32],
+    ac: &'a [f32],
+    ad: &'a [f32],
+    bu: &'a [f32],
+    bc: &'a [f32],
+    bd: &'a [f32],
+    feed: &'a [f32],
+    kill: &'a [f32],
+}
+
+fn step_row_dispatch(rows: &Rows<'_>, out_a: &mut [f32], out_b: &mut [f32], model: &GrayScott) {
+    crate::kernels::simd_call!(step_row(rows: &Rows<'_>, out_a: &mut [f32], out_b: &mut [f32], model: &GrayScott))
+}
+
+/// One row of [`GrayScott::step`]. The two edge texels wrap; the interior is written over
+/// slices of equal length so that it vectorises, with the same operations in the same
+/// order as the edges.
+#[inline(always)]
+fn step_row(r: &Rows<'_>, out_a: &mut [f32], out_b: &mut [f32], model: &GrayScott) {
+    let n = r.ac.len();
+    let GrayScott { da, db, dt } = *model;
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn cell(
+        da: f32,
+        db: f32,
+        dt: f32,
+        [al, ac, ar, aul, au, aur, adl, ad, adr]: [f32; 9],
+        [bl, bc, br, bul, bu, bur, bdl, bd, bdr]: [f32; 9],
+        f: f32,
+        k: f32,
+    ) -> (f32, f32) {
+        let la = 0.2 * (al + ar + au + ad) + 0.05 * (aul + aur + adl + adr) - ac;
+        let lb = 0.2 * (bl + br + bu + bd) + 0.05 * (bul + bur + bdl + bdr) - bc;
+        let abb = ac * bc * bc;
+        (ac + dt * (da * la - abb + f * (1.0 - ac)), bc + dt * (db * lb + abb - (f + k) * bc))
+    }
+    let around = |g: [&[f32]; 3], x: usize, l: usize, rr: usize| {
+        [g[1][l], g[1][x], g[1][rr], g[0][l], g[0][x], g[0][rr], g[2][l], g[2][x], g[2][rr]]
+    };
+    let mut edge = |x: usize, l: usize, rr: usize| {
+        let (na, nb) = cell(
+            da,
+            db,
+            dt,
+            around([r.au, r.ac, r.ad], x, l, rr),
+            around([r.bu, r.bc, r.bd], x, l, rr),
+            r.feed[x],
+            r.kill[x],
+        );
+        out_a[x] = na;
+        out_b[x] = nb;
+    };
+    if n < 3 {
+        for x in 0..n {
+            edge(x, (x + n - 1) % n, (x + 1) % n);
+        }
+        return;
+    }
+    edge(0, n - 1, 1);
+    edge(n - 1, n - 2, 0);
+    let m = n - 2;
+    let (aul, au, aur) = (&r.au[..m], &r.au[1..m + 1], &r.au[2..m + 2]);
+    let (al, ac, ar) = (&r.ac[..m], &r.ac[1..m + 1], &r.ac[2..m + 2]);
+    let (adl, ad, adr) = (&r.ad[..m], &r.ad[1..m + 1], &r.ad[2..m + 2]);
+    let (bul, bu, bur) = (&r.bu[..m], &r.bu[1..m + 1], &r.bu[2..m + 2]);
+    let (bl, bc, br) = (&r.bc[..m], &r.bc[1..m + 1], &r.bc[2..m + 2]);
+    let (bdl, bd, bdr) = (&r.bd[..m], &r.bd[1..m + 1], &r.bd[2..m + 2]);
+    let (f, k) = (&r.feed[1..m + 1], &r.kill[1..m + 1]);
+    let (oa, ob) = (&mut out_a[1..m + 1], &mut out_b[1..m + 1]);
+    for i in 0..m {
+        let (na, nb) = cell(
+            da,
+            db,
+            dt,
+            [al[i], ac[i], ar[i], aul[i], au[i], aur[i], adl[i], ad[i], adr[i]],
+            [bl[i], bc[i], br[i], bul[i], bu[i], bur[i], bdl[i], bd[i], bdr[i]],
+            f[i],
+            k[i],
+        );
+        oa[i] = na;
+        ob[i] = nb;
     }
 }
 
