@@ -311,13 +311,15 @@ fn weathering_masks_follow_the_height() {
             "dirt": (type: "dirt", params: {"resolution": 128, "radius": 0.03}, inputs: {"height": "height"}),
             "wear": (type: "edge_wear", params: {"resolution": 128, "radius": 0.03, "breakup": 0.0, "amount": 0.5}, inputs: {"height": "height"}),
             "rust": (type: "rust", params: {"resolution": 128, "radius": 0.03, "breakup": 0.0, "coverage": 0.5}, inputs: {"height": "height"}),
-            "out": (type: "output", inputs: {"height": "dirt", "roughness": "wear", "metallic": "rust"}),
+            "moss": (type: "moss", params: {"resolution": 128, "radius": 0.03, "breakup": 0.0, "facing": 0.0}, inputs: {"height": "height"}),
+            "facing": (type: "moss", params: {"resolution": 128, "radius": 0.03, "breakup": 0.0, "growth": 0.0}, inputs: {"height": "height"}),
+            "out": (type: "output", inputs: {"height": "dirt", "roughness": "wear", "metallic": "rust", "alpha": "moss", "base_color": "facing"}),
         })"#,
         &BufferCache::new(),
     )
     .unwrap();
     let h = image(&p, "height").plane(0);
-    for id in ["dirt", "wear", "rust"] {
+    for id in ["dirt", "wear", "rust", "moss"] {
         let m = image(&p, id).plane(0);
         assert!(m.iter().all(|x| (0.0..=1.0).contains(x)), "{id} in [0, 1]");
         // Correlation with height: cavity masks are on the low side, edge wear on the high.
@@ -338,4 +340,14 @@ fn weathering_masks_follow_the_height() {
             assert!(low > high, "{id}: cavities are low ({low} vs {high})");
         }
     }
+    // Moss driven by facing alone grows where the surface faces up the texture (height
+    // falling as v grows), not where it faces down.
+    let (_, dv) = patina::kernels::image::sobel(h, 128);
+    let m = image(&p, "facing").plane(0);
+    let mean_where = |keep: &dyn Fn(f32) -> bool| {
+        let picked: Vec<f32> = m.iter().zip(&dv).filter(|(_, d)| keep(**d)).map(|(x, _)| *x).collect();
+        picked.iter().sum::<f32>() / picked.len().max(1) as f32
+    };
+    let (up, down) = (mean_where(&|d| d < -0.5), mean_where(&|d| d > 0.5));
+    assert!(up > 0.5 && down < 0.1, "facing up {up}, facing down {down}");
 }

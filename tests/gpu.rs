@@ -73,6 +73,10 @@ fn check_node_parity(gpu: &Gpu, def: &NodeDef, p: &Program, points: &[[f32; 3]],
     for c in 0..3 {
         batch.n[c] = normals.iter().map(|n| n[c]).collect();
     }
+    if def.buffer.is_some() {
+        // The GPU must read a real image, not agree with the CPU on zeros.
+        assert!(p.buffers[node].is_some(), "{} ({what}): the buffer was not computed", def.id);
+    }
     let cpu = p.eval_node(node, &batch);
     let mut stats = Stats::default();
     for (output, value) in cpu.iter().enumerate() {

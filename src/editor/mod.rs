@@ -44,6 +44,8 @@ pub enum Guarded {
 /// A bake running on its own thread.
 struct BakeJob {
     done_rows: Arc<AtomicU64>,
+    /// The buffer node being computed before the rows, and how far along it is.
+    buffer: Arc<std::sync::Mutex<Option<(String, f32)>>>,
     total_rows: u64,
     cancel: Arc<AtomicBool>,
     result: std::sync::mpsc::Receiver<Result<Vec<PathBuf>, String>>,
@@ -689,7 +691,15 @@ impl Editor {
             match &self.bake.job {
                 Some(job) => {
                     let done = job.done_rows.load(Ordering::Relaxed) as f32 / job.total_rows.max(1) as f32;
-                    ui.add(egui::ProgressBar::new(done).show_percentage());
+                    let buffer = job.buffer.lock().ok().and_then(|b| b.clone());
+                    match buffer {
+                        Some((node, f)) if done == 0.0 => {
+                            ui.add(egui::ProgressBar::new(f).text(format!("computing `{node}`")));
+                        }
+                        _ => {
+                            ui.add(egui::ProgressBar::new(done).show_percentage());
+                        }
+                    }
                     if ui.button("Cancel").clicked() {
                         job.cancel.store(true, Ordering::Relaxed);
                     }
@@ -746,10 +756,21 @@ impl Editor {
         let (done_rows, cancel) = (Arc::new(AtomicU64::new(0)), Arc::new(AtomicBool::new(false)));
         let (tx, rx) = std::sync::mpsc::channel();
         let (d, c) = (done_rows.clone(), cancel.clone());
+        let buffer = Arc::new(std::sync::Mutex::new(None));
+        let stage = buffer.clone();
         std::thread::spawn(move || {
             let cancelled = || c.load(Ordering::Relaxed);
-            let env = crate::buffer::BufferEnv { cancel: &cancelled, ..crate::buffer::BufferEnv::new(&cache) }
-                .with_base_dir(base_dir.as_deref());
+            let progress = |node: &str, f: f32| {
+                if let Ok(mut s) = stage.lock() {
+                    *s = Some((node.to_string(), f));
+                }
+            };
+            let env = crate::buffer::BufferEnv {
+                cancel: &cancelled,
+                progress: &progress,
+                ..crate::buffer::BufferEnv::new(&cache)
+            }
+            .with_base_dir(base_dir.as_deref());
             let root = Some(program.output);
             let result = program
                 .prepare_buffers(&env, root)
@@ -769,7 +790,7 @@ impl Editor {
                 });
             let _ = tx.send(result);
         });
-        self.bake.job = Some(BakeJob { done_rows, total_rows: size as u64, cancel, result: rx });
+        self.bake.job = Some(BakeJob { done_rows, buffer, total_rows: size as u64, cancel, result: rx });
         self.bake.message.clear();
     }
 

@@ -74,6 +74,7 @@ pub static REGISTRY: &[&NodeDef] = &[
     &weathering::RUST,
     &weathering::DIRT,
     &weathering::EDGE_WEAR,
+    &weathering::MOSS,
     &weathering::STREAKS,
     &output::OUTPUT,
 ];

@@ -164,6 +164,51 @@ fn edge_wear(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
     Ok(scalar_image(size, mask))
 }
 
+/// The moss node.
+pub static MOSS: NodeDef = NodeDef {
+    id: "moss",
+    discontinuity: None,
+    buffer: Some(moss),
+    label: "Moss / lichen",
+    category: "weathering",
+    doc: "Moss and lichen where water stays and light falls: `c` = depth below the local mean \
+          height (Gaussian of `radius`, normalised by its 98th percentile), `u` = how much the \
+          surface faces up the texture (`-dh/dv` of the blurred height, normalised, clamped to \
+          [0, 1]), `m = growth c + facing u + breakup (n - 0.5)` with a tileable fractal noise `n` \
+          of `scale` cells, then a smooth step of `m` at `1 - coverage` of width `softness`.",
+    params: &[
+        resolution(512),
+        RADIUS,
+        float("coverage", "How much of the surface is overgrown.", 0.4, 0.0, 1.0),
+        float("growth", "How strongly cavities hold moss.", 1.0, 0.0, 10.0),
+        float("facing", "How strongly slopes facing up the texture (-v) hold moss.", 0.8, 0.0, 10.0),
+        float("breakup", "How much noise breaks the growth up.", 1.0, 0.0, 4.0),
+        float("scale", "Noise cells across the texture.", 12.0, 1.0, 256.0),
+        float("softness", "Width of the mask's edge.", 0.1, 0.0, 1.0),
+        seed(),
+    ],
+    inputs: HEIGHT,
+    outputs: &[scalar_out("mask", "1 where overgrown.")],
+    wgsl: SAMPLE_WGSL,
+    eval: crate::buffer::sample,
+};
+
+fn moss(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+    let size = job.size();
+    let cavity = relief(job, 1.0);
+    let height = job.raster("height");
+    let smooth = gaussian_blur(height.channel(0), size, job.float("radius") * size as f32);
+    let (_, dv) = crate::kernels::image::sobel(&smooth, size);
+    let up = normalise(dv.iter().map(|d| (-d).max(0.0)).collect());
+    let noise = periodic_noise(size, job.float("scale"), 4, job.seed("seed"));
+    let (growth, facing, breakup) = (job.float("growth"), job.float("facing"), job.float("breakup"));
+    let (edge, soft) = (1.0 - job.float("coverage"), job.float("softness"));
+    let mask = (0..size * size)
+        .map(|i| soft_threshold(growth * cavity[i] + facing * up[i] + breakup * (noise[i] - 0.5), edge, soft))
+        .collect();
+    Ok(scalar_image(size, mask))
+}
+
 /// The flow-streaks node.
 pub static STREAKS: NodeDef = NodeDef {
     id: "streaks",
