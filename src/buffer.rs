@@ -16,7 +16,7 @@
 //! (`shaders/kernels/buffer.wgsl`) does the same bilinear arithmetic.
 
 use crate::compile::{Binding, CompiledNode, Diagnostic, ParamVal, Program, Severity};
-use crate::eval::Eval;
+use crate::eval::{Eval, Params};
 use crate::kernels::{floor_i, lerp, wrap};
 use crate::node::ParamKind;
 use crate::value::{Batch, Value, ValueType, MAX_LANES};
@@ -343,7 +343,8 @@ impl Program {
             }
             (env.progress)(&node.id, 0.0);
             let size = resolution(node, env);
-            let mut job = BufferJob { program: self, index: i, node, env, size };
+            let params = Params::of(self, node);
+            let mut job = BufferJob { params, program: self, index: i, node, env, size };
             let result = compute(&mut job);
             if (env.cancel)() {
                 return Err(PrepareError::Cancelled);
@@ -474,13 +475,23 @@ pub fn resolve_path(base: Option<&Path>, text: &str) -> PathBuf {
     }
 }
 
-/// One buffer node's computation: what its [`crate::node::BufferFn`] reads.
+/// One buffer node's computation: what its [`crate::node::BufferFn`] reads. Its
+/// parameters are read through [`Params`] (`job.float("radius")`).
 pub struct BufferJob<'a> {
+    params: Params<'a>,
     program: &'a Program,
     index: usize,
     node: &'a CompiledNode,
     env: &'a BufferEnv<'a>,
     size: usize,
+}
+
+impl<'a> std::ops::Deref for BufferJob<'a> {
+    type Target = Params<'a>;
+
+    fn deref(&self) -> &Params<'a> {
+        &self.params
+    }
 }
 
 impl<'a> BufferJob<'a> {
@@ -494,60 +505,15 @@ impl<'a> BufferJob<'a> {
         self.node
     }
 
-    fn param(&self, name: &str) -> &'a ParamVal {
-        let node: &'a CompiledNode = self.node;
-        node.param(name).unwrap_or_else(|| panic!("node `{}` declares no parameter `{name}`", node.def.id))
-    }
-
-    /// A float parameter.
-    pub fn float(&self, name: &str) -> f32 {
-        match self.param(name) {
-            ParamVal::Float(f) => *f,
-            other => panic!("parameter `{name}` is {other:?}, not a float"),
-        }
-    }
-
-    /// An integer parameter.
-    pub fn int(&self, name: &str) -> i32 {
-        match self.param(name) {
-            ParamVal::Int(i) => *i,
-            other => panic!("parameter `{name}` is {other:?}, not an integer"),
-        }
-    }
-
     /// An iteration count parameter, capped by the environment.
     pub fn iterations(&self, name: &str) -> u32 {
         (self.int(name).max(0) as u32).min(self.env.max_iterations)
     }
 
-    /// A `seed` parameter with the program's seed offset added.
-    pub fn seed(&self, name: &str) -> u32 {
-        (self.int(name) as u32).wrapping_add(self.program.seed_offset)
-    }
-
-    /// A bool parameter.
-    pub fn flag(&self, name: &str) -> bool {
-        match self.param(name) {
-            ParamVal::Bool(b) => *b,
-            other => panic!("parameter `{name}` is {other:?}, not a bool"),
-        }
-    }
-
-    /// The chosen option of an enum parameter.
-    pub fn choice(&self, name: &str) -> &'static str {
-        let def = self.node.def.param(name).expect("declared parameter");
-        match (self.param(name), &def.kind) {
-            (ParamVal::Enum(i), ParamKind::Enum { options, .. }) => options[*i],
-            (other, _) => panic!("parameter `{name}` is {other:?}, not an enum"),
-        }
-    }
-
     /// A path parameter as written, and where it points (relative to the graph's folder).
     pub fn path(&self, name: &str) -> (&'a str, PathBuf) {
-        match self.param(name) {
-            ParamVal::Text(t) => (t.as_str(), resolve_path(self.env.base_dir.as_deref(), t)),
-            other => panic!("parameter `{name}` is {other:?}, not a path"),
-        }
+        let text = self.params.text(name);
+        (text, resolve_path(self.env.base_dir.as_deref(), text))
     }
 
     /// Whether a wire feeds input `name`.

@@ -61,7 +61,8 @@ impl Program {
             inputs.push(value);
         }
         let outputs = vec![None; compiled.output_types.len()];
-        let mut call = Eval { program: self, index: node, node: compiled, batch, inputs, outputs };
+        let params = Params::of(self, compiled);
+        let mut call = Eval { params, program: self, index: node, node: compiled, batch, inputs, outputs };
         (compiled.def.eval)(&mut call);
         // A kernel that never touched an output leaves it zero.
         call.outputs
@@ -72,41 +73,24 @@ impl Program {
     }
 }
 
-/// One node's evaluation over one batch: what a node kernel reads and writes.
-pub struct Eval<'a> {
-    program: &'a Program,
-    index: usize,
+/// A node's parameters by name, typed by their declarations, with the program's seed
+/// offset: what both a point kernel ([`Eval`]) and a buffer computation
+/// ([`crate::buffer::BufferJob`]) read (both dereference to it).
+#[derive(Clone, Copy)]
+pub struct Params<'a> {
     node: &'a CompiledNode,
-    batch: &'a Batch,
-    inputs: Vec<Option<Value>>,
-    /// Created on first write, so that kernels which `set_out` a whole value allocate once.
-    outputs: Vec<Option<Value>>,
+    seed_offset: u32,
 }
 
-impl<'a> Eval<'a> {
-    /// The contexts being evaluated.
-    pub fn batch(&self) -> &'a Batch {
-        self.batch
-    }
-
-    /// Number of lanes.
-    pub fn len(&self) -> usize {
-        self.batch.len()
-    }
-
-    /// Whether there are no lanes.
-    pub fn is_empty(&self) -> bool {
-        self.batch.is_empty()
+impl<'a> Params<'a> {
+    /// The parameters of `node` in `program`.
+    pub fn of(program: &Program, node: &'a CompiledNode) -> Params<'a> {
+        Params { node, seed_offset: program.seed_offset }
     }
 
     fn param(&self, name: &str) -> &'a ParamVal {
         let node: &'a CompiledNode = self.node;
         node.param(name).unwrap_or_else(|| panic!("node `{}` declares no parameter `{name}`", node.def.id))
-    }
-
-    /// This buffer node's image, once computed (see [`crate::buffer`]).
-    pub fn buffer_image(&self) -> Option<&'a crate::buffer::BufferImage> {
-        self.program.buffers.get(self.index)?.as_deref()
     }
 
     /// A float parameter.
@@ -127,7 +111,7 @@ impl<'a> Eval<'a> {
 
     /// A `seed` parameter, with the program's seed offset added.
     pub fn seed(&self, name: &str) -> u32 {
-        (self.int(name) as u32).wrapping_add(self.program.seed_offset)
+        (self.int(name) as u32).wrapping_add(self.seed_offset)
     }
 
     /// A bool parameter.
@@ -169,6 +153,57 @@ impl<'a> Eval<'a> {
             ParamVal::Ramp(r) => r,
             other => panic!("parameter `{name}` is {other:?}, not a ramp"),
         }
+    }
+
+    /// A path parameter as written.
+    pub fn text(&self, name: &str) -> &'a str {
+        match self.param(name) {
+            ParamVal::Text(t) => t,
+            other => panic!("parameter `{name}` is {other:?}, not a path"),
+        }
+    }
+}
+
+/// One node's evaluation over one batch: what a node kernel reads and writes. Its
+/// parameters are read through [`Params`] (`call.float("scale")`).
+pub struct Eval<'a> {
+    params: Params<'a>,
+    program: &'a Program,
+    index: usize,
+    node: &'a CompiledNode,
+    batch: &'a Batch,
+    inputs: Vec<Option<Value>>,
+    /// Created on first write, so that kernels which `set_out` a whole value allocate once.
+    outputs: Vec<Option<Value>>,
+}
+
+impl<'a> std::ops::Deref for Eval<'a> {
+    type Target = Params<'a>;
+
+    fn deref(&self) -> &Params<'a> {
+        &self.params
+    }
+}
+
+impl<'a> Eval<'a> {
+    /// The contexts being evaluated.
+    pub fn batch(&self) -> &'a Batch {
+        self.batch
+    }
+
+    /// Number of lanes.
+    pub fn len(&self) -> usize {
+        self.batch.len()
+    }
+
+    /// Whether there are no lanes.
+    pub fn is_empty(&self) -> bool {
+        self.batch.is_empty()
+    }
+
+    /// This buffer node's image, once computed (see [`crate::buffer`]).
+    pub fn buffer_image(&self) -> Option<&'a crate::buffer::BufferImage> {
+        self.program.buffers.get(self.index)?.as_deref()
     }
 
     fn input_index(&self, name: &str) -> usize {
