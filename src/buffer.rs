@@ -427,6 +427,9 @@ fn signatures(program: &Program, env: &BufferEnv<'_>) -> Vec<u64> {
         for (p, def) in node.params.iter().zip(node.def.params) {
             hash_param(p, &mut h);
             if let (ParamVal::Text(t), ParamKind::Path { .. }) = (p, &def.kind) {
+                if t.starts_with(EMBEDDED_PREFIX) {
+                    continue;
+                }
                 let path = resolve_path(env.base_dir.as_deref(), t);
                 path.hash(&mut h);
                 if let Ok(meta) = std::fs::metadata(&path) {
@@ -464,6 +467,16 @@ fn hash_param(p: &ParamVal, h: &mut impl Hasher) {
         }
         ParamVal::Text(t) => (7u8, t).hash(h),
     }
+}
+
+/// How a file embedded in a path parameter starts (the rest is the PNG file in base64), so
+/// that a graph file can carry its example image with it.
+pub const EMBEDDED_PREFIX: &str = "data:image/png;base64,";
+
+/// `bytes` (a PNG file) as an embedded path parameter value.
+pub fn embed(bytes: &[u8]) -> String {
+    use base64::Engine as _;
+    format!("{EMBEDDED_PREFIX}{}", base64::engine::general_purpose::STANDARD.encode(bytes))
 }
 
 /// `text` read relative to `base` (unless absolute).

@@ -124,8 +124,9 @@ pub enum ParamKind {
         /// Stops of a new node.
         default: &'static [(f32, [f32; 4])],
     },
-    /// A file path, relative to the graph file's folder (or absolute); empty means the
-    /// node's built-in default. Read when buffers are computed, not by `compile`.
+    /// A file path, relative to the graph file's folder (or absolute), or the file itself
+    /// embedded as a `data:image/png;base64,` URI; empty means the node's built-in default.
+    /// Read when buffers are computed, not by `compile`.
     Path {
         /// File name extensions offered by the file picker (`png`).
         extensions: &'static [&'static str],

@@ -351,3 +351,32 @@ fn weathering_masks_follow_the_height() {
     let (up, down) = (mean_where(&|d| d < -0.5), mean_where(&|d| d > 0.5));
     assert!(up > 0.5 && down < 0.1, "facing up {up}, facing down {down}");
 }
+
+#[test]
+fn an_embedded_example_quilts_like_the_file_and_a_broken_one_is_an_error() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("graphs");
+    let bytes = std::fs::read(dir.join("images/marble.png")).unwrap();
+    let graph = |example: &str| {
+        format!(
+            r#"(version: 1, nodes: {{
+                "q": (type: "quilt", params: {{"example": "{example}", "resolution": 48, "patch": 12, "overlap": 3}}),
+                "out": (type: "output", inputs: {{"base_color": "q"}}),
+            }})"#
+        )
+    };
+    let from_file = prepared(&graph("images/marble.png"), &BufferCache::new()).unwrap();
+    let embedded_text = patina::buffer::embed(&bytes);
+    let embedded = prepared(&graph(&embedded_text), &BufferCache::new()).unwrap();
+    assert_eq!(image(&from_file, "q"), image(&embedded, "q"));
+    // The embedded form survives a save and a load unchanged.
+    let g = from_str(&graph(&embedded_text), "embedded").unwrap();
+    let again = from_str(&patina::file::to_string(&g), "again").unwrap();
+    assert_eq!(g, again);
+    match prepared(&graph("data:image/png;base64,@@not base64@@"), &BufferCache::new()) {
+        Err(PrepareError::Failed(d)) => {
+            assert_eq!(d[0].node.as_deref(), Some("q"));
+            assert!(d[0].message.contains("embedded example image"), "{}", d[0].message);
+        }
+        other => panic!("expected an error, got {other:?}"),
+    }
+}

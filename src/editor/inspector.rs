@@ -104,8 +104,13 @@ fn param_row(ui: &mut egui::Ui, node: &mut Node, p: &ParamDef, base_dir: Option<
         (ParamKind::Path { extensions }, ParamVal::Text(mut text)) => {
             let before = text.clone();
             ui.horizontal(|ui| {
-                let edit = ui.add(egui::TextEdit::singleline(&mut text).hint_text("built-in").desired_width(150.0));
-                let mut changed = edit.changed();
+                let embedded = text.starts_with(crate::buffer::EMBEDDED_PREFIX);
+                if embedded {
+                    ui.label(format!("embedded ({} KB)", text.len() * 3 / 4 / 1024));
+                } else {
+                    let hint = "built-in";
+                    ui.add(egui::TextEdit::singleline(&mut text).hint_text(hint).desired_width(120.0));
+                }
                 if ui.button("Browse...").on_hover_text("Choose a file").clicked() {
                     let mut dialog = rfd::FileDialog::new().add_filter("image", extensions);
                     if let Some(dir) = base_dir {
@@ -114,13 +119,20 @@ fn param_row(ui: &mut egui::Ui, node: &mut Node, p: &ParamDef, base_dir: Option<
                     if let Some(path) = dialog.pick_file() {
                         let relative = base_dir.and_then(|d| path.strip_prefix(d).ok()).unwrap_or(&path);
                         text = relative.to_string_lossy().into_owned();
-                        changed = true;
                     }
                 }
-                if changed && text != before {
-                    set(ParamValue::Text(text));
+                let file = crate::buffer::resolve_path(base_dir, &text);
+                let embeddable = !embedded && !text.is_empty() && file.is_file();
+                let tip = "Store the file inside the graph, so the graph file works anywhere";
+                if ui.add_enabled(embeddable, egui::Button::new("Embed")).on_hover_text(tip).clicked() {
+                    if let Ok(bytes) = std::fs::read(&file) {
+                        text = crate::buffer::embed(&bytes);
+                    }
                 }
             });
+            if text != before {
+                set(ParamValue::Text(text));
+            }
         }
         _ => {
             ui.weak("?");

@@ -2,7 +2,7 @@
 //! made of square patches of a small example image, each chosen to match what is already
 //! laid down in its overlap and joined to it along a minimum-error boundary cut.
 
-use crate::buffer::{BufferImage, BufferJob, SAMPLE_WGSL};
+use crate::buffer::{BufferImage, BufferJob, EMBEDDED_PREFIX, SAMPLE_WGSL};
 use crate::kernels::hash::{hash2, rehash, seed_hash, to_unit};
 use crate::node::{color_out, float, int, resolution, NodeDef, ParamDef, ParamKind};
 use rayon::prelude::*;
@@ -40,6 +40,30 @@ impl Example {
             .map_err(|e| e.to_string())?
             .decode()
             .map_err(|e| e.to_string())?;
+        Example::from_image(image)
+    }
+
+    /// Decodes an image file held in memory (an embedded example).
+    pub fn decode(bytes: &[u8]) -> Result<Example, String> {
+        Example::from_image(image::load_from_memory(bytes).map_err(|e| e.to_string())?)
+    }
+
+    /// The example a parameter names: a `data:image/png;base64,` URI holding the file
+    /// itself, or a path (already resolved against the graph's folder).
+    pub fn from_param(text: &str, path: &Path) -> Result<Example, String> {
+        match text.strip_prefix(EMBEDDED_PREFIX) {
+            Some(data) => {
+                use base64::Engine as _;
+                let bytes = base64::engine::general_purpose::STANDARD
+                    .decode(data.trim())
+                    .map_err(|e| format!("the embedded image is not valid base64: {e}"))?;
+                Example::decode(&bytes)
+            }
+            None => Example::load(path),
+        }
+    }
+
+    fn from_image(image: image::DynamicImage) -> Result<Example, String> {
         if image.width() > MAX_EXAMPLE_SIDE || image.height() > MAX_EXAMPLE_SIDE {
             return Err(format!(
                 "it is {} x {} pixels; examples may be at most {MAX_EXAMPLE_SIDE} on a side",
@@ -256,7 +280,8 @@ pub fn vertical_cut(err: &[f32], p: usize, cols: std::ops::Range<usize>) -> Vec<
 
 const EXAMPLE: ParamDef = ParamDef {
     name: "example",
-    doc: "The example image (PNG), relative to the graph file; empty uses a built-in brick wall.",
+    doc: "The example image (PNG), relative to the graph file, or embedded in it (`data:image/png;base64,...`); \
+          empty uses a built-in brick wall.",
     kind: ParamKind::Path { extensions: &["png"] },
 };
 
@@ -295,6 +320,8 @@ fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
     let (text, path) = job.path("example");
     let example = if text.is_empty() {
         Example::builtin()
+    } else if text.starts_with(EMBEDDED_PREFIX) {
+        Example::from_param(text, &path).map_err(|e| format!("cannot read the embedded example image: {e}"))?
     } else {
         Example::load(&path).map_err(|e| format!("cannot read example image `{text}` ({}): {e}", path.display()))?
     };
