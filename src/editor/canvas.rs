@@ -543,6 +543,24 @@ pub fn show(
                 painter.rect_filled(thumb, 0.0, Color32::from_gray(36));
             }
         }
+        // A buffer node computes an image of its own: say how large, since that sets its
+        // cost and its detail.
+        if let (Some(def), Some(node)) = (g.def.filter(|d| d.buffer.is_some()), graph.nodes.get(id)) {
+            let side = node.params.get("resolution").and_then(|v| v.as_f64()).or_else(|| {
+                def.param("resolution").and_then(|p| match p.kind {
+                    crate::node::ParamKind::Int { default, .. } => Some(default as f64),
+                    _ => None,
+                })
+            });
+            if let Some(side) = side {
+                let font = FontId::proportional(10.0 * zoom.clamp(0.5, 1.5));
+                let galley = painter.layout_no_wrap(format!("{side}\u{b2}"), font, Color32::WHITE);
+                let at = thumb.right_bottom() - galley.size() - Vec2::splat(2.0 * zoom);
+                let back = Rect::from_min_size(at, galley.size()).expand(1.5 * zoom);
+                painter.rect_filled(back, 2.0, Color32::from_black_alpha(170));
+                painter.galley(at, galley, Color32::WHITE);
+            }
+        }
         if let Some(def) = g.def {
             for (k, i) in def.inputs.iter().enumerate() {
                 let p = g.inputs[k];
@@ -648,6 +666,9 @@ fn category_color(category: &str) -> Color32 {
         "color" => Color32::from_rgb(130, 70, 70),
         "math" => Color32::from_rgb(70, 100, 70),
         "output" => Color32::from_rgb(150, 120, 40),
+        "buffer" => Color32::from_rgb(40, 90, 140),
+        "synthesis" => Color32::from_rgb(40, 120, 90),
+        "weathering" => Color32::from_rgb(120, 80, 40),
         _ => Color32::from_gray(90),
     }
 }
