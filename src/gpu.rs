@@ -28,6 +28,16 @@ pub enum GpuError {
     /// wgpu reported an error (pipeline creation, a buffer, a lost device).
     #[error("GPU error: {0}")]
     Runtime(String),
+    /// The buffer nodes' images are larger than the GPU can bind at once.
+    #[error(
+        "the buffer nodes' images take {needed} MiB but this GPU binds at most {limit} MiB: lower their resolution (the CPU has no such limit)"
+    )]
+    BuffersTooLarge {
+        /// MiB the images take.
+        needed: u64,
+        /// MiB the adapter can bind.
+        limit: u64,
+    },
 }
 
 /// A compiled bake pipeline for one graph structure.
@@ -210,8 +220,17 @@ impl Gpu {
 
     /// The buffer images of `program` ([`crate::buffer::atlas`]) in a storage buffer, if
     /// the module reads them.
-    fn atlas(&self, program: &Program, uses_buffers: bool) -> Option<wgpu::Buffer> {
-        uses_buffers.then(|| self.storage("buffers", as_bytes_f32(&crate::buffer::atlas(program)), false))
+    fn atlas(&self, program: &Program, uses_buffers: bool) -> Result<Option<wgpu::Buffer>, GpuError> {
+        if !uses_buffers {
+            return Ok(None);
+        }
+        let data = crate::buffer::atlas(program);
+        let limit = self.device.limits().max_storage_buffer_binding_size as u64;
+        let needed = data.len() as u64 * 4;
+        if needed > limit {
+            return Err(GpuError::BuffersTooLarge { needed: needed.div_ceil(1 << 20), limit: limit >> 20 });
+        }
+        Ok(Some(self.storage("buffers", as_bytes_f32(&data), false)))
     }
 
     /// Runs `pipeline` with `buffers` bound at 0.. (and `atlas` at group 1) and reads back
@@ -347,7 +366,7 @@ impl Gpu {
         normals: &[[f32; 3]],
     ) -> Result<Vec<[f32; 4]>, GpuError> {
         let params = self.storage("params", as_bytes(&wgsl::pack_params(program)), false);
-        let atlas = self.atlas(program, prepared.uses_buffers);
+        let atlas = self.atlas(program, prepared.uses_buffers)?;
         let mut result = Vec::with_capacity(points.len());
         // One dispatch covers up to 4M points (x: 65536 groups of 64, y: rows of that).
         for (chunk, normals) in points.chunks(1 << 22).zip(normals.chunks(1 << 22)) {
@@ -394,7 +413,7 @@ impl Gpu {
     ) -> Result<Vec<Image>, GpuError> {
         let pipeline = &prepared.pipeline;
         let params = self.storage("params", as_bytes(&wgsl::pack_params(program)), false);
-        let atlas = self.atlas(program, prepared.uses_buffers);
+        let atlas = self.atlas(program, prepared.uses_buffers)?;
         let normals = channels.contains(&Channel::Normal);
         let strength = program.nodes[program.output].float("normal_strength").unwrap_or(0.0);
         let eps = 1.0 / width.max(height) as f32;

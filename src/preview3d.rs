@@ -286,10 +286,16 @@ impl Preview3d {
                 wgpu::BindGroupEntry { binding: 1, resource: view.as_entire_binding() },
             ],
         }));
+        let atlas = if module.uses_buffers { crate::buffer::atlas(program) } else { Vec::new() };
+        let limit = device.limits().max_storage_buffer_binding_size as u64;
+        if atlas.len() as u64 * 4 > limit {
+            let needed = (atlas.len() as u64 * 4).div_ceil(1 << 20);
+            return Err(GpuError::BuffersTooLarge { needed, limit: limit >> 20 });
+        }
         self.atlas = module.uses_buffers.then(|| {
             let images = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("buffers"),
-                contents: bytemuck::cast_slice(&crate::buffer::atlas(program)),
+                contents: bytemuck::cast_slice(&atlas),
                 usage: wgpu::BufferUsages::STORAGE,
             });
             device.create_bind_group(&wgpu::BindGroupDescriptor {
