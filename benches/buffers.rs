@@ -1,5 +1,6 @@
 //! Buffer nodes (`cargo bench --bench buffers`): Gray-Scott reaction-diffusion at 512^2
-//! for 5000 steps, image quilting from a 64^2 example to a 512^2 output, and the whole
+//! for 5000 steps, image quilting and pixel synthesis from a 64^2 example to a 512^2
+//! output, and the whole
 //! buffer preparation of the weathering example, each on one thread and on all cores.
 
 use patina::buffer::{BufferCache, BufferEnv};
@@ -57,6 +58,25 @@ fn main() {
                 example.width, example.height
             );
         }
+    }
+
+    for (name, example) in &examples {
+        let s = patina::nodes::pixel_synthesis::PixelSynthesis {
+            size: 512,
+            radius: 2,
+            random_candidates: 2,
+            passes: 2,
+            seed: 1,
+            tileable: true,
+        };
+        let t = Instant::now();
+        std::hint::black_box(patina::nodes::pixel_synthesis::synthesize(example, &s, &|_| {}, &|| false));
+        println!(
+            "pixel synthesis {}x{} ({name}) -> 512^2, 5x5, 2 passes, tileable (sequential): {:.2?}",
+            example.width,
+            example.height,
+            t.elapsed()
+        );
     }
 
     let path = dir.join("aged_metal.ron");

@@ -225,7 +225,7 @@ impl Gpu {
             return Ok(None);
         }
         let data = crate::buffer::atlas(program);
-        let limit = self.device.limits().max_storage_buffer_binding_size as u64;
+        let limit = self.device.limits().max_storage_buffer_binding_size;
         let needed = data.len() as u64 * 4;
         if needed > limit {
             return Err(GpuError::BuffersTooLarge { needed: needed.div_ceil(1 << 20), limit: limit >> 20 });

@@ -287,7 +287,7 @@ impl Preview3d {
             ],
         }));
         let atlas = if module.uses_buffers { crate::buffer::atlas(program) } else { Vec::new() };
-        let limit = device.limits().max_storage_buffer_binding_size as u64;
+        let limit = device.limits().max_storage_buffer_binding_size;
         if atlas.len() as u64 * 4 > limit {
             let needed = (atlas.len() as u64 * 4).div_ceil(1 << 20);
             return Err(GpuError::BuffersTooLarge { needed, limit: limit >> 20 });

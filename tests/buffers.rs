@@ -380,3 +380,28 @@ fn an_embedded_example_quilts_like_the_file_and_a_broken_one_is_an_error() {
         other => panic!("expected an error, got {other:?}"),
     }
 }
+
+#[test]
+fn pixel_synthesis_copies_example_pixels_and_tiles_when_asked() {
+    use patina::nodes::pixel_synthesis::{synthesize, PixelSynthesis};
+    let example =
+        Example::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("graphs/images/marble.png")).unwrap();
+    let size = 64;
+    let s = PixelSynthesis { size, radius: 2, random_candidates: 2, passes: 2, seed: 3, tileable: true };
+    let out = synthesize(&example, &s, &|_| {}, &|| false).unwrap();
+    check_only_example_pixels(&example, &out);
+    let interior: Vec<f32> = (0..size - 1).map(|x| column_step(&out, size, x)).collect();
+    let worst = interior.iter().copied().fold(0.0, f32::max);
+    assert!(column_step(&out, size, size - 1) <= worst, "the wrap seam is like the others");
+    assert_eq!(out, synthesize(&example, &s, &|_| {}, &|| false).unwrap(), "deterministic");
+    assert_ne!(out, synthesize(&example, &PixelSynthesis { seed: 4, ..s }, &|_| {}, &|| false).unwrap());
+    // Coherence: most horizontal neighbours continue each other's source, so the output is
+    // smoother than the seeded noise it starts from.
+    let noise =
+        synthesize(&example, &PixelSynthesis { passes: 1, radius: 1, random_candidates: 0, ..s }, &|_| {}, &|| false)
+            .unwrap();
+    let mean = |img: &[[f32; 3]]| (0..size - 1).map(|x| column_step(img, size, x)).sum::<f32>() / (size - 1) as f32;
+    let random: Vec<[f32; 3]> = (0..size * size).map(|k| example.pixels[(k * 7919) % example.pixels.len()]).collect();
+    assert!(mean(&out) < 0.5 * mean(&random), "{} vs random {}", mean(&out), mean(&random));
+    assert!(mean(&noise) < mean(&random));
+}

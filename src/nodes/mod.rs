@@ -20,6 +20,7 @@ pub mod math;
 pub mod normal;
 pub mod output;
 pub mod perlin_2002;
+pub mod pixel_synthesis;
 pub mod quilt;
 pub mod reaction_diffusion;
 pub mod rings;
@@ -71,6 +72,7 @@ pub static REGISTRY: &[&NodeDef] = &[
     &buffers::SOBEL_NORMAL,
     &reaction_diffusion::REACTION_DIFFUSION,
     &quilt::QUILT,
+    &pixel_synthesis::PIXEL_SYNTHESIS,
     &weathering::RUST,
     &weathering::DIRT,
     &weathering::EDGE_WEAR,

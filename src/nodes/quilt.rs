@@ -278,7 +278,21 @@ pub fn vertical_cut(err: &[f32], p: usize, cols: std::ops::Range<usize>) -> Vec<
     path
 }
 
-const EXAMPLE: ParamDef = ParamDef {
+/// The example image path parameter `name` of a synthesis node names: the built-in one
+/// when empty, an embedded one, or a file; the error says which and why.
+pub fn example_param(job: &BufferJob<'_>, name: &str) -> Result<Example, String> {
+    let (text, path) = job.path(name);
+    if text.is_empty() {
+        Ok(Example::builtin())
+    } else if text.starts_with(EMBEDDED_PREFIX) {
+        Example::from_param(text, &path).map_err(|e| format!("cannot read the embedded example image: {e}"))
+    } else {
+        Example::load(&path).map_err(|e| format!("cannot read example image `{text}` ({}): {e}", path.display()))
+    }
+}
+
+/// The `example` parameter of the synthesis nodes.
+pub const EXAMPLE: ParamDef = ParamDef {
     name: "example",
     doc: "The example image (PNG), relative to the graph file, or embedded in it (`data:image/png;base64,...`); \
           empty uses a built-in brick wall.",
@@ -317,14 +331,7 @@ pub static QUILT: NodeDef = NodeDef {
 };
 
 fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
-    let (text, path) = job.path("example");
-    let example = if text.is_empty() {
-        Example::builtin()
-    } else if text.starts_with(EMBEDDED_PREFIX) {
-        Example::from_param(text, &path).map_err(|e| format!("cannot read the embedded example image: {e}"))?
-    } else {
-        Example::load(&path).map_err(|e| format!("cannot read example image `{text}` ({}): {e}", path.display()))?
-    };
+    let example = example_param(job, "example")?;
     let settings = Quilting {
         size: job.size(),
         patch: job.int("patch") as usize,
@@ -335,13 +342,18 @@ fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
     };
     let pixels =
         quilt(&example, &settings, &|f| job.progress(f), &|| job.cancelled()).ok_or_else(|| "cancelled".to_string())?;
-    let n = job.size();
-    let mut image = BufferImage::new(n, 4);
-    for (k, px) in pixels.iter().enumerate() {
+    Ok(color_image(job.size(), &pixels))
+}
+
+/// A colour buffer (alpha 1) from `size * size` linear RGB pixels.
+pub fn color_image(size: usize, pixels: &[[f32; 3]]) -> BufferImage {
+    let n = size * size;
+    let mut image = BufferImage::new(size, 4);
+    for (k, px) in pixels.iter().enumerate().take(n) {
         for (c, v) in px.iter().enumerate() {
-            image.data[c * n * n + k] = *v;
+            image.data[c * n + k] = *v;
         }
-        image.data[3 * n * n + k] = 1.0;
+        image.data[3 * n + k] = 1.0;
     }
-    Ok(image)
+    image
 }
