@@ -361,7 +361,11 @@ impl Editor {
             let env = buffer_env(&self.renderer.cache, self.path.as_deref());
             if let Some(program) = self.view3d.as_mut().and_then(|v| v.program.as_mut()) {
                 if program.has_buffers() {
-                    std::sync::Arc::make_mut(program).attach_cached_buffers(&env);
+                    // A new Arc, so that the 3D view (which keys its picture on the program's
+                    // identity) redraws with the images.
+                    let mut with_images = (**program).clone();
+                    with_images.attach_cached_buffers(&env);
+                    *program = std::sync::Arc::new(with_images);
                 }
             }
         }
@@ -595,7 +599,10 @@ impl Editor {
     }
 
     fn request_renders(&mut self) {
-        self.renderer.base_dir = self.path.as_deref().and_then(Path::parent).map(Path::to_path_buf);
+        let dir = self.path.as_deref().and_then(Path::parent);
+        if self.renderer.base_dir.as_deref() != dir {
+            self.renderer.base_dir = dir.map(Path::to_path_buf);
+        }
         let target = Some(match self.preview_target_node() {
             Some(id) => PreviewTarget::Node(id),
             None => PreviewTarget::Channel(self.preview_channel),
