@@ -5,7 +5,7 @@
 //! in `[0, 1)^2`) at a resolution it chooses, computes an image from them
 //! ([`crate::node::BufferFn`]), and is then read like any other field: at a context `p`
 //! its outputs are the image bilinearly sampled at `p.xy`, wrapping (the domain repeats,
-//! so a periodic image tiles). Images are computed before any point is evaluated, by
+//! so a periodic image tiles; a non-periodic one clamps to its edges). Images are computed before any point is evaluated, by
 //! [`Program::prepare_buffers`], in topological order (a buffer may read another one), and
 //! kept in a [`BufferCache`] under a hash of everything upstream plus the node's own
 //! parameters, so an edit elsewhere in the graph does not recompute them.
@@ -43,21 +43,32 @@ pub struct BufferImage {
     pub channels: usize,
     /// `channels * size * size` values, plane after plane.
     pub data: Vec<f32>,
+    /// Whether the image is periodic: sampling wraps around its edges (tileable results),
+    /// or else clamps to the edge texels.
+    pub wrap: bool,
 }
 
 impl std::fmt::Debug for BufferImage {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "BufferImage({}x{}, {} channels)", self.size, self.size, self.channels)
+        let edges = if self.wrap { "wrapping" } else { "clamped" };
+        write!(f, "BufferImage({}x{}, {} channels, {edges})", self.size, self.size, self.channels)
     }
 }
 
 impl BufferImage {
-    /// An image of zeros.
+    /// A periodic image of zeros.
     pub fn new(size: usize, channels: usize) -> BufferImage {
-        BufferImage { size, channels, data: vec![0.0; size * size * channels] }
+        BufferImage { size, channels, data: vec![0.0; size * size * channels], wrap: true }
     }
 
-    /// An image whose planes are the channels of `values` (each `size * size` long), in order.
+    /// This image, sampled wrapping (`true`) or clamped at its edges.
+    pub fn wrapping(mut self, wrap: bool) -> BufferImage {
+        self.wrap = wrap;
+        self
+    }
+
+    /// A periodic image whose planes are the channels of `values` (each `size * size`
+    /// long), in order.
     pub fn from_values(size: usize, values: &[&Value]) -> BufferImage {
         let channels = values.iter().map(|v| v.ty().channels()).sum();
         let mut data = Vec::with_capacity(size * size * channels);
@@ -66,7 +77,7 @@ impl BufferImage {
                 data.extend_from_slice(v.channel(c));
             }
         }
-        BufferImage { size, channels, data }
+        BufferImage { size, channels, data, wrap: true }
     }
 
     /// Plane `c`.
@@ -86,10 +97,10 @@ impl BufferImage {
         self.data.len() * 4
     }
 
-    /// Plane `c` bilinearly sampled at texture coordinate `(x, y)`, wrapping; texel
-    /// `(i, j)` has its centre at `((i + 0.5) / size, (j + 0.5) / size)`.
+    /// Plane `c` bilinearly sampled at texture coordinate `(x, y)`, wrapping or clamped;
+    /// texel `(i, j)` has its centre at `((i + 0.5) / size, (j + 0.5) / size)`.
     pub fn sample(&self, c: usize, x: f32, y: f32) -> f32 {
-        let t = Taps::at(self.size, x, y);
+        let t = Taps::at(self.size, self.wrap, x, y);
         t.read(self.plane(c))
     }
 }
@@ -108,16 +119,20 @@ struct Taps {
 
 impl Taps {
     #[inline(always)]
-    fn at(size: usize, x: f32, y: f32) -> Taps {
+    fn at(size: usize, periodic: bool, x: f32, y: f32) -> Taps {
         let s = size as f32;
         let (fx, fy) = (x * s - 0.5, y * s - 0.5);
         let (ix, iy) = (floor_i(fx), floor_i(fy));
         let (tx, ty) = (fx - ix as f32, fy - iy as f32);
         let n = size as i32;
-        let x0 = wrap(ix, n);
-        let y0 = wrap(iy, n);
-        let x1 = wrap(x0 + 1, n);
-        let y1 = wrap(y0 + 1, n);
+        let (x0, x1, y0, y1) = if periodic {
+            let (x0, y0) = (wrap(ix, n), wrap(iy, n));
+            (x0, wrap(x0 + 1, n), y0, wrap(y0 + 1, n))
+        } else {
+            // `ix + 1` cannot overflow: `floor_i` stays below 2^31 - 128.
+            let edge = |i: i32| i.clamp(0, n - 1);
+            (edge(ix), edge(ix + 1), edge(iy), edge(iy + 1))
+        };
         Taps { row0: y0 as usize * size, row1: y1 as usize * size, x0: x0 as usize, x1: x1 as usize, tx, ty }
     }
 
@@ -137,7 +152,8 @@ pub fn sample(call: &mut Eval<'_>) {
         return;
     }
     let batch = call.batch();
-    let taps: Vec<Taps> = batch.p[0].iter().zip(&batch.p[1]).map(|(&x, &y)| Taps::at(image.size, x, y)).collect();
+    let taps: Vec<Taps> =
+        batch.p[0].iter().zip(&batch.p[1]).map(|(&x, &y)| Taps::at(image.size, image.wrap, x, y)).collect();
     let mut plane = 0;
     for o in 0..call.outputs() {
         let ty = call.output_type(o);
@@ -165,9 +181,9 @@ pub fn atlas(program: &Program) -> Vec<f32> {
     data
 }
 
-/// Where each buffer node's image starts in [`atlas`] and its side, by node index
-/// (`(0, 0)` for a node without an image).
-pub fn atlas_places(program: &Program) -> Vec<(u32, u32)> {
+/// Where each buffer node's image starts in [`atlas`], its side and whether it wraps, by
+/// node index (`[0, 0, 0]` for a node without an image): the node's hidden parameter words.
+pub fn atlas_places(program: &Program) -> Vec<[u32; 3]> {
     let mut next = 0u32;
     program
         .buffers
@@ -176,9 +192,9 @@ pub fn atlas_places(program: &Program) -> Vec<(u32, u32)> {
             Some(image) => {
                 let at = next;
                 next = next.saturating_add(image.data.len() as u32);
-                (at, image.size as u32)
+                [at, image.size as u32, image.wrap as u32]
             }
-            None => (0, 0),
+            None => [0, 0, 0],
         })
         .collect()
 }

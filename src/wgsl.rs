@@ -23,8 +23,8 @@
 //!
 //! A buffer node ([`crate::buffer`]) is computed on the CPU; its image is read from one
 //! storage buffer of all images (`patina_buffers`, `@group(1) @binding(0)`, declared only
-//! when the module has a buffer node), at a place and size held in two hidden parameter
-//! words after the node's own. Its upstream subgraph is not generated at all.
+//! when the module has a buffer node), at a place, size and edge mode held in three
+//! hidden parameter words after the node's own. Its upstream subgraph is not generated at all.
 
 use crate::compile::{Binding, CompiledNode, Diagnostic, ParamVal, Program, Severity};
 use crate::node::{InputDefault, ParamKind, Sampling};
@@ -128,7 +128,8 @@ impl Module {
 
 /// Where each node's parameters start in the parameter buffer. Word 0 is the seed offset.
 /// Depends only on structure, so it is the same for every parameter edit. A buffer node
-/// has two more words after its parameters: its image's place in the atlas and its side.
+/// has three more words after its parameters: its image's place in the atlas, its side
+/// and whether it wraps.
 pub fn layout(program: &Program) -> (Vec<u32>, u32) {
     let mut next = 1u32;
     let bases = program
@@ -145,7 +146,7 @@ pub fn layout(program: &Program) -> (Vec<u32>, u32) {
 
 fn hidden_words(n: &CompiledNode) -> u32 {
     if n.def.buffer.is_some() {
-        2
+        3
     } else {
         0
     }
@@ -183,7 +184,7 @@ pub fn pack_params(program: &Program) -> Vec<u32> {
             }
         }
         if node.def.buffer.is_some() {
-            words.extend([place.0, place.1]);
+            words.extend(place);
         }
     }
     words

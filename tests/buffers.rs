@@ -265,7 +265,7 @@ fn sobel_slopes_match_the_analytic_derivative() {
     let size = 128;
     let h: Vec<f32> =
         (0..size * size).map(|k| ((k % size) as f32 + 0.5) / size as f32).map(|u| (TAU * u).sin()).collect();
-    let (dx, dy) = patina::kernels::image::sobel(&h, size);
+    let (dx, dy) = patina::kernels::image::sobel(&h, size, true);
     for x in [0, 17, 64, 127] {
         let u = (x as f32 + 0.5) / size as f32;
         let want = TAU * (TAU * u).cos();
@@ -342,7 +342,7 @@ fn weathering_masks_follow_the_height() {
     }
     // Moss driven by facing alone grows where the surface faces up the texture (height
     // falling as v grows), not where it faces down.
-    let (_, dv) = patina::kernels::image::sobel(h, 128);
+    let (_, dv) = patina::kernels::image::sobel(h, 128, true);
     let m = image(&p, "facing").plane(0);
     let mean_where = |keep: &dyn Fn(f32) -> bool| {
         let picked: Vec<f32> = m.iter().zip(&dv).filter(|(_, d)| keep(**d)).map(|(x, _)| *x).collect();
@@ -404,4 +404,21 @@ fn pixel_synthesis_copies_example_pixels_and_tiles_when_asked() {
     let random: Vec<[f32; 3]> = (0..size * size).map(|k| example.pixels[(k * 7919) % example.pixels.len()]).collect();
     assert!(mean(&out) < 0.5 * mean(&random), "{} vs random {}", mean(&out), mean(&random));
     assert!(mean(&noise) < mean(&random));
+}
+
+#[test]
+fn a_buffer_that_does_not_tile_clamps_at_its_edges() {
+    let text = r#"(version: 1, nodes: {
+        "ramp": (type: "position"),
+        "c": (type: "cache", params: {"resolution": 16, "tileable": TILE}, inputs: {"source": "ramp.x"}),
+        "out": (type: "output", inputs: {"height": "c"}),
+    })"#;
+    let at = |p: &Program, x: f32| p.eval_node(p.index["c"], &Batch::flat(vec![x], vec![0.5]))[0].channel(0)[0];
+    let clamped = prepared(&text.replace("TILE", "false"), &BufferCache::new()).unwrap();
+    let (first, last) = (0.5 / 16.0, 15.5 / 16.0);
+    assert_eq!(at(&clamped, 0.999), last, "past the last centre: the last texel");
+    assert_eq!(at(&clamped, 0.0), first, "before the first centre: the first texel");
+    assert_eq!(at(&clamped, -3.0), first);
+    let wrapped = prepared(&text.replace("TILE", "true"), &BufferCache::new()).unwrap();
+    assert!((at(&wrapped, 0.0) - 0.5 * (first + last)).abs() < 1e-6, "wrapping blends the two edges");
 }

@@ -1,6 +1,7 @@
 // Twin of src/buffer.rs (`Taps` and `sample`): a buffer node's image bilinearly sampled
-// at `p`, wrapping. The images lie one after the other in `patina_buffers`; the node's
-// hidden parameter words `w` and `w + 1` hold its image's first index and side.
+// at `p`, wrapping or clamped at the edges. The images lie one after the other in
+// `patina_buffers`; the node's hidden parameter words `w`, `w + 1` and `w + 2` hold its
+// image's first index, its side and whether it wraps.
 fn patina_buffer_sample(w: u32, plane: u32, p: vec2<f32>) -> f32 {
     let base = patina_params[w];
     let size = patina_params[w + 1u];
@@ -15,10 +16,16 @@ fn patina_buffer_sample(w: u32, plane: u32, p: vec2<f32>) -> f32 {
     let tx = fx - f32(ix);
     let ty = fy - f32(iy);
     let n = i32(size);
-    let x0 = u32(patina_wrap(ix, n));
-    let y0 = u32(patina_wrap(iy, n));
-    let x1 = u32(patina_wrap(i32(x0) + 1, n));
-    let y1 = u32(patina_wrap(i32(y0) + 1, n));
+    var x0 = u32(clamp(ix, 0, n - 1));
+    var y0 = u32(clamp(iy, 0, n - 1));
+    var x1 = u32(clamp(ix + 1, 0, n - 1));
+    var y1 = u32(clamp(iy + 1, 0, n - 1));
+    if (patina_params[w + 2u] != 0u) {
+        x0 = u32(patina_wrap(ix, n));
+        y0 = u32(patina_wrap(iy, n));
+        x1 = u32(patina_wrap(i32(x0) + 1, n));
+        y1 = u32(patina_wrap(i32(y0) + 1, n));
+    }
     let start = base + plane * size * size;
     let row0 = start + y0 * size;
     let row1 = start + y1 * size;

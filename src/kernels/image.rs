@@ -21,14 +21,25 @@ pub fn gaussian_taps(sigma: f32) -> Vec<f32> {
     w
 }
 
-/// `plane` blurred by a separable Gaussian of `sigma` texels, wrapping at the edges.
-pub fn gaussian_blur(plane: &[f32], size: usize, sigma: f32) -> Vec<f32> {
+/// Texel index `i` of a row or column of `n`, wrapping (`periodic`) or clamped to the edge.
+#[inline(always)]
+fn edge(i: isize, n: isize, periodic: bool) -> usize {
+    if periodic {
+        i.rem_euclid(n) as usize
+    } else {
+        i.clamp(0, n - 1) as usize
+    }
+}
+
+/// `plane` blurred by a separable Gaussian of `sigma` texels, wrapping at the edges
+/// (`periodic`) or repeating the edge texels.
+pub fn gaussian_blur(plane: &[f32], size: usize, sigma: f32, periodic: bool) -> Vec<f32> {
     let w = gaussian_taps(sigma);
     if w.len() == 1 {
         return plane.to_vec();
     }
     let n = size as isize;
-    let at = |i: isize| i.rem_euclid(n) as usize;
+    let at = |i: isize| edge(i, n, periodic);
     let mut rows = vec![0.0; plane.len()];
     rows.par_chunks_mut(size).enumerate().for_each(|(y, out)| {
         let src = &plane[y * size..(y + 1) * size];
@@ -59,10 +70,10 @@ pub fn gaussian_blur(plane: &[f32], size: usize, sigma: f32) -> Vec<f32> {
 }
 
 /// Sobel slopes of `plane` per unit of texture space (`dh/du`, `dh/dv`, v down the image),
-/// wrapping at the edges.
-pub fn sobel(plane: &[f32], size: usize) -> (Vec<f32>, Vec<f32>) {
+/// wrapping at the edges (`periodic`) or repeating the edge texels.
+pub fn sobel(plane: &[f32], size: usize, periodic: bool) -> (Vec<f32>, Vec<f32>) {
     let n = size as isize;
-    let at = |x: isize, y: isize| plane[(y.rem_euclid(n) * n + x.rem_euclid(n)) as usize];
+    let at = |x: isize, y: isize| plane[edge(y, n, periodic) * size + edge(x, n, periodic)];
     // The kernel sums 8 texel differences two texels apart: 8 * 2 / size per unit slope.
     let scale = size as f32 / 8.0;
     let mut dx = vec![0.0; plane.len()];

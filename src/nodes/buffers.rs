@@ -16,6 +16,13 @@ const ANY_SOURCE: &[InputDef] = &[InputDef {
     default: InputDefault::Required(0.0),
 }];
 
+const TILEABLE: crate::node::ParamDef = crate::node::ParamDef {
+    name: "tileable",
+    doc: "The input repeats over the unit square: sample (and blur) across the edges, so a \
+          tileable input stays tileable. Off: the edges are clamped.",
+    kind: crate::node::ParamKind::Bool { default: true },
+};
+
 const SAME_OUT: &[OutputDef] =
     &[OutputDef { name: "value", doc: "The buffered value.", ty: OutputType::Widest(&["source"]) }];
 
@@ -29,7 +36,7 @@ pub static CACHE: NodeDef = NodeDef {
     doc: "Freezes an expensive upstream subgraph: rasterises `source` once at `resolution` and \
           is read bilinearly from then on (wrapping), so downstream edits and re-sampling nodes do \
           not re-evaluate it. Recomputed only when something upstream changes.",
-    params: &[resolution(512)],
+    params: &[resolution(512), TILEABLE],
     inputs: ANY_SOURCE,
     outputs: SAME_OUT,
     wgsl: SAMPLE_WGSL,
@@ -38,7 +45,7 @@ pub static CACHE: NodeDef = NodeDef {
 
 fn cache(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
     let value = job.raster("source");
-    Ok(BufferImage::from_values(job.size(), &[&value]))
+    Ok(BufferImage::from_values(job.size(), &[&value]).wrapping(job.flag("tileable")))
 }
 
 /// The blur node.
@@ -50,8 +57,8 @@ pub static BLUR: NodeDef = NodeDef {
     category: "buffer",
     doc: "Separable Gaussian blur of `source` rasterised at `resolution`: standard deviation \
           `radius` in texture units (1 = the whole texture), truncated at 3 sigma, wrapping at \
-          the edges (a tileable input stays tileable).",
-    params: &[resolution(512), float("radius", "Standard deviation, in texture units.", 0.01, 0.0, 0.25)],
+          the edges when `tileable` (a tileable input stays tileable), else repeating the edge texels.",
+    params: &[resolution(512), float("radius", "Standard deviation, in texture units.", 0.01, 0.0, 0.25), TILEABLE],
     inputs: ANY_SOURCE,
     outputs: SAME_OUT,
     wgsl: SAMPLE_WGSL,
@@ -60,10 +67,11 @@ pub static BLUR: NodeDef = NodeDef {
 
 fn blur(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
     let size = job.size();
-    let mut image = BufferImage::from_values(size, &[&job.raster("source")]);
+    let periodic = job.flag("tileable");
+    let mut image = BufferImage::from_values(size, &[&job.raster("source")]).wrapping(periodic);
     let sigma = job.float("radius") * size as f32;
     for c in 0..image.channels {
-        let blurred = gaussian_blur(image.plane(c), size, sigma);
+        let blurred = gaussian_blur(image.plane(c), size, sigma, periodic);
         image.plane_mut(c).copy_from_slice(&blurred);
         job.progress((c + 1) as f32 / image.channels as f32);
     }
@@ -80,7 +88,11 @@ pub static SOBEL_NORMAL: NodeDef = NodeDef {
     doc: "A normal map from a height buffer: `height` rasterised at `resolution`, slopes by the \
           3x3 Sobel operator (wrapping), then `normalize(-strength dh/du, -strength dh/dv, 1)` \
           like `normal_from_height`. Also as a colour `0.5 + 0.5 n`.",
-    params: &[resolution(512), float("strength", "Height scale: larger tilts the normals more.", 0.05, 0.0, 1.0e3)],
+    params: &[
+        resolution(512),
+        float("strength", "Height scale: larger tilts the normals more.", 0.05, 0.0, 1.0e3),
+        TILEABLE,
+    ],
     inputs: &[field_in("height", "The height field.", ValueType::Scalar, 0.0)],
     outputs: &[vec3_out("normal", "The unit normal."), crate::node::color_out("color", "`0.5 + 0.5 n`, alpha 1.")],
     wgsl: SAMPLE_WGSL,
@@ -90,9 +102,10 @@ pub static SOBEL_NORMAL: NodeDef = NodeDef {
 fn sobel_normal(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
     let size = job.size();
     let height = job.raster("height");
-    let (dx, dy) = sobel(height.channel(0), size);
+    let periodic = job.flag("tileable");
+    let (dx, dy) = sobel(height.channel(0), size, periodic);
     let strength = job.float("strength");
-    let mut image = BufferImage::new(size, 7);
+    let mut image = BufferImage::new(size, 7).wrapping(periodic);
     for i in 0..size * size {
         let n = normal_from_slopes(dx[i], dy[i], strength);
         for c in 0..3 {

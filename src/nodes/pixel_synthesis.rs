@@ -158,5 +158,5 @@ fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
     };
     let pixels = synthesize(&example, &settings, &|f| job.progress(f), &|| job.cancelled())
         .ok_or_else(|| "cancelled".to_string())?;
-    Ok(color_image(job.size(), &pixels))
+    Ok(color_image(job.size(), &pixels).wrapping(settings.tileable))
 }

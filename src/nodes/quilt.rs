@@ -342,7 +342,7 @@ fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
     };
     let pixels =
         quilt(&example, &settings, &|f| job.progress(f), &|| job.cancelled()).ok_or_else(|| "cancelled".to_string())?;
-    Ok(color_image(job.size(), &pixels))
+    Ok(color_image(job.size(), &pixels).wrapping(settings.tileable))
 }
 
 /// A colour buffer (alpha 1) from `size * size` linear RGB pixels.

@@ -24,7 +24,7 @@ fn relief(job: &BufferJob<'_>, sign: f32) -> Vec<f32> {
     let size = job.size();
     let height = job.raster("height");
     let h = height.channel(0);
-    let mean = gaussian_blur(h, size, job.float("radius") * size as f32);
+    let mean = gaussian_blur(h, size, job.float("radius") * size as f32, true);
     let depth: Vec<f32> = mean.iter().zip(h).map(|(m, x)| (sign * (m - x)).max(0.0)).collect();
     normalise(depth)
 }
@@ -50,7 +50,7 @@ fn soft_threshold(t: f32, edge: f32, width: f32) -> f32 {
 }
 
 fn scalar_image(size: usize, plane: Vec<f32>) -> BufferImage {
-    BufferImage { size, channels: 1, data: plane }
+    BufferImage { size, channels: 1, data: plane, wrap: true }
 }
 
 /// The rust node.
@@ -84,7 +84,7 @@ pub static RUST: NodeDef = NodeDef {
 fn rust(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
     let size = job.size();
     // Rust spreads out of the cavities: their depth, blurred again over `radius`.
-    let cavity = normalise(gaussian_blur(&relief(job, 1.0), size, job.float("radius") * size as f32));
+    let cavity = normalise(gaussian_blur(&relief(job, 1.0), size, job.float("radius") * size as f32, true));
     let noise = periodic_noise(size, job.float("scale"), 4, job.seed("seed"));
     let (growth, breakup) = (job.float("growth"), job.float("breakup"));
     let (edge, soft) = (1.0 - job.float("coverage"), job.float("softness"));
@@ -121,7 +121,7 @@ fn dirt(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
     let fine = relief(job, 1.0);
     let height = job.raster("height");
     let h = height.channel(0);
-    let mean = gaussian_blur(h, size, 4.0 * job.float("radius") * size as f32);
+    let mean = gaussian_blur(h, size, 4.0 * job.float("radius") * size as f32, true);
     let coarse = normalise(mean.iter().zip(h).map(|(m, x)| (m - x).max(0.0)).collect());
     let (strength, contrast) = (job.float("strength"), job.float("contrast"));
     let mask = fine.iter().zip(&coarse).map(|(f, c)| clamp01(strength * 0.5 * (f + c)).powf(contrast)).collect();
@@ -197,8 +197,8 @@ fn moss(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
     let size = job.size();
     let cavity = relief(job, 1.0);
     let height = job.raster("height");
-    let smooth = gaussian_blur(height.channel(0), size, job.float("radius") * size as f32);
-    let (_, dv) = crate::kernels::image::sobel(&smooth, size);
+    let smooth = gaussian_blur(height.channel(0), size, job.float("radius") * size as f32, true);
+    let (_, dv) = crate::kernels::image::sobel(&smooth, size, true);
     let up = normalise(dv.iter().map(|d| (-d).max(0.0)).collect());
     let noise = periodic_noise(size, job.float("scale"), 4, job.seed("seed"));
     let (growth, facing, breakup) = (job.float("growth"), job.float("facing"), job.float("breakup"));
@@ -286,7 +286,7 @@ fn streaks(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
         })
         .reduce(|| vec![0.0; n * n], |a, b| a.iter().zip(&b).map(|(x, y)| x.max(*y)).collect());
     job.progress(0.9);
-    let soft = gaussian_blur(&trails, n, job.float("width"));
+    let soft = gaussian_blur(&trails, n, job.float("width"), true);
     let (_, top) = range(&soft);
     let inv = if top > 0.0 { 1.0 / top } else { 0.0 };
     Ok(scalar_image(n, soft.iter().map(|x| clamp01(x * inv)).collect()))
