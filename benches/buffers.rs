@@ -5,7 +5,7 @@
 
 use patina::buffer::{BufferCache, BufferEnv};
 use patina::nodes::quilt::{quilt, Example, Quilting};
-use patina::nodes::reaction_diffusion::{initial_b, GrayScott, PRESETS};
+use patina::nodes::reaction_diffusion::{initial_b, simulate, simulate_gpu, GrayScott, PRESETS};
 use std::time::{Duration, Instant};
 
 fn on_threads<T>(threads: usize, f: impl FnOnce() -> T + Send) -> (T, Duration)
@@ -20,18 +20,10 @@ where
     })
 }
 
-fn reaction_diffusion(n: usize, steps: usize) {
+/// The coral preset's rates and the seeded start, `n x n`.
+fn coral(n: usize) -> (GrayScott, Vec<f32>, Vec<f32>, Vec<f32>, Vec<f32>) {
     let (_, f, k) = PRESETS.iter().find(|p| p.0 == "coral").copied().expect("coral preset");
-    let (feed, kill) = (vec![f; n * n], vec![k; n * n]);
-    let model = GrayScott { da: 1.0, db: 0.5, dt: 1.0 };
-    let (mut a, mut b) = (vec![1.0f32; n * n], initial_b(n, 1));
-    let (mut na, mut nb) = (vec![0.0; n * n], vec![0.0; n * n]);
-    for _ in 0..steps {
-        model.step(n, &a, &b, &feed, &kill, &mut na, &mut nb);
-        std::mem::swap(&mut a, &mut na);
-        std::mem::swap(&mut b, &mut nb);
-    }
-    std::hint::black_box(&b);
+    (GrayScott { da: 1.0, db: 0.5, dt: 1.0 }, vec![f; n * n], vec![k; n * n], vec![1.0f32; n * n], initial_b(n, 1))
 }
 
 fn main() {
@@ -39,9 +31,33 @@ fn main() {
     let threads: Vec<usize> = if all > 1 { vec![1, all] } else { vec![1] };
     let (n, steps) = (512, 5000);
     for &t in &threads {
-        let (_, time) = on_threads(t, || reaction_diffusion(n, steps));
+        let (model, feed, kill, a, b) = coral(n);
+        let (out, time) = on_threads(t, || simulate(n, &model, &feed, &kill, a, b, steps as u32, &|_| {}, &|| false));
+        std::hint::black_box(out);
         let rate = (n * n * steps) as f64 / time.as_secs_f64() / 1e6;
         println!("reaction-diffusion {n}^2 x {steps} steps, {t} thread(s): {time:.2?} ({rate:.0} Mcell-steps/s)");
+    }
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
+    }
+    match patina::gpu::Gpu::new() {
+        Ok(gpu) => {
+            let (model, feed, kill, a, b) = coral(n);
+            let t = Instant::now();
+            let out = simulate_gpu(&gpu, n, &model, &feed, &kill, &a, &b, steps as u32, &|_| {}, &|| false);
+            let time = t.elapsed();
+            match out {
+                Ok(_) => {
+                    let rate = (n * n * steps) as f64 / time.as_secs_f64() / 1e6;
+                    println!(
+                        "reaction-diffusion {n}^2 x {steps} steps, compute shader on {}: {time:.2?} ({rate:.0} Mcell-steps/s)",
+                        gpu.adapter
+                    );
+                }
+                Err(e) => println!("reaction-diffusion on the GPU failed: {e}"),
+            }
+        }
+        Err(e) => println!("reaction-diffusion on the GPU: skipped ({e})"),
     }
 
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("graphs");

@@ -285,6 +285,9 @@ pub struct BufferEnv<'a> {
     pub cancel: &'a (dyn Fn() -> bool + Sync),
     /// Told which node is being computed and how far along it is, in `[0, 1]`.
     pub progress: &'a (dyn Fn(&str, f32) + Sync),
+    /// A GPU that nodes with a compute-shader twin (reaction-diffusion) may run on; `None`
+    /// computes everything on the CPU (the reference).
+    pub gpu: Option<&'a crate::gpu::Gpu>,
 }
 
 impl<'a> BufferEnv<'a> {
@@ -297,7 +300,14 @@ impl<'a> BufferEnv<'a> {
             max_iterations: u32::MAX,
             cancel: &|| false,
             progress: &|_, _| {},
+            gpu: None,
         }
+    }
+
+    /// This environment letting nodes with a compute-shader twin run on `gpu`.
+    pub fn with_gpu(mut self, gpu: Option<&'a crate::gpu::Gpu>) -> BufferEnv<'a> {
+        self.gpu = gpu;
+        self
     }
 
     /// This environment reading relative paths from `dir`.
@@ -430,7 +440,8 @@ fn resolution(node: &CompiledNode, env: &BufferEnv<'_>) -> usize {
 
 /// A hash of everything node `i`'s value depends on, for every node: its type, its
 /// parameters (a path also by the file's size and modification time), its inputs'
-/// hashes, the seed offset and the caps. Stable within a run (not written anywhere).
+/// hashes, the seed offset and the caps. (Not whether a GPU computed it: a cache is used
+/// either with a GPU or without one; see `editor::render`.) Stable within a run (not written anywhere).
 fn signatures(program: &Program, env: &BufferEnv<'_>) -> Vec<u64> {
     let mut keys: Vec<u64> = Vec::with_capacity(program.nodes.len());
     for node in &program.nodes {
@@ -617,5 +628,10 @@ impl<'a> BufferJob<'a> {
     /// The node's index in the program.
     pub fn index(&self) -> usize {
         self.index
+    }
+
+    /// The GPU the caller lets this computation use, if any.
+    pub fn gpu(&self) -> Option<&'a crate::gpu::Gpu> {
+        self.env.gpu
     }
 }

@@ -262,17 +262,6 @@ impl Gpu {
             layout: &layout,
             entries: &entries,
         });
-        let staging: Vec<wgpu::Buffer> = read
-            .iter()
-            .map(|&i| {
-                self.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("readback"),
-                    size: buffers[i].size(),
-                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                })
-            })
-            .collect();
         let mut encoder = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
         {
             let mut pass =
@@ -284,30 +273,125 @@ impl Gpu {
             }
             pass.dispatch_workgroups(workgroups.0, workgroups.1, 1);
         }
-        for (&i, s) in read.iter().zip(&staging) {
-            encoder.copy_buffer_to_buffer(buffers[i], 0, s, 0, buffers[i].size());
-        }
         self.queue.submit([encoder.finish()]);
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Runtime(e.to_string()));
         }
-        let mut out = Vec::with_capacity(staging.len());
-        for s in &staging {
-            let (tx, rx) = std::sync::mpsc::channel();
-            s.map_async(wgpu::MapMode::Read, .., move |r| {
-                let _ = tx.send(r);
-            });
-            self.device
-                .poll(wgpu::PollType::Wait { submission_index: None, timeout: None })
-                .map_err(|e| GpuError::Runtime(e.to_string()))?;
-            rx.recv().map_err(|e| GpuError::Runtime(e.to_string()))?.map_err(|e| GpuError::Runtime(e.to_string()))?;
-            let view = s.get_mapped_range(..).map_err(|e| GpuError::Runtime(format!("{e:?}")))?;
-            out.push(view.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect());
-            drop(view);
-            s.unmap();
+        let mut out = Vec::with_capacity(read.len());
+        for &i in read {
+            out.push(self.read_back(buffers[i])?);
         }
         self.check_uncaptured()?;
         Ok(out)
+    }
+
+    /// Runs a buffer node's stencil shader `steps` times (`source`, entry point `entry`,
+    /// workgroups of 8 x 8 over a `size x size` grid). Bindings of group 0: 0 the uniform
+    /// words `uniform`, then one read-only storage buffer per plane of `fixed`, one per
+    /// plane of `state` (read), and one per plane of `state` again (written). The state
+    /// ping-pongs between two sets of buffers; the final state is read back. `cancel` is
+    /// polled between submissions of at most 64 steps; `None` if it said so.
+    #[allow(clippy::too_many_arguments)]
+    pub fn iterate(
+        &self,
+        source: &str,
+        entry: &str,
+        uniform: &[u32],
+        fixed: &[&[f32]],
+        state: Vec<Vec<f32>>,
+        size: u32,
+        steps: u32,
+        progress: &dyn Fn(f32),
+        cancel: &dyn Fn() -> bool,
+    ) -> Result<Option<Vec<Vec<f32>>>, GpuError> {
+        let pipeline = self.pipeline(&wgsl::Module::plain(source), "", entry)?;
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let words = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("stencil uniform"),
+            contents: as_bytes(uniform),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let fixed: Vec<wgpu::Buffer> =
+            fixed.iter().map(|p| self.storage("stencil input", as_bytes_f32(p), false)).collect();
+        let sides: [Vec<wgpu::Buffer>; 2] = [
+            state.iter().map(|p| self.storage("stencil state", as_bytes_f32(p), true)).collect(),
+            state.iter().map(|p| self.output("stencil state", p.len() as u64 * 4)).collect(),
+        ];
+        let layout = pipeline.get_bind_group_layout(0);
+        let group = |from: usize| {
+            let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: words.as_entire_binding() }];
+            let buffers = fixed.iter().chain(&sides[from]).chain(&sides[1 - from]);
+            for (i, b) in buffers.enumerate() {
+                entries.push(wgpu::BindGroupEntry { binding: i as u32 + 1, resource: b.as_entire_binding() });
+            }
+            self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: None,
+                layout: &layout,
+                entries: &entries,
+            })
+        };
+        let groups = [group(0), group(1)];
+        let tiles = size.div_ceil(8);
+        let mut done = 0;
+        while done < steps {
+            if cancel() {
+                return Ok(None);
+            }
+            let batch = (steps - done).min(64);
+            let mut encoder = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+            {
+                let mut pass =
+                    encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: None, timestamp_writes: None });
+                pass.set_pipeline(&pipeline);
+                for k in done..done + batch {
+                    pass.set_bind_group(0, &groups[(k % 2) as usize], &[]);
+                    pass.dispatch_workgroups(tiles, tiles, 1);
+                }
+            }
+            self.queue.submit([encoder.finish()]);
+            self.device
+                .poll(wgpu::PollType::Wait { submission_index: None, timeout: None })
+                .map_err(|e| GpuError::Runtime(e.to_string()))?;
+            done += batch;
+            progress(done as f32 / steps as f32);
+        }
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Runtime(e.to_string()));
+        }
+        // After an even number of steps the state is back in the first set.
+        let last = &sides[(steps % 2) as usize];
+        let mut out = Vec::with_capacity(last.len());
+        for b in last {
+            out.push(self.read_back(b)?);
+        }
+        self.check_uncaptured()?;
+        Ok(Some(out))
+    }
+
+    /// The contents of storage buffer `buffer` (which has `COPY_SRC`) as `f32`s.
+    fn read_back(&self, buffer: &wgpu::Buffer) -> Result<Vec<f32>, GpuError> {
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: buffer.size(),
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut encoder = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+        encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, buffer.size());
+        self.queue.submit([encoder.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        staging.map_async(wgpu::MapMode::Read, .., move |r| {
+            let _ = tx.send(r);
+        });
+        self.device
+            .poll(wgpu::PollType::Wait { submission_index: None, timeout: None })
+            .map_err(|e| GpuError::Runtime(e.to_string()))?;
+        rx.recv().map_err(|e| GpuError::Runtime(e.to_string()))?.map_err(|e| GpuError::Runtime(e.to_string()))?;
+        let view = staging.get_mapped_range(..).map_err(|e| GpuError::Runtime(format!("{e:?}")))?;
+        let values = view.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
+        drop(view);
+        staging.unmap();
+        Ok(values)
     }
 
     /// The wgpu device (for renderers that draw with it, such as the 3D preview).

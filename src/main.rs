@@ -176,7 +176,7 @@ fn load_program(path: &Path) -> Result<Program> {
 
 /// Computes the buffer nodes upstream of node `root` (reaction-diffusion, quilting...),
 /// with a progress bar; relative paths are read from the graph file's folder.
-fn prepare_buffers(program: &mut Program, path: &Path, root: usize) -> Result<()> {
+fn prepare_buffers(program: &mut Program, path: &Path, root: usize, gpu: Option<&patina::gpu::Gpu>) -> Result<()> {
     if !program.has_buffers() {
         return Ok(());
     }
@@ -192,7 +192,8 @@ fn prepare_buffers(program: &mut Program, path: &Path, root: usize) -> Result<()
     };
     let cache = patina::buffer::BufferCache::new();
     let env = patina::buffer::BufferEnv { progress: &progress, ..patina::buffer::BufferEnv::new(&cache) }
-        .with_base_dir(path.parent());
+        .with_base_dir(path.parent())
+        .with_gpu(gpu);
     let result = program.prepare_buffers(&env, Some(root));
     bar.finish_and_clear();
     result.map_err(|e| {
@@ -220,10 +221,7 @@ fn bake_command(args: BakeArgs) -> Result<()> {
     bake::check_size(width, height, &channels, bits)?;
     let mut program = load_program(&args.graph)?;
     program.seed_offset = args.seed;
-    let output = program.output;
-    prepare_buffers(&mut program, &args.graph, output)?;
-
-    let images = if args.gpu {
+    let gpu = if args.gpu {
         if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
             // Mesa's Vulkan drivers complain on every start without one (headless
             // machines, CI). Still single-threaded here, so setting it is sound.
@@ -231,6 +229,15 @@ fn bake_command(args: BakeArgs) -> Result<()> {
         }
         let gpu = patina::gpu::Gpu::new()?;
         eprintln!("baking on {}", gpu.adapter);
+        Some(gpu)
+    } else {
+        None
+    };
+    let output = program.output;
+    // With --gpu, nodes with a compute-shader twin (reaction-diffusion) run there too.
+    prepare_buffers(&mut program, &args.graph, output, gpu.as_ref())?;
+
+    let images = if let Some(gpu) = &gpu {
         gpu.bake(&program, width as u32, height as u32, &channels)?
     } else {
         let bar = indicatif::ProgressBar::new(height);
@@ -289,7 +296,7 @@ fn sample_command(path: &Path, at: [f32; 3], node: Option<&str>) -> Result<()> {
         None => program.output,
         Some(id) => *program.index.get(id).with_context(|| format!("{} has no node `{id}`", path.display()))?,
     };
-    prepare_buffers(&mut program, path, index)?;
+    prepare_buffers(&mut program, path, index, None)?;
     let compiled = &program.nodes[index];
     let batch = Batch::points(vec![at[0]], vec![at[1]], vec![at[2]]);
     let values = program.eval_node(index, &batch);

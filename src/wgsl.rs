@@ -88,6 +88,11 @@ pub struct Module {
 }
 
 impl Module {
+    /// A hand-written module (a node's compute shader), with no nodes to map errors to.
+    pub fn plain(source: &str) -> Module {
+        Module { source: source.to_string(), uses_buffers: false, spans: Vec::new() }
+    }
+
     /// This module with `text` (an entry point using it) added at the end.
     pub fn with_appended(&self, text: &str) -> Module {
         Module {

@@ -291,3 +291,52 @@ fn editor_thumbnails_on_the_gpu_match_the_cpu_ones() {
     assert_eq!(pipelines.len(), built, "a parameter edit built a new pipeline");
     assert_ne!(after, render_node(&program, i, 32), "the edit shows");
 }
+
+#[test]
+fn reaction_diffusion_on_the_gpu_follows_the_cpu() {
+    use patina::nodes::reaction_diffusion::{initial_b, simulate, simulate_gpu, GrayScott, PRESETS};
+    let Some(gpu) = gpu() else { return };
+    let n = 64;
+    let model = GrayScott { da: 1.0, db: 0.5, dt: 1.0 };
+    for &(name, f, k) in PRESETS {
+        // Feed varies over the grid, so that the fixed planes are really read per texel.
+        let feed: Vec<f32> = (0..n * n).map(|i| f * (0.9 + 0.2 * (i % n) as f32 / n as f32)).collect();
+        let kill = vec![k; n * n];
+        let (a, b) = (vec![1.0; n * n], initial_b(n, 7));
+        for steps in [0, 1, 301] {
+            let cpu = simulate(n, &model, &feed, &kill, a.clone(), b.clone(), steps, &|_| {}, &|| false).unwrap();
+            let on_gpu =
+                simulate_gpu(gpu, n, &model, &feed, &kill, &a, &b, steps, &|_| {}, &|| false).unwrap().unwrap();
+            let worst = cpu
+                .0
+                .iter()
+                .zip(&on_gpu.0)
+                .chain(cpu.1.iter().zip(&on_gpu.1))
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0f32, f32::max);
+            assert!(worst <= 1e-4, "{name}, {steps} steps: max |cpu - gpu| = {worst}");
+            if steps == 301 {
+                println!("reaction-diffusion {name}: {steps} steps, max |cpu - gpu| = {worst:e}");
+            }
+        }
+    }
+    // The node takes the GPU when offered one, and gives the CPU's image.
+    let graph = patina::file::from_str(
+        r#"(version: 1, nodes: {
+            "rd": (type: "reaction_diffusion", params: {"resolution": 48, "iterations": 200}),
+            "out": (type: "output", inputs: {"height": "rd"}),
+        })"#,
+        "rd",
+    )
+    .unwrap();
+    let image = |with_gpu: bool| {
+        let mut p = compile(&graph).unwrap();
+        let cache = patina::buffer::BufferCache::new();
+        let env = patina::buffer::BufferEnv::new(&cache).with_gpu(with_gpu.then_some(gpu));
+        p.prepare_buffers(&env, None).unwrap();
+        p.buffers[p.index["rd"]].clone().unwrap()
+    };
+    let (cpu, on_gpu) = (image(false), image(true));
+    let worst = cpu.data.iter().zip(&on_gpu.data).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
+    assert!(worst <= 1e-4, "node on the GPU: {worst}");
+}

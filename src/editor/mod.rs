@@ -755,7 +755,13 @@ impl Editor {
                 return;
             }
         };
-        let cache = self.renderer.cache.clone();
+        // The previews' images, unless the worker computed some on its GPU: a bake
+        // computes the CPU reference.
+        let cache = if self.renderer.buffers_on_gpu.load(Ordering::Relaxed) {
+            Arc::new(crate::buffer::BufferCache::new())
+        } else {
+            self.renderer.cache.clone()
+        };
         let base_dir = self.path.as_deref().and_then(Path::parent).map(Path::to_path_buf);
         let stem =
             self.path.as_ref().and_then(|p| p.file_stem()).map_or("bake".into(), |s| s.to_string_lossy().into_owned());

@@ -80,6 +80,9 @@ pub struct Renderer {
     status: Arc<Mutex<BufferStatus>>,
     /// Buffer images computed by the worker, shared with the 3D view.
     pub cache: Arc<BufferCache>,
+    /// Whether the worker computes some buffers on its GPU: their images may then differ
+    /// in the last bits from the CPU reference, so a bake must not reuse `cache`.
+    pub buffers_on_gpu: Arc<std::sync::atomic::AtomicBool>,
     /// The folder relative paths in the graph are read from (the graph file's).
     pub base_dir: Option<PathBuf>,
 }
@@ -103,7 +106,9 @@ impl Renderer {
         let latest = Arc::new(AtomicU64::new(0));
         let status = Arc::new(Mutex::new(BufferStatus::default()));
         let cache = Arc::new(BufferCache::new());
+        let buffers_on_gpu = Arc::new(std::sync::atomic::AtomicBool::new(false));
         let shared = Shared { latest: latest.clone(), status: status.clone(), cache: cache.clone() };
+        let on_gpu = buffers_on_gpu.clone();
         std::thread::Builder::new()
             .name("patina-previews".into())
             .spawn(move || {
@@ -112,10 +117,11 @@ impl Renderer {
                     Device::Auto => crate::gpu::Gpu::new().ok().filter(|g| !g.is_software()),
                     Device::Gpu => crate::gpu::Gpu::new().ok(),
                 };
+                on_gpu.store(gpu.is_some(), Ordering::Relaxed);
                 worker(inbox, outbox, gpu, shared)
             })
             .expect("the preview thread starts");
-        Renderer { jobs, done, generation: 0, latest, status, cache, base_dir: None }
+        Renderer { jobs, done, generation: 0, latest, status, cache, buffers_on_gpu, base_dir: None }
     }
 
     /// The worker's latest word on buffer nodes.
@@ -158,8 +164,10 @@ struct Shared {
 }
 
 /// Computes `program`'s buffers through the shared cache, reporting progress and errors;
-/// `false` if a newer job made the work pointless.
-fn prepare(program: &mut Program, job: &Job, shared: &Shared) -> bool {
+/// `false` if a newer job made the work pointless. Nodes with a compute-shader twin
+/// (reaction-diffusion) run on the worker's GPU when it has one (a hardware adapter,
+/// unless asked otherwise); bakes keep the CPU reference.
+fn prepare(program: &mut Program, job: &Job, shared: &Shared, gpu: Option<&crate::gpu::Gpu>) -> bool {
     if !program.has_buffers() {
         if let Ok(mut s) = shared.status.lock() {
             *s = BufferStatus { generation: job.generation, ..Default::default() };
@@ -174,7 +182,8 @@ fn prepare(program: &mut Program, job: &Job, shared: &Shared) -> bool {
         }
     };
     let env = BufferEnv { cancel: &cancel, progress: &progress, ..BufferEnv::new(&shared.cache) }
-        .with_base_dir(job.base_dir.as_deref());
+        .with_base_dir(job.base_dir.as_deref())
+        .with_gpu(gpu);
     let errors = match program.prepare_buffers(&env, None) {
         Ok(()) => Vec::new(),
         Err(PrepareError::Cancelled) => return false,
@@ -197,7 +206,7 @@ fn worker(inbox: Receiver<Job>, outbox: Sender<Rendered>, gpu: Option<crate::gpu
         }
         let start = Instant::now();
         let Ok(mut program) = compile(&job.graph) else { continue };
-        if !prepare(&mut program, &job, &shared) {
+        if !prepare(&mut program, &job, &shared, gpu.as_ref()) {
             continue;
         }
         if let Some((target, size)) = &job.preview {

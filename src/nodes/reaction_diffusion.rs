@@ -153,6 +153,75 @@ fn step_row(r: &Rows<'_>, out_a: &mut [f32], out_b: &mut [f32], model: &GrayScot
     }
 }
 
+/// The planes of A and B.
+pub type Concentrations = (Vec<f32>, Vec<f32>);
+
+/// `steps` steps of `model` on the CPU from `(a, b)`; `None` if `cancel` said so.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate(
+    n: usize,
+    model: &GrayScott,
+    feed: &[f32],
+    kill: &[f32],
+    mut a: Vec<f32>,
+    mut b: Vec<f32>,
+    steps: u32,
+    progress: &dyn Fn(f32),
+    cancel: &dyn Fn() -> bool,
+) -> Option<Concentrations> {
+    let (mut next_a, mut next_b) = (vec![0.0; n * n], vec![0.0; n * n]);
+    for i in 0..steps {
+        model.step(n, &a, &b, feed, kill, &mut next_a, &mut next_b);
+        std::mem::swap(&mut a, &mut next_a);
+        std::mem::swap(&mut b, &mut next_b);
+        if i % 64 == 63 {
+            if cancel() {
+                return None;
+            }
+            progress(i as f32 / steps as f32);
+        }
+    }
+    Some((a, b))
+}
+
+/// The GPU twin of [`simulate`] (`shaders/nodes/reaction_diffusion_step.wgsl`). `Ok(None)`
+/// if `cancel` said so.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_gpu(
+    gpu: &crate::gpu::Gpu,
+    n: usize,
+    model: &GrayScott,
+    feed: &[f32],
+    kill: &[f32],
+    a: &[f32],
+    b: &[f32],
+    steps: u32,
+    progress: &dyn Fn(f32),
+    cancel: &dyn Fn() -> bool,
+) -> Result<Option<Concentrations>, crate::gpu::GpuError> {
+    let words = [n as u32, model.da.to_bits(), model.db.to_bits(), model.dt.to_bits()];
+    let state = vec![a.to_vec(), b.to_vec()];
+    let out = gpu.iterate(
+        GPU_STEP,
+        "patina_gray_scott_step",
+        &words,
+        &[feed, kill],
+        state,
+        n as u32,
+        steps,
+        progress,
+        cancel,
+    )?;
+    Ok(out.map(|mut planes| {
+        let b = planes.pop().unwrap_or_default();
+        let a = planes.pop().unwrap_or_default();
+        (a, b)
+    }))
+}
+
+/// The compute-shader twin of [`GrayScott::step`].
+pub const GPU_STEP: &str = include_str!("../../shaders/nodes/reaction_diffusion_step.wgsl");
+
 /// The starting concentration of B: a few seeded square blobs (A is 1 everywhere).
 pub fn initial_b(size: usize, seed: u32) -> Vec<f32> {
     let mut b = vec![0.0; size * size];
@@ -234,26 +303,23 @@ fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
     };
     let feed = rate("feed", preset.map(|p| p.1));
     let kill = rate("kill", preset.map(|p| p.2));
-    let mut a = vec![1.0f32; n * n];
-    let mut b = if job.is_connected("init") {
+    let a = vec![1.0f32; n * n];
+    let b = if job.is_connected("init") {
         job.raster("init").channel(0).iter().map(|x| crate::kernels::clamp01(*x)).collect()
     } else {
         initial_b(n, job.seed("seed"))
     };
     let model = GrayScott { da: job.float("da"), db: job.float("db"), dt: job.float("dt") };
     let steps = job.iterations("iterations");
-    let (mut next_a, mut next_b) = (vec![0.0; n * n], vec![0.0; n * n]);
-    for i in 0..steps {
-        model.step(n, &a, &b, &feed, &kill, &mut next_a, &mut next_b);
-        std::mem::swap(&mut a, &mut next_a);
-        std::mem::swap(&mut b, &mut next_b);
-        if i % 64 == 63 {
-            if job.cancelled() {
-                return Err("cancelled".into());
-            }
-            job.progress(i as f32 / steps as f32);
-        }
+    let progress = |f: f32| job.progress(f);
+    let cancel = || job.cancelled();
+    let on_gpu =
+        job.gpu().and_then(|gpu| simulate_gpu(gpu, n, &model, &feed, &kill, &a, &b, steps, &progress, &cancel).ok());
+    let (a, b) = match on_gpu {
+        Some(result) => result,
+        None => simulate(n, &model, &feed, &kill, a, b, steps, &progress, &cancel),
     }
+    .ok_or_else(|| "cancelled".to_string())?;
     let mut image = BufferImage::new(n, 2);
     image.plane_mut(0).copy_from_slice(&b);
     image.plane_mut(1).copy_from_slice(&a);
