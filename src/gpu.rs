@@ -64,7 +64,14 @@ pub struct Gpu {
     pub adapter: String,
     software: bool,
     uncaptured: Arc<Mutex<Vec<String>>>,
+    /// The last uploaded buffer images and their storage buffer: thumbnails of every node
+    /// and parameter edits elsewhere in the graph reuse it instead of uploading again.
+    /// Holding the images keeps their addresses from being reused by others.
+    atlas_cache: Mutex<Option<UploadedAtlas>>,
 }
+
+/// Buffer images (by node) and the storage buffer they were uploaded to.
+type UploadedAtlas = (Vec<Option<Arc<crate::buffer::BufferImage>>>, Arc<wgpu::Buffer>);
 
 /// Evaluates `patina_root` at explicit contexts: point `p` and normal `n` (two vec4s
 /// each), `uv = p.xy` as in [`crate::value::Batch::points`].
@@ -164,7 +171,14 @@ impl Gpu {
             }
         }));
         let software = info.device_type == wgpu::DeviceType::Cpu;
-        Ok(Gpu { device, queue, adapter: format!("{} ({:?})", info.name, info.backend), software, uncaptured })
+        Ok(Gpu {
+            device,
+            queue,
+            adapter: format!("{} ({:?})", info.name, info.backend),
+            software,
+            uncaptured,
+            atlas_cache: Mutex::new(None),
+        })
     }
 
     /// Fails with any error wgpu reported outside an error scope since the last check.
@@ -220,9 +234,21 @@ impl Gpu {
 
     /// The buffer images of `program` ([`crate::buffer::atlas`]) in a storage buffer, if
     /// the module reads them.
-    fn atlas(&self, program: &Program, uses_buffers: bool) -> Result<Option<wgpu::Buffer>, GpuError> {
+    fn atlas(&self, program: &Program, uses_buffers: bool) -> Result<Option<Arc<wgpu::Buffer>>, GpuError> {
         if !uses_buffers {
             return Ok(None);
+        }
+        let same =
+            |a: &Option<Arc<crate::buffer::BufferImage>>, b: &Option<Arc<crate::buffer::BufferImage>>| match (a, b) {
+                (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+                (None, None) => true,
+                _ => false,
+            };
+        let mut cached = self.atlas_cache.lock().map_err(|_| GpuError::Runtime("atlas cache poisoned".into()))?;
+        if let Some((images, buffer)) = cached.as_ref() {
+            if images.len() == program.buffers.len() && images.iter().zip(&program.buffers).all(|(a, b)| same(a, b)) {
+                return Ok(Some(buffer.clone()));
+            }
         }
         let data = crate::buffer::atlas(program);
         let limit = self.device.limits().max_storage_buffer_binding_size;
@@ -230,7 +256,9 @@ impl Gpu {
         if needed > limit {
             return Err(GpuError::BuffersTooLarge { needed: needed.div_ceil(1 << 20), limit: limit >> 20 });
         }
-        Ok(Some(self.storage("buffers", as_bytes_f32(&data), false)))
+        let buffer = Arc::new(self.storage("buffers", as_bytes_f32(&data), false));
+        *cached = Some((program.buffers.clone(), buffer.clone()));
+        Ok(Some(buffer))
     }
 
     /// Runs `pipeline` with `buffers` bound at 0.. (and `atlas` at group 1) and reads back
@@ -459,7 +487,7 @@ impl Gpu {
             let pts = self.storage("points", as_bytes_f32(&packed), false);
             let values = self.output("values", chunk.len() as u64 * 16);
             let groups = (chunk.len() as u32).div_ceil(64);
-            let out = self.run(&prepared.pipeline, &[&params, &pts, &values], atlas.as_ref(), (groups, 1), &[2])?;
+            let out = self.run(&prepared.pipeline, &[&params, &pts, &values], atlas.as_deref(), (groups, 1), &[2])?;
             result.extend(out[0].chunks_exact(4).take(chunk.len()).map(|c| [c[0], c[1], c[2], c[3]]));
         }
         Ok(result)
@@ -520,7 +548,7 @@ impl Gpu {
             let out = self.run(
                 pipeline,
                 &[&params, &dims, &color, &data, &normal],
-                atlas.as_ref(),
+                atlas.as_deref(),
                 (width.div_ceil(8), rows.div_ceil(8)),
                 &[2, 3, 4],
             )?;
