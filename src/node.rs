@@ -224,6 +224,11 @@ pub const fn int(name: &'static str, doc: &'static str, default: i32, min: i32, 
     ParamDef { name, doc, kind: ParamKind::Int { default, min, max } }
 }
 
+/// Shorthand for a bool parameter.
+pub const fn flag(name: &'static str, doc: &'static str, default: bool) -> ParamDef {
+    ParamDef { name, doc, kind: ParamKind::Bool { default } }
+}
+
 /// Shorthand for an enum parameter.
 pub const fn choice(
     name: &'static str,

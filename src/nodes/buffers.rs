@@ -16,12 +16,12 @@ const ANY_SOURCE: &[InputDef] = &[InputDef {
     default: InputDefault::Required(0.0),
 }];
 
-const TILEABLE: crate::node::ParamDef = crate::node::ParamDef {
-    name: "tileable",
-    doc: "The input repeats over the unit square: sample (and blur) across the edges, so a \
-          tileable input stays tileable. Off: the edges are clamped.",
-    kind: crate::node::ParamKind::Bool { default: true },
-};
+const TILEABLE: crate::node::ParamDef = crate::node::flag(
+    "tileable",
+    "The input repeats over the unit square: sample (and blur) across the edges, so a tileable \
+     input stays tileable. Off: the edges are clamped.",
+    true,
+);
 
 const SAME_OUT: &[OutputDef] =
     &[OutputDef { name: "value", doc: "The buffered value.", ty: OutputType::Widest(&["source"]) }];

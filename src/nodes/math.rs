@@ -3,8 +3,7 @@
 use crate::eval::Eval;
 use crate::kernels::{clamp01, floor_i, lerp, smooth};
 use crate::node::{
-    choice, float, scalar_in, scalar_out, InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType, ParamDef,
-    ParamKind, Sampling,
+    choice, float, scalar_in, scalar_out, InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType, Sampling,
 };
 
 /// The operators of the `math` node.
@@ -126,7 +125,7 @@ pub static REMAP: NodeDef = NodeDef {
         float("from_max", "End of the input range.", 1.0, -1.0e6, 1.0e6),
         float("to_min", "Start of the output range.", 0.0, -1.0e6, 1.0e6),
         float("to_max", "End of the output range.", 1.0, -1.0e6, 1.0e6),
-        ParamDef { name: "clamp", doc: "Clamp to the output range.", kind: ParamKind::Bool { default: true } },
+        crate::node::flag("clamp", "Clamp to the output range.", true),
     ],
     inputs: &[scalar_in("value", "The number to remap.")],
     outputs: &[scalar_out("value", "The remapped number.")],

@@ -5,7 +5,7 @@
 
 use crate::buffer::{BufferImage, BufferJob, SAMPLE_WGSL};
 use crate::kernels::hash::{hash2, rehash, seed_hash, to_unit};
-use crate::node::{color_out, int, resolution, NodeDef, ParamDef, ParamKind};
+use crate::node::{color_out, flag, int, resolution, NodeDef};
 use crate::nodes::quilt::{color_image, example_param, Example, EXAMPLE};
 
 /// How to synthesise.
@@ -137,7 +137,7 @@ pub static PIXEL_SYNTHESIS: NodeDef = NodeDef {
         int("radius", "Half side of the neighbourhood compared (2: 5x5).", 2, 1, 6),
         int("random_candidates", "Random example positions tried per pixel besides the coherent ones.", 2, 0, 32),
         int("passes", "Passes over the image; later ones compare whole neighbourhoods.", 2, 1, 4),
-        ParamDef { name: "tileable", doc: "Make the output wrap seamlessly.", kind: ParamKind::Bool { default: true } },
+        flag("tileable", "Make the output wrap seamlessly.", true),
         crate::node::seed(),
     ],
     inputs: &[],

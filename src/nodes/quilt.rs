@@ -317,11 +317,7 @@ pub static QUILT: NodeDef = NodeDef {
         int("patch", "Patch side in pixels (at most the example's).", 24, 4, 256),
         int("overlap", "Overlap of neighbouring patches in pixels (at most half a patch).", 6, 1, 128),
         float("tolerance", "How much worse than the best match a patch may be and still be chosen.", 0.1, 0.0, 2.0),
-        crate::node::ParamDef {
-            name: "tileable",
-            doc: "Make the output wrap seamlessly.",
-            kind: ParamKind::Bool { default: true },
-        },
+        crate::node::flag("tileable", "Make the output wrap seamlessly.", true),
         crate::node::seed(),
     ],
     inputs: &[],
