@@ -19,7 +19,7 @@ use crate::compile::{Binding, CompiledNode, Diagnostic, ParamVal, Program, Sever
 use crate::eval::{Eval, Params};
 use crate::kernels::{floor_i, lerp, wrap};
 use crate::node::ParamKind;
-use crate::value::{Batch, Value, ValueType, MAX_LANES};
+use crate::value::{Batch, Value, MAX_LANES};
 use rayon::prelude::*;
 use std::collections::{HashMap, VecDeque};
 use std::hash::{Hash, Hasher};
@@ -95,13 +95,6 @@ impl BufferImage {
     /// Bytes of memory the texels take.
     pub fn bytes(&self) -> usize {
         self.data.len() * 4
-    }
-
-    /// Plane `c` bilinearly sampled at texture coordinate `(x, y)`, wrapping or clamped;
-    /// texel `(i, j)` has its centre at `((i + 0.5) / size, (j + 0.5) / size)`.
-    pub fn sample(&self, c: usize, x: f32, y: f32) -> f32 {
-        let t = Taps::at(self.size, self.wrap, x, y);
-        t.read(self.plane(c))
     }
 }
 
@@ -370,7 +363,7 @@ impl Program {
             (env.progress)(&node.id, 0.0);
             let size = resolution(node, env);
             let params = Params::of(self, node);
-            let mut job = BufferJob { params, program: self, index: i, node, env, size };
+            let mut job = BufferJob { params, program: self, node, env, size };
             let result = compute(&mut job);
             if (env.cancel)() {
                 return Err(PrepareError::Cancelled);
@@ -520,7 +513,6 @@ pub fn resolve_path(base: Option<&Path>, text: &str) -> PathBuf {
 pub struct BufferJob<'a> {
     params: Params<'a>,
     program: &'a Program,
-    index: usize,
     node: &'a CompiledNode,
     env: &'a BufferEnv<'a>,
     size: usize,
@@ -540,11 +532,6 @@ impl<'a> BufferJob<'a> {
         self.size
     }
 
-    /// The node being computed.
-    pub fn node(&self) -> &'a CompiledNode {
-        self.node
-    }
-
     /// An iteration count parameter, capped by the environment.
     pub fn iterations(&self, name: &str) -> u32 {
         (self.int(name).max(0) as u32).min(self.env.max_iterations)
@@ -562,14 +549,10 @@ impl<'a> BufferJob<'a> {
         matches!(self.node.inputs[i], Binding::Wire { .. })
     }
 
-    /// Input `name` evaluated at every texel centre of a `size x size` grid over the unit
+    /// Input `name` evaluated at every texel centre of the `size x size` grid over the unit
     /// square (`p = ((x + 0.5) / size, (y + 0.5) / size, 0)`, flat normal), row-major.
     pub fn raster(&self, name: &str) -> Value {
-        self.raster_at(name, self.size)
-    }
-
-    /// [`BufferJob::raster`] at another resolution.
-    pub fn raster_at(&self, name: &str, size: usize) -> Value {
+        let size = self.size;
         let i = self.node.def.input_index(name).expect("declared input");
         let ty = self.node.input_types[i];
         let n = size * size;
@@ -605,16 +588,6 @@ impl<'a> BufferJob<'a> {
         }
     }
 
-    /// The type of input `name`.
-    pub fn input_type(&self, name: &str) -> ValueType {
-        self.node.input_types[self.node.def.input_index(name).expect("declared input")]
-    }
-
-    /// The type of output `i`.
-    pub fn output_type(&self, i: usize) -> ValueType {
-        self.node.output_types[i]
-    }
-
     /// Reports progress in `[0, 1]`.
     pub fn progress(&self, fraction: f32) {
         (self.env.progress)(&self.node.id, fraction);
@@ -623,11 +596,6 @@ impl<'a> BufferJob<'a> {
     /// Whether the caller wants the computation abandoned (its result is then dropped).
     pub fn cancelled(&self) -> bool {
         (self.env.cancel)()
-    }
-
-    /// The node's index in the program.
-    pub fn index(&self) -> usize {
-        self.index
     }
 
     /// The GPU the caller lets this computation use, if any.
