@@ -173,3 +173,38 @@ fn a_structural_edit_builds_off_the_critical_path_while_the_old_picture_stays() 
     assert_ne!(read_back(&gpu, &preview, SIZE).unwrap(), old, "the new structure shows once built");
     assert_eq!(preview.pipelines_built, 2);
 }
+
+#[test]
+fn buffer_images_reach_both_shader_stages() {
+    let Some(gpu) = gpu() else { return };
+    // The same checker straight, and through a cache (a buffer the GPU reads from the
+    // atlas), with height displacing the vertices: the pictures agree; without the
+    // cached image (nothing computed yet) the mesh is black and flat.
+    let graph = |source: &str| {
+        format!(
+            r#"(version: 1, nodes: {{
+                "c": (type: "checker", params: {{"scale": 4.0}}),
+                "frozen": (type: "cache", params: {{"resolution": 256}}, inputs: {{"source": "c"}}),
+                "out": (type: "output", inputs: {{"base_color": "{source}", "height": "{source}"}}),
+            }})"#
+        )
+    };
+    let straight = compile(&patina::file::from_str(&graph("c"), "straight").unwrap()).unwrap();
+    let mut cached = compile(&patina::file::from_str(&graph("frozen"), "cached").unwrap()).unwrap();
+    let settings = Settings { shape: Shape::Sphere, detail: 64, displacement: 0.1, ..Default::default() };
+    let empty = render_offscreen(&gpu, &cached, &settings, SIZE).unwrap();
+    cached.prepare_buffers(&patina::buffer::BufferEnv::new(&patina::buffer::BufferCache::new()), None).unwrap();
+    let (a, b) = (
+        render_offscreen(&gpu, &straight, &settings, SIZE).unwrap(),
+        render_offscreen(&gpu, &cached, &settings, SIZE).unwrap(),
+    );
+    let differing = |x: &[u8], y: &[u8]| {
+        x.chunks(4).zip(y.chunks(4)).filter(|(p, q)| p.iter().zip(q.iter()).any(|(u, v)| u.abs_diff(*v) > 24)).count()
+    };
+    let n = (SIZE.0 * SIZE.1) as usize;
+    // Bilinear reads soften the squares' edges by a texel: only a thin set of pixels moves.
+    assert!(differing(&a, &b) < n / 20, "cached vs straight: {} of {n} pixels differ", differing(&a, &b));
+    assert!(differing(&empty, &b) > n / 10, "the images make a difference");
+    let bg = settings.background.map(|c| (patina::bake::srgb_encode(c) * 255.0).round() as u8);
+    assert!(coverage(&b, bg) > coverage(&empty, bg), "displacement reads the buffer in the vertex stage");
+}
