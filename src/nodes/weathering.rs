@@ -16,17 +16,20 @@ const HEIGHT: &[crate::node::InputDef] =
 const RADIUS: ParamDef =
     float("radius", "Size of the cavities and edges looked for, in texture units.", 0.01, 0.001, 0.2);
 
-/// How far each texel lies below (`sign = 1`, cavities) or above (`sign = -1`, edges) the
-/// local mean height (a Gaussian of `radius`), divided by the 98th percentile of that
-/// depth and clamped, so that the result is in `[0, 1]` whatever the height's scale (a
-/// few extreme texels, such as the tips of a corner, do not set the scale).
-fn relief(job: &BufferJob<'_>, sign: f32) -> Vec<f32> {
+/// The height input rasterised, and its local mean: a Gaussian of `radius`.
+fn height_and_mean(job: &BufferJob<'_>) -> (Vec<f32>, Vec<f32>) {
     let size = job.size();
-    let height = job.raster("height");
-    let h = height.channel(0);
-    let mean = gaussian_blur(h, size, job.float("radius") * size as f32, true);
-    let depth: Vec<f32> = mean.iter().zip(h).map(|(m, x)| (sign * (m - x)).max(0.0)).collect();
-    normalise(depth)
+    let h = job.raster("height").channel(0).to_vec();
+    let mean = gaussian_blur(&h, size, job.float("radius") * size as f32, true);
+    (h, mean)
+}
+
+/// How far each texel of height `h` lies below (`sign = 1`, cavities) or above
+/// (`sign = -1`, edges) its local `mean`, divided by the 98th percentile of that depth and
+/// clamped, so that the result is in `[0, 1]` whatever the height's scale (a few extreme
+/// texels, such as the tips of a corner, do not set the scale).
+fn relief(h: &[f32], mean: &[f32], sign: f32) -> Vec<f32> {
+    normalise(mean.iter().zip(h).map(|(m, x)| (sign * (m - x)).max(0.0)).collect())
 }
 
 /// `plane` divided by its 98th percentile and clamped to `[0, 1]` (NaN becomes 0).
@@ -84,7 +87,8 @@ pub static RUST: NodeDef = NodeDef {
 fn rust(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
     let size = job.size();
     // Rust spreads out of the cavities: their depth, blurred again over `radius`.
-    let cavity = normalise(gaussian_blur(&relief(job, 1.0), size, job.float("radius") * size as f32, true));
+    let (h, mean) = height_and_mean(job);
+    let cavity = normalise(gaussian_blur(&relief(&h, &mean, 1.0), size, job.float("radius") * size as f32, true));
     let noise = periodic_noise(size, job.float("scale"), 4, job.seed("seed"));
     let (growth, breakup) = (job.float("growth"), job.float("breakup"));
     let (edge, soft) = (1.0 - job.float("coverage"), job.float("softness"));
@@ -118,11 +122,10 @@ pub static DIRT: NodeDef = NodeDef {
 
 fn dirt(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
     let size = job.size();
-    let fine = relief(job, 1.0);
-    let height = job.raster("height");
-    let h = height.channel(0);
-    let mean = gaussian_blur(h, size, 4.0 * job.float("radius") * size as f32, true);
-    let coarse = normalise(mean.iter().zip(h).map(|(m, x)| (m - x).max(0.0)).collect());
+    let (h, mean) = height_and_mean(job);
+    let fine = relief(&h, &mean, 1.0);
+    let wide = gaussian_blur(&h, size, 4.0 * job.float("radius") * size as f32, true);
+    let coarse = relief(&h, &wide, 1.0);
     let (strength, contrast) = (job.float("strength"), job.float("contrast"));
     let mask = fine.iter().zip(&coarse).map(|(f, c)| clamp01(strength * 0.5 * (f + c)).powf(contrast)).collect();
     Ok(scalar_image(size, mask))
@@ -156,7 +159,8 @@ pub static EDGE_WEAR: NodeDef = NodeDef {
 
 fn edge_wear(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
     let size = job.size();
-    let edges = relief(job, -1.0);
+    let (h, mean) = height_and_mean(job);
+    let edges = relief(&h, &mean, -1.0);
     let noise = periodic_noise(size, job.float("scale"), 3, job.seed("seed"));
     let breakup = job.float("breakup");
     let (edge, soft) = (1.0 - job.float("amount"), job.float("softness"));
@@ -195,10 +199,9 @@ pub static MOSS: NodeDef = NodeDef {
 
 fn moss(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
     let size = job.size();
-    let cavity = relief(job, 1.0);
-    let height = job.raster("height");
-    let smooth = gaussian_blur(height.channel(0), size, job.float("radius") * size as f32, true);
-    let (_, dv) = crate::kernels::image::sobel(&smooth, size, true);
+    let (h, mean) = height_and_mean(job);
+    let cavity = relief(&h, &mean, 1.0);
+    let (_, dv) = crate::kernels::image::sobel(&mean, size, true);
     let up = normalise(dv.iter().map(|d| (-d).max(0.0)).collect());
     let noise = periodic_noise(size, job.float("scale"), 4, job.seed("seed"));
     let (growth, facing, breakup) = (job.float("growth"), job.float("facing"), job.float("breakup"));
