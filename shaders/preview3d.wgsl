@@ -46,14 +46,14 @@ fn patina_add_material(acc: PatinaMaterial, m: PatinaMaterial, w: f32) -> Patina
 fn patina_project(ctx: PatinaContext, k: u32) -> PatinaContext {
     let mode = patina_view.mapping.x;
     let p = ctx.p;
-    let around = atan2(p.y, p.x) * (1.0 / 6.2831855) + 0.5;
+    let around = patina_atan2(p.y, p.x) * 0.15915494 + 0.5;
     var uv = ctx.uv;
     if (mode == 4u) {
         return ctx;
     } else if (mode == 1u) {
         uv = vec2<f32>(around, p.z / patina_view.mapping_f.x + 0.5);
     } else if (mode == 2u) {
-        uv = vec2<f32>(around, atan2(p.z, sqrt(p.x * p.x + p.y * p.y)) * 0.31830987 + 0.5);
+        uv = vec2<f32>(around, patina_atan2(p.z, sqrt(p.x * p.x + p.y * p.y)) * 0.31830987 + 0.5);
     } else if (mode == 3u || (mode == 5u && k == 0u)) {
         uv = p.xy / patina_view.mapping_f.y + 0.5;
     } else if (mode == 5u && k == 1u) {

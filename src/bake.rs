@@ -170,7 +170,8 @@ pub fn srgb_encode(c: f32) -> f32 {
 const BAND_ROWS: u32 = 8;
 
 /// Bakes `channels` of `program` at `width x height`. `progress(done_rows, total_rows)`
-/// is called from worker threads as bands finish; `cancel` returning true stops early.
+/// is called from worker threads as bands finish; `cancel` is asked before every batch of
+/// points (so a cancelled bake stops within one batch's time), and true stops it.
 pub fn bake(
     program: &Program,
     width: u32,
@@ -184,11 +185,8 @@ pub fn bake(
     let results: Vec<Option<Vec<Vec<f32>>>> = (0..bands)
         .into_par_iter()
         .map(|band| {
-            if cancel() {
-                return None;
-            }
             let rows = band * BAND_ROWS..((band + 1) * BAND_ROWS).min(height);
-            let out = bake_rows(program, width, height, rows.clone(), channels);
+            let out = bake_rows(program, width, height, rows.clone(), channels, cancel)?;
             let d = done.fetch_add(rows.len() as u64, std::sync::atomic::Ordering::Relaxed) + rows.len() as u64;
             progress(d, height as u64);
             Some(out)
@@ -204,15 +202,17 @@ pub fn bake(
     Ok(images)
 }
 
-/// One band of rows, each channel's values interleaved. Batches run along rows (a row's
-/// `u` values are computed once), at most [`MAX_LANES`] pixels each.
+/// One band of rows, each channel's values interleaved (`None` once `cancel` says so).
+/// Batches run along rows (a row's `u` values are computed once), at most [`MAX_LANES`]
+/// pixels each.
 fn bake_rows(
     program: &Program,
     width: u32,
     height: u32,
     rows: std::ops::Range<u32>,
     channels: &[Channel],
-) -> Vec<Vec<f32>> {
+    cancel: &(dyn Fn() -> bool + Sync),
+) -> Option<Vec<Vec<f32>>> {
     let pixels = rows.len() * width as usize;
     let mut out: Vec<Vec<f32>> = channels.iter().map(|c| Vec::with_capacity(pixels * c.components())).collect();
     let eps = 1.0 / width.max(height) as f32;
@@ -222,6 +222,9 @@ fn bake_rows(
     for y in rows {
         let v = (y as f32 + 0.5) / fh;
         for u in u_row.chunks(MAX_LANES) {
+            if cancel() {
+                return None;
+            }
             let n = u.len();
             let batch = Batch::flat(u.to_vec(), vec![v; n]);
             let material = program.eval_output(&batch);
@@ -250,7 +253,7 @@ fn bake_rows(
             }
         }
     }
-    out
+    Some(out)
 }
 
 /// `v` in [0, 1] to an integer level of `max` (NaN gives 0).

@@ -565,6 +565,10 @@ impl<'a> BufferJob<'a> {
                         let u: Vec<f32> = (0..size).map(|x| (x as f32 + 0.5) / size as f32).collect();
                         let mut row = Value::zeros(ty, size);
                         for (k, chunk) in u.chunks(MAX_LANES).enumerate() {
+                            // A cancelled computation's image is dropped: stop within a batch.
+                            if self.cancelled() {
+                                break;
+                            }
                             let batch = Batch::flat(chunk.to_vec(), vec![v; chunk.len()]);
                             let value = self.program.eval_node(*node, &batch).swap_remove(*output).convert(ty);
                             for c in 0..ty.channels() {

@@ -133,6 +133,17 @@ pub struct Program {
     /// [`Program::prepare_buffers`](crate::buffer) has computed them (`None` before: such
     /// a node then reads as zero).
     pub buffers: Vec<Option<std::sync::Arc<crate::buffer::BufferImage>>>,
+    /// What each node costs per pixel (see [`crate::cost`]); every node is within
+    /// [`crate::cost::MAX_COST`].
+    pub costs: crate::cost::Costs,
+}
+
+impl Program {
+    /// Kernel evaluations per pixel of node `node` (per texel of its image for a buffer
+    /// node, when that is more).
+    pub fn cost(&self, node: usize) -> f64 {
+        self.costs.worst(node)
+    }
 }
 
 /// How deeply field inputs may nest (a warp of a warp of ...): each level is a nested
@@ -152,6 +163,19 @@ pub fn validate(graph: &Graph) -> Vec<Diagnostic> {
 
 /// Validates `graph` and compiles it, or returns every diagnostic (errors and warnings).
 pub fn compile(graph: &Graph) -> Result<Program, Vec<Diagnostic>> {
+    compile_costed(graph).0
+}
+
+/// [`compile`], plus what each node costs per pixel (see [`crate::cost`]) by node id,
+/// even when the graph does not compile (for nodes that got that far): what the editor
+/// shows of the selected node.
+pub fn compile_costed(graph: &Graph) -> (Result<Program, Vec<Diagnostic>>, BTreeMap<NodeId, f64>) {
+    let mut costs = BTreeMap::new();
+    let result = compile_into(graph, &mut costs);
+    (result, costs)
+}
+
+fn compile_into(graph: &Graph, node_costs: &mut BTreeMap<NodeId, f64>) -> Result<Program, Vec<Diagnostic>> {
     let mut diags = Vec::new();
     let err =
         |node: &str, message: String| Diagnostic { node: Some(node.to_string()), severity: Severity::Error, message };
@@ -348,7 +372,7 @@ pub fn compile(graph: &Graph) -> Result<Program, Vec<Diagnostic>> {
     for (i, node) in compiled.iter().enumerate() {
         for (k, binding) in node.inputs.iter().enumerate() {
             if let Binding::Wire { node: src, .. } = binding {
-                let field = node.def.inputs[k].sampling == crate::node::Sampling::Field;
+                let field = node.def.inputs[k].sampling.is_field();
                 depth[i] = depth[i].max(depth[*src] + field as usize);
             }
         }
@@ -364,6 +388,16 @@ pub fn compile(graph: &Graph) -> Result<Program, Vec<Diagnostic>> {
         }
     }
 
+    // 7. Cost: a graph whose pixels would take too long is refused before it runs.
+    let costs = crate::cost::costs(&compiled);
+    node_costs.extend(compiled.iter().enumerate().map(|(i, n)| (n.id.clone(), costs.worst(i))));
+    for d in crate::cost::diagnostics(&compiled, &costs) {
+        match d.severity {
+            Severity::Error => diags.push(d),
+            Severity::Warning => warnings.push(d),
+        }
+    }
+
     if diags.iter().any(|d| d.severity == Severity::Error) {
         diags.sort_by(|a, b| b.severity.cmp(&a.severity).then(a.node.cmp(&b.node)));
         diags.extend(warnings);
@@ -371,7 +405,7 @@ pub fn compile(graph: &Graph) -> Result<Program, Vec<Diagnostic>> {
     }
     let output = index[outputs[0]];
     let buffers = vec![None; compiled.len()];
-    Ok(Program { nodes: compiled, index, output, seed_offset: 0, warnings, buffers })
+    Ok(Program { nodes: compiled, index, output, seed_offset: 0, warnings, buffers, costs })
 }
 
 /// Depth-first topological sort; on a cycle returns its path, first node repeated at the end.

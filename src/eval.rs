@@ -51,7 +51,7 @@ impl Program {
         for (i, binding) in compiled.inputs.iter().enumerate() {
             let ty = compiled.input_types[i];
             let value = match binding {
-                _ if compiled.def.inputs[i].sampling == Sampling::Field => None,
+                _ if compiled.def.inputs[i].sampling.is_field() => None,
                 Binding::Wire { node: src, output } => {
                     Some(memo[*src].as_ref().expect("ancestors are computed first")[*output].convert(ty))
                 }

@@ -32,6 +32,7 @@
 pub mod bake;
 pub mod buffer;
 pub mod compile;
+pub mod cost;
 pub mod editor;
 pub mod eval;
 pub mod file;

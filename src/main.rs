@@ -11,9 +11,48 @@ use patina::node::ParamKind;
 use patina::value::Batch;
 use patina::wgsl::{self, ParamSource, Root};
 use patina::{file, nodes};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+/// `println!` that returns the write's error instead of panicking, so that a reader who
+/// goes away (`patina nodes | head -1`) ends the command quietly (see [`main`]).
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        writeln!(std::io::stdout().lock(), $($arg)*)?
+    };
+}
+
+/// An error whose message is already complete, with its own `error:` or `warning:` on
+/// each line: printed as it is.
+#[derive(Debug)]
+struct Reported(String);
+
+impl std::fmt::Display for Reported {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Reported {}
+
+/// Diagnostics as lines of an error message: `error: FILE: node `x`: ...`.
+fn reported(path: &Path, diags: &[compile::Diagnostic]) -> anyhow::Error {
+    let lines: Vec<String> = diags.iter().map(|d| located(path, d)).collect();
+    Reported(lines.join("\n")).into()
+}
+
+/// One diagnostic with its file: `error: FILE: node `x`: message`.
+fn located(path: &Path, d: &compile::Diagnostic) -> String {
+    let level = match d.severity {
+        Severity::Error => "error",
+        Severity::Warning => "warning",
+    };
+    match &d.node {
+        Some(n) => format!("{level}: {}: node `{n}`: {}", path.display(), d.message),
+        None => format!("{level}: {}: {}", path.display(), d.message),
+    }
+}
 #[derive(Parser)]
 #[command(name = "patina", version, about = "Procedural texture graphs: bake, check and inspect them.")]
 struct Cli {
@@ -68,7 +107,7 @@ struct BakeArgs {
     /// The graph file (.ron).
     graph: PathBuf,
     /// The PNG to write (with `--channel all`, one file per channel beside it: OUT_height.png, ...).
-    #[arg(short, long)]
+    #[arg(short, long, value_parser = parse_output)]
     output: PathBuf,
     /// Square size in pixels (default 1024).
     #[arg(long, conflicts_with_all = ["width", "height"])]
@@ -113,6 +152,16 @@ fn parse_bits(s: &str) -> Result<u8, String> {
     }
 }
 
+/// The output file: the format follows the extension, and PNG is the one written today.
+fn parse_output(s: &str) -> Result<PathBuf, String> {
+    let path = PathBuf::from(s);
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case("png") => Ok(path),
+        Some(e) => Err(format!("`.{e}` is not a format Patina writes; the formats are: png")),
+        None => Err("the file needs an extension naming its format; the formats are: png".into()),
+    }
+}
+
 fn parse_point(s: &str) -> Result<[f32; 3], String> {
     let parts: Vec<&str> = s.split(',').collect();
     if parts.len() != 3 {
@@ -132,11 +181,22 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
         Ok(code) => code,
+        // The reader of our output went away (`| head`): nothing is wrong.
+        Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
+        Err(e) if e.is::<Reported>() => {
+            eprintln!("{e}");
+            ExitCode::from(1)
+        }
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::from(1)
         }
     }
+}
+
+/// Whether `e` is a write to a pipe whose reader has gone.
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| c.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe))
 }
 
 fn run(cli: Cli) -> Result<ExitCode> {
@@ -163,14 +223,11 @@ fn load_program(path: &Path) -> Result<Program> {
     match compile::compile(&graph) {
         Ok(p) => {
             for w in &p.warnings {
-                eprintln!("{}: {w}", path.display());
+                eprintln!("{}", located(path, w));
             }
             Ok(p)
         }
-        Err(diags) => {
-            let text: Vec<String> = diags.iter().map(|d| format!("{}: {d}", path.display())).collect();
-            bail!("{} is not a valid graph:\n{}", path.display(), text.join("\n"))
-        }
+        Err(diags) => Err(reported(path, &diags)),
     }
 }
 
@@ -196,10 +253,11 @@ fn prepare_buffers(program: &mut Program, path: &Path, root: usize, gpu: Option<
         .with_gpu(gpu);
     let result = program.prepare_buffers(&env, Some(root));
     bar.finish_and_clear();
-    result.map_err(|e| {
-        let text: Vec<String> = e.to_string().lines().map(|l| format!("{}: {l}", path.display())).collect();
-        anyhow::anyhow!("{}", text.join("\n"))
-    })
+    match result {
+        Ok(()) => Ok(()),
+        Err(patina::buffer::PrepareError::Failed(diags)) => Err(reported(path, &diags)),
+        Err(e) => Err(anyhow::anyhow!("{}: {e}", path.display())),
+    }
 }
 
 fn bake_command(args: BakeArgs) -> Result<()> {
@@ -265,28 +323,38 @@ fn bake_command(args: BakeArgs) -> Result<()> {
 fn wgsl_command(path: &Path, standalone: bool) -> Result<()> {
     let program = load_program(path)?;
     let params = if standalone { ParamSource::Inline } else { ParamSource::Buffer };
-    let fail = |diags: Vec<patina::compile::Diagnostic>| {
-        let text: Vec<String> = diags.iter().map(|d| format!("{}: {d}", path.display())).collect();
-        anyhow::anyhow!("{}", text.join("\n"))
-    };
+    let fail = |diags: Vec<patina::compile::Diagnostic>| reported(path, &diags);
     let module = wgsl::generate(&program, Root::Material, params).map_err(fail)?;
     module.validate().map_err(fail)?;
-    print!("{}", module.source);
+    write!(std::io::stdout().lock(), "{}", module.source)?;
     Ok(())
 }
 
 fn check_command(path: &Path) -> Result<ExitCode> {
     let graph = file::load(path)?;
-    let diags = compile::validate(&graph);
+    let (result, costs) = compile::compile_costed(&graph);
+    let diags = match result {
+        Ok(p) => p.warnings,
+        Err(d) => d,
+    };
     for d in &diags {
-        println!("{}: {d}", path.display());
+        outln!("{}: {d}", path.display());
     }
     let errors = diags.iter().filter(|d| d.severity == Severity::Error).count();
     if errors > 0 {
         eprintln!("{}: {errors} error(s)", path.display());
         return Ok(ExitCode::from(1));
     }
-    println!("{}: ok ({} nodes, {} warning(s))", path.display(), graph.nodes.len(), diags.len());
+    // What one pixel of the material costs: the most expensive node reached from the output.
+    let output = graph.nodes.iter().find(|(_, n)| n.kind == compile::OUTPUT_KIND).map(|(id, _)| id);
+    let cost = output.and_then(|id| costs.get(id)).copied().unwrap_or(0.0);
+    outln!(
+        "{}: ok ({} nodes, {} warning(s), {} kernel evaluations per pixel)",
+        path.display(),
+        graph.nodes.len(),
+        diags.len(),
+        patina::cost::format_cost(cost)
+    );
     Ok(ExitCode::SUCCESS)
 }
 
@@ -302,7 +370,7 @@ fn sample_command(path: &Path, at: [f32; 3], node: Option<&str>) -> Result<()> {
     let values = program.eval_node(index, &batch);
     for (def, value) in compiled.def.outputs.iter().zip(&values) {
         let lane: Vec<String> = value.lane(0).iter().map(|v| format!("{v}")).collect();
-        println!("{}.{} ({}) = [{}]", compiled.id, def.name, value.ty().name(), lane.join(", "));
+        outln!("{}.{} ({}) = [{}]", compiled.id, def.name, value.ty().name(), lane.join(", "));
     }
     Ok(())
 }
@@ -314,7 +382,7 @@ fn nodes_command(only: Option<&str>) -> Result<()> {
         }
     }
     for def in nodes::REGISTRY.iter().filter(|d| only.is_none_or(|id| d.id == id)) {
-        println!("{} ({}, {})\n    {}", def.id, def.label, def.category, def.doc);
+        outln!("{} ({}, {})\n    {}", def.id, def.label, def.category, def.doc);
         for p in def.params {
             let kind = match &p.kind {
                 ParamKind::Float { default, min, max } => format!("float {default} in [{min}, {max}]"),
@@ -326,20 +394,20 @@ fn nodes_command(only: Option<&str>) -> Result<()> {
                 ParamKind::Ramp { default } => format!("ramp of {} stops", default.len()),
                 ParamKind::Path { extensions } => format!("path to a {} file (empty: built-in)", extensions.join("|")),
             };
-            println!("    param  {}: {kind}. {}", p.name, p.doc);
+            outln!("    param  {}: {kind}. {}", p.name, p.doc);
         }
         for i in def.inputs {
             let ty = match i.ty {
                 patina::node::InputType::Fixed(t) => t.name(),
                 patina::node::InputType::Any => "any",
             };
-            let field = if i.sampling == patina::node::Sampling::Field { ", field" } else { "" };
-            println!("    input  {} ({ty}{field}): {}", i.name, i.doc);
+            let field = if i.sampling.is_field() { ", field" } else { "" };
+            outln!("    input  {} ({ty}{field}): {}", i.name, i.doc);
         }
         for o in def.outputs {
-            println!("    output {}: {}", o.name, o.doc);
+            outln!("    output {}: {}", o.name, o.doc);
         }
-        println!();
+        outln!();
     }
     Ok(())
 }

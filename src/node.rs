@@ -25,9 +25,10 @@ pub struct NodeDef {
     /// Output ports; the first is the default one a wire `"node"` refers to.
     pub outputs: &'static [OutputDef],
     /// Where the node's output may jump, and why, or `None` for a continuous node. The
-    /// CPU = GPU conformance tests allow a small fraction of samples to differ there
-    /// (rounding may put a point on either side of a jump) instead of a bound on every one.
-    pub discontinuity: Option<&'static str>,
+    /// CPU = GPU conformance tests allow a small fraction of samples to differ near a jump
+    /// (rounding may put a point on either side of it) instead of a bound on every one,
+    /// and demand agreement at the points exactly on it that the declaration lists.
+    pub discontinuity: Option<Discontinuity>,
     /// The WGSL twin of `eval` (`shaders/nodes/<id>.wgsl`): the body of the node's
     /// function, written in the template language of [`crate::wgsl`].
     pub wgsl: &'static str,
@@ -37,6 +38,25 @@ pub struct NodeDef {
     /// For a buffer node (see [`crate::buffer`]): computes its image from its rasterised
     /// inputs, before any point is evaluated. `None` for a point-wise node.
     pub buffer: Option<BufferFn>,
+}
+
+/// Where a node's output jumps.
+#[derive(Clone, Copy, Debug)]
+pub struct Discontinuity {
+    /// Where and why, for people.
+    pub why: &'static str,
+    /// Points `p` exactly on a jump at the node's default parameters (whatever its inputs),
+    /// where the CPU and the GPU must still agree because both compute the same bits
+    /// there: the conformance tests add them to their random points. Empty where the
+    /// jumps move with the inputs (a Voronoi border, a ramp stop).
+    pub on: &'static [[f32; 3]],
+}
+
+impl Discontinuity {
+    /// A discontinuity whose place depends on the node's inputs.
+    pub const fn moving(why: &'static str) -> Discontinuity {
+        Discontinuity { why, on: &[] }
+    }
 }
 
 /// How a buffer node computes its image; an `Err` is a message about the node's input
@@ -149,8 +169,26 @@ pub enum Sampling {
     /// Evaluated once at the consumer's own context and shared with every other consumer.
     Value,
     /// Re-sampled by the node at contexts it computes (warp, transform, fBm octaves):
-    /// the upstream subgraph is evaluated again at the new points.
-    Field,
+    /// the upstream subgraph is evaluated again at the new points, as many times per point
+    /// as `Taps` says (what [`crate::cost`] multiplies). A buffer node rasterises its field
+    /// inputs once per texel instead.
+    Field(Taps),
+}
+
+impl Sampling {
+    /// Whether the input is re-sampled at points the node computes.
+    pub const fn is_field(self) -> bool {
+        matches!(self, Sampling::Field(_))
+    }
+}
+
+/// How many points a node samples a field input at, per point it is evaluated at.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Taps {
+    /// Always this many (a warp 1, tri-planar 3, normal from height 4).
+    Fixed(u32),
+    /// As many as the integer parameter of this name (a fractal's `octaves`).
+    Param(&'static str),
 }
 
 /// What an unconnected input uses.
@@ -284,7 +322,7 @@ pub const fn field_in(name: &'static str, doc: &'static str, ty: ValueType, defa
         name,
         doc,
         ty: InputType::Fixed(ty),
-        sampling: Sampling::Field,
+        sampling: Sampling::Field(Taps::Fixed(1)),
         default: InputDefault::Required(default),
     }
 }
@@ -296,7 +334,7 @@ pub const fn scalar_field_in(name: &'static str, doc: &'static str) -> InputDef 
         name,
         doc,
         ty: InputType::Fixed(ValueType::Scalar),
-        sampling: Sampling::Field,
+        sampling: Sampling::Field(Taps::Fixed(1)),
         default: InputDefault::Param(name),
     }
 }

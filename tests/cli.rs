@@ -163,3 +163,80 @@ fn an_unreadable_example_image_fails_the_bake_naming_the_node_and_the_file() {
     check_exit(&patina(&args), 0, &["wrote"]);
     assert_eq!(std::fs::read(&out).unwrap(), first);
 }
+
+#[test]
+fn a_reader_that_goes_away_ends_the_command_quietly() {
+    use std::process::Stdio;
+    let commands: [&[&str]; 4] = [
+        &["nodes"],
+        &["wgsl", "graphs/wood.ron"],
+        &["check", "graphs/wood.ron"],
+        &["sample", "graphs/wood.ron", "--at", "0.5,0.5,0"],
+    ];
+    for args in commands {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_patina"))
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("the binary runs");
+        // Close the pipe before the command writes its first line (`| head -0`).
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {stderr}");
+        assert!(stderr.is_empty(), "{args:?} printed: {stderr}");
+    }
+}
+
+#[test]
+fn a_graph_whose_cost_explodes_is_refused_before_it_runs() {
+    let dir = scratch("cost");
+    // Six 8-octave fBm, each summing the one before: 8^6 evaluations of the first noise.
+    let mut nodes = String::from(r#""f1": (type: "fbm", params: {"octaves": 8}),"#);
+    for k in 2..=6 {
+        nodes += &format!(r#""f{k}": (type: "fbm", params: {{"octaves": 8}}, inputs: {{"source": "f{}"}}),"#, k - 1);
+    }
+    let graph = dir.join("nested.ron");
+    std::fs::write(
+        &graph,
+        format!(r#"(version: 1, nodes: {{ {nodes} "out": (type: "output", inputs: {{"height": "f6"}}) }})"#),
+    )
+    .unwrap();
+    let g = graph.to_str().unwrap();
+    let out = dir.join("x.png");
+    let needles = ["node `f4`", "4,681 kernel evaluations", "the limit is 640", "`cache`"];
+    check_exit(&patina(&["bake", g, "-o", out.to_str().unwrap(), "--size", "256"]), 1, &needles);
+    assert!(!out.exists());
+    let check = patina(&["check", g]);
+    assert_eq!(check.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&check.stdout).contains("4,681 kernel evaluations"));
+    // A valid graph's check says what one pixel costs.
+    let ok = patina(&["check", "graphs/fbm.ron"]);
+    assert!(String::from_utf8_lossy(&ok.stdout).contains("kernel evaluations per pixel"));
+}
+
+#[test]
+fn an_output_format_other_than_png_is_a_usage_error() {
+    let dir = scratch("format");
+    for name in ["x.exr", "x.jpg", "x"] {
+        let out = dir.join(name);
+        check_exit(&patina(&["bake", "graphs/wood.ron", "-o", out.to_str().unwrap(), "--size", "4"]), 2, &["png"]);
+        assert!(!out.exists(), "{name} written");
+    }
+    check_exit(&patina(&["bake", "graphs/wood.ron", "-o", dir.join("X.PNG").to_str().unwrap(), "--size", "4"]), 0, &[]);
+}
+
+#[test]
+fn each_error_line_says_error_once() {
+    let dir = scratch("once");
+    let o = dir.join("x.png");
+    let out = patina(&["bake", "tests/broken/cycle.ron", "-o", o.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.lines().count() >= 2, "{stderr}");
+    for line in stderr.lines() {
+        assert!(line.starts_with("error: tests/broken/cycle.ron: node `"), "{line}");
+        assert_eq!(line.matches("error").count(), 1, "{line}");
+    }
+}

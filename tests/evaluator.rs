@@ -104,17 +104,25 @@ fn fbm_with_a_source_resamples_it_per_octave() {
 
 #[test]
 fn long_chains_evaluate_and_over_deep_field_nesting_is_refused() {
-    // 20 000 value nodes in a chain: no recursion in the evaluator, so no stack overflow.
-    let mut g = patina::graph::Graph::default();
-    g.nodes.insert("m0".into(), node("value", &[("value", f(0.0))], &[]));
-    for k in 1..20_000 {
-        let prev = format!("m{}", k - 1);
-        g.nodes.insert(format!("m{k}"), node("math", &[("b", f(1.0))], &[("a", prev.as_str())]));
-    }
-    g.nodes.insert("out".into(), node("output", &[], &[("height", "m19999")]));
-    let p = compile(&g).unwrap();
+    // A chain of 600 value nodes: no recursion in the evaluator, so no stack overflow.
+    let chain = |n: usize| {
+        let mut g = patina::graph::Graph::default();
+        g.nodes.insert("m0".into(), node("value", &[("value", f(0.0))], &[]));
+        for k in 1..n {
+            let prev = format!("m{}", k - 1);
+            g.nodes.insert(format!("m{k}"), node("math", &[("b", f(1.0))], &[("a", prev.as_str())]));
+        }
+        g.nodes.insert("out".into(), node("output", &[], &[("height", format!("m{}", n - 1).as_str())]));
+        g
+    };
+    let p = compile(&chain(600)).unwrap();
     let h = p.eval_output(&common::batch(&[[0.0; 3]]))[1].lane(0);
-    assert_eq!(h, vec![19_999.0]);
+    assert_eq!(h, vec![599.0]);
+    // 20 000 of them: compiling does not recurse either, and the chain is refused for its
+    // cost (each pixel would run 20 000 kernels) on the node that passes the limit.
+    let diags = compile(&chain(20_000)).unwrap_err();
+    let d = diags.iter().find(|d| d.message.contains("kernel evaluations")).expect("a cost diagnostic");
+    assert_eq!(d.node.as_deref(), Some(format!("m{}", patina::cost::MAX_COST as usize).as_str()));
 
     // Warps nested deeper than the limit are an error on the node where the limit is passed.
     let mut g = patina::graph::Graph::default();
@@ -127,4 +135,117 @@ fn long_chains_evaluate_and_over_deep_field_nesting_is_refused() {
     let diags = compile(&g).unwrap_err();
     let d = diags.iter().find(|d| d.message.contains("nest")).expect("a nesting diagnostic");
     assert_eq!(d.node.as_deref(), Some(format!("w{}", patina::compile::MAX_FIELD_DEPTH + 1).as_str()));
+}
+
+/// `n` fBm nodes of `octaves` octaves, each summing the one before it (the first sums its
+/// built-in noise), with a `cache` node after number `cache_after`, into the output.
+fn fbm_chain(n: usize, octaves: i64, cache_after: Option<usize>) -> patina::graph::Graph {
+    let mut g = patina::graph::Graph::default();
+    let mut prev: Option<String> = None;
+    for k in 1..=n {
+        let inputs: Vec<(&str, &str)> = prev.iter().map(|p| ("source", p.as_str())).collect();
+        g.nodes.insert(format!("f{k}"), node("fbm", &[("octaves", i(octaves))], &inputs));
+        prev = Some(format!("f{k}"));
+        if cache_after == Some(k) {
+            let src = format!("f{k}");
+            g.nodes.insert("frozen".into(), node("cache", &[("resolution", i(64))], &[("source", src.as_str())]));
+            prev = Some("frozen".into());
+        }
+    }
+    g.nodes.insert("out".into(), node("output", &[], &[("height", prev.unwrap().as_str())]));
+    g
+}
+
+#[test]
+fn the_cost_counts_shared_values_once_and_multiplies_resampled_fields() {
+    let cost = |kind: &str, params: &[(&str, patina::graph::ParamValue)], inputs: &[(&str, &str)]| {
+        let extra = [("src", node("gradient_noise_3d", &[], &[]))];
+        let p = compile(&graph_with(kind, params, inputs, &extra)).unwrap();
+        p.cost(p.index["n"])
+    };
+    // The noise at the point (shared by value), the warp, the noise again at the warped point.
+    assert_eq!(cost("warp", &[], &[("source", "src"), ("offset", "src")]), 3.0);
+    // Two value inputs from one node: it is computed once.
+    assert_eq!(cost("mix", &[], &[("a", "src"), ("b", "src")]), 2.0);
+    // Four taps of a 4-octave fBm whose built-in noise is evaluated once per octave.
+    let fbm = [("h", node("fbm", &[("octaves", i(4))], &[]))];
+    let p = compile(&graph_with("normal_from_height", &[], &[("height", "h")], &fbm)).unwrap();
+    assert_eq!(p.cost(p.index["h"]), 5.0);
+    assert_eq!(p.cost(p.index["n"]), 1.0 + 4.0 * 5.0);
+    // Tri-planar samples its source in three planes; octaves multiply a wired source.
+    assert_eq!(cost("triplanar", &[], &[("source", "src")]), 4.0);
+    assert_eq!(cost("turbulence", &[("octaves", i(7))], &[("source", "src")]), 8.0);
+    // A buffer node resets the count: reading its image is one lookup, and computing it
+    // costs its upstream per texel.
+    let p = compile(&fbm_chain(2, 8, Some(2))).unwrap();
+    let frozen = p.index["frozen"];
+    assert_eq!((p.costs.point[frozen], p.costs.raster[frozen]), (1.0, 73.0));
+    assert_eq!(p.cost(p.index["out"]), 2.0);
+}
+
+#[test]
+fn graphs_whose_cost_explodes_are_refused_with_the_cost_and_the_remedy() {
+    // Six 8-octave fBm, each summing the previous one: 8^6 evaluations of the first noise
+    // per pixel. Refused on the node that passes the limit, naming the cost and the remedy.
+    let diags = compile(&fbm_chain(6, 8, None)).unwrap_err();
+    let errors: Vec<_> = diags.iter().filter(|d| d.severity == patina::compile::Severity::Error).collect();
+    assert_eq!(errors.len(), 1, "{diags:?}");
+    assert_eq!(errors[0].node.as_deref(), Some("f4"));
+    for needle in ["4,681 kernel evaluations", "`source` re-samples `f3`", "8 times", "`cache`", "lower `octaves`"] {
+        assert!(errors[0].message.contains(needle), "lacks `{needle}`: {}", errors[0].message);
+    }
+    // Forty warps, each taking its source and offset from the previous one: 2^40.
+    let mut g = patina::graph::Graph::default();
+    g.nodes.insert("w0".into(), node("gradient_noise_3d", &[], &[]));
+    for k in 1..=40 {
+        let prev = format!("w{}", k - 1);
+        g.nodes.insert(format!("w{k}"), node("warp", &[], &[("source", prev.as_str()), ("offset", prev.as_str())]));
+    }
+    g.nodes.insert("out".into(), node("output", &[], &[("height", "w40")]));
+    let diags = compile(&g).unwrap_err();
+    let error = diags.iter().find(|d| d.severity == patina::compile::Severity::Error).unwrap();
+    assert_eq!(error.node.as_deref(), Some("w9"), "{error:?}");
+    assert!(error.message.contains("1,023 kernel evaluations"), "{}", error.message);
+    // A cache in the middle of the fBm chain freezes its first half: it compiles.
+    let p = compile(&fbm_chain(6, 8, Some(3))).unwrap();
+    assert!(p.cost(p.output) <= patina::cost::MAX_COST);
+    // Three nested fBm are under the limit, with a warning on the one that passes 64.
+    let p = compile(&fbm_chain(3, 8, None)).unwrap();
+    let warned: Vec<_> = p.warnings.iter().filter_map(|d| d.node.as_deref()).collect();
+    assert_eq!(warned, ["f2"]);
+}
+
+#[test]
+fn every_example_graph_is_under_the_cost_warning_threshold() {
+    for (name, path) in example_graphs() {
+        let p = program(&path);
+        for (node, i) in p.nodes.iter().zip(0..) {
+            assert!(p.cost(i) <= patina::cost::WARN_COST, "{name}: `{}` costs {}", node.id, p.cost(i));
+        }
+        assert!(p.warnings.iter().all(|w| !w.message.contains("kernel evaluations")), "{name}: {:?}", p.warnings);
+    }
+}
+
+#[test]
+fn bakes_and_previews_ask_to_cancel_before_every_batch() {
+    // A cancellation check per batch of points (at most 256 of them), not per band of rows,
+    // so that whatever a graph costs, a newer edit stops the preview within one batch.
+    let p = compile(&fbm_chain(2, 8, None)).unwrap();
+    let calls = std::sync::atomic::AtomicUsize::new(0);
+    let count = || {
+        calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        false
+    };
+    // 600 pixels a row: three batches per row.
+    bake(&p, 600, 5, &[Channel::Height], &|_, _| {}, &count).unwrap();
+    assert_eq!(calls.load(std::sync::atomic::Ordering::Relaxed), 5 * 3);
+    calls.store(0, std::sync::atomic::Ordering::Relaxed);
+    let image = patina::editor::render::render_node(&p, p.index["f2"], 300, &count).unwrap();
+    assert_eq!(image.len(), 300 * 300 * 4);
+    assert_eq!(calls.load(std::sync::atomic::Ordering::Relaxed), 300 * 2);
+    // And once it says stop, nothing comes back.
+    let stop = std::sync::atomic::AtomicUsize::new(0);
+    let after_ten = || stop.fetch_add(1, std::sync::atomic::Ordering::Relaxed) >= 10;
+    assert!(bake(&p, 600, 64, &[Channel::Height], &|_, _| {}, &after_ten).is_err());
+    assert!(patina::editor::render::render_node(&p, 0, 300, &after_ten).is_none());
 }

@@ -57,8 +57,17 @@ struct Stats {
     over: usize,
 }
 
-/// CPU and GPU agree on every output of node `n` in `graph` at `points`.
-fn check_node_parity(gpu: &Gpu, def: &NodeDef, p: &Program, points: &[[f32; 3]], what: &str) -> Stats {
+/// CPU and GPU agree on every output of node `n` in `graph` at `points`; the points from
+/// index `strict_from` on lie exactly on the node's declared jumps, and must agree within
+/// [`TOLERANCE`] one by one (both sides compute the same bits there).
+fn check_node_parity(
+    gpu: &Gpu,
+    def: &NodeDef,
+    p: &Program,
+    points: &[[f32; 3]],
+    strict_from: usize,
+    what: &str,
+) -> Stats {
     let node = p.index["n"];
     // Unit normals in every direction, so that tri-planar and the mappings see slopes.
     let normals: Vec<[f32; 3]> = Rng(17)
@@ -87,6 +96,14 @@ fn check_node_parity(gpu: &Gpu, def: &NodeDef, p: &Program, points: &[[f32; 3]],
         for (k, g) in gpu_values.iter().enumerate() {
             for (c, gc) in g.iter().enumerate().take(value.ty().channels()) {
                 let d = difference(value.channel(c)[k], *gc);
+                assert!(
+                    k < strict_from || d <= TOLERANCE,
+                    "{}.{} ({what}): at {:?}, exactly on a declared jump, cpu {} != gpu {gc}",
+                    def.id,
+                    def.outputs[output].name,
+                    points[k],
+                    value.channel(c)[k]
+                );
                 local.max = local.max.max(d);
                 local.sum += d.min(1.0) as f64;
                 local.count += 1;
@@ -96,7 +113,7 @@ fn check_node_parity(gpu: &Gpu, def: &NodeDef, p: &Program, points: &[[f32; 3]],
         let name = format!("{}.{} ({what})", def.id, def.outputs[output].name);
         match def.discontinuity {
             None => assert!(local.max <= TOLERANCE, "{name}: max |cpu - gpu| = {} > {TOLERANCE}", local.max),
-            Some(why) => {
+            Some(patina::node::Discontinuity { why, .. }) => {
                 let fraction = local.over as f64 / local.count as f64;
                 assert!(
                     fraction <= DISCONTINUOUS_FRACTION,
@@ -132,7 +149,7 @@ type Setting = (String, Vec<(String, patina::graph::ParamValue)>, bool);
 #[test]
 fn every_node_agrees_on_cpu_and_gpu() {
     let Some(gpu) = gpu() else { return };
-    let points = Rng(31).points(512, -2.0, 2.0);
+    let random = Rng(31).points(512, -2.0, 2.0);
     let mut rng = Rng(4096);
     let mut report = Vec::new();
     for def in REGISTRY {
@@ -151,11 +168,16 @@ fn every_node_agrees_on_cpu_and_gpu() {
                 }
             }
         }
+        // The random points, then those exactly on the declared jumps: checked one by one
+        // where the parameters are the defaults the declaration is for.
+        let on_jumps = def.discontinuity.map_or(&[][..], |d| d.on);
+        let points: Vec<[f32; 3]> = random.iter().chain(on_jumps).copied().collect();
         let mut total = Stats::default();
         for (what, params, wired) in settings {
+            let strict_from = if what.starts_with("random") { points.len() } else { random.len() };
             let mut program = compile(&graph_for(def, params, wired)).unwrap();
             common::prepare_small(&mut program);
-            let s = check_node_parity(gpu, def, &program, &points, &what);
+            let s = check_node_parity(gpu, def, &program, &points, strict_from, &what);
             total.max = total.max.max(s.max);
             total.sum += s.sum;
             total.count += s.count;
@@ -273,7 +295,7 @@ fn editor_thumbnails_on_the_gpu_match_the_cpu_ones() {
     // The GPU path itself (the renderer falls back to the CPU on a GPU failure).
     let mut pipelines = std::collections::HashMap::new();
     for (i, node) in program.nodes.iter().enumerate() {
-        let cpu = render_node(&program, i, 32);
+        let cpu = render_node(&program, i, 32, &|| false).unwrap();
         let direct = patina::editor::render::render_node_gpu(gpu().unwrap(), &mut pipelines, &program, i, 32)
             .unwrap_or_else(|| panic!("the GPU thumbnail of `{}` failed", node.id));
         for (what, img) in [("renderer", &got[&node.id]), ("direct", &direct)] {
@@ -289,7 +311,7 @@ fn editor_thumbnails_on_the_gpu_match_the_cpu_ones() {
     let i = edited.index["fbm"];
     let after = patina::editor::render::render_node_gpu(gpu().unwrap(), &mut pipelines, &edited, i, 32).unwrap();
     assert_eq!(pipelines.len(), built, "a parameter edit built a new pipeline");
-    assert_ne!(after, render_node(&program, i, 32), "the edit shows");
+    assert_ne!(after, render_node(&program, i, 32, &|| false).unwrap(), "the edit shows");
 }
 
 #[test]
@@ -339,4 +361,62 @@ fn reaction_diffusion_on_the_gpu_follows_the_cpu() {
     let (cpu, on_gpu) = (image(false), image(true));
     let worst = cpu.data.iter().zip(&on_gpu.data).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
     assert!(worst <= 1e-4, "node on the GPU: {worst}");
+}
+
+#[test]
+fn the_mapping_node_is_bit_identical_on_cpu_and_gpu_along_its_seam() {
+    let Some(gpu) = gpu() else { return };
+    // Random points, the declared jump points, and points on and beside the cut along the
+    // negative x axis (y = 0, y = +-1 ulp, y = +-1e-6), where atan2 wraps from pi to -pi.
+    let mut points = Rng(3).points(2000, -2.0, 2.0);
+    points.extend(patina::nodes::mapping::MAPPING.discontinuity.unwrap().on);
+    for k in 0..200 {
+        let x = -0.01 - k as f32 * 0.01;
+        let z = k as f32 * 0.013 - 1.0;
+        for y in [0.0, -0.0, f32::from_bits(1), -f32::from_bits(1), 1e-6, -1e-6] {
+            points.push([x, y, z]);
+        }
+    }
+    for mode in ["cylindrical", "spherical"] {
+        // With the position as the source, the node outputs its mapped coordinates themselves.
+        let text = format!(
+            r#"(version: 1, nodes: {{
+                "pos": (type: "position"),
+                "n": (type: "mapping", params: {{"mode": "{mode}", "height": 0.5}}, inputs: {{"source": "pos"}}),
+                "out": (type: "output"),
+            }})"#
+        );
+        let p = compile(&patina::file::from_str(&text, mode).unwrap()).unwrap();
+        let node = p.index["n"];
+        let cpu = p.eval_node(node, &common::batch(&points)).swap_remove(0);
+        let prepared = gpu.prepare_node(&p, node, 0).unwrap();
+        let on_gpu = gpu.eval_prepared(&prepared, &p, &points).unwrap();
+        let differing: Vec<String> = (0..points.len())
+            .filter(|&k| (0..2).any(|c| cpu.channel(c)[k].to_bits() != on_gpu[k][c].to_bits()))
+            .map(|k| format!("{:?}: cpu {:?} gpu {:?}", points[k], cpu.lane(k), &on_gpu[k][..2]))
+            .collect();
+        assert!(
+            differing.is_empty(),
+            "{mode}: {} of {} differ:\n{}",
+            differing.len(),
+            points.len(),
+            differing.join("\n")
+        );
+    }
+}
+
+#[test]
+fn the_mapping_examples_bake_byte_for_byte_the_same_on_cpu_and_gpu() {
+    let Some(gpu) = gpu() else { return };
+    for name in ["cylindrical_checker", "spherical_grid"] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("graphs/{name}.ron"));
+        let p = program(&path);
+        let cpu = bake(&p, 128, 128, &[Channel::BaseColor], &|_, _| {}, &|| false).unwrap();
+        let on_gpu = gpu.bake(&p, 128, 128, &[Channel::BaseColor]).unwrap();
+        let levels = |d: &[f32]| d.iter().map(|v| quantize(*v, 255.0) as u8).collect::<Vec<u8>>();
+        let (a, b) = (levels(&cpu[0].data), levels(&on_gpu[0].data));
+        let worst = a.iter().zip(&b).map(|(x, y)| x.abs_diff(*y)).max().unwrap_or(0);
+        let count = a.iter().zip(&b).filter(|(x, y)| x != y).count();
+        assert_eq!(count, 0, "{name}: {count} components differ, by up to {worst} levels");
+    }
 }

@@ -424,3 +424,49 @@ fn triplanar_weights_sum_to_one_and_follow_the_normal() {
     let sharp = triplanar_weights([0.6, 0.0, 0.8], 32.0, 0.0);
     assert!(sharp[0] > 0.99, "a high exponent picks the dominant axis: {sharp:?}");
 }
+
+/// The distance between two f32 values in units in the last place.
+fn ulps(a: f32, b: f32) -> u32 {
+    let key = |x: f32| {
+        let bits = x.to_bits() as i32;
+        if bits < 0 {
+            i32::MIN - bits
+        } else {
+            bits
+        }
+    };
+    key(a).abs_diff(key(b))
+}
+
+#[test]
+fn our_inverse_trigonometry_is_within_a_few_ulp_of_the_exact_angle() {
+    use patina::kernels::trig::{acos, asin, atan, atan2};
+    let mut rng = Rng(99);
+    let mut worst = [0u32; 4];
+    let mut check = |k: usize, got: f32, exact: f64, what: String| {
+        let e = ulps(got, exact as f32);
+        // Near zero an ulp is tiny: an absolute 1e-7 also passes there.
+        assert!(e <= 4 || (got as f64 - exact).abs() < 1e-7, "{what}: {got} vs {exact} ({e} ulp)");
+        worst[k] = worst[k].max(e.min(1 << 20));
+    };
+    for _ in 0..200_000 {
+        let scale = 10f32.powf(rng.range(-6.0, 6.0));
+        let (y, x) = (rng.range(-1.0, 1.0) * scale, rng.range(-1.0, 1.0) * 10f32.powf(rng.range(-6.0, 6.0)));
+        check(0, atan2(y, x), (y as f64).atan2(x as f64), format!("atan2({y}, {x})"));
+        check(1, atan(y), (y as f64).atan(), format!("atan({y})"));
+        let s = rng.range(-1.0, 1.0);
+        check(2, asin(s), (s as f64).asin(), format!("asin({s})"));
+        check(3, acos(s), (s as f64).acos(), format!("acos({s})"));
+    }
+    // The axes and the cut: exact quadrant angles, and +pi on the negative x axis for a
+    // zero y of either sign.
+    assert_eq!(atan2(0.0, 1.0), 0.0);
+    assert_eq!(atan2(1.0, 0.0), std::f32::consts::FRAC_PI_2);
+    assert_eq!(atan2(-1.0, 0.0), -std::f32::consts::FRAC_PI_2);
+    assert_eq!(atan2(0.0, -1.0), std::f32::consts::PI);
+    assert_eq!(atan2(-0.0, -1.0), std::f32::consts::PI);
+    assert_eq!(atan2(0.0, 0.0), 0.0);
+    assert_eq!((asin(2.0), acos(-3.0)), (std::f32::consts::FRAC_PI_2, std::f32::consts::PI));
+    assert!(atan2(f32::NAN, 1.0).is_nan());
+    println!("worst ulp: atan2 {}, atan {}, asin {}, acos {}", worst[0], worst[1], worst[2], worst[3]);
+}

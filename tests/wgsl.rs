@@ -122,3 +122,30 @@ fn thousands_of_random_graphs_compile_to_wgsl_that_naga_accepts() {
         .collect();
     assert!(failures.is_empty(), "{} of 2000 graphs failed; first:\n{}", failures.len(), failures[0]);
 }
+
+#[test]
+fn no_shader_is_generated_for_a_program_over_the_cost_limit() {
+    // Three nested 4-octave fBm compile (1 + 4 (1 + 4 (1 + 4)) = 85 evaluations a pixel);
+    // the same program edited in place to 16 octaves each (as a parameter edit might be
+    // applied to a live program) would cost 4,369: the generator refuses it, naming the
+    // node, so no pipeline is ever built for it.
+    let text = r#"(version: 1, nodes: {
+        "a": (type: "fbm", params: {"octaves": 4}),
+        "b": (type: "fbm", params: {"octaves": 4}, inputs: {"source": "a"}),
+        "c": (type: "fbm", params: {"octaves": 4}, inputs: {"source": "b"}),
+        "out": (type: "output", inputs: {"height": "c"}),
+    })"#;
+    let mut p = compile(&patina::file::from_str(text, "inline").unwrap()).unwrap();
+    assert!(generate(&p, Root::Material, ParamSource::Buffer).is_ok());
+    for node in &mut p.nodes {
+        if node.def.id == "fbm" {
+            let k = node.def.params.iter().position(|d| d.name == "octaves").unwrap();
+            node.params[k] = patina::compile::ParamVal::Int(16);
+        }
+    }
+    let errors = generate(&p, Root::Material, ParamSource::Buffer).unwrap_err();
+    assert_eq!(errors[0].node.as_deref(), Some("c"), "{errors:?}");
+    assert!(errors[0].message.contains("4,369 kernel evaluations"), "{}", errors[0].message);
+    let node = p.index["c"];
+    assert!(generate(&p, Root::Node { node, output: 0 }, ParamSource::Buffer).is_err());
+}

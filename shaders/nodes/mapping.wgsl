@@ -4,12 +4,12 @@ if (mode == 4u) {
     return $out($sample.source(ctx));
 }
 let p = ctx.p;
-let around = atan2(p.y, p.x) * (1.0 / 6.2831855) + 0.5;
+let around = patina_atan2(p.y, p.x) * 0.15915494 + 0.5;
 var uv = ctx.uv;
 if (mode == 1u) {
     uv = vec2<f32>(around, p.z / $p.height);
 } else if (mode == 2u) {
-    uv = vec2<f32>(around, atan2(p.z, sqrt(p.x * p.x + p.y * p.y)) * 0.31830987 + 0.5);
+    uv = vec2<f32>(around, patina_atan2(p.z, sqrt(p.x * p.x + p.y * p.y)) * 0.31830987 + 0.5);
 } else if (mode == 3u) {
     let l = $p.scale;
     let axis = $enum.axis;

@@ -93,6 +93,8 @@ pub struct Editor {
     pub diagnostics: Vec<Diagnostic>,
     /// Buffer nodes the worker could not compute (an unreadable example image...).
     pub buffer_errors: Vec<Diagnostic>,
+    /// What one pixel of each node costs, in kernel evaluations (see [`crate::cost`]).
+    pub costs: BTreeMap<NodeId, f64>,
     /// What the worker is computing for buffer nodes, shown in the status bar.
     buffer_progress: Option<(NodeId, f32)>,
     /// The buffer cache generation the 3D view's program last took its images from.
@@ -131,7 +133,7 @@ pub struct Editor {
 impl Editor {
     /// An editor on `graph` (from `path`, if it came from a file).
     pub fn new(graph: Graph, path: Option<PathBuf>) -> Editor {
-        let (diagnostics, _) = diagnose(&graph);
+        let (diagnostics, _, costs) = diagnose(&graph);
         Editor {
             history: History::new(&graph),
             saved: graph.clone(),
@@ -140,6 +142,7 @@ impl Editor {
             canvas: CanvasState::default(),
             status: String::new(),
             diagnostics,
+            costs,
             preview_channel: Channel::BaseColor,
             preview_tiled: false,
             preview_zoom: 1.0,
@@ -302,6 +305,7 @@ impl Editor {
     /// Draws one frame of the whole editor.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
+        self.renderer.set_waker(&ctx);
         self.shortcuts(&ctx);
         self.receive_renders(&ctx);
         self.dropped_files(&ctx);
@@ -315,6 +319,7 @@ impl Editor {
                     ui.colored_label(egui::Color32::from_rgb(240, 110, 100), format!("{errors} error(s)"));
                 }
                 ui.label(&self.status);
+                self.selected_cost(ui);
                 if let Some((node, fraction)) = &self.buffer_progress {
                     ui.add(egui::ProgressBar::new(*fraction).desired_width(120.0).text(format!("computing `{node}`")));
                     ui.ctx().request_repaint_after(std::time::Duration::from_millis(100));
@@ -348,8 +353,9 @@ impl Editor {
 
         // After the frame's edits: validation, history, previews, title.
         if self.rendered_graph.as_ref().is_none_or(|(g, _)| *g != self.graph) {
-            let (diagnostics, program) = diagnose(&self.graph);
+            let (diagnostics, program, costs) = diagnose(&self.graph);
             self.diagnostics = diagnostics;
+            self.costs = costs;
             if let (Some(v), Some(mut p)) = (&mut self.view3d, program) {
                 self.buffers_seen = self.renderer.cache.generation();
                 p.attach_cached_buffers(&buffer_env(&self.renderer.cache, self.path.as_deref()));
@@ -373,6 +379,20 @@ impl Editor {
         self.history.update(&self.graph, interacting);
         self.request_renders();
         ctx.send_viewport_cmd(egui::ViewportCommand::Title(self.title()));
+    }
+
+    /// The status bar's word on the selected node: what one pixel of it costs.
+    fn selected_cost(&self, ui: &mut egui::Ui) {
+        let [id] = self.canvas.selection.iter().collect::<Vec<_>>()[..] else { return };
+        let Some(&cost) = self.costs.get(id) else { return };
+        let text = format!("`{id}`: {} evaluations per pixel", crate::cost::format_cost(cost));
+        if cost > crate::cost::MAX_COST {
+            ui.colored_label(egui::Color32::from_rgb(240, 110, 100), text);
+        } else if cost > crate::cost::WARN_COST {
+            ui.colored_label(egui::Color32::from_rgb(240, 180, 80), text);
+        } else {
+            ui.weak(text);
+        }
     }
 
     fn shortcuts(&mut self, ctx: &egui::Context) {
@@ -655,10 +675,8 @@ impl Editor {
             }
         }
         self.thumbnails.retain(|id, _| self.graph.nodes.contains_key(id));
-        if any || self.rendered_graph.is_some() {
-            // Results arrive from the worker: keep polling for a while without input.
-            ctx.request_repaint_after(std::time::Duration::from_millis(50));
-        }
+        // No polling: the worker wakes the UI when it sends a result or a new status.
+        let _ = any;
     }
 
     fn bake_window(&mut self, ctx: &egui::Context) {
@@ -847,16 +865,20 @@ impl Editor {
 /// Validation diagnostics, and for a valid graph naga's verdict on its generated WGSL
 /// (on the node whose code it is in): what the GPU path would refuse shows on the canvas.
 /// Also returns the compiled program, so that the caller does not compile twice.
-fn diagnose(graph: &Graph) -> (Vec<Diagnostic>, Option<crate::compile::Program>) {
-    match compile(graph) {
-        Err(d) => (d, None),
+/// A graph's diagnostics, its program when it compiles, and each node's cost per pixel.
+type Diagnosis = (Vec<Diagnostic>, Option<crate::compile::Program>, BTreeMap<NodeId, f64>);
+
+fn diagnose(graph: &Graph) -> Diagnosis {
+    let (result, costs) = crate::compile::compile_costed(graph);
+    match result {
+        Err(d) => (d, None, costs),
         Ok(program) => {
             let mut d = program.warnings.clone();
             match crate::wgsl::generate(&program, crate::wgsl::Root::Material, crate::wgsl::ParamSource::Buffer) {
                 Ok(module) => d.extend(module.validate().err().unwrap_or_default()),
                 Err(errors) => d.extend(errors),
             }
-            (d, Some(program))
+            (d, Some(program), costs)
         }
     }
 }

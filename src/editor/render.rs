@@ -7,7 +7,7 @@ use crate::buffer::{BufferCache, BufferEnv, PrepareError};
 use crate::compile::{compile, Diagnostic, Program};
 use crate::graph::{Graph, NodeId};
 use crate::kernels::clamp01;
-use crate::value::{Batch, ValueType};
+use crate::value::{Batch, ValueType, MAX_LANES};
 use rayon::prelude::*;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -85,6 +85,22 @@ pub struct Renderer {
     pub buffers_on_gpu: Arc<std::sync::atomic::AtomicBool>,
     /// The folder relative paths in the graph are read from (the graph file's).
     pub base_dir: Option<PathBuf>,
+    /// Woken (asked to repaint) whenever the worker has something new to show, so that
+    /// the UI sleeps instead of polling.
+    waker: Waker,
+}
+
+/// The UI's context, once it is known: the worker asks it for a repaint when a result or
+/// a new status arrives.
+#[derive(Clone, Default)]
+struct Waker(Arc<Mutex<Option<egui::Context>>>);
+
+impl Waker {
+    fn wake(&self) {
+        if let Some(ctx) = self.0.lock().ok().and_then(|c| c.clone()) {
+            ctx.request_repaint();
+        }
+    }
 }
 
 impl Default for Renderer {
@@ -107,7 +123,9 @@ impl Renderer {
         let status = Arc::new(Mutex::new(BufferStatus::default()));
         let cache = Arc::new(BufferCache::new());
         let buffers_on_gpu = Arc::new(std::sync::atomic::AtomicBool::new(false));
-        let shared = Shared { latest: latest.clone(), status: status.clone(), cache: cache.clone() };
+        let waker = Waker::default();
+        let shared =
+            Shared { latest: latest.clone(), status: status.clone(), cache: cache.clone(), waker: waker.clone() };
         let on_gpu = buffers_on_gpu.clone();
         std::thread::Builder::new()
             .name("patina-previews".into())
@@ -121,7 +139,16 @@ impl Renderer {
                 worker(inbox, outbox, gpu, shared)
             })
             .expect("the preview thread starts");
-        Renderer { jobs, done, generation: 0, latest, status, cache, buffers_on_gpu, base_dir: None }
+        Renderer { jobs, done, generation: 0, latest, status, cache, buffers_on_gpu, base_dir: None, waker }
+    }
+
+    /// The context to wake when results arrive (the editor's, set on its first frame).
+    pub fn set_waker(&self, ctx: &egui::Context) {
+        if let Ok(mut w) = self.waker.0.lock() {
+            if w.is_none() {
+                *w = Some(ctx.clone());
+            }
+        }
     }
 
     /// The worker's latest word on buffer nodes.
@@ -161,6 +188,22 @@ struct Shared {
     latest: Arc<AtomicU64>,
     status: Arc<Mutex<BufferStatus>>,
     cache: Arc<BufferCache>,
+    waker: Waker,
+}
+
+impl Shared {
+    /// Whether a newer job has been requested since `generation`: the work is then
+    /// pointless, and every loop checks this once per batch of points.
+    fn stale(&self, generation: u64) -> bool {
+        self.latest.load(Ordering::Relaxed) != generation
+    }
+
+    /// Sends `r` to the UI and wakes it; `false` once the UI is gone.
+    fn send(&self, outbox: &Sender<Rendered>, r: Rendered) -> bool {
+        let sent = outbox.send(r).is_ok();
+        self.waker.wake();
+        sent
+    }
 }
 
 /// Computes `program`'s buffers through the shared cache, reporting progress and errors;
@@ -174,7 +217,7 @@ fn prepare(program: &mut Program, job: &Job, shared: &Shared, gpu: Option<&crate
         }
         return true;
     }
-    let cancel = || shared.latest.load(Ordering::Relaxed) != job.generation;
+    let cancel = || shared.stale(job.generation);
     let progress = |node: &str, fraction: f32| {
         if let Ok(mut s) = shared.status.lock() {
             s.generation = job.generation;
@@ -192,6 +235,7 @@ fn prepare(program: &mut Program, job: &Job, shared: &Shared, gpu: Option<&crate
     if let Ok(mut s) = shared.status.lock() {
         *s = BufferStatus { generation: job.generation, computing: None, errors };
     }
+    shared.waker.wake();
     true
 }
 
@@ -209,15 +253,18 @@ fn worker(inbox: Receiver<Job>, outbox: Sender<Rendered>, gpu: Option<crate::gpu
         if !prepare(&mut program, &job, &shared, gpu.as_ref()) {
             continue;
         }
+        let cancel = || shared.stale(job.generation);
         if let Some((target, size)) = &job.preview {
             let rgba = match target {
-                PreviewTarget::Node(id) => program.index.get(id).map(|&n| render_node(&program, n, *size)),
-                PreviewTarget::Channel(c) => Some(render_channel(&program, *c, *size)),
+                PreviewTarget::Node(id) => {
+                    program.index.get(id).and_then(|&n| render_node(&program, n, *size, &cancel))
+                }
+                PreviewTarget::Channel(c) => render_channel(&program, *c, *size, &cancel),
             };
             if let Some(rgba) = rgba {
                 let r =
                     Rendered { generation: job.generation, node: None, size: *size, rgba, elapsed: start.elapsed() };
-                if outbox.send(r).is_err() {
+                if !shared.send(&outbox, r) {
                     return;
                 }
             }
@@ -225,7 +272,9 @@ fn worker(inbox: Receiver<Job>, outbox: Sender<Rendered>, gpu: Option<crate::gpu
         if job.thumbnails > 0 {
             for (i, node) in program.nodes.iter().enumerate() {
                 let on_gpu = gpu.as_ref().and_then(|g| render_node_gpu(g, &mut pipelines, &program, i, job.thumbnails));
-                let rgba = on_gpu.unwrap_or_else(|| render_node(&program, i, job.thumbnails));
+                let Some(rgba) = on_gpu.or_else(|| render_node(&program, i, job.thumbnails, &cancel)) else {
+                    break;
+                };
                 let r = Rendered {
                     generation: job.generation,
                     node: Some(node.id.clone()),
@@ -233,7 +282,7 @@ fn worker(inbox: Receiver<Job>, outbox: Sender<Rendered>, gpu: Option<crate::gpu
                     rgba,
                     elapsed: start.elapsed(),
                 };
-                if outbox.send(r).is_err() {
+                if !shared.send(&outbox, r) {
                     return;
                 }
             }
@@ -281,27 +330,40 @@ fn display_pixel(ty: ValueType, channel: impl Fn(usize) -> f32) -> [u8; 4] {
 }
 
 /// The first output of node `node` over the unit square, as display RGBA8: numbers as
-/// grey (clamped to [0, 1]), vectors as `0.5 + 0.5 v`, colours sRGB-encoded.
-pub fn render_node(program: &Program, node: usize, size: u32) -> Vec<u8> {
-    let rows: Vec<Vec<u8>> = (0..size)
+/// grey (clamped to [0, 1]), vectors as `0.5 + 0.5 v`, colours sRGB-encoded. `None` when
+/// `cancel` said so, which it is asked before every batch of points.
+pub fn render_node(program: &Program, node: usize, size: u32, cancel: &(dyn Fn() -> bool + Sync)) -> Option<Vec<u8>> {
+    let rows: Option<Vec<Vec<u8>>> = (0..size)
         .into_par_iter()
         .map(|y| {
             let v = (y as f32 + 0.5) / size as f32;
             let u: Vec<f32> = (0..size).map(|x| (x as f32 + 0.5) / size as f32).collect();
-            let batch = Batch::flat(u, vec![v; size as usize]);
-            let value = program.eval_node(node, &batch).swap_remove(0);
-            (0..size as usize).flat_map(|i| display_pixel(value.ty(), |c| value.channel(c)[i])).collect::<Vec<u8>>()
+            let mut row = Vec::with_capacity(size as usize * 4);
+            for chunk in u.chunks(MAX_LANES) {
+                if cancel() {
+                    return None;
+                }
+                let batch = Batch::flat(chunk.to_vec(), vec![v; chunk.len()]);
+                let value = program.eval_node(node, &batch).swap_remove(0);
+                row.extend((0..chunk.len()).flat_map(|i| display_pixel(value.ty(), |c| value.channel(c)[i])));
+            }
+            Some(row)
         })
         .collect();
-    rows.concat()
+    rows.map(|r| r.concat())
 }
 
-/// A material channel baked exactly as `patina bake` does, as RGBA8.
-pub fn render_channel(program: &Program, channel: Channel, size: u32) -> Vec<u8> {
-    let images = bake::bake(program, size, size, &[channel], &|_, _| {}, &|| false).unwrap_or_default();
-    let Some(image) = images.first() else { return vec![0; (size * size * 4) as usize] };
+/// A material channel baked exactly as `patina bake` does, as RGBA8 (`None` if cancelled).
+pub fn render_channel(
+    program: &Program,
+    channel: Channel,
+    size: u32,
+    cancel: &(dyn Fn() -> bool + Sync),
+) -> Option<Vec<u8>> {
+    let images = bake::bake(program, size, size, &[channel], &|_, _| {}, cancel).ok()?;
+    let Some(image) = images.first() else { return Some(vec![0; (size * size * 4) as usize]) };
     let comps = channel.components();
-    image
+    let rgba = image
         .data
         .chunks(comps)
         .flat_map(|px| {
@@ -312,5 +374,6 @@ pub fn render_channel(program: &Program, channel: Channel, size: u32) -> Vec<u8>
                 [q(px[0]), q(px[0]), q(px[0]), 255]
             }
         })
-        .collect()
+        .collect();
+    Some(rgba)
 }

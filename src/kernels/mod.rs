@@ -49,6 +49,7 @@ pub mod gradient;
 pub mod hash;
 pub mod image;
 pub mod perlin2002;
+pub mod trig;
 pub mod value_noise;
 pub mod voronoi;
 

@@ -2,7 +2,7 @@
 
 use crate::eval::Eval;
 use crate::kernels::clamp01;
-use crate::node::{float, InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType, Sampling};
+use crate::node::{float, Discontinuity, InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType, Sampling};
 use crate::value::ValueType;
 
 const ANY_VALUE: &[InputDef] = &[InputDef {
@@ -64,7 +64,7 @@ pub fn levels(x: f32, in_black: f32, in_white: f32, gamma: f32, out_black: f32, 
 /// The levels node.
 pub static LEVELS: NodeDef = NodeDef {
     id: "levels",
-    discontinuity: Some("equal input black and white make a step"),
+    discontinuity: Some(Discontinuity::moving("equal input black and white make a step")),
     buffer: None,
     label: "Levels",
     category: "color",

@@ -4,6 +4,7 @@ use crate::buffer::{BufferImage, BufferJob, SAMPLE_WGSL};
 use crate::kernels::image::{gaussian_blur, sobel};
 use crate::node::{
     field_in, float, resolution, vec3_out, InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType, Sampling,
+    Taps,
 };
 use crate::nodes::normal::normal_from_slopes;
 use crate::value::ValueType;
@@ -12,7 +13,7 @@ const ANY_SOURCE: &[InputDef] = &[InputDef {
     name: "source",
     doc: "What to rasterise: a number, vector or colour.",
     ty: InputType::Any,
-    sampling: Sampling::Field,
+    sampling: Sampling::Field(Taps::Fixed(1)),
     default: InputDefault::Required(0.0),
 }];
 

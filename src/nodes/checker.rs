@@ -1,12 +1,16 @@
 //! Checker: `(floor(x) + floor(y) + floor(z)) mod 2` picks one of two colours.
 
 use crate::kernels::floor_i;
-use crate::node::{color, color_out, float, scalar_out, NodeDef};
+use crate::node::{color, color_out, float, scalar_out, Discontinuity, NodeDef};
 
 /// The checker node.
 pub static CHECKER: NodeDef = NodeDef {
     id: "checker",
-    discontinuity: Some("square edges: a point within rounding of an edge may fall in either square"),
+    discontinuity: Some(Discontinuity {
+        why: "square edges: a point within rounding of an edge may fall in either square",
+        // On edges at the default scale of 8 squares per unit: p * 8 is a whole number.
+        on: &[[0.125, 0.3, 0.7], [0.5, 0.25, -0.375], [-1.0, 0.0, 2.0], [0.0, 0.0, 0.0], [-0.625, 1.5, 0.0625]],
+    }),
     buffer: None,
     label: "Checker",
     category: "pattern",

@@ -1,7 +1,7 @@
 //! Colour ramp (lecture: "Rampe de couleur").
 
 use crate::kernels::smooth;
-use crate::node::{choice, color_out, required_in, NodeDef, ParamDef, ParamKind};
+use crate::node::{choice, color_out, required_in, Discontinuity, NodeDef, ParamDef, ParamKind};
 use crate::value::ValueType;
 
 /// Interpolation modes.
@@ -39,7 +39,7 @@ pub fn ramp_at(stops: &[(f32, [f32; 4])], mode: usize, v: f32) -> [f32; 4] {
 /// The colour ramp node.
 pub static COLOR_RAMP: NodeDef = NodeDef {
     id: "color_ramp",
-    discontinuity: Some("the constant interpolation jumps at each stop"),
+    discontinuity: Some(Discontinuity::moving("the constant interpolation jumps at each stop")),
     buffer: None,
     label: "Colour ramp",
     category: "color",

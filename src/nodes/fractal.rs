@@ -8,7 +8,9 @@ use crate::kernels::hash::seed_hash;
 use crate::kernels::perlin2002::perlin2002;
 use crate::kernels::value_noise::value3;
 use crate::kernels::Smoothing;
-use crate::node::{choice, float, int, scalar_out, InputDef, InputDefault, InputType, NodeDef, ParamDef, Sampling};
+use crate::node::{
+    choice, float, int, scalar_out, InputDef, InputDefault, InputType, NodeDef, ParamDef, Sampling, Taps,
+};
 use crate::value::{Batch, ValueType};
 
 /// How octaves are combined.
@@ -193,7 +195,7 @@ const SOURCE: &[InputDef] = &[InputDef {
     name: "source",
     doc: "Optional noise to sum instead of the built-in basis, re-sampled at each octave's point.",
     ty: InputType::Fixed(ValueType::Scalar),
-    sampling: Sampling::Field,
+    sampling: Sampling::Field(Taps::Param("octaves")),
     default: InputDefault::Builtin,
 }];
 

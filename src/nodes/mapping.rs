@@ -4,10 +4,18 @@
 
 use crate::kernels::gradient::{gradient3, LatticeParams};
 use crate::kernels::hash::seed_hash;
+use crate::kernels::trig::atan2;
 use crate::kernels::Smoothing;
-use crate::node::{choice, float, seed, InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType, Sampling};
+use crate::node::{
+    choice, float, seed, Discontinuity, InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType, Sampling,
+    Taps,
+};
 use crate::value::{Batch, Value};
-use std::f32::consts::{FRAC_1_PI, TAU};
+
+/// 1 / 2pi as an f32 (the WGSL twin writes the same literal).
+const INV_TAU: f32 = 0.15915494;
+// 1 / pi as an f32: 0.31830987 in the WGSL twin.
+use std::f32::consts::FRAC_1_PI;
 
 /// The mapping modes.
 pub const MODES: &[&str] = &["mesh_uv", "cylindrical", "spherical", "planar", "solid"];
@@ -18,14 +26,15 @@ pub const AXES: &[&str] = &["xy", "xz", "yz"];
 /// `(u, v)` of point `p` with surface coordinates `uv` under mapping `mode`:
 /// cylindrical `u = atan2(y, x) / 2pi + 1/2`, `v = z / h`; spherical the same `u` and
 /// `v = asin(z / |p|) / pi + 1/2`; planar `u = a / l`, `v = b / l` for the plane's two axes.
+/// The angles are our own [`atan2`] (its WGSL twin computes the same bits), so the
+/// seam at `u = 0 | 1` falls on the same side on the CPU and the GPU.
 pub fn map_uv(mode: usize, axis: usize, h: f32, l: f32, p: [f32; 3], uv: [f32; 2]) -> [f32; 2] {
-    let around = p[1].atan2(p[0]) * (1.0 / TAU) + 0.5;
+    let around = atan2(p[1], p[0]) * INV_TAU + 0.5;
     match MODES[mode] {
         "cylindrical" => [around, p[2] / h],
         // asin(z / |p|) as atan2(z, |p.xy|): the same angle, well conditioned near the
-        // poles, defined at the origin, and atan2 agrees between CPU and GPU where asin
-        // implementations do not.
-        "spherical" => [around, p[2].atan2((p[0] * p[0] + p[1] * p[1]).sqrt()) * FRAC_1_PI + 0.5],
+        // poles and defined at the origin.
+        "spherical" => [around, atan2(p[2], (p[0] * p[0] + p[1] * p[1]).sqrt()) * FRAC_1_PI + 0.5],
         "planar" => match AXES[axis] {
             "xz" => [p[0] / l, p[2] / l],
             "yz" => [p[1] / l, p[2] / l],
@@ -45,7 +54,15 @@ const SOURCE: InputDef = InputDef {
     name: "source",
     doc: "The texture to place, evaluated at the mapped coordinates.",
     ty: InputType::Any,
-    sampling: Sampling::Field,
+    sampling: Sampling::Field(Taps::Fixed(1)),
+    default: InputDefault::Required(0.0),
+};
+
+const SOURCE_3: InputDef = InputDef {
+    name: "source",
+    doc: "The texture to project, evaluated in the three planes.",
+    ty: InputType::Any,
+    sampling: Sampling::Field(Taps::Fixed(3)),
     default: InputDefault::Required(0.0),
 };
 
@@ -55,7 +72,28 @@ const SAME_OUT: &[OutputDef] =
 /// The mapping node.
 pub static MAPPING: NodeDef = NodeDef {
     id: "mapping",
-    discontinuity: Some("the seam where atan2 wraps (cylindrical and spherical), and the poles"),
+    discontinuity: Some(Discontinuity {
+        why: "the seam where atan2 wraps (cylindrical and spherical), and the poles",
+        // The cut along the negative x axis (a zero y of either sign), the poles and the
+        // origin, the axes, and the diagonals where the arc tangent's reduction changes.
+        on: &[
+            [-1.0, 0.0, 0.3],
+            [-0.25, 0.0, -1.0],
+            [-2.0, -0.0, 2.0],
+            [-0.5, 0.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [0.0, 0.0, -0.5],
+            [0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.25],
+            [0.0, -1.5, 0.0],
+            [1.0, 0.0, 0.5],
+            [1.0, 1.0, 0.0],
+            [-1.0, 1.0, 1.0],
+            [-1.0, -1.0, -1.0],
+            [0.41421357, 1.0, 0.0],
+            [2.4142137, -1.0, 0.0],
+        ],
+    }),
     buffer: None,
     label: "Mapping",
     category: "transform",
@@ -126,7 +164,7 @@ pub static TRIPLANAR: NodeDef = NodeDef {
         float("noise_frequency", "Frequency of that noise.", 4.0, 0.001, 1.0e4),
         seed(),
     ],
-    inputs: &[SOURCE],
+    inputs: &[SOURCE_3],
     outputs: SAME_OUT,
     wgsl: include_str!("../../shaders/nodes/triplanar.wgsl"),
     eval: |call| {

@@ -3,7 +3,8 @@
 use crate::eval::Eval;
 use crate::kernels::{clamp01, floor_i, lerp, smooth};
 use crate::node::{
-    choice, float, scalar_in, scalar_out, InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType, Sampling,
+    choice, float, scalar_in, scalar_out, Discontinuity, InputDef, InputDefault, InputType, NodeDef, OutputDef,
+    OutputType, Sampling,
 };
 
 /// The operators of the `math` node.
@@ -63,7 +64,7 @@ fn binary(call: &mut Eval<'_>, f: impl Fn(f32, f32) -> f32) {
 /// The math node.
 pub static MATH: NodeDef = NodeDef {
     id: "math",
-    discontinuity: Some("floor, fract and modulo jump at whole numbers"),
+    discontinuity: Some(Discontinuity::moving("floor, fract and modulo jump at whole numbers")),
     buffer: None,
     label: "Math",
     category: "math",
@@ -149,7 +150,7 @@ pub static REMAP: NodeDef = NodeDef {
 /// The smoothstep node.
 pub static SMOOTHSTEP: NodeDef = NodeDef {
     id: "smoothstep",
-    discontinuity: Some("equal edges make a step"),
+    discontinuity: Some(Discontinuity::moving("equal edges make a step")),
     buffer: None,
     label: "Smoothstep",
     category: "math",

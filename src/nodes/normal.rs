@@ -1,6 +1,6 @@
 //! Normal from height: finite differences of a height field.
 
-use crate::node::{color_out, float, vec3_out, InputDef, InputDefault, InputType, NodeDef, Sampling};
+use crate::node::{color_out, float, vec3_out, InputDef, InputDefault, InputType, NodeDef, Sampling, Taps};
 use crate::value::{Batch, ValueType};
 
 /// The unit normal of the surface `z = strength * h(x, y)` from its slopes:
@@ -46,7 +46,7 @@ pub static NORMAL_FROM_HEIGHT: NodeDef = NodeDef {
         name: "height",
         doc: "The height field, re-sampled around each point.",
         ty: InputType::Fixed(ValueType::Scalar),
-        sampling: Sampling::Field,
+        sampling: Sampling::Field(Taps::Fixed(4)),
         default: InputDefault::Required(0.0),
     }],
     outputs: &[vec3_out("normal", "The unit normal."), color_out("color", "`0.5 + 0.5 n`, alpha 1.")],

@@ -4,7 +4,7 @@ use crate::buffer::{BufferImage, BufferJob, SAMPLE_WGSL};
 use crate::kernels::hash::{hash2, rehash, seed_hash, to_unit};
 use crate::node::{
     choice, float, int, resolution, scalar_field_in, scalar_out, seed, InputDef, InputDefault, InputType, NodeDef,
-    Sampling,
+    Sampling, Taps,
 };
 use crate::value::ValueType;
 use rayon::prelude::*;
@@ -283,7 +283,7 @@ pub static REACTION_DIFFUSION: NodeDef = NodeDef {
             name: "init",
             doc: "Starting concentration of B (unwired: seeded blobs).",
             ty: InputType::Fixed(ValueType::Scalar),
-            sampling: Sampling::Field,
+            sampling: Sampling::Field(Taps::Fixed(1)),
             default: InputDefault::Constant(0.0),
         },
     ],

@@ -1,6 +1,8 @@
 //! Transform: re-samples its input at a scaled, rotated and translated point.
 
-use crate::node::{InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType, ParamDef, ParamKind, Sampling};
+use crate::node::{
+    InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType, ParamDef, ParamKind, Sampling, Taps,
+};
 
 const fn vec3_param(name: &'static str, doc: &'static str, default: [f32; 3], min: f32, max: f32) -> ParamDef {
     ParamDef { name, doc, kind: ParamKind::Vec3 { default, min, max } }
@@ -38,7 +40,7 @@ pub static TRANSFORM: NodeDef = NodeDef {
         name: "source",
         doc: "The field to re-sample.",
         ty: InputType::Any,
-        sampling: Sampling::Field,
+        sampling: Sampling::Field(Taps::Fixed(1)),
         default: InputDefault::Required(0.0),
     }],
     outputs: &[OutputDef {

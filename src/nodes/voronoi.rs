@@ -2,7 +2,7 @@
 
 use crate::kernels::hash::{rehash, seed_hash, to_unit};
 use crate::kernels::voronoi::{cells2_batch, cells3, CellParams, Cells, Metric};
-use crate::node::{choice, color_out, float, int, scalar_out, seed, NodeDef};
+use crate::node::{choice, color_out, float, int, scalar_out, seed, Discontinuity, NodeDef};
 
 /// What the `value` output reports.
 pub const FEATURES: &[&str] = &["f1", "f2", "f2_minus_f1", "cell_value"];
@@ -10,7 +10,7 @@ pub const FEATURES: &[&str] = &["f1", "f2", "f2_minus_f1", "cell_value"];
 /// The Voronoi node.
 pub static VORONOI: NodeDef = NodeDef {
     id: "voronoi",
-    discontinuity: Some("cell borders: where two feature points are nearly equidistant, rounding may pick either cell (cell value, colour, F2 - F1's kink)"),
+    discontinuity: Some(Discontinuity::moving("cell borders: where two feature points are nearly equidistant, rounding may pick either cell (cell value, colour, F2 - F1's kink)")),
     buffer: None,
     label: "Voronoi",
     category: "noise",

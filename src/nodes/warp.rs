@@ -1,6 +1,8 @@
 //! Warp: the lecture's deformation `w(p) = p + s t(p)`.
 
-use crate::node::{float, required_in, InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType, Sampling};
+use crate::node::{
+    float, required_in, InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType, Sampling, Taps,
+};
 use crate::value::ValueType;
 
 /// The warp node.
@@ -19,7 +21,7 @@ pub static WARP: NodeDef = NodeDef {
             name: "source",
             doc: "The field to re-sample.",
             ty: InputType::Any,
-            sampling: Sampling::Field,
+            sampling: Sampling::Field(Taps::Fixed(1)),
             default: InputDefault::Required(0.0),
         },
         required_in("offset", "The displacement `t(p)`, evaluated at the original point.", ValueType::Vec3, 0.0),

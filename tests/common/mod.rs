@@ -158,7 +158,7 @@ pub fn random_param(kind: &patina::node::ParamKind, rng: &mut Rng) -> ParamValue
 /// range, and wires from earlier nodes of compatible types (field inputs nest at most
 /// three deep and fractals keep few octaves, so that evaluation stays cheap).
 pub fn random_graph(rng: &mut Rng, max_nodes: usize) -> Graph {
-    use patina::node::{InputType, OutputType, ParamKind, Sampling};
+    use patina::node::{InputType, OutputType, ParamKind};
     use patina::value::ValueType;
     let kinds: Vec<&patina::node::NodeDef> =
         patina::nodes::REGISTRY.iter().copied().filter(|d| d.id != "output").collect();
@@ -189,7 +189,7 @@ pub fn random_graph(rng: &mut Rng, max_nodes: usize) -> Graph {
                 InputType::Fixed(t) => t,
                 InputType::Any => ValueType::Scalar,
             };
-            let field = input.sampling == Sampling::Field;
+            let field = input.sampling.is_field();
             let candidates: Vec<(usize, usize)> = made
                 .iter()
                 .enumerate()
