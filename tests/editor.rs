@@ -299,3 +299,83 @@ fn buffer_nodes_compute_off_the_ui_thread_with_progress_and_errors_on_the_node()
     assert!(message.contains("images/missing.png"), "{message}");
     step_until(&mut h, "previews with the failed node", Editor::previews_ready);
 }
+
+/// What the last frame asked for: `None` if no repaint at all, else the delay and causes.
+fn repaint_request(h: &Harness<'static, Editor>) -> Option<String> {
+    let delay = h.output().viewport_output.get(&egui::ViewportId::ROOT).map(|v| v.repaint_delay);
+    match delay {
+        None | Some(Duration::MAX) => None,
+        Some(d) => Some(format!("in {d:?}, because of {:?}", h.ctx.repaint_causes())),
+    }
+}
+
+/// Steps until a frame requests no repaint (the worker's last results wake it a frame or
+/// two after they arrive), then checks that the next frames stay asleep too.
+fn check_settles_and_sleeps(h: &mut Harness<'static, Editor>, what: &str) {
+    let mut settled = false;
+    for _ in 0..600 {
+        h.step();
+        if repaint_request(h).is_none() {
+            settled = true;
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert!(settled, "{what}: never stops repainting: {:?}", repaint_request(h));
+    for _ in 0..20 {
+        std::thread::sleep(Duration::from_millis(20));
+        h.step();
+        assert_eq!(repaint_request(h), None, "{what}: a settled editor asks for a repaint");
+    }
+}
+
+#[test]
+fn a_settled_editor_sleeps_with_either_preview_tab() {
+    // The 2D tab: thumbnails and the preview arrive, then nothing is redrawn without input.
+    let mut h = harness(Editor::with_default_graph(), false);
+    step_until(&mut h, "the first previews", Editor::previews_ready);
+    check_settles_and_sleeps(&mut h, "2D");
+    // An edit wakes it, its results arrive, and it sleeps again.
+    let rings = h.state_mut().graph.nodes.get_mut("rings").unwrap();
+    rings.params.insert("frequency".into(), patina::graph::ParamValue::Float(12.0));
+    h.step();
+    step_until(&mut h, "the edit's previews", Editor::previews_ready);
+    check_settles_and_sleeps(&mut h, "2D after an edit");
+
+    // The 3D tab, drawn by the editor's own wgpu renderer into the harness's frames.
+    let render_state = egui_kittest::wgpu::create_render_state(
+        egui_kittest::wgpu::default_wgpu_setup(),
+        eframe::egui_wgpu::RendererOptions::PREDICTABLE,
+    );
+    patina::editor::view3d::install(&render_state);
+    let mut editor = Editor::with_default_graph();
+    editor.view3d = Some(patina::editor::view3d::View3d::default());
+    editor.show_3d = true;
+    let mut h = Harness::builder()
+        .with_size(Vec2::new(1400.0, 900.0))
+        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(render_state))
+        .with_render_every_step(true)
+        .build_ui_state(|ui, e: &mut Editor| e.ui(ui), editor);
+    step_until(&mut h, "the first previews", Editor::previews_ready);
+    check_settles_and_sleeps(&mut h, "3D");
+}
+
+#[test]
+fn an_expensive_graph_shows_its_cost_on_the_node_and_in_the_status_bar() {
+    // Five 8-octave fBm, each summing the one before it: the fourth passes the limit.
+    let mut text = String::from(r#"(version: 1, nodes: { "f1": (type: "fbm", params: {"octaves": 8}),"#);
+    for k in 2..=5 {
+        text += &format!(r#""f{k}": (type: "fbm", params: {{"octaves": 8}}, inputs: {{"source": "f{}"}}),"#, k - 1);
+    }
+    text += r#""out": (type: "output", inputs: {"height": "f5"}) })"#;
+    let graph = patina::file::from_str(&text, "nested").unwrap();
+    let mut h = harness(Editor::new(graph, None), false);
+    h.state_mut().show_timings = false;
+    steps(&mut h, 3);
+    let error = h.state().diagnostics.iter().find(|d| d.node.as_deref() == Some("f4")).expect("an error on f4");
+    assert!(error.message.contains("4,681 kernel evaluations"), "{}", error.message);
+    // Select the node: the status bar says what one pixel of it costs.
+    h.state_mut().canvas.selection = BTreeSet::from(["f3".to_string()]);
+    steps(&mut h, 2);
+    assert!(h.query_by_label("`f3`: 585 evaluations per pixel").is_some(), "the status bar shows no cost");
+}

@@ -500,11 +500,16 @@ pub fn show(
     }
 
     // Nodes.
-    let errors: BTreeMap<&str, &str> = diagnostics
-        .iter()
-        .filter(|d| d.severity == crate::compile::Severity::Error)
-        .filter_map(|d| d.node.as_deref().map(|n| (n, d.message.as_str())))
-        .collect();
+    // The worst diagnostic of each node: errors, else warnings (an expensive node, a missing
+    // input), drawn under it.
+    let mut errors: BTreeMap<&str, &Diagnostic> = BTreeMap::new();
+    for d in diagnostics {
+        if let Some(n) = d.node.as_deref() {
+            if errors.get(n).is_none_or(|e| d.severity > e.severity) {
+                errors.insert(n, d);
+            }
+        }
+    }
     let font = FontId::proportional(12.0 * zoom.clamp(0.5, 1.5));
     for (id, g) in &geo {
         let selected = state.selection.contains(id);
@@ -587,7 +592,7 @@ pub fn show(
                 );
             }
         }
-        let outline = if error.is_some() {
+        let outline = if error.is_some_and(|d| d.severity == crate::compile::Severity::Error) {
             Stroke::new(2.5, Color32::from_rgb(230, 70, 60))
         } else if selected {
             Stroke::new(2.0, Color32::from_rgb(255, 210, 90))
@@ -595,13 +600,13 @@ pub fn show(
             Stroke::new(1.0, Color32::from_gray(20))
         };
         painter.rect_stroke(r, CornerRadius::same(6), outline, StrokeKind::Outside);
-        if let Some(message) = error {
-            let galley = painter.layout(
-                message.to_string(),
-                FontId::proportional(11.0),
-                Color32::from_rgb(255, 140, 130),
-                NODE_WIDTH * zoom.max(1.0) * 1.6,
-            );
+        if let Some(d) = error {
+            let color = match d.severity {
+                crate::compile::Severity::Error => Color32::from_rgb(255, 140, 130),
+                crate::compile::Severity::Warning => Color32::from_rgb(240, 190, 90),
+            };
+            let galley =
+                painter.layout(d.message.clone(), FontId::proportional(11.0), color, NODE_WIDTH * zoom.max(1.0) * 1.6);
             painter.galley(Pos2::new(r.min.x, r.max.y + 4.0), galley, Color32::WHITE);
         }
     }

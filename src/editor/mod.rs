@@ -93,6 +93,8 @@ pub struct Editor {
     pub diagnostics: Vec<Diagnostic>,
     /// Buffer nodes the worker could not compute (an unreadable example image...).
     pub buffer_errors: Vec<Diagnostic>,
+    /// The window title last sent to the window.
+    shown_title: String,
     /// What one pixel of each node costs, in kernel evaluations (see [`crate::cost`]).
     pub costs: BTreeMap<NodeId, f64>,
     /// What the worker is computing for buffer nodes, shown in the status bar.
@@ -142,6 +144,7 @@ impl Editor {
             canvas: CanvasState::default(),
             status: String::new(),
             diagnostics,
+            shown_title: String::new(),
             costs,
             preview_channel: Channel::BaseColor,
             preview_tiled: false,
@@ -378,7 +381,12 @@ impl Editor {
         let interacting = ctx.input(|i| i.pointer.any_down());
         self.history.update(&self.graph, interacting);
         self.request_renders();
-        ctx.send_viewport_cmd(egui::ViewportCommand::Title(self.title()));
+        // Only when it changes: every viewport command asks for another frame.
+        let title = self.title();
+        if self.shown_title != title {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+            self.shown_title = title;
+        }
     }
 
     /// The status bar's word on the selected node: what one pixel of it costs.
@@ -950,7 +958,7 @@ pub fn run(path: Option<PathBuf>) -> Result<(), eframe::Error> {
         Box::new(|cc| {
             if let Some(rs) = &cc.wgpu_render_state {
                 view3d::install(rs);
-                editor.view3d = Some(view3d::View3d::default());
+                editor.view3d = Some(view3d::View3d { software: view3d::is_software(rs), ..Default::default() });
                 editor.show_3d = true;
             }
             Ok(Box::new(App { editor }))

@@ -15,6 +15,36 @@ pub struct Resources {
     blit: wgpu::RenderPipeline,
     sampler: wgpu::Sampler,
     bind: Option<wgpu::BindGroup>,
+    /// Whether the adapter runs on the CPU (lavapipe, llvmpipe): its draws then run inside
+    /// the frame, so their size is held to [`SOFTWARE_FRAME_EVALUATIONS`].
+    software: bool,
+}
+
+/// The most kernel evaluations one frame of the preview may take on a software adapter
+/// (about 2 s: measured about 18 ns an evaluation on lavapipe, two cores). A costlier
+/// material is drawn at a lower resolution, never left to freeze the editor.
+pub const SOFTWARE_FRAME_EVALUATIONS: f64 = 1.2e8;
+
+/// Evaluations of the material per fragment: the point and four for the normal.
+const TAPS_PER_FRAGMENT: f64 = 5.0;
+
+/// Whether `render_state`'s adapter is a software one.
+pub fn is_software(render_state: &eframe::egui_wgpu::RenderState) -> bool {
+    render_state.adapter.get_info().device_type == wgpu::DeviceType::Cpu
+}
+
+/// The size to draw `program` at for a panel of `size` physical pixels: `size` itself on a
+/// hardware adapter; on a software one scaled down (keeping the aspect, at least 32 pixels
+/// a side) so that a frame stays within [`SOFTWARE_FRAME_EVALUATIONS`].
+pub fn draw_size(program: &Program, size: (u32, u32), software: bool) -> (u32, u32) {
+    if !software {
+        return size;
+    }
+    let per_pixel = program.cost(program.output).max(1.0) * TAPS_PER_FRAGMENT;
+    let pixels = (size.0 as f64 * size.1 as f64).max(1.0);
+    let scale = (SOFTWARE_FRAME_EVALUATIONS / (per_pixel * pixels)).sqrt().min(1.0);
+    let side = |s: u32| ((s as f64 * scale) as u32).clamp(32.min(s), s.max(1));
+    (side(size.0), side(size.1))
 }
 
 const BLIT: &str = r#"
@@ -76,6 +106,7 @@ pub fn install(render_state: &eframe::egui_wgpu::RenderState) {
         ..Default::default()
     });
     render_state.renderer.write().callback_resources.insert(Resources {
+        software: is_software(render_state),
         preview: Preview3d::new(),
         shown: None,
         blit,
@@ -115,7 +146,8 @@ impl eframe::egui_wgpu::CallbackTrait for PreviewCallback {
         r.shown = Some(key);
         // The pipeline of a new structure builds on another thread; until it is ready the
         // last picture stays and the frame is asked for again.
-        let result = r.preview.update_with(device, queue, &self.program, &self.settings, self.size, false);
+        let size = draw_size(&self.program, self.size, r.software);
+        let result = r.preview.update_with(device, queue, &self.program, &self.settings, size, false);
         if matches!(result, Ok(false)) {
             r.shown = None;
             self.building.store(true, std::sync::atomic::Ordering::Relaxed);
@@ -166,6 +198,8 @@ pub struct View3d {
     pub load_error: Option<String>,
     /// Set by the paint callback while a pipeline builds.
     pub building: Arc<std::sync::atomic::AtomicBool>,
+    /// Whether the adapter is a software one (see [`draw_size`]).
+    pub software: bool,
 }
 
 /// Reads an OBJ file into a preview mesh fitted into the unit sphere.
@@ -185,6 +219,7 @@ impl Default for View3d {
             error: Arc::new(Mutex::new(None)),
             load_error: None,
             building: Default::default(),
+            software: false,
         }
     }
 }
@@ -272,6 +307,19 @@ impl View3d {
                 building: self.building.clone(),
             };
             ui.painter().add(eframe::egui_wgpu::Callback::new_paint_callback(rect, callback));
+        }
+        if let Some(program) = &self.program {
+            let ppp = ui.ctx().pixels_per_point();
+            let full = ((rect.width() * ppp) as u32, (rect.height() * ppp) as u32);
+            let drawn = draw_size(program, full, self.software);
+            if drawn != full {
+                ui.weak(format!(
+                    "drawn at {} x {}: one pixel costs {} evaluations, and this software renderer runs them on the CPU",
+                    drawn.0,
+                    drawn.1,
+                    crate::cost::format_cost(program.cost(program.output) * TAPS_PER_FRAGMENT)
+                ));
+            }
         }
         if self.building.load(std::sync::atomic::Ordering::Relaxed) {
             ui.weak("building the new shader…");
