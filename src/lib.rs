@@ -1,47 +1,23 @@
-//! Patina: procedural textures as node graphs, evaluated on the CPU (this crate's
-//! evaluator) and, from the same declarations, on the GPU.
+//! Patina, the application: the `patina` command line (`src/main.rs`) and the node
+//! editor ([`editor`]), over the engine crates.
 //!
-//! The pipeline: a [`graph::Graph`] (read from RON by [`file`]) is validated and compiled
-//! by [`compile`] into a [`compile::Program`], which [`eval`] runs over batches of points
-//! and [`bake`] rasterises into PNG images. The node library is [`nodes`]. See
-//! `ARCHITECTURE.md` for the map and the invariants.
+//! The engine is `patina-core` (graph model, files, node library, compiler, CPU evaluator,
+//! buffers, bakes, WGSL generation) and `patina-gpu` (wgpu device, GPU bakes, 3D preview).
+//! Their modules are re-exported here under their usual names (`patina::compile`,
+//! `patina::gpu`), so a program that wants the editor's view of Patina has one path; one
+//! that only evaluates graphs or generates WGSL depends on `patina-core` alone and links
+//! no GUI.
 //!
 //! ```
-//! use patina::value::Batch;
-//!
-//! let text = r#"(
-//!     version: 1,
-//!     nodes: {
-//!         "cells": (type: "checker", params: {"scale": 2.0}),
-//!         "out": (type: "output", inputs: {"height": "cells.mask"}),
-//!     },
-//! )"#;
-//! let graph = patina::file::from_str(text, "example.ron")?;
-//! let program = patina::compile::compile(&graph).expect("a valid graph");
-//! // Two points: in the first square, and one square to the right.
-//! let batch = Batch::points(vec![0.25, 0.75], vec![0.25, 0.25], vec![0.0, 0.0]);
-//! let height = &program.eval_output(&batch)[1];
-//! assert_eq!(height.channel(0), &[0.0, 1.0]);
-//! # Ok::<(), patina::file::LoadError>(())
+//! let graph = patina::file::from_str(patina::editor::DEFAULT_GRAPH, "wood.ron").unwrap();
+//! assert!(patina::compile::compile(&graph).is_ok());
 //! ```
 
-// Structure-of-arrays kernels index several lane arrays with one loop counter.
-#![allow(clippy::needless_range_loop)]
 #![warn(missing_docs)]
 
-pub mod bake;
-pub mod buffer;
-pub mod compile;
-pub mod cost;
 pub mod editor;
-pub mod eval;
-pub mod file;
-pub mod gpu;
-pub mod graph;
-pub mod kernels;
-pub mod mesh;
-pub mod node;
-pub mod nodes;
-pub mod preview3d;
-pub mod value;
-pub mod wgsl;
+
+pub use patina_core::{bake, buffer, compile, cost, eval, file, graph, kernels, node, nodes, value, wgsl};
+/// The GPU crate: the device ([`gpu::Gpu`]), the 3D preview and meshes.
+pub use patina_gpu as gpu;
+pub use patina_gpu::{mesh, preview3d};

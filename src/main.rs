@@ -250,7 +250,7 @@ fn prepare_buffers(program: &mut Program, path: &Path, root: usize, gpu: Option<
     let cache = patina::buffer::BufferCache::new();
     let env = patina::buffer::BufferEnv { progress: &progress, ..patina::buffer::BufferEnv::new(&cache) }
         .with_base_dir(path.parent())
-        .with_gpu(gpu);
+        .with_gpu(gpu.map(|g| g as &dyn patina::buffer::BufferAccelerator));
     let result = program.prepare_buffers(&env, Some(root));
     bar.finish_and_clear();
     match result {

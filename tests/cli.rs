@@ -1,7 +1,11 @@
 //! The command line as scripts use it: outputs, exit codes and messages.
 
+#[path = "../crates/patina-gpu/tests/support/mod.rs"]
+mod support;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use support::gpu;
 
 fn patina(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_patina"))
@@ -239,4 +243,31 @@ fn each_error_line_says_error_once() {
         assert!(line.starts_with("error: tests/broken/cycle.ron: node `"), "{line}");
         assert_eq!(line.matches("error").count(), 1, "{line}");
     }
+}
+
+#[test]
+fn bake_with_gpu_writes_the_same_png_as_the_cpu_to_one_level() {
+    if gpu().is_none() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("patina-gpu-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |name: &str, gpu_flag: bool| {
+        let out = dir.join(name);
+        let mut args = vec!["bake", "graphs/marble.ron", "-o", out.to_str().unwrap(), "--size", "48"];
+        if gpu_flag {
+            args.push("--gpu");
+        }
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_patina"))
+            .args(&args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        image::open(out).unwrap().to_rgb8()
+    };
+    let (cpu, gpu_png) = (run("cpu.png", false), run("gpu.png", true));
+    let worst = cpu.as_raw().iter().zip(gpu_png.as_raw()).map(|(a, b)| a.abs_diff(*b)).max().unwrap();
+    assert!(worst <= 1, "--gpu differs from the CPU bake by {worst} levels");
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -2,6 +2,9 @@
 //! it to the output, change a parameter, undo and redo, save and reopen; plus the graph
 //! edits on their own and a pixel snapshot of the default graph (wgpu on lavapipe).
 
+#[path = "../crates/patina-gpu/tests/support/mod.rs"]
+mod support;
+
 use egui::{Key, Modifiers, Pos2, Vec2};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
@@ -11,6 +14,7 @@ use patina::editor::Editor;
 use patina::graph::{Graph, Position, Source};
 use std::collections::BTreeSet;
 use std::time::Duration;
+use support::gpu;
 
 fn harness(editor: Editor, wgpu: bool) -> Harness<'static, Editor> {
     let mut builder = Harness::builder().with_size(Vec2::new(1400.0, 900.0));
@@ -378,4 +382,79 @@ fn an_expensive_graph_shows_its_cost_on_the_node_and_in_the_status_bar() {
     h.state_mut().canvas.selection = BTreeSet::from(["f3".to_string()]);
     steps(&mut h, 2);
     assert!(h.query_by_label("`f3`: 585 evaluations per pixel").is_some(), "the status bar shows no cost");
+}
+
+#[test]
+fn editor_thumbnails_on_the_gpu_match_the_cpu_ones() {
+    use patina::editor::render::{render_node, Device, Renderer};
+    if gpu().is_none() {
+        return;
+    }
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("graphs/warped_fbm.ron");
+    let graph = patina::file::load(&path).unwrap();
+    let program = patina::compile::compile(&graph).unwrap();
+    let mut renderer = Renderer::on(Device::Gpu);
+    let generation = renderer.request(&graph, None, 32);
+    let mut got = std::collections::BTreeMap::new();
+    let start = std::time::Instant::now();
+    while got.len() < program.nodes.len() {
+        assert!(start.elapsed().as_secs() < 120, "thumbnails did not arrive");
+        for r in renderer.poll() {
+            if let (Some(id), true) = (r.node, r.generation == generation) {
+                got.insert(id, r.rgba);
+            }
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    // The GPU path itself (the renderer falls back to the CPU on a GPU failure).
+    let mut pipelines = std::collections::HashMap::new();
+    for (i, node) in program.nodes.iter().enumerate() {
+        let cpu = render_node(&program, i, 32, &|| false).unwrap();
+        let direct = patina::editor::render::render_node_gpu(gpu().unwrap(), &mut pipelines, &program, i, 32)
+            .unwrap_or_else(|| panic!("the GPU thumbnail of `{}` failed", node.id));
+        for (what, img) in [("renderer", &got[&node.id]), ("direct", &direct)] {
+            let worst = cpu.iter().zip(img).map(|(a, b)| a.abs_diff(*b)).max().unwrap();
+            assert!(worst <= 1, "{what} thumbnail of `{}` differs by {worst} levels", node.id);
+        }
+    }
+    // A parameter edit reuses every pipeline: same sources, new parameter buffer only.
+    let built = pipelines.len();
+    let mut edited = graph.clone();
+    edited.nodes.get_mut("fbm").unwrap().params.insert("wavelength".into(), patina::graph::ParamValue::Float(0.17));
+    let edited = patina::compile::compile(&edited).unwrap();
+    let i = edited.index["fbm"];
+    let after = patina::editor::render::render_node_gpu(gpu().unwrap(), &mut pipelines, &edited, i, 32).unwrap();
+    assert_eq!(pipelines.len(), built, "a parameter edit built a new pipeline");
+    assert_ne!(after, render_node(&program, i, 32, &|| false).unwrap(), "the edit shows");
+}
+
+#[test]
+fn bakes_and_previews_ask_to_cancel_before_every_batch() {
+    use patina::bake::{bake, Channel};
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    // A cancellation check per batch of points (at most 256 of them), not per band of rows,
+    // so that whatever a graph costs, a newer edit stops the preview within one batch.
+    let text = r#"(version: 1, nodes: {
+        "f1": (type: "fbm", params: {"octaves": 8}),
+        "f2": (type: "fbm", params: {"octaves": 8}, inputs: {"source": "f1"}),
+        "out": (type: "output", inputs: {"height": "f2"}),
+    })"#;
+    let p = patina::compile::compile(&patina::file::from_str(text, "two").unwrap()).unwrap();
+    let calls = AtomicUsize::new(0);
+    let count = || {
+        calls.fetch_add(1, Ordering::Relaxed);
+        false
+    };
+    // 600 pixels a row: three batches per row.
+    bake(&p, 600, 5, &[Channel::Height], &|_, _| {}, &count).unwrap();
+    assert_eq!(calls.load(Ordering::Relaxed), 5 * 3);
+    calls.store(0, Ordering::Relaxed);
+    let image = patina::editor::render::render_node(&p, p.index["f2"], 300, &count).unwrap();
+    assert_eq!(image.len(), 300 * 300 * 4);
+    assert_eq!(calls.load(Ordering::Relaxed), 300 * 2);
+    // And once it says stop, nothing comes back.
+    let stop = AtomicUsize::new(0);
+    let after_ten = || stop.fetch_add(1, Ordering::Relaxed) >= 10;
+    assert!(bake(&p, 600, 64, &[Channel::Height], &|_, _| {}, &after_ten).is_err());
+    assert!(patina::editor::render::render_node(&p, 0, 300, &after_ten).is_none());
 }

@@ -208,7 +208,47 @@ pub struct CanvasOutput {
     pub selection_changed: bool,
 }
 
-/// Draws the canvas over the whole of `ui` and applies its edits to `graph`.
+/// Geometry of a node and its ports, in screen space.
+struct Geo<'d> {
+    rect: Rect,
+    def: Option<&'d NodeDef>,
+    inputs: Vec<Pos2>,
+    outputs: Vec<Pos2>,
+}
+
+/// What every phase of one canvas frame reads: the view, where nodes and ports are, and
+/// the input.
+struct Frame {
+    rect: Rect,
+    origin: Pos2,
+    pan: Vec2,
+    zoom: f32,
+    /// Node positions on the canvas (laid out for nodes without one).
+    pos: BTreeMap<NodeId, Pos2>,
+    geo: BTreeMap<NodeId, Geo<'static>>,
+    input: egui::InputState,
+    pointer: Option<Pos2>,
+    over_canvas: bool,
+    /// Whether a text field had the keyboard before this frame: egui's Tab focus traversal
+    /// runs first and would otherwise make every Tab look like typing.
+    typing: bool,
+    port_radius: f32,
+}
+
+impl Frame {
+    fn to_canvas(&self, s: Pos2) -> Pos2 {
+        Pos2::new((s.x - self.origin.x - self.pan.x) / self.zoom, (s.y - self.origin.y - self.pan.y) / self.zoom)
+    }
+
+    /// The port of `ports` under `p`, if any.
+    fn hit_port(&self, p: Pos2, ports: &[Pos2]) -> Option<usize> {
+        ports.iter().position(|q| q.distance(p) <= self.port_radius * 1.6)
+    }
+}
+
+/// Draws the canvas over the whole of `ui` and applies its edits to `graph`: the view and
+/// input first, then pointer presses, drags and releases, keys and the clipboard; then it
+/// draws wires, nodes and overlays.
 pub fn show(
     ui: &mut egui::Ui,
     state: &mut CanvasState,
@@ -218,44 +258,68 @@ pub fn show(
 ) -> CanvasOutput {
     let mut out = CanvasOutput::default();
     let (response, painter) = ui.allocate_painter(ui.available_size(), Sense::click_and_drag());
+    painter.rect_filled(response.rect, 0.0, Color32::from_rgb(28, 30, 34));
+    let mut f = frame(ui, state, graph, &response);
+    zoom_at_cursor(state, &f);
+    presses(state, graph, &f, &mut out);
+    drags(state, graph, &f);
+    releases(state, graph, &f, &mut out);
+    keys(ui, state, graph, &f, &mut out);
+    clipboard(ui, state, graph, &f, &mut out);
+    // Edits may have added or removed nodes: draw what the graph is now.
+    f.pos = positions(graph);
+    f.geo = geometry(graph, &f.pos, f.origin + f.pan, f.zoom);
+    draw_wires(&painter, state, graph, &f);
+    draw_nodes(&painter, state, graph, &f, diagnostics, thumbnails);
+    draw_overlays(ui, &painter, state, &f);
+    add_menu(ui, state, graph, &mut out);
+    out
+}
+
+/// The view of this frame (framing everything first when asked to), node geometry and
+/// the input.
+fn frame(ui: &egui::Ui, state: &mut CanvasState, graph: &Graph, response: &egui::Response) -> Frame {
     let rect = response.rect;
     // Until the user pans or zooms, keep the graph framed as the panels settle their sizes.
     if state.auto_frame && state.rect != rect {
         state.frame_all = true;
     }
     state.rect = rect;
-    painter.rect_filled(rect, 0.0, Color32::from_rgb(28, 30, 34));
     let pos = positions(graph);
-
     if state.frame_all && !pos.is_empty() {
         state.frame_all = false;
-        let mut bounds = Rect::NOTHING;
-        for (id, p) in &pos {
-            let h = graph.nodes.get(id).and_then(|n| nodes::find(&n.kind)).map_or(100.0, node_height);
-            bounds = bounds.union(Rect::from_min_size(*p, Vec2::new(NODE_WIDTH, h)));
-        }
-        let zoom =
-            (rect.width() / (bounds.width() + 80.0)).min(rect.height() / (bounds.height() + 80.0)).clamp(0.2, 1.5);
-        state.zoom = zoom;
-        state.pan = rect.size() / 2.0 - bounds.center().to_vec2() * zoom;
+        frame_all(state, graph, &pos, rect);
     }
-
     let (pan, zoom, origin) = (state.pan, state.zoom, rect.min);
-    let to_screen = |p: Pos2| origin + pan + p.to_vec2() * zoom;
-    let to_canvas = |s: Pos2| Pos2::new((s.x - origin.x - pan.x) / zoom, (s.y - origin.y - pan.y) / zoom);
+    let geo = geometry(graph, &pos, origin + pan, zoom);
+    let input = ui.input(|i| i.clone());
+    let pointer = input.pointer.interact_pos().or(input.pointer.hover_pos());
+    let over_canvas = pointer.is_some_and(|p| rect.contains(p)) && response.hovered();
+    let typing = state.typing;
+    state.typing = ui.ctx().egui_wants_keyboard_input();
+    let port_radius = 6.0 * zoom.max(0.6);
+    Frame { rect, origin, pan, zoom, pos, geo, input, pointer, over_canvas, typing, port_radius }
+}
 
-    // Geometry of every node and port, in screen space.
-    struct Geo<'d> {
-        rect: Rect,
-        def: Option<&'d NodeDef>,
-        inputs: Vec<Pos2>,
-        outputs: Vec<Pos2>,
+/// Zoom and pan so that every node fits in `rect`.
+fn frame_all(state: &mut CanvasState, graph: &Graph, pos: &BTreeMap<NodeId, Pos2>, rect: Rect) {
+    let mut bounds = Rect::NOTHING;
+    for (id, p) in pos {
+        let h = graph.nodes.get(id).and_then(|n| nodes::find(&n.kind)).map_or(100.0, node_height);
+        bounds = bounds.union(Rect::from_min_size(*p, Vec2::new(NODE_WIDTH, h)));
     }
-    let mut geo: BTreeMap<NodeId, Geo> = BTreeMap::new();
+    let zoom = (rect.width() / (bounds.width() + 80.0)).min(rect.height() / (bounds.height() + 80.0)).clamp(0.2, 1.5);
+    state.zoom = zoom;
+    state.pan = rect.size() / 2.0 - bounds.center().to_vec2() * zoom;
+}
+
+/// Where every node and port is on screen, for a canvas whose origin is at `offset`.
+fn geometry(graph: &Graph, pos: &BTreeMap<NodeId, Pos2>, offset: Pos2, zoom: f32) -> BTreeMap<NodeId, Geo<'static>> {
+    let mut geo = BTreeMap::new();
     for (id, node) in &graph.nodes {
         let def = nodes::find(&node.kind);
         let h = def.map_or(HEADER + 30.0, node_height);
-        let r = Rect::from_min_size(to_screen(pos[id]), Vec2::new(NODE_WIDTH, h) * zoom);
+        let r = Rect::from_min_size(offset + pos[id].to_vec2() * zoom, Vec2::new(NODE_WIDTH, h) * zoom);
         let row0 = r.min.y + (HEADER + THUMB + 8.0 + ROW / 2.0) * zoom;
         let inputs = def.map_or(vec![], |d| {
             (0..d.inputs.len()).map(|k| Pos2::new(r.min.x, row0 + k as f32 * ROW * zoom)).collect()
@@ -266,109 +330,113 @@ pub fn show(
         });
         geo.insert(id.clone(), Geo { rect: r, def, inputs, outputs });
     }
-    let port_radius = 6.0 * zoom.max(0.6);
-    let hit_port = |p: Pos2, ports: &[Pos2]| ports.iter().position(|q| q.distance(p) <= port_radius * 1.6);
+    geo
+}
 
-    let input = ui.input(|i| i.clone());
-    let pointer = input.pointer.interact_pos().or(input.pointer.hover_pos());
-    let over_canvas = pointer.is_some_and(|p| rect.contains(p)) && response.hovered();
-    // Whether a text field had the keyboard before this frame: egui's Tab focus traversal
-    // runs first and would otherwise make every Tab look like typing.
-    let typing = state.typing;
-    state.typing = ui.ctx().egui_wants_keyboard_input();
-
-    // Zoom around the cursor.
-    if over_canvas && state.menu.is_none() {
-        let scroll = input.smooth_scroll_delta.y;
-        let factor = input.zoom_delta() * (scroll * 0.0015).exp();
-        if (factor - 1.0).abs() > 1e-4 {
-            if let Some(p) = pointer {
-                let c = to_canvas(p);
-                state.auto_frame = false;
-                state.zoom = (state.zoom * factor).clamp(0.15, 4.0);
-                state.pan = p - origin - c.to_vec2() * state.zoom;
-            }
+/// The wheel and pinch zoom around the cursor.
+fn zoom_at_cursor(state: &mut CanvasState, f: &Frame) {
+    if !f.over_canvas || state.menu.is_some() {
+        return;
+    }
+    let scroll = f.input.smooth_scroll_delta.y;
+    let factor = f.input.zoom_delta() * (scroll * 0.0015).exp();
+    if (factor - 1.0).abs() > 1e-4 {
+        if let Some(p) = f.pointer {
+            let c = f.to_canvas(p);
+            state.auto_frame = false;
+            state.zoom = (state.zoom * factor).clamp(0.15, 4.0);
+            state.pan = p - f.origin - c.to_vec2() * state.zoom;
         }
     }
+}
 
-    // Pointer presses start a drag.
-    if let Some(p) = pointer.filter(|_| over_canvas && state.menu.is_none()) {
-        if input.pointer.button_pressed(egui::PointerButton::Middle)
-            || (input.pointer.primary_pressed() && input.key_down(Key::Space) && !typing)
-        {
-            state.drag = Some(Drag::Pan);
-        } else if input.pointer.primary_pressed() {
-            let mut started = None;
-            for (id, g) in geo.iter().rev() {
-                if let Some(o) = hit_port(p, &g.outputs) {
-                    let ty = output_type(graph, id, o, 0);
-                    let name = g.def.map(|d| d.outputs[o].name).unwrap_or("value");
-                    started = Some(Drag::Wire { from: Source::port(id, name), ty });
-                    break;
-                }
-                if let Some(k) = hit_port(p, &g.inputs) {
-                    let name = g.def.map(|d| d.inputs[k].name).unwrap_or("value");
-                    if let Some(src) = edit::disconnect(graph, id, name) {
-                        if !input.modifiers.alt {
-                            // Re-drag: the wire comes off this input and follows the pointer.
-                            let idx = graph
-                                .nodes
-                                .get(&src.node)
-                                .and_then(|n| nodes::find(&n.kind))
-                                .and_then(|d| src.output.as_deref().and_then(|o| d.output_index(o)))
-                                .unwrap_or(0);
-                            let ty = output_type(graph, &src.node, idx, 0);
-                            started = Some(Drag::Wire { from: src, ty });
-                        }
-                    }
-                    if started.is_none() {
-                        started = Some(Drag::Pan);
-                        state.drag = None;
-                    }
-                    break;
-                }
-                if g.rect.contains(p) {
-                    if input.modifiers.command || input.modifiers.shift {
-                        if !state.selection.remove(id) {
-                            state.selection.insert(id.clone());
-                        }
-                    } else if !state.selection.contains(id) {
-                        state.selection = [id.clone()].into();
-                    }
+/// Pointer presses start a drag: a pan, a wire from an output (or off an input), a move
+/// of the selection, or a selection box; a right click opens the add-node menu.
+fn presses(state: &mut CanvasState, graph: &mut Graph, f: &Frame, out: &mut CanvasOutput) {
+    let Some(p) = f.pointer.filter(|_| f.over_canvas && state.menu.is_none()) else { return };
+    let input = &f.input;
+    if input.pointer.button_pressed(egui::PointerButton::Middle)
+        || (input.pointer.primary_pressed() && input.key_down(Key::Space) && !f.typing)
+    {
+        state.drag = Some(Drag::Pan);
+    } else if input.pointer.primary_pressed() {
+        let started = press_on_node(state, graph, f, p, out);
+        state.drag = match started {
+            Some(Drag::Pan) => None,
+            Some(d) => Some(d),
+            None => {
+                if !input.modifiers.command && !input.modifiers.shift && !state.selection.is_empty() {
+                    state.selection.clear();
                     out.selection_changed = true;
-                    started = Some(Drag::Move { last: p });
-                    break;
                 }
+                Some(Drag::Box { start: p })
             }
-            state.drag = match started {
-                Some(Drag::Pan) => None,
-                Some(d) => Some(d),
-                None => {
-                    if !input.modifiers.command && !input.modifiers.shift && !state.selection.is_empty() {
-                        state.selection.clear();
-                        out.selection_changed = true;
-                    }
-                    Some(Drag::Box { start: p })
+        };
+    } else if input.pointer.secondary_clicked() {
+        state.menu = Some(AddMenu::new(p, f.to_canvas(p), None));
+    }
+}
+
+/// What a primary press at `p` on a node or port starts (`Drag::Pan` for nothing, `None`
+/// for empty canvas).
+fn press_on_node(
+    state: &mut CanvasState,
+    graph: &mut Graph,
+    f: &Frame,
+    p: Pos2,
+    out: &mut CanvasOutput,
+) -> Option<Drag> {
+    for (id, g) in f.geo.iter().rev() {
+        if let Some(o) = f.hit_port(p, &g.outputs) {
+            let ty = output_type(graph, id, o, 0);
+            let name = g.def.map(|d| d.outputs[o].name).unwrap_or("value");
+            return Some(Drag::Wire { from: Source::port(id, name), ty });
+        }
+        if let Some(k) = f.hit_port(p, &g.inputs) {
+            let name = g.def.map(|d| d.inputs[k].name).unwrap_or("value");
+            let Some(src) = edit::disconnect(graph, id, name) else { return Some(Drag::Pan) };
+            if f.input.modifiers.alt {
+                return Some(Drag::Pan);
+            }
+            // Re-drag: the wire comes off this input and follows the pointer.
+            let idx = graph
+                .nodes
+                .get(&src.node)
+                .and_then(|n| nodes::find(&n.kind))
+                .and_then(|d| src.output.as_deref().and_then(|o| d.output_index(o)))
+                .unwrap_or(0);
+            let ty = output_type(graph, &src.node, idx, 0);
+            return Some(Drag::Wire { from: src, ty });
+        }
+        if g.rect.contains(p) {
+            if f.input.modifiers.command || f.input.modifiers.shift {
+                if !state.selection.remove(id) {
+                    state.selection.insert(id.clone());
                 }
-            };
-        } else if input.pointer.secondary_clicked() {
-            state.menu = Some(AddMenu::new(p, to_canvas(p), None));
+            } else if !state.selection.contains(id) {
+                state.selection = [id.clone()].into();
+            }
+            out.selection_changed = true;
+            return Some(Drag::Move { last: p });
         }
     }
+    None
+}
 
-    // Drags in progress.
-    let delta = input.pointer.delta();
+/// Drags in progress: panning, and moving the selected nodes.
+fn drags(state: &mut CanvasState, graph: &mut Graph, f: &Frame) {
+    let delta = f.input.pointer.delta();
     match &mut state.drag {
         Some(Drag::Pan) => {
             state.auto_frame = false;
             state.pan += delta;
         }
         Some(Drag::Move { last }) => {
-            if let Some(p) = pointer {
-                let d = (p - *last) / zoom;
+            if let Some(p) = f.pointer {
+                let d = (p - *last) / f.zoom;
                 *last = p;
                 for id in &state.selection {
-                    let cur = pos.get(id).copied().unwrap_or_default();
+                    let cur = f.pos.get(id).copied().unwrap_or_default();
                     let q = graph.layout.entry(id.clone()).or_insert(pos2_to_position(cur));
                     q.x += d.x;
                     q.y += d.y;
@@ -377,263 +445,289 @@ pub fn show(
         }
         _ => {}
     }
+}
 
-    // Releases finish them.
-    if input.pointer.any_released() {
-        match state.drag.take() {
-            Some(Drag::Wire { from, ty }) => {
-                let target = pointer.and_then(|p| {
-                    geo.iter().find_map(|(id, g)| {
-                        hit_port(p, &g.inputs).map(|k| (id.clone(), g.def.map(|d| d.inputs[k].name)))
-                    })
-                });
-                match target {
-                    Some((id, Some(name))) => {
-                        if let Err(why) = edit::connect(graph, from, &id, name) {
-                            state.toast = Some((format!("Cannot connect: {why}"), input.time));
-                        }
+/// Releases finish drags: a wire connects (or opens the menu of nodes that accept it), a
+/// box selects.
+fn releases(state: &mut CanvasState, graph: &mut Graph, f: &Frame, out: &mut CanvasOutput) {
+    if !f.input.pointer.any_released() {
+        return;
+    }
+    match state.drag.take() {
+        Some(Drag::Wire { from, ty }) => {
+            let target = f.pointer.and_then(|p| {
+                f.geo
+                    .iter()
+                    .find_map(|(id, g)| f.hit_port(p, &g.inputs).map(|k| (id.clone(), g.def.map(|d| d.inputs[k].name))))
+            });
+            match target {
+                Some((id, Some(name))) => {
+                    if let Err(why) = edit::connect(graph, from, &id, name) {
+                        state.toast = Some((format!("Cannot connect: {why}"), f.input.time));
                     }
-                    _ => {
-                        if let Some(p) = pointer.filter(|p| rect.contains(*p)) {
-                            state.menu = Some(AddMenu::new(p, to_canvas(p), Some((from, ty))));
-                        }
+                }
+                _ => {
+                    if let Some(p) = f.pointer.filter(|p| f.rect.contains(*p)) {
+                        state.menu = Some(AddMenu::new(p, f.to_canvas(p), Some((from, ty))));
                     }
                 }
             }
-            Some(Drag::Box { start }) => {
-                if let Some(p) = pointer {
-                    let sel = Rect::from_two_pos(start, p);
-                    if sel.area() > 16.0 {
-                        for (id, g) in &geo {
-                            if sel.intersects(g.rect) {
-                                state.selection.insert(id.clone());
-                            }
+        }
+        Some(Drag::Box { start }) => {
+            if let Some(p) = f.pointer {
+                let sel = Rect::from_two_pos(start, p);
+                if sel.area() > 16.0 {
+                    for (id, g) in &f.geo {
+                        if sel.intersects(g.rect) {
+                            state.selection.insert(id.clone());
                         }
+                    }
+                    out.selection_changed = true;
+                }
+            }
+        }
+        _ => {}
+    }
+}
+
+/// Keys over the canvas: Tab or a lone Space opens the add-node menu, F or Home frames
+/// everything, Delete deletes, Ctrl+D duplicates.
+fn keys(ui: &egui::Ui, state: &mut CanvasState, graph: &mut Graph, f: &Frame, out: &mut CanvasOutput) {
+    if !f.over_canvas || f.typing || state.menu.is_some() {
+        return;
+    }
+    let input = &f.input;
+    // Space opens the menu when it is released without having been used to pan.
+    if input.key_pressed(Key::Space) {
+        state.space_menu = true;
+    }
+    if input.key_down(Key::Space) && input.pointer.any_down() {
+        state.space_menu = false;
+    }
+    let space_menu = input.key_released(Key::Space) && std::mem::take(&mut state.space_menu);
+    if input.key_pressed(Key::Tab) || space_menu {
+        // Take the keyboard back from whatever Tab focused.
+        ui.ctx().memory_mut(|m| {
+            if let Some(id) = m.focused() {
+                m.surrender_focus(id);
+            }
+        });
+        if let Some(p) = f.pointer {
+            state.menu = Some(AddMenu::new(p, f.to_canvas(p), None));
+        }
+    }
+    if input.key_pressed(Key::F) || input.key_pressed(Key::Home) {
+        state.frame_all = true;
+    }
+    if input.key_pressed(Key::Delete) || input.key_pressed(Key::Backspace) {
+        edit::delete_nodes(graph, &state.selection);
+        state.selection.clear();
+        out.selection_changed = true;
+    }
+    if input.modifiers.command && input.key_pressed(Key::D) {
+        state.selection = edit::duplicate(graph, &state.selection);
+        out.selection_changed = true;
+    }
+}
+
+/// Copy, cut and paste of nodes as RON text.
+fn clipboard(ui: &egui::Ui, state: &mut CanvasState, graph: &mut Graph, f: &Frame, out: &mut CanvasOutput) {
+    if !f.over_canvas || f.typing {
+        return;
+    }
+    for event in &f.input.events {
+        match event {
+            egui::Event::Copy if !state.selection.is_empty() => {
+                ui.ctx().copy_text(edit::copy_text(graph, &state.selection))
+            }
+            egui::Event::Cut if !state.selection.is_empty() => {
+                ui.ctx().copy_text(edit::copy_text(graph, &state.selection));
+                edit::delete_nodes(graph, &state.selection);
+                state.selection.clear();
+            }
+            egui::Event::Paste(text) => {
+                let offset = f.pointer.map(|p| pos2_to_position(f.to_canvas(p))).unwrap_or_default();
+                match paste_at(graph, text, offset) {
+                    Ok(ids) => {
+                        state.selection = ids;
                         out.selection_changed = true;
                     }
+                    Err(e) => state.toast = Some((format!("Cannot paste: {e}"), f.input.time)),
                 }
             }
             _ => {}
         }
     }
+}
 
-    // Keyboard.
-    if over_canvas && !typing && state.menu.is_none() {
-        // Space opens the menu when it is released without having been used to pan.
-        if input.key_pressed(Key::Space) {
-            state.space_menu = true;
-        }
-        if input.key_down(Key::Space) && input.pointer.any_down() {
-            state.space_menu = false;
-        }
-        let space_menu = input.key_released(Key::Space) && std::mem::take(&mut state.space_menu);
-        if input.key_pressed(Key::Tab) || space_menu {
-            // Take the keyboard back from whatever Tab focused.
-            ui.ctx().memory_mut(|m| {
-                if let Some(id) = m.focused() {
-                    m.surrender_focus(id);
-                }
-            });
-            if let Some(p) = pointer {
-                state.menu = Some(AddMenu::new(p, to_canvas(p), None));
-            }
-        }
-        if input.key_pressed(Key::F) || input.key_pressed(Key::Home) {
-            state.frame_all = true;
-        }
-        if input.key_pressed(Key::Delete) || input.key_pressed(Key::Backspace) {
-            edit::delete_nodes(graph, &state.selection);
-            state.selection.clear();
-            out.selection_changed = true;
-        }
-        if input.modifiers.command && input.key_pressed(Key::D) {
-            state.selection = edit::duplicate(graph, &state.selection);
-            out.selection_changed = true;
-        }
-    }
-    if over_canvas && !typing {
-        for event in &input.events {
-            match event {
-                egui::Event::Copy if !state.selection.is_empty() => {
-                    ui.ctx().copy_text(edit::copy_text(graph, &state.selection))
-                }
-                egui::Event::Cut if !state.selection.is_empty() => {
-                    ui.ctx().copy_text(edit::copy_text(graph, &state.selection));
-                    edit::delete_nodes(graph, &state.selection);
-                    state.selection.clear();
-                }
-                egui::Event::Paste(text) => {
-                    let offset = pointer.map(|p| pos2_to_position(to_canvas(p))).unwrap_or_default();
-                    match paste_at(graph, text, offset) {
-                        Ok(ids) => {
-                            state.selection = ids;
-                            out.selection_changed = true;
-                        }
-                        Err(e) => state.toast = Some((format!("Cannot paste: {e}"), input.time)),
-                    }
-                }
-                _ => {}
-            }
-        }
-    }
-
-    // Wires.
+/// Every wire, and the one being dragged.
+fn draw_wires(painter: &egui::Painter, state: &CanvasState, graph: &Graph, f: &Frame) {
     for (id, node) in &graph.nodes {
-        let Some(g) = geo.get(id) else { continue };
+        let Some(g) = f.geo.get(id) else { continue };
         let Some(def) = g.def else { continue };
         for (k, i) in def.inputs.iter().enumerate() {
             let Some(src) = node.inputs.get(i.name) else { continue };
-            let Some(sg) = geo.get(&src.node) else { continue };
+            let Some(sg) = f.geo.get(&src.node) else { continue };
             let o = sg.def.and_then(|d| src.output.as_deref().map_or(Some(0), |n| d.output_index(n))).unwrap_or(0);
             if let (Some(a), Some(b)) = (sg.outputs.get(o), g.inputs.get(k)) {
-                wire(&painter, *a, *b, type_color(output_type(graph, &src.node, o, 0)), zoom);
+                wire(painter, *a, *b, type_color(output_type(graph, &src.node, o, 0)), f.zoom);
             }
         }
     }
-    if let (Some(Drag::Wire { from, ty }), Some(p)) = (&state.drag, pointer) {
-        if let Some(sg) = geo.get(&from.node) {
+    if let (Some(Drag::Wire { from, ty }), Some(p)) = (&state.drag, f.pointer) {
+        if let Some(sg) = f.geo.get(&from.node) {
             let o = sg.def.and_then(|d| from.output.as_deref().and_then(|n| d.output_index(n))).unwrap_or(0);
             if let Some(a) = sg.outputs.get(o) {
-                wire(&painter, *a, p, type_color(*ty), zoom);
+                wire(painter, *a, p, type_color(*ty), f.zoom);
             }
         }
     }
+}
 
-    // Nodes.
-    // The worst diagnostic of each node: errors, else warnings (an expensive node, a missing
-    // input), drawn under it.
-    let mut errors: BTreeMap<&str, &Diagnostic> = BTreeMap::new();
+/// Every node: box, header, thumbnail, ports, outline, and its worst diagnostic under it
+/// (errors, else warnings: an expensive node, a missing input).
+fn draw_nodes(
+    painter: &egui::Painter,
+    state: &CanvasState,
+    graph: &Graph,
+    f: &Frame,
+    diagnostics: &[Diagnostic],
+    thumbnails: &BTreeMap<NodeId, egui::TextureHandle>,
+) {
+    let mut worst: BTreeMap<&str, &Diagnostic> = BTreeMap::new();
     for d in diagnostics {
         if let Some(n) = d.node.as_deref() {
-            if errors.get(n).is_none_or(|e| d.severity > e.severity) {
-                errors.insert(n, d);
+            if worst.get(n).is_none_or(|e| d.severity > e.severity) {
+                worst.insert(n, d);
             }
         }
     }
-    let font = FontId::proportional(12.0 * zoom.clamp(0.5, 1.5));
-    for (id, g) in &geo {
-        let selected = state.selection.contains(id);
-        let error = errors.get(id.as_str());
-        let r = g.rect;
-        painter.rect_filled(r, CornerRadius::same(6), Color32::from_rgb(48, 51, 58));
-        let header = Rect::from_min_max(r.min, Pos2::new(r.max.x, r.min.y + HEADER * zoom));
-        painter.rect_filled(
-            header,
-            CornerRadius { nw: 6, ne: 6, sw: 0, se: 0 },
-            category_color(g.def.map_or("", |d| d.category)),
-        );
-        let title = g.def.map_or(format!("{id} (unknown)"), |d| {
-            if id.as_str() == d.id {
-                d.label.to_string()
-            } else {
-                format!("{} · {id}", d.label)
-            }
-        });
-        painter.text(
-            header.left_center() + Vec2::new(6.0 * zoom, 0.0),
-            Align2::LEFT_CENTER,
-            title,
-            font.clone(),
-            Color32::WHITE,
-        );
-        let thumb = Rect::from_min_size(
-            Pos2::new(r.center().x - THUMB * zoom / 2.0, header.max.y + 4.0 * zoom),
-            Vec2::splat(THUMB * zoom),
-        );
-        match thumbnails.get(id) {
-            Some(t) => {
-                painter.image(t.id(), thumb, Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)), Color32::WHITE);
-            }
-            None => {
-                painter.rect_filled(thumb, 0.0, Color32::from_gray(36));
-            }
+    for (id, g) in &f.geo {
+        let thumb = draw_node_box(painter, id, g, f.zoom, thumbnails.get(id));
+        if let (Some(def), Some(node)) = (g.def, graph.nodes.get(id)) {
+            draw_resolution(painter, def, node, thumb, f.zoom);
+            draw_ports(painter, graph, id, def, g, f);
         }
-        // A buffer node computes an image of its own: say how large, since that sets its
-        // cost and its detail.
-        if let (Some(def), Some(node)) = (g.def.filter(|d| d.buffer.is_some()), graph.nodes.get(id)) {
-            let side = node.params.get("resolution").and_then(|v| v.as_f64()).or_else(|| {
-                def.param("resolution").and_then(|p| match p.kind {
-                    crate::node::ParamKind::Int { default, .. } => Some(default as f64),
-                    _ => None,
-                })
-            });
-            if let Some(side) = side {
-                let font = FontId::proportional(10.0 * zoom.clamp(0.5, 1.5));
-                let galley = painter.layout_no_wrap(format!("{side}\u{b2}"), font, Color32::WHITE);
-                let at = thumb.right_bottom() - galley.size() - Vec2::splat(2.0 * zoom);
-                let back = Rect::from_min_size(at, galley.size()).expand(1.5 * zoom);
-                painter.rect_filled(back, 2.0, Color32::from_black_alpha(170));
-                painter.galley(at, galley, Color32::WHITE);
-            }
-        }
-        if let Some(def) = g.def {
-            for (k, i) in def.inputs.iter().enumerate() {
-                let p = g.inputs[k];
-                painter.circle_filled(p, port_radius, type_color(input_type(def, k)));
-                painter.text(
-                    p + Vec2::new(10.0 * zoom, 0.0),
-                    Align2::LEFT_CENTER,
-                    i.name,
-                    font.clone(),
-                    Color32::from_gray(210),
-                );
-            }
-            // The material output's outputs are the bake's channels, not something to wire.
-            let outputs = if def.id == crate::compile::OUTPUT_KIND { &[][..] } else { def.outputs };
-            for (k, o) in outputs.iter().enumerate() {
-                let p = g.outputs[k];
-                painter.circle_filled(p, port_radius, type_color(output_type(graph, id, k, 0)));
-                painter.text(
-                    p - Vec2::new(10.0 * zoom, 0.0),
-                    Align2::RIGHT_CENTER,
-                    o.name,
-                    font.clone(),
-                    Color32::from_gray(210),
-                );
-            }
-        }
-        let outline = if error.is_some_and(|d| d.severity == crate::compile::Severity::Error) {
+        let diagnostic = worst.get(id.as_str()).copied();
+        let outline = if diagnostic.is_some_and(|d| d.severity == crate::compile::Severity::Error) {
             Stroke::new(2.5, Color32::from_rgb(230, 70, 60))
-        } else if selected {
+        } else if state.selection.contains(id) {
             Stroke::new(2.0, Color32::from_rgb(255, 210, 90))
         } else {
             Stroke::new(1.0, Color32::from_gray(20))
         };
-        painter.rect_stroke(r, CornerRadius::same(6), outline, StrokeKind::Outside);
-        if let Some(d) = error {
+        painter.rect_stroke(g.rect, CornerRadius::same(6), outline, StrokeKind::Outside);
+        if let Some(d) = diagnostic {
             let color = match d.severity {
                 crate::compile::Severity::Error => Color32::from_rgb(255, 140, 130),
                 crate::compile::Severity::Warning => Color32::from_rgb(240, 190, 90),
             };
-            let galley =
-                painter.layout(d.message.clone(), FontId::proportional(11.0), color, NODE_WIDTH * zoom.max(1.0) * 1.6);
-            painter.galley(Pos2::new(r.min.x, r.max.y + 4.0), galley, Color32::WHITE);
+            let width = NODE_WIDTH * f.zoom.max(1.0) * 1.6;
+            let galley = painter.layout(d.message.clone(), FontId::proportional(11.0), color, width);
+            painter.galley(Pos2::new(g.rect.min.x, g.rect.max.y + 4.0), galley, Color32::WHITE);
         }
     }
+}
 
-    // The box being dragged.
-    if let (Some(Drag::Box { start }), Some(p)) = (&state.drag, pointer) {
+/// A node's box, coloured header with its title, and thumbnail; returns where the
+/// thumbnail is.
+fn draw_node_box(
+    painter: &egui::Painter,
+    id: &str,
+    g: &Geo<'_>,
+    zoom: f32,
+    thumbnail: Option<&egui::TextureHandle>,
+) -> Rect {
+    let r = g.rect;
+    painter.rect_filled(r, CornerRadius::same(6), Color32::from_rgb(48, 51, 58));
+    let header = Rect::from_min_max(r.min, Pos2::new(r.max.x, r.min.y + HEADER * zoom));
+    let colour = g.def.map_or(Color32::from_gray(90), |d| category_color(d.category));
+    painter.rect_filled(header, CornerRadius { nw: 6, ne: 6, sw: 0, se: 0 }, colour);
+    let title = g.def.map_or(format!("{id} (unknown)"), |d| {
+        if id == d.id {
+            d.label.to_string()
+        } else {
+            format!("{} · {id}", d.label)
+        }
+    });
+    let font = FontId::proportional(12.0 * zoom.clamp(0.5, 1.5));
+    painter.text(header.left_center() + Vec2::new(6.0 * zoom, 0.0), Align2::LEFT_CENTER, title, font, Color32::WHITE);
+    let thumb = Rect::from_min_size(
+        Pos2::new(r.center().x - THUMB * zoom / 2.0, header.max.y + 4.0 * zoom),
+        Vec2::splat(THUMB * zoom),
+    );
+    match thumbnail {
+        Some(t) => {
+            painter.image(t.id(), thumb, Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)), Color32::WHITE);
+        }
+        None => {
+            painter.rect_filled(thumb, 0.0, Color32::from_gray(36));
+        }
+    }
+    thumb
+}
+
+/// A buffer node computes an image of its own: say how large on its thumbnail, since
+/// that sets its cost and its detail.
+fn draw_resolution(painter: &egui::Painter, def: &NodeDef, node: &crate::graph::Node, thumb: Rect, zoom: f32) {
+    if def.buffer.is_none() {
+        return;
+    }
+    let side = node.params.get("resolution").and_then(|v| v.as_f64()).or_else(|| {
+        def.param("resolution").and_then(|p| match p.kind {
+            crate::node::ParamKind::Int { default, .. } => Some(default as f64),
+            _ => None,
+        })
+    });
+    if let Some(side) = side {
+        let font = FontId::proportional(10.0 * zoom.clamp(0.5, 1.5));
+        let galley = painter.layout_no_wrap(format!("{side}\u{b2}"), font, Color32::WHITE);
+        let at = thumb.right_bottom() - galley.size() - Vec2::splat(2.0 * zoom);
+        let back = Rect::from_min_size(at, galley.size()).expand(1.5 * zoom);
+        painter.rect_filled(back, 2.0, Color32::from_black_alpha(170));
+        painter.galley(at, galley, Color32::WHITE);
+    }
+}
+
+/// A node's input and output ports with their names, coloured by type.
+fn draw_ports(painter: &egui::Painter, graph: &Graph, id: &str, def: &NodeDef, g: &Geo<'_>, f: &Frame) {
+    let font = FontId::proportional(12.0 * f.zoom.clamp(0.5, 1.5));
+    let label = Color32::from_gray(210);
+    for (k, i) in def.inputs.iter().enumerate() {
+        let p = g.inputs[k];
+        painter.circle_filled(p, f.port_radius, type_color(input_type(def, k)));
+        painter.text(p + Vec2::new(10.0 * f.zoom, 0.0), Align2::LEFT_CENTER, i.name, font.clone(), label);
+    }
+    // The material output's outputs are the bake's channels, not something to wire.
+    let outputs = if def.id == crate::compile::OUTPUT_KIND { &[][..] } else { def.outputs };
+    for (k, o) in outputs.iter().enumerate() {
+        let p = g.outputs[k];
+        painter.circle_filled(p, f.port_radius, type_color(output_type(graph, id, k, 0)));
+        painter.text(p - Vec2::new(10.0 * f.zoom, 0.0), Align2::RIGHT_CENTER, o.name, font.clone(), label);
+    }
+}
+
+/// The selection box being dragged, and a refused edit's reason for three seconds.
+fn draw_overlays(ui: &egui::Ui, painter: &egui::Painter, state: &mut CanvasState, f: &Frame) {
+    if let (Some(Drag::Box { start }), Some(p)) = (&state.drag, f.pointer) {
         let b = Rect::from_two_pos(*start, p);
         painter.rect_filled(b, 0.0, Color32::from_rgba_unmultiplied(255, 210, 90, 20));
         painter.rect_stroke(b, 0.0, Stroke::new(1.0, Color32::from_rgb(255, 210, 90)), StrokeKind::Inside);
     }
-
-    // A refused wire's reason, for three seconds.
     if let Some((message, since)) = &state.toast {
-        if input.time - since < 3.0 {
-            let at = pointer.unwrap_or(rect.center()) + Vec2::new(14.0, 14.0);
+        let left = 3.0 - (f.input.time - since);
+        if left > 0.0 {
+            let at = f.pointer.unwrap_or(f.rect.center()) + Vec2::new(14.0, 14.0);
             let galley = painter.layout(message.clone(), FontId::proportional(13.0), Color32::WHITE, 360.0);
             let bg = Rect::from_min_size(at, galley.size()).expand(6.0);
             painter.rect_filled(bg, 4.0, Color32::from_rgb(120, 30, 30));
             painter.galley(at, galley, Color32::WHITE);
-            ui.ctx().request_repaint();
+            // Wake once more to take it down, rather than redrawing every frame meanwhile.
+            ui.ctx().request_repaint_after(std::time::Duration::from_secs_f64(left));
         } else {
             state.toast = None;
         }
     }
-
-    add_menu(ui, state, graph, &mut out);
-    out
 }
 
 fn paste_at(graph: &mut Graph, text: &str, at: Position) -> Result<BTreeSet<NodeId>, String> {
@@ -662,20 +756,9 @@ fn wire(painter: &egui::Painter, a: Pos2, b: Pos2, color: Color32, zoom: f32) {
     )));
 }
 
-fn category_color(category: &str) -> Color32 {
-    match category {
-        "input" => Color32::from_rgb(70, 90, 120),
-        "noise" | "fractal" => Color32::from_rgb(110, 70, 130),
-        "pattern" => Color32::from_rgb(120, 90, 50),
-        "transform" => Color32::from_rgb(50, 110, 110),
-        "color" => Color32::from_rgb(130, 70, 70),
-        "math" => Color32::from_rgb(70, 100, 70),
-        "output" => Color32::from_rgb(150, 120, 40),
-        "buffer" => Color32::from_rgb(40, 90, 140),
-        "synthesis" => Color32::from_rgb(40, 120, 90),
-        "weathering" => Color32::from_rgb(120, 80, 40),
-        _ => Color32::from_gray(90),
-    }
+fn category_color(category: crate::node::Category) -> Color32 {
+    let [r, g, b] = category.rgb();
+    Color32::from_rgb(r, g, b)
 }
 
 /// The node types the menu offers for `search` (and a dropped wire of type `ty`).
@@ -689,7 +772,7 @@ pub fn menu_entries(search: &str, wire: Option<ValueType>) -> Vec<&'static NodeD
             needle.is_empty()
                 || d.id.contains(&needle)
                 || d.label.to_lowercase().contains(&needle)
-                || d.category.contains(&needle)
+                || d.category.name().contains(&needle)
         })
         .filter(|d| wire.is_none_or(|t| accepting_input(d, t).is_some()))
         .collect()
@@ -733,11 +816,11 @@ fn add_menu(ui: &mut egui::Ui, state: &mut CanvasState, graph: &mut Graph, out: 
                     chosen = entries.first().copied();
                 }
                 egui::ScrollArea::vertical().max_height(320.0).show(ui, |ui| {
-                    let mut category = "";
+                    let mut category = None;
                     for def in &entries {
-                        if def.category != category {
-                            category = def.category;
-                            ui.weak(category);
+                        if category != Some(def.category) {
+                            category = Some(def.category);
+                            ui.weak(def.category.name());
                         }
                         if ui.button(def.label).on_hover_text(def.doc).clicked() {
                             chosen = Some(def);

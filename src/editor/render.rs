@@ -226,7 +226,7 @@ fn prepare(program: &mut Program, job: &Job, shared: &Shared, gpu: Option<&crate
     };
     let env = BufferEnv { cancel: &cancel, progress: &progress, ..BufferEnv::new(&shared.cache) }
         .with_base_dir(job.base_dir.as_deref())
-        .with_gpu(gpu);
+        .with_gpu(gpu.map(|g| g as &dyn crate::buffer::BufferAccelerator));
     let errors = match program.prepare_buffers(&env, None) {
         Ok(()) => Vec::new(),
         Err(PrepareError::Cancelled) => return false,

@@ -202,14 +202,7 @@ pub struct View3d {
     pub software: bool,
 }
 
-/// Reads an OBJ file into a preview mesh fitted into the unit sphere.
-pub fn load_obj(path: &std::path::Path) -> Result<crate::preview3d::UserMesh, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let mut mesh = crate::mesh::Mesh::from_obj(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-    mesh.fit_unit();
-    let name = path.file_name().map_or("mesh".into(), |n| n.to_string_lossy().into_owned());
-    Ok(crate::preview3d::UserMesh { name, mesh: Arc::new(mesh) })
-}
+pub use crate::mesh::load_obj;
 
 impl Default for View3d {
     fn default() -> Self {

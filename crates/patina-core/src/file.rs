@@ -1,0 +1,138 @@
+//! Reading and writing graph files (RON), with a version field and explicit migrations.
+//!
+//! The format is documented for people in `docs/graph-format.md`. Loading is two-pass, as
+//! LESSONS.md recommends: peek at `version`, then deserialise the schema of that version.
+
+use crate::graph::{Graph, Node, NodeId, Position};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The version this build writes. Older versions load through [`migrate`].
+pub const CURRENT_VERSION: u32 = 1;
+
+/// Why a graph file could not be read. Line and column are 1-based.
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    /// The file could not be read at all.
+    #[error("cannot read {path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// What the operating system said.
+        source: std::io::Error,
+    },
+    /// The text is not a valid graph file.
+    #[error("{origin}:{line}:{column}: {message}")]
+    Syntax {
+        /// The file name, or `<text>` for a string.
+        origin: String,
+        /// 1-based line of the problem.
+        line: usize,
+        /// 1-based column of the problem.
+        column: usize,
+        /// What is wrong there.
+        message: String,
+    },
+    /// The file was written by a newer Patina.
+    #[error("{origin}: graph file version {found} is newer than this Patina understands (up to {CURRENT_VERSION})")]
+    TooNew {
+        /// The file name.
+        origin: String,
+        /// The version the file says.
+        found: u32,
+    },
+}
+
+#[derive(Deserialize)]
+#[serde(rename = "Graph")]
+struct VersionOnly {
+    version: u32,
+}
+
+/// The on-disk shape of version 1: the graph's sections after the version.
+#[derive(Serialize, Deserialize)]
+#[serde(rename = "Graph", deny_unknown_fields)]
+struct FileV1 {
+    version: u32,
+    nodes: BTreeMap<NodeId, Node>,
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    layout: BTreeMap<NodeId, Position>,
+}
+
+/// Parses graph text. `origin` names the text in error messages (usually its path).
+///
+/// ```
+/// let err = patina_core::file::from_str("(version: 1, nodes: {\n  \"a\": (type: 3)})", "g.ron").unwrap_err();
+/// assert!(err.to_string().starts_with("g.ron:2:"), "{err}");
+/// ```
+pub fn from_str(text: &str, origin: &str) -> Result<Graph, LoadError> {
+    let syntax = |e: ron::error::SpannedError| LoadError::Syntax {
+        origin: origin.to_string(),
+        line: e.span.start.line,
+        column: e.span.start.col,
+        message: e.code.to_string(),
+    };
+    let version = ron::from_str::<VersionOnly>(text).map_err(syntax)?.version;
+    if version > CURRENT_VERSION {
+        return Err(LoadError::TooNew { origin: origin.to_string(), found: version });
+    }
+    if version == 0 {
+        return Err(LoadError::Syntax {
+            origin: origin.to_string(),
+            line: 1,
+            column: 1,
+            message: "version 0 does not exist: the first graph file version is 1".into(),
+        });
+    }
+    let file: FileV1 = ron::from_str(text).map_err(syntax)?;
+    Ok(migrate(file.version, Graph { nodes: file.nodes, layout: file.layout }))
+}
+
+/// Brings a graph read with the schema of `version` up to [`CURRENT_VERSION`].
+/// Each future version adds one step here; old files never break.
+fn migrate(version: u32, graph: Graph) -> Graph {
+    debug_assert!(version <= CURRENT_VERSION);
+    graph
+}
+
+/// Reads a graph file.
+pub fn load(path: &Path) -> Result<Graph, LoadError> {
+    let text =
+        std::fs::read_to_string(path).map_err(|source| LoadError::Io { path: path.display().to_string(), source })?;
+    from_str(&text, &path.display().to_string())
+}
+
+/// The text of a graph file: stable order (maps are sorted), one item per line, so that
+/// saving the same graph twice gives the same bytes and diffs stay small.
+pub fn to_string(graph: &Graph) -> String {
+    let file = FileV1 { version: CURRENT_VERSION, nodes: graph.nodes.clone(), layout: graph.layout.clone() };
+    let config = ron::ser::PrettyConfig::new()
+        .indentor("    ".to_string())
+        .struct_names(false)
+        .separate_tuple_members(false)
+        .enumerate_arrays(false)
+        .compact_arrays(true);
+    // Serialising plain maps, strings and numbers cannot fail.
+    let mut text = ron::ser::to_string_pretty(&file, config).expect("graph serialises");
+    text.push('\n');
+    text
+}
+
+/// Writes a graph file atomically: a temporary file beside it, then a rename, so that a
+/// crash never leaves a half-written graph.
+pub fn save(graph: &Graph, path: &Path) -> std::io::Result<()> {
+    write_atomic(path, to_string(graph).as_bytes())
+}
+
+/// Writes `bytes` to a temporary file beside `path`, then renames it over `path`: readers
+/// see the old file or the new one, never a part.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    std::fs::write(&tmp, bytes)?;
+    std::fs::rename(&tmp, path).inspect_err(|_| {
+        let _ = std::fs::remove_file(&tmp);
+    })
+}

@@ -1,0 +1,119 @@
+//! General-purpose buffer nodes: cache, Gaussian blur and a Sobel normal map.
+
+use crate::buffer::{BufferImage, BufferJob, SAMPLE_WGSL};
+use crate::kernels::image::{gaussian_blur, sobel};
+use crate::node::{
+    field_in, float, resolution, vec3_out, InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType, Sampling,
+    Taps,
+};
+use crate::nodes::normal::normal_from_slopes;
+use crate::value::ValueType;
+
+const ANY_SOURCE: &[InputDef] = &[InputDef {
+    name: "source",
+    doc: "What to rasterise: a number, vector or colour.",
+    ty: InputType::Any,
+    sampling: Sampling::Field(Taps::Fixed(1)),
+    default: InputDefault::Required(0.0),
+}];
+
+const TILEABLE: crate::node::ParamDef = crate::node::flag(
+    "tileable",
+    "The input repeats over the unit square: sample (and blur) across the edges, so a tileable \
+     input stays tileable. Off: the edges are clamped.",
+    true,
+);
+
+const SAME_OUT: &[OutputDef] =
+    &[OutputDef { name: "value", doc: "The buffered value.", ty: OutputType::Widest(&["source"]) }];
+
+/// The cache node.
+pub static CACHE: NodeDef = NodeDef {
+    id: "cache",
+    discontinuity: None,
+    buffer: Some(cache),
+    label: "Cache",
+    category: crate::node::Category::Buffer,
+    doc: "Freezes an expensive upstream subgraph: rasterises `source` once at `resolution` and \
+          is read bilinearly from then on (wrapping), so downstream edits and re-sampling nodes do \
+          not re-evaluate it. Recomputed only when something upstream changes.",
+    params: &[resolution(512), TILEABLE],
+    inputs: ANY_SOURCE,
+    outputs: SAME_OUT,
+    wgsl: SAMPLE_WGSL,
+    eval: crate::buffer::sample,
+};
+
+fn cache(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+    let value = job.raster("source");
+    Ok(BufferImage::from_values(job.size(), &[&value]).wrapping(job.flag("tileable")))
+}
+
+/// The blur node.
+pub static BLUR: NodeDef = NodeDef {
+    id: "blur",
+    discontinuity: None,
+    buffer: Some(blur),
+    label: "Blur",
+    category: crate::node::Category::Buffer,
+    doc: "Separable Gaussian blur of `source` rasterised at `resolution`: standard deviation \
+          `radius` in texture units (1 = the whole texture), truncated at 3 sigma, wrapping at \
+          the edges when `tileable` (a tileable input stays tileable), else repeating the edge texels.",
+    params: &[resolution(512), float("radius", "Standard deviation, in texture units.", 0.01, 0.0, 0.25), TILEABLE],
+    inputs: ANY_SOURCE,
+    outputs: SAME_OUT,
+    wgsl: SAMPLE_WGSL,
+    eval: crate::buffer::sample,
+};
+
+fn blur(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+    let size = job.size();
+    let periodic = job.flag("tileable");
+    let mut image = BufferImage::from_values(size, &[&job.raster("source")]).wrapping(periodic);
+    let sigma = job.float("radius") * size as f32;
+    for c in 0..image.channels {
+        let blurred = gaussian_blur(image.plane(c), size, sigma, periodic);
+        image.plane_mut(c).copy_from_slice(&blurred);
+        job.progress((c + 1) as f32 / image.channels as f32);
+    }
+    Ok(image)
+}
+
+/// The Sobel normal-map node.
+pub static SOBEL_NORMAL: NodeDef = NodeDef {
+    id: "sobel_normal",
+    discontinuity: None,
+    buffer: Some(sobel_normal),
+    label: "Normal map (Sobel)",
+    category: crate::node::Category::Buffer,
+    doc: "A normal map from a height buffer: `height` rasterised at `resolution`, slopes by the \
+          3x3 Sobel operator (wrapping), then `normalize(-strength dh/du, -strength dh/dv, 1)` \
+          like `normal_from_height`. Also as a colour `0.5 + 0.5 n`.",
+    params: &[
+        resolution(512),
+        float("strength", "Height scale: larger tilts the normals more.", 0.05, 0.0, 1.0e3),
+        TILEABLE,
+    ],
+    inputs: &[field_in("height", "The height field.", ValueType::Scalar, 0.0)],
+    outputs: &[vec3_out("normal", "The unit normal."), crate::node::color_out("color", "`0.5 + 0.5 n`, alpha 1.")],
+    wgsl: SAMPLE_WGSL,
+    eval: crate::buffer::sample,
+};
+
+fn sobel_normal(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+    let size = job.size();
+    let height = job.raster("height");
+    let periodic = job.flag("tileable");
+    let (dx, dy) = sobel(height.channel(0), size, periodic);
+    let strength = job.float("strength");
+    let mut image = BufferImage::new(size, 7).wrapping(periodic);
+    for i in 0..size * size {
+        let n = normal_from_slopes(dx[i], dy[i], strength);
+        for c in 0..3 {
+            image.data[c * size * size + i] = n[c];
+            image.data[(3 + c) * size * size + i] = 0.5 + 0.5 * n[c];
+        }
+        image.data[6 * size * size + i] = 1.0;
+    }
+    Ok(image)
+}

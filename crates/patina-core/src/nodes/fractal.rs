@@ -1,0 +1,256 @@
+//! Fractal sums of noise: fBm, turbulence and ridged (lecture: "Mouvement Brownien
+//! Fractionnaire"), `t(p) = sum_k a_k n(R_k p / lambda_k)`.
+
+use super::gradient_noise::LATTICE_PARAMS;
+use crate::eval::Eval;
+use crate::kernels::gradient::{gradient2_batch, gradient3_batch, LatticeParams};
+use crate::kernels::hash::seed_hash;
+use crate::kernels::perlin2002::perlin2002;
+use crate::kernels::value_noise::value3;
+use crate::kernels::Smoothing;
+use crate::node::{
+    choice, float, int, scalar_out, InputDef, InputDefault, InputType, NodeDef, ParamDef, Sampling, Taps,
+};
+use crate::value::{Batch, ValueType};
+
+/// How octaves are combined.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Combine {
+    /// fBm: `a_k n`.
+    Sum,
+    /// Turbulence (Ebert 1998): `a_k |n|`.
+    Abs,
+    /// Ridged: `a_k (1 - |n|)^2`, sharp crests where the noise crosses zero.
+    Ridged,
+}
+
+/// The noise summed when no `source` is wired in.
+pub const BASES: &[&str] = &["gradient_3d", "gradient_2d", "value", "perlin_2002"];
+
+/// A fractal sum's settings, read from the node's parameters.
+#[derive(Clone, Copy, Debug)]
+pub struct Fractal {
+    /// Number of octaves `o`.
+    pub octaves: i32,
+    /// `a_0`.
+    pub amplitude: f32,
+    /// `lambda_0`.
+    pub wavelength: f32,
+    /// `beta`: `lambda_k = lambda_0 beta^-k`.
+    pub lacunarity: f32,
+    /// `a_k = a_0 gain^k`; `gain = 1 / beta` is the lecture's `a_k = a_0 beta^-k`.
+    pub gain: f32,
+    /// `theta` in degrees: `R_k = R_theta^k`, rotations about z.
+    pub rotation: f32,
+    /// Index into [`BASES`].
+    pub basis: usize,
+    /// Smoothing of the lattice bases.
+    pub smoothing: Smoothing,
+    /// Seed of octave 0; octave `k` uses `seed + k`.
+    pub seed: u32,
+    /// Lattice period of octave 0 (0: none); octave `k` uses `round(period beta^k)`.
+    pub period: i32,
+}
+
+impl Fractal {
+    /// Reads the settings from a node with [`FRACTAL_PARAMS`].
+    pub fn from_call(call: &Eval<'_>) -> Fractal {
+        Fractal {
+            octaves: call.int("octaves"),
+            amplitude: call.float("amplitude"),
+            wavelength: call.float("wavelength"),
+            lacunarity: call.float("lacunarity"),
+            gain: call.float("gain"),
+            rotation: call.float("rotation"),
+            basis: BASES.iter().position(|b| *b == call.choice("basis")).unwrap_or(0),
+            smoothing: Smoothing::from_name(call.choice("smoothing")),
+            seed: call.seed("seed"),
+            period: call.int("period"),
+        }
+    }
+
+    /// The classic turbulence of wood and marble: gradient 3D, `a_0 = 1`, `beta = 2`.
+    pub fn turbulence(octaves: i32, wavelength: f32, seed: u32) -> Fractal {
+        Fractal {
+            octaves,
+            amplitude: 1.0,
+            wavelength,
+            lacunarity: 2.0,
+            gain: 0.5,
+            rotation: 0.0,
+            basis: 0,
+            smoothing: Smoothing::Quintic,
+            seed,
+            period: 0,
+        }
+    }
+
+    /// Evaluates the sum over `batch`. `source`, when given, replaces the built-in basis:
+    /// it is re-sampled at each octave's points.
+    pub fn eval(&self, batch: &Batch, combine: Combine, source: Option<&Eval<'_>>) -> Vec<f32> {
+        let n = batch.len();
+        let (st, ct) = self.rotation.to_radians().sin_cos();
+        let (mut c, mut s) = (1.0f32, 0.0f32);
+        let (mut a, mut lambda, mut period) = (self.amplitude, self.wavelength, self.period as f32);
+        let mut acc = vec![0.0f32; n];
+        let mut q = [vec![0.0f32; n], vec![0.0f32; n], vec![0.0f32; n]];
+        let mut noise = vec![0.0f32; n];
+        let p = &batch.p;
+        for k in 0..self.octaves {
+            // The lecture's incremental loop: R_k = R_{k-1} R_theta, lambda_k = lambda_{k-1} / beta.
+            let inv = 1.0 / lambda;
+            // Zipped slices rather than indexing, so that this loop has no bounds checks
+            // and vectorises.
+            let [qx, qy, qz] = &mut q;
+            let points = p[0].iter().zip(&p[1]).zip(&p[2]);
+            for ((((px, py), pz), qx), (qy, qz)) in points.zip(qx.iter_mut()).zip(qy.iter_mut().zip(qz.iter_mut())) {
+                *qx = (c * px - s * py) * inv;
+                *qy = (s * px + c * py) * inv;
+                *qz = pz * inv;
+            }
+            match source {
+                Some(call) => {
+                    let v = call.sample("source", &batch.with_points(q.clone()));
+                    noise.copy_from_slice(v.channel(0));
+                }
+                None => {
+                    let lp = LatticeParams {
+                        seed: seed_hash(self.seed.wrapping_add(k as u32)),
+                        // Half away from zero, written so that WGSL (whose `round` is half to even) agrees.
+                        period: (period + 0.5).floor() as i32,
+                        smoothing: self.smoothing,
+                    };
+                    basis(self.basis, &q, &mut noise, &lp);
+                }
+            }
+            match combine {
+                Combine::Sum => acc.iter_mut().zip(&noise).for_each(|(t, v)| *t += a * v),
+                Combine::Abs => acc.iter_mut().zip(&noise).for_each(|(t, v)| *t += a * v.abs()),
+                Combine::Ridged => acc.iter_mut().zip(&noise).for_each(|(t, v)| {
+                    let r = 1.0 - v.abs();
+                    *t += a * (r * r)
+                }),
+            }
+            a *= self.gain;
+            lambda /= self.lacunarity;
+            period *= self.lacunarity;
+            (c, s) = (c * ct - s * st, s * ct + c * st);
+        }
+        acc
+    }
+}
+
+fn basis(basis: usize, q: &[Vec<f32>; 3], out: &mut [f32], lp: &LatticeParams) {
+    match BASES[basis] {
+        "gradient_2d" => gradient2_batch(&q[0], &q[1], out, lp),
+        "value" => {
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = value3(q[0][i], q[1][i], q[2][i], lp);
+            }
+        }
+        "perlin_2002" => {
+            let off = super::perlin_2002::seed_offset(lp.seed);
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = perlin2002(q[0][i], q[1][i], q[2][i], off);
+            }
+        }
+        _ => gradient3_batch(&q[0], &q[1], &q[2], out, lp),
+    }
+}
+
+/// Parameters of the three fractal nodes.
+pub const FRACTAL_PARAMS: &[ParamDef] = &[
+    int("octaves", "Number of noise layers `o`.", 6, 1, 16),
+    float("amplitude", "Amplitude of the first octave `a_0`.", 0.5, 0.0, 100.0),
+    float("wavelength", "Wavelength of the first octave `lambda_0` (1 / frequency).", 0.25, 1.0e-4, 1.0e4),
+    float("lacunarity", "`beta`: each octave's wavelength is the previous one divided by it.", 2.0, 1.0, 8.0),
+    float(
+        "gain",
+        "Each octave's amplitude is the previous one times it (`1 / beta` is the lecture's choice).",
+        0.5,
+        0.0,
+        1.0,
+    ),
+    float(
+        "rotation",
+        "`theta` in degrees: octave k is rotated by k theta about z, which breaks grid alignment.",
+        0.0,
+        -180.0,
+        180.0,
+    ),
+    choice("basis", "The noise summed when `source` is not connected.", "gradient_3d", BASES),
+    LATTICE_PARAMS[1],
+    LATTICE_PARAMS[2],
+    int(
+        "period",
+        "Lattice period of the first octave (0: none); octave k repeats every round(period beta^k) cells. \
+         For a seamless bake of the unit square use period = 1 / wavelength, a whole beta and no rotation.",
+        0,
+        0,
+        65536,
+    ),
+];
+
+const SOURCE: &[InputDef] = &[InputDef {
+    name: "source",
+    doc: "Optional noise to sum instead of the built-in basis, re-sampled at each octave's point.",
+    ty: InputType::Fixed(ValueType::Scalar),
+    sampling: Sampling::Field(Taps::Param("octaves")),
+    default: InputDefault::Builtin,
+}];
+
+fn eval_with(call: &mut Eval<'_>, combine: Combine) {
+    let f = Fractal::from_call(call);
+    let source = call.is_connected("source").then_some(&*call);
+    let acc = f.eval(call.batch(), combine, source);
+    call.out(0).channel_mut(0).copy_from_slice(&acc);
+}
+
+/// Fractional Brownian motion.
+pub static FBM: NodeDef = NodeDef {
+    id: "fbm",
+    discontinuity: None,
+    buffer: None,
+    label: "fBm",
+    category: crate::node::Category::Fractal,
+    doc: "Fractional Brownian motion: `sum_k a_k n(R_k p / lambda_k)` with `a_k = a_0 gain^k`, \
+          `lambda_k = lambda_0 beta^-k`, `R_k` a rotation by `k theta` about z, and octave k \
+          seeded `seed + k`. Signed.",
+    params: FRACTAL_PARAMS,
+    inputs: SOURCE,
+    outputs: &[scalar_out("value", "The sum.")],
+    wgsl: concat!("const combine = 0u;\n", include_str!("../../../../shaders/nodes/fractal.wgsl")),
+    eval: |call| eval_with(call, Combine::Sum),
+};
+
+/// Turbulence.
+pub static TURBULENCE: NodeDef = NodeDef {
+    id: "turbulence",
+    discontinuity: None,
+    buffer: None,
+    label: "Turbulence",
+    category: crate::node::Category::Fractal,
+    doc: "Turbulence (Ebert 1998): the fBm sum over `|n|`, `sum_k a_k |n(R_k p / lambda_k)|`. \
+          Non-negative, with creases where the noise crosses zero.",
+    params: FRACTAL_PARAMS,
+    inputs: SOURCE,
+    outputs: &[scalar_out("value", "The sum.")],
+    wgsl: concat!("const combine = 1u;\n", include_str!("../../../../shaders/nodes/fractal.wgsl")),
+    eval: |call| eval_with(call, Combine::Abs),
+};
+
+/// Ridged fractal.
+pub static RIDGED: NodeDef = NodeDef {
+    id: "ridged",
+    discontinuity: None,
+    buffer: None,
+    label: "Ridged",
+    category: crate::node::Category::Fractal,
+    doc: "Ridged fractal: `sum_k a_k (1 - |n(R_k p / lambda_k)|)^2`, sharp crests where \
+          turbulence has creases (mountain ridges, veins).",
+    params: FRACTAL_PARAMS,
+    inputs: SOURCE,
+    outputs: &[scalar_out("value", "The sum.")],
+    wgsl: concat!("const combine = 2u;\n", include_str!("../../../../shaders/nodes/fractal.wgsl")),
+    eval: |call| eval_with(call, Combine::Ridged),
+};

@@ -1,0 +1,66 @@
+//! Normal from height: finite differences of a height field.
+
+use crate::node::{color_out, float, vec3_out, InputDef, InputDefault, InputType, NodeDef, Sampling, Taps};
+use crate::value::{Batch, ValueType};
+
+/// The unit normal of the surface `z = strength * h(x, y)` from its slopes:
+/// `normalize(-strength dh/dx, -strength dh/dy, 1)`. The bake's normal channel uses it too.
+#[inline(always)]
+pub fn normal_from_slopes(dhdx: f32, dhdy: f32, strength: f32) -> [f32; 3] {
+    let (x, y) = (-strength * dhdx, -strength * dhdy);
+    let inv = 1.0 / (x * x + y * y + 1.0).sqrt();
+    [x * inv, y * inv, inv]
+}
+
+/// Central-difference slopes of `height` at `batch`'s points, `eps` apart: the batch is
+/// shifted four times (`+-eps` in x and y) and `height` evaluated at each.
+pub fn slopes(batch: &Batch, eps: f32, mut height: impl FnMut(&Batch) -> Vec<f32>) -> (Vec<f32>, Vec<f32>) {
+    let shifted = |axis: usize, d: f32| {
+        let mut p = batch.p.clone();
+        p[axis].iter_mut().for_each(|x| *x += d);
+        batch.with_points(p)
+    };
+    let (xp, xm) = (height(&shifted(0, eps)), height(&shifted(0, -eps)));
+    let (yp, ym) = (height(&shifted(1, eps)), height(&shifted(1, -eps)));
+    let inv = 1.0 / (2.0 * eps);
+    let dx = xp.iter().zip(&xm).map(|(a, b)| (a - b) * inv).collect();
+    let dy = yp.iter().zip(&ym).map(|(a, b)| (a - b) * inv).collect();
+    (dx, dy)
+}
+
+/// The normal-from-height node.
+pub static NORMAL_FROM_HEIGHT: NodeDef = NodeDef {
+    id: "normal_from_height",
+    discontinuity: None,
+    buffer: None,
+    label: "Normal from height",
+    category: crate::node::Category::Transform,
+    doc: "The normal of the surface `z = strength * height(p)`, from central differences \
+          `eps` apart in x and y: `normalize(-strength dh/dx, -strength dh/dy, 1)`. Also as a \
+          colour encoded `0.5 + 0.5 n` (a tangent-space normal map, +y = +v).",
+    params: &[
+        float("strength", "Height scale: larger tilts the normals more.", 0.05, 0.0, 1.0e3),
+        float("eps", "Finite-difference step.", 0.001, 1.0e-6, 1.0),
+    ],
+    inputs: &[InputDef {
+        name: "height",
+        doc: "The height field, re-sampled around each point.",
+        ty: InputType::Fixed(ValueType::Scalar),
+        sampling: Sampling::Field(Taps::Fixed(4)),
+        default: InputDefault::Required(0.0),
+    }],
+    outputs: &[vec3_out("normal", "The unit normal."), color_out("color", "`0.5 + 0.5 n`, alpha 1.")],
+    wgsl: include_str!("../../../../shaders/nodes/normal_from_height.wgsl"),
+    eval: |call| {
+        let (strength, eps) = (call.float("strength"), call.float("eps"));
+        let (dx, dy) = slopes(call.batch(), eps, |b| call.sample("height", b).channel(0).to_vec());
+        let normals: Vec<[f32; 3]> = dx.iter().zip(&dy).map(|(x, y)| normal_from_slopes(*x, *y, strength)).collect();
+        for c in 0..3 {
+            for (i, n) in normals.iter().enumerate() {
+                call.out(0).channel_mut(c)[i] = n[c];
+                call.out(1).channel_mut(c)[i] = 0.5 + 0.5 * n[c];
+            }
+        }
+        call.out(1).channel_mut(3).fill(1.0);
+    },
+};

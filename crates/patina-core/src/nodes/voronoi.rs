@@ -1,0 +1,89 @@
+//! Voronoi / cellular noise (Worley 1996).
+
+use crate::kernels::hash::{rehash, seed_hash, to_unit};
+use crate::kernels::voronoi::{cells2_batch, cells3, CellParams, Cells, Metric};
+use crate::node::{choice, color_out, float, int, scalar_out, seed, Discontinuity, NodeDef};
+
+/// What the `value` output reports.
+pub const FEATURES: &[&str] = &["f1", "f2", "f2_minus_f1", "cell_value"];
+
+/// The Voronoi node.
+pub static VORONOI: NodeDef = NodeDef {
+    id: "voronoi",
+    discontinuity: Some(Discontinuity::moving("cell borders: where two feature points are nearly equidistant, rounding may pick either cell (cell value, colour, F2 - F1's kink)")),
+    buffer: None,
+    label: "Voronoi",
+    category: crate::node::Category::Noise,
+    doc: "Cellular noise of `scale * p`: one feature point per lattice cell at a hashed \
+          position, `f(p) = min_k d(p, c_k)`. Reports F1 (nearest distance), F2 (second \
+          nearest), F2 - F1 (cell borders) or a random value per cell; `color` is a random \
+          colour per cell. In 2D, F1 is exact for any jitter and F2 for jitter <= 0.5 with \
+          the Euclidean or Chebyshev metric.",
+    params: &[
+        float("scale", "Cells per unit.", 8.0, 0.001, 1.0e4),
+        choice("feature", "What `value` reports.", "f1", FEATURES),
+        choice("metric", "Distance function.", "euclidean", Metric::OPTIONS),
+        float(
+            "jitter",
+            "How far points stray from cell centres (0: a regular grid, 1: anywhere in the cell).",
+            1.0,
+            0.0,
+            1.0,
+        ),
+        choice("dimensions", "`2d` uses p.xy (faster, for flat textures); `3d` uses p.", "2d", &["2d", "3d"]),
+        seed(),
+        int(
+            "period",
+            "Repeat the cells every this many (0: never); set it to `scale` for a seamless bake.",
+            0,
+            0,
+            65536,
+        ),
+    ],
+    inputs: &[],
+    outputs: &[scalar_out("value", "The chosen feature."), color_out("color", "A random colour per cell.")],
+    wgsl: include_str!("../../../../shaders/nodes/voronoi.wgsl"),
+    eval: |call| {
+        let s = call.float("scale");
+        let feature = call.choice("feature");
+        let three_d = call.choice("dimensions") == "3d";
+        let params = CellParams {
+            seed: seed_hash(call.seed("seed")),
+            period: call.int("period"),
+            jitter: call.float("jitter"),
+            metric: Metric::from_name(call.choice("metric")),
+            need_f2: matches!(feature, "f2" | "f2_minus_f1"),
+        };
+        let p = &call.batch().p;
+        let n = call.len();
+        let mut found = vec![Cells { f1: 0.0, f2: 0.0, cell: 0 }; n];
+        if three_d {
+            for (i, c) in found.iter_mut().enumerate() {
+                *c = cells3(p[0][i] * s, p[1][i] * s, p[2][i] * s, &params);
+            }
+        } else {
+            let x: Vec<f32> = p[0].iter().map(|v| v * s).collect();
+            let y: Vec<f32> = p[1].iter().map(|v| v * s).collect();
+            cells2_batch(&x, &y, &params, &mut found);
+        }
+        let mut value = vec![0.0; n];
+        let mut cells = vec![0u32; n];
+        for (i, c) in found.iter().enumerate() {
+            value[i] = match feature {
+                "f2" => c.f2,
+                "f2_minus_f1" => c.f2 - c.f1,
+                "cell_value" => to_unit(rehash(c.cell, 7)),
+                _ => c.f1,
+            };
+            cells[i] = c.cell;
+        }
+        call.out(0).channel_mut(0).copy_from_slice(&value);
+        let out = call.out(1);
+        for ch in 0..3 {
+            for (o, h) in out.channel_mut(ch).iter_mut().zip(&cells) {
+                *o = to_unit(rehash(*h, 8 + ch as u32));
+            }
+        }
+        out.channel_mut(3).fill(1.0);
+    },
+};

@@ -1,0 +1,517 @@
+//! The 3D preview renderer: a mesh shaded with the graph's generated WGSL, with
+//! displacement in the vertex shader, normals from height in the fragment shader, simple
+//! physically based shading with two lights, and cut-out or blended alpha.
+//!
+//! It draws into its own colour and depth textures, so the same code serves the editor
+//! (which shows the texture) and headless tests (which read it back).
+
+use crate::mesh::{Mesh, Shape};
+use crate::GpuError;
+use glam::{Mat4, Vec3};
+use patina_core::compile::Program;
+use patina_core::wgsl::{self, ParamSource, Root};
+use wgpu::util::DeviceExt;
+
+/// How the graph's point is formed from the surface (SPEC section 1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mapping {
+    /// The mesh's uv: `p = (u, v, 0)`, as a flat bake sees it.
+    MeshUv,
+    /// `u = atan2(y, x) / 2pi + 1/2`, `v = z / h` (h = 1.6, the cylinder's height) + 1/2.
+    Cylindrical,
+    /// `u` as cylindrical, `v = asin(z / |p|) / pi + 1/2`.
+    Spherical,
+    /// `u = x / l`, `v = y / l` (l = 1): stretches on steep slopes.
+    Planar,
+    /// The graph at the object-space point itself.
+    Solid,
+    /// Three planar projections blended by the normal (mu = 4).
+    Triplanar,
+}
+
+impl Mapping {
+    /// Every mapping, in menu order.
+    pub const ALL: [Mapping; 6] = [
+        Mapping::MeshUv,
+        Mapping::Cylindrical,
+        Mapping::Spherical,
+        Mapping::Planar,
+        Mapping::Solid,
+        Mapping::Triplanar,
+    ];
+
+    /// Display name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mapping::MeshUv => "mesh uv",
+            Mapping::Cylindrical => "cylindrical",
+            Mapping::Spherical => "spherical",
+            Mapping::Planar => "planar",
+            Mapping::Solid => "solid",
+            Mapping::Triplanar => "tri-planar",
+        }
+    }
+}
+
+/// How alpha is used.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AlphaMode {
+    /// Ignored.
+    Opaque,
+    /// Fragments below 0.5 are discarded (fences, leaves).
+    Cutout,
+    /// Blended over what is behind.
+    Blend,
+}
+
+/// A mesh the user loaded (an OBJ file). Compared by identity, not by content, so that
+/// checking whether the preview must redraw stays cheap.
+#[derive(Clone, Debug)]
+pub struct UserMesh {
+    /// Where it came from, for display.
+    pub name: String,
+    /// The mesh, fitted into the unit sphere.
+    pub mesh: std::sync::Arc<Mesh>,
+}
+
+impl PartialEq for UserMesh {
+    fn eq(&self, other: &UserMesh) -> bool {
+        std::sync::Arc::ptr_eq(&self.mesh, &other.mesh)
+    }
+}
+
+/// What the preview shows and from where.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    /// The mesh.
+    pub shape: Shape,
+    /// A loaded mesh shown instead of `shape`.
+    pub user_mesh: Option<UserMesh>,
+    /// Its tessellation.
+    pub detail: u32,
+    /// How the graph's point is formed.
+    pub mapping: Mapping,
+    /// Camera angle around z, radians.
+    pub yaw: f32,
+    /// Camera elevation, radians.
+    pub pitch: f32,
+    /// Camera distance from the target.
+    pub distance: f32,
+    /// The point the camera looks at.
+    pub target: [f32; 3],
+    /// Key light angle around z and elevation, radians.
+    pub light: [f32; 2],
+    /// Height times this moves vertices along their normal.
+    pub displacement: f32,
+    /// Height slope scale for the shading normal.
+    pub normal_strength: f32,
+    /// Alpha handling.
+    pub alpha: AlphaMode,
+    /// Background colour (linear).
+    pub background: [f32; 3],
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            shape: Shape::Sphere,
+            user_mesh: None,
+            detail: 128,
+            mapping: Mapping::MeshUv,
+            yaw: 0.6,
+            pitch: 0.45,
+            distance: 3.2,
+            target: [0.0; 3],
+            light: [0.9, 0.8],
+            displacement: 0.0,
+            normal_strength: 0.05,
+            alpha: AlphaMode::Opaque,
+            background: [0.03, 0.035, 0.04],
+        }
+    }
+}
+
+/// The harness appended to the graph's module: vertex and fragment shaders.
+pub const HARNESS: &str = include_str!("../../../shaders/preview3d.wgsl");
+
+/// Colour format of the preview texture (values are written sRGB-encoded).
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// A mesh uploaded for drawing: (shape, detail, user mesh identity), vertices, indices, index count.
+type GpuMesh = ((Shape, u32, usize), wgpu::Buffer, wgpu::Buffer, u32);
+
+/// GPU state of the preview: pipeline (rebuilt only when the WGSL changes), mesh, targets.
+pub struct Preview3d {
+    /// How many pipelines were built (a parameter edit must not add one).
+    pub pipelines_built: usize,
+    pipeline: Option<(String, wgpu::RenderPipeline)>,
+    building: Option<(String, std::thread::JoinHandle<Result<wgpu::RenderPipeline, GpuError>>)>,
+    mesh: Option<GpuMesh>,
+    targets: Option<((u32, u32), wgpu::Texture, wgpu::TextureView, wgpu::TextureView)>,
+    bind: Option<wgpu::BindGroup>,
+    /// The buffer images (group 1), for graphs with buffer nodes.
+    atlas: Option<wgpu::BindGroup>,
+    clear: wgpu::Color,
+}
+
+impl Default for Preview3d {
+    fn default() -> Self {
+        Preview3d::new()
+    }
+}
+
+impl Preview3d {
+    /// An empty preview; [`Preview3d::update`] creates its resources.
+    pub fn new() -> Preview3d {
+        Preview3d {
+            pipelines_built: 0,
+            pipeline: None,
+            building: None,
+            mesh: None,
+            targets: None,
+            bind: None,
+            atlas: None,
+            clear: wgpu::Color::BLACK,
+        }
+    }
+
+    /// Brings the GPU state up to date with `program` and `settings` at `size`, building
+    /// a new pipeline first if the structure changed. A parameter edit only uploads
+    /// buffers; if a build fails, the last good pipeline and picture are kept and the error
+    /// returned.
+    pub fn update(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        program: &Program,
+        settings: &Settings,
+        size: (u32, u32),
+    ) -> Result<(), GpuError> {
+        self.update_with(device, queue, program, settings, size, true).map(|_| ())
+    }
+
+    /// [`Preview3d::update`] that does not wait for a new pipeline: a structural edit
+    /// starts the build on another thread and returns `Ok(false)` (the old picture stays
+    /// on screen, untouched) until the pipeline is ready; then the picture updates.
+    pub fn update_with(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        program: &Program,
+        settings: &Settings,
+        size: (u32, u32),
+        wait: bool,
+    ) -> Result<bool, GpuError> {
+        let _ = queue;
+        let size = (size.0.max(1), size.1.max(1));
+        let module = wgsl::generate(program, Root::Material, ParamSource::Buffer).map_err(GpuError::Shader)?;
+        let checked = module.with_appended(HARNESS);
+        if self.pipeline.as_ref().is_none_or(|(s, _)| *s != checked.source) {
+            // A build for an older structure is dropped when it finishes.
+            if self.building.as_ref().is_none_or(|(s, _)| *s != checked.source) {
+                if let Some((_, handle)) = self.building.take() {
+                    let _ = handle.join();
+                }
+                let (device, source) = (device.clone(), checked.source.clone());
+                let module = checked.clone();
+                let handle = std::thread::spawn(move || {
+                    module.validate().map_err(GpuError::Shader)?;
+                    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+                    let pipeline = build_pipeline(&device, &source);
+                    match pollster::block_on(scope.pop()) {
+                        Some(e) => Err(GpuError::Runtime(e.to_string())),
+                        None => Ok(pipeline),
+                    }
+                });
+                self.building = Some((checked.source.clone(), handle));
+            }
+            let finished = self.building.as_ref().is_some_and(|(_, h)| h.is_finished());
+            if !wait && !finished {
+                return Ok(false);
+            }
+            let (source, handle) = self.building.take().expect("a build was started");
+            let built = handle.join().map_err(|_| GpuError::Runtime("the pipeline build panicked".into()))?;
+            self.pipeline = Some((source, built?));
+            self.pipelines_built += 1;
+        }
+        let user = settings.user_mesh.as_ref().map_or(0, |u| std::sync::Arc::as_ptr(&u.mesh) as usize);
+        let key = (settings.shape, settings.detail, user);
+        if self.mesh.as_ref().is_none_or(|m| m.0 != key) {
+            let mesh = match &settings.user_mesh {
+                Some(u) => (*u.mesh).clone(),
+                None => settings.shape.mesh(settings.detail),
+            };
+            let (vertices, indices) = buffers(device, &mesh);
+            self.mesh = Some((key, vertices, indices, mesh.indices.len() as u32));
+        }
+        if self.targets.as_ref().is_none_or(|t| t.0 != size) {
+            let texture = |format, usage| {
+                device.create_texture(&wgpu::TextureDescriptor {
+                    label: Some("patina preview"),
+                    size: wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format,
+                    usage,
+                    view_formats: &[],
+                })
+            };
+            let color = texture(
+                COLOR_FORMAT,
+                wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::COPY_SRC
+                    | wgpu::TextureUsages::TEXTURE_BINDING,
+            );
+            let depth = texture(DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT);
+            let (cv, dv) = (color.create_view(&Default::default()), depth.create_view(&Default::default()));
+            self.targets = Some((size, color, cv, dv));
+        }
+        let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("params"),
+            contents: bytemuck::cast_slice(&wgsl::pack_params(program)),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        let view = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("view"),
+            contents: bytemuck::cast_slice(&view_uniform(settings, size, program)),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let (_, pipeline) = self.pipeline.as_ref().expect("built above");
+        self.bind = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: None,
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: view.as_entire_binding() },
+            ],
+        }));
+        let atlas = if module.uses_buffers { patina_core::buffer::atlas(program) } else { Vec::new() };
+        let limit = device.limits().max_storage_buffer_binding_size;
+        if atlas.len() as u64 * 4 > limit {
+            let needed = (atlas.len() as u64 * 4).div_ceil(1 << 20);
+            return Err(GpuError::BuffersTooLarge { needed, limit: limit >> 20 });
+        }
+        self.atlas = module.uses_buffers.then(|| {
+            let images = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("buffers"),
+                contents: bytemuck::cast_slice(&atlas),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("buffers"),
+                layout: &pipeline.get_bind_group_layout(1),
+                entries: &[wgpu::BindGroupEntry { binding: 0, resource: images.as_entire_binding() }],
+            })
+        });
+        let [r, g, b] = settings.background.map(|c| patina_core::bake::srgb_encode(c) as f64);
+        self.clear = wgpu::Color { r, g, b, a: 1.0 };
+        Ok(true)
+    }
+
+    /// Records the draw into `encoder`.
+    pub fn draw(&self, encoder: &mut wgpu::CommandEncoder) {
+        let (Some((_, pipeline)), Some((_, vertices, indices, count)), Some((_, _, color, depth)), Some(bind)) =
+            (&self.pipeline, &self.mesh, &self.targets, &self.bind)
+        else {
+            return;
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("patina preview"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: color,
+                resolve_target: None,
+                depth_slice: None,
+                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(self.clear), store: wgpu::StoreOp::Store },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: depth,
+                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, bind, &[]);
+        if let Some(atlas) = &self.atlas {
+            pass.set_bind_group(1, atlas, &[]);
+        }
+        pass.set_vertex_buffer(0, vertices.slice(..));
+        pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..*count, 0, 0..1);
+    }
+
+    /// The colour texture drawn into.
+    pub fn texture(&self) -> Option<&wgpu::Texture> {
+        self.targets.as_ref().map(|t| &t.1)
+    }
+}
+
+fn build_pipeline(device: &wgpu::Device, source: &str) -> wgpu::RenderPipeline {
+    let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("patina preview"),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    });
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("patina preview"),
+        layout: None,
+        vertex: wgpu::VertexState {
+            module: &shader,
+            entry_point: Some("patina_vs"),
+            compilation_options: Default::default(),
+            buffers: &[Some(wgpu::VertexBufferLayout {
+                array_stride: 32,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2],
+            })],
+        },
+        fragment: Some(wgpu::FragmentState {
+            module: &shader,
+            entry_point: Some("patina_fs"),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::ColorTargetState {
+                format: COLOR_FORMAT,
+                blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::Less),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: Default::default(),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+fn buffers(device: &wgpu::Device, mesh: &Mesh) -> (wgpu::Buffer, wgpu::Buffer) {
+    let vertices: Vec<f32> = (0..mesh.positions.len())
+        .flat_map(|i| {
+            let (p, n, t) = (mesh.positions[i], mesh.normals[i], mesh.uvs[i]);
+            [p[0], p[1], p[2], n[0], n[1], n[2], t[0], t[1]]
+        })
+        .collect();
+    let v = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("vertices"),
+        contents: bytemuck::cast_slice(&vertices),
+        usage: wgpu::BufferUsages::VERTEX,
+    });
+    let i = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("indices"),
+        contents: bytemuck::cast_slice(&mesh.indices),
+        usage: wgpu::BufferUsages::INDEX,
+    });
+    (v, i)
+}
+
+/// The camera position for `settings`: `distance` from `target`, at `yaw` around z and
+/// `pitch` above the xy plane.
+pub fn eye(settings: &Settings) -> [f32; 3] {
+    let (cp, sp) = (settings.pitch.cos(), settings.pitch.sin());
+    let dir = Vec3::new(cp * settings.yaw.cos(), cp * settings.yaw.sin(), sp);
+    (Vec3::from(settings.target) + dir * settings.distance).to_array()
+}
+
+/// Column-major `projection * view` for a right-handed camera with z up, wgpu depth [0, 1].
+pub fn view_projection(eye: [f32; 3], target: [f32; 3], aspect: f32, fov_y: f32) -> [f32; 16] {
+    let view = Mat4::look_at_rh(Vec3::from(eye), Vec3::from(target), Vec3::Z);
+    let proj = Mat4::perspective_rh(fov_y, aspect, 0.05, 100.0);
+    (proj * view).to_cols_array()
+}
+
+/// The uniform block `PatinaView` of the harness, as 32-bit words.
+fn view_uniform(settings: &Settings, size: (u32, u32), program: &Program) -> Vec<u32> {
+    let _ = program;
+    let eye = eye(settings);
+    let mut f: Vec<f32> =
+        view_projection(eye, settings.target, size.0 as f32 / size.1 as f32, 40f32.to_radians()).to_vec();
+    let l = [
+        settings.light[1].cos() * settings.light[0].cos(),
+        settings.light[1].cos() * settings.light[0].sin(),
+        settings.light[1].sin(),
+    ];
+    // The fill light comes from the other side, a little above.
+    let fill = Vec3::new(-l[0], -l[1], 0.3).normalize_or(Vec3::Z).to_array();
+    f.extend_from_slice(&[eye[0], eye[1], eye[2], 0.0]);
+    f.extend_from_slice(&[l[0], l[1], l[2], 2.6]);
+    f.extend_from_slice(&[fill[0], fill[1], fill[2], 0.7]);
+    f.extend_from_slice(&[settings.background[0], settings.background[1], settings.background[2], 1.0]);
+    let cutoff = match settings.alpha {
+        AlphaMode::Opaque => -1.0,
+        AlphaMode::Cutout => 0.5,
+        AlphaMode::Blend => 0.0,
+    };
+    f.extend_from_slice(&[settings.displacement, settings.normal_strength, 0.002, cutoff]);
+    let mut words: Vec<u32> = f.iter().map(|x| x.to_bits()).collect();
+    let mode = Mapping::ALL.iter().position(|m| *m == settings.mapping).unwrap_or(0) as u32;
+    let projections = if settings.mapping == Mapping::Triplanar { 3 } else { 1 };
+    words.extend_from_slice(&[mode, 5, projections, 0]);
+    words.extend_from_slice(&[1.6f32.to_bits(), 1.0f32.to_bits(), 4.0f32.to_bits(), 0]);
+    words
+}
+
+/// Renders the preview headlessly and reads it back as RGBA8 (tests, thumbnails).
+pub fn render_offscreen(
+    gpu: &crate::Gpu,
+    program: &Program,
+    settings: &Settings,
+    size: (u32, u32),
+) -> Result<Vec<u8>, GpuError> {
+    let mut preview = Preview3d::new();
+    preview.update(gpu.device(), gpu.queue(), program, settings, size)?;
+    read_back(gpu, &preview, size)
+}
+
+/// Draws `preview` (already updated at `size`) and reads the picture back as RGBA8.
+pub fn read_back(gpu: &crate::Gpu, preview: &Preview3d, size: (u32, u32)) -> Result<Vec<u8>, GpuError> {
+    let (device, queue) = (gpu.device(), gpu.queue());
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let mut encoder = device.create_command_encoder(&Default::default());
+    preview.draw(&mut encoder);
+    let row = (size.0 * 4).div_ceil(256) * 256;
+    let readback = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("preview readback"),
+        size: (row * size.1) as u64,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture: preview.texture().expect("updated"),
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &readback,
+            layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(row), rows_per_image: Some(size.1) },
+        },
+        wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
+    );
+    queue.submit([encoder.finish()]);
+    if let Some(e) = pollster::block_on(scope.pop()) {
+        return Err(GpuError::Runtime(e.to_string()));
+    }
+    let (tx, rx) = std::sync::mpsc::channel();
+    readback.map_async(wgpu::MapMode::Read, .., move |r| {
+        let _ = tx.send(r);
+    });
+    device
+        .poll(wgpu::PollType::Wait { submission_index: None, timeout: None })
+        .map_err(|e| GpuError::Runtime(e.to_string()))?;
+    rx.recv().map_err(|e| GpuError::Runtime(e.to_string()))?.map_err(|e| GpuError::Runtime(e.to_string()))?;
+    let data = readback.get_mapped_range(..).map_err(|e| GpuError::Runtime(format!("{e:?}")))?;
+    let mut rgba = Vec::with_capacity((size.0 * size.1 * 4) as usize);
+    for y in 0..size.1 as usize {
+        rgba.extend_from_slice(&data[y * row as usize..y * row as usize + size.0 as usize * 4]);
+    }
+    Ok(rgba)
+}

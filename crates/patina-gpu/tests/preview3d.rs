@@ -1,0 +1,217 @@
+//! The 3D preview on a real adapter (lavapipe in CI): one mapping per mesh against
+//! snapshots, displacement and alpha visibly at work, parameter edits without pipeline
+//! builds, and a failed build keeping the last good picture.
+
+#[path = "../../patina-core/tests/common/mod.rs"]
+mod common;
+
+use patina_core::compile::compile;
+use patina_gpu::mesh::Shape;
+use patina_gpu::preview3d::{read_back, render_offscreen, AlphaMode, Mapping, Preview3d, Settings};
+
+const SIZE: (u32, u32) = (200, 150);
+
+fn gpu() -> Option<patina_gpu::Gpu> {
+    match patina_gpu::Gpu::new() {
+        Ok(g) => Some(g),
+        Err(e) => {
+            assert!(std::env::var_os("CI").is_none(), "CI must have a GPU adapter (lavapipe): {e}");
+            eprintln!("skipping 3D preview test: {e}");
+            None
+        }
+    }
+}
+
+fn program(name: &str) -> patina_core::compile::Program {
+    common::program(&common::root().join(format!("graphs/{name}.ron")))
+}
+
+/// Fraction of pixels that are not the background.
+fn coverage(rgba: &[u8], background: [u8; 3]) -> f32 {
+    let px = rgba.chunks(4).filter(|p| p[..3].iter().zip(background).any(|(a, b)| a.abs_diff(b) > 3)).count();
+    px as f32 / (rgba.len() / 4) as f32
+}
+
+/// The picture matches `tests/snapshots/<name>.png` (to 3 levels on 99.5% of pixels), or
+/// writes it with `UPDATE_SNAPSHOTS=1`.
+fn check_snapshot(name: &str, rgba: &[u8]) {
+    let path = common::root().join(format!("tests/snapshots/{name}.png"));
+    let image = image::RgbaImage::from_raw(SIZE.0, SIZE.1, rgba.to_vec()).unwrap();
+    if std::env::var_os("UPDATE_SNAPSHOTS").is_some() {
+        image.save(&path).unwrap();
+        return;
+    }
+    let expected =
+        image::open(&path).unwrap_or_else(|_| panic!("{name}: no snapshot; run with UPDATE_SNAPSHOTS=1")).to_rgba8();
+    let off = expected
+        .as_raw()
+        .chunks(4)
+        .zip(rgba.chunks(4))
+        .filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| x.abs_diff(*y) > 3))
+        .count();
+    assert!((off as f32) < 0.005 * (SIZE.0 * SIZE.1) as f32, "{name}: {off} pixels differ from the snapshot");
+}
+
+/// The marble graph drawn once: the graph, its settings, the preview and its picture.
+fn marble_preview(gpu: &patina_gpu::Gpu) -> (patina_core::graph::Graph, Settings, Preview3d, Vec<u8>) {
+    let path = common::root().join("graphs/marble.ron");
+    let graph = patina_core::file::load(&path).unwrap();
+    let settings = Settings { detail: 48, ..Default::default() };
+    let mut preview = Preview3d::new();
+    preview.update(gpu.device(), gpu.queue(), &compile(&graph).unwrap(), &settings, SIZE).unwrap();
+    let picture = read_back(gpu, &preview, SIZE).unwrap();
+    (graph, settings, preview, picture)
+}
+
+#[test]
+fn one_mapping_per_mesh_matches_its_snapshot() {
+    let Some(gpu) = gpu() else { return };
+    let wood = program("wood");
+    let cases = [
+        (Shape::Plane, Mapping::MeshUv),
+        (Shape::Sphere, Mapping::Spherical),
+        (Shape::Cube, Mapping::Triplanar),
+        (Shape::Cylinder, Mapping::Cylindrical),
+        (Shape::Torus, Mapping::Solid),
+    ];
+    for (shape, mapping) in cases {
+        let settings = Settings { shape, mapping, detail: 64, ..Default::default() };
+        let rgba = render_offscreen(&gpu, &wood, &settings, SIZE).unwrap();
+        let bg = settings.background.map(|c| (patina_core::bake::srgb_encode(c) * 255.0).round() as u8);
+        assert!(coverage(&rgba, bg) > 0.03, "{}: the mesh is not visible", shape.name());
+        check_snapshot(&format!("preview_{}_{}", shape.name(), mapping.name().replace([' ', '-'], "_")), &rgba);
+    }
+}
+
+#[test]
+fn displacement_moves_the_silhouette_and_cutout_alpha_removes_pixels() {
+    let Some(gpu) = gpu() else { return };
+    let p = program("voronoi");
+    let flat = Settings { shape: Shape::Sphere, detail: 96, ..Default::default() };
+    let bumpy = Settings { displacement: 0.25, ..flat.clone() };
+    let bg = flat.background.map(|c| (patina_core::bake::srgb_encode(c) * 255.0).round() as u8);
+    let a = coverage(&render_offscreen(&gpu, &p, &flat, SIZE).unwrap(), bg);
+    let b = coverage(&render_offscreen(&gpu, &p, &bumpy, SIZE).unwrap(), bg);
+    assert!(b > a * 1.05, "displacement along the normal grows the silhouette ({a} -> {b})");
+
+    // Alpha from a checker: cut-out removes half the squares.
+    let text = r#"(version: 1, nodes: {"c": (type: "checker", params: {"scale": 6.0}), "out": (type: "output", inputs: {"base_color": "c", "alpha": "c.mask"})})"#;
+    let p = compile(&patina_core::file::from_str(text, "alpha").unwrap()).unwrap();
+    let plane = Settings { shape: Shape::Plane, pitch: 1.2, distance: 2.0, ..Default::default() };
+    let opaque = coverage(&render_offscreen(&gpu, &p, &plane, SIZE).unwrap(), bg);
+    let cut = coverage(
+        &render_offscreen(&gpu, &p, &Settings { alpha: AlphaMode::Cutout, ..plane.clone() }, SIZE).unwrap(),
+        bg,
+    );
+    assert!(cut < opaque * 0.7 && cut > opaque * 0.3, "cut-out keeps about half: {opaque} -> {cut}");
+}
+
+#[test]
+fn parameter_edits_build_no_pipeline_and_a_failed_build_keeps_the_last_picture() {
+    let Some(gpu) = gpu() else { return };
+    let (mut graph, settings, mut preview, before) = marble_preview(&gpu);
+    graph
+        .nodes
+        .get_mut("marble")
+        .unwrap()
+        .params
+        .insert("frequency".into(), patina_core::graph::ParamValue::Float(7.0));
+    preview.update(gpu.device(), gpu.queue(), &compile(&graph).unwrap(), &settings, SIZE).unwrap();
+    let after = read_back(&gpu, &preview, SIZE).unwrap();
+    assert_eq!(preview.pipelines_built, 1, "a parameter edit rebuilt the pipeline");
+    assert_ne!(before, after, "the edit shows");
+
+    // A structural change whose shader fails: the error comes back, the old picture stays.
+    static BROKEN: patina_core::node::NodeDef =
+        patina_core::node::NodeDef { wgsl: "return $out(vec3<f32>(1.0));", ..patina_core::nodes::constant::VALUE };
+    let text = r#"(version: 1, nodes: {"v": (type: "value"), "out": (type: "output", inputs: {"height": "v"})})"#;
+    let mut broken = compile(&patina_core::file::from_str(text, "broken").unwrap()).unwrap();
+    let v = broken.index["v"];
+    broken.nodes[v].def = &BROKEN;
+    let err = preview.update(gpu.device(), gpu.queue(), &broken, &settings, SIZE).unwrap_err();
+    assert!(err.to_string().contains("`v`"), "the error names the node: {err}");
+    assert_eq!(read_back(&gpu, &preview, SIZE).unwrap(), after, "the last good picture is kept");
+}
+
+#[test]
+fn a_user_obj_mesh_is_shown() {
+    let Some(gpu) = gpu() else { return };
+    let dir = std::env::temp_dir().join(format!("patina-obj-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("tetra.obj");
+    std::fs::write(&path, "v 0 0 3\nv 3 0 -1\nv -2 2 -1\nv -2 -2 -1\nf 1 2 3\nf 1 3 4\nf 1 4 2\nf 2 4 3\n").unwrap();
+    let user = patina_gpu::mesh::load_obj(&path).unwrap();
+    assert!(
+        user.mesh.positions.iter().all(|p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() <= 1.0 + 1e-5),
+        "fitted"
+    );
+    let settings = Settings { user_mesh: Some(user), mapping: Mapping::Solid, ..Default::default() };
+    let rgba = render_offscreen(&gpu, &program("marble"), &settings, SIZE).unwrap();
+    let bg = settings.background.map(|c| (patina_core::bake::srgb_encode(c) * 255.0).round() as u8);
+    assert!(coverage(&rgba, bg) > 0.05, "the tetrahedron is visible");
+    let err = patina_gpu::mesh::load_obj(&dir.join("missing.obj")).unwrap_err();
+    assert!(err.contains("cannot read"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_structural_edit_builds_off_the_critical_path_while_the_old_picture_stays() {
+    let Some(gpu) = gpu() else { return };
+    let (mut graph, settings, mut preview, old) = marble_preview(&gpu);
+    // Rewire: structure changes, so the WGSL does.
+    graph
+        .nodes
+        .get_mut("out")
+        .unwrap()
+        .inputs
+        .insert("base_color".into(), patina_core::graph::Source::port("marble", "veins"));
+    let new = compile(&graph).unwrap();
+    let first = preview.update_with(gpu.device(), gpu.queue(), &new, &settings, SIZE, false).unwrap();
+    if !first {
+        assert_eq!(read_back(&gpu, &preview, SIZE).unwrap(), old, "the old picture stays while building");
+    }
+    let start = std::time::Instant::now();
+    while !preview.update_with(gpu.device(), gpu.queue(), &new, &settings, SIZE, false).unwrap() {
+        assert!(start.elapsed().as_secs() < 120, "the build never finished");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    assert_ne!(read_back(&gpu, &preview, SIZE).unwrap(), old, "the new structure shows once built");
+    assert_eq!(preview.pipelines_built, 2);
+}
+
+#[test]
+fn buffer_images_reach_both_shader_stages() {
+    let Some(gpu) = gpu() else { return };
+    // The same checker straight, and through a cache (a buffer the GPU reads from the
+    // atlas), with height displacing the vertices: the pictures agree; without the
+    // cached image (nothing computed yet) the mesh is black and flat.
+    let graph = |source: &str| {
+        format!(
+            r#"(version: 1, nodes: {{
+                "c": (type: "checker", params: {{"scale": 4.0}}),
+                "frozen": (type: "cache", params: {{"resolution": 256}}, inputs: {{"source": "c"}}),
+                "out": (type: "output", inputs: {{"base_color": "{source}", "height": "{source}"}}),
+            }})"#
+        )
+    };
+    let straight = compile(&patina_core::file::from_str(&graph("c"), "straight").unwrap()).unwrap();
+    let mut cached = compile(&patina_core::file::from_str(&graph("frozen"), "cached").unwrap()).unwrap();
+    let settings = Settings { shape: Shape::Sphere, detail: 64, displacement: 0.1, ..Default::default() };
+    let empty = render_offscreen(&gpu, &cached, &settings, SIZE).unwrap();
+    cached
+        .prepare_buffers(&patina_core::buffer::BufferEnv::new(&patina_core::buffer::BufferCache::new()), None)
+        .unwrap();
+    let (a, b) = (
+        render_offscreen(&gpu, &straight, &settings, SIZE).unwrap(),
+        render_offscreen(&gpu, &cached, &settings, SIZE).unwrap(),
+    );
+    let differing = |x: &[u8], y: &[u8]| {
+        x.chunks(4).zip(y.chunks(4)).filter(|(p, q)| p.iter().zip(q.iter()).any(|(u, v)| u.abs_diff(*v) > 24)).count()
+    };
+    let n = (SIZE.0 * SIZE.1) as usize;
+    // Bilinear reads soften the squares' edges by a texel: only a thin set of pixels moves.
+    assert!(differing(&a, &b) < n / 20, "cached vs straight: {} of {n} pixels differ", differing(&a, &b));
+    assert!(differing(&empty, &b) > n / 10, "the images make a difference");
+    let bg = settings.background.map(|c| (patina_core::bake::srgb_encode(c) * 255.0).round() as u8);
+    assert!(coverage(&b, bg) > coverage(&empty, bg), "displacement reads the buffer in the vertex stage");
+}
