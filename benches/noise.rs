@@ -59,139 +59,142 @@ struct Case {
     runs: Vec<(&'static str, Run)>,
 }
 
+/// A bake of the height channel of `p` at `size`, as a run.
+fn bake_height(p: Program, size: usize) -> Run {
+    Box::new(move || {
+        let images = bake(&p, size as u32, size as u32, &[Channel::Height], &|_, _| {}, &|| false).unwrap();
+        images[0].data[size * size / 2]
+    })
+}
+
+/// FastNoise Lite set up like the others: seed 1, the same frequency, 8 octaves.
+fn fnl(noise: NoiseType, fractal: Option<FractalType>, scale: f32) -> FastNoiseLite {
+    let mut n = FastNoiseLite::with_seed(1);
+    n.set_noise_type(Some(noise));
+    n.set_frequency(Some(scale));
+    n.set_fractal_type(fractal);
+    n.set_fractal_octaves(Some(8));
+    n.set_cellular_return_type(Some(CellularReturnType::Distance));
+    n.set_cellular_distance_function(Some(CellularDistanceFunction::Euclidean));
+    n
+}
+
+fn fbm_case(s: usize, scale: f32) -> Case {
+    let fbm_noise = Fbm::<Perlin>::new(1).set_octaves(8);
+    let fnl_fbm = fnl(NoiseType::Perlin, Some(FractalType::FBm), scale);
+    Case {
+        name: "fBm-8 Perlin 3D",
+        runs: vec![
+            (
+                "patina",
+                bake_height(
+                    patina_program(
+                        r#"(type: "fbm", params: {"octaves": 8, "wavelength": 0.25, "amplitude": 0.5, "basis": "gradient_3d"})"#,
+                    ),
+                    s,
+                ),
+            ),
+            (
+                "noise",
+                Box::new(move || {
+                    fill(s, |x, y| fbm_noise.get([(x as f32 * scale) as f64, (y as f32 * scale) as f64, 0.5]) as f32)[s]
+                }),
+            ),
+            ("fastnoise-lite", Box::new(move || fill(s, |x, y| fnl_fbm.get_noise_3d(x as f32, y as f32, 0.5))[s])),
+            (
+                "simdnoise",
+                Box::new(move || {
+                    simd_bands(s, |y, rows| {
+                        simdnoise::NoiseBuilder::fbm_3d_offset(0.0, s, y as f32, rows, 0.5, 1)
+                            .with_freq(scale)
+                            .with_octaves(8)
+                            .generate()
+                            .0
+                    })
+                }),
+            ),
+        ],
+    }
+}
+
+fn perlin_case(s: usize, scale: f32) -> Case {
+    let perlin_noise = Perlin::new(1);
+    let fnl_perlin = fnl(NoiseType::Perlin, None, scale);
+    Case {
+        name: "Perlin 3D",
+        runs: vec![
+            ("patina", bake_height(patina_program(r#"(type: "gradient_noise_3d", params: {"frequency": 4.0})"#), s)),
+            (
+                "noise",
+                Box::new(move || {
+                    fill(s, |x, y| perlin_noise.get([(x as f32 * scale) as f64, (y as f32 * scale) as f64, 0.5]) as f32)
+                        [s]
+                }),
+            ),
+            ("fastnoise-lite", Box::new(move || fill(s, |x, y| fnl_perlin.get_noise_3d(x as f32, y as f32, 0.5))[s])),
+            (
+                "simdnoise",
+                Box::new(move || {
+                    simd_bands(s, |y, rows| {
+                        simdnoise::NoiseBuilder::gradient_3d_offset(0.0, s, y as f32, rows, 0.5, 1)
+                            .with_freq(scale)
+                            .generate()
+                            .0
+                    })
+                }),
+            ),
+        ],
+    }
+}
+
+fn voronoi_case(s: usize, scale: f32) -> Case {
+    let fnl_cell = fnl(NoiseType::Cellular, None, scale);
+    Case {
+        name: "Voronoi F1 2D",
+        runs: vec![
+            (
+                "patina",
+                bake_height(
+                    patina_program(r#"(type: "voronoi", params: {"scale": 4.0, "feature": "f1", "dimensions": "2d"})"#),
+                    s,
+                ),
+            ),
+            (
+                "noise",
+                Box::new(move || {
+                    // `Worley` holds an `Rc`, so each row gets its own (cheap to build).
+                    let mut out = vec![0.0f32; s * s];
+                    out.par_chunks_mut(s).enumerate().for_each(|(y, row)| {
+                        let w = Worley::new(1);
+                        for (x, o) in row.iter_mut().enumerate() {
+                            *o = w.get([(x as f32 * scale) as f64, (y as f32 * scale) as f64]) as f32;
+                        }
+                    });
+                    out[s]
+                }),
+            ),
+            ("fastnoise-lite", Box::new(move || fill(s, |x, y| fnl_cell.get_noise_2d(x as f32, y as f32))[s])),
+            (
+                "simdnoise",
+                Box::new(move || {
+                    simd_bands(s, |y, rows| {
+                        simdnoise::NoiseBuilder::cellular_2d_offset(0.0, s, y as f32, rows)
+                            .with_freq(scale)
+                            .with_return_type(simdnoise::CellReturnType::Distance)
+                            .generate()
+                            .0
+                    })
+                }),
+            ),
+        ],
+    }
+}
+
 fn main() {
     let size: usize = std::env::var("PATINA_BENCH_SIZE").ok().and_then(|s| s.parse().ok()).unwrap_or(2048);
     let all = std::thread::available_parallelism().map_or(1, |n| n.get());
     let scale = CELLS / size as f32;
-    let bake_height = move |p: Program| {
-        move || {
-            let images = bake(&p, size as u32, size as u32, &[Channel::Height], &|_, _| {}, &|| false).unwrap();
-            images[0].data[size * size / 2]
-        }
-    };
-
-    let fbm_noise = Fbm::<Perlin>::new(1).set_octaves(8);
-    let perlin_noise = Perlin::new(1);
-    let fnl = |noise: NoiseType, fractal: Option<FractalType>| {
-        let mut n = FastNoiseLite::with_seed(1);
-        n.set_noise_type(Some(noise));
-        n.set_frequency(Some(scale));
-        n.set_fractal_type(fractal);
-        n.set_fractal_octaves(Some(8));
-        n.set_cellular_return_type(Some(CellularReturnType::Distance));
-        n.set_cellular_distance_function(Some(CellularDistanceFunction::Euclidean));
-        n
-    };
-    let fnl_fbm = fnl(NoiseType::Perlin, Some(FractalType::FBm));
-    let fnl_perlin = fnl(NoiseType::Perlin, None);
-    let fnl_cell = fnl(NoiseType::Cellular, None);
-    let s = size;
-
-    let cases = vec![
-        Case {
-            name: "fBm-8 Perlin 3D",
-            runs: vec![
-                (
-                    "patina",
-                    Box::new(bake_height(patina_program(
-                        r#"(type: "fbm", params: {"octaves": 8, "wavelength": 0.25, "amplitude": 0.5, "basis": "gradient_3d"})"#,
-                    ))),
-                ),
-                (
-                    "noise",
-                    Box::new(move || {
-                        fill(s, |x, y| {
-                            fbm_noise.get([(x as f32 * scale) as f64, (y as f32 * scale) as f64, 0.5]) as f32
-                        })[s]
-                    }),
-                ),
-                ("fastnoise-lite", Box::new(move || fill(s, |x, y| fnl_fbm.get_noise_3d(x as f32, y as f32, 0.5))[s])),
-                (
-                    "simdnoise",
-                    Box::new(move || {
-                        simd_bands(s, |y, rows| {
-                            simdnoise::NoiseBuilder::fbm_3d_offset(0.0, s, y as f32, rows, 0.5, 1)
-                                .with_freq(scale)
-                                .with_octaves(8)
-                                .generate()
-                                .0
-                        })
-                    }),
-                ),
-            ],
-        },
-        Case {
-            name: "Perlin 3D",
-            runs: vec![
-                (
-                    "patina",
-                    Box::new(bake_height(patina_program(r#"(type: "gradient_noise_3d", params: {"frequency": 4.0})"#))),
-                ),
-                (
-                    "noise",
-                    Box::new(move || {
-                        fill(s, |x, y| {
-                            perlin_noise.get([(x as f32 * scale) as f64, (y as f32 * scale) as f64, 0.5]) as f32
-                        })[s]
-                    }),
-                ),
-                (
-                    "fastnoise-lite",
-                    Box::new(move || fill(s, |x, y| fnl_perlin.get_noise_3d(x as f32, y as f32, 0.5))[s]),
-                ),
-                (
-                    "simdnoise",
-                    Box::new(move || {
-                        simd_bands(s, |y, rows| {
-                            simdnoise::NoiseBuilder::gradient_3d_offset(0.0, s, y as f32, rows, 0.5, 1)
-                                .with_freq(scale)
-                                .generate()
-                                .0
-                        })
-                    }),
-                ),
-            ],
-        },
-        Case {
-            name: "Voronoi F1 2D",
-            runs: vec![
-                (
-                    "patina",
-                    Box::new(bake_height(patina_program(
-                        r#"(type: "voronoi", params: {"scale": 4.0, "feature": "f1", "dimensions": "2d"})"#,
-                    ))),
-                ),
-                (
-                    "noise",
-                    Box::new(move || {
-                        // `Worley` holds an `Rc`, so each row gets its own (cheap to build).
-                        let mut out = vec![0.0f32; s * s];
-                        out.par_chunks_mut(s).enumerate().for_each(|(y, row)| {
-                            let w = Worley::new(1);
-                            for (x, o) in row.iter_mut().enumerate() {
-                                *o = w.get([(x as f32 * scale) as f64, (y as f32 * scale) as f64]) as f32;
-                            }
-                        });
-                        out[s]
-                    }),
-                ),
-                ("fastnoise-lite", Box::new(move || fill(s, |x, y| fnl_cell.get_noise_2d(x as f32, y as f32))[s])),
-                (
-                    "simdnoise",
-                    Box::new(move || {
-                        simd_bands(s, |y, rows| {
-                            simdnoise::NoiseBuilder::cellular_2d_offset(0.0, s, y as f32, rows)
-                                .with_freq(scale)
-                                .with_return_type(simdnoise::CellReturnType::Distance)
-                                .generate()
-                                .0
-                        })
-                    }),
-                ),
-            ],
-        },
-    ];
-
+    let cases = vec![fbm_case(size, scale), perlin_case(size, scale), voronoi_case(size, scale)];
     println!("{size} x {size} samples, best of 3; Msamples/s (ratio = patina / that crate); {all} threads available\n");
     for case in &cases {
         println!("{}", case.name);

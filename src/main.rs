@@ -4,7 +4,7 @@
 //! message on stderr), 2 bad usage (clap's own code).
 
 use anyhow::{bail, Context, Result};
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Parser, Subcommand};
 use patina::bake::{self, BitDepth, Channel};
 use patina::compile::{self, Program, Severity};
 use patina::node::ParamKind;
@@ -118,9 +118,10 @@ struct BakeArgs {
     /// Height in pixels (with --width).
     #[arg(long, requires = "width")]
     height: Option<u64>,
-    /// Which material channel to write.
-    #[arg(long, value_enum, default_value_t = ChannelArg::BaseColor)]
-    channel: ChannelArg,
+    /// Which material channel to write: base_color, height, normal, roughness, metallic,
+    /// alpha, or all.
+    #[arg(long, value_parser = parse_channels, default_value = "base_color")]
+    channel: Channels,
     /// Bits per component.
     #[arg(long, default_value = "8", value_parser = parse_bits)]
     bits: u8,
@@ -132,16 +133,18 @@ struct BakeArgs {
     gpu: bool,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-#[value(rename_all = "snake_case")]
-enum ChannelArg {
-    BaseColor,
-    Height,
-    Normal,
-    Roughness,
-    Metallic,
-    Alpha,
-    All,
+/// `--channel`: a material channel by its name, or `all`.
+#[derive(Clone, Debug)]
+struct Channels(Vec<Channel>);
+
+fn parse_channels(s: &str) -> Result<Channels, String> {
+    if s == "all" {
+        return Ok(Channels(Channel::ALL.to_vec()));
+    }
+    Channel::from_name(s).map(|c| Channels(vec![c])).ok_or_else(|| {
+        let names: Vec<&str> = Channel::ALL.iter().map(|c| c.name()).collect();
+        format!("`{s}` is not a channel; the channels are {}, or all", names.join(", "))
+    })
 }
 
 fn parse_bits(s: &str) -> Result<u8, String> {
@@ -266,15 +269,7 @@ fn bake_command(args: BakeArgs) -> Result<()> {
         (None, Some(w), Some(h)) => (w, h),
         _ => (1024, 1024),
     };
-    let channels: Vec<Channel> = match args.channel {
-        ChannelArg::All => Channel::ALL.to_vec(),
-        ChannelArg::BaseColor => vec![Channel::BaseColor],
-        ChannelArg::Height => vec![Channel::Height],
-        ChannelArg::Normal => vec![Channel::Normal],
-        ChannelArg::Roughness => vec![Channel::Roughness],
-        ChannelArg::Metallic => vec![Channel::Metallic],
-        ChannelArg::Alpha => vec![Channel::Alpha],
-    };
+    let channels = args.channel.0;
     let bits = if args.bits == 16 { BitDepth::Sixteen } else { BitDepth::Eight };
     bake::check_size(width, height, &channels, bits)?;
     let mut program = load_program(&args.graph)?;
@@ -295,8 +290,10 @@ fn bake_command(args: BakeArgs) -> Result<()> {
     // With --gpu, nodes with a compute-shader twin (reaction-diffusion) run there too.
     prepare_buffers(&mut program, &args.graph, output, gpu.as_ref())?;
 
-    let images = if let Some(gpu) = &gpu {
-        gpu.bake(&program, width as u32, height as u32, &channels)?
+    let request = bake::BakeRequest { width: width as u32, height: height as u32, channels, bits, out: args.output };
+    let paths = if let Some(gpu) = &gpu {
+        let images = gpu.bake(&program, request.width, request.height, &request.channels)?;
+        bake::write_files(&images, bits, &request.out)?
     } else {
         let bar = indicatif::ProgressBar::new(height);
         bar.set_style(
@@ -305,17 +302,12 @@ fn bake_command(args: BakeArgs) -> Result<()> {
                 .progress_chars("=> "),
         );
         bar.set_message(format!("baking {}", args.graph.display()));
-        let images =
-            bake::bake(&program, width as u32, height as u32, &channels, &|done, _| bar.set_position(done), &|| false)?;
+        let paths = bake::bake_to_files(&program, &request, &|done, _| bar.set_position(done), &|| false)?;
         bar.finish_and_clear();
-        images
+        paths
     };
-
-    for image in &images {
-        let path =
-            if channels.len() > 1 { bake::channel_path(&args.output, image.channel) } else { args.output.clone() };
-        bake::write_png(image, bits, &path)?;
-        eprintln!("wrote {} ({} x {}, {}, {}-bit)", path.display(), width, height, image.channel.name(), args.bits);
+    for (path, channel) in paths.iter().zip(&request.channels) {
+        eprintln!("wrote {} ({} x {}, {}, {}-bit)", path.display(), width, height, channel.name(), args.bits);
     }
     Ok(())
 }

@@ -293,6 +293,46 @@ pub fn write_png(image: &Image, bits: BitDepth, path: &Path) -> Result<(), BakeE
     crate::file::write_atomic(path, &png).map_err(|e| err(e.to_string()))
 }
 
+/// Writes `images`: the one image to `out`, or each channel beside it
+/// ([`channel_path`]: `wood.png` -> `wood_height.png`) when there are several. Returns the
+/// paths written, in order.
+pub fn write_files(images: &[Image], bits: BitDepth, out: &Path) -> Result<Vec<std::path::PathBuf>, BakeError> {
+    let mut paths = Vec::with_capacity(images.len());
+    for image in images {
+        let path = if images.len() > 1 { channel_path(out, image.channel) } else { out.to_path_buf() };
+        write_png(image, bits, &path)?;
+        paths.push(path);
+    }
+    Ok(paths)
+}
+
+/// What a bake to files is: the size, the channels and their bit depth, and where.
+#[derive(Clone, Debug)]
+pub struct BakeRequest {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// The channels to write.
+    pub channels: Vec<Channel>,
+    /// Bits per component.
+    pub bits: BitDepth,
+    /// The file (with several channels, the name the per-channel files are made from).
+    pub out: std::path::PathBuf,
+}
+
+/// Bakes `program` (its buffers already prepared) on the CPU and writes the files, as
+/// `patina bake` and the editor's bake dialog both do. Returns the paths written.
+pub fn bake_to_files(
+    program: &Program,
+    request: &BakeRequest,
+    progress: &(dyn Fn(u64, u64) + Sync),
+    cancel: &(dyn Fn() -> bool + Sync),
+) -> Result<Vec<std::path::PathBuf>, BakeError> {
+    let images = bake(program, request.width, request.height, &request.channels, progress, cancel)?;
+    write_files(&images, request.bits, &request.out)
+}
+
 /// The file a channel is written to by `--channel all`: `wood.png` -> `wood_height.png`.
 pub fn channel_path(out: &Path, channel: Channel) -> std::path::PathBuf {
     let stem = out.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "bake".into());

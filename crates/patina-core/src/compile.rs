@@ -5,7 +5,7 @@
 //! `Program` has to handle bad input.
 
 use crate::graph::{is_valid_id, Graph, NodeId, ParamValue};
-use crate::node::{InputDefault, InputType, NodeDef, OutputType, ParamKind};
+use crate::node::{InputDef, InputDefault, InputType, NodeDef, OutputType, ParamKind};
 use crate::nodes;
 use crate::value::ValueType;
 use std::collections::BTreeMap;
@@ -177,25 +177,61 @@ pub fn compile_costed(graph: &Graph) -> (Result<Program, Vec<Diagnostic>>, BTree
 
 fn compile_into(graph: &Graph, node_costs: &mut BTreeMap<NodeId, f64>) -> Result<Program, Vec<Diagnostic>> {
     let mut diags = Vec::new();
-    let err =
-        |node: &str, message: String| Diagnostic { node: Some(node.to_string()), severity: Severity::Error, message };
+    let (defs, mut params) = node_types(graph, &mut diags);
+    let outputs = output_nodes(graph, &mut diags);
+    let wires = wires(graph, &defs, &mut diags);
+    let order = order(&defs, &wires, &mut diags);
+    let mut warnings = Vec::new();
+    let typed = Typed { graph, defs: &defs, wires: &wires, order: &order };
+    let (compiled, index) = typed.nodes(&mut params, &mut diags, &mut warnings);
+    check_field_depth(&compiled, &mut diags);
+    // A graph whose pixels would take too long is refused before it runs.
+    let costs = crate::cost::costs(&compiled);
+    node_costs.extend(compiled.iter().enumerate().map(|(i, n)| (n.id.clone(), costs.worst(i))));
+    for d in crate::cost::diagnostics(&compiled, &costs) {
+        match d.severity {
+            Severity::Error => diags.push(d),
+            Severity::Warning => warnings.push(d),
+        }
+    }
+    if diags.iter().any(|d| d.severity == Severity::Error) {
+        diags.sort_by(|a, b| b.severity.cmp(&a.severity).then(a.node.cmp(&b.node)));
+        diags.extend(warnings);
+        return Err(diags);
+    }
+    let output = index[outputs[0]];
+    let buffers = vec![None; compiled.len()];
+    Ok(Program { nodes: compiled, index, output, seed_offset: 0, warnings, buffers, costs })
+}
 
-    // 1. Node types and parameters.
+/// An error diagnostic on node `node`.
+fn error(node: &str, message: String) -> Diagnostic {
+    Diagnostic { node: Some(node.to_string()), severity: Severity::Error, message }
+}
+
+/// Node type by node id, for the nodes whose type is known.
+type Defs<'g> = BTreeMap<&'g str, &'static NodeDef>;
+/// Wires by consumer id: (input index, source id, source output index).
+type Wires<'g> = BTreeMap<&'g str, Vec<(usize, &'g str, usize)>>;
+
+/// Step 1: node ids, types and parameters, checked against their declarations (a bad
+/// value is reported and replaced by the default, so later steps still run).
+fn node_types<'g>(graph: &'g Graph, diags: &mut Vec<Diagnostic>) -> (Defs<'g>, BTreeMap<&'g str, Vec<ParamVal>>) {
     let mut defs: BTreeMap<&str, &'static NodeDef> = BTreeMap::new();
     let mut params: BTreeMap<&str, Vec<ParamVal>> = BTreeMap::new();
     for (id, node) in &graph.nodes {
         if !is_valid_id(id) {
-            diags.push(err(id, "node ids may only hold letters, digits, `_` and `-`".into()));
+            diags.push(error(id, "node ids may only hold letters, digits, `_` and `-`".into()));
             continue;
         }
         let Some(def) = nodes::find(&node.kind) else {
-            diags.push(err(id, format!("unknown node type `{}` (see `patina nodes`)", node.kind)));
+            diags.push(error(id, format!("unknown node type `{}` (see `patina nodes`)", node.kind)));
             continue;
         };
         for name in node.params.keys() {
             if def.param(name).is_none() {
                 let known: Vec<_> = def.params.iter().map(|p| p.name).collect();
-                diags.push(err(
+                diags.push(error(
                     id,
                     format!("unknown parameter `{name}` for `{}` (it has: {})", def.id, known.join(", ")),
                 ));
@@ -206,7 +242,7 @@ fn compile_into(graph: &Graph, node_costs: &mut BTreeMap<NodeId, f64>) -> Result
             match resolve_param(&p.kind, node.params.get(p.name)) {
                 Ok(v) => values.push(v),
                 Err(m) => {
-                    diags.push(err(id, format!("parameter `{}`: {m}", p.name)));
+                    diags.push(error(id, format!("parameter `{}`: {m}", p.name)));
                     values.push(resolve_param(&p.kind, None).expect("defaults are valid"));
                 }
             }
@@ -215,7 +251,11 @@ fn compile_into(graph: &Graph, node_costs: &mut BTreeMap<NodeId, f64>) -> Result
         params.insert(id, values);
     }
 
-    // 2. The output node.
+    (defs, params)
+}
+
+/// Step 2: the one output node.
+fn output_nodes<'g>(graph: &'g Graph, diags: &mut Vec<Diagnostic>) -> Vec<&'g str> {
     let outputs: Vec<&str> =
         graph.nodes.iter().filter(|(_, n)| n.kind == OUTPUT_KIND).map(|(id, _)| id.as_str()).collect();
     match outputs.len() {
@@ -227,12 +267,16 @@ fn compile_into(graph: &Graph, node_costs: &mut BTreeMap<NodeId, f64>) -> Result
         1 => {}
         _ => {
             for id in &outputs[1..] {
-                diags.push(err(id, format!("a graph has one `output` node; `{}` is the first", outputs[0])));
+                diags.push(error(id, format!("a graph has one `output` node; `{}` is the first", outputs[0])));
             }
         }
     }
 
-    // 3. Wires: every input names a real port of a real node.
+    outputs
+}
+
+/// Step 3: wires, each naming a real port of a real node.
+fn wires<'g>(graph: &'g Graph, defs: &Defs<'g>, diags: &mut Vec<Diagnostic>) -> Wires<'g> {
     let mut wires: BTreeMap<&str, Vec<(usize, &str, usize)>> = BTreeMap::new();
     for (id, node) in &graph.nodes {
         let Some(def) = defs.get(id.as_str()) else { continue };
@@ -240,12 +284,12 @@ fn compile_into(graph: &Graph, node_costs: &mut BTreeMap<NodeId, f64>) -> Result
         for (port, source) in &node.inputs {
             let Some(input) = def.input_index(port) else {
                 let known: Vec<_> = def.inputs.iter().map(|p| p.name).collect();
-                diags.push(err(id, format!("`{}` has no input `{port}` (it has: {})", def.id, known.join(", "))));
+                diags.push(error(id, format!("`{}` has no input `{port}` (it has: {})", def.id, known.join(", "))));
                 continue;
             };
             let Some(src_def) = defs.get(source.node.as_str()) else {
                 if !graph.nodes.contains_key(&source.node) {
-                    diags.push(err(
+                    diags.push(error(
                         id,
                         format!("input `{port}` is wired to `{source}`, but there is no node `{}`", source.node),
                     ));
@@ -258,7 +302,7 @@ fn compile_into(graph: &Graph, node_costs: &mut BTreeMap<NodeId, f64>) -> Result
                     Some(i) => i,
                     None => {
                         let known: Vec<_> = src_def.outputs.iter().map(|p| p.name).collect();
-                        diags.push(err(
+                        diags.push(error(
                             id,
                             format!(
                                 "input `{port}` is wired to `{source}`, but node `{}` ({}) has no output `{o}` (it has: {})",
@@ -276,97 +320,144 @@ fn compile_into(graph: &Graph, node_costs: &mut BTreeMap<NodeId, f64>) -> Result
         wires.insert(id, ws);
     }
 
-    // 4. Topological order, reporting cycles.
-    let order = match topological_order(&defs, &wires) {
+    wires
+}
+
+/// Step 4: topological order, reporting cycles (an empty order then).
+fn order<'g>(defs: &Defs<'g>, wires: &Wires<'g>, diags: &mut Vec<Diagnostic>) -> Vec<&'g str> {
+    let order = match topological_order(defs, wires) {
         Ok(order) => order,
         Err(cycle) => {
             let path = cycle.join(" -> ");
             for id in &cycle[..cycle.len() - 1] {
-                diags.push(err(id, format!("this node is part of a cycle: {path}")));
+                diags.push(error(id, format!("this node is part of a cycle: {path}")));
             }
             Vec::new()
         }
     };
+    order
+}
 
-    // 5. Types, in topological order, and defaults of unconnected inputs.
-    let index: BTreeMap<NodeId, usize> = order.iter().enumerate().map(|(i, id)| (id.to_string(), i)).collect();
-    let mut compiled: Vec<CompiledNode> = Vec::with_capacity(order.len());
-    let mut warnings = Vec::new();
-    for id in &order {
-        let def = defs[id];
-        let node_params = params.remove(id).expect("every typed node has params");
-        let mut inputs = Vec::with_capacity(def.inputs.len());
-        let mut input_types = Vec::with_capacity(def.inputs.len());
-        for (i, input) in def.inputs.iter().enumerate() {
-            let wire = wires[id].iter().find(|w| w.0 == i);
-            match wire {
-                Some(&(_, src, output)) => {
-                    let src_index = index[src];
-                    let src_ty = compiled[src_index].output_types[output];
-                    let ty = match input.ty {
-                        InputType::Fixed(t) => {
-                            if !src_ty.converts_to(t) {
-                                diags.push(err(
-                                    id,
-                                    format!(
-                                        "input `{}` takes a {} but `{}` gives a {} (use `split` to pick a component)",
-                                        input.name,
-                                        t.name(),
-                                        graph.nodes[*id].inputs[input.name],
-                                        src_ty.name()
-                                    ),
-                                ));
-                            }
-                            t
-                        }
-                        InputType::Any => src_ty,
-                    };
-                    inputs.push(Binding::Wire { node: src_index, output });
-                    input_types.push(ty);
-                }
-                None => {
-                    let ty = match input.ty {
-                        InputType::Fixed(t) => t,
-                        InputType::Any => ValueType::Scalar,
-                    };
-                    let binding = match input.default {
-                        InputDefault::Builtin => Binding::Builtin,
-                        InputDefault::Constant(c) => Binding::Constant(constant_lane(ty, c)),
-                        InputDefault::Required(c) => {
-                            warnings.push(Diagnostic {
-                                node: Some(id.to_string()),
-                                severity: Severity::Warning,
-                                message: format!("input `{}` is not connected; using {c}", input.name),
-                            });
-                            Binding::Constant(constant_lane(ty, c))
-                        }
-                        InputDefault::Param(name) => {
-                            let p = def.params.iter().position(|p| p.name == name).expect("declared default param");
-                            Binding::Constant(param_lane(&node_params[p], ty))
-                        }
-                    };
-                    inputs.push(binding);
-                    input_types.push(ty);
-                }
+/// Step 5: types in topological order, and the defaults of unconnected inputs.
+struct Typed<'a, 'g> {
+    graph: &'g Graph,
+    defs: &'a Defs<'g>,
+    wires: &'a Wires<'g>,
+    order: &'a [&'g str],
+}
+
+impl<'g> Typed<'_, 'g> {
+    /// Every node compiled, in order, with the index of each id.
+    fn nodes(
+        &self,
+        params: &mut BTreeMap<&'g str, Vec<ParamVal>>,
+        diags: &mut Vec<Diagnostic>,
+        warnings: &mut Vec<Diagnostic>,
+    ) -> (Vec<CompiledNode>, BTreeMap<NodeId, usize>) {
+        let index: BTreeMap<NodeId, usize> = self.order.iter().enumerate().map(|(i, id)| (id.to_string(), i)).collect();
+        let mut compiled: Vec<CompiledNode> = Vec::with_capacity(self.order.len());
+        for id in self.order {
+            let def = self.defs[id];
+            let node_params = params.remove(id).expect("every typed node has params");
+            let mut inputs = Vec::with_capacity(def.inputs.len());
+            let mut input_types = Vec::with_capacity(def.inputs.len());
+            for (i, input) in def.inputs.iter().enumerate() {
+                let (binding, ty) = match self.wires[id].iter().find(|w| w.0 == i) {
+                    Some(&(_, src, output)) => {
+                        let src_ty = compiled[index[src]].output_types[output];
+                        let ty = self.wired_type(id, input, src_ty, diags);
+                        (Binding::Wire { node: index[src], output }, ty)
+                    }
+                    None => unwired(id, def, input, &node_params, warnings),
+                };
+                inputs.push(binding);
+                input_types.push(ty);
             }
+            let output_types = output_types(def, &input_types);
+            compiled.push(CompiledNode {
+                id: id.to_string(),
+                def,
+                params: node_params,
+                inputs,
+                input_types,
+                output_types,
+            });
         }
-        let output_types = def
-            .outputs
-            .iter()
-            .map(|o| match o.ty {
-                OutputType::Fixed(t) => t,
-                OutputType::Widest(names) => names
-                    .iter()
-                    .map(|n| input_types[def.input_index(n).expect("declared widest input")])
-                    .max()
-                    .unwrap_or(ValueType::Scalar),
-            })
-            .collect();
-        compiled.push(CompiledNode { id: id.to_string(), def, params: node_params, inputs, input_types, output_types });
+        (compiled, index)
     }
 
-    // 6. Field nesting: each field input re-evaluates its subgraph inside its consumer's
-    // evaluation, so the nesting depth bounds the evaluator's stack (and its cost).
+    /// The type a wired input takes, reporting a source type it cannot convert from.
+    fn wired_type(&self, id: &str, input: &InputDef, src_ty: ValueType, diags: &mut Vec<Diagnostic>) -> ValueType {
+        match input.ty {
+            InputType::Fixed(t) => {
+                if !src_ty.converts_to(t) {
+                    diags.push(error(
+                        id,
+                        format!(
+                            "input `{}` takes a {} but `{}` gives a {} (use `split` to pick a component)",
+                            input.name,
+                            t.name(),
+                            self.graph.nodes[id].inputs[input.name],
+                            src_ty.name()
+                        ),
+                    ));
+                }
+                t
+            }
+            InputType::Any => src_ty,
+        }
+    }
+}
+
+/// What an unconnected input uses, and its type (warning where the node needs a wire).
+fn unwired(
+    id: &str,
+    def: &NodeDef,
+    input: &InputDef,
+    params: &[ParamVal],
+    warnings: &mut Vec<Diagnostic>,
+) -> (Binding, ValueType) {
+    let ty = match input.ty {
+        InputType::Fixed(t) => t,
+        InputType::Any => ValueType::Scalar,
+    };
+    let binding = match input.default {
+        InputDefault::Builtin => Binding::Builtin,
+        InputDefault::Constant(c) => Binding::Constant(constant_lane(ty, c)),
+        InputDefault::Required(c) => {
+            warnings.push(Diagnostic {
+                node: Some(id.to_string()),
+                severity: Severity::Warning,
+                message: format!("input `{}` is not connected; using {c}", input.name),
+            });
+            Binding::Constant(constant_lane(ty, c))
+        }
+        InputDefault::Param(name) => {
+            let p = def.params.iter().position(|p| p.name == name).expect("declared default param");
+            Binding::Constant(param_lane(&params[p], ty))
+        }
+    };
+    (binding, ty)
+}
+
+/// The types of a node's outputs, given its inputs' types.
+fn output_types(def: &NodeDef, input_types: &[ValueType]) -> Vec<ValueType> {
+    def.outputs
+        .iter()
+        .map(|o| match o.ty {
+            OutputType::Fixed(t) => t,
+            OutputType::Widest(names) => names
+                .iter()
+                .map(|n| input_types[def.input_index(n).expect("declared widest input")])
+                .max()
+                .unwrap_or(ValueType::Scalar),
+        })
+        .collect()
+}
+
+/// Step 6: field nesting. Each field input re-evaluates its subgraph inside its consumer's
+/// evaluation, so the nesting depth bounds the evaluator's stack (and its cost).
+fn check_field_depth(compiled: &[CompiledNode], diags: &mut Vec<Diagnostic>) {
     let mut depth = vec![0usize; compiled.len()];
     let mut reported = false;
     for (i, node) in compiled.iter().enumerate() {
@@ -378,7 +469,7 @@ fn compile_into(graph: &Graph, node_costs: &mut BTreeMap<NodeId, f64>) -> Result
         }
         if depth[i] > MAX_FIELD_DEPTH && !reported {
             reported = true;
-            diags.push(err(
+            diags.push(error(
                 &node.id,
                 format!(
                     "re-sampled inputs (warp, transform, fractal or normal sources) nest {} deep here; the limit is {MAX_FIELD_DEPTH}",
@@ -387,25 +478,6 @@ fn compile_into(graph: &Graph, node_costs: &mut BTreeMap<NodeId, f64>) -> Result
             ));
         }
     }
-
-    // 7. Cost: a graph whose pixels would take too long is refused before it runs.
-    let costs = crate::cost::costs(&compiled);
-    node_costs.extend(compiled.iter().enumerate().map(|(i, n)| (n.id.clone(), costs.worst(i))));
-    for d in crate::cost::diagnostics(&compiled, &costs) {
-        match d.severity {
-            Severity::Error => diags.push(d),
-            Severity::Warning => warnings.push(d),
-        }
-    }
-
-    if diags.iter().any(|d| d.severity == Severity::Error) {
-        diags.sort_by(|a, b| b.severity.cmp(&a.severity).then(a.node.cmp(&b.node)));
-        diags.extend(warnings);
-        return Err(diags);
-    }
-    let output = index[outputs[0]];
-    let buffers = vec![None; compiled.len()];
-    Ok(Program { nodes: compiled, index, output, seed_offset: 0, warnings, buffers, costs })
 }
 
 /// Depth-first topological sort; on a cycle returns its path, first node repeated at the end.

@@ -5,7 +5,7 @@
 //! [`Eval::sample`], which evaluates that subgraph afresh on the transformed batch.
 
 use crate::compile::{Binding, CompiledNode, ParamVal, Program};
-use crate::node::{ParamKind, Sampling};
+use crate::node::Sampling;
 use crate::value::{Batch, Value, ValueType};
 
 impl Program {
@@ -122,13 +122,18 @@ impl<'a> Params<'a> {
         }
     }
 
-    /// The chosen option of an enum parameter, by its stable name.
-    pub fn choice(&self, name: &str) -> &'static str {
-        let def = self.node.def.param(name).expect("declared parameter");
-        match (self.param(name), &def.kind) {
-            (ParamVal::Enum(i), ParamKind::Enum { options, .. }) => options[*i],
-            (other, _) => panic!("parameter `{name}` is {other:?}, not an enum"),
+    /// The index of the chosen option of an enum parameter, in its declaration's order
+    /// (resolved from its name once, by `compile`).
+    pub fn choice(&self, name: &str) -> usize {
+        match self.param(name) {
+            ParamVal::Enum(i) => *i,
+            other => panic!("parameter `{name}` is {other:?}, not an enum"),
         }
+    }
+
+    /// The chosen option of an enum parameter as its Rust enum.
+    pub fn option<T: crate::node::Options>(&self, name: &str) -> T {
+        T::ALL[self.choice(name)]
     }
 
     /// A colour parameter.

@@ -40,6 +40,43 @@ pub struct NodeDef {
     pub buffer: Option<BufferFn>,
 }
 
+/// A Rust enum whose variants are an enum parameter's options, declared with
+/// [`options!`](crate::options): `compile` resolves the option's name to its index once,
+/// and a kernel reads the variant (`call.option::<Metric>("metric")`) and matches on it,
+/// never on a string.
+pub trait Options: Copy + 'static {
+    /// The variants, in the order of [`Options::NAMES`].
+    const ALL: &'static [Self];
+    /// The stable option names written in files, in display order.
+    const NAMES: &'static [&'static str];
+
+    /// The stable name of `self`.
+    fn name(self) -> &'static str;
+}
+
+/// Declares an enum and its stable option names together (so the two cannot drift):
+/// `options! { pub enum Metric { Euclidean = "euclidean", Manhattan = "manhattan" } }`
+/// implements [`Options`](crate::node::Options) with `ALL` and `NAMES` in that order.
+#[macro_export]
+macro_rules! options {
+    ($(#[$meta:meta])* $vis:vis enum $name:ident { $($(#[$vmeta:meta])* $variant:ident = $text:literal),+ $(,)? }) => {
+        $(#[$meta])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        $vis enum $name {
+            $($(#[$vmeta])* $variant),+
+        }
+
+        impl $crate::node::Options for $name {
+            const ALL: &'static [$name] = &[$($name::$variant),+];
+            const NAMES: &'static [&'static str] = &[$($text),+];
+
+            fn name(self) -> &'static str {
+                <$name as $crate::node::Options>::NAMES[self as usize]
+            }
+        }
+    };
+}
+
 /// The families of nodes, for menus and the canvas's header colours.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Category {

@@ -17,6 +17,10 @@
 //! | `$out` | the node's output struct, built with its outputs in declaration order |
 //! | `$buffer` | a buffer node's output struct read from its image (`shaders/nodes/buffer.wgsl`) |
 //!
+//! A twin may start with helper functions of its own, at module level, ended by a line
+//! `// @body` (see [`split_twin`]): they are emitted once per module that uses the node
+//! type, so a node's WGSL stays in its one file.
+//!
 //! Parameter values never appear in the source: they are words of a storage buffer
 //! ([`pack_params`]), so editing a number re-uploads the buffer and recompiles nothing.
 //! Only structure (nodes, wires, enum choices, ramp stop counts) changes the text.
@@ -31,6 +35,20 @@ use crate::node::{InputDefault, ParamKind, Sampling};
 use crate::value::ValueType;
 use std::fmt::Write;
 use std::ops::Range;
+
+/// The line that ends a twin's module-level helpers and starts its body template.
+pub const BODY_MARKER: &str = "// @body\n";
+
+/// A twin's module-level helper functions (empty if it has none) and its body template.
+pub fn split_twin(twin: &str) -> (&str, &str) {
+    if let Some(body) = twin.strip_prefix(BODY_MARKER) {
+        return ("", body);
+    }
+    match twin.find(&format!("\n{BODY_MARKER}")) {
+        Some(at) => (&twin[..at + 1], &twin[at + 1 + BODY_MARKER.len()..]),
+        None => ("", twin),
+    }
+}
 
 /// The context, material, parameter access and helpers every module starts with.
 pub const PRELUDE: &str = include_str!("../../../shaders/prelude.wgsl");
@@ -299,6 +317,16 @@ pub fn generate(program: &Program, root: Root, params: ParamSource) -> Result<Mo
     if uses_buffers {
         writeln!(g.source, "\n// ---- kernels/buffer.wgsl\n{BUFFER_KERNEL}").expect("write to String");
     }
+    // Each node type's own helpers, once, in order of first use.
+    let mut seen: Vec<&str> = Vec::new();
+    for &k in &nodes {
+        let def = program.nodes[k].def;
+        let (helpers, _) = split_twin(def.wgsl);
+        if !helpers.is_empty() && !seen.contains(&def.id) {
+            seen.push(def.id);
+            writeln!(g.source, "\n// ---- helpers of `{}`\n{helpers}", def.id).expect("write to String");
+        }
+    }
     for k in nodes {
         g.node_function(k);
     }
@@ -515,7 +543,7 @@ impl Generator<'_> {
     /// The node's template with its tokens replaced.
     fn expand(&mut self, i: usize, name: &str) -> String {
         let n = &self.program.nodes[i];
-        let template = n.def.wgsl;
+        let (_, template) = split_twin(n.def.wgsl);
         let mut out = String::with_capacity(template.len() + 64);
         let mut rest = template;
         while let Some(at) = rest.find('$') {

@@ -13,6 +13,7 @@ use patina_core::kernels::hash::{hash2, seed_hash};
 use patina_core::kernels::perlin2002::{perlin2002, PERMUTATION};
 use patina_core::kernels::voronoi::{cells2, cells2_batch, feature_offset, CellParams, Metric};
 use patina_core::kernels::Smoothing;
+use patina_core::node::Options;
 
 const NOISES: &[&str] = &["gradient_noise_2d", "gradient_noise_3d", "perlin_2002"];
 
@@ -29,7 +30,7 @@ fn gradient_noise_is_zero_at_lattice_points() {
     let lattice: Vec<[f32; 3]> =
         (-3..4).flat_map(|x| (-3..4).flat_map(move |y| (-2..3).map(move |z| [x as f32, y as f32, z as f32]))).collect();
     for kind in NOISES {
-        for smoothing in Smoothing::OPTIONS {
+        for smoothing in Smoothing::NAMES {
             for seed in [0, 1, 77] {
                 for (p, n) in lattice.iter().zip(noise(kind, smoothing, seed, &lattice)) {
                     assert_eq!(n, 0.0, "{kind} {smoothing} seed {seed} at {p:?}");
@@ -47,7 +48,7 @@ fn gradient_noise_is_bounded() {
     for (kind, bound) in
         [("gradient_noise_2d", 2.0f32), ("gradient_noise_3d", 6.0f32.sqrt()), ("perlin_2002", 6.0f32.sqrt())]
     {
-        for smoothing in Smoothing::OPTIONS {
+        for smoothing in Smoothing::NAMES {
             let values = noise(kind, smoothing, 3, &points);
             let max = values.iter().fold(0.0f32, |m, v| m.max(v.abs()));
             assert!(max <= bound, "{kind} {smoothing}: |n| reached {max} > {bound}");
@@ -469,4 +470,33 @@ fn our_inverse_trigonometry_is_within_a_few_ulp_of_the_exact_angle() {
     assert_eq!((asin(2.0), acos(-3.0)), (std::f32::consts::FRAC_PI_2, std::f32::consts::PI));
     assert!(atan2(f32::NAN, 1.0).is_nan());
     println!("worst ulp: atan2 {}, atan {}, asin {}, acos {}", worst[0], worst[1], worst[2], worst[3]);
+}
+
+#[test]
+fn enum_options_reach_kernels_as_their_rust_enums() {
+    use patina_core::node::ParamKind;
+    use patina_core::nodes::{blend, fractal, mapping, math, reaction_diffusion, voronoi};
+    // Each declaration lists the Rust enum's names, so an index resolved by `compile` is
+    // the variant a kernel matches on.
+    let options = |node: &str, param: &str| -> &'static [&'static str] {
+        let def = patina_core::nodes::find(node).unwrap();
+        match def.param(param).unwrap().kind {
+            ParamKind::Enum { options, .. } => options,
+            _ => panic!("{node}.{param} is not an enum"),
+        }
+    };
+    assert_eq!(options("math", "op"), math::Op::NAMES);
+    assert_eq!(options("blend", "mode"), blend::Mode::NAMES);
+    assert_eq!(options("fbm", "basis"), fractal::Basis::NAMES);
+    assert_eq!(options("mapping", "mode"), mapping::Mode::NAMES);
+    assert_eq!(options("voronoi", "feature"), voronoi::Feature::NAMES);
+    assert_eq!(options("voronoi", "metric"), patina_core::kernels::voronoi::Metric::NAMES);
+    for (k, v) in math::Op::ALL.iter().enumerate() {
+        assert_eq!(*v as usize, k);
+        assert_eq!(v.name(), math::Op::NAMES[k]);
+    }
+    // Reaction-diffusion's options are `custom`, then its presets in order.
+    let presets: Vec<&str> = reaction_diffusion::PRESETS.iter().map(|p| p.0).collect();
+    assert_eq!(options("reaction_diffusion", "preset")[0], "custom");
+    assert_eq!(&options("reaction_diffusion", "preset")[1..], presets.as_slice());
 }

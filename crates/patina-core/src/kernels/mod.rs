@@ -53,30 +53,19 @@ pub mod trig;
 pub mod value_noise;
 pub mod voronoi;
 
-/// The interpolation polynomial of a lattice noise (lecture: "Détails d'implémentation").
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Smoothing {
-    /// `3t^2 - 2t^3`: C1, the 1985 noise.
-    Cubic,
-    /// `6t^5 - 15t^4 + 10t^3`: C2, the 2002 improved noise.
-    Quintic,
-    /// `-20t^7 + 70t^6 - 84t^5 + 35t^4`: C3.
-    Septic,
+crate::options! {
+    /// The interpolation polynomial of a lattice noise (lecture: "Détails d'implémentation").
+    pub enum Smoothing {
+        /// `3t^2 - 2t^3`: C1, the 1985 noise.
+        Cubic = "cubic",
+        /// `6t^5 - 15t^4 + 10t^3`: C2, the 2002 improved noise.
+        Quintic = "quintic",
+        /// `-20t^7 + 70t^6 - 84t^5 + 35t^4`: C3.
+        Septic = "septic",
+    }
 }
 
 impl Smoothing {
-    /// The option names of a `smoothing` parameter, in order.
-    pub const OPTIONS: &'static [&'static str] = &["cubic", "quintic", "septic"];
-
-    /// Parses an option name of [`Smoothing::OPTIONS`].
-    pub fn from_name(name: &str) -> Smoothing {
-        match name {
-            "cubic" => Smoothing::Cubic,
-            "septic" => Smoothing::Septic,
-            _ => Smoothing::Quintic,
-        }
-    }
-
     /// Evaluates the polynomial at `t` in `[0, 1]`.
     #[inline(always)]
     pub fn apply(self, t: f32) -> f32 {

@@ -4,30 +4,19 @@
 use super::hash::{hash2, hash3, rehash, to_unit};
 use super::{floor_i, wrap};
 
-/// The distance function between a point and a feature point.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Metric {
-    /// `sqrt(dx^2 + dy^2 + dz^2)`.
-    Euclidean,
-    /// `|dx| + |dy| + |dz|`.
-    Manhattan,
-    /// `max(|dx|, |dy|, |dz|)`.
-    Chebyshev,
+crate::options! {
+    /// The distance function between a point and a feature point.
+    pub enum Metric {
+        /// `sqrt(dx^2 + dy^2 + dz^2)`.
+        Euclidean = "euclidean",
+        /// `|dx| + |dy| + |dz|`.
+        Manhattan = "manhattan",
+        /// `max(|dx|, |dy|, |dz|)`.
+        Chebyshev = "chebyshev",
+    }
 }
 
 impl Metric {
-    /// Option names of a `metric` parameter.
-    pub const OPTIONS: &'static [&'static str] = &["euclidean", "manhattan", "chebyshev"];
-
-    /// Parses an option of [`Metric::OPTIONS`].
-    pub fn from_name(name: &str) -> Metric {
-        match name {
-            "manhattan" => Metric::Manhattan,
-            "chebyshev" => Metric::Chebyshev,
-            _ => Metric::Euclidean,
-        }
-    }
-
     /// The distance for offsets `d`.
     #[inline(always)]
     pub fn distance(self, dx: f32, dy: f32, dz: f32) -> f32 {

@@ -1,33 +1,60 @@
 //! Blend modes, as in image editors.
 
 use crate::kernels::lerp;
-use crate::node::{choice, color, color_out, float, scalar_in, InputDef, InputDefault, InputType, NodeDef, Sampling};
+use crate::node::{
+    choice, color, color_out, float, scalar_in, InputDef, InputDefault, InputType, NodeDef, Options, Sampling,
+};
 use crate::value::ValueType;
 
-/// The blend modes.
-pub const MODES: &[&str] =
-    &["normal", "multiply", "screen", "overlay", "add", "subtract", "difference", "darken", "lighten", "soft_light"];
+crate::options! {
+    /// The blend modes.
+    pub enum Mode {
+        /// The layer over the base.
+        Normal = "normal",
+        /// `base * layer`: darkens.
+        Multiply = "multiply",
+        /// `1 - (1 - base)(1 - layer)`: lightens.
+        Screen = "screen",
+        /// Multiply in the darks, screen in the lights (of the base).
+        Overlay = "overlay",
+        /// `base + layer`, clamped.
+        Add = "add",
+        /// `base - layer`, clamped.
+        Subtract = "subtract",
+        /// `|base - layer|`.
+        Difference = "difference",
+        /// The smaller of the two.
+        Darken = "darken",
+        /// The larger of the two.
+        Lighten = "lighten",
+        /// The W3C soft light.
+        SoftLight = "soft_light",
+    }
+}
+
+/// The blend modes, by name.
+pub const MODES: &[&str] = Mode::NAMES;
 
 /// One channel of `mode(base, layer)`, before opacity (values in [0, 1]).
 #[inline(always)]
-pub fn blend_channel(mode: usize, b: f32, l: f32) -> f32 {
-    match MODES[mode] {
-        "multiply" => b * l,
-        "screen" => 1.0 - (1.0 - b) * (1.0 - l),
-        "overlay" => {
+pub fn blend_channel(mode: Mode, b: f32, l: f32) -> f32 {
+    match mode {
+        Mode::Multiply => b * l,
+        Mode::Screen => 1.0 - (1.0 - b) * (1.0 - l),
+        Mode::Overlay => {
             if b < 0.5 {
                 2.0 * b * l
             } else {
                 1.0 - 2.0 * (1.0 - b) * (1.0 - l)
             }
         }
-        "add" => (b + l).min(1.0),
-        "subtract" => (b - l).max(0.0),
-        "difference" => (b - l).abs(),
-        "darken" => b.min(l),
-        "lighten" => b.max(l),
+        Mode::Add => (b + l).min(1.0),
+        Mode::Subtract => (b - l).max(0.0),
+        Mode::Difference => (b - l).abs(),
+        Mode::Darken => b.min(l),
+        Mode::Lighten => b.max(l),
         // The W3C compositing formula, with its sqrt branch.
-        "soft_light" => {
+        Mode::SoftLight => {
             if l <= 0.5 {
                 b - (1.0 - 2.0 * l) * b * (1.0 - b)
             } else {
@@ -35,7 +62,7 @@ pub fn blend_channel(mode: usize, b: f32, l: f32) -> f32 {
                 b + (2.0 * l - 1.0) * (d - b)
             }
         }
-        _ => l,
+        Mode::Normal => l,
     }
 }
 
@@ -73,7 +100,7 @@ pub static BLEND: NodeDef = NodeDef {
     outputs: &[color_out("color", "The composite.")],
     wgsl: include_str!("../../../../shaders/nodes/blend.wgsl"),
     eval: |call| {
-        let mode = MODES.iter().position(|m| *m == call.choice("mode")).unwrap_or(0);
+        let mode = call.option::<Mode>("mode");
         let (base, layer, opacity) = (call.take("base"), call.take("layer"), call.take("opacity"));
         let out = call.out(0);
         for c in 0..3 {

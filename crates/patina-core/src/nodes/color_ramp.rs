@@ -58,7 +58,7 @@ pub static COLOR_RAMP: NodeDef = NodeDef {
     wgsl: include_str!("../../../../shaders/nodes/color_ramp.wgsl"),
     eval: |call| {
         let stops = call.ramp("stops");
-        let mode = MODES.iter().position(|m| *m == call.choice("interpolation")).unwrap_or(0);
+        let mode = call.choice("interpolation");
         let v = call.take("value");
         let mut out = call.out(0).channels_mut();
         for (i, &x) in v.channel(0).iter().enumerate() {

@@ -9,7 +9,7 @@ use crate::kernels::perlin2002::perlin2002;
 use crate::kernels::value_noise::value3;
 use crate::kernels::Smoothing;
 use crate::node::{
-    choice, float, int, scalar_out, InputDef, InputDefault, InputType, NodeDef, ParamDef, Sampling, Taps,
+    choice, float, int, scalar_out, InputDef, InputDefault, InputType, NodeDef, Options, ParamDef, Sampling, Taps,
 };
 use crate::value::{Batch, ValueType};
 
@@ -24,8 +24,22 @@ pub enum Combine {
     Ridged,
 }
 
-/// The noise summed when no `source` is wired in.
-pub const BASES: &[&str] = &["gradient_3d", "gradient_2d", "value", "perlin_2002"];
+crate::options! {
+    /// The noise summed when no `source` is wired in.
+    pub enum Basis {
+        /// Gradient noise of `p`.
+        Gradient3d = "gradient_3d",
+        /// Gradient noise of `p.xy`.
+        Gradient2d = "gradient_2d",
+        /// Value noise.
+        Value = "value",
+        /// Perlin's 2002 reference noise.
+        Perlin2002 = "perlin_2002",
+    }
+}
+
+/// The bases, by name.
+pub const BASES: &[&str] = Basis::NAMES;
 
 /// A fractal sum's settings, read from the node's parameters.
 #[derive(Clone, Copy, Debug)]
@@ -42,8 +56,8 @@ pub struct Fractal {
     pub gain: f32,
     /// `theta` in degrees: `R_k = R_theta^k`, rotations about z.
     pub rotation: f32,
-    /// Index into [`BASES`].
-    pub basis: usize,
+    /// The built-in noise.
+    pub basis: Basis,
     /// Smoothing of the lattice bases.
     pub smoothing: Smoothing,
     /// Seed of octave 0; octave `k` uses `seed + k`.
@@ -62,8 +76,8 @@ impl Fractal {
             lacunarity: call.float("lacunarity"),
             gain: call.float("gain"),
             rotation: call.float("rotation"),
-            basis: BASES.iter().position(|b| *b == call.choice("basis")).unwrap_or(0),
-            smoothing: Smoothing::from_name(call.choice("smoothing")),
+            basis: call.option::<Basis>("basis"),
+            smoothing: call.option::<Smoothing>("smoothing"),
             seed: call.seed("seed"),
             period: call.int("period"),
         }
@@ -78,7 +92,7 @@ impl Fractal {
             lacunarity: 2.0,
             gain: 0.5,
             rotation: 0.0,
-            basis: 0,
+            basis: Basis::Gradient3d,
             smoothing: Smoothing::Quintic,
             seed,
             period: 0,
@@ -140,21 +154,21 @@ impl Fractal {
     }
 }
 
-fn basis(basis: usize, q: &[Vec<f32>; 3], out: &mut [f32], lp: &LatticeParams) {
-    match BASES[basis] {
-        "gradient_2d" => gradient2_batch(&q[0], &q[1], out, lp),
-        "value" => {
+fn basis(basis: Basis, q: &[Vec<f32>; 3], out: &mut [f32], lp: &LatticeParams) {
+    match basis {
+        Basis::Gradient2d => gradient2_batch(&q[0], &q[1], out, lp),
+        Basis::Value => {
             for (i, o) in out.iter_mut().enumerate() {
                 *o = value3(q[0][i], q[1][i], q[2][i], lp);
             }
         }
-        "perlin_2002" => {
+        Basis::Perlin2002 => {
             let off = super::perlin_2002::seed_offset(lp.seed);
             for (i, o) in out.iter_mut().enumerate() {
                 *o = perlin2002(q[0][i], q[1][i], q[2][i], off);
             }
         }
-        _ => gradient3_batch(&q[0], &q[1], &q[2], out, lp),
+        Basis::Gradient3d => gradient3_batch(&q[0], &q[1], &q[2], out, lp),
     }
 }
 

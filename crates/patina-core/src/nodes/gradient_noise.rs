@@ -4,7 +4,7 @@ use crate::eval::Eval;
 use crate::kernels::gradient::{gradient2_batch, gradient3_batch, LatticeParams};
 use crate::kernels::hash::seed_hash;
 use crate::kernels::Smoothing;
-use crate::node::{choice, float, int, scalar_out, seed, NodeDef, OutputDef, ParamDef};
+use crate::node::{choice, float, int, scalar_out, seed, NodeDef, Options, OutputDef, ParamDef};
 
 /// Parameters every lattice noise node shares.
 pub const LATTICE_PARAMS: &[ParamDef] = &[
@@ -13,7 +13,7 @@ pub const LATTICE_PARAMS: &[ParamDef] = &[
         "smoothing",
         "Interpolation polynomial: cubic (C1), quintic (C2) or septic (C3).",
         "quintic",
-        Smoothing::OPTIONS,
+        Smoothing::NAMES,
     ),
     seed(),
     int(
@@ -35,7 +35,7 @@ pub fn lattice_params(call: &Eval<'_>) -> (f32, LatticeParams) {
     let p = LatticeParams {
         seed: seed_hash(call.seed("seed")),
         period: call.int("period"),
-        smoothing: Smoothing::from_name(call.choice("smoothing")),
+        smoothing: call.option::<Smoothing>("smoothing"),
     };
     (call.float("frequency"), p)
 }

@@ -7,8 +7,8 @@ use crate::kernels::hash::seed_hash;
 use crate::kernels::trig::atan2;
 use crate::kernels::Smoothing;
 use crate::node::{
-    choice, float, seed, Discontinuity, InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType, Sampling,
-    Taps,
+    choice, float, seed, Discontinuity, InputDef, InputDefault, InputType, NodeDef, Options, OutputDef, OutputType,
+    Sampling, Taps,
 };
 use crate::value::{Batch, Value};
 
@@ -17,30 +17,58 @@ const INV_TAU: f32 = 0.15915494;
 // 1 / pi as an f32: 0.31830987 in the WGSL twin.
 use std::f32::consts::FRAC_1_PI;
 
-/// The mapping modes.
-pub const MODES: &[&str] = &["mesh_uv", "cylindrical", "spherical", "planar", "solid"];
+crate::options! {
+    /// The mapping modes.
+    pub enum Mode {
+        /// The mesh's own uv.
+        MeshUv = "mesh_uv",
+        /// Around the z axis, v along it.
+        Cylindrical = "cylindrical",
+        /// Longitude and latitude around the origin.
+        Spherical = "spherical",
+        /// Projected onto a plane.
+        Planar = "planar",
+        /// The point itself: no mapping.
+        Solid = "solid",
+    }
+}
 
-/// The planes a planar projection can use.
-pub const AXES: &[&str] = &["xy", "xz", "yz"];
+/// The mapping modes, by name.
+pub const MODES: &[&str] = Mode::NAMES;
+
+crate::options! {
+    /// The planes a planar projection can use.
+    pub enum Axis {
+        /// u = x, v = y.
+        Xy = "xy",
+        /// u = x, v = z.
+        Xz = "xz",
+        /// u = y, v = z.
+        Yz = "yz",
+    }
+}
+
+/// The planes, by name.
+pub const AXES: &[&str] = Axis::NAMES;
 
 /// `(u, v)` of point `p` with surface coordinates `uv` under mapping `mode`:
 /// cylindrical `u = atan2(y, x) / 2pi + 1/2`, `v = z / h`; spherical the same `u` and
 /// `v = asin(z / |p|) / pi + 1/2`; planar `u = a / l`, `v = b / l` for the plane's two axes.
 /// The angles are our own [`atan2`] (its WGSL twin computes the same bits), so the
 /// seam at `u = 0 | 1` falls on the same side on the CPU and the GPU.
-pub fn map_uv(mode: usize, axis: usize, h: f32, l: f32, p: [f32; 3], uv: [f32; 2]) -> [f32; 2] {
+pub fn map_uv(mode: Mode, axis: Axis, h: f32, l: f32, p: [f32; 3], uv: [f32; 2]) -> [f32; 2] {
     let around = atan2(p[1], p[0]) * INV_TAU + 0.5;
-    match MODES[mode] {
-        "cylindrical" => [around, p[2] / h],
+    match mode {
+        Mode::Cylindrical => [around, p[2] / h],
         // asin(z / |p|) as atan2(z, |p.xy|): the same angle, well conditioned near the
         // poles and defined at the origin.
-        "spherical" => [around, atan2(p[2], (p[0] * p[0] + p[1] * p[1]).sqrt()) * FRAC_1_PI + 0.5],
-        "planar" => match AXES[axis] {
-            "xz" => [p[0] / l, p[2] / l],
-            "yz" => [p[1] / l, p[2] / l],
-            _ => [p[0] / l, p[1] / l],
+        Mode::Spherical => [around, atan2(p[2], (p[0] * p[0] + p[1] * p[1]).sqrt()) * FRAC_1_PI + 0.5],
+        Mode::Planar => match axis {
+            Axis::Xz => [p[0] / l, p[2] / l],
+            Axis::Yz => [p[1] / l, p[2] / l],
+            Axis::Xy => [p[0] / l, p[1] / l],
         },
-        _ => uv,
+        Mode::MeshUv | Mode::Solid => uv,
     }
 }
 
@@ -111,11 +139,11 @@ pub static MAPPING: NodeDef = NodeDef {
     outputs: SAME_OUT,
     wgsl: include_str!("../../../../shaders/nodes/mapping.wgsl"),
     eval: |call| {
-        let mode = MODES.iter().position(|m| *m == call.choice("mode")).unwrap_or(0);
-        let axis = AXES.iter().position(|a| *a == call.choice("axis")).unwrap_or(0);
+        let mode = call.option::<Mode>("mode");
+        let axis = call.option::<Axis>("axis");
         let (h, l) = (call.float("height"), call.float("scale"));
         let b = call.batch();
-        if MODES[mode] == "solid" {
+        if mode == Mode::Solid {
             let v = call.sample("source", b);
             call.set_out(0, v);
             return;

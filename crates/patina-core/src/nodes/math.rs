@@ -3,54 +3,85 @@
 use crate::eval::Eval;
 use crate::kernels::{clamp01, floor_i, lerp, smooth};
 use crate::node::{
-    choice, float, scalar_in, scalar_out, Discontinuity, InputDef, InputDefault, InputType, NodeDef, OutputDef,
-    OutputType, Sampling,
+    choice, float, scalar_in, scalar_out, Discontinuity, InputDef, InputDefault, InputType, NodeDef, Options,
+    OutputDef, OutputType, Sampling,
 };
 
-/// The operators of the `math` node.
-pub const OPS: &[&str] = &[
-    "add", "subtract", "multiply", "divide", "minimum", "maximum", "power", "modulo", "absolute", "sine", "cosine",
-    "floor", "fract", "sqrt",
-];
+crate::options! {
+    /// The operators of the `math` node.
+    pub enum Op {
+        /// `a + b`.
+        Add = "add",
+        /// `a - b`.
+        Subtract = "subtract",
+        /// `a b`.
+        Multiply = "multiply",
+        /// `a / b` (0 where b is 0).
+        Divide = "divide",
+        /// The smaller.
+        Minimum = "minimum",
+        /// The larger.
+        Maximum = "maximum",
+        /// `a^b` (0 for a base <= 0).
+        Power = "power",
+        /// Floored `a mod b` (0 where b is 0).
+        Modulo = "modulo",
+        /// `|a|`.
+        Absolute = "absolute",
+        /// `sin a`.
+        Sine = "sine",
+        /// `cos a`.
+        Cosine = "cosine",
+        /// `floor a`.
+        Floor = "floor",
+        /// `a - floor a`.
+        Fract = "fract",
+        /// `sqrt a` (0 for a < 0).
+        Sqrt = "sqrt",
+    }
+}
+
+/// The operators of the `math` node, by name.
+pub const OPS: &[&str] = Op::NAMES;
 
 /// `op(a, b)`, with every domain rule spelled out so that the CPU and WGSL agree:
 /// division and modulo by 0 give 0; `power` of a negative or zero base gives 0;
 /// `sqrt` of a negative gives 0; modulo is floored (`a - b floor(a / b)`).
 #[inline(always)]
-pub fn apply(op: usize, a: f32, b: f32) -> f32 {
-    match OPS[op] {
-        "add" => a + b,
-        "subtract" => a - b,
-        "multiply" => a * b,
-        "divide" => {
+pub fn apply(op: Op, a: f32, b: f32) -> f32 {
+    match op {
+        Op::Add => a + b,
+        Op::Subtract => a - b,
+        Op::Multiply => a * b,
+        Op::Divide => {
             if b == 0.0 {
                 0.0
             } else {
                 a / b
             }
         }
-        "minimum" => a.min(b),
-        "maximum" => a.max(b),
-        "power" => {
+        Op::Minimum => a.min(b),
+        Op::Maximum => a.max(b),
+        Op::Power => {
             if a <= 0.0 {
                 0.0
             } else {
                 a.powf(b)
             }
         }
-        "modulo" => {
+        Op::Modulo => {
             if b == 0.0 {
                 0.0
             } else {
                 a - b * (a / b).floor()
             }
         }
-        "absolute" => a.abs(),
-        "sine" => a.sin(),
-        "cosine" => a.cos(),
-        "floor" => floor_i(a) as f32,
-        "fract" => a - floor_i(a) as f32,
-        _ => a.max(0.0).sqrt(),
+        Op::Absolute => a.abs(),
+        Op::Sine => a.sin(),
+        Op::Cosine => a.cos(),
+        Op::Floor => floor_i(a) as f32,
+        Op::Fract => a - floor_i(a) as f32,
+        Op::Sqrt => a.max(0.0).sqrt(),
     }
 }
 
@@ -80,7 +111,7 @@ pub static MATH: NodeDef = NodeDef {
     outputs: &[scalar_out("value", "The result.")],
     wgsl: include_str!("../../../../shaders/nodes/math.wgsl"),
     eval: |call| {
-        let op = OPS.iter().position(|o| *o == call.choice("op")).unwrap_or(0);
+        let op = call.option::<Op>("op");
         binary(call, |a, b| apply(op, a, b));
     },
 };

@@ -292,7 +292,8 @@ pub static REACTION_DIFFUSION: NodeDef = NodeDef {
 
 fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
     let n = job.size();
-    let preset = PRESETS.iter().find(|p| p.0 == job.choice("preset"));
+    // Option 0 is `custom`; option k > 0 is `PRESETS[k - 1]` (the names match: tested).
+    let preset = job.choice("preset").checked_sub(1).and_then(|k| PRESETS.get(k));
     let rate = |name: &str, preset_value: Option<f32>| -> Vec<f32> {
         match preset_value {
             Some(v) if !job.is_connected(name) => vec![v; n * n],

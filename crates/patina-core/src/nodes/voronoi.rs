@@ -2,10 +2,34 @@
 
 use crate::kernels::hash::{rehash, seed_hash, to_unit};
 use crate::kernels::voronoi::{cells2_batch, cells3, CellParams, Cells, Metric};
-use crate::node::{choice, color_out, float, int, scalar_out, seed, Discontinuity, NodeDef};
+use crate::node::{choice, color_out, float, int, scalar_out, seed, Discontinuity, NodeDef, Options};
 
-/// What the `value` output reports.
-pub const FEATURES: &[&str] = &["f1", "f2", "f2_minus_f1", "cell_value"];
+crate::options! {
+    /// What the `value` output reports.
+    pub enum Feature {
+        /// The distance to the nearest feature point.
+        F1 = "f1",
+        /// The distance to the second nearest.
+        F2 = "f2",
+        /// Their difference: zero on cell borders.
+        F2MinusF1 = "f2_minus_f1",
+        /// A random value per cell.
+        CellValue = "cell_value",
+    }
+}
+
+/// What the `value` output reports, by name.
+pub const FEATURES: &[&str] = Feature::NAMES;
+
+crate::options! {
+    /// Which coordinates the cells are laid in.
+    pub enum Dimensions {
+        /// `p.xy`: faster, for flat textures.
+        Two = "2d",
+        /// `p`.
+        Three = "3d",
+    }
+}
 
 /// The Voronoi node.
 pub static VORONOI: NodeDef = NodeDef {
@@ -22,7 +46,7 @@ pub static VORONOI: NodeDef = NodeDef {
     params: &[
         float("scale", "Cells per unit.", 8.0, 0.001, 1.0e4),
         choice("feature", "What `value` reports.", "f1", FEATURES),
-        choice("metric", "Distance function.", "euclidean", Metric::OPTIONS),
+        choice("metric", "Distance function.", "euclidean", Metric::NAMES),
         float(
             "jitter",
             "How far points stray from cell centres (0: a regular grid, 1: anywhere in the cell).",
@@ -30,7 +54,7 @@ pub static VORONOI: NodeDef = NodeDef {
             0.0,
             1.0,
         ),
-        choice("dimensions", "`2d` uses p.xy (faster, for flat textures); `3d` uses p.", "2d", &["2d", "3d"]),
+        choice("dimensions", "`2d` uses p.xy (faster, for flat textures); `3d` uses p.", "2d", Dimensions::NAMES),
         seed(),
         int(
             "period",
@@ -45,14 +69,14 @@ pub static VORONOI: NodeDef = NodeDef {
     wgsl: include_str!("../../../../shaders/nodes/voronoi.wgsl"),
     eval: |call| {
         let s = call.float("scale");
-        let feature = call.choice("feature");
-        let three_d = call.choice("dimensions") == "3d";
+        let feature = call.option::<Feature>("feature");
+        let three_d = call.option::<Dimensions>("dimensions") == Dimensions::Three;
         let params = CellParams {
             seed: seed_hash(call.seed("seed")),
             period: call.int("period"),
             jitter: call.float("jitter"),
-            metric: Metric::from_name(call.choice("metric")),
-            need_f2: matches!(feature, "f2" | "f2_minus_f1"),
+            metric: call.option::<Metric>("metric"),
+            need_f2: matches!(feature, Feature::F2 | Feature::F2MinusF1),
         };
         let p = &call.batch().p;
         let n = call.len();
@@ -70,10 +94,10 @@ pub static VORONOI: NodeDef = NodeDef {
         let mut cells = vec![0u32; n];
         for (i, c) in found.iter().enumerate() {
             value[i] = match feature {
-                "f2" => c.f2,
-                "f2_minus_f1" => c.f2 - c.f1,
-                "cell_value" => to_unit(rehash(c.cell, 7)),
-                _ => c.f1,
+                Feature::F2 => c.f2,
+                Feature::F2MinusF1 => c.f2 - c.f1,
+                Feature::CellValue => to_unit(rehash(c.cell, 7)),
+                Feature::F1 => c.f1,
             };
             cells[i] = c.cell;
         }

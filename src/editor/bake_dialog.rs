@@ -1,0 +1,176 @@
+//! The bake dialog: size, channels, bit depth and folder; the bake runs on its own thread
+//! with progress and Cancel, through the same `bake::bake_to_files` as `patina bake`.
+
+use super::*;
+
+/// A bake running on its own thread.
+pub(super) struct BakeJob {
+    pub(super) done_rows: Arc<AtomicU64>,
+    /// The buffer node being computed before the rows, and how far along it is.
+    pub(super) buffer: Arc<std::sync::Mutex<Option<(String, f32)>>>,
+    pub(super) total_rows: u64,
+    pub(super) cancel: Arc<AtomicBool>,
+    pub(super) result: std::sync::mpsc::Receiver<Result<Vec<PathBuf>, String>>,
+}
+
+/// The bake dialog's settings.
+pub(super) struct BakeDialog {
+    pub(super) open: bool,
+    pub(super) size: u32,
+    pub(super) channels: BTreeMap<&'static str, bool>,
+    pub(super) sixteen: bool,
+    pub(super) folder: String,
+    pub(super) job: Option<BakeJob>,
+    pub(super) message: String,
+}
+
+impl Default for BakeDialog {
+    fn default() -> Self {
+        BakeDialog {
+            open: false,
+            size: 1024,
+            channels: Channel::ALL.iter().map(|c| (c.name(), *c == Channel::BaseColor)).collect(),
+            sixteen: false,
+            folder: ".".into(),
+            job: None,
+            message: String::new(),
+        }
+    }
+}
+
+impl Editor {
+    pub(super) fn bake_window(&mut self, ctx: &egui::Context) {
+        if !self.bake.open {
+            return;
+        }
+        let mut open = true;
+        egui::Window::new("Bake").open(&mut open).resizable(false).show(ctx, |ui| {
+            egui::Grid::new("bake-grid").num_columns(2).show(ui, |ui| {
+                ui.label("Size");
+                ui.add(egui::DragValue::new(&mut self.bake.size).range(1..=16384).suffix(" px"));
+                ui.end_row();
+                ui.label("Bit depth");
+                ui.horizontal(|ui| {
+                    ui.radio_value(&mut self.bake.sixteen, false, "8");
+                    ui.radio_value(&mut self.bake.sixteen, true, "16");
+                });
+                ui.end_row();
+                ui.label("Channels");
+                ui.vertical(|ui| {
+                    for (name, on) in self.bake.channels.iter_mut() {
+                        ui.checkbox(on, *name);
+                    }
+                });
+                ui.end_row();
+                ui.label("Folder");
+                ui.horizontal(|ui| {
+                    ui.text_edit_singleline(&mut self.bake.folder);
+                    if ui.button("Choose…").clicked() {
+                        if let Some(dir) = rfd::FileDialog::new().pick_folder() {
+                            self.bake.folder = dir.display().to_string();
+                        }
+                    }
+                });
+                ui.end_row();
+            });
+            match &self.bake.job {
+                Some(job) => {
+                    let done = job.done_rows.load(Ordering::Relaxed) as f32 / job.total_rows.max(1) as f32;
+                    let buffer = job.buffer.lock().ok().and_then(|b| b.clone());
+                    match buffer {
+                        Some((node, f)) if done == 0.0 => {
+                            ui.add(egui::ProgressBar::new(f).text(format!("computing `{node}`")));
+                        }
+                        _ => {
+                            ui.add(egui::ProgressBar::new(done).show_percentage());
+                        }
+                    }
+                    if ui.button("Cancel").clicked() {
+                        job.cancel.store(true, Ordering::Relaxed);
+                    }
+                    match job.result.try_recv() {
+                        Ok(Ok(paths)) => {
+                            self.bake.message = format!(
+                                "Wrote {}",
+                                paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
+                            );
+                            self.bake.job = None;
+                        }
+                        Ok(Err(e)) => {
+                            self.bake.message = e;
+                            self.bake.job = None;
+                        }
+                        Err(_) => ctx.request_repaint_after(std::time::Duration::from_millis(100)),
+                    }
+                }
+                None => {
+                    if ui.button("Bake").clicked() {
+                        self.start_bake();
+                    }
+                }
+            }
+            if !self.bake.message.is_empty() {
+                ui.label(&self.bake.message);
+            }
+        });
+        self.bake.open = open;
+    }
+
+    /// Starts the bake dialog's bake on a worker thread (the same code as `patina bake`).
+    pub(super) fn start_bake(&mut self) {
+        let channels: Vec<Channel> =
+            Channel::ALL.into_iter().filter(|c| self.bake.channels.get(c.name()).copied().unwrap_or(false)).collect();
+        let bits = if self.bake.sixteen { BitDepth::Sixteen } else { BitDepth::Eight };
+        let size = self.bake.size;
+        if let Err(e) = bake::check_size(size as u64, size as u64, &channels, bits) {
+            self.bake.message = e.to_string();
+            return;
+        }
+        let mut program = match compile(&self.graph) {
+            Ok(p) => p,
+            Err(d) => {
+                self.bake.message = format!("The graph is not valid: {}", d[0]);
+                return;
+            }
+        };
+        // The previews' images, unless the worker computed some on its GPU: a bake
+        // computes the CPU reference.
+        let cache = if self.renderer.buffers_on_gpu.load(Ordering::Relaxed) {
+            Arc::new(crate::buffer::BufferCache::new())
+        } else {
+            self.renderer.cache.clone()
+        };
+        let base_dir = self.path.as_deref().and_then(Path::parent).map(Path::to_path_buf);
+        let stem =
+            self.path.as_ref().and_then(|p| p.file_stem()).map_or("bake".into(), |s| s.to_string_lossy().into_owned());
+        let out = PathBuf::from(&self.bake.folder).join(format!("{stem}.png"));
+        let (done_rows, cancel) = (Arc::new(AtomicU64::new(0)), Arc::new(AtomicBool::new(false)));
+        let (tx, rx) = std::sync::mpsc::channel();
+        let (d, c) = (done_rows.clone(), cancel.clone());
+        let buffer = Arc::new(std::sync::Mutex::new(None));
+        let stage = buffer.clone();
+        std::thread::spawn(move || {
+            let cancelled = || c.load(Ordering::Relaxed);
+            let progress = |node: &str, f: f32| {
+                if let Ok(mut s) = stage.lock() {
+                    *s = Some((node.to_string(), f));
+                }
+            };
+            let env = crate::buffer::BufferEnv {
+                cancel: &cancelled,
+                progress: &progress,
+                ..crate::buffer::BufferEnv::new(&cache)
+            }
+            .with_base_dir(base_dir.as_deref());
+            let root = Some(program.output);
+            let request = bake::BakeRequest { width: size, height: size, channels, bits, out };
+            let result = program.prepare_buffers(&env, root).map_err(|e| e.to_string()).and_then(|()| {
+                let progress = |done, _| d.store(done, Ordering::Relaxed);
+                bake::bake_to_files(&program, &request, &progress, &cancelled).map_err(|e| e.to_string())
+            });
+            let _ = tx.send(result);
+        });
+        self.bake.job = Some(BakeJob { done_rows, buffer, total_rows: size as u64, cancel, result: rx });
+        self.bake.message.clear();
+    }
+}

@@ -1,0 +1,278 @@
+//! The document side of the editor: files (open, save, save as, drop, recent files), the
+//! unsaved-changes question, undo and redo, the menu bar and keyboard shortcuts.
+
+use super::*;
+
+impl Editor {
+    /// Whether the graph differs from the file.
+    pub fn is_dirty(&self) -> bool {
+        self.graph != self.saved
+    }
+
+    /// The window title: file name and a dirty marker.
+    pub fn title(&self) -> String {
+        let name = self
+            .path
+            .as_ref()
+            .and_then(|p| p.file_name())
+            .map_or("untitled".into(), |n| n.to_string_lossy().into_owned());
+        format!("{}{name} — Patina", if self.is_dirty() { "● " } else { "" })
+    }
+
+    /// Opens a graph file. On failure the current graph is untouched and the error shown.
+    pub fn open_path(&mut self, path: &Path) -> Result<(), String> {
+        match file::load(path) {
+            Ok(graph) => {
+                self.history.reset(&graph);
+                self.saved = graph.clone();
+                self.graph = graph;
+                self.path = Some(path.to_path_buf());
+                self.canvas = CanvasState::default();
+                self.remember(path);
+                self.status = format!("Opened {}", path.display());
+                Ok(())
+            }
+            Err(e) => {
+                self.status = e.to_string();
+                Err(self.status.clone())
+            }
+        }
+    }
+
+    /// Saves atomically to `path` (which becomes the document's path).
+    pub fn save_to(&mut self, path: &Path) -> Result<(), String> {
+        file::save(&self.graph, path).map_err(|e| {
+            self.status = format!("Cannot save {}: {e}", path.display());
+            self.status.clone()
+        })?;
+        self.saved = self.graph.clone();
+        self.path = Some(path.to_path_buf());
+        self.remember(path);
+        self.status = format!("Saved {}", path.display());
+        Ok(())
+    }
+
+    /// A new, empty-but-for-an-output graph.
+    pub fn new_document(&mut self) {
+        let mut graph = Graph::default();
+        edit::add_node(&mut graph, "output", crate::graph::Position { x: 400.0, y: 100.0 });
+        self.history.reset(&graph);
+        self.saved = graph.clone();
+        self.graph = graph;
+        self.path = None;
+        self.canvas = CanvasState::default();
+    }
+
+    /// Undoes the last step.
+    pub fn undo(&mut self) {
+        if let Some(g) = self.history.undo(&self.graph) {
+            self.graph = g;
+        }
+    }
+
+    /// Redoes the last undone step.
+    pub fn redo(&mut self) {
+        if let Some(g) = self.history.redo() {
+            self.graph = g;
+        }
+    }
+
+    /// Runs `action` now, or asks first when it would lose unsaved changes.
+    pub fn guarded(&mut self, action: Guarded) {
+        if self.is_dirty() {
+            self.pending = Some(action);
+        } else {
+            self.perform(action);
+        }
+    }
+
+    pub(super) fn perform(&mut self, action: Guarded) {
+        match action {
+            Guarded::New => self.new_document(),
+            Guarded::Open(path) => {
+                let _ = self.open_path(&path);
+            }
+            Guarded::Close => self.close_allowed = true,
+        }
+    }
+
+    pub(super) fn remember(&mut self, path: &Path) {
+        let path = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+        self.recent.retain(|p| *p != path);
+        self.recent.insert(0, path);
+        self.recent.truncate(10);
+        save_recent(&self.recent);
+    }
+
+    /// Whether the window may close now (no unsaved changes, or the user agreed).
+    pub fn close_allowed(&self) -> bool {
+        self.close_allowed || !self.is_dirty()
+    }
+
+    pub(super) fn shortcuts(&mut self, ctx: &egui::Context) {
+        use egui::{Key, KeyboardShortcut, Modifiers};
+        let (redo, undo, redo_y, save, open, new) = ctx.input_mut(|i| {
+            // Shift+Z first: egui matches shortcuts ignoring extra Shift, so Ctrl+Z would
+            // also take Ctrl+Shift+Z.
+            (
+                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z)),
+                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Z)),
+                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Y)),
+                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::S)),
+                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::O)),
+                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::N)),
+            )
+        });
+        if redo || redo_y {
+            self.redo();
+        } else if undo {
+            self.undo();
+        }
+        if save {
+            self.save();
+        }
+        if open {
+            self.open_dialog();
+        }
+        if new {
+            self.guarded(Guarded::New);
+        }
+    }
+
+    pub(super) fn save(&mut self) {
+        match self.path.clone() {
+            Some(p) => {
+                let _ = self.save_to(&p);
+            }
+            None => self.save_as_dialog(),
+        }
+    }
+
+    pub(super) fn open_dialog(&mut self) {
+        if let Some(path) = rfd::FileDialog::new().add_filter("Patina graph", &["ron"]).pick_file() {
+            self.guarded(Guarded::Open(path));
+        }
+    }
+
+    pub(super) fn save_as_dialog(&mut self) {
+        if let Some(path) =
+            rfd::FileDialog::new().add_filter("Patina graph", &["ron"]).set_file_name("graph.ron").save_file()
+        {
+            let _ = self.save_to(&path);
+        }
+    }
+
+    pub(super) fn dropped_files(&mut self, ctx: &egui::Context) {
+        let dropped = ctx.input(|i| i.raw.dropped_files.clone());
+        if let Some(path) =
+            dropped.iter().map(|f| f.path().to_path_buf()).find(|p| p.extension().is_some_and(|e| e == "ron"))
+        {
+            self.guarded(Guarded::Open(path));
+        }
+    }
+
+    pub(super) fn menu_bar(&mut self, ui: &mut egui::Ui) {
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| {
+                if ui.button("New").clicked() {
+                    self.guarded(Guarded::New);
+                }
+                if ui.button("Open…").clicked() {
+                    self.open_dialog();
+                }
+                ui.menu_button("Open recent", |ui| {
+                    if self.recent.is_empty() {
+                        ui.weak("none yet");
+                    }
+                    for p in self.recent.clone() {
+                        if ui.button(p.display().to_string()).clicked() {
+                            self.guarded(Guarded::Open(p));
+                        }
+                    }
+                });
+                if ui.button("Save").clicked() {
+                    self.save();
+                }
+                if ui.button("Save as…").clicked() {
+                    self.save_as_dialog();
+                }
+                ui.separator();
+                if ui.button("Bake…").clicked() {
+                    self.bake.open = true;
+                }
+            });
+            ui.menu_button("Edit", |ui| {
+                if ui.add_enabled(self.history.undo_len() > 0 || self.is_dirty(), egui::Button::new("Undo")).clicked() {
+                    self.undo();
+                }
+                if ui.add_enabled(self.history.redo_len() > 0, egui::Button::new("Redo")).clicked() {
+                    self.redo();
+                }
+            });
+            ui.menu_button("View", |ui| {
+                if ui.button("Frame all (F)").clicked() {
+                    self.canvas.frame_all = true;
+                }
+                ui.checkbox(&mut self.preview_tiled, "Tiled preview (2 × 2)");
+            });
+        });
+    }
+
+    pub(super) fn unsaved_modal(&mut self, ctx: &egui::Context) {
+        let Some(action) = self.pending.clone() else { return };
+        let mut answer = None;
+        egui::Modal::new(egui::Id::unique("unsaved")).show(ctx, |ui| {
+            ui.heading("Unsaved changes");
+            ui.label("The graph has changes that are not saved.");
+            ui.horizontal(|ui| {
+                if ui.button("Save").clicked() {
+                    answer = Some("save");
+                }
+                if ui.button("Discard").clicked() {
+                    answer = Some("discard");
+                }
+                if ui.button("Cancel").clicked() {
+                    answer = Some("cancel");
+                }
+            });
+        });
+        match answer {
+            Some("save") => {
+                self.save();
+                self.pending = None;
+                if !self.is_dirty() {
+                    self.perform(action);
+                }
+            }
+            Some("discard") => {
+                self.pending = None;
+                self.saved = self.graph.clone();
+                self.perform(action);
+            }
+            Some(_) => self.pending = None,
+            None => {}
+        }
+    }
+}
+
+/// Where the recent-files list lives.
+fn recent_file() -> Option<PathBuf> {
+    std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".config/patina/recent.txt"))
+}
+
+pub(super) fn load_recent() -> Vec<PathBuf> {
+    recent_file()
+        .and_then(|f| std::fs::read_to_string(f).ok())
+        .map(|t| t.lines().filter(|l| !l.is_empty()).map(PathBuf::from).collect())
+        .unwrap_or_default()
+}
+
+fn save_recent(list: &[PathBuf]) {
+    if let Some(f) = recent_file() {
+        if let Some(dir) = f.parent() {
+            let _ = std::fs::create_dir_all(dir);
+        }
+        let text: String = list.iter().map(|p| format!("{}\n", p.display())).collect();
+        let _ = file::write_atomic(&f, text.as_bytes());
+    }
+}

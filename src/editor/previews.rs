@@ -1,0 +1,67 @@
+//! Asking the worker for thumbnails and previews when the graph or the preview target
+//! changes, and taking what it sends back.
+
+use super::*;
+
+impl Editor {
+    pub(super) fn request_renders(&mut self) {
+        let dir = self.path.as_deref().and_then(Path::parent);
+        if self.renderer.base_dir.as_deref() != dir {
+            self.renderer.base_dir = dir.map(Path::to_path_buf);
+        }
+        let target = Some(match self.preview_target_node() {
+            Some(id) => PreviewTarget::Node(id),
+            None => PreviewTarget::Channel(self.preview_channel),
+        });
+        // Compare before cloning: this runs every frame and the graph rarely changes.
+        let graph_changed = self.rendered_graph.as_ref().is_none_or(|(g, _)| *g != self.graph);
+        let target_changed = self.rendered_graph.as_ref().is_none_or(|(_, t)| *t != target);
+        if graph_changed || target_changed {
+            let thumbs = if graph_changed { THUMBNAIL } else { 0 };
+            let generation = self.renderer.request(&self.graph, target.clone().map(|t| (t, PREVIEW)), thumbs);
+            if thumbs > 0 {
+                self.thumbnail_request = generation;
+            }
+            self.rendered_graph = Some((self.graph.clone(), target));
+        }
+    }
+
+    pub(super) fn receive_renders(&mut self, ctx: &egui::Context) {
+        let newest = self.renderer.generation();
+        let status = self.renderer.buffer_status();
+        if status.generation == newest {
+            self.buffer_errors = status.errors;
+            self.buffer_progress = status.computing;
+        }
+        let mut any = false;
+        for r in self.renderer.poll() {
+            any = true;
+            let image = egui::ColorImage::from_rgba_unmultiplied([r.size as usize, r.size as usize], &r.rgba);
+            match r.node {
+                None => {
+                    self.preview_generation = self.preview_generation.max(r.generation);
+                    match &mut self.preview {
+                        Some(t) => t.set(image, egui::TextureOptions::LINEAR),
+                        None => self.preview = Some(ctx.load_texture("preview", image, egui::TextureOptions::LINEAR)),
+                    }
+                }
+                Some(id) => {
+                    if r.generation == newest {
+                        self.last_refresh = Some(r.elapsed);
+                    }
+                    self.thumbnail_generation.insert(id.clone(), r.generation);
+                    match self.thumbnails.get_mut(&id) {
+                        Some(t) => t.set(image, egui::TextureOptions::LINEAR),
+                        None => {
+                            let t = ctx.load_texture(format!("thumb-{id}"), image, egui::TextureOptions::LINEAR);
+                            self.thumbnails.insert(id, t);
+                        }
+                    }
+                }
+            }
+        }
+        self.thumbnails.retain(|id, _| self.graph.nodes.contains_key(id));
+        // No polling: the worker wakes the UI when it sends a result or a new status.
+        let _ = any;
+    }
+}

@@ -1,0 +1,134 @@
+//! The side panel: the selected node's inspector, the 2D or 3D preview, and the status
+//! bar's word on the selected node's cost.
+
+use super::*;
+
+impl Editor {
+    /// The status bar's word on the selected node: what one pixel of it costs.
+    pub(super) fn selected_cost(&self, ui: &mut egui::Ui) {
+        let [id] = self.canvas.selection.iter().collect::<Vec<_>>()[..] else { return };
+        let Some(&cost) = self.costs.get(id) else { return };
+        let text = format!("`{id}`: {} evaluations per pixel", crate::cost::format_cost(cost));
+        if cost > crate::cost::MAX_COST {
+            ui.colored_label(egui::Color32::from_rgb(240, 110, 100), text);
+        } else if cost > crate::cost::WARN_COST {
+            ui.colored_label(egui::Color32::from_rgb(240, 180, 80), text);
+        } else {
+            ui.weak(text);
+        }
+    }
+
+    pub(super) fn side_panel(&mut self, ui: &mut egui::Ui) {
+        let selected: Vec<NodeId> = self.canvas.selection.iter().cloned().collect();
+        egui::ScrollArea::vertical().max_height(ui.available_height() * 0.55).show(ui, |ui| {
+            match selected.as_slice() {
+                [id] => {
+                    let base_dir = self.path.as_deref().and_then(Path::parent).map(Path::to_path_buf);
+                    if let Some(node) = self.graph.nodes.get_mut(id) {
+                        match crate::nodes::find(&node.kind) {
+                            Some(def) => inspector::show(ui, id, node, def, base_dir.as_deref()),
+                            None => {
+                                ui.colored_label(
+                                    egui::Color32::LIGHT_RED,
+                                    format!("Unknown node type `{}`", node.kind),
+                                );
+                            }
+                        }
+                    }
+                    let about = |d: &&Diagnostic| d.node.as_deref() == Some(id.as_str());
+                    for d in self.diagnostics.iter().chain(&self.buffer_errors).filter(about) {
+                        ui.colored_label(
+                            if d.severity == Severity::Error {
+                                egui::Color32::LIGHT_RED
+                            } else {
+                                egui::Color32::YELLOW
+                            },
+                            &d.message,
+                        );
+                    }
+                }
+                [] => {
+                    ui.weak("Select a node to edit its parameters. Right click, Tab or Space on the canvas adds one.");
+                    for d in self.diagnostics.iter().filter(|d| d.node.is_none()) {
+                        ui.colored_label(egui::Color32::LIGHT_RED, &d.message);
+                    }
+                }
+                many => {
+                    ui.label(format!("{} nodes selected", many.len()));
+                }
+            }
+        });
+        ui.separator();
+        if self.view3d.is_some() {
+            ui.horizontal(|ui| {
+                ui.selectable_value(&mut self.show_3d, false, "2D");
+                ui.selectable_value(&mut self.show_3d, true, "3D");
+            });
+        }
+        if self.show_3d {
+            if let Some(v) = &mut self.view3d {
+                if v.program.is_none() {
+                    let env = buffer_env(&self.renderer.cache, self.path.as_deref());
+                    v.program = compile(&self.graph).ok().map(|mut p| {
+                        p.attach_cached_buffers(&env);
+                        std::sync::Arc::new(p)
+                    });
+                }
+                v.ui(ui);
+                return;
+            }
+        }
+        ui.horizontal(|ui| {
+            ui.label("Preview");
+            if self.preview_target_node().is_none() {
+                egui::ComboBox::from_label("channel").selected_text(self.preview_channel.name()).show_ui(ui, |ui| {
+                    for c in Channel::ALL {
+                        ui.selectable_value(&mut self.preview_channel, c, c.name());
+                    }
+                });
+            } else {
+                ui.weak("selected node");
+            }
+            ui.checkbox(&mut self.preview_tiled, "2 × 2");
+            if ui.small_button("reset view").clicked() {
+                self.preview_zoom = 1.0;
+                self.preview_pan = egui::Vec2::ZERO;
+            }
+        });
+        let size = ui.available_width().min(ui.available_height()).max(64.0);
+        let (rect, response) = ui.allocate_exact_size(egui::Vec2::splat(size), egui::Sense::drag());
+        if response.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            self.preview_zoom = (self.preview_zoom * (scroll * 0.002).exp()).clamp(0.25, 16.0);
+        }
+        self.preview_pan += response.drag_delta();
+        let painter = ui.painter_at(rect);
+        painter.rect_filled(rect, 0.0, egui::Color32::from_gray(20));
+        if let Some(t) = &self.preview {
+            let tiles = if self.preview_tiled { 2 } else { 1 };
+            let side = size * self.preview_zoom / tiles as f32;
+            let start = rect.center() + self.preview_pan - egui::Vec2::splat(side * tiles as f32 / 2.0);
+            for ty in 0..tiles {
+                for tx in 0..tiles {
+                    let r = egui::Rect::from_min_size(
+                        start + egui::Vec2::new(tx as f32, ty as f32) * side,
+                        egui::Vec2::splat(side),
+                    );
+                    painter.image(
+                        t.id(),
+                        r,
+                        egui::Rect::from_min_max(egui::Pos2::ZERO, egui::Pos2::new(1.0, 1.0)),
+                        egui::Color32::WHITE,
+                    );
+                }
+            }
+        }
+    }
+
+    pub(super) fn preview_target_node(&self) -> Option<NodeId> {
+        match self.canvas.selection.iter().collect::<Vec<_>>().as_slice() {
+            [id] if self.graph.nodes.get(*id).is_some_and(|n| n.kind != "output") => Some((*id).clone()),
+            _ => None,
+        }
+    }
+}
