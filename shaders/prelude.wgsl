@@ -34,6 +34,11 @@ fn patina_vec3(i: u32) -> vec3<f32> {
     return vec3<f32>(patina_f32(i), patina_f32(i + 1u), patina_f32(i + 2u));
 }
 
+// A rotation parameter's matrix, written column-major by `pack_params`.
+fn patina_mat3(i: u32) -> mat3x3<f32> {
+    return mat3x3<f32>(patina_vec3(i), patina_vec3(i + 3u), patina_vec3(i + 6u));
+}
+
 fn patina_vec4(i: u32) -> vec4<f32> {
     return vec4<f32>(patina_f32(i), patina_f32(i + 1u), patina_f32(i + 2u), patina_f32(i + 3u));
 }

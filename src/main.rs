@@ -383,6 +383,7 @@ fn nodes_command(only: Option<&str>) -> Result<()> {
                 ParamKind::Enum { default, options } => format!("\"{default}\" of {}", options.join("|")),
                 ParamKind::Color { default } => format!("colour {default:?}"),
                 ParamKind::Vec3 { default, min, max } => format!("vec3 {default:?} in [{min}, {max}]"),
+                ParamKind::Rotation { default } => format!("rotation {default:?} (degrees X, Y, Z)"),
                 ParamKind::Ramp { default } => format!("ramp of {} stops", default.len()),
                 ParamKind::Path { extensions } => format!("path to a {} file (empty: built-in)", extensions.join("|")),
             };

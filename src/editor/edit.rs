@@ -27,6 +27,7 @@ pub fn default_value(kind: &ParamKind) -> ParamValue {
         },
         crate::compile::ParamVal::Color(c) => ParamValue::numbers(&c),
         crate::compile::ParamVal::Vec3(v) => ParamValue::numbers(&v),
+        crate::compile::ParamVal::Rotation { degrees, .. } => ParamValue::numbers(&degrees),
         crate::compile::ParamVal::Ramp(stops) => ramp_value(&stops),
         crate::compile::ParamVal::Text(t) => ParamValue::Text(t),
     }

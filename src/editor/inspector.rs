@@ -96,6 +96,18 @@ fn param_row(ui: &mut egui::Ui, node: &mut Node, p: &ParamDef, base_dir: Option<
                 set(ParamValue::numbers(&v));
             }
         }
+        (ParamKind::Rotation { .. }, ParamVal::Rotation { degrees: mut v, .. }) => {
+            let mut changed = false;
+            ui.horizontal(|ui| {
+                for x in &mut v {
+                    let angle = egui::DragValue::new(x).range(-360.0..=360.0).speed(0.5).suffix("°");
+                    changed |= ui.add(angle).changed();
+                }
+            });
+            if changed {
+                set(ParamValue::numbers(&v));
+            }
+        }
         (ParamKind::Ramp { .. }, ParamVal::Ramp(mut stops)) => {
             if ramp_editor(ui, &mut stops, p.name) {
                 set(ramp_value(&stops));

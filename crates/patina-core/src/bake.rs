@@ -7,7 +7,7 @@
 
 use crate::compile::Program;
 use crate::kernels::clamp01;
-use crate::nodes::normal::{normal_from_slopes, slopes};
+use crate::kernels::normal::{normal_from_slopes, slopes};
 use crate::value::{Batch, MAX_LANES};
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use image::{ExtendedColorType, ImageEncoder};

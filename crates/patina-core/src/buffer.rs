@@ -515,6 +515,7 @@ fn hash_param(p: &ParamVal, h: &mut impl Hasher) {
         ParamVal::Enum(k) => (3u8, *k).hash(h),
         ParamVal::Color(c) => (4u8, c.map(f32::to_bits)).hash(h),
         ParamVal::Vec3(v) => (5u8, v.map(f32::to_bits)).hash(h),
+        ParamVal::Rotation { degrees, .. } => (7u8, degrees.map(f32::to_bits)).hash(h),
         ParamVal::Ramp(stops) => {
             6u8.hash(h);
             for (pos, c) in stops {

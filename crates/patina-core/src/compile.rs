@@ -59,6 +59,13 @@ pub enum ParamVal {
     Color([f32; 4]),
     /// A vector.
     Vec3([f32; 3]),
+    /// A rotation: its Euler angles in degrees as written, and its matrix, built once.
+    Rotation {
+        /// X, Y, Z angles in degrees.
+        degrees: [f32; 3],
+        /// `Rz Ry Rx`.
+        matrix: glam::Mat3,
+    },
     /// Colour-ramp stops sorted by position (at least one).
     Ramp(Vec<(f32, [f32; 4])>),
     /// A file path as written (relative to the graph file), possibly empty.
@@ -627,6 +634,19 @@ pub fn resolve_param(kind: &ParamKind, value: Option<&ParamValue>) -> Result<Par
                 ParamVal::Vec3([xs[0], xs[1], xs[2]])
             }
         },
+        ParamKind::Rotation { default } => {
+            let degrees = match value {
+                None => *default,
+                Some(v) => {
+                    let xs = numbers(v, &[3])?;
+                    for &x in &xs {
+                        in_range(x as f64, -360.0, 360.0)?;
+                    }
+                    [xs[0], xs[1], xs[2]]
+                }
+            };
+            ParamVal::Rotation { degrees, matrix: crate::kernels::euler_matrix(degrees) }
+        }
         ParamKind::Ramp { default } => {
             let mut stops = match value {
                 None => default.to_vec(),

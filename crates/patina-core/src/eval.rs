@@ -152,6 +152,14 @@ impl<'a> Params<'a> {
         }
     }
 
+    /// A rotation parameter's matrix (built once, by `compile`).
+    pub fn rotation(&self, name: &str) -> glam::Mat3 {
+        match self.param(name) {
+            ParamVal::Rotation { matrix, .. } => *matrix,
+            other => panic!("parameter `{name}` is {other:?}, not a rotation"),
+        }
+    }
+
     /// A colour-ramp parameter's stops, sorted by position.
     pub fn ramp(&self, name: &str) -> &'a [(f32, [f32; 4])] {
         match self.param(name) {

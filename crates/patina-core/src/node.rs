@@ -244,6 +244,13 @@ pub enum ParamKind {
         /// Largest accepted component.
         max: f32,
     },
+    /// A rotation as Euler angles in degrees (X, then Y, then Z), each in `[-360, 360]`;
+    /// `compile` builds its matrix once ([`crate::kernels::euler_matrix`]), and the GPU
+    /// reads that matrix instead of computing sines.
+    Rotation {
+        /// Angles of a new node.
+        default: [f32; 3],
+    },
     /// Colour-ramp stops `(position, colour)`.
     Ramp {
         /// Stops of a new node.

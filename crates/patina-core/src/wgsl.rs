@@ -182,6 +182,7 @@ fn param_words(p: &ParamVal) -> u32 {
         ParamVal::Enum(_) | ParamVal::Text(_) => 0,
         ParamVal::Color(_) => 4,
         ParamVal::Vec3(_) => 3,
+        ParamVal::Rotation { .. } => 9,
         ParamVal::Ramp(stops) => 5 * stops.len() as u32,
     }
 }
@@ -199,6 +200,8 @@ pub fn pack_params(program: &Program) -> Vec<u32> {
                 ParamVal::Enum(_) | ParamVal::Text(_) => {}
                 ParamVal::Color(c) => words.extend(c.iter().map(|x| x.to_bits())),
                 ParamVal::Vec3(v) => words.extend(v.iter().map(|x| x.to_bits())),
+                // Column-major, as WGSL's mat3x3 reads it.
+                ParamVal::Rotation { matrix, .. } => words.extend(matrix.to_cols_array().iter().map(|x| x.to_bits())),
                 ParamVal::Ramp(stops) => {
                     for (pos, c) in stops {
                         words.push(pos.to_bits());
@@ -613,6 +616,7 @@ impl Generator<'_> {
                     (ParamVal::Bool(_), _) => format!("patina_bool({w}u)"),
                     (ParamVal::Color(_), _) => format!("patina_vec4({w}u)"),
                     (ParamVal::Vec3(_), _) => format!("patina_vec3({w}u)"),
+                    (ParamVal::Rotation { .. }, _) => format!("patina_mat3({w}u)"),
                     (ParamVal::Enum(_), ParamKind::Enum { .. }) => {
                         return Err(format!("`$p.{a}` is an enum: use `$enum.{a}`"))
                     }

@@ -45,9 +45,26 @@ pub fn has_avx512() -> bool {
         && std::arch::is_x86_feature_detected!("avx512bw")
 }
 
+/// The rotation `Rz Ry Rx` for Euler angles in degrees (X first, then Y, then Z): the
+/// matrix a rotation parameter resolves to, once, at compile time.
+pub fn euler_matrix(deg: [f32; 3]) -> glam::Mat3 {
+    let [a, b, c] = deg.map(f32::to_radians);
+    let (sa, ca) = a.sin_cos();
+    let (sb, cb) = b.sin_cos();
+    let (sc, cc) = c.sin_cos();
+    // Row by row, as written in the docs; glam stores columns.
+    glam::Mat3::from_cols_array_2d(&[
+        [cc * cb, cc * sb * sa - sc * ca, cc * sb * ca + sc * sa],
+        [sc * cb, sc * sb * sa + cc * ca, sc * sb * ca - cc * sa],
+        [-sb, cb * sa, cb * ca],
+    ])
+    .transpose()
+}
+
 pub mod gradient;
 pub mod hash;
 pub mod image;
+pub mod normal;
 pub mod perlin2002;
 pub mod trig;
 pub mod value_noise;

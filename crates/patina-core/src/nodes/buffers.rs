@@ -2,11 +2,11 @@
 
 use crate::buffer::{BufferImage, BufferJob, SAMPLE_WGSL};
 use crate::kernels::image::{gaussian_blur, sobel};
+use crate::kernels::normal::normal_from_slopes;
 use crate::node::{
     field_in, float, resolution, vec3_out, InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType, Sampling,
     Taps,
 };
-use crate::nodes::normal::normal_from_slopes;
 use crate::value::ValueType;
 
 const ANY_SOURCE: &[InputDef] = &[InputDef {

@@ -1,32 +1,8 @@
 //! Normal from height: finite differences of a height field.
 
+use crate::kernels::normal::{normal_from_slopes, slopes};
 use crate::node::{color_out, float, vec3_out, InputDef, InputDefault, InputType, NodeDef, Sampling, Taps};
-use crate::value::{Batch, ValueType};
-
-/// The unit normal of the surface `z = strength * h(x, y)` from its slopes:
-/// `normalize(-strength dh/dx, -strength dh/dy, 1)`. The bake's normal channel uses it too.
-#[inline(always)]
-pub fn normal_from_slopes(dhdx: f32, dhdy: f32, strength: f32) -> [f32; 3] {
-    let (x, y) = (-strength * dhdx, -strength * dhdy);
-    let inv = 1.0 / (x * x + y * y + 1.0).sqrt();
-    [x * inv, y * inv, inv]
-}
-
-/// Central-difference slopes of `height` at `batch`'s points, `eps` apart: the batch is
-/// shifted four times (`+-eps` in x and y) and `height` evaluated at each.
-pub fn slopes(batch: &Batch, eps: f32, mut height: impl FnMut(&Batch) -> Vec<f32>) -> (Vec<f32>, Vec<f32>) {
-    let shifted = |axis: usize, d: f32| {
-        let mut p = batch.p.clone();
-        p[axis].iter_mut().for_each(|x| *x += d);
-        batch.with_points(p)
-    };
-    let (xp, xm) = (height(&shifted(0, eps)), height(&shifted(0, -eps)));
-    let (yp, ym) = (height(&shifted(1, eps)), height(&shifted(1, -eps)));
-    let inv = 1.0 / (2.0 * eps);
-    let dx = xp.iter().zip(&xm).map(|(a, b)| (a - b) * inv).collect();
-    let dy = yp.iter().zip(&ym).map(|(a, b)| (a - b) * inv).collect();
-    (dx, dy)
-}
+use crate::value::ValueType;
 
 /// The normal-from-height node.
 pub static NORMAL_FROM_HEIGHT: NodeDef = NodeDef {

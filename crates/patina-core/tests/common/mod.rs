@@ -147,6 +147,9 @@ pub fn random_param(kind: &patina_core::node::ParamKind, rng: &mut Rng) -> Param
         patina_core::node::ParamKind::Color { .. } => {
             ParamValue::numbers(&[rng.next_f32(), rng.next_f32(), rng.next_f32(), rng.next_f32()])
         }
+        patina_core::node::ParamKind::Rotation { .. } => {
+            ParamValue::numbers(&[rng.range(-360.0, 360.0), rng.range(-360.0, 360.0), rng.range(-360.0, 360.0)])
+        }
         patina_core::node::ParamKind::Vec3 { min, max, .. } => {
             let (lo, hi) = narrow(min, max);
             ParamValue::numbers(&[rng.range(lo, hi), rng.range(lo, hi), rng.range(lo, hi)])
