@@ -47,26 +47,7 @@ pub fn draw_size(program: &Program, size: (u32, u32), software: bool) -> (u32, u
     (side(size.0), side(size.1))
 }
 
-const BLIT: &str = r#"
-@group(0) @binding(0) var picture: texture_2d<f32>;
-@group(0) @binding(1) var picture_sampler: sampler;
-
-struct Blit {
-    @builtin(position) position: vec4<f32>,
-    @location(0) uv: vec2<f32>,
-}
-
-@vertex
-fn blit_vs(@builtin(vertex_index) i: u32) -> Blit {
-    let uv = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u));
-    return Blit(vec4<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, 0.0, 1.0), uv);
-}
-
-@fragment
-fn blit_fs(v: Blit) -> @location(0) vec4<f32> {
-    return textureSample(picture, picture_sampler, v.uv);
-}
-"#;
+const BLIT: &str = include_str!("../../shaders/harness/blit.wgsl");
 
 /// Sets up the preview's resources in eframe's wgpu renderer.
 pub fn install(render_state: &eframe::egui_wgpu::RenderState) {
