@@ -16,6 +16,19 @@ use std::collections::BTreeSet;
 use std::time::Duration;
 use support::gpu;
 
+/// Points the editor's config folder (recent files) at a folder of this test run's own,
+/// so the tests never touch the user's; first thing in every test, before any editor.
+fn isolate() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let dir = std::env::temp_dir().join(format!("patina-editor-tests-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::env::set_var("PATINA_CONFIG_DIR", &dir);
+        // The in-app file browser, not whatever dialog the machine running the tests has.
+        std::env::set_var("PATINA_FILE_DIALOG", "builtin");
+    });
+}
+
 fn harness(editor: Editor, wgpu: bool) -> Harness<'static, Editor> {
     let mut builder = Harness::builder().with_size(Vec2::new(1400.0, 900.0));
     if wgpu {
@@ -57,6 +70,7 @@ fn drag(h: &mut Harness<'static, Editor>, from: Pos2, to: Pos2) {
 
 #[test]
 fn add_by_search_connect_edit_undo_redo_save_and_reopen() {
+    isolate();
     let mut h = harness(Editor::with_default_graph(), false);
     h.state_mut().show_timings = false;
     step_until(&mut h, "the first previews", Editor::previews_ready);
@@ -130,6 +144,7 @@ fn add_by_search_connect_edit_undo_redo_save_and_reopen() {
 
 #[test]
 fn a_file_that_fails_to_load_leaves_the_graph_untouched() {
+    isolate();
     let mut e = Editor::with_default_graph();
     let before = e.graph.clone();
     let broken = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/broken/syntax.ron");
@@ -141,6 +156,7 @@ fn a_file_that_fails_to_load_leaves_the_graph_untouched() {
 
 #[test]
 fn opening_over_unsaved_changes_asks_first() {
+    isolate();
     let mut e = Editor::with_default_graph();
     edit::add_node(&mut e.graph, "checker", Position::default());
     let other = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("graphs/checker.ron");
@@ -152,6 +168,7 @@ fn opening_over_unsaved_changes_asks_first() {
 
 #[test]
 fn a_drag_is_one_undo_step() {
+    isolate();
     let g0 = Graph::default();
     let mut history = History::new(&g0);
     let mut g = g0.clone();
@@ -166,6 +183,7 @@ fn a_drag_is_one_undo_step() {
 
 #[test]
 fn edits_duplicate_copy_paste_delete_and_refuse_bad_wires() {
+    isolate();
     let mut g = patina::file::from_str(patina::editor::DEFAULT_GRAPH, "default").unwrap();
     // Type mismatch: a vector into a scalar input.
     edit::add_node(&mut g, "position", Position::default());
@@ -191,6 +209,7 @@ fn edits_duplicate_copy_paste_delete_and_refuse_bad_wires() {
 
 #[test]
 fn default_graph_snapshot_with_the_wgpu_renderer() {
+    isolate();
     if patina::gpu::Gpu::new().is_err() {
         assert!(std::env::var_os("CI").is_none(), "CI must have a GPU adapter (lavapipe)");
         eprintln!("skipping the wgpu snapshot: no adapter");
@@ -205,6 +224,7 @@ fn default_graph_snapshot_with_the_wgpu_renderer() {
 
 #[test]
 fn space_alone_opens_the_menu_and_space_drag_pans() {
+    isolate();
     let mut h = harness(Editor::with_default_graph(), false);
     steps(&mut h, 3);
     let empty = h.state().canvas.rect.min + Vec2::new(30.0, 30.0);
@@ -233,6 +253,7 @@ fn space_alone_opens_the_menu_and_space_drag_pans() {
 
 #[test]
 fn the_bake_dialog_bakes_off_the_ui_thread_with_the_same_code_as_the_cli() {
+    isolate();
     let dir = std::env::temp_dir().join(format!("patina-bake-dialog-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let mut h = harness(Editor::with_default_graph(), false);
@@ -265,6 +286,7 @@ fn the_bake_dialog_bakes_off_the_ui_thread_with_the_same_code_as_the_cli() {
 
 #[test]
 fn buffer_nodes_compute_off_the_ui_thread_with_progress_and_errors_on_the_node() {
+    isolate();
     let text = r#"(version: 1, nodes: {
         "rd": (type: "reaction_diffusion", params: {"preset": "spots", "resolution": 128, "iterations": 30000}),
         "tiles": (type: "checker", params: {"scale": 4.0}),
@@ -335,6 +357,7 @@ fn check_settles_and_sleeps(h: &mut Harness<'static, Editor>, what: &str) {
 
 #[test]
 fn a_settled_editor_sleeps_with_either_preview_tab() {
+    isolate();
     // The 2D tab: thumbnails and the preview arrive, then nothing is redrawn without input.
     let mut h = harness(Editor::with_default_graph(), false);
     step_until(&mut h, "the first previews", Editor::previews_ready);
@@ -366,6 +389,7 @@ fn a_settled_editor_sleeps_with_either_preview_tab() {
 
 #[test]
 fn an_expensive_graph_shows_its_cost_on_the_node_and_in_the_status_bar() {
+    isolate();
     // Five 8-octave fBm, each summing the one before it: the fourth passes the limit.
     let mut text = String::from(r#"(version: 1, nodes: { "f1": (type: "fbm", params: {"octaves": 8}),"#);
     for k in 2..=5 {
@@ -386,6 +410,7 @@ fn an_expensive_graph_shows_its_cost_on_the_node_and_in_the_status_bar() {
 
 #[test]
 fn editor_thumbnails_on_the_gpu_match_the_cpu_ones() {
+    isolate();
     use patina::editor::render::{render_node, Device, Renderer};
     if gpu().is_none() {
         return;
@@ -430,6 +455,7 @@ fn editor_thumbnails_on_the_gpu_match_the_cpu_ones() {
 
 #[test]
 fn bakes_and_previews_ask_to_cancel_before_every_batch() {
+    isolate();
     use patina::bake::{bake, Channel};
     use std::sync::atomic::{AtomicUsize, Ordering};
     // A cancellation check per batch of points (at most 256 of them), not per band of rows,
@@ -457,4 +483,64 @@ fn bakes_and_previews_ask_to_cancel_before_every_batch() {
     let after_ten = || stop.fetch_add(1, Ordering::Relaxed) >= 10;
     assert!(bake(&p, 600, 64, &[Channel::Height], &|_, _| {}, &after_ten).is_err());
     assert!(patina::editor::render::render_node(&p, 0, 300, &after_ten).is_none());
+}
+
+/// Types `text` into the text field labelled `label`, replacing what it held.
+fn type_into(h: &mut Harness<'static, Editor>, label: &str, text: &str) {
+    h.get_by_label(label).click();
+    steps(h, 2);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.event(egui::Event::Text(text.into()));
+    steps(h, 2);
+}
+
+#[test]
+fn without_a_desktop_dialog_the_in_app_browser_saves_a_new_graph_and_opens_it_again() {
+    isolate();
+    let dir = std::env::temp_dir().join(format!("patina-browser-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(dir.join("materials")).unwrap();
+    let text = std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("graphs/checker.ron"));
+    let graph = patina::file::from_str(&text.unwrap(), "checker").unwrap();
+    let mut h = harness(Editor::new(graph.clone(), None), false);
+    h.state_mut().show_timings = false;
+    steps(&mut h, 2);
+
+    // Ctrl+S on an untitled graph: no portal here, so Patina's own browser opens.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::S);
+    steps(&mut h, 3);
+    assert!(h.state().picker.browser.is_some(), "Ctrl+S on an untitled graph opened nothing");
+    // Go to the folder by typing it, enter a subfolder by clicking it, name the file.
+    type_into(&mut h, "Folder", dir.to_str().unwrap());
+    h.key_press(Key::Enter);
+    steps(&mut h, 2);
+    h.get_by_label_contains("materials").click();
+    steps(&mut h, 2);
+    type_into(&mut h, "File name", "tiles");
+    h.get_by_label("Save here").click();
+    steps(&mut h, 3);
+    let saved = dir.join("materials/tiles.ron");
+    assert!(saved.is_file(), "nothing written at {}", saved.display());
+    assert!(h.state().picker.browser.is_none(), "the browser stays open after saving");
+    assert_eq!(h.state().path.as_deref(), Some(saved.as_path()));
+    assert!(!h.state().is_dirty());
+
+    // File > New, then Ctrl+O: the browser starts in the graph's folder; a typed name that
+    // does not exist is an error in the browser, not silence; the right one opens.
+    h.state_mut().guarded(patina::editor::Guarded::New);
+    steps(&mut h, 2);
+    assert!(h.state().graph.nodes.len() < graph.nodes.len());
+    h.key_press_modifiers(Modifiers::COMMAND, Key::O);
+    steps(&mut h, 3);
+    type_into(&mut h, "File name", "nosuch.ron");
+    h.get_by_label("Open this file").click();
+    steps(&mut h, 2);
+    let error = h.state().picker.browser.as_ref().and_then(|b| b.error.clone()).unwrap_or_default();
+    assert!(error.contains("nosuch.ron"), "no error for a missing file: {error:?}");
+    type_into(&mut h, "File name", "tiles.ron");
+    h.get_by_label("Open this file").click();
+    steps(&mut h, 3);
+    assert_eq!(h.state().graph.nodes, graph.nodes);
+    assert_eq!(h.state().path.as_deref(), Some(saved.as_path()));
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -66,7 +66,9 @@ impl Editor {
                 ui.horizontal(|ui| {
                     ui.text_edit_singleline(&mut self.bake.folder);
                     if ui.button("Choose…").clicked() {
-                        if let Some(dir) = rfd::FileDialog::new().pick_folder() {
+                        let start = PathBuf::from(&self.bake.folder);
+                        let purpose = super::files::Purpose::BakeFolder;
+                        if let Some(dir) = self.picker.request(purpose, Some(&start), "", &self.recent) {
                             self.bake.folder = dir.display().to_string();
                         }
                     }

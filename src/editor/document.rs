@@ -1,6 +1,7 @@
 //! The document side of the editor: files (open, save, save as, drop, recent files), the
 //! unsaved-changes question, undo and redo, the menu bar and keyboard shortcuts.
 
+use super::files::Purpose;
 use super::*;
 
 impl Editor {
@@ -148,16 +149,27 @@ impl Editor {
         }
     }
 
+    /// The folder file dialogs start in: the graph's own, else the latest recent file's.
+    pub(super) fn start_folder(&self) -> Option<PathBuf> {
+        let file = self.path.as_ref().or(self.recent.first())?;
+        file.parent().map(Path::to_path_buf)
+    }
+
     pub(super) fn open_dialog(&mut self) {
-        if let Some(path) = rfd::FileDialog::new().add_filter("Patina graph", &["ron"]).pick_file() {
+        let dir = self.start_folder();
+        if let Some(path) = self.picker.request(Purpose::OpenGraph, dir.as_deref(), "", &self.recent) {
             self.guarded(Guarded::Open(path));
         }
     }
 
     pub(super) fn save_as_dialog(&mut self) {
-        if let Some(path) =
-            rfd::FileDialog::new().add_filter("Patina graph", &["ron"]).set_file_name("graph.ron").save_file()
-        {
+        let dir = self.start_folder();
+        let name = self
+            .path
+            .as_ref()
+            .and_then(|p| p.file_name())
+            .map_or("graph.ron".into(), |n| n.to_string_lossy().into_owned());
+        if let Some(path) = self.picker.request(Purpose::SaveGraph, dir.as_deref(), &name, &self.recent) {
             let _ = self.save_to(&path);
         }
     }
@@ -242,6 +254,9 @@ impl Editor {
                 self.pending = None;
                 if !self.is_dirty() {
                     self.perform(action);
+                } else if self.picker.browser.is_some() {
+                    // An untitled graph: the in-app browser asks where; go on once saved.
+                    self.after_save = Some(action);
                 }
             }
             Some("discard") => {
@@ -255,9 +270,15 @@ impl Editor {
     }
 }
 
-/// Where the recent-files list lives.
+/// Where the recent-files list lives: `$PATINA_CONFIG_DIR`, else `$XDG_CONFIG_HOME/patina`,
+/// else `~/.config/patina` (tests point the first at a folder of their own, so they never
+/// touch the user's list).
 fn recent_file() -> Option<PathBuf> {
-    std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".config/patina/recent.txt"))
+    let dir = std::env::var_os("PATINA_CONFIG_DIR").map(PathBuf::from).or_else(|| {
+        let config = std::env::var_os("XDG_CONFIG_HOME").map(PathBuf::from);
+        config.or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".config"))).map(|c| c.join("patina"))
+    })?;
+    Some(dir.join("recent.txt"))
 }
 
 pub(super) fn load_recent() -> Vec<PathBuf> {

@@ -9,7 +9,9 @@ use egui::{Color32, Pos2, Rect, Sense, Stroke, StrokeKind, Vec2};
 
 /// Shows the parameters of `node` (of type `def`) and applies edits to it. Paths are
 /// written relative to `base_dir` (the graph file's folder) when they lie under it.
-pub fn show(ui: &mut egui::Ui, id: &str, node: &mut Node, def: &NodeDef, base_dir: Option<&std::path::Path>) {
+/// Files are chosen through `files` (the native dialog, or the in-app browser, whose choice
+/// the editor applies when it is made).
+pub fn show(ui: &mut egui::Ui, id: &str, node: &mut Node, def: &NodeDef, files: &mut FileAsk<'_>) {
     ui.heading(def.label);
     ui.label(egui::RichText::new(format!("{id} · {}", def.id)).weak());
     ui.label(def.doc);
@@ -19,13 +21,30 @@ pub fn show(ui: &mut egui::Ui, id: &str, node: &mut Node, def: &NodeDef, base_di
     }
     egui::Grid::new(("inspector", id)).num_columns(3).striped(true).show(ui, |ui| {
         for p in def.params {
-            param_row(ui, node, p, base_dir);
+            param_row(ui, id, node, p, files);
             ui.end_row();
         }
     });
 }
 
-fn param_row(ui: &mut egui::Ui, node: &mut Node, p: &ParamDef, base_dir: Option<&std::path::Path>) {
+/// What the inspector needs to ask for a file: the picker, the graph's folder (paths are
+/// written relative to it when they lie under it), and the recent files.
+pub struct FileAsk<'a> {
+    /// The editor's picker.
+    pub picker: &'a mut super::files::Picker,
+    /// The graph file's folder.
+    pub base_dir: Option<&'a std::path::Path>,
+    /// Recent files, whose folders the browser offers.
+    pub recent: &'a [std::path::PathBuf],
+}
+
+/// `path` as a path parameter writes it: relative to `base_dir` when it lies under it.
+pub fn relative_to(base_dir: Option<&std::path::Path>, path: &std::path::Path) -> String {
+    base_dir.and_then(|d| path.strip_prefix(d).ok()).unwrap_or(path).to_string_lossy().into_owned()
+}
+
+fn param_row(ui: &mut egui::Ui, id: &str, node: &mut Node, p: &ParamDef, files: &mut FileAsk<'_>) {
+    let base_dir = files.base_dir;
     let label = ui.label(p.name).on_hover_text(p.doc).id;
     // Values that do not resolve (a hand-edited file) show their default until edited.
     let value = resolve_param(&p.kind, node.params.get(p.name))
@@ -123,14 +142,11 @@ fn param_row(ui: &mut egui::Ui, node: &mut Node, p: &ParamDef, base_dir: Option<
                     let hint = "built-in";
                     ui.add(egui::TextEdit::singleline(&mut text).hint_text(hint).desired_width(120.0));
                 }
-                if ui.button("Browse...").on_hover_text("Choose a file").clicked() {
-                    let mut dialog = rfd::FileDialog::new().add_filter("image", extensions);
-                    if let Some(dir) = base_dir {
-                        dialog = dialog.set_directory(dir);
-                    }
-                    if let Some(path) = dialog.pick_file() {
-                        let relative = base_dir.and_then(|d| path.strip_prefix(d).ok()).unwrap_or(&path);
-                        text = relative.to_string_lossy().into_owned();
+                if ui.button("Browse...").on_hover_text(format!("Choose a {} file", extensions.join(" or "))).clicked()
+                {
+                    let purpose = super::files::Purpose::Image { node: id.to_string(), param: p.name };
+                    if let Some(path) = files.picker.request(purpose, base_dir, "", files.recent) {
+                        text = relative_to(base_dir, &path);
                     }
                 }
                 let file = crate::buffer::resolve_path(base_dir, &text);

@@ -7,6 +7,7 @@ mod bake_dialog;
 pub mod canvas;
 mod document;
 pub mod edit;
+pub mod files;
 pub mod history;
 pub mod inspector;
 mod previews;
@@ -62,6 +63,11 @@ pub struct Editor {
     pub diagnostics: Vec<Diagnostic>,
     /// Buffer nodes the worker could not compute (an unreadable example image...).
     pub buffer_errors: Vec<Diagnostic>,
+    /// How files and folders are chosen (native dialog or the in-app browser).
+    pub picker: files::Picker,
+    /// What to do once the in-app browser has saved the graph (the unsaved-changes
+    /// question's Save, on an untitled graph).
+    after_save: Option<Guarded>,
     /// The window title last sent to the window.
     shown_title: String,
     /// What one pixel of each node costs, in kernel evaluations (see [`crate::cost`]).
@@ -114,6 +120,8 @@ impl Editor {
             status: String::new(),
             diagnostics,
             shown_title: String::new(),
+            picker: files::Picker::default(),
+            after_save: None,
             costs,
             preview_channel: Channel::BaseColor,
             preview_tiled: false,
@@ -217,6 +225,9 @@ impl Editor {
         });
         self.bake_window(&ctx);
         self.unsaved_modal(&ctx);
+        if let Some((purpose, path)) = self.picker.show(&ctx) {
+            self.apply_choice(purpose, path);
+        }
 
         // After the frame's edits: validation, history, previews, title.
         if self.rendered_graph.as_ref().is_none_or(|(g, _)| *g != self.graph) {
@@ -250,6 +261,33 @@ impl Editor {
         if self.shown_title != title {
             ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
             self.shown_title = title;
+        }
+    }
+
+    /// Applies a path chosen in the in-app browser to what it was asked for.
+    fn apply_choice(&mut self, purpose: files::Purpose, path: PathBuf) {
+        match purpose {
+            files::Purpose::OpenGraph => self.guarded(Guarded::Open(path)),
+            files::Purpose::SaveGraph => {
+                if self.save_to(&path).is_ok() {
+                    if let Some(action) = self.after_save.take() {
+                        self.perform(action);
+                    }
+                }
+            }
+            files::Purpose::BakeFolder => self.bake.folder = path.display().to_string(),
+            files::Purpose::Image { node, param } => {
+                let base_dir = self.path.as_deref().and_then(Path::parent);
+                let text = inspector::relative_to(base_dir, &path);
+                if let Some(n) = self.graph.nodes.get_mut(&node) {
+                    n.params.insert(param.to_string(), crate::graph::ParamValue::Text(text));
+                }
+            }
+            files::Purpose::Obj => {
+                if let Some(v) = &mut self.view3d {
+                    v.load_mesh(&path);
+                }
+            }
         }
     }
 }

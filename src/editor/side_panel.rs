@@ -24,9 +24,14 @@ impl Editor {
             match selected.as_slice() {
                 [id] => {
                     let base_dir = self.path.as_deref().and_then(Path::parent).map(Path::to_path_buf);
+                    let mut files = inspector::FileAsk {
+                        picker: &mut self.picker,
+                        base_dir: base_dir.as_deref(),
+                        recent: &self.recent,
+                    };
                     if let Some(node) = self.graph.nodes.get_mut(id) {
                         match crate::nodes::find(&node.kind) {
-                            Some(def) => inspector::show(ui, id, node, def, base_dir.as_deref()),
+                            Some(def) => inspector::show(ui, id, node, def, &mut files),
                             None => {
                                 ui.colored_label(
                                     egui::Color32::LIGHT_RED,
@@ -74,7 +79,7 @@ impl Editor {
                         std::sync::Arc::new(p)
                     });
                 }
-                v.ui(ui);
+                v.ui(ui, &mut self.picker, &self.recent);
                 return;
             }
         }

@@ -199,11 +199,25 @@ impl Default for View3d {
 }
 
 impl View3d {
+    /// Shows the OBJ mesh at `path`, or says why it cannot.
+    pub fn load_mesh(&mut self, path: &std::path::Path) {
+        match load_obj(path) {
+            Ok(u) => {
+                self.settings.user_mesh = Some(u);
+                self.load_error = None;
+            }
+            Err(e) => self.load_error = Some(e),
+        }
+    }
+
     /// The panel: settings, then the picture with orbit (drag), pan (secondary or middle
     /// drag), zoom (wheel) and light direction (Shift + drag).
-    pub fn ui(&mut self, ui: &mut egui::Ui) {
+    /// An OBJ is chosen through `picker` (its in-app browser's choice arrives later, through
+    /// [`View3d::load_mesh`]).
+    pub fn ui(&mut self, ui: &mut egui::Ui, picker: &mut super::files::Picker, recent: &[std::path::PathBuf]) {
         use crate::mesh::Shape;
         use crate::preview3d::{AlphaMode, Mapping};
+        let mut chosen_mesh = None;
         let s = &mut self.settings;
         ui.horizontal_wrapped(|ui| {
             let shown = s.user_mesh.as_ref().map_or(s.shape.name().to_string(), |u| u.name.clone());
@@ -216,11 +230,8 @@ impl View3d {
                 }
             });
             if ui.button("OBJ…").on_hover_text("Show a mesh of your own (Wavefront OBJ)").clicked() {
-                if let Some(path) = rfd::FileDialog::new().add_filter("Wavefront OBJ", &["obj"]).pick_file() {
-                    match load_obj(&path) {
-                        Ok(u) => s.user_mesh = Some(u),
-                        Err(e) => self.load_error = Some(e),
-                    }
+                if let Some(path) = picker.request(super::files::Purpose::Obj, None, "", recent) {
+                    chosen_mesh = Some(path);
                 }
             }
             egui::ComboBox::from_label("mapping").selected_text(s.mapping.name()).show_ui(ui, |ui| {
@@ -229,6 +240,10 @@ impl View3d {
                 }
             });
         });
+        if let Some(path) = chosen_mesh {
+            self.load_mesh(&path);
+        }
+        let s = &mut self.settings;
         ui.horizontal_wrapped(|ui| {
             ui.add(egui::Slider::new(&mut s.detail, 8..=256).text("detail"));
             ui.add(egui::Slider::new(&mut s.displacement, 0.0..=0.5).text("displace"));
