@@ -151,7 +151,31 @@ fn a_file_that_fails_to_load_leaves_the_graph_untouched() {
     let err = e.open_path(&broken).unwrap_err();
     assert!(err.contains("syntax.ron:6:"), "{err}");
     assert_eq!(e.graph, before);
-    assert!(e.status.contains("syntax.ron"));
+    assert!(e.file_error.as_deref().is_some_and(|m| m.contains("syntax.ron:6:")), "no banner");
+
+    // Started on a broken file: an empty untitled graph, never the wood example, and the
+    // reason in red over the canvas, naming the file, line and column.
+    let mut h = harness(Editor::open_or_empty(&broken), false);
+    steps(&mut h, 3);
+    assert_eq!(h.state().graph.nodes.len(), 1, "not an empty graph: {:?}", h.state().graph.nodes.keys());
+    assert!(h.state().path.is_none());
+    assert!(h.query_by_label_contains("syntax.ron:6:").is_some(), "the error is not on screen");
+    h.get_by_label("Dismiss").click();
+    steps(&mut h, 2);
+    assert!(h.query_by_label_contains("syntax.ron:6:").is_none());
+}
+
+#[test]
+fn status_messages_fade() {
+    isolate();
+    let mut h = harness(Editor::with_default_graph(), false);
+    h.state_mut().show_timings = false;
+    h.state_mut().set_status("Saved somewhere".into());
+    steps(&mut h, 2);
+    assert!(h.query_by_label("Saved somewhere").is_some());
+    // Each step is a quarter of a second of the harness's clock.
+    steps(&mut h, 30);
+    assert!(h.query_by_label("Saved somewhere").is_none(), "the old message stays");
 }
 
 #[test]

@@ -30,12 +30,17 @@ impl Editor {
                 self.path = Some(path.to_path_buf());
                 self.canvas = CanvasState::default();
                 self.remember(path);
-                self.status = format!("Opened {}", path.display());
+                self.file_error = None;
+                self.set_status(format!("Opened {}", path.display()));
                 Ok(())
             }
             Err(e) => {
-                self.status = e.to_string();
-                Err(self.status.clone())
+                // Said where the user looks: a red banner over the canvas, naming the file,
+                // line and column; the graph that was open stays.
+                let message = e.to_string();
+                self.file_error = Some(message.clone());
+                self.set_status(format!("Could not open {}", path.display()));
+                Err(message)
             }
         }
     }
@@ -43,13 +48,15 @@ impl Editor {
     /// Saves atomically to `path` (which becomes the document's path).
     pub fn save_to(&mut self, path: &Path) -> Result<(), String> {
         file::save(&self.graph, path).map_err(|e| {
-            self.status = format!("Cannot save {}: {e}", path.display());
+            self.file_error = Some(format!("Cannot save {}: {e}", path.display()));
+            self.status = format!("Cannot save {}", path.display());
             self.status.clone()
         })?;
         self.saved = self.graph.clone();
         self.path = Some(path.to_path_buf());
         self.remember(path);
-        self.status = format!("Saved {}", path.display());
+        self.file_error = None;
+        self.set_status(format!("Saved {}", path.display()));
         Ok(())
     }
 

@@ -63,6 +63,11 @@ pub struct Editor {
     pub diagnostics: Vec<Diagnostic>,
     /// Buffer nodes the worker could not compute (an unreadable example image...).
     pub buffer_errors: Vec<Diagnostic>,
+    /// Why the last file could not be opened (file, line, column) or saved, shown as a red
+    /// banner over the canvas until dismissed or a file opens or saves.
+    pub file_error: Option<String>,
+    /// When `status` was set (in egui's clock): it fades after a few seconds.
+    status_since: Option<f64>,
     /// How files and folders are chosen (native dialog or the in-app browser).
     pub picker: files::Picker,
     /// What to do once the in-app browser has saved the graph (the unsaved-changes
@@ -120,6 +125,8 @@ impl Editor {
             status: String::new(),
             diagnostics,
             shown_title: String::new(),
+            file_error: None,
+            status_since: None,
             picker: files::Picker::default(),
             after_save: None,
             costs,
@@ -153,6 +160,52 @@ impl Editor {
     pub fn with_default_graph() -> Editor {
         let graph = file::from_str(DEFAULT_GRAPH, "default graph").expect("the default graph parses");
         Editor::new(graph, None)
+    }
+
+    /// An editor on the graph at `path`; if it cannot be read, on an empty untitled graph
+    /// (never an unrelated example) with the reason in the red banner.
+    pub fn open_or_empty(path: &Path) -> Editor {
+        let mut empty = Graph::default();
+        edit::add_node(&mut empty, crate::compile::OUTPUT_KIND, crate::graph::Position { x: 400.0, y: 100.0 });
+        let mut editor = Editor::new(empty, None);
+        let _ = editor.open_path(path);
+        editor
+    }
+
+    /// The status message, for six seconds after it was set (then it fades out).
+    fn status_line(&mut self, ui: &mut egui::Ui) {
+        if self.status.is_empty() {
+            return;
+        }
+        let now = ui.input(|i| i.time);
+        let since = *self.status_since.get_or_insert(now);
+        let left = 6.0 - (now - since);
+        if left <= 0.0 {
+            self.status.clear();
+            return;
+        }
+        ui.label(&self.status);
+        ui.ctx().request_repaint_after(std::time::Duration::from_secs_f64(left));
+    }
+
+    /// A file that could not be opened or saved, in red where the user is looking.
+    fn file_error_banner(&mut self, ui: &mut egui::Ui) {
+        let Some(message) = self.file_error.clone() else { return };
+        let red = egui::Color32::from_rgb(120, 30, 30);
+        egui::Frame::NONE.fill(red).inner_margin(8.0).show(ui, |ui| {
+            ui.horizontal_wrapped(|ui| {
+                ui.colored_label(egui::Color32::WHITE, message);
+                if ui.button("Dismiss").clicked() {
+                    self.file_error = None;
+                }
+            });
+        });
+    }
+
+    /// Shows `message` in the status bar for a few seconds.
+    pub fn set_status(&mut self, message: String) {
+        self.status = message;
+        self.status_since = None;
     }
 
     /// Whether every node has a thumbnail and the preview is drawn, for the current graph.
@@ -193,7 +246,7 @@ impl Editor {
                 if errors > 0 {
                     ui.colored_label(egui::Color32::from_rgb(240, 110, 100), format!("{errors} error(s)"));
                 }
-                ui.label(&self.status);
+                self.status_line(ui);
                 self.selected_cost(ui);
                 if let Some((node, fraction)) = &self.buffer_progress {
                     ui.add(egui::ProgressBar::new(*fraction).desired_width(120.0).text(format!("computing `{node}`")));
@@ -217,6 +270,7 @@ impl Editor {
         });
         egui::Panel::right("side").default_size(330.0).show(ui, |ui| self.side_panel(ui));
         egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| {
+            self.file_error_banner(ui);
             let shown: Vec<Diagnostic> = self.diagnostics.iter().chain(&self.buffer_errors).cloned().collect();
             let out = canvas::show(ui, &mut self.canvas, &mut self.graph, &shown, &self.thumbnails);
             if out.selection_changed {
@@ -340,10 +394,10 @@ impl eframe::App for App {
 
 /// Opens the editor window on `path` (or the default graph).
 pub fn run(path: Option<PathBuf>) -> Result<(), eframe::Error> {
-    let mut editor = Editor::with_default_graph();
-    if let Some(p) = &path {
-        let _ = editor.open_path(p);
-    }
+    let mut editor = match &path {
+        Some(p) => Editor::open_or_empty(p),
+        None => Editor::with_default_graph(),
+    };
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Wgpu,
         viewport: egui::ViewportBuilder::default()

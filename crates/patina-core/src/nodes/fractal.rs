@@ -180,7 +180,8 @@ pub const FRACTAL_PARAMS: &[ParamDef] = &[
     float("lacunarity", "`beta`: each octave's wavelength is the previous one divided by it.", 2.0, 1.0, 8.0),
     float(
         "gain",
-        "Each octave's amplitude is the previous one times it (`1 / beta` is the lecture's choice).",
+        "Each octave's amplitude is the previous one times it: lower is smoother, higher rougher \
+         (`1 / lacunarity` gives the classic fBm, Musgrave's `H = 1`).",
         0.5,
         0.0,
         1.0,

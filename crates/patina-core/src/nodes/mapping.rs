@@ -183,7 +183,7 @@ pub static TRIPLANAR: NodeDef = NodeDef {
     doc: "Tri-planar projection, no parameterisation needed: with `u = x / l, v = y / l, \
           w = z / l`, `c = (t(u, v) nz^mu + t(u, w) ny^mu + t(v, w) nx^mu) / (nz^mu + ny^mu + nx^mu)`. \
           `seam_noise` adds a gradient noise n(p) in [0, 1] to each weight, which breaks the \
-          regular blend band (lecture: `alpha = nx^mu + n(p)`). In a flat bake the normal is \
+          regular blend band (the weight becomes `nx^mu + n(p)`). In a flat bake the normal is \
           (0, 0, 1): just t(u, v).",
     params: &[
         float("blend", "Blend exponent `mu`: higher gives sharper transitions.", 4.0, 0.5, 64.0),

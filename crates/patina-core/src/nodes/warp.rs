@@ -13,7 +13,7 @@ pub static WARP: NodeDef = NodeDef {
     label: "Warp",
     category: crate::node::Category::Transform,
     doc: "Evaluates `source` at `w(p) = p + strength * offset(p)`. A scalar offset is \
-          added to all three axes, as in the lecture's `p + Turbulence(p)`. Identity when \
+          added to all three axes (Perlin's `p + turbulence(p)`, as in his marble). Identity when \
           strength is 0.",
     params: &[float("strength", "How far points move.", 0.1, -100.0, 100.0)],
     inputs: &[

@@ -11,8 +11,10 @@ pub static WOOD: NodeDef = NodeDef {
     buffer: None,
     label: "Wood",
     category: crate::node::Category::Pattern,
-    doc: "The lecture's wood: `q = p + amount * turbulence(p)`, \
-          `r = 0.5 (1 + sin(2 pi rings length(q.xy - center.xy)))`, colour `mix(dark, light, r)`.",
+    doc: "Wood grain seen across the trunk: concentric rings around `center`, bent by \
+          turbulence so they wander like real growth rings (Perlin 1985). With \
+          `q = p + amount * turbulence(p)`, `r = 0.5 (1 + sin(2 pi rings length(q.xy - center.xy)))` \
+          blends `dark` (r = 0) to `light` (r = 1).",
     params: &[
         float("rings", "Rings per unit of radius.", 12.0, 0.0, 1.0e4),
         ParamDef {
