@@ -279,22 +279,34 @@ fn space_alone_opens_the_menu_and_space_drag_pans() {
 fn the_bake_dialog_bakes_off_the_ui_thread_with_the_same_code_as_the_cli() {
     isolate();
     let dir = std::env::temp_dir().join(format!("patina-bake-dialog-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    let mut h = harness(Editor::with_default_graph(), false);
+    // A saved graph: the dialog's folder is the graph's own.
+    let graph_path = dir.join("wood.ron");
+    std::fs::write(&graph_path, patina::editor::DEFAULT_GRAPH).unwrap();
+    let mut h = harness(Editor::open_or_empty(&graph_path), false);
     steps(&mut h, 3);
     h.get_by_label("File").click();
     steps(&mut h, 2);
     h.get_by_label("Bake…").click();
     steps(&mut h, 2);
+    assert!(h.query_by_role(egui::accesskit::Role::TextInput).is_some());
+    assert_eq!(h.state().bake_folder(), dir.display().to_string());
     h.get_by_role(egui::accesskit::Role::SpinButton).set_value_accesskit(40.0);
     steps(&mut h, 2);
+    // A folder that does not exist: said in red before any work, and offered to create.
+    let out = dir.join("textures/wood");
     h.get_by_role(egui::accesskit::Role::TextInput).focus();
     h.step();
     h.key_press_modifiers(Modifiers::COMMAND, Key::A);
     h.step();
-    h.get_by_role(egui::accesskit::Role::TextInput).type_text(dir.to_str().unwrap());
+    h.get_by_role(egui::accesskit::Role::TextInput).type_text(out.to_str().unwrap());
     steps(&mut h, 2);
     h.get_by_role_and_label(egui::accesskit::Role::Button, "Bake").click();
+    steps(&mut h, 2);
+    assert!(h.query_by_label_contains("does not exist").is_some(), "{:?}", h.state().bake_message());
+    assert!(!out.exists());
+    h.get_by_label("Create the folder and bake").click();
     for _ in 0..500 {
         h.step();
         if h.query_by_label_contains("Wrote").is_some() {
@@ -303,7 +315,7 @@ fn the_bake_dialog_bakes_off_the_ui_thread_with_the_same_code_as_the_cli() {
         std::thread::sleep(Duration::from_millis(10));
     }
     assert!(h.query_by_label_contains("Wrote").is_some(), "the bake did not finish: {:?}", h.state().bake_message());
-    let png = image::open(dir.join("bake.png")).unwrap();
+    let png = image::open(out.join("wood.png")).unwrap();
     assert_eq!((png.width(), png.height()), (40, 40));
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -22,6 +22,10 @@ pub(super) struct BakeDialog {
     pub(super) folder: String,
     pub(super) job: Option<BakeJob>,
     pub(super) message: String,
+    /// Whether `message` says what went wrong (drawn in red).
+    pub(super) failed: bool,
+    /// A folder the bake needs that does not exist, offered to be created.
+    pub(super) missing: Option<PathBuf>,
 }
 
 impl Default for BakeDialog {
@@ -31,9 +35,12 @@ impl Default for BakeDialog {
             size: 1024,
             channels: Channel::ALL.iter().map(|c| (c.name(), *c == Channel::BaseColor)).collect(),
             sixteen: false,
-            folder: ".".into(),
+            // Filled in with the graph's folder when the dialog opens.
+            folder: String::new(),
             job: None,
             message: String::new(),
+            failed: false,
+            missing: None,
         }
     }
 }
@@ -99,39 +106,82 @@ impl Editor {
                             self.bake.job = None;
                         }
                         Ok(Err(e)) => {
-                            self.bake.message = e;
+                            self.bake_failed(e);
                             self.bake.job = None;
                         }
                         Err(_) => ctx.request_repaint_after(std::time::Duration::from_millis(100)),
                     }
                 }
                 None => {
-                    if ui.button("Bake").clicked() {
-                        self.start_bake();
-                    }
+                    ui.horizontal(|ui| {
+                        if ui.button("Bake").clicked() {
+                            self.start_bake();
+                        }
+                        if let Some(dir) = self.bake.missing.clone() {
+                            if ui.button("Create the folder and bake").clicked() {
+                                match std::fs::create_dir_all(&dir) {
+                                    Ok(()) => self.start_bake(),
+                                    Err(e) => self.bake_failed(format!("Cannot create {}: {e}", dir.display())),
+                                }
+                            }
+                        }
+                    });
                 }
             }
             if !self.bake.message.is_empty() {
-                ui.label(&self.bake.message);
+                if self.bake.failed {
+                    ui.colored_label(egui::Color32::from_rgb(240, 110, 100), &self.bake.message);
+                } else {
+                    ui.label(&self.bake.message);
+                }
             }
         });
         self.bake.open = open;
     }
 
-    /// Starts the bake dialog's bake on a worker thread (the same code as `patina bake`).
+    /// Opens the bake dialog, its folder the graph's own (the working folder for an
+    /// untitled graph) unless one was chosen.
+    pub(super) fn open_bake_dialog(&mut self) {
+        if self.bake.folder.trim().is_empty() {
+            let dir = self.path.as_deref().and_then(Path::parent).map(Path::to_path_buf);
+            let dir = dir.or_else(|| std::env::current_dir().ok()).unwrap_or_default();
+            self.bake.folder = dir.display().to_string();
+        }
+        self.bake.open = true;
+    }
+
+    fn bake_failed(&mut self, message: String) {
+        self.bake.message = message;
+        self.bake.failed = true;
+    }
+
+    /// Starts the bake dialog's bake on a worker thread (the same code as `patina bake`),
+    /// once the folder is known to exist.
     pub(super) fn start_bake(&mut self) {
+        let folder = PathBuf::from(self.bake.folder.trim());
+        if !folder.is_dir() {
+            self.bake_failed(format!("The folder {} does not exist.", folder.display()));
+            self.bake.missing = Some(folder);
+            return;
+        }
+        self.bake.missing = None;
+        self.bake.failed = false;
         let channels: Vec<Channel> =
             Channel::ALL.into_iter().filter(|c| self.bake.channels.get(c.name()).copied().unwrap_or(false)).collect();
         let bits = if self.bake.sixteen { BitDepth::Sixteen } else { BitDepth::Eight };
         let size = self.bake.size;
+        if channels.is_empty() {
+            self.bake_failed("Choose at least one channel.".into());
+            return;
+        }
         if let Err(e) = bake::check_size(size as u64, size as u64, &channels, bits) {
-            self.bake.message = e.to_string();
+            self.bake_failed(e.to_string());
             return;
         }
         let mut program = match compile(&self.graph) {
             Ok(p) => p,
             Err(d) => {
-                self.bake.message = format!("The graph is not valid: {}", d[0]);
+                self.bake_failed(format!("The graph is not valid: {}", d[0]));
                 return;
             }
         };
@@ -145,7 +195,7 @@ impl Editor {
         let base_dir = self.path.as_deref().and_then(Path::parent).map(Path::to_path_buf);
         let stem =
             self.path.as_ref().and_then(|p| p.file_stem()).map_or("bake".into(), |s| s.to_string_lossy().into_owned());
-        let out = PathBuf::from(&self.bake.folder).join(format!("{stem}.png"));
+        let out = folder.join(format!("{stem}.png"));
         let (done_rows, cancel) = (Arc::new(AtomicU64::new(0)), Arc::new(AtomicBool::new(false)));
         let (tx, rx) = std::sync::mpsc::channel();
         let (d, c) = (done_rows.clone(), cancel.clone());

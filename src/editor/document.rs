@@ -217,7 +217,7 @@ impl Editor {
                 }
                 ui.separator();
                 if ui.button("Bake…").clicked() {
-                    self.bake.open = true;
+                    self.open_bake_dialog();
                 }
             });
             ui.menu_button("Edit", |ui| {

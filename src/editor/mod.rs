@@ -225,6 +225,11 @@ impl Editor {
         &self.renderer.cache
     }
 
+    /// The bake dialog's folder.
+    pub fn bake_folder(&self) -> &str {
+        &self.bake.folder
+    }
+
     /// The bake dialog's last message ("Wrote ...", or what went wrong).
     pub fn bake_message(&self) -> &str {
         &self.bake.message
