@@ -580,3 +580,45 @@ fn without_a_desktop_dialog_the_in_app_browser_saves_a_new_graph_and_opens_it_ag
     assert_eq!(h.state().path.as_deref(), Some(saved.as_path()));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn new_and_pasted_nodes_land_clear_of_the_others_and_on_top() {
+    isolate();
+    let mut h = harness(Editor::with_default_graph(), false);
+    h.state_mut().show_timings = false;
+    steps(&mut h, 3);
+    let overlaps = |h: &Harness<'static, Editor>, id: &str| -> Vec<String> {
+        let e = h.state();
+        let r = e.canvas.node_rect(&e.graph, id).unwrap();
+        e.graph
+            .nodes
+            .keys()
+            .filter(|other| *other != id && e.canvas.node_rect(&e.graph, other).is_some_and(|o| o.intersects(r)))
+            .cloned()
+            .collect()
+    };
+    // Tab with the pointer over the output node, add a checker: it lands beside, not on it.
+    let over_out = h.state().canvas.node_rect(&h.state().graph, "out").unwrap().center();
+    h.hover_at(over_out);
+    h.step();
+    h.key_press(Key::Tab);
+    steps(&mut h, 2);
+    h.event(egui::Event::Text("checker".into()));
+    steps(&mut h, 2);
+    h.key_press(Key::Enter);
+    steps(&mut h, 3);
+    assert!(h.state().graph.nodes.contains_key("checker"));
+    assert_eq!(overlaps(&h, "checker"), Vec::<String>::new(), "the new node hides another");
+    assert_eq!(h.state().canvas.raised.last().map(String::as_str), Some("checker"), "the newest is not on top");
+
+    // Paste a copy of the output's neighbour over it: the copy moves to a free spot.
+    let text = edit::copy_text(&h.state().graph, &BTreeSet::from(["roughness".to_string()]));
+    let over = h.state().canvas.node_rect(&h.state().graph, "roughness").unwrap().center();
+    h.hover_at(over);
+    h.step();
+    h.event(egui::Event::Paste(text));
+    steps(&mut h, 3);
+    let pasted: Vec<String> = h.state().canvas.selection.iter().cloned().collect();
+    assert_eq!(pasted.len(), 1, "{pasted:?}");
+    assert_eq!(overlaps(&h, &pasted[0]), Vec::<String>::new(), "the pasted node hides another");
+}

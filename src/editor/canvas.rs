@@ -37,6 +37,8 @@ pub struct CanvasState {
     pub frame_all: bool,
     /// Where the canvas was drawn last frame, on screen.
     pub rect: Rect,
+    /// Nodes drawn last (on top), the most recently added, pasted or clicked last.
+    pub raised: Vec<NodeId>,
     typing: bool,
     space_menu: bool,
     auto_frame: bool,
@@ -53,10 +55,29 @@ impl Default for CanvasState {
             toast: None,
             frame_all: true,
             rect: Rect::NOTHING,
+            raised: Vec::new(),
             typing: false,
             space_menu: false,
             auto_frame: true,
         }
+    }
+}
+
+impl CanvasState {
+    /// Draws `ids` on top of every other node from now on.
+    pub fn raise<'a>(&mut self, ids: impl IntoIterator<Item = &'a NodeId>) {
+        for id in ids {
+            self.raised.retain(|r| r != id);
+            self.raised.push(id.clone());
+        }
+    }
+
+    /// The order nodes are drawn in (the last on top): by id, then the raised ones.
+    fn draw_order<'g, T>(&self, geo: &'g BTreeMap<NodeId, T>) -> Vec<(&'g NodeId, &'g T)> {
+        let rank = |id: &NodeId| self.raised.iter().position(|r| r == id);
+        let mut order: Vec<(&NodeId, &T)> = geo.iter().collect();
+        order.sort_by_key(|(id, _)| rank(id).map_or(0, |r| r + 1));
+        order
     }
 }
 
@@ -138,7 +159,7 @@ pub fn node_height(def: &NodeDef) -> f32 {
 /// Where each node sits. Nodes without a layout entry (a graph written by hand) are laid
 /// out in columns by their depth in the graph, sources on the left, so that wires run
 /// left to right.
-fn positions(graph: &Graph) -> BTreeMap<NodeId, Pos2> {
+pub(crate) fn positions(graph: &Graph) -> BTreeMap<NodeId, Pos2> {
     let missing = graph.nodes.keys().any(|id| !graph.layout.contains_key(id));
     let auto = if missing { layered(graph) } else { BTreeMap::new() };
     graph
@@ -386,7 +407,8 @@ fn press_on_node(
     p: Pos2,
     out: &mut CanvasOutput,
 ) -> Option<Drag> {
-    for (id, g) in f.geo.iter().rev() {
+    let order = state.draw_order(&f.geo);
+    for &(id, g) in order.iter().rev() {
         if let Some(o) = f.hit_port(p, &g.outputs) {
             let ty = output_type(graph, id, o, 0);
             let name = g.def.map(|d| d.outputs[o].name).unwrap_or("value");
@@ -417,6 +439,7 @@ fn press_on_node(
                 state.selection = [id.clone()].into();
             }
             out.selection_changed = true;
+            state.raise([id]);
             return Some(Drag::Move { last: p });
         }
     }
@@ -526,6 +549,7 @@ fn keys(ui: &egui::Ui, state: &mut CanvasState, graph: &mut Graph, f: &Frame, ou
     }
     if input.modifiers.command && input.key_pressed(Key::D) {
         state.selection = edit::duplicate(graph, &state.selection);
+        state.raise(&state.selection.clone());
         out.selection_changed = true;
     }
 }
@@ -549,6 +573,7 @@ fn clipboard(ui: &egui::Ui, state: &mut CanvasState, graph: &mut Graph, f: &Fram
                 let offset = f.pointer.map(|p| pos2_to_position(f.to_canvas(p))).unwrap_or_default();
                 match paste_at(graph, text, offset) {
                     Ok(ids) => {
+                        state.raise(&ids);
                         state.selection = ids;
                         out.selection_changed = true;
                     }
@@ -602,7 +627,7 @@ fn draw_nodes(
             }
         }
     }
-    for (id, g) in &f.geo {
+    for (id, g) in state.draw_order(&f.geo) {
         let thumb = draw_node_box(painter, id, g, f.zoom, thumbnails.get(id));
         if let (Some(def), Some(node)) = (g.def, graph.nodes.get(id)) {
             draw_resolution(painter, def, node, thumb, f.zoom);
@@ -841,6 +866,7 @@ fn add_menu(ui: &mut egui::Ui, state: &mut CanvasState, graph: &mut Graph, out: 
                     }
                 }
             }
+            state.raise([&id]);
             state.selection = [id].into();
             out.selection_changed = true;
         }
