@@ -5,7 +5,7 @@
 #[path = "../crates/patina-gpu/tests/support/mod.rs"]
 mod support;
 
-use egui::{Key, Modifiers, Pos2, Vec2};
+use egui::{Key, Modifiers, Pos2, Rect, Vec2};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use patina::editor::edit;
@@ -621,4 +621,30 @@ fn new_and_pasted_nodes_land_clear_of_the_others_and_on_top() {
     let pasted: Vec<String> = h.state().canvas.selection.iter().cloned().collect();
     assert_eq!(pasted.len(), 1, "{pasted:?}");
     assert_eq!(overlaps(&h, &pasted[0]), Vec::<String>::new(), "the pasted node hides another");
+}
+
+#[test]
+fn menus_and_views_stay_readable() {
+    isolate();
+    let mut h = harness(Editor::with_default_graph(), false);
+    h.state_mut().show_timings = false;
+    step_until(&mut h, "the first previews", Editor::previews_ready);
+    // Tab near the bottom of the window: the whole list shows, not two rows.
+    let canvas = h.state().canvas.rect;
+    h.hover_at(Pos2::new(canvas.center().x, canvas.max.y - 10.0));
+    h.step();
+    h.key_press(Key::Tab);
+    steps(&mut h, 3);
+    let screen = Rect::from_min_size(Pos2::ZERO, Vec2::new(1400.0, 900.0));
+    // The first ten entries of the list are on screen (the rest scroll).
+    for def in patina::editor::canvas::menu_entries("", None).iter().take(10) {
+        let r = h.get_by_label(def.label).rect();
+        assert!(screen.contains_rect(r), "`{}` at {r:?} is off the window", def.label);
+    }
+    h.key_press(Key::Escape);
+    steps(&mut h, 2);
+    // File > New frames the lone output node at 100%, not 150%.
+    h.state_mut().guarded(patina::editor::Guarded::New);
+    steps(&mut h, 4);
+    assert!(h.state().canvas.zoom <= 1.0, "zoom {}", h.state().canvas.zoom);
 }

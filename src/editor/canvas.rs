@@ -329,7 +329,10 @@ fn frame_all(state: &mut CanvasState, graph: &Graph, pos: &BTreeMap<NodeId, Pos2
         let h = graph.nodes.get(id).and_then(|n| nodes::find(&n.kind)).map_or(100.0, node_height);
         bounds = bounds.union(Rect::from_min_size(*p, Vec2::new(NODE_WIDTH, h)));
     }
-    let zoom = (rect.width() / (bounds.width() + 80.0)).min(rect.height() / (bounds.height() + 80.0)).clamp(0.2, 1.5);
+    // Readable: never past 100% (a lone output node is not shown twice its size), and only
+    // below 60% for graphs too large to fit otherwise.
+    let fit = (rect.width() / (bounds.width() + 80.0)).min(rect.height() / (bounds.height() + 80.0));
+    let zoom = fit.clamp(0.2, 1.0);
     state.zoom = zoom;
     state.pan = rect.size() / 2.0 - bounds.center().to_vec2() * zoom;
 }
@@ -676,7 +679,9 @@ fn draw_node_box(
         }
     });
     let font = FontId::proportional(12.0 * zoom.clamp(0.5, 1.5));
-    painter.text(header.left_center() + Vec2::new(6.0 * zoom, 0.0), Align2::LEFT_CENTER, title, font, Color32::WHITE);
+    // A long title is cut at the node's edge (the full one is in the inspector).
+    let clipped = painter.with_clip_rect(header.shrink2(Vec2::new(4.0 * zoom, 0.0)).intersect(painter.clip_rect()));
+    clipped.text(header.left_center() + Vec2::new(6.0 * zoom, 0.0), Align2::LEFT_CENTER, title, font, Color32::WHITE);
     let thumb = Rect::from_min_size(
         Pos2::new(r.center().x - THUMB * zoom / 2.0, header.max.y + 4.0 * zoom),
         Vec2::splat(THUMB * zoom),
@@ -742,8 +747,15 @@ fn draw_overlays(ui: &egui::Ui, painter: &egui::Painter, state: &mut CanvasState
     if let Some((message, since)) = &state.toast {
         let left = 3.0 - (f.input.time - since);
         if left > 0.0 {
-            let at = f.pointer.unwrap_or(f.rect.center()) + Vec2::new(14.0, 14.0);
-            let galley = painter.layout(message.clone(), FontId::proportional(13.0), Color32::WHITE, 360.0);
+            // Wrapped to fit, and kept inside the canvas (never under the side panel).
+            let width = 360.0f32.min(f.rect.width() - 24.0).max(80.0);
+            let galley = painter.layout(message.clone(), FontId::proportional(13.0), Color32::WHITE, width);
+            let want = f.pointer.unwrap_or(f.rect.center()) + Vec2::new(14.0, 14.0);
+            let size = galley.size() + Vec2::splat(12.0);
+            let at = Pos2::new(
+                want.x.min(f.rect.max.x - size.x).max(f.rect.min.x + 6.0),
+                want.y.min(f.rect.max.y - size.y).max(f.rect.min.y + 6.0),
+            );
             let bg = Rect::from_min_size(at, galley.size()).expand(6.0);
             painter.rect_filled(bg, 4.0, Color32::from_rgb(120, 30, 30));
             painter.galley(at, galley, Color32::WHITE);
@@ -820,8 +832,17 @@ fn add_menu(ui: &mut egui::Ui, state: &mut CanvasState, graph: &mut Graph, out: 
     let fresh = !menu.focused;
     let mut close = false;
     let mut chosen: Option<&'static NodeDef> = None;
+    // Opened near the bottom or the right edge, the menu moves up or left so that its
+    // whole list shows (rather than two rows and a scroll bar).
+    const MENU_SIZE: Vec2 = Vec2::new(240.0, 400.0);
+    let screen = ui.ctx().content_rect();
+    let at = Pos2::new(
+        menu.screen.x.min(screen.max.x - MENU_SIZE.x).max(screen.min.x),
+        menu.screen.y.min(screen.max.y - MENU_SIZE.y).max(screen.min.y),
+    );
     let area = egui::Area::new(egui::Id::unique("patina-add-node"))
-        .fixed_pos(menu.screen)
+        .fixed_pos(at)
+        .constrain(true)
         .order(egui::Order::Foreground)
         .show(ui.ctx(), |ui| {
             egui::Frame::popup(ui.style()).show(ui, |ui| {

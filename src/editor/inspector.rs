@@ -215,7 +215,8 @@ fn ramp_editor(ui: &mut egui::Ui, stops: &mut Vec<(f32, [f32; 4])>, name: &str) 
             painter.add(egui::Shape::convex_polygon(marker.to_vec(), color, Stroke::new(1.0, Color32::BLACK)));
         }
         if let Some(p) = response.interact_pointer_pos() {
-            let t = ((p.x - rect.min.x) / rect.width()).clamp(0.0, 1.0);
+            // Stops land on thousandths, like the ones typed in the fields.
+            let t = (((p.x - rect.min.x) / rect.width()).clamp(0.0, 1.0) * 1000.0).round() / 1000.0;
             if response.drag_started() {
                 dragging = stops.iter().position(|(pos, _)| ((rect.min.x + rect.width() * pos) - p.x).abs() < 6.0);
             }
@@ -238,7 +239,7 @@ fn ramp_editor(ui: &mut egui::Ui, stops: &mut Vec<(f32, [f32; 4])>, name: &str) 
         let mut remove = None;
         for (k, (pos, color)) in stops.iter_mut().enumerate() {
             ui.horizontal(|ui| {
-                changed |= ui.add(egui::DragValue::new(pos).range(0.0..=1.0).speed(0.005)).changed();
+                changed |= ui.add(egui::DragValue::new(pos).range(0.0..=1.0).speed(0.005).max_decimals(3)).changed();
                 changed |= ui.color_edit_button_rgba_unmultiplied(color).changed();
                 if ui.small_button("delete").on_hover_text("Delete this stop").clicked() {
                     remove = Some(k);
