@@ -648,3 +648,71 @@ fn menus_and_views_stay_readable() {
     steps(&mut h, 4);
     assert!(h.state().canvas.zoom <= 1.0, "zoom {}", h.state().canvas.zoom);
 }
+
+#[test]
+fn conventions_artists_bring_from_other_tools() {
+    isolate();
+    let mut h = harness(Editor::with_default_graph(), false);
+    h.state_mut().show_timings = false;
+    step_until(&mut h, "the first previews", Editor::previews_ready);
+    let n = h.state().graph.nodes.len();
+    // The Edit menu lists its actions with their shortcuts.
+    h.get_by_label("Edit").click();
+    steps(&mut h, 2);
+    for item in ["Select all", "Duplicate", "Delete", "Add node…"] {
+        assert!(h.query_by_label_contains(item).is_some(), "no `{item}` in the Edit menu");
+    }
+    assert!(h.query_by_label_contains("Ctrl+A").is_some(), "no shortcut hints");
+    h.get_by_label_contains("Select all").click();
+    steps(&mut h, 2);
+    assert_eq!(h.state().canvas.selection.len(), n);
+
+    // Over the canvas: Ctrl+A, then a quick Ctrl+D whose Ctrl is up again by the end of
+    // the frame (only the key event knows it was held) duplicates everything.
+    let empty = h.state().canvas.rect.min + Vec2::new(30.0, 30.0);
+    h.hover_at(empty);
+    h.step();
+    h.state_mut().canvas.selection.clear();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    steps(&mut h, 2);
+    assert_eq!(h.state().canvas.selection.len(), n, "Ctrl+A");
+    h.event(egui::Event::Key {
+        key: Key::D,
+        physical_key: None,
+        pressed: true,
+        repeat: false,
+        modifiers: Modifiers::COMMAND,
+    });
+    h.event(egui::Event::Key {
+        key: Key::D,
+        physical_key: None,
+        pressed: false,
+        repeat: false,
+        modifiers: Modifiers::NONE,
+    });
+    steps(&mut h, 2);
+    assert_eq!(h.state().graph.nodes.len(), 2 * n - 1, "a quick Ctrl+D was missed");
+
+    // Shift+A opens the add-node menu, as in Blender.
+    h.key_press(Key::Escape);
+    h.hover_at(empty);
+    h.step();
+    h.key_press_modifiers(Modifiers::SHIFT, Key::A);
+    steps(&mut h, 2);
+    assert!(h.state().canvas.menu.is_some(), "Shift+A");
+    h.key_press(Key::Escape);
+    steps(&mut h, 2);
+
+    // A port says what it is when hovered.
+    let port = h.state().canvas.port_pos(&h.state().graph, "bent", false, "offset").unwrap();
+    h.hover_at(port);
+    steps(&mut h, 3);
+    assert!(h.query_by_label_contains("input `offset` (vec3)").is_some(), "no tooltip on the port");
+
+    // A refused wire names the nodes as the canvas titles them.
+    let from = h.state().canvas.port_pos(&h.state().graph, "plank", true, "value").unwrap();
+    let to = h.state().canvas.port_pos(&h.state().graph, "bent", false, "source").unwrap();
+    drag(&mut h, from, to);
+    let toast = h.state().canvas.toast.clone().map(|t| t.0).unwrap_or_default();
+    assert!(toast.contains("Transform · plank") && toast.contains("Warp · bent"), "{toast}");
+}

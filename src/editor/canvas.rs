@@ -64,6 +64,15 @@ impl Default for CanvasState {
 }
 
 impl CanvasState {
+    /// Opens the add-node menu at screen point `at` (the node lands there).
+    pub fn open_menu(&mut self, at: Pos2) {
+        let canvas = Pos2::new(
+            (at.x - self.rect.min.x - self.pan.x) / self.zoom,
+            (at.y - self.rect.min.y - self.pan.y) / self.zoom,
+        );
+        self.menu = Some(AddMenu::new(at, canvas, None));
+    }
+
     /// Draws `ids` on top of every other node from now on.
     pub fn raise<'a>(&mut self, ids: impl IntoIterator<Item = &'a NodeId>) {
         for id in ids {
@@ -293,6 +302,11 @@ pub fn show(
     draw_wires(&painter, state, graph, &f);
     draw_nodes(&painter, state, graph, &f, diagnostics, thumbnails);
     draw_overlays(ui, &painter, state, &f);
+    if state.drag.is_none() && state.menu.is_none() {
+        if let Some(tip) = port_tooltip(graph, &f) {
+            response.on_hover_text_at_pointer(tip);
+        }
+    }
     add_menu(ui, state, graph, &mut out);
     out
 }
@@ -488,8 +502,9 @@ fn releases(state: &mut CanvasState, graph: &mut Graph, f: &Frame, out: &mut Can
             });
             match target {
                 Some((id, Some(name))) => {
+                    let what = format!("{} to {}'s `{name}`", node_label(graph, &from.node), node_label(graph, &id));
                     if let Err(why) = edit::connect(graph, from, &id, name) {
-                        state.toast = Some((format!("Cannot connect: {why}"), f.input.time));
+                        state.toast = Some((format!("Cannot connect {what}: {why}"), f.input.time));
                     }
                 }
                 _ => {
@@ -531,7 +546,9 @@ fn keys(ui: &egui::Ui, state: &mut CanvasState, graph: &mut Graph, f: &Frame, ou
         state.space_menu = false;
     }
     let space_menu = input.key_released(Key::Space) && std::mem::take(&mut state.space_menu);
-    if input.key_pressed(Key::Tab) || space_menu {
+    // Shift+A as in Blender; Ctrl+A selects all, as everywhere.
+    let shift_a = input.modifiers.shift && !input.modifiers.command && input.key_pressed(Key::A);
+    if input.key_pressed(Key::Tab) || space_menu || shift_a {
         // Take the keyboard back from whatever Tab focused.
         ui.ctx().memory_mut(|m| {
             if let Some(id) = m.focused() {
@@ -550,11 +567,53 @@ fn keys(ui: &egui::Ui, state: &mut CanvasState, graph: &mut Graph, f: &Frame, ou
         state.selection.clear();
         out.selection_changed = true;
     }
-    if input.modifiers.command && input.key_pressed(Key::D) {
+    if pressed_with_command(input, Key::A) {
+        state.selection = graph.nodes.keys().cloned().collect();
+        out.selection_changed = true;
+    }
+    // Read from the key event itself, so that a quick tap (Ctrl released within the same
+    // frame) still counts.
+    if pressed_with_command(input, Key::D) && !state.selection.is_empty() {
         state.selection = edit::duplicate(graph, &state.selection);
         state.raise(&state.selection.clone());
         out.selection_changed = true;
     }
+}
+
+/// A node as the canvas titles it: its type's label, with its id where that differs
+/// (`fBm · grain`).
+fn node_label(graph: &Graph, id: &str) -> String {
+    match graph.nodes.get(id).and_then(|n| nodes::find(&n.kind)) {
+        Some(def) if def.id == id => def.label.to_string(),
+        Some(def) => format!("{} · {id}", def.label),
+        None => format!("`{id}`"),
+    }
+}
+
+/// Whether `key` went down with Ctrl (Cmd on macOS) held, judged by the key event's own
+/// modifiers.
+fn pressed_with_command(input: &egui::InputState, key: Key) -> bool {
+    input.events.iter().any(
+        |e| matches!(e, egui::Event::Key { key: k, pressed: true, modifiers, .. } if *k == key && modifiers.command),
+    )
+}
+
+/// The port under the pointer, for its tooltip: the port's name, type and doc.
+fn port_tooltip(graph: &Graph, f: &Frame) -> Option<String> {
+    let p = f.pointer?;
+    for (id, g) in &f.geo {
+        let def = g.def?;
+        if let Some(k) = f.hit_port(p, &g.inputs) {
+            let i = &def.inputs[k];
+            let kind = if i.sampling.is_field() { ", re-sampled" } else { "" };
+            return Some(format!("input `{}` ({}{kind})\n{}", i.name, input_type(def, k).name(), i.doc));
+        }
+        if let Some(k) = f.hit_port(p, &g.outputs) {
+            let o = &def.outputs[k];
+            return Some(format!("output `{}` ({})\n{}", o.name, output_type(graph, id, k, 0).name(), o.doc));
+        }
+    }
+    None
 }
 
 /// Copy, cut and paste of nodes as RON text.
@@ -882,8 +941,9 @@ fn add_menu(ui: &mut egui::Ui, state: &mut CanvasState, graph: &mut Graph, out: 
         if let Some(id) = edit::add_node(graph, def.id, menu.at) {
             if let Some((from, ty)) = menu.wire.take() {
                 if let Some(input) = accepting_input(def, ty) {
+                    let what = format!("{} to {}'s `{input}`", node_label(graph, &from.node), node_label(graph, &id));
                     if let Err(why) = edit::connect(graph, from, &id, input) {
-                        state.toast = Some((format!("Cannot connect: {why}"), ui.input(|i| i.time)));
+                        state.toast = Some((format!("Cannot connect {what}: {why}"), ui.input(|i| i.time)));
                     }
                 }
             }

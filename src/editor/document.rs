@@ -119,13 +119,14 @@ impl Editor {
 
     pub(super) fn shortcuts(&mut self, ctx: &egui::Context) {
         use egui::{Key, KeyboardShortcut, Modifiers};
-        let (redo, undo, redo_y, save, open, new) = ctx.input_mut(|i| {
+        let (redo, undo, redo_y, save_as, save, open, new) = ctx.input_mut(|i| {
             // Shift+Z first: egui matches shortcuts ignoring extra Shift, so Ctrl+Z would
             // also take Ctrl+Shift+Z.
             (
                 i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z)),
                 i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Z)),
                 i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Y)),
+                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND | Modifiers::SHIFT, Key::S)),
                 i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::S)),
                 i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::O)),
                 i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::N)),
@@ -136,7 +137,9 @@ impl Editor {
         } else if undo {
             self.undo();
         }
-        if save {
+        if save_as {
+            self.save_as_dialog();
+        } else if save {
             self.save();
         }
         if open {
@@ -193,10 +196,10 @@ impl Editor {
     pub(super) fn menu_bar(&mut self, ui: &mut egui::Ui) {
         egui::MenuBar::new().ui(ui, |ui| {
             ui.menu_button("File", |ui| {
-                if ui.button("New").clicked() {
+                if ui.add(egui::Button::new("New").shortcut_text("Ctrl+N")).clicked() {
                     self.guarded(Guarded::New);
                 }
-                if ui.button("Open…").clicked() {
+                if ui.add(egui::Button::new("Open…").shortcut_text("Ctrl+O")).clicked() {
                     self.open_dialog();
                 }
                 ui.menu_button("Open recent", |ui| {
@@ -209,10 +212,10 @@ impl Editor {
                         }
                     }
                 });
-                if ui.button("Save").clicked() {
+                if ui.add(egui::Button::new("Save").shortcut_text("Ctrl+S")).clicked() {
                     self.save();
                 }
-                if ui.button("Save as…").clicked() {
+                if ui.add(egui::Button::new("Save as…").shortcut_text("Ctrl+Shift+S")).clicked() {
                     self.save_as_dialog();
                 }
                 ui.separator();
@@ -220,21 +223,44 @@ impl Editor {
                     self.open_bake_dialog();
                 }
             });
-            ui.menu_button("Edit", |ui| {
-                if ui.add_enabled(self.history.undo_len() > 0 || self.is_dirty(), egui::Button::new("Undo")).clicked() {
-                    self.undo();
-                }
-                if ui.add_enabled(self.history.redo_len() > 0, egui::Button::new("Redo")).clicked() {
-                    self.redo();
-                }
-            });
+            ui.menu_button("Edit", |ui| self.edit_menu(ui));
             ui.menu_button("View", |ui| {
-                if ui.button("Frame all (F)").clicked() {
+                if ui.add(egui::Button::new("Frame all").shortcut_text("F")).clicked() {
                     self.canvas.frame_all = true;
                 }
                 ui.checkbox(&mut self.preview_tiled, "Tiled preview (2 × 2)");
             });
         });
+    }
+
+    /// Undo and redo, selection, duplicate, delete and add, each with its shortcut.
+    fn edit_menu(&mut self, ui: &mut egui::Ui) {
+        let can_undo = self.history.undo_len() > 0 || self.is_dirty();
+        if ui.add_enabled(can_undo, egui::Button::new("Undo").shortcut_text("Ctrl+Z")).clicked() {
+            self.undo();
+        }
+        let redo = egui::Button::new("Redo").shortcut_text("Ctrl+Shift+Z");
+        if ui.add_enabled(self.history.redo_len() > 0, redo).clicked() {
+            self.redo();
+        }
+        ui.separator();
+        if ui.add(egui::Button::new("Add node…").shortcut_text("Shift+A / Tab")).clicked() {
+            let at = self.canvas.rect.center();
+            self.canvas.open_menu(at);
+        }
+        if ui.add(egui::Button::new("Select all").shortcut_text("Ctrl+A")).clicked() {
+            self.canvas.selection = self.graph.nodes.keys().cloned().collect();
+        }
+        let some = !self.canvas.selection.is_empty();
+        if ui.add_enabled(some, egui::Button::new("Duplicate").shortcut_text("Ctrl+D")).clicked() {
+            let copies = edit::duplicate(&mut self.graph, &self.canvas.selection);
+            self.canvas.raise(&copies);
+            self.canvas.selection = copies;
+        }
+        if ui.add_enabled(some, egui::Button::new("Delete").shortcut_text("Del")).clicked() {
+            edit::delete_nodes(&mut self.graph, &self.canvas.selection);
+            self.canvas.selection.clear();
+        }
     }
 
     pub(super) fn unsaved_modal(&mut self, ctx: &egui::Context) {

@@ -160,7 +160,11 @@ pub fn copy_text(graph: &Graph, ids: &BTreeSet<NodeId>) -> String {
 /// Pastes graph-file text: its nodes get fresh ids (wires among them follow), shifted by
 /// `offset`. Returns the new ids, or why the text is not a graph.
 pub fn paste_text(graph: &mut Graph, text: &str, offset: Position) -> Result<BTreeSet<NodeId>, String> {
-    let part = crate::file::from_str(text, "clipboard").map_err(|e| e.to_string())?;
+    let mut part = crate::file::from_str(text, "clipboard").map_err(|e| e.to_string())?;
+    // A graph has one material output: a pasted one joins only a graph without one.
+    if graph.nodes.values().any(|n| n.kind == crate::compile::OUTPUT_KIND) {
+        part.nodes.retain(|_, n| n.kind != crate::compile::OUTPUT_KIND);
+    }
     let mut taken = BTreeSet::new();
     let mut renamed = BTreeMap::new();
     for (id, node) in &part.nodes {

@@ -221,7 +221,8 @@ impl View3d {
         let s = &mut self.settings;
         ui.horizontal_wrapped(|ui| {
             let shown = s.user_mesh.as_ref().map_or(s.shape.name().to_string(), |u| u.name.clone());
-            egui::ComboBox::from_label("mesh").selected_text(shown).show_ui(ui, |ui| {
+            let label = ui.label("Mesh");
+            let combo = egui::ComboBox::from_id_salt("preview-mesh").selected_text(shown).show_ui(ui, |ui| {
                 for shape in Shape::ALL {
                     if ui.selectable_label(s.user_mesh.is_none() && s.shape == shape, shape.name()).clicked() {
                         s.shape = shape;
@@ -229,27 +230,39 @@ impl View3d {
                     }
                 }
             });
+            combo.response.labelled_by(label.id);
             if ui.button("OBJ…").on_hover_text("Show a mesh of your own (Wavefront OBJ)").clicked() {
                 if let Some(path) = picker.request(super::files::Purpose::Obj, None, "", recent) {
                     chosen_mesh = Some(path);
                 }
             }
-            egui::ComboBox::from_label("mapping").selected_text(s.mapping.name()).show_ui(ui, |ui| {
-                for m in Mapping::ALL {
-                    ui.selectable_value(&mut s.mapping, m, m.name());
-                }
-            });
+            let label = ui.label("Mapping");
+            let combo =
+                egui::ComboBox::from_id_salt("preview-mapping").selected_text(s.mapping.name()).show_ui(ui, |ui| {
+                    for m in Mapping::ALL {
+                        ui.selectable_value(&mut s.mapping, m, m.name());
+                    }
+                });
+            combo.response.labelled_by(label.id);
         });
         if let Some(path) = chosen_mesh {
             self.load_mesh(&path);
         }
         let s = &mut self.settings;
         ui.horizontal_wrapped(|ui| {
-            ui.add(egui::Slider::new(&mut s.detail, 8..=256).text("detail"));
-            ui.add(egui::Slider::new(&mut s.displacement, 0.0..=0.5).text("displace"));
+            let label = ui.label("Detail");
+            ui.add(egui::Slider::new(&mut s.detail, 8..=256).show_value(false)).labelled_by(label.id);
+            ui.add(egui::DragValue::new(&mut s.detail).range(8..=256)).labelled_by(label.id);
+            let label = ui.label("Displace");
+            // The useful span is small: a tenth of the mesh's size already reads as deep
+            // relief; the field takes more (up to half its size).
+            let slider = egui::Slider::new(&mut s.displacement, 0.0..=0.1).show_value(false);
+            ui.add(slider.clamping(egui::SliderClamping::Never)).labelled_by(label.id);
+            let field = egui::DragValue::new(&mut s.displacement).range(0.0..=0.5).speed(0.001).max_decimals(3);
+            ui.add(field).labelled_by(label.id);
         });
         ui.horizontal_wrapped(|ui| {
-            ui.label("alpha");
+            ui.label("Alpha");
             ui.selectable_value(&mut s.alpha, AlphaMode::Opaque, "opaque");
             ui.selectable_value(&mut s.alpha, AlphaMode::Cutout, "cut-out");
             ui.selectable_value(&mut s.alpha, AlphaMode::Blend, "blend");
