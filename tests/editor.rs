@@ -716,3 +716,43 @@ fn conventions_artists_bring_from_other_tools() {
     let toast = h.state().canvas.toast.clone().map(|t| t.0).unwrap_or_default();
     assert!(toast.contains("Transform · plank") && toast.contains("Warp · bent"), "{toast}");
 }
+
+#[test]
+fn sliders_can_be_aimed() {
+    isolate();
+    let mut h = harness(Editor::with_default_graph(), false);
+    h.state_mut().show_timings = false;
+    step_until(&mut h, "the first previews", Editor::previews_ready);
+    h.state_mut().canvas.selection = BTreeSet::from(["bent".to_string()]);
+    steps(&mut h, 3);
+    let strength = |h: &Harness<'static, Editor>| {
+        h.state().graph.nodes["bent"].params.get("strength").and_then(|v| v.as_f64()).unwrap_or(0.06)
+    };
+    // The strength slider spans its useful 0-1 (its hard range is -100 to 100): a 40 pixel
+    // drag moves it by about a third, not to 90.
+    let slider = h.get_all_by_label("strength").map(|n| n.rect()).min_by(|a, b| a.min.x.total_cmp(&b.min.x)).unwrap();
+    let start = strength(&h);
+    let from = slider.center();
+    drag(&mut h, from, from + Vec2::new(40.0, 0.0));
+    let moved = strength(&h) - start;
+    assert!(moved > 0.2 && moved < 0.5, "a 40 px drag moved it by {moved}");
+    // Shift: a tenth of that.
+    let before = strength(&h);
+    h.hover_at(from);
+    h.step();
+    h.drag_at(from);
+    h.step();
+    h.event(egui::Event::ModifiersChanged(Modifiers::SHIFT));
+    h.hover_at(from + Vec2::new(20.0, 0.0));
+    h.step();
+    h.hover_at(from + Vec2::new(40.0, 0.0));
+    h.step();
+    h.drop_at(from + Vec2::new(40.0, 0.0));
+    h.event(egui::Event::ModifiersChanged(Modifiers::NONE));
+    steps(&mut h, 2);
+    let fine = strength(&h) - before;
+    assert!(fine > 0.0 && fine < 0.06, "a Shift drag of 40 px moved it by {fine}");
+    // A frequency slider is logarithmic: the same drag multiplies the value.
+    let def = patina::nodes::find("gradient_noise_2d").unwrap();
+    assert!(def.param("frequency").unwrap().slider.log);
+}

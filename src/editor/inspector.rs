@@ -4,7 +4,7 @@
 use super::edit::{default_value, ramp_value};
 use crate::compile::{resolve_param, ParamVal};
 use crate::graph::{Node, ParamValue};
-use crate::node::{NodeDef, ParamDef, ParamKind};
+use crate::node::{NodeDef, ParamDef, ParamKind, Slider};
 use egui::{Color32, Pos2, Rect, Sense, Stroke, StrokeKind, Vec2};
 
 /// Shows the parameters of `node` (of type `def`) and applies edits to it. Paths are
@@ -38,6 +38,92 @@ pub struct FileAsk<'a> {
     pub recent: &'a [std::path::PathBuf],
 }
 
+/// A number: a slider over its soft range (logarithmic where declared) that moves by
+/// drags, Shift for a tenth of the speed and Ctrl to round, and beside it a field that takes
+/// any value of the hard range (click to type; Shift-drag for fine steps).
+fn float_field(ui: &mut egui::Ui, f: &mut f32, hard: (f32, f32), hint: Slider, label: egui::Id) -> bool {
+    let soft = hint.soft.unwrap_or(hard);
+    let mut changed = false;
+    ui.horizontal(|ui| {
+        if soft.1 - soft.0 <= 1.0e4 {
+            changed |= aim_slider(ui, f, soft, hard, hint.log && soft.0 > 0.0, label);
+        }
+        let speed = ((soft.1 - soft.0) / 300.0).max(1e-4);
+        let field = egui::DragValue::new(f).range(hard.0..=hard.1).speed(speed).max_decimals(4);
+        changed |= ui.add(field).labelled_by(label).changed();
+    });
+    changed
+}
+
+/// Where `v` sits on a slider over `soft` (0 to 1; beyond for values outside it).
+fn slider_t(v: f32, soft: (f32, f32), log: bool) -> f32 {
+    if log {
+        (v.max(soft.0 * 1e-3) / soft.0).ln() / (soft.1 / soft.0).ln()
+    } else {
+        (v - soft.0) / (soft.1 - soft.0)
+    }
+}
+
+/// The value at slider position `t`.
+fn slider_value(t: f32, soft: (f32, f32), log: bool) -> f32 {
+    if log {
+        soft.0 * (soft.1 / soft.0).powf(t)
+    } else {
+        soft.0 + t * (soft.1 - soft.0)
+    }
+}
+
+/// `v` rounded: to two significant digits on a logarithmic slider, else to a tenth of the
+/// slider's decade.
+fn snap(v: f32, soft: (f32, f32), log: bool) -> f32 {
+    let step = if log {
+        10f32.powf(v.abs().max(1e-6).log10().floor() - 1.0)
+    } else {
+        10f32.powf((soft.1 - soft.0).log10().floor() - 1.0)
+    };
+    (v / step).round() * step
+}
+
+/// A slider that moves by the drag's distance (not to the pointer), so a drag can start
+/// anywhere; a click jumps to the clicked place.
+fn aim_slider(ui: &mut egui::Ui, v: &mut f32, soft: (f32, f32), hard: (f32, f32), log: bool, label: egui::Id) -> bool {
+    let size = egui::vec2(110.0, ui.spacing().interact_size.y);
+    let (rect, response) = ui.allocate_exact_size(size, Sense::click_and_drag());
+    let response = response
+        .labelled_by(label)
+        .on_hover_text("Drag to change (the field beside takes any value). Shift: finer. Ctrl: round numbers.");
+    let before = *v;
+    let (shift, ctrl) = ui.input(|i| (i.modifiers.shift, i.modifiers.command));
+    let mut t = slider_t(*v, soft, log);
+    if response.dragged() {
+        let k = if shift { 0.1 } else { 1.0 };
+        t += response.drag_delta().x / rect.width() * k;
+        // A drag stays within the soft range unless the value was already beyond it.
+        if (0.0..=1.0).contains(&slider_t(before, soft, log)) {
+            t = t.clamp(0.0, 1.0);
+        }
+    } else if response.clicked() {
+        if let Some(p) = response.interact_pointer_pos() {
+            t = ((p.x - rect.min.x) / rect.width()).clamp(0.0, 1.0);
+        }
+    }
+    if response.dragged() || response.clicked() {
+        let mut nv = slider_value(t, soft, log);
+        if ctrl {
+            nv = snap(nv, soft, log);
+        }
+        *v = nv.clamp(hard.0, hard.1);
+    }
+    let painter = ui.painter_at(rect);
+    let track = rect.shrink2(egui::vec2(4.0, rect.height() * 0.35));
+    let visuals = ui.style().interact(&response);
+    painter.rect_filled(track, 2.0, ui.visuals().extreme_bg_color);
+    let x = track.min.x + track.width() * slider_t(*v, soft, log).clamp(0.0, 1.0);
+    painter.rect_filled(Rect::from_min_max(track.min, Pos2::new(x, track.max.y)), 2.0, ui.visuals().selection.bg_fill);
+    painter.circle_filled(Pos2::new(x, rect.center().y), rect.height() * 0.3, visuals.fg_stroke.color);
+    *v != before
+}
+
 /// `path` as a path parameter writes it: relative to `base_dir` when it lies under it.
 pub fn relative_to(base_dir: Option<&std::path::Path>, path: &std::path::Path) -> String {
     base_dir.and_then(|d| path.strip_prefix(d).ok()).unwrap_or(path).to_string_lossy().into_owned()
@@ -54,12 +140,7 @@ fn param_row(ui: &mut egui::Ui, id: &str, node: &mut Node, p: &ParamDef, files: 
     };
     match (&p.kind, value) {
         (ParamKind::Float { min, max, .. }, ParamVal::Float(mut f)) => {
-            let changed = if max - min <= 1000.0 {
-                ui.add(egui::Slider::new(&mut f, *min..=*max).clamping(egui::SliderClamping::Always)).changed()
-            } else {
-                ui.add(egui::DragValue::new(&mut f).range(*min..=*max).speed(0.01)).changed()
-            };
-            if changed {
+            if float_field(ui, &mut f, (*min, *max), p.slider, label) {
                 set(ParamValue::Float(f as f64));
             }
         }

@@ -194,6 +194,36 @@ pub struct ParamDef {
     pub doc: &'static str,
     /// Its type, default and range.
     pub kind: ParamKind,
+    /// How the editor's slider spans it (numbers only).
+    pub slider: Slider,
+}
+
+/// How the editor's slider for a number spans it: the *soft* range is the useful span a
+/// drag covers (typing a value beyond it, within the hard range, is allowed), and a
+/// logarithmic slider suits multiplicative quantities (frequencies, scales, wavelengths).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Slider {
+    /// The span a full drag covers; `None`: the hard range.
+    pub soft: Option<(f32, f32)>,
+    /// Whether equal drags multiply rather than add (needs a positive soft range).
+    pub log: bool,
+}
+
+impl Slider {
+    /// The hard range, linearly.
+    pub const PLAIN: Slider = Slider { soft: None, log: false };
+}
+
+impl ParamDef {
+    /// This parameter with the soft range `[min, max]` for the editor's slider.
+    pub const fn soft(self, min: f32, max: f32) -> ParamDef {
+        ParamDef { slider: Slider { soft: Some((min, max)), log: self.slider.log }, ..self }
+    }
+
+    /// This parameter with a logarithmic slider.
+    pub const fn log(self) -> ParamDef {
+        ParamDef { slider: Slider { soft: self.slider.soft, log: true }, ..self }
+    }
 }
 
 /// The type of a parameter with its default and valid range.
@@ -366,17 +396,17 @@ pub const fn vec3_out(name: &'static str, doc: &'static str) -> OutputDef {
 
 /// Shorthand for a float parameter.
 pub const fn float(name: &'static str, doc: &'static str, default: f32, min: f32, max: f32) -> ParamDef {
-    ParamDef { name, doc, kind: ParamKind::Float { default, min, max } }
+    ParamDef { name, doc, kind: ParamKind::Float { default, min, max }, slider: Slider::PLAIN }
 }
 
 /// Shorthand for an integer parameter.
 pub const fn int(name: &'static str, doc: &'static str, default: i32, min: i32, max: i32) -> ParamDef {
-    ParamDef { name, doc, kind: ParamKind::Int { default, min, max } }
+    ParamDef { name, doc, kind: ParamKind::Int { default, min, max }, slider: Slider::PLAIN }
 }
 
 /// Shorthand for a bool parameter.
 pub const fn flag(name: &'static str, doc: &'static str, default: bool) -> ParamDef {
-    ParamDef { name, doc, kind: ParamKind::Bool { default } }
+    ParamDef { name, doc, kind: ParamKind::Bool { default }, slider: Slider::PLAIN }
 }
 
 /// Shorthand for an enum parameter.
@@ -386,12 +416,12 @@ pub const fn choice(
     default: &'static str,
     options: &'static [&'static str],
 ) -> ParamDef {
-    ParamDef { name, doc, kind: ParamKind::Enum { default, options } }
+    ParamDef { name, doc, kind: ParamKind::Enum { default, options }, slider: Slider::PLAIN }
 }
 
 /// Shorthand for a colour parameter.
 pub const fn color(name: &'static str, doc: &'static str, default: [f32; 4]) -> ParamDef {
-    ParamDef { name, doc, kind: ParamKind::Color { default } }
+    ParamDef { name, doc, kind: ParamKind::Color { default }, slider: Slider::PLAIN }
 }
 
 /// Shorthand for the `seed` parameter every random node has.

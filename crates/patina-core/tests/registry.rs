@@ -24,12 +24,29 @@ fn declarations_are_complete_and_consistent() {
             resolve_param(&p.kind, None).unwrap_or_else(|e| panic!("{}.{}: bad default: {e}", def.id, p.name));
             match p.kind {
                 ParamKind::Float { default, min, max } => {
-                    assert!(min <= default && default <= max, "{}.{}", def.id, p.name)
+                    assert!(min <= default && default <= max, "{}.{}", def.id, p.name);
+                    // A slider's soft range lies within the hard one; a logarithmic one is positive.
+                    if let Some((lo, hi)) = p.slider.soft {
+                        assert!(min <= lo && lo < hi && hi <= max, "{}.{}: soft range [{lo}, {hi}]", def.id, p.name);
+                    }
+                    let lo = p.slider.soft.map_or(min, |s| s.0);
+                    assert!(
+                        !p.slider.log || lo > 0.0,
+                        "{}.{}: a logarithmic slider needs a positive span",
+                        def.id,
+                        p.name
+                    );
                 }
                 ParamKind::Int { default, min, max } => {
                     assert!(min <= default && default <= max, "{}.{}", def.id, p.name)
                 }
-                _ => {}
+                _ => assert_eq!(
+                    p.slider,
+                    patina_core::node::Slider::PLAIN,
+                    "{}.{}: a slider for a non-number",
+                    def.id,
+                    p.name
+                ),
             }
         }
         let mut ports = BTreeSet::new();

@@ -71,11 +71,11 @@ pub static LEVELS: NodeDef = NodeDef {
     doc: "Photo-editor levels per channel: `t = clamp((x - in_black) / (in_white - in_black), 0, 1)^(1 / gamma)`, \
           output `out_black + t (out_white - out_black)` (a colour keeps its alpha).",
     params: &[
-        float("in_black", "Input value mapped to out_black.", 0.0, -1.0e3, 1.0e3),
-        float("in_white", "Input value mapped to out_white.", 1.0, -1.0e3, 1.0e3),
-        float("gamma", "Mid-tone curve; above 1 brightens.", 1.0, 0.01, 100.0),
-        float("out_black", "Darkest output.", 0.0, -1.0e3, 1.0e3),
-        float("out_white", "Brightest output.", 1.0, -1.0e3, 1.0e3),
+        float("in_black", "Input value mapped to out_black.", 0.0, -1.0e3, 1.0e3).soft(0.0, 1.0),
+        float("in_white", "Input value mapped to out_white.", 1.0, -1.0e3, 1.0e3).soft(0.0, 1.0),
+        float("gamma", "Mid-tone curve; above 1 brightens.", 1.0, 0.01, 100.0).soft(0.1, 10.0).log(),
+        float("out_black", "Darkest output.", 0.0, -1.0e3, 1.0e3).soft(0.0, 1.0),
+        float("out_white", "Brightest output.", 1.0, -1.0e3, 1.0e3).soft(0.0, 1.0),
     ],
     inputs: ANY_VALUE,
     outputs: SAME_OUT,

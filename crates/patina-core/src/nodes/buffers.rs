@@ -59,7 +59,11 @@ pub static BLUR: NodeDef = NodeDef {
     doc: "Separable Gaussian blur of `source` rasterised at `resolution`: standard deviation \
           `radius` in texture units (1 = the whole texture), truncated at 3 sigma, wrapping at \
           the edges when `tileable` (a tileable input stays tileable), else repeating the edge texels.",
-    params: &[resolution(512), float("radius", "Standard deviation, in texture units.", 0.01, 0.0, 0.25), TILEABLE],
+    params: &[
+        resolution(512),
+        float("radius", "Standard deviation, in texture units.", 0.01, 0.0, 0.25).soft(0.0, 0.05),
+        TILEABLE,
+    ],
     inputs: ANY_SOURCE,
     outputs: SAME_OUT,
     wgsl: SAMPLE_WGSL,
@@ -91,7 +95,7 @@ pub static SOBEL_NORMAL: NodeDef = NodeDef {
           like `normal_from_height`. Also as a colour `0.5 + 0.5 n`.",
     params: &[
         resolution(512),
-        float("strength", "Height scale: larger tilts the normals more.", 0.05, 0.0, 1.0e3),
+        float("strength", "Height scale: larger tilts the normals more.", 0.05, 0.0, 1.0e3).soft(0.0, 2.0),
         TILEABLE,
     ],
     inputs: &[field_in("height", "The height field.", ValueType::Scalar, 0.0)],

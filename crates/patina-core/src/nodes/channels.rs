@@ -37,10 +37,10 @@ pub static COMBINE: NodeDef = NodeDef {
     category: crate::node::Category::Color,
     doc: "Builds a colour `(r, g, b, a)` and a vector `(r, g, b)` from four numbers.",
     params: &[
-        float("r", "`r` when its input is not connected.", 0.0, -1.0e6, 1.0e6),
-        float("g", "`g` when its input is not connected.", 0.0, -1.0e6, 1.0e6),
-        float("b", "`b` when its input is not connected.", 0.0, -1.0e6, 1.0e6),
-        float("a", "`a` when its input is not connected.", 1.0, -1.0e6, 1.0e6),
+        float("r", "`r` when its input is not connected.", 0.0, -1.0e6, 1.0e6).soft(0.0, 1.0),
+        float("g", "`g` when its input is not connected.", 0.0, -1.0e6, 1.0e6).soft(0.0, 1.0),
+        float("b", "`b` when its input is not connected.", 0.0, -1.0e6, 1.0e6).soft(0.0, 1.0),
+        float("a", "`a` when its input is not connected.", 1.0, -1.0e6, 1.0e6).soft(0.0, 1.0),
     ],
     inputs: &[
         scalar_in("r", "Red, or x."),

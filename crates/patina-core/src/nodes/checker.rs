@@ -17,7 +17,7 @@ pub static CHECKER: NodeDef = NodeDef {
     doc: "A 3D checkerboard: with `q = scale * p`, `m = (floor(q.x) + floor(q.y) + floor(q.z)) mod 2` \
           (floored, so it is right for negative coordinates) selects `color_a` (m = 0) or `color_b`.",
     params: &[
-        float("scale", "Squares per unit.", 8.0, 0.001, 1.0e4),
+        float("scale", "Squares per unit.", 8.0, 0.001, 1.0e4).soft(1.0, 64.0).log(),
         color("color_a", "Colour of the squares where m = 0.", [0.9, 0.9, 0.9, 1.0]),
         color("color_b", "Colour of the squares where m = 1.", [0.1, 0.1, 0.1, 1.0]),
     ],

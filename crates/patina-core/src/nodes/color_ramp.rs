@@ -50,6 +50,7 @@ pub static COLOR_RAMP: NodeDef = NodeDef {
             name: "stops",
             doc: "The key colours: `[[position, [r, g, b, a]], ...]`, positions in [0, 1].",
             kind: ParamKind::Ramp { default: &[(0.0, [0.0, 0.0, 0.0, 1.0]), (1.0, [1.0, 1.0, 1.0, 1.0])] },
+            slider: crate::node::Slider::PLAIN,
         },
         choice("interpolation", "How colours between stops are blended.", "linear", MODES),
     ],

@@ -175,9 +175,12 @@ fn basis(basis: Basis, q: &[Vec<f32>; 3], out: &mut [f32], lp: &LatticeParams) {
 /// Parameters of the three fractal nodes.
 pub const FRACTAL_PARAMS: &[ParamDef] = &[
     int("octaves", "Number of noise layers `o`.", 6, 1, 16),
-    float("amplitude", "Amplitude of the first octave `a_0`.", 0.5, 0.0, 100.0),
-    float("wavelength", "Wavelength of the first octave `lambda_0` (1 / frequency).", 0.25, 1.0e-4, 1.0e4),
-    float("lacunarity", "`beta`: each octave's wavelength is the previous one divided by it.", 2.0, 1.0, 8.0),
+    float("amplitude", "Amplitude of the first octave `a_0`.", 0.5, 0.0, 100.0).soft(0.0, 2.0),
+    float("wavelength", "Wavelength of the first octave `lambda_0` (1 / frequency).", 0.25, 1.0e-4, 1.0e4)
+        .soft(0.01, 2.0)
+        .log(),
+    float("lacunarity", "`beta`: each octave's wavelength is the previous one divided by it.", 2.0, 1.0, 8.0)
+        .soft(1.5, 3.0),
     float(
         "gain",
         "Each octave's amplitude is the previous one times it: lower is smoother, higher rougher \

@@ -8,7 +8,7 @@ use crate::node::{choice, float, int, scalar_out, seed, NodeDef, Options, Output
 
 /// Parameters every lattice noise node shares.
 pub const LATTICE_PARAMS: &[ParamDef] = &[
-    float("frequency", "Lattice cells per unit.", 8.0, 0.001, 1.0e4),
+    float("frequency", "Lattice cells per unit.", 8.0, 0.001, 1.0e4).soft(0.5, 64.0).log(),
     choice(
         "smoothing",
         "Interpolation polynomial: cubic (C1), quintic (C2) or septic (C3).",

@@ -131,9 +131,9 @@ pub static MAPPING: NodeDef = NodeDef {
           slopes), or solid (the point itself, no mapping).",
     params: &[
         choice("mode", "How surface points map to texture coordinates.", "mesh_uv", MODES),
-        float("height", "Cylinder height `h`: v = z / h.", 1.0, 0.001, 1.0e4),
+        float("height", "Cylinder height `h`: v = z / h.", 1.0, 0.001, 1.0e4).soft(0.1, 10.0).log(),
         choice("axis", "Planar: the plane projected onto.", "xy", AXES),
-        float("scale", "Planar: world units `l` per texture repeat.", 1.0, 0.001, 1.0e4),
+        float("scale", "Planar: world units `l` per texture repeat.", 1.0, 0.001, 1.0e4).soft(0.1, 10.0).log(),
     ],
     inputs: &[SOURCE],
     outputs: SAME_OUT,
@@ -186,10 +186,10 @@ pub static TRIPLANAR: NodeDef = NodeDef {
           regular blend band (the weight becomes `nx^mu + n(p)`). In a flat bake the normal is \
           (0, 0, 1): just t(u, v).",
     params: &[
-        float("blend", "Blend exponent `mu`: higher gives sharper transitions.", 4.0, 0.5, 64.0),
-        float("scale", "World units `l` per texture repeat.", 1.0, 0.001, 1.0e4),
-        float("seam_noise", "Amount of noise added to each weight.", 0.0, 0.0, 10.0),
-        float("noise_frequency", "Frequency of that noise.", 4.0, 0.001, 1.0e4),
+        float("blend", "Blend exponent `mu`: higher gives sharper transitions.", 4.0, 0.5, 64.0).soft(1.0, 16.0).log(),
+        float("scale", "World units `l` per texture repeat.", 1.0, 0.001, 1.0e4).soft(0.1, 10.0).log(),
+        float("seam_noise", "Amount of noise added to each weight.", 0.0, 0.0, 10.0).soft(0.0, 2.0),
+        float("noise_frequency", "Frequency of that noise.", 4.0, 0.001, 1.0e4).soft(0.5, 32.0).log(),
         seed(),
     ],
     inputs: &[SOURCE_3],

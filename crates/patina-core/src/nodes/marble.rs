@@ -14,9 +14,9 @@ pub static MARBLE: NodeDef = NodeDef {
     doc: "Marble veins: `r = 0.5 (1 + sin(2 pi frequency (p.x + amount * turbulence(p))))`, \
           colour `mix(vein, base, r)`.",
     params: &[
-        float("frequency", "Stripes per unit along x.", 3.0, 0.0, 1.0e4),
-        float("amount", "How strongly turbulence bends the stripes.", 0.6, 0.0, 10.0),
-        float("wavelength", "Wavelength of the turbulence's first octave.", 0.35, 1.0e-4, 1.0e4),
+        float("frequency", "Stripes per unit along x.", 3.0, 0.0, 1.0e4).soft(0.5, 20.0).log(),
+        float("amount", "How strongly turbulence bends the stripes.", 0.6, 0.0, 10.0).soft(0.0, 2.0),
+        float("wavelength", "Wavelength of the turbulence's first octave.", 0.35, 1.0e-4, 1.0e4).soft(0.01, 2.0).log(),
         int("octaves", "Octaves of turbulence.", 6, 1, 16),
         seed(),
         color("vein", "Colour of the veins (r = 0).", [0.18, 0.2, 0.24, 1.0]),

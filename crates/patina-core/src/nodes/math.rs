@@ -104,8 +104,8 @@ pub static MATH: NodeDef = NodeDef {
           gives 0; sqrt of a negative gives 0; modulo is floored.",
     params: &[
         choice("op", "The operator.", "add", OPS),
-        float("a", "`a` when its input is not connected.", 0.0, -1.0e6, 1.0e6),
-        float("b", "`b` when its input is not connected.", 0.0, -1.0e6, 1.0e6),
+        float("a", "`a` when its input is not connected.", 0.0, -1.0e6, 1.0e6).soft(-1.0, 1.0),
+        float("b", "`b` when its input is not connected.", 0.0, -1.0e6, 1.0e6).soft(-1.0, 1.0),
     ],
     inputs: &[scalar_in("a", "First operand."), scalar_in("b", "Second operand.")],
     outputs: &[scalar_out("value", "The result.")],
@@ -125,9 +125,9 @@ pub static CLAMP: NodeDef = NodeDef {
     category: crate::node::Category::Math,
     doc: "`min(max(value, min), max)`.",
     params: &[
-        float("value", "`value` when its input is not connected.", 0.0, -1.0e6, 1.0e6),
-        float("min", "Lower bound.", 0.0, -1.0e6, 1.0e6),
-        float("max", "Upper bound.", 1.0, -1.0e6, 1.0e6),
+        float("value", "`value` when its input is not connected.", 0.0, -1.0e6, 1.0e6).soft(0.0, 1.0),
+        float("min", "Lower bound.", 0.0, -1.0e6, 1.0e6).soft(0.0, 1.0),
+        float("max", "Upper bound.", 1.0, -1.0e6, 1.0e6).soft(0.0, 1.0),
     ],
     inputs: &[scalar_in("value", "The number to clamp.")],
     outputs: &[scalar_out("value", "The clamped number.")],
@@ -152,11 +152,11 @@ pub static REMAP: NodeDef = NodeDef {
           `t = (value - from_min) / (from_max - from_min)` (0 when the range is empty), \
           optionally clamped to [0, 1], then `to_min + t (to_max - to_min)`.",
     params: &[
-        float("value", "`value` when its input is not connected.", 0.0, -1.0e6, 1.0e6),
-        float("from_min", "Start of the input range.", -1.0, -1.0e6, 1.0e6),
-        float("from_max", "End of the input range.", 1.0, -1.0e6, 1.0e6),
-        float("to_min", "Start of the output range.", 0.0, -1.0e6, 1.0e6),
-        float("to_max", "End of the output range.", 1.0, -1.0e6, 1.0e6),
+        float("value", "`value` when its input is not connected.", 0.0, -1.0e6, 1.0e6).soft(0.0, 1.0),
+        float("from_min", "Start of the input range.", -1.0, -1.0e6, 1.0e6).soft(-1.0, 1.0),
+        float("from_max", "End of the input range.", 1.0, -1.0e6, 1.0e6).soft(-1.0, 1.0),
+        float("to_min", "Start of the output range.", 0.0, -1.0e6, 1.0e6).soft(0.0, 1.0),
+        float("to_max", "End of the output range.", 1.0, -1.0e6, 1.0e6).soft(0.0, 1.0),
         crate::node::flag("clamp", "Clamp to the output range.", true),
     ],
     inputs: &[scalar_in("value", "The number to remap.")],
@@ -188,9 +188,9 @@ pub static SMOOTHSTEP: NodeDef = NodeDef {
     doc: "`t = clamp((value - edge0) / (edge1 - edge0), 0, 1)`, then `3t^2 - 2t^3` \
           (a step at edge0 when the edges are equal).",
     params: &[
-        float("value", "`value` when its input is not connected.", 0.0, -1.0e6, 1.0e6),
-        float("edge0", "Where the output starts to rise from 0.", 0.0, -1.0e6, 1.0e6),
-        float("edge1", "Where the output reaches 1.", 1.0, -1.0e6, 1.0e6),
+        float("value", "`value` when its input is not connected.", 0.0, -1.0e6, 1.0e6).soft(0.0, 1.0),
+        float("edge0", "Where the output starts to rise from 0.", 0.0, -1.0e6, 1.0e6).soft(0.0, 1.0),
+        float("edge1", "Where the output reaches 1.", 1.0, -1.0e6, 1.0e6).soft(0.0, 1.0),
     ],
     inputs: &[scalar_in("value", "The number.")],
     outputs: &[scalar_out("value", "In [0, 1].")],
@@ -226,9 +226,9 @@ pub static MIX: NodeDef = NodeDef {
     doc: "`a + t (b - a)` per channel, on numbers, vectors or colours (the output has the \
           wider of the two input types).",
     params: &[
-        float("a", "`a` when its input is not connected.", 0.0, -1.0e6, 1.0e6),
-        float("b", "`b` when its input is not connected.", 1.0, -1.0e6, 1.0e6),
-        float("t", "`t` when its input is not connected.", 0.5, -1.0e6, 1.0e6),
+        float("a", "`a` when its input is not connected.", 0.0, -1.0e6, 1.0e6).soft(-1.0, 1.0),
+        float("b", "`b` when its input is not connected.", 1.0, -1.0e6, 1.0e6).soft(-1.0, 1.0),
+        float("t", "`t` when its input is not connected.", 0.5, -1.0e6, 1.0e6).soft(0.0, 1.0),
     ],
     inputs: &[any_in("a", "Value at t = 0."), any_in("b", "Value at t = 1."), scalar_in("t", "The blend factor.")],
     outputs: &[OutputDef { name: "value", doc: "The blend.", ty: OutputType::Widest(&["a", "b"]) }],

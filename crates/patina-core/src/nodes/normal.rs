@@ -15,8 +15,8 @@ pub static NORMAL_FROM_HEIGHT: NodeDef = NodeDef {
           `eps` apart in x and y: `normalize(-strength dh/dx, -strength dh/dy, 1)`. Also as a \
           colour encoded `0.5 + 0.5 n` (a tangent-space normal map, +y = +v).",
     params: &[
-        float("strength", "Height scale: larger tilts the normals more.", 0.05, 0.0, 1.0e3),
-        float("eps", "Finite-difference step.", 0.001, 1.0e-6, 1.0),
+        float("strength", "Height scale: larger tilts the normals more.", 0.05, 0.0, 1.0e3).soft(0.0, 0.5),
+        float("eps", "Finite-difference step.", 0.001, 1.0e-6, 1.0).soft(0.0001, 0.01).log(),
     ],
     inputs: &[InputDef {
         name: "height",

@@ -28,7 +28,8 @@ pub static OUTPUT: NodeDef = NodeDef {
         0.05,
         0.0,
         1.0e3,
-    )],
+    )
+    .soft(0.0, 0.5)],
     inputs: &[
         channel("base_color", "Albedo, linear RGBA (written to PNG as sRGB).", ValueType::Color, 0.5),
         channel("height", "Displacement along the normal, in [0, 1].", ValueType::Scalar, 0.0),

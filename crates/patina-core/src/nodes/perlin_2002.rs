@@ -24,7 +24,7 @@ pub static PERLIN_2002: NodeDef = NodeDef {
     doc: "Perlin's published improved noise of `frequency * p`, with his permutation \
           table and gradients, matching his Java reference to 1e-6. Repeats every 256 \
           cells. A non-zero seed shifts the lattice; seed 0 is the reference.",
-    params: &[float("frequency", "Lattice cells per unit.", 8.0, 0.001, 1.0e4), seed()],
+    params: &[float("frequency", "Lattice cells per unit.", 8.0, 0.001, 1.0e4).soft(0.5, 64.0).log(), seed()],
     inputs: &[],
     outputs: NOISE_OUTPUTS,
     wgsl: include_str!("../../../../shaders/nodes/perlin_2002.wgsl"),

@@ -297,6 +297,7 @@ pub const EXAMPLE: ParamDef = ParamDef {
     doc: "The example image (PNG), relative to the graph file, or embedded in it (`data:image/png;base64,...`); \
           empty uses a built-in brick wall.",
     kind: ParamKind::Path { extensions: &["png"] },
+    slider: crate::node::Slider::PLAIN,
 };
 
 /// The quilting node.

@@ -13,11 +13,12 @@ pub static RINGS: NodeDef = NodeDef {
     doc: "Concentric rings around an axis parallel to z: `r = length(p.xy - center.xy)`, \
           `value = 0.5 + 0.5 cos(2 pi frequency r)`.",
     params: &[
-        float("frequency", "Rings per unit of radius.", 8.0, 0.0, 1.0e4),
+        float("frequency", "Rings per unit of radius.", 8.0, 0.0, 1.0e4).soft(1.0, 40.0).log(),
         ParamDef {
             name: "center",
             doc: "A point on the axis.",
             kind: ParamKind::Vec3 { default: [0.5, 0.5, 0.0], min: -1.0e4, max: 1.0e4 },
+            slider: crate::node::Slider::PLAIN,
         },
     ],
     inputs: &[],

@@ -3,11 +3,11 @@
 use glam::Vec3;
 
 use crate::node::{
-    InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType, ParamDef, ParamKind, Sampling, Taps,
+    InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType, ParamDef, ParamKind, Sampling, Slider, Taps,
 };
 
 const fn vec3_param(name: &'static str, doc: &'static str, default: [f32; 3], min: f32, max: f32) -> ParamDef {
-    ParamDef { name, doc, kind: ParamKind::Vec3 { default, min, max } }
+    ParamDef { name, doc, kind: ParamKind::Vec3 { default, min, max }, slider: Slider::PLAIN }
 }
 
 /// The transform node.
@@ -26,6 +26,7 @@ pub static TRANSFORM: NodeDef = NodeDef {
             name: "rotate",
             doc: "Euler angles in degrees, applied X, Y, then Z.",
             kind: ParamKind::Rotation { default: [0.0, 0.0, 0.0] },
+            slider: crate::node::Slider::PLAIN,
         },
         vec3_param("translate", "Offset added last.", [0.0, 0.0, 0.0], -1.0e4, 1.0e4),
     ],

@@ -44,7 +44,7 @@ pub static VORONOI: NodeDef = NodeDef {
           colour per cell. In 2D, F1 is exact for any jitter and F2 for jitter <= 0.5 with \
           the Euclidean or Chebyshev metric.",
     params: &[
-        float("scale", "Cells per unit.", 8.0, 0.001, 1.0e4),
+        float("scale", "Cells per unit.", 8.0, 0.001, 1.0e4).soft(1.0, 64.0).log(),
         choice("feature", "What `value` reports.", "f1", FEATURES),
         choice("metric", "Distance function.", "euclidean", Metric::NAMES),
         float(

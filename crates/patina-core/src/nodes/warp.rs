@@ -15,7 +15,7 @@ pub static WARP: NodeDef = NodeDef {
     doc: "Evaluates `source` at `w(p) = p + strength * offset(p)`. A scalar offset is \
           added to all three axes (Perlin's `p + turbulence(p)`, as in his marble). Identity when \
           strength is 0.",
-    params: &[float("strength", "How far points move.", 0.1, -100.0, 100.0)],
+    params: &[float("strength", "How far points move.", 0.1, -100.0, 100.0).soft(0.0, 1.0)],
     inputs: &[
         InputDef {
             name: "source",

@@ -16,14 +16,15 @@ pub static WOOD: NodeDef = NodeDef {
           `q = p + amount * turbulence(p)`, `r = 0.5 (1 + sin(2 pi rings length(q.xy - center.xy)))` \
           blends `dark` (r = 0) to `light` (r = 1).",
     params: &[
-        float("rings", "Rings per unit of radius.", 12.0, 0.0, 1.0e4),
+        float("rings", "Rings per unit of radius.", 12.0, 0.0, 1.0e4).soft(1.0, 40.0).log(),
         ParamDef {
             name: "center",
             doc: "A point on the trunk's axis (parallel to z).",
             kind: ParamKind::Vec3 { default: [0.5, 0.5, 0.0], min: -1.0e4, max: 1.0e4 },
+            slider: crate::node::Slider::PLAIN,
         },
-        float("amount", "How strongly turbulence bends the rings.", 0.08, 0.0, 10.0),
-        float("wavelength", "Wavelength of the turbulence's first octave.", 0.3, 1.0e-4, 1.0e4),
+        float("amount", "How strongly turbulence bends the rings.", 0.08, 0.0, 10.0).soft(0.0, 2.0),
+        float("wavelength", "Wavelength of the turbulence's first octave.", 0.3, 1.0e-4, 1.0e4).soft(0.01, 2.0).log(),
         int("octaves", "Octaves of turbulence.", 4, 1, 16),
         seed(),
         color("dark", "Colour of the late wood (r = 0).", [0.22, 0.09, 0.03, 1.0]),
