@@ -560,6 +560,9 @@ fn without_a_desktop_dialog_the_in_app_browser_saves_a_new_graph_and_opens_it_ag
     assert!(h.state().picker.browser.is_none(), "the browser stays open after saving");
     assert_eq!(h.state().path.as_deref(), Some(saved.as_path()));
     assert!(!h.state().is_dirty());
+    // Remembered in this test run's own config folder, not the user's.
+    let recent = std::path::PathBuf::from(std::env::var_os("PATINA_CONFIG_DIR").unwrap()).join("recent.txt");
+    assert!(std::fs::read_to_string(recent).unwrap().contains("tiles.ron"));
 
     // File > New, then Ctrl+O: the browser starts in the graph's folder; a typed name that
     // does not exist is an error in the browser, not silence; the right one opens.

@@ -236,6 +236,8 @@ impl View3d {
                     chosen_mesh = Some(path);
                 }
             }
+        });
+        ui.horizontal_wrapped(|ui| {
             let label = ui.label("Mapping");
             let combo =
                 egui::ComboBox::from_id_salt("preview-mapping").selected_text(s.mapping.name()).show_ui(ui, |ui| {
@@ -253,6 +255,8 @@ impl View3d {
             let label = ui.label("Detail");
             ui.add(egui::Slider::new(&mut s.detail, 8..=256).show_value(false)).labelled_by(label.id);
             ui.add(egui::DragValue::new(&mut s.detail).range(8..=256)).labelled_by(label.id);
+        });
+        ui.horizontal_wrapped(|ui| {
             let label = ui.label("Displace");
             // The useful span is small: a tenth of the mesh's size already reads as deep
             // relief; the field takes more (up to half its size).

@@ -16,6 +16,9 @@ fn declarations_are_complete_and_consistent() {
         assert!(ids.insert(def.id), "duplicate node id {}", def.id);
         assert!(patina_core::graph::is_valid_id(def.id), "{}: id", def.id);
         assert!(!def.doc.is_empty() && !def.label.is_empty(), "{}: needs a label and a doc", def.id);
+        // Docs speak to artists about what the node does, not about where it was taught.
+        let docs = std::iter::once(def.doc).chain(def.params.iter().map(|p| p.doc));
+        assert!(docs.clone().all(|d| !d.to_lowercase().contains("lecture")), "{}: a doc mentions a lecture", def.id);
         assert!(!def.outputs.is_empty(), "{}: a node needs an output", def.id);
         let mut names = BTreeSet::new();
         for p in def.params {
