@@ -759,3 +759,39 @@ fn sliders_can_be_aimed() {
     let def = patina::nodes::find("gradient_noise_2d").unwrap();
     assert!(def.param("frequency").unwrap().slider.log);
 }
+
+/// A file dropped on the window, as the windowing layer hands it over.
+#[derive(Debug)]
+struct Dropped(std::path::PathBuf);
+
+impl egui::DroppedFile for Dropped {
+    fn path(&self) -> &std::path::Path {
+        &self.0
+    }
+
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
+}
+
+#[test]
+fn a_picture_dropped_on_the_canvas_becomes_an_image_node_there() {
+    isolate();
+    let photo = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("graphs/images/marble.png");
+    let mut h = harness(Editor::with_default_graph(), false);
+    h.state_mut().show_timings = false;
+    step_until(&mut h, "the first previews", Editor::previews_ready);
+    let at = h.state().canvas.rect.min + Vec2::new(120.0, 600.0);
+    h.hover_at(at);
+    h.step();
+    h.input_mut().dropped_files.push(std::sync::Arc::new(Dropped(photo.clone())));
+    steps(&mut h, 2);
+    let e = h.state();
+    let node = &e.graph.nodes["image"];
+    assert_eq!(node.params["file"], patina::graph::ParamValue::Text(photo.display().to_string()));
+    let r = e.canvas.node_rect(&e.graph, "image").unwrap();
+    assert!(r.min.distance(at) < 80.0, "placed at {:?}, dropped at {at:?}", r.min);
+    // Its thumbnail is the picture, computed off the UI thread like any buffer node's.
+    step_until(&mut h, "the image's thumbnail", Editor::previews_ready);
+    assert!(h.state().buffer_errors.is_empty(), "{:?}", h.state().buffer_errors);
+}

@@ -66,11 +66,12 @@ impl Default for CanvasState {
 impl CanvasState {
     /// Opens the add-node menu at screen point `at` (the node lands there).
     pub fn open_menu(&mut self, at: Pos2) {
-        let canvas = Pos2::new(
-            (at.x - self.rect.min.x - self.pan.x) / self.zoom,
-            (at.y - self.rect.min.y - self.pan.y) / self.zoom,
-        );
-        self.menu = Some(AddMenu::new(at, canvas, None));
+        self.menu = Some(AddMenu::new(at, self.to_canvas(at), None));
+    }
+
+    /// The canvas position under screen point `at`.
+    pub fn to_canvas(&self, at: Pos2) -> Pos2 {
+        Pos2::new((at.x - self.rect.min.x - self.pan.x) / self.zoom, (at.y - self.rect.min.y - self.pan.y) / self.zoom)
     }
 
     /// Draws `ids` on top of every other node from now on.

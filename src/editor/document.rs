@@ -184,12 +184,33 @@ impl Editor {
         }
     }
 
+    /// A dropped graph file opens; a dropped picture becomes an image node where it was
+    /// dropped.
     pub(super) fn dropped_files(&mut self, ctx: &egui::Context) {
-        let dropped = ctx.input(|i| i.raw.dropped_files.clone());
-        if let Some(path) =
-            dropped.iter().map(|f| f.path().to_path_buf()).find(|p| p.extension().is_some_and(|e| e == "ron"))
-        {
-            self.guarded(Guarded::Open(path));
+        let (dropped, pointer) = ctx.input(|i| (i.raw.dropped_files.clone(), i.pointer.hover_pos()));
+        let paths: Vec<PathBuf> =
+            dropped.iter().map(|f| f.path().to_path_buf()).filter(|p| !p.as_os_str().is_empty()).collect();
+        let is = |p: &Path, exts: &[&str]| {
+            p.extension().and_then(|e| e.to_str()).is_some_and(|e| exts.iter().any(|x| x.eq_ignore_ascii_case(e)))
+        };
+        if let Some(path) = paths.iter().find(|p| is(p, &["ron"])) {
+            self.guarded(Guarded::Open(path.clone()));
+            return;
+        }
+        let mut at = pointer.unwrap_or(self.canvas.rect.center());
+        for path in paths.iter().filter(|p| is(p, &["png", "jpg", "jpeg"])) {
+            let p = self.canvas.to_canvas(at);
+            let Some(id) = edit::add_node(&mut self.graph, "image", crate::graph::Position { x: p.x, y: p.y }) else {
+                continue;
+            };
+            let base_dir = self.path.as_deref().and_then(Path::parent);
+            let text = inspector::relative_to(base_dir, path);
+            if let Some(n) = self.graph.nodes.get_mut(&id) {
+                n.params.insert("file".into(), crate::graph::ParamValue::Text(text));
+            }
+            self.canvas.raise([&id]);
+            self.canvas.selection = [id].into();
+            at += egui::vec2(24.0, 24.0);
         }
     }
 

@@ -108,6 +108,8 @@ pub struct PreviewCallback {
     pub error: Arc<Mutex<Option<String>>>,
     /// Set while a new pipeline is building, so the panel keeps repainting.
     pub building: Arc<std::sync::atomic::AtomicBool>,
+    /// The program (by identity) whose picture was last finished.
+    pub drawn: Arc<std::sync::atomic::AtomicUsize>,
 }
 
 impl eframe::egui_wgpu::CallbackTrait for PreviewCallback {
@@ -135,6 +137,7 @@ impl eframe::egui_wgpu::CallbackTrait for PreviewCallback {
             return Vec::new();
         }
         self.building.store(false, std::sync::atomic::Ordering::Relaxed);
+        self.drawn.store(Arc::as_ptr(&self.program) as usize, std::sync::atomic::Ordering::Relaxed);
         if let Ok(mut e) = self.error.lock() {
             *e = result.err().map(|e| e.to_string());
         }
@@ -179,6 +182,8 @@ pub struct View3d {
     pub load_error: Option<String>,
     /// Set by the paint callback while a pipeline builds.
     pub building: Arc<std::sync::atomic::AtomicBool>,
+    /// Set by the paint callback to the program whose picture it finished.
+    pub drawn: Arc<std::sync::atomic::AtomicUsize>,
     /// Whether the adapter is a software one (see [`draw_size`]).
     pub software: bool,
 }
@@ -193,6 +198,7 @@ impl Default for View3d {
             error: Arc::new(Mutex::new(None)),
             load_error: None,
             building: Default::default(),
+            drawn: Default::default(),
             software: false,
         }
     }
@@ -311,6 +317,7 @@ impl View3d {
                 size,
                 error: self.error.clone(),
                 building: self.building.clone(),
+                drawn: self.drawn.clone(),
             };
             ui.painter().add(eframe::egui_wgpu::Callback::new_paint_callback(rect, callback));
         }
@@ -327,8 +334,15 @@ impl View3d {
                 ));
             }
         }
+        // Until the callback has finished the current program's picture (its pipeline
+        // builds on another thread, and the callback only learns that when it runs), ask
+        // for frames: nothing else would wake the editor to show it.
+        let shown = self.drawn.load(std::sync::atomic::Ordering::Relaxed);
+        let pending = self.program.as_ref().is_some_and(|p| Arc::as_ptr(p) as usize != shown);
         if self.building.load(std::sync::atomic::Ordering::Relaxed) {
             ui.weak("building the new shader…");
+        }
+        if pending || self.building.load(std::sync::atomic::Ordering::Relaxed) {
             ui.ctx().request_repaint_after(std::time::Duration::from_millis(30));
         }
         if let Some(e) = &self.load_error {

@@ -569,6 +569,11 @@ impl<'a> BufferJob<'a> {
         self.size
     }
 
+    /// The largest side the environment lets a buffer have (quick previews, tests cap it).
+    pub fn max_resolution(&self) -> usize {
+        self.env.max_resolution.max(1) as usize
+    }
+
     /// An iteration count parameter, capped by the environment.
     pub fn iterations(&self, name: &str) -> u32 {
         (self.int(name).max(0) as u32).min(self.env.max_iterations)

@@ -418,3 +418,59 @@ fn a_buffer_that_does_not_tile_clamps_at_its_edges() {
     let wrapped = prepared(&text.replace("TILE", "true"), &BufferCache::new()).unwrap();
     assert!((at(&wrapped, 0.0) - 0.5 * (first + last)).abs() < 1e-6, "wrapping blends the two edges");
 }
+
+/// A graph of one image node reading `file` (as `interpretation`) into the output's base
+/// colour and height, compiled with its buffer computed, relative paths read from `dir`.
+fn image_graph(dir: &std::path::Path, file: &str, interpretation: &str) -> Result<Program, PrepareError> {
+    let text = format!(
+        r#"(version: 1, nodes: {{
+            "pic": (type: "image", params: {{"file": "{file}", "interpretation": "{interpretation}"}}),
+            "out": (type: "output", inputs: {{"base_color": "pic", "height": "pic.value"}}),
+        }})"#
+    );
+    let mut p = compile(&from_str(&text, "image").unwrap()).unwrap();
+    let cache = BufferCache::new();
+    p.prepare_buffers(&BufferEnv::new(&cache).with_base_dir(Some(dir)), None)?;
+    Ok(p)
+}
+
+#[test]
+fn an_image_node_baked_at_the_image_size_gives_its_pixels_back() {
+    use patina_core::bake::{bake, quantize, Channel};
+    let dir = std::env::temp_dir().join(format!("patina-image-node-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // An 8-bit RGB picture, read as colour: sRGB decoded, baked back to sRGB.
+    let rgb =
+        image::RgbImage::from_fn(32, 32, |x, y| image::Rgb([(x * 8) as u8, (y * 8) as u8, ((x * y) % 251) as u8]));
+    rgb.save(dir.join("photo.png")).unwrap();
+    let p = image_graph(&dir, "photo.png", "color").unwrap();
+    let baked = bake(&p, 32, 32, &[Channel::BaseColor], &|_, _| {}, &|| false).unwrap();
+    let worst = rgb
+        .as_raw()
+        .iter()
+        .zip(&baked[0].data)
+        .map(|(a, b)| (*a as f32 - quantize(*b, 255.0)).abs())
+        .fold(0.0, f32::max);
+    assert!(worst <= 1.0, "the picture comes back {worst} levels off");
+    // A 16-bit grey height map, read as data: the values themselves.
+    let grey = image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::from_fn(32, 32, |x, y| {
+        image::Luma([(x * 2000 + y * 17) as u16])
+    });
+    grey.save(dir.join("height.png")).unwrap();
+    let p = image_graph(&dir, "height.png", "data").unwrap();
+    let baked = bake(&p, 32, 32, &[Channel::Height], &|_, _| {}, &|| false).unwrap();
+    for (k, (want, got)) in grey.as_raw().iter().zip(&baked[0].data).enumerate() {
+        assert!((*want as f32 / 65535.0 - got).abs() < 1e-6, "texel {k}: {want} vs {got}");
+    }
+    // Problems are errors on the node, naming the file.
+    std::fs::write(dir.join("broken.png"), b"not a picture").unwrap();
+    for (file, needle) in [("missing.png", "missing.png"), ("broken.png", "broken.png")] {
+        let Err(PrepareError::Failed(d)) = image_graph(&dir, file, "color") else { panic!("{file} read") };
+        assert_eq!(d[0].node.as_deref(), Some("pic"));
+        assert!(d[0].message.contains(needle), "{}", d[0].message);
+    }
+    image::GrayImage::new(4097, 1).save(dir.join("wide.png")).unwrap();
+    let Err(PrepareError::Failed(d)) = image_graph(&dir, "wide.png", "data") else { panic!("a 4097 px image read") };
+    assert!(d[0].message.contains("4097 x 1"), "{}", d[0].message);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -20,6 +20,7 @@ pub mod math;
 pub mod normal;
 pub mod output;
 pub mod perlin_2002;
+pub mod picture;
 pub mod pixel_synthesis;
 pub mod quilt;
 pub mod reaction_diffusion;
@@ -39,6 +40,7 @@ pub static REGISTRY: &[&NodeDef] = &[
     &inputs::POSITION,
     &inputs::UV,
     &inputs::NORMAL,
+    &picture::IMAGE,
     &transform::TRANSFORM,
     &warp::WARP,
     &mapping::MAPPING,
