@@ -795,3 +795,25 @@ fn a_picture_dropped_on_the_canvas_becomes_an_image_node_there() {
     step_until(&mut h, "the image's thumbnail", Editor::previews_ready);
     assert!(h.state().buffer_errors.is_empty(), "{:?}", h.state().buffer_errors);
 }
+
+#[test]
+fn m_mutes_and_unmutes_the_selection() {
+    isolate();
+    let mut h = harness(Editor::with_default_graph(), false);
+    h.state_mut().show_timings = false;
+    step_until(&mut h, "the first previews", Editor::previews_ready);
+    let empty = h.state().canvas.rect.min + Vec2::new(30.0, 30.0);
+    h.hover_at(empty);
+    h.state_mut().canvas.selection = BTreeSet::from(["bent".to_string()]);
+    steps(&mut h, 2);
+    h.key_press(Key::M);
+    steps(&mut h, 2);
+    assert!(h.state().graph.nodes["bent"].muted, "M did not mute");
+    // The texture changed (the warp is bypassed) and the change is one undo step.
+    h.key_press(Key::M);
+    steps(&mut h, 2);
+    assert!(!h.state().graph.nodes["bent"].muted, "M again did not unmute");
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    steps(&mut h, 2);
+    assert!(h.state().graph.nodes["bent"].muted, "undo does not bring the mute back");
+}

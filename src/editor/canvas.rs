@@ -563,6 +563,9 @@ fn keys(ui: &egui::Ui, state: &mut CanvasState, graph: &mut Graph, f: &Frame, ou
     if input.key_pressed(Key::F) || input.key_pressed(Key::Home) {
         state.frame_all = true;
     }
+    if input.key_pressed(Key::M) && !input.modifiers.command {
+        edit::toggle_mute(graph, &state.selection);
+    }
     if input.key_pressed(Key::Delete) || input.key_pressed(Key::Backspace) {
         edit::delete_nodes(graph, &state.selection);
         state.selection.clear();
@@ -704,6 +707,13 @@ fn draw_nodes(
         } else {
             Stroke::new(1.0, Color32::from_gray(20))
         };
+        if graph.nodes.get(id).is_some_and(|n| n.muted) {
+            // Muted: dimmed, and saying so, since the node now only passes its input through.
+            painter.rect_filled(g.rect, CornerRadius::same(6), Color32::from_black_alpha(150));
+            let font = FontId::proportional(11.0 * f.zoom.clamp(0.5, 1.5));
+            let at = Pos2::new(g.rect.max.x - 6.0 * f.zoom, g.rect.min.y + HEADER * f.zoom / 2.0);
+            painter.text(at, Align2::RIGHT_CENTER, "muted", font, Color32::from_gray(230));
+        }
         painter.rect_stroke(g.rect, CornerRadius::same(6), outline, StrokeKind::Outside);
         if let Some(d) = diagnostic {
             let color = match d.severity {

@@ -278,6 +278,9 @@ impl Editor {
             self.canvas.raise(&copies);
             self.canvas.selection = copies;
         }
+        if ui.add_enabled(some, egui::Button::new("Mute / unmute").shortcut_text("M")).clicked() {
+            edit::toggle_mute(&mut self.graph, &self.canvas.selection);
+        }
         if ui.add_enabled(some, egui::Button::new("Delete").shortcut_text("Del")).clicked() {
             edit::delete_nodes(&mut self.graph, &self.canvas.selection);
             self.canvas.selection.clear();

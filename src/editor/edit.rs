@@ -12,7 +12,7 @@ use std::collections::{BTreeMap, BTreeSet};
 /// change of default never changes a saved graph).
 pub fn new_node(def: &NodeDef) -> Node {
     let params = def.params.iter().map(|p| (p.name.to_string(), default_value(&p.kind))).collect();
-    Node { kind: def.id.into(), params, inputs: BTreeMap::new() }
+    Node { kind: def.id.into(), params, inputs: BTreeMap::new(), muted: false }
 }
 
 /// The file value of a parameter's default.
@@ -95,6 +95,17 @@ pub fn place_clear(graph: &mut Graph, ids: &BTreeSet<NodeId>) {
             if let Some(p) = pos.get(id) {
                 graph.layout.insert(id.clone(), Position { x: p.x + d.x, y: p.y + d.y });
             }
+        }
+    }
+}
+
+/// Mutes the nodes `ids` (each then passes its first fitting input through), or unmutes
+/// them when they all are muted already.
+pub fn toggle_mute(graph: &mut Graph, ids: &BTreeSet<NodeId>) {
+    let all = ids.iter().all(|id| graph.nodes.get(id).is_some_and(|n| n.muted));
+    for id in ids {
+        if let Some(n) = graph.nodes.get_mut(id) {
+            n.muted = !all;
         }
     }
 }

@@ -369,11 +369,14 @@ impl<'g> Typed<'_, 'g> {
             let mut inputs = Vec::with_capacity(def.inputs.len());
             let mut input_types = Vec::with_capacity(def.inputs.len());
             for (i, input) in def.inputs.iter().enumerate() {
-                let (binding, ty) = match self.wires[id].iter().find(|w| w.0 == i) {
-                    Some(&(_, src, output)) => {
-                        let src_ty = compiled[index[src]].output_types[output];
+                let wire = self.wires[id].iter().find(|w| w.0 == i);
+                // A wire from a muted node comes from what that node passes through.
+                let wire = wire.and_then(|&(_, src, output)| bypass(&compiled, index[src], output, self.graph));
+                let (binding, ty) = match wire {
+                    Some((src, output)) => {
+                        let src_ty = compiled[src].output_types[output];
                         let ty = self.wired_type(id, input, src_ty, diags);
-                        (Binding::Wire { node: index[src], output }, ty)
+                        (Binding::Wire { node: src, output }, ty)
                     }
                     None => unwired(id, def, input, &node_params, warnings),
                 };
@@ -414,6 +417,25 @@ impl<'g> Typed<'_, 'g> {
             InputType::Any => src_ty,
         }
     }
+}
+
+/// Where output `output` of compiled node `node` really comes from: itself, or for a muted
+/// node the first of its wired inputs whose source converts to that output's type (through
+/// chains of muted nodes); `None` when a muted node has no such input (the consumer then
+/// uses its own default).
+fn bypass(compiled: &[CompiledNode], mut node: usize, mut output: usize, graph: &Graph) -> Option<(usize, usize)> {
+    while graph.nodes.get(&compiled[node].id).is_some_and(|n| n.muted) {
+        let n = &compiled[node];
+        let want = n.output_types[output];
+        let through = n.inputs.iter().find_map(|b| match b {
+            Binding::Wire { node: src, output: o } if compiled[*src].output_types[*o].converts_to(want) => {
+                Some((*src, *o))
+            }
+            _ => None,
+        })?;
+        (node, output) = through;
+    }
+    Some((node, output))
 }
 
 /// What an unconnected input uses, and its type (warning where the node needs a wire).

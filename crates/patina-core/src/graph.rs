@@ -38,6 +38,14 @@ pub struct Node {
     /// Wires into this node: input port name -> the output that feeds it.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub inputs: BTreeMap<String, Source>,
+    /// Muted (bypassed): the node passes its first input that fits each output through, as
+    /// if it were not there (written only when set).
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub muted: bool,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 /// A node's place on the canvas, in canvas units.

@@ -49,6 +49,7 @@ fn node(kind: &str, params: &[(&str, patina_core::graph::ParamValue)], inputs: &
         kind: kind.into(),
         params: params.iter().map(|(k, v)| (k.to_string(), v.clone())).collect(),
         inputs: inputs.iter().map(|(k, s)| (k.to_string(), s.parse().unwrap())).collect(),
+        muted: false,
     }
 }
 
@@ -224,4 +225,35 @@ fn every_example_graph_is_under_the_cost_warning_threshold() {
         }
         assert!(p.warnings.iter().all(|w| !w.message.contains("kernel evaluations")), "{name}: {:?}", p.warnings);
     }
+}
+
+#[test]
+fn a_muted_node_passes_its_first_fitting_input_through() {
+    let text = |muted: bool| {
+        format!(
+            r#"(version: 1, nodes: {{
+                "src": (type: "gradient_noise_3d"),
+                "off": (type: "fbm", params: {{"octaves": 2}}),
+                "bent": (type: "warp", params: {{"strength": 0.5}}, inputs: {{"source": "src", "offset": "off"}}, muted: {muted}),
+                "lone": (type: "checker", muted: true),
+                "out": (type: "output", inputs: {{"height": "bent", "base_color": "lone"}}),
+            }})"#
+        )
+    };
+    let pts = Rng(12).points(64, -2.0, 2.0);
+    let muted = compile(&patina_core::file::from_str(&text(true), "muted").unwrap()).unwrap();
+    let plain = compile(&patina_core::file::from_str(&text(false), "plain").unwrap()).unwrap();
+    // Muted, the warp is as if absent: the output's height is the noise itself.
+    let h = muted.eval_output(&common::batch(&pts))[1].channel(0).to_vec();
+    let noise = muted.eval_node(muted.index["src"], &common::batch(&pts))[0].channel(0).to_vec();
+    assert_eq!(h, noise);
+    assert_ne!(plain.eval_output(&common::batch(&pts))[1].channel(0), noise.as_slice());
+    // A muted node with no input leaves its consumer on its default (the output's grey).
+    let c = muted.eval_output(&common::batch(&pts))[0].lane(0);
+    assert_eq!(c, vec![0.5, 0.5, 0.5, 1.0]);
+    // Mute is part of the graph: it survives a save, and only muted nodes write it.
+    let graph = patina_core::file::from_str(&text(true), "muted").unwrap();
+    let saved = patina_core::file::to_string(&graph);
+    assert_eq!(saved.matches("muted: true").count(), 2, "{saved}");
+    assert_eq!(patina_core::file::from_str(&saved, "again").unwrap(), graph);
 }

@@ -62,6 +62,7 @@ pub fn graph_with(kind: &str, params: &[(&str, ParamValue)], inputs: &[(&str, &s
         kind: kind.into(),
         params: params.iter().map(|(k, v)| (k.to_string(), v.clone())).collect(),
         inputs: inputs.iter().map(|(k, s)| (k.to_string(), s.parse::<Source>().unwrap())).collect(),
+        muted: false,
     };
     g.nodes.insert("n".into(), node);
     for (id, n) in extra {
@@ -297,7 +298,8 @@ pub fn graph_for(def: &patina_core::node::NodeDef, params: Vec<(String, ParamVal
     } else {
         Default::default()
     };
-    g.nodes.insert("n".into(), Node { kind: def.id.into(), params: params.into_iter().collect(), inputs });
+    g.nodes
+        .insert("n".into(), Node { kind: def.id.into(), params: params.into_iter().collect(), inputs, muted: false });
     if def.id != "output" {
         g.nodes.insert("out".into(), node("output"));
     }
