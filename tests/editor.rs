@@ -817,3 +817,30 @@ fn m_mutes_and_unmutes_the_selection() {
     steps(&mut h, 2);
     assert!(h.state().graph.nodes["bent"].muted, "undo does not bring the mute back");
 }
+
+#[test]
+fn a_node_dropped_on_a_wire_is_spliced_into_it() {
+    isolate();
+    let mut h = harness(Editor::with_default_graph(), false);
+    h.state_mut().show_timings = false;
+    step_until(&mut h, "the first previews", Editor::previews_ready);
+    let id = edit::add_node(&mut h.state_mut().graph, "invert", Position { x: 300.0, y: 700.0 }).unwrap();
+    steps(&mut h, 3);
+    // The wire from the plank's transform into the mix's `a`: its middle is halfway between
+    // its ports (the curve is symmetric).
+    let (g, c) = (&h.state().graph, &h.state().canvas);
+    let a = c.port_pos(g, "plank", true, "value").unwrap();
+    let b = c.port_pos(g, "ring_tone", false, "a").unwrap();
+    let mid = Pos2::new((a.x + b.x) / 2.0, (a.y + b.y) / 2.0);
+    let r = c.node_rect(g, &id).unwrap();
+    let grab = r.min + Vec2::new(30.0, 8.0);
+    drag(&mut h, grab, grab + (mid - r.center()));
+    steps(&mut h, 2);
+    let graph = &h.state().graph;
+    assert_eq!(graph.nodes["ring_tone"].inputs["a"].node, id, "not spliced: {:?}", h.state().canvas.toast);
+    assert!(graph.nodes[&id].inputs.values().any(|s| s.node == "plank"), "{:?}", graph.nodes[&id].inputs);
+    // One undo step takes it out again.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    steps(&mut h, 2);
+    assert_eq!(h.state().graph.nodes["ring_tone"].inputs["a"].node, "plank");
+}

@@ -93,7 +93,7 @@ impl CanvasState {
 
 #[derive(Debug, Clone)]
 enum Drag {
-    Move { last: Pos2 },
+    Move { last: Pos2, moved: bool },
     Wire { from: Source, ty: ValueType },
     Box { start: Pos2 },
     Pan,
@@ -458,7 +458,7 @@ fn press_on_node(
             }
             out.selection_changed = true;
             state.raise([id]);
-            return Some(Drag::Move { last: p });
+            return Some(Drag::Move { last: p, moved: false });
         }
     }
     None
@@ -472,9 +472,10 @@ fn drags(state: &mut CanvasState, graph: &mut Graph, f: &Frame) {
             state.auto_frame = false;
             state.pan += delta;
         }
-        Some(Drag::Move { last }) => {
+        Some(Drag::Move { last, moved }) => {
             if let Some(p) = f.pointer {
                 let d = (p - *last) / f.zoom;
+                *moved |= d != Vec2::ZERO;
                 *last = p;
                 for id in &state.selection {
                     let cur = f.pos.get(id).copied().unwrap_or_default();
@@ -515,6 +516,7 @@ fn releases(state: &mut CanvasState, graph: &mut Graph, f: &Frame, out: &mut Can
                 }
             }
         }
+        Some(Drag::Move { moved: true, .. }) => drop_on_wire(state, graph, f),
         Some(Drag::Box { start }) => {
             if let Some(p) = f.pointer {
                 let sel = Rect::from_two_pos(start, p);
@@ -852,9 +854,58 @@ fn pos2_to_position(p: Pos2) -> Position {
     Position { x: p.x, y: p.y }
 }
 
-fn wire(painter: &egui::Painter, a: Pos2, b: Pos2, color: Color32, zoom: f32) {
+/// The control points of the curve of a wire from `a` to `b`.
+fn wire_points(a: Pos2, b: Pos2, zoom: f32) -> [Pos2; 4] {
     let dx = ((b.x - a.x).abs() * 0.5).max(40.0 * zoom);
-    let points = [a, a + Vec2::new(dx, 0.0), b - Vec2::new(dx, 0.0), b];
+    [a, a + Vec2::new(dx, 0.0), b - Vec2::new(dx, 0.0), b]
+}
+
+/// The wire passing within `reach` of `p` (its consumer and input), leaving out wires
+/// that touch node `except`.
+fn wire_under(graph: &Graph, f: &Frame, p: Pos2, reach: f32, except: &str) -> Option<(NodeId, &'static str)> {
+    for (id, node) in &graph.nodes {
+        let Some(g) = f.geo.get(id).filter(|_| id != except) else { continue };
+        let Some(def) = g.def else { continue };
+        for (k, i) in def.inputs.iter().enumerate() {
+            let Some(src) = node.inputs.get(i.name).filter(|s| s.node != except) else { continue };
+            let Some(sg) = f.geo.get(&src.node) else { continue };
+            let o = sg.def.and_then(|d| src.output.as_deref().map_or(Some(0), |n| d.output_index(n))).unwrap_or(0);
+            let (Some(a), Some(b)) = (sg.outputs.get(o), g.inputs.get(k)) else { continue };
+            let curve = egui::epaint::CubicBezierShape::from_points_stroke(
+                wire_points(*a, *b, f.zoom),
+                false,
+                Color32::TRANSPARENT,
+                Stroke::NONE,
+            );
+            let samples: Vec<Pos2> = (0..=32).map(|s| curve.sample(s as f32 / 32.0)).collect();
+            if samples.windows(2).any(|w| egui::emath::Rect::from_two_pos(w[0], w[1]).expand(reach).contains(p)) {
+                return Some((id.clone(), i.name));
+            }
+        }
+    }
+    None
+}
+
+/// A lone, unwired node dropped onto a wire is spliced into it.
+fn drop_on_wire(state: &mut CanvasState, graph: &mut Graph, f: &Frame) {
+    let [id] = state.selection.iter().collect::<Vec<_>>()[..] else { return };
+    let id = id.clone();
+    let wired_in = graph.nodes.get(&id).is_some_and(|n| !n.inputs.is_empty());
+    let read = graph.nodes.values().any(|n| n.inputs.values().any(|s| s.node == id));
+    let Some(rect) = state.node_rect(graph, &id) else { return };
+    if wired_in || read {
+        return;
+    }
+    if let Some((to, input)) = wire_under(graph, f, rect.center(), 10.0 * f.zoom, &id) {
+        if let Err(why) = edit::insert_on_wire(graph, &id, &to, input) {
+            let what = format!("{} into the wire to {}'s `{input}`", node_label(graph, &id), node_label(graph, &to));
+            state.toast = Some((format!("Cannot insert {what}: {why}"), f.input.time));
+        }
+    }
+}
+
+fn wire(painter: &egui::Painter, a: Pos2, b: Pos2, color: Color32, zoom: f32) {
+    let points = wire_points(a, b, zoom);
     painter.add(Shape::CubicBezier(egui::epaint::CubicBezierShape::from_points_stroke(
         points,
         false,

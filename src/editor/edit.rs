@@ -99,6 +99,34 @@ pub fn place_clear(graph: &mut Graph, ids: &BTreeSet<NodeId>) {
     }
 }
 
+/// Splices node `id` into the wire that feeds input `input` of node `to`: the wire's source
+/// goes into the first of the node's inputs that takes it, and the first of its outputs
+/// that fits goes on into `to`. If no such pair exists the graph is unchanged and the
+/// reason returned.
+pub fn insert_on_wire(graph: &mut Graph, id: &str, to: &str, input: &str) -> Result<(), String> {
+    let source = graph.nodes.get(to).and_then(|n| n.inputs.get(input)).cloned().ok_or("there is no such wire")?;
+    let def = graph.nodes.get(id).and_then(|n| nodes::find(&n.kind)).ok_or("unknown node type")?;
+    let mut last = String::from("it has no inputs");
+    for i in def.inputs {
+        let mut tentative = graph.clone();
+        if let Err(why) = connect(&mut tentative, source.clone(), id, i.name) {
+            last = why;
+            continue;
+        }
+        for o in def.outputs {
+            let mut done = tentative.clone();
+            match connect(&mut done, Source::port(id, o.name), to, input) {
+                Ok(()) => {
+                    *graph = done;
+                    return Ok(());
+                }
+                Err(why) => last = why,
+            }
+        }
+    }
+    Err(last)
+}
+
 /// Mutes the nodes `ids` (each then passes its first fitting input through), or unmutes
 /// them when they all are muted already.
 pub fn toggle_mute(graph: &mut Graph, ids: &BTreeSet<NodeId>) {
