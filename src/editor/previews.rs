@@ -33,9 +33,7 @@ impl Editor {
             self.buffer_errors = status.errors;
             self.buffer_progress = status.computing;
         }
-        let mut any = false;
         for r in self.renderer.poll() {
-            any = true;
             let image = egui::ColorImage::from_rgba_unmultiplied([r.size as usize, r.size as usize], &r.rgba);
             match r.node {
                 None => {
@@ -62,6 +60,5 @@ impl Editor {
         }
         self.thumbnails.retain(|id, _| self.graph.nodes.contains_key(id));
         // No polling: the worker wakes the UI when it sends a result or a new status.
-        let _ = any;
     }
 }

@@ -381,12 +381,12 @@ fn refuse_costly(program: &Program, root: usize) -> Result<(), Vec<Diagnostic>> 
     }
     let mut errors: Vec<Diagnostic> = crate::cost::diagnostics(&program.nodes, &costs)
         .into_iter()
-        .filter(|d| d.severity == crate::compile::Severity::Error)
+        .filter(|d| d.severity == Severity::Error)
         .collect();
     if errors.is_empty() {
         errors.push(Diagnostic {
             node: Some(program.nodes[root].id.clone()),
-            severity: crate::compile::Severity::Error,
+            severity: Severity::Error,
             message: format!(
                 "one pixel costs {} kernel evaluations here (the limit is {})",
                 crate::cost::format_cost(costs.worst(root)),
