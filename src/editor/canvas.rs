@@ -781,7 +781,7 @@ fn draw_resolution(painter: &egui::Painter, def: &NodeDef, node: &crate::graph::
             _ => None,
         })
     });
-    if let Some(side) = side {
+    if let Some(side) = side.filter(|s| *s > 0.0) {
         let font = FontId::proportional(10.0 * zoom.clamp(0.5, 1.5));
         let galley = painter.layout_no_wrap(format!("{side}\u{b2}"), font, Color32::WHITE);
         let at = thumb.right_bottom() - galley.size() - Vec2::splat(2.0 * zoom);
