@@ -44,10 +44,7 @@ fn reported(path: &Path, diags: &[compile::Diagnostic]) -> anyhow::Error {
 
 /// One diagnostic with its file: `error: FILE: node `x`: message`.
 fn located(path: &Path, d: &compile::Diagnostic) -> String {
-    let level = match d.severity {
-        Severity::Error => "error",
-        Severity::Warning => "warning",
-    };
+    let level = d.severity.name();
     match &d.node {
         Some(n) => format!("{level}: {}: node `{n}`: {}", path.display(), d.message),
         None => format!("{level}: {}: {}", path.display(), d.message),

@@ -29,6 +29,15 @@ fn isolate() {
     });
 }
 
+/// An isolated editor on the default wood graph, without timings, its first previews in.
+fn wood_editor() -> Harness<'static, Editor> {
+    isolate();
+    let mut h = harness(Editor::with_default_graph(), false);
+    h.state_mut().show_timings = false;
+    step_until(&mut h, "the first previews", Editor::previews_ready);
+    h
+}
+
 fn harness(editor: Editor, wgpu: bool) -> Harness<'static, Editor> {
     let mut builder = Harness::builder().with_size(Vec2::new(1400.0, 900.0));
     if wgpu {
@@ -70,10 +79,7 @@ fn drag(h: &mut Harness<'static, Editor>, from: Pos2, to: Pos2) {
 
 #[test]
 fn add_by_search_connect_edit_undo_redo_save_and_reopen() {
-    isolate();
-    let mut h = harness(Editor::with_default_graph(), false);
-    h.state_mut().show_timings = false;
-    step_until(&mut h, "the first previews", Editor::previews_ready);
+    let mut h = wood_editor();
 
     // Tab over empty canvas opens the add-node menu; type to search, Enter adds.
     let empty = h.state().canvas.rect.min + Vec2::new(30.0, 30.0);
@@ -628,10 +634,7 @@ fn new_and_pasted_nodes_land_clear_of_the_others_and_on_top() {
 
 #[test]
 fn menus_and_views_stay_readable() {
-    isolate();
-    let mut h = harness(Editor::with_default_graph(), false);
-    h.state_mut().show_timings = false;
-    step_until(&mut h, "the first previews", Editor::previews_ready);
+    let mut h = wood_editor();
     // Tab near the bottom of the window: the whole list shows, not two rows.
     let canvas = h.state().canvas.rect;
     h.hover_at(Pos2::new(canvas.center().x, canvas.max.y - 10.0));
@@ -654,10 +657,7 @@ fn menus_and_views_stay_readable() {
 
 #[test]
 fn conventions_artists_bring_from_other_tools() {
-    isolate();
-    let mut h = harness(Editor::with_default_graph(), false);
-    h.state_mut().show_timings = false;
-    step_until(&mut h, "the first previews", Editor::previews_ready);
+    let mut h = wood_editor();
     let n = h.state().graph.nodes.len();
     // The Edit menu lists its actions with their shortcuts.
     h.get_by_label("Edit").click();
@@ -722,10 +722,7 @@ fn conventions_artists_bring_from_other_tools() {
 
 #[test]
 fn sliders_can_be_aimed() {
-    isolate();
-    let mut h = harness(Editor::with_default_graph(), false);
-    h.state_mut().show_timings = false;
-    step_until(&mut h, "the first previews", Editor::previews_ready);
+    let mut h = wood_editor();
     h.state_mut().canvas.selection = BTreeSet::from(["bent".to_string()]);
     steps(&mut h, 3);
     let strength = |h: &Harness<'static, Editor>| {
@@ -798,10 +795,7 @@ fn a_picture_dropped_on_the_canvas_becomes_an_image_node_there() {
 
 #[test]
 fn m_mutes_and_unmutes_the_selection() {
-    isolate();
-    let mut h = harness(Editor::with_default_graph(), false);
-    h.state_mut().show_timings = false;
-    step_until(&mut h, "the first previews", Editor::previews_ready);
+    let mut h = wood_editor();
     let empty = h.state().canvas.rect.min + Vec2::new(30.0, 30.0);
     h.hover_at(empty);
     h.state_mut().canvas.selection = BTreeSet::from(["bent".to_string()]);
@@ -820,10 +814,7 @@ fn m_mutes_and_unmutes_the_selection() {
 
 #[test]
 fn a_node_dropped_on_a_wire_is_spliced_into_it() {
-    isolate();
-    let mut h = harness(Editor::with_default_graph(), false);
-    h.state_mut().show_timings = false;
-    step_until(&mut h, "the first previews", Editor::previews_ready);
+    let mut h = wood_editor();
     let id = edit::add_node(&mut h.state_mut().graph, "invert", Position { x: 300.0, y: 700.0 }).unwrap();
     steps(&mut h, 3);
     // The wire from the plank's transform into the mix's `a`: its middle is halfway between

@@ -321,6 +321,8 @@ fn frame(ui: &egui::Ui, state: &mut CanvasState, graph: &Graph, response: &egui:
         state.frame_all = true;
     }
     state.rect = rect;
+    // Deleted nodes leave the draw order too.
+    state.raised.retain(|id| graph.nodes.contains_key(id));
     let pos = positions(graph);
     if state.frame_all && !pos.is_empty() {
         state.frame_all = false;
@@ -589,10 +591,16 @@ fn keys(ui: &egui::Ui, state: &mut CanvasState, graph: &mut Graph, f: &Frame, ou
 /// A node as the canvas titles it: its type's label, with its id where that differs
 /// (`fBm · grain`).
 fn node_label(graph: &Graph, id: &str) -> String {
-    match graph.nodes.get(id).and_then(|n| nodes::find(&n.kind)) {
-        Some(def) if def.id == id => def.label.to_string(),
-        Some(def) => format!("{} · {id}", def.label),
-        None => format!("`{id}`"),
+    title(graph.nodes.get(id).and_then(|n| nodes::find(&n.kind)), id)
+}
+
+/// The header title of node `id` of type `def`: the type's label, with the id where it
+/// differs.
+fn title(def: Option<&NodeDef>, id: &str) -> String {
+    match def {
+        Some(d) if d.id == id => d.label.to_string(),
+        Some(d) => format!("{} · {id}", d.label),
+        None => format!("{id} (unknown)"),
     }
 }
 
@@ -743,13 +751,7 @@ fn draw_node_box(
     let header = Rect::from_min_max(r.min, Pos2::new(r.max.x, r.min.y + HEADER * zoom));
     let colour = g.def.map_or(Color32::from_gray(90), |d| category_color(d.category));
     painter.rect_filled(header, CornerRadius { nw: 6, ne: 6, sw: 0, se: 0 }, colour);
-    let title = g.def.map_or(format!("{id} (unknown)"), |d| {
-        if id == d.id {
-            d.label.to_string()
-        } else {
-            format!("{} · {id}", d.label)
-        }
-    });
+    let title = title(g.def, id);
     let font = FontId::proportional(12.0 * zoom.clamp(0.5, 1.5));
     // A long title is cut at the node's edge (the full one is in the inspector).
     let clipped = painter.with_clip_rect(header.shrink2(Vec2::new(4.0 * zoom, 0.0)).intersect(painter.clip_rect()));

@@ -536,6 +536,27 @@ pub fn embed(bytes: &[u8]) -> String {
     format!("{EMBEDDED_PREFIX}{}", base64::engine::general_purpose::STANDARD.encode(bytes))
 }
 
+/// Decodes the image a path parameter holds: the file itself when `text` embeds it (see
+/// [`embed`]), else the file at `path` (`text` resolved). The error says what is wrong
+/// with the image; callers say which one it is.
+pub fn read_image(text: &str, path: &Path) -> Result<image::DynamicImage, String> {
+    match text.strip_prefix(EMBEDDED_PREFIX) {
+        Some(data) => {
+            use base64::Engine as _;
+            let bytes = base64::engine::general_purpose::STANDARD
+                .decode(data.trim())
+                .map_err(|e| format!("the embedded image is not valid base64: {e}"))?;
+            image::load_from_memory(&bytes).map_err(|e| e.to_string())
+        }
+        None => image::ImageReader::open(path)
+            .map_err(|e| e.to_string())?
+            .with_guessed_format()
+            .map_err(|e| e.to_string())?
+            .decode()
+            .map_err(|e| e.to_string()),
+    }
+}
+
 /// `text` read relative to `base` (unless absolute).
 pub fn resolve_path(base: Option<&Path>, text: &str) -> PathBuf {
     let path = Path::new(text);

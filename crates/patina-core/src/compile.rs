@@ -31,12 +31,19 @@ pub struct Diagnostic {
     pub message: String,
 }
 
-impl fmt::Display for Diagnostic {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let level = match self.severity {
+impl Severity {
+    /// `error` or `warning`, as messages begin.
+    pub fn name(self) -> &'static str {
+        match self {
             Severity::Error => "error",
             Severity::Warning => "warning",
-        };
+        }
+    }
+}
+
+impl fmt::Display for Diagnostic {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let level = self.severity.name();
         match &self.node {
             Some(n) => write!(f, "{level}: node `{n}`: {}", self.message),
             None => write!(f, "{level}: {}", self.message),

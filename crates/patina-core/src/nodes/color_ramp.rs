@@ -1,4 +1,4 @@
-//! Colour ramp (lecture: "Rampe de couleur").
+//! Colour ramp: a number mapped to a colour through key colours.
 
 use crate::kernels::smooth;
 use crate::node::{choice, color_out, required_in, Discontinuity, NodeDef, ParamDef, ParamKind};

@@ -1,5 +1,5 @@
-//! Fractal sums of noise: fBm, turbulence and ridged (lecture: "Mouvement Brownien
-//! Fractionnaire"), `t(p) = sum_k a_k n(R_k p / lambda_k)`.
+//! Fractal sums of noise: fractional Brownian motion (fBm), turbulence and ridged,
+//! `t(p) = sum_k a_k n(R_k p / lambda_k)`.
 
 use super::gradient_noise::LATTICE_PARAMS;
 use crate::eval::Eval;
@@ -52,7 +52,7 @@ pub struct Fractal {
     pub wavelength: f32,
     /// `beta`: `lambda_k = lambda_0 beta^-k`.
     pub lacunarity: f32,
-    /// `a_k = a_0 gain^k`; `gain = 1 / beta` is the lecture's `a_k = a_0 beta^-k`.
+    /// `a_k = a_0 gain^k`; `gain = 1 / beta` gives the classic `a_k = a_0 beta^-k`.
     pub gain: f32,
     /// `theta` in degrees: `R_k = R_theta^k`, rotations about z.
     pub rotation: f32,
@@ -111,7 +111,7 @@ impl Fractal {
         let mut noise = vec![0.0f32; n];
         let p = &batch.p;
         for k in 0..self.octaves {
-            // The lecture's incremental loop: R_k = R_{k-1} R_theta, lambda_k = lambda_{k-1} / beta.
+            // Incrementally: R_k = R_{k-1} R_theta, lambda_k = lambda_{k-1} / beta.
             let inv = 1.0 / lambda;
             // Zipped slices rather than indexing, so that this loop has no bounds checks
             // and vectorises.

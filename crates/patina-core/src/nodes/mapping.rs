@@ -1,4 +1,4 @@
-//! Mappings (lecture: "Mapping", "Projection"): where on a surface a flat texture lands.
+//! Mappings and projections: where on a surface a flat texture lands.
 //! Both nodes re-sample a field input at texture coordinates `(u, v)` computed from the
 //! surface point, as `p = (u, v, 0)` (what a flat bake evaluates), `uv = (u, v)`.
 

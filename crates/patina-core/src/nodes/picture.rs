@@ -1,6 +1,6 @@
 //! The image node: a picture (a photo, a mask, a logo, a height map) brought into the graph.
 
-use crate::buffer::{BufferImage, BufferJob, EMBEDDED_PREFIX, MAX_RESOLUTION, SAMPLE_WGSL};
+use crate::buffer::{read_image, BufferImage, BufferJob, EMBEDDED_PREFIX, MAX_RESOLUTION, SAMPLE_WGSL};
 use crate::node::{color_out, flag, int, scalar_out, NodeDef, Options, ParamDef, ParamKind, Slider};
 use crate::nodes::quilt::srgb_decode;
 use crate::value::LUMINANCE;
@@ -96,21 +96,13 @@ fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
 /// The file the node names (or the built-in test card), decoded.
 fn read(job: &BufferJob<'_>) -> Result<Picture, String> {
     let (text, path) = job.path("file");
-    let decoded = if text.is_empty() {
+    if text.is_empty() {
         return Ok(test_card());
-    } else if let Some(data) = text.strip_prefix(EMBEDDED_PREFIX) {
-        use base64::Engine as _;
-        let bytes = base64::engine::general_purpose::STANDARD
-            .decode(data.trim())
-            .map_err(|e| format!("the embedded image is not valid base64: {e}"))?;
-        image::load_from_memory(&bytes).map_err(|e| format!("cannot read the embedded image: {e}"))?
-    } else {
-        image::ImageReader::open(&path)
-            .and_then(|r| r.with_guessed_format())
-            .map_err(|e| e.to_string())
-            .and_then(|r| r.decode().map_err(|e| e.to_string()))
-            .map_err(|e| format!("cannot read image `{text}` ({}): {e}", path.display()))?
-    };
+    }
+    let decoded = read_image(text, &path).map_err(|e| match text.starts_with(EMBEDDED_PREFIX) {
+        true => format!("cannot read the embedded image: {e}"),
+        false => format!("cannot read image `{text}` ({}): {e}", path.display()),
+    })?;
     let (width, height) = (decoded.width() as usize, decoded.height() as usize);
     let cap = MAX_RESOLUTION as usize;
     if width > cap || height > cap || width == 0 || height == 0 {

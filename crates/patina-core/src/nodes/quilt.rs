@@ -2,7 +2,7 @@
 //! made of square patches of a small example image, each chosen to match what is already
 //! laid down in its overlap and joined to it along a minimum-error boundary cut.
 
-use crate::buffer::{BufferImage, BufferJob, EMBEDDED_PREFIX, SAMPLE_WGSL};
+use crate::buffer::{read_image, BufferImage, BufferJob, EMBEDDED_PREFIX, SAMPLE_WGSL};
 use crate::kernels::hash::{hash2, rehash, seed_hash, to_unit};
 use crate::node::{color_out, float, int, resolution, NodeDef, ParamDef, ParamKind};
 use rayon::prelude::*;
@@ -34,33 +34,13 @@ pub fn srgb_decode(c: f32) -> f32 {
 impl Example {
     /// Reads a PNG (or any format the `image` crate decodes) as sRGB.
     pub fn load(path: &Path) -> Result<Example, String> {
-        let image = image::ImageReader::open(path)
-            .map_err(|e| e.to_string())?
-            .with_guessed_format()
-            .map_err(|e| e.to_string())?
-            .decode()
-            .map_err(|e| e.to_string())?;
-        Example::from_image(image)
-    }
-
-    /// Decodes an image file held in memory (an embedded example).
-    pub fn decode(bytes: &[u8]) -> Result<Example, String> {
-        Example::from_image(image::load_from_memory(bytes).map_err(|e| e.to_string())?)
+        Example::from_image(read_image("", path)?)
     }
 
     /// The example a parameter names: a `data:image/png;base64,` URI holding the file
     /// itself, or a path (already resolved against the graph's folder).
     pub fn from_param(text: &str, path: &Path) -> Result<Example, String> {
-        match text.strip_prefix(EMBEDDED_PREFIX) {
-            Some(data) => {
-                use base64::Engine as _;
-                let bytes = base64::engine::general_purpose::STANDARD
-                    .decode(data.trim())
-                    .map_err(|e| format!("the embedded image is not valid base64: {e}"))?;
-                Example::decode(&bytes)
-            }
-            None => Example::load(path),
-        }
+        Example::from_image(read_image(text, path)?)
     }
 
     fn from_image(image: image::DynamicImage) -> Result<Example, String> {

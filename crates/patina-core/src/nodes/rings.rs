@@ -1,4 +1,4 @@
-//! Axial rings: concentric cylinders around the z axis (lecture: "Cylindres concentriques").
+//! Axial rings: concentric cylinders around the z axis.
 
 use crate::node::{float, scalar_out, NodeDef, ParamDef, ParamKind};
 use std::f32::consts::TAU;

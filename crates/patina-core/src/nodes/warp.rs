@@ -1,4 +1,4 @@
-//! Warp: the lecture's deformation `w(p) = p + s t(p)`.
+//! Warp: a domain deformation, `w(p) = p + s t(p)`.
 
 use crate::node::{
     float, required_in, InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType, Sampling, Taps,

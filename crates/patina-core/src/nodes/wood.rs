@@ -1,4 +1,4 @@
-//! Wood: concentric rings deformed by turbulence (lecture: "Bois").
+//! Wood: concentric rings deformed by turbulence (Perlin 1985).
 
 use super::fractal::{Combine, Fractal};
 use crate::node::{color, color_out, float, int, scalar_out, seed, NodeDef, ParamDef, ParamKind};
