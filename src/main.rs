@@ -56,6 +56,22 @@ struct Cli {
     /// Without a command, the editor opens.
     #[command(subcommand)]
     command: Option<Command>,
+    /// A folder of subgraphs that `Library("name")` references find (`name.ron`), before
+    /// the library shipped with Patina; may be given several times.
+    #[arg(long = "library", global = true, value_name = "DIR")]
+    library: Vec<PathBuf>,
+}
+
+/// The subgraph library of this run (`--library` folders, then the shipped one).
+static LIBRARY: std::sync::OnceLock<patina::subgraph::Library> = std::sync::OnceLock::new();
+
+fn library() -> &'static patina::subgraph::Library {
+    LIBRARY.get_or_init(patina::subgraph::Library::default)
+}
+
+/// Where the subgraphs of the graph file at `path` resolve.
+fn context(path: &Path) -> patina::subgraph::Context<'_> {
+    patina::subgraph::Context { dir: path.parent(), library: library(), outer: &[] }
 }
 
 #[derive(Subcommand)]
@@ -97,6 +113,9 @@ enum Command {
         /// Show only this node type.
         id: Option<String>,
     },
+    /// List the subgraph library (shipped graphs and `--library` folders) with each
+    /// graph's ports and exposed parameters.
+    Library,
 }
 
 #[derive(clap::Args)]
@@ -200,6 +219,12 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
 }
 
 fn run(cli: Cli) -> Result<ExitCode> {
+    for dir in &cli.library {
+        if !dir.is_dir() {
+            bail!("--library {}: not a folder", dir.display());
+        }
+    }
+    let _ = LIBRARY.set(patina::subgraph::Library { dirs: cli.library.clone() });
     let Some(command) = cli.command else {
         patina::editor::run(None).map_err(|e| anyhow::anyhow!("the editor failed: {e}"))?;
         return Ok(ExitCode::SUCCESS);
@@ -214,13 +239,14 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Sample { graph, at, node } => sample_command(&graph, at, node.as_deref()).map(|()| ExitCode::SUCCESS),
         Command::Wgsl { graph, standalone } => wgsl_command(&graph, standalone).map(|()| ExitCode::SUCCESS),
         Command::Nodes { id } => nodes_command(id.as_deref()).map(|()| ExitCode::SUCCESS),
+        Command::Library => library_command().map(|()| ExitCode::SUCCESS),
     }
 }
 
 /// Loads and compiles a graph, turning diagnostics into one error message.
 fn load_program(path: &Path) -> Result<Program> {
     let graph = file::load(path)?;
-    match compile::compile(&graph) {
+    match compile::compile_in(&graph, &context(path)) {
         Ok(p) => {
             for w in &p.warnings {
                 eprintln!("{}", located(path, w));
@@ -321,7 +347,7 @@ fn wgsl_command(path: &Path, standalone: bool) -> Result<()> {
 
 fn check_command(path: &Path) -> Result<ExitCode> {
     let graph = file::load(path)?;
-    let (result, costs) = compile::compile_costed(&graph);
+    let (result, costs) = compile::compile_costed(&graph, &context(path));
     let diags = match result {
         Ok(p) => p.warnings,
         Err(d) => d,
@@ -335,8 +361,9 @@ fn check_command(path: &Path) -> Result<ExitCode> {
         return Ok(ExitCode::from(1));
     }
     // What one pixel of the material costs: the most expensive node reached from the output.
-    let output = graph.nodes.iter().find(|(_, n)| n.kind == compile::OUTPUT_KIND).map(|(id, _)| id);
-    let cost = output.and_then(|id| costs.get(id)).copied().unwrap_or(0.0);
+    // A subgraph file on its own previews through an output named `output`.
+    let output = graph.nodes.iter().find(|(_, n)| n.kind == compile::OUTPUT_KIND).map(|(id, _)| id.as_str());
+    let cost = costs.get(output.unwrap_or(compile::OUTPUT_KIND)).copied().unwrap_or(0.0);
     outln!(
         "{}: ok ({} nodes, {} warning(s), {} kernel evaluations per pixel)",
         path.display(),
@@ -364,6 +391,52 @@ fn sample_command(path: &Path, at: [f32; 3], node: Option<&str>) -> Result<()> {
     Ok(())
 }
 
+fn library_command() -> Result<()> {
+    let cx = patina::subgraph::Context { dir: None, library: library(), outer: &[] };
+    for entry in library().entries() {
+        let origin = entry.file.as_ref().map_or("shipped".to_string(), |f| f.display().to_string());
+        outln!("{} ({origin})", entry.name);
+        outln!("    {}", entry.doc);
+        let node = patina::graph::Node {
+            kind: patina::subgraph::SUBGRAPH_KIND.into(),
+            graph: Some(patina::graph::GraphRef::Library(entry.name.clone())),
+            ..Default::default()
+        };
+        match patina::subgraph::interface(&node, &patina::graph::Graph::default(), &cx) {
+            Ok(i) => {
+                for p in &i.inputs {
+                    let ty = p.ty.map_or("any", |t| t.name());
+                    outln!("    input  {} ({ty}): {}", p.name, p.doc);
+                }
+                for p in &i.params {
+                    outln!("    param  {}: {}. {}", p.name, describe_kind(&p.kind), p.doc);
+                }
+                for p in &i.outputs {
+                    outln!("    output {}", p.name);
+                }
+            }
+            Err(e) => outln!("    error: {e}"),
+        }
+    }
+    Ok(())
+}
+
+/// A parameter's kind, default and range as `patina nodes` prints them.
+fn describe_kind(kind: &ParamKind) -> String {
+    match kind {
+        ParamKind::Float { default, min, max } => format!("float {default} in [{min}, {max}]"),
+        ParamKind::Int { default, min, max } => format!("int {default} in [{min}, {max}]"),
+        ParamKind::Bool { default } => format!("bool {default}"),
+        ParamKind::Enum { default, options } => format!("\"{default}\" of {}", options.join("|")),
+        ParamKind::Color { default } => format!("colour {default:?}"),
+        ParamKind::Vec3 { default, min, max } => format!("vec3 {default:?} in [{min}, {max}]"),
+        ParamKind::Rotation { default } => format!("rotation {default:?} (degrees X, Y, Z)"),
+        ParamKind::Ramp { default } => format!("ramp of {} stops", default.len()),
+        ParamKind::Path { extensions } => format!("path to a {} file (empty: built-in)", extensions.join("|")),
+        ParamKind::Text => "text".to_string(),
+    }
+}
+
 fn nodes_command(only: Option<&str>) -> Result<()> {
     if let Some(id) = only {
         if nodes::find(id).is_none() {
@@ -373,17 +446,7 @@ fn nodes_command(only: Option<&str>) -> Result<()> {
     for def in nodes::REGISTRY.iter().filter(|d| only.is_none_or(|id| d.id == id)) {
         outln!("{} ({}, {})\n    {}", def.id, def.label, def.category, def.doc);
         for p in def.params {
-            let kind = match &p.kind {
-                ParamKind::Float { default, min, max } => format!("float {default} in [{min}, {max}]"),
-                ParamKind::Int { default, min, max } => format!("int {default} in [{min}, {max}]"),
-                ParamKind::Bool { default } => format!("bool {default}"),
-                ParamKind::Enum { default, options } => format!("\"{default}\" of {}", options.join("|")),
-                ParamKind::Color { default } => format!("colour {default:?}"),
-                ParamKind::Vec3 { default, min, max } => format!("vec3 {default:?} in [{min}, {max}]"),
-                ParamKind::Rotation { default } => format!("rotation {default:?} (degrees X, Y, Z)"),
-                ParamKind::Ramp { default } => format!("ramp of {} stops", default.len()),
-                ParamKind::Path { extensions } => format!("path to a {} file (empty: built-in)", extensions.join("|")),
-            };
+            let kind = describe_kind(&p.kind);
             outln!("    param  {}: {kind}. {}", p.name, p.doc);
         }
         for i in def.inputs {

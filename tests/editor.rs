@@ -203,7 +203,7 @@ fn a_drag_is_one_undo_step() {
     let mut history = History::new(&g0);
     let mut g = g0.clone();
     for k in 0..50 {
-        g.layout.insert("n".into(), Position { x: k as f32, y: 0.0 });
+        g.layout.nodes.insert("n".into(), Position { x: k as f32, y: 0.0 });
         history.update(&g, true);
     }
     history.update(&g, false);

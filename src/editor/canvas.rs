@@ -170,13 +170,13 @@ pub fn node_height(def: &NodeDef) -> f32 {
 /// out in columns by their depth in the graph, sources on the left, so that wires run
 /// left to right.
 pub(crate) fn positions(graph: &Graph) -> BTreeMap<NodeId, Pos2> {
-    let missing = graph.nodes.keys().any(|id| !graph.layout.contains_key(id));
+    let missing = graph.nodes.keys().any(|id| !graph.layout.nodes.contains_key(id));
     let auto = if missing { layered(graph) } else { BTreeMap::new() };
     graph
         .nodes
         .keys()
         .map(|id| {
-            let p = graph.layout.get(id).copied().map(|p| Pos2::new(p.x, p.y));
+            let p = graph.layout.nodes.get(id).copied().map(|p| Pos2::new(p.x, p.y));
             (id.clone(), p.or_else(|| auto.get(id).copied()).unwrap_or(Pos2::ZERO))
         })
         .collect()
@@ -481,7 +481,7 @@ fn drags(state: &mut CanvasState, graph: &mut Graph, f: &Frame) {
                 *last = p;
                 for id in &state.selection {
                     let cur = f.pos.get(id).copied().unwrap_or_default();
-                    let q = graph.layout.entry(id.clone()).or_insert(pos2_to_position(cur));
+                    let q = graph.layout.nodes.entry(id.clone()).or_insert(pos2_to_position(cur));
                     q.x += d.x;
                     q.y += d.y;
                 }
@@ -846,6 +846,7 @@ fn paste_at(graph: &mut Graph, text: &str, at: Position) -> Result<BTreeSet<Node
     let part = crate::file::from_str(text, "clipboard").map_err(|e| e.to_string())?;
     let min = part
         .layout
+        .nodes
         .values()
         .fold(Position { x: f32::MAX, y: f32::MAX }, |m, p| Position { x: m.x.min(p.x), y: m.y.min(p.y) });
     let offset = if min.x.is_finite() { Position { x: at.x - min.x, y: at.y - min.y } } else { at };

@@ -12,7 +12,7 @@ use std::collections::{BTreeMap, BTreeSet};
 /// change of default never changes a saved graph).
 pub fn new_node(def: &NodeDef) -> Node {
     let params = def.params.iter().map(|p| (p.name.to_string(), default_value(&p.kind))).collect();
-    Node { kind: def.id.into(), params, inputs: BTreeMap::new(), muted: false }
+    Node { kind: def.id.into(), params, ..Node::default() }
 }
 
 /// The file value of a parameter's default.
@@ -57,7 +57,7 @@ pub fn add_node(graph: &mut Graph, kind: &str, pos: Position) -> Option<NodeId> 
     let def = nodes::find(kind)?;
     let id = fresh_id(graph, kind, &BTreeSet::new());
     graph.nodes.insert(id.clone(), new_node(def));
-    graph.layout.insert(id.clone(), pos);
+    graph.layout.nodes.insert(id.clone(), pos);
     place_clear(graph, &BTreeSet::from([id.clone()]));
     Some(id)
 }
@@ -93,7 +93,7 @@ pub fn place_clear(graph: &mut Graph, ids: &BTreeSet<NodeId>) {
     if let Some(d) = (0..60).find_map(ring).filter(|d| *d != egui::Vec2::ZERO) {
         for id in ids {
             if let Some(p) = pos.get(id) {
-                graph.layout.insert(id.clone(), Position { x: p.x + d.x, y: p.y + d.y });
+                graph.layout.nodes.insert(id.clone(), Position { x: p.x + d.x, y: p.y + d.y });
             }
         }
     }
@@ -142,7 +142,7 @@ pub fn toggle_mute(graph: &mut Graph, ids: &BTreeSet<NodeId>) {
 pub fn delete_nodes(graph: &mut Graph, ids: &BTreeSet<NodeId>) {
     for id in ids {
         graph.nodes.remove(id);
-        graph.layout.remove(id);
+        graph.layout.nodes.remove(id);
     }
     for node in graph.nodes.values_mut() {
         node.inputs.retain(|_, s| !ids.contains(&s.node));
@@ -188,8 +188,8 @@ pub fn copy_text(graph: &Graph, ids: &BTreeSet<NodeId>) -> String {
             let mut node = node.clone();
             node.inputs.retain(|_, s| ids.contains(&s.node));
             part.nodes.insert(id.clone(), node);
-            if let Some(p) = graph.layout.get(id) {
-                part.layout.insert(id.clone(), *p);
+            if let Some(p) = graph.layout.nodes.get(id) {
+                part.layout.nodes.insert(id.clone(), *p);
             }
         }
     }
@@ -218,8 +218,8 @@ pub fn paste_text(graph: &mut Graph, text: &str, offset: Position) -> Result<BTr
             s.node = renamed[&s.node].clone();
         }
         let new = renamed[&id].clone();
-        let p = part.layout.get(&id).copied().unwrap_or_default();
-        graph.layout.insert(new.clone(), Position { x: p.x + offset.x, y: p.y + offset.y });
+        let p = part.layout.nodes.get(&id).copied().unwrap_or_default();
+        graph.layout.nodes.insert(new.clone(), Position { x: p.x + offset.x, y: p.y + offset.y });
         graph.nodes.insert(new, node);
     }
     place_clear(graph, &taken);

@@ -358,7 +358,7 @@ impl Editor {
 type Diagnosis = (Vec<Diagnostic>, Option<crate::compile::Program>, BTreeMap<NodeId, f64>);
 
 fn diagnose(graph: &Graph) -> Diagnosis {
-    let (result, costs) = crate::compile::compile_costed(graph);
+    let (result, costs) = crate::compile::compile_costed(graph, &crate::subgraph::Context::default());
     match result {
         Err(d) => (d, None, costs),
         Ok(program) => {

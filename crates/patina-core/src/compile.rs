@@ -7,6 +7,7 @@
 use crate::graph::{is_valid_id, Graph, NodeId, ParamValue};
 use crate::node::{InputDef, InputDefault, InputType, NodeDef, OutputType, ParamKind};
 use crate::nodes;
+use crate::subgraph::{self, Context};
 use crate::value::ValueType;
 use std::collections::BTreeMap;
 use std::fmt;
@@ -150,6 +151,9 @@ pub struct Program {
     /// What each node costs per pixel (see [`crate::cost`]); every node is within
     /// [`crate::cost::MAX_COST`].
     pub costs: crate::cost::Costs,
+    /// Each top-level subgraph instance's output ports and the flattened nodes behind
+    /// them (see [`crate::subgraph`]); empty for a graph without instances.
+    pub instances: BTreeMap<NodeId, Vec<(String, crate::graph::Source)>>,
 }
 
 impl Program {
@@ -157,6 +161,24 @@ impl Program {
     /// node, when that is more).
     pub fn cost(&self, node: usize) -> f64 {
         self.costs.worst(node)
+    }
+
+    /// The compiled node behind output `output` (`None`: the first) of graph node `id`:
+    /// the node itself, or for a subgraph instance the node its output comes from.
+    pub fn node_of(&self, id: &str, output: Option<&str>) -> Option<(usize, usize)> {
+        if let Some(&i) = self.index.get(id) {
+            let o = match output {
+                Some(name) => self.nodes[i].def.output_index(name)?,
+                None => 0,
+            };
+            return Some((i, o));
+        }
+        let ports = self.instances.get(id)?;
+        let (_, src) = match output {
+            Some(name) => ports.iter().find(|(n, _)| n == name)?,
+            None => ports.first()?,
+        };
+        self.node_of(&src.node, src.output.as_deref())
     }
 }
 
@@ -175,17 +197,50 @@ pub fn validate(graph: &Graph) -> Vec<Diagnostic> {
     }
 }
 
-/// Validates `graph` and compiles it, or returns every diagnostic (errors and warnings).
-pub fn compile(graph: &Graph) -> Result<Program, Vec<Diagnostic>> {
-    compile_costed(graph).0
+/// [`validate`] with subgraph references resolved in `cx`.
+pub fn validate_in(graph: &Graph, cx: &Context) -> Vec<Diagnostic> {
+    match compile_in(graph, cx) {
+        Ok(p) => p.warnings,
+        Err(d) => d,
+    }
 }
 
-/// [`compile`], plus what each node costs per pixel (see [`crate::cost`]) by node id,
+/// Validates `graph` and compiles it, or returns every diagnostic (errors and warnings).
+/// Its subgraphs resolve in the working folder and the shipped library; see [`compile_in`].
+pub fn compile(graph: &Graph) -> Result<Program, Vec<Diagnostic>> {
+    compile_costed(graph, &Context::default()).0
+}
+
+/// [`compile`] with subgraph references resolved in `cx` (the graph file's folder, the
+/// user's library folders).
+pub fn compile_in(graph: &Graph, cx: &Context) -> Result<Program, Vec<Diagnostic>> {
+    compile_costed(graph, cx).0
+}
+
+/// [`compile_in`], plus what each node costs per pixel (see [`crate::cost`]) by node id,
 /// even when the graph does not compile (for nodes that got that far): what the editor
-/// shows of the selected node.
-pub fn compile_costed(graph: &Graph) -> (Result<Program, Vec<Diagnostic>>, BTreeMap<NodeId, f64>) {
+/// shows of the selected node. An instance's cost is its first output's.
+pub fn compile_costed(graph: &Graph, cx: &Context) -> (Result<Program, Vec<Diagnostic>>, BTreeMap<NodeId, f64>) {
     let mut costs = BTreeMap::new();
-    let result = compile_into(graph, &mut costs);
+    let needs_flat = subgraph::has_instances(graph) || !graph.nodes.values().any(|n| n.kind == OUTPUT_KIND);
+    if !needs_flat {
+        return (compile_into(graph, &mut costs), costs);
+    }
+    let flat = match subgraph::flatten(graph, cx) {
+        Ok(flat) => flat,
+        Err(diags) => return (Err(diags), costs),
+    };
+    let mut result = compile_into(&flat.graph, &mut costs);
+    for (id, outputs) in &flat.instances {
+        if let Some((_, src)) = outputs.first() {
+            if let Some(&c) = costs.get(&src.node) {
+                costs.insert(id.clone(), c);
+            }
+        }
+    }
+    if let Ok(p) = &mut result {
+        p.instances = flat.instances;
+    }
     (result, costs)
 }
 
@@ -215,7 +270,8 @@ fn compile_into(graph: &Graph, node_costs: &mut BTreeMap<NodeId, f64>) -> Result
     }
     let output = index[outputs[0]];
     let buffers = vec![None; compiled.len()];
-    Ok(Program { nodes: compiled, index, output, seed_offset: 0, warnings, buffers, costs })
+    let instances = BTreeMap::new();
+    Ok(Program { nodes: compiled, index, output, seed_offset: 0, warnings, buffers, costs, instances })
 }
 
 /// An error diagnostic on node `node`.
@@ -234,7 +290,8 @@ fn node_types<'g>(graph: &'g Graph, diags: &mut Vec<Diagnostic>) -> (Defs<'g>, B
     let mut defs: BTreeMap<&str, &'static NodeDef> = BTreeMap::new();
     let mut params: BTreeMap<&str, Vec<ParamVal>> = BTreeMap::new();
     for (id, node) in &graph.nodes {
-        if !is_valid_id(id) {
+        // Flattened subgraph nodes have paths (`wall/mortar`) of valid ids.
+        if !id.split('/').all(is_valid_id) {
             diags.push(error(id, "node ids may only hold letters, digits, `_` and `-`".into()));
             continue;
         }
@@ -429,20 +486,31 @@ impl<'g> Typed<'_, 'g> {
 /// Where output `output` of compiled node `node` really comes from: itself, or for a muted
 /// node the first of its wired inputs whose source converts to that output's type (through
 /// chains of muted nodes); `None` when a muted node has no such input (the consumer then
-/// uses its own default).
+/// uses its own default). Reroutes and a subgraph's interface nodes are resolved to their
+/// wired source too when it has their output's very type (else they convert, as a node).
 fn bypass(compiled: &[CompiledNode], mut node: usize, mut output: usize, graph: &Graph) -> Option<(usize, usize)> {
-    while graph.nodes.get(&compiled[node].id).is_some_and(|n| n.muted) {
+    loop {
         let n = &compiled[node];
+        let muted = graph.nodes.get(&n.id).is_some_and(|n| n.muted);
         let want = n.output_types[output];
-        let through = n.inputs.iter().find_map(|b| match b {
-            Binding::Wire { node: src, output: o } if compiled[*src].output_types[*o].converts_to(want) => {
-                Some((*src, *o))
+        if muted {
+            (node, output) = n.inputs.iter().find_map(|b| match b {
+                Binding::Wire { node: src, output: o } if compiled[*src].output_types[*o].converts_to(want) => {
+                    Some((*src, *o))
+                }
+                _ => None,
+            })?;
+        } else if nodes::interface::is_passthrough(n.def.id) {
+            match n.inputs.first() {
+                Some(Binding::Wire { node: src, output: o }) if compiled[*src].output_types[*o] == want => {
+                    (node, output) = (*src, *o);
+                }
+                _ => return Some((node, output)),
             }
-            _ => None,
-        })?;
-        (node, output) = through;
+        } else {
+            return Some((node, output));
+        }
     }
-    Some((node, output))
 }
 
 /// What an unconnected input uses, and its type (warning where the node needs a wire).
@@ -608,7 +676,8 @@ pub fn resolve_param(kind: &ParamKind, value: Option<&ParamValue>) -> Result<Par
     };
     let in_range = |x: f64, min: f64, max: f64| -> Result<(), String> {
         if x < min || x > max {
-            Err(format!("{x} is out of range [{min}, {max}]"))
+            // The bounds are declared as f32: print them as such (0.001, not 0.0010000000474974513).
+            Err(format!("{x} is out of range [{}, {}]", min as f32, max as f32))
         } else {
             Ok(())
         }
@@ -706,7 +775,7 @@ pub fn resolve_param(kind: &ParamKind, value: Option<&ParamValue>) -> Result<Par
             stops.sort_by(|a, b| a.0.total_cmp(&b.0));
             ParamVal::Ramp(stops)
         }
-        ParamKind::Path { .. } => match value {
+        ParamKind::Path { .. } | ParamKind::Text => match value {
             None => ParamVal::Text(String::new()),
             Some(ParamValue::Text(t)) => ParamVal::Text(t.clone()),
             Some(v) => return Err(format!("expected a file path in quotes, found {}", describe(v))),

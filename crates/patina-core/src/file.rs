@@ -3,13 +3,13 @@
 //! The format is documented for people in `docs/graph-format.md`. Loading is two-pass, as
 //! LESSONS.md recommends: peek at `version`, then deserialise the schema of that version.
 
-use crate::graph::{Graph, Node, NodeId, Position};
+use crate::graph::{Exposed, Graph, Layout, Node, NodeId, Position};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The version this build writes. Older versions load through [`migrate`].
-pub const CURRENT_VERSION: u32 = 1;
+pub const CURRENT_VERSION: u32 = 2;
 
 /// Why a graph file could not be read. Line and column are 1-based.
 #[derive(Debug, thiserror::Error)]
@@ -50,14 +50,32 @@ struct VersionOnly {
     version: u32,
 }
 
-/// The on-disk shape of version 1: the graph's sections after the version.
-#[derive(Serialize, Deserialize)]
+/// The on-disk shape of version 1: nodes, and a layout of node positions only.
+#[derive(Deserialize)]
 #[serde(rename = "Graph", deny_unknown_fields)]
 struct FileV1 {
+    #[allow(dead_code)]
     version: u32,
     nodes: BTreeMap<NodeId, Node>,
-    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    #[serde(default)]
     layout: BTreeMap<NodeId, Position>,
+}
+
+/// The on-disk shape of version 2: a graph's sections after the version (an interface
+/// for use as a subgraph, embedded subgraphs, a layout with frames and comments).
+#[derive(Serialize, Deserialize)]
+#[serde(rename = "Graph", deny_unknown_fields)]
+struct FileV2 {
+    version: u32,
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    doc: String,
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    params: BTreeMap<String, Exposed>,
+    nodes: BTreeMap<NodeId, Node>,
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    subgraphs: BTreeMap<String, Graph>,
+    #[serde(default, skip_serializing_if = "Layout::is_empty")]
+    layout: Layout,
 }
 
 /// Parses graph text. `origin` names the text in error messages (usually its path).
@@ -73,7 +91,8 @@ pub fn from_str(text: &str, origin: &str) -> Result<Graph, LoadError> {
         column: e.span.start.col,
         message: e.code.to_string(),
     };
-    let version = ron::from_str::<VersionOnly>(text).map_err(syntax)?.version;
+    let ron = options();
+    let version = ron.from_str::<VersionOnly>(text).map_err(syntax)?.version;
     if version > CURRENT_VERSION {
         return Err(LoadError::TooNew { origin: origin.to_string(), found: version });
     }
@@ -85,15 +104,23 @@ pub fn from_str(text: &str, origin: &str) -> Result<Graph, LoadError> {
             message: "version 0 does not exist: the first graph file version is 1".into(),
         });
     }
-    let file: FileV1 = ron::from_str(text).map_err(syntax)?;
-    Ok(migrate(file.version, Graph { nodes: file.nodes, layout: file.layout }))
+    if version == 1 {
+        let file: FileV1 = ron.from_str(text).map_err(syntax)?;
+        return Ok(migrate_v1(file));
+    }
+    let f: FileV2 = ron.from_str(text).map_err(syntax)?;
+    Ok(Graph { doc: f.doc, params: f.params, nodes: f.nodes, subgraphs: f.subgraphs, layout: f.layout })
 }
 
-/// Brings a graph read with the schema of `version` up to [`CURRENT_VERSION`].
-/// Each future version adds one step here; old files never break.
-fn migrate(version: u32, graph: Graph) -> Graph {
-    debug_assert!(version <= CURRENT_VERSION);
-    graph
+/// Version 1 to 2: the layout's node positions move under `layout.nodes`. Each future
+/// version adds one step like this; old files never break.
+fn migrate_v1(file: FileV1) -> Graph {
+    Graph { nodes: file.nodes, layout: Layout { nodes: file.layout, ..Layout::default() }, ..Graph::default() }
+}
+
+/// RON as graph files use it: optional values are written bare (`min: 1.0`, not `Some(1.0)`).
+fn options() -> ron::Options {
+    ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
 }
 
 /// Reads a graph file.
@@ -106,7 +133,14 @@ pub fn load(path: &Path) -> Result<Graph, LoadError> {
 /// The text of a graph file: stable order (maps are sorted), one item per line, so that
 /// saving the same graph twice gives the same bytes and diffs stay small.
 pub fn to_string(graph: &Graph) -> String {
-    let file = FileV1 { version: CURRENT_VERSION, nodes: graph.nodes.clone(), layout: graph.layout.clone() };
+    let file = FileV2 {
+        version: CURRENT_VERSION,
+        doc: graph.doc.clone(),
+        params: graph.params.clone(),
+        nodes: graph.nodes.clone(),
+        subgraphs: graph.subgraphs.clone(),
+        layout: graph.layout.clone(),
+    };
     let config = ron::ser::PrettyConfig::new()
         .indentor("    ".to_string())
         .struct_names(false)
@@ -114,7 +148,7 @@ pub fn to_string(graph: &Graph) -> String {
         .enumerate_arrays(false)
         .compact_arrays(true);
     // Serialising plain maps, strings and numbers cannot fail.
-    let mut text = ron::ser::to_string_pretty(&file, config).expect("graph serialises");
+    let mut text = options().to_string_pretty(&file, config).expect("graph serialises");
     text.push('\n');
     text
 }

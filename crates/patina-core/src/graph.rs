@@ -13,16 +13,134 @@ use std::fmt;
 /// by this id, so it never changes once a node exists.
 pub type NodeId = String;
 
-/// A whole texture graph.
+/// A whole texture graph. Any graph can also be used inside another as a `subgraph`
+/// node (see [`crate::subgraph`]): its `graph_input*` and `graph_output` nodes are the
+/// instance's ports, and `params` the parameters an instance shows.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Graph {
+    /// What the graph makes, shown where it is offered as a subgraph.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub doc: String,
+    /// Exposed parameters: what an instance of this graph may set, by name.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub params: BTreeMap<String, Exposed>,
     /// The nodes by id. A `BTreeMap` so that files are written in a stable order.
     pub nodes: BTreeMap<NodeId, Node>,
-    /// Where each node sits on the canvas. Kept apart from `nodes` so that moving a node
-    /// is a diff in this section only and can never change the texture.
+    /// Graphs embedded in this one by name, for `subgraph` nodes that name them with
+    /// [`GraphRef::Embedded`]: a file that travels alone.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
-    pub layout: BTreeMap<NodeId, Position>,
+    pub subgraphs: BTreeMap<String, Graph>,
+    /// Where things sit on the canvas. Kept apart from `nodes` so that moving a node
+    /// is a diff in this section only and can never change the texture.
+    #[serde(default, skip_serializing_if = "Layout::is_empty")]
+    pub layout: Layout,
+}
+
+/// The canvas's arrangement: node positions, frames and comments. Nothing here changes
+/// the texture.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Layout {
+    /// Where each node sits.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub nodes: BTreeMap<NodeId, Position>,
+    /// Titled boxes around groups of nodes.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub frames: Vec<Frame>,
+    /// Free text on the canvas.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub comments: Vec<Comment>,
+}
+
+impl Layout {
+    /// Whether there is nothing to write.
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty() && self.frames.is_empty() && self.comments.is_empty()
+    }
+}
+
+/// A titled, coloured box on the canvas. The nodes inside it move with it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Frame {
+    /// The title drawn at its top.
+    pub title: String,
+    /// Top-left corner.
+    pub x: f32,
+    /// Top-left corner.
+    pub y: f32,
+    /// Width in canvas units.
+    pub width: f32,
+    /// Height in canvas units.
+    pub height: f32,
+    /// sRGB colour of its fill and title bar.
+    #[serde(default = "Frame::default_color")]
+    pub color: [u8; 3],
+}
+
+impl Frame {
+    /// The colour of a new frame.
+    pub fn default_color() -> [u8; 3] {
+        [70, 80, 100]
+    }
+}
+
+/// A note on the canvas.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Comment {
+    /// The note (several lines allowed).
+    pub text: String,
+    /// Top-left corner.
+    pub x: f32,
+    /// Top-left corner.
+    pub y: f32,
+}
+
+/// Which graph a `subgraph` node instances.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub enum GraphRef {
+    /// A graph file, relative to the folder of the graph that uses it (or absolute).
+    File(String),
+    /// A graph of the library by name: `graphs/library/<name>.ron` shipped with Patina,
+    /// or `<name>.ron` in a library folder of the user's.
+    Library(String),
+    /// A graph in the `subgraphs` section of this file (or of a graph around it).
+    Embedded(String),
+}
+
+impl fmt::Display for GraphRef {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            GraphRef::File(p) => write!(f, "file `{p}`"),
+            GraphRef::Library(n) => write!(f, "library graph `{n}`"),
+            GraphRef::Embedded(n) => write!(f, "embedded graph `{n}`"),
+        }
+    }
+}
+
+/// A parameter a graph exposes to its instances: setting it on an instance sets every
+/// inner parameter it binds. Its kind (number, integer, choice, colour...) is the kind of
+/// the parameters it binds.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Exposed {
+    /// What it changes, for the inspector's tooltip.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub doc: String,
+    /// The inner parameters it sets, written `"node.parameter"` (at least one; all of one kind).
+    pub bind: Vec<String>,
+    /// The value an instance that does not set it gets; `None`: the first bound
+    /// parameter's value inside the graph.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub default: Option<ParamValue>,
+    /// Smallest value an instance may set (numbers), within the inner parameter's range.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<f64>,
+    /// Largest value an instance may set (numbers), within the inner parameter's range.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<f64>,
 }
 
 /// One node: its type, its parameter values and what feeds its inputs.
@@ -32,6 +150,9 @@ pub struct Node {
     /// The stable type id from the node library, for example `"gradient_noise_3d"`.
     #[serde(rename = "type")]
     pub kind: String,
+    /// For a `subgraph` node: the graph it instances.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub graph: Option<GraphRef>,
     /// Parameter values by stable parameter name. Missing parameters take their default.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub params: BTreeMap<String, ParamValue>,

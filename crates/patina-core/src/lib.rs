@@ -40,5 +40,6 @@ pub mod graph;
 pub mod kernels;
 pub mod node;
 pub mod nodes;
+pub mod subgraph;
 pub mod value;
 pub mod wgsl;

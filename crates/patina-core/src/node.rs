@@ -102,6 +102,8 @@ pub enum Category {
     Synthesis,
     /// Weathering masks: rust, dirt, edge wear, streaks, moss.
     Weathering,
+    /// A subgraph's interface (its inputs and outputs) and wire reroute points.
+    Graph,
 }
 
 impl Category {
@@ -119,6 +121,7 @@ impl Category {
             Category::Buffer => "buffer",
             Category::Synthesis => "synthesis",
             Category::Weathering => "weathering",
+            Category::Graph => "graph",
         }
     }
 
@@ -135,6 +138,7 @@ impl Category {
             Category::Buffer => [40, 90, 140],
             Category::Synthesis => [40, 120, 90],
             Category::Weathering => [120, 80, 40],
+            Category::Graph => [90, 90, 90],
         }
     }
 }
@@ -227,7 +231,7 @@ impl ParamDef {
 }
 
 /// The type of a parameter with its default and valid range.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug)]
 pub enum ParamKind {
     /// A number in `[min, max]`.
     Float {
@@ -293,6 +297,8 @@ pub enum ParamKind {
         /// File name extensions offered by the file picker (`png`).
         extensions: &'static [&'static str],
     },
+    /// Free text that changes nothing computed (a subgraph input's description).
+    Text,
 }
 
 /// The type an input port accepts.

@@ -49,7 +49,7 @@ fn node(kind: &str, params: &[(&str, patina_core::graph::ParamValue)], inputs: &
         kind: kind.into(),
         params: params.iter().map(|(k, v)| (k.to_string(), v.clone())).collect(),
         inputs: inputs.iter().map(|(k, s)| (k.to_string(), s.parse().unwrap())).collect(),
-        muted: false,
+        ..Default::default()
     }
 }
 

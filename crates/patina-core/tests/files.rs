@@ -3,7 +3,7 @@
 mod common;
 
 use common::example_graphs;
-use patina_core::compile::{validate, Severity};
+use patina_core::compile::{validate, validate_in, Severity};
 use patina_core::file;
 
 #[test]
@@ -42,7 +42,8 @@ fn check_broken(path: &std::path::Path) {
     let message = match file::from_str(&text, &name) {
         Err(e) => e.to_string(),
         Ok(graph) => {
-            let diags = validate(&graph);
+            let cx = patina_core::subgraph::Context { dir: path.parent(), ..Default::default() };
+            let diags = validate_in(&graph, &cx);
             let errors: Vec<String> =
                 diags.iter().filter(|d| d.severity == Severity::Error).map(ToString::to_string).collect();
             assert!(!errors.is_empty(), "{name}: expected an error, the graph is valid");

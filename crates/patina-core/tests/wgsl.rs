@@ -60,7 +60,9 @@ fn parameter_edits_keep_the_source_and_structural_edits_change_it() {
         // Change every non-enum parameter of every node to another valid value.
         let mut edited = graph.clone();
         for node in edited.nodes.values_mut() {
-            let def = patina_core::nodes::find(&node.kind).unwrap();
+            // Subgraph instances have no node type of their own; their insides are edited
+            // through their files.
+            let Some(def) = patina_core::nodes::find(&node.kind) else { continue };
             for p in def.params {
                 if !matches!(p.kind, ParamKind::Enum { .. } | ParamKind::Ramp { .. }) {
                     node.params.insert(p.name.into(), random_param(&p.kind, &mut rng));

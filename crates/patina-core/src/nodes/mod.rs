@@ -14,6 +14,7 @@ pub mod constant;
 pub mod fractal;
 pub mod gradient_noise;
 pub mod inputs;
+pub mod interface;
 pub mod mapping;
 pub mod marble;
 pub mod math;
@@ -80,6 +81,11 @@ pub static REGISTRY: &[&NodeDef] = &[
     &weathering::EDGE_WEAR,
     &weathering::MOSS,
     &weathering::STREAKS,
+    &interface::GRAPH_INPUT,
+    &interface::GRAPH_INPUT_COLOR,
+    &interface::GRAPH_INPUT_VECTOR,
+    &interface::GRAPH_OUTPUT,
+    &interface::REROUTE,
     &output::OUTPUT,
 ];
 

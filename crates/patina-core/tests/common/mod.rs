@@ -40,7 +40,8 @@ pub fn cache() -> &'static patina_core::buffer::BufferCache {
 /// relative to the file), panicking with its diagnostics.
 pub fn program(path: &std::path::Path) -> Program {
     let graph = patina_core::file::load(path).unwrap_or_else(|e| panic!("{e}"));
-    let mut program = compile::compile(&graph).unwrap_or_else(|d| panic!("{}: {d:?}", path.display()));
+    let cx = patina_core::subgraph::Context { dir: path.parent(), ..Default::default() };
+    let mut program = compile::compile_in(&graph, &cx).unwrap_or_else(|d| panic!("{}: {d:?}", path.display()));
     let env = patina_core::buffer::BufferEnv::new(cache()).with_base_dir(path.parent());
     program.prepare_buffers(&env, None).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     program
@@ -62,7 +63,7 @@ pub fn graph_with(kind: &str, params: &[(&str, ParamValue)], inputs: &[(&str, &s
         kind: kind.into(),
         params: params.iter().map(|(k, v)| (k.to_string(), v.clone())).collect(),
         inputs: inputs.iter().map(|(k, s)| (k.to_string(), s.parse::<Source>().unwrap())).collect(),
-        muted: false,
+        ..Default::default()
     };
     g.nodes.insert("n".into(), node);
     for (id, n) in extra {
@@ -156,7 +157,9 @@ pub fn random_param(kind: &patina_core::node::ParamKind, rng: &mut Rng) -> Param
             ParamValue::numbers(&[rng.range(lo, hi), rng.range(lo, hi), rng.range(lo, hi)])
         }
         // Empty: the node's built-in default (a file would make the sweeps depend on one).
-        patina_core::node::ParamKind::Path { .. } => ParamValue::Text(String::new()),
+        patina_core::node::ParamKind::Path { .. } | patina_core::node::ParamKind::Text => {
+            ParamValue::Text(String::new())
+        }
         patina_core::node::ParamKind::Ramp { .. } => ParamValue::List(
             (0..1 + (rng.next_f32() * 5.0) as usize)
                 .map(|_| {
@@ -170,8 +173,22 @@ pub fn random_param(kind: &patina_core::node::ParamKind, rng: &mut Rng) -> Param
 
 /// A random valid graph of up to `max_nodes` nodes: random node types, parameters in
 /// range, and wires from earlier nodes of compatible types (field inputs nest at most
-/// three deep and fractals keep few octaves, so that evaluation stays cheap).
+/// three deep and fractals keep few octaves, so that evaluation stays cheap; the rare
+/// graph that is still over the cost limit is drawn again).
 pub fn random_graph(rng: &mut Rng, max_nodes: usize) -> Graph {
+    loop {
+        let g = random_graph_once(rng, max_nodes);
+        let too_costly = |d: &Vec<compile::Diagnostic>| {
+            d.iter().any(|d| d.severity == compile::Severity::Error && d.message.contains("kernel evaluations"))
+        };
+        match compile::compile(&g) {
+            Err(d) if too_costly(&d) => continue,
+            _ => return g,
+        }
+    }
+}
+
+fn random_graph_once(rng: &mut Rng, max_nodes: usize) -> Graph {
     use patina_core::node::{InputType, OutputType, ParamKind};
     use patina_core::value::ValueType;
     let kinds: Vec<&patina_core::node::NodeDef> =
@@ -298,8 +315,10 @@ pub fn graph_for(def: &patina_core::node::NodeDef, params: Vec<(String, ParamVal
     } else {
         Default::default()
     };
-    g.nodes
-        .insert("n".into(), Node { kind: def.id.into(), params: params.into_iter().collect(), inputs, muted: false });
+    g.nodes.insert(
+        "n".into(),
+        Node { kind: def.id.into(), params: params.into_iter().collect(), inputs, ..Default::default() },
+    );
     if def.id != "output" {
         g.nodes.insert("out".into(), node("output"));
     }
