@@ -11,6 +11,148 @@ use crate::nodes::{self, REGISTRY};
 use crate::value::ValueType;
 use egui::{Align2, Color32, CornerRadius, FontId, Key, Pos2, Rect, Sense, Shape, Stroke, StrokeKind, Vec2};
 use std::collections::{BTreeMap, BTreeSet};
+use std::sync::Arc;
+
+/// Each subgraph instance's interface (or why it cannot be read), by node id: what the
+/// editor resolved when the graph last changed.
+pub type Interfaces = BTreeMap<NodeId, Result<crate::subgraph::Interface, String>>;
+
+/// What the canvas draws of a node: its title, colour and ports, from its type or, for a
+/// subgraph instance, from its graph's interface.
+#[derive(Clone, Debug)]
+pub struct NodeShape {
+    /// The type's label (`fBm`, `brick_wall`).
+    pub label: String,
+    /// Header colour.
+    pub color: Color32,
+    /// Input ports in order.
+    pub inputs: Vec<PortShape>,
+    /// Output ports in order (none on the material output: its channels are not wired on).
+    pub outputs: Vec<PortShape>,
+    /// The node type, for nodes of the library.
+    pub def: Option<&'static NodeDef>,
+    /// Whether it is a subgraph instance (double click opens it).
+    pub instance: bool,
+}
+
+/// A port as the canvas draws it.
+#[derive(Clone, Debug)]
+pub struct PortShape {
+    /// The port's name.
+    pub name: String,
+    /// Its type; `None` for a generic port (it takes what is wired in).
+    pub ty: Option<ValueType>,
+    /// What it means.
+    pub doc: String,
+    /// Whether the node re-samples it (field inputs).
+    pub field: bool,
+}
+
+/// The shape of node `id` of `graph`.
+pub fn shape_of(graph: &Graph, id: &str, interfaces: &Interfaces) -> NodeShape {
+    let node = &graph.nodes[id];
+    if let Some(def) = nodes::find(&node.kind) {
+        let port = |name: &str, ty: Option<ValueType>, doc: &str, field: bool| PortShape {
+            name: name.to_string(),
+            ty,
+            doc: doc.to_string(),
+            field,
+        };
+        let inputs = def
+            .inputs
+            .iter()
+            .map(|i| {
+                let ty = match i.ty {
+                    InputType::Fixed(t) => Some(t),
+                    InputType::Any => None,
+                };
+                port(i.name, ty, i.doc, i.sampling.is_field())
+            })
+            .collect();
+        let outputs = if def.id == crate::compile::OUTPUT_KIND {
+            Vec::new()
+        } else {
+            def.outputs.iter().map(|o| port(o.name, None, o.doc, false)).collect()
+        };
+        return NodeShape {
+            label: def.label.to_string(),
+            color: category_color(def.category),
+            inputs,
+            outputs,
+            def: Some(def),
+            instance: false,
+        };
+    }
+    if node.kind != crate::subgraph::SUBGRAPH_KIND {
+        return NodeShape {
+            label: format!("{} (unknown)", node.kind),
+            color: Color32::from_gray(90),
+            inputs: Vec::new(),
+            outputs: Vec::new(),
+            def: None,
+            instance: false,
+        };
+    }
+    instance_shape(graph, id, interfaces.get(id))
+}
+
+/// An instance's shape from its interface; when that cannot be read, the ports its wires
+/// name (so that no wire disappears from view).
+fn instance_shape(
+    graph: &Graph,
+    id: &str,
+    interface: Option<&Result<crate::subgraph::Interface, String>>,
+) -> NodeShape {
+    let port =
+        |p: &crate::subgraph::Port| PortShape { name: p.name.clone(), ty: p.ty, doc: p.doc.clone(), field: false };
+    let color = category_color(crate::node::Category::Graph);
+    if let Some(Ok(i)) = interface {
+        return NodeShape {
+            label: i.label.clone(),
+            color: Color32::from_rgb(60, 110, 140),
+            inputs: i.inputs.iter().map(port).collect(),
+            outputs: i.outputs.iter().map(port).collect(),
+            def: None,
+            instance: true,
+        };
+    }
+    let loose = |name: &str| PortShape { name: name.to_string(), ty: None, doc: String::new(), field: false };
+    let inputs = graph.nodes[id].inputs.keys().map(|n| loose(n)).collect();
+    let mut outputs: BTreeSet<String> = BTreeSet::new();
+    for n in graph.nodes.values() {
+        for s in n.inputs.values().filter(|s| s.node == id) {
+            outputs.insert(s.output.clone().unwrap_or_else(|| "value".into()));
+        }
+    }
+    NodeShape {
+        label: "subgraph (unreadable)".into(),
+        color,
+        inputs,
+        outputs: outputs.iter().map(|n| loose(n)).collect(),
+        def: None,
+        instance: true,
+    }
+}
+
+impl NodeShape {
+    /// The index of input `name`.
+    pub fn input_index(&self, name: &str) -> Option<usize> {
+        self.inputs.iter().position(|p| p.name == name)
+    }
+
+    /// The index of output `name` (`None`: the first).
+    pub fn output_index(&self, name: Option<&str>) -> Option<usize> {
+        match name {
+            None => (!self.outputs.is_empty()).then_some(0),
+            Some(n) => self.outputs.iter().position(|p| p.name == n),
+        }
+    }
+
+    /// The height of the node's box in canvas units.
+    pub fn height(&self) -> f32 {
+        HEADER + THUMB + 8.0 + self.inputs.len().max(self.outputs.len()) as f32 * ROW + 6.0
+    }
+}
 
 /// Width of a node in canvas units.
 pub const NODE_WIDTH: f32 = 176.0;
@@ -39,6 +181,10 @@ pub struct CanvasState {
     pub rect: Rect,
     /// Nodes drawn last (on top), the most recently added, pasted or clicked last.
     pub raised: Vec<NodeId>,
+    /// Every node's shape as drawn last frame.
+    pub shapes: BTreeMap<NodeId, Arc<NodeShape>>,
+    /// Where the graph's subgraphs resolve (for the wiring checks).
+    pub resolver: Arc<crate::subgraph::Resolver>,
     typing: bool,
     space_menu: bool,
     auto_frame: bool,
@@ -56,6 +202,8 @@ impl Default for CanvasState {
             frame_all: true,
             rect: Rect::NOTHING,
             raised: Vec::new(),
+            shapes: BTreeMap::new(),
+            resolver: Arc::default(),
             typing: false,
             space_menu: false,
             auto_frame: true,
@@ -130,14 +278,6 @@ pub fn type_color(t: ValueType) -> Color32 {
     }
 }
 
-/// The declared type of an input, for drawing (generic inputs show as scalar).
-fn input_type(def: &NodeDef, k: usize) -> ValueType {
-    match def.inputs[k].ty {
-        InputType::Fixed(t) => t,
-        InputType::Any => ValueType::Scalar,
-    }
-}
-
 /// The type of output `o` of `node` in `graph`, following generic nodes' inputs.
 pub fn output_type(graph: &Graph, node: &str, o: usize, depth: usize) -> ValueType {
     let Some(n) = graph.nodes.get(node) else { return ValueType::Scalar };
@@ -164,6 +304,14 @@ pub fn output_type(graph: &Graph, node: &str, o: usize, depth: usize) -> ValueTy
 /// The height of a node's box in canvas units.
 pub fn node_height(def: &NodeDef) -> f32 {
     HEADER + THUMB + 8.0 + def.inputs.len().max(def.outputs.len()) as f32 * ROW + 6.0
+}
+
+/// The shape drawn last frame for node `id`, else the one its type gives.
+fn last_shape(state: &CanvasState, graph: &Graph, id: &str) -> Option<Arc<NodeShape>> {
+    match state.shapes.get(id) {
+        Some(s) => Some(s.clone()),
+        None => graph.nodes.contains_key(id).then(|| Arc::new(shape_of(graph, id, &Interfaces::new()))),
+    }
 }
 
 /// Where each node sits. Nodes without a layout entry (a graph written by hand) are laid
@@ -208,7 +356,7 @@ fn layered(graph: &Graph) -> BTreeMap<NodeId, Pos2> {
         let column = depth[id.as_str()];
         let y = next_y.entry(column).or_insert(0.0);
         out.insert(id.clone(), Pos2::new(column as f32 * 230.0, *y));
-        *y += nodes::find(&node.kind).map_or(120.0, node_height) + 30.0;
+        *y += nodes::find(&node.kind).map_or(HEADER + THUMB + 8.0 + 3.0 * ROW + 6.0, node_height) + 30.0;
     }
     out
 }
@@ -217,16 +365,16 @@ impl CanvasState {
     /// Where a node's box was drawn last frame, on screen.
     pub fn node_rect(&self, graph: &Graph, id: &str) -> Option<Rect> {
         let p = *positions(graph).get(id)?;
-        let def = nodes::find(&graph.nodes.get(id)?.kind)?;
+        let shape = last_shape(self, graph, id)?;
         let min = self.rect.min + self.pan + p.to_vec2() * self.zoom;
-        Some(Rect::from_min_size(min, Vec2::new(NODE_WIDTH, node_height(def)) * self.zoom))
+        Some(Rect::from_min_size(min, Vec2::new(NODE_WIDTH, shape.height()) * self.zoom))
     }
 
     /// Where input (`output == false`) or output port `port` of node `id` was drawn.
     pub fn port_pos(&self, graph: &Graph, id: &str, output: bool, port: &str) -> Option<Pos2> {
         let r = self.node_rect(graph, id)?;
-        let def = nodes::find(&graph.nodes.get(id)?.kind)?;
-        let k = if output { def.output_index(port)? } else { def.input_index(port)? };
+        let shape = last_shape(self, graph, id)?;
+        let k = if output { shape.output_index(Some(port))? } else { shape.input_index(port)? };
         let y = r.min.y + (HEADER + THUMB + 8.0 + ROW / 2.0 + k as f32 * ROW) * self.zoom;
         Some(Pos2::new(if output { r.max.x } else { r.min.x }, y))
     }
@@ -240,9 +388,9 @@ pub struct CanvasOutput {
 }
 
 /// Geometry of a node and its ports, in screen space.
-struct Geo<'d> {
+struct Geo {
     rect: Rect,
-    def: Option<&'d NodeDef>,
+    shape: Arc<NodeShape>,
     inputs: Vec<Pos2>,
     outputs: Vec<Pos2>,
 }
@@ -256,7 +404,7 @@ struct Frame {
     zoom: f32,
     /// Node positions on the canvas (laid out for nodes without one).
     pos: BTreeMap<NodeId, Pos2>,
-    geo: BTreeMap<NodeId, Geo<'static>>,
+    geo: BTreeMap<NodeId, Geo>,
     input: egui::InputState,
     pointer: Option<Pos2>,
     over_canvas: bool,
@@ -286,10 +434,12 @@ pub fn show(
     graph: &mut Graph,
     diagnostics: &[Diagnostic],
     thumbnails: &BTreeMap<NodeId, egui::TextureHandle>,
+    interfaces: &Interfaces,
 ) -> CanvasOutput {
     let mut out = CanvasOutput::default();
     let (response, painter) = ui.allocate_painter(ui.available_size(), Sense::click_and_drag());
     painter.rect_filled(response.rect, 0.0, Color32::from_rgb(28, 30, 34));
+    update_shapes(state, graph, interfaces);
     let mut f = frame(ui, state, graph, &response);
     zoom_at_cursor(state, &f);
     presses(state, graph, &f, &mut out);
@@ -298,8 +448,9 @@ pub fn show(
     keys(ui, state, graph, &f, &mut out);
     clipboard(ui, state, graph, &f, &mut out);
     // Edits may have added or removed nodes: draw what the graph is now.
+    update_shapes(state, graph, interfaces);
     f.pos = positions(graph);
-    f.geo = geometry(graph, &f.pos, f.origin + f.pan, f.zoom);
+    f.geo = geometry(&state.shapes, &f.pos, f.origin + f.pan, f.zoom);
     draw_wires(&painter, state, graph, &f);
     draw_nodes(&painter, state, graph, &f, diagnostics, thumbnails);
     draw_overlays(ui, &painter, state, &f);
@@ -310,6 +461,26 @@ pub fn show(
     }
     add_menu(ui, state, graph, &mut out);
     out
+}
+
+/// Every node's shape, kept while it stays the same (cheap to compare, costly to rebuild
+/// for a large graph every frame only in allocations).
+fn update_shapes(state: &mut CanvasState, graph: &Graph, interfaces: &Interfaces) {
+    state.shapes.retain(|id, _| graph.nodes.contains_key(id));
+    for id in graph.nodes.keys() {
+        let shape = shape_of(graph, id, interfaces);
+        let same = state.shapes.get(id).is_some_and(|s| same_shape(s, &shape));
+        if !same {
+            state.shapes.insert(id.clone(), Arc::new(shape));
+        }
+    }
+}
+
+fn same_shape(a: &NodeShape, b: &NodeShape) -> bool {
+    let ports = |x: &[PortShape], y: &[PortShape]| {
+        x.len() == y.len() && x.iter().zip(y).all(|(p, q)| p.name == q.name && p.ty == q.ty)
+    };
+    a.label == b.label && a.color == b.color && ports(&a.inputs, &b.inputs) && ports(&a.outputs, &b.outputs)
 }
 
 /// The view of this frame (framing everything first when asked to), node geometry and
@@ -326,10 +497,10 @@ fn frame(ui: &egui::Ui, state: &mut CanvasState, graph: &Graph, response: &egui:
     let pos = positions(graph);
     if state.frame_all && !pos.is_empty() {
         state.frame_all = false;
-        frame_all(state, graph, &pos, rect);
+        frame_all(state, &pos, rect);
     }
     let (pan, zoom, origin) = (state.pan, state.zoom, rect.min);
-    let geo = geometry(graph, &pos, origin + pan, zoom);
+    let geo = geometry(&state.shapes, &pos, origin + pan, zoom);
     let input = ui.input(|i| i.clone());
     let pointer = input.pointer.interact_pos().or(input.pointer.hover_pos());
     let over_canvas = pointer.is_some_and(|p| rect.contains(p)) && response.hovered();
@@ -340,10 +511,10 @@ fn frame(ui: &egui::Ui, state: &mut CanvasState, graph: &Graph, response: &egui:
 }
 
 /// Zoom and pan so that every node fits in `rect`.
-fn frame_all(state: &mut CanvasState, graph: &Graph, pos: &BTreeMap<NodeId, Pos2>, rect: Rect) {
+fn frame_all(state: &mut CanvasState, pos: &BTreeMap<NodeId, Pos2>, rect: Rect) {
     let mut bounds = Rect::NOTHING;
     for (id, p) in pos {
-        let h = graph.nodes.get(id).and_then(|n| nodes::find(&n.kind)).map_or(100.0, node_height);
+        let h = state.shapes.get(id).map_or(100.0, |s| s.height());
         bounds = bounds.union(Rect::from_min_size(*p, Vec2::new(NODE_WIDTH, h)));
     }
     // Readable: never past 100% (a lone output node is not shown twice its size), and only
@@ -355,21 +526,20 @@ fn frame_all(state: &mut CanvasState, graph: &Graph, pos: &BTreeMap<NodeId, Pos2
 }
 
 /// Where every node and port is on screen, for a canvas whose origin is at `offset`.
-fn geometry(graph: &Graph, pos: &BTreeMap<NodeId, Pos2>, offset: Pos2, zoom: f32) -> BTreeMap<NodeId, Geo<'static>> {
+fn geometry(
+    shapes: &BTreeMap<NodeId, Arc<NodeShape>>,
+    pos: &BTreeMap<NodeId, Pos2>,
+    offset: Pos2,
+    zoom: f32,
+) -> BTreeMap<NodeId, Geo> {
     let mut geo = BTreeMap::new();
-    for (id, node) in &graph.nodes {
-        let def = nodes::find(&node.kind);
-        let h = def.map_or(HEADER + 30.0, node_height);
-        let r = Rect::from_min_size(offset + pos[id].to_vec2() * zoom, Vec2::new(NODE_WIDTH, h) * zoom);
+    for (id, shape) in shapes {
+        let Some(p) = pos.get(id) else { continue };
+        let r = Rect::from_min_size(offset + p.to_vec2() * zoom, Vec2::new(NODE_WIDTH, shape.height()) * zoom);
         let row0 = r.min.y + (HEADER + THUMB + 8.0 + ROW / 2.0) * zoom;
-        let inputs = def.map_or(vec![], |d| {
-            (0..d.inputs.len()).map(|k| Pos2::new(r.min.x, row0 + k as f32 * ROW * zoom)).collect()
-        });
-        let wireable = def.filter(|d| d.id != crate::compile::OUTPUT_KIND);
-        let outputs = wireable.map_or(vec![], |d| {
-            (0..d.outputs.len()).map(|k| Pos2::new(r.max.x, row0 + k as f32 * ROW * zoom)).collect()
-        });
-        geo.insert(id.clone(), Geo { rect: r, def, inputs, outputs });
+        let inputs = (0..shape.inputs.len()).map(|k| Pos2::new(r.min.x, row0 + k as f32 * ROW * zoom)).collect();
+        let outputs = (0..shape.outputs.len()).map(|k| Pos2::new(r.max.x, row0 + k as f32 * ROW * zoom)).collect();
+        geo.insert(id.clone(), Geo { rect: r, shape: shape.clone(), inputs, outputs });
     }
     geo
 }
@@ -431,22 +601,16 @@ fn press_on_node(
     for &(id, g) in order.iter().rev() {
         if let Some(o) = f.hit_port(p, &g.outputs) {
             let ty = output_type(graph, id, o, 0);
-            let name = g.def.map(|d| d.outputs[o].name).unwrap_or("value");
-            return Some(Drag::Wire { from: Source::port(id, name), ty });
+            return Some(Drag::Wire { from: Source::port(id, &g.shape.outputs[o].name), ty });
         }
         if let Some(k) = f.hit_port(p, &g.inputs) {
-            let name = g.def.map(|d| d.inputs[k].name).unwrap_or("value");
-            let Some(src) = edit::disconnect(graph, id, name) else { return Some(Drag::Pan) };
+            let name = g.shape.inputs[k].name.clone();
+            let Some(src) = edit::disconnect(graph, id, &name) else { return Some(Drag::Pan) };
             if f.input.modifiers.alt {
                 return Some(Drag::Pan);
             }
             // Re-drag: the wire comes off this input and follows the pointer.
-            let idx = graph
-                .nodes
-                .get(&src.node)
-                .and_then(|n| nodes::find(&n.kind))
-                .and_then(|d| src.output.as_deref().and_then(|o| d.output_index(o)))
-                .unwrap_or(0);
+            let idx = f.geo.get(&src.node).and_then(|sg| sg.shape.output_index(src.output.as_deref())).unwrap_or(0);
             let ty = output_type(graph, &src.node, idx, 0);
             return Some(Drag::Wire { from: src, ty });
         }
@@ -502,12 +666,16 @@ fn releases(state: &mut CanvasState, graph: &mut Graph, f: &Frame, out: &mut Can
             let target = f.pointer.and_then(|p| {
                 f.geo
                     .iter()
-                    .find_map(|(id, g)| f.hit_port(p, &g.inputs).map(|k| (id.clone(), g.def.map(|d| d.inputs[k].name))))
+                    .find_map(|(id, g)| f.hit_port(p, &g.inputs).map(|k| (id.clone(), g.shape.inputs[k].name.clone())))
             });
             match target {
-                Some((id, Some(name))) => {
-                    let what = format!("{} to {}'s `{name}`", node_label(graph, &from.node), node_label(graph, &id));
-                    if let Err(why) = edit::connect(graph, from, &id, name) {
+                Some((id, name)) => {
+                    let what = format!(
+                        "{} to {}'s `{name}`",
+                        node_label(state, graph, &from.node),
+                        node_label(state, graph, &id)
+                    );
+                    if let Err(why) = edit::connect_in(graph, from, &id, &name, &state.resolver.context()) {
                         state.toast = Some((format!("Cannot connect {what}: {why}"), f.input.time));
                     }
                 }
@@ -590,17 +758,20 @@ fn keys(ui: &egui::Ui, state: &mut CanvasState, graph: &mut Graph, f: &Frame, ou
 
 /// A node as the canvas titles it: its type's label, with its id where that differs
 /// (`fBm · grain`).
-fn node_label(graph: &Graph, id: &str) -> String {
-    title(graph.nodes.get(id).and_then(|n| nodes::find(&n.kind)), id)
+fn node_label(state: &CanvasState, graph: &Graph, id: &str) -> String {
+    match last_shape(state, graph, id) {
+        Some(s) => title(&s, id),
+        None => id.to_string(),
+    }
 }
 
-/// The header title of node `id` of type `def`: the type's label, with the id where it
-/// differs.
-fn title(def: Option<&NodeDef>, id: &str) -> String {
-    match def {
+/// The header title of node `id` of shape `shape`: the type's label, with the id where
+/// it differs.
+fn title(shape: &NodeShape, id: &str) -> String {
+    match shape.def {
         Some(d) if d.id == id => d.label.to_string(),
-        Some(d) => format!("{} · {id}", d.label),
-        None => format!("{id} (unknown)"),
+        _ if shape.label == id => shape.label.clone(),
+        _ => format!("{} · {id}", shape.label),
     }
 }
 
@@ -616,14 +787,14 @@ fn pressed_with_command(input: &egui::InputState, key: Key) -> bool {
 fn port_tooltip(graph: &Graph, f: &Frame) -> Option<String> {
     let p = f.pointer?;
     for (id, g) in &f.geo {
-        let def = g.def?;
         if let Some(k) = f.hit_port(p, &g.inputs) {
-            let i = &def.inputs[k];
-            let kind = if i.sampling.is_field() { ", re-sampled" } else { "" };
-            return Some(format!("input `{}` ({}{kind})\n{}", i.name, input_type(def, k).name(), i.doc));
+            let i = &g.shape.inputs[k];
+            let kind = if i.field { ", re-sampled" } else { "" };
+            let ty = i.ty.map_or("any", |t| t.name());
+            return Some(format!("input `{}` ({ty}{kind})\n{}", i.name, i.doc));
         }
         if let Some(k) = f.hit_port(p, &g.outputs) {
-            let o = &def.outputs[k];
+            let o = &g.shape.outputs[k];
             return Some(format!("output `{}` ({})\n{}", o.name, output_type(graph, id, k, 0).name(), o.doc));
         }
     }
@@ -665,11 +836,10 @@ fn clipboard(ui: &egui::Ui, state: &mut CanvasState, graph: &mut Graph, f: &Fram
 fn draw_wires(painter: &egui::Painter, state: &CanvasState, graph: &Graph, f: &Frame) {
     for (id, node) in &graph.nodes {
         let Some(g) = f.geo.get(id) else { continue };
-        let Some(def) = g.def else { continue };
-        for (k, i) in def.inputs.iter().enumerate() {
-            let Some(src) = node.inputs.get(i.name) else { continue };
+        for (k, i) in g.shape.inputs.iter().enumerate() {
+            let Some(src) = node.inputs.get(&i.name) else { continue };
             let Some(sg) = f.geo.get(&src.node) else { continue };
-            let o = sg.def.and_then(|d| src.output.as_deref().map_or(Some(0), |n| d.output_index(n))).unwrap_or(0);
+            let o = sg.shape.output_index(src.output.as_deref()).unwrap_or(0);
             if let (Some(a), Some(b)) = (sg.outputs.get(o), g.inputs.get(k)) {
                 wire(painter, *a, *b, type_color(output_type(graph, &src.node, o, 0)), f.zoom);
             }
@@ -677,7 +847,7 @@ fn draw_wires(painter: &egui::Painter, state: &CanvasState, graph: &Graph, f: &F
     }
     if let (Some(Drag::Wire { from, ty }), Some(p)) = (&state.drag, f.pointer) {
         if let Some(sg) = f.geo.get(&from.node) {
-            let o = sg.def.and_then(|d| from.output.as_deref().and_then(|n| d.output_index(n))).unwrap_or(0);
+            let o = sg.shape.output_index(from.output.as_deref()).unwrap_or(0);
             if let Some(a) = sg.outputs.get(o) {
                 wire(painter, *a, p, type_color(*ty), f.zoom);
             }
@@ -705,10 +875,10 @@ fn draw_nodes(
     }
     for (id, g) in state.draw_order(&f.geo) {
         let thumb = draw_node_box(painter, id, g, f.zoom, thumbnails.get(id));
-        if let (Some(def), Some(node)) = (g.def, graph.nodes.get(id)) {
+        if let (Some(def), Some(node)) = (g.shape.def, graph.nodes.get(id)) {
             draw_resolution(painter, def, node, thumb, f.zoom);
-            draw_ports(painter, graph, id, def, g, f);
         }
+        draw_ports(painter, graph, id, g, f);
         let diagnostic = worst.get(id.as_str()).copied();
         let outline = if diagnostic.is_some_and(|d| d.severity == crate::compile::Severity::Error) {
             Stroke::new(2.5, Color32::from_rgb(230, 70, 60))
@@ -742,16 +912,20 @@ fn draw_nodes(
 fn draw_node_box(
     painter: &egui::Painter,
     id: &str,
-    g: &Geo<'_>,
+    g: &Geo,
     zoom: f32,
     thumbnail: Option<&egui::TextureHandle>,
 ) -> Rect {
     let r = g.rect;
     painter.rect_filled(r, CornerRadius::same(6), Color32::from_rgb(48, 51, 58));
     let header = Rect::from_min_max(r.min, Pos2::new(r.max.x, r.min.y + HEADER * zoom));
-    let colour = g.def.map_or(Color32::from_gray(90), |d| category_color(d.category));
-    painter.rect_filled(header, CornerRadius { nw: 6, ne: 6, sw: 0, se: 0 }, colour);
-    let title = title(g.def, id);
+    painter.rect_filled(header, CornerRadius { nw: 6, ne: 6, sw: 0, se: 0 }, g.shape.color);
+    if g.shape.instance {
+        // A subgraph: a second edge under the box, like a stack of cards.
+        let under = r.translate(Vec2::splat(3.0 * zoom));
+        painter.rect_stroke(under, CornerRadius::same(6), Stroke::new(1.0, g.shape.color), StrokeKind::Outside);
+    }
+    let title = title(&g.shape, id);
     let font = FontId::proportional(12.0 * zoom.clamp(0.5, 1.5));
     // A long title is cut at the node's edge (the full one is in the inspector).
     let clipped = painter.with_clip_rect(header.shrink2(Vec2::new(4.0 * zoom, 0.0)).intersect(painter.clip_rect()));
@@ -794,20 +968,18 @@ fn draw_resolution(painter: &egui::Painter, def: &NodeDef, node: &crate::graph::
 }
 
 /// A node's input and output ports with their names, coloured by type.
-fn draw_ports(painter: &egui::Painter, graph: &Graph, id: &str, def: &NodeDef, g: &Geo<'_>, f: &Frame) {
+fn draw_ports(painter: &egui::Painter, graph: &Graph, id: &str, g: &Geo, f: &Frame) {
     let font = FontId::proportional(12.0 * f.zoom.clamp(0.5, 1.5));
     let label = Color32::from_gray(210);
-    for (k, i) in def.inputs.iter().enumerate() {
+    for (k, i) in g.shape.inputs.iter().enumerate() {
         let p = g.inputs[k];
-        painter.circle_filled(p, f.port_radius, type_color(input_type(def, k)));
-        painter.text(p + Vec2::new(10.0 * f.zoom, 0.0), Align2::LEFT_CENTER, i.name, font.clone(), label);
+        painter.circle_filled(p, f.port_radius, type_color(i.ty.unwrap_or(ValueType::Scalar)));
+        painter.text(p + Vec2::new(10.0 * f.zoom, 0.0), Align2::LEFT_CENTER, &i.name, font.clone(), label);
     }
-    // The material output's outputs are the bake's channels, not something to wire.
-    let outputs = if def.id == crate::compile::OUTPUT_KIND { &[][..] } else { def.outputs };
-    for (k, o) in outputs.iter().enumerate() {
+    for (k, o) in g.shape.outputs.iter().enumerate() {
         let p = g.outputs[k];
         painter.circle_filled(p, f.port_radius, type_color(output_type(graph, id, k, 0)));
-        painter.text(p - Vec2::new(10.0 * f.zoom, 0.0), Align2::RIGHT_CENTER, o.name, font.clone(), label);
+        painter.text(p - Vec2::new(10.0 * f.zoom, 0.0), Align2::RIGHT_CENTER, &o.name, font.clone(), label);
     }
 }
 
@@ -865,14 +1037,13 @@ fn wire_points(a: Pos2, b: Pos2, zoom: f32) -> [Pos2; 4] {
 
 /// The wire passing within `reach` of `p` (its consumer and input), leaving out wires
 /// that touch node `except`.
-fn wire_under(graph: &Graph, f: &Frame, p: Pos2, reach: f32, except: &str) -> Option<(NodeId, &'static str)> {
+fn wire_under(graph: &Graph, f: &Frame, p: Pos2, reach: f32, except: &str) -> Option<(NodeId, String)> {
     for (id, node) in &graph.nodes {
         let Some(g) = f.geo.get(id).filter(|_| id != except) else { continue };
-        let Some(def) = g.def else { continue };
-        for (k, i) in def.inputs.iter().enumerate() {
-            let Some(src) = node.inputs.get(i.name).filter(|s| s.node != except) else { continue };
+        for (k, i) in g.shape.inputs.iter().enumerate() {
+            let Some(src) = node.inputs.get(&i.name).filter(|s| s.node != except) else { continue };
             let Some(sg) = f.geo.get(&src.node) else { continue };
-            let o = sg.def.and_then(|d| src.output.as_deref().map_or(Some(0), |n| d.output_index(n))).unwrap_or(0);
+            let o = sg.shape.output_index(src.output.as_deref()).unwrap_or(0);
             let (Some(a), Some(b)) = (sg.outputs.get(o), g.inputs.get(k)) else { continue };
             let curve = egui::epaint::CubicBezierShape::from_points_stroke(
                 wire_points(*a, *b, f.zoom),
@@ -882,7 +1053,7 @@ fn wire_under(graph: &Graph, f: &Frame, p: Pos2, reach: f32, except: &str) -> Op
             );
             let samples: Vec<Pos2> = (0..=32).map(|s| curve.sample(s as f32 / 32.0)).collect();
             if samples.windows(2).any(|w| egui::emath::Rect::from_two_pos(w[0], w[1]).expand(reach).contains(p)) {
-                return Some((id.clone(), i.name));
+                return Some((id.clone(), i.name.clone()));
             }
         }
     }
@@ -900,8 +1071,12 @@ fn drop_on_wire(state: &mut CanvasState, graph: &mut Graph, f: &Frame) {
         return;
     }
     if let Some((to, input)) = wire_under(graph, f, rect.center(), 10.0 * f.zoom, &id) {
-        if let Err(why) = edit::insert_on_wire(graph, &id, &to, input) {
-            let what = format!("{} into the wire to {}'s `{input}`", node_label(graph, &id), node_label(graph, &to));
+        if let Err(why) = edit::insert_on_wire(graph, &id, &to, &input, &state.resolver.context()) {
+            let what = format!(
+                "{} into the wire to {}'s `{input}`",
+                node_label(state, graph, &id),
+                node_label(state, graph, &to)
+            );
             state.toast = Some((format!("Cannot insert {what}: {why}"), f.input.time));
         }
     }
@@ -1006,8 +1181,12 @@ fn add_menu(ui: &mut egui::Ui, state: &mut CanvasState, graph: &mut Graph, out: 
         if let Some(id) = edit::add_node(graph, def.id, menu.at) {
             if let Some((from, ty)) = menu.wire.take() {
                 if let Some(input) = accepting_input(def, ty) {
-                    let what = format!("{} to {}'s `{input}`", node_label(graph, &from.node), node_label(graph, &id));
-                    if let Err(why) = edit::connect(graph, from, &id, input) {
+                    let what = format!(
+                        "{} to {}'s `{input}`",
+                        node_label(state, graph, &from.node),
+                        node_label(state, graph, &id)
+                    );
+                    if let Err(why) = edit::connect_in(graph, from, &id, input, &state.resolver.context()) {
                         state.toast = Some((format!("Cannot connect {what}: {why}"), ui.input(|i| i.time)));
                     }
                 }

@@ -2,10 +2,11 @@
 //! nodes, and wiring with a refusal that says why. Plain functions on the model, so the
 //! tests can drive them without a window.
 
-use crate::compile::{compile, resolve_param, Diagnostic, Severity};
+use crate::compile::{compile_in, resolve_param, Diagnostic, Severity};
 use crate::graph::{Graph, Node, NodeId, ParamValue, Position, Source};
 use crate::node::{NodeDef, ParamKind};
 use crate::nodes;
+use crate::subgraph::Context;
 use std::collections::{BTreeMap, BTreeSet};
 
 /// A node of type `def` with every parameter written out at its default (so that a later
@@ -103,19 +104,19 @@ pub fn place_clear(graph: &mut Graph, ids: &BTreeSet<NodeId>) {
 /// goes into the first of the node's inputs that takes it, and the first of its outputs
 /// that fits goes on into `to`. If no such pair exists the graph is unchanged and the
 /// reason returned.
-pub fn insert_on_wire(graph: &mut Graph, id: &str, to: &str, input: &str) -> Result<(), String> {
+pub fn insert_on_wire(graph: &mut Graph, id: &str, to: &str, input: &str, cx: &Context) -> Result<(), String> {
     let source = graph.nodes.get(to).and_then(|n| n.inputs.get(input)).cloned().ok_or("there is no such wire")?;
-    let def = graph.nodes.get(id).and_then(|n| nodes::find(&n.kind)).ok_or("unknown node type")?;
+    let def = graph.nodes.get(id).and_then(|n| nodes::find(&n.kind)).ok_or("only a library node can be spliced in")?;
     let mut last = String::from("it has no inputs");
     for i in def.inputs {
         let mut tentative = graph.clone();
-        if let Err(why) = connect(&mut tentative, source.clone(), id, i.name) {
+        if let Err(why) = connect_in(&mut tentative, source.clone(), id, i.name, cx) {
             last = why;
             continue;
         }
         for o in def.outputs {
             let mut done = tentative.clone();
-            match connect(&mut done, Source::port(id, o.name), to, input) {
+            match connect_in(&mut done, Source::port(id, o.name), to, input, cx) {
                 Ok(()) => {
                     *graph = done;
                     return Ok(());
@@ -149,8 +150,8 @@ pub fn delete_nodes(graph: &mut Graph, ids: &BTreeSet<NodeId>) {
     }
 }
 
-fn errors(graph: &Graph) -> Vec<Diagnostic> {
-    match compile(graph) {
+fn errors(graph: &Graph, cx: &Context) -> Vec<Diagnostic> {
+    match compile_in(graph, cx) {
         Ok(_) => Vec::new(),
         Err(d) => d.into_iter().filter(|d| d.severity == Severity::Error).collect(),
     }
@@ -159,14 +160,19 @@ fn errors(graph: &Graph) -> Vec<Diagnostic> {
 /// Wires `from` into input `input` of node `to`, unless that would make a cycle or join
 /// types that do not convert: then the graph is unchanged and the reason returned.
 pub fn connect(graph: &mut Graph, from: Source, to: &str, input: &str) -> Result<(), String> {
+    connect_in(graph, from, to, input, &Context::default())
+}
+
+/// [`connect`], with the graph's subgraphs resolved in `cx`.
+pub fn connect_in(graph: &mut Graph, from: Source, to: &str, input: &str, cx: &Context) -> Result<(), String> {
     if from.node == to {
         return Err("a node cannot feed itself".into());
     }
-    let before = errors(graph);
+    let before = errors(graph, cx);
     let mut tentative = graph.clone();
     let node = tentative.nodes.get_mut(to).ok_or_else(|| format!("there is no node `{to}`"))?;
     node.inputs.insert(input.to_string(), from);
-    let after = errors(&tentative);
+    let after = errors(&tentative, cx);
     if let Some(new) = after.iter().find(|d| !before.contains(d)) {
         return Err(new.message.clone());
     }

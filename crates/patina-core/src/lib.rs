@@ -37,6 +37,7 @@ pub mod cost;
 pub mod eval;
 pub mod file;
 pub mod graph;
+pub mod grouping;
 pub mod kernels;
 pub mod node;
 pub mod nodes;

@@ -121,7 +121,25 @@ pub struct Context<'a> {
     /// The library.
     pub library: &'a Library,
     /// Graphs around this one (when it is itself an embedded graph being edited).
-    pub outer: &'a [&'a Graph],
+    pub outer: &'a [Graph],
+}
+
+/// An owned [`Context`], for threads and UI state.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Resolver {
+    /// The folder of the graph's file.
+    pub dir: Option<PathBuf>,
+    /// The library.
+    pub library: Library,
+    /// Graphs around this one, outermost first.
+    pub outer: Vec<Graph>,
+}
+
+impl Resolver {
+    /// The context to resolve in.
+    pub fn context(&self) -> Context<'_> {
+        Context { dir: self.dir.as_deref(), library: &self.library, outer: &self.outer }
+    }
 }
 
 impl Default for Context<'_> {
@@ -503,6 +521,31 @@ fn list(names: &[&str]) -> String {
         "none".into()
     } else {
         names.join(", ")
+    }
+}
+
+/// The graph instance `node` (in `graph`) stands for, with its parameter values written
+/// into the nodes they bind, and the folder of its file (for a file or a user's library
+/// graph): what ungrouping puts back.
+pub fn instantiate(node: &Node, graph: &Graph, cx: &Context) -> Result<(Graph, Option<PathBuf>), String> {
+    let r = node.graph.as_ref().ok_or_else(|| "names no graph".to_string())?;
+    let scope = Scope::root(graph, cx);
+    let resolved = scope.resolve(r, cx.library)?;
+    let mut f = Flattener { library: cx.library, out: BTreeMap::new(), diags: Vec::new(), chain: Vec::new() };
+    match f.bind_params(node, &resolved, "") {
+        Some(inner) => Ok((inner, resolved.scope.dir.filter(|_| !matches!(r, GraphRef::Embedded(_))))),
+        None => Err(f.diags.into_iter().map(|d| d.message).collect::<Vec<_>>().join("; ")),
+    }
+}
+
+/// Adds `offset` to the node's seed: a library node's `seed` parameter, or an instance's.
+pub fn add_seed(node: &mut Node, offset: i64) {
+    if node.kind == SUBGRAPH_KIND && offset != 0 {
+        let own = node.params.get(SEED).and_then(ParamValue::as_f64).unwrap_or(0.0) as i64;
+        let seed = (own + offset).rem_euclid(i32::MAX as i64 + 1);
+        node.params.insert(SEED.into(), ParamValue::Int(seed));
+    } else {
+        offset_seed(node, offset);
     }
 }
 

@@ -175,3 +175,47 @@ fn files_referenced_by_path_resolve_beside_the_graph_file() {
     assert!(text.contains(r#"graph: File("parts/ring.ron")"#), "{text}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+fn bake_graph(graph: &patina_core::graph::Graph, cx: &Context) -> Vec<Vec<f32>> {
+    let mut program = compile_in(graph, cx).unwrap_or_else(|d| panic!("{d:?}"));
+    let env = patina_core::buffer::BufferEnv::new(common::cache()).with_limits(64, 40);
+    program.prepare_buffers(&env, None).unwrap();
+    bake(&program, 40, 40, &Channel::ALL, &|_, _| {}, &|| false).unwrap().into_iter().map(|i| i.data).collect()
+}
+
+#[test]
+fn grouping_and_ungrouping_keep_the_texture() {
+    let path = common::root().join("graphs/wood.ron");
+    let mut graph = patina_core::file::load(&path).unwrap();
+    let cx = Context { dir: path.parent(), ..Default::default() };
+    let before = bake_graph(&graph, &cx);
+    let picked = ["grain", "rings", "bent", "plank", "fibres"].map(String::from).into();
+    let inst = patina_core::grouping::group(&mut graph, &picked, &cx).unwrap();
+    assert_eq!(inst, "group");
+    assert!(!graph.nodes.contains_key("bent") && graph.subgraphs.contains_key("group"));
+    // `fibres` fed `streaked`, outside: it became an output; the two consumers of `plank`
+    // read one output.
+    let face = interface(&graph.nodes[&inst], &graph, &cx).unwrap();
+    let outs: Vec<&str> = face.outputs.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(outs, ["fibres_unsigned", "plank_value"]);
+    assert_eq!(bake_graph(&graph, &cx), before, "grouping changed the texture");
+    // The file keeps it: saved and loaded, it is the same graph.
+    let text = patina_core::file::to_string(&graph);
+    assert_eq!(from_str(&text, "grouped").unwrap(), graph);
+
+    let back = patina_core::grouping::ungroup(&mut graph, &inst, &cx).unwrap();
+    assert_eq!(back.len(), 5);
+    assert_eq!(bake_graph(&graph, &cx), before, "ungrouping changed the texture");
+}
+
+#[test]
+fn ungrouping_a_library_instance_keeps_its_parameters_seed_and_wires() {
+    let path = common::root().join("graphs/brick_facade.ron");
+    let mut graph = patina_core::file::load(&path).unwrap();
+    let cx = Context { dir: path.parent(), ..Default::default() };
+    let before = bake_graph(&graph, &cx);
+    let added = patina_core::grouping::ungroup(&mut graph, "wall", &cx).unwrap();
+    assert!(added.len() > 20);
+    assert!(!graph.nodes.values().any(|n| n.kind == "subgraph"));
+    assert_eq!(bake_graph(&graph, &cx), before);
+}
