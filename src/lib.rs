@@ -17,7 +17,9 @@
 
 pub mod editor;
 
-pub use patina_core::{bake, buffer, compile, cost, eval, file, graph, kernels, node, nodes, subgraph, value, wgsl};
+pub use patina_core::{
+    bake, buffer, compile, cost, eval, file, graph, grouping, kernels, node, nodes, subgraph, value, wgsl,
+};
 /// The GPU crate: the device ([`gpu::Gpu`]), the 3D preview and meshes.
 pub use patina_gpu as gpu;
 pub use patina_gpu::{mesh, preview3d};

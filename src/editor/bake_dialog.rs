@@ -178,7 +178,8 @@ impl Editor {
             self.bake_failed(e.to_string());
             return;
         }
-        let mut program = match compile(&self.graph) {
+        let resolver = self.resolver();
+        let mut program = match crate::compile::compile_in(&self.graph, &resolver.context()) {
             Ok(p) => p,
             Err(d) => {
                 self.bake_failed(format!("The graph is not valid: {}", d[0]));

@@ -185,6 +185,8 @@ pub struct CanvasState {
     pub shapes: BTreeMap<NodeId, Arc<NodeShape>>,
     /// Where the graph's subgraphs resolve (for the wiring checks).
     pub resolver: Arc<crate::subgraph::Resolver>,
+    /// The library graphs the add-node menu offers.
+    pub library: Arc<Vec<crate::subgraph::LibraryEntry>>,
     typing: bool,
     space_menu: bool,
     auto_frame: bool,
@@ -204,6 +206,7 @@ impl Default for CanvasState {
             raised: Vec::new(),
             shapes: BTreeMap::new(),
             resolver: Arc::default(),
+            library: Arc::default(),
             typing: false,
             space_menu: false,
             auto_frame: true,
@@ -385,6 +388,8 @@ impl CanvasState {
 pub struct CanvasOutput {
     /// The selection changed.
     pub selection_changed: bool,
+    /// A subgraph instance was double-clicked: open it.
+    pub open: Option<NodeId>,
 }
 
 /// Geometry of a node and its ports, in screen space.
@@ -570,6 +575,13 @@ fn presses(state: &mut CanvasState, graph: &mut Graph, f: &Frame, out: &mut Canv
         || (input.pointer.primary_pressed() && input.key_down(Key::Space) && !f.typing)
     {
         state.drag = Some(Drag::Pan);
+    } else if input.pointer.button_double_clicked(egui::PointerButton::Primary) {
+        let order = state.draw_order(&f.geo);
+        let hit = order.iter().rev().find(|(_, g)| g.rect.contains(p));
+        if let Some((id, g)) = hit.filter(|(_, g)| g.shape.instance) {
+            let _ = g;
+            out.open = Some((*id).clone());
+        }
     } else if input.pointer.primary_pressed() {
         let started = press_on_node(state, graph, f, p, out);
         state.drag = match started {
@@ -865,11 +877,18 @@ fn draw_nodes(
     diagnostics: &[Diagnostic],
     thumbnails: &BTreeMap<NodeId, egui::TextureHandle>,
 ) {
-    let mut worst: BTreeMap<&str, &Diagnostic> = BTreeMap::new();
+    // A diagnostic from inside a subgraph (`wall/mortar`) shows on its instance, naming
+    // the inner node.
+    let mut worst: BTreeMap<&str, Diagnostic> = BTreeMap::new();
     for d in diagnostics {
-        if let Some(n) = d.node.as_deref() {
+        if let Some(path) = d.node.as_deref() {
+            let (n, inner) = path.split_once('/').map_or((path, None), |(a, b)| (a, Some(b)));
             if worst.get(n).is_none_or(|e| d.severity > e.severity) {
-                worst.insert(n, d);
+                let mut shown = d.clone();
+                if let Some(inner) = inner {
+                    shown.message = format!("{inner}: {}", d.message);
+                }
+                worst.insert(n, shown);
             }
         }
     }
@@ -879,7 +898,7 @@ fn draw_nodes(
             draw_resolution(painter, def, node, thumb, f.zoom);
         }
         draw_ports(painter, graph, id, g, f);
-        let diagnostic = worst.get(id.as_str()).copied();
+        let diagnostic = worst.get(id.as_str());
         let outline = if diagnostic.is_some_and(|d| d.severity == crate::compile::Severity::Error) {
             Stroke::new(2.5, Color32::from_rgb(230, 70, 60))
         } else if state.selection.contains(id) {
@@ -1114,6 +1133,20 @@ pub fn menu_entries(search: &str, wire: Option<ValueType>) -> Vec<&'static NodeD
         .collect()
 }
 
+/// The library graphs the menu offers for `search` (by name or doc).
+pub fn library_entries(all: &[crate::subgraph::LibraryEntry], search: &str) -> Vec<crate::subgraph::LibraryEntry> {
+    let needle = search.trim().to_lowercase();
+    all.iter()
+        .filter(|e| {
+            needle.is_empty()
+                || e.name.contains(&needle)
+                || e.doc.to_lowercase().contains(&needle)
+                || "library".contains(&needle)
+        })
+        .cloned()
+        .collect()
+}
+
 /// The first input of `def` that a wire of type `t` may feed.
 pub fn accepting_input(def: &NodeDef, t: ValueType) -> Option<&'static str> {
     def.inputs
@@ -1131,6 +1164,8 @@ fn add_menu(ui: &mut egui::Ui, state: &mut CanvasState, graph: &mut Graph, out: 
     let fresh = !menu.focused;
     let mut close = false;
     let mut chosen: Option<&'static NodeDef> = None;
+    let mut chosen_graph: Option<crate::subgraph::LibraryEntry> = None;
+    let library = state.library.clone();
     // Opened near the bottom or the right edge, the menu moves up or left so that its
     // whole list shows (rather than two rows and a scroll bar).
     const MENU_SIZE: Vec2 = Vec2::new(240.0, 400.0);
@@ -1157,8 +1192,12 @@ fn add_menu(ui: &mut egui::Ui, state: &mut CanvasState, graph: &mut Graph, out: 
                     menu.focused = true;
                 }
                 let entries = menu_entries(&menu.search, menu.wire.as_ref().map(|w| w.1));
+                let graphs = if menu.wire.is_some() { Vec::new() } else { library_entries(&library, &menu.search) };
                 if search.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter)) {
                     chosen = entries.first().copied();
+                    if chosen.is_none() {
+                        chosen_graph = graphs.first().cloned();
+                    }
                 }
                 egui::ScrollArea::vertical().max_height(320.0).show(ui, |ui| {
                     let mut category = None;
@@ -1171,11 +1210,29 @@ fn add_menu(ui: &mut egui::Ui, state: &mut CanvasState, graph: &mut Graph, out: 
                             chosen = Some(def);
                         }
                     }
+                    if !graphs.is_empty() {
+                        ui.weak("library");
+                    }
+                    for e in &graphs {
+                        let from = e.file.as_ref().map_or("shipped with Patina".into(), |f| f.display().to_string());
+                        if ui.button(&e.name).on_hover_text(format!("{}\n({from})", e.doc)).clicked() {
+                            chosen_graph = Some(e.clone());
+                        }
+                    }
                 });
             });
         });
     if ui.input(|i| i.key_pressed(Key::Escape)) {
         close = true;
+    }
+    if let Some(entry) = chosen_graph {
+        let at = menu.at;
+        let id = edit::add_instance(graph, crate::graph::GraphRef::Library(entry.name.clone()), &entry.name, at);
+        state.menu = None;
+        state.raise([&id]);
+        state.selection = [id].into();
+        out.selection_changed = true;
+        return;
     }
     if let Some(def) = chosen {
         if let Some(id) = edit::add_node(graph, def.id, menu.at) {

@@ -7,7 +7,7 @@ use super::*;
 impl Editor {
     /// Whether the graph differs from the file.
     pub fn is_dirty(&self) -> bool {
-        self.graph != self.saved
+        self.graph != self.saved || self.levels.iter().any(|l| l.graph != l.saved)
     }
 
     /// The window title: file name and a dirty marker.
@@ -148,9 +148,37 @@ impl Editor {
         if new {
             self.guarded(Guarded::New);
         }
+        self.subgraph_shortcuts(ctx);
+    }
+
+    /// Ctrl+G groups, Ctrl+Shift+G ungroups, Esc goes back up out of a subgraph (when no
+    /// menu, dialog or text field has it).
+    fn subgraph_shortcuts(&mut self, ctx: &egui::Context) {
+        use egui::{Key, KeyboardShortcut, Modifiers};
+        let typing = ctx.egui_wants_keyboard_input();
+        let (ungroup, group, up) = ctx.input_mut(|i| {
+            (
+                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND | Modifiers::SHIFT, Key::G)),
+                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::G)),
+                !typing && i.key_pressed(Key::Escape),
+            )
+        });
+        if ungroup {
+            self.ungroup_selection();
+        } else if group {
+            self.group_selection();
+        }
+        let busy = self.canvas.menu.is_some() || self.pending.is_some() || self.picker.browser.is_some();
+        if up && !busy && self.in_subgraph() {
+            self.go_up();
+        }
     }
 
     pub(super) fn save(&mut self) {
+        if self.in_subgraph() {
+            self.save_levels();
+            return;
+        }
         match self.path.clone() {
             Some(p) => {
                 let _ = self.save_to(&p);
@@ -243,6 +271,15 @@ impl Editor {
                 if ui.button("Bake…").clicked() {
                     self.open_bake_dialog();
                 }
+                ui.separator();
+                let folder = self.library.dirs.first().map_or("none".into(), |d| d.display().to_string());
+                let tip = format!("Your own subgraphs (`name.ron` files) for the add-node menu; now: {folder}");
+                if ui.button("Library folder…").on_hover_text(tip).clicked() {
+                    let dir = self.library.dirs.first().cloned().or_else(|| self.start_folder());
+                    if let Some(p) = self.picker.request(Purpose::LibraryFolder, dir.as_deref(), "", &self.recent) {
+                        self.set_library_folder(Some(p));
+                    }
+                }
             });
             ui.menu_button("Edit", |ui| self.edit_menu(ui));
             ui.menu_button("View", |ui| {
@@ -284,6 +321,27 @@ impl Editor {
         if ui.add_enabled(some, egui::Button::new("Delete").shortcut_text("Del")).clicked() {
             edit::delete_nodes(&mut self.graph, &self.canvas.selection);
             self.canvas.selection.clear();
+        }
+        ui.separator();
+        if ui.add_enabled(some, egui::Button::new("Group into subgraph").shortcut_text("Ctrl+G")).clicked() {
+            self.group_selection();
+        }
+        let one_instance = match self.canvas.selection.iter().collect::<Vec<_>>()[..] {
+            [id] => self.graph.nodes.get(id).is_some_and(|n| n.kind == crate::subgraph::SUBGRAPH_KIND),
+            _ => false,
+        };
+        if ui.add_enabled(one_instance, egui::Button::new("Ungroup").shortcut_text("Ctrl+Shift+G")).clicked() {
+            self.ungroup_selection();
+        }
+        if ui.add_enabled(one_instance, egui::Button::new("Open subgraph").shortcut_text("double-click")).clicked() {
+            if let Some(id) = self.canvas.selection.first().cloned() {
+                if let Err(e) = self.open_instance(&id) {
+                    self.set_status(format!("Cannot open `{id}`: {e}"));
+                }
+            }
+        }
+        if ui.add_enabled(self.in_subgraph(), egui::Button::new("Back up").shortcut_text("Esc")).clicked() {
+            self.go_up();
         }
     }
 
@@ -331,11 +389,15 @@ impl Editor {
 /// else `~/.config/patina` (tests point the first at a folder of their own, so they never
 /// touch the user's list).
 fn recent_file() -> Option<PathBuf> {
-    let dir = std::env::var_os("PATINA_CONFIG_DIR").map(PathBuf::from).or_else(|| {
+    Some(config_dir()?.join("recent.txt"))
+}
+
+/// The editor's settings folder (see [`recent_file`]).
+pub(super) fn config_dir() -> Option<PathBuf> {
+    std::env::var_os("PATINA_CONFIG_DIR").map(PathBuf::from).or_else(|| {
         let config = std::env::var_os("XDG_CONFIG_HOME").map(PathBuf::from);
         config.or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".config"))).map(|c| c.join("patina"))
-    })?;
-    Some(dir.join("recent.txt"))
+    })
 }
 
 pub(super) fn load_recent() -> Vec<PathBuf> {

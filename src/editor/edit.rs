@@ -63,6 +63,16 @@ pub fn add_node(graph: &mut Graph, kind: &str, pos: Position) -> Option<NodeId> 
     Some(id)
 }
 
+/// Adds an instance of graph `r` at `pos`, its id made from `name`; returns its id.
+pub fn add_instance(graph: &mut Graph, r: crate::graph::GraphRef, name: &str, pos: Position) -> NodeId {
+    let id = fresh_id(graph, name, &BTreeSet::new());
+    let node = Node { kind: crate::subgraph::SUBGRAPH_KIND.into(), graph: Some(r), ..Node::default() };
+    graph.nodes.insert(id.clone(), node);
+    graph.layout.nodes.insert(id.clone(), pos);
+    place_clear(graph, &BTreeSet::from([id.clone()]));
+    id
+}
+
 /// The box of node `id` at `pos` on the canvas, with a margin around it.
 fn footprint(graph: &Graph, id: &str, pos: egui::Pos2) -> egui::Rect {
     let h = graph.nodes.get(id).and_then(|n| nodes::find(&n.kind)).map_or(60.0, super::canvas::node_height);

@@ -21,10 +21,14 @@ pub enum Purpose {
         /// The node.
         node: NodeId,
         /// Its parameter.
-        param: &'static str,
+        param: String,
     },
     /// A mesh for the 3D preview.
     Obj,
+    /// Where to save the open embedded subgraph as a file of its own.
+    SaveSubgraph,
+    /// A folder of the user's own library graphs.
+    LibraryFolder,
 }
 
 impl Purpose {
@@ -35,25 +39,27 @@ impl Purpose {
             Purpose::BakeFolder => "Choose the bake folder",
             Purpose::Image { .. } => "Choose an image",
             Purpose::Obj => "Choose a mesh (OBJ)",
+            Purpose::SaveSubgraph => "Save the subgraph as its own file",
+            Purpose::LibraryFolder => "Choose your library folder",
         }
     }
 
     /// The file name extensions shown, and their description.
     fn filter(&self) -> (&'static str, &'static [&'static str]) {
         match self {
-            Purpose::OpenGraph | Purpose::SaveGraph => ("Patina graphs", &["ron"]),
-            Purpose::BakeFolder => ("folders", &[]),
+            Purpose::OpenGraph | Purpose::SaveGraph | Purpose::SaveSubgraph => ("Patina graphs", &["ron"]),
+            Purpose::BakeFolder | Purpose::LibraryFolder => ("folders", &[]),
             Purpose::Image { .. } => ("PNG images", &["png"]),
             Purpose::Obj => ("Wavefront OBJ", &["obj"]),
         }
     }
 
     fn wants_folder(&self) -> bool {
-        matches!(self, Purpose::BakeFolder)
+        matches!(self, Purpose::BakeFolder | Purpose::LibraryFolder)
     }
 
     fn saves(&self) -> bool {
-        matches!(self, Purpose::SaveGraph)
+        matches!(self, Purpose::SaveGraph | Purpose::SaveSubgraph)
     }
 }
 

@@ -21,10 +21,54 @@ pub fn show(ui: &mut egui::Ui, id: &str, node: &mut Node, def: &NodeDef, files: 
     }
     egui::Grid::new(("inspector", id)).num_columns(3).striped(true).show(ui, |ui| {
         for p in def.params {
-            param_row(ui, id, node, p, files);
+            param_row(ui, id, node, &ParamView::from(p), files);
             ui.end_row();
         }
     });
+}
+
+/// Shows a subgraph instance: what its graph makes, and its parameters (the `seed`, then
+/// what the graph exposes) like any node's.
+pub fn show_instance(
+    ui: &mut egui::Ui,
+    id: &str,
+    node: &mut Node,
+    face: &crate::subgraph::Interface,
+    files: &mut FileAsk<'_>,
+) {
+    ui.heading(&face.label);
+    ui.label(egui::RichText::new(format!("{id} · subgraph")).weak());
+    if !face.doc.is_empty() {
+        ui.label(&face.doc);
+    }
+    ui.weak("Double-click it on the canvas (or Edit > Open subgraph) to edit its nodes.");
+    ui.separator();
+    egui::Grid::new(("inspector", id)).num_columns(3).striped(true).show(ui, |ui| {
+        for p in &face.params {
+            let view = ParamView { name: &p.name, doc: &p.doc, kind: p.kind, slider: p.slider };
+            param_row(ui, id, node, &view, files);
+            ui.end_row();
+        }
+    });
+}
+
+/// A parameter as the inspector shows it: a node type's declaration, or a subgraph's
+/// exposed parameter.
+pub struct ParamView<'a> {
+    /// Its name.
+    pub name: &'a str,
+    /// What it does.
+    pub doc: &'a str,
+    /// Kind, default and range.
+    pub kind: ParamKind,
+    /// Slider span.
+    pub slider: Slider,
+}
+
+impl<'a> From<&'a ParamDef> for ParamView<'a> {
+    fn from(p: &'a ParamDef) -> ParamView<'a> {
+        ParamView { name: p.name, doc: p.doc, kind: p.kind, slider: p.slider }
+    }
 }
 
 /// What the inspector needs to ask for a file: the picker, the graph's folder (paths are
@@ -129,7 +173,7 @@ pub fn relative_to(base_dir: Option<&std::path::Path>, path: &std::path::Path) -
     base_dir.and_then(|d| path.strip_prefix(d).ok()).unwrap_or(path).to_string_lossy().into_owned()
 }
 
-fn param_row(ui: &mut egui::Ui, id: &str, node: &mut Node, p: &ParamDef, files: &mut FileAsk<'_>) {
+fn param_row(ui: &mut egui::Ui, id: &str, node: &mut Node, p: &ParamView<'_>, files: &mut FileAsk<'_>) {
     let base_dir = files.base_dir;
     let label = ui.label(p.name).on_hover_text(p.doc).id;
     // Values that do not resolve (a hand-edited file) show their default until edited.
@@ -225,7 +269,7 @@ fn param_row(ui: &mut egui::Ui, id: &str, node: &mut Node, p: &ParamDef, files: 
                 }
                 if ui.button("Browse...").on_hover_text(format!("Choose a {} file", extensions.join(" or "))).clicked()
                 {
-                    let purpose = super::files::Purpose::Image { node: id.to_string(), param: p.name };
+                    let purpose = super::files::Purpose::Image { node: id.to_string(), param: p.name.to_string() };
                     if let Some(path) = files.picker.request(purpose, base_dir, "", files.recent) {
                         text = relative_to(base_dir, &path);
                     }

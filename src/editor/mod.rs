@@ -13,10 +13,11 @@ pub mod inspector;
 mod previews;
 pub mod render;
 mod side_panel;
+pub mod subgraphs;
 pub mod view3d;
 
 use crate::bake::{self, BitDepth, Channel};
-use crate::compile::{compile, Diagnostic, Severity};
+use crate::compile::{Diagnostic, Severity};
 use crate::file;
 use crate::graph::{Graph, NodeId};
 use canvas::CanvasState;
@@ -110,13 +111,32 @@ pub struct Editor {
     pub view3d: Option<view3d::View3d>,
     /// Whether the preview panel shows 3D (else 2D).
     pub show_3d: bool,
+    /// The graphs above the one shown, while a subgraph instance is open.
+    pub levels: Vec<subgraphs::Level>,
+    /// Where `Library(..)` references look (the user's folder, then the shipped library).
+    pub library: crate::subgraph::Library,
+    library_entries: Vec<crate::subgraph::LibraryEntry>,
+    /// Each instance's interface, as resolved when the graph last changed.
+    pub interfaces: canvas::Interfaces,
+    menu_was_open: bool,
 }
 
 impl Editor {
     /// An editor on `graph` (from `path`, if it came from a file).
     pub fn new(graph: Graph, path: Option<PathBuf>) -> Editor {
-        let (diagnostics, _, costs) = diagnose(&graph);
+        let library = subgraphs::load_library();
+        let resolver = crate::subgraph::Resolver {
+            dir: path.as_deref().and_then(Path::parent).map(Path::to_path_buf),
+            library: library.clone(),
+            outer: Vec::new(),
+        };
+        let (diagnostics, _, costs) = diagnose(&graph, &resolver);
         Editor {
+            library_entries: library.entries(),
+            library,
+            levels: Vec::new(),
+            interfaces: canvas::Interfaces::new(),
+            menu_was_open: false,
             history: History::new(&graph),
             saved: graph.clone(),
             graph,
@@ -276,12 +296,25 @@ impl Editor {
         egui::Panel::right("side").default_size(330.0).show(ui, |ui| self.side_panel(ui));
         egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| {
             self.file_error_banner(ui);
+            self.breadcrumb_bar(ui);
             let shown: Vec<Diagnostic> = self.diagnostics.iter().chain(&self.buffer_errors).cloned().collect();
-            let out = canvas::show(ui, &mut self.canvas, &mut self.graph, &shown, &self.thumbnails);
+            let out = canvas::show(ui, &mut self.canvas, &mut self.graph, &shown, &self.thumbnails, &self.interfaces);
             if out.selection_changed {
                 self.preview_pan = egui::Vec2::ZERO;
             }
+            if let Some(id) = out.open {
+                if let Err(e) = self.open_instance(&id) {
+                    self.set_status(format!("Cannot open `{id}`: {e}"));
+                }
+            }
         });
+        // The add-node menu lists the library as it is when the menu opens.
+        let menu_open = self.canvas.menu.is_some();
+        if menu_open && !self.menu_was_open {
+            self.library_entries = self.library.entries();
+            self.canvas.library = std::sync::Arc::new(self.library_entries.clone());
+        }
+        self.menu_was_open = menu_open;
         self.bake_window(&ctx);
         self.unsaved_modal(&ctx);
         if let Some((purpose, path)) = self.picker.show(&ctx) {
@@ -290,7 +323,10 @@ impl Editor {
 
         // After the frame's edits: validation, history, previews, title.
         if self.rendered_graph.as_ref().is_none_or(|(g, _)| *g != self.graph) {
-            let (diagnostics, program, costs) = diagnose(&self.graph);
+            let resolver = self.resolver();
+            let (diagnostics, program, costs) = diagnose(&self.graph, &resolver);
+            self.interfaces = self.resolve_interfaces(&resolver);
+            self.canvas.resolver = std::sync::Arc::new(resolver);
             self.diagnostics = diagnostics;
             self.costs = costs;
             if let (Some(v), Some(mut p)) = (&mut self.view3d, program) {
@@ -339,9 +375,11 @@ impl Editor {
                 let base_dir = self.path.as_deref().and_then(Path::parent);
                 let text = inspector::relative_to(base_dir, &path);
                 if let Some(n) = self.graph.nodes.get_mut(&node) {
-                    n.params.insert(param.to_string(), crate::graph::ParamValue::Text(text));
+                    n.params.insert(param, crate::graph::ParamValue::Text(text));
                 }
             }
+            files::Purpose::SaveSubgraph => self.save_subgraph_as(&path),
+            files::Purpose::LibraryFolder => self.set_library_folder(Some(path)),
             files::Purpose::Obj => {
                 if let Some(v) = &mut self.view3d {
                     v.load_mesh(&path);
@@ -357,8 +395,8 @@ impl Editor {
 /// A graph's diagnostics, its program when it compiles, and each node's cost per pixel.
 type Diagnosis = (Vec<Diagnostic>, Option<crate::compile::Program>, BTreeMap<NodeId, f64>);
 
-fn diagnose(graph: &Graph) -> Diagnosis {
-    let (result, costs) = crate::compile::compile_costed(graph, &crate::subgraph::Context::default());
+fn diagnose(graph: &Graph, resolver: &crate::subgraph::Resolver) -> Diagnosis {
+    let (result, costs) = crate::compile::compile_costed(graph, &resolver.context());
     match result {
         Err(d) => (d, None, costs),
         Ok(program) => {

@@ -9,6 +9,7 @@ impl Editor {
         if self.renderer.base_dir.as_deref() != dir {
             self.renderer.base_dir = dir.map(Path::to_path_buf);
         }
+        self.renderer.resolver = self.canvas.resolver.clone();
         let target = Some(match self.preview_target_node() {
             Some(id) => PreviewTarget::Node(id),
             None => PreviewTarget::Channel(self.preview_channel),

@@ -4,7 +4,7 @@
 
 use crate::bake::{self, srgb_encode, Channel};
 use crate::buffer::{BufferCache, BufferEnv, PrepareError};
-use crate::compile::{compile, Diagnostic, Program};
+use crate::compile::{compile_in, Diagnostic, Program};
 use crate::graph::{Graph, NodeId};
 use crate::kernels::clamp01;
 use crate::value::{Batch, ValueType, MAX_LANES};
@@ -29,6 +29,7 @@ struct Job {
     generation: u64,
     graph: Graph,
     base_dir: Option<PathBuf>,
+    resolver: Arc<crate::subgraph::Resolver>,
     preview: Option<(PreviewTarget, u32)>,
     thumbnails: u32,
 }
@@ -85,6 +86,8 @@ pub struct Renderer {
     pub buffers_on_gpu: Arc<std::sync::atomic::AtomicBool>,
     /// The folder relative paths in the graph are read from (the graph file's).
     pub base_dir: Option<PathBuf>,
+    /// Where the graph's subgraphs resolve.
+    pub resolver: Arc<crate::subgraph::Resolver>,
     /// Woken (asked to repaint) whenever the worker has something new to show, so that
     /// the UI sleeps instead of polling.
     waker: Waker,
@@ -139,7 +142,18 @@ impl Renderer {
                 worker(inbox, outbox, gpu, shared)
             })
             .expect("the preview thread starts");
-        Renderer { jobs, done, generation: 0, latest, status, cache, buffers_on_gpu, base_dir: None, waker }
+        Renderer {
+            jobs,
+            done,
+            generation: 0,
+            latest,
+            status,
+            cache,
+            buffers_on_gpu,
+            base_dir: None,
+            resolver: Arc::default(),
+            waker,
+        }
     }
 
     /// The context to wake when results arrive (the editor's, set on its first frame).
@@ -165,6 +179,7 @@ impl Renderer {
             generation: self.generation,
             graph: graph.clone(),
             base_dir: self.base_dir.clone(),
+            resolver: self.resolver.clone(),
             preview,
             thumbnails,
         };
@@ -249,7 +264,7 @@ fn worker(inbox: Receiver<Job>, outbox: Sender<Rendered>, gpu: Option<crate::gpu
             job = newer;
         }
         let start = Instant::now();
-        let Ok(mut program) = compile(&job.graph) else { continue };
+        let Ok(mut program) = compile_in(&job.graph, &job.resolver.context()) else { continue };
         if !prepare(&mut program, &job, &shared, gpu.as_ref()) {
             continue;
         }
@@ -257,7 +272,7 @@ fn worker(inbox: Receiver<Job>, outbox: Sender<Rendered>, gpu: Option<crate::gpu
         if let Some((target, size)) = &job.preview {
             let rgba = match target {
                 PreviewTarget::Node(id) => {
-                    program.index.get(id).and_then(|&n| render_node(&program, n, *size, &cancel))
+                    program.node_of(id, None).and_then(|(n, _)| render_node(&program, n, *size, &cancel))
                 }
                 PreviewTarget::Channel(c) => render_channel(&program, *c, *size, &cancel),
             };
@@ -270,14 +285,17 @@ fn worker(inbox: Receiver<Job>, outbox: Sender<Rendered>, gpu: Option<crate::gpu
             }
         }
         if job.thumbnails > 0 {
-            for (i, node) in program.nodes.iter().enumerate() {
+            // The graph's own nodes (an instance shows its first output), not the nodes
+            // inside its subgraphs.
+            for id in job.graph.nodes.keys() {
+                let Some((i, _)) = program.node_of(id, None) else { continue };
                 let on_gpu = gpu.as_ref().and_then(|g| render_node_gpu(g, &mut pipelines, &program, i, job.thumbnails));
                 let Some(rgba) = on_gpu.or_else(|| render_node(&program, i, job.thumbnails, &cancel)) else {
                     break;
                 };
                 let r = Rendered {
                     generation: job.generation,
-                    node: Some(node.id.clone()),
+                    node: Some(id.clone()),
                     size: job.thumbnails,
                     rgba,
                     elapsed: start.elapsed(),

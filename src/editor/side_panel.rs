@@ -32,6 +32,15 @@ impl Editor {
                     if let Some(node) = self.graph.nodes.get_mut(id) {
                         match crate::nodes::find(&node.kind) {
                             Some(def) => inspector::show(ui, id, node, def, &mut files),
+                            None if node.kind == crate::subgraph::SUBGRAPH_KIND => match self.interfaces.get(id) {
+                                Some(Ok(face)) => inspector::show_instance(ui, id, node, face, &mut files),
+                                Some(Err(e)) => {
+                                    ui.colored_label(egui::Color32::LIGHT_RED, format!("Cannot read its graph: {e}"));
+                                }
+                                None => {
+                                    ui.weak("…");
+                                }
+                            },
                             None => {
                                 ui.colored_label(
                                     egui::Color32::LIGHT_RED,
@@ -40,7 +49,9 @@ impl Editor {
                             }
                         }
                     }
-                    let about = |d: &&Diagnostic| d.node.as_deref() == Some(id.as_str());
+                    let inside = format!("{id}/");
+                    let about =
+                        |d: &&Diagnostic| d.node.as_deref().is_some_and(|n| n == id.as_str() || n.starts_with(&inside));
                     for d in self.diagnostics.iter().chain(&self.buffer_errors).filter(about) {
                         ui.colored_label(
                             if d.severity == Severity::Error {
@@ -71,10 +82,11 @@ impl Editor {
             });
         }
         if self.show_3d {
+            let resolver = self.resolver();
             if let Some(v) = &mut self.view3d {
                 if v.program.is_none() {
                     let env = buffer_env(&self.renderer.cache, self.path.as_deref());
-                    v.program = compile(&self.graph).ok().map(|mut p| {
+                    v.program = crate::compile::compile_in(&self.graph, &resolver.context()).ok().map(|mut p| {
                         p.attach_cached_buffers(&env);
                         std::sync::Arc::new(p)
                     });

@@ -524,6 +524,12 @@ fn list(names: &[&str]) -> String {
     }
 }
 
+/// The graph `r` names, as written (in `graph`, resolved in `cx`).
+pub fn definition(r: &GraphRef, graph: &Graph, cx: &Context) -> Result<Graph, String> {
+    let resolved = Scope::root(graph, cx).resolve(r, cx.library)?;
+    Ok((*resolved.graph).clone())
+}
+
 /// The graph instance `node` (in `graph`) stands for, with its parameter values written
 /// into the nodes they bind, and the folder of its file (for a file or a user's library
 /// graph): what ungrouping puts back.
@@ -685,7 +691,11 @@ fn interface_in(node: &Node, scope: &Scope, library: &Library, depth: usize) -> 
             .map_err(|m| format!("{}'s parameter `{name}` {m}", resolved.what))?;
         params.push(ExposedParam { name: name.clone(), doc: exposed.doc.clone(), kind, slider });
     }
-    Ok(Interface { doc: g.doc.clone(), label: resolved.label, inputs, outputs, params })
+    let label = match r {
+        GraphRef::Embedded(name) => name.clone(),
+        _ => resolved.label,
+    };
+    Ok(Interface { doc: g.doc.clone(), label, inputs, outputs, params })
 }
 
 /// The kind of an exposed parameter: its first binding's, with the exposed default and range.
