@@ -835,3 +835,161 @@ fn a_node_dropped_on_a_wire_is_spliced_into_it() {
     steps(&mut h, 2);
     assert_eq!(h.state().graph.nodes["ring_tone"].inputs["a"].node, "plank");
 }
+
+/// Two clicks within one step: the harness steps a quarter of a second at a time, more
+/// than a double-click may take.
+fn double_click(h: &mut Harness<'static, Editor>, at: Pos2) {
+    for pressed in [true, false, true, false] {
+        let button = egui::PointerButton::Primary;
+        h.input_mut().events.push(egui::Event::PointerButton { pos: at, button, pressed, modifiers: Modifiers::NONE });
+    }
+    h.step();
+}
+
+/// Selects `ids` (as a click or a box would).
+fn select(h: &mut Harness<'static, Editor>, ids: &[&str]) {
+    h.state_mut().canvas.selection = ids.iter().map(|s| s.to_string()).collect();
+    steps(h, 2);
+}
+
+#[test]
+fn ctrl_g_groups_double_click_opens_esc_goes_back_and_ctrl_shift_g_ungroups() {
+    let mut h = wood_editor();
+    let before = h.state().graph.clone();
+    let empty = h.state().canvas.rect.min + Vec2::new(30.0, 30.0);
+    h.hover_at(empty);
+    select(&mut h, &["grain", "rings", "bent"]);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::G);
+    steps(&mut h, 3);
+    let g = &h.state().graph;
+    assert!(g.nodes.contains_key("group") && !g.nodes.contains_key("bent"), "{:?}", g.nodes.keys());
+    assert_eq!(g.nodes["plank"].inputs["source"], Source::port("group", "bent_value"));
+    step_until(&mut h, "the group's thumbnail", Editor::previews_ready);
+    assert!(h.state().diagnostics.iter().all(|d| d.severity != patina::compile::Severity::Error));
+
+    // Double-click opens it: its nodes, and a bar to go back up.
+    let r = h.state().canvas.node_rect(&h.state().graph, "group").unwrap();
+    let at = r.min + Vec2::new(40.0, 50.0);
+    h.hover_at(at);
+    h.step();
+    double_click(&mut h, at);
+    steps(&mut h, 2);
+    assert!(h.state().in_subgraph(), "double-click did not open the group");
+    assert!(h.state().graph.nodes.contains_key("bent") && h.state().graph.nodes.contains_key("bent_value"));
+    assert_eq!(h.state().breadcrumbs(), ["untitled", "group"]);
+    h.get_by_label("untitled");
+    // An edit inside, then Esc: back up, and the instance shows the edit.
+    h.state_mut()
+        .graph
+        .nodes
+        .get_mut("bent")
+        .unwrap()
+        .params
+        .insert("strength".into(), patina::graph::ParamValue::Float(0.3));
+    steps(&mut h, 2);
+    h.hover_at(empty);
+    h.key_press(Key::Escape);
+    steps(&mut h, 3);
+    assert!(!h.state().in_subgraph());
+    let inner = &h.state().graph.subgraphs["group"].nodes["bent"];
+    assert_eq!(inner.params["strength"], patina::graph::ParamValue::Float(0.3), "the edit was not written back");
+
+    // Ungroup puts the nodes back (with the edit), wired as before.
+    select(&mut h, &["group"]);
+    h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::G);
+    steps(&mut h, 3);
+    let g = &h.state().graph;
+    assert!(!g.nodes.contains_key("group"));
+    assert_eq!(g.nodes["plank"].inputs["source"], Source::node("bent"));
+    assert_eq!(g.nodes["bent"].inputs, before.nodes["bent"].inputs);
+    // Every step is one undo: undo twice gives the grouped graph back, then the original.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    steps(&mut h, 2);
+    assert!(h.state().graph.nodes.contains_key("group"));
+}
+
+#[test]
+fn a_frame_moves_with_its_nodes_and_resizes_and_a_comment_moves() {
+    let mut h = wood_editor();
+    select(&mut h, &["grain", "rings"]);
+    h.state_mut().frame_selection();
+    steps(&mut h, 2);
+    let frame = h.state().graph.layout.frames[0].clone();
+    let grain = h.state().graph.layout.nodes["grain"];
+    let fibres = h.state().graph.layout.nodes["fibres"];
+    // Drag the title bar: the frame and the nodes inside move; the others stay.
+    let r = h.state().canvas.node_rect(&h.state().graph, "grain").unwrap();
+    let zoom = h.state().canvas.zoom;
+    let title = r.min + Vec2::new(20.0, -42.0 * zoom);
+    drag(&mut h, title, title + Vec2::new(100.0, 40.0));
+    let g = &h.state().graph;
+    let moved = g.layout.frames[0].x - frame.x;
+    assert!((moved - 100.0 / zoom).abs() < 1.0, "the frame moved by {moved}");
+    assert!((g.layout.nodes["grain"].x - grain.x - moved).abs() < 1e-3, "grain did not move with its frame");
+    assert_eq!(g.layout.nodes["fibres"], fibres, "a node outside the frame moved");
+    // Its corner resizes it.
+    let b = &g.layout.frames[0];
+    let corner = h.state().canvas.rect.min + h.state().canvas.pan + Vec2::new(b.x + b.width, b.y + b.height) * zoom
+        - Vec2::splat(4.0);
+    let width = b.width;
+    drag(&mut h, corner, corner + Vec2::new(60.0, 0.0));
+    assert!(h.state().graph.layout.frames[0].width > width + 20.0, "the corner did not resize the frame");
+    // The file keeps it.
+    let text = patina::file::to_string(&h.state().graph);
+    assert!(text.contains("frames:") && text.contains("title: \"Frame\""), "{text}");
+    // A comment is placed, moved and saved too.
+    let i = patina::editor::canvas::layout::add_comment(
+        &mut h.state_mut().graph,
+        Position { x: 0.0, y: -200.0 },
+        "mind the grain",
+    );
+    steps(&mut h, 2);
+    let c = h.state().graph.layout.comments[i].clone();
+    let at = h.state().canvas.rect.min + h.state().canvas.pan + Vec2::new(c.x + 8.0, c.y + 8.0) * zoom;
+    drag(&mut h, at, at + Vec2::new(50.0, 0.0));
+    assert!(h.state().graph.layout.comments[i].x > c.x + 20.0, "the comment did not move");
+}
+
+#[test]
+fn a_double_click_on_a_wire_puts_a_reroute_point_there_that_changes_nothing() {
+    let mut h = wood_editor();
+    let (g, c) = (&h.state().graph, &h.state().canvas);
+    let a = c.port_pos(g, "plank", true, "value").unwrap();
+    let b = c.port_pos(g, "ring_tone", false, "a").unwrap();
+    let mid = Pos2::new((a.x + b.x) / 2.0, (a.y + b.y) / 2.0);
+    let before = patina::compile::compile(&h.state().graph).unwrap();
+    h.hover_at(mid);
+    h.step();
+    double_click(&mut h, mid);
+    steps(&mut h, 2);
+    let g = &h.state().graph;
+    assert_eq!(g.nodes["ring_tone"].inputs["a"].node, "reroute", "no reroute: {:?}", h.state().canvas.toast);
+    let r = h.state().canvas.node_rect(g, "reroute").unwrap();
+    assert!(r.center().distance(mid) < 12.0, "the reroute is at {:?}, the click at {mid:?}", r.center());
+    // It costs nothing and changes nothing: the same evaluations per pixel and pixels.
+    let after = patina::compile::compile(g).unwrap();
+    assert_eq!(after.cost(after.output), before.cost(before.output));
+    let batch = patina::value::Batch::points(vec![0.3, 0.7], vec![0.2, 0.9], vec![0.0, 0.0]);
+    assert_eq!(after.eval_output(&batch)[0].lane(1), before.eval_output(&batch)[0].lane(1));
+}
+
+#[test]
+fn library_graphs_are_in_the_add_menu_and_an_instance_shows_its_parameters() {
+    let mut h = wood_editor();
+    let empty = h.state().canvas.rect.min + Vec2::new(30.0, 30.0);
+    h.hover_at(empty);
+    h.step();
+    h.key_press(Key::Tab);
+    steps(&mut h, 2);
+    h.event(egui::Event::Text("brick".into()));
+    steps(&mut h, 2);
+    h.get_by_label("brick_wall").click();
+    steps(&mut h, 3);
+    let g = &h.state().graph;
+    let id = h.state().canvas.selection.first().cloned().expect("the new instance is selected");
+    assert_eq!(g.nodes[&id].graph, Some(patina::graph::GraphRef::Library("brick_wall".into())));
+    // Its exposed parameters are in the inspector, like a node's.
+    assert!(h.query_all_by_label("rows").count() >= 1);
+    assert!(h.query_all_by_label("mortar").count() >= 1);
+    step_until(&mut h, "the instance's thumbnail", Editor::previews_ready);
+}

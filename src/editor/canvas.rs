@@ -3,6 +3,8 @@
 //! Everything here is UI state (pan, zoom, selection, the drag in progress, the add-node
 //! menu); the graph itself is only changed through `edit`'s functions.
 
+pub mod layout;
+
 use super::edit;
 use crate::compile::Diagnostic;
 use crate::graph::{Graph, NodeId, Position, Source};
@@ -33,6 +35,8 @@ pub struct NodeShape {
     pub def: Option<&'static NodeDef>,
     /// Whether it is a subgraph instance (double click opens it).
     pub instance: bool,
+    /// A reroute point: a dot, not a box.
+    pub compact: bool,
 }
 
 /// A port as the canvas draws it.
@@ -81,6 +85,7 @@ pub fn shape_of(graph: &Graph, id: &str, interfaces: &Interfaces) -> NodeShape {
             outputs,
             def: Some(def),
             instance: false,
+            compact: def.id == "reroute",
         };
     }
     if node.kind != crate::subgraph::SUBGRAPH_KIND {
@@ -91,6 +96,7 @@ pub fn shape_of(graph: &Graph, id: &str, interfaces: &Interfaces) -> NodeShape {
             outputs: Vec::new(),
             def: None,
             instance: false,
+            compact: false,
         };
     }
     instance_shape(graph, id, interfaces.get(id))
@@ -114,6 +120,7 @@ fn instance_shape(
             outputs: i.outputs.iter().map(port).collect(),
             def: None,
             instance: true,
+            compact: false,
         };
     }
     let loose = |name: &str| PortShape { name: name.to_string(), ty: None, doc: String::new(), field: false };
@@ -131,6 +138,7 @@ fn instance_shape(
         outputs: outputs.iter().map(|n| loose(n)).collect(),
         def: None,
         instance: true,
+        compact: false,
     }
 }
 
@@ -150,13 +158,27 @@ impl NodeShape {
 
     /// The height of the node's box in canvas units.
     pub fn height(&self) -> f32 {
+        if self.compact {
+            return REROUTE;
+        }
         HEADER + THUMB + 8.0 + self.inputs.len().max(self.outputs.len()) as f32 * ROW + 6.0
+    }
+
+    /// The width of the node's box in canvas units.
+    pub fn width(&self) -> f32 {
+        if self.compact {
+            REROUTE
+        } else {
+            NODE_WIDTH
+        }
     }
 }
 
 /// Width of a node in canvas units.
 pub const NODE_WIDTH: f32 = 176.0;
 const HEADER: f32 = 22.0;
+/// Side of a reroute point in canvas units.
+const REROUTE: f32 = 16.0;
 const ROW: f32 = 18.0;
 /// Side of a node's thumbnail in canvas units.
 pub const THUMB: f32 = 64.0;
@@ -187,6 +209,8 @@ pub struct CanvasState {
     pub resolver: Arc<crate::subgraph::Resolver>,
     /// The library graphs the add-node menu offers.
     pub library: Arc<Vec<crate::subgraph::LibraryEntry>>,
+    /// The selected frame or comment (the inspector edits it).
+    pub item: Option<layout::Item>,
     typing: bool,
     space_menu: bool,
     auto_frame: bool,
@@ -207,6 +231,7 @@ impl Default for CanvasState {
             shapes: BTreeMap::new(),
             resolver: Arc::default(),
             library: Arc::default(),
+            item: None,
             typing: false,
             space_menu: false,
             auto_frame: true,
@@ -244,9 +269,32 @@ impl CanvasState {
 
 #[derive(Debug, Clone)]
 enum Drag {
-    Move { last: Pos2, moved: bool },
-    Wire { from: Source, ty: ValueType },
-    Box { start: Pos2 },
+    Move {
+        last: Pos2,
+        moved: bool,
+    },
+    /// A frame by its title, with the nodes inside it.
+    Frame {
+        index: usize,
+        last: Pos2,
+        nodes: Vec<NodeId>,
+    },
+    /// A frame's corner.
+    Resize {
+        index: usize,
+        last: Pos2,
+    },
+    Comment {
+        index: usize,
+        last: Pos2,
+    },
+    Wire {
+        from: Source,
+        ty: ValueType,
+    },
+    Box {
+        start: Pos2,
+    },
     Pan,
 }
 
@@ -370,7 +418,7 @@ impl CanvasState {
         let p = *positions(graph).get(id)?;
         let shape = last_shape(self, graph, id)?;
         let min = self.rect.min + self.pan + p.to_vec2() * self.zoom;
-        Some(Rect::from_min_size(min, Vec2::new(NODE_WIDTH, shape.height()) * self.zoom))
+        Some(Rect::from_min_size(min, Vec2::new(shape.width(), shape.height()) * self.zoom))
     }
 
     /// Where input (`output == false`) or output port `port` of node `id` was drawn.
@@ -378,6 +426,9 @@ impl CanvasState {
         let r = self.node_rect(graph, id)?;
         let shape = last_shape(self, graph, id)?;
         let k = if output { shape.output_index(Some(port))? } else { shape.input_index(port)? };
+        if shape.compact {
+            return Some(Pos2::new(if output { r.max.x } else { r.min.x }, r.center().y));
+        }
         let y = r.min.y + (HEADER + THUMB + 8.0 + ROW / 2.0 + k as f32 * ROW) * self.zoom;
         Some(Pos2::new(if output { r.max.x } else { r.min.x }, y))
     }
@@ -456,6 +507,7 @@ pub fn show(
     update_shapes(state, graph, interfaces);
     f.pos = positions(graph);
     f.geo = geometry(&state.shapes, &f.pos, f.origin + f.pan, f.zoom);
+    layout::draw(&painter, state, graph, &f);
     draw_wires(&painter, state, graph, &f);
     draw_nodes(&painter, state, graph, &f, diagnostics, thumbnails);
     draw_overlays(ui, &painter, state, &f);
@@ -519,8 +571,8 @@ fn frame(ui: &egui::Ui, state: &mut CanvasState, graph: &Graph, response: &egui:
 fn frame_all(state: &mut CanvasState, pos: &BTreeMap<NodeId, Pos2>, rect: Rect) {
     let mut bounds = Rect::NOTHING;
     for (id, p) in pos {
-        let h = state.shapes.get(id).map_or(100.0, |s| s.height());
-        bounds = bounds.union(Rect::from_min_size(*p, Vec2::new(NODE_WIDTH, h)));
+        let size = state.shapes.get(id).map_or(Vec2::new(NODE_WIDTH, 100.0), |s| Vec2::new(s.width(), s.height()));
+        bounds = bounds.union(Rect::from_min_size(*p, size));
     }
     // Readable: never past 100% (a lone output node is not shown twice its size), and only
     // below 60% for graphs too large to fit otherwise.
@@ -540,7 +592,12 @@ fn geometry(
     let mut geo = BTreeMap::new();
     for (id, shape) in shapes {
         let Some(p) = pos.get(id) else { continue };
-        let r = Rect::from_min_size(offset + p.to_vec2() * zoom, Vec2::new(NODE_WIDTH, shape.height()) * zoom);
+        let r = Rect::from_min_size(offset + p.to_vec2() * zoom, Vec2::new(shape.width(), shape.height()) * zoom);
+        if shape.compact {
+            let (a, b) = (Pos2::new(r.min.x, r.center().y), Pos2::new(r.max.x, r.center().y));
+            geo.insert(id.clone(), Geo { rect: r, shape: shape.clone(), inputs: vec![a], outputs: vec![b] });
+            continue;
+        }
         let row0 = r.min.y + (HEADER + THUMB + 8.0 + ROW / 2.0) * zoom;
         let inputs = (0..shape.inputs.len()).map(|k| Pos2::new(r.min.x, row0 + k as f32 * ROW * zoom)).collect();
         let outputs = (0..shape.outputs.len()).map(|k| Pos2::new(r.max.x, row0 + k as f32 * ROW * zoom)).collect();
@@ -577,17 +634,24 @@ fn presses(state: &mut CanvasState, graph: &mut Graph, f: &Frame, out: &mut Canv
         state.drag = Some(Drag::Pan);
     } else if input.pointer.button_double_clicked(egui::PointerButton::Primary) {
         let order = state.draw_order(&f.geo);
-        let hit = order.iter().rev().find(|(_, g)| g.rect.contains(p));
-        if let Some((id, g)) = hit.filter(|(_, g)| g.shape.instance) {
-            let _ = g;
-            out.open = Some((*id).clone());
+        let hit = order.iter().rev().find(|(_, g)| g.rect.contains(p)).map(|(id, g)| ((*id).clone(), g.shape.instance));
+        match hit {
+            Some((id, true)) => out.open = Some(id),
+            Some(_) => {}
+            // A double click on a wire puts a reroute point there.
+            None => add_reroute(state, graph, f, p),
         }
     } else if input.pointer.primary_pressed() {
         let started = press_on_node(state, graph, f, p, out);
+        if started.is_some() {
+            state.item = None;
+        }
+        let started = started.or_else(|| layout::press(state, graph, f, p));
         state.drag = match started {
             Some(Drag::Pan) => None,
             Some(d) => Some(d),
             None => {
+                state.item = None;
                 if !input.modifiers.command && !input.modifiers.shift && !state.selection.is_empty() {
                     state.selection.clear();
                     out.selection_changed = true;
@@ -649,6 +713,18 @@ fn drags(state: &mut CanvasState, graph: &mut Graph, f: &Frame) {
         Some(Drag::Pan) => {
             state.auto_frame = false;
             state.pan += delta;
+        }
+        Some(d @ (Drag::Frame { .. } | Drag::Resize { .. } | Drag::Comment { .. })) => {
+            if let Some(p) = f.pointer {
+                let last = match d {
+                    Drag::Frame { last, .. } | Drag::Resize { last, .. } | Drag::Comment { last, .. } => last,
+                    _ => unreachable!("matched above"),
+                };
+                let delta = (p - *last) / f.zoom;
+                *last = p;
+                let d = d.clone();
+                layout::drag(graph, &d, delta, f);
+            }
         }
         Some(Drag::Move { last, moved }) => {
             if let Some(p) = f.pointer {
@@ -751,6 +827,9 @@ fn keys(ui: &egui::Ui, state: &mut CanvasState, graph: &mut Graph, f: &Frame, ou
         edit::toggle_mute(graph, &state.selection);
     }
     if input.key_pressed(Key::Delete) || input.key_pressed(Key::Backspace) {
+        if let Some(item) = state.item.take() {
+            layout::remove(graph, item);
+        }
         edit::delete_nodes(graph, &state.selection);
         state.selection.clear();
         out.selection_changed = true;
@@ -893,6 +972,12 @@ fn draw_nodes(
         }
     }
     for (id, g) in state.draw_order(&f.geo) {
+        if g.shape.compact {
+            let selected = state.selection.contains(id);
+            let ring = if selected { Color32::from_rgb(255, 210, 90) } else { Color32::from_gray(20) };
+            painter.circle(g.rect.center(), g.rect.width() / 2.0, Color32::from_gray(150), Stroke::new(1.5, ring));
+            continue;
+        }
         let thumb = draw_node_box(painter, id, g, f.zoom, thumbnails.get(id));
         if let (Some(def), Some(node)) = (g.shape.def, graph.nodes.get(id)) {
             draw_resolution(painter, def, node, thumb, f.zoom);
@@ -1077,6 +1162,22 @@ fn wire_under(graph: &Graph, f: &Frame, p: Pos2, reach: f32, except: &str) -> Op
         }
     }
     None
+}
+
+/// Splices a reroute point into the wire under `p`, if there is one.
+fn add_reroute(state: &mut CanvasState, graph: &mut Graph, f: &Frame, p: Pos2) {
+    let Some((to, input)) = wire_under(graph, f, p, 6.0 * f.zoom, "") else { return };
+    let at = f.to_canvas(p) - Vec2::splat(REROUTE / 2.0);
+    let id = edit::fresh_id(graph, "reroute", &BTreeSet::new());
+    graph.nodes.insert(id.clone(), edit::new_node(&crate::nodes::interface::REROUTE));
+    graph.layout.nodes.insert(id.clone(), pos2_to_position(at));
+    if let Err(why) = edit::insert_on_wire(graph, &id, &to, &input, &state.resolver.context()) {
+        graph.nodes.remove(&id);
+        graph.layout.nodes.remove(&id);
+        state.toast = Some((format!("Cannot reroute that wire: {why}"), f.input.time));
+        return;
+    }
+    state.selection = [id].into();
 }
 
 /// A lone, unwired node dropped onto a wire is spliced into it.

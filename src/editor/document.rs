@@ -156,13 +156,17 @@ impl Editor {
     fn subgraph_shortcuts(&mut self, ctx: &egui::Context) {
         use egui::{Key, KeyboardShortcut, Modifiers};
         let typing = ctx.egui_wants_keyboard_input();
-        let (ungroup, group, up) = ctx.input_mut(|i| {
+        let (ungroup, group, up, frame) = ctx.input_mut(|i| {
             (
                 i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND | Modifiers::SHIFT, Key::G)),
                 i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::G)),
                 !typing && i.key_pressed(Key::Escape),
+                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::J)),
             )
         });
+        if frame {
+            self.frame_selection();
+        }
         if ungroup {
             self.ungroup_selection();
         } else if group {
@@ -323,6 +327,16 @@ impl Editor {
             self.canvas.selection.clear();
         }
         ui.separator();
+        if ui.add_enabled(some, egui::Button::new("Frame selection").shortcut_text("Ctrl+J")).clicked() {
+            self.frame_selection();
+        }
+        if ui.button("Add comment").clicked() {
+            let at = self.canvas.to_canvas(self.canvas.rect.center());
+            let i = canvas::layout::add_comment(&mut self.graph, crate::graph::Position { x: at.x, y: at.y }, "A note");
+            self.canvas.selection.clear();
+            self.canvas.item = Some(canvas::layout::Item::Comment(i));
+        }
+        ui.separator();
         if ui.add_enabled(some, egui::Button::new("Group into subgraph").shortcut_text("Ctrl+G")).clicked() {
             self.group_selection();
         }
@@ -342,6 +356,18 @@ impl Editor {
         }
         if ui.add_enabled(self.in_subgraph(), egui::Button::new("Back up").shortcut_text("Esc")).clicked() {
             self.go_up();
+        }
+    }
+
+    /// Puts a frame around the selected nodes (Ctrl+J); the inspector then edits its title.
+    pub fn frame_selection(&mut self) {
+        let ids = self.canvas.selection.clone();
+        match canvas::layout::frame_around(&mut self.graph, &self.canvas, &ids, "Frame") {
+            Some(i) => {
+                self.canvas.selection.clear();
+                self.canvas.item = Some(canvas::layout::Item::Frame(i));
+            }
+            None => self.set_status("Select the nodes to frame first".into()),
         }
     }
 

@@ -75,8 +75,8 @@ pub fn add_instance(graph: &mut Graph, r: crate::graph::GraphRef, name: &str, po
 
 /// The box of node `id` at `pos` on the canvas, with a margin around it.
 fn footprint(graph: &Graph, id: &str, pos: egui::Pos2) -> egui::Rect {
-    let h = graph.nodes.get(id).and_then(|n| nodes::find(&n.kind)).map_or(60.0, super::canvas::node_height);
-    egui::Rect::from_min_size(pos, egui::vec2(super::canvas::NODE_WIDTH, h)).expand(12.0)
+    let shape = super::canvas::shape_of(graph, id, &super::canvas::Interfaces::new());
+    egui::Rect::from_min_size(pos, egui::vec2(shape.width(), shape.height())).expand(12.0)
 }
 
 /// Moves the nodes `ids` (just added or pasted) together by the smallest step that keeps

@@ -63,6 +63,7 @@ impl Editor {
                         );
                     }
                 }
+                [] if self.canvas.item.is_some() => self.layout_item_panel(ui),
                 [] => {
                     ui.weak("Select a node to edit its parameters. Right click, Tab or Space on the canvas adds one.");
                     for d in self.diagnostics.iter().filter(|d| d.node.is_none()) {
@@ -139,6 +140,38 @@ impl Editor {
                     );
                 }
             }
+        }
+    }
+
+    /// The selected frame's title and colour, or the selected comment's text.
+    fn layout_item_panel(&mut self, ui: &mut egui::Ui) {
+        use canvas::layout::Item;
+        let Some(item) = self.canvas.item else { return };
+        let remove = match item {
+            Item::Frame(i) => {
+                let Some(b) = self.graph.layout.frames.get_mut(i) else { return };
+                ui.heading("Frame");
+                ui.weak("Drag its title to move it with the nodes inside; drag its corner to resize it.");
+                ui.horizontal(|ui| {
+                    ui.label("title");
+                    ui.text_edit_singleline(&mut b.title);
+                });
+                ui.horizontal(|ui| {
+                    ui.label("colour");
+                    ui.color_edit_button_srgb(&mut b.color);
+                });
+                ui.button("Delete frame").on_hover_text("The nodes inside stay").clicked()
+            }
+            Item::Comment(i) => {
+                let Some(c) = self.graph.layout.comments.get_mut(i) else { return };
+                ui.heading("Comment");
+                ui.add(egui::TextEdit::multiline(&mut c.text).desired_rows(4));
+                ui.button("Delete comment").clicked()
+            }
+        };
+        if remove {
+            canvas::layout::remove(&mut self.graph, item);
+            self.canvas.item = None;
         }
     }
 

@@ -1,0 +1,177 @@
+//! Frames and comments: the canvas's arrangement, kept in the file's `layout` section,
+//! that never changes the texture. A frame is a titled, coloured box; dragging its title
+//! moves it with the nodes inside, its corner resizes it. A comment is free text.
+
+use super::*;
+use crate::graph::{Comment, Frame as Box};
+
+/// A frame or a comment, by its index in the layout.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Item {
+    /// `layout.frames[i]`.
+    Frame(usize),
+    /// `layout.comments[i]`.
+    Comment(usize),
+}
+
+const TITLE: f32 = 24.0;
+const HANDLE: f32 = 16.0;
+const MARGIN: f32 = 30.0;
+
+fn to_screen(f: &Frame, x: f32, y: f32) -> Pos2 {
+    f.origin + f.pan + Vec2::new(x, y) * f.zoom
+}
+
+/// Where frame `b` is on screen.
+fn frame_rect(b: &Box, f: &Frame) -> Rect {
+    Rect::from_min_size(to_screen(f, b.x, b.y), Vec2::new(b.width, b.height) * f.zoom)
+}
+
+/// The size of a comment in canvas units (13-point text, as drawn).
+fn comment_size(c: &Comment) -> Vec2 {
+    let lines = c.text.lines().count().max(1) as f32;
+    let widest = c.text.lines().map(|l| l.chars().count()).max().unwrap_or(1).max(4) as f32;
+    Vec2::new(widest * 7.2 + 12.0, lines * 17.0 + 8.0)
+}
+
+fn comment_rect(c: &Comment, f: &Frame) -> Rect {
+    Rect::from_min_size(to_screen(f, c.x, c.y), comment_size(c) * f.zoom)
+}
+
+/// Frames and comments, behind the wires and nodes.
+pub(super) fn draw(painter: &egui::Painter, state: &CanvasState, graph: &Graph, f: &Frame) {
+    let font = FontId::proportional(13.0 * f.zoom.clamp(0.5, 2.0));
+    for (i, b) in graph.layout.frames.iter().enumerate() {
+        let r = frame_rect(b, f);
+        let [red, green, blue] = b.color;
+        painter.rect_filled(r, 6.0, Color32::from_rgba_unmultiplied(red, green, blue, 50));
+        let bar = Rect::from_min_max(r.min, Pos2::new(r.max.x, r.min.y + TITLE * f.zoom));
+        painter.rect_filled(bar, CornerRadius { nw: 6, ne: 6, sw: 0, se: 0 }, Color32::from_rgb(red, green, blue));
+        let clipped = painter.with_clip_rect(bar.intersect(painter.clip_rect()));
+        clipped.text(
+            bar.left_center() + Vec2::new(8.0 * f.zoom, 0.0),
+            Align2::LEFT_CENTER,
+            &b.title,
+            font.clone(),
+            Color32::WHITE,
+        );
+        let corner = r.max;
+        let grip = vec![corner, corner - Vec2::new(HANDLE * f.zoom, 0.0), corner - Vec2::new(0.0, HANDLE * f.zoom)];
+        painter.add(Shape::convex_polygon(grip, Color32::from_rgb(red, green, blue), Stroke::NONE));
+        let selected = state.item == Some(Item::Frame(i));
+        let stroke = if selected { Stroke::new(2.0, Color32::from_rgb(255, 210, 90)) } else { Stroke::NONE };
+        painter.rect_stroke(r, 6.0, stroke, StrokeKind::Outside);
+    }
+    for (i, c) in graph.layout.comments.iter().enumerate() {
+        let r = comment_rect(c, f);
+        painter.rect_filled(r, 3.0, Color32::from_rgba_unmultiplied(70, 66, 40, 160));
+        painter.text(
+            r.min + Vec2::splat(6.0 * f.zoom),
+            Align2::LEFT_TOP,
+            &c.text,
+            font.clone(),
+            Color32::from_rgb(240, 226, 160),
+        );
+        if state.item == Some(Item::Comment(i)) {
+            painter.rect_stroke(r, 3.0, Stroke::new(2.0, Color32::from_rgb(255, 210, 90)), StrokeKind::Outside);
+        }
+    }
+}
+
+/// What a press at `p` on a comment, a frame's corner or a frame's title starts.
+pub(super) fn press(state: &mut CanvasState, graph: &Graph, f: &Frame, p: Pos2) -> Option<Drag> {
+    let hit = graph.layout.comments.iter().rposition(|c| comment_rect(c, f).contains(p));
+    if let Some(i) = hit {
+        state.item = Some(Item::Comment(i));
+        return Some(Drag::Comment { index: i, last: p });
+    }
+    for (i, b) in graph.layout.frames.iter().enumerate().rev() {
+        let r = frame_rect(b, f);
+        let grip = Rect::from_min_max(r.max - Vec2::splat(HANDLE * f.zoom), r.max);
+        if grip.contains(p) {
+            state.item = Some(Item::Frame(i));
+            return Some(Drag::Resize { index: i, last: p });
+        }
+        let bar = Rect::from_min_max(r.min, Pos2::new(r.max.x, r.min.y + TITLE * f.zoom));
+        if bar.contains(p) {
+            state.item = Some(Item::Frame(i));
+            // The nodes that lie inside the frame move with it.
+            let nodes = f.geo.iter().filter(|(_, g)| r.contains_rect(g.rect)).map(|(id, _)| id.clone()).collect();
+            return Some(Drag::Frame { index: i, last: p, nodes });
+        }
+    }
+    None
+}
+
+/// A drag of a frame (with its nodes), a frame's corner or a comment, by `d` canvas units.
+pub(super) fn drag(graph: &mut Graph, drag: &Drag, d: Vec2, f: &Frame) {
+    match drag {
+        Drag::Frame { index, nodes, .. } => {
+            if let Some(b) = graph.layout.frames.get_mut(*index) {
+                b.x += d.x;
+                b.y += d.y;
+            }
+            for id in nodes {
+                let cur = f.pos.get(id).copied().unwrap_or_default();
+                let q = graph.layout.nodes.entry(id.clone()).or_insert(pos2_to_position(cur));
+                q.x += d.x;
+                q.y += d.y;
+            }
+        }
+        Drag::Resize { index, .. } => {
+            if let Some(b) = graph.layout.frames.get_mut(*index) {
+                b.width = (b.width + d.x).max(120.0);
+                b.height = (b.height + d.y).max(TITLE + 40.0);
+            }
+        }
+        Drag::Comment { index, .. } => {
+            if let Some(c) = graph.layout.comments.get_mut(*index) {
+                c.x += d.x;
+                c.y += d.y;
+            }
+        }
+        _ => {}
+    }
+}
+
+/// A new frame around nodes `ids` (as drawn last frame), titled `title`; its index.
+pub fn frame_around(graph: &mut Graph, state: &CanvasState, ids: &BTreeSet<NodeId>, title: &str) -> Option<usize> {
+    let pos = positions(graph);
+    let mut bounds = Rect::NOTHING;
+    for id in ids {
+        let (Some(p), Some(shape)) = (pos.get(id), last_shape(state, graph, id)) else { continue };
+        bounds = bounds.union(Rect::from_min_size(*p, Vec2::new(NODE_WIDTH, shape.height())));
+    }
+    if !bounds.is_positive() {
+        return None;
+    }
+    let r = bounds.expand(MARGIN);
+    graph.layout.frames.push(Box {
+        title: title.to_string(),
+        x: r.min.x,
+        y: r.min.y - TITLE,
+        width: r.width(),
+        height: r.height() + TITLE,
+        color: Box::default_color(),
+    });
+    Some(graph.layout.frames.len() - 1)
+}
+
+/// A new comment at canvas point `at`; its index.
+pub fn add_comment(graph: &mut Graph, at: Position, text: &str) -> usize {
+    graph.layout.comments.push(Comment { text: text.to_string(), x: at.x, y: at.y });
+    graph.layout.comments.len() - 1
+}
+
+/// Removes a frame or comment (the nodes in a frame stay).
+pub fn remove(graph: &mut Graph, item: Item) {
+    match item {
+        Item::Frame(i) if i < graph.layout.frames.len() => {
+            graph.layout.frames.remove(i);
+        }
+        Item::Comment(i) if i < graph.layout.comments.len() => {
+            graph.layout.comments.remove(i);
+        }
+        _ => {}
+    }
+}
