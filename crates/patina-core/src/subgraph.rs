@@ -247,7 +247,8 @@ pub struct Flat {
 /// (each on the instance or node it is about, by path). A graph without a material
 /// output but with graph outputs gets one, so a subgraph previews and bakes alone.
 pub fn flatten(graph: &Graph, cx: &Context) -> Result<Flat, Vec<Diagnostic>> {
-    let mut f = Flattener { library: cx.library, out: BTreeMap::new(), diags: Vec::new(), chain: Vec::new() };
+    let root_dir = cx.dir.map(Path::to_path_buf);
+    let mut f = Flattener { library: cx.library, out: BTreeMap::new(), diags: Vec::new(), chain: Vec::new(), root_dir };
     let scope = Scope::root(graph, cx);
     let ports = f.expand(graph, &scope, "", 0, true);
     if f.diags.is_empty() {
@@ -312,6 +313,8 @@ struct Flattener<'a> {
     diags: Vec<Diagnostic>,
     /// The graphs being expanded, outermost first: (key, label).
     chain: Vec<(String, String)>,
+    /// The folder the flattened graph's file paths are read from.
+    root_dir: Option<PathBuf>,
 }
 
 /// Whether `kind` is one of a subgraph's input nodes.
@@ -342,6 +345,9 @@ impl<'a> Flattener<'a> {
             } else if node.kind != OUTPUT_KIND || root {
                 let mut copy = Node { inputs: BTreeMap::new(), ..node.clone() };
                 offset_seed(&mut copy, seed);
+                if scope.dir != self.root_dir {
+                    rebase_paths(&mut copy, scope.dir.as_deref());
+                }
                 if is_input_kind(&node.kind) {
                     ports.inputs.insert(id.clone(), path.clone());
                 } else if node.kind == "graph_output" {
@@ -537,10 +543,26 @@ pub fn instantiate(node: &Node, graph: &Graph, cx: &Context) -> Result<(Graph, O
     let r = node.graph.as_ref().ok_or_else(|| "names no graph".to_string())?;
     let scope = Scope::root(graph, cx);
     let resolved = scope.resolve(r, cx.library)?;
-    let mut f = Flattener { library: cx.library, out: BTreeMap::new(), diags: Vec::new(), chain: Vec::new() };
+    let root_dir = cx.dir.map(Path::to_path_buf);
+    let mut f = Flattener { library: cx.library, out: BTreeMap::new(), diags: Vec::new(), chain: Vec::new(), root_dir };
     match f.bind_params(node, &resolved, "") {
         Some(inner) => Ok((inner, resolved.scope.dir.filter(|_| !matches!(r, GraphRef::Embedded(_))))),
         None => Err(f.diags.into_iter().map(|d| d.message).collect::<Vec<_>>().join("; ")),
+    }
+}
+
+/// A subgraph from another folder reads its files (images, examples) from its own folder:
+/// its relative paths are made to say so.
+fn rebase_paths(node: &mut Node, dir: Option<&Path>) {
+    let (Some(def), Some(dir)) = (nodes::find(&node.kind), dir) else { return };
+    for p in def.params.iter().filter(|p| matches!(p.kind, ParamKind::Path { .. })) {
+        if let Some(ParamValue::Text(t)) = node.params.get_mut(p.name) {
+            let relative =
+                !t.is_empty() && !t.starts_with(crate::buffer::EMBEDDED_PREFIX) && Path::new(t).is_relative();
+            if relative {
+                *t = dir.join(&*t).display().to_string();
+            }
+        }
     }
 }
 

@@ -159,7 +159,11 @@ fn files_referenced_by_path_resolve_beside_the_graph_file() {
     std::fs::create_dir_all(dir.join("parts")).unwrap();
     std::fs::write(
         dir.join("parts/ring.ron"),
-        r#"(version: 2, nodes: {"r": (type: "rings", params: {"frequency": 3.0}), "v": (type: "graph_output", inputs: {"value": "r"})})"#,
+        r#"(version: 2, nodes: {
+            "r": (type: "rings", params: {"frequency": 3.0}),
+            "pic": (type: "image", params: {"file": "photo.png"}),
+            "v": (type: "graph_output", inputs: {"value": "r"}),
+        })"#,
     )
     .unwrap();
     let graph = from_str(
@@ -170,6 +174,10 @@ fn files_referenced_by_path_resolve_beside_the_graph_file() {
     let cx = Context { dir: Some(&dir), ..Default::default() };
     let program = compile_in(&graph, &cx).unwrap();
     assert!(program.index.contains_key("a/r"));
+    // Its own files are read from its own folder.
+    let flat = patina_core::subgraph::flatten(&graph, &cx).unwrap();
+    let file = &flat.graph.nodes["a/pic"].params["file"];
+    assert_eq!(file, &patina_core::graph::ParamValue::Text(dir.join("parts/photo.png").display().to_string()));
     // Saved again, the file keeps the reference, not the flattened nodes.
     let text = patina_core::file::to_string(&graph);
     assert!(text.contains(r#"graph: File("parts/ring.ron")"#), "{text}");
