@@ -271,3 +271,42 @@ fn bake_with_gpu_writes_the_same_png_as_the_cpu_to_one_level() {
     assert!(worst <= 1, "--gpu differs from the CPU bake by {worst} levels");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn the_library_lists_its_graphs_and_a_user_folder_adds_to_it_and_overrides() {
+    let out = patina(&["library"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    for name in ["brick_wall (shipped)", "rust_layer (shipped)", "wood_planks (shipped)", "tiled_floor (shipped)"] {
+        assert!(text.contains(name), "{text}");
+    }
+    assert!(text.contains("param  rows: float 8 in [1, 64]"), "{text}");
+
+    // A folder of the user's: its graphs join the library; one of a shipped name wins.
+    let dir = scratch("library");
+    let mine = r#"(version: 2, doc: "My own rings.", params: {"count": (bind: ["r.frequency"])},
+        nodes: {"r": (type: "rings"), "value": (type: "graph_output", inputs: {"value": "r"})})"#;
+    std::fs::write(dir.join("my_rings.ron"), mine).unwrap();
+    std::fs::write(dir.join("brick_wall.ron"), mine).unwrap();
+    let lib = dir.to_str().unwrap();
+    let out = patina(&["--library", lib, "library"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("my_rings (") && text.contains("My own rings."), "{text}");
+    assert!(!text.contains("brick_wall (shipped)"), "{text}");
+    let graph = dir.join("uses.ron");
+    std::fs::write(
+        &graph,
+        r#"(version: 2, nodes: {"a": (type: "subgraph", graph: Library("my_rings"), params: {"count": 3.0}),
+            "out": (type: "output", inputs: {"height": "a"})})"#,
+    )
+    .unwrap();
+    let png = dir.join("uses.png");
+    let out = patina(&["--library", lib, "bake", graph.to_str().unwrap(), "-o", png.to_str().unwrap(), "--size", "16"]);
+    check_exit(&out, 0, &[]);
+    // Without the folder, the graph names a library graph there is not: exit 1, saying so.
+    let out = patina(&["bake", graph.to_str().unwrap(), "-o", png.to_str().unwrap(), "--size", "16"]);
+    check_exit(&out, 1, &["node `a`", "there is no library graph `my_rings`"]);
+    let out = patina(&["--library", "/no/such/folder", "library"]);
+    check_exit(&out, 1, &["--library /no/such/folder: not a folder"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

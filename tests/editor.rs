@@ -993,3 +993,31 @@ fn library_graphs_are_in_the_add_menu_and_an_instance_shows_its_parameters() {
     assert!(h.query_all_by_label("mortar").count() >= 1);
     step_until(&mut h, "the instance's thumbnail", Editor::previews_ready);
 }
+
+#[test]
+fn an_embedded_subgraph_is_saved_as_its_own_file_and_the_instance_uses_it() {
+    isolate();
+    let dir = std::env::temp_dir().join(format!("patina-editor-subgraph-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let main = dir.join("main.ron");
+    std::fs::copy(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("graphs/cobbles.ron"), &main).unwrap();
+    let mut h = harness(Editor::open_or_empty(&main), false);
+    steps(&mut h, 3);
+    h.state_mut().open_instance("large").unwrap();
+    steps(&mut h, 3);
+    h.state_mut().save_subgraph_as_file(&dir.join("stones.ron"));
+    steps(&mut h, 2);
+    assert!(dir.join("stones.ron").is_file());
+    h.state_mut().go_up();
+    steps(&mut h, 3);
+    let g = &h.state().graph;
+    assert_eq!(g.nodes["large"].graph, Some(patina::graph::GraphRef::File("stones.ron".into())));
+    // The other instance still uses the embedded one; both still compile.
+    assert_eq!(g.nodes["small"].graph, Some(patina::graph::GraphRef::Embedded("stones".into())));
+    assert!(
+        h.state().diagnostics.iter().all(|d| d.severity != patina::compile::Severity::Error),
+        "{:?}",
+        h.state().diagnostics
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

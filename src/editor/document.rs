@@ -24,6 +24,8 @@ impl Editor {
     pub fn open_path(&mut self, path: &Path) -> Result<(), String> {
         match file::load(path) {
             Ok(graph) => {
+                // Whatever subgraph was open belongs to the graph being left.
+                self.levels.clear();
                 self.history.reset(&graph);
                 self.saved = graph.clone();
                 self.graph = graph;
@@ -64,6 +66,7 @@ impl Editor {
     pub fn new_document(&mut self) {
         let mut graph = Graph::default();
         edit::add_node(&mut graph, "output", crate::graph::Position { x: 400.0, y: 100.0 });
+        self.levels.clear();
         self.history.reset(&graph);
         self.saved = graph.clone();
         self.graph = graph;

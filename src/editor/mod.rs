@@ -322,7 +322,8 @@ impl Editor {
         }
 
         // After the frame's edits: validation, history, previews, title.
-        if self.rendered_graph.as_ref().is_none_or(|(g, _)| *g != self.graph) {
+        // Moving things on the canvas changes no diagnostic: only the content is compared.
+        if self.rendered_graph.as_ref().is_none_or(|(g, _)| !g.same_content(&self.graph)) {
             let resolver = self.resolver();
             let (diagnostics, program, costs) = diagnose(&self.graph, &resolver);
             self.interfaces = self.resolve_interfaces(&resolver);
@@ -378,7 +379,7 @@ impl Editor {
                     n.params.insert(param, crate::graph::ParamValue::Text(text));
                 }
             }
-            files::Purpose::SaveSubgraph => self.save_subgraph_as(&path),
+            files::Purpose::SaveSubgraph => self.save_subgraph_as_file(&path),
             files::Purpose::LibraryFolder => self.set_library_folder(Some(path)),
             files::Purpose::Obj => {
                 if let Some(v) = &mut self.view3d {

@@ -15,7 +15,7 @@ impl Editor {
             None => PreviewTarget::Channel(self.preview_channel),
         });
         // Compare before cloning: this runs every frame and the graph rarely changes.
-        let graph_changed = self.rendered_graph.as_ref().is_none_or(|(g, _)| *g != self.graph);
+        let graph_changed = self.rendered_graph.as_ref().is_none_or(|(g, _)| !g.same_content(&self.graph));
         let target_changed = self.rendered_graph.as_ref().is_none_or(|(_, t)| *t != target);
         if graph_changed || target_changed {
             let thumbs = if graph_changed { THUMBNAIL } else { 0 };

@@ -301,7 +301,7 @@ impl Editor {
 
     /// Saves the open embedded subgraph as a file of its own; the instance then refers to
     /// that file.
-    pub(super) fn save_subgraph_as(&mut self, path: &Path) {
+    pub fn save_subgraph_as_file(&mut self, path: &Path) {
         if let Err(e) = file::save(&self.graph, path) {
             self.file_error = Some(format!("Cannot save {}: {e}", path.display()));
             return;
@@ -350,7 +350,7 @@ impl Editor {
                             if let Some(p) =
                                 self.picker.request(files::Purpose::SaveSubgraph, dir.as_deref(), &name, &self.recent)
                             {
-                                self.save_subgraph_as(&p);
+                                self.save_subgraph_as_file(&p);
                             }
                         }
                     }

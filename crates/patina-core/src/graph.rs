@@ -37,6 +37,17 @@ pub struct Graph {
     pub layout: Layout,
 }
 
+impl Graph {
+    /// Whether `self` and `other` make the same texture as written: everything but the
+    /// layout (moving a node or a frame changes nothing to compile, bake or preview).
+    pub fn same_content(&self, other: &Graph) -> bool {
+        self.nodes == other.nodes
+            && self.subgraphs == other.subgraphs
+            && self.params == other.params
+            && self.doc == other.doc
+    }
+}
+
 /// The canvas's arrangement: node positions, frames and comments. Nothing here changes
 /// the texture.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
