@@ -59,6 +59,20 @@ pub struct LibraryEntry {
 
 static NO_FOLDERS: Library = Library { dirs: Vec::new() };
 
+/// The shipped graphs, parsed once.
+fn shipped() -> &'static [(&'static str, Result<Arc<Graph>, String>)] {
+    static PARSED: std::sync::OnceLock<Vec<(&'static str, Result<Arc<Graph>, String>)>> = std::sync::OnceLock::new();
+    PARSED.get_or_init(|| {
+        BUILTIN
+            .iter()
+            .map(|(name, text)| {
+                let origin = format!("library/{name}.ron");
+                (*name, crate::file::from_str(text, &origin).map(Arc::new).map_err(|e| e.to_string()))
+            })
+            .collect()
+    })
+}
+
 impl Library {
     /// The shipped library alone.
     pub fn builtin() -> &'static Library {
@@ -68,8 +82,8 @@ impl Library {
     /// Every graph on offer, by name (a user's graph hides a shipped one of the same name).
     pub fn entries(&self) -> Vec<LibraryEntry> {
         let mut found: BTreeMap<String, LibraryEntry> = BTreeMap::new();
-        for (name, text) in BUILTIN {
-            let doc = crate::file::from_str(text, name).map(|g| g.doc).unwrap_or_default();
+        for (name, graph) in shipped() {
+            let doc = graph.as_ref().map(|g| g.doc.clone()).unwrap_or_default();
             found.insert(name.to_string(), LibraryEntry { name: name.to_string(), doc, file: None });
         }
         for dir in self.dirs.iter().rev() {
@@ -89,20 +103,16 @@ impl Library {
     }
 
     /// The graph called `name`, with the folder its own file references are relative to.
-    fn load(&self, name: &str) -> Result<(Graph, Option<PathBuf>, String), String> {
+    fn load(&self, name: &str) -> Result<(Arc<Graph>, Option<PathBuf>, String), String> {
         for dir in &self.dirs {
             let path = dir.join(format!("{name}.ron"));
             if path.is_file() {
                 let graph = crate::file::load(&path).map_err(|e| e.to_string())?;
-                return Ok((graph, Some(dir.clone()), path.display().to_string()));
+                return Ok((Arc::new(graph), Some(dir.clone()), path.display().to_string()));
             }
         }
-        match BUILTIN.iter().find(|(n, _)| *n == name) {
-            Some((_, text)) => {
-                let origin = format!("library/{name}.ron");
-                let graph = crate::file::from_str(text, &origin).map_err(|e| e.to_string())?;
-                Ok((graph, None, origin))
-            }
+        match shipped().iter().find(|(n, _)| *n == name) {
+            Some((_, graph)) => Ok((graph.clone()?, None, format!("library/{name}.ron"))),
             None => {
                 let known: Vec<String> = self.entries().into_iter().map(|e| e.name).collect();
                 Err(format!("there is no library graph `{name}` (the library has: {})", known.join(", ")))
@@ -197,7 +207,7 @@ impl Scope {
                 let (graph, dir, origin) = library.load(name)?;
                 Ok(Resolved {
                     scope: Scope::of_file(&graph, dir),
-                    graph: Arc::new(graph),
+                    graph,
                     key: origin,
                     label: name.clone(),
                     what: r.to_string(),
