@@ -64,6 +64,18 @@ fn steps(h: &mut Harness<'static, Editor>, n: usize) {
     }
 }
 
+/// Opens the add-node menu with Tab over empty canvas and types `text` in its search.
+fn search_menu(h: &mut Harness<'static, Editor>, text: &str) {
+    let empty = h.state().canvas.rect.min + Vec2::new(30.0, 30.0);
+    h.hover_at(empty);
+    h.step();
+    h.key_press(Key::Tab);
+    steps(h, 2);
+    assert!(h.state().canvas.menu.is_some(), "Tab opens the add-node menu");
+    h.event(egui::Event::Text(text.into()));
+    steps(h, 2);
+}
+
 fn drag(h: &mut Harness<'static, Editor>, from: Pos2, to: Pos2) {
     h.hover_at(from);
     h.step();
@@ -82,14 +94,7 @@ fn add_by_search_connect_edit_undo_redo_save_and_reopen() {
     let mut h = wood_editor();
 
     // Tab over empty canvas opens the add-node menu; type to search, Enter adds.
-    let empty = h.state().canvas.rect.min + Vec2::new(30.0, 30.0);
-    h.hover_at(empty);
-    h.step();
-    h.key_press(Key::Tab);
-    steps(&mut h, 2);
-    assert!(h.state().canvas.menu.is_some(), "Tab opens the add-node menu");
-    h.event(egui::Event::Text("turbul".into()));
-    steps(&mut h, 2);
+    search_menu(&mut h, "turbul");
     h.key_press(Key::Enter);
     steps(&mut h, 2);
     assert!(h.state().graph.nodes.contains_key("turbulence"), "nodes: {:?}", h.state().graph.nodes.keys());
@@ -976,13 +981,7 @@ fn a_double_click_on_a_wire_puts_a_reroute_point_there_that_changes_nothing() {
 #[test]
 fn library_graphs_are_in_the_add_menu_and_an_instance_shows_its_parameters() {
     let mut h = wood_editor();
-    let empty = h.state().canvas.rect.min + Vec2::new(30.0, 30.0);
-    h.hover_at(empty);
-    h.step();
-    h.key_press(Key::Tab);
-    steps(&mut h, 2);
-    h.event(egui::Event::Text("brick".into()));
-    steps(&mut h, 2);
+    search_menu(&mut h, "brick");
     h.get_by_label("brick_wall").click();
     steps(&mut h, 3);
     let g = &h.state().graph;

@@ -59,9 +59,12 @@ pub struct LibraryEntry {
 
 static NO_FOLDERS: Library = Library { dirs: Vec::new() };
 
+/// A shipped graph by name, parsed (or why not).
+type Shipped = (&'static str, Result<Arc<Graph>, String>);
+
 /// The shipped graphs, parsed once.
-fn shipped() -> &'static [(&'static str, Result<Arc<Graph>, String>)] {
-    static PARSED: std::sync::OnceLock<Vec<(&'static str, Result<Arc<Graph>, String>)>> = std::sync::OnceLock::new();
+fn shipped() -> &'static [Shipped] {
+    static PARSED: std::sync::OnceLock<Vec<Shipped>> = std::sync::OnceLock::new();
     PARSED.get_or_init(|| {
         BUILTIN
             .iter()
