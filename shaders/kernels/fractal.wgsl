@@ -32,6 +32,9 @@ fn patina_turbulence(p: vec3<f32>, octaves: i32, wavelength: f32, seed: u32) -> 
     var lambda = wavelength;
     var acc = 0.0;
     for (var k = 0; k < octaves; k++) {
+        if (lambda < 1.0e-6) {
+            break;
+        }
         let inv = 1.0 / lambda;
         let q = vec3<f32>((1.0 * p.x - 0.0 * p.y) * inv, (0.0 * p.x + 1.0 * p.y) * inv, p.z * inv);
         let n = patina_gradient3(1u, q.x, q.y, q.z, patina_seed_hash(seed + u32(k)), 0);

@@ -9,6 +9,10 @@ var lambda = $p.wavelength;
 var period = f32($p.period);
 var acc = 0.0;
 for (var k = 0; k < $p.octaves; k++) {
+    // MIN_WAVELENGTH in fractal.rs: finer octaves add nothing.
+    if (lambda < 1.0e-6) {
+        break;
+    }
     let inv = 1.0 / lambda;
     let q = vec3<f32>((c * ctx.p.x - s * ctx.p.y) * inv, (s * ctx.p.x + c * ctx.p.y) * inv, ctx.p.z * inv);
     var n = 0.0;

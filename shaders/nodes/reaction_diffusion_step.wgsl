@@ -39,6 +39,6 @@ fn patina_gray_scott_step(@builtin(global_invocation_id) id: vec3<u32>) {
     let abb = ac * bc * bc;
     let f = feed[c + x];
     let k = kill[c + x];
-    a_out[c + x] = ac + rates.dt * (rates.da * la - abb + f * (1.0 - ac));
-    b_out[c + x] = bc + rates.dt * (rates.db * lb + abb - (f + k) * bc);
+    a_out[c + x] = clamp(ac + rates.dt * (rates.da * la - abb + f * (1.0 - ac)), -4.0, 4.0);
+    b_out[c + x] = clamp(bc + rates.dt * (rates.db * lb + abb - (f + k) * bc), -4.0, 4.0);
 }

@@ -88,7 +88,7 @@ fn check_finite_outputs(def: &NodeDef, graph: &Graph, what: &str) {
     for (o, v) in def.outputs.iter().zip(&outs) {
         for c in 0..v.ty().channels() {
             if let Some(x) = v.channel(c).iter().find(|x| !x.is_finite()) {
-                panic!("{}.{} ({what}): non-finite value {x}", def.id, o.name);
+                panic!("{}.{} ({what}): non-finite value {x}\n{}", def.id, o.name, patina_core::file::to_string(graph));
             }
         }
     }

@@ -61,6 +61,7 @@ pub fn euler_matrix(deg: [f32; 3]) -> glam::Mat3 {
     .transpose()
 }
 
+pub mod distance;
 pub mod gradient;
 pub mod hash;
 pub mod image;

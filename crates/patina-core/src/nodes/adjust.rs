@@ -5,7 +5,7 @@ use crate::kernels::clamp01;
 use crate::node::{float, Discontinuity, InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType, Sampling};
 use crate::value::ValueType;
 
-const ANY_VALUE: &[InputDef] = &[InputDef {
+pub(crate) const ANY_VALUE: &[InputDef] = &[InputDef {
     name: "value",
     doc: "A number, vector or colour.",
     ty: InputType::Any,
@@ -13,11 +13,11 @@ const ANY_VALUE: &[InputDef] = &[InputDef {
     default: InputDefault::Required(0.0),
 }];
 
-const SAME_OUT: &[OutputDef] =
+pub(crate) const SAME_OUT: &[OutputDef] =
     &[OutputDef { name: "value", doc: "The adjusted value.", ty: OutputType::Widest(&["value"]) }];
 
 /// Applies `f` to every channel of input `value` except a colour's alpha.
-fn per_channel(call: &mut Eval<'_>, f: impl Fn(f32) -> f32) {
+pub(crate) fn per_channel(call: &mut Eval<'_>, f: impl Fn(f32) -> f32) {
     let v = call.take("value");
     let ty = v.ty();
     let tone = if ty == ValueType::Color { 3 } else { ty.channels() };

@@ -121,3 +121,31 @@ fn sobel_normal(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
     }
     Ok(image)
 }
+
+/// The auto levels node.
+pub static AUTO_LEVELS: NodeDef = NodeDef {
+    id: "auto_levels",
+    discontinuity: None,
+    buffer: Some(auto_levels),
+    label: "Auto levels",
+    category: crate::node::Category::Buffer,
+    doc: "Stretches a number over the whole of [0, 1]: `source` rasterised at `resolution`, then \
+          `(x - min) / (max - min)` with the image's own darkest and lightest values (0.5 \
+          everywhere for a flat image). Makes the most of a mask whose values sit in a narrow band.",
+    params: &[resolution(512), TILEABLE],
+    inputs: &[field_in("source", "The number to stretch.", ValueType::Scalar, 0.0)],
+    outputs: &[crate::node::scalar_out("value", "The stretched number, in [0, 1].")],
+    wgsl: SAMPLE_WGSL,
+    eval: crate::buffer::sample,
+};
+
+fn auto_levels(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+    let size = job.size();
+    let value = job.raster("source");
+    let (lo, hi) = crate::kernels::image::range(value.channel(0));
+    let mut image = BufferImage::new(size, 1).wrapping(job.flag("tileable"));
+    for (o, x) in image.plane_mut(0).iter_mut().zip(value.channel(0)) {
+        *o = if hi > lo { (x - lo) / (hi - lo) } else { 0.5 };
+    }
+    Ok(image)
+}

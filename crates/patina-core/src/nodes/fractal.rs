@@ -13,6 +13,9 @@ use crate::node::{
 };
 use crate::value::{Batch, ValueType};
 
+/// Octaves of a shorter wavelength are left out (in WGSL too: `fractal.wgsl`).
+pub const MIN_WAVELENGTH: f32 = 1.0e-6;
+
 /// How octaves are combined.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Combine {
@@ -111,6 +114,11 @@ impl Fractal {
         let mut noise = vec![0.0f32; n];
         let p = &batch.p;
         for k in 0..self.octaves {
+            // Octaves finer than a millionth of a unit are far below any pixel and past
+            // f32's resolution of the point (their lattice coordinates overflow): none.
+            if lambda < MIN_WAVELENGTH {
+                break;
+            }
             // Incrementally: R_k = R_{k-1} R_theta, lambda_k = lambda_{k-1} / beta.
             let inv = 1.0 / lambda;
             // Zipped slices rather than indexing, so that this loop has no bounds checks

@@ -6,13 +6,18 @@ use crate::node::NodeDef;
 
 pub mod adjust;
 pub mod blend;
+pub mod bricks;
 pub mod buffers;
 pub mod channels;
 pub mod checker;
 pub mod color_ramp;
 pub mod constant;
+pub mod distance;
+pub mod flood_fill;
 pub mod fractal;
+pub mod gradient;
 pub mod gradient_noise;
+pub mod hsv;
 pub mod inputs;
 pub mod interface;
 pub mod mapping;
@@ -25,7 +30,9 @@ pub mod picture;
 pub mod pixel_synthesis;
 pub mod quilt;
 pub mod reaction_diffusion;
+pub mod relief;
 pub mod rings;
+pub mod tone;
 pub mod transform;
 pub mod value_noise;
 pub mod voronoi;
@@ -47,6 +54,8 @@ pub static REGISTRY: &[&NodeDef] = &[
     &mapping::MAPPING,
     &mapping::TRIPLANAR,
     &checker::CHECKER,
+    &bricks::BRICKS,
+    &gradient::GRADIENT,
     &rings::RINGS,
     &gradient_noise::GRADIENT_NOISE_2D,
     &gradient_noise::GRADIENT_NOISE_3D,
@@ -67,12 +76,22 @@ pub static REGISTRY: &[&NodeDef] = &[
     &blend::BLEND,
     &adjust::INVERT,
     &adjust::LEVELS,
+    &tone::QUANTIZE,
+    &tone::HISTOGRAM_SCAN,
+    &tone::HISTOGRAM_RANGE,
+    &hsv::HSV,
     &channels::SPLIT,
     &channels::COMBINE,
     &normal::NORMAL_FROM_HEIGHT,
     &buffers::CACHE,
     &buffers::BLUR,
     &buffers::SOBEL_NORMAL,
+    &buffers::AUTO_LEVELS,
+    &distance::DISTANCE,
+    &distance::BEVEL,
+    &flood_fill::FLOOD_FILL,
+    &relief::AMBIENT_OCCLUSION,
+    &relief::CURVATURE,
     &reaction_diffusion::REACTION_DIFFUSION,
     &quilt::QUILT,
     &pixel_synthesis::PIXEL_SYNTHESIS,

@@ -7,6 +7,9 @@ use crate::node::{
     Sampling, Taps,
 };
 use crate::value::ValueType;
+
+/// The bound of the concentrations (`RD_BOUND` is `4.0` in `reaction_diffusion_step.wgsl` too).
+const RD_BOUND: f32 = 4.0;
 use rayon::prelude::*;
 
 /// Named `(feed, kill)` pairs for diffusion rates 1 and 0.5 and the 3x3 Laplacian below.
@@ -103,7 +106,11 @@ fn step_row(r: &Rows<'_>, out_a: &mut [f32], out_b: &mut [f32], model: &GrayScot
         let la = 0.2 * (al + ar + au + ad) + 0.05 * (aul + aur + adl + adr) - ac;
         let lb = 0.2 * (bl + br + bu + bd) + 0.05 * (bul + bur + bdl + bdr) - bc;
         let abb = ac * bc * bc;
-        (ac + dt * (da * la - abb + f * (1.0 - ac)), bc + dt * (db * lb + abb - (f + k) * bc))
+        // Bounded far beyond what a stable run reaches, so that a large `dt` that makes the
+        // explicit scheme diverge saturates instead of overflowing into NaN.
+        let a = ac + dt * (da * la - abb + f * (1.0 - ac));
+        let b = bc + dt * (db * lb + abb - (f + k) * bc);
+        (a.clamp(-RD_BOUND, RD_BOUND), b.clamp(-RD_BOUND, RD_BOUND))
     }
     let around = |g: [&[f32]; 3], x: usize, l: usize, rr: usize| {
         [g[1][l], g[1][x], g[1][rr], g[0][l], g[0][x], g[0][rr], g[2][l], g[2][x], g[2][rr]]
@@ -270,7 +277,7 @@ pub static REACTION_DIFFUSION: NodeDef = NodeDef {
         float("kill", "k: how fast B is removed.", 0.062, 0.0, 0.08),
         float("da", "Diffusion rate of A.", 1.0, 0.0, 1.0),
         float("db", "Diffusion rate of B.", 0.5, 0.0, 1.0),
-        float("dt", "Time step (above 1 may diverge).", 1.0, 0.01, 1.5),
+        float("dt", "Time step (above 1 the explicit scheme may overshoot into noise).", 1.0, 0.01, 1.5),
         int("iterations", "Number of steps.", 4000, 0, 100_000),
         seed(),
     ],

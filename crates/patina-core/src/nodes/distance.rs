@@ -1,0 +1,123 @@
+//! Distance and bevel: the exact Euclidean distance to a mask's shapes, and a height
+//! shaped from the distance inside them.
+
+use crate::buffer::{BufferImage, BufferJob, SAMPLE_WGSL};
+use crate::kernels::distance::distance;
+use crate::node::{choice, field_in, flag, float, resolution, scalar_out, NodeDef, Options};
+use crate::value::ValueType;
+
+const TILEABLE: crate::node::ParamDef =
+    flag("tileable", "The mask repeats over the unit square: distances are measured across its edges.", true);
+
+/// The mask's texels where it is at least one half (`inside`) or below.
+fn mask(mask: &crate::value::Value, inside: bool) -> Vec<bool> {
+    mask.channel(0).iter().map(|&m| (m >= 0.5) == inside).collect()
+}
+
+/// The distance node.
+pub static DISTANCE: NodeDef = NodeDef {
+    id: "distance",
+    discontinuity: None,
+    buffer: Some(distance_image),
+    label: "Distance",
+    category: crate::node::Category::Buffer,
+    doc: "How far each point is from the nearest shape of `mask` (where it is at least 0.5), in \
+          texture units, divided by `max_distance` and capped at 1: 0 on the shapes, rising to 1 \
+          `max_distance` away. Exact Euclidean distance (Felzenszwalb and Huttenlocher's two-pass \
+          transform), so glows, outlines and falloffs are round, and the same at every resolution.",
+    params: &[
+        resolution(512),
+        float("max_distance", "The distance that maps to 1, in texture units.", 0.05, 1.0e-4, 1.0)
+            .soft(0.005, 0.5)
+            .log(),
+        TILEABLE,
+    ],
+    inputs: &[field_in("mask", "The shapes: 1 inside, 0 outside.", ValueType::Scalar, 0.0)],
+    outputs: &[
+        scalar_out("value", "Distance to the shapes over `max_distance`, in [0, 1]."),
+        scalar_out("inside", "The same measured inside the shapes, from their edge."),
+    ],
+    wgsl: SAMPLE_WGSL,
+    eval: crate::buffer::sample,
+};
+
+fn distance_image(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+    let size = job.size();
+    let periodic = job.flag("tileable");
+    let max = job.float("max_distance");
+    let reach = (max * size as f32).ceil() as usize + 1;
+    let m = job.raster("mask");
+    let outside = distance(&mask(&m, true), size, periodic, reach);
+    job.progress(0.5);
+    let inside = distance(&mask(&m, false), size, periodic, reach);
+    let mut image = BufferImage::new(size, 2).wrapping(periodic);
+    let scale = 1.0 / (max * size as f32);
+    for (o, d) in image.plane_mut(0).iter_mut().zip(&outside) {
+        *o = (d * scale).min(1.0);
+    }
+    for (o, d) in image.plane_mut(1).iter_mut().zip(&inside) {
+        *o = (d * scale).min(1.0);
+    }
+    Ok(image)
+}
+
+crate::options! {
+    /// The shape of a bevel's slope.
+    pub enum Profile {
+        /// A straight slope.
+        Linear = "linear",
+        /// An S-curve, flat at both ends.
+        Smooth = "smooth",
+        /// A quarter circle: steep at the edge, flat on top (pillows, pebbles).
+        Round = "round",
+    }
+}
+
+/// The bevel profile at `t` in [0, 1].
+pub fn profile(kind: Profile, t: f32) -> f32 {
+    match kind {
+        Profile::Linear => t,
+        Profile::Smooth => t * t * (3.0 - 2.0 * t),
+        Profile::Round => (1.0 - (1.0 - t) * (1.0 - t)).max(0.0).sqrt(),
+    }
+}
+
+/// The bevel node.
+pub static BEVEL: NodeDef = NodeDef {
+    id: "bevel",
+    discontinuity: None,
+    buffer: Some(bevel_image),
+    label: "Bevel",
+    category: crate::node::Category::Buffer,
+    doc: "Turns a mask's shapes into raised, bevelled heights: with `d` the distance from a point \
+          inside a shape to its edge (in texture units, exact), the height is `profile(min(d / width, 1))`: \
+          0 at the edge, 1 once `width` in. Linear makes chamfers, smooth soft edges, round \
+          pillows and pebbles. 0 outside the shapes.",
+    params: &[
+        resolution(512),
+        float("width", "How far in from the edge the bevel reaches full height, in texture units.", 0.02, 1.0e-4, 1.0)
+            .soft(0.002, 0.2)
+            .log(),
+        choice("profile", "The slope's shape.", "smooth", Profile::NAMES),
+        TILEABLE,
+    ],
+    inputs: &[field_in("mask", "The shapes to bevel: 1 inside, 0 outside.", ValueType::Scalar, 0.0)],
+    outputs: &[scalar_out("height", "0 outside and at the edges, 1 inside past `width`.")],
+    wgsl: SAMPLE_WGSL,
+    eval: crate::buffer::sample,
+};
+
+fn bevel_image(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+    let size = job.size();
+    let periodic = job.flag("tileable");
+    let width = job.float("width");
+    let kind: Profile = job.option("profile");
+    let reach = (width * size as f32).ceil() as usize + 1;
+    let inside = distance(&mask(&job.raster("mask"), false), size, periodic, reach);
+    let mut image = BufferImage::new(size, 1).wrapping(periodic);
+    let scale = 1.0 / (width * size as f32);
+    for (o, d) in image.plane_mut(0).iter_mut().zip(&inside) {
+        *o = profile(kind, (d * scale).min(1.0));
+    }
+    Ok(image)
+}
