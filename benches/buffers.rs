@@ -1,7 +1,8 @@
 //! Buffer nodes (`cargo bench --bench buffers`): Gray-Scott reaction-diffusion at 512^2
 //! for 5000 steps, image quilting and pixel synthesis from a 64^2 example to a 512^2
-//! output, and the whole
-//! buffer preparation of the weathering example, each on one thread and on all cores.
+//! output, the whole buffer preparation of the weathering example, and the second shelf's
+//! filters (flood fill, distance, bevel, ambient occlusion, curvature) at 2048^2, each on
+//! one thread and on all cores.
 
 use patina::buffer::{BufferCache, BufferEnv};
 use patina::nodes::quilt::{quilt, Example, Quilting};
@@ -104,5 +105,37 @@ fn main() {
             program.prepare_buffers(&BufferEnv::new(&cache).with_base_dir(Some(&dir)), None).expect("buffers");
         });
         println!("aged_metal.ron buffers (rust, dirt, edge wear, streaks at 512^2), {t} thread(s): {time:.2?}");
+    }
+    filters_2048(&threads);
+}
+
+/// Each filter at 2048^2 on a brick mask, after a `cache` of the same mask (what
+/// rasterising the input alone costs, to subtract).
+fn filters_2048(threads: &[usize]) {
+    let filters = [
+        ("cache", "source", ""),
+        ("flood_fill", "mask", ""),
+        ("distance", "mask", r#""max_distance": 0.05,"#),
+        ("bevel", "mask", r#""width": 0.02,"#),
+        ("ambient_occlusion", "height", r#""radius": 0.03, "samples": 12,"#),
+        ("curvature", "height", r#""radius": 0.01,"#),
+    ];
+    for (node, input, params) in filters {
+        let text = format!(
+            r#"(version: 2, nodes: {{
+                "b": (type: "bricks", params: {{"rows": 16.0, "columns": 8.0, "bevel": 0.01}}),
+                "f": (type: "{node}", params: {{{params} "resolution": 2048}}, inputs: {{"{input}": "b"}}),
+                "out": (type: "output", inputs: {{"height": "f"}}),
+            }})"#
+        );
+        let graph = patina::file::from_str(&text, node).expect("bench graph");
+        for &t in threads {
+            let ((), time) = on_threads(t, || {
+                let mut program = patina::compile::compile(&graph).expect("valid");
+                let cache = BufferCache::new();
+                program.prepare_buffers(&BufferEnv::new(&cache), None).expect("buffers");
+            });
+            println!("{node} 2048^2 (bricks input rasterised too), {t} thread(s): {time:.2?}");
+        }
     }
 }

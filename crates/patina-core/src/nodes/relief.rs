@@ -18,7 +18,7 @@ pub static AMBIENT_OCCLUSION: NodeDef = NodeDef {
     label: "Ambient occlusion",
     category: crate::node::Category::Buffer,
     doc: "How much of the sky each point of a height field sees (horizon-based, after Bavoil and \
-          Sainz 2008): in 8 directions, the steepest rise `s` of the surface within `radius` \
+          Sainz 2008): in 8 directions (turned by a random angle at each texel), the steepest rise `s` of the surface within `radius` \
           (heights scaled by `depth`, in texture units) hides `s / sqrt(1 + s^2)` of that direction's \
           sky; the output is 1 minus the average, raised to `contrast`. 1 on open ground, darker in \
           creases, joints and at the foot of walls.",
@@ -40,11 +40,25 @@ pub static AMBIENT_OCCLUSION: NodeDef = NodeDef {
     eval: crate::buffer::sample,
 };
 
+/// How many directions ambient occlusion looks in.
+const DIRECTIONS: usize = 8;
+/// How many turns of those directions texels choose from.
+const TURNS: usize = 16;
+
 /// Texel `(x, y)` of `plane`, wrapped or clamped at the edges.
+#[inline(always)]
 fn at(plane: &[f32], size: usize, periodic: bool, x: i64, y: i64) -> f32 {
     let n = size as i64;
-    let (x, y) = if periodic { (x.rem_euclid(n), y.rem_euclid(n)) } else { (x.clamp(0, n - 1), y.clamp(0, n - 1)) };
-    plane[(y * n + x) as usize]
+    let fold = |v: i64| {
+        if (0..n).contains(&v) {
+            v
+        } else if periodic {
+            v.rem_euclid(n)
+        } else {
+            v.clamp(0, n - 1)
+        }
+    };
+    plane[(fold(y) * n + fold(x)) as usize]
 }
 
 fn ambient_occlusion(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
@@ -56,34 +70,40 @@ fn ambient_occlusion(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
     let depth = job.float("depth") * size as f32;
     let steps = job.int("samples").max(2) as usize;
     let contrast = job.float("contrast");
-    const DIRS: [(f32, f32); 8] = [
-        (1.0, 0.0),
-        (0.70710677, 0.70710677),
-        (0.0, 1.0),
-        (-0.70710677, 0.70710677),
-        (-1.0, 0.0),
-        (-0.70710677, -0.70710677),
-        (0.0, -1.0),
-        (0.70710677, -0.70710677),
-    ];
+    // The march of each of `TURNS` rotations of the 8 directions, precomputed: texel
+    // offsets and `depth / r` per step. Each texel takes one rotation by a hash of its
+    // position: fine noise rather than the star-shaped streaks one fixed set draws.
+    let marches: Vec<Vec<(i64, i64, f32)>> = (0..TURNS)
+        .map(|turn| {
+            let mut m = Vec::with_capacity(DIRECTIONS * steps);
+            for d in 0..DIRECTIONS {
+                let a = (d as f32 + turn as f32 / TURNS as f32) * std::f32::consts::TAU / DIRECTIONS as f32;
+                let (dy, dx) = a.sin_cos();
+                for k in 1..=steps {
+                    let r = (radius * k as f32 / steps as f32).max(1.0);
+                    m.push(((dx * r).round() as i64, (dy * r).round() as i64, depth / r));
+                }
+            }
+            m
+        })
+        .collect();
     let rows: Vec<Vec<f32>> = (0..size)
         .into_par_iter()
         .map(|y| {
             (0..size)
                 .map(|x| {
                     let h0 = h[y * size + x];
+                    let turn = crate::kernels::hash::hash2(x as i32, y as i32, 0x5eed) as usize % TURNS;
                     let mut hidden = 0.0;
-                    for (dx, dy) in DIRS {
+                    for dir in marches[turn].chunks(steps) {
                         let mut steepest = 0.0f32;
-                        for k in 1..=steps {
-                            let r = (radius * k as f32 / steps as f32).max(1.0);
-                            let (qx, qy) = ((x as f32 + dx * r).round() as i64, (y as f32 + dy * r).round() as i64);
-                            let rise = (at(&h, size, periodic, qx, qy) - h0) * depth / r;
-                            steepest = steepest.max(rise);
+                        for &(dx, dy, scale) in dir {
+                            let q = at(&h, size, periodic, x as i64 + dx, y as i64 + dy);
+                            steepest = steepest.max((q - h0) * scale);
                         }
                         hidden += steepest / (1.0 + steepest * steepest).sqrt();
                     }
-                    (1.0 - hidden / DIRS.len() as f32).max(0.0).powf(contrast)
+                    (1.0 - hidden / DIRECTIONS as f32).max(0.0).powf(contrast)
                 })
                 .collect()
         })
