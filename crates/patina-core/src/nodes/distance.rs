@@ -121,3 +121,42 @@ fn bevel_image(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
     }
     Ok(image)
 }
+
+/// The edge detect node.
+pub static EDGE_DETECT: NodeDef = NodeDef {
+    id: "edge_detect",
+    discontinuity: None,
+    buffer: Some(edge_image),
+    label: "Edge detect",
+    category: crate::node::Category::Buffer,
+    doc: "Outlines the shapes of a mask: 1 on their edges (where the mask crosses 0.5), falling \
+          to 0 `width` away on both sides, measured with the exact distance transform, so the \
+          line is as wide at every resolution and round at corners.",
+    params: &[
+        resolution(512),
+        float("width", "Half the line's width, in texture units.", 0.004, 1.0e-4, 0.5).soft(0.0005, 0.05).log(),
+        TILEABLE,
+    ],
+    inputs: &[field_in("mask", "The shapes whose edges to draw.", ValueType::Scalar, 0.0)],
+    outputs: &[scalar_out("value", "1 on the edges, 0 away from them.")],
+    wgsl: SAMPLE_WGSL,
+    eval: crate::buffer::sample,
+};
+
+fn edge_image(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+    let size = job.size();
+    let periodic = job.flag("tileable");
+    let width = job.float("width");
+    let reach = (width * size as f32).ceil() as usize + 2;
+    let m = job.raster("mask");
+    let outside = distance(&mask(&m, true), size, periodic, reach);
+    let inside = distance(&mask(&m, false), size, periodic, reach);
+    let mut image = BufferImage::new(size, 1).wrapping(periodic);
+    let scale = 1.0 / (width * size as f32);
+    for ((o, a), b) in image.plane_mut(0).iter_mut().zip(&outside).zip(&inside) {
+        // The edge lies half a texel from the first texel on either side.
+        let d = (a.max(*b) - 0.5).max(0.0);
+        *o = (1.0 - d * scale).max(0.0);
+    }
+    Ok(image)
+}

@@ -32,6 +32,8 @@ pub mod quilt;
 pub mod reaction_diffusion;
 pub mod relief;
 pub mod rings;
+pub mod shape;
+pub mod slope_blur;
 pub mod tone;
 pub mod transform;
 pub mod value_noise;
@@ -51,11 +53,13 @@ pub static REGISTRY: &[&NodeDef] = &[
     &picture::IMAGE,
     &transform::TRANSFORM,
     &warp::WARP,
+    &warp::DIRECTIONAL_WARP,
     &mapping::MAPPING,
     &mapping::TRIPLANAR,
     &checker::CHECKER,
     &bricks::BRICKS,
     &gradient::GRADIENT,
+    &shape::SHAPE,
     &rings::RINGS,
     &gradient_noise::GRADIENT_NOISE_2D,
     &gradient_noise::GRADIENT_NOISE_3D,
@@ -89,6 +93,8 @@ pub static REGISTRY: &[&NodeDef] = &[
     &buffers::AUTO_LEVELS,
     &distance::DISTANCE,
     &distance::BEVEL,
+    &distance::EDGE_DETECT,
+    &slope_blur::SLOPE_BLUR,
     &flood_fill::FLOOD_FILL,
     &relief::AMBIENT_OCCLUSION,
     &relief::CURVATURE,

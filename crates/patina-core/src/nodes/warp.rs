@@ -37,3 +37,44 @@ pub static WARP: NodeDef = NodeDef {
         call.set_out(0, v);
     },
 };
+
+/// The directional warp node.
+pub static DIRECTIONAL_WARP: NodeDef = NodeDef {
+    id: "directional_warp",
+    discontinuity: None,
+    buffer: None,
+    label: "Directional warp",
+    category: crate::node::Category::Transform,
+    doc: "Pushes `source` along one direction by an amount that varies: evaluates it at \
+          `p + strength intensity(p) (cos angle, sin angle, 0)`, so where `intensity` is high the \
+          texture slides further (streaks, wood grain flow, wind-blown sand). 0 intensity leaves it.",
+    params: &[
+        float("strength", "How far a point moves where intensity is 1, in texture units.", 0.05, -100.0, 100.0)
+            .soft(0.0, 0.3),
+        float("angle", "Direction, in degrees anticlockwise from +x.", 0.0, -360.0, 360.0),
+    ],
+    inputs: &[
+        InputDef {
+            name: "source",
+            doc: "The field to push.",
+            ty: InputType::Any,
+            sampling: Sampling::Field(Taps::Fixed(1)),
+            default: InputDefault::Required(0.0),
+        },
+        required_in("intensity", "How far each point moves, evaluated at the original point.", ValueType::Scalar, 0.0),
+    ],
+    outputs: &[OutputDef { name: "value", doc: "`source` at the pushed point.", ty: OutputType::Widest(&["source"]) }],
+    wgsl: include_str!("../../../../shaders/nodes/directional_warp.wgsl"),
+    eval: |call| {
+        let s = call.float("strength");
+        let a = call.float("angle").to_radians();
+        let (dy, dx) = a.sin_cos();
+        let intensity = call.take("intensity");
+        let b = call.batch();
+        let k = intensity.channel(0);
+        let qx = b.p[0].iter().zip(k).map(|(p, k)| p + s * k * dx).collect();
+        let qy = b.p[1].iter().zip(k).map(|(p, k)| p + s * k * dy).collect();
+        let v = call.sample("source", &b.with_points([qx, qy, b.p[2].clone()]));
+        call.set_out(0, v);
+    },
+};
