@@ -61,6 +61,7 @@ fn taps(node: &CompiledNode, taps: Taps) -> f64 {
             Some(ParamVal::Int(n)) => (*n).max(0) as f64,
             _ => 1.0,
         },
+        Taps::ParamTimes(name, k) => self::taps(node, Taps::Param(name)) * k as f64,
     }
 }
 
@@ -203,7 +204,7 @@ fn message(nodes: &[CompiledNode], costs: &Costs, i: usize) -> String {
                 }
                 _ => text += &format!(": its built-in `{}` is evaluated {n} times per point", input.name),
             }
-            if let Taps::Param(p) = t {
+            if let Taps::Param(p) | Taps::ParamTimes(p, _) = t {
                 text += &format!(", or lower `{p}`");
             }
         }

@@ -337,6 +337,8 @@ pub enum Taps {
     Fixed(u32),
     /// As many as the integer parameter of this name (a fractal's `octaves`).
     Param(&'static str),
+    /// That parameter times a constant (a scatter's instances per cell, in each of 9 cells).
+    ParamTimes(&'static str, u32),
 }
 
 /// What an unconnected input uses.

@@ -64,6 +64,7 @@ pub const KERNELS: &[(&str, &str)] = &[
     ("fractal", include_str!("../../../shaders/kernels/fractal.wgsl")),
     ("math", include_str!("../../../shaders/kernels/math.wgsl")),
     ("color", include_str!("../../../shaders/kernels/color.wgsl")),
+    ("tiles", include_str!("../../../shaders/kernels/tiles.wgsl")),
 ];
 
 /// What the generated module's entry function computes.

@@ -34,6 +34,7 @@ pub mod relief;
 pub mod rings;
 pub mod shape;
 pub mod slope_blur;
+pub mod tile_sampler;
 pub mod tone;
 pub mod transform;
 pub mod value_noise;
@@ -60,6 +61,8 @@ pub static REGISTRY: &[&NodeDef] = &[
     &bricks::BRICKS,
     &gradient::GRADIENT,
     &shape::SHAPE,
+    &tile_sampler::TILE_SAMPLER,
+    &tile_sampler::SCATTER,
     &rings::RINGS,
     &gradient_noise::GRADIENT_NOISE_2D,
     &gradient_noise::GRADIENT_NOISE_3D,

@@ -96,15 +96,22 @@ pub static SHAPE: NodeDef = NodeDef {
             kind: ParamKind::Vec3 { default: [0.5, 0.5, 0.0], min: -1.0e4, max: 1.0e4 },
             slider: Slider::PLAIN,
         },
-        float("size", "Radius (disc, ring, polygon, star) or half width (rectangle), in texture units.", 0.3, 0.0, 100.0)
-            .soft(0.01, 0.5),
+        float(
+            "size",
+            "Radius (disc, ring, polygon, star) or half width (rectangle), in texture units.",
+            0.3,
+            0.0,
+            100.0,
+        )
+        .soft(0.01, 0.5),
         float("rotation", "Turn, in degrees anticlockwise.", 0.0, -360.0, 360.0),
         float("softness", "Width of the mask's edge, in texture units (0: hard).", 0.01, 0.0, 10.0).soft(0.0, 0.1),
         float("aspect", "Rectangle: height over width.", 1.0, 0.001, 1000.0).soft(0.1, 10.0).log(),
         float("corner", "Rectangle: radius of its rounded corners.", 0.0, 0.0, 100.0).soft(0.0, 0.2),
         float("thickness", "Ring: width of the outline.", 0.05, 0.0, 100.0).soft(0.0, 0.2),
         int("sides", "Polygon: corners; star: points.", 5, 3, 64),
-        float("sharpness", "Star: 2 for the deepest points, up to `sides` for a polygon.", 2.5, 2.0, 64.0).soft(2.0, 8.0),
+        float("sharpness", "Star: 2 for the deepest points, up to `sides` for a polygon.", 2.5, 2.0, 64.0)
+            .soft(2.0, 8.0),
     ],
     inputs: &[],
     outputs: &[
@@ -135,7 +142,13 @@ pub static SHAPE: NodeDef = NodeDef {
             let (x, y) = (cos * qx + sin * qy, cos * qy - sin * qx);
             let d = distance(&s, x, y);
             dist[i] = d;
-            mask[i] = if soft > 0.0 { clamp01(0.5 - d / soft) } else if d <= 0.0 { 1.0 } else { 0.0 };
+            mask[i] = if soft > 0.0 {
+                clamp01(0.5 - d / soft)
+            } else if d <= 0.0 {
+                1.0
+            } else {
+                0.0
+            };
         }
         call.out(0).channel_mut(0).copy_from_slice(&mask);
         call.out(1).channel_mut(0).copy_from_slice(&dist);

@@ -2,7 +2,10 @@
 
 use crate::buffer::{BufferImage, BufferJob, SAMPLE_WGSL};
 use crate::kernels::image::sobel;
-use crate::node::{field_in, flag, float, int, resolution, NodeDef, OutputDef, OutputType, InputDef, InputDefault, InputType, Sampling, Taps};
+use crate::node::{
+    field_in, flag, float, int, resolution, InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType,
+    Sampling, Taps,
+};
 use crate::value::ValueType;
 use rayon::prelude::*;
 
@@ -19,7 +22,8 @@ pub static SLOPE_BLUR: NodeDef = NodeDef {
           looks: bark, leather, rock worn by water. Flat places are left as they are.",
     params: &[
         resolution(512),
-        float("intensity", "How long the path is, in texture units (negative: uphill).", 0.02, -1.0, 1.0).soft(-0.1, 0.1),
+        float("intensity", "How long the path is, in texture units (negative: uphill).", 0.02, -1.0, 1.0)
+            .soft(-0.1, 0.1),
         int("samples", "Texels averaged along the path (more: smoother).", 16, 1, 128),
         flag("tileable", "The inputs repeat over the unit square: paths continue across the edges.", true),
     ],
@@ -75,7 +79,8 @@ fn slope_blur(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
         .collect();
     for (y, row) in rows.iter().enumerate() {
         for c in 0..source.channels {
-            image.data[c * plane + y * size..c * plane + (y + 1) * size].copy_from_slice(&row[c * size..(c + 1) * size]);
+            image.data[c * plane + y * size..c * plane + (y + 1) * size]
+                .copy_from_slice(&row[c * size..(c + 1) * size]);
         }
     }
     Ok(image)
