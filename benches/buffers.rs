@@ -1,7 +1,7 @@
 //! Buffer nodes (`cargo bench --bench buffers`): Gray-Scott reaction-diffusion at 512^2
 //! for 5000 steps, image quilting and pixel synthesis from a 64^2 example to a 512^2
 //! output, the whole buffer preparation of the weathering example, and the second shelf's
-//! filters (flood fill, distance, bevel, ambient occlusion, curvature) at 2048^2, each on
+//! filters (flood fill, distance, bevel, ambient occlusion, curvature, slope blur) at 2048^2, each on
 //! one thread and on all cores.
 
 use patina::buffer::{BufferCache, BufferEnv};
@@ -113,18 +113,19 @@ fn main() {
 /// rasterising the input alone costs, to subtract).
 fn filters_2048(threads: &[usize]) {
     let filters = [
-        ("cache", "source", ""),
-        ("flood_fill", "mask", ""),
-        ("distance", "mask", r#""max_distance": 0.05,"#),
-        ("bevel", "mask", r#""width": 0.02,"#),
-        ("ambient_occlusion", "height", r#""radius": 0.03, "samples": 12,"#),
-        ("curvature", "height", r#""radius": 0.01,"#),
+        ("cache", r#""source": "b""#, ""),
+        ("flood_fill", r#""mask": "b""#, ""),
+        ("distance", r#""mask": "b""#, r#""max_distance": 0.05,"#),
+        ("bevel", r#""mask": "b""#, r#""width": 0.02,"#),
+        ("ambient_occlusion", r#""height": "b""#, r#""radius": 0.03, "samples": 12,"#),
+        ("curvature", r#""height": "b""#, r#""radius": 0.01,"#),
+        ("slope_blur", r#""slope": "b", "source": "b.value""#, r#""intensity": 0.02, "samples": 16,"#),
     ];
-    for (node, input, params) in filters {
+    for (node, inputs, params) in filters {
         let text = format!(
             r#"(version: 2, nodes: {{
                 "b": (type: "bricks", params: {{"rows": 16.0, "columns": 8.0, "bevel": 0.01}}),
-                "f": (type: "{node}", params: {{{params} "resolution": 2048}}, inputs: {{"{input}": "b"}}),
+                "f": (type: "{node}", params: {{{params} "resolution": 2048}}, inputs: {{{inputs}}}),
                 "out": (type: "output", inputs: {{"height": "f"}}),
             }})"#
         );
