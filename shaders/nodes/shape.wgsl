@@ -18,9 +18,9 @@ fn patina_shape_distance(kind: u32, x: f32, y: f32, size: f32, aspect: f32, corn
     let an = 3.1415927 / n;
     let acs_x = cos(an);
     let acs_y = sin(an);
-    var m = n;
+    var m = 2.0;
     if (kind == 4u) {
-        m = clamp(sharpness, 2.0, n);
+        m = clamp(sharpness, 2.0, max(n, 2.0));
     }
     let en = 3.1415927 / m;
     let ecs_x = cos(en);

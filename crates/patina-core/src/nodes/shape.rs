@@ -35,7 +35,7 @@ pub struct Shape {
     pub thickness: f32,
     /// Corners or points.
     pub sides: i32,
-    /// Star: how deep the points are cut, in [2, sides].
+    /// Star: how sharp the points are, from 2 (a polygon) to `sides`.
     pub sharpness: f32,
 }
 
@@ -56,7 +56,8 @@ pub fn distance(s: &Shape, x: f32, y: f32) -> f32 {
             let n = s.sides as f32;
             let an = std::f32::consts::PI / n;
             let (acs_x, acs_y) = (an.cos(), an.sin());
-            let m = if s.kind == Kind::Star { s.sharpness.clamp(2.0, n) } else { n };
+            // m = 2 is the polygon itself; up to n, ever sharper points.
+            let m = if s.kind == Kind::Star { s.sharpness.clamp(2.0, n.max(2.0)) } else { 2.0 };
             let en = std::f32::consts::PI / m;
             let (ecs_x, ecs_y) = (en.cos(), en.sin());
             let a = trig::atan2(x, y);
