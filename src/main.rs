@@ -71,7 +71,7 @@ fn library() -> &'static patina::subgraph::Library {
 
 /// Where the subgraphs of the graph file at `path` resolve.
 fn context(path: &Path) -> patina::subgraph::Context<'_> {
-    patina::subgraph::Context { dir: path.parent(), library: library(), outer: &[] }
+    patina::subgraph::Context { dir: path.parent(), library: library(), outer: &[], overrides: &[] }
 }
 
 #[derive(Subcommand)]
@@ -120,9 +120,12 @@ enum Command {
 
 #[derive(clap::Args)]
 struct BakeArgs {
-    /// The graph file (.ron).
-    graph: PathBuf,
+    /// The graph files (.ron): several bake one after the other.
+    #[arg(required = true)]
+    graph: Vec<PathBuf>,
     /// The PNG to write (with `--channel all`, one file per channel beside it: OUT_height.png, ...).
+    /// `{graph}`, `{seed}` and `{channel}` in it are replaced by the graph file's name, the
+    /// seed and the channel (needed to tell apart several graphs or seeds).
     #[arg(short, long, value_parser = parse_output)]
     output: PathBuf,
     /// Square size in pixels (default 1024).
@@ -142,8 +145,20 @@ struct BakeArgs {
     #[arg(long, default_value = "8", value_parser = parse_bits)]
     bits: u8,
     /// Added to every node's seed: the same graph with another pattern.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, conflicts_with = "seeds")]
     seed: u32,
+    /// One bake per seed from A to B included (`3..7`); put `{seed}` in the output name.
+    #[arg(long, value_parser = parse_seeds, value_name = "A..B")]
+    seeds: Option<(u32, u32)>,
+    /// Sets a parameter for this bake: `NODE.PARAM=VALUE`, checked like the file's values;
+    /// `wall/mortar.scale=3` reaches inside a subgraph instance, `wall.rows=12` sets an
+    /// instance's exposed parameter. May be given several times.
+    #[arg(long = "set", value_name = "NODE.PARAM=VALUE")]
+    set: Vec<patina::subgraph::Override>,
+    /// Print a JSON manifest on stdout: every bake's graph, seed, overrides, files (path,
+    /// channel, format, bits, bytes, SHA-256) and time. Progress stays on stderr.
+    #[arg(long)]
+    json: bool,
     /// Render on the GPU (wgpu, Vulkan) instead of the CPU; fails if no adapter is found.
     #[arg(long)]
     gpu: bool,
@@ -179,6 +194,19 @@ fn parse_output(s: &str) -> Result<PathBuf, String> {
         Some(e) => Err(format!("`.{e}` is not a format Patina writes; the formats are: png")),
         None => Err("the file needs an extension naming its format; the formats are: png".into()),
     }
+}
+
+fn parse_seeds(s: &str) -> Result<(u32, u32), String> {
+    let (a, b) = s.split_once("..").ok_or_else(|| format!("`{s}` is not a range of seeds: write A..B (3..7)"))?;
+    let a: u32 = a.trim().parse().map_err(|_| format!("`{a}` is not a seed (a whole number)"))?;
+    let b: u32 = b.trim().parse().map_err(|_| format!("`{b}` is not a seed (a whole number)"))?;
+    if b < a {
+        return Err(format!("{a}..{b} is empty: the second seed is the last one baked"));
+    }
+    if b - a >= 10_000 {
+        return Err(format!("{a}..{b} is {} bakes; at most 10000 in one call", b as u64 - a as u64 + 1));
+    }
+    Ok((a, b))
 }
 
 fn parse_point(s: &str) -> Result<[f32; 3], String> {
@@ -286,53 +314,162 @@ fn prepare_buffers(program: &mut Program, path: &Path, root: usize, gpu: Option<
     }
 }
 
+/// One graph baked at one seed: what the manifest says of it.
+struct Baked {
+    graph: PathBuf,
+    seed: u32,
+    files: Vec<(PathBuf, Channel)>,
+    seconds: f64,
+}
+
 fn bake_command(args: BakeArgs) -> Result<()> {
     let (width, height) = match (args.size, args.width, args.height) {
         (Some(s), _, _) => (s, s),
         (None, Some(w), Some(h)) => (w, h),
         _ => (1024, 1024),
     };
-    let channels = args.channel.0;
     let bits = if args.bits == 16 { BitDepth::Sixteen } else { BitDepth::Eight };
-    bake::check_size(width, height, &channels, bits)?;
-    let mut program = load_program(&args.graph)?;
-    program.seed_offset = args.seed;
-    let gpu = if args.gpu {
-        if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
-            // Mesa's Vulkan drivers complain on every start without one (headless
-            // machines, CI). Still single-threaded here, so setting it is sound.
-            std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
-        }
-        let gpu = patina::gpu::Gpu::new()?;
-        eprintln!("baking on {}", gpu.adapter);
-        Some(gpu)
-    } else {
-        None
+    bake::check_size(width, height, &args.channel.0, bits)?;
+    let seeds: Vec<u32> = match args.seeds {
+        Some((a, b)) => (a..=b).collect(),
+        None => vec![args.seed],
     };
+    let pattern = args.output.to_string_lossy().into_owned();
+    if seeds.len() > 1 && !pattern.contains("{seed}") {
+        return Err(usage("several seeds would write to one file: put `{seed}` in the output name"));
+    }
+    if args.graph.len() > 1 && !pattern.contains("{graph}") {
+        return Err(usage("several graphs would write to one file: put `{graph}` in the output name"));
+    }
+    let gpu = if args.gpu { Some(start_gpu()?) } else { None };
+    let mut done = Vec::new();
+    for graph in &args.graph {
+        for &seed in &seeds {
+            done.push(bake_one(&args, graph, seed, (width as u32, height as u32), gpu.as_ref())?);
+        }
+    }
+    for b in &done {
+        for (path, channel) in &b.files {
+            eprintln!("wrote {} ({} x {}, {}, {}-bit)", path.display(), width, height, channel.name(), args.bits);
+        }
+    }
+    if args.json {
+        outln!("{}", manifest(&done, &args, (width, height))?);
+    }
+    Ok(())
+}
+
+/// A usage error (exit 2), said like clap's.
+fn usage(message: &str) -> anyhow::Error {
+    eprintln!("error: {message}");
+    std::process::exit(2);
+}
+
+fn start_gpu() -> Result<patina::gpu::Gpu> {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        // Mesa's Vulkan drivers complain on every start without one (headless
+        // machines, CI). Still single-threaded here, so setting it is sound.
+        std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
+    }
+    let gpu = patina::gpu::Gpu::new()?;
+    eprintln!("baking on {}", gpu.adapter);
+    Ok(gpu)
+}
+
+/// Bakes `graph` at `seed` with the overrides to the files the output pattern names.
+fn bake_one(
+    args: &BakeArgs,
+    graph: &Path,
+    seed: u32,
+    size: (u32, u32),
+    gpu: Option<&patina::gpu::Gpu>,
+) -> Result<Baked> {
+    let start = std::time::Instant::now();
+    let model = file::load(graph)?;
+    let cx = patina::subgraph::Context { overrides: &args.set, ..context(graph) };
+    let mut program = match compile::compile_in(&model, &cx) {
+        Ok(p) => p,
+        Err(diags) => return Err(reported(graph, &diags)),
+    };
+    for w in &program.warnings {
+        eprintln!("{}", located(graph, w));
+    }
+    program.seed_offset = seed;
     let output = program.output;
     // With --gpu, nodes with a compute-shader twin (reaction-diffusion) run there too.
-    prepare_buffers(&mut program, &args.graph, output, gpu.as_ref())?;
-
-    let request = bake::BakeRequest { width: width as u32, height: height as u32, channels, bits, out: args.output };
-    let paths = if let Some(gpu) = &gpu {
+    prepare_buffers(&mut program, graph, output, gpu)?;
+    let name = graph.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let out = args.output.to_string_lossy().replace("{graph}", &name).replace("{seed}", &seed.to_string());
+    let bits = if args.bits == 16 { BitDepth::Sixteen } else { BitDepth::Eight };
+    let request =
+        bake::BakeRequest { width: size.0, height: size.1, channels: args.channel.0.clone(), bits, out: out.into() };
+    if let Some(dir) = request.out.parent().filter(|d| !d.as_os_str().is_empty() && !d.is_dir()) {
+        bail!("{}: the output folder {} does not exist", graph.display(), dir.display());
+    }
+    let paths = if let Some(gpu) = gpu {
         let images = gpu.bake(&program, request.width, request.height, &request.channels)?;
         bake::write_files(&images, bits, &request.out)?
     } else {
-        let bar = indicatif::ProgressBar::new(height);
+        let bar = indicatif::ProgressBar::new(size.1 as u64);
         bar.set_style(
             indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} rows ({eta})")
                 .expect("valid template")
                 .progress_chars("=> "),
         );
-        bar.set_message(format!("baking {}", args.graph.display()));
+        bar.set_message(format!("baking {}", graph.display()));
         let paths = bake::bake_to_files(&program, &request, &|done, _| bar.set_position(done), &|| false)?;
         bar.finish_and_clear();
         paths
     };
-    for (path, channel) in paths.iter().zip(&request.channels) {
-        eprintln!("wrote {} ({} x {}, {}, {}-bit)", path.display(), width, height, channel.name(), args.bits);
+    let files = paths.into_iter().zip(request.channels.iter().copied()).collect();
+    Ok(Baked { graph: graph.to_path_buf(), seed, files, seconds: start.elapsed().as_secs_f64() })
+}
+
+/// The `--json` manifest.
+fn manifest(done: &[Baked], args: &BakeArgs, size: (u64, u64)) -> Result<String> {
+    use sha2::Digest;
+    let overrides: Vec<String> = args.set.iter().map(|o| json_string(&o.to_string())).collect();
+    let mut bakes = Vec::new();
+    for b in done {
+        let mut files = Vec::new();
+        for (path, channel) in &b.files {
+            let bytes = std::fs::read(path).with_context(|| format!("reading back {}", path.display()))?;
+            let hash: String = sha2::Sha256::digest(&bytes).iter().map(|x| format!("{x:02x}")).collect();
+            files.push(format!(
+                r#"{{"path": {}, "channel": "{}", "format": "png", "bits": {}, "bytes": {}, "sha256": "{hash}"}}"#,
+                json_string(&path.display().to_string()),
+                channel.name(),
+                args.bits,
+                bytes.len()
+            ));
+        }
+        bakes.push(format!(
+            r#"{{"graph": {}, "seed": {}, "width": {}, "height": {}, "overrides": [{}], "files": [{}], "seconds": {:.3}}}"#,
+            json_string(&b.graph.display().to_string()),
+            b.seed,
+            size.0,
+            size.1,
+            overrides.join(", "),
+            files.join(", "),
+            b.seconds
+        ));
     }
-    Ok(())
+    Ok(format!(r#"{{"patina": "{}", "bakes": [{}]}}"#, env!("CARGO_PKG_VERSION"), bakes.join(", ")))
+}
+
+/// `s` as a JSON string literal.
+fn json_string(s: &str) -> String {
+    let mut out = String::from("\"");
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
 }
 
 fn wgsl_command(path: &Path, standalone: bool) -> Result<()> {
@@ -392,7 +529,7 @@ fn sample_command(path: &Path, at: [f32; 3], node: Option<&str>) -> Result<()> {
 }
 
 fn library_command() -> Result<()> {
-    let cx = patina::subgraph::Context { dir: None, library: library(), outer: &[] };
+    let cx = patina::subgraph::Context { dir: None, library: library(), outer: &[], overrides: &[] };
     for entry in library().entries() {
         let origin = entry.file.as_ref().map_or("shipped".to_string(), |f| f.display().to_string());
         outln!("{} ({origin})", entry.name);

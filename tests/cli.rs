@@ -310,3 +310,101 @@ fn the_library_lists_its_graphs_and_a_user_folder_adds_to_it_and_overrides() {
     check_exit(&out, 1, &["--library /no/such/folder: not a folder"]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn batch_bakes_several_graphs_and_seeds_with_overrides_and_a_json_manifest() {
+    let dir = scratch("batch");
+    let out = dir.join("{graph}_{seed}.png");
+    let args = [
+        "bake",
+        "graphs/brick_facade.ron",
+        "graphs/rusty_plate.ron",
+        "-o",
+        out.to_str().unwrap(),
+        "--seeds",
+        "3..4",
+        "--size",
+        "24",
+        "--json",
+    ];
+    let o = patina(&args);
+    check_exit(&o, 0, &[]);
+    let json = String::from_utf8_lossy(&o.stdout);
+    for name in ["brick_facade_3.png", "brick_facade_4.png", "rusty_plate_3.png", "rusty_plate_4.png"] {
+        let path = dir.join(name);
+        assert!(path.is_file(), "{name} missing");
+        // The manifest names the file with its real size and hash.
+        let bytes = std::fs::read(&path).unwrap();
+        assert!(json.contains(&format!(r#""bytes": {}"#, bytes.len())), "{json}");
+        assert!(json.contains(name), "{json}");
+    }
+    assert_eq!(json.matches(r#""sha256": ""#).count(), 4, "{json}");
+    assert_ne!(
+        std::fs::read(dir.join("brick_facade_3.png")).unwrap(),
+        std::fs::read(dir.join("brick_facade_4.png")).unwrap()
+    );
+
+    // An override changes the bake like editing the file would.
+    let set = dir.join("set.png");
+    let o = patina(&[
+        "bake",
+        "graphs/brick_facade.ron",
+        "-o",
+        set.to_str().unwrap(),
+        "--size",
+        "24",
+        "--set",
+        "wall.rows=5",
+        "--seed",
+        "3",
+    ]);
+    check_exit(&o, 0, &[]);
+    assert_ne!(std::fs::read(&set).unwrap(), std::fs::read(dir.join("brick_facade_3.png")).unwrap());
+    let edited = dir.join("edited.ron");
+    let text = std::fs::read_to_string("graphs/brick_facade.ron").unwrap().replace(r#""rows": 12.0"#, r#""rows": 5.0"#);
+    std::fs::write(&edited, text).unwrap();
+    let by_hand = dir.join("by_hand.png");
+    check_exit(
+        &patina(&["bake", edited.to_str().unwrap(), "-o", by_hand.to_str().unwrap(), "--size", "24", "--seed", "3"]),
+        0,
+        &[],
+    );
+    assert_eq!(
+        std::fs::read(&set).unwrap(),
+        std::fs::read(&by_hand).unwrap(),
+        "--set differs from the same edit in the file"
+    );
+    // Inside an instance too.
+    let o = patina(&[
+        "bake",
+        "graphs/brick_facade.ron",
+        "-o",
+        set.to_str().unwrap(),
+        "--size",
+        "8",
+        "--set",
+        "wall/shape.edge0=0.02",
+    ]);
+    check_exit(&o, 0, &[]);
+
+    // Errors name what is wrong; usage errors exit 2.
+    let x = dir.join("x.png");
+    let x = x.to_str().unwrap();
+    let bad = |set: &str, needles: &[&str]| {
+        let o = patina(&["bake", "graphs/wood.ron", "-o", x, "--size", "8", "--set", set]);
+        check_exit(&o, 1, needles);
+    };
+    bad("nope.scale=2", &["--set nope.scale=2: there is no node `nope`"]);
+    bad("grain.octavez=2", &["node `grain`: unknown parameter `octavez`"]);
+    bad("grain.octaves=99", &["node `grain`: parameter `octaves`: 99 is out of range [1, 16]"]);
+    bad("grain.octaves=[1, 2]", &["node `grain`: parameter `octaves`"]);
+    let o = patina(&["bake", "graphs/wood.ron", "graphs/fbm.ron", "-o", x, "--size", "8"]);
+    check_exit(&o, 2, &["put `{graph}` in the output name"]);
+    let o = patina(&["bake", "graphs/wood.ron", "-o", x, "--seeds", "1..3"]);
+    check_exit(&o, 2, &["put `{seed}` in the output name"]);
+    let o = patina(&["bake", "graphs/wood.ron", "-o", x, "--seeds", "5..3"]);
+    check_exit(&o, 2, &["5..3 is empty"]);
+    let o = patina(&["bake", "graphs/wood.ron", "-o", x, "--set", "grain"]);
+    check_exit(&o, 2, &["is not NODE.PARAM=VALUE"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

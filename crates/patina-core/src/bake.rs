@@ -294,12 +294,19 @@ pub fn write_png(image: &Image, bits: BitDepth, path: &Path) -> Result<(), BakeE
 }
 
 /// Writes `images`: the one image to `out`, or each channel beside it
-/// ([`channel_path`]: `wood.png` -> `wood_height.png`) when there are several. Returns the
-/// paths written, in order.
+/// ([`channel_path`]: `wood.png` -> `wood_height.png`) when there are several; a `{channel}`
+/// in `out` is replaced by each channel's name instead. Returns the paths written, in order.
 pub fn write_files(images: &[Image], bits: BitDepth, out: &Path) -> Result<Vec<std::path::PathBuf>, BakeError> {
     let mut paths = Vec::with_capacity(images.len());
+    let pattern = out.to_string_lossy();
     for image in images {
-        let path = if images.len() > 1 { channel_path(out, image.channel) } else { out.to_path_buf() };
+        let path = if pattern.contains("{channel}") {
+            std::path::PathBuf::from(pattern.replace("{channel}", image.channel.name()))
+        } else if images.len() > 1 {
+            channel_path(out, image.channel)
+        } else {
+            out.to_path_buf()
+        };
         write_png(image, bits, &path)?;
         paths.push(path);
     }

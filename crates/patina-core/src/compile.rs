@@ -222,14 +222,22 @@ pub fn compile_in(graph: &Graph, cx: &Context) -> Result<Program, Vec<Diagnostic
 /// shows of the selected node. An instance's cost is its first output's.
 pub fn compile_costed(graph: &Graph, cx: &Context) -> (Result<Program, Vec<Diagnostic>>, BTreeMap<NodeId, f64>) {
     let mut costs = BTreeMap::new();
-    let needs_flat = subgraph::has_instances(graph) || !graph.nodes.values().any(|n| n.kind == OUTPUT_KIND);
+    let needs_flat = subgraph::has_instances(graph)
+        || !graph.nodes.values().any(|n| n.kind == OUTPUT_KIND)
+        || !cx.overrides.is_empty();
     if !needs_flat {
         return (compile_into(graph, &mut costs), costs);
     }
-    let flat = match subgraph::flatten(graph, cx) {
+    let mut set = graph.clone();
+    let mut diags = subgraph::apply_overrides(&mut set, cx.overrides);
+    let mut flat = match subgraph::flatten(&set, cx) {
         Ok(flat) => flat,
-        Err(diags) => return (Err(diags), costs),
+        Err(d) => return (Err(diags.into_iter().chain(d).collect()), costs),
     };
+    diags.extend(subgraph::apply_inner_overrides(&mut flat.graph, cx.overrides));
+    if !diags.is_empty() {
+        return (Err(diags), costs);
+    }
     let mut result = compile_into(&flat.graph, &mut costs);
     for (id, outputs) in &flat.instances {
         if let Some((_, src)) = outputs.first() {
