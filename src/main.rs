@@ -141,7 +141,8 @@ struct BakeArgs {
     /// alpha, or all.
     #[arg(long, value_parser = parse_channels, default_value = "base_color")]
     channel: Channels,
-    /// Bits per component.
+    /// Bits per component: 8 or 16 for PNG; an EXR is half floats (16, also for the default
+    /// 8) or full floats (32).
     #[arg(long, default_value = "8", value_parser = parse_bits)]
     bits: u8,
     /// Added to every node's seed: the same graph with another pattern.
@@ -182,17 +183,27 @@ fn parse_bits(s: &str) -> Result<u8, String> {
     match s {
         "8" => Ok(8),
         "16" => Ok(16),
-        _ => Err(format!("`{s}` bits: PNGs here are 8 or 16 bits per component")),
+        "32" => Ok(32),
+        _ => Err(format!("`{s}` bits: PNGs are 8 or 16 bits per component, EXRs 16 (half) or 32 (float)")),
     }
 }
 
-/// The output file: the format follows the extension, and PNG is the one written today.
+/// The output file: the format follows the extension.
 fn parse_output(s: &str) -> Result<PathBuf, String> {
     let path = PathBuf::from(s);
-    match path.extension().and_then(|e| e.to_str()) {
-        Some(e) if e.eq_ignore_ascii_case("png") => Ok(path),
-        Some(e) => Err(format!("`.{e}` is not a format Patina writes; the formats are: png")),
-        None => Err("the file needs an extension naming its format; the formats are: png".into()),
+    match (bake::Format::of(&path), path.extension().and_then(|e| e.to_str())) {
+        (Some(_), _) => Ok(path),
+        (None, Some(e)) => Err(format!("`.{e}` is not a format Patina writes; the formats are: png, exr")),
+        (None, None) => Err("the file needs an extension naming its format; the formats are: png, exr".into()),
+    }
+}
+
+/// The bit depth `--bits` asks for, for the output's format.
+fn bit_depth(bits: u8) -> BitDepth {
+    match bits {
+        16 => BitDepth::Sixteen,
+        32 => BitDepth::ThirtyTwo,
+        _ => BitDepth::Eight,
     }
 }
 
@@ -328,7 +339,10 @@ fn bake_command(args: BakeArgs) -> Result<()> {
         (None, Some(w), Some(h)) => (w, h),
         _ => (1024, 1024),
     };
-    let bits = if args.bits == 16 { BitDepth::Sixteen } else { BitDepth::Eight };
+    let bits = bit_depth(args.bits);
+    if bits == BitDepth::ThirtyTwo && bake::Format::of(&args.output) == Some(bake::Format::Png) {
+        return Err(usage("a PNG holds 8 or 16 bits per component: write an .exr for 32-bit floats"));
+    }
     bake::check_size(width, height, &args.channel.0, bits)?;
     let seeds: Vec<u32> = match args.seeds {
         Some((a, b)) => (a..=b).collect(),
@@ -350,7 +364,12 @@ fn bake_command(args: BakeArgs) -> Result<()> {
     }
     for b in &done {
         for (path, channel) in &b.files {
-            eprintln!("wrote {} ({} x {}, {}, {}-bit)", path.display(), width, height, channel.name(), args.bits);
+            let depth = match (bake::Format::of(path), args.bits) {
+                (Some(bake::Format::Exr), 32) => "32-bit float".to_string(),
+                (Some(bake::Format::Exr), _) => "half float".to_string(),
+                (_, b) => format!("{b}-bit"),
+            };
+            eprintln!("wrote {} ({} x {}, {}, {depth})", path.display(), width, height, channel.name());
         }
     }
     if args.json {
@@ -400,7 +419,7 @@ fn bake_one(
     prepare_buffers(&mut program, graph, output, gpu)?;
     let name = graph.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let out = args.output.to_string_lossy().replace("{graph}", &name).replace("{seed}", &seed.to_string());
-    let bits = if args.bits == 16 { BitDepth::Sixteen } else { BitDepth::Eight };
+    let bits = bit_depth(args.bits);
     let request =
         bake::BakeRequest { width: size.0, height: size.1, channels: args.channel.0.clone(), bits, out: out.into() };
     if let Some(dir) = request.out.parent().filter(|d| !d.as_os_str().is_empty() && !d.is_dir()) {
@@ -435,11 +454,17 @@ fn manifest(done: &[Baked], args: &BakeArgs, size: (u64, u64)) -> Result<String>
         for (path, channel) in &b.files {
             let bytes = std::fs::read(path).with_context(|| format!("reading back {}", path.display()))?;
             let hash: String = sha2::Sha256::digest(&bytes).iter().map(|x| format!("{x:02x}")).collect();
+            let format = bake::Format::of(path).unwrap_or(bake::Format::Png);
+            let bits = match (format, args.bits) {
+                (bake::Format::Exr, 32) => 32,
+                (bake::Format::Exr, _) => 16,
+                (_, b) => b,
+            };
             files.push(format!(
-                r#"{{"path": {}, "channel": "{}", "format": "png", "bits": {}, "bytes": {}, "sha256": "{hash}"}}"#,
+                r#"{{"path": {}, "channel": "{}", "format": "{}", "bits": {bits}, "bytes": {}, "sha256": "{hash}"}}"#,
                 json_string(&path.display().to_string()),
                 channel.name(),
-                args.bits,
+                format.name(),
                 bytes.len()
             ));
         }

@@ -92,7 +92,11 @@ fn errors_exit_1_with_a_clear_message_and_usage_errors_exit_2() {
     check_exit(&patina(&["bake", "no/such/graph.ron", "-o", o]), 1, &["cannot read no/such/graph.ron"]);
     check_exit(&patina(&["bake", "graphs/wood.ron", "-o", o, "--size", "100000"]), 1, &["100000 x 100000", "GiB"]);
     check_exit(&patina(&["bake", "graphs/wood.ron", "-o", o, "--size", "0"]), 1, &["at least 1"]);
-    check_exit(&patina(&["bake", "graphs/wood.ron", "-o", "/no/such/dir/x.png", "--size", "4"]), 1, &["cannot write"]);
+    check_exit(
+        &patina(&["bake", "graphs/wood.ron", "-o", "/no/such/dir/x.png", "--size", "4"]),
+        1,
+        &["the output folder /no/such/dir does not exist"],
+    );
     check_exit(&patina(&["bake", "graphs/wood.ron", "-o", o, "--bits", "12"]), 2, &["8 or 16"]);
     check_exit(&patina(&["bake", "graphs/wood.ron"]), 2, &["--output"]);
     check_exit(&patina(&["frobnicate"]), 2, &[]);
@@ -222,11 +226,11 @@ fn a_graph_whose_cost_explodes_is_refused_before_it_runs() {
 }
 
 #[test]
-fn an_output_format_other_than_png_is_a_usage_error() {
+fn an_output_format_other_than_png_or_exr_is_a_usage_error() {
     let dir = scratch("format");
-    for name in ["x.exr", "x.jpg", "x"] {
+    for name in ["x.jpg", "x.tiff", "x"] {
         let out = dir.join(name);
-        check_exit(&patina(&["bake", "graphs/wood.ron", "-o", out.to_str().unwrap(), "--size", "4"]), 2, &["png"]);
+        check_exit(&patina(&["bake", "graphs/wood.ron", "-o", out.to_str().unwrap(), "--size", "4"]), 2, &["png, exr"]);
         assert!(!out.exists(), "{name} written");
     }
     check_exit(&patina(&["bake", "graphs/wood.ron", "-o", dir.join("X.PNG").to_str().unwrap(), "--size", "4"]), 0, &[]);
@@ -406,5 +410,109 @@ fn batch_bakes_several_graphs_and_seeds_with_overrides_and_a_json_manifest() {
     check_exit(&o, 2, &["5..3 is empty"]);
     let o = patina(&["bake", "graphs/wood.ron", "-o", x, "--set", "grain"]);
     check_exit(&o, 2, &["is not NODE.PARAM=VALUE"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn exr_bakes_keep_data_outside_0_1_and_agree_with_16_bit_png() {
+    let dir = scratch("exr");
+    // A height beyond [0, 1]: 1.5 + the fBm.
+    let graph = dir.join("tall.ron");
+    std::fs::write(
+        &graph,
+        r#"(version: 2, nodes: {
+            "n": (type: "fbm", params: {"octaves": 3}),
+            "tall": (type: "math", params: {"op": "add", "b": 1.5}, inputs: {"a": "n"}),
+            "out": (type: "output", inputs: {"height": "tall", "roughness": "n"}),
+        })"#,
+    )
+    .unwrap();
+    let exr_path = dir.join("h.exr");
+    let o = patina(&[
+        "bake",
+        graph.to_str().unwrap(),
+        "-o",
+        exr_path.to_str().unwrap(),
+        "--channel",
+        "height",
+        "--size",
+        "16",
+    ]);
+    check_exit(&o, 0, &["half float"]);
+    let read = |p: &Path| {
+        let image = exr::prelude::read_first_rgba_layer_from_file(
+            p,
+            |res, _| vec![0.0f32; res.width() * res.height()],
+            |buf, pos, (r, _g, _b, _a): (f32, f32, f32, f32)| buf[pos.y() * 16 + pos.x()] = r,
+        )
+        .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        image.layer_data.channel_data.pixels
+    };
+    let heights = read(&exr_path);
+    assert!(heights.iter().all(|h| *h > 1.0), "the height keeps its values above 1: {heights:?}");
+    // 32 bits: full floats, the same values to within half precision.
+    let full = dir.join("f.exr");
+    check_exit(
+        &patina(&[
+            "bake",
+            graph.to_str().unwrap(),
+            "-o",
+            full.to_str().unwrap(),
+            "--channel",
+            "height",
+            "--size",
+            "16",
+            "--bits",
+            "32",
+        ]),
+        0,
+        &["32-bit float"],
+    );
+    for (a, b) in heights.iter().zip(read(&full)) {
+        assert!((a - b).abs() < 2e-3, "{a} vs {b}");
+    }
+    // Within [0, 1], a 16-bit PNG and the EXR agree.
+    let png = dir.join("r.png");
+    let exr_r = dir.join("r.exr");
+    check_exit(
+        &patina(&[
+            "bake",
+            graph.to_str().unwrap(),
+            "-o",
+            png.to_str().unwrap(),
+            "--channel",
+            "roughness",
+            "--size",
+            "16",
+            "--bits",
+            "16",
+        ]),
+        0,
+        &[],
+    );
+    check_exit(
+        &patina(&[
+            "bake",
+            graph.to_str().unwrap(),
+            "-o",
+            exr_r.to_str().unwrap(),
+            "--channel",
+            "roughness",
+            "--size",
+            "16",
+            "--bits",
+            "32",
+        ]),
+        0,
+        &[],
+    );
+    let png16 = image::open(&png).unwrap().into_luma16();
+    for (p, e) in png16.pixels().zip(read(&exr_r)) {
+        let e = e.clamp(0.0, 1.0);
+        assert!((p.0[0] as f32 / 65535.0 - e).abs() < 1.0 / 65535.0 + 1e-6, "{} vs {e}", p.0[0]);
+    }
+    // 32 bits in a PNG is a usage error.
+    let o = patina(&["bake", graph.to_str().unwrap(), "-o", png.to_str().unwrap(), "--bits", "32"]);
+    check_exit(&o, 2, &["8 or 16 bits"]);
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -62,13 +62,44 @@ impl Channel {
     }
 }
 
-/// Bits per component of a written PNG.
+/// Bits per component of a written file.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BitDepth {
-    /// 0..=255.
+    /// 0..=255 (PNG); half floats in an EXR.
     Eight,
-    /// 0..=65535.
+    /// 0..=65535 (PNG); half floats in an EXR.
     Sixteen,
+    /// Full floats (EXR only).
+    ThirtyTwo,
+}
+
+/// The file formats a bake writes, by the output's extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// PNG, 8 or 16 bits, base colour sRGB-encoded.
+    Png,
+    /// OpenEXR, half or full floats, everything linear; data channels keep values
+    /// outside [0, 1].
+    Exr,
+}
+
+impl Format {
+    /// The format a file name asks for, if Patina writes it.
+    pub fn of(path: &Path) -> Option<Format> {
+        match path.extension()?.to_str()?.to_ascii_lowercase().as_str() {
+            "png" => Some(Format::Png),
+            "exr" => Some(Format::Exr),
+            _ => None,
+        }
+    }
+
+    /// Its name as manifests say it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Png => "png",
+            Format::Exr => "exr",
+        }
+    }
 }
 
 /// A baked channel before quantisation: values in [0, 1] (encoded for display where
@@ -127,6 +158,7 @@ pub fn memory_needed(width: u64, height: u64, channels: &[Channel], bits: BitDep
     let bytes = match bits {
         BitDepth::Eight => 1,
         BitDepth::Sixteen => 2,
+        BitDepth::ThirtyTwo => 4,
     };
     let comps: u64 = channels.iter().map(|c| c.components() as u64).sum();
     let widest = channels.iter().map(|c| c.components() as u64).max().unwrap_or(0);
@@ -268,16 +300,19 @@ pub fn quantize(v: f32, max: f32) -> f32 {
 /// The PNG file bytes of `image`, with fast compression (a 2048^2 RGBA8 image encodes in
 /// tens of milliseconds rather than seconds).
 pub fn encode_png(image: &Image, bits: BitDepth) -> Result<Vec<u8>, String> {
+    if bits == BitDepth::ThirtyTwo {
+        return Err("a PNG holds 8 or 16 bits per component; 32-bit floats need an .exr".into());
+    }
     let color = match (image.channel.components(), bits) {
         (3, BitDepth::Eight) => ExtendedColorType::Rgb8,
         (3, BitDepth::Sixteen) => ExtendedColorType::Rgb16,
         (_, BitDepth::Eight) => ExtendedColorType::L8,
-        (_, BitDepth::Sixteen) => ExtendedColorType::L16,
+        (_, _) => ExtendedColorType::L16,
     };
     let raw: Vec<u8> = match bits {
         BitDepth::Eight => image.data.iter().map(|&v| quantize(v, 255.0) as u8).collect(),
         // The encoder takes native-endian 16-bit samples and writes them big-endian.
-        BitDepth::Sixteen => image.data.iter().flat_map(|&v| (quantize(v, 65535.0) as u16).to_ne_bytes()).collect(),
+        _ => image.data.iter().flat_map(|&v| (quantize(v, 65535.0) as u16).to_ne_bytes()).collect(),
     };
     let mut png = Vec::new();
     PngEncoder::new_with_quality(&mut png, CompressionType::Fast, FilterType::Adaptive)
@@ -291,6 +326,51 @@ pub fn write_png(image: &Image, bits: BitDepth, path: &Path) -> Result<(), BakeE
     let err = |message: String| BakeError::Write { path: path.display().to_string(), message };
     let png = encode_png(image, bits).map_err(err)?;
     crate::file::write_atomic(path, &png).map_err(|e| err(e.to_string()))
+}
+
+/// Writes `image` as an OpenEXR file, atomically: half floats, or full floats for 32 bits.
+/// Everything is linear (the base colour is decoded from the sRGB it was baked in); a grey
+/// channel is written to R, G and B alike.
+pub fn write_exr(image: &Image, bits: BitDepth, path: &Path) -> Result<(), BakeError> {
+    let err = |message: String| BakeError::Write { path: path.display().to_string(), message };
+    let comps = image.channel.components();
+    let w = image.width as usize;
+    let linear = image.channel == Channel::BaseColor;
+    let texel = |x: usize, y: usize| -> (f32, f32, f32) {
+        let i = (y * w + x) * comps;
+        let d = &image.data;
+        let v = |k: usize| if linear { srgb_decode(d[i + k]) } else { d[i + k] };
+        if comps == 3 {
+            (v(0), v(1), v(2))
+        } else {
+            (v(0), v(0), v(0))
+        }
+    };
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let (wd, ht) = (w, image.height as usize);
+    let written = match bits {
+        BitDepth::ThirtyTwo => exr::prelude::write_rgb_file(&tmp, wd, ht, texel),
+        _ => exr::prelude::write_rgb_file(&tmp, wd, ht, |x, y| {
+            let (r, g, b) = texel(x, y);
+            (exr::prelude::f16::from_f32(r), exr::prelude::f16::from_f32(g), exr::prelude::f16::from_f32(b))
+        }),
+    };
+    written.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        err(e.to_string())
+    })?;
+    std::fs::rename(&tmp, path).map_err(|e| err(e.to_string()))
+}
+
+/// sRGB-encoded [0, 1] back to linear.
+pub fn srgb_decode(c: f32) -> f32 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
 }
 
 /// Writes `images`: the one image to `out`, or each channel beside it
@@ -307,7 +387,10 @@ pub fn write_files(images: &[Image], bits: BitDepth, out: &Path) -> Result<Vec<s
         } else {
             out.to_path_buf()
         };
-        write_png(image, bits, &path)?;
+        match Format::of(&path) {
+            Some(Format::Exr) => write_exr(image, bits, &path)?,
+            _ => write_png(image, bits, &path)?,
+        }
         paths.push(path);
     }
     Ok(paths)
