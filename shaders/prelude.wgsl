@@ -14,6 +14,7 @@ struct PatinaMaterial {
     roughness: f32,
     metallic: f32,
     alpha: f32,
+    occlusion: f32,
 }
 
 // Parameters, as 32-bit words (floats and integers bit-cast). Word 0 is the seed offset

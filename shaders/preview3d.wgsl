@@ -38,6 +38,7 @@ fn patina_add_material(acc: PatinaMaterial, m: PatinaMaterial, w: f32) -> Patina
         acc.roughness + m.roughness * w,
         acc.metallic + m.metallic * w,
         acc.alpha + m.alpha * w,
+        acc.occlusion + m.occlusion * w,
     );
 }
 
@@ -75,7 +76,7 @@ fn patina_surface(ctx: PatinaContext) -> PatinaMaterial {
     if (patina_view.mapping.x == 5u) {
         w = patina_triplanar_weights(ctx.n, patina_view.mapping_f.z, 0.0);
     }
-    var acc = PatinaMaterial(vec4<f32>(0.0), 0.0, 0.0, 0.0, 0.0);
+    var acc = PatinaMaterial(vec4<f32>(0.0), 0.0, 0.0, 0.0, 0.0, 0.0);
     for (var k = 0u; k < patina_view.mapping.z; k++) {
         acc = patina_add_material(acc, patina_material(patina_project(ctx, k)), w[k]);
     }
@@ -114,7 +115,7 @@ fn patina_fs(in: PatinaVarying) -> @location(0) vec4<f32> {
     let b = cross(n0, t);
     let eps = patina_view.settings.z;
     let offsets = array<vec3<f32>, 5>(vec3<f32>(0.0), t * eps, -t * eps, b * eps, -b * eps);
-    var m = PatinaMaterial(vec4<f32>(0.0), 0.0, 0.0, 0.0, 0.0);
+    var m = PatinaMaterial(vec4<f32>(0.0), 0.0, 0.0, 0.0, 0.0, 0.0);
     var h = array<f32, 5>(0.0, 0.0, 0.0, 0.0, 0.0);
     for (var j = 0u; j < patina_view.mapping.y; j++) {
         var c = ctx;

@@ -160,6 +160,10 @@ struct BakeArgs {
     /// channel, format, bits, bytes, SHA-256) and time. Progress stays on stderr.
     #[arg(long)]
     json: bool,
+    /// The normal map's convention: opengl (+Y up the image: glTF, Blender, Godot, Unity)
+    /// or directx (+Y down: Unreal).
+    #[arg(long, default_value = "opengl", value_parser = ["opengl", "directx"])]
+    normal: String,
     /// Render on the GPU (wgpu, Vulkan) instead of the CPU; fails if no adapter is found.
     #[arg(long)]
     gpu: bool,
@@ -425,9 +429,8 @@ fn bake_one(
     if let Some(dir) = request.out.parent().filter(|d| !d.as_os_str().is_empty() && !d.is_dir()) {
         bail!("{}: the output folder {} does not exist", graph.display(), dir.display());
     }
-    let paths = if let Some(gpu) = gpu {
-        let images = gpu.bake(&program, request.width, request.height, &request.channels)?;
-        bake::write_files(&images, bits, &request.out)?
+    let mut images = if let Some(gpu) = gpu {
+        gpu.bake(&program, request.width, request.height, &request.channels)?
     } else {
         let bar = indicatif::ProgressBar::new(size.1 as u64);
         bar.set_style(
@@ -436,10 +439,15 @@ fn bake_one(
                 .progress_chars("=> "),
         );
         bar.set_message(format!("baking {}", graph.display()));
-        let paths = bake::bake_to_files(&program, &request, &|done, _| bar.set_position(done), &|| false)?;
+        let images =
+            bake::bake(&program, size.0, size.1, &request.channels, &|done, _| bar.set_position(done), &|| false)?;
         bar.finish_and_clear();
-        paths
+        images
     };
+    if args.normal == "directx" {
+        bake::to_directx(&mut images);
+    }
+    let paths = bake::write_files(&images, bits, &request.out)?;
     let files = paths.into_iter().zip(request.channels.iter().copied()).collect();
     Ok(Baked { graph: graph.to_path_buf(), seed, files, seconds: start.elapsed().as_secs_f64() })
 }

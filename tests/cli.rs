@@ -516,3 +516,46 @@ fn exr_bakes_keep_data_outside_0_1_and_agree_with_16_bit_png() {
     check_exit(&o, 2, &["8 or 16 bits"]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn an_occlusion_channel_and_directx_normals() {
+    let dir = scratch("orm");
+    let graph = dir.join("ao.ron");
+    std::fs::write(
+        &graph,
+        r#"(version: 2, nodes: {
+            "n": (type: "fbm", params: {"octaves": 3}),
+            "h": (type: "remap", params: {"from_min": -0.5, "from_max": 0.5}, inputs: {"value": "n"}),
+            "ao": (type: "ambient_occlusion", params: {"resolution": 64}, inputs: {"height": "h"}),
+            "out": (type: "output", params: {"normal_strength": 0.2}, inputs: {"height": "h", "occlusion": "ao"}),
+        })"#,
+    )
+    .unwrap();
+    let g = graph.to_str().unwrap();
+    let occ = dir.join("o.png");
+    check_exit(&patina(&["bake", g, "-o", occ.to_str().unwrap(), "--channel", "occlusion", "--size", "32"]), 0, &[]);
+    let o = image::open(&occ).unwrap().into_luma8();
+    assert!(o.pixels().any(|p| p.0[0] < 250), "the wired occlusion is baked");
+    // Unwired, occlusion is 1.
+    let plain = dir.join("p.png");
+    check_exit(
+        &patina(&["bake", "graphs/wood.ron", "-o", plain.to_str().unwrap(), "--channel", "occlusion", "--size", "8"]),
+        0,
+        &[],
+    );
+    assert!(image::open(&plain).unwrap().into_luma8().pixels().all(|p| p.0[0] == 255));
+    // DirectX normals are the OpenGL ones with green inverted.
+    let (gl, dx) = (dir.join("gl.png"), dir.join("dx.png"));
+    check_exit(&patina(&["bake", g, "-o", gl.to_str().unwrap(), "--channel", "normal", "--size", "32"]), 0, &[]);
+    check_exit(
+        &patina(&["bake", g, "-o", dx.to_str().unwrap(), "--channel", "normal", "--size", "32", "--normal", "directx"]),
+        0,
+        &[],
+    );
+    let (a, b) = (image::open(&gl).unwrap().into_rgb8(), image::open(&dx).unwrap().into_rgb8());
+    for (p, q) in a.pixels().zip(b.pixels()) {
+        assert_eq!((p.0[0], p.0[2]), (q.0[0], q.0[2]));
+        assert!((p.0[1] as i32 + q.0[1] as i32 - 255).abs() <= 1, "{p:?} {q:?}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

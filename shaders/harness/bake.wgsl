@@ -15,6 +15,7 @@ struct PatinaBake {
 @group(0) @binding(2) var<storage, read_write> patina_color: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read_write> patina_data: array<vec4<f32>>;
 @group(0) @binding(4) var<storage, read_write> patina_normal: array<vec4<f32>>;
+@group(0) @binding(5) var<storage, read_write> patina_extra: array<vec4<f32>>;
 
 @compute @workgroup_size(8, 8)
 fn patina_bake_rows(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -30,6 +31,7 @@ fn patina_bake_rows(@builtin(global_invocation_id) id: vec3<u32>) {
     let i = id.y * patina_bake.width + id.x;
     patina_color[i] = m.base_color;
     patina_data[i] = vec4<f32>(m.height, m.roughness, m.metallic, m.alpha);
+    patina_extra[i] = vec4<f32>(m.occlusion, 0.0, 0.0, 0.0);
     if (patina_bake.normals != 0u) {
         let eps = patina_bake.eps;
         var c = ctx;

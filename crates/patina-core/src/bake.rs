@@ -29,12 +29,21 @@ pub enum Channel {
     Metallic,
     /// Alpha, grey.
     Alpha,
+    /// Ambient occlusion, grey (1 where unoccluded): the R of an ORM texture.
+    Occlusion,
 }
 
 impl Channel {
     /// Every channel, in the order `--channel all` writes them.
-    pub const ALL: [Channel; 6] =
-        [Channel::BaseColor, Channel::Height, Channel::Normal, Channel::Roughness, Channel::Metallic, Channel::Alpha];
+    pub const ALL: [Channel; 7] = [
+        Channel::BaseColor,
+        Channel::Height,
+        Channel::Normal,
+        Channel::Roughness,
+        Channel::Metallic,
+        Channel::Alpha,
+        Channel::Occlusion,
+    ];
 
     /// The stable name used on the command line and in file names.
     pub fn name(self) -> &'static str {
@@ -45,6 +54,7 @@ impl Channel {
             Channel::Roughness => "roughness",
             Channel::Metallic => "metallic",
             Channel::Alpha => "alpha",
+            Channel::Occlusion => "occlusion",
         }
     }
 
@@ -281,11 +291,22 @@ fn bake_rows(
                     Channel::Roughness => buf.extend_from_slice(material[2].channel(0)),
                     Channel::Metallic => buf.extend_from_slice(material[3].channel(0)),
                     Channel::Alpha => buf.extend_from_slice(material[4].channel(0)),
+                    Channel::Occlusion => buf.extend_from_slice(material[5].channel(0)),
                 }
             }
         }
     }
     Some(out)
+}
+
+/// Turns the normal maps among `images` from the OpenGL convention (+y up the image, what
+/// bakes make) to DirectX's (+y down: Unreal, many engines): the green channel is inverted.
+pub fn to_directx(images: &mut [Image]) {
+    for image in images.iter_mut().filter(|i| i.channel == Channel::Normal) {
+        for g in image.data.iter_mut().skip(1).step_by(3) {
+            *g = 1.0 - *g;
+        }
+    }
 }
 
 /// `v` in [0, 1] to an integer level of `max` (NaN gives 0).

@@ -342,12 +342,13 @@ pub fn generate(program: &Program, root: Root, params: ParamSource) -> Result<Mo
             let o = |name: &str| format!("{var}.o_{name}");
             writeln!(
                 g.source,
-                "\nfn patina_material(ctx: PatinaContext) -> PatinaMaterial {{\n{lets}    return PatinaMaterial({}, {}, {}, {}, {});\n}}",
+                "\nfn patina_material(ctx: PatinaContext) -> PatinaMaterial {{\n{lets}    return PatinaMaterial({}, {}, {}, {}, {}, {});\n}}",
                 o("base_color"),
                 o("height"),
                 o("roughness"),
                 o("metallic"),
-                o("alpha")
+                o("alpha"),
+                o("occlusion")
             )
             .expect("write to String");
         }

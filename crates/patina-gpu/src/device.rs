@@ -480,14 +480,15 @@ impl Gpu {
             let color = self.output("color", pixels * 16);
             let data = self.output("data", pixels * 16);
             let normal = self.output("normal", if normals { pixels * 16 } else { 16 });
+            let extra = self.output("extra", pixels * 16);
             let out = self.run(
                 pipeline,
-                &[&params, &dims, &color, &data, &normal],
+                &[&params, &dims, &color, &data, &normal, &extra],
                 atlas.as_deref(),
                 (width.div_ceil(8), rows.div_ceil(8)),
-                &[2, 3, 4],
+                &[2, 3, 4, 5],
             )?;
-            let (color, data, normal) = (&out[0], &out[1], &out[2]);
+            let (color, data, normal, extra) = (&out[0], &out[1], &out[2], &out[3]);
             for image in &mut images {
                 for i in 0..pixels as usize {
                     let px = &color[i * 4..i * 4 + 4];
@@ -499,6 +500,7 @@ impl Gpu {
                         Channel::Roughness => image.data.push(d[1]),
                         Channel::Metallic => image.data.push(d[2]),
                         Channel::Alpha => image.data.push(d[3]),
+                        Channel::Occlusion => image.data.push(extra[i * 4]),
                     }
                 }
             }

@@ -36,6 +36,12 @@ pub static OUTPUT: NodeDef = NodeDef {
         channel("roughness", "Microfacet roughness in [0, 1].", ValueType::Scalar, 0.5),
         channel("metallic", "Metalness in [0, 1].", ValueType::Scalar, 0.0),
         channel("alpha", "Opacity in [0, 1] (cut-outs, impostors).", ValueType::Scalar, 1.0),
+        channel(
+            "occlusion",
+            "Ambient occlusion in [0, 1], 1 where the sky is open (the R of ORM textures).",
+            ValueType::Scalar,
+            1.0,
+        ),
     ],
     outputs: &[
         color_out("base_color", "Albedo."),
@@ -43,10 +49,11 @@ pub static OUTPUT: NodeDef = NodeDef {
         scalar_out("roughness", "Roughness."),
         scalar_out("metallic", "Metallic."),
         scalar_out("alpha", "Alpha."),
+        scalar_out("occlusion", "Occlusion."),
     ],
     wgsl: include_str!("../../../../shaders/nodes/output.wgsl"),
     eval: |call| {
-        for (i, name) in ["base_color", "height", "roughness", "metallic", "alpha"].into_iter().enumerate() {
+        for (i, name) in ["base_color", "height", "roughness", "metallic", "alpha", "occlusion"].into_iter().enumerate() {
             let v = call.take(name);
             call.set_out(i, v);
         }
