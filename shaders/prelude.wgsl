@@ -67,6 +67,13 @@ fn patina_floor_i(x: f32) -> i32 {
     return i - select(0, 1, f32(i) > c);
 }
 
+fn patina_count_period(count: f32) -> i32 {
+    if (count == floor(count) && count >= 1.0 && count <= 4096.0) {
+        return i32(count);
+    }
+    return 0;
+}
+
 fn patina_wrap(i: i32, period: i32) -> i32 {
     if (period <= 0) {
         return i;

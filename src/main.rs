@@ -249,6 +249,10 @@ fn main() -> ExitCode {
             eprintln!("{e}");
             ExitCode::from(1)
         }
+        Err(e) if e.is::<Usage>() => {
+            eprintln!("{e}");
+            ExitCode::from(2)
+        }
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::from(1)
@@ -383,9 +387,19 @@ fn bake_command(args: BakeArgs) -> Result<()> {
 }
 
 /// A usage error (exit 2), said like clap's.
+#[derive(Debug)]
+struct Usage(String);
+
+impl std::fmt::Display for Usage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "error: {}", self.0)
+    }
+}
+
+impl std::error::Error for Usage {}
+
 fn usage(message: &str) -> anyhow::Error {
-    eprintln!("error: {message}");
-    std::process::exit(2);
+    Usage(message.to_string()).into()
 }
 
 fn start_gpu() -> Result<patina::gpu::Gpu> {

@@ -1,4 +1,4 @@
-// Twins of `place`, `period` and `coverage` in src/nodes/tile_sampler.rs.
+// Twins of `place` and `coverage` in src/nodes/tile_sampler.rs.
 
 struct PatinaPlaced {
     u: f32,
@@ -9,17 +9,10 @@ struct PatinaPlaced {
     kept: bool,
 }
 
-fn patina_tile_period(count: f32) -> i32 {
-    if (count == floor(count) && count >= 1.0 && count <= 4096.0) {
-        return i32(count);
-    }
-    return 0;
-}
-
 fn patina_tile_place(x: f32, y: f32, ci: i32, cj: i32, k: u32, columns: f32, rows: f32, size: f32, scale_random: f32, rotation: f32, rotation_random: f32, offset_random: f32, value_random: f32, drop: f32, seed: u32) -> PatinaPlaced {
     var out: PatinaPlaced;
-    let pi = patina_wrap(ci, patina_tile_period(columns));
-    let pj = patina_wrap(cj, patina_tile_period(rows));
+    let pi = patina_wrap(ci, patina_count_period(columns));
+    let pj = patina_wrap(cj, patina_count_period(rows));
     let h = patina_rehash(patina_hash2(pi, pj, seed), 16u + k);
     out.kept = !(patina_to_unit(patina_rehash(h, 1u)) < drop);
     let cx = (f32(ci) + 0.5 + offset_random * (patina_to_unit(patina_rehash(h, 2u)) - 0.5)) / columns;

@@ -1,10 +1,3 @@
-fn patina_bricks_period(count: f32) -> i32 {
-    if (count == floor(count) && count >= 1.0 && count <= 1024.0) {
-        return i32(count);
-    }
-    return 0;
-}
-// @body
 let rows = $p.rows;
 let cols = $p.columns;
 let mortar = $p.mortar;
@@ -16,8 +9,8 @@ let fy = y - f32(row);
 let x = ctx.p.x * cols + $p.offset * f32(row);
 let col = patina_floor_i(x);
 let fx = x - f32(col);
-let rw = patina_wrap(row, patina_bricks_period(rows));
-let cw = patina_wrap(col, patina_bricks_period(cols));
+let rw = patina_wrap(row, patina_count_period(rows));
+let cw = patina_wrap(col, patina_count_period(cols));
 let h = patina_hash2(cw, rw, seed);
 let shrink = $p.size_jitter * patina_to_unit(patina_rehash(h, 1u));
 let dx = (min(fx, 1.0 - fx) - shrink) / cols;

@@ -115,7 +115,6 @@ pub struct Editor {
     pub levels: Vec<subgraphs::Level>,
     /// Where `Library(..)` references look (the user's folder, then the shipped library).
     pub library: crate::subgraph::Library,
-    library_entries: Vec<crate::subgraph::LibraryEntry>,
     /// Each instance's interface, as resolved when the graph last changed.
     pub interfaces: canvas::Interfaces,
     menu_was_open: bool,
@@ -132,7 +131,6 @@ impl Editor {
         };
         let (diagnostics, _, costs) = diagnose(&graph, &resolver);
         Editor {
-            library_entries: library.entries(),
             library,
             levels: Vec::new(),
             interfaces: canvas::Interfaces::new(),
@@ -311,8 +309,7 @@ impl Editor {
         // The add-node menu lists the library as it is when the menu opens.
         let menu_open = self.canvas.menu.is_some();
         if menu_open && !self.menu_was_open {
-            self.library_entries = self.library.entries();
-            self.canvas.library = std::sync::Arc::new(self.library_entries.clone());
+            self.canvas.library = std::sync::Arc::new(self.library.entries());
         }
         self.menu_was_open = menu_open;
         self.bake_window(&ctx);

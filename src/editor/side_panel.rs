@@ -83,7 +83,8 @@ impl Editor {
             });
         }
         if self.show_3d {
-            let resolver = self.resolver();
+            // Resolved when the graph last changed, not every frame.
+            let resolver = self.canvas.resolver.clone();
             if let Some(v) = &mut self.view3d {
                 if v.program.is_none() {
                     let env = buffer_env(&self.renderer.cache, self.path.as_deref());

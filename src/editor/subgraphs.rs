@@ -5,7 +5,7 @@
 
 use super::*;
 use crate::graph::GraphRef;
-use crate::subgraph::{Library, LibraryEntry, Resolver};
+use crate::subgraph::{Library, Resolver};
 
 /// A graph the editor went down from, kept while one of its instances is open.
 pub struct Level {
@@ -72,16 +72,11 @@ impl Editor {
             .collect()
     }
 
-    /// The graphs the add-node menu offers from the library.
-    pub fn library_entries(&self) -> &[LibraryEntry] {
-        &self.library_entries
-    }
-
     /// Sets the user's library folder (`None`: the shipped library only), remembered in
     /// the editor's settings.
     pub fn set_library_folder(&mut self, dir: Option<PathBuf>) {
         self.library = Library { dirs: dir.into_iter().collect() };
-        self.library_entries = self.library.entries();
+        self.canvas.library = std::sync::Arc::new(self.library.entries());
         self.rendered_graph = None;
         save_setting("library.txt", &self.library.dirs.iter().map(|d| d.display().to_string()).collect::<String>());
     }

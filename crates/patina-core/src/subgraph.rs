@@ -256,6 +256,11 @@ struct Resolved {
     label: String,
 }
 
+/// The `subgraphs` table of `graph` alone, as a scope holds it.
+fn table(graph: &Graph) -> Arc<Graph> {
+    Arc::new(Graph { subgraphs: graph.subgraphs.clone(), ..Graph::default() })
+}
+
 /// Where references inside a graph resolve.
 #[derive(Clone)]
 struct Scope {
@@ -266,9 +271,8 @@ struct Scope {
 
 impl Scope {
     fn root(graph: &Graph, cx: &Context) -> Scope {
-        let mut embedded: Vec<Arc<Graph>> =
-            cx.outer.iter().map(|g| Arc::new(Graph { subgraphs: g.subgraphs.clone(), ..Graph::default() })).collect();
-        embedded.push(Arc::new(Graph { subgraphs: graph.subgraphs.clone(), ..Graph::default() }));
+        let mut embedded: Vec<Arc<Graph>> = cx.outer.iter().map(table).collect();
+        embedded.push(table(graph));
         Scope { dir: cx.dir.map(Path::to_path_buf), embedded }
     }
 
@@ -303,7 +307,7 @@ impl Scope {
             GraphRef::Embedded(name) => {
                 // The table it is found in identifies it (for loops), not the depth.
                 let found = self.embedded.iter().enumerate().rev().find_map(|(i, g)| Some((i, g.subgraphs.get(name)?)));
-                let Some((table, graph)) = found else {
+                let Some((found_in, graph)) = found else {
                     let known: Vec<&String> = self.embedded.iter().flat_map(|g| g.subgraphs.keys()).collect();
                     let known: Vec<&str> = known.iter().map(|s| s.as_str()).collect();
                     return Err(format!(
@@ -312,8 +316,8 @@ impl Scope {
                     ));
                 };
                 let mut scope = self.clone();
-                scope.embedded.push(Arc::new(Graph { subgraphs: graph.subgraphs.clone(), ..Graph::default() }));
-                let key = format!("embedded:{name}@{table}");
+                scope.embedded.push(table(graph));
+                let key = format!("embedded:{name}@{found_in}");
                 Ok(Resolved {
                     graph: Arc::new(graph.clone()),
                     scope,
@@ -326,7 +330,7 @@ impl Scope {
     }
 
     fn of_file(graph: &Graph, dir: Option<PathBuf>) -> Scope {
-        Scope { dir, embedded: vec![Arc::new(Graph { subgraphs: graph.subgraphs.clone(), ..Graph::default() })] }
+        Scope { dir, embedded: vec![table(graph)] }
     }
 }
 

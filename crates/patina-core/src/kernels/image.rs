@@ -23,8 +23,10 @@ pub fn gaussian_taps(sigma: f32) -> Vec<f32> {
 
 /// Texel index `i` of a row or column of `n`, wrapping (`periodic`) or clamped to the edge.
 #[inline(always)]
-fn edge(i: isize, n: isize, periodic: bool) -> usize {
-    if periodic {
+pub fn edge(i: isize, n: isize, periodic: bool) -> usize {
+    if (0..n).contains(&i) {
+        i as usize
+    } else if periodic {
         i.rem_euclid(n) as usize
     } else {
         i.clamp(0, n - 1) as usize

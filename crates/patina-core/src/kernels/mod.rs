@@ -130,6 +130,18 @@ pub fn clamp01(x: f32) -> f32 {
     x.max(0.0).min(1.0)
 }
 
+/// The period in cells of a pattern with `count` cells per unit: the count when it is a
+/// whole number in [1, 4096] (so the pattern tiles over the unit square), else 0 (none).
+/// Twin: `patina_count_period` in `shaders/prelude.wgsl`.
+#[inline(always)]
+pub fn count_period(count: f32) -> i32 {
+    if count == count.floor() && (1.0..=4096.0).contains(&count) {
+        count as i32
+    } else {
+        0
+    }
+}
+
 /// Wraps a lattice coordinate into `[0, period)`; `period <= 0` means no wrapping.
 #[inline(always)]
 pub fn wrap(i: i32, period: i32) -> i32 {

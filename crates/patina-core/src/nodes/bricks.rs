@@ -2,7 +2,7 @@
 //! colour and number per brick.
 
 use crate::kernels::hash::{hash2, rehash, to_unit};
-use crate::kernels::{clamp01, floor_i, wrap};
+use crate::kernels::{clamp01, count_period, floor_i, wrap};
 use crate::node::{color_out, float, scalar_out, seed, vec3_out, Discontinuity, NodeDef};
 
 /// The bricks node.
@@ -60,7 +60,7 @@ pub static BRICKS: NodeDef = NodeDef {
         let (offset, mortar, bevel, jitter) =
             (call.float("offset"), call.float("mortar"), call.float("bevel"), call.float("size_jitter"));
         let seed = crate::kernels::hash::seed_hash(call.seed("seed"));
-        let (rp, cp) = (period(rows), period(cols));
+        let (rp, cp) = (count_period(rows), count_period(cols));
         let n = call.len();
         let mut outs = vec![vec![0.0f32; n]; 12];
         let p = &call.batch().p;
@@ -112,12 +112,3 @@ pub static BRICKS: NodeDef = NodeDef {
         }
     },
 };
-
-/// The tile's period in bricks for a count per unit: the count when it is whole, else none.
-fn period(count: f32) -> i32 {
-    if count == count.floor() && (1.0..=1024.0).contains(&count) {
-        count as i32
-    } else {
-        0
-    }
-}

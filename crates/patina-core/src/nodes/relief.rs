@@ -2,7 +2,7 @@
 //! off a surface's shape.
 
 use crate::buffer::{BufferImage, BufferJob, SAMPLE_WGSL};
-use crate::kernels::image::gaussian_blur;
+use crate::kernels::image::{edge, gaussian_blur};
 use crate::node::{field_in, flag, float, int, resolution, scalar_out, NodeDef};
 use crate::value::ValueType;
 use rayon::prelude::*;
@@ -48,17 +48,8 @@ const TURNS: usize = 16;
 /// Texel `(x, y)` of `plane`, wrapped or clamped at the edges.
 #[inline(always)]
 fn at(plane: &[f32], size: usize, periodic: bool, x: i64, y: i64) -> f32 {
-    let n = size as i64;
-    let fold = |v: i64| {
-        if (0..n).contains(&v) {
-            v
-        } else if periodic {
-            v.rem_euclid(n)
-        } else {
-            v.clamp(0, n - 1)
-        }
-    };
-    plane[(fold(y) * n + fold(x)) as usize]
+    let n = size as isize;
+    plane[edge(y as isize, n, periodic) * size + edge(x as isize, n, periodic)]
 }
 
 fn ambient_occlusion(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {

@@ -1,7 +1,7 @@
 //! Slope blur: a texture smeared along the slopes of another.
 
 use crate::buffer::{BufferImage, BufferJob, SAMPLE_WGSL};
-use crate::kernels::image::sobel;
+use crate::kernels::image::{edge, sobel};
 use crate::node::{
     field_in, flag, float, int, resolution, InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType,
     Sampling, Taps,
@@ -50,8 +50,7 @@ fn slope_blur(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
     let (gx, gy) = sobel(slope.channel(0), size, periodic);
     let length = job.float("intensity") * size as f32;
     let steps = job.int("samples").max(1) as usize;
-    let n = size as i64;
-    let fold = |v: i64| if periodic { v.rem_euclid(n) } else { v.clamp(0, n - 1) };
+    let n = size as isize;
     let mut image = BufferImage::new(size, source.channels).wrapping(periodic);
     let plane = size * size;
     let rows: Vec<Vec<f32>> = (0..size)
@@ -64,8 +63,8 @@ fn slope_blur(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
                 let (dx, dy) = if g > 1e-12 { (-gx[i] / g, -gy[i] / g) } else { (0.0, 0.0) };
                 for k in 0..steps {
                     let t = length * (k as f32 + 0.5) / steps as f32;
-                    let qx = fold((x as f32 + dx * t).round() as i64) as usize;
-                    let qy = fold((y as f32 + dy * t).round() as i64) as usize;
+                    let qx = edge((x as f32 + dx * t).round() as isize, n, periodic);
+                    let qy = edge((y as f32 + dy * t).round() as isize, n, periodic);
                     for c in 0..source.channels {
                         row[c * size + x] += source.data[c * plane + qy * size + qx];
                     }

@@ -4,7 +4,7 @@
 
 use crate::eval::Eval;
 use crate::kernels::hash::{hash2, rehash, seed_hash, to_unit};
-use crate::kernels::{clamp01, floor_i, wrap};
+use crate::kernels::{clamp01, count_period, floor_i, wrap};
 use crate::node::{
     choice, float, int, scalar_out, seed, Discontinuity, InputDef, InputDefault, InputType, NodeDef, Options, ParamDef,
     Sampling, Taps,
@@ -64,7 +64,7 @@ struct Placed {
 
 /// The instance `k` of cell `(ci, cj)` as seen from point `(x, y)`, or `None` if dropped.
 fn place(l: &Layout, x: f32, y: f32, ci: i32, cj: i32, k: u32) -> Option<Placed> {
-    let (pi, pj) = (wrap(ci, period(l.columns)), wrap(cj, period(l.rows)));
+    let (pi, pj) = (wrap(ci, count_period(l.columns)), wrap(cj, count_period(l.rows)));
     let h = rehash(hash2(pi, pj, l.seed), 16 + k);
     if to_unit(rehash(h, 1)) < l.drop {
         return None;
@@ -81,15 +81,6 @@ fn place(l: &Layout, x: f32, y: f32, ci: i32, cj: i32, k: u32) -> Option<Placed>
     let value = 1.0 - l.value_random * to_unit(rehash(h, 6));
     let number = (pj * 4096 + pi) as f32;
     Some(Placed { u, v, value, random: to_unit(rehash(h, 7)), number })
-}
-
-/// The tile's period in cells for a count per unit: the count when whole, else none.
-fn period(count: f32) -> i32 {
-    if count == count.floor() && (1.0..=4096.0).contains(&count) {
-        count as i32
-    } else {
-        0
-    }
 }
 
 /// A built-in instance's coverage at `(u, v)`.
@@ -251,7 +242,10 @@ pub static TILE_SAMPLER: NodeDef = NodeDef {
     params: &TILE_PARAMS,
     inputs: &[pattern(Taps::Fixed(9))],
     outputs: OUTPUTS,
-    wgsl: include_str!("../../../../shaders/nodes/tile_sampler.wgsl"),
+    wgsl: concat!(
+        include_str!("../../../../shaders/nodes/tile_sampler.wgsl"),
+        include_str!("../../../../shaders/nodes/tile_instances.wgsl")
+    ),
     eval: |call| {
         let offset = call.float("offset_random");
         let l = layout(call, 1, offset);
@@ -273,7 +267,10 @@ pub static SCATTER: NodeDef = NodeDef {
     params: &SCATTER_PARAMS,
     inputs: &[pattern(Taps::ParamTimes("count", 9))],
     outputs: OUTPUTS,
-    wgsl: include_str!("../../../../shaders/nodes/scatter.wgsl"),
+    wgsl: concat!(
+        include_str!("../../../../shaders/nodes/scatter.wgsl"),
+        include_str!("../../../../shaders/nodes/tile_instances.wgsl")
+    ),
     eval: |call| {
         let per_cell = call.int("count").max(1) as u32;
         let offset = 1.0 + call.float("offset_random");
