@@ -23,6 +23,8 @@ macro_rules! outln {
     };
 }
 
+mod export_command;
+
 /// An error whose message is already complete, with its own `error:` or `warning:` on
 /// each line: printed as it is.
 #[derive(Debug)]
@@ -81,8 +83,11 @@ enum Command {
         /// The graph file to open; the example wood graph if omitted.
         graph: Option<PathBuf>,
     },
-    /// Bake a graph to PNG.
+    /// Bake a graph to PNG or EXR, one file per channel.
     Bake(BakeArgs),
+    /// Bake a graph for an engine or a glTF viewer with an export preset: packed channels
+    /// (ORM, mask maps), each file's format and bits, the normal convention, a .gltf scene.
+    Export(export_command::ExportArgs),
     /// Validate a graph file and print its diagnostics; exit 0 only when it is valid.
     Check {
         /// The graph file (.ron).
@@ -282,6 +287,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Bake(args) => bake_command(args).map(|()| ExitCode::SUCCESS),
+        Command::Export(args) => export_command::run(args).map(|()| ExitCode::SUCCESS),
         Command::Check { graph } => check_command(&graph),
         Command::Sample { graph, at, node } => sample_command(&graph, at, node.as_deref()).map(|()| ExitCode::SUCCESS),
         Command::Wgsl { graph, standalone } => wgsl_command(&graph, standalone).map(|()| ExitCode::SUCCESS),
@@ -413,17 +419,16 @@ fn start_gpu() -> Result<patina::gpu::Gpu> {
     Ok(gpu)
 }
 
-/// Bakes `graph` at `seed` with the overrides to the files the output pattern names.
-fn bake_one(
-    args: &BakeArgs,
+/// Loads and compiles `graph` with the overrides `set` at `seed`, and computes its buffer
+/// nodes (on `gpu` where they have a compute twin): ready to bake.
+fn prepared_program(
     graph: &Path,
+    set: &[patina::subgraph::Override],
     seed: u32,
-    size: (u32, u32),
     gpu: Option<&patina::gpu::Gpu>,
-) -> Result<Baked> {
-    let start = std::time::Instant::now();
+) -> Result<Program> {
     let model = file::load(graph)?;
-    let cx = patina::subgraph::Context { overrides: &args.set, ..context(graph) };
+    let cx = patina::subgraph::Context { overrides: set, ..context(graph) };
     let mut program = match compile::compile_in(&model, &cx) {
         Ok(p) => p,
         Err(diags) => return Err(reported(graph, &diags)),
@@ -435,6 +440,31 @@ fn bake_one(
     let output = program.output;
     // With --gpu, nodes with a compute-shader twin (reaction-diffusion) run there too.
     prepare_buffers(&mut program, graph, output, gpu)?;
+    Ok(program)
+}
+
+/// A progress bar for `total` rows of a bake of `graph`.
+fn rows_bar(graph: &Path, total: u64) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(total);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} rows ({eta})")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    bar.set_message(format!("baking {}", graph.display()));
+    bar
+}
+
+/// Bakes `graph` at `seed` with the overrides to the files the output pattern names.
+fn bake_one(
+    args: &BakeArgs,
+    graph: &Path,
+    seed: u32,
+    size: (u32, u32),
+    gpu: Option<&patina::gpu::Gpu>,
+) -> Result<Baked> {
+    let start = std::time::Instant::now();
+    let program = prepared_program(graph, &args.set, seed, gpu)?;
     let name = graph.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let out = args.output.to_string_lossy().replace("{graph}", &name).replace("{seed}", &seed.to_string());
     let bits = bit_depth(args.bits);
@@ -446,13 +476,7 @@ fn bake_one(
     let mut images = if let Some(gpu) = gpu {
         gpu.bake(&program, request.width, request.height, &request.channels)?
     } else {
-        let bar = indicatif::ProgressBar::new(size.1 as u64);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} rows ({eta})")
-                .expect("valid template")
-                .progress_chars("=> "),
-        );
-        bar.set_message(format!("baking {}", graph.display()));
+        let bar = rows_bar(graph, size.1 as u64);
         let images =
             bake::bake(&program, size.0, size.1, &request.channels, &|done, _| bar.set_position(done), &|| false)?;
         bar.finish_and_clear();
@@ -468,14 +492,12 @@ fn bake_one(
 
 /// The `--json` manifest.
 fn manifest(done: &[Baked], args: &BakeArgs, size: (u64, u64)) -> Result<String> {
-    use sha2::Digest;
     let overrides: Vec<String> = args.set.iter().map(|o| json_string(&o.to_string())).collect();
     let mut bakes = Vec::new();
     for b in done {
         let mut files = Vec::new();
         for (path, channel) in &b.files {
-            let bytes = std::fs::read(path).with_context(|| format!("reading back {}", path.display()))?;
-            let hash: String = sha2::Sha256::digest(&bytes).iter().map(|x| format!("{x:02x}")).collect();
+            let (size, hash) = file_digest(path)?;
             let format = bake::Format::of(path).unwrap_or(bake::Format::Png);
             let bits = match (format, args.bits) {
                 (bake::Format::Exr, 32) => 32,
@@ -487,7 +509,7 @@ fn manifest(done: &[Baked], args: &BakeArgs, size: (u64, u64)) -> Result<String>
                 json_string(&path.display().to_string()),
                 channel.name(),
                 format.name(),
-                bytes.len()
+                size
             ));
         }
         bakes.push(format!(
@@ -502,6 +524,13 @@ fn manifest(done: &[Baked], args: &BakeArgs, size: (u64, u64)) -> Result<String>
         ));
     }
     Ok(format!(r#"{{"patina": "{}", "bakes": [{}]}}"#, env!("CARGO_PKG_VERSION"), bakes.join(", ")))
+}
+
+/// The size and SHA-256 (hex) of the file at `path`, read back after writing.
+fn file_digest(path: &Path) -> Result<(usize, String)> {
+    use sha2::Digest;
+    let bytes = std::fs::read(path).with_context(|| format!("reading back {}", path.display()))?;
+    Ok((bytes.len(), sha2::Sha256::digest(&bytes).iter().map(|x| format!("{x:02x}")).collect()))
 }
 
 /// `s` as a JSON string literal.

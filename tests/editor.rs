@@ -332,6 +332,44 @@ fn the_bake_dialog_bakes_off_the_ui_thread_with_the_same_code_as_the_cli() {
 }
 
 #[test]
+fn the_bake_dialog_exports_with_a_preset() {
+    isolate();
+    let dir = std::env::temp_dir().join(format!("patina-bake-preset-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let graph_path = dir.join("wood.ron");
+    std::fs::write(&graph_path, patina::editor::DEFAULT_GRAPH).unwrap();
+    let mut h = harness(Editor::open_or_empty(&graph_path), false);
+    steps(&mut h, 3);
+    h.get_by_label("File").click();
+    steps(&mut h, 2);
+    h.get_by_label("Bake…").click();
+    steps(&mut h, 2);
+    h.get_by_role(egui::accesskit::Role::SpinButton).set_value_accesskit(24.0);
+    steps(&mut h, 2);
+    h.get_by_role_and_label(egui::accesskit::Role::ComboBox, "Preset").click();
+    steps(&mut h, 2);
+    h.get_by_label("gltf").click();
+    steps(&mut h, 2);
+    // The preset's files are listed instead of the channels.
+    assert!(h.query_by_label_contains("{graph}_orm.png").is_some());
+    assert!(h.query_by_label("base_color").is_none());
+    h.get_by_role_and_label(egui::accesskit::Role::Button, "Bake").click();
+    for _ in 0..500 {
+        h.step();
+        if h.query_by_label_contains("Wrote").is_some() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert!(h.query_by_label_contains("Wrote").is_some(), "the export did not finish: {:?}", h.state().bake_message());
+    let orm = image::open(dir.join("wood_orm.png")).unwrap();
+    assert_eq!((orm.width(), orm.height()), (24, 24));
+    assert!(dir.join("wood.gltf").is_file() && dir.join("wood.bin").is_file());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn buffer_nodes_compute_off_the_ui_thread_with_progress_and_errors_on_the_node() {
     isolate();
     let text = r#"(version: 1, nodes: {

@@ -1,5 +1,7 @@
-//! The bake dialog: size, channels, bit depth and folder; the bake runs on its own thread
-//! with progress and Cancel, through the same `bake::bake_to_files` as `patina bake`.
+//! The bake dialog: size, then either channels and bit depth or an export preset (the
+//! same presets as `patina export`), and a folder; the bake runs on its own thread with
+//! progress and Cancel, through the same `bake::bake_to_files` / `export::export` as the
+//! command line.
 
 use super::*;
 
@@ -26,6 +28,10 @@ pub(super) struct BakeDialog {
     pub(super) failed: bool,
     /// A folder the bake needs that does not exist, offered to be created.
     pub(super) missing: Option<PathBuf>,
+    /// The export presets, read when the dialog opens (a broken user preset is said).
+    pub(super) presets: crate::export::Presets,
+    /// The chosen preset's name; `None` bakes the ticked channels.
+    pub(super) preset: Option<String>,
 }
 
 impl Default for BakeDialog {
@@ -41,11 +47,61 @@ impl Default for BakeDialog {
             message: String::new(),
             failed: false,
             missing: None,
+            presets: crate::export::Presets::default(),
+            preset: None,
         }
     }
 }
 
+/// What the dialog's bake writes.
+enum BakeWork {
+    /// The ticked channels, one file each.
+    Channels(bake::BakeRequest),
+    /// An export preset's files.
+    Preset(crate::export::Preset, crate::export::ExportRequest),
+}
+
 impl Editor {
+    /// What the dialog asks for, checked; `None` once the problem is shown.
+    fn bake_work(&mut self, size: u32, folder: &Path, stem: String) -> Option<BakeWork> {
+        if let Some(name) = self.bake.preset.clone() {
+            let preset = match self.bake.presets.get(&name) {
+                Ok(p) => p.clone(),
+                Err(e) => {
+                    self.bake_failed(e.to_string());
+                    return None;
+                }
+            };
+            if let Err(e) = bake::check_size(size as u64, size as u64, &preset.channels(), BitDepth::Sixteen) {
+                self.bake_failed(e.to_string());
+                return None;
+            }
+            let mesh = crate::gltf::GltfMesh::Plane;
+            let request = crate::export::ExportRequest {
+                width: size,
+                height: size,
+                graph: stem,
+                seed: 0,
+                dir: folder.into(),
+                mesh,
+            };
+            return Some(BakeWork::Preset(preset, request));
+        }
+        let channels: Vec<Channel> =
+            Channel::ALL.into_iter().filter(|c| self.bake.channels.get(c.name()).copied().unwrap_or(false)).collect();
+        let bits = if self.bake.sixteen { BitDepth::Sixteen } else { BitDepth::Eight };
+        if channels.is_empty() {
+            self.bake_failed("Choose at least one channel.".into());
+            return None;
+        }
+        if let Err(e) = bake::check_size(size as u64, size as u64, &channels, bits) {
+            self.bake_failed(e.to_string());
+            return None;
+        }
+        let out = folder.join(format!("{stem}.png"));
+        Some(BakeWork::Channels(bake::BakeRequest { width: size, height: size, channels, bits, out }))
+    }
+
     pub(super) fn bake_window(&mut self, ctx: &egui::Context) {
         if !self.bake.open {
             return;
@@ -56,19 +112,7 @@ impl Editor {
                 ui.label("Size");
                 ui.add(egui::DragValue::new(&mut self.bake.size).range(1..=16384).suffix(" px"));
                 ui.end_row();
-                ui.label("Bit depth");
-                ui.horizontal(|ui| {
-                    ui.radio_value(&mut self.bake.sixteen, false, "8");
-                    ui.radio_value(&mut self.bake.sixteen, true, "16");
-                });
-                ui.end_row();
-                ui.label("Channels");
-                ui.vertical(|ui| {
-                    for (name, on) in self.bake.channels.iter_mut() {
-                        ui.checkbox(on, *name);
-                    }
-                });
-                ui.end_row();
+                self.bake_contents(ui);
                 ui.label("Folder");
                 ui.horizontal(|ui| {
                     ui.text_edit_singleline(&mut self.bake.folder);
@@ -139,6 +183,52 @@ impl Editor {
         self.bake.open = open;
     }
 
+    /// The dialog's middle rows: the preset, then its files or the channels and bits.
+    fn bake_contents(&mut self, ui: &mut egui::Ui) {
+        let label = ui.label("Preset");
+        let shown = self.bake.preset.clone().unwrap_or_else(|| "Channels…".into());
+        egui::ComboBox::from_id_salt("bake-preset")
+            .selected_text(shown)
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut self.bake.preset, None, "Channels…")
+                    .on_hover_text("The channels ticked below, one file each");
+                for p in &self.bake.presets.all {
+                    ui.selectable_value(&mut self.bake.preset, Some(p.name.clone()), &p.name).on_hover_text(&p.doc);
+                }
+            })
+            .response
+            .labelled_by(label.id);
+        ui.end_row();
+        let chosen = self.bake.preset.as_deref().and_then(|n| self.bake.presets.get(n).ok());
+        if let Some(preset) = chosen {
+            ui.label("Files");
+            ui.vertical(|ui| {
+                ui.label(egui::RichText::new(&preset.doc).weak());
+                for f in &preset.files {
+                    ui.monospace(format!("{}  [{}]", f.name, f.sources_text.join(", ")));
+                }
+                if preset.gltf.is_some() {
+                    ui.monospace("{graph}.gltf + {graph}.bin  (a plane using them)");
+                }
+            });
+            ui.end_row();
+            return;
+        }
+        ui.label("Bit depth");
+        ui.horizontal(|ui| {
+            ui.radio_value(&mut self.bake.sixteen, false, "8");
+            ui.radio_value(&mut self.bake.sixteen, true, "16");
+        });
+        ui.end_row();
+        ui.label("Channels");
+        ui.vertical(|ui| {
+            for (name, on) in self.bake.channels.iter_mut() {
+                ui.checkbox(on, *name);
+            }
+        });
+        ui.end_row();
+    }
+
     /// Opens the bake dialog, its folder the graph's own (the working folder for an
     /// untitled graph) unless one was chosen.
     pub(super) fn open_bake_dialog(&mut self) {
@@ -146,6 +236,15 @@ impl Editor {
             let dir = self.path.as_deref().and_then(Path::parent).map(Path::to_path_buf);
             let dir = dir.or_else(|| std::env::current_dir().ok()).unwrap_or_default();
             self.bake.folder = dir.display().to_string();
+        }
+        let dirs: Vec<PathBuf> = crate::export::user_dir().into_iter().collect();
+        match crate::export::Presets::load(&dirs) {
+            Ok(presets) => self.bake.presets = presets,
+            Err(e) => {
+                // The shipped presets still work; the broken file is named.
+                self.bake.presets = crate::export::Presets::load(&[]).unwrap_or_default();
+                self.bake_failed(format!("A preset was left out: {e}"));
+            }
         }
         self.bake.open = true;
     }
@@ -166,18 +265,10 @@ impl Editor {
         }
         self.bake.missing = None;
         self.bake.failed = false;
-        let channels: Vec<Channel> =
-            Channel::ALL.into_iter().filter(|c| self.bake.channels.get(c.name()).copied().unwrap_or(false)).collect();
-        let bits = if self.bake.sixteen { BitDepth::Sixteen } else { BitDepth::Eight };
         let size = self.bake.size;
-        if channels.is_empty() {
-            self.bake_failed("Choose at least one channel.".into());
-            return;
-        }
-        if let Err(e) = bake::check_size(size as u64, size as u64, &channels, bits) {
-            self.bake_failed(e.to_string());
-            return;
-        }
+        let stem =
+            self.path.as_ref().and_then(|p| p.file_stem()).map_or("bake".into(), |s| s.to_string_lossy().into_owned());
+        let Some(work) = self.bake_work(size, &folder, stem) else { return };
         let resolver = self.resolver();
         let mut program = match crate::compile::compile_in(&self.graph, &resolver.context()) {
             Ok(p) => p,
@@ -194,9 +285,6 @@ impl Editor {
             self.renderer.cache.clone()
         };
         let base_dir = self.path.as_deref().and_then(Path::parent).map(Path::to_path_buf);
-        let stem =
-            self.path.as_ref().and_then(|p| p.file_stem()).map_or("bake".into(), |s| s.to_string_lossy().into_owned());
-        let out = folder.join(format!("{stem}.png"));
         let (done_rows, cancel) = (Arc::new(AtomicU64::new(0)), Arc::new(AtomicBool::new(false)));
         let (tx, rx) = std::sync::mpsc::channel();
         let (d, c) = (done_rows.clone(), cancel.clone());
@@ -216,10 +304,16 @@ impl Editor {
             }
             .with_base_dir(base_dir.as_deref());
             let root = Some(program.output);
-            let request = bake::BakeRequest { width: size, height: size, channels, bits, out };
             let result = program.prepare_buffers(&env, root).map_err(|e| e.to_string()).and_then(|()| {
                 let progress = |done, _| d.store(done, Ordering::Relaxed);
-                bake::bake_to_files(&program, &request, &progress, &cancelled).map_err(|e| e.to_string())
+                let written = match &work {
+                    BakeWork::Channels(request) => bake::bake_to_files(&program, request, &progress, &cancelled),
+                    BakeWork::Preset(preset, request) => {
+                        crate::export::export(&program, preset, request, &progress, &cancelled)
+                            .map(|w| w.into_iter().map(|w| w.path).collect())
+                    }
+                };
+                written.map_err(|e| e.to_string())
             });
             let _ = tx.send(result);
         });

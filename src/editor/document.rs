@@ -423,10 +423,7 @@ fn recent_file() -> Option<PathBuf> {
 
 /// The editor's settings folder (see [`recent_file`]).
 pub(super) fn config_dir() -> Option<PathBuf> {
-    std::env::var_os("PATINA_CONFIG_DIR").map(PathBuf::from).or_else(|| {
-        let config = std::env::var_os("XDG_CONFIG_HOME").map(PathBuf::from);
-        config.or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".config"))).map(|c| c.join("patina"))
-    })
+    crate::file::config_dir()
 }
 
 pub(super) fn load_recent() -> Vec<PathBuf> {

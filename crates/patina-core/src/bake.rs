@@ -318,64 +318,125 @@ pub fn quantize(v: f32, max: f32) -> f32 {
     }
 }
 
+/// Pixels on their way to a file: `comps` values per pixel, interleaved, row-major
+/// (1 grey, 2 grey and alpha, 3 RGB, 4 RGBA), written as they are (no colour conversion).
+#[derive(Clone, Copy, Debug)]
+pub struct Pixels<'a> {
+    /// `width * height * comps` values.
+    pub data: &'a [f32],
+    /// Values per pixel, 1 to 4.
+    pub comps: usize,
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+}
+
+impl Image {
+    /// This image's values as they are (the base colour sRGB-encoded).
+    pub fn pixels(&self) -> Pixels<'_> {
+        Pixels { data: &self.data, comps: self.channel.components(), width: self.width, height: self.height }
+    }
+}
+
 /// The PNG file bytes of `image`, with fast compression (a 2048^2 RGBA8 image encodes in
 /// tens of milliseconds rather than seconds).
 pub fn encode_png(image: &Image, bits: BitDepth) -> Result<Vec<u8>, String> {
+    encode_png_pixels(image.pixels(), bits)
+}
+
+/// The PNG file bytes of `pixels` (values in [0, 1], quantised to `bits`).
+pub fn encode_png_pixels(pixels: Pixels<'_>, bits: BitDepth) -> Result<Vec<u8>, String> {
     if bits == BitDepth::ThirtyTwo {
         return Err("a PNG holds 8 or 16 bits per component; 32-bit floats need an .exr".into());
     }
-    let color = match (image.channel.components(), bits) {
-        (3, BitDepth::Eight) => ExtendedColorType::Rgb8,
-        (3, BitDepth::Sixteen) => ExtendedColorType::Rgb16,
-        (_, BitDepth::Eight) => ExtendedColorType::L8,
-        (_, _) => ExtendedColorType::L16,
+    let eight = bits == BitDepth::Eight;
+    let color = match pixels.comps {
+        1 if eight => ExtendedColorType::L8,
+        1 => ExtendedColorType::L16,
+        2 if eight => ExtendedColorType::La8,
+        2 => ExtendedColorType::La16,
+        3 if eight => ExtendedColorType::Rgb8,
+        3 => ExtendedColorType::Rgb16,
+        4 if eight => ExtendedColorType::Rgba8,
+        4 => ExtendedColorType::Rgba16,
+        n => return Err(format!("a PNG has 1 to 4 components per pixel, not {n}")),
     };
-    let raw: Vec<u8> = match bits {
-        BitDepth::Eight => image.data.iter().map(|&v| quantize(v, 255.0) as u8).collect(),
+    let raw: Vec<u8> = if eight {
+        pixels.data.iter().map(|&v| quantize(v, 255.0) as u8).collect()
+    } else {
         // The encoder takes native-endian 16-bit samples and writes them big-endian.
-        _ => image.data.iter().flat_map(|&v| (quantize(v, 65535.0) as u16).to_ne_bytes()).collect(),
+        pixels.data.iter().flat_map(|&v| (quantize(v, 65535.0) as u16).to_ne_bytes()).collect()
     };
     let mut png = Vec::new();
     PngEncoder::new_with_quality(&mut png, CompressionType::Fast, FilterType::Adaptive)
-        .write_image(&raw, image.width, image.height, color)
+        .write_image(&raw, pixels.width, pixels.height, color)
         .map_err(|e| e.to_string())?;
     Ok(png)
 }
 
 /// Encodes and writes `image` to `path` atomically (temporary file, then rename).
 pub fn write_png(image: &Image, bits: BitDepth, path: &Path) -> Result<(), BakeError> {
+    write_pixels(image.pixels(), Format::Png, bits, path)
+}
+
+/// Writes `pixels` to `path` in `format`, atomically (temporary file, then rename).
+pub fn write_pixels(pixels: Pixels<'_>, format: Format, bits: BitDepth, path: &Path) -> Result<(), BakeError> {
     let err = |message: String| BakeError::Write { path: path.display().to_string(), message };
-    let png = encode_png(image, bits).map_err(err)?;
-    crate::file::write_atomic(path, &png).map_err(|e| err(e.to_string()))
+    match format {
+        Format::Png => {
+            let png = encode_png_pixels(pixels, bits).map_err(err)?;
+            crate::file::write_atomic(path, &png).map_err(|e| err(e.to_string()))
+        }
+        Format::Exr => write_exr_pixels(pixels, bits, path),
+    }
 }
 
 /// Writes `image` as an OpenEXR file, atomically: half floats, or full floats for 32 bits.
 /// Everything is linear (the base colour is decoded from the sRGB it was baked in); a grey
 /// channel is written to R, G and B alike.
 pub fn write_exr(image: &Image, bits: BitDepth, path: &Path) -> Result<(), BakeError> {
+    if image.channel != Channel::BaseColor {
+        return write_exr_pixels(image.pixels(), bits, path);
+    }
+    let linear: Vec<f32> = image.data.iter().map(|&c| srgb_decode(c)).collect();
+    write_exr_pixels(Pixels { data: &linear, ..image.pixels() }, bits, path)
+}
+
+/// Writes `pixels` as an OpenEXR file, atomically, values as they are: half floats, or
+/// full floats for 32 bits. Grey goes to R, G and B alike; 2 and 4 components add alpha.
+pub fn write_exr_pixels(pixels: Pixels<'_>, bits: BitDepth, path: &Path) -> Result<(), BakeError> {
     let err = |message: String| BakeError::Write { path: path.display().to_string(), message };
-    let comps = image.channel.components();
-    let w = image.width as usize;
-    let linear = image.channel == Channel::BaseColor;
-    let texel = |x: usize, y: usize| -> (f32, f32, f32) {
+    let (comps, w, d) = (pixels.comps, pixels.width as usize, pixels.data);
+    let texel = |x: usize, y: usize| -> (f32, f32, f32, f32) {
         let i = (y * w + x) * comps;
-        let d = &image.data;
-        let v = |k: usize| if linear { srgb_decode(d[i + k]) } else { d[i + k] };
-        if comps == 3 {
-            (v(0), v(1), v(2))
-        } else {
-            (v(0), v(0), v(0))
+        match comps {
+            1 => (d[i], d[i], d[i], 1.0),
+            2 => (d[i], d[i], d[i], d[i + 1]),
+            3 => (d[i], d[i + 1], d[i + 2], 1.0),
+            _ => (d[i], d[i + 1], d[i + 2], d[i + 3]),
         }
     };
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let (wd, ht) = (w, image.height as usize);
-    let written = match bits {
-        BitDepth::ThirtyTwo => exr::prelude::write_rgb_file(&tmp, wd, ht, texel),
-        _ => exr::prelude::write_rgb_file(&tmp, wd, ht, |x, y| {
-            let (r, g, b) = texel(x, y);
-            (exr::prelude::f16::from_f32(r), exr::prelude::f16::from_f32(g), exr::prelude::f16::from_f32(b))
+    let (wd, ht) = (w, pixels.height as usize);
+    let alpha = comps == 2 || comps == 4;
+    use exr::prelude::f16;
+    let half = |v: f32| f16::from_f32(v);
+    let written = match (bits, alpha) {
+        (BitDepth::ThirtyTwo, false) => exr::prelude::write_rgb_file(&tmp, wd, ht, |x, y| {
+            let (r, g, b, _) = texel(x, y);
+            (r, g, b)
+        }),
+        (BitDepth::ThirtyTwo, true) => exr::prelude::write_rgba_file(&tmp, wd, ht, texel),
+        (_, false) => exr::prelude::write_rgb_file(&tmp, wd, ht, |x, y| {
+            let (r, g, b, _) = texel(x, y);
+            (half(r), half(g), half(b))
+        }),
+        (_, true) => exr::prelude::write_rgba_file(&tmp, wd, ht, |x, y| {
+            let (r, g, b, a) = texel(x, y);
+            (half(r), half(g), half(b), half(a))
         }),
     };
     written.map_err(|e| {

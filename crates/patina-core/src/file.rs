@@ -119,7 +119,7 @@ fn migrate_v1(file: FileV1) -> Graph {
 }
 
 /// RON as graph files use it: optional values are written bare (`min: 1.0`, not `Some(1.0)`).
-fn options() -> ron::Options {
+pub(crate) fn options() -> ron::Options {
     ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
 }
 
@@ -168,5 +168,16 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     std::fs::write(&tmp, bytes)?;
     std::fs::rename(&tmp, path).inspect_err(|_| {
         let _ = std::fs::remove_file(&tmp);
+    })
+}
+
+/// Patina's settings folder (recent files, export presets): `$PATINA_CONFIG_DIR`, else
+/// `$XDG_CONFIG_HOME/patina`, else `~/.config/patina`. Tests point the first at a folder
+/// of their own, so they never touch the user's settings.
+pub fn config_dir() -> Option<std::path::PathBuf> {
+    use std::path::PathBuf;
+    std::env::var_os("PATINA_CONFIG_DIR").map(PathBuf::from).or_else(|| {
+        let config = std::env::var_os("XDG_CONFIG_HOME").map(PathBuf::from);
+        config.or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".config"))).map(|c| c.join("patina"))
     })
 }

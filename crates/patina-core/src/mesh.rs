@@ -1,0 +1,248 @@
+//! Meshes for the 3D preview and glTF export: the built-in shapes, each with normals and texture
+//! coordinates and a detail setting fine enough for displacement, and OBJ files.
+
+use glam::Vec3;
+use std::f32::consts::{PI, TAU};
+
+/// An indexed triangle mesh. Object space: z is up.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    /// Vertex positions.
+    pub positions: Vec<[f32; 3]>,
+    /// Unit vertex normals.
+    pub normals: Vec<[f32; 3]>,
+    /// Texture coordinates.
+    pub uvs: Vec<[f32; 2]>,
+    /// Triangles, counter-clockwise seen from outside.
+    pub indices: Vec<u32>,
+}
+
+/// The built-in shapes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shape {
+    /// A unit square in the xy plane, facing +z.
+    Plane,
+    /// A unit sphere.
+    Sphere,
+    /// A cube of side 1.6, each face with its own uv square.
+    Cube,
+    /// A cylinder of radius 0.8 and height 1.6 around z, without caps.
+    Cylinder,
+    /// A torus of radii 0.7 and 0.3 around z.
+    Torus,
+}
+
+impl Shape {
+    /// Every shape, in menu order.
+    pub const ALL: [Shape; 5] = [Shape::Plane, Shape::Sphere, Shape::Cube, Shape::Cylinder, Shape::Torus];
+
+    /// Display name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Shape::Plane => "plane",
+            Shape::Sphere => "sphere",
+            Shape::Cube => "cube",
+            Shape::Cylinder => "cylinder",
+            Shape::Torus => "torus",
+        }
+    }
+
+    /// The shape tessellated with about `detail` segments around (at least 3).
+    pub fn mesh(self, detail: u32) -> Mesh {
+        let d = detail.max(3);
+        match self {
+            Shape::Plane => grid(d, d, |u, v| ([u - 0.5, v - 0.5, 0.0], [0.0, 0.0, 1.0])),
+            Shape::Sphere => grid(d, d / 2 + 1, |u, v| {
+                let (theta, phi) = (u * TAU, (v - 0.5) * PI);
+                // cos(pi / 2) is -4e-8 in f32: clamp so that the poles are single points.
+                let ring = phi.cos().max(0.0);
+                let n = [ring * theta.cos(), ring * theta.sin(), phi.sin()];
+                (n, n)
+            }),
+            Shape::Cylinder => grid(d, d / 2 + 1, |u, v| {
+                let theta = u * TAU;
+                ([0.8 * theta.cos(), 0.8 * theta.sin(), 1.6 * (v - 0.5)], [theta.cos(), theta.sin(), 0.0])
+            }),
+            Shape::Torus => grid(d, (d / 2).max(3), |u, v| {
+                let (a, b) = (u * TAU, v * TAU);
+                let n = [b.cos() * a.cos(), b.cos() * a.sin(), b.sin()];
+                ([(0.7 + 0.3 * b.cos()) * a.cos(), (0.7 + 0.3 * b.cos()) * a.sin(), 0.3 * b.sin()], n)
+            }),
+            Shape::Cube => {
+                let mut mesh = Mesh::default();
+                let faces: [([f32; 3], [f32; 3], [f32; 3]); 6] = [
+                    ([0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+                    ([0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+                    ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]),
+                    ([-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]),
+                    ([0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]),
+                    ([0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]),
+                ];
+                for (n, t, b) in faces {
+                    let face = grid(d / 2 + 1, d / 2 + 1, |u, v| {
+                        let (s, r) = (1.6 * (u - 0.5), 1.6 * (v - 0.5));
+                        (
+                            [
+                                0.8 * n[0] + s * t[0] + r * b[0],
+                                0.8 * n[1] + s * t[1] + r * b[1],
+                                0.8 * n[2] + s * t[2] + r * b[2],
+                            ],
+                            n,
+                        )
+                    });
+                    mesh.append(&face);
+                }
+                mesh
+            }
+        }
+    }
+}
+
+impl Mesh {
+    /// Adds `other`'s triangles to this mesh.
+    pub fn append(&mut self, other: &Mesh) {
+        let base = self.positions.len() as u32;
+        self.positions.extend_from_slice(&other.positions);
+        self.normals.extend_from_slice(&other.normals);
+        self.uvs.extend_from_slice(&other.uvs);
+        self.indices.extend(other.indices.iter().map(|i| i + base));
+    }
+
+    /// Parses a Wavefront OBJ file (`v`, `vt`, `vn`, `f` with any polygon size, negative
+    /// indices). Missing normals are computed from the faces; missing uvs are zero.
+    pub fn from_obj(text: &str) -> Result<Mesh, String> {
+        let (mut v, mut vt, mut vn) = (Vec::new(), Vec::new(), Vec::new());
+        let mut mesh = Mesh::default();
+        let mut have_normals = true;
+        let mut seen = std::collections::HashMap::new();
+        for (k, line) in text.lines().enumerate() {
+            let err = |m: &str| format!("OBJ line {}: {m}", k + 1);
+            let mut parts = line.split_whitespace();
+            let floats = |parts: std::str::SplitWhitespace, n: usize| -> Result<Vec<f32>, String> {
+                let xs: Vec<f32> = parts
+                    .take(n)
+                    .map(|s| s.parse::<f32>())
+                    .collect::<Result<_, _>>()
+                    .map_err(|e| err(&e.to_string()))?;
+                if xs.len() < n.min(2) || xs.iter().any(|x| !x.is_finite()) {
+                    return Err(err("expected numbers"));
+                }
+                Ok(xs)
+            };
+            match parts.next() {
+                Some("v") => {
+                    let p = floats(parts, 3)?;
+                    v.push([p[0], p[1], *p.get(2).unwrap_or(&0.0)]);
+                }
+                Some("vt") => {
+                    let t = floats(parts, 2)?;
+                    vt.push([t[0], t[1]]);
+                }
+                Some("vn") => {
+                    let n = floats(parts, 3)?;
+                    vn.push([n[0], n[1], *n.get(2).unwrap_or(&1.0)]);
+                }
+                Some("f") => {
+                    let mut corners = Vec::new();
+                    for c in parts {
+                        let mut ids = c.split('/');
+                        let index = |s: Option<&str>, len: usize| -> Result<Option<usize>, String> {
+                            match s.filter(|s| !s.is_empty()) {
+                                None => Ok(None),
+                                Some(s) => {
+                                    let i: i64 = s.parse().map_err(|_| err(&format!("`{s}` is not an index")))?;
+                                    let i = if i < 0 { len as i64 + i } else { i - 1 };
+                                    if i < 0 || i as usize >= len {
+                                        return Err(err(&format!("index {s} is out of range")));
+                                    }
+                                    Ok(Some(i as usize))
+                                }
+                            }
+                        };
+                        let key = (
+                            index(ids.next(), v.len())?.ok_or_else(|| err("a face corner needs a vertex"))?,
+                            index(ids.next(), vt.len())?,
+                            index(ids.next(), vn.len())?,
+                        );
+                        have_normals &= key.2.is_some();
+                        let next = mesh.positions.len() as u32;
+                        let id = *seen.entry(key).or_insert_with(|| {
+                            mesh.positions.push(v[key.0]);
+                            mesh.uvs.push(key.1.map_or([0.0, 0.0], |t| vt[t]));
+                            mesh.normals.push(key.2.map_or([0.0, 0.0, 1.0], |n| unit(vn[n])));
+                            next
+                        });
+                        corners.push(id);
+                    }
+                    if corners.len() < 3 {
+                        return Err(err("a face needs at least 3 corners"));
+                    }
+                    for i in 1..corners.len() - 1 {
+                        mesh.indices.extend_from_slice(&[corners[0], corners[i], corners[i + 1]]);
+                    }
+                }
+                _ => {}
+            }
+        }
+        if mesh.indices.is_empty() {
+            return Err("the OBJ file has no faces".into());
+        }
+        if !have_normals {
+            mesh.compute_normals();
+        }
+        Ok(mesh)
+    }
+
+    /// Area-weighted vertex normals from the triangles.
+    pub fn compute_normals(&mut self) {
+        let mut acc = vec![Vec3::ZERO; self.positions.len()];
+        for t in self.indices.chunks_exact(3) {
+            let [a, b, c] = [t[0], t[1], t[2]].map(|i| Vec3::from(self.positions[i as usize]));
+            // The cross product's length is twice the triangle's area: area-weighted.
+            let n = (b - a).cross(c - a);
+            for &i in t {
+                acc[i as usize] += n;
+            }
+        }
+        self.normals = acc.into_iter().map(|n| unit(n.to_array())).collect();
+    }
+
+    /// Scales and centres the mesh into the unit sphere (for user meshes of any size).
+    pub fn fit_unit(&mut self) {
+        let points = || self.positions.iter().map(|p| Vec3::from(*p));
+        let lo = points().fold(Vec3::splat(f32::MAX), Vec3::min);
+        let hi = points().fold(Vec3::splat(f32::MIN), Vec3::max);
+        let c = 0.5 * (lo + hi);
+        let r = points().map(|p| p.distance(c)).fold(0.0f32, f32::max).max(1e-6);
+        for p in &mut self.positions {
+            *p = ((Vec3::from(*p) - c) / r).to_array();
+        }
+    }
+}
+
+/// A (u, v) grid of `nu x nv` quads; `f(u, v)` gives position and normal.
+fn grid(nu: u32, nv: u32, f: impl Fn(f32, f32) -> ([f32; 3], [f32; 3])) -> Mesh {
+    let mut mesh = Mesh::default();
+    for j in 0..=nv {
+        for i in 0..=nu {
+            let (u, v) = (i as f32 / nu as f32, j as f32 / nv as f32);
+            let (p, n) = f(u, v);
+            mesh.positions.push(p);
+            mesh.normals.push(unit(n));
+            mesh.uvs.push([u, v]);
+        }
+    }
+    let row = nu + 1;
+    for j in 0..nv {
+        for i in 0..nu {
+            let a = j * row + i;
+            mesh.indices.extend_from_slice(&[a, a + 1, a + row + 1, a, a + row + 1, a + row]);
+        }
+    }
+    mesh
+}
+
+/// `a` scaled to unit length, or +z for a zero (or non-finite) vector.
+fn unit(a: [f32; 3]) -> [f32; 3] {
+    Vec3::from(a).try_normalize().unwrap_or(Vec3::Z).to_array()
+}

@@ -1,0 +1,188 @@
+//! `patina export`: bakes graphs with an export preset (packed channels, formats, the
+//! normal convention, a glTF scene) into a folder; `--list-presets` lists the presets.
+
+use crate::{file_digest, json_string, parse_seeds, prepared_program, rows_bar, usage};
+use anyhow::{Context, Result};
+use patina::bake;
+use patina::export::{self, ExportRequest, Preset, Presets, Written};
+use patina::gltf::GltfMesh;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+#[derive(clap::Args)]
+pub(crate) struct ExportArgs {
+    /// The graph files (.ron): several export one after the other.
+    #[arg(required_unless_present = "list_presets")]
+    graph: Vec<PathBuf>,
+    /// The preset: separate, gltf, unreal, unity_hdrp, godot, bevy, or one of the user's
+    /// (see --list-presets).
+    #[arg(long, required_unless_present = "list_presets")]
+    preset: Option<String>,
+    /// The folder the files go to (created if missing). `{graph}` and `{seed}` in it are
+    /// replaced, like in the preset's file names.
+    #[arg(short, long, required_unless_present = "list_presets")]
+    output: Option<PathBuf>,
+    /// Square size in pixels (default 1024).
+    #[arg(long, default_value_t = 1024)]
+    size: u64,
+    /// Added to every node's seed.
+    #[arg(long, default_value_t = 0, conflicts_with = "seeds")]
+    seed: u32,
+    /// One export per seed from A to B included; put `{seed}` in the folder or the names.
+    #[arg(long, value_parser = parse_seeds, value_name = "A..B")]
+    seeds: Option<(u32, u32)>,
+    /// Sets a parameter for this export: `NODE.PARAM=VALUE` (as for `patina bake`).
+    #[arg(long = "set", value_name = "NODE.PARAM=VALUE")]
+    set: Vec<patina::subgraph::Override>,
+    /// Print a JSON manifest on stdout (every file with what it holds, its format, bits,
+    /// size and SHA-256).
+    #[arg(long)]
+    json: bool,
+    /// The mesh of a glTF preset's scene.
+    #[arg(long, default_value = "plane", value_parser = ["plane", "sphere"])]
+    mesh: String,
+    /// A folder of the user's presets (`NAME.ron`), besides `presets` in Patina's settings
+    /// folder; may be given several times.
+    #[arg(long = "presets", value_name = "DIR")]
+    presets: Vec<PathBuf>,
+    /// List the presets with the files each writes, and stop.
+    #[arg(long)]
+    list_presets: bool,
+}
+
+/// One graph exported at one seed.
+struct Exported {
+    graph: PathBuf,
+    seed: u32,
+    files: Vec<Written>,
+    seconds: f64,
+}
+
+pub(crate) fn run(args: ExportArgs) -> Result<()> {
+    let mut dirs: Vec<PathBuf> = export::user_dir().into_iter().collect();
+    for dir in &args.presets {
+        if !dir.is_dir() {
+            return Err(usage(&format!("--presets {}: not a folder", dir.display())));
+        }
+        dirs.push(dir.clone());
+    }
+    let presets = Presets::load(&dirs)?;
+    if args.list_presets {
+        return list(&presets);
+    }
+    let (Some(name), Some(out)) = (&args.preset, &args.output) else {
+        return Err(usage("--preset and --output are needed to export"));
+    };
+    let preset = presets.get(name).map_err(|e| usage(&e.to_string()))?;
+    bake::check_size(args.size, args.size, &preset.channels(), bake::BitDepth::Sixteen)?;
+    let seeds: Vec<u32> = match args.seeds {
+        Some((a, b)) => (a..=b).collect(),
+        None => vec![args.seed],
+    };
+    check_names_apart(preset, out, args.graph.len(), seeds.len())?;
+    let mut done = Vec::new();
+    for graph in &args.graph {
+        for &seed in &seeds {
+            done.push(export_one(&args, preset, graph, seed, out)?);
+        }
+    }
+    for e in &done {
+        for f in &e.files {
+            eprintln!("wrote {} ({})", f.path.display(), f.holds);
+        }
+    }
+    if args.json {
+        outln!("{}", manifest(&done, &args, preset)?);
+    }
+    Ok(())
+}
+
+/// Several graphs or seeds need `{graph}` or `{seed}` in the folder or in every name.
+fn check_names_apart(preset: &Preset, out: &Path, graphs: usize, seeds: usize) -> Result<()> {
+    let dir = out.to_string_lossy();
+    let apart = |key: &str| dir.contains(key) || preset.files.iter().all(|f| f.name.contains(key));
+    if graphs > 1 && !apart("{graph}") {
+        return Err(usage("several graphs would write to the same files: put `{graph}` in the folder"));
+    }
+    if seeds > 1 && !apart("{seed}") {
+        return Err(usage("several seeds would write to the same files: put `{seed}` in the folder"));
+    }
+    Ok(())
+}
+
+fn export_one(args: &ExportArgs, preset: &Preset, graph: &Path, seed: u32, out: &Path) -> Result<Exported> {
+    let start = std::time::Instant::now();
+    let program = prepared_program(graph, &args.set, seed, None)?;
+    let name = graph.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let dir = PathBuf::from(out.to_string_lossy().replace("{graph}", &name).replace("{seed}", &seed.to_string()));
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create the output folder {}", dir.display()))?;
+    let size = args.size as u32;
+    let mesh = GltfMesh::from_name(&args.mesh).unwrap_or_default();
+    let request = ExportRequest { width: size, height: size, graph: name, seed, dir, mesh };
+    let bar = rows_bar(graph, size as u64);
+    let files = export::export(&program, preset, &request, &|done, _| bar.set_position(done), &|| false);
+    bar.finish_and_clear();
+    Ok(Exported { graph: graph.to_path_buf(), seed, files: files?, seconds: start.elapsed().as_secs_f64() })
+}
+
+fn list(presets: &Presets) -> Result<()> {
+    for p in &presets.all {
+        let origin = p.origin.as_ref().map_or("shipped".to_string(), |o| o.display().to_string());
+        outln!("{} ({origin})", p.name);
+        outln!("    {}", p.doc);
+        let normal = match p.normal {
+            export::NormalConvention::OpenGl => "OpenGL (+Y up)",
+            export::NormalConvention::DirectX => "DirectX (+Y down)",
+        };
+        outln!("    normal maps: {normal}");
+        for f in &p.files {
+            let bits = match f.bits {
+                bake::BitDepth::Eight if f.format == bake::Format::Exr => "half",
+                bake::BitDepth::Eight => "8-bit",
+                bake::BitDepth::Sixteen => "16-bit",
+                bake::BitDepth::ThirtyTwo => "32-bit float",
+            };
+            let space = match f.color_space {
+                export::ColorSpace::Srgb => "sRGB",
+                export::ColorSpace::Linear => "linear",
+            };
+            let colour = if f.sources_text.iter().any(|s| s.starts_with("base_color")) { space } else { "data" };
+            outln!("    {}  [{}]  {bits}, {colour}", f.name, f.sources_text.join(", "));
+        }
+        if p.gltf.is_some() {
+            outln!("    {{graph}}.gltf + {{graph}}.bin  glTF scene using the files above");
+        }
+    }
+    Ok(())
+}
+
+/// The `--json` manifest.
+fn manifest(done: &[Exported], args: &ExportArgs, preset: &Preset) -> Result<String> {
+    let overrides: Vec<String> = args.set.iter().map(|o| json_string(&o.to_string())).collect();
+    let mut exports = Vec::new();
+    for e in done {
+        let mut files = Vec::new();
+        for f in &e.files {
+            let (bytes, hash) = file_digest(&f.path)?;
+            files.push(format!(
+                r#"{{"path": {}, "holds": {}, "format": "{}", "bits": {}, "bytes": {bytes}, "sha256": "{hash}"}}"#,
+                json_string(&f.path.display().to_string()),
+                json_string(&f.holds),
+                f.format,
+                f.bits
+            ));
+        }
+        exports.push(format!(
+            r#"{{"graph": {}, "preset": {}, "seed": {}, "width": {}, "height": {}, "overrides": [{}], "files": [{}], "seconds": {:.3}}}"#,
+            json_string(&e.graph.display().to_string()),
+            json_string(&preset.name),
+            e.seed,
+            args.size,
+            args.size,
+            overrides.join(", "),
+            files.join(", "),
+            e.seconds
+        ));
+    }
+    Ok(format!(r#"{{"patina": "{}", "exports": [{}]}}"#, env!("CARGO_PKG_VERSION"), exports.join(", ")))
+}
