@@ -352,7 +352,7 @@ fn the_bake_dialog_exports_with_a_preset() {
     h.get_by_label("gltf").click();
     steps(&mut h, 2);
     // The preset's files are listed instead of the channels.
-    assert!(h.query_by_label_contains("{graph}_orm.png").is_some());
+    assert!(h.query_by_label_contains("wood_orm.png  [occlusion, roughness, metallic]").is_some());
     assert!(h.query_by_label("base_color").is_none());
     h.get_by_role_and_label(egui::accesskit::Role::Button, "Bake").click();
     for _ in 0..500 {

@@ -148,10 +148,13 @@ impl Editor {
                                 paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
                             );
                             self.bake.job = None;
+                            // This frame drew the progress bar: draw the dialog without it.
+                            ctx.request_repaint();
                         }
                         Ok(Err(e)) => {
                             self.bake_failed(e);
                             self.bake.job = None;
+                            ctx.request_repaint();
                         }
                         Err(_) => ctx.request_repaint_after(std::time::Duration::from_millis(100)),
                     }
@@ -200,15 +203,21 @@ impl Editor {
             .labelled_by(label.id);
         ui.end_row();
         let chosen = self.bake.preset.as_deref().and_then(|n| self.bake.presets.get(n).ok());
+        let stem = self.path.as_ref().and_then(|p| p.file_stem()).map_or("bake".into(), |s| s.to_string_lossy());
         if let Some(preset) = chosen {
             ui.label("Files");
             ui.vertical(|ui| {
                 ui.label(egui::RichText::new(&preset.doc).weak());
                 for f in &preset.files {
-                    ui.monospace(format!("{}  [{}]", f.name, f.sources_text.join(", ")));
+                    let request = crate::export::ExportRequest {
+                        graph: stem.to_string(),
+                        ..crate::export::ExportRequest::default()
+                    };
+                    let name = crate::export::file_name(&f.name, f, &request);
+                    ui.monospace(format!("{name}  [{}]", f.sources_text.join(", ")));
                 }
                 if preset.gltf.is_some() {
-                    ui.monospace("{graph}.gltf + {graph}.bin  (a plane using them)");
+                    ui.monospace(format!("{stem}.gltf + {stem}.bin  (a plane using them)"));
                 }
             });
             ui.end_row();

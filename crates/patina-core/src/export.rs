@@ -369,7 +369,7 @@ pub fn user_dir() -> Option<PathBuf> {
 
 /// What an export is: the size, the graph's name and seed (for the file names), where,
 /// and the mesh of a glTF file.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct ExportRequest {
     /// Width in pixels.
     pub width: u32,
