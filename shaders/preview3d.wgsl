@@ -47,13 +47,15 @@ fn patina_add_material(acc: PatinaMaterial, m: PatinaMaterial, w: f32) -> Patina
 fn patina_project(ctx: PatinaContext, k: u32) -> PatinaContext {
     let mode = patina_view.mapping.x;
     let p = ctx.p;
-    let around = patina_atan2(p.y, p.x) * 0.15915494 + 0.5;
     var uv = ctx.uv;
     if (mode == 4u) {
         return ctx;
+    } else if (mode == 0u) {
+        // Mesh uv: the point is (u, v, 0).
     } else if (mode == 1u) {
-        uv = vec2<f32>(around, p.z / patina_view.mapping_f.x + 0.5);
+        uv = vec2<f32>(patina_atan2(p.y, p.x) * 0.15915494 + 0.5, p.z / patina_view.mapping_f.x + 0.5);
     } else if (mode == 2u) {
+        let around = patina_atan2(p.y, p.x) * 0.15915494 + 0.5;
         uv = vec2<f32>(around, patina_atan2(p.z, sqrt(p.x * p.x + p.y * p.y)) * 0.31830987 + 0.5);
     } else if (mode == 3u || (mode == 5u && k == 0u)) {
         uv = p.xy / patina_view.mapping_f.y + 0.5;
@@ -134,10 +136,17 @@ fn patina_fs(in: PatinaVarying) -> @location(0) vec4<f32> {
     let nt = patina_normal_from_slopes((h[1] - h[2]) * inv, (h[3] - h[4]) * inv, patina_view.settings.y);
     let n = normalize(t * nt.x + b * nt.y + n0 * nt.z);
 
+    return patina_shade(m, n, in.p);
+}
+
+// Lights the material `m` at `p` with the normal `n`: two lights, GGX specular, Reinhard
+// tone mapping, sRGB for the Rgba8Unorm target, alpha by the view's mode.
+fn patina_shade(m: PatinaMaterial, n: vec3<f32>, p: vec3<f32>) -> vec4<f32> {
+    let cutoff = patina_view.settings.w;
     let base = max(m.base_color.rgb, vec3<f32>(0.0));
     let metallic = patina_clamp01(m.metallic);
     let rough = max(patina_clamp01(m.roughness), 0.04);
-    let v = normalize(patina_view.camera.xyz - in.p);
+    let v = normalize(patina_view.camera.xyz - p);
     let f0 = vec3<f32>(0.04) * (1.0 - metallic) + base * metallic;
     var color = base * (0.06 + 0.04 * patina_view.background.rgb);
     for (var k = 0; k < 2; k++) {

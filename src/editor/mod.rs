@@ -453,7 +453,13 @@ pub fn run(path: Option<PathBuf>) -> Result<(), eframe::Error> {
         Box::new(|cc| {
             if let Some(rs) = &cc.wgpu_render_state {
                 view3d::install(rs);
-                editor.view3d = Some(view3d::View3d { software: view3d::is_software(rs), ..Default::default() });
+                let software = view3d::is_software(rs);
+                let mut view = view3d::View3d { software, ..Default::default() };
+                if software {
+                    // Per-fragment evaluation on the CPU is about a frame a second: bake.
+                    view.settings.evaluation = crate::preview3d::Evaluation::Baked;
+                }
+                editor.view3d = Some(view);
                 editor.show_3d = true;
             }
             Ok(Box::new(App { editor }))

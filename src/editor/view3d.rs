@@ -2,8 +2,10 @@
 //! paint callback. The preview renders into its own texture in `prepare` (with its own
 //! depth buffer), and `paint` copies that texture into egui's pass.
 
+use crate::bake::MaterialMaps;
 use crate::compile::Program;
-use crate::preview3d::{Preview3d, Settings};
+use crate::preview3d::{Evaluation, Mapping, Preview3d, Settings};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
 /// GPU resources kept in egui_wgpu's callback resources.
@@ -110,6 +112,8 @@ pub struct PreviewCallback {
     pub building: Arc<std::sync::atomic::AtomicBool>,
     /// The program (by identity) whose picture was last finished.
     pub drawn: Arc<std::sync::atomic::AtomicUsize>,
+    /// With baked evaluation, the material maps to draw (the newest finished ones).
+    pub maps: Option<Arc<MaterialMaps>>,
 }
 
 impl eframe::egui_wgpu::CallbackTrait for PreviewCallback {
@@ -122,22 +126,32 @@ impl eframe::egui_wgpu::CallbackTrait for PreviewCallback {
         resources: &mut eframe::egui_wgpu::CallbackResources,
     ) -> Vec<wgpu::CommandBuffer> {
         let Some(r) = resources.get_mut::<Resources>() else { return Vec::new() };
-        let key = (Arc::as_ptr(&self.program) as usize, self.settings.clone(), self.size);
+        let shows = match &self.maps {
+            Some(maps) => Arc::as_ptr(maps) as usize,
+            None => Arc::as_ptr(&self.program) as usize,
+        };
+        let key = (shows, self.settings.clone(), self.size);
         if r.shown.as_ref() == Some(&key) && r.bind.is_some() {
             return Vec::new();
         }
         r.shown = Some(key);
         // The pipeline of a new structure builds on another thread; until it is ready the
-        // last picture stays and the frame is asked for again.
-        let size = draw_size(&self.program, self.size, r.software);
-        let result = r.preview.update_with(device, queue, &self.program, &self.settings, size, false);
+        // last picture stays and the frame is asked for again. Baked maps cost the same
+        // per fragment for any graph: drawn at full size.
+        let result = match &self.maps {
+            Some(maps) => r.preview.update_baked(device, queue, maps, shows, &self.settings, self.size, false),
+            None => {
+                let size = draw_size(&self.program, self.size, r.software);
+                r.preview.update_with(device, queue, &self.program, &self.settings, size, false)
+            }
+        };
         if matches!(result, Ok(false)) {
             r.shown = None;
             self.building.store(true, std::sync::atomic::Ordering::Relaxed);
             return Vec::new();
         }
         self.building.store(false, std::sync::atomic::Ordering::Relaxed);
-        self.drawn.store(Arc::as_ptr(&self.program) as usize, std::sync::atomic::Ordering::Relaxed);
+        self.drawn.store(shows, std::sync::atomic::Ordering::Relaxed);
         if let Ok(mut e) = self.error.lock() {
             *e = result.err().map(|e| e.to_string());
         }
@@ -186,6 +200,66 @@ pub struct View3d {
     pub drawn: Arc<std::sync::atomic::AtomicUsize>,
     /// Whether the adapter is a software one (see [`draw_size`]).
     pub software: bool,
+    /// The baked material maps: the newest finished, and the bake in flight.
+    pub baked: Baked,
+}
+
+/// The 3D view's baked maps ([`Evaluation::Baked`]): computed on their own thread for
+/// each new program, the last finished ones shown until the next arrive.
+#[derive(Default)]
+pub struct Baked {
+    /// The finished maps: for which program (identity) and mapping.
+    pub ready: Arc<Mutex<Option<BakedFor>>>,
+    /// The program (identity) and mapping being baked, and its cancel flag.
+    pending: Option<(usize, Mapping, Arc<AtomicBool>)>,
+    /// Whether the program (identity) under the mapping can be baked (cached: asking
+    /// generates its WGSL).
+    bakeable: Option<(usize, Mapping, bool)>,
+}
+
+/// Baked maps, with the program (identity) and mapping they were baked for.
+pub type BakedFor = (usize, Mapping, Arc<MaterialMaps>);
+
+/// Texels per unit of uv in the 3D view's baked maps (the unit square is 512 x 512).
+pub const BAKED_TEXELS_PER_UNIT: f32 = 512.0;
+
+impl Baked {
+    /// The maps to draw `program` with under `mapping`, starting their bake when the
+    /// program or the mapping changed; `None` when the graph cannot be baked (solid
+    /// mapping, a graph that reads the surface normal) or nothing is ready yet.
+    fn maps_for(&mut self, program: &Arc<Program>, mapping: Mapping, ctx: &egui::Context) -> Option<Arc<MaterialMaps>> {
+        let id = Arc::as_ptr(program) as usize;
+        if self.bakeable.is_none_or(|(p, m, _)| p != id || m != mapping) {
+            self.bakeable = Some((id, mapping, crate::preview3d::can_bake(program, mapping)));
+        }
+        if !self.bakeable.is_some_and(|(_, _, ok)| ok) {
+            return None;
+        }
+        let ready = self.ready.lock().ok().and_then(|r| r.clone());
+        let current = ready.as_ref().is_some_and(|(p, m, _)| *p == id && *m == mapping);
+        let started = self.pending.as_ref().is_some_and(|(p, m, _)| *p == id && *m == mapping);
+        if !current && !started {
+            if let Some((_, _, cancel)) = self.pending.take() {
+                cancel.store(true, Ordering::Relaxed);
+            }
+            let cancel = Arc::new(AtomicBool::new(false));
+            self.pending = Some((id, mapping, cancel.clone()));
+            let (program, ready, ctx) = (program.clone(), self.ready.clone(), ctx.clone());
+            std::thread::spawn(move || {
+                let domain = crate::preview3d::bake_domain(mapping);
+                let (w, h) = ((BAKED_TEXELS_PER_UNIT * domain[2]) as u32, (BAKED_TEXELS_PER_UNIT * domain[3]) as u32);
+                let stop = || cancel.load(Ordering::Relaxed);
+                if let Some(maps) = crate::bake::material_maps(&program, w, h, domain, &stop) {
+                    if let Ok(mut r) = ready.lock() {
+                        *r = Some((id, mapping, Arc::new(maps)));
+                    }
+                    ctx.request_repaint();
+                }
+            });
+        }
+        // The last maps of this mapping stay on screen while the new ones bake.
+        ready.filter(|(_, m, _)| *m == mapping).map(|(_, _, maps)| maps)
+    }
 }
 
 pub use crate::mesh::load_obj;
@@ -200,6 +274,7 @@ impl Default for View3d {
             building: Default::default(),
             drawn: Default::default(),
             software: false,
+            baked: Baked::default(),
         }
     }
 }
@@ -272,6 +347,16 @@ impl View3d {
             ui.add(field).labelled_by(label.id);
         });
         ui.horizontal_wrapped(|ui| {
+            let label = ui.label("Evaluate");
+            let per = ui.selectable_value(&mut s.evaluation, Evaluation::PerFragment, "per fragment");
+            per.on_hover_text("The graph's shader at every pixel: exact at any zoom; needs a GPU to orbit smoothly");
+            let baked = ui.selectable_value(&mut s.evaluation, Evaluation::Baked, "baked");
+            baked.labelled_by(label.id).on_hover_text(
+                "The graph baked on the CPU into textures the view samples: smooth on any machine, \
+                 no shader to build after an edit (solid mapping and graphs reading the normal run per fragment)",
+            );
+        });
+        ui.horizontal_wrapped(|ui| {
             ui.label("Alpha");
             ui.selectable_value(&mut s.alpha, AlphaMode::Opaque, "opaque");
             ui.selectable_value(&mut s.alpha, AlphaMode::Cutout, "cut-out");
@@ -308,10 +393,16 @@ impl View3d {
             let scroll = ui.input(|i| i.smooth_scroll_delta.y);
             s.distance = (s.distance * (-scroll * 0.002).exp()).clamp(0.5, 20.0);
         }
-        if let Some(program) = &self.program {
+        let maps = match (&self.program, s.evaluation) {
+            (Some(program), Evaluation::Baked) => self.baked.maps_for(program, s.mapping, ui.ctx()),
+            _ => None,
+        };
+        let waiting_for_maps = s.evaluation == Evaluation::Baked && maps.is_none() && self.baked.pending.is_some();
+        if let (Some(program), false) = (&self.program, waiting_for_maps) {
             let ppp = ui.ctx().pixels_per_point();
             let size = ((rect.width() * ppp) as u32, (rect.height() * ppp) as u32);
             let callback = PreviewCallback {
+                maps: maps.clone(),
                 program: program.clone(),
                 settings: s.clone(),
                 size,
@@ -321,7 +412,7 @@ impl View3d {
             };
             ui.painter().add(eframe::egui_wgpu::Callback::new_paint_callback(rect, callback));
         }
-        if let Some(program) = &self.program {
+        if let (Some(program), None) = (&self.program, &maps) {
             let ppp = ui.ctx().pixels_per_point();
             let full = ((rect.width() * ppp) as u32, (rect.height() * ppp) as u32);
             let drawn = draw_size(program, full, self.software);
@@ -338,7 +429,11 @@ impl View3d {
         // builds on another thread, and the callback only learns that when it runs), ask
         // for frames: nothing else would wake the editor to show it.
         let shown = self.drawn.load(std::sync::atomic::Ordering::Relaxed);
-        let pending = self.program.as_ref().is_some_and(|p| Arc::as_ptr(p) as usize != shown);
+        let showing = match &maps {
+            Some(m) => Some(Arc::as_ptr(m) as usize),
+            None => self.program.as_ref().map(|p| Arc::as_ptr(p) as usize),
+        };
+        let pending = showing.is_some_and(|p| p != shown);
         if self.building.load(std::sync::atomic::Ordering::Relaxed) {
             ui.weak("building the new shader…");
         }

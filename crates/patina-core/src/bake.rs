@@ -511,3 +511,110 @@ pub fn channel_path(out: &Path, channel: Channel) -> std::path::PathBuf {
     let ext = out.extension().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "png".into());
     out.with_file_name(format!("{stem}_{}.{ext}", channel.name()))
 }
+
+/// A material's raw values on a grid of texels, for the 3D preview to sample instead of
+/// evaluating the graph per fragment: what the graph gives at texel centres
+/// `u = u0 + (x + 0.5) / W * du`, `v = v0 + (y + 0.5) / H * dv` for the domain
+/// `[u0, v0, du, dv]` (the unit square `[0, 0, 1, 1]` is what a bake sees).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MaterialMaps {
+    /// The uv rectangle covered: `[u0, v0, du, dv]`.
+    pub domain: [f32; 4],
+    /// Width in texels.
+    pub width: u32,
+    /// Height in texels.
+    pub height: u32,
+    /// Linear base colour and alpha, 4 values a texel.
+    pub color: Vec<f32>,
+    /// Height, roughness, metallic and occlusion, 4 values a texel.
+    pub data: Vec<f32>,
+    /// The tangent-space normal from height (x along +u, y along +v, z out; 4 values a
+    /// texel, the fourth 0), as the bake's normal channel derives it: the surface
+    /// `z = normal_strength * height` over uv, by central differences on the texels.
+    pub normal: Vec<f32>,
+}
+
+/// Evaluates `program`'s material at `width x height` texels over `domain` (see
+/// [`MaterialMaps`]; in bands over rayon, like a bake); `None` once `cancel` says so
+/// (asked before every batch).
+pub fn material_maps(
+    program: &Program,
+    width: u32,
+    height: u32,
+    domain: [f32; 4],
+    cancel: &(dyn Fn() -> bool + Sync),
+) -> Option<MaterialMaps> {
+    let (fw, fh) = (width as f32, height as f32);
+    let [u0, v0, du, dv] = domain;
+    let u_row: Vec<f32> = (0..width).map(|x| u0 + (x as f32 + 0.5) / fw * du).collect();
+    let bands: Vec<Option<(Vec<f32>, Vec<f32>)>> = (0..height.div_ceil(BAND_ROWS))
+        .into_par_iter()
+        .map(|band| {
+            let rows = band * BAND_ROWS..((band + 1) * BAND_ROWS).min(height);
+            let texels = rows.len() * width as usize * 4;
+            let (mut color, mut data) = (Vec::with_capacity(texels), Vec::with_capacity(texels));
+            for y in rows {
+                let v = v0 + (y as f32 + 0.5) / fh * dv;
+                for u in u_row.chunks(MAX_LANES) {
+                    if cancel() {
+                        return None;
+                    }
+                    let m = program.eval_output(&Batch::flat(u.to_vec(), vec![v; u.len()]));
+                    let (r, g, b) = (m[0].channel(0), m[0].channel(1), m[0].channel(2));
+                    let (h, ro, me, a, o) =
+                        (m[1].channel(0), m[2].channel(0), m[3].channel(0), m[4].channel(0), m[5].channel(0));
+                    for i in 0..u.len() {
+                        color.extend_from_slice(&[r[i], g[i], b[i], a[i]]);
+                        data.extend_from_slice(&[h[i], ro[i], me[i], o[i]]);
+                    }
+                }
+            }
+            Some((color, data))
+        })
+        .collect();
+    let texels = width as usize * height as usize * 4;
+    let mut maps = MaterialMaps {
+        domain,
+        width,
+        height,
+        color: Vec::with_capacity(texels),
+        data: Vec::with_capacity(texels),
+        normal: Vec::new(),
+    };
+    for band in bands {
+        let (color, data) = band?;
+        maps.color.extend_from_slice(&color);
+        maps.data.extend_from_slice(&data);
+    }
+    let strength = program.nodes[program.output].float("normal_strength").unwrap_or(0.0);
+    maps.normal = normals_of_heights(&maps, strength);
+    Some(maps)
+}
+
+/// The normals of [`MaterialMaps::normal`] from the heights in `maps.data`: central
+/// differences, wrapping around the unit square (a tiling bake) and clamped at the edges
+/// of a larger domain.
+fn normals_of_heights(maps: &MaterialMaps, strength: f32) -> Vec<f32> {
+    let (w, h) = (maps.width as usize, maps.height as usize);
+    let wrap = maps.domain == [0.0, 0.0, 1.0, 1.0];
+    let at = |x: isize, y: isize| {
+        let (x, y) = if wrap {
+            (x.rem_euclid(w as isize) as usize, y.rem_euclid(h as isize) as usize)
+        } else {
+            (x.clamp(0, w as isize - 1) as usize, y.clamp(0, h as isize - 1) as usize)
+        };
+        maps.data[(y * w + x) * 4]
+    };
+    // Two texels apart, in uv units.
+    let (step_u, step_v) = (2.0 * maps.domain[2] / w as f32, 2.0 * maps.domain[3] / h as f32);
+    let mut out = Vec::with_capacity(w * h * 4);
+    for y in 0..h as isize {
+        for x in 0..w as isize {
+            let dx = (at(x + 1, y) - at(x - 1, y)) / step_u;
+            let dy = (at(x, y + 1) - at(x, y - 1)) / step_v;
+            let [nx, ny, nz] = normal_from_slopes(dx, dy, strength);
+            out.extend_from_slice(&[nx, ny, nz, 0.0]);
+        }
+    }
+    out
+}

@@ -8,6 +8,7 @@
 use crate::mesh::{Mesh, Shape};
 use crate::GpuError;
 use glam::{Mat4, Vec3};
+use patina_core::bake::MaterialMaps;
 use patina_core::compile::Program;
 use patina_core::wgsl::{self, ParamSource, Root};
 use wgpu::util::DeviceExt;
@@ -109,6 +110,20 @@ pub struct Settings {
     pub alpha: AlphaMode,
     /// Background colour (linear).
     pub background: [f32; 3],
+    /// Whether the graph runs per fragment or is sampled from baked textures.
+    pub evaluation: Evaluation,
+}
+
+/// How the preview gets the material at a surface point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Evaluation {
+    /// The graph's WGSL per fragment, exact at any zoom (the default on a GPU).
+    PerFragment,
+    /// The graph baked on the CPU into textures ([`MaterialMaps`]) that a fixed shader
+    /// samples: a structural edit builds no pipeline and a frame costs the same for any
+    /// graph (the default on a software adapter). Solid mapping and graphs that read the
+    /// surface normal are always evaluated per fragment.
+    Baked,
 }
 
 impl Default for Settings {
@@ -127,6 +142,7 @@ impl Default for Settings {
             normal_strength: 0.05,
             alpha: AlphaMode::Opaque,
             background: [0.03, 0.035, 0.04],
+            evaluation: Evaluation::PerFragment,
         }
     }
 }
@@ -150,8 +166,9 @@ pub struct Preview3d {
     mesh: Option<GpuMesh>,
     targets: Option<((u32, u32), wgpu::Texture, wgpu::TextureView, wgpu::TextureView)>,
     bind: Option<wgpu::BindGroup>,
-    /// The buffer images (group 1), for graphs with buffer nodes.
-    atlas: Option<wgpu::BindGroup>,
+    /// The buffer images (group 1), for graphs with buffer nodes, or the baked textures
+    /// (group 1 of the baked module), with the identity of the maps they hold.
+    atlas: Option<(usize, wgpu::BindGroup)>,
     clear: wgpu::Color,
 }
 
@@ -206,35 +223,107 @@ impl Preview3d {
         let _ = queue;
         let size = (size.0.max(1), size.1.max(1));
         let module = wgsl::generate(program, Root::Material, ParamSource::Buffer).map_err(GpuError::Shader)?;
-        let checked = module.with_appended(HARNESS);
-        if self.pipeline.as_ref().is_none_or(|(s, _)| *s != checked.source) {
-            // A build for an older structure is dropped when it finishes.
-            if self.building.as_ref().is_none_or(|(s, _)| *s != checked.source) {
-                if let Some((_, handle)) = self.building.take() {
-                    let _ = handle.join();
-                }
-                let (device, source) = (device.clone(), checked.source.clone());
-                let module = checked.clone();
-                let handle = std::thread::spawn(move || {
-                    module.validate().map_err(GpuError::Shader)?;
-                    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-                    let pipeline = build_pipeline(&device, &source);
-                    match pollster::block_on(scope.pop()) {
-                        Some(e) => Err(GpuError::Runtime(e.to_string())),
-                        None => Ok(pipeline),
-                    }
-                });
-                self.building = Some((checked.source.clone(), handle));
-            }
-            let finished = self.building.as_ref().is_some_and(|(_, h)| h.is_finished());
-            if !wait && !finished {
-                return Ok(false);
-            }
-            let (source, handle) = self.building.take().expect("a build was started");
-            let built = handle.join().map_err(|_| GpuError::Runtime("the pipeline build panicked".into()))?;
-            self.pipeline = Some((source, built?));
-            self.pipelines_built += 1;
+        if !self.ensure_pipeline(device, &module.with_appended(HARNESS), wait)? {
+            return Ok(false);
         }
+        self.ensure_mesh_and_targets(device, settings, size);
+        self.bind_params(device, &wgsl::pack_params(program), &view_uniform(settings, size));
+        let atlas = if module.uses_buffers { patina_core::buffer::atlas(program) } else { Vec::new() };
+        let limit = device.limits().max_storage_buffer_binding_size;
+        if atlas.len() as u64 * 4 > limit {
+            let needed = (atlas.len() as u64 * 4).div_ceil(1 << 20);
+            return Err(GpuError::BuffersTooLarge { needed, limit: limit >> 20 });
+        }
+        let (_, pipeline) = self.pipeline.as_ref().expect("built above");
+        self.atlas = module.uses_buffers.then(|| {
+            let images = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("buffers"),
+                contents: bytemuck::cast_slice(&atlas),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
+            let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("buffers"),
+                layout: &pipeline.get_bind_group_layout(1),
+                entries: &[wgpu::BindGroupEntry { binding: 0, resource: images.as_entire_binding() }],
+            });
+            (0, group)
+        });
+        self.set_clear(settings);
+        Ok(true)
+    }
+
+    /// Brings the GPU state up to date for drawing `maps` (the material baked on the CPU,
+    /// identified by `maps_id`: a new id uploads them) with the fixed baked shader, whose
+    /// pipeline is built once. Returns `Ok(false)` while that first build runs, as
+    /// [`Preview3d::update_with`] does.
+    #[allow(clippy::too_many_arguments)]
+    pub fn update_baked(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        maps: &MaterialMaps,
+        maps_id: usize,
+        settings: &Settings,
+        size: (u32, u32),
+        wait: bool,
+    ) -> Result<bool, GpuError> {
+        let size = (size.0.max(1), size.1.max(1));
+        if !self.ensure_pipeline(device, baked_module(), wait)? {
+            return Ok(false);
+        }
+        self.ensure_mesh_and_targets(device, settings, size);
+        self.bind_params(device, &maps.domain.map(f32::to_bits), &view_uniform(settings, size));
+        if self.atlas.as_ref().is_none_or(|(id, _)| *id != maps_id || maps_id == 0) {
+            let (_, pipeline) = self.pipeline.as_ref().expect("built above");
+            let group = upload_maps(device, queue, maps, &pipeline.get_bind_group_layout(1));
+            self.atlas = Some((maps_id, group));
+        }
+        self.set_clear(settings);
+        Ok(true)
+    }
+
+    /// Makes `module` the pipeline, building it on another thread when it changed; false
+    /// while that build runs and `wait` is not set.
+    fn ensure_pipeline(&mut self, device: &wgpu::Device, module: &wgsl::Module, wait: bool) -> Result<bool, GpuError> {
+        if self.pipeline.as_ref().is_some_and(|(s, _)| *s == module.source) {
+            return Ok(true);
+        }
+        // A build for an older structure is dropped when it finishes.
+        if self.building.as_ref().is_none_or(|(s, _)| *s != module.source) {
+            if let Some((_, handle)) = self.building.take() {
+                let _ = handle.join();
+            }
+            let (device, source) = (device.clone(), module.source.clone());
+            let key = source.clone();
+            let module = module.clone();
+            let handle = std::thread::spawn(move || {
+                module.validate().map_err(GpuError::Shader)?;
+                let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+                let fragment = if source.contains("fn patina_baked_fs(") { "patina_baked_fs" } else { "patina_fs" };
+                let pipeline = build_pipeline(&device, &source, fragment);
+                match pollster::block_on(scope.pop()) {
+                    Some(e) => Err(GpuError::Runtime(e.to_string())),
+                    None => Ok(pipeline),
+                }
+            });
+            self.building = Some((key, handle));
+        }
+        let finished = self.building.as_ref().is_some_and(|(_, h)| h.is_finished());
+        if !wait && !finished {
+            return Ok(false);
+        }
+        let (source, handle) = self.building.take().expect("a build was started");
+        let built = handle.join().map_err(|_| GpuError::Runtime("the pipeline build panicked".into()))?;
+        self.pipeline = Some((source, built?));
+        self.pipelines_built += 1;
+        // The old pipeline's group 1 does not fit the new one.
+        self.atlas = None;
+        Ok(true)
+    }
+
+    /// The mesh of `settings` and the colour and depth targets at `size`, made when they
+    /// change.
+    fn ensure_mesh_and_targets(&mut self, device: &wgpu::Device, settings: &Settings, size: (u32, u32)) {
         let user = settings.user_mesh.as_ref().map_or(0, |u| std::sync::Arc::as_ptr(&u.mesh) as usize);
         let key = (settings.shape, settings.detail, user);
         if self.mesh.as_ref().is_none_or(|m| m.0 != key) {
@@ -268,17 +357,21 @@ impl Preview3d {
             let (cv, dv) = (color.create_view(&Default::default()), depth.create_view(&Default::default()));
             self.targets = Some((size, color, cv, dv));
         }
+    }
+
+    /// Group 0: the parameter words and the view uniform.
+    fn bind_params(&mut self, device: &wgpu::Device, params: &[u32], view: &[u32]) {
         let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("params"),
-            contents: bytemuck::cast_slice(&wgsl::pack_params(program)),
+            contents: bytemuck::cast_slice(params),
             usage: wgpu::BufferUsages::STORAGE,
         });
         let view = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("view"),
-            contents: bytemuck::cast_slice(&view_uniform(settings, size, program)),
+            contents: bytemuck::cast_slice(view),
             usage: wgpu::BufferUsages::UNIFORM,
         });
-        let (_, pipeline) = self.pipeline.as_ref().expect("built above");
+        let (_, pipeline) = self.pipeline.as_ref().expect("built before binding");
         self.bind = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: None,
             layout: &pipeline.get_bind_group_layout(0),
@@ -287,27 +380,11 @@ impl Preview3d {
                 wgpu::BindGroupEntry { binding: 1, resource: view.as_entire_binding() },
             ],
         }));
-        let atlas = if module.uses_buffers { patina_core::buffer::atlas(program) } else { Vec::new() };
-        let limit = device.limits().max_storage_buffer_binding_size;
-        if atlas.len() as u64 * 4 > limit {
-            let needed = (atlas.len() as u64 * 4).div_ceil(1 << 20);
-            return Err(GpuError::BuffersTooLarge { needed, limit: limit >> 20 });
-        }
-        self.atlas = module.uses_buffers.then(|| {
-            let images = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("buffers"),
-                contents: bytemuck::cast_slice(&atlas),
-                usage: wgpu::BufferUsages::STORAGE,
-            });
-            device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("buffers"),
-                layout: &pipeline.get_bind_group_layout(1),
-                entries: &[wgpu::BindGroupEntry { binding: 0, resource: images.as_entire_binding() }],
-            })
-        });
+    }
+
+    fn set_clear(&mut self, settings: &Settings) {
         let [r, g, b] = settings.background.map(|c| patina_core::bake::srgb_encode(c) as f64);
         self.clear = wgpu::Color { r, g, b, a: 1.0 };
-        Ok(true)
     }
 
     /// Records the draw into `encoder`.
@@ -336,7 +413,7 @@ impl Preview3d {
         });
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, bind, &[]);
-        if let Some(atlas) = &self.atlas {
+        if let Some((_, atlas)) = &self.atlas {
             pass.set_bind_group(1, atlas, &[]);
         }
         pass.set_vertex_buffer(0, vertices.slice(..));
@@ -350,7 +427,119 @@ impl Preview3d {
     }
 }
 
-fn build_pipeline(device: &wgpu::Device, source: &str) -> wgpu::RenderPipeline {
+/// The material read from baked textures, in place of a graph's module (the prelude and
+/// the kernels the harness calls, then `shaders/harness/baked_material.wgsl`), with the
+/// harness appended. The same text for every graph: its pipeline is built once.
+pub fn baked_module() -> &'static wgsl::Module {
+    static MODULE: std::sync::OnceLock<wgsl::Module> = std::sync::OnceLock::new();
+    MODULE.get_or_init(|| {
+        let mut source = String::from("@group(0) @binding(0) var<storage, read> patina_params: array<u32>;\n\n");
+        source.push_str(wgsl::PRELUDE);
+        for (_, text) in wgsl::KERNELS {
+            source.push_str(text);
+            source.push('\n');
+        }
+        source.push_str(include_str!("../../../shaders/harness/baked_material.wgsl"));
+        wgsl::Module::plain(&source).with_appended(HARNESS)
+    })
+}
+
+/// Whether the preview can show `program` from baked textures under `mapping`: not for
+/// solid mapping (the graph sees the 3D point) nor for graphs that read the surface
+/// normal (the `normal` input, tri-planar nodes), which a flat bake does not have.
+pub fn can_bake(program: &Program, mapping: Mapping) -> bool {
+    if mapping == Mapping::Solid {
+        return false;
+    }
+    wgsl::generate(program, Root::Material, ParamSource::Buffer).is_ok_and(|m| !m.source.contains("ctx.n"))
+}
+
+/// The uv rectangle `[u0, v0, du, dv]` a mapping reaches on meshes within the unit
+/// sphere (every built-in mesh, and OBJ files, which are fitted into it): the unit square
+/// for mesh uv and spherical; beyond it where planar projections (l = 1) and the cylinder's
+/// height (h = 1.6) reach.
+pub fn bake_domain(mapping: Mapping) -> [f32; 4] {
+    match mapping {
+        Mapping::MeshUv | Mapping::Spherical | Mapping::Solid => [0.0, 0.0, 1.0, 1.0],
+        Mapping::Cylindrical => [0.0, 0.5 - 1.0 / 1.6, 1.0, 2.0 / 1.6],
+        Mapping::Planar | Mapping::Triplanar => [-0.5, -0.5, 2.0, 2.0],
+    }
+}
+
+/// Uploads `maps` as the baked module's group 1 (see `baked_material.wgsl` for the
+/// formats), with a bilinear sampler that repeats the unit square and clamps a larger
+/// domain.
+fn upload_maps(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    maps: &MaterialMaps,
+    layout: &wgpu::BindGroupLayout,
+) -> wgpu::BindGroup {
+    let size = wgpu::Extent3d { width: maps.width.max(1), height: maps.height.max(1), depth_or_array_layers: 1 };
+    let texels = maps.width as usize * maps.height as usize;
+    let texture = |format: wgpu::TextureFormat, bytes: &[u8], texel_bytes: u32| {
+        let t = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("baked material"),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        if !bytes.is_empty() {
+            let layout = wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(size.width * texel_bytes),
+                rows_per_image: None,
+            };
+            queue.write_texture(t.as_image_copy(), bytes, layout, size);
+        }
+        t.create_view(&Default::default())
+    };
+    let unorm = |v: f32| patina_core::bake::quantize(v, 255.0) as u8;
+    let color: Vec<u8> = maps
+        .color
+        .chunks_exact(4)
+        .flat_map(|c| {
+            [c[0], c[1], c[2]].map(|v| unorm(patina_core::bake::srgb_encode(v))).into_iter().chain([unorm(c[3])])
+        })
+        .collect();
+    let data: Vec<u8> = maps.data.chunks_exact(4).flat_map(|d| [unorm(d[1]), unorm(d[2]), unorm(d[3]), 255]).collect();
+    let normal: Vec<u8> = maps.normal.iter().map(|&n| unorm(0.5 + 0.5 * n)).collect();
+    let height: Vec<f32> = maps.data.iter().step_by(4).copied().take(texels).collect();
+    let views = [
+        texture(wgpu::TextureFormat::Rgba8UnormSrgb, &color, 4),
+        texture(wgpu::TextureFormat::Rgba8Unorm, &data, 4),
+        texture(wgpu::TextureFormat::Rgba8Unorm, &normal, 4),
+        texture(wgpu::TextureFormat::R32Float, bytemuck::cast_slice(&height), 4),
+    ];
+    let address =
+        if maps.domain == [0.0, 0.0, 1.0, 1.0] { wgpu::AddressMode::Repeat } else { wgpu::AddressMode::ClampToEdge };
+    let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("baked material"),
+        address_mode_u: address,
+        address_mode_v: address,
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        ..Default::default()
+    });
+    let view = |k: usize| wgpu::BindingResource::TextureView(&views[k]);
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("baked material"),
+        layout,
+        entries: &[
+            wgpu::BindGroupEntry { binding: 0, resource: view(0) },
+            wgpu::BindGroupEntry { binding: 1, resource: view(1) },
+            wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&sampler) },
+            wgpu::BindGroupEntry { binding: 3, resource: view(2) },
+            wgpu::BindGroupEntry { binding: 4, resource: view(3) },
+        ],
+    })
+}
+
+fn build_pipeline(device: &wgpu::Device, source: &str, fragment: &str) -> wgpu::RenderPipeline {
     let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("patina preview"),
         source: wgpu::ShaderSource::Wgsl(source.into()),
@@ -370,7 +559,7 @@ fn build_pipeline(device: &wgpu::Device, source: &str) -> wgpu::RenderPipeline {
         },
         fragment: Some(wgpu::FragmentState {
             module: &shader,
-            entry_point: Some("patina_fs"),
+            entry_point: Some(fragment),
             compilation_options: Default::default(),
             targets: &[Some(wgpu::ColorTargetState {
                 format: COLOR_FORMAT,
@@ -428,8 +617,7 @@ pub fn view_projection(eye: [f32; 3], target: [f32; 3], aspect: f32, fov_y: f32)
 }
 
 /// The uniform block `PatinaView` of the harness, as 32-bit words.
-fn view_uniform(settings: &Settings, size: (u32, u32), program: &Program) -> Vec<u32> {
-    let _ = program;
+fn view_uniform(settings: &Settings, size: (u32, u32)) -> Vec<u32> {
     let eye = eye(settings);
     let mut f: Vec<f32> =
         view_projection(eye, settings.target, size.0 as f32 / size.1 as f32, 40f32.to_radians()).to_vec();
@@ -456,6 +644,18 @@ fn view_uniform(settings: &Settings, size: (u32, u32), program: &Program) -> Vec
     words.extend_from_slice(&[mode, 5, projections, 0]);
     words.extend_from_slice(&[1.6f32.to_bits(), 1.0f32.to_bits(), 4.0f32.to_bits(), 0]);
     words
+}
+
+/// Renders the preview of `maps` (baked textures) headlessly and reads it back as RGBA8.
+pub fn render_baked_offscreen(
+    gpu: &crate::Gpu,
+    maps: &MaterialMaps,
+    settings: &Settings,
+    size: (u32, u32),
+) -> Result<Vec<u8>, GpuError> {
+    let mut preview = Preview3d::new();
+    preview.update_baked(gpu.device(), gpu.queue(), maps, 1, settings, size, true)?;
+    read_back(gpu, &preview, size)
 }
 
 /// Renders the preview headlessly and reads it back as RGBA8 (tests, thumbnails).

@@ -215,3 +215,90 @@ fn buffer_images_reach_both_shader_stages() {
     let bg = settings.background.map(|c| (patina_core::bake::srgb_encode(c) * 255.0).round() as u8);
     assert!(coverage(&b, bg) > coverage(&empty, bg), "displacement reads the buffer in the vertex stage");
 }
+
+/// The share of pixels of `a` and `b` that differ by more than `levels` in some channel.
+fn share_differing(a: &[u8], b: &[u8], levels: u8) -> f32 {
+    let n =
+        a.chunks(4).zip(b.chunks(4)).filter(|(p, q)| p.iter().zip(*q).any(|(x, y)| x.abs_diff(*y) > levels)).count();
+    n as f32 / (a.len() / 4) as f32
+}
+
+#[test]
+fn the_baked_preview_looks_like_the_per_fragment_one_and_builds_one_pipeline() {
+    use patina_gpu::preview3d::{bake_domain, baked_module, can_bake, render_baked_offscreen, Evaluation};
+    let Some(gpu) = gpu() else { return };
+    baked_module().validate().expect("the baked module is valid WGSL");
+    let mut preview = Preview3d::new();
+    for (name, mapping) in [("marble", Mapping::MeshUv), ("wood", Mapping::Spherical), ("marble", Mapping::Triplanar)] {
+        // Flat normals on both sides: per fragment the normal comes from the view's
+        // strength in object space, baked from the output node's over uv.
+        let text = std::fs::read_to_string(common::root().join(format!("graphs/{name}.ron"))).unwrap();
+        let flat = zero_strength(&text);
+        let p = compile(&patina_core::file::from_str(&flat, name).unwrap()).unwrap();
+        assert!(can_bake(&p, mapping));
+        let settings = Settings { mapping, normal_strength: 0.0, ..Settings::default() };
+        let exact = render_offscreen(&gpu, &p, &settings, SIZE).unwrap();
+        let domain = bake_domain(mapping);
+        let side = (512.0 * domain[2]) as u32;
+        let maps = patina_core::bake::material_maps(&p, side, side, domain, &|| false).unwrap();
+        let baked_settings = Settings { evaluation: Evaluation::Baked, ..settings.clone() };
+        let baked = render_baked_offscreen(&gpu, &maps, &baked_settings, SIZE).unwrap();
+        if let Some(dir) = std::env::var_os("PATINA_DUMP") {
+            for (what, rgba) in [("exact", &exact), ("baked", &baked)] {
+                let image = image::RgbaImage::from_raw(SIZE.0, SIZE.1, rgba.clone()).unwrap();
+                image.save(std::path::Path::new(&dir).join(format!("{name}_{mapping:?}_{what}.png"))).unwrap();
+            }
+        }
+        let off = share_differing(&exact, &baked, 12);
+        assert!(off < 0.02, "{name} {mapping:?}: {:.1} % of pixels differ by more than 12 levels", off * 100.0);
+        // Another graph is another upload, not another pipeline.
+        let id = maps.color.len() + name.len();
+        preview.update_baked(gpu.device(), gpu.queue(), &maps, id, &baked_settings, SIZE, true).unwrap();
+    }
+    assert_eq!(preview.pipelines_built, 1);
+    assert!(!can_bake(&program("marble"), Mapping::Solid));
+    let reads_normal = compile(
+        &patina_core::file::from_str(
+            r#"(version: 2, nodes: {"n": (type: "normal"), "out": (type: "output", inputs: {"base_color": "n"})})"#,
+            "t",
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    assert!(!can_bake(&reads_normal, Mapping::MeshUv));
+}
+
+/// `text` with every `normal_strength` set to 0.
+fn zero_strength(text: &str) -> String {
+    let mut out = String::new();
+    let mut rest = text;
+    while let Some(i) = rest.find("\"normal_strength\": ") {
+        let after = &rest[i + 19..];
+        let end = after.find([',', '}']).unwrap();
+        out.push_str(&rest[..i + 19]);
+        out.push_str("0.0");
+        rest = &after[end..];
+    }
+    out.push_str(rest);
+    out
+}
+
+#[test]
+fn baked_normals_show_the_relief() {
+    use patina_gpu::preview3d::{bake_domain, render_baked_offscreen, Evaluation};
+    let Some(gpu) = gpu() else { return };
+    let text = std::fs::read_to_string(common::root().join("graphs/brick_wall.ron")).unwrap();
+    let settings = Settings { evaluation: Evaluation::Baked, ..Settings::default() };
+    let render = |text: &str| {
+        let graph = patina_core::file::from_str(text, "t").unwrap();
+        let cx = patina_core::subgraph::Context::default();
+        let mut p = patina_core::compile::compile_in(&graph, &cx).unwrap();
+        let cache = patina_core::buffer::BufferCache::new();
+        p.prepare_buffers(&patina_core::buffer::BufferEnv::new(&cache), None).unwrap();
+        let maps = patina_core::bake::material_maps(&p, 256, 256, bake_domain(settings.mapping), &|| false).unwrap();
+        render_baked_offscreen(&gpu, &maps, &settings, SIZE).unwrap()
+    };
+    let (bumpy, flat) = (render(&text), render(&zero_strength(&text)));
+    let off = share_differing(&bumpy, &flat, 12);
+    assert!(off > 0.05, "the bricks' relief changes {:.1} % of the pixels", off * 100.0);
+}
