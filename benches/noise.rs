@@ -190,6 +190,55 @@ fn voronoi_case(s: usize, scale: f32) -> Case {
     }
 }
 
+/// The whole bake users compare with Blender's: `patina bake` of fBm-8 -> colour ramp
+/// at SIZE x SIZE to a PNG (process start to file written, best of 3), and beside it
+/// Blender's Cycles bake of the same material (`benches/blender_bake.py`) when `blender`
+/// is on the PATH.
+fn whole_bake(size: usize) {
+    let dir = std::env::temp_dir().join(format!("patina-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temporary folder");
+    let graph = dir.join("fbm_ramp.ron");
+    std::fs::write(
+        &graph,
+        r#"(version: 2, nodes: {
+            "n": (type: "fbm", params: {"octaves": 8, "wavelength": 0.25, "amplitude": 0.5, "basis": "gradient_3d"}),
+            "ramp": (type: "color_ramp", inputs: {"value": "n"}),
+            "out": (type: "output", inputs: {"base_color": "ramp"}),
+        })"#,
+    )
+    .expect("bench graph written");
+    let run = |program: &str, args: &[&str]| -> Option<f64> {
+        let mut best = f64::MAX;
+        for _ in 0..3 {
+            let t = Instant::now();
+            let ok = std::process::Command::new(program).args(args).output().ok()?.status.success();
+            if !ok {
+                return None;
+            }
+            best = best.min(t.elapsed().as_secs_f64());
+        }
+        Some(best)
+    };
+    let png = dir.join("patina.png");
+    let s = size.to_string();
+    let patina = env!("CARGO_BIN_EXE_patina");
+    let ours = run(patina, &["bake", graph.to_str().unwrap(), "-o", png.to_str().unwrap(), "--size", &s]);
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/blender_bake.py");
+    let out = dir.join("blender.png");
+    let blender_args = ["-b", "--factory-startup", "-noaudio", "--python", script, "--", out.to_str().unwrap(), &s];
+    let theirs = run("blender", &blender_args);
+    println!("Whole bake, fBm-8 -> colour ramp -> {size} x {size} PNG (process wall time, best of 3)");
+    match ours {
+        Some(t) => println!("  patina bake      {t:>8.3} s"),
+        None => println!("  patina bake      failed"),
+    }
+    match (theirs, ours) {
+        (Some(b), Some(p)) => println!("  blender (Cycles) {b:>8.3} s   patina / blender = 1/{:.1}", b / p),
+        _ => println!("  blender          not found (apt-get install blender) or failed"),
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 fn main() {
     let size: usize = std::env::var("PATINA_BENCH_SIZE").ok().and_then(|s| s.parse().ok()).unwrap_or(2048);
     let all = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -217,4 +266,5 @@ fn main() {
         }
         println!();
     }
+    whole_bake(size);
 }

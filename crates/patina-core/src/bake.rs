@@ -261,15 +261,20 @@ fn bake_rows(
     let (fw, fh) = (width as f32, height as f32);
     let strength = program.nodes[program.output].float("normal_strength").unwrap_or(0.0);
     let u_row: Vec<f32> = (0..width).map(|x| (x as f32 + 0.5) / fw).collect();
+    // One batch per chunk of a row, its coordinates rewritten for each row.
+    let mut batches: Vec<Batch> =
+        u_row.chunks(MAX_LANES).map(|u| Batch::flat(u.to_vec(), vec![0.0; u.len()])).collect();
     for y in rows {
         let v = (y as f32 + 0.5) / fh;
-        for u in u_row.chunks(MAX_LANES) {
+        for batch in batches.iter_mut() {
             if cancel() {
                 return None;
             }
-            let n = u.len();
-            let batch = Batch::flat(u.to_vec(), vec![v; n]);
-            let material = program.eval_output(&batch);
+            let n = batch.len();
+            batch.p[1].fill(v);
+            batch.uv[1].fill(v);
+            let batch = &*batch;
+            let material = program.eval_output(batch);
             for (c, buf) in channels.iter().zip(out.iter_mut()) {
                 match c {
                     Channel::BaseColor => {
@@ -280,7 +285,7 @@ fn bake_rows(
                     }
                     Channel::Normal => {
                         let (dx, dy) =
-                            slopes(&batch, eps, |b| program.eval_output(b).swap_remove(1).channel(0).to_vec());
+                            slopes(batch, eps, |b| program.eval_output(b).swap_remove(1).channel(0).to_vec());
                         for i in 0..n {
                             let [nx, ny, nz] = normal_from_slopes(dx[i], dy[i], strength);
                             // v grows down the image; OpenGL normal maps have +y up the image.
@@ -309,13 +314,18 @@ pub fn to_directx(images: &mut [Image]) {
     }
 }
 
-/// `v` in [0, 1] to an integer level of `max` (NaN gives 0).
+/// `v` in [0, 1] to an integer level of `max` (NaN gives 0), rounding halves up: the
+/// result of `round` for these non-negative values, written with a truncating conversion
+/// and a compare (exact: `x - trunc(x)` is), which vectorises on any x86-64 where `round`
+/// and `floor` are library calls.
+#[inline(always)]
 pub fn quantize(v: f32, max: f32) -> f32 {
     if v.is_nan() {
-        0.0
-    } else {
-        (clamp01(v) * max).round()
+        return 0.0;
     }
+    let x = clamp01(v) * max;
+    let i = x as u32;
+    (i + (x - i as f32 >= 0.5) as u32) as f32
 }
 
 /// Pixels on their way to a file: `comps` values per pixel, interleaved, row-major
@@ -362,11 +372,24 @@ pub fn encode_png_pixels(pixels: Pixels<'_>, bits: BitDepth) -> Result<Vec<u8>, 
         4 => ExtendedColorType::Rgba16,
         n => return Err(format!("a PNG has 1 to 4 components per pixel, not {n}")),
     };
+    // Quantised in parallel (the encoder itself runs on one thread).
     let raw: Vec<u8> = if eight {
-        pixels.data.iter().map(|&v| quantize(v, 255.0) as u8).collect()
+        let mut raw = vec![0u8; pixels.data.len()];
+        raw.par_chunks_mut(1 << 16).zip(pixels.data.par_chunks(1 << 16)).for_each(|(o, d)| {
+            for (o, &v) in o.iter_mut().zip(d) {
+                *o = quantize(v, 255.0) as u8;
+            }
+        });
+        raw
     } else {
         // The encoder takes native-endian 16-bit samples and writes them big-endian.
-        pixels.data.iter().flat_map(|&v| (quantize(v, 65535.0) as u16).to_ne_bytes()).collect()
+        let mut raw = vec![0u8; pixels.data.len() * 2];
+        raw.par_chunks_mut(1 << 17).zip(pixels.data.par_chunks(1 << 16)).for_each(|(o, d)| {
+            for (o, &v) in o.chunks_exact_mut(2).zip(d) {
+                o.copy_from_slice(&(quantize(v, 65535.0) as u16).to_ne_bytes());
+            }
+        });
+        raw
     };
     let mut png = Vec::new();
     PngEncoder::new_with_quality(&mut png, CompressionType::Fast, FilterType::Adaptive)

@@ -11,7 +11,7 @@ use patina_core::graph::ParamValue;
 use patina_core::kernels::gradient::{gradient3, LatticeParams};
 use patina_core::kernels::hash::{hash2, seed_hash};
 use patina_core::kernels::perlin2002::{perlin2002, PERMUTATION};
-use patina_core::kernels::voronoi::{cells2, cells2_batch, feature_offset, CellParams, Metric};
+use patina_core::kernels::voronoi::{cells2, cells2_batch, cells3, cells3_batch, feature_offset, CellParams, Metric};
 use patina_core::kernels::Smoothing;
 use patina_core::node::Options;
 
@@ -267,6 +267,23 @@ fn voronoi_matches_brute_force_and_f1_is_at_most_f2() {
                         "{metric:?} period {period} at ({}, {})",
                         x[k],
                         y[k]
+                    );
+                }
+                // 3D: the same, with a third coordinate (and an odd-sized batch: a short
+                // last block).
+                let z: Vec<f32> = x.iter().zip(&y).map(|(a, b)| (a - b) * 0.7).collect();
+                let n = points.len() - 3;
+                let mut batch3 = vec![cells3(0.0, 0.0, 0.0, &params); n];
+                cells3_batch(&x[..n], &y[..n], &z[..n], &params, &mut batch3);
+                for (k, b) in batch3.iter().enumerate() {
+                    let one = cells3(x[k], y[k], z[k], &params);
+                    assert_eq!(
+                        (b.f1.to_bits(), b.f2.to_bits(), b.cell),
+                        (one.f1.to_bits(), one.f2.to_bits(), one.cell),
+                        "3D {metric:?} period {period} at ({}, {}, {})",
+                        x[k],
+                        y[k],
+                        z[k]
                     );
                 }
             }

@@ -130,56 +130,160 @@ fn distance_k<const M: u8>(dx: f32, dy: f32) -> f32 {
     }
 }
 
+/// Lanes per block of the batch kernels: the 3 x 3 (x 3) search runs cell by cell over a
+/// block's lanes held in fixed-size arrays, so LLVM turns each lane loop into SIMD.
+const BLOCK: usize = 16;
+
 #[inline(always)]
 fn cells2_batch_k<const M: u8, const TILE: bool>(x: &[f32], y: &[f32], p: &CellParams, out: &mut [Cells]) {
     let n = out.len();
+    let (x, y) = (&x[..n], &y[..n]);
+    let mut start = 0;
+    while start < n {
+        let m = BLOCK.min(n - start);
+        // A short last block repeats its last point in the unused lanes.
+        let lane = |v: &[f32], l: usize| v[start + l.min(m - 1)];
+        let bx: [f32; BLOCK] = std::array::from_fn(|l| lane(x, l));
+        let by: [f32; BLOCK] = std::array::from_fn(|l| lane(y, l));
+        cells2_block::<M, TILE>(&bx, &by, p, &mut out[start..start + m]);
+        start += m;
+    }
+}
+
+/// [`cells2`] for one block of lanes: the 3 x 3 cells across all lanes, then the outer
+/// ring lane by lane where it is needed, in `cells2`'s order (the same bits).
+#[inline(always)]
+fn cells2_block<const M: u8, const TILE: bool>(x: &[f32; BLOCK], y: &[f32; BLOCK], p: &CellParams, out: &mut [Cells]) {
     // Without tiling the period is 0 and `wrap` folds away, leaving a branch-free loop.
     let period = if TILE { p.period } else { 0 };
-    let (x, y) = (&x[..n], &y[..n]);
-    let (mut f1, mut f2, mut cell) = (vec![f32::MAX; n], vec![f32::MAX; n], vec![0u32; n]);
-    let (f1, f2, cell) = (&mut f1[..n], &mut f2[..n], &mut cell[..n]);
-    // One lane per iteration with the 3 x 3 cells unrolled into straight-line selects:
-    // LLVM vectorises across lanes.
-    for i in 0..n {
-        let (ix, iy) = (floor_i(x[i]), floor_i(y[i]));
-        let (fx, fy) = (x[i] - ix as f32, y[i] - iy as f32);
-        let (mut a, mut b, mut c) = (f32::MAX, f32::MAX, 0u32);
-        for dy in -1..=1i32 {
-            for dx in -1..=1i32 {
-                let h = hash2(wrap(ix + dx, period), wrap(iy + dy, period), p.seed);
-                let px = dx as f32 + feature_offset(h, 0, p.jitter) - fx;
-                let py = dy as f32 + feature_offset(h, 1, p.jitter) - fy;
+    let ix: [i32; BLOCK] = std::array::from_fn(|l| floor_i(x[l]));
+    let iy: [i32; BLOCK] = std::array::from_fn(|l| floor_i(y[l]));
+    let fx: [f32; BLOCK] = std::array::from_fn(|l| x[l] - ix[l] as f32);
+    let fy: [f32; BLOCK] = std::array::from_fn(|l| y[l] - iy[l] as f32);
+    let (mut a, mut b, mut c) = ([f32::MAX; BLOCK], [f32::MAX; BLOCK], [0u32; BLOCK]);
+    for dy in -1..=1i32 {
+        for dx in -1..=1i32 {
+            for l in 0..BLOCK {
+                let h = hash2(wrap(ix[l] + dx, period), wrap(iy[l] + dy, period), p.seed);
+                let px = dx as f32 + feature_offset(h, 0, p.jitter) - fx[l];
+                let py = dy as f32 + feature_offset(h, 1, p.jitter) - fy[l];
                 let d = distance_k::<M>(px, py);
                 // `consider`, without branches: when d >= a, `b.min(d)` is "d if d < b",
                 // and a NaN d leaves b alone.
-                let lt = d < a;
-                b = if lt { a } else { b.min(d) };
-                a = if lt { d } else { a };
-                c = if lt { h } else { c };
+                let lt = d < a[l];
+                b[l] = if lt { a[l] } else { b[l].min(d) };
+                a[l] = if lt { d } else { a[l] };
+                c[l] = if lt { h } else { c[l] };
             }
         }
-        f1[i] = a;
-        f2[i] = b;
-        cell[i] = c;
     }
-    for i in 0..n {
-        let mut c = Cells { f1: f1[i], f2: f2[i], cell: cell[i] };
-        let (ix, iy) = (floor_i(x[i]), floor_i(y[i]));
-        let (fx, fy) = (x[i] - ix as f32, y[i] - iy as f32);
+    for (l, o) in out.iter_mut().enumerate() {
+        let mut cells = Cells { f1: a[l], f2: b[l], cell: c[l] };
+        let (fx, fy) = (fx[l], fy[l]);
         let reach = 1.0 + fx.min(1.0 - fx).min(fy).min(1.0 - fy);
-        if (if p.need_f2 { c.f2 } else { c.f1 }) > reach {
+        if (if p.need_f2 { cells.f2 } else { cells.f1 }) > reach {
             for dy in -2..=2i32 {
                 for dx in -2..=2i32 {
                     if dx.abs() == 2 || dy.abs() == 2 {
-                        let h = hash2(wrap(ix + dx, period), wrap(iy + dy, period), p.seed);
+                        let h = hash2(wrap(ix[l] + dx, period), wrap(iy[l] + dy, period), p.seed);
                         let px = dx as f32 + feature_offset(h, 0, p.jitter) - fx;
                         let py = dy as f32 + feature_offset(h, 1, p.jitter) - fy;
-                        consider(&mut c, distance_k::<M>(px, py), h);
+                        consider(&mut cells, distance_k::<M>(px, py), h);
                     }
                 }
             }
         }
-        out[i] = c;
+        *o = cells;
+    }
+}
+
+/// [`cells3`] over a batch of points, with the same results bit for bit (the 27 cells
+/// across a block of lanes, then the outer shell lane by lane where needed).
+pub fn cells3_batch(x: &[f32], y: &[f32], z: &[f32], p: &CellParams, out: &mut [Cells]) {
+    #[inline(always)]
+    fn dispatch(x: &[f32], y: &[f32], z: &[f32], p: &CellParams, out: &mut [Cells]) {
+        match (p.metric, p.period > 0) {
+            (Metric::Euclidean, false) => cells3_batch_k::<0, false>(x, y, z, p, out),
+            (Metric::Manhattan, false) => cells3_batch_k::<1, false>(x, y, z, p, out),
+            (Metric::Chebyshev, false) => cells3_batch_k::<2, false>(x, y, z, p, out),
+            (Metric::Euclidean, true) => cells3_batch_k::<0, true>(x, y, z, p, out),
+            (Metric::Manhattan, true) => cells3_batch_k::<1, true>(x, y, z, p, out),
+            (Metric::Chebyshev, true) => cells3_batch_k::<2, true>(x, y, z, p, out),
+        }
+    }
+    super::simd_call!(dispatch(x: &[f32], y: &[f32], z: &[f32], p: &CellParams, out: &mut [Cells]))
+}
+
+#[inline(always)]
+fn distance3_k<const M: u8>(dx: f32, dy: f32, dz: f32) -> f32 {
+    match M {
+        0 => Metric::Euclidean.distance(dx, dy, dz),
+        1 => Metric::Manhattan.distance(dx, dy, dz),
+        _ => Metric::Chebyshev.distance(dx, dy, dz),
+    }
+}
+
+#[inline(always)]
+fn cells3_batch_k<const M: u8, const TILE: bool>(x: &[f32], y: &[f32], z: &[f32], p: &CellParams, out: &mut [Cells]) {
+    let n = out.len();
+    let period = if TILE { p.period } else { 0 };
+    let mut start = 0;
+    while start < n {
+        let m = BLOCK.min(n - start);
+        let lane = |v: &[f32], l: usize| v[start + l.min(m - 1)];
+        let q: [[f32; BLOCK]; 3] = [x, y, z].map(|v| std::array::from_fn(|l| lane(v, l)));
+        let i: [[i32; BLOCK]; 3] = q.map(|v| std::array::from_fn(|l| floor_i(v[l])));
+        let f: [[f32; BLOCK]; 3] = std::array::from_fn(|k| std::array::from_fn(|l| q[k][l] - i[k][l] as f32));
+        let (mut a, mut b, mut c) = ([f32::MAX; BLOCK], [f32::MAX; BLOCK], [0u32; BLOCK]);
+        for dz in -1..=1i32 {
+            for dy in -1..=1i32 {
+                for dx in -1..=1i32 {
+                    for l in 0..BLOCK {
+                        let h = hash3(
+                            wrap(i[0][l] + dx, period),
+                            wrap(i[1][l] + dy, period),
+                            wrap(i[2][l] + dz, period),
+                            p.seed,
+                        );
+                        let px = dx as f32 + feature_offset(h, 0, p.jitter) - f[0][l];
+                        let py = dy as f32 + feature_offset(h, 1, p.jitter) - f[1][l];
+                        let pz = dz as f32 + feature_offset(h, 2, p.jitter) - f[2][l];
+                        let d = distance3_k::<M>(px, py, pz);
+                        let lt = d < a[l];
+                        b[l] = if lt { a[l] } else { b[l].min(d) };
+                        a[l] = if lt { d } else { a[l] };
+                        c[l] = if lt { h } else { c[l] };
+                    }
+                }
+            }
+        }
+        for l in 0..m {
+            let mut cells = Cells { f1: a[l], f2: b[l], cell: c[l] };
+            let (fx, fy, fz) = (f[0][l], f[1][l], f[2][l]);
+            let reach = 1.0 + fx.min(1.0 - fx).min(fy).min(1.0 - fy).min(fz).min(1.0 - fz);
+            if (if p.need_f2 { cells.f2 } else { cells.f1 }) > reach {
+                outer_shell3::<M>(&mut cells, [i[0][l], i[1][l], i[2][l]], [fx, fy, fz], period, p);
+            }
+            out[start + l] = cells;
+        }
+        start += m;
+    }
+}
+
+/// The 98 cells of the shell around the 3 x 3 x 3 block, in [`cells3`]'s order.
+fn outer_shell3<const M: u8>(c: &mut Cells, i: [i32; 3], f: [f32; 3], period: i32, p: &CellParams) {
+    for dz in -2..=2i32 {
+        for dy in -2..=2i32 {
+            for dx in -2..=2i32 {
+                if dx.abs() == 2 || dy.abs() == 2 || dz.abs() == 2 {
+                    let h = hash3(wrap(i[0] + dx, period), wrap(i[1] + dy, period), wrap(i[2] + dz, period), p.seed);
+                    let px = dx as f32 + feature_offset(h, 0, p.jitter) - f[0];
+                    let py = dy as f32 + feature_offset(h, 1, p.jitter) - f[1];
+                    let pz = dz as f32 + feature_offset(h, 2, p.jitter) - f[2];
+                    consider(c, distance3_k::<M>(px, py, pz), h);
+                }
+            }
+        }
     }
 }
 

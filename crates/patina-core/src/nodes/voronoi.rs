@@ -1,8 +1,9 @@
 //! Voronoi / cellular noise (Worley 1996).
 
 use crate::kernels::hash::{rehash, seed_hash, to_unit};
-use crate::kernels::voronoi::{cells2_batch, cells3, CellParams, Cells, Metric};
+use crate::kernels::voronoi::{cells2_batch, cells3_batch, CellParams, Cells, Metric};
 use crate::node::{choice, color_out, float, int, scalar_out, seed, Discontinuity, NodeDef, Options};
+use crate::value::MAX_LANES;
 
 crate::options! {
     /// What the `value` output reports.
@@ -78,36 +79,43 @@ pub static VORONOI: NodeDef = NodeDef {
             metric: call.option::<Metric>("metric"),
             need_f2: matches!(feature, Feature::F2 | Feature::F2MinusF1),
         };
-        let p = &call.batch().p;
         let n = call.len();
-        let mut found = vec![Cells { f1: 0.0, f2: 0.0, cell: 0 }; n];
-        if three_d {
-            for (i, c) in found.iter_mut().enumerate() {
-                *c = cells3(p[0][i] * s, p[1][i] * s, p[2][i] * s, &params);
+        // Fixed-size scratch on the stack, a chunk of lanes at a time: no allocation.
+        let mut found = [Cells { f1: 0.0, f2: 0.0, cell: 0 }; MAX_LANES];
+        let mut scaled = [[0.0f32; MAX_LANES]; 3];
+        let axes = if three_d { 3 } else { 2 };
+        for start in (0..n).step_by(MAX_LANES) {
+            let lanes = start..(start + MAX_LANES).min(n);
+            let m = lanes.len();
+            let p = &call.batch().p;
+            for (k, axis) in scaled.iter_mut().enumerate().take(axes) {
+                for (o, v) in axis[..m].iter_mut().zip(&p[k][lanes.clone()]) {
+                    *o = v * s;
+                }
             }
-        } else {
-            let x: Vec<f32> = p[0].iter().map(|v| v * s).collect();
-            let y: Vec<f32> = p[1].iter().map(|v| v * s).collect();
-            cells2_batch(&x, &y, &params, &mut found);
-        }
-        let mut value = vec![0.0; n];
-        let mut cells = vec![0u32; n];
-        for (i, c) in found.iter().enumerate() {
-            value[i] = match feature {
-                Feature::F2 => c.f2,
-                Feature::F2MinusF1 => c.f2 - c.f1,
-                Feature::CellValue => to_unit(rehash(c.cell, 7)),
-                Feature::F1 => c.f1,
-            };
-            cells[i] = c.cell;
-        }
-        call.out(0).channel_mut(0).copy_from_slice(&value);
-        let out = call.out(1);
-        for ch in 0..3 {
-            for (o, h) in out.channel_mut(ch).iter_mut().zip(&cells) {
-                *o = to_unit(rehash(*h, 8 + ch as u32));
+            let [x, y, z] = &scaled;
+            let found = &mut found[..m];
+            if three_d {
+                cells3_batch(&x[..m], &y[..m], &z[..m], &params, found);
+            } else {
+                cells2_batch(&x[..m], &y[..m], &params, found);
+            }
+            let value = &mut call.out(0).channel_mut(0)[lanes.clone()];
+            for (o, c) in value.iter_mut().zip(found.iter()) {
+                *o = match feature {
+                    Feature::F2 => c.f2,
+                    Feature::F2MinusF1 => c.f2 - c.f1,
+                    Feature::CellValue => to_unit(rehash(c.cell, 7)),
+                    Feature::F1 => c.f1,
+                };
+            }
+            let out = call.out(1);
+            for ch in 0..3 {
+                for (o, c) in out.channel_mut(ch)[lanes.clone()].iter_mut().zip(found.iter()) {
+                    *o = to_unit(rehash(c.cell, 8 + ch as u32));
+                }
             }
         }
-        out.channel_mut(3).fill(1.0);
+        call.out(1).channel_mut(3).fill(1.0);
     },
 };
