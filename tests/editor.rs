@@ -504,7 +504,7 @@ fn editor_thumbnails_on_the_gpu_match_the_cpu_ones() {
     let graph = patina::file::load(&path).unwrap();
     let program = patina::compile::compile(&graph).unwrap();
     let mut renderer = Renderer::on(Device::Gpu);
-    let generation = renderer.request(&graph, None, 32);
+    let generation = renderer.request(&graph, None, 32, None);
     let mut got = std::collections::BTreeMap::new();
     let start = std::time::Instant::now();
     while got.len() < program.nodes.len() {
@@ -1057,4 +1057,27 @@ fn an_embedded_subgraph_is_saved_as_its_own_file_and_the_instance_uses_it() {
         h.state().diagnostics
     );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn an_edit_redraws_only_the_thumbnails_downstream_nearest_first() {
+    use patina::editor::render::affected;
+    let old = patina::file::from_str(patina::editor::DEFAULT_GRAPH, "wood").unwrap();
+    let mut new = old.clone();
+    // The wood graph's grain feeds the warp, which feeds the planks and the output.
+    new.nodes.get_mut("grain").unwrap().params.insert("octaves".into(), patina::graph::ParamValue::Int(3));
+    let only = affected(&old, &new).expect("a parameter edit touches some nodes");
+    assert_eq!(only[0], "grain", "the edited node first: {only:?}");
+    assert!(only.iter().any(|id| id == "bent") && only.iter().any(|id| id == "out"), "{only:?}");
+    assert!(!only.iter().any(|id| id == "rings" || id == "fibres"), "upstream and unrelated nodes stay: {only:?}");
+    // Nearer nodes come before farther ones.
+    let at = |id: &str| {
+        new.layout.nodes.get(id).map(|p| (p.x - new.layout.nodes["grain"].x).hypot(p.y - new.layout.nodes["grain"].y))
+    };
+    let d: Vec<f32> = only.iter().filter_map(|id| at(id)).collect();
+    assert!(d.windows(2).all(|w| w[0] <= w[1]), "{only:?}: {d:?}");
+    assert_eq!(affected(&old, &old), Some(vec![]));
+    let mut exposed = old.clone();
+    exposed.params.insert("x".into(), Default::default());
+    assert_eq!(affected(&old, &exposed), None);
 }

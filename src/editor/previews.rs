@@ -19,9 +19,24 @@ impl Editor {
         let target_changed = self.rendered_graph.as_ref().is_none_or(|(_, t)| *t != target);
         if graph_changed || target_changed {
             let thumbs = if graph_changed { THUMBNAIL } else { 0 };
-            let generation = self.renderer.request(&self.graph, target.clone().map(|t| (t, PREVIEW)), thumbs);
+            // Only the thumbnails the edit can change, nearest first.
+            let only = match &self.rendered_graph {
+                Some((old, _)) if graph_changed => render::affected(old, &self.graph),
+                _ => None,
+            };
+            let previous = self.thumbnail_request;
+            let generation =
+                self.renderer.request(&self.graph, target.clone().map(|t| (t, PREVIEW)), thumbs, only.clone());
             if thumbs > 0 {
                 self.thumbnail_request = generation;
+                // The others stay as they are: current for this graph too.
+                if let Some(only) = &only {
+                    for (id, g) in self.thumbnail_generation.iter_mut() {
+                        if *g == previous && !only.contains(id) {
+                            *g = generation;
+                        }
+                    }
+                }
             }
             self.rendered_graph = Some((self.graph.clone(), target));
         }

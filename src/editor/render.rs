@@ -32,6 +32,45 @@ struct Job {
     resolver: Arc<crate::subgraph::Resolver>,
     preview: Option<(PreviewTarget, u32)>,
     thumbnails: u32,
+    /// The nodes whose thumbnails to draw, in this order (`None`: every node).
+    only: Option<Vec<NodeId>>,
+}
+
+/// The nodes of `new` whose thumbnails may differ from `old`'s: the nodes that changed or
+/// were added and every node downstream of them, nearest first from the changed ones (by
+/// their places on the canvas), so that the thumbnails beside an edit refresh first.
+/// `None` when every node may have changed (the graph's exposed parameters or embedded
+/// subgraphs changed).
+pub fn affected(old: &Graph, new: &Graph) -> Option<Vec<NodeId>> {
+    if old.params != new.params || old.subgraphs != new.subgraphs {
+        return None;
+    }
+    let changed: Vec<&NodeId> =
+        new.nodes.iter().filter(|(id, n)| old.nodes.get(*id) != Some(*n)).map(|(id, _)| id).collect();
+    let mut consumers: std::collections::BTreeMap<&NodeId, Vec<&NodeId>> = Default::default();
+    for (id, node) in &new.nodes {
+        for source in node.inputs.values() {
+            consumers.entry(&source.node).or_default().push(id);
+        }
+    }
+    let mut seen: std::collections::BTreeSet<&NodeId> = changed.iter().copied().collect();
+    let mut stack = changed.clone();
+    while let Some(id) = stack.pop() {
+        for &c in consumers.get(id).map(Vec::as_slice).unwrap_or(&[]) {
+            if seen.insert(c) {
+                stack.push(c);
+            }
+        }
+    }
+    let at = |id: &NodeId| new.layout.nodes.get(id).map(|p| (p.x, p.y));
+    let places: Vec<(f32, f32)> = changed.iter().filter_map(|id| at(id)).collect();
+    let centre = places.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0, a.1 + p.1));
+    let n = places.len().max(1) as f32;
+    let centre = (centre.0 / n, centre.1 / n);
+    let distance = |id: &NodeId| at(id).map_or(f32::MAX, |(x, y)| (x - centre.0).hypot(y - centre.1));
+    let mut list: Vec<NodeId> = seen.into_iter().cloned().collect();
+    list.sort_by(|a, b| distance(a).total_cmp(&distance(b)).then_with(|| a.cmp(b)));
+    Some(list)
 }
 
 /// A finished image: RGBA8, square.
@@ -172,7 +211,14 @@ impl Renderer {
 
     /// Asks for new thumbnails (`thumbnails` pixels, 0 for none) and a preview; returns
     /// the job's generation.
-    pub fn request(&mut self, graph: &Graph, preview: Option<(PreviewTarget, u32)>, thumbnails: u32) -> u64 {
+    /// `only` limits the thumbnails to these nodes, drawn in this order (see [`affected`]).
+    pub fn request(
+        &mut self,
+        graph: &Graph,
+        preview: Option<(PreviewTarget, u32)>,
+        thumbnails: u32,
+        only: Option<Vec<NodeId>>,
+    ) -> u64 {
         self.generation += 1;
         self.latest.store(self.generation, Ordering::Relaxed);
         let job = Job {
@@ -182,6 +228,7 @@ impl Renderer {
             resolver: self.resolver.clone(),
             preview,
             thumbnails,
+            only,
         };
         let _ = self.jobs.send(job);
         self.generation
@@ -259,9 +306,20 @@ fn worker(inbox: Receiver<Job>, outbox: Sender<Rendered>, gpu: Option<crate::gpu
     // pipeline and only uploads new parameters.
     let mut pipelines: std::collections::HashMap<String, crate::gpu::NodePipeline> = Default::default();
     while let Ok(mut job) = inbox.recv() {
-        // Only the newest request matters.
+        // Only the newest request matters; the nodes skipped requests would have drawn
+        // are drawn with it.
         while let Ok(newer) = inbox.try_recv() {
-            job = newer;
+            let only = match (job.only.take(), &newer.only) {
+                (Some(mut a), Some(b)) => {
+                    a.retain(|id| !b.contains(id));
+                    Some(b.iter().cloned().chain(a).collect())
+                }
+                _ => None,
+            };
+            job = Job {
+                only: if job.thumbnails > 0 || newer.thumbnails > 0 { only } else { newer.only.clone() },
+                ..newer
+            };
         }
         let start = Instant::now();
         let Ok(mut program) = compile_in(&job.graph, &job.resolver.context()) else { continue };
@@ -287,7 +345,8 @@ fn worker(inbox: Receiver<Job>, outbox: Sender<Rendered>, gpu: Option<crate::gpu
         if job.thumbnails > 0 {
             // The graph's own nodes (an instance shows its first output), not the nodes
             // inside its subgraphs.
-            for id in job.graph.nodes.keys() {
+            let all: Vec<NodeId> = job.graph.nodes.keys().cloned().collect();
+            for id in job.only.as_ref().unwrap_or(&all) {
                 let Some((i, _)) = program.node_of(id, None) else { continue };
                 let on_gpu = gpu.as_ref().and_then(|g| render_node_gpu(g, &mut pipelines, &program, i, job.thumbnails));
                 let Some(rgba) = on_gpu.or_else(|| render_node(&program, i, job.thumbnails, &cancel)) else {
