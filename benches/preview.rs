@@ -4,7 +4,7 @@
 //!
 //! A frame is an update (camera uniform) and the draw, waited for; an edit is a parameter
 //! change: compile, bake the maps (baked mode) or upload parameters (per fragment), draw
-//! and read the picture back.
+//! and read the picture back. `PATINA_BENCH_BAKED_ONLY=1` skips the per-fragment orbit.
 
 use patina::bake::material_maps;
 use patina::compile::{compile, Program};
@@ -97,13 +97,6 @@ fn main() {
         edits.push(t.elapsed().as_secs_f64() * 1e3);
     }
     let baked_edit = median(edits);
-    let mut bare = Vec::new();
-    for _ in 0..FRAMES {
-        let t = Instant::now();
-        draw_and_wait(&gpu, &preview);
-        bare.push(t.elapsed().as_secs_f64() * 1e3);
-    }
-    println!("draw only: {:.1} ms", median(bare));
 
     println!("  {:<28} {:>14} {:>14}", "", "per fragment", "baked maps");
     println!("  {:<28} {:>11.0} ms {:>11.0} ms", "first picture (pipeline)", first, baked_first);
