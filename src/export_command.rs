@@ -1,7 +1,7 @@
 //! `patina export`: bakes graphs with an export preset (packed channels, formats, the
 //! normal convention, a glTF scene) into a folder; `--list-presets` lists the presets.
 
-use crate::{file_digest, json_string, parse_seeds, prepared_program, rows_bar, usage};
+use crate::{file_digest, json_string, prepared_program, rows_bar, usage};
 use anyhow::{Context, Result};
 use patina::bake;
 use patina::export::{self, ExportRequest, Preset, Presets, Written};
@@ -25,19 +25,8 @@ pub(crate) struct ExportArgs {
     /// Square size in pixels (default 1024).
     #[arg(long, default_value_t = 1024)]
     size: u64,
-    /// Added to every node's seed.
-    #[arg(long, default_value_t = 0, conflicts_with = "seeds")]
-    seed: u32,
-    /// One export per seed from A to B included; put `{seed}` in the folder or the names.
-    #[arg(long, value_parser = parse_seeds, value_name = "A..B")]
-    seeds: Option<(u32, u32)>,
-    /// Sets a parameter for this export: `NODE.PARAM=VALUE` (as for `patina bake`).
-    #[arg(long = "set", value_name = "NODE.PARAM=VALUE")]
-    set: Vec<patina::subgraph::Override>,
-    /// Print a JSON manifest on stdout (every file with what it holds, its format, bits,
-    /// size and SHA-256).
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    batch: crate::BatchArgs,
     /// The mesh of a glTF preset's scene.
     #[arg(long, default_value = "plane", value_parser = ["plane", "sphere"])]
     mesh: String,
@@ -75,10 +64,7 @@ pub(crate) fn run(args: ExportArgs) -> Result<()> {
     };
     let preset = presets.get(name).map_err(|e| usage(&e.to_string()))?;
     bake::check_size(args.size, args.size, &preset.channels(), bake::BitDepth::Sixteen)?;
-    let seeds: Vec<u32> = match args.seeds {
-        Some((a, b)) => (a..=b).collect(),
-        None => vec![args.seed],
-    };
+    let seeds = args.batch.seeds();
     check_names_apart(preset, out, args.graph.len(), seeds.len())?;
     let mut done = Vec::new();
     for graph in &args.graph {
@@ -91,7 +77,7 @@ pub(crate) fn run(args: ExportArgs) -> Result<()> {
             eprintln!("wrote {} ({})", f.path.display(), f.holds);
         }
     }
-    if args.json {
+    if args.batch.json {
         outln!("{}", manifest(&done, &args, preset)?);
     }
     Ok(())
@@ -112,7 +98,7 @@ fn check_names_apart(preset: &Preset, out: &Path, graphs: usize, seeds: usize) -
 
 fn export_one(args: &ExportArgs, preset: &Preset, graph: &Path, seed: u32, out: &Path) -> Result<Exported> {
     let start = std::time::Instant::now();
-    let program = prepared_program(graph, &args.set, seed, None)?;
+    let program = prepared_program(graph, &args.batch.set, seed, None)?;
     let name = graph.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let dir = PathBuf::from(out.to_string_lossy().replace("{graph}", &name).replace("{seed}", &seed.to_string()));
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create the output folder {}", dir.display()))?;
@@ -158,7 +144,7 @@ fn list(presets: &Presets) -> Result<()> {
 
 /// The `--json` manifest.
 fn manifest(done: &[Exported], args: &ExportArgs, preset: &Preset) -> Result<String> {
-    let overrides: Vec<String> = args.set.iter().map(|o| json_string(&o.to_string())).collect();
+    let overrides = args.batch.overrides_json();
     let mut exports = Vec::new();
     for e in done {
         let mut files = Vec::new();

@@ -150,6 +150,20 @@ struct BakeArgs {
     /// 8) or full floats (32).
     #[arg(long, default_value = "8", value_parser = parse_bits)]
     bits: u8,
+    #[command(flatten)]
+    batch: BatchArgs,
+    /// The normal map's convention: opengl (+Y up the image: glTF, Blender, Godot, Unity)
+    /// or directx (+Y down: Unreal).
+    #[arg(long, default_value = "opengl", value_parser = ["opengl", "directx"])]
+    normal: String,
+    /// Render on the GPU (wgpu, Vulkan) instead of the CPU; fails if no adapter is found.
+    #[arg(long)]
+    gpu: bool,
+}
+
+/// What `patina bake` and `patina export` share: seeds, overrides and the manifest.
+#[derive(clap::Args)]
+struct BatchArgs {
     /// Added to every node's seed: the same graph with another pattern.
     #[arg(long, default_value_t = 0, conflicts_with = "seeds")]
     seed: u32,
@@ -162,16 +176,24 @@ struct BakeArgs {
     #[arg(long = "set", value_name = "NODE.PARAM=VALUE")]
     set: Vec<patina::subgraph::Override>,
     /// Print a JSON manifest on stdout: every bake's graph, seed, overrides, files (path,
-    /// channel, format, bits, bytes, SHA-256) and time. Progress stays on stderr.
+    /// what each holds, format, bits, bytes, SHA-256) and time. Progress stays on stderr.
     #[arg(long)]
     json: bool,
-    /// The normal map's convention: opengl (+Y up the image: glTF, Blender, Godot, Unity)
-    /// or directx (+Y down: Unreal).
-    #[arg(long, default_value = "opengl", value_parser = ["opengl", "directx"])]
-    normal: String,
-    /// Render on the GPU (wgpu, Vulkan) instead of the CPU; fails if no adapter is found.
-    #[arg(long)]
-    gpu: bool,
+}
+
+impl BatchArgs {
+    /// The seeds to bake, in order.
+    fn seeds(&self) -> Vec<u32> {
+        match self.seeds {
+            Some((a, b)) => (a..=b).collect(),
+            None => vec![self.seed],
+        }
+    }
+
+    /// The overrides as JSON string literals.
+    fn overrides_json(&self) -> Vec<String> {
+        self.set.iter().map(|o| json_string(&o.to_string())).collect()
+    }
 }
 
 /// `--channel`: a material channel by its name, or `all`.
@@ -358,10 +380,7 @@ fn bake_command(args: BakeArgs) -> Result<()> {
         return Err(usage("a PNG holds 8 or 16 bits per component: write an .exr for 32-bit floats"));
     }
     bake::check_size(width, height, &args.channel.0, bits)?;
-    let seeds: Vec<u32> = match args.seeds {
-        Some((a, b)) => (a..=b).collect(),
-        None => vec![args.seed],
-    };
+    let seeds = args.batch.seeds();
     let pattern = args.output.to_string_lossy().into_owned();
     if seeds.len() > 1 && !pattern.contains("{seed}") {
         return Err(usage("several seeds would write to one file: put `{seed}` in the output name"));
@@ -386,7 +405,7 @@ fn bake_command(args: BakeArgs) -> Result<()> {
             eprintln!("wrote {} ({} x {}, {}, {depth})", path.display(), width, height, channel.name());
         }
     }
-    if args.json {
+    if args.batch.json {
         outln!("{}", manifest(&done, &args, (width, height))?);
     }
     Ok(())
@@ -464,7 +483,7 @@ fn bake_one(
     gpu: Option<&patina::gpu::Gpu>,
 ) -> Result<Baked> {
     let start = std::time::Instant::now();
-    let program = prepared_program(graph, &args.set, seed, gpu)?;
+    let program = prepared_program(graph, &args.batch.set, seed, gpu)?;
     let name = graph.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let out = args.output.to_string_lossy().replace("{graph}", &name).replace("{seed}", &seed.to_string());
     let bits = bit_depth(args.bits);
@@ -492,7 +511,7 @@ fn bake_one(
 
 /// The `--json` manifest.
 fn manifest(done: &[Baked], args: &BakeArgs, size: (u64, u64)) -> Result<String> {
-    let overrides: Vec<String> = args.set.iter().map(|o| json_string(&o.to_string())).collect();
+    let overrides = args.batch.overrides_json();
     let mut bakes = Vec::new();
     for b in done {
         let mut files = Vec::new();

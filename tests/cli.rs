@@ -3,33 +3,19 @@
 #[path = "../crates/patina-gpu/tests/support/mod.rs"]
 mod support;
 
+mod common;
+
+use common::{check_exit, patina_with};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 use support::gpu;
 
 fn patina(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_patina"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the binary runs")
+    patina_with(args, &[])
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("patina-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-/// The exit code is `code` and stderr mentions each of `needles`.
-fn check_exit(out: &Output, code: i32, needles: &[&str]) {
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(code), "stderr: {stderr}");
-    for n in needles {
-        assert!(stderr.contains(n), "stderr lacks `{n}`: {stderr}");
-    }
-    assert!(!stderr.contains("panicked") && !stderr.contains("RUST_BACKTRACE"), "{stderr}");
+    common::scratch("cli", name)
 }
 
 fn png_info(path: &Path) -> (u32, u32, image::ColorType) {
@@ -174,7 +160,7 @@ fn an_unreadable_example_image_fails_the_bake_naming_the_node_and_the_file() {
 
 #[test]
 fn a_reader_that_goes_away_ends_the_command_quietly() {
-    use std::process::Stdio;
+    use std::process::{Command, Stdio};
     let commands: [&[&str]; 4] = [
         &["nodes"],
         &["wgsl", "graphs/wood.ron"],

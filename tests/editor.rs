@@ -286,13 +286,12 @@ fn space_alone_opens_the_menu_and_space_drag_pans() {
     );
 }
 
-#[test]
-fn the_bake_dialog_bakes_off_the_ui_thread_with_the_same_code_as_the_cli() {
-    isolate();
-    let dir = std::env::temp_dir().join(format!("patina-bake-dialog-{}", std::process::id()));
+/// A saved copy of the wood graph in a fresh folder `patina-NAME-PID`, opened in the
+/// editor with the bake dialog open and its size set to `size`.
+fn bake_dialog_on_saved_wood(name: &str, size: f64) -> (std::path::PathBuf, Harness<'static, Editor>) {
+    let dir = std::env::temp_dir().join(format!("patina-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    // A saved graph: the dialog's folder is the graph's own.
     let graph_path = dir.join("wood.ron");
     std::fs::write(&graph_path, patina::editor::DEFAULT_GRAPH).unwrap();
     let mut h = harness(Editor::open_or_empty(&graph_path), false);
@@ -301,10 +300,30 @@ fn the_bake_dialog_bakes_off_the_ui_thread_with_the_same_code_as_the_cli() {
     steps(&mut h, 2);
     h.get_by_label("Bake…").click();
     steps(&mut h, 2);
+    h.get_by_role(egui::accesskit::Role::SpinButton).set_value_accesskit(size);
+    steps(&mut h, 2);
+    (dir, h)
+}
+
+/// Steps until the bake dialog says what it wrote (or gives up after 5 s).
+fn wait_for_bake(h: &mut Harness<'static, Editor>) {
+    for _ in 0..500 {
+        h.step();
+        if h.query_by_label_contains("Wrote").is_some() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert!(h.query_by_label_contains("Wrote").is_some(), "the bake did not finish: {:?}", h.state().bake_message());
+}
+
+#[test]
+fn the_bake_dialog_bakes_off_the_ui_thread_with_the_same_code_as_the_cli() {
+    isolate();
+    // A saved graph: the dialog's folder is the graph's own.
+    let (dir, mut h) = bake_dialog_on_saved_wood("bake-dialog", 40.0);
     assert!(h.query_by_role(egui::accesskit::Role::TextInput).is_some());
     assert_eq!(h.state().bake_folder(), dir.display().to_string());
-    h.get_by_role(egui::accesskit::Role::SpinButton).set_value_accesskit(40.0);
-    steps(&mut h, 2);
     // A folder that does not exist: said in red before any work, and offered to create.
     let out = dir.join("textures/wood");
     h.get_by_role(egui::accesskit::Role::TextInput).focus();
@@ -318,14 +337,7 @@ fn the_bake_dialog_bakes_off_the_ui_thread_with_the_same_code_as_the_cli() {
     assert!(h.query_by_label_contains("does not exist").is_some(), "{:?}", h.state().bake_message());
     assert!(!out.exists());
     h.get_by_label("Create the folder and bake").click();
-    for _ in 0..500 {
-        h.step();
-        if h.query_by_label_contains("Wrote").is_some() {
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    assert!(h.query_by_label_contains("Wrote").is_some(), "the bake did not finish: {:?}", h.state().bake_message());
+    wait_for_bake(&mut h);
     let png = image::open(out.join("wood.png")).unwrap();
     assert_eq!((png.width(), png.height()), (40, 40));
     std::fs::remove_dir_all(&dir).unwrap();
@@ -334,19 +346,7 @@ fn the_bake_dialog_bakes_off_the_ui_thread_with_the_same_code_as_the_cli() {
 #[test]
 fn the_bake_dialog_exports_with_a_preset() {
     isolate();
-    let dir = std::env::temp_dir().join(format!("patina-bake-preset-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let graph_path = dir.join("wood.ron");
-    std::fs::write(&graph_path, patina::editor::DEFAULT_GRAPH).unwrap();
-    let mut h = harness(Editor::open_or_empty(&graph_path), false);
-    steps(&mut h, 3);
-    h.get_by_label("File").click();
-    steps(&mut h, 2);
-    h.get_by_label("Bake…").click();
-    steps(&mut h, 2);
-    h.get_by_role(egui::accesskit::Role::SpinButton).set_value_accesskit(24.0);
-    steps(&mut h, 2);
+    let (dir, mut h) = bake_dialog_on_saved_wood("bake-preset", 24.0);
     h.get_by_role_and_label(egui::accesskit::Role::ComboBox, "Preset").click();
     steps(&mut h, 2);
     h.get_by_label("gltf").click();
@@ -355,14 +355,7 @@ fn the_bake_dialog_exports_with_a_preset() {
     assert!(h.query_by_label_contains("wood_orm.png  [occlusion, roughness, metallic]").is_some());
     assert!(h.query_by_label("base_color").is_none());
     h.get_by_role_and_label(egui::accesskit::Role::Button, "Bake").click();
-    for _ in 0..500 {
-        h.step();
-        if h.query_by_label_contains("Wrote").is_some() {
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    assert!(h.query_by_label_contains("Wrote").is_some(), "the export did not finish: {:?}", h.state().bake_message());
+    wait_for_bake(&mut h);
     let orm = image::open(dir.join("wood_orm.png")).unwrap();
     assert_eq!((orm.width(), orm.height()), (24, 24));
     assert!(dir.join("wood.gltf").is_file() && dir.join("wood.bin").is_file());

@@ -1,33 +1,19 @@
 //! `patina export`: presets, packed channels against the separate bakes, the glTF scene
 //! loaded back, user presets and the errors.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
+use common::check_exit;
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+/// `patina ARGS` with the user's preset folder in this test's own `config`.
 fn patina_in(config: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_patina"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        // The user's preset folder is this test's own.
-        .env("PATINA_CONFIG_DIR", config)
-        .output()
-        .expect("the binary runs")
+    common::patina_with(args, &[("PATINA_CONFIG_DIR", config)])
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("patina-export-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn check_exit(out: &Output, code: i32, needles: &[&str]) {
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(code), "stderr: {stderr}");
-    for n in needles {
-        assert!(stderr.contains(n), "stderr lacks `{n}`: {stderr}");
-    }
-    assert!(!stderr.contains("panicked"), "{stderr}");
+    common::scratch("export", name)
 }
 
 /// The 8-bit components of a PNG, and how many there are per pixel.
