@@ -273,6 +273,7 @@ fn bake_rows(
     let (fw, fh) = (width as f32, height as f32);
     let strength = program.nodes[program.output].float("normal_strength").unwrap_or(0.0);
     let u_row: Vec<f32> = (0..width).map(|x| (x as f32 + 0.5) / fw).collect();
+    let inputs = material_inputs(channels);
     // One batch per chunk of a row, its coordinates rewritten for each row.
     let mut batches: Vec<Batch> =
         u_row.chunks(MAX_LANES).map(|u| Batch::flat(u.to_vec(), vec![0.0; u.len()])).collect();
@@ -286,21 +287,24 @@ fn bake_rows(
             batch.p[1].fill(v);
             batch.uv[1].fill(v);
             let batch = &*batch;
-            let material = program.eval_output(batch);
+            // Only the material inputs these channels read (the normal reads height).
+            let values = program.eval_output_inputs(batch, &inputs);
+            let material = |k: usize| &values[inputs.iter().position(|&i| i == k).expect("asked for")];
             for ((c, buf), at) in channels.iter().zip(out.iter_mut()).zip(at.iter_mut()) {
                 let dst = &mut buf[*at..*at + n * c.components()];
                 *at += n * c.components();
-                let grey = |k: usize, dst: &mut [f32]| dst.copy_from_slice(material[k].channel(0));
+                let grey = |k: usize, dst: &mut [f32]| dst.copy_from_slice(material(k).channel(0));
                 match c {
                     Channel::BaseColor => {
-                        let (r, g, b) = (material[0].channel(0), material[0].channel(1), material[0].channel(2));
+                        let (r, g, b) = (material(0).channel(0), material(0).channel(1), material(0).channel(2));
                         for (i, px) in dst.chunks_exact_mut(3).enumerate() {
                             px.copy_from_slice(&[srgb_encode(r[i]), srgb_encode(g[i]), srgb_encode(b[i])]);
                         }
                     }
                     Channel::Normal => {
-                        let (dx, dy) =
-                            slopes(batch, eps, |b| program.eval_output(b).swap_remove(1).channel(0).to_vec());
+                        let (dx, dy) = slopes(batch, eps, |b| {
+                            program.eval_output_inputs(b, &[1]).swap_remove(0).channel(0).to_vec()
+                        });
                         for (i, px) in dst.chunks_exact_mut(3).enumerate() {
                             let [nx, ny, nz] = normal_from_slopes(dx[i], dy[i], strength);
                             // v grows down the image; OpenGL normal maps have +y up the image.
@@ -317,6 +321,25 @@ fn bake_rows(
         }
     }
     Some(())
+}
+
+/// The Output node inputs (0 base colour, 1 height, 2 roughness, 3 metallic, 4 alpha,
+/// 5 occlusion) that baking `channels` reads.
+fn material_inputs(channels: &[Channel]) -> Vec<usize> {
+    let mut inputs: Vec<usize> = channels
+        .iter()
+        .map(|c| match c {
+            Channel::BaseColor => 0,
+            Channel::Height | Channel::Normal => 1,
+            Channel::Roughness => 2,
+            Channel::Metallic => 3,
+            Channel::Alpha => 4,
+            Channel::Occlusion => 5,
+        })
+        .collect();
+    inputs.sort_unstable();
+    inputs.dedup();
+    inputs
 }
 
 /// Turns the normal maps among `images` from the OpenGL convention (+y up the image, what

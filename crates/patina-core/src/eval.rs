@@ -15,9 +15,19 @@ impl Program {
     /// wires always go from a lower index to a higher one, so one backward sweep marks the
     /// value-input ancestors of `node` and one forward sweep computes them.
     pub fn eval_node(&self, node: usize, batch: &Batch) -> Vec<Value> {
-        let mut needed = vec![false; node + 1];
-        needed[node] = true;
-        for i in (0..=node).rev() {
+        let mut memo = self.memo(&[node], batch);
+        memo[node].take().expect("the requested node is computed")
+    }
+
+    /// The outputs of `roots` and of every node they read by value, over `batch`
+    /// (`None` for the nodes they do not need), each computed once.
+    fn memo(&self, roots: &[usize], batch: &Batch) -> Vec<Option<Vec<Value>>> {
+        let last = roots.iter().copied().max().unwrap_or(0);
+        let mut needed = vec![false; last + 1];
+        for &r in roots {
+            needed[r] = true;
+        }
+        for i in (0..=last).rev() {
             if !needed[i] {
                 continue;
             }
@@ -30,18 +40,47 @@ impl Program {
                 }
             }
         }
-        let mut memo: Vec<Option<Vec<Value>>> = vec![None; node + 1];
-        for i in 0..=node {
+        let mut memo: Vec<Option<Vec<Value>>> = vec![None; last + 1];
+        for i in 0..=last {
             if needed[i] {
                 memo[i] = Some(self.compute(i, batch, &memo));
             }
         }
-        memo[node].take().expect("the requested node is computed")
+        memo
     }
 
     /// The Output node's channels over `batch`, in its declaration order.
     pub fn eval_output(&self, batch: &Batch) -> Vec<Value> {
         self.eval_node(self.output, batch)
+    }
+
+    /// Only the Output node's inputs `which` (indices in its declaration order: 0 base
+    /// colour, 1 height, ...) over `batch`, the same values as [`Program::eval_output`]
+    /// gives for them, without evaluating what the other channels need (a bake of the
+    /// height computes no colour).
+    pub fn eval_output_inputs(&self, batch: &Batch, which: &[usize]) -> Vec<Value> {
+        let out = &self.nodes[self.output];
+        let roots: Vec<usize> = which
+            .iter()
+            .filter_map(|&k| match out.inputs[k] {
+                Binding::Wire { node, .. } => Some(node),
+                _ => None,
+            })
+            .collect();
+        let memo = self.memo(&roots, batch);
+        which
+            .iter()
+            .map(|&k| {
+                let ty = out.input_types[k];
+                match &out.inputs[k] {
+                    Binding::Wire { node, output } => {
+                        memo[*node].as_ref().expect("wired inputs are computed")[*output].convert(ty)
+                    }
+                    Binding::Constant(lane) => Value::splat(ty, batch.len(), lane),
+                    Binding::Builtin => Value::zeros(ty, batch.len()),
+                }
+            })
+            .collect()
     }
 
     /// Runs node `node`'s kernel; its value inputs are already in `memo`.
