@@ -5,6 +5,7 @@ use crate::kernels::gradient::{gradient2_batch, gradient3_batch, LatticeParams};
 use crate::kernels::hash::seed_hash;
 use crate::kernels::Smoothing;
 use crate::node::{choice, float, int, scalar_out, seed, NodeDef, Options, OutputDef, ParamDef};
+use crate::value::MAX_LANES;
 
 /// Parameters every lattice noise node shares.
 pub const LATTICE_PARAMS: &[ParamDef] = &[
@@ -48,8 +49,28 @@ pub fn finish_noise(call: &mut Eval<'_>, noise: Vec<f32>) {
     call.out(0).channel_mut(0).copy_from_slice(&noise);
 }
 
-fn scaled(v: &[f32], f: f32) -> Vec<f32> {
-    v.iter().map(|x| x * f).collect()
+/// Fills output 0 with `kernel` of `frequency * p` (its first `axes` coordinates), a
+/// chunk of lanes at a time through scratch on the stack (no allocation), then `unsigned`.
+fn lattice_noise(call: &mut Eval<'_>, axes: usize, kernel: impl Fn(&[[f32; MAX_LANES]; 3], usize, &mut [f32])) {
+    let f = call.float("frequency");
+    let n = call.len();
+    let mut q = [[0.0f32; MAX_LANES]; 3];
+    for start in (0..n).step_by(MAX_LANES) {
+        let lanes = start..(start + MAX_LANES).min(n);
+        let m = lanes.len();
+        let p = &call.batch().p;
+        for (axis, q) in q.iter_mut().enumerate().take(axes) {
+            for (o, v) in q[..m].iter_mut().zip(&p[axis][lanes.clone()]) {
+                *o = v * f;
+            }
+        }
+        let mut noise = [0.0f32; MAX_LANES];
+        kernel(&q, m, &mut noise[..m]);
+        call.out(0).channel_mut(0)[lanes.clone()].copy_from_slice(&noise[..m]);
+        for (o, v) in call.out(1).channel_mut(0)[lanes].iter_mut().zip(&noise[..m]) {
+            *o = 0.5 + 0.5 * v;
+        }
+    }
 }
 
 /// 2D gradient noise.
@@ -67,11 +88,8 @@ pub static GRADIENT_NOISE_2D: NodeDef = NodeDef {
     outputs: NOISE_OUTPUTS,
     wgsl: include_str!("../../../../shaders/nodes/gradient_noise_2d.wgsl"),
     eval: |call| {
-        let (f, p) = lattice_params(call);
-        let b = call.batch();
-        let mut noise = vec![0.0; call.len()];
-        gradient2_batch(&scaled(&b.p[0], f), &scaled(&b.p[1], f), &mut noise, &p);
-        finish_noise(call, noise);
+        let (_, p) = lattice_params(call);
+        lattice_noise(call, 2, |q, m, out| gradient2_batch(&q[0][..m], &q[1][..m], out, &p));
     },
 };
 
@@ -89,10 +107,7 @@ pub static GRADIENT_NOISE_3D: NodeDef = NodeDef {
     outputs: NOISE_OUTPUTS,
     wgsl: include_str!("../../../../shaders/nodes/gradient_noise_3d.wgsl"),
     eval: |call| {
-        let (f, p) = lattice_params(call);
-        let b = call.batch();
-        let mut noise = vec![0.0; call.len()];
-        gradient3_batch(&scaled(&b.p[0], f), &scaled(&b.p[1], f), &scaled(&b.p[2], f), &mut noise, &p);
-        finish_noise(call, noise);
+        let (_, p) = lattice_params(call);
+        lattice_noise(call, 3, |q, m, out| gradient3_batch(&q[0][..m], &q[1][..m], &q[2][..m], out, &p));
     },
 };
