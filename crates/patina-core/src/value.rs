@@ -10,6 +10,20 @@ use serde::{Deserialize, Serialize};
 /// enough that a node's working set stays in L1/L2 cache.
 pub const MAX_LANES: usize = 256;
 
+/// Lanes of scratch on the stack, one array per axis, for kernels that work a chunk of at
+/// most [`MAX_LANES`] lanes at a time without allocating.
+pub type Scratch = [[f32; MAX_LANES]; 3];
+
+/// Writes `scale * p` (the first `axes` coordinates of `p`, lanes `lanes`) to `q`.
+pub fn scale_lanes(p: &[Vec<f32>; 3], lanes: std::ops::Range<usize>, scale: f32, axes: usize, q: &mut Scratch) {
+    let m = lanes.len();
+    for (axis, q) in q.iter_mut().enumerate().take(axes) {
+        for (o, v) in q[..m].iter_mut().zip(&p[axis][lanes.clone()]) {
+            *o = v * scale;
+        }
+    }
+}
+
 /// The type of a port: what one lane of a wire carries.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

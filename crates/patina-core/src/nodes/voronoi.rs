@@ -3,7 +3,7 @@
 use crate::kernels::hash::{rehash, seed_hash, to_unit};
 use crate::kernels::voronoi::{cells2_batch, cells3_batch, CellParams, Cells, Metric};
 use crate::node::{choice, color_out, float, int, scalar_out, seed, Discontinuity, NodeDef, Options};
-use crate::value::MAX_LANES;
+use crate::value::{scale_lanes, Scratch, MAX_LANES};
 
 crate::options! {
     /// What the `value` output reports.
@@ -82,17 +82,12 @@ pub static VORONOI: NodeDef = NodeDef {
         let n = call.len();
         // Fixed-size scratch on the stack, a chunk of lanes at a time: no allocation.
         let mut found = [Cells { f1: 0.0, f2: 0.0, cell: 0 }; MAX_LANES];
-        let mut scaled = [[0.0f32; MAX_LANES]; 3];
+        let mut scaled: Scratch = [[0.0f32; MAX_LANES]; 3];
         let axes = if three_d { 3 } else { 2 };
         for start in (0..n).step_by(MAX_LANES) {
             let lanes = start..(start + MAX_LANES).min(n);
             let m = lanes.len();
-            let p = &call.batch().p;
-            for (k, axis) in scaled.iter_mut().enumerate().take(axes) {
-                for (o, v) in axis[..m].iter_mut().zip(&p[k][lanes.clone()]) {
-                    *o = v * s;
-                }
-            }
+            scale_lanes(&call.batch().p, lanes.clone(), s, axes, &mut scaled);
             let [x, y, z] = &scaled;
             let found = &mut found[..m];
             if three_d {
