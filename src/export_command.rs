@@ -1,11 +1,12 @@
 //! `patina export`: bakes graphs with an export preset (packed channels, formats, the
 //! normal convention, a glTF scene) into a folder; `--list-presets` lists the presets.
 
-use crate::{file_digest, json_string, prepared_program, rows_bar, usage};
+use crate::{file_digest, prepared_program, rows_bar, usage};
 use anyhow::{Context, Result};
 use patina::bake;
 use patina::export::{self, ExportRequest, Preset, Presets, Written};
 use patina::gltf::GltfMesh;
+use patina::json::quote as json_string;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -122,12 +123,7 @@ fn list(presets: &Presets) -> Result<()> {
         };
         outln!("    normal maps: {normal}");
         for f in &p.files {
-            let bits = match f.bits {
-                bake::BitDepth::Eight if f.format == bake::Format::Exr => "half",
-                bake::BitDepth::Eight => "8-bit",
-                bake::BitDepth::Sixteen => "16-bit",
-                bake::BitDepth::ThirtyTwo => "32-bit float",
-            };
+            let bits = f.bits.describe(f.format);
             let space = match f.color_space {
                 export::ColorSpace::Srgb => "sRGB",
                 export::ColorSpace::Linear => "linear",

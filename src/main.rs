@@ -7,6 +7,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use patina::bake::{self, BitDepth, Channel};
 use patina::compile::{self, Program, Severity};
+use patina::json::quote as json_string;
 use patina::node::ParamKind;
 use patina::value::Batch;
 use patina::wgsl::{self, ParamSource, Root};
@@ -397,11 +398,7 @@ fn bake_command(args: BakeArgs) -> Result<()> {
     }
     for b in &done {
         for (path, channel) in &b.files {
-            let depth = match (bake::Format::of(path), args.bits) {
-                (Some(bake::Format::Exr), 32) => "32-bit float".to_string(),
-                (Some(bake::Format::Exr), _) => "half float".to_string(),
-                (_, b) => format!("{b}-bit"),
-            };
+            let depth = bit_depth(args.bits).describe(bake::Format::of(path).unwrap_or(bake::Format::Png));
             eprintln!("wrote {} ({} x {}, {}, {depth})", path.display(), width, height, channel.name());
         }
     }
@@ -518,11 +515,7 @@ fn manifest(done: &[Baked], args: &BakeArgs, size: (u64, u64)) -> Result<String>
         for (path, channel) in &b.files {
             let (size, hash) = file_digest(path)?;
             let format = bake::Format::of(path).unwrap_or(bake::Format::Png);
-            let bits = match (format, args.bits) {
-                (bake::Format::Exr, 32) => 32,
-                (bake::Format::Exr, _) => 16,
-                (_, b) => b,
-            };
+            let bits = bit_depth(args.bits).stored(format);
             files.push(format!(
                 r#"{{"path": {}, "channel": "{}", "format": "{}", "bits": {bits}, "bytes": {}, "sha256": "{hash}"}}"#,
                 json_string(&path.display().to_string()),
@@ -550,21 +543,6 @@ fn file_digest(path: &Path) -> Result<(usize, String)> {
     use sha2::Digest;
     let bytes = std::fs::read(path).with_context(|| format!("reading back {}", path.display()))?;
     Ok((bytes.len(), sha2::Sha256::digest(&bytes).iter().map(|x| format!("{x:02x}")).collect()))
-}
-
-/// `s` as a JSON string literal.
-fn json_string(s: &str) -> String {
-    let mut out = String::from("\"");
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
 }
 
 fn wgsl_command(path: &Path, standalone: bool) -> Result<()> {

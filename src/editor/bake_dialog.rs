@@ -62,6 +62,11 @@ enum BakeWork {
 }
 
 impl Editor {
+    /// The name the baked files are made from: the graph file's, `bake` for an untitled one.
+    fn bake_stem(&self) -> String {
+        self.path.as_ref().and_then(|p| p.file_stem()).map_or("bake".into(), |s| s.to_string_lossy().into_owned())
+    }
+
     /// What the dialog asks for, checked; `None` once the problem is shown.
     fn bake_work(&mut self, size: u32, folder: &Path, stem: String) -> Option<BakeWork> {
         if let Some(name) = self.bake.preset.clone() {
@@ -203,16 +208,14 @@ impl Editor {
             .labelled_by(label.id);
         ui.end_row();
         let chosen = self.bake.preset.as_deref().and_then(|n| self.bake.presets.get(n).ok());
-        let stem = self.path.as_ref().and_then(|p| p.file_stem()).map_or("bake".into(), |s| s.to_string_lossy());
+        let stem = self.bake_stem();
         if let Some(preset) = chosen {
             ui.label("Files");
             ui.vertical(|ui| {
                 ui.label(egui::RichText::new(&preset.doc).weak());
                 for f in &preset.files {
-                    let request = crate::export::ExportRequest {
-                        graph: stem.to_string(),
-                        ..crate::export::ExportRequest::default()
-                    };
+                    let request =
+                        crate::export::ExportRequest { graph: stem.clone(), ..crate::export::ExportRequest::default() };
                     let name = crate::export::file_name(&f.name, f, &request);
                     ui.monospace(format!("{name}  [{}]", f.sources_text.join(", ")));
                 }
@@ -275,9 +278,7 @@ impl Editor {
         self.bake.missing = None;
         self.bake.failed = false;
         let size = self.bake.size;
-        let stem =
-            self.path.as_ref().and_then(|p| p.file_stem()).map_or("bake".into(), |s| s.to_string_lossy().into_owned());
-        let Some(work) = self.bake_work(size, &folder, stem) else { return };
+        let Some(work) = self.bake_work(size, &folder, self.bake_stem()) else { return };
         let resolver = self.resolver();
         let mut program = match crate::compile::compile_in(&self.graph, &resolver.context()) {
             Ok(p) => p,

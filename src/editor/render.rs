@@ -308,18 +308,15 @@ fn worker(inbox: Receiver<Job>, outbox: Sender<Rendered>, gpu: Option<crate::gpu
     while let Ok(mut job) = inbox.recv() {
         // Only the newest request matters; the nodes skipped requests would have drawn
         // are drawn with it.
-        while let Ok(newer) = inbox.try_recv() {
-            let only = match (job.only.take(), &newer.only) {
-                (Some(mut a), Some(b)) => {
-                    a.retain(|id| !b.contains(id));
-                    Some(b.iter().cloned().chain(a).collect())
+        while let Ok(mut newer) = inbox.try_recv() {
+            newer.only = match (job.only.take(), newer.only.take()) {
+                (Some(mut older), Some(only)) => {
+                    older.retain(|id| !only.contains(id));
+                    Some(only.into_iter().chain(older).collect())
                 }
                 _ => None,
             };
-            job = Job {
-                only: if job.thumbnails > 0 || newer.thumbnails > 0 { only } else { newer.only.clone() },
-                ..newer
-            };
+            job = newer;
         }
         let start = Instant::now();
         let Ok(mut program) = compile_in(&job.graph, &job.resolver.context()) else { continue };

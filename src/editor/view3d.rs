@@ -51,6 +51,11 @@ pub fn draw_size(program: &Program, size: (u32, u32), software: bool) -> (u32, u
 
 const BLIT: &str = include_str!("../../shaders/harness/blit.wgsl");
 
+/// What a picture shows, by identity: the baked maps it is drawn from, else the program.
+fn identity(maps: Option<&Arc<MaterialMaps>>, program: &Arc<Program>) -> usize {
+    maps.map_or(Arc::as_ptr(program) as usize, |m| Arc::as_ptr(m) as usize)
+}
+
 /// Sets up the preview's resources in eframe's wgpu renderer.
 pub fn install(render_state: &eframe::egui_wgpu::RenderState) {
     let device = &render_state.device;
@@ -126,10 +131,7 @@ impl eframe::egui_wgpu::CallbackTrait for PreviewCallback {
         resources: &mut eframe::egui_wgpu::CallbackResources,
     ) -> Vec<wgpu::CommandBuffer> {
         let Some(r) = resources.get_mut::<Resources>() else { return Vec::new() };
-        let shows = match &self.maps {
-            Some(maps) => Arc::as_ptr(maps) as usize,
-            None => Arc::as_ptr(&self.program) as usize,
-        };
+        let shows = identity(self.maps.as_ref(), &self.program);
         let key = (shows, self.settings.clone(), self.size);
         if r.shown.as_ref() == Some(&key) && r.bind.is_some() {
             return Vec::new();
@@ -296,6 +298,13 @@ impl View3d {
     /// An OBJ is chosen through `picker` (its in-app browser's choice arrives later, through
     /// [`View3d::load_mesh`]).
     pub fn ui(&mut self, ui: &mut egui::Ui, picker: &mut super::files::Picker, recent: &[std::path::PathBuf]) {
+        self.settings_rows(ui, picker, recent);
+        let rect = self.navigation(ui);
+        self.picture(ui, rect);
+    }
+
+    /// The rows above the picture: mesh, mapping, detail, displacement, evaluation, alpha.
+    fn settings_rows(&mut self, ui: &mut egui::Ui, picker: &mut super::files::Picker, recent: &[std::path::PathBuf]) {
         use crate::mesh::Shape;
         use crate::preview3d::{AlphaMode, Mapping};
         let mut chosen_mesh = None;
@@ -370,6 +379,12 @@ impl View3d {
                 (s.yaw, s.pitch, s.distance, s.target, s.light) = (d.yaw, d.pitch, d.distance, d.target, d.light);
             }
         });
+    }
+
+    /// The picture's square, with orbit (drag), pan (secondary or middle drag), zoom
+    /// (wheel) and light direction (Shift + drag).
+    fn navigation(&mut self, ui: &mut egui::Ui) -> egui::Rect {
+        let s = &mut self.settings;
         let side = ui.available_width().min(ui.available_height()).max(64.0);
         let (rect, response) = ui.allocate_exact_size(egui::Vec2::splat(side), egui::Sense::click_and_drag());
         let d = response.drag_delta();
@@ -393,6 +408,13 @@ impl View3d {
             let scroll = ui.input(|i| i.smooth_scroll_delta.y);
             s.distance = (s.distance * (-scroll * 0.002).exp()).clamp(0.5, 20.0);
         }
+        rect
+    }
+
+    /// The picture (through the paint callback, from baked maps where they serve), what
+    /// it is drawn at, and the errors.
+    fn picture(&mut self, ui: &mut egui::Ui, rect: egui::Rect) {
+        let s = &self.settings;
         let maps = match (&self.program, s.evaluation) {
             (Some(program), Evaluation::Baked) => self.baked.maps_for(program, s.mapping, ui.ctx()),
             _ => None,
@@ -429,11 +451,7 @@ impl View3d {
         // builds on another thread, and the callback only learns that when it runs), ask
         // for frames: nothing else would wake the editor to show it.
         let shown = self.drawn.load(std::sync::atomic::Ordering::Relaxed);
-        let showing = match &maps {
-            Some(m) => Some(Arc::as_ptr(m) as usize),
-            None => self.program.as_ref().map(|p| Arc::as_ptr(p) as usize),
-        };
-        let pending = showing.is_some_and(|p| p != shown);
+        let pending = self.program.as_ref().is_some_and(|p| identity(maps.as_ref(), p) != shown);
         if self.building.load(std::sync::atomic::Ordering::Relaxed) {
             ui.weak("building the new shader…");
         }

@@ -63,6 +63,19 @@ impl Channel {
         Channel::ALL.into_iter().find(|c| c.name() == name)
     }
 
+    /// Which input of the Output node it comes from (0 base colour, 1 height (also for
+    /// the normal, derived from it), 2 roughness, 3 metallic, 4 alpha, 5 occlusion).
+    pub fn material_input(self) -> usize {
+        match self {
+            Channel::BaseColor => 0,
+            Channel::Height | Channel::Normal => 1,
+            Channel::Roughness => 2,
+            Channel::Metallic => 3,
+            Channel::Alpha => 4,
+            Channel::Occlusion => 5,
+        }
+    }
+
     /// 3 for colour images, 1 for grey ones.
     pub fn components(self) -> usize {
         match self {
@@ -81,6 +94,28 @@ pub enum BitDepth {
     Sixteen,
     /// Full floats (EXR only).
     ThirtyTwo,
+}
+
+impl BitDepth {
+    /// Bits per component as `format` stores them: an EXR holds half floats for 8 and 16
+    /// and full floats for 32.
+    pub fn stored(self, format: Format) -> u8 {
+        match (self, format) {
+            (BitDepth::ThirtyTwo, _) => 32,
+            (_, Format::Exr) | (BitDepth::Sixteen, _) => 16,
+            (BitDepth::Eight, Format::Png) => 8,
+        }
+    }
+
+    /// How `format` stores these components, for people: `8-bit`, `16-bit`, `half float`,
+    /// `32-bit float`.
+    pub fn describe(self, format: Format) -> String {
+        match (format, self.stored(format)) {
+            (Format::Exr, 16) => "half float".into(),
+            (_, 32) => "32-bit float".into(),
+            (_, bits) => format!("{bits}-bit"),
+        }
+    }
 }
 
 /// The file formats a bake writes, by the output's extension.
@@ -293,7 +328,6 @@ fn bake_rows(
             for ((c, buf), at) in channels.iter().zip(out.iter_mut()).zip(at.iter_mut()) {
                 let dst = &mut buf[*at..*at + n * c.components()];
                 *at += n * c.components();
-                let grey = |k: usize, dst: &mut [f32]| dst.copy_from_slice(material(k).channel(0));
                 match c {
                     Channel::BaseColor => {
                         let (r, g, b) = (material(0).channel(0), material(0).channel(1), material(0).channel(2));
@@ -311,11 +345,7 @@ fn bake_rows(
                             px.copy_from_slice(&[0.5 + 0.5 * nx, 0.5 - 0.5 * ny, 0.5 + 0.5 * nz]);
                         }
                     }
-                    Channel::Height => grey(1, dst),
-                    Channel::Roughness => grey(2, dst),
-                    Channel::Metallic => grey(3, dst),
-                    Channel::Alpha => grey(4, dst),
-                    Channel::Occlusion => grey(5, dst),
+                    grey => dst.copy_from_slice(material(grey.material_input()).channel(0)),
                 }
             }
         }
@@ -323,20 +353,9 @@ fn bake_rows(
     Some(())
 }
 
-/// The Output node inputs (0 base colour, 1 height, 2 roughness, 3 metallic, 4 alpha,
-/// 5 occlusion) that baking `channels` reads.
+/// The Output node inputs that baking `channels` reads, in order, once each.
 fn material_inputs(channels: &[Channel]) -> Vec<usize> {
-    let mut inputs: Vec<usize> = channels
-        .iter()
-        .map(|c| match c {
-            Channel::BaseColor => 0,
-            Channel::Height | Channel::Normal => 1,
-            Channel::Roughness => 2,
-            Channel::Metallic => 3,
-            Channel::Alpha => 4,
-            Channel::Occlusion => 5,
-        })
-        .collect();
+    let mut inputs: Vec<usize> = channels.iter().map(|c| c.material_input()).collect();
     inputs.sort_unstable();
     inputs.dedup();
     inputs

@@ -439,12 +439,7 @@ pub fn write_preset(images: &[Image], preset: &Preset, request: &ExportRequest) 
         let data = pack(images, file, request.width, request.height);
         let pixels = Pixels { data: &data, comps: file.sources.len(), width: request.width, height: request.height };
         bake::write_pixels(pixels, file.format, file.bits, &path)?;
-        let bits = match file.bits {
-            BitDepth::Eight if file.format == Format::Exr => 16,
-            BitDepth::Eight => 8,
-            BitDepth::Sixteen => 16,
-            BitDepth::ThirtyTwo => 32,
-        };
+        let bits = file.bits.stored(file.format);
         written.push(Written { path, holds: file.sources_text.join(", "), format: file.format.name(), bits });
     }
     if let Some(roles) = &preset.gltf {

@@ -8,6 +8,7 @@
 
 use crate::bake::BakeError;
 use crate::export::Written;
+use crate::json::quote;
 use crate::mesh::{Mesh, Shape};
 use glam::{Vec2, Vec3};
 use std::fmt::Write as _;
@@ -144,16 +145,16 @@ fn document(
     bin_uri: &str,
     textures: &Textures,
 ) -> String {
-    let (lo, hi) = bounds(mesh);
+    let (lo, hi) = mesh.bounds();
     let count = mesh.positions.len();
     let mut j = String::new();
     let _ = write!(j, r#"{{"asset": {{"version": "2.0", "generator": "Patina {}"}}, "#, env!("CARGO_PKG_VERSION"));
     let _ =
-        write!(j, r#""scene": 0, "scenes": [{{"nodes": [0]}}], "nodes": [{{"mesh": 0, "name": {}}}], "#, text(name));
+        write!(j, r#""scene": 0, "scenes": [{{"nodes": [0]}}], "nodes": [{{"mesh": 0, "name": {}}}], "#, quote(name));
     let _ = write!(
         j,
         r#""meshes": [{{"name": {}, "primitives": [{{"attributes": {{"POSITION": 0, "NORMAL": 1, "TANGENT": 2, "TEXCOORD_0": 3}}, "indices": 4, "material": 0}}]}}], "#,
-        text(name)
+        quote(name)
     );
     let accessor = |view: usize, count: usize, kind: &str, component: u32| {
         format!(r#"{{"bufferView": {view}, "componentType": {component}, "count": {count}, "type": "{kind}""#)
@@ -162,8 +163,8 @@ fn document(
         j,
         r#""accessors": [{}, "min": [{}], "max": [{}]}}, {}}}, {}}}, {}}}, {}}}], "#,
         accessor(0, count, "VEC3", 5126),
-        floats(&lo),
-        floats(&hi),
+        floats(&lo.to_array()),
+        floats(&hi.to_array()),
         accessor(1, count, "VEC3", 5126),
         accessor(2, count, "VEC4", 5126),
         accessor(3, count, "VEC2", 5126),
@@ -178,7 +179,7 @@ fn document(
         })
         .collect();
     let _ = write!(j, r#""bufferViews": [{}], "#, view_list.join(", "));
-    let _ = write!(j, r#""buffers": [{{"byteLength": {bin_len}, "uri": {}}}]"#, text(bin_uri));
+    let _ = write!(j, r#""buffers": [{{"byteLength": {bin_len}, "uri": {}}}]"#, quote(bin_uri));
     j.push_str(&material(name, textures));
     j.push_str("}\n");
     j
@@ -205,7 +206,7 @@ fn material(name: &str, t: &Textures) -> String {
         pbr.push(format!(r#""metallicRoughnessTexture": {{"index": {i}}}"#));
     }
     let mut m =
-        vec![format!(r#""name": {}"#, text(name)), format!(r#""pbrMetallicRoughness": {{{}}}"#, pbr.join(", "))];
+        vec![format!(r#""name": {}"#, quote(name)), format!(r#""pbrMetallicRoughness": {{{}}}"#, pbr.join(", "))];
     if let Some(i) = normal {
         m.push(format!(r#""normalTexture": {{"index": {i}}}"#));
     }
@@ -215,7 +216,7 @@ fn material(name: &str, t: &Textures) -> String {
     let mut out = format!(r#", "materials": [{{{}}}]"#, m.join(", "));
     if !images.is_empty() {
         let tex: Vec<String> = (0..images.len()).map(|i| format!(r#"{{"sampler": 0, "source": {i}}}"#)).collect();
-        let img: Vec<String> = images.iter().map(|f| format!(r#"{{"uri": {}}}"#, text(&uri(f)))).collect();
+        let img: Vec<String> = images.iter().map(|f| format!(r#"{{"uri": {}}}"#, quote(&uri(f)))).collect();
         let _ = write!(
             out,
             r#", "textures": [{}], "images": [{}], "samplers": [{{"magFilter": 9729, "minFilter": 9987, "wrapS": 10497, "wrapT": 10497}}]"#,
@@ -224,13 +225,6 @@ fn material(name: &str, t: &Textures) -> String {
         );
     }
     out
-}
-
-fn bounds(mesh: &Mesh) -> ([f32; 3], [f32; 3]) {
-    let points = || mesh.positions.iter().map(|p| Vec3::from(*p));
-    let lo = points().fold(Vec3::splat(f32::MAX), Vec3::min);
-    let hi = points().fold(Vec3::splat(f32::MIN), Vec3::max);
-    (lo.to_array(), hi.to_array())
 }
 
 fn floats(v: &[f32]) -> String {
@@ -247,23 +241,6 @@ fn uri(name: &str) -> String {
             let _ = write!(out, "%{b:02X}");
         }
     }
-    out
-}
-
-/// `s` as a JSON string literal.
-pub fn text(s: &str) -> String {
-    let mut out = String::from("\"");
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            c if (c as u32) < 0x20 => {
-                let _ = write!(out, "\\u{:04x}", c as u32);
-            }
-            c => out.push(c),
-        }
-    }
-    out.push('"');
     out
 }
 

@@ -40,6 +40,7 @@ pub mod file;
 pub mod gltf;
 pub mod graph;
 pub mod grouping;
+pub mod json;
 pub mod kernels;
 pub mod mesh;
 pub mod node;

@@ -207,13 +207,17 @@ impl Mesh {
         self.normals = acc.into_iter().map(|n| unit(n.to_array())).collect();
     }
 
+    /// The smallest and largest coordinates of the positions, axis by axis.
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        let points = || self.positions.iter().map(|p| Vec3::from(*p));
+        (points().fold(Vec3::splat(f32::MAX), Vec3::min), points().fold(Vec3::splat(f32::MIN), Vec3::max))
+    }
+
     /// Scales and centres the mesh into the unit sphere (for user meshes of any size).
     pub fn fit_unit(&mut self) {
-        let points = || self.positions.iter().map(|p| Vec3::from(*p));
-        let lo = points().fold(Vec3::splat(f32::MAX), Vec3::min);
-        let hi = points().fold(Vec3::splat(f32::MIN), Vec3::max);
+        let (lo, hi) = self.bounds();
         let c = 0.5 * (lo + hi);
-        let r = points().map(|p| p.distance(c)).fold(0.0f32, f32::max).max(1e-6);
+        let r = self.positions.iter().map(|p| Vec3::from(*p).distance(c)).fold(0.0f32, f32::max).max(1e-6);
         for p in &mut self.positions {
             *p = ((Vec3::from(*p) - c) / r).to_array();
         }
