@@ -154,6 +154,10 @@ pub struct Program {
     /// Each top-level subgraph instance's output ports and the flattened nodes behind
     /// them (see [`crate::subgraph`]); empty for a graph without instances.
     pub instances: BTreeMap<NodeId, Vec<(String, crate::graph::Source)>>,
+    /// For each node, a bit per output that some wire reads (bit `k` for output `k`; the
+    /// last bit stands for any output past it): a kernel may skip computing the others
+    /// (see [`crate::eval::Eval::wants`]) unless the node itself is being inspected.
+    pub read_outputs: Vec<u64>,
 }
 
 impl Program {
@@ -279,7 +283,24 @@ fn compile_into(graph: &Graph, node_costs: &mut BTreeMap<NodeId, f64>) -> Result
     let output = index[outputs[0]];
     let buffers = vec![None; compiled.len()];
     let instances = BTreeMap::new();
-    Ok(Program { nodes: compiled, index, output, seed_offset: 0, warnings, buffers, costs, instances })
+    let read_outputs = read_outputs(&compiled);
+    Ok(Program { nodes: compiled, index, output, seed_offset: 0, warnings, buffers, costs, instances, read_outputs })
+}
+
+/// [`Program::read_outputs`] of `nodes`.
+fn read_outputs(nodes: &[CompiledNode]) -> Vec<u64> {
+    let mut read = vec![0u64; nodes.len()];
+    for binding in nodes.iter().flat_map(|n| &n.inputs) {
+        if let Binding::Wire { node, output } = binding {
+            read[*node] |= output_bit(*output);
+        }
+    }
+    read
+}
+
+/// The bit of output `k` in [`Program::read_outputs`].
+pub fn output_bit(k: usize) -> u64 {
+    1 << k.min(63)
 }
 
 /// An error diagnostic on node `node`.

@@ -4,9 +4,10 @@
 //! input is different: the consumer asks for its upstream subgraph at new points through
 //! [`Eval::sample`], which evaluates that subgraph afresh on the transformed batch.
 
-use crate::compile::{Binding, CompiledNode, ParamVal, Program};
+use crate::compile::{output_bit, Binding, CompiledNode, ParamVal, Program};
 use crate::node::Sampling;
 use crate::value::{Batch, Value, ValueType};
+use std::borrow::Cow;
 
 impl Program {
     /// Every output of node `node` over `batch`.
@@ -15,13 +16,15 @@ impl Program {
     /// wires always go from a lower index to a higher one, so one backward sweep marks the
     /// value-input ancestors of `node` and one forward sweep computes them.
     pub fn eval_node(&self, node: usize, batch: &Batch) -> Vec<Value> {
-        let mut memo = self.memo(&[node], batch);
+        let mut memo = self.memo(&[node], true, batch);
         memo[node].take().expect("the requested node is computed")
     }
 
     /// The outputs of `roots` and of every node they read by value, over `batch`
-    /// (`None` for the nodes they do not need), each computed once.
-    fn memo(&self, roots: &[usize], batch: &Batch) -> Vec<Option<Vec<Value>>> {
+    /// (`None` for the nodes they do not need), each computed once. Every output of a
+    /// root is computed when `whole_roots`; otherwise, as for the other nodes, only the
+    /// outputs a wire reads ([`Program::read_outputs`]; the others have no lanes).
+    fn memo(&self, roots: &[usize], whole_roots: bool, batch: &Batch) -> Vec<Option<Vec<Value>>> {
         let last = roots.iter().copied().max().unwrap_or(0);
         let mut needed = vec![false; last + 1];
         for &r in roots {
@@ -43,7 +46,8 @@ impl Program {
         let mut memo: Vec<Option<Vec<Value>>> = vec![None; last + 1];
         for i in 0..=last {
             if needed[i] {
-                memo[i] = Some(self.compute(i, batch, &memo));
+                let wanted = if whole_roots && roots.contains(&i) { u64::MAX } else { self.read_outputs[i] };
+                memo[i] = Some(self.compute(i, wanted, batch, &memo));
             }
         }
         memo
@@ -67,7 +71,7 @@ impl Program {
                 _ => None,
             })
             .collect();
-        let memo = self.memo(&roots, batch);
+        let memo = self.memo(&roots, false, batch);
         which
             .iter()
             .map(|&k| {
@@ -83,8 +87,9 @@ impl Program {
             .collect()
     }
 
-    /// Runs node `node`'s kernel; its value inputs are already in `memo`.
-    fn compute(&self, node: usize, batch: &Batch, memo: &[Option<Vec<Value>>]) -> Vec<Value> {
+    /// Runs node `node`'s kernel for the outputs `wanted` (a bit per output, as in
+    /// [`Program::read_outputs`]); its value inputs are already in `memo`.
+    fn compute(&self, node: usize, wanted: u64, batch: &Batch, memo: &[Option<Vec<Value>>]) -> Vec<Value> {
         let compiled = &self.nodes[node];
         let mut inputs = Vec::with_capacity(compiled.inputs.len());
         for (i, binding) in compiled.inputs.iter().enumerate() {
@@ -92,22 +97,27 @@ impl Program {
             let value = match binding {
                 _ if compiled.def.inputs[i].sampling.is_field() => None,
                 Binding::Wire { node: src, output } => {
-                    Some(memo[*src].as_ref().expect("ancestors are computed first")[*output].convert(ty))
+                    let v = &memo[*src].as_ref().expect("ancestors are computed first")[*output];
+                    Some(if v.ty() == ty { Cow::Borrowed(v) } else { Cow::Owned(v.convert(ty)) })
                 }
-                Binding::Constant(lane) => Some(Value::splat(ty, batch.len(), lane)),
+                Binding::Constant(lane) => Some(Cow::Owned(Value::splat(ty, batch.len(), lane))),
                 Binding::Builtin => None,
             };
             inputs.push(value);
         }
         let outputs = vec![None; compiled.output_types.len()];
         let params = Params::of(self, compiled);
-        let mut call = Eval { params, program: self, index: node, node: compiled, batch, inputs, outputs };
+        let mut call = Eval { params, program: self, index: node, node: compiled, batch, inputs, outputs, wanted };
         (compiled.def.eval)(&mut call);
-        // A kernel that never touched an output leaves it zero.
+        // A kernel that never touched a wanted output leaves it zero; one nobody reads
+        // has no lanes.
         call.outputs
             .into_iter()
             .zip(&compiled.output_types)
-            .map(|(v, &t)| v.unwrap_or_else(|| Value::zeros(t, batch.len())))
+            .enumerate()
+            .map(|(k, (v, &t))| {
+                v.unwrap_or_else(|| Value::zeros(t, if wanted & output_bit(k) != 0 { batch.len() } else { 0 }))
+            })
             .collect()
     }
 }
@@ -224,9 +234,12 @@ pub struct Eval<'a> {
     index: usize,
     node: &'a CompiledNode,
     batch: &'a Batch,
-    inputs: Vec<Option<Value>>,
+    /// Borrowed from the upstream node's outputs where no conversion is needed.
+    inputs: Vec<Option<Cow<'a, Value>>>,
     /// Created on first write, so that kernels which `set_out` a whole value allocate once.
     outputs: Vec<Option<Value>>,
+    /// The outputs anybody reads, a bit each ([`Program::read_outputs`]).
+    wanted: u64,
 }
 
 impl<'a> std::ops::Deref for Eval<'a> {
@@ -286,7 +299,10 @@ impl<'a> Eval<'a> {
     /// can read it while writing outputs.
     pub fn take(&mut self, name: &str) -> Value {
         let i = self.input_index(name);
-        self.inputs[i].take().unwrap_or_else(|| panic!("input `{name}` is a field, builtin or already taken"))
+        self.inputs[i]
+            .take()
+            .unwrap_or_else(|| panic!("input `{name}` is a field, builtin or already taken"))
+            .into_owned()
     }
 
     /// A field input re-sampled at `batch` (an unconnected one gives its default).
@@ -311,6 +327,13 @@ impl<'a> Eval<'a> {
     /// The type output `i` must be written as.
     pub fn output_type(&self, i: usize) -> ValueType {
         self.node.output_types[i]
+    }
+
+    /// Whether anybody reads output `i` this time: a kernel may leave the others unwritten
+    /// (they then have no lanes) and skip computing them. Every output is wanted when the
+    /// node itself is evaluated ([`Program::eval_node`]: thumbnails, the `sample` command).
+    pub fn wants(&self, i: usize) -> bool {
+        self.wanted & output_bit(i) != 0
     }
 
     /// Output `i` to write (zero until written).

@@ -257,3 +257,27 @@ fn a_muted_node_passes_its_first_fitting_input_through() {
     assert_eq!(saved.matches("muted: true").count(), 2, "{saved}");
     assert_eq!(patina_core::file::from_str(&saved, "again").unwrap(), graph);
 }
+
+/// A node computes only the outputs a wire reads, and every output when it is looked at
+/// itself (a thumbnail): the values are the same either way.
+#[test]
+fn unread_outputs_are_skipped_and_the_read_ones_unchanged() {
+    let text = r#"(version: 2, nodes: {
+        "n": (type: "voronoi", params: {"scale": 3.0}),
+        "out": (type: "output", inputs: {"height": "n"}),
+    })"#;
+    let p = compile(&patina_core::file::from_str(text, "t").unwrap()).unwrap();
+    let n = p.index["n"];
+    // Only `value` (output 0) is wired.
+    assert_eq!(p.read_outputs[n], 1);
+    let b = common::batch(&Rng(3).points(300, -2.0, 2.0));
+    let whole = p.eval_node(n, &b);
+    assert_eq!(whole[1].len(), 300, "looked at itself, the node computes its colour too");
+    let height = p.eval_output_inputs(&b, &[1]).swap_remove(0);
+    assert_eq!(height, whole[0]);
+    // Wiring the colour as well makes both outputs read.
+    let text = text.replace(r#"{"height": "n"}"#, r#"{"height": "n", "base_color": "n.color"}"#);
+    let p = compile(&patina_core::file::from_str(&text, "t").unwrap()).unwrap();
+    assert_eq!(p.read_outputs[p.index["n"]], 3);
+    assert_eq!(p.eval_output_inputs(&b, &[0]).swap_remove(0), whole[1]);
+}

@@ -11,7 +11,9 @@ use patina_core::graph::ParamValue;
 use patina_core::kernels::gradient::{gradient3, LatticeParams};
 use patina_core::kernels::hash::{hash2, seed_hash};
 use patina_core::kernels::perlin2002::{perlin2002, PERMUTATION};
-use patina_core::kernels::voronoi::{cells2, cells2_batch, cells3, cells3_batch, feature_offset, CellParams, Metric};
+use patina_core::kernels::voronoi::{
+    cells2, cells2_batch, cells3, cells3_batch, feature_offset, CellParams, Cells, Metric,
+};
 use patina_core::kernels::Smoothing;
 use patina_core::node::Options;
 
@@ -256,14 +258,16 @@ fn voronoi_matches_brute_force_and_f1_is_at_most_f2() {
         for metric in [Metric::Euclidean, Metric::Manhattan, Metric::Chebyshev] {
             for (jitter, need_f2) in [(1.0, false), (1.0, true), (0.3, true)] {
                 let params = CellParams { seed: seed_hash(2), period, jitter, metric, need_f2 };
+                // F2 is only searched for, and only read, when it is needed.
+                let f2 = |c: &Cells| if need_f2 { c.f2.to_bits() } else { 0 };
                 let (x, y): (Vec<f32>, Vec<f32>) = points.iter().map(|p| (p[0], p[1])).unzip();
                 let mut batch = vec![cells2(0.0, 0.0, &params); points.len()];
                 cells2_batch(&x, &y, &params, &mut batch);
                 for (k, b) in batch.iter().enumerate() {
                     let one = cells2(x[k], y[k], &params);
                     assert_eq!(
-                        (b.f1.to_bits(), b.f2.to_bits(), b.cell),
-                        (one.f1.to_bits(), one.f2.to_bits(), one.cell),
+                        (b.f1.to_bits(), f2(b), b.cell),
+                        (one.f1.to_bits(), f2(&one), one.cell),
                         "{metric:?} period {period} at ({}, {})",
                         x[k],
                         y[k]
@@ -278,8 +282,8 @@ fn voronoi_matches_brute_force_and_f1_is_at_most_f2() {
                 for (k, b) in batch3.iter().enumerate() {
                     let one = cells3(x[k], y[k], z[k], &params);
                     assert_eq!(
-                        (b.f1.to_bits(), b.f2.to_bits(), b.cell),
-                        (one.f1.to_bits(), one.f2.to_bits(), one.cell),
+                        (b.f1.to_bits(), f2(b), b.cell),
+                        (one.f1.to_bits(), f2(&one), one.cell),
                         "3D {metric:?} period {period} at ({}, {}, {})",
                         x[k],
                         y[k],

@@ -1,7 +1,7 @@
 //! Cellular noise (Worley 1996): distances to jittered feature points, one per lattice
 //! cell, hashed from the cell so the pattern is coherent and needs no storage.
 
-use super::hash::{hash2, hash3, rehash, to_unit};
+use super::hash::{finalize, hash2, hash3, rehash, to_unit, PRIME_X, PRIME_Y, PRIME_Z};
 use super::{floor_i, wrap};
 
 crate::options! {
@@ -20,10 +20,27 @@ impl Metric {
     /// The distance for offsets `d`.
     #[inline(always)]
     pub fn distance(self, dx: f32, dy: f32, dz: f32) -> f32 {
+        self.from_rank(self.rank(dx, dy, dz))
+    }
+
+    /// What the search compares: the distance itself, or for the Euclidean metric its
+    /// square, which orders the points the same way without a square root per cell.
+    #[inline(always)]
+    pub fn rank(self, dx: f32, dy: f32, dz: f32) -> f32 {
         match self {
-            Metric::Euclidean => (dx * dx + dy * dy + dz * dz).sqrt(),
+            Metric::Euclidean => dx * dx + dy * dy + dz * dz,
             Metric::Manhattan => dx.abs() + dy.abs() + dz.abs(),
             Metric::Chebyshev => dx.abs().max(dy.abs()).max(dz.abs()),
+        }
+    }
+
+    /// The distance of a [`Metric::rank`]: its square root for the Euclidean metric.
+    /// Rounded square roots keep the order, so the nearest rank gives the nearest distance.
+    #[inline(always)]
+    pub fn from_rank(self, r: f32) -> f32 {
+        match self {
+            Metric::Euclidean => r.sqrt(),
+            Metric::Manhattan | Metric::Chebyshev => r,
         }
     }
 }
@@ -39,7 +56,8 @@ pub struct CellParams {
     pub jitter: f32,
     /// The distance function.
     pub metric: Metric,
-    /// Search depth needed: `false` stops at F1, `true` also needs an exact F2.
+    /// Search depth needed: `false` stops at F1 (F2 is then not searched for, and its
+    /// value is unspecified), `true` also needs an exact F2.
     pub need_f2: bool,
 }
 
@@ -71,10 +89,24 @@ fn consider(c: &mut Cells, d: f32, h: u32) {
     }
 }
 
-/// 2D cellular noise. Searches the 3x3 block of cells around the point, then the ring of
-/// 16 cells around that only when the result could be there (any point in the ring is at
-/// least `1 + distance to the block's edge` away, in all three metrics). This makes F1
-/// exact for any jitter and F2 exact for jitter <= 0.5.
+/// The search's ranks turned into distances.
+#[inline(always)]
+fn finish(c: Cells, metric: Metric) -> Cells {
+    Cells { f1: metric.from_rank(c.f1), f2: metric.from_rank(c.f2), cell: c.cell }
+}
+
+/// Whether a search that found ranks `c` must also visit the ring (or shell) of cells
+/// around the 3 x 3 (x 3) block: any point there is at least `reach` away.
+#[inline(always)]
+fn needs_ring(c: &Cells, reach: f32, p: &CellParams) -> bool {
+    p.metric.from_rank(if p.need_f2 { c.f2 } else { c.f1 }) > reach
+}
+
+/// 2D cellular noise. Searches the 3x3 block of cells around the point (nearest first,
+/// [`ORDER2`]), then the ring of 16 cells around that only when the result could be there
+/// (any point in the ring is at least `1 + distance to the block's edge` away, in all
+/// three metrics). This makes F1 exact for any jitter and F2 exact for jitter <= 0.5.
+/// Cells are compared by [`Metric::rank`] and the square roots taken once at the end.
 pub fn cells2(x: f32, y: f32, p: &CellParams) -> Cells {
     let (ix, iy) = (floor_i(x), floor_i(y));
     let (fx, fy) = (x - ix as f32, y - iy as f32);
@@ -83,15 +115,13 @@ pub fn cells2(x: f32, y: f32, p: &CellParams) -> Cells {
         let h = hash2(wrap(ix + dx, p.period), wrap(iy + dy, p.period), p.seed);
         let px = dx as f32 + feature_offset(h, 0, p.jitter) - fx;
         let py = dy as f32 + feature_offset(h, 1, p.jitter) - fy;
-        consider(c, p.metric.distance(px, py, 0.0), h);
+        consider(c, p.metric.rank(px, py, 0.0), h);
     };
-    for dy in -1..=1 {
-        for dx in -1..=1 {
-            visit(dx, dy, &mut c);
-        }
+    for [kx, ky, _] in ORDER2 {
+        visit(kx as i32 - 1, ky as i32 - 1, &mut c);
     }
     let reach = 1.0 + fx.min(1.0 - fx).min(fy).min(1.0 - fy);
-    if (if p.need_f2 { c.f2 } else { c.f1 }) > reach {
+    if needs_ring(&c, reach, p) {
         for dy in -2..=2i32 {
             for dx in -2..=2i32 {
                 if dx.abs() == 2 || dy.abs() == 2 {
@@ -100,33 +130,37 @@ pub fn cells2(x: f32, y: f32, p: &CellParams) -> Cells {
             }
         }
     }
-    c
+    finish(c, p.metric)
 }
 
 /// [`cells2`] over a batch of points, with the same results bit for bit: the 3x3 search
-/// runs cell by cell across all lanes (branch-free, so it vectorises), and only the few
-/// lanes that need the outer ring visit it one by one, in the same order as `cells2`.
+/// runs cell by cell across a block of lanes (branch-free, so it vectorises), skipping a
+/// cell when no lane's answer can lie in it, and only the few lanes that need the outer
+/// ring visit it one by one, in the same order as `cells2`. (A skipped cell's points are
+/// all farther than the lane's F1, or F2 when it is needed, so visiting it changes
+/// nothing that is read.)
 pub fn cells2_batch(x: &[f32], y: &[f32], p: &CellParams, out: &mut [Cells]) {
     #[inline(always)]
     fn dispatch(x: &[f32], y: &[f32], p: &CellParams, out: &mut [Cells]) {
         match (p.metric, p.period > 0) {
-            (Metric::Euclidean, false) => cells2_batch_k::<0, false>(x, y, p, out),
-            (Metric::Manhattan, false) => cells2_batch_k::<1, false>(x, y, p, out),
-            (Metric::Chebyshev, false) => cells2_batch_k::<2, false>(x, y, p, out),
-            (Metric::Euclidean, true) => cells2_batch_k::<0, true>(x, y, p, out),
-            (Metric::Manhattan, true) => cells2_batch_k::<1, true>(x, y, p, out),
-            (Metric::Chebyshev, true) => cells2_batch_k::<2, true>(x, y, p, out),
+            (Metric::Euclidean, false) => blocks::<2, 0, false>(x, y, &[], p, out),
+            (Metric::Manhattan, false) => blocks::<2, 1, false>(x, y, &[], p, out),
+            (Metric::Chebyshev, false) => blocks::<2, 2, false>(x, y, &[], p, out),
+            (Metric::Euclidean, true) => blocks::<2, 0, true>(x, y, &[], p, out),
+            (Metric::Manhattan, true) => blocks::<2, 1, true>(x, y, &[], p, out),
+            (Metric::Chebyshev, true) => blocks::<2, 2, true>(x, y, &[], p, out),
         }
     }
     super::simd_call!(dispatch(x: &[f32], y: &[f32], p: &CellParams, out: &mut [Cells]))
 }
 
+/// [`Metric::rank`] for metric number `M` (its declaration order), resolved at compile time.
 #[inline(always)]
-fn distance_k<const M: u8>(dx: f32, dy: f32) -> f32 {
+fn rank_k<const M: u8>(dx: f32, dy: f32, dz: f32) -> f32 {
     match M {
-        0 => Metric::Euclidean.distance(dx, dy, 0.0),
-        1 => Metric::Manhattan.distance(dx, dy, 0.0),
-        _ => Metric::Chebyshev.distance(dx, dy, 0.0),
+        0 => Metric::Euclidean.rank(dx, dy, dz),
+        1 => Metric::Manhattan.rank(dx, dy, dz),
+        _ => Metric::Chebyshev.rank(dx, dy, dz),
     }
 }
 
@@ -134,67 +168,216 @@ fn distance_k<const M: u8>(dx: f32, dy: f32) -> f32 {
 /// block's lanes held in fixed-size arrays, so LLVM turns each lane loop into SIMD.
 const BLOCK: usize = 16;
 
+/// A block's lanes of one value.
+type Lanes<T> = [T; BLOCK];
+
+/// Runs the `D`-dimensional search for metric `M` over the points a block of lanes at a
+/// time (`z` is empty in 2D). A short last block repeats its last point in the unused
+/// lanes. (Plain loops throughout: `array::from_fn` is not inlined into the SIMD copies.)
 #[inline(always)]
-fn cells2_batch_k<const M: u8, const TILE: bool>(x: &[f32], y: &[f32], p: &CellParams, out: &mut [Cells]) {
+fn blocks<const D: u8, const M: u8, const TILE: bool>(
+    x: &[f32],
+    y: &[f32],
+    z: &[f32],
+    p: &CellParams,
+    out: &mut [Cells],
+) {
     let n = out.len();
-    let (x, y) = (&x[..n], &y[..n]);
     let mut start = 0;
     while start < n {
         let m = BLOCK.min(n - start);
-        // A short last block repeats its last point in the unused lanes.
-        let lane = |v: &[f32], l: usize| v[start + l.min(m - 1)];
-        let bx: [f32; BLOCK] = std::array::from_fn(|l| lane(x, l));
-        let by: [f32; BLOCK] = std::array::from_fn(|l| lane(y, l));
-        cells2_block::<M, TILE>(&bx, &by, p, &mut out[start..start + m]);
+        let mut q = [[0.0f32; BLOCK]; 3];
+        for (q, v) in q.iter_mut().zip([x, y, z]).take(D as usize) {
+            for (l, q) in q.iter_mut().enumerate() {
+                *q = v[start + l.min(m - 1)];
+            }
+        }
+        let out = &mut out[start..start + m];
+        if D == 2 {
+            cells2_block::<M, TILE>(&q, p, out);
+        } else {
+            cells3_block::<M, TILE>(&q, p, out);
+        }
         start += m;
+    }
+}
+
+/// The lattice cells of a block's lanes along one axis, and the points' offsets in them.
+#[inline(always)]
+fn split_lanes(q: &Lanes<f32>) -> (Lanes<i32>, Lanes<f32>) {
+    let (mut i, mut f) = ([0i32; BLOCK], [0.0f32; BLOCK]);
+    for l in 0..BLOCK {
+        i[l] = floor_i(q[l]);
+        f[l] = q[l] - i[l] as f32;
+    }
+    (i, f)
+}
+
+/// One axis's term of the cell hash (`hash2` / `hash3`: the wrapped cell times the axis's
+/// prime, xor `extra`) for the cells at offsets -1, 0 and 1, shared by the cells of that
+/// column, row or layer.
+#[inline(always)]
+fn axis_terms<const TILE: bool>(i: &Lanes<i32>, prime: u32, extra: u32, p: &CellParams) -> [Lanes<u32>; 3] {
+    let period = if TILE { p.period } else { 0 };
+    let mut t = [[0u32; BLOCK]; 3];
+    for (k, t) in t.iter_mut().enumerate() {
+        for l in 0..BLOCK {
+            t[l] = (wrap(i[l] + k as i32 - 1, period) as u32).wrapping_mul(prime) ^ extra;
+        }
+    }
+    t
+}
+
+/// The 3 x 3 (x 3) cells around a point's cell (`[x, y, z]` offsets + 1) in the order
+/// the searches visit them: the point's own cell, then the cells sharing a side (a face)
+/// with it, then an edge, then a corner, each kind in row order. Near cells first make the
+/// far ones likelier to be skipped.
+const fn near_first<const N: usize>() -> [[usize; 3]; N] {
+    let mut order = [[1; 3]; N];
+    let mut n = 0;
+    let mut sides = 0;
+    while sides <= 3 {
+        let mut k = 0;
+        while k < N {
+            let c = [k % 3, k / 3 % 3, k / 9 + if N == 9 { 1 } else { 0 }];
+            if (c[0] != 1) as usize + (c[1] != 1) as usize + (c[2] != 1) as usize == sides {
+                order[n] = c;
+                n += 1;
+            }
+            k += 1;
+        }
+        sides += 1;
+    }
+    order
+}
+
+/// [`near_first`] in 2D.
+pub const ORDER2: [[usize; 3]; 9] = near_first::<9>();
+/// [`near_first`] in 3D.
+pub const ORDER3: [[usize; 3]; 27] = near_first::<27>();
+
+/// The least offset along one axis from the points of a block's lanes to any point of the
+/// cells at offsets -1, 0, 1 (feature points lie in `[0, 1]` of their cell): `f`, 0 and
+/// `1 - f`. Computed so that rounding keeps them below the search's own offsets.
+#[inline(always)]
+fn near_bounds(f: &Lanes<f32>) -> [Lanes<f32>; 3] {
+    let mut b = [[0.0f32; BLOCK]; 3];
+    for l in 0..BLOCK {
+        b[0][l] = f[l];
+        b[2][l] = 1.0 - f[l];
+    }
+    b
+}
+
+/// The nearest ranks so far of a block's lanes (`a` F1, `b` F2, `c` F1's cell).
+struct Nearest {
+    a: Lanes<f32>,
+    b: Lanes<f32>,
+    c: Lanes<u32>,
+}
+
+impl Nearest {
+    #[inline(always)]
+    fn new() -> Nearest {
+        Nearest { a: [f32::MAX; BLOCK], b: [f32::MAX; BLOCK], c: [0; BLOCK] }
+    }
+
+    /// `consider` for lane `l`, without branches: the same choices, NaN ranks included
+    /// (they change nothing).
+    #[inline(always)]
+    fn consider(&mut self, l: usize, d: f32, h: u32) {
+        let lt = d < self.a[l];
+        self.b[l] = if lt {
+            self.a[l]
+        } else if d < self.b[l] {
+            d
+        } else {
+            self.b[l]
+        };
+        self.a[l] = if lt { d } else { self.a[l] };
+        self.c[l] = if lt { h } else { self.c[l] };
+    }
+
+    /// Whether no lane's search can change by visiting a cell whose points are at least
+    /// `bound(lane)` away (in rank): then the block skips it.
+    #[inline(always)]
+    fn all_beyond(&self, p: &CellParams, bound: impl Fn(usize) -> f32) -> bool {
+        let limit = if p.need_f2 { &self.b } else { &self.a };
+        let mut beyond = 0u32;
+        for l in 0..BLOCK {
+            beyond += (bound(l) > limit[l]) as u32;
+        }
+        beyond == BLOCK as u32
+    }
+
+    /// Ends a block's search: the lanes whose answer could lie beyond the block of cells
+    /// (`reach`: the least distance of any point there) search further with `ring`, then
+    /// ranks become distances in `out`.
+    #[inline(always)]
+    fn finish(
+        &mut self,
+        reach: &Lanes<f32>,
+        p: &CellParams,
+        out: &mut [Cells],
+        mut ring: impl FnMut(usize, &mut Cells),
+    ) {
+        let (mut f1, mut f2) = ([0.0f32; BLOCK], [0.0f32; BLOCK]);
+        let mut far = [false; BLOCK];
+        for l in 0..BLOCK {
+            f1[l] = p.metric.from_rank(self.a[l]);
+            f2[l] = p.metric.from_rank(self.b[l]);
+            far[l] = (if p.need_f2 { f2[l] } else { f1[l] }) > reach[l];
+        }
+        for (l, o) in out.iter_mut().enumerate() {
+            *o = if far[l] {
+                let mut cells = Cells { f1: self.a[l], f2: self.b[l], cell: self.c[l] };
+                ring(l, &mut cells);
+                finish(cells, p.metric)
+            } else {
+                Cells { f1: f1[l], f2: f2[l], cell: self.c[l] }
+            };
+        }
     }
 }
 
 /// [`cells2`] for one block of lanes: the 3 x 3 cells across all lanes, then the outer
 /// ring lane by lane where it is needed, in `cells2`'s order (the same bits).
 #[inline(always)]
-fn cells2_block<const M: u8, const TILE: bool>(x: &[f32; BLOCK], y: &[f32; BLOCK], p: &CellParams, out: &mut [Cells]) {
-    // Without tiling the period is 0 and `wrap` folds away, leaving a branch-free loop.
+fn cells2_block<const M: u8, const TILE: bool>(q: &[Lanes<f32>; 3], p: &CellParams, out: &mut [Cells]) {
     let period = if TILE { p.period } else { 0 };
-    let ix: [i32; BLOCK] = std::array::from_fn(|l| floor_i(x[l]));
-    let iy: [i32; BLOCK] = std::array::from_fn(|l| floor_i(y[l]));
-    let fx: [f32; BLOCK] = std::array::from_fn(|l| x[l] - ix[l] as f32);
-    let fy: [f32; BLOCK] = std::array::from_fn(|l| y[l] - iy[l] as f32);
-    let (mut a, mut b, mut c) = ([f32::MAX; BLOCK], [f32::MAX; BLOCK], [0u32; BLOCK]);
-    for dy in -1..=1i32 {
-        for dx in -1..=1i32 {
-            for l in 0..BLOCK {
-                let h = hash2(wrap(ix[l] + dx, period), wrap(iy[l] + dy, period), p.seed);
-                let px = dx as f32 + feature_offset(h, 0, p.jitter) - fx[l];
-                let py = dy as f32 + feature_offset(h, 1, p.jitter) - fy[l];
-                let d = distance_k::<M>(px, py);
-                // `consider`, without branches: when d >= a, `b.min(d)` is "d if d < b",
-                // and a NaN d leaves b alone.
-                let lt = d < a[l];
-                b[l] = if lt { a[l] } else { b[l].min(d) };
-                a[l] = if lt { d } else { a[l] };
-                c[l] = if lt { h } else { c[l] };
-            }
+    let ((ix, fx), (iy, fy)) = (split_lanes(&q[0]), split_lanes(&q[1]));
+    let hx = axis_terms::<TILE>(&ix, PRIME_X, 0, p);
+    let hy = axis_terms::<TILE>(&iy, PRIME_Y, p.seed, p);
+    let (lx, ly) = (near_bounds(&fx), near_bounds(&fy));
+    let mut near = Nearest::new();
+    for (k, &[kx, ky, _]) in ORDER2.iter().enumerate() {
+        if k > 0 && near.all_beyond(p, |l| rank_k::<M>(lx[kx][l], ly[ky][l], 0.0)) {
+            continue;
+        }
+        let (dx, dy) = (kx as f32 - 1.0, ky as f32 - 1.0);
+        for l in 0..BLOCK {
+            let h = finalize(hx[kx][l] ^ hy[ky][l]);
+            let px = dx + feature_offset(h, 0, p.jitter) - fx[l];
+            let py = dy + feature_offset(h, 1, p.jitter) - fy[l];
+            near.consider(l, rank_k::<M>(px, py, 0.0), h);
         }
     }
-    for (l, o) in out.iter_mut().enumerate() {
-        let mut cells = Cells { f1: a[l], f2: b[l], cell: c[l] };
-        let (fx, fy) = (fx[l], fy[l]);
-        let reach = 1.0 + fx.min(1.0 - fx).min(fy).min(1.0 - fy);
-        if (if p.need_f2 { cells.f2 } else { cells.f1 }) > reach {
-            for dy in -2..=2i32 {
-                for dx in -2..=2i32 {
-                    if dx.abs() == 2 || dy.abs() == 2 {
-                        let h = hash2(wrap(ix[l] + dx, period), wrap(iy[l] + dy, period), p.seed);
-                        let px = dx as f32 + feature_offset(h, 0, p.jitter) - fx;
-                        let py = dy as f32 + feature_offset(h, 1, p.jitter) - fy;
-                        consider(&mut cells, distance_k::<M>(px, py), h);
-                    }
+    let mut reach = [0.0f32; BLOCK];
+    for l in 0..BLOCK {
+        reach[l] = 1.0 + fx[l].min(1.0 - fx[l]).min(fy[l]).min(1.0 - fy[l]);
+    }
+    near.finish(&reach, p, out, |l, cells| {
+        for dy in -2..=2i32 {
+            for dx in -2..=2i32 {
+                if dx.abs() == 2 || dy.abs() == 2 {
+                    let h = hash2(wrap(ix[l] + dx, period), wrap(iy[l] + dy, period), p.seed);
+                    let px = dx as f32 + feature_offset(h, 0, p.jitter) - fx[l];
+                    let py = dy as f32 + feature_offset(h, 1, p.jitter) - fy[l];
+                    consider(cells, rank_k::<M>(px, py, 0.0), h);
                 }
             }
         }
-        *o = cells;
-    }
+    });
 }
 
 /// [`cells3`] over a batch of points, with the same results bit for bit (the 27 cells
@@ -203,71 +386,48 @@ pub fn cells3_batch(x: &[f32], y: &[f32], z: &[f32], p: &CellParams, out: &mut [
     #[inline(always)]
     fn dispatch(x: &[f32], y: &[f32], z: &[f32], p: &CellParams, out: &mut [Cells]) {
         match (p.metric, p.period > 0) {
-            (Metric::Euclidean, false) => cells3_batch_k::<0, false>(x, y, z, p, out),
-            (Metric::Manhattan, false) => cells3_batch_k::<1, false>(x, y, z, p, out),
-            (Metric::Chebyshev, false) => cells3_batch_k::<2, false>(x, y, z, p, out),
-            (Metric::Euclidean, true) => cells3_batch_k::<0, true>(x, y, z, p, out),
-            (Metric::Manhattan, true) => cells3_batch_k::<1, true>(x, y, z, p, out),
-            (Metric::Chebyshev, true) => cells3_batch_k::<2, true>(x, y, z, p, out),
+            (Metric::Euclidean, false) => blocks::<3, 0, false>(x, y, z, p, out),
+            (Metric::Manhattan, false) => blocks::<3, 1, false>(x, y, z, p, out),
+            (Metric::Chebyshev, false) => blocks::<3, 2, false>(x, y, z, p, out),
+            (Metric::Euclidean, true) => blocks::<3, 0, true>(x, y, z, p, out),
+            (Metric::Manhattan, true) => blocks::<3, 1, true>(x, y, z, p, out),
+            (Metric::Chebyshev, true) => blocks::<3, 2, true>(x, y, z, p, out),
         }
     }
     super::simd_call!(dispatch(x: &[f32], y: &[f32], z: &[f32], p: &CellParams, out: &mut [Cells]))
 }
 
+/// [`cells3`] for one block of lanes (the 27 cells across all lanes, then the outer shell
+/// lane by lane where needed).
 #[inline(always)]
-fn distance3_k<const M: u8>(dx: f32, dy: f32, dz: f32) -> f32 {
-    match M {
-        0 => Metric::Euclidean.distance(dx, dy, dz),
-        1 => Metric::Manhattan.distance(dx, dy, dz),
-        _ => Metric::Chebyshev.distance(dx, dy, dz),
-    }
-}
-
-#[inline(always)]
-fn cells3_batch_k<const M: u8, const TILE: bool>(x: &[f32], y: &[f32], z: &[f32], p: &CellParams, out: &mut [Cells]) {
-    let n = out.len();
+fn cells3_block<const M: u8, const TILE: bool>(q: &[Lanes<f32>; 3], p: &CellParams, out: &mut [Cells]) {
     let period = if TILE { p.period } else { 0 };
-    let mut start = 0;
-    while start < n {
-        let m = BLOCK.min(n - start);
-        let lane = |v: &[f32], l: usize| v[start + l.min(m - 1)];
-        let q: [[f32; BLOCK]; 3] = [x, y, z].map(|v| std::array::from_fn(|l| lane(v, l)));
-        let i: [[i32; BLOCK]; 3] = q.map(|v| std::array::from_fn(|l| floor_i(v[l])));
-        let f: [[f32; BLOCK]; 3] = std::array::from_fn(|k| std::array::from_fn(|l| q[k][l] - i[k][l] as f32));
-        let (mut a, mut b, mut c) = ([f32::MAX; BLOCK], [f32::MAX; BLOCK], [0u32; BLOCK]);
-        for dz in -1..=1i32 {
-            for dy in -1..=1i32 {
-                for dx in -1..=1i32 {
-                    for l in 0..BLOCK {
-                        let h = hash3(
-                            wrap(i[0][l] + dx, period),
-                            wrap(i[1][l] + dy, period),
-                            wrap(i[2][l] + dz, period),
-                            p.seed,
-                        );
-                        let px = dx as f32 + feature_offset(h, 0, p.jitter) - f[0][l];
-                        let py = dy as f32 + feature_offset(h, 1, p.jitter) - f[1][l];
-                        let pz = dz as f32 + feature_offset(h, 2, p.jitter) - f[2][l];
-                        let d = distance3_k::<M>(px, py, pz);
-                        let lt = d < a[l];
-                        b[l] = if lt { a[l] } else { b[l].min(d) };
-                        a[l] = if lt { d } else { a[l] };
-                        c[l] = if lt { h } else { c[l] };
-                    }
-                }
-            }
+    let ((ix, fx), (iy, fy), (iz, fz)) = (split_lanes(&q[0]), split_lanes(&q[1]), split_lanes(&q[2]));
+    let hx = axis_terms::<TILE>(&ix, PRIME_X, 0, p);
+    let hy = axis_terms::<TILE>(&iy, PRIME_Y, 0, p);
+    let hz = axis_terms::<TILE>(&iz, PRIME_Z, p.seed, p);
+    let (lx, ly, lz) = (near_bounds(&fx), near_bounds(&fy), near_bounds(&fz));
+    let mut near = Nearest::new();
+    for (k, &[kx, ky, kz]) in ORDER3.iter().enumerate() {
+        if k > 0 && near.all_beyond(p, |l| rank_k::<M>(lx[kx][l], ly[ky][l], lz[kz][l])) {
+            continue;
         }
-        for l in 0..m {
-            let mut cells = Cells { f1: a[l], f2: b[l], cell: c[l] };
-            let (fx, fy, fz) = (f[0][l], f[1][l], f[2][l]);
-            let reach = 1.0 + fx.min(1.0 - fx).min(fy).min(1.0 - fy).min(fz).min(1.0 - fz);
-            if (if p.need_f2 { cells.f2 } else { cells.f1 }) > reach {
-                outer_shell3::<M>(&mut cells, [i[0][l], i[1][l], i[2][l]], [fx, fy, fz], period, p);
-            }
-            out[start + l] = cells;
+        let (dx, dy, dz) = (kx as f32 - 1.0, ky as f32 - 1.0, kz as f32 - 1.0);
+        for l in 0..BLOCK {
+            let h = finalize(hx[kx][l] ^ hy[ky][l] ^ hz[kz][l]);
+            let px = dx + feature_offset(h, 0, p.jitter) - fx[l];
+            let py = dy + feature_offset(h, 1, p.jitter) - fy[l];
+            let pz = dz + feature_offset(h, 2, p.jitter) - fz[l];
+            near.consider(l, rank_k::<M>(px, py, pz), h);
         }
-        start += m;
     }
+    let mut reach = [0.0f32; BLOCK];
+    for l in 0..BLOCK {
+        reach[l] = 1.0 + fx[l].min(1.0 - fx[l]).min(fy[l]).min(1.0 - fy[l]).min(fz[l]).min(1.0 - fz[l]);
+    }
+    near.finish(&reach, p, out, |l, cells| {
+        outer_shell3::<M>(cells, [ix[l], iy[l], iz[l]], [fx[l], fy[l], fz[l]], period, p)
+    });
 }
 
 /// The 98 cells of the shell around the 3 x 3 x 3 block, in [`cells3`]'s order.
@@ -280,15 +440,15 @@ fn outer_shell3<const M: u8>(c: &mut Cells, i: [i32; 3], f: [f32; 3], period: i3
                     let px = dx as f32 + feature_offset(h, 0, p.jitter) - f[0];
                     let py = dy as f32 + feature_offset(h, 1, p.jitter) - f[1];
                     let pz = dz as f32 + feature_offset(h, 2, p.jitter) - f[2];
-                    consider(c, distance3_k::<M>(px, py, pz), h);
+                    consider(c, rank_k::<M>(px, py, pz), h);
                 }
             }
         }
     }
 }
 
-/// 3D cellular noise, with the same two-stage search as [`cells2`] (27 cells, then the
-/// 98 of the next shell when needed).
+/// 3D cellular noise, with the same two-stage search as [`cells2`] (27 cells nearest
+/// first, [`ORDER3`], then the 98 of the next shell when needed).
 pub fn cells3(x: f32, y: f32, z: f32, p: &CellParams) -> Cells {
     let (ix, iy, iz) = (floor_i(x), floor_i(y), floor_i(z));
     let (fx, fy, fz) = (x - ix as f32, y - iy as f32, z - iz as f32);
@@ -298,17 +458,13 @@ pub fn cells3(x: f32, y: f32, z: f32, p: &CellParams) -> Cells {
         let px = dx as f32 + feature_offset(h, 0, p.jitter) - fx;
         let py = dy as f32 + feature_offset(h, 1, p.jitter) - fy;
         let pz = dz as f32 + feature_offset(h, 2, p.jitter) - fz;
-        consider(c, p.metric.distance(px, py, pz), h);
+        consider(c, p.metric.rank(px, py, pz), h);
     };
-    for dz in -1..=1 {
-        for dy in -1..=1 {
-            for dx in -1..=1 {
-                visit(dx, dy, dz, &mut c);
-            }
-        }
+    for [kx, ky, kz] in ORDER3 {
+        visit(kx as i32 - 1, ky as i32 - 1, kz as i32 - 1, &mut c);
     }
     let reach = 1.0 + fx.min(1.0 - fx).min(fy).min(1.0 - fy).min(fz).min(1.0 - fz);
-    if (if p.need_f2 { c.f2 } else { c.f1 }) > reach {
+    if needs_ring(&c, reach, p) {
         for dz in -2..=2i32 {
             for dy in -2..=2i32 {
                 for dx in -2..=2i32 {
@@ -319,5 +475,5 @@ pub fn cells3(x: f32, y: f32, z: f32, p: &CellParams) -> Cells {
             }
         }
     }
-    c
+    finish(c, p.metric)
 }

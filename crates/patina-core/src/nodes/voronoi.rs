@@ -95,22 +95,28 @@ pub static VORONOI: NodeDef = NodeDef {
             } else {
                 cells2_batch(&x[..m], &y[..m], &params, found);
             }
-            let value = &mut call.out(0).channel_mut(0)[lanes.clone()];
-            for (o, c) in value.iter_mut().zip(found.iter()) {
-                *o = match feature {
-                    Feature::F2 => c.f2,
-                    Feature::F2MinusF1 => c.f2 - c.f1,
-                    Feature::CellValue => to_unit(rehash(c.cell, 7)),
-                    Feature::F1 => c.f1,
-                };
+            if call.wants(0) {
+                let value = &mut call.out(0).channel_mut(0)[lanes.clone()];
+                for (o, c) in value.iter_mut().zip(found.iter()) {
+                    *o = match feature {
+                        Feature::F2 => c.f2,
+                        Feature::F2MinusF1 => c.f2 - c.f1,
+                        Feature::CellValue => to_unit(rehash(c.cell, 7)),
+                        Feature::F1 => c.f1,
+                    };
+                }
             }
-            let out = call.out(1);
-            for ch in 0..3 {
-                for (o, c) in out.channel_mut(ch)[lanes.clone()].iter_mut().zip(found.iter()) {
-                    *o = to_unit(rehash(c.cell, 8 + ch as u32));
+            if call.wants(1) {
+                let out = call.out(1);
+                for ch in 0..3 {
+                    for (o, c) in out.channel_mut(ch)[lanes.clone()].iter_mut().zip(found.iter()) {
+                        *o = to_unit(rehash(c.cell, 8 + ch as u32));
+                    }
                 }
             }
         }
-        call.out(1).channel_mut(3).fill(1.0);
+        if call.wants(1) {
+            call.out(1).channel_mut(3).fill(1.0);
+        }
     },
 };
