@@ -12,7 +12,7 @@ use patina_core::kernels::gradient::{gradient3, LatticeParams};
 use patina_core::kernels::hash::{hash2, seed_hash};
 use patina_core::kernels::perlin2002::{perlin2002, PERMUTATION};
 use patina_core::kernels::voronoi::{
-    cells2, cells2_batch, cells3, cells3_batch, feature_offset, CellParams, Cells, Metric,
+    cells2, cells2_batch, cells3, cells3_batch, feature_offset, CellLanes, CellParams, Cells, Metric,
 };
 use patina_core::kernels::Smoothing;
 use patina_core::node::Options;
@@ -236,6 +236,13 @@ fn brute_force_cells(x: f32, y: f32, seed: u32, jitter: f32, metric: Metric) -> 
     (d[0], d[1])
 }
 
+/// What a batch search finds for `n` points, lane by lane.
+fn batch_cells(n: usize, search: impl FnOnce(&mut CellLanes)) -> Vec<Cells> {
+    let (mut f1, mut f2, mut cell) = (vec![0.0; n], vec![0.0; n], vec![0; n]);
+    search(&mut CellLanes { f1: &mut f1, f2: &mut f2, cell: &mut cell });
+    (0..n).map(|k| Cells { f1: f1[k], f2: f2[k], cell: cell[k] }).collect()
+}
+
 #[test]
 fn voronoi_matches_brute_force_and_f1_is_at_most_f2() {
     let points = Rng(11).points(4000, -30.0, 30.0);
@@ -261,8 +268,7 @@ fn voronoi_matches_brute_force_and_f1_is_at_most_f2() {
                 // F2 is only searched for, and only read, when it is needed.
                 let f2 = |c: &Cells| if need_f2 { c.f2.to_bits() } else { 0 };
                 let (x, y): (Vec<f32>, Vec<f32>) = points.iter().map(|p| (p[0], p[1])).unzip();
-                let mut batch = vec![cells2(0.0, 0.0, &params); points.len()];
-                cells2_batch(&x, &y, &params, &mut batch);
+                let batch = batch_cells(points.len(), |out| cells2_batch(&x, &y, &params, out));
                 for (k, b) in batch.iter().enumerate() {
                     let one = cells2(x[k], y[k], &params);
                     assert_eq!(
@@ -277,8 +283,7 @@ fn voronoi_matches_brute_force_and_f1_is_at_most_f2() {
                 // last block).
                 let z: Vec<f32> = x.iter().zip(&y).map(|(a, b)| (a - b) * 0.7).collect();
                 let n = points.len() - 3;
-                let mut batch3 = vec![cells3(0.0, 0.0, 0.0, &params); n];
-                cells3_batch(&x[..n], &y[..n], &z[..n], &params, &mut batch3);
+                let batch3 = batch_cells(n, |out| cells3_batch(&x[..n], &y[..n], &z[..n], &params, out));
                 for (k, b) in batch3.iter().enumerate() {
                     let one = cells3(x[k], y[k], z[k], &params);
                     assert_eq!(

@@ -133,25 +133,64 @@ pub fn cells2(x: f32, y: f32, p: &CellParams) -> Cells {
     finish(c, p.metric)
 }
 
-/// [`cells2`] over a batch of points, with the same results bit for bit: the 3x3 search
-/// runs cell by cell across a block of lanes (branch-free, so it vectorises), skipping a
-/// cell when no lane's answer can lie in it, and only the few lanes that need the outer
-/// ring visit it one by one, in the same order as `cells2`. (A skipped cell's points are
-/// all farther than the lane's F1, or F2 when it is needed, so visiting it changes
-/// nothing that is read.)
-pub fn cells2_batch(x: &[f32], y: &[f32], p: &CellParams, out: &mut [Cells]) {
+/// What a batch search finds, one lane per point, in three arrays (as [`Cells`]).
+pub struct CellLanes<'a> {
+    /// Distances to the nearest feature points.
+    pub f1: &'a mut [f32],
+    /// Distances to the second nearest (unspecified unless [`CellParams::need_f2`]).
+    pub f2: &'a mut [f32],
+    /// Hashes of the nearest points' cells.
+    pub cell: &'a mut [u32],
+}
+
+impl CellLanes<'_> {
+    fn set(&mut self, l: usize, c: Cells) {
+        (self.f1[l], self.f2[l], self.cell[l]) = (c.f1, c.f2, c.cell);
+    }
+}
+
+/// [`cells2`] over a batch of points (as many as `out` holds), with the same results bit
+/// for bit: the 3x3 search runs cell by cell across a block of lanes (branch-free, so it
+/// vectorises), skipping a cell when no lane's answer can lie in it, and only the few
+/// lanes that need the outer ring visit it one by one, in the same order as `cells2`. (A
+/// skipped cell's points are all farther than the lane's F1, or F2 when it is needed, so
+/// visiting it changes nothing that is read.)
+pub fn cells2_batch(x: &[f32], y: &[f32], p: &CellParams, out: &mut CellLanes) {
     #[inline(always)]
-    fn dispatch(x: &[f32], y: &[f32], p: &CellParams, out: &mut [Cells]) {
-        match (p.metric, p.period > 0) {
-            (Metric::Euclidean, false) => blocks::<2, 0, false>(x, y, &[], p, out),
-            (Metric::Manhattan, false) => blocks::<2, 1, false>(x, y, &[], p, out),
-            (Metric::Chebyshev, false) => blocks::<2, 2, false>(x, y, &[], p, out),
-            (Metric::Euclidean, true) => blocks::<2, 0, true>(x, y, &[], p, out),
-            (Metric::Manhattan, true) => blocks::<2, 1, true>(x, y, &[], p, out),
-            (Metric::Chebyshev, true) => blocks::<2, 2, true>(x, y, &[], p, out),
+    fn dispatch(x: &[f32], y: &[f32], p: &CellParams, out: &mut CellLanes) {
+        by_metric::<2>(x, y, &[], p, out)
+    }
+    super::simd_call!(dispatch(x: &[f32], y: &[f32], p: &CellParams, out: &mut CellLanes))
+}
+
+/// [`cells3`] over a batch of points, with the same results bit for bit (the 27 cells
+/// across a block of lanes, then the outer shell lane by lane where needed).
+pub fn cells3_batch(x: &[f32], y: &[f32], z: &[f32], p: &CellParams, out: &mut CellLanes) {
+    #[inline(always)]
+    fn dispatch(x: &[f32], y: &[f32], z: &[f32], p: &CellParams, out: &mut CellLanes) {
+        by_metric::<3>(x, y, z, p, out)
+    }
+    super::simd_call!(dispatch(x: &[f32], y: &[f32], z: &[f32], p: &CellParams, out: &mut CellLanes))
+}
+
+/// The batch search with the metric, tiling and F2 resolved at compile time (each choice
+/// its own loop without branches on them).
+#[inline(always)]
+fn by_metric<const D: u8>(x: &[f32], y: &[f32], z: &[f32], p: &CellParams, out: &mut CellLanes) {
+    #[inline(always)]
+    fn by_tiling<const D: u8, const M: u8>(x: &[f32], y: &[f32], z: &[f32], p: &CellParams, out: &mut CellLanes) {
+        match (p.period > 0, p.need_f2) {
+            (false, false) => blocks::<D, M, false, false>(x, y, z, p, out),
+            (false, true) => blocks::<D, M, false, true>(x, y, z, p, out),
+            (true, false) => blocks::<D, M, true, false>(x, y, z, p, out),
+            (true, true) => blocks::<D, M, true, true>(x, y, z, p, out),
         }
     }
-    super::simd_call!(dispatch(x: &[f32], y: &[f32], p: &CellParams, out: &mut [Cells]))
+    match p.metric {
+        Metric::Euclidean => by_tiling::<D, 0>(x, y, z, p, out),
+        Metric::Manhattan => by_tiling::<D, 1>(x, y, z, p, out),
+        Metric::Chebyshev => by_tiling::<D, 2>(x, y, z, p, out),
+    }
 }
 
 /// [`Metric::rank`] for metric number `M` (its declaration order), resolved at compile time.
@@ -171,32 +210,41 @@ const BLOCK: usize = 16;
 /// A block's lanes of one value.
 type Lanes<T> = [T; BLOCK];
 
-/// Runs the `D`-dimensional search for metric `M` over the points a block of lanes at a
-/// time (`z` is empty in 2D). A short last block repeats its last point in the unused
-/// lanes. (Plain loops throughout: `array::from_fn` is not inlined into the SIMD copies.)
+/// Runs the `D`-dimensional search (metric `M`, tiling `TILE`, exact F2 `F2`) over the
+/// points a block of lanes at a time (`z` is empty in 2D). A short last block repeats its
+/// last point in the unused lanes. (Plain loops throughout: `array::from_fn` is not
+/// inlined into the SIMD copies.)
 #[inline(always)]
-fn blocks<const D: u8, const M: u8, const TILE: bool>(
+fn blocks<const D: u8, const M: u8, const TILE: bool, const F2: bool>(
     x: &[f32],
     y: &[f32],
     z: &[f32],
     p: &CellParams,
-    out: &mut [Cells],
+    out: &mut CellLanes,
 ) {
-    let n = out.len();
+    let n = out.f1.len();
     let mut start = 0;
     while start < n {
         let m = BLOCK.min(n - start);
         let mut q = [[0.0f32; BLOCK]; 3];
         for (q, v) in q.iter_mut().zip([x, y, z]).take(D as usize) {
-            for (l, q) in q.iter_mut().enumerate() {
-                *q = v[start + l.min(m - 1)];
+            if m == BLOCK {
+                q.copy_from_slice(&v[start..start + BLOCK]);
+            } else {
+                for (l, q) in q.iter_mut().enumerate() {
+                    *q = v[start + l.min(m - 1)];
+                }
             }
         }
-        let out = &mut out[start..start + m];
+        let mut out = CellLanes {
+            f1: &mut out.f1[start..start + m],
+            f2: &mut out.f2[start..start + m],
+            cell: &mut out.cell[start..start + m],
+        };
         if D == 2 {
-            cells2_block::<M, TILE>(&q, p, out);
+            cells2_block::<M, TILE, F2>(&q, p, &mut out);
         } else {
-            cells3_block::<M, TILE>(&q, p, out);
+            cells3_block::<M, TILE, F2>(&q, p, &mut out);
         }
         start += m;
     }
@@ -256,29 +304,40 @@ pub const ORDER2: [[usize; 3]; 9] = near_first::<9>();
 /// [`near_first`] in 3D.
 pub const ORDER3: [[usize; 3]; 27] = near_first::<27>();
 
-/// The least offset along one axis from the points of a block's lanes to any point of the
-/// cells at offsets -1, 0, 1 (feature points lie in `[0, 1]` of their cell): `f`, 0 and
-/// `1 - f`. Computed so that rounding keeps them below the search's own offsets.
+/// Per axis, for the cells at offsets -1, 0, 1, the least offset from a block's points to
+/// any point of those cells (feature points lie in `[0, 1]` of their cell: `f`, 0 and
+/// `1 - f`), as the term metric `M` adds up (squared for the Euclidean one). Rounding keeps
+/// their sum ([`bound_add`]) at or below the search's own rank of any point there.
 #[inline(always)]
-fn near_bounds(f: &Lanes<f32>) -> [Lanes<f32>; 3] {
+fn bound_terms<const M: u8>(f: &Lanes<f32>) -> [Lanes<f32>; 3] {
     let mut b = [[0.0f32; BLOCK]; 3];
     for l in 0..BLOCK {
-        b[0][l] = f[l];
-        b[2][l] = 1.0 - f[l];
+        let (lo, hi) = (f[l], 1.0 - f[l]);
+        (b[0][l], b[2][l]) = if M == 0 { (lo * lo, hi * hi) } else { (lo, hi) };
     }
     b
 }
 
-/// The nearest ranks so far of a block's lanes (`a` F1, `b` F2, `c` F1's cell).
-struct Nearest {
+/// Two axes' [`bound_terms`] combined as metric `M` combines offsets.
+#[inline(always)]
+fn bound_add<const M: u8>(a: f32, b: f32) -> f32 {
+    if M == 2 {
+        a.max(b)
+    } else {
+        a + b
+    }
+}
+
+/// The nearest ranks so far of a block's lanes (`a` F1, `b` F2 when `F2`, `c` F1's cell).
+struct Nearest<const F2: bool> {
     a: Lanes<f32>,
     b: Lanes<f32>,
     c: Lanes<u32>,
 }
 
-impl Nearest {
+impl<const F2: bool> Nearest<F2> {
     #[inline(always)]
-    fn new() -> Nearest {
+    fn new() -> Nearest<F2> {
         Nearest { a: [f32::MAX; BLOCK], b: [f32::MAX; BLOCK], c: [0; BLOCK] }
     }
 
@@ -286,72 +345,71 @@ impl Nearest {
     /// (they change nothing).
     #[inline(always)]
     fn consider(&mut self, l: usize, d: f32, h: u32) {
+        // As minima (ranks are never -0, and a NaN rank comes with NaN ranks for every
+        // cell, which leave `a` and `b` at their start): no stores under masks.
         let lt = d < self.a[l];
-        self.b[l] = if lt {
-            self.a[l]
-        } else if d < self.b[l] {
-            d
-        } else {
-            self.b[l]
-        };
-        self.a[l] = if lt { d } else { self.a[l] };
         self.c[l] = if lt { h } else { self.c[l] };
+        if F2 {
+            self.b[l] = self.b[l].min(self.a[l].max(d));
+        }
+        self.a[l] = self.a[l].min(d);
     }
 
     /// Whether no lane's search can change by visiting a cell whose points are at least
     /// `bound(lane)` away (in rank): then the block skips it.
     #[inline(always)]
-    fn all_beyond(&self, p: &CellParams, bound: impl Fn(usize) -> f32) -> bool {
-        let limit = if p.need_f2 { &self.b } else { &self.a };
-        let mut beyond = 0u32;
+    fn all_beyond(&self, bound: impl Fn(usize) -> f32) -> bool {
+        let limit = if F2 { &self.b } else { &self.a };
+        let mut beyond = true;
         for l in 0..BLOCK {
-            beyond += (bound(l) > limit[l]) as u32;
+            beyond &= bound(l) > limit[l];
         }
-        beyond == BLOCK as u32
+        beyond
     }
 
-    /// Ends a block's search: the lanes whose answer could lie beyond the block of cells
-    /// (`reach`: the least distance of any point there) search further with `ring`, then
-    /// ranks become distances in `out`.
+    /// Ends a block's search into `out`: ranks become distances, and the lanes whose
+    /// answer could lie beyond the block of cells (`reach`: the least distance of any
+    /// point there) search further with `ring`.
     #[inline(always)]
-    fn finish(
-        &mut self,
-        reach: &Lanes<f32>,
-        p: &CellParams,
-        out: &mut [Cells],
-        mut ring: impl FnMut(usize, &mut Cells),
-    ) {
-        let (mut f1, mut f2) = ([0.0f32; BLOCK], [0.0f32; BLOCK]);
-        let mut far = [false; BLOCK];
-        for l in 0..BLOCK {
-            f1[l] = p.metric.from_rank(self.a[l]);
-            f2[l] = p.metric.from_rank(self.b[l]);
-            far[l] = (if p.need_f2 { f2[l] } else { f1[l] }) > reach[l];
+    fn finish(&self, reach: &Lanes<f32>, p: &CellParams, out: &mut CellLanes, mut ring: impl FnMut(usize, &mut Cells)) {
+        let m = out.f1.len();
+        let mut far = 0u32;
+        for l in 0..m {
+            let f1 = p.metric.from_rank(self.a[l]);
+            let f2 = if F2 { p.metric.from_rank(self.b[l]) } else { self.b[l] };
+            (out.f1[l], out.f2[l], out.cell[l]) = (f1, f2, self.c[l]);
+            far += ((if F2 { f2 } else { f1 }) > reach[l]) as u32;
         }
-        for (l, o) in out.iter_mut().enumerate() {
-            *o = if far[l] {
+        if far == 0 {
+            return;
+        }
+        for l in 0..m {
+            if (if F2 { out.f2[l] } else { out.f1[l] }) > reach[l] {
                 let mut cells = Cells { f1: self.a[l], f2: self.b[l], cell: self.c[l] };
                 ring(l, &mut cells);
-                finish(cells, p.metric)
-            } else {
-                Cells { f1: f1[l], f2: f2[l], cell: self.c[l] }
-            };
+                out.set(l, finish(cells, p.metric));
+            }
         }
     }
 }
 
-/// [`cells2`] for one block of lanes: the 3 x 3 cells across all lanes, then the outer
-/// ring lane by lane where it is needed, in `cells2`'s order (the same bits).
+/// [`cells2`] for one block of lanes: the 3 x 3 cells across all lanes (skipping those no
+/// lane needs), then the outer ring lane by lane where it is needed, in `cells2`'s order
+/// (the same bits).
 #[inline(always)]
-fn cells2_block<const M: u8, const TILE: bool>(q: &[Lanes<f32>; 3], p: &CellParams, out: &mut [Cells]) {
+fn cells2_block<const M: u8, const TILE: bool, const F2: bool>(
+    q: &[Lanes<f32>; 3],
+    p: &CellParams,
+    out: &mut CellLanes,
+) {
     let period = if TILE { p.period } else { 0 };
     let ((ix, fx), (iy, fy)) = (split_lanes(&q[0]), split_lanes(&q[1]));
     let hx = axis_terms::<TILE>(&ix, PRIME_X, 0, p);
     let hy = axis_terms::<TILE>(&iy, PRIME_Y, p.seed, p);
-    let (lx, ly) = (near_bounds(&fx), near_bounds(&fy));
-    let mut near = Nearest::new();
+    let (bx, by) = (bound_terms::<M>(&fx), bound_terms::<M>(&fy));
+    let mut near = Nearest::<F2>::new();
     for (k, &[kx, ky, _]) in ORDER2.iter().enumerate() {
-        if k > 0 && near.all_beyond(p, |l| rank_k::<M>(lx[kx][l], ly[ky][l], 0.0)) {
+        if k > 0 && near.all_beyond(|l| bound_add::<M>(bx[kx][l], by[ky][l])) {
             continue;
         }
         let (dx, dy) = (kx as f32 - 1.0, ky as f32 - 1.0);
@@ -380,36 +438,23 @@ fn cells2_block<const M: u8, const TILE: bool>(q: &[Lanes<f32>; 3], p: &CellPara
     });
 }
 
-/// [`cells3`] over a batch of points, with the same results bit for bit (the 27 cells
-/// across a block of lanes, then the outer shell lane by lane where needed).
-pub fn cells3_batch(x: &[f32], y: &[f32], z: &[f32], p: &CellParams, out: &mut [Cells]) {
-    #[inline(always)]
-    fn dispatch(x: &[f32], y: &[f32], z: &[f32], p: &CellParams, out: &mut [Cells]) {
-        match (p.metric, p.period > 0) {
-            (Metric::Euclidean, false) => blocks::<3, 0, false>(x, y, z, p, out),
-            (Metric::Manhattan, false) => blocks::<3, 1, false>(x, y, z, p, out),
-            (Metric::Chebyshev, false) => blocks::<3, 2, false>(x, y, z, p, out),
-            (Metric::Euclidean, true) => blocks::<3, 0, true>(x, y, z, p, out),
-            (Metric::Manhattan, true) => blocks::<3, 1, true>(x, y, z, p, out),
-            (Metric::Chebyshev, true) => blocks::<3, 2, true>(x, y, z, p, out),
-        }
-    }
-    super::simd_call!(dispatch(x: &[f32], y: &[f32], z: &[f32], p: &CellParams, out: &mut [Cells]))
-}
-
-/// [`cells3`] for one block of lanes (the 27 cells across all lanes, then the outer shell
-/// lane by lane where needed).
+/// [`cells3`] for one block of lanes (the 27 cells across all lanes, skipping those no
+/// lane needs, then the outer shell lane by lane where needed).
 #[inline(always)]
-fn cells3_block<const M: u8, const TILE: bool>(q: &[Lanes<f32>; 3], p: &CellParams, out: &mut [Cells]) {
+fn cells3_block<const M: u8, const TILE: bool, const F2: bool>(
+    q: &[Lanes<f32>; 3],
+    p: &CellParams,
+    out: &mut CellLanes,
+) {
     let period = if TILE { p.period } else { 0 };
     let ((ix, fx), (iy, fy), (iz, fz)) = (split_lanes(&q[0]), split_lanes(&q[1]), split_lanes(&q[2]));
     let hx = axis_terms::<TILE>(&ix, PRIME_X, 0, p);
     let hy = axis_terms::<TILE>(&iy, PRIME_Y, 0, p);
     let hz = axis_terms::<TILE>(&iz, PRIME_Z, p.seed, p);
-    let (lx, ly, lz) = (near_bounds(&fx), near_bounds(&fy), near_bounds(&fz));
-    let mut near = Nearest::new();
+    let (bx, by, bz) = (bound_terms::<M>(&fx), bound_terms::<M>(&fy), bound_terms::<M>(&fz));
+    let mut near = Nearest::<F2>::new();
     for (k, &[kx, ky, kz]) in ORDER3.iter().enumerate() {
-        if k > 0 && near.all_beyond(p, |l| rank_k::<M>(lx[kx][l], ly[ky][l], lz[kz][l])) {
+        if k > 0 && near.all_beyond(|l| bound_add::<M>(bound_add::<M>(bx[kx][l], by[ky][l]), bz[kz][l])) {
             continue;
         }
         let (dx, dy, dz) = (kx as f32 - 1.0, ky as f32 - 1.0, kz as f32 - 1.0);

@@ -1,7 +1,7 @@
 //! Voronoi / cellular noise (Worley 1996).
 
 use crate::kernels::hash::{rehash, seed_hash, to_unit};
-use crate::kernels::voronoi::{cells2_batch, cells3_batch, CellParams, Cells, Metric};
+use crate::kernels::voronoi::{cells2_batch, cells3_batch, CellLanes, CellParams, Metric};
 use crate::node::{choice, color_out, float, int, scalar_out, seed, Discontinuity, NodeDef, Options};
 use crate::value::{scale_lanes, Scratch, MAX_LANES};
 
@@ -81,7 +81,7 @@ pub static VORONOI: NodeDef = NodeDef {
         };
         let n = call.len();
         // Fixed-size scratch on the stack, a chunk of lanes at a time: no allocation.
-        let mut found = [Cells { f1: 0.0, f2: 0.0, cell: 0 }; MAX_LANES];
+        let (mut f1, mut f2, mut cell) = ([0.0f32; MAX_LANES], [0.0f32; MAX_LANES], [0u32; MAX_LANES]);
         let mut scaled: Scratch = [[0.0f32; MAX_LANES]; 3];
         let axes = if three_d { 3 } else { 2 };
         for start in (0..n).step_by(MAX_LANES) {
@@ -89,29 +89,29 @@ pub static VORONOI: NodeDef = NodeDef {
             let m = lanes.len();
             scale_lanes(&call.batch().p, lanes.clone(), s, axes, &mut scaled);
             let [x, y, z] = &scaled;
-            let found = &mut found[..m];
+            let mut found = CellLanes { f1: &mut f1[..m], f2: &mut f2[..m], cell: &mut cell[..m] };
             if three_d {
-                cells3_batch(&x[..m], &y[..m], &z[..m], &params, found);
+                cells3_batch(&x[..m], &y[..m], &z[..m], &params, &mut found);
             } else {
-                cells2_batch(&x[..m], &y[..m], &params, found);
+                cells2_batch(&x[..m], &y[..m], &params, &mut found);
             }
             if call.wants(0) {
                 let value = &mut call.out(0).channel_mut(0)[lanes.clone()];
-                for (o, c) in value.iter_mut().zip(found.iter()) {
-                    *o = match feature {
-                        Feature::F2 => c.f2,
-                        Feature::F2MinusF1 => c.f2 - c.f1,
-                        Feature::CellValue => to_unit(rehash(c.cell, 7)),
-                        Feature::F1 => c.f1,
-                    };
+                match feature {
+                    Feature::F1 => value.copy_from_slice(&f1[..m]),
+                    Feature::F2 => value.copy_from_slice(&f2[..m]),
+                    Feature::F2MinusF1 => {
+                        for ((o, a), b) in value.iter_mut().zip(&f1).zip(&f2) {
+                            *o = b - a;
+                        }
+                    }
+                    Feature::CellValue => cell_values(&cell[..m], 7, value),
                 }
             }
             if call.wants(1) {
                 let out = call.out(1);
                 for ch in 0..3 {
-                    for (o, c) in out.channel_mut(ch)[lanes.clone()].iter_mut().zip(found.iter()) {
-                        *o = to_unit(rehash(c.cell, 8 + ch as u32));
-                    }
+                    cell_values(&cell[..m], 8 + ch as u32, &mut out.channel_mut(ch)[lanes.clone()]);
                 }
             }
         }
@@ -120,3 +120,14 @@ pub static VORONOI: NodeDef = NodeDef {
         }
     },
 };
+
+/// A random value in `[0, 1)` per cell, from the cells' hashes (`to_unit(rehash(cell, k))`).
+fn cell_values(cells: &[u32], k: u32, out: &mut [f32]) {
+    #[inline(always)]
+    fn each(cells: &[u32], k: u32, out: &mut [f32]) {
+        for (o, &c) in out.iter_mut().zip(cells) {
+            *o = to_unit(rehash(c, k));
+        }
+    }
+    crate::kernels::simd_call!(each(cells: &[u32], k: u32, out: &mut [f32]))
+}
