@@ -309,9 +309,12 @@ fn bake_rows(
     let strength = program.nodes[program.output].float("normal_strength").unwrap_or(0.0);
     let u_row: Vec<f32> = (0..width).map(|x| (x as f32 + 0.5) / fw).collect();
     let inputs = material_inputs(channels);
-    // One batch per chunk of a row, its coordinates rewritten for each row.
+    // One batch per chunk of a row, its coordinates rewritten for each row, and one
+    // evaluation of the material inputs these channels read (the normal reads height),
+    // its buffers reused batch after batch.
     let mut batches: Vec<Batch> =
         u_row.chunks(MAX_LANES).map(|u| Batch::flat(u.to_vec(), vec![0.0; u.len()])).collect();
+    let mut eval = crate::eval::OutputEval::new(program, &inputs);
     for y in rows {
         let v = (y as f32 + 0.5) / fh;
         for batch in batches.iter_mut() {
@@ -322,9 +325,9 @@ fn bake_rows(
             batch.p[1].fill(v);
             batch.uv[1].fill(v);
             let batch = &*batch;
-            // Only the material inputs these channels read (the normal reads height).
-            let values = program.eval_output_inputs(batch, &inputs);
-            let material = |k: usize| &values[inputs.iter().position(|&i| i == k).expect("asked for")];
+            eval.run(batch);
+            let eval = &eval;
+            let material = |k: usize| eval.input(inputs.iter().position(|&i| i == k).expect("asked for"));
             for ((c, buf), at) in channels.iter().zip(out.iter_mut()).zip(at.iter_mut()) {
                 let dst = &mut buf[*at..*at + n * c.components()];
                 *at += n * c.components();

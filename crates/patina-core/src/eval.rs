@@ -16,41 +16,10 @@ impl Program {
     /// wires always go from a lower index to a higher one, so one backward sweep marks the
     /// value-input ancestors of `node` and one forward sweep computes them.
     pub fn eval_node(&self, node: usize, batch: &Batch) -> Vec<Value> {
-        let mut memo = self.memo(&[node], true, batch);
+        let plan = Plan::new(self, &[node], true);
+        let mut memo = Vec::new();
+        plan.run(self, batch, &mut memo);
         memo[node].take().expect("the requested node is computed")
-    }
-
-    /// The outputs of `roots` and of every node they read by value, over `batch`
-    /// (`None` for the nodes they do not need), each computed once. Every output of a
-    /// root is computed when `whole_roots`; otherwise, as for the other nodes, only the
-    /// outputs a wire reads ([`Program::read_outputs`]; the others have no lanes).
-    fn memo(&self, roots: &[usize], whole_roots: bool, batch: &Batch) -> Vec<Option<Vec<Value>>> {
-        let last = roots.iter().copied().max().unwrap_or(0);
-        let mut needed = vec![false; last + 1];
-        for &r in roots {
-            needed[r] = true;
-        }
-        for i in (0..=last).rev() {
-            if !needed[i] {
-                continue;
-            }
-            let compiled = &self.nodes[i];
-            for (k, binding) in compiled.inputs.iter().enumerate() {
-                if let Binding::Wire { node: src, .. } = binding {
-                    if compiled.def.inputs[k].sampling == Sampling::Value {
-                        needed[*src] = true;
-                    }
-                }
-            }
-        }
-        let mut memo: Vec<Option<Vec<Value>>> = vec![None; last + 1];
-        for i in 0..=last {
-            if needed[i] {
-                let wanted = if whole_roots && roots.contains(&i) { u64::MAX } else { self.read_outputs[i] };
-                memo[i] = Some(self.compute(i, wanted, batch, &memo));
-            }
-        }
-        memo
     }
 
     /// The Output node's channels over `batch`, in its declaration order.
@@ -61,35 +30,24 @@ impl Program {
     /// Only the Output node's inputs `which` (indices in its declaration order: 0 base
     /// colour, 1 height, ...) over `batch`, the same values as [`Program::eval_output`]
     /// gives for them, without evaluating what the other channels need (a bake of the
-    /// height computes no colour).
+    /// height computes no colour). [`OutputEval`] does the same batch after batch.
     pub fn eval_output_inputs(&self, batch: &Batch, which: &[usize]) -> Vec<Value> {
-        let out = &self.nodes[self.output];
-        let roots: Vec<usize> = which
-            .iter()
-            .filter_map(|&k| match out.inputs[k] {
-                Binding::Wire { node, .. } => Some(node),
-                _ => None,
-            })
-            .collect();
-        let memo = self.memo(&roots, false, batch);
-        which
-            .iter()
-            .map(|&k| {
-                let ty = out.input_types[k];
-                match &out.inputs[k] {
-                    Binding::Wire { node, output } => {
-                        memo[*node].as_ref().expect("wired inputs are computed")[*output].convert(ty)
-                    }
-                    Binding::Constant(lane) => Value::splat(ty, batch.len(), lane),
-                    Binding::Builtin => Value::zeros(ty, batch.len()),
-                }
-            })
-            .collect()
+        let mut eval = OutputEval::new(self, which);
+        eval.run(batch);
+        (0..which.len()).map(|k| eval.input(k).clone()).collect()
     }
 
     /// Runs node `node`'s kernel for the outputs `wanted` (a bit per output, as in
-    /// [`Program::read_outputs`]); its value inputs are already in `memo`.
-    fn compute(&self, node: usize, wanted: u64, batch: &Batch, memo: &[Option<Vec<Value>>]) -> Vec<Value> {
+    /// [`Program::read_outputs`]); its value inputs are already in `memo`. `spare` holds
+    /// the node's outputs of an earlier batch, whose buffers it reuses.
+    fn compute(
+        &self,
+        node: usize,
+        wanted: u64,
+        batch: &Batch,
+        memo: &[Option<Vec<Value>>],
+        spare: Vec<Value>,
+    ) -> Vec<Value> {
         let compiled = &self.nodes[node];
         let mut inputs = Vec::with_capacity(compiled.inputs.len());
         for (i, binding) in compiled.inputs.iter().enumerate() {
@@ -107,11 +65,14 @@ impl Program {
         }
         let outputs = vec![None; compiled.output_types.len()];
         let params = Params::of(self, compiled);
-        let mut call = Eval { params, program: self, index: node, node: compiled, batch, inputs, outputs, wanted };
+        let spare = spare.into_iter().map(Some).collect();
+        let mut call =
+            Eval { params, program: self, index: node, node: compiled, batch, inputs, outputs, wanted, spare };
         (compiled.def.eval)(&mut call);
         // A kernel that never touched a wanted output leaves it zero; one nobody reads
         // has no lanes.
-        call.outputs
+        let Eval { outputs, .. } = call;
+        outputs
             .into_iter()
             .zip(&compiled.output_types)
             .enumerate()
@@ -119,6 +80,116 @@ impl Program {
                 v.unwrap_or_else(|| Value::zeros(t, if wanted & output_bit(k) != 0 { batch.len() } else { 0 }))
             })
             .collect()
+    }
+}
+
+/// Which nodes an evaluation computes, in order, and which of their outputs.
+struct Plan {
+    /// Node indices, ascending (inputs before the nodes that read them).
+    nodes: Vec<usize>,
+    /// The outputs each of `nodes` computes ([`Program::read_outputs`] bits).
+    wanted: Vec<u64>,
+    /// One past the largest index.
+    len: usize,
+}
+
+impl Plan {
+    /// The plan for `roots` and every node they read by value. Every output of a root is
+    /// computed when `whole_roots`; otherwise, as for the other nodes, only the outputs a
+    /// wire reads (the others have no lanes).
+    fn new(program: &Program, roots: &[usize], whole_roots: bool) -> Plan {
+        let len = roots.iter().copied().max().map_or(0, |m| m + 1);
+        let mut needed = vec![false; len];
+        for &r in roots {
+            needed[r] = true;
+        }
+        for i in (0..len).rev() {
+            if !needed[i] {
+                continue;
+            }
+            let compiled = &program.nodes[i];
+            for (k, binding) in compiled.inputs.iter().enumerate() {
+                if let Binding::Wire { node: src, .. } = binding {
+                    if compiled.def.inputs[k].sampling == Sampling::Value {
+                        needed[*src] = true;
+                    }
+                }
+            }
+        }
+        let nodes: Vec<usize> = (0..len).filter(|&i| needed[i]).collect();
+        let wanted = nodes
+            .iter()
+            .map(|&i| if whole_roots && roots.contains(&i) { u64::MAX } else { program.read_outputs[i] })
+            .collect();
+        Plan { nodes, wanted, len }
+    }
+
+    /// Computes the plan's nodes over `batch` into `memo` (`None` for the nodes it does not
+    /// need), each once, reusing the buffers of what `memo` held.
+    fn run(&self, program: &Program, batch: &Batch, memo: &mut Vec<Option<Vec<Value>>>) {
+        memo.resize_with(self.len, || None);
+        for (&i, &wanted) in self.nodes.iter().zip(&self.wanted) {
+            let spare = memo[i].take().unwrap_or_default();
+            memo[i] = Some(program.compute(i, wanted, batch, memo, spare));
+        }
+    }
+}
+
+/// Some of the Output node's inputs evaluated batch after batch (a bake's band): what
+/// [`Program::eval_output_inputs`] gives, with the plan made once and the buffers of one
+/// batch reused by the next.
+pub struct OutputEval<'p> {
+    program: &'p Program,
+    which: Vec<usize>,
+    plan: Plan,
+    memo: Vec<Option<Vec<Value>>>,
+    /// Per input of `which`: its value when it is not a wired value of its very type.
+    own: Vec<Option<Value>>,
+}
+
+impl<'p> OutputEval<'p> {
+    /// An evaluation of the Output node's inputs `which` (indices in its declaration
+    /// order: 0 base colour, 1 height, ...).
+    pub fn new(program: &'p Program, which: &[usize]) -> OutputEval<'p> {
+        let out = &program.nodes[program.output];
+        let roots: Vec<usize> = which
+            .iter()
+            .filter_map(|&k| match out.inputs[k] {
+                Binding::Wire { node, .. } => Some(node),
+                _ => None,
+            })
+            .collect();
+        let plan = Plan::new(program, &roots, false);
+        OutputEval { program, which: which.to_vec(), plan, memo: Vec::new(), own: vec![None; which.len()] }
+    }
+
+    /// Evaluates the inputs over `batch`; read them with [`OutputEval::input`].
+    pub fn run(&mut self, batch: &Batch) {
+        self.plan.run(self.program, batch, &mut self.memo);
+        let out = &self.program.nodes[self.program.output];
+        for (own, &k) in self.own.iter_mut().zip(&self.which) {
+            let ty = out.input_types[k];
+            *own = match &out.inputs[k] {
+                Binding::Wire { node, output } => {
+                    let v = &self.memo[*node].as_ref().expect("wired inputs are computed")[*output];
+                    (v.ty() != ty).then(|| v.convert(ty))
+                }
+                Binding::Constant(lane) => Some(Value::splat(ty, batch.len(), lane)),
+                Binding::Builtin => Some(Value::zeros(ty, batch.len())),
+            };
+        }
+    }
+
+    /// The `k`-th input asked for (in `which`'s order), as of the last [`OutputEval::run`].
+    pub fn input(&self, k: usize) -> &Value {
+        if let Some(v) = &self.own[k] {
+            return v;
+        }
+        let out = &self.program.nodes[self.program.output];
+        match &out.inputs[self.which[k]] {
+            Binding::Wire { node, output } => &self.memo[*node].as_ref().expect("computed by run")[*output],
+            _ => unreachable!("unwired inputs have their own value"),
+        }
     }
 }
 
@@ -240,6 +311,8 @@ pub struct Eval<'a> {
     outputs: Vec<Option<Value>>,
     /// The outputs anybody reads, a bit each ([`Program::read_outputs`]).
     wanted: u64,
+    /// This node's outputs of an earlier batch, whose buffers `out` reuses.
+    spare: Vec<Option<Value>>,
 }
 
 impl<'a> std::ops::Deref for Eval<'a> {
@@ -339,7 +412,16 @@ impl<'a> Eval<'a> {
     /// Output `i` to write (zero until written).
     pub fn out(&mut self, i: usize) -> &mut Value {
         let (ty, len) = (self.node.output_types[i], self.batch.len());
-        self.outputs[i].get_or_insert_with(|| Value::zeros(ty, len))
+        let spare = &mut self.spare;
+        self.outputs[i].get_or_insert_with(|| {
+            match spare.get_mut(i).and_then(Option::take).filter(|v| v.ty() == ty && v.len() == len) {
+                Some(mut v) => {
+                    v.clear();
+                    v
+                }
+                None => Value::zeros(ty, len),
+            }
+        })
     }
 
     /// Replaces output `i` with `v` (which must have the output's type).

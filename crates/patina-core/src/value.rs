@@ -94,6 +94,11 @@ impl Value {
         v
     }
 
+    /// Sets every channel of every lane to zero.
+    pub fn clear(&mut self) {
+        self.data.fill(0.0);
+    }
+
     /// The port type this value carries.
     pub fn ty(&self) -> ValueType {
         self.ty

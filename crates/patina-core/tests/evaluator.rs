@@ -281,3 +281,22 @@ fn unread_outputs_are_skipped_and_the_read_ones_unchanged() {
     assert_eq!(p.read_outputs[p.index["n"]], 3);
     assert_eq!(p.eval_output_inputs(&b, &[0]).swap_remove(0), whole[1]);
 }
+
+/// An evaluation reused batch after batch (as a bake's band does, recycling its buffers)
+/// gives what a fresh one gives, whatever came before, for every example graph.
+#[test]
+fn reused_output_evaluation_equals_a_fresh_one() {
+    let (a, b) = (common::batch(&Rng(8).points(256, -1.0, 2.0)), common::batch(&Rng(9).points(100, -1.0, 2.0)));
+    for (name, path) in example_graphs() {
+        let p = program(&path);
+        let which = [0, 1, 2, 3, 4];
+        let mut eval = patina_core::eval::OutputEval::new(&p, &which);
+        for batch in [&a, &b, &a] {
+            eval.run(batch);
+            let fresh = p.eval_output_inputs(batch, &which);
+            for (k, f) in fresh.iter().enumerate() {
+                assert_eq!(eval.input(k), f, "{name}: input {k}");
+            }
+        }
+    }
+}
