@@ -36,6 +36,12 @@ impl Shape {
     /// Every shape, in menu order.
     pub const ALL: [Shape; 5] = [Shape::Plane, Shape::Sphere, Shape::Cube, Shape::Cylinder, Shape::Torus];
 
+    /// Whether the surface is closed, so that only its outside can be seen (the plane and
+    /// the open cylinder show their back faces too).
+    pub fn closed(self) -> bool {
+        matches!(self, Shape::Sphere | Shape::Cube | Shape::Torus)
+    }
+
     /// Display name.
     pub fn name(self) -> &'static str {
         match self {

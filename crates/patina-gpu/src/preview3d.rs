@@ -157,15 +157,29 @@ const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// A mesh uploaded for drawing: (shape, detail, user mesh identity), vertices, indices, index count.
 type GpuMesh = ((Shape, u32, usize), wgpu::Buffer, wgpu::Buffer, u32);
 
+/// The bind group of the parameters and the view, its buffers, and `pipelines_built` when
+/// it was made.
+struct Binding {
+    group: wgpu::BindGroup,
+    params: wgpu::Buffer,
+    view: wgpu::Buffer,
+    pipeline: usize,
+}
+
+/// What a pipeline is built from: the WGSL, and whether back faces are culled.
+type PipelineKey = (String, bool);
+
 /// GPU state of the preview: pipeline (rebuilt only when the WGSL changes), mesh, targets.
 pub struct Preview3d {
     /// How many pipelines were built (a parameter edit must not add one).
     pub pipelines_built: usize,
-    pipeline: Option<(String, wgpu::RenderPipeline)>,
-    building: Option<(String, std::thread::JoinHandle<Result<wgpu::RenderPipeline, GpuError>>)>,
+    pipeline: Option<(PipelineKey, wgpu::RenderPipeline)>,
+    building: Option<(PipelineKey, std::thread::JoinHandle<Result<wgpu::RenderPipeline, GpuError>>)>,
     mesh: Option<GpuMesh>,
     targets: Option<((u32, u32), wgpu::Texture, wgpu::TextureView, wgpu::TextureView)>,
-    bind: Option<wgpu::BindGroup>,
+    /// Group 0 (parameters, view) with its buffers and the pipeline count it was made for:
+    /// rewritten in place while their sizes and the pipeline stay the same.
+    bind: Option<Binding>,
     /// The buffer images (group 1), for graphs with buffer nodes, or the baked textures
     /// (group 1 of the baked module), with the identity of the maps they hold.
     atlas: Option<(usize, wgpu::BindGroup)>,
@@ -220,14 +234,13 @@ impl Preview3d {
         size: (u32, u32),
         wait: bool,
     ) -> Result<bool, GpuError> {
-        let _ = queue;
         let size = (size.0.max(1), size.1.max(1));
         let module = wgsl::generate(program, Root::Material, ParamSource::Buffer).map_err(GpuError::Shader)?;
-        if !self.ensure_pipeline(device, &module.with_appended(HARNESS), wait)? {
+        if !self.ensure_pipeline(device, &module.with_appended(HARNESS), settings, wait)? {
             return Ok(false);
         }
         self.ensure_mesh_and_targets(device, settings, size);
-        self.bind_params(device, &wgsl::pack_params(program), &view_uniform(settings, size));
+        self.bind_params(device, queue, &wgsl::pack_params(program), &view_uniform(settings, size));
         let atlas = if module.uses_buffers { patina_core::buffer::atlas(program) } else { Vec::new() };
         let limit = device.limits().max_storage_buffer_binding_size;
         if atlas.len() as u64 * 4 > limit {
@@ -268,11 +281,11 @@ impl Preview3d {
         wait: bool,
     ) -> Result<bool, GpuError> {
         let size = (size.0.max(1), size.1.max(1));
-        if !self.ensure_pipeline(device, baked_module(), wait)? {
+        if !self.ensure_pipeline(device, baked_module(), settings, wait)? {
             return Ok(false);
         }
         self.ensure_mesh_and_targets(device, settings, size);
-        self.bind_params(device, &maps.domain.map(f32::to_bits), &view_uniform(settings, size));
+        self.bind_params(device, queue, &maps.domain.map(f32::to_bits), &view_uniform(settings, size));
         if self.atlas.as_ref().is_none_or(|(id, _)| *id != maps_id || maps_id == 0) {
             let (_, pipeline) = self.pipeline.as_ref().expect("built above");
             let group = upload_maps(device, queue, maps, &pipeline.get_bind_group_layout(1));
@@ -284,23 +297,31 @@ impl Preview3d {
 
     /// Makes `module` the pipeline, building it on another thread when it changed; false
     /// while that build runs and `wait` is not set.
-    fn ensure_pipeline(&mut self, device: &wgpu::Device, module: &wgsl::Module, wait: bool) -> Result<bool, GpuError> {
-        if self.pipeline.as_ref().is_some_and(|(s, _)| *s == module.source) {
+    fn ensure_pipeline(
+        &mut self,
+        device: &wgpu::Device,
+        module: &wgsl::Module,
+        settings: &Settings,
+        wait: bool,
+    ) -> Result<bool, GpuError> {
+        let culled = settings.user_mesh.is_none() && settings.shape.closed();
+        let same = |key: &PipelineKey| key.0 == module.source && key.1 == culled;
+        if self.pipeline.as_ref().is_some_and(|(k, _)| same(k)) {
             return Ok(true);
         }
         // A build for an older structure is dropped when it finishes.
-        if self.building.as_ref().is_none_or(|(s, _)| *s != module.source) {
+        if self.building.as_ref().is_none_or(|(k, _)| !same(k)) {
             if let Some((_, handle)) = self.building.take() {
                 let _ = handle.join();
             }
             let (device, source) = (device.clone(), module.source.clone());
-            let key = source.clone();
+            let key = (source.clone(), culled);
             let module = module.clone();
             let handle = std::thread::spawn(move || {
                 module.validate().map_err(GpuError::Shader)?;
                 let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
                 let fragment = if source.contains("fn patina_baked_fs(") { "patina_baked_fs" } else { "patina_fs" };
-                let pipeline = build_pipeline(&device, &source, fragment);
+                let pipeline = build_pipeline(&device, &source, fragment, culled);
                 match pollster::block_on(scope.pop()) {
                     Some(e) => Err(GpuError::Runtime(e.to_string())),
                     None => Ok(pipeline),
@@ -312,9 +333,9 @@ impl Preview3d {
         if !wait && !finished {
             return Ok(false);
         }
-        let (source, handle) = self.building.take().expect("a build was started");
+        let (key, handle) = self.building.take().expect("a build was started");
         let built = handle.join().map_err(|_| GpuError::Runtime("the pipeline build panicked".into()))?;
-        self.pipeline = Some((source, built?));
+        self.pipeline = Some((key, built?));
         self.pipelines_built += 1;
         // The old pipeline's group 1 does not fit the new one.
         self.atlas = None;
@@ -325,11 +346,12 @@ impl Preview3d {
     /// change.
     fn ensure_mesh_and_targets(&mut self, device: &wgpu::Device, settings: &Settings, size: (u32, u32)) {
         let user = settings.user_mesh.as_ref().map_or(0, |u| std::sync::Arc::as_ptr(&u.mesh) as usize);
-        let key = (settings.shape, settings.detail, user);
+        let detail = drawn_detail(settings, size);
+        let key = (settings.shape, detail, user);
         if self.mesh.as_ref().is_none_or(|m| m.0 != key) {
             let mesh = match &settings.user_mesh {
                 Some(u) => (*u.mesh).clone(),
-                None => settings.shape.mesh(settings.detail),
+                None => settings.shape.mesh(detail),
             };
             let (vertices, indices) = buffers(device, &mesh);
             self.mesh = Some((key, vertices, indices, mesh.indices.len() as u32));
@@ -360,26 +382,38 @@ impl Preview3d {
     }
 
     /// Group 0: the parameter words and the view uniform.
-    fn bind_params(&mut self, device: &wgpu::Device, params: &[u32], view: &[u32]) {
+    fn bind_params(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, params: &[u32], view: &[u32]) {
+        let (params, view): (&[u8], &[u8]) = (bytemuck::cast_slice(params), bytemuck::cast_slice(view));
+        if let Some(b) = &self.bind {
+            if b.pipeline == self.pipelines_built
+                && b.params.size() == params.len() as u64
+                && b.view.size() == view.len() as u64
+            {
+                queue.write_buffer(&b.params, 0, params);
+                queue.write_buffer(&b.view, 0, view);
+                return;
+            }
+        }
         let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("params"),
-            contents: bytemuck::cast_slice(params),
-            usage: wgpu::BufferUsages::STORAGE,
+            contents: params,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
         });
         let view = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("view"),
-            contents: bytemuck::cast_slice(view),
-            usage: wgpu::BufferUsages::UNIFORM,
+            contents: view,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
         let (_, pipeline) = self.pipeline.as_ref().expect("built before binding");
-        self.bind = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
+        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: None,
             layout: &pipeline.get_bind_group_layout(0),
             entries: &[
                 wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 1, resource: view.as_entire_binding() },
             ],
-        }));
+        });
+        self.bind = Some(Binding { group, params, view, pipeline: self.pipelines_built });
     }
 
     fn set_clear(&mut self, settings: &Settings) {
@@ -412,7 +446,7 @@ impl Preview3d {
             multiview_mask: None,
         });
         pass.set_pipeline(pipeline);
-        pass.set_bind_group(0, bind, &[]);
+        pass.set_bind_group(0, &bind.group, &[]);
         if let Some((_, atlas)) = &self.atlas {
             pass.set_bind_group(1, atlas, &[]);
         }
@@ -539,7 +573,10 @@ fn upload_maps(
     })
 }
 
-fn build_pipeline(device: &wgpu::Device, source: &str, fragment: &str) -> wgpu::RenderPipeline {
+/// Builds the preview's pipeline; `culled` drops the triangles facing away (for closed
+/// meshes, whose back faces are hidden: a software adapter would shade them first, then
+/// paint over them).
+fn build_pipeline(device: &wgpu::Device, source: &str, fragment: &str, culled: bool) -> wgpu::RenderPipeline {
     let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("patina preview"),
         source: wgpu::ShaderSource::Wgsl(source.into()),
@@ -567,7 +604,7 @@ fn build_pipeline(device: &wgpu::Device, source: &str, fragment: &str) -> wgpu::
                 write_mask: wgpu::ColorWrites::ALL,
             })],
         }),
-        primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
+        primitive: wgpu::PrimitiveState { cull_mode: culled.then_some(wgpu::Face::Back), ..Default::default() },
         depth_stencil: Some(wgpu::DepthStencilState {
             format: DEPTH_FORMAT,
             depth_write_enabled: Some(true),
@@ -609,6 +646,25 @@ pub fn eye(settings: &Settings) -> [f32; 3] {
     (Vec3::from(settings.target) + dir * settings.distance).to_array()
 }
 
+/// The camera's vertical field of view, radians.
+const FOV_Y: f32 = 40.0 * std::f32::consts::PI / 180.0;
+
+/// The tessellation drawn for `settings` at `size`: the chosen `detail`, but without
+/// displacement (when it changes only the outline) no more than keeps the outline of a
+/// unit radius within half a pixel of the true curve at this distance (a power of two, at
+/// least 16): a software adapter pays for every triangle, visible or not.
+pub fn drawn_detail(settings: &Settings, size: (u32, u32)) -> u32 {
+    let distance = Vec3::from(eye(settings)).length();
+    if settings.displacement != 0.0 || distance <= 1.0 {
+        return settings.detail;
+    }
+    // The unit sphere's radius on screen, and the segments whose chords stray at most
+    // half a pixel from it: r (1 - cos(pi / n)) <= 0.5.
+    let radius = 0.5 * size.1 as f32 * (1.0 / distance).asin().tan() / (0.5 * FOV_Y).tan();
+    let segments = std::f32::consts::PI / (1.0 - 0.5 / radius.max(1.0)).acos().max(1e-3);
+    settings.detail.min((segments.ceil() as u32).next_power_of_two().max(16))
+}
+
 /// Column-major `projection * view` for a right-handed camera with z up, wgpu depth [0, 1].
 pub fn view_projection(eye: [f32; 3], target: [f32; 3], aspect: f32, fov_y: f32) -> [f32; 16] {
     let view = Mat4::look_at_rh(Vec3::from(eye), Vec3::from(target), Vec3::Z);
@@ -619,8 +675,7 @@ pub fn view_projection(eye: [f32; 3], target: [f32; 3], aspect: f32, fov_y: f32)
 /// The uniform block `PatinaView` of the harness, as 32-bit words.
 fn view_uniform(settings: &Settings, size: (u32, u32)) -> Vec<u32> {
     let eye = eye(settings);
-    let mut f: Vec<f32> =
-        view_projection(eye, settings.target, size.0 as f32 / size.1 as f32, 40f32.to_radians()).to_vec();
+    let mut f: Vec<f32> = view_projection(eye, settings.target, size.0 as f32 / size.1 as f32, FOV_Y).to_vec();
     let l = [
         settings.light[1].cos() * settings.light[0].cos(),
         settings.light[1].cos() * settings.light[0].sin(),

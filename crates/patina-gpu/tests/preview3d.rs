@@ -302,3 +302,41 @@ fn baked_normals_show_the_relief() {
     let off = share_differing(&bumpy, &flat, 12);
     assert!(off > 0.05, "the bricks' relief changes {:.1} % of the pixels", off * 100.0);
 }
+
+/// Closed shapes are drawn with their back faces culled (a software adapter would shade
+/// them, then paint over them): the same picture as the same mesh drawn whole.
+#[test]
+fn culling_the_back_faces_of_closed_shapes_changes_no_pixel() {
+    use patina_gpu::preview3d::{bake_domain, render_baked_offscreen, Evaluation, UserMesh};
+    let Some(gpu) = gpu() else { return };
+    let p = program("marble");
+    let maps = patina_core::bake::material_maps(&p, 128, 128, bake_domain(Mapping::MeshUv), &|| false).unwrap();
+    for shape in [Shape::Sphere, Shape::Cube, Shape::Torus] {
+        assert!(shape.closed());
+        let settings = Settings { shape, detail: 32, evaluation: Evaluation::Baked, ..Settings::default() };
+        let culled = render_baked_offscreen(&gpu, &maps, &settings, SIZE).unwrap();
+        let user = UserMesh { name: "same".into(), mesh: std::sync::Arc::new(shape.mesh(32)) };
+        let whole = Settings { user_mesh: Some(user), ..settings };
+        let drawn_whole = render_baked_offscreen(&gpu, &maps, &whole, SIZE).unwrap();
+        assert!(share_differing(&culled, &drawn_whole, 0) < 0.001, "{shape:?}");
+        assert!(coverage(&culled, [0, 0, 0]) > 0.05);
+    }
+    assert!(!Shape::Plane.closed() && !Shape::Cylinder.closed());
+}
+
+/// Without displacement the drawn tessellation follows the outline's size on screen
+/// (never above the chosen detail); with it, the chosen detail is drawn.
+#[test]
+fn the_drawn_detail_follows_the_outline_unless_displacing() {
+    use patina_gpu::preview3d::drawn_detail;
+    let s = Settings::default();
+    assert_eq!(drawn_detail(&s, (1280, 800)), 64, "a 360-pixel sphere needs 60 segments");
+    assert_eq!(drawn_detail(&s, (200, 150)), 32);
+    assert_eq!(drawn_detail(&s, (4000, 2400)), 128, "never above the chosen detail");
+    let near = Settings { distance: 1.3, ..s.clone() };
+    assert_eq!(drawn_detail(&near, (4000, 2400)), 128);
+    let displaced = Settings { displacement: 0.1, detail: 200, ..s.clone() };
+    assert_eq!(drawn_detail(&displaced, (200, 150)), 200);
+    let inside = Settings { distance: 0.5, detail: 40, ..s };
+    assert_eq!(drawn_detail(&inside, (200, 150)), 40);
+}
