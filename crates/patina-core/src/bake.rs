@@ -388,6 +388,37 @@ pub fn quantize(v: f32, max: f32) -> f32 {
     (i + (x - i as f32 >= 0.5) as u32) as f32
 }
 
+/// [`quantize`] to 8 bits of every value of `d` into `o`, in SIMD where the CPU has it.
+fn quantize8(d: &[f32], o: &mut [u8]) {
+    #[inline(always)]
+    fn each(d: &[f32], o: &mut [u8]) {
+        for (o, &v) in o.iter_mut().zip(d) {
+            *o = quantize_lane(v, 255.0) as u8;
+        }
+    }
+    crate::kernels::simd_call!(each(d: &[f32], o: &mut [u8]))
+}
+
+/// [`quantize`] to 16 bits of every value of `d` into `o` (native-endian pairs of bytes).
+fn quantize16(d: &[f32], o: &mut [u8]) {
+    #[inline(always)]
+    fn each(d: &[f32], o: &mut [u8]) {
+        for (o, &v) in o.chunks_exact_mut(2).zip(d) {
+            o.copy_from_slice(&(quantize_lane(v, 65535.0) as u16).to_ne_bytes());
+        }
+    }
+    crate::kernels::simd_call!(each(d: &[f32], o: &mut [u8]))
+}
+
+/// [`quantize`] as an integer, written to vectorise: `clamp01` sends NaN to 0, and the
+/// clamped value times `max` is exact in an `i32`.
+#[inline(always)]
+fn quantize_lane(v: f32, max: f32) -> i32 {
+    let x = clamp01(v) * max;
+    let i = x as i32;
+    i + (x - i as f32 >= 0.5) as i32
+}
+
 /// Pixels on their way to a file: `comps` values per pixel, interleaved, row-major
 /// (1 grey, 2 grey and alpha, 3 RGB, 4 RGBA), written as they are (no colour conversion).
 #[derive(Clone, Copy, Debug)]
@@ -435,20 +466,12 @@ pub fn encode_png_pixels(pixels: Pixels<'_>, bits: BitDepth) -> Result<Vec<u8>, 
     };
     let raw: Vec<u8> = if eight {
         let mut raw = vec![0u8; pixels.data.len()];
-        raw.par_chunks_mut(1 << 16).zip(pixels.data.par_chunks(1 << 16)).for_each(|(o, d)| {
-            for (o, &v) in o.iter_mut().zip(d) {
-                *o = quantize(v, 255.0) as u8;
-            }
-        });
+        raw.par_chunks_mut(1 << 16).zip(pixels.data.par_chunks(1 << 16)).for_each(|(o, d)| quantize8(d, o));
         raw
     } else {
         // The encoder takes native-endian 16-bit samples and writes them big-endian.
         let mut raw = vec![0u8; pixels.data.len() * 2];
-        raw.par_chunks_mut(1 << 17).zip(pixels.data.par_chunks(1 << 16)).for_each(|(o, d)| {
-            for (o, &v) in o.chunks_exact_mut(2).zip(d) {
-                o.copy_from_slice(&(quantize(v, 65535.0) as u16).to_ne_bytes());
-            }
-        });
+        raw.par_chunks_mut(1 << 17).zip(pixels.data.par_chunks(1 << 16)).for_each(|(o, d)| quantize16(d, o));
         raw
     };
     let mut png = Vec::new();
@@ -700,4 +723,27 @@ fn normals_of_heights(maps: &MaterialMaps, strength: f32) -> Vec<f32> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The SIMD quantisation of file writing gives `quantize`'s levels for every kind of
+    /// value, halfway points and out-of-range ones included.
+    #[test]
+    fn batch_quantisation_equals_quantize() {
+        let mut d: Vec<f32> = (0..=70_000).map(|k| k as f32 / 65_535.0 - 0.01).collect();
+        d.extend((0..=512).map(|k| k as f32 / 510.0));
+        d.extend([f32::NAN, f32::INFINITY, f32::NEG_INFINITY, -0.0, 1.5, 0.5 / 255.0, 254.5 / 255.0]);
+        let mut eight = vec![0u8; d.len()];
+        quantize8(&d, &mut eight);
+        let mut sixteen = vec![0u8; 2 * d.len()];
+        quantize16(&d, &mut sixteen);
+        for (k, &v) in d.iter().enumerate() {
+            assert_eq!(eight[k] as f32, quantize(v, 255.0), "{v}");
+            let level = u16::from_ne_bytes([sixteen[2 * k], sixteen[2 * k + 1]]);
+            assert_eq!(level as f32, quantize(v, 65_535.0), "{v}");
+        }
+    }
 }
