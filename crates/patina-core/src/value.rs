@@ -219,4 +219,14 @@ impl Batch {
     pub fn with_points(&self, p: [Vec<f32>; 3]) -> Batch {
         Batch { p, n: self.n.clone(), uv: self.uv.clone() }
     }
+
+    /// The contexts of `lanes` only, at other points `p` (one per lane of `lanes`).
+    pub fn lanes_at(&self, lanes: std::ops::Range<usize>, p: [Vec<f32>; 3]) -> Batch {
+        let part = |v: &Vec<f32>| v[lanes.clone()].to_vec();
+        Batch {
+            p,
+            n: [part(&self.n[0]), part(&self.n[1]), part(&self.n[2])],
+            uv: [part(&self.uv[0]), part(&self.uv[1])],
+        }
+    }
 }

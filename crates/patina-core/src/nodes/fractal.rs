@@ -11,7 +11,7 @@ use crate::kernels::Smoothing;
 use crate::node::{
     choice, float, int, scalar_out, InputDef, InputDefault, InputType, NodeDef, Options, ParamDef, Sampling, Taps,
 };
-use crate::value::{Batch, ValueType};
+use crate::value::{Batch, Scratch, Value, ValueType, MAX_LANES};
 
 /// Octaves of a shorter wavelength are left out (in WGSL too: `fractal.wgsl`).
 pub const MIN_WAVELENGTH: f32 = 1.0e-6;
@@ -105,66 +105,119 @@ impl Fractal {
     /// Evaluates the sum over `batch`. `source`, when given, replaces the built-in basis:
     /// it is re-sampled at each octave's points.
     pub fn eval(&self, batch: &Batch, combine: Combine, source: Option<&Eval<'_>>) -> Vec<f32> {
-        let n = batch.len();
-        let (st, ct) = self.rotation.to_radians().sin_cos();
-        let (mut c, mut s) = (1.0f32, 0.0f32);
-        let (mut a, mut lambda, mut period) = (self.amplitude, self.wavelength, self.period as f32);
-        let mut acc = vec![0.0f32; n];
-        let mut q = [vec![0.0f32; n], vec![0.0f32; n], vec![0.0f32; n]];
-        let mut noise = vec![0.0f32; n];
-        let p = &batch.p;
-        for k in 0..self.octaves {
-            // Octaves finer than a millionth of a unit are far below any pixel and past
-            // f32's resolution of the point (their lattice coordinates overflow): none.
-            if lambda < MIN_WAVELENGTH {
-                break;
-            }
-            // Incrementally: R_k = R_{k-1} R_theta, lambda_k = lambda_{k-1} / beta.
-            let inv = 1.0 / lambda;
-            // Zipped slices rather than indexing, so that this loop has no bounds checks
-            // and vectorises.
-            let [qx, qy, qz] = &mut q;
-            let points = p[0].iter().zip(&p[1]).zip(&p[2]);
-            for ((((px, py), pz), qx), (qy, qz)) in points.zip(qx.iter_mut()).zip(qy.iter_mut().zip(qz.iter_mut())) {
-                *qx = (c * px - s * py) * inv;
-                *qy = (s * px + c * py) * inv;
-                *qz = pz * inv;
-            }
-            match source {
-                Some(call) => {
-                    let v = call.sample("source", &batch.with_points(q.clone()));
-                    noise.copy_from_slice(v.channel(0));
-                }
-                None => {
-                    let lp = LatticeParams {
-                        seed: seed_hash(self.seed.wrapping_add(k as u32)),
-                        // Half away from zero, written so that WGSL (whose `round` is half to even) agrees.
-                        period: (period + 0.5).floor() as i32,
-                        smoothing: self.smoothing,
-                    };
-                    basis(self.basis, &q, &mut noise, &lp);
-                }
-            }
-            match combine {
-                Combine::Sum => acc.iter_mut().zip(&noise).for_each(|(t, v)| *t += a * v),
-                Combine::Abs => acc.iter_mut().zip(&noise).for_each(|(t, v)| *t += a * v.abs()),
-                Combine::Ridged => acc.iter_mut().zip(&noise).for_each(|(t, v)| {
-                    let r = 1.0 - v.abs();
-                    *t += a * (r * r)
-                }),
-            }
-            a *= self.gain;
-            lambda /= self.lacunarity;
-            period *= self.lacunarity;
-            (c, s) = (c * ct - s * st, s * ct + c * st);
-        }
+        let mut acc = vec![0.0f32; batch.len()];
+        self.eval_into(batch, combine, source, &mut acc);
         acc
+    }
+
+    /// [`Fractal::eval`] into `acc` (one value per lane). The built-in basis works a chunk
+    /// of lanes at a time in stack scratch: no allocation.
+    pub fn eval_into(&self, batch: &Batch, combine: Combine, source: Option<&Eval<'_>>, acc: &mut [f32]) {
+        let n = batch.len();
+        let mut q: Scratch = [[0.0f32; MAX_LANES]; 3];
+        let mut noise = [0.0f32; MAX_LANES];
+        for start in (0..n).step_by(MAX_LANES) {
+            let lanes = start..(start + MAX_LANES).min(n);
+            let m = lanes.len();
+            let acc = &mut acc[lanes.clone()];
+            acc.fill(0.0);
+            let p = [&batch.p[0][lanes.clone()], &batch.p[1][lanes.clone()], &batch.p[2][lanes.clone()]];
+            for (k, octave) in self.octaves().enumerate() {
+                octave_points(p, octave.rotation, 1.0 / octave.wavelength, &mut q);
+                let q = [&q[0][..m], &q[1][..m], &q[2][..m]];
+                match source {
+                    Some(call) => {
+                        let points = [q[0].to_vec(), q[1].to_vec(), q[2].to_vec()];
+                        let v = call.sample("source", &batch.lanes_at(lanes.clone(), points));
+                        noise[..m].copy_from_slice(v.channel(0));
+                    }
+                    None => {
+                        let lp = LatticeParams {
+                            seed: seed_hash(self.seed.wrapping_add(k as u32)),
+                            period: octave.period,
+                            smoothing: self.smoothing,
+                        };
+                        basis(self.basis, q, &mut noise[..m], &lp);
+                    }
+                }
+                accumulate(combine, octave.amplitude, &noise[..m], acc);
+            }
+        }
+    }
+
+    /// The octaves summed, in order: each one's amplitude, wavelength, rotation `(cos,
+    /// sin)` and lattice period. Octaves finer than a millionth of a unit are far below
+    /// any pixel and past f32's resolution of the point (their lattice coordinates
+    /// overflow): none.
+    fn octaves(&self) -> impl Iterator<Item = Octave> + '_ {
+        let (st, ct) = self.rotation.to_radians().sin_cos();
+        let first = Octave { amplitude: self.amplitude, wavelength: self.wavelength, rotation: (1.0, 0.0), period: 0 };
+        let mut period = self.period as f32;
+        // Incrementally: R_k = R_{k-1} R_theta, lambda_k = lambda_{k-1} / beta.
+        std::iter::successors(Some(first), move |o| {
+            let (c, s) = o.rotation;
+            Some(Octave {
+                amplitude: o.amplitude * self.gain,
+                wavelength: o.wavelength / self.lacunarity,
+                rotation: (c * ct - s * st, s * ct + c * st),
+                period: 0,
+            })
+        })
+        .take(self.octaves.max(0) as usize)
+        .take_while(|o| o.wavelength >= MIN_WAVELENGTH)
+        .map(move |mut o| {
+            // Half away from zero, written so that WGSL (whose `round` is half to even) agrees.
+            o.period = (period + 0.5).floor() as i32;
+            period *= self.lacunarity;
+            o
+        })
     }
 }
 
-fn basis(basis: Basis, q: &[Vec<f32>; 3], out: &mut [f32], lp: &LatticeParams) {
+/// One octave of a fractal sum.
+struct Octave {
+    amplitude: f32,
+    wavelength: f32,
+    rotation: (f32, f32),
+    period: i32,
+}
+
+/// `q = R p / lambda` for the lanes of `p` (`inv` is `1 / lambda`, `rotation` the `(cos,
+/// sin)` of the turn about z).
+fn octave_points(p: [&[f32]; 3], rotation: (f32, f32), inv: f32, q: &mut Scratch) {
+    #[inline(always)]
+    fn each(p: [&[f32]; 3], rotation: (f32, f32), inv: f32, q: &mut Scratch) {
+        let (c, s) = rotation;
+        let [qx, qy, qz] = q;
+        let points = p[0].iter().zip(p[1]).zip(p[2]);
+        for ((((px, py), pz), qx), (qy, qz)) in points.zip(qx.iter_mut()).zip(qy.iter_mut().zip(qz.iter_mut())) {
+            *qx = (c * px - s * py) * inv;
+            *qy = (s * px + c * py) * inv;
+            *qz = pz * inv;
+        }
+    }
+    crate::kernels::simd_call!(each(p: [&[f32]; 3], rotation: (f32, f32), inv: f32, q: &mut Scratch))
+}
+
+/// `acc += a * combine(noise)`, lane by lane.
+fn accumulate(combine: Combine, a: f32, noise: &[f32], acc: &mut [f32]) {
+    #[inline(always)]
+    fn each(combine: Combine, a: f32, noise: &[f32], acc: &mut [f32]) {
+        match combine {
+            Combine::Sum => acc.iter_mut().zip(noise).for_each(|(t, v)| *t += a * v),
+            Combine::Abs => acc.iter_mut().zip(noise).for_each(|(t, v)| *t += a * v.abs()),
+            Combine::Ridged => acc.iter_mut().zip(noise).for_each(|(t, v)| {
+                let r = 1.0 - v.abs();
+                *t += a * (r * r)
+            }),
+        }
+    }
+    crate::kernels::simd_call!(each(combine: Combine, a: f32, noise: &[f32], acc: &mut [f32]))
+}
+
+fn basis(basis: Basis, q: [&[f32]; 3], out: &mut [f32], lp: &LatticeParams) {
     match basis {
-        Basis::Gradient2d => gradient2_batch(&q[0], &q[1], out, lp),
+        Basis::Gradient2d => gradient2_batch(q[0], q[1], out, lp),
         Basis::Value => {
             for (i, o) in out.iter_mut().enumerate() {
                 *o = value3(q[0][i], q[1][i], q[2][i], lp);
@@ -176,7 +229,7 @@ fn basis(basis: Basis, q: &[Vec<f32>; 3], out: &mut [f32], lp: &LatticeParams) {
                 *o = perlin2002(q[0][i], q[1][i], q[2][i], off);
             }
         }
-        Basis::Gradient3d => gradient3_batch(&q[0], &q[1], &q[2], out, lp),
+        Basis::Gradient3d => gradient3_batch(q[0], q[1], q[2], out, lp),
     }
 }
 
@@ -227,9 +280,11 @@ const SOURCE: &[InputDef] = &[InputDef {
 
 fn eval_with(call: &mut Eval<'_>, combine: Combine) {
     let f = Fractal::from_call(call);
+    // The output's buffer (reused from the last batch) taken out while the call is read.
+    let mut acc = std::mem::replace(call.out(0), Value::zeros(ValueType::Scalar, 0));
     let source = call.is_connected("source").then_some(&*call);
-    let acc = f.eval(call.batch(), combine, source);
-    call.out(0).channel_mut(0).copy_from_slice(&acc);
+    f.eval_into(call.batch(), combine, source, acc.channel_mut(0));
+    call.set_out(0, acc);
 }
 
 /// Fractional Brownian motion.
