@@ -16,11 +16,19 @@ pub type Scratch = [[f32; MAX_LANES]; 3];
 
 /// Writes `scale * p` (the first `axes` coordinates of `p`, lanes `lanes`) to `q`.
 pub fn scale_lanes(p: &[Vec<f32>; 3], lanes: std::ops::Range<usize>, scale: f32, axes: usize, q: &mut Scratch) {
-    let m = lanes.len();
-    for (axis, q) in q.iter_mut().enumerate().take(axes) {
-        for (o, v) in q[..m].iter_mut().zip(&p[axis][lanes.clone()]) {
-            *o = v * scale;
+    /// One axis (`simd_call` returns from the function it is in).
+    fn axis(p: &[f32], scale: f32, q: &mut [f32]) {
+        #[inline(always)]
+        fn each(p: &[f32], scale: f32, q: &mut [f32]) {
+            for (o, v) in q.iter_mut().zip(p) {
+                *o = v * scale;
+            }
         }
+        crate::kernels::simd_call!(each(p: &[f32], scale: f32, q: &mut [f32]))
+    }
+    let m = lanes.len();
+    for (a, q) in q.iter_mut().enumerate().take(axes) {
+        axis(&p[a][lanes.clone()], scale, &mut q[..m]);
     }
 }
 

@@ -9,7 +9,9 @@
 /// Calls `f(args)` through a copy of `f` compiled for AVX-512 or AVX2 when the CPU has it
 /// (checked at run time), else the baseline build. `f` must be `#[inline(always)]` so that
 /// each copy is compiled with its target's instructions. The copies do the same IEEE
-/// operations (Rust never contracts to FMA), so the results are bit-identical.
+/// operations (Rust never contracts to FMA), so the results are bit-identical. It
+/// returns from the function it is written in, so it must be that function's last
+/// expression.
 macro_rules! simd_call {
     ($f:ident($($a:ident: $t:ty),* $(,)?)) => {{
         #[cfg(target_arch = "x86_64")]
