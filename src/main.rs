@@ -6,6 +6,7 @@
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use patina::bake::{self, BitDepth, Channel};
+use patina::bake_stream;
 use patina::compile::{self, Program, Severity};
 use patina::json::quote as json_string;
 use patina::node::ParamKind;
@@ -489,19 +490,31 @@ fn bake_one(
     if let Some(dir) = request.out.parent().filter(|d| !d.as_os_str().is_empty() && !d.is_dir()) {
         bail!("{}: the output folder {} does not exist", graph.display(), dir.display());
     }
-    let mut images = if let Some(gpu) = gpu {
-        gpu.bake(&program, request.width, request.height, &request.channels)?
-    } else {
+    let paths = bake::file_paths(&request.channels, &request.out);
+    let pngs = paths.iter().all(|p| bake::Format::of(p) != Some(bake::Format::Exr));
+    if gpu.is_none() && pngs {
+        // PNGs are written as the bands finish, encoding beside the evaluation.
+        let files = request.channels.iter().copied().zip(paths.iter().cloned()).collect();
+        let png =
+            bake_stream::PngBake { width: size.0, height: size.1, files, bits, directx: args.normal == "directx" };
         let bar = rows_bar(graph, size.1 as u64);
-        let images =
-            bake::bake(&program, size.0, size.1, &request.channels, &|done, _| bar.set_position(done), &|| false)?;
+        bake_stream::bake_pngs(&program, &png, &|done, _| bar.set_position(done), &|| false)?;
         bar.finish_and_clear();
-        images
-    };
-    if args.normal == "directx" {
-        bake::to_directx(&mut images);
+    } else {
+        let mut images = if let Some(gpu) = gpu {
+            gpu.bake(&program, request.width, request.height, &request.channels)?
+        } else {
+            let bar = rows_bar(graph, size.1 as u64);
+            let images =
+                bake::bake(&program, size.0, size.1, &request.channels, &|done, _| bar.set_position(done), &|| false)?;
+            bar.finish_and_clear();
+            images
+        };
+        if args.normal == "directx" {
+            bake::to_directx(&mut images);
+        }
+        bake::write_files(&images, bits, &request.out)?;
     }
-    let paths = bake::write_files(&images, bits, &request.out)?;
     let files = paths.into_iter().zip(request.channels.iter().copied()).collect();
     Ok(Baked { graph: graph.to_path_buf(), seed, files, seconds: start.elapsed().as_secs_f64() })
 }

@@ -244,7 +244,7 @@ pub fn srgb_encode(c: f32) -> f32 {
 }
 
 /// Rows per parallel task: small enough to balance cores, large enough to amortise.
-const BAND_ROWS: u32 = 8;
+pub(crate) const BAND_ROWS: u32 = 8;
 
 /// Bakes `channels` of `program` at `width x height`. `progress(done_rows, total_rows)`
 /// is called from worker threads as bands finish; `cancel` is asked before every batch of
@@ -294,7 +294,7 @@ pub fn bake(
 /// One band of rows into `out` (one slice per channel, its values interleaved; `None`
 /// once `cancel` says so). Batches run along rows (a row's `u` values are computed once),
 /// at most [`MAX_LANES`] pixels each.
-fn bake_rows(
+pub(crate) fn bake_rows(
     program: &Program,
     width: u32,
     height: u32,
@@ -389,7 +389,7 @@ pub fn quantize(v: f32, max: f32) -> f32 {
 }
 
 /// [`quantize`] to 8 bits of every value of `d` into `o`, in SIMD where the CPU has it.
-fn quantize8(d: &[f32], o: &mut [u8]) {
+pub(crate) fn quantize8(d: &[f32], o: &mut [u8]) {
     #[inline(always)]
     fn each(d: &[f32], o: &mut [u8]) {
         for (o, &v) in o.iter_mut().zip(d) {
@@ -565,23 +565,34 @@ pub fn srgb_decode(c: f32) -> f32 {
 /// ([`channel_path`]: `wood.png` -> `wood_height.png`) when there are several; a `{channel}`
 /// in `out` is replaced by each channel's name instead. Returns the paths written, in order.
 pub fn write_files(images: &[Image], bits: BitDepth, out: &Path) -> Result<Vec<std::path::PathBuf>, BakeError> {
-    let mut paths = Vec::with_capacity(images.len());
-    let pattern = out.to_string_lossy();
-    for image in images {
-        let path = if pattern.contains("{channel}") {
-            std::path::PathBuf::from(pattern.replace("{channel}", image.channel.name()))
-        } else if images.len() > 1 {
-            channel_path(out, image.channel)
-        } else {
-            out.to_path_buf()
-        };
-        match Format::of(&path) {
-            Some(Format::Exr) => write_exr(image, bits, &path)?,
-            _ => write_png(image, bits, &path)?,
+    let channels: Vec<Channel> = images.iter().map(|i| i.channel).collect();
+    let paths = file_paths(&channels, out);
+    for (image, path) in images.iter().zip(&paths) {
+        match Format::of(path) {
+            Some(Format::Exr) => write_exr(image, bits, path)?,
+            _ => write_png(image, bits, path)?,
         }
-        paths.push(path);
     }
     Ok(paths)
+}
+
+/// The files [`write_files`] writes `channels` to for the output `out`: `{channel}` in
+/// it replaced, else one channel to `out` itself and several beside it
+/// ([`channel_path`]).
+pub fn file_paths(channels: &[Channel], out: &Path) -> Vec<std::path::PathBuf> {
+    let pattern = out.to_string_lossy();
+    channels
+        .iter()
+        .map(|&c| {
+            if pattern.contains("{channel}") {
+                std::path::PathBuf::from(pattern.replace("{channel}", c.name()))
+            } else if channels.len() > 1 {
+                channel_path(out, c)
+            } else {
+                out.to_path_buf()
+            }
+        })
+        .collect()
 }
 
 /// What a bake to files is: the size, the channels and their bit depth, and where.

@@ -31,6 +31,7 @@
 #![warn(missing_docs)]
 
 pub mod bake;
+pub mod bake_stream;
 pub mod buffer;
 pub mod compile;
 pub mod cost;

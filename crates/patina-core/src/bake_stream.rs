@@ -1,0 +1,127 @@
+//! Bakes written to PNG files as they are computed: each band of rows is quantised by the
+//! worker that computed it, while it is still in cache, and one encoder thread per file
+//! filters and deflates the rows in order while later bands are still being evaluated.
+//! The same pixels as [`crate::bake::bake`] followed by [`crate::bake::write_files`], with
+//! no full-size float image in between.
+
+use crate::bake::{bake_rows, quantize8, BakeError, BitDepth, Channel, BAND_ROWS};
+use crate::compile::Program;
+use rayon::prelude::*;
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::mpsc::{channel, Receiver};
+
+/// What a streamed bake writes: the size, each channel with its PNG file, the bits, and
+/// whether normal maps get DirectX's green (`1 - g`).
+pub struct PngBake {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// The channels and the PNG file each is written to.
+    pub files: Vec<(Channel, PathBuf)>,
+    /// 8 or 16 bits per component.
+    pub bits: BitDepth,
+    /// Normal maps with the green channel flipped (DirectX convention).
+    pub directx: bool,
+}
+
+/// Bakes `request` with `program` into its PNG files (each written atomically once
+/// complete). `progress` and `cancel` as for [`crate::bake::bake`]; a cancelled bake writes
+/// nothing.
+pub fn bake_pngs(
+    program: &Program,
+    request: &PngBake,
+    progress: &(dyn Fn(u64, u64) + Sync),
+    cancel: &(dyn Fn() -> bool + Sync),
+) -> Result<(), BakeError> {
+    let (width, height) = (request.width, request.height);
+    let channels: Vec<Channel> = request.files.iter().map(|f| f.0).collect();
+    let eight = request.bits == BitDepth::Eight;
+    let encoded = std::thread::scope(|scope| {
+        let (senders, encoders): (Vec<_>, Vec<_>) = channels
+            .iter()
+            .map(|&c| {
+                let (tx, rx) = channel::<(u32, Vec<u8>)>();
+                (tx, scope.spawn(move || encode(rx, width, height, c.components(), eight)))
+            })
+            .collect();
+        let done = AtomicU64::new(0);
+        let bands = height.div_ceil(BAND_ROWS);
+        let finished = (0..bands).into_par_iter().all(|band| {
+            let rows = band * BAND_ROWS..((band + 1) * BAND_ROWS).min(height);
+            let pixels = rows.len() * width as usize;
+            let mut out: Vec<Vec<f32>> = channels.iter().map(|c| vec![0.0; pixels * c.components()]).collect();
+            let mut slices: Vec<&mut [f32]> = out.iter_mut().map(Vec::as_mut_slice).collect();
+            if bake_rows(program, width, height, rows.clone(), &channels, &mut slices, cancel).is_none() {
+                return false;
+            }
+            for ((c, data), tx) in channels.iter().zip(&mut out).zip(&senders) {
+                if request.directx && *c == Channel::Normal {
+                    data.iter_mut().skip(1).step_by(3).for_each(|g| *g = 1.0 - *g);
+                }
+                // A send fails only once the encoder has stopped on an error, said below.
+                let _ = tx.send((band, levels(data, eight)));
+            }
+            let d = done.fetch_add(rows.len() as u64, Ordering::Relaxed) + rows.len() as u64;
+            progress(d, height as u64);
+            true
+        });
+        drop(senders);
+        let encoded: Vec<Result<Vec<u8>, String>> =
+            encoders.into_iter().map(|h| h.join().unwrap_or_else(|_| Err("the PNG encoder panicked".into()))).collect();
+        (finished, encoded)
+    });
+    let (finished, encoded) = encoded;
+    if !finished {
+        return Err(BakeError::Cancelled);
+    }
+    for ((_, path), png) in request.files.iter().zip(encoded) {
+        let err = |message: String| BakeError::Write { path: path.display().to_string(), message };
+        let png = png.map_err(err)?;
+        crate::file::write_atomic(path, &png).map_err(|e| err(e.to_string()))?;
+    }
+    Ok(())
+}
+
+/// A band's values as PNG samples: 8-bit levels, or 16-bit ones big-endian.
+fn levels(data: &[f32], eight: bool) -> Vec<u8> {
+    if eight {
+        let mut bytes = vec![0u8; data.len()];
+        quantize8(data, &mut bytes);
+        bytes
+    } else {
+        data.iter().flat_map(|&v| (crate::bake::quantize(v, 65_535.0) as u16).to_be_bytes()).collect()
+    }
+}
+
+/// Encodes the bands `rx` brings, in any order, as one PNG of `comps` components (the
+/// compression and filtering of [`crate::bake::encode_png_pixels`]).
+fn encode(rx: Receiver<(u32, Vec<u8>)>, width: u32, height: u32, comps: usize, eight: bool) -> Result<Vec<u8>, String> {
+    let mut png = Vec::new();
+    let mut encoder = png::Encoder::new(&mut png, width, height);
+    encoder.set_color(match comps {
+        1 => png::ColorType::Grayscale,
+        2 => png::ColorType::GrayscaleAlpha,
+        3 => png::ColorType::Rgb,
+        _ => png::ColorType::Rgba,
+    });
+    encoder.set_depth(if eight { png::BitDepth::Eight } else { png::BitDepth::Sixteen });
+    encoder.set_compression(png::Compression::Fast);
+    encoder.set_filter(png::Filter::Adaptive);
+    let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
+    let mut stream = writer.stream_writer().map_err(|e| e.to_string())?;
+    let (mut pending, mut next) = (BTreeMap::new(), 0u32);
+    for (band, bytes) in rx {
+        pending.insert(band, bytes);
+        while let Some(bytes) = pending.remove(&next) {
+            stream.write_all(&bytes).map_err(|e| e.to_string())?;
+            next += 1;
+        }
+    }
+    stream.finish().map_err(|e| e.to_string())?;
+    writer.finish().map_err(|e| e.to_string())?;
+    Ok(png)
+}
