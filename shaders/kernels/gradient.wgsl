@@ -1,12 +1,16 @@
 // Gradient noise, twin of src/kernels/gradient.rs.
 
+// The 12 cube-edge gradients as multipliers of x, y, z (twin of `G3` in gradient.rs).
+const PATINA_G3 = array<vec3<f32>, 16>(
+    vec3<f32>(1.0, 1.0, 0.0), vec3<f32>(-1.0, 1.0, 0.0), vec3<f32>(1.0, -1.0, 0.0), vec3<f32>(-1.0, -1.0, 0.0),
+    vec3<f32>(1.0, 0.0, 1.0), vec3<f32>(-1.0, 0.0, 1.0), vec3<f32>(1.0, 0.0, -1.0), vec3<f32>(-1.0, 0.0, -1.0),
+    vec3<f32>(0.0, 1.0, 1.0), vec3<f32>(0.0, -1.0, 1.0), vec3<f32>(0.0, 1.0, -1.0), vec3<f32>(0.0, -1.0, -1.0),
+    vec3<f32>(1.0, 1.0, 0.0), vec3<f32>(0.0, -1.0, 1.0), vec3<f32>(-1.0, 1.0, 0.0), vec3<f32>(0.0, -1.0, -1.0),
+);
+
 fn patina_grad3(h0: u32, x: f32, y: f32, z: f32) -> f32 {
-    let h = h0 & 15u;
-    let u = select(y, x, h < 8u);
-    let v = select(select(z, x, (h & 13u) == 12u), y, h < 4u);
-    let su = bitcast<f32>(bitcast<u32>(u) ^ ((h & 1u) << 31u));
-    let sv = bitcast<f32>(bitcast<u32>(v) ^ ((h & 2u) << 30u));
-    return su + sv;
+    let g = PATINA_G3[h0 & 15u];
+    return g.x * x + g.y * y + g.z * z;
 }
 
 fn patina_grad2(h0: u32, x: f32, y: f32) -> f32 {
