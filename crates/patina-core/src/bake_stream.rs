@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 use std::sync::mpsc::{channel, Receiver};
 
 /// What a streamed bake writes: the size, each channel with its PNG file, the bits, and
@@ -50,7 +50,11 @@ pub fn bake_pngs(
             .collect();
         let done = AtomicU64::new(0);
         let bands = height.div_ceil(BAND_ROWS);
-        let finished = (0..bands).into_par_iter().all(|band| {
+        // Workers take the bands in order from a counter (not rayon's halving), so they
+        // finish nearly in order and the encoders keep pace instead of waiting on the
+        // first half while the second piles up.
+        let next = AtomicU32::new(0);
+        let band_task = |band: u32| {
             let rows = band * BAND_ROWS..((band + 1) * BAND_ROWS).min(height);
             let pixels = rows.len() * width as usize;
             let mut out: Vec<Vec<f32>> = channels.iter().map(|c| vec![0.0; pixels * c.components()]).collect();
@@ -68,6 +72,17 @@ pub fn bake_pngs(
             let d = done.fetch_add(rows.len() as u64, Ordering::Relaxed) + rows.len() as u64;
             progress(d, height as u64);
             true
+        };
+        let finished = (0..rayon::current_num_threads()).into_par_iter().all(|_| loop {
+            let band = next.fetch_add(1, Ordering::Relaxed);
+            if band >= bands {
+                break true;
+            }
+            if !band_task(band) {
+                // Cancelled: the other workers stop at their next band.
+                next.store(bands, Ordering::Relaxed);
+                break false;
+            }
         });
         drop(senders);
         let encoded: Vec<Result<Vec<u8>, String>> =
