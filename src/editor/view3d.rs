@@ -343,8 +343,8 @@ impl View3d {
         let s = &mut self.settings;
         ui.horizontal_wrapped(|ui| {
             let label = ui.label("Detail").on_hover_text(
-                "Segments around the mesh. Without displacement the preview draws no more than keep \
-                 the outline within half a pixel at this size and zoom.",
+                "Segments around the mesh. Without displacement the preview draws only as many as \
+                 keep the outline within half a pixel at this size and zoom.",
             );
             ui.add(egui::Slider::new(&mut s.detail, 8..=256).show_value(false)).labelled_by(label.id);
             ui.add(egui::DragValue::new(&mut s.detail).range(8..=256)).labelled_by(label.id);
