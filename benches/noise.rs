@@ -5,8 +5,9 @@
 //! fBm), once on one thread and once on all threads, and reports the best of 3 runs in
 //! Msamples/s, plus Patina's speed as a ratio of each competitor's.
 //! Patina runs through its real path: a compiled graph baked by `patina::bake`.
-//! `PATINA_BENCH_CASES=voronoi,whole` runs only the cases whose names contain those words
-//! (`fbm`, `perlin`, `voronoi`, `whole`), `PATINA_BENCH_ONLY=patina` only that contender.
+//! `PATINA_BENCH_CASES=voronoi,whole` runs only the cases whose names start with those words
+//! (`fbm`, `perlin`, `voronoi`, `whole`), `PATINA_BENCH_ONLY=simdnoise` only Patina and that
+//! contender.
 
 use fastnoise_lite::{CellularDistanceFunction, CellularReturnType, FastNoiseLite, FractalType, NoiseType};
 use noise::{Fbm, MultiFractal, NoiseFn, Perlin, Worley};
@@ -245,8 +246,10 @@ fn main() {
     let size: usize = std::env::var("PATINA_BENCH_SIZE").ok().and_then(|s| s.parse().ok()).unwrap_or(2048);
     let all = std::thread::available_parallelism().map_or(1, |n| n.get());
     let scale = CELLS / size as f32;
+    // A case is named by the first word of its title (`fbm`, `perlin`, `voronoi`, `whole`).
     let filter = |var: &str, name: &str| {
-        std::env::var(var).map_or(true, |v| v.split(',').any(|w| name.to_lowercase().contains(&w.to_lowercase())))
+        let name = name.to_lowercase();
+        std::env::var(var).map_or(true, |v| v.split(',').any(|w| name.starts_with(&w.to_lowercase())))
     };
     let mut cases = vec![fbm_case(size, scale), perlin_case(size, scale), voronoi_case(size, scale)];
     cases.retain(|c| filter("PATINA_BENCH_CASES", c.name));

@@ -1,18 +1,12 @@
 // Gradient noise, twin of src/kernels/gradient.rs.
 
-// The 12 cube-edge gradients as multipliers of x, y, z (twin of `G3` in gradient.rs),
-// chosen with selects (a constant array indexed per call is slow on software adapters):
-// the first coordinate is x below 8, else y; the second y below 4, x for 12 and 14, else
-// z; bit 0 negates the first, bit 1 the second.
 fn patina_grad3(h0: u32, x: f32, y: f32, z: f32) -> f32 {
     let h = h0 & 15u;
-    let su = select(1.0, -1.0, (h & 1u) != 0u);
-    let sv = select(1.0, -1.0, (h & 2u) != 0u);
-    let v_is_x = (h & 13u) == 12u;
-    let gx = select(0.0, su, h < 8u) + select(0.0, sv, v_is_x);
-    let gy = select(0.0, su, h >= 8u) + select(0.0, sv, h < 4u);
-    let gz = select(0.0, sv, h >= 4u && !v_is_x);
-    return gx * x + gy * y + gz * z;
+    let u = select(y, x, h < 8u);
+    let v = select(select(z, x, (h & 13u) == 12u), y, h < 4u);
+    let su = bitcast<f32>(bitcast<u32>(u) ^ ((h & 1u) << 31u));
+    let sv = bitcast<f32>(bitcast<u32>(v) ^ ((h & 2u) << 30u));
+    return su + sv;
 }
 
 fn patina_grad2(h0: u32, x: f32, y: f32) -> f32 {

@@ -527,10 +527,10 @@ fn enum_options_reach_kernels_as_their_rust_enums() {
     assert_eq!(&options("reaction_diffusion", "preset")[1..], presets.as_slice());
 }
 
-/// The gradient table picks Perlin's 2002 gradients: `u + v` of the cube edge's two
-/// coordinates, by the hash's low 4 bits, for every hash.
+/// The gradient choice (selects and sign-bit flips) is Perlin's 2002 one: `u + v` of the
+/// cube edge's two coordinates, by the hash's low 4 bits, for every hash.
 #[test]
-fn gradient_table_is_perlins_edge_choice() {
+fn gradient_choice_is_perlins_edge_choice() {
     let reference = |h: u32, x: f32, y: f32, z: f32| {
         let h = h & 15;
         let u = if h < 8 { x } else { y };

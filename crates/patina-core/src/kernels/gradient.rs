@@ -15,24 +15,24 @@ pub struct LatticeParams {
     pub smoothing: Smoothing,
 }
 
-/// Perlin's 2002 gradient choice: 12 cube edges (4 repeated), picked by the low 4 bits,
-/// as multipliers of `x`, `y` and `z` (each gradient has two non-zero ones of +-1). The
-/// products and sums are exact, so this is `u + v` of the edge's two coordinates; LLVM
-/// turns the lookups into a few masked selects across SIMD lanes.
+/// Perlin's 2002 gradient choice: 12 cube edges (4 repeated), picked by the low 4 bits.
 #[inline(always)]
 pub fn grad3(h: u32, x: f32, y: f32, z: f32) -> f32 {
-    let h = (h & 15) as usize;
-    G3[0][h] * x + G3[1][h] * y + G3[2][h] * z
+    let h = h & 15;
+    let u = if h < 8 { x } else { y };
+    // `h & 13 == 12` is `h == 12 || h == 14`.
+    let v = if h < 4 {
+        y
+    } else if h & 13 == 12 {
+        x
+    } else {
+        z
+    };
+    // Negation as a sign-bit flip: the same bits as `-u`, without a select.
+    let u = f32::from_bits(u.to_bits() ^ ((h & 1) << 31));
+    let v = f32::from_bits(v.to_bits() ^ ((h & 2) << 30));
+    u + v
 }
-
-/// [`grad3`]'s multipliers (twin: `PATINA_G3` in `shaders/kernels/gradient.wgsl`): below
-/// 8 the first coordinate is x, else y; the second is y below 4, x for 12 and 14, else z;
-/// bit 0 negates the first, bit 1 the second.
-const G3: [[f32; 16]; 3] = [
-    [1.0, -1.0, 1.0, -1.0, 1.0, -1.0, 1.0, -1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, -1.0, 0.0],
-    [1.0, 1.0, -1.0, -1.0, 0.0, 0.0, 0.0, 0.0, 1.0, -1.0, 1.0, -1.0, 1.0, -1.0, 1.0, -1.0],
-    [0.0, 0.0, 0.0, 0.0, 1.0, 1.0, -1.0, -1.0, 1.0, 1.0, -1.0, -1.0, 0.0, 1.0, 0.0, -1.0],
-];
 
 /// 2D gradients: the 4 diagonals `(+-1, +-1)` and the 4 axes, picked by the low 3 bits.
 #[inline(always)]
