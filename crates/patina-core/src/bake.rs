@@ -278,7 +278,7 @@ pub fn bake(
     let finished = slices.into_par_iter().enumerate().all(|(band, mut out)| {
         let band = band as u32;
         let rows = band * BAND_ROWS..((band + 1) * BAND_ROWS).min(height);
-        if bake_rows(program, width, height, rows.clone(), channels, &mut out, cancel).is_none() {
+        if bake_rows(program, (width, height), rows.clone(), channels, &mut out, true, cancel).is_none() {
             return false;
         }
         let d = done.fetch_add(rows.len() as u64, std::sync::atomic::Ordering::Relaxed) + rows.len() as u64;
@@ -294,13 +294,14 @@ pub fn bake(
 /// One band of rows into `out` (one slice per channel, its values interleaved; `None`
 /// once `cancel` says so). Batches run along rows (a row's `u` values are computed once),
 /// at most [`MAX_LANES`] pixels each.
+/// `srgb` false leaves the base colour linear (for a writer that encodes it itself).
 pub(crate) fn bake_rows(
     program: &Program,
-    width: u32,
-    height: u32,
+    (width, height): (u32, u32),
     rows: std::ops::Range<u32>,
     channels: &[Channel],
     out: &mut [&mut [f32]],
+    srgb: bool,
     cancel: &(dyn Fn() -> bool + Sync),
 ) -> Option<()> {
     let mut at = vec![0usize; channels.len()];
@@ -335,7 +336,11 @@ pub(crate) fn bake_rows(
                     Channel::BaseColor => {
                         let (r, g, b) = (material(0).channel(0), material(0).channel(1), material(0).channel(2));
                         for (i, px) in dst.chunks_exact_mut(3).enumerate() {
-                            px.copy_from_slice(&[srgb_encode(r[i]), srgb_encode(g[i]), srgb_encode(b[i])]);
+                            px.copy_from_slice(&if srgb {
+                                [srgb_encode(r[i]), srgb_encode(g[i]), srgb_encode(b[i])]
+                            } else {
+                                [r[i], g[i], b[i]]
+                            });
                         }
                     }
                     Channel::Normal => {
@@ -386,6 +391,63 @@ pub fn quantize(v: f32, max: f32) -> f32 {
     let x = clamp01(v) * max;
     let i = x as u32;
     (i + (x - i as f32 >= 0.5) as u32) as f32
+}
+
+/// 8-bit sRGB levels straight from linear values: `quantize(srgb_encode(c), 255)` for
+/// every `c`, without a power per value. The levels' thresholds (the least `f32` giving
+/// each level, found by bisection on [`srgb_encode`] itself) and, per bucket of `f32` bit
+/// patterns (`bits >> 14`), the level at its start and the next threshold: a bucket holds
+/// at most one threshold, so a lookup is one compare.
+pub struct Srgb8 {
+    base: Vec<u8>,
+    next: Vec<f32>,
+}
+
+impl Srgb8 {
+    /// The table, built on first use (255 bisections).
+    pub fn get() -> &'static Srgb8 {
+        static TABLE: std::sync::OnceLock<Srgb8> = std::sync::OnceLock::new();
+        TABLE.get_or_init(Srgb8::build)
+    }
+
+    fn build() -> Srgb8 {
+        let level = |bits: u32| quantize(srgb_encode(f32::from_bits(bits)), 255.0) as usize;
+        let one = 1.0f32.to_bits();
+        // thresholds[k]: the least bit pattern in [0, 1] whose level is at least k.
+        let mut thresholds = vec![0u32; 257];
+        for (k, t) in thresholds.iter_mut().enumerate().skip(1) {
+            let (mut lo, mut hi) = (0u32, one + 1);
+            while lo < hi {
+                let mid = lo + (hi - lo) / 2;
+                if mid <= one && level(mid) >= k {
+                    hi = mid;
+                } else {
+                    lo = mid + 1;
+                }
+            }
+            *t = lo;
+        }
+        let buckets = (one >> 14) as usize + 1;
+        let mut base = vec![0u8; buckets];
+        let mut next = vec![f32::INFINITY; buckets];
+        for i in 0..buckets {
+            let start = (i as u32) << 14;
+            let b = level(start.min(one));
+            base[i] = b as u8;
+            if b < 255 && thresholds[b + 1] <= one {
+                next[i] = f32::from_bits(thresholds[b + 1]);
+            }
+        }
+        Srgb8 { base, next }
+    }
+
+    /// The 8-bit sRGB level of linear `v` (NaN gives 0).
+    #[inline(always)]
+    pub fn level(&self, v: f32) -> u8 {
+        let c = clamp01(v);
+        let i = (c.to_bits() >> 14) as usize;
+        self.base[i] + (c >= self.next[i]) as u8
+    }
 }
 
 /// [`quantize`] to 8 bits of every value of `d` into `o`, in SIMD where the CPU has it.
@@ -739,6 +801,31 @@ fn normals_of_heights(maps: &MaterialMaps, strength: f32) -> Vec<f32> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The sRGB table gives `quantize(srgb_encode(c), 255)` for a dense sweep of every
+    /// `f32` in [0, 1], every value within 300 steps of each level's threshold, and values
+    /// outside [0, 1].
+    #[test]
+    fn srgb_table_levels_equal_encoding_then_quantising() {
+        let table = Srgb8::get();
+        let exact = |c: f32| quantize(srgb_encode(c), 255.0) as u8;
+        let one = 1.0f32.to_bits();
+        let mut near: Vec<u32> = table
+            .next
+            .iter()
+            .filter(|t| t.is_finite())
+            .flat_map(|t| t.to_bits().saturating_sub(300)..(t.to_bits() + 300).min(one + 1))
+            .collect();
+        near.dedup();
+        assert!(near.len() > 255 * 500, "every level has its threshold");
+        for bits in (0..=one).step_by(61).chain(near) {
+            let c = f32::from_bits(bits);
+            assert_eq!(table.level(c), exact(c), "{c:e}");
+        }
+        for c in [f32::NAN, -1.0, -0.0, 1.5, f32::INFINITY, f32::NEG_INFINITY, f32::MIN_POSITIVE] {
+            assert_eq!(table.level(c), exact(c), "{c}");
+        }
+    }
 
     /// The SIMD quantisation of file writing gives `quantize`'s levels for every kind of
     /// value, halfway points and out-of-range ones included.

@@ -4,7 +4,7 @@
 //! The same pixels as [`crate::bake::bake`] followed by [`crate::bake::write_files`], with
 //! no full-size float image in between.
 
-use crate::bake::{bake_rows, quantize8, BakeError, BitDepth, Channel, BAND_ROWS};
+use crate::bake::{bake_rows, quantize8, BakeError, BitDepth, Channel, Srgb8, BAND_ROWS};
 use crate::compile::Program;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -59,15 +59,22 @@ pub fn bake_pngs(
             let pixels = rows.len() * width as usize;
             let mut out: Vec<Vec<f32>> = channels.iter().map(|c| vec![0.0; pixels * c.components()]).collect();
             let mut slices: Vec<&mut [f32]> = out.iter_mut().map(Vec::as_mut_slice).collect();
-            if bake_rows(program, width, height, rows.clone(), &channels, &mut slices, cancel).is_none() {
+            // At 8 bits the base colour stays linear and is encoded by table (the same levels).
+            if bake_rows(program, (width, height), rows.clone(), &channels, &mut slices, !eight, cancel).is_none() {
                 return false;
             }
             for ((c, data), tx) in channels.iter().zip(&mut out).zip(&senders) {
                 if request.directx && *c == Channel::Normal {
                     data.iter_mut().skip(1).step_by(3).for_each(|g| *g = 1.0 - *g);
                 }
+                let bytes = if eight && *c == Channel::BaseColor {
+                    let table = Srgb8::get();
+                    data.iter().map(|&v| table.level(v)).collect()
+                } else {
+                    levels(data, eight)
+                };
                 // A send fails only once the encoder has stopped on an error, said below.
-                let _ = tx.send((band, levels(data, eight)));
+                let _ = tx.send((band, bytes));
             }
             let d = done.fetch_add(rows.len() as u64, Ordering::Relaxed) + rows.len() as u64;
             progress(d, height as u64);
