@@ -6,13 +6,19 @@
 
 use serde::{Deserialize, Serialize};
 
-/// The most lanes one batch carries. Big enough to amortise per-node overhead, small
-/// enough that a node's working set stays in L1/L2 cache.
-pub const MAX_LANES: usize = 256;
+/// The most lanes one batch carries (bakes and previews make batches of up to this many).
+/// Big enough to amortise the evaluator's per-node work, small enough that a node's
+/// values stay in L2 cache.
+pub const MAX_LANES: usize = 1024;
+
+/// Lanes per chunk of the kernels that work in stack scratch ([`Scratch`]): a batch is
+/// taken a chunk at a time, so that deep chains of field inputs (each level a frame with
+/// its scratch) stay well within a thread's stack.
+pub const CHUNK_LANES: usize = 256;
 
 /// Lanes of scratch on the stack, one array per axis, for kernels that work a chunk of at
-/// most [`MAX_LANES`] lanes at a time without allocating.
-pub type Scratch = [[f32; MAX_LANES]; 3];
+/// most [`CHUNK_LANES`] lanes at a time without allocating.
+pub type Scratch = [[f32; CHUNK_LANES]; 3];
 
 /// Writes `scale * p` (the first `axes` coordinates of `p`, lanes `lanes`) to `q`.
 pub fn scale_lanes(p: &[Vec<f32>; 3], lanes: std::ops::Range<usize>, scale: f32, axes: usize, q: &mut Scratch) {

@@ -11,7 +11,7 @@ use crate::kernels::Smoothing;
 use crate::node::{
     choice, float, int, scalar_out, InputDef, InputDefault, InputType, NodeDef, Options, ParamDef, Sampling, Taps,
 };
-use crate::value::{Batch, Scratch, Value, ValueType, MAX_LANES};
+use crate::value::{Batch, Scratch, Value, ValueType, CHUNK_LANES};
 
 /// Octaves of a shorter wavelength are left out (in WGSL too: `fractal.wgsl`).
 pub const MIN_WAVELENGTH: f32 = 1.0e-6;
@@ -114,10 +114,10 @@ impl Fractal {
     /// of lanes at a time in stack scratch: no allocation.
     pub fn eval_into(&self, batch: &Batch, combine: Combine, source: Option<&Eval<'_>>, acc: &mut [f32]) {
         let n = batch.len();
-        let mut q: Scratch = [[0.0f32; MAX_LANES]; 3];
-        let mut noise = [0.0f32; MAX_LANES];
-        for start in (0..n).step_by(MAX_LANES) {
-            let lanes = start..(start + MAX_LANES).min(n);
+        let mut q: Scratch = [[0.0f32; CHUNK_LANES]; 3];
+        let mut noise = [0.0f32; CHUNK_LANES];
+        for start in (0..n).step_by(CHUNK_LANES) {
+            let lanes = start..(start + CHUNK_LANES).min(n);
             let m = lanes.len();
             let acc = &mut acc[lanes.clone()];
             acc.fill(0.0);

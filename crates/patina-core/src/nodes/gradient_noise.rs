@@ -5,7 +5,7 @@ use crate::kernels::gradient::{gradient2_batch, gradient3_batch, LatticeParams};
 use crate::kernels::hash::seed_hash;
 use crate::kernels::Smoothing;
 use crate::node::{choice, float, int, scalar_out, seed, NodeDef, Options, OutputDef, ParamDef};
-use crate::value::{scale_lanes, Scratch, MAX_LANES};
+use crate::value::{scale_lanes, Scratch, CHUNK_LANES};
 
 /// Parameters every lattice noise node shares.
 pub const LATTICE_PARAMS: &[ParamDef] = &[
@@ -54,12 +54,12 @@ pub fn finish_noise(call: &mut Eval<'_>, noise: Vec<f32>) {
 fn lattice_noise(call: &mut Eval<'_>, axes: usize, kernel: impl Fn(&Scratch, usize, &mut [f32])) {
     let f = call.float("frequency");
     let n = call.len();
-    let mut q: Scratch = [[0.0f32; MAX_LANES]; 3];
-    for start in (0..n).step_by(MAX_LANES) {
-        let lanes = start..(start + MAX_LANES).min(n);
+    let mut q: Scratch = [[0.0f32; CHUNK_LANES]; 3];
+    for start in (0..n).step_by(CHUNK_LANES) {
+        let lanes = start..(start + CHUNK_LANES).min(n);
         let m = lanes.len();
         scale_lanes(&call.batch().p, lanes.clone(), f, axes, &mut q);
-        let mut noise = [0.0f32; MAX_LANES];
+        let mut noise = [0.0f32; CHUNK_LANES];
         kernel(&q, m, &mut noise[..m]);
         call.out(0).channel_mut(0)[lanes.clone()].copy_from_slice(&noise[..m]);
         for (o, v) in call.out(1).channel_mut(0)[lanes].iter_mut().zip(&noise[..m]) {

@@ -3,7 +3,7 @@
 use crate::kernels::hash::{rehash, seed_hash, to_unit};
 use crate::kernels::voronoi::{cells2_batch, cells3_batch, CellLanes, CellParams, Metric};
 use crate::node::{choice, color_out, float, int, scalar_out, seed, Discontinuity, NodeDef, Options};
-use crate::value::{scale_lanes, Scratch, MAX_LANES};
+use crate::value::{scale_lanes, Scratch, CHUNK_LANES};
 
 crate::options! {
     /// What the `value` output reports.
@@ -81,11 +81,11 @@ pub static VORONOI: NodeDef = NodeDef {
         };
         let n = call.len();
         // Fixed-size scratch on the stack, a chunk of lanes at a time: no allocation.
-        let (mut f1, mut f2, mut cell) = ([0.0f32; MAX_LANES], [0.0f32; MAX_LANES], [0u32; MAX_LANES]);
-        let mut scaled: Scratch = [[0.0f32; MAX_LANES]; 3];
+        let (mut f1, mut f2, mut cell) = ([0.0f32; CHUNK_LANES], [0.0f32; CHUNK_LANES], [0u32; CHUNK_LANES]);
+        let mut scaled: Scratch = [[0.0f32; CHUNK_LANES]; 3];
         let axes = if three_d { 3 } else { 2 };
-        for start in (0..n).step_by(MAX_LANES) {
-            let lanes = start..(start + MAX_LANES).min(n);
+        for start in (0..n).step_by(CHUNK_LANES) {
+            let lanes = start..(start + CHUNK_LANES).min(n);
             let m = lanes.len();
             scale_lanes(&call.batch().p, lanes.clone(), s, axes, &mut scaled);
             let [x, y, z] = &scaled;
