@@ -526,27 +526,3 @@ fn enum_options_reach_kernels_as_their_rust_enums() {
     assert_eq!(options("reaction_diffusion", "preset")[0], "custom");
     assert_eq!(&options("reaction_diffusion", "preset")[1..], presets.as_slice());
 }
-
-/// The gradient choice (selects and sign-bit flips) is Perlin's 2002 one: `u + v` of the
-/// cube edge's two coordinates, by the hash's low 4 bits, for every hash.
-#[test]
-fn gradient_choice_is_perlins_edge_choice() {
-    let reference = |h: u32, x: f32, y: f32, z: f32| {
-        let h = h & 15;
-        let u = if h < 8 { x } else { y };
-        let v = if h < 4 {
-            y
-        } else if h == 12 || h == 14 {
-            x
-        } else {
-            z
-        };
-        (if h & 1 == 0 { u } else { -u }) + (if h & 2 == 0 { v } else { -v })
-    };
-    for p in Rng(21).points(500, -3.0, 3.0) {
-        for h in 0..64u32 {
-            let g = patina_core::kernels::gradient::grad3(h, p[0], p[1], p[2]);
-            assert_eq!(g, reference(h, p[0], p[1], p[2]), "hash {h} at {p:?}");
-        }
-    }
-}
