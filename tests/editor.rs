@@ -536,8 +536,9 @@ fn bakes_and_previews_ask_to_cancel_before_every_batch() {
     isolate();
     use patina::bake::{bake, Channel};
     use std::sync::atomic::{AtomicUsize, Ordering};
-    // A cancellation check per batch of points (at most 256 of them), not per band of rows,
-    // so that whatever a graph costs, a newer edit stops the preview within one batch.
+    // A cancellation check per batch of points (at most 1024 of them in a bake, 256 in a
+    // preview), not per band of rows, so that whatever a graph costs, a newer edit stops
+    // the preview within one batch.
     let text = r#"(version: 1, nodes: {
         "f1": (type: "fbm", params: {"octaves": 8}),
         "f2": (type: "fbm", params: {"octaves": 8}, inputs: {"source": "f1"}),
@@ -549,8 +550,8 @@ fn bakes_and_previews_ask_to_cancel_before_every_batch() {
         calls.fetch_add(1, Ordering::Relaxed);
         false
     };
-    // 600 pixels a row: three batches per row.
-    bake(&p, 600, 5, &[Channel::Height], &|_, _| {}, &count).unwrap();
+    // 2500 pixels a row: three batches per row.
+    bake(&p, 2500, 5, &[Channel::Height], &|_, _| {}, &count).unwrap();
     assert_eq!(calls.load(Ordering::Relaxed), 5 * 3);
     calls.store(0, Ordering::Relaxed);
     let image = patina::editor::render::render_node(&p, p.index["f2"], 300, &count).unwrap();

@@ -7,7 +7,7 @@ use crate::buffer::{BufferCache, BufferEnv, PrepareError};
 use crate::compile::{compile_in, Diagnostic, Program};
 use crate::graph::{Graph, NodeId};
 use crate::kernels::clamp01;
-use crate::value::{Batch, ValueType, MAX_LANES};
+use crate::value::{Batch, ValueType, CHUNK_LANES};
 use rayon::prelude::*;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -413,7 +413,8 @@ pub fn render_node(program: &Program, node: usize, size: u32, cancel: &(dyn Fn()
             let v = (y as f32 + 0.5) / size as f32;
             let u: Vec<f32> = (0..size).map(|x| (x as f32 + 0.5) / size as f32).collect();
             let mut row = Vec::with_capacity(size as usize * 4);
-            for chunk in u.chunks(MAX_LANES) {
+            // Small batches: a newer edit stops a preview within a few hundred pixels.
+            for chunk in u.chunks(CHUNK_LANES) {
                 if cancel() {
                     return None;
                 }
