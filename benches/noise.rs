@@ -193,6 +193,37 @@ fn voronoi_case(s: usize, scale: f32) -> Case {
     }
 }
 
+/// F2 in 3D (the image's plane through the cells), against the contenders' own F2.
+fn voronoi3_case(s: usize, scale: f32) -> Case {
+    let mut fnl_cell = fnl(NoiseType::Cellular, None, scale);
+    fnl_cell.set_cellular_return_type(Some(CellularReturnType::Distance2));
+    Case {
+        name: "Voronoi F2 3D",
+        runs: vec![
+            (
+                "patina",
+                bake_height(
+                    patina_program(r#"(type: "voronoi", params: {"scale": 4.0, "feature": "f2", "dimensions": "3d"})"#),
+                    s,
+                ),
+            ),
+            ("fastnoise-lite", Box::new(move || fill(s, |x, y| fnl_cell.get_noise_3d(x as f32, y as f32, 0.5))[s])),
+            (
+                "simdnoise",
+                Box::new(move || {
+                    simd_bands(s, |y, rows| {
+                        simdnoise::NoiseBuilder::cellular2_3d_offset(0.0, s, y as f32, rows, 0.5, 1)
+                            .with_freq(scale)
+                            .with_return_type(simdnoise::Cell2ReturnType::Distance2)
+                            .generate()
+                            .0
+                    })
+                }),
+            ),
+        ],
+    }
+}
+
 /// The whole bake users compare with Blender's: `patina bake` of fBm-8 -> colour ramp
 /// at SIZE x SIZE to a PNG (process start to file written, best of 3), and beside it
 /// Blender's Cycles bake of the same material (`benches/blender_bake.py`) when `blender`
@@ -251,7 +282,8 @@ fn main() {
         let name = name.to_lowercase();
         std::env::var(var).map_or(true, |v| v.split(',').any(|w| name.starts_with(&w.to_lowercase())))
     };
-    let mut cases = vec![fbm_case(size, scale), perlin_case(size, scale), voronoi_case(size, scale)];
+    let mut cases =
+        vec![fbm_case(size, scale), perlin_case(size, scale), voronoi_case(size, scale), voronoi3_case(size, scale)];
     cases.retain(|c| filter("PATINA_BENCH_CASES", c.name));
     for case in &mut cases {
         case.runs.retain(|(who, _)| *who == "patina" || filter("PATINA_BENCH_ONLY", who));

@@ -46,9 +46,11 @@ fn harness(editor: Editor, wgpu: bool) -> Harness<'static, Editor> {
     builder.build_ui_state(|ui, e: &mut Editor| e.ui(ui), editor)
 }
 
-/// Steps until `done` holds (the previews come from a worker thread).
+/// Steps until `done` holds (the previews come from a worker thread). The deadline is
+/// generous, for a loaded two-core machine: it only bounds a hang, it times nothing.
 fn step_until(h: &mut Harness<'static, Editor>, what: &str, done: impl Fn(&Editor) -> bool) {
-    for _ in 0..600 {
+    let deadline = std::time::Instant::now() + Duration::from_secs(120);
+    while std::time::Instant::now() < deadline {
         h.step();
         if done(h.state()) {
             return;
@@ -305,9 +307,10 @@ fn bake_dialog_on_saved_wood(name: &str, size: f64) -> (std::path::PathBuf, Harn
     (dir, h)
 }
 
-/// Steps until the bake dialog says what it wrote (or gives up after 5 s).
+/// Steps until the bake dialog says what it wrote (or gives up after two minutes).
 fn wait_for_bake(h: &mut Harness<'static, Editor>) {
-    for _ in 0..500 {
+    let deadline = std::time::Instant::now() + Duration::from_secs(120);
+    while std::time::Instant::now() < deadline {
         h.step();
         if h.query_by_label_contains("Wrote").is_some() {
             break;

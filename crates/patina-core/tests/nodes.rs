@@ -267,8 +267,14 @@ fn voronoi_matches_brute_force_and_f1_is_at_most_f2() {
                 let params = CellParams { seed: seed_hash(2), period, jitter, metric, need_f2 };
                 // F2 is only searched for, and only read, when it is needed.
                 let f2 = |c: &Cells| if need_f2 { c.f2.to_bits() } else { 0 };
-                let (x, y): (Vec<f32>, Vec<f32>) = points.iter().map(|p| (p[0], p[1])).unzip();
-                let batch = batch_cells(points.len(), |out| cells2_batch(&x, &y, &params, out));
+                // Scattered points, then rows of an image at two scales (blocks of lanes
+                // in one cell, across two, and across the tiling period's seam).
+                let rows =
+                    (0..24).flat_map(|r| (0..160).map(move |c| [c as f32 * 0.07 - 6.0, r as f32 * 0.31 - 4.0, 0.0]));
+                let rows = rows
+                    .chain((0..8).flat_map(|r| (0..96).map(move |c| [c as f32 * 0.004 + 4.9, r as f32 * 0.6, 0.0])));
+                let (x, y): (Vec<f32>, Vec<f32>) = points.iter().copied().chain(rows).map(|p| (p[0], p[1])).unzip();
+                let batch = batch_cells(x.len(), |out| cells2_batch(&x, &y, &params, out));
                 for (k, b) in batch.iter().enumerate() {
                     let one = cells2(x[k], y[k], &params);
                     assert_eq!(
@@ -282,7 +288,7 @@ fn voronoi_matches_brute_force_and_f1_is_at_most_f2() {
                 // 3D: the same, with a third coordinate (and an odd-sized batch: a short
                 // last block).
                 let z: Vec<f32> = x.iter().zip(&y).map(|(a, b)| (a - b) * 0.7).collect();
-                let n = points.len() - 3;
+                let n = x.len() - 3;
                 let batch3 = batch_cells(n, |out| cells3_batch(&x[..n], &y[..n], &z[..n], &params, out));
                 for (k, b) in batch3.iter().enumerate() {
                     let one = cells3(x[k], y[k], z[k], &params);
