@@ -5,7 +5,8 @@ use super::{feature_offset, CellParams, Metric, ORDER2, ORDER3};
 use crate::kernels::hash::{finalize, PRIME_X, PRIME_Y, PRIME_Z};
 use crate::kernels::{floor_i, wrap};
 
-/// What a batch search finds, one lane per point, in three arrays (as [`Cells`](super::Cells)).
+/// What a batch search finds, one lane per point, in three arrays (as
+/// [`Cells`](super::Cells)).
 pub struct CellLanes<'a> {
     /// Distances to the nearest feature points.
     pub f1: &'a mut [f32],
@@ -15,14 +16,14 @@ pub struct CellLanes<'a> {
     pub cell: &'a mut [u32],
 }
 
-/// [`cells2`](super::cells2) over a batch of points (as many as `out` holds), with the same results bit
-/// for bit: the 3x3 search runs cell by cell across a block of lanes (branch-free, so it
-/// vectorises), skipping a cell when no lane's answer can lie in it, then the outer ring
-/// the same way for the lanes that need it, in the same order as `cells2`. (A skipped
-/// cell's points are all farther than the lane's F1, or F2 when it is needed, so visiting
-/// it changes nothing that is read.) Neighbouring points mostly share their cells, so a
-/// block whose points lie within 2 x 2 cells hashes the cells around them once
-/// rather than once per point.
+/// [`cells2`](super::cells2) over a batch of points (as many as `out` holds), with the same
+/// results bit for bit: the 3x3 search runs cell by cell across a block of lanes
+/// (branch-free, so it vectorises), skipping a cell when no lane's answer can lie in it,
+/// then the outer ring the same way for the lanes that need it, in the same order as
+/// `cells2`. (A skipped cell's points are all farther than the lane's F1, or F2 when it is
+/// needed, so visiting it changes nothing that is read.) Neighbouring points mostly share
+/// their cells, so a block whose points lie within 2 x 2 cells hashes the cells around them
+/// once rather than once per point.
 pub fn cells2_batch(x: &[f32], y: &[f32], p: &CellParams, out: &mut CellLanes) {
     #[inline(always)]
     fn dispatch(x: &[f32], y: &[f32], p: &CellParams, out: &mut CellLanes) {
@@ -31,8 +32,8 @@ pub fn cells2_batch(x: &[f32], y: &[f32], p: &CellParams, out: &mut CellLanes) {
     crate::kernels::simd_call!(dispatch(x: &[f32], y: &[f32], p: &CellParams, out: &mut CellLanes))
 }
 
-/// [`cells3`](super::cells3) over a batch of points, with the same results bit for bit (the 27 cells
-/// across a block of lanes, then the outer shell for the lanes that need it).
+/// [`cells3`](super::cells3) over a batch of points, with the same results bit for bit (the
+/// 27 cells across a block of lanes, then the outer shell for the lanes that need it).
 pub fn cells3_batch(x: &[f32], y: &[f32], z: &[f32], p: &CellParams, out: &mut CellLanes) {
     #[inline(always)]
     fn dispatch(x: &[f32], y: &[f32], z: &[f32], p: &CellParams, out: &mut CellLanes) {
@@ -310,11 +311,11 @@ fn shell3<const M: u8, const TILE: bool, const F2: bool>(
     }
 }
 
-/// [`cells2`](super::cells2) for one block of lanes: the 3 x 3 cells across all lanes (skipping those no
-/// lane needs), then the outer ring for the lanes that need it ([`ring2`]), in `cells2`'s
-/// order (the same bits). The feature points come from a [`Features`] table when the lanes'
-/// cells are close together (as in any image baked at a useful scale), else from hashing
-/// each lane's cells.
+/// [`cells2`](super::cells2) for one block of lanes: the 3 x 3 cells across all lanes
+/// (skipping those no lane needs), then the outer ring for the lanes that need it
+/// ([`ring2`]), in `cells2`'s order (the same bits). The feature points come from a
+/// [`Features`] table when the lanes' cells are close together (as in any image baked at a
+/// useful scale), else from hashing each lane's cells.
 #[inline(always)]
 fn cells2_block<const M: u8, const TILE: bool, const F2: bool>(
     q: &[Lanes<f32>; 3],
@@ -333,7 +334,8 @@ fn cells2_block<const M: u8, const TILE: bool, const F2: bool>(
             let t = table.get::<2, TILE>([x0, y0, 0], p);
             search2::<M, TILE, F2, FROM_TABLE>(&mut near, [&ix, &iy], [&fx, &fy], [x0, y0], t, p);
         }
-        _ => search2::<M, TILE, F2, FROM_HASH>(&mut near, [&ix, &iy], [&fx, &fy], [0, 0], &Features::empty(), p),
+        // The kept table is passed but not read: no table built per block.
+        _ => search2::<M, TILE, F2, FROM_HASH>(&mut near, [&ix, &iy], [&fx, &fy], [0, 0], &table.table, p),
     }
     let mut reach = [0.0f32; BLOCK];
     for l in 0..BLOCK {
@@ -404,14 +406,15 @@ impl<const N: usize> Features<N> {
         t
     }
 
-    /// [`Features::corners`] of the offsets along x and y and of the hashes (unread, so
-    /// not read, when `src` is [`FROM_HASH`]).
+    /// [`Features::corners`] of the offsets along each axis and of the hashes, for a search
+    /// taking its feature points from `SRC` (none read for [`FROM_HASH`]).
     #[inline(always)]
-    fn corners2(&self, e: usize, src: u8) -> ([f32; 8], [f32; 8], [u32; 8]) {
-        if src == FROM_HASH {
-            return ([0.0; 8], [0.0; 8], [0; 8]);
+    fn corners_for<const SRC: u8>(&self, e: usize) -> ([[f32; 8]; 3], [u32; 8]) {
+        if SRC == FROM_HASH {
+            return ([[0.0; 8]; 3], [0; 8]);
         }
-        (Features::corners(&self.off[0], e), Features::corners(&self.off[1], e), Features::corners(&self.h, e))
+        let corners = |a: usize| Features::corners(&self.off[a], e);
+        ([corners(0), corners(1), corners(2)], Features::corners(&self.h, e))
     }
 
     /// The entries of cell `e` (the lanes' least cell's neighbour at some offset) and of
@@ -481,11 +484,9 @@ fn search2<const M: u8, const TILE: bool, const F2: bool, const SRC: u8>(
     t: &Features<16>,
     p: &CellParams,
 ) {
-    let (hx, hy) = if SRC == FROM_HASH {
-        (axis_terms::<TILE>(ix, PRIME_X, 0, p), axis_terms::<TILE>(iy, PRIME_Y, p.seed, p))
-    } else {
-        ([[0; BLOCK]; 5], [[0; BLOCK]; 5])
-    };
+    let hashed =
+        |i, prime, extra| if SRC == FROM_HASH { axis_terms::<TILE>(i, prime, extra, p) } else { [[0; BLOCK]; 5] };
+    let (hx, hy) = (hashed(ix, PRIME_X, 0), hashed(iy, PRIME_Y, p.seed));
     let (bx, by) = (bound_terms::<M>(fx), bound_terms::<M>(fy));
     for (k, &[kx, ky, _]) in ORDER2.iter().enumerate() {
         if k > 0 && near.all_beyond(|l| bound_add::<M>(bx[kx + 1][l], by[ky + 1][l])) {
@@ -493,7 +494,7 @@ fn search2<const M: u8, const TILE: bool, const F2: bool, const SRC: u8>(
         }
         let (dx, dy) = (kx as f32 - 1.0, ky as f32 - 1.0);
         let e = kx + 4 * ky;
-        let (cx, cy, ch) = t.corners2(e, SRC);
+        let ([cx, cy, _], ch) = t.corners_for::<SRC>(e);
         for l in 0..BLOCK {
             let (ox, oy, h) = if SRC == FROM_HASH {
                 let h = finalize(hx[kx + 1][l] ^ hy[ky + 1][l]);
@@ -509,9 +510,9 @@ fn search2<const M: u8, const TILE: bool, const F2: bool, const SRC: u8>(
     }
 }
 
-/// [`cells3`](super::cells3) for one block of lanes (the 27 cells across all lanes, skipping those no
-/// lane needs, then the outer shell for the lanes that need it), feature points as in
-/// [`cells2_block`].
+/// [`cells3`](super::cells3) for one block of lanes (the 27 cells across all lanes,
+/// skipping those no lane needs, then the outer shell for the lanes that need it), feature
+/// points as in [`cells2_block`].
 #[inline(always)]
 fn cells3_block<const M: u8, const TILE: bool, const F2: bool>(
     q: &[Lanes<f32>; 3],
@@ -531,7 +532,7 @@ fn cells3_block<const M: u8, const TILE: bool, const F2: bool>(
             let t = table.get::<3, TILE>([x0, y0, z0], p);
             search3::<M, TILE, F2, FROM_TABLE>(&mut near, i, f, [x0, y0, z0], t, p);
         }
-        _ => search3::<M, TILE, F2, FROM_HASH>(&mut near, i, f, [0; 3], &Features::empty(), p),
+        _ => search3::<M, TILE, F2, FROM_HASH>(&mut near, i, f, [0; 3], &table.table, p),
     }
     let mut reach = [0.0f32; BLOCK];
     for l in 0..BLOCK {
@@ -563,8 +564,7 @@ fn search3<const M: u8, const TILE: bool, const F2: bool, const SRC: u8>(
         }
         let (dx, dy, dz) = (kx as f32 - 1.0, ky as f32 - 1.0, kz as f32 - 1.0);
         let e = kx + 4 * ky + 16 * kz;
-        let (cx, cy, ch) = t.corners2(e, SRC);
-        let cz = if SRC == FROM_HASH { [0.0; 8] } else { Features::corners(&t.off[2], e) };
+        let ([cx, cy, cz], ch) = t.corners_for::<SRC>(e);
         for l in 0..BLOCK {
             let (ox, oy, oz, h) = if SRC == FROM_HASH {
                 let h = finalize(hx[kx + 1][l] ^ hy[ky + 1][l] ^ hz[kz + 1][l]);
