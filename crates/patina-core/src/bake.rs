@@ -373,9 +373,14 @@ fn material_inputs(channels: &[Channel]) -> Vec<usize> {
 /// bakes make) to DirectX's (+y down: Unreal, many engines): the green channel is inverted.
 pub fn to_directx(images: &mut [Image]) {
     for image in images.iter_mut().filter(|i| i.channel == Channel::Normal) {
-        for g in image.data.iter_mut().skip(1).step_by(3) {
-            *g = 1.0 - *g;
-        }
+        flip_green(&mut image.data);
+    }
+}
+
+/// DirectX's green for normal-map values (RGB triples): `g` becomes `1 - g`.
+pub(crate) fn flip_green(rgb: &mut [f32]) {
+    for g in rgb.iter_mut().skip(1).step_by(3) {
+        *g = 1.0 - *g;
     }
 }
 

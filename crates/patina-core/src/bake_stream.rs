@@ -4,7 +4,7 @@
 //! The same pixels as [`crate::bake::bake`] followed by [`crate::bake::write_files`], with
 //! no full-size float image in between.
 
-use crate::bake::{bake_rows, quantize8, BakeError, BitDepth, Channel, Srgb8, BAND_ROWS};
+use crate::bake::{bake_rows, flip_green, quantize8, BakeError, BitDepth, Channel, Srgb8, BAND_ROWS};
 use crate::compile::Program;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -65,7 +65,7 @@ pub fn bake_pngs(
             }
             for ((c, data), tx) in channels.iter().zip(&mut out).zip(&senders) {
                 if request.directx && *c == Channel::Normal {
-                    data.iter_mut().skip(1).step_by(3).for_each(|g| *g = 1.0 - *g);
+                    flip_green(data);
                 }
                 let bytes = if eight && *c == Channel::BaseColor {
                     let table = Srgb8::get();
