@@ -9,7 +9,8 @@ struct PatinaView {
     // x displacement scale, y normal strength, z finite-difference step, w alpha cut-off
     // (< 0 opaque, 0 blended, > 0 cut-out threshold).
     settings: vec4<f32>,
-    // x mapping (0 mesh uv, 1 cylindrical, 2 spherical, 3 planar, 4 solid, 5 tri-planar),
+    // x mapping (0 mesh uv, 1 cylindrical, 2 spherical, 3 planar, 4 solid, 5 tri-planar;
+    // read through `patina_mapping_mode`, which the baked module makes a constant),
     // y normal taps (5), z projections (3 for tri-planar, else 1).
     mapping: vec4<u32>,
     // x cylinder height, y planar scale, z tri-planar exponent.
@@ -45,7 +46,7 @@ fn patina_add_material(acc: PatinaMaterial, m: PatinaMaterial, w: f32) -> Patina
 // The context projection `k` of the preview's mapping gives the graph (the mapping node's
 // formulas; tri-planar has three projections, every other mapping one).
 fn patina_project(ctx: PatinaContext, k: u32) -> PatinaContext {
-    let mode = patina_view.mapping.x;
+    let mode = patina_mapping_mode();
     let p = ctx.p;
     var uv = ctx.uv;
     if (mode == 4u) {
@@ -75,7 +76,7 @@ fn patina_project(ctx: PatinaContext, k: u32) -> PatinaContext {
 // inline the whole graph once per projection (lavapipe takes minutes on that).
 fn patina_surface(ctx: PatinaContext) -> PatinaMaterial {
     var w = vec3<f32>(1.0, 0.0, 0.0);
-    if (patina_view.mapping.x == 5u) {
+    if (patina_mapping_mode() == 5u) {
         w = patina_triplanar_weights(ctx.n, patina_view.mapping_f.z, 0.0);
     }
     var acc = PatinaMaterial(vec4<f32>(0.0), 0.0, 0.0, 0.0, 0.0, 0.0);

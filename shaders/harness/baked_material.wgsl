@@ -43,7 +43,7 @@ fn patina_material(ctx: PatinaContext) -> PatinaMaterial {
 // `t`, `b` the caller derived from the screen-space change of uv. Written without loops
 // or indexed local arrays, which software adapters run slowly.
 fn patina_baked_surface(ctx: PatinaContext, t: vec3<f32>, b: vec3<f32>) -> PatinaBaked {
-    let mode = patina_view.mapping.x;
+    let mode = patina_mapping_mode();
     var acc = patina_baked_projection(PatinaBaked(patina_baked_zero(), vec3<f32>(0.0)), ctx, 0u, 1.0, t, b);
     if (mode == 5u) {
         let w = patina_triplanar_weights(ctx.n, patina_view.mapping_f.z, 0.0);
@@ -71,7 +71,7 @@ fn patina_baked_projection(acc: PatinaBaked, ctx: PatinaContext, k: u32, w: f32,
     let nt = textureSampleLevel(patina_baked_normal_map, patina_baked_sampler, at, 0.0).xyz * 2.0 - 1.0;
     var a = t;
     var bb = b;
-    let mode = patina_view.mapping.x;
+    let mode = patina_mapping_mode();
     if (mode == 3u || mode == 5u) {
         // Projection 0 is xy, 1 is xz, 2 is yz.
         let along_u = select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), k == 2u);

@@ -696,10 +696,12 @@ pub fn channel_path(out: &Path, channel: Channel) -> std::path::PathBuf {
     out.with_file_name(format!("{stem}_{}.{ext}", channel.name()))
 }
 
-/// A material's raw values on a grid of texels, for the 3D preview to sample instead of
-/// evaluating the graph per fragment: what the graph gives at texel centres
+/// A material on a grid of texels, for the 3D preview to sample instead of evaluating
+/// the graph per fragment: what the graph gives at texel centres
 /// `u = u0 + (x + 0.5) / W * du`, `v = v0 + (y + 0.5) / H * dv` for the domain
-/// `[u0, v0, du, dv]` (the unit square `[0, 0, 1, 1]` is what a bake sees).
+/// `[u0, v0, du, dv]` (the unit square `[0, 0, 1, 1]` is what a bake sees), already in
+/// the texture formats the preview uploads, so that nothing is converted on the thread
+/// that draws.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MaterialMaps {
     /// The uv rectangle covered: `[u0, v0, du, dv]`.
@@ -708,19 +710,27 @@ pub struct MaterialMaps {
     pub width: u32,
     /// Height in texels.
     pub height: u32,
-    /// Linear base colour and alpha, 4 values a texel.
-    pub color: Vec<f32>,
-    /// Height, roughness, metallic and occlusion, 4 values a texel.
-    pub data: Vec<f32>,
-    /// The tangent-space normal from height (x along +u, y along +v, z out; 4 values a
-    /// texel, the fourth 0), as the bake's normal channel derives it: the surface
-    /// `z = normal_strength * height` over uv, by central differences on the texels.
-    pub normal: Vec<f32>,
+    /// Base colour (8-bit sRGB levels, as a bake writes them) and alpha (linear): 4
+    /// bytes a texel.
+    pub color: Vec<u8>,
+    /// Roughness, metallic and occlusion as 8-bit levels, then 255: 4 bytes a texel.
+    pub data: Vec<u8>,
+    /// The tangent-space normal from height (x along +u, y along +v, z out) as the
+    /// 8-bit levels of `0.5 + 0.5 n`, then 255: 4 bytes a texel. It is the bake's normal
+    /// channel: the surface `z = normal_strength * height` over uv, by central
+    /// differences on the texels.
+    pub normal: Vec<u8>,
+    /// The height, one value a texel.
+    pub heights: Vec<f32>,
 }
 
+/// The Output node's inputs a [`MaterialMaps`] holds (base colour, height, roughness,
+/// metallic, alpha, occlusion), in their declaration order.
+const MAP_INPUTS: [usize; 6] = [0, 1, 2, 3, 4, 5];
+
 /// Evaluates `program`'s material at `width x height` texels over `domain` (see
-/// [`MaterialMaps`]; in bands over rayon, like a bake); `None` once `cancel` says so
-/// (asked before every batch).
+/// [`MaterialMaps`]; in bands over rayon, like a bake, each band writing its own rows);
+/// `None` once `cancel` says so (asked before every batch).
 pub fn material_maps(
     program: &Program,
     width: u32,
@@ -728,57 +738,86 @@ pub fn material_maps(
     domain: [f32; 4],
     cancel: &(dyn Fn() -> bool + Sync),
 ) -> Option<MaterialMaps> {
-    let (fw, fh) = (width as f32, height as f32);
-    let [u0, v0, du, dv] = domain;
-    let u_row: Vec<f32> = (0..width).map(|x| u0 + (x as f32 + 0.5) / fw * du).collect();
-    let bands: Vec<Option<(Vec<f32>, Vec<f32>)>> = (0..height.div_ceil(BAND_ROWS))
-        .into_par_iter()
-        .map(|band| {
-            let rows = band * BAND_ROWS..((band + 1) * BAND_ROWS).min(height);
-            let texels = rows.len() * width as usize * 4;
-            let (mut color, mut data) = (Vec::with_capacity(texels), Vec::with_capacity(texels));
-            for y in rows {
-                let v = v0 + (y as f32 + 0.5) / fh * dv;
-                for u in u_row.chunks(MAX_LANES) {
-                    if cancel() {
-                        return None;
-                    }
-                    let m = program.eval_output(&Batch::flat(u.to_vec(), vec![v; u.len()]));
-                    let (r, g, b) = (m[0].channel(0), m[0].channel(1), m[0].channel(2));
-                    let (h, ro, me, a, o) =
-                        (m[1].channel(0), m[2].channel(0), m[3].channel(0), m[4].channel(0), m[5].channel(0));
-                    for i in 0..u.len() {
-                        color.extend_from_slice(&[r[i], g[i], b[i], a[i]]);
-                        data.extend_from_slice(&[h[i], ro[i], me[i], o[i]]);
-                    }
-                }
-            }
-            Some((color, data))
-        })
-        .collect();
-    let texels = width as usize * height as usize * 4;
+    let texels = width as usize * height as usize;
     let mut maps = MaterialMaps {
         domain,
         width,
         height,
-        color: Vec::with_capacity(texels),
-        data: Vec::with_capacity(texels),
+        color: vec![0; texels * 4],
+        data: vec![0; texels * 4],
         normal: Vec::new(),
+        heights: vec![0.0; texels],
     };
-    for band in bands {
-        let (color, data) = band?;
-        maps.color.extend_from_slice(&color);
-        maps.data.extend_from_slice(&data);
+    let band = BAND_ROWS as usize * width as usize;
+    let finished = maps
+        .color
+        .par_chunks_mut(band * 4)
+        .zip(maps.data.par_chunks_mut(band * 4))
+        .zip(maps.heights.par_chunks_mut(band))
+        .enumerate()
+        .all(|(k, ((color, data), heights))| {
+            let first = k as u32 * BAND_ROWS;
+            let rows = first..(first + BAND_ROWS).min(height);
+            map_rows(program, (width, height), domain, rows, (color, data, heights), cancel).is_some()
+        });
+    if !finished {
+        return None;
     }
     let strength = program.nodes[program.output].float("normal_strength").unwrap_or(0.0);
     maps.normal = normals_of_heights(&maps, strength);
     Some(maps)
 }
 
-/// The normals of [`MaterialMaps::normal`] from the heights in `maps.data`: central
-/// differences, wrapping around the unit square (a tiling bake) and clamped at the edges
-/// of a larger domain.
-fn normals_of_heights(maps: &MaterialMaps, strength: f32) -> Vec<f32> {
+/// The texels of `rows` into a band's slices of [`MaterialMaps::color`], `data` and
+/// `heights` (`None` once `cancel` says so): one batch per chunk of a row, its `v`
+/// rewritten row after row.
+fn map_rows(
+    program: &Program,
+    (width, height): (u32, u32),
+    [u0, v0, du, dv]: [f32; 4],
+    rows: std::ops::Range<u32>,
+    (color, data, heights): (&mut [u8], &mut [u8], &mut [f32]),
+    cancel: &(dyn Fn() -> bool + Sync),
+) -> Option<()> {
+    let (fw, fh) = (width as f32, height as f32);
+    let u_row: Vec<f32> = (0..width).map(|x| u0 + (x as f32 + 0.5) / fw * du).collect();
+    let mut batches: Vec<Batch> =
+        u_row.chunks(MAX_LANES).map(|u| Batch::flat(u.to_vec(), vec![0.0; u.len()])).collect();
+    let mut eval = crate::eval::OutputEval::new(program, &MAP_INPUTS);
+    let srgb = Srgb8::get();
+    let unorm = |v: f32| quantize(v, 255.0) as u8;
+    let mut at = 0;
+    for y in rows {
+        let v = v0 + (y as f32 + 0.5) / fh * dv;
+        for batch in batches.iter_mut() {
+            if cancel() {
+                return None;
+            }
+            batch.p[1].fill(v);
+            batch.uv[1].fill(v);
+            eval.run(batch);
+            let m = |k: usize| eval.input(k);
+            let (r, g, b) = (m(0).channel(0), m(0).channel(1), m(0).channel(2));
+            let (h, ro, me, a, o) =
+                (m(1).channel(0), m(2).channel(0), m(3).channel(0), m(4).channel(0), m(5).channel(0));
+            let n = batch.len();
+            let texels =
+                color[at * 4..(at + n) * 4].chunks_exact_mut(4).zip(data[at * 4..(at + n) * 4].chunks_exact_mut(4));
+            for (i, (c, d)) in texels.enumerate() {
+                c.copy_from_slice(&[srgb.level(r[i]), srgb.level(g[i]), srgb.level(b[i]), unorm(a[i])]);
+                d.copy_from_slice(&[unorm(ro[i]), unorm(me[i]), unorm(o[i]), 255]);
+            }
+            heights[at..at + n].copy_from_slice(h);
+            at += n;
+        }
+    }
+    Some(())
+}
+
+/// The normals of [`MaterialMaps::normal`] from `maps.heights`: central differences,
+/// wrapping around the unit square (a tiling bake) and clamped at the edges of a larger
+/// domain; rows over rayon.
+fn normals_of_heights(maps: &MaterialMaps, strength: f32) -> Vec<u8> {
     let (w, h) = (maps.width as usize, maps.height as usize);
     let wrap = maps.domain == [0.0, 0.0, 1.0, 1.0];
     let at = |x: isize, y: isize| {
@@ -787,19 +826,22 @@ fn normals_of_heights(maps: &MaterialMaps, strength: f32) -> Vec<f32> {
         } else {
             (x.clamp(0, w as isize - 1) as usize, y.clamp(0, h as isize - 1) as usize)
         };
-        maps.data[(y * w + x) * 4]
+        maps.heights[y * w + x]
     };
     // Two texels apart, in uv units.
     let (step_u, step_v) = (2.0 * maps.domain[2] / w as f32, 2.0 * maps.domain[3] / h as f32);
-    let mut out = Vec::with_capacity(w * h * 4);
-    for y in 0..h as isize {
-        for x in 0..w as isize {
+    let unorm = |n: f32| quantize(0.5 + 0.5 * n, 255.0) as u8;
+    let mut out = vec![0u8; w * h * 4];
+    out.par_chunks_mut((w * 4).max(1)).enumerate().for_each(|(y, row)| {
+        let y = y as isize;
+        for (x, texel) in row.chunks_exact_mut(4).enumerate() {
+            let x = x as isize;
             let dx = (at(x + 1, y) - at(x - 1, y)) / step_u;
             let dy = (at(x, y + 1) - at(x, y - 1)) / step_v;
             let [nx, ny, nz] = normal_from_slopes(dx, dy, strength);
-            out.extend_from_slice(&[nx, ny, nz, 0.0]);
+            texel.copy_from_slice(&[unorm(nx), unorm(ny), unorm(nz), 255]);
         }
-    }
+    });
     out
 }
 

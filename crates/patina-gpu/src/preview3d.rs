@@ -147,8 +147,14 @@ impl Default for Settings {
     }
 }
 
-/// The harness appended to the graph's module: vertex and fragment shaders.
+/// The harness appended to the graph's module: vertex and fragment shaders. It reads the
+/// mapping through `patina_mapping_mode()`, which the module it is appended to defines
+/// (the view uniform's word for a graph's module, a constant in [`baked_module`]).
 pub const HARNESS: &str = include_str!("../../../shaders/preview3d.wgsl");
+
+/// The per-fragment pipeline's mapping: the view uniform's word, so that switching the
+/// mapping only rewrites the uniform.
+const MAPPING_FROM_VIEW: &str = "fn patina_mapping_mode() -> u32 {\n    return patina_view.mapping.x;\n}\n";
 
 /// Colour format of the preview texture (values are written sRGB-encoded).
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -236,7 +242,8 @@ impl Preview3d {
     ) -> Result<bool, GpuError> {
         let size = (size.0.max(1), size.1.max(1));
         let module = wgsl::generate(program, Root::Material, ParamSource::Buffer).map_err(GpuError::Shader)?;
-        if !self.ensure_pipeline(device, &module.with_appended(HARNESS), settings, wait)? {
+        let module = module.with_appended(MAPPING_FROM_VIEW).with_appended(HARNESS);
+        if !self.ensure_pipeline(device, &module, settings, wait)? {
             return Ok(false);
         }
         self.ensure_mesh_and_targets(device, settings, size);
@@ -281,7 +288,7 @@ impl Preview3d {
         wait: bool,
     ) -> Result<bool, GpuError> {
         let size = (size.0.max(1), size.1.max(1));
-        if !self.ensure_pipeline(device, baked_module(), settings, wait)? {
+        if !self.ensure_pipeline(device, baked_module(settings.mapping), settings, wait)? {
             return Ok(false);
         }
         self.ensure_mesh_and_targets(device, settings, size);
@@ -461,12 +468,16 @@ impl Preview3d {
     }
 }
 
-/// The material read from baked textures, in place of a graph's module (the prelude and
-/// the kernels the harness calls, then `shaders/harness/baked_material.wgsl`), with the
-/// harness appended. The same text for every graph: its pipeline is built once.
-pub fn baked_module() -> &'static wgsl::Module {
-    static MODULE: std::sync::OnceLock<wgsl::Module> = std::sync::OnceLock::new();
-    MODULE.get_or_init(|| {
+/// The material read from baked textures under `mapping`, in place of a graph's module
+/// (the prelude and the kernels the harness calls, then
+/// `shaders/harness/baked_material.wgsl`), with the harness appended. The same text for
+/// every graph: its pipeline is built once per mapping. The mapping is a constant of the
+/// module, so a shader compiler drops the other mappings' code: a software adapter runs
+/// every branch of a shader under a mask, and spent half a frame on mappings not in use.
+pub fn baked_module(mapping: Mapping) -> &'static wgsl::Module {
+    static MODULES: [std::sync::OnceLock<wgsl::Module>; 6] = [const { std::sync::OnceLock::new() }; 6];
+    let mode = mapping_mode(mapping);
+    MODULES[mode as usize].get_or_init(|| {
         let mut source = String::from("@group(0) @binding(0) var<storage, read> patina_params: array<u32>;\n\n");
         source.push_str(wgsl::PRELUDE);
         for (_, text) in wgsl::KERNELS {
@@ -474,8 +485,14 @@ pub fn baked_module() -> &'static wgsl::Module {
             source.push('\n');
         }
         source.push_str(include_str!("../../../shaders/harness/baked_material.wgsl"));
+        source.push_str(&format!("\nfn patina_mapping_mode() -> u32 {{\n    return {mode}u;\n}}\n"));
         wgsl::Module::plain(&source).with_appended(HARNESS)
     })
+}
+
+/// The mapping's number in the harness (`PatinaView::mapping.x`): its place in [`Mapping::ALL`].
+fn mapping_mode(mapping: Mapping) -> u32 {
+    Mapping::ALL.iter().position(|m| *m == mapping).unwrap_or(0) as u32
 }
 
 /// Whether the preview can show `program` from baked textures under `mapping`: not for
@@ -510,7 +527,6 @@ fn upload_maps(
     layout: &wgpu::BindGroupLayout,
 ) -> wgpu::BindGroup {
     let size = wgpu::Extent3d { width: maps.width.max(1), height: maps.height.max(1), depth_or_array_layers: 1 };
-    let texels = maps.width as usize * maps.height as usize;
     let texture = |format: wgpu::TextureFormat, bytes: &[u8], texel_bytes: u32| {
         let t = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("baked material"),
@@ -532,22 +548,11 @@ fn upload_maps(
         }
         t.create_view(&Default::default())
     };
-    let unorm = |v: f32| patina_core::bake::quantize(v, 255.0) as u8;
-    let color: Vec<u8> = maps
-        .color
-        .chunks_exact(4)
-        .flat_map(|c| {
-            [c[0], c[1], c[2]].map(|v| unorm(patina_core::bake::srgb_encode(v))).into_iter().chain([unorm(c[3])])
-        })
-        .collect();
-    let data: Vec<u8> = maps.data.chunks_exact(4).flat_map(|d| [unorm(d[1]), unorm(d[2]), unorm(d[3]), 255]).collect();
-    let normal: Vec<u8> = maps.normal.iter().map(|&n| unorm(0.5 + 0.5 * n)).collect();
-    let height: Vec<f32> = maps.data.iter().step_by(4).copied().take(texels).collect();
     let views = [
-        texture(wgpu::TextureFormat::Rgba8UnormSrgb, &color, 4),
-        texture(wgpu::TextureFormat::Rgba8Unorm, &data, 4),
-        texture(wgpu::TextureFormat::Rgba8Unorm, &normal, 4),
-        texture(wgpu::TextureFormat::R32Float, bytemuck::cast_slice(&height), 4),
+        texture(wgpu::TextureFormat::Rgba8UnormSrgb, &maps.color, 4),
+        texture(wgpu::TextureFormat::Rgba8Unorm, &maps.data, 4),
+        texture(wgpu::TextureFormat::Rgba8Unorm, &maps.normal, 4),
+        texture(wgpu::TextureFormat::R32Float, bytemuck::cast_slice(&maps.heights), 4),
     ];
     let address =
         if maps.domain == [0.0, 0.0, 1.0, 1.0] { wgpu::AddressMode::Repeat } else { wgpu::AddressMode::ClampToEdge };
@@ -694,7 +699,7 @@ fn view_uniform(settings: &Settings, size: (u32, u32)) -> Vec<u32> {
     };
     f.extend_from_slice(&[settings.displacement, settings.normal_strength, 0.002, cutoff]);
     let mut words: Vec<u32> = f.iter().map(|x| x.to_bits()).collect();
-    let mode = Mapping::ALL.iter().position(|m| *m == settings.mapping).unwrap_or(0) as u32;
+    let mode = mapping_mode(settings.mapping);
     let projections = if settings.mapping == Mapping::Triplanar { 3 } else { 1 };
     words.extend_from_slice(&[mode, 5, projections, 0]);
     words.extend_from_slice(&[1.6f32.to_bits(), 1.0f32.to_bits(), 4.0f32.to_bits(), 0]);

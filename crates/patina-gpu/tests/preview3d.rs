@@ -224,12 +224,18 @@ fn share_differing(a: &[u8], b: &[u8], levels: u8) -> f32 {
 }
 
 #[test]
-fn the_baked_preview_looks_like_the_per_fragment_one_and_builds_one_pipeline() {
+fn the_baked_preview_looks_like_the_per_fragment_one_and_builds_one_pipeline_per_mapping() {
     use patina_gpu::preview3d::{bake_domain, baked_module, can_bake, render_baked_offscreen, Evaluation};
     let Some(gpu) = gpu() else { return };
-    baked_module().validate().expect("the baked module is valid WGSL");
+    for mapping in Mapping::ALL {
+        baked_module(mapping).validate().unwrap_or_else(|e| panic!("the baked module under {mapping:?}: {e:?}"));
+    }
     let mut preview = Preview3d::new();
-    for (name, mapping) in [("marble", Mapping::MeshUv), ("wood", Mapping::Spherical), ("marble", Mapping::Triplanar)] {
+    for (k, (name, mapping)) in
+        [("marble", Mapping::MeshUv), ("wood", Mapping::Spherical), ("marble", Mapping::Triplanar)]
+            .into_iter()
+            .enumerate()
+    {
         // Flat normals on both sides: per fragment the normal comes from the view's
         // strength in object space, baked from the output node's over uv.
         let text = std::fs::read_to_string(common::root().join(format!("graphs/{name}.ron"))).unwrap();
@@ -251,11 +257,13 @@ fn the_baked_preview_looks_like_the_per_fragment_one_and_builds_one_pipeline() {
         }
         let off = share_differing(&exact, &baked, 12);
         assert!(off < 0.02, "{name} {mapping:?}: {:.1} % of pixels differ by more than 12 levels", off * 100.0);
-        // Another graph is another upload, not another pipeline.
-        let id = maps.color.len() + name.len();
-        preview.update_baked(gpu.device(), gpu.queue(), &maps, id, &baked_settings, SIZE, true).unwrap();
+        // Another mapping is another pipeline (the mapping is a constant of the baked
+        // module); another graph is another upload, not another pipeline.
+        for id in [1, 2] {
+            preview.update_baked(gpu.device(), gpu.queue(), &maps, 10 * k + id, &baked_settings, SIZE, true).unwrap();
+            assert_eq!(preview.pipelines_built, k + 1);
+        }
     }
-    assert_eq!(preview.pipelines_built, 1);
     assert!(!can_bake(&program("marble"), Mapping::Solid));
     let reads_normal = compile(
         &patina_core::file::from_str(
