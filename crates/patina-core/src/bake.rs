@@ -401,12 +401,18 @@ pub fn quantize(v: f32, max: f32) -> f32 {
 /// 8-bit sRGB levels straight from linear values: `quantize(srgb_encode(c), 255)` for
 /// every `c`, without a power per value. The levels' thresholds (the least `f32` giving
 /// each level, found by bisection on [`srgb_encode`] itself) and, per bucket of `f32` bit
-/// patterns (`bits >> 14`), the level at its start and the next threshold: a bucket holds
-/// at most one threshold, so a lookup is one compare.
+/// patterns (`bits >> 14`), one word: the level at the bucket's start (bits 15 and up)
+/// and where in the bucket the next threshold lies (the low 15 bits; 2^14, past the
+/// bucket, when it lies further). A bucket holds at most one threshold, so a lookup is one
+/// read and one integer compare: one gather a vector of values.
 pub struct Srgb8 {
-    base: Vec<u8>,
-    next: Vec<f32>,
+    buckets: Box<[u32; SRGB_BUCKETS]>,
 }
+
+/// The buckets of [`Srgb8`]: the bit patterns of [0, 1] shifted right by 14.
+const SRGB_BUCKETS: usize = (0x3f80_0000 >> 14) + 1;
+/// The bits of a pattern within its bucket.
+const SRGB_IN_BUCKET: u32 = (1 << 14) - 1;
 
 impl Srgb8 {
     /// The table, built on first use (255 bisections).
@@ -432,26 +438,49 @@ impl Srgb8 {
             }
             *t = lo;
         }
-        let buckets = (one >> 14) as usize + 1;
-        let mut base = vec![0u8; buckets];
-        let mut next = vec![f32::INFINITY; buckets];
-        for i in 0..buckets {
+        let mut buckets = Box::new([0u32; SRGB_BUCKETS]);
+        for (i, word) in buckets.iter_mut().enumerate() {
             let start = (i as u32) << 14;
             let b = level(start.min(one));
-            base[i] = b as u8;
-            if b < 255 && thresholds[b + 1] <= one {
-                next[i] = f32::from_bits(thresholds[b + 1]);
-            }
+            let next = if b < 255 && thresholds[b + 1] <= one { thresholds[b + 1] } else { u32::MAX };
+            let offset = next.saturating_sub(start).min(SRGB_IN_BUCKET + 1);
+            *word = (b as u32) << 15 | offset;
         }
-        Srgb8 { base, next }
+        Srgb8 { buckets }
     }
 
     /// The 8-bit sRGB level of linear `v` (NaN gives 0).
     #[inline(always)]
     pub fn level(&self, v: f32) -> u8 {
-        let c = clamp01(v);
-        let i = (c.to_bits() >> 14) as usize;
-        self.base[i] + (c >= self.next[i]) as u8
+        let bits = clamp01(v).to_bits();
+        // -0.0 (which the clamp may keep) is 0; any other pattern is at most 1.0's, whose
+        // bucket is the last: the bound lets the compiler drop the index check.
+        let bits = if bits > 0x3f80_0000 { 0 } else { bits };
+        let word = self.buckets[((bits >> 14) as usize).min(SRGB_BUCKETS - 1)];
+        ((word >> 15) + ((bits & SRGB_IN_BUCKET) >= (word & 0x7fff)) as u32) as u8
+    }
+
+    /// [`Srgb8::level`] of every value of `v` into `out`, in SIMD where the CPU has it
+    /// (the table read becomes a gather).
+    pub fn levels(&self, v: &[f32], out: &mut [u8]) {
+        #[inline(always)]
+        fn each(table: &Srgb8, v: &[f32], out: &mut [u8]) {
+            for (o, &x) in out.iter_mut().zip(v) {
+                *o = table.level(x);
+            }
+        }
+        let table = self;
+        crate::kernels::simd_call!(each(table: &Srgb8, v: &[f32], out: &mut [u8]))
+    }
+
+    /// The thresholds the table holds, as bit patterns (for its tests).
+    #[cfg(test)]
+    fn thresholds(&self) -> impl Iterator<Item = u32> + '_ {
+        self.buckets
+            .iter()
+            .enumerate()
+            .filter(|(_, w)| *w & 0x7fff <= SRGB_IN_BUCKET)
+            .map(|(i, w)| ((i as u32) << 14) + (w & 0x7fff))
     }
 }
 
@@ -801,10 +830,14 @@ fn map_rows(
             let (h, ro, me, a, o) =
                 (m(1).channel(0), m(2).channel(0), m(3).channel(0), m(4).channel(0), m(5).channel(0));
             let n = batch.len();
+            let mut levels = [[0u8; MAX_LANES]; 3];
+            for (l, c) in levels.iter_mut().zip([r, g, b]) {
+                srgb.levels(c, &mut l[..n]);
+            }
             let texels =
                 color[at * 4..(at + n) * 4].chunks_exact_mut(4).zip(data[at * 4..(at + n) * 4].chunks_exact_mut(4));
             for (i, (c, d)) in texels.enumerate() {
-                c.copy_from_slice(&[srgb.level(r[i]), srgb.level(g[i]), srgb.level(b[i]), unorm(a[i])]);
+                c.copy_from_slice(&[levels[0][i], levels[1][i], levels[2][i], unorm(a[i])]);
                 d.copy_from_slice(&[unorm(ro[i]), unorm(me[i]), unorm(o[i]), 255]);
             }
             heights[at..at + n].copy_from_slice(h);
@@ -857,12 +890,8 @@ mod tests {
         let table = Srgb8::get();
         let exact = |c: f32| quantize(srgb_encode(c), 255.0) as u8;
         let one = 1.0f32.to_bits();
-        let mut near: Vec<u32> = table
-            .next
-            .iter()
-            .filter(|t| t.is_finite())
-            .flat_map(|t| t.to_bits().saturating_sub(300)..(t.to_bits() + 300).min(one + 1))
-            .collect();
+        let mut near: Vec<u32> =
+            table.thresholds().flat_map(|t| t.saturating_sub(300)..(t + 300).min(one + 1)).collect();
         near.dedup();
         assert!(near.len() > 255 * 500, "every level has its threshold");
         for bits in (0..=one).step_by(61).chain(near) {
@@ -871,6 +900,14 @@ mod tests {
         }
         for c in [f32::NAN, -1.0, -0.0, 1.5, f32::INFINITY, f32::NEG_INFINITY, f32::MIN_POSITIVE] {
             assert_eq!(table.level(c), exact(c), "{c}");
+        }
+        // The SIMD pass over a slice gives the same levels (odd length: a tail too).
+        let values: Vec<f32> =
+            (0..=one).step_by(4099).map(f32::from_bits).chain([f32::NAN, -1.0, -0.0, 2.0, f32::INFINITY]).collect();
+        let mut levels = vec![0u8; values.len()];
+        table.levels(&values, &mut levels);
+        for (c, l) in values.iter().zip(&levels) {
+            assert_eq!(*l, exact(*c), "{c:e}");
         }
     }
 

@@ -68,8 +68,9 @@ pub fn bake_pngs(
                     flip_green(data);
                 }
                 let bytes = if eight && *c == Channel::BaseColor {
-                    let table = Srgb8::get();
-                    data.iter().map(|&v| table.level(v)).collect()
+                    let mut bytes = vec![0u8; data.len()];
+                    Srgb8::get().levels(data, &mut bytes);
+                    bytes
                 } else {
                     levels(data, eight)
                 };

@@ -373,6 +373,45 @@ fn color_ramp_hits_its_stops_exactly() {
 }
 
 #[test]
+fn the_ramp_over_lanes_gives_the_point_wise_bits() {
+    use patina_core::nodes::color_ramp::{ramp_at, ramp_lanes};
+    let ramps: [&[(f32, [f32; 4])]; 4] = [
+        &[(0.2, [0.1, 0.2, 0.3, 1.0])],
+        &[(0.0, [0.0, 0.0, 0.0, 1.0]), (1.0, [1.0, 0.5, 0.25, 0.0])],
+        // Repeated and out-of-order positions: segments that do not grow are skipped.
+        &[
+            (0.1, [0.3, 0.1, 0.9, 1.0]),
+            (0.4, [0.9, 0.9, 0.1, 1.0]),
+            (0.4, [0.0, 1.0, 0.0, 0.5]),
+            (0.3, [1.0, 0.0, 0.0, 1.0]),
+            (0.8, [0.2, 0.2, 0.2, 0.2]),
+        ],
+        &[
+            (0.0, [0.1, 0.0, 0.0, 1.0]),
+            (0.25, [0.2, 0.0, 0.0, 1.0]),
+            (0.5, [0.3, 0.0, 0.0, 1.0]),
+            (0.75, [0.4, 0.0, 0.0, 1.0]),
+            (1.0, [0.5, 0.0, 0.0, 1.0]),
+        ],
+    ];
+    // Ends, stops themselves, NaN, infinities, and a sweep; 37 lanes (two blocks and a tail).
+    let mut values = vec![f32::NAN, f32::INFINITY, f32::NEG_INFINITY, -0.0, 0.1, 0.3, 0.4, 0.8, 1.0, 1.5];
+    values.extend((0..27).map(|k| -0.1 + 1.2 * k as f32 / 26.0));
+    for stops in ramps {
+        for mode in 0..3 {
+            let mut planes = vec![vec![0.0f32; values.len()]; 4];
+            let mut out: Vec<&mut [f32]> = planes.iter_mut().map(Vec::as_mut_slice).collect();
+            ramp_lanes(stops, mode, &values, &mut out);
+            for (i, &v) in values.iter().enumerate() {
+                let want = ramp_at(stops, mode, v).map(f32::to_bits);
+                let got = [0, 1, 2, 3].map(|c| planes[c][i].to_bits());
+                assert_eq!(got, want, "mode {mode} at {v} with {} stops", stops.len());
+            }
+        }
+    }
+}
+
+#[test]
 fn periodic_nodes_tile_left_to_right_and_top_to_bottom() {
     let cases: &[(&str, Vec<(&str, ParamValue)>)] = &[
         ("gradient_noise_2d", vec![("frequency", f(5.0)), ("period", i(5))]),
