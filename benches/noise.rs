@@ -288,7 +288,11 @@ fn main() {
     for case in &mut cases {
         case.runs.retain(|(who, _)| *who == "patina" || filter("PATINA_BENCH_ONLY", who));
     }
-    println!("{size} x {size} samples, best of 3; Msamples/s (ratio = patina / that crate); {all} threads available\n");
+    let level = patina::kernels::simd_level();
+    println!(
+        "{size} x {size} samples, best of 3; Msamples/s (ratio = patina / that crate); {all} threads available; \
+         Patina's kernels at {level:?} (PATINA_SIMD)\n"
+    );
     for case in &cases {
         println!("{}", case.name);
         println!(

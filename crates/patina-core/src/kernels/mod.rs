@@ -24,13 +24,13 @@ macro_rules! simd_call {
             unsafe fn avx2($($a: $t),*) {
                 $f($($a),*)
             }
-            if $crate::kernels::has_avx512() {
-                // SAFETY: the CPU supports these features, checked at run time.
-                return unsafe { avx512($($a),*) };
-            }
-            if std::arch::is_x86_feature_detected!("avx2") {
+            match $crate::kernels::simd_level() {
+                // SAFETY: the CPU supports these features, checked at run time
+                // (`simd_level` never picks a level the CPU lacks).
+                $crate::kernels::SimdLevel::Avx512 => return unsafe { avx512($($a),*) },
                 // SAFETY: as above.
-                return unsafe { avx2($($a),*) };
+                $crate::kernels::SimdLevel::Avx2 => return unsafe { avx2($($a),*) },
+                $crate::kernels::SimdLevel::Baseline => {}
             }
         }
         $f($($a),*)
@@ -45,6 +45,77 @@ pub fn has_avx512() -> bool {
         && std::arch::is_x86_feature_detected!("avx512vl")
         && std::arch::is_x86_feature_detected!("avx512dq")
         && std::arch::is_x86_feature_detected!("avx512bw")
+}
+
+/// Which copy of the SIMD kernels runs (see `simd_call!`). All give the same bits; only
+/// the speed differs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SimdLevel {
+    /// AVX-512 (F, VL, DQ, BW): 16 lanes.
+    Avx512,
+    /// AVX2: 8 lanes.
+    Avx2,
+    /// The baseline build (SSE2 on x86-64, or another architecture's own).
+    Baseline,
+}
+
+/// The SIMD level the kernels run at: the best the CPU has, or a lower one that the
+/// environment variable `PATINA_SIMD` (`avx512`, `avx2` or `baseline`) asks for, for
+/// comparing speeds or ruling out a CPU's vector unit. A level the CPU lacks, or an
+/// unknown word, falls back to the best the CPU has. Decided once per process.
+pub fn simd_level() -> SimdLevel {
+    static LEVEL: std::sync::OnceLock<SimdLevel> = std::sync::OnceLock::new();
+    *LEVEL.get_or_init(|| pick_level(std::env::var("PATINA_SIMD").ok().as_deref(), cpu_level()))
+}
+
+/// The best level this CPU has.
+fn cpu_level() -> SimdLevel {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if has_avx512() {
+            return SimdLevel::Avx512;
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            return SimdLevel::Avx2;
+        }
+    }
+    SimdLevel::Baseline
+}
+
+/// The level `asked` names (the `PATINA_SIMD` value) when the CPU's `best` level covers
+/// it, else `best`.
+fn pick_level(asked: Option<&str>, best: SimdLevel) -> SimdLevel {
+    let rank = |l: SimdLevel| match l {
+        SimdLevel::Baseline => 0,
+        SimdLevel::Avx2 => 1,
+        SimdLevel::Avx512 => 2,
+    };
+    let wanted = match asked.map(|a| a.trim().to_ascii_lowercase()) {
+        Some(a) if a == "avx512" => SimdLevel::Avx512,
+        Some(a) if a == "avx2" => SimdLevel::Avx2,
+        Some(a) if a == "baseline" || a == "none" || a == "sse2" => SimdLevel::Baseline,
+        _ => return best,
+    };
+    if rank(wanted) <= rank(best) {
+        wanted
+    } else {
+        best
+    }
+}
+
+#[cfg(test)]
+mod level_tests {
+    use super::{pick_level, SimdLevel::*};
+
+    #[test]
+    fn the_environment_lowers_the_simd_level_but_never_raises_it() {
+        assert_eq!(pick_level(None, Avx512), Avx512);
+        assert_eq!(pick_level(Some("avx2"), Avx512), Avx2);
+        assert_eq!(pick_level(Some(" Baseline "), Avx512), Baseline);
+        assert_eq!(pick_level(Some("avx512"), Avx2), Avx2);
+        assert_eq!(pick_level(Some("avx2"), Baseline), Baseline);
+        assert_eq!(pick_level(Some("fast"), Avx2), Avx2);
+    }
 }
 
 /// The rotation `Rz Ry Rx` for Euler angles in degrees (X first, then Y, then Z): the
