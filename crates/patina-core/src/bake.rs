@@ -306,56 +306,71 @@ pub(crate) fn bake_rows(
 ) -> Option<()> {
     let mut at = vec![0usize; channels.len()];
     let eps = 1.0 / width.max(height) as f32;
-    let (fw, fh) = (width as f32, height as f32);
     let strength = program.nodes[program.output].float("normal_strength").unwrap_or(0.0);
-    let u_row: Vec<f32> = (0..width).map(|x| (x as f32 + 0.5) / fw).collect();
+    // The material inputs these channels read (the normal reads height).
     let inputs = material_inputs(channels);
-    // One batch per chunk of a row, its coordinates rewritten for each row, and one
-    // evaluation of the material inputs these channels read (the normal reads height),
-    // its buffers reused batch after batch.
+    row_batches(program, (width, height), [0.0, 0.0, 1.0, 1.0], rows, &inputs, cancel, |batch, eval| {
+        let n = batch.len();
+        let material = |k: usize| eval.input(inputs.iter().position(|&i| i == k).expect("asked for"));
+        for ((c, buf), at) in channels.iter().zip(out.iter_mut()).zip(at.iter_mut()) {
+            let dst = &mut buf[*at..*at + n * c.components()];
+            *at += n * c.components();
+            match c {
+                Channel::BaseColor => {
+                    let (r, g, b) = (material(0).channel(0), material(0).channel(1), material(0).channel(2));
+                    for (i, px) in dst.chunks_exact_mut(3).enumerate() {
+                        px.copy_from_slice(&if srgb {
+                            [srgb_encode(r[i]), srgb_encode(g[i]), srgb_encode(b[i])]
+                        } else {
+                            [r[i], g[i], b[i]]
+                        });
+                    }
+                }
+                Channel::Normal => {
+                    let (dx, dy) =
+                        slopes(batch, eps, |b| program.eval_output_inputs(b, &[1]).swap_remove(0).channel(0).to_vec());
+                    for (i, px) in dst.chunks_exact_mut(3).enumerate() {
+                        let [nx, ny, nz] = normal_from_slopes(dx[i], dy[i], strength);
+                        // v grows down the image; OpenGL normal maps have +y up the image.
+                        px.copy_from_slice(&[0.5 + 0.5 * nx, 0.5 - 0.5 * ny, 0.5 + 0.5 * nz]);
+                    }
+                }
+                grey => dst.copy_from_slice(material(grey.material_input()).channel(0)),
+            }
+        }
+    })
+}
+
+/// Walks `rows` of a `width x height` grid of texel centres over `domain` (`[u0, v0, du,
+/// dv]`: `u = u0 + (x + 0.5) / W * du`, `v` likewise) batch by batch, one batch per chunk
+/// of a row of at most [`MAX_LANES`] texels (its `u` computed once, its `v` rewritten row
+/// after row), and calls `each` with the batch and the Output node's inputs `inputs`
+/// evaluated on it (one evaluation, its buffers reused batch after batch). `None` once
+/// `cancel` says so, asked before every batch.
+fn row_batches(
+    program: &Program,
+    (width, height): (u32, u32),
+    [u0, v0, du, dv]: [f32; 4],
+    rows: std::ops::Range<u32>,
+    inputs: &[usize],
+    cancel: &(dyn Fn() -> bool + Sync),
+    mut each: impl FnMut(&Batch, &crate::eval::OutputEval),
+) -> Option<()> {
+    let (fw, fh) = (width as f32, height as f32);
+    let u_row: Vec<f32> = (0..width).map(|x| u0 + (x as f32 + 0.5) / fw * du).collect();
     let mut batches: Vec<Batch> =
         u_row.chunks(MAX_LANES).map(|u| Batch::flat(u.to_vec(), vec![0.0; u.len()])).collect();
-    let mut eval = crate::eval::OutputEval::new(program, &inputs);
+    let mut eval = crate::eval::OutputEval::new(program, inputs);
     for y in rows {
-        let v = (y as f32 + 0.5) / fh;
+        let v = v0 + (y as f32 + 0.5) / fh * dv;
         for batch in batches.iter_mut() {
             if cancel() {
                 return None;
             }
-            let n = batch.len();
             batch.p[1].fill(v);
             batch.uv[1].fill(v);
-            let batch = &*batch;
             eval.run(batch);
-            let eval = &eval;
-            let material = |k: usize| eval.input(inputs.iter().position(|&i| i == k).expect("asked for"));
-            for ((c, buf), at) in channels.iter().zip(out.iter_mut()).zip(at.iter_mut()) {
-                let dst = &mut buf[*at..*at + n * c.components()];
-                *at += n * c.components();
-                match c {
-                    Channel::BaseColor => {
-                        let (r, g, b) = (material(0).channel(0), material(0).channel(1), material(0).channel(2));
-                        for (i, px) in dst.chunks_exact_mut(3).enumerate() {
-                            px.copy_from_slice(&if srgb {
-                                [srgb_encode(r[i]), srgb_encode(g[i]), srgb_encode(b[i])]
-                            } else {
-                                [r[i], g[i], b[i]]
-                            });
-                        }
-                    }
-                    Channel::Normal => {
-                        let (dx, dy) = slopes(batch, eps, |b| {
-                            program.eval_output_inputs(b, &[1]).swap_remove(0).channel(0).to_vec()
-                        });
-                        for (i, px) in dst.chunks_exact_mut(3).enumerate() {
-                            let [nx, ny, nz] = normal_from_slopes(dx[i], dy[i], strength);
-                            // v grows down the image; OpenGL normal maps have +y up the image.
-                            px.copy_from_slice(&[0.5 + 0.5 * nx, 0.5 - 0.5 * ny, 0.5 + 0.5 * nz]);
-                        }
-                    }
-                    grey => dst.copy_from_slice(material(grey.material_input()).channel(0)),
-                }
-            }
+            each(batch, &eval);
         }
     }
     Some(())
@@ -803,48 +818,36 @@ pub fn material_maps(
 fn map_rows(
     program: &Program,
     (width, height): (u32, u32),
-    [u0, v0, du, dv]: [f32; 4],
+    domain: [f32; 4],
     rows: std::ops::Range<u32>,
     (color, data, heights): (&mut [u8], &mut [u8], &mut [f32]),
     cancel: &(dyn Fn() -> bool + Sync),
 ) -> Option<()> {
-    let (fw, fh) = (width as f32, height as f32);
-    let u_row: Vec<f32> = (0..width).map(|x| u0 + (x as f32 + 0.5) / fw * du).collect();
-    let mut batches: Vec<Batch> =
-        u_row.chunks(MAX_LANES).map(|u| Batch::flat(u.to_vec(), vec![0.0; u.len()])).collect();
-    let mut eval = crate::eval::OutputEval::new(program, &MAP_INPUTS);
     let srgb = Srgb8::get();
-    let unorm = |v: f32| quantize(v, 255.0) as u8;
     let mut at = 0;
-    for y in rows {
-        let v = v0 + (y as f32 + 0.5) / fh * dv;
-        for batch in batches.iter_mut() {
-            if cancel() {
-                return None;
-            }
-            batch.p[1].fill(v);
-            batch.uv[1].fill(v);
-            eval.run(batch);
-            let m = |k: usize| eval.input(k);
-            let (r, g, b) = (m(0).channel(0), m(0).channel(1), m(0).channel(2));
-            let (h, ro, me, a, o) =
-                (m(1).channel(0), m(2).channel(0), m(3).channel(0), m(4).channel(0), m(5).channel(0));
-            let n = batch.len();
-            let mut levels = [[0u8; MAX_LANES]; 3];
-            for (l, c) in levels.iter_mut().zip([r, g, b]) {
-                srgb.levels(c, &mut l[..n]);
-            }
-            let texels =
-                color[at * 4..(at + n) * 4].chunks_exact_mut(4).zip(data[at * 4..(at + n) * 4].chunks_exact_mut(4));
-            for (i, (c, d)) in texels.enumerate() {
-                c.copy_from_slice(&[levels[0][i], levels[1][i], levels[2][i], unorm(a[i])]);
-                d.copy_from_slice(&[unorm(ro[i]), unorm(me[i]), unorm(o[i]), 255]);
-            }
-            heights[at..at + n].copy_from_slice(h);
-            at += n;
+    row_batches(program, (width, height), domain, rows, &MAP_INPUTS, cancel, |batch, eval| {
+        let m = |k: usize| eval.input(k);
+        let (r, g, b) = (m(0).channel(0), m(0).channel(1), m(0).channel(2));
+        let (h, ro, me, a, o) = (m(1).channel(0), m(2).channel(0), m(3).channel(0), m(4).channel(0), m(5).channel(0));
+        let n = batch.len();
+        let mut levels = [[0u8; MAX_LANES]; 3];
+        for (l, c) in levels.iter_mut().zip([r, g, b]) {
+            srgb.levels(c, &mut l[..n]);
         }
-    }
-    Some(())
+        let texels =
+            color[at * 4..(at + n) * 4].chunks_exact_mut(4).zip(data[at * 4..(at + n) * 4].chunks_exact_mut(4));
+        for (i, (c, d)) in texels.enumerate() {
+            c.copy_from_slice(&[levels[0][i], levels[1][i], levels[2][i], unorm(a[i])]);
+            d.copy_from_slice(&[unorm(ro[i]), unorm(me[i]), unorm(o[i]), 255]);
+        }
+        heights[at..at + n].copy_from_slice(h);
+        at += n;
+    })
+}
+
+/// `v` in [0, 1] as an 8-bit level ([`quantize`]).
+fn unorm(v: f32) -> u8 {
+    quantize(v, 255.0) as u8
 }
 
 /// The normals of [`MaterialMaps::normal`] from `maps.heights`: central differences,
@@ -863,7 +866,6 @@ fn normals_of_heights(maps: &MaterialMaps, strength: f32) -> Vec<u8> {
     };
     // Two texels apart, in uv units.
     let (step_u, step_v) = (2.0 * maps.domain[2] / w as f32, 2.0 * maps.domain[3] / h as f32);
-    let unorm = |n: f32| quantize(0.5 + 0.5 * n, 255.0) as u8;
     let mut out = vec![0u8; w * h * 4];
     out.par_chunks_mut((w * 4).max(1)).enumerate().for_each(|(y, row)| {
         let y = y as isize;
@@ -872,7 +874,7 @@ fn normals_of_heights(maps: &MaterialMaps, strength: f32) -> Vec<u8> {
             let dx = (at(x + 1, y) - at(x - 1, y)) / step_u;
             let dy = (at(x, y + 1) - at(x, y - 1)) / step_v;
             let [nx, ny, nz] = normal_from_slopes(dx, dy, strength);
-            texel.copy_from_slice(&[unorm(nx), unorm(ny), unorm(nz), 255]);
+            texel.copy_from_slice(&[unorm(0.5 + 0.5 * nx), unorm(0.5 + 0.5 * ny), unorm(0.5 + 0.5 * nz), 255]);
         }
     });
     out

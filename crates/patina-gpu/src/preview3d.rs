@@ -152,9 +152,12 @@ impl Default for Settings {
 /// (the view uniform's word for a graph's module, a constant in [`baked_module`]).
 pub const HARNESS: &str = include_str!("../../../shaders/preview3d.wgsl");
 
-/// The per-fragment pipeline's mapping: the view uniform's word, so that switching the
-/// mapping only rewrites the uniform.
-const MAPPING_FROM_VIEW: &str = "fn patina_mapping_mode() -> u32 {\n    return patina_view.mapping.x;\n}\n";
+/// The harness's `patina_mapping_mode()`, returning the WGSL expression `value`: the view
+/// uniform's word for a graph's module (switching the mapping only rewrites the uniform),
+/// a constant in [`baked_module`].
+fn mapping_mode_fn(value: &str) -> String {
+    format!("fn patina_mapping_mode() -> u32 {{\n    return {value};\n}}\n")
+}
 
 /// Colour format of the preview texture (values are written sRGB-encoded).
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -242,7 +245,7 @@ impl Preview3d {
     ) -> Result<bool, GpuError> {
         let size = (size.0.max(1), size.1.max(1));
         let module = wgsl::generate(program, Root::Material, ParamSource::Buffer).map_err(GpuError::Shader)?;
-        let module = module.with_appended(MAPPING_FROM_VIEW).with_appended(HARNESS);
+        let module = module.with_appended(&mapping_mode_fn("patina_view.mapping.x")).with_appended(HARNESS);
         if !self.ensure_pipeline(device, &module, settings, wait)? {
             return Ok(false);
         }
@@ -485,7 +488,8 @@ pub fn baked_module(mapping: Mapping) -> &'static wgsl::Module {
             source.push('\n');
         }
         source.push_str(include_str!("../../../shaders/harness/baked_material.wgsl"));
-        source.push_str(&format!("\nfn patina_mapping_mode() -> u32 {{\n    return {mode}u;\n}}\n"));
+        source.push('\n');
+        source.push_str(&mapping_mode_fn(&format!("{mode}u")));
         wgsl::Module::plain(&source).with_appended(HARNESS)
     })
 }
