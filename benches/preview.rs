@@ -4,7 +4,8 @@
 //!
 //! A frame is an update (camera uniform) and the draw, waited for; an edit is a parameter
 //! change: compile, bake the maps (baked mode) or upload parameters (per fragment), draw
-//! and read the picture back. `PATINA_BENCH_BAKED_ONLY=1` skips the per-fragment orbit.
+//! and read the picture back. `PATINA_BENCH_BAKED_ONLY=1` skips the per-fragment evaluation;
+//! `PATINA_BENCH_BEST=1` prints each orbit's best frame too (this VM is noisy).
 
 use patina::bake::material_maps;
 use patina::compile::{compile, Program};
@@ -14,6 +15,11 @@ use std::time::Instant;
 
 const SIZE: (u32, u32) = (1280, 800);
 const FRAMES: usize = 16;
+
+/// Orbit frames to time: `PATINA_BENCH_FRAMES` (for a profiler), else `FRAMES`.
+fn frames() -> usize {
+    std::env::var("PATINA_BENCH_FRAMES").ok().and_then(|n| n.parse().ok()).unwrap_or(FRAMES)
+}
 
 fn wood(strength: f64) -> Program {
     let mut graph = patina::file::load(std::path::Path::new("graphs/wood.ron")).expect("wood graph");
@@ -30,12 +36,19 @@ fn median(mut v: Vec<f64>) -> f64 {
 /// Median milliseconds of `FRAMES` orbit frames, the camera turning a little each time.
 fn orbit(gpu: &Gpu, preview: &mut Preview3d, settings: &Settings, update: &dyn Fn(&mut Preview3d, &Settings)) -> f64 {
     let mut times = Vec::new();
-    for k in 0..FRAMES {
+    for k in 0..frames() {
         let s = Settings { yaw: settings.yaw + 0.05 * k as f32, ..settings.clone() };
         let t = Instant::now();
         update(preview, &s);
         draw_and_wait(gpu, preview);
         times.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    if std::env::var_os("PATINA_BENCH_BEST").is_some() {
+        println!(
+            "  orbit: best {:.1} ms, median {:.1} ms",
+            times.iter().copied().fold(f64::INFINITY, f64::min),
+            median(times.clone())
+        );
     }
     median(times)
 }
@@ -49,6 +62,23 @@ fn draw_and_wait(gpu: &Gpu, preview: &Preview3d) {
     gpu.device().poll(wgpu::PollType::Wait { submission_index: None, timeout: None }).expect("the frame finishes");
 }
 
+/// First picture, orbit frame and edit to picture, evaluating the graph per fragment.
+fn per_fragment(gpu: &Gpu, program: &Program) -> (f64, f64, f64) {
+    let (device, queue) = (gpu.device(), gpu.queue());
+    let exact = Settings::default();
+    let mut preview = Preview3d::new();
+    let t = Instant::now();
+    preview.update(device, queue, program, &exact, SIZE).expect("pipeline");
+    read_back(gpu, &preview, SIZE).expect("frame");
+    let first = t.elapsed().as_secs_f64() * 1e3;
+    let per_frame = orbit(gpu, &mut preview, &exact, &|p, s| p.update(device, queue, program, s, SIZE).unwrap());
+    let t = Instant::now();
+    let edited = wood(0.09);
+    preview.update(device, queue, &edited, &exact, SIZE).unwrap();
+    read_back(gpu, &preview, SIZE).unwrap();
+    (first, per_frame, t.elapsed().as_secs_f64() * 1e3)
+}
+
 fn main() {
     if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
         std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
@@ -58,24 +88,9 @@ fn main() {
     let (device, queue) = (gpu.device(), gpu.queue());
     let program = wood(0.06);
 
-    let exact = Settings::default();
-    let mut preview = Preview3d::new();
     let skip_exact = std::env::var_os("PATINA_BENCH_BAKED_ONLY").is_some();
-    let t = Instant::now();
-    preview.update(device, queue, &program, &exact, SIZE).expect("pipeline");
-    read_back(&gpu, &preview, SIZE).expect("frame");
-    let first = t.elapsed().as_secs_f64() * 1e3;
-    let per_frame = if skip_exact {
-        f64::NAN
-    } else {
-        orbit(&gpu, &mut preview, &exact, &|p, s| p.update(device, queue, &program, s, SIZE).unwrap())
-    };
-    let t = Instant::now();
-    let edited = wood(0.09);
-    preview.update(device, queue, &edited, &exact, SIZE).unwrap();
-    read_back(&gpu, &preview, SIZE).unwrap();
-    let per_edit = t.elapsed().as_secs_f64() * 1e3;
-
+    let (first, per_frame, per_edit) =
+        if skip_exact { (f64::NAN, f64::NAN, f64::NAN) } else { per_fragment(&gpu, &program) };
     let baked = Settings { evaluation: Evaluation::Baked, ..Settings::default() };
     let domain = bake_domain(baked.mapping);
     let maps = material_maps(&program, 512, 512, domain, &|| false).unwrap();

@@ -15,9 +15,16 @@ struct PatinaView {
     mapping: vec4<u32>,
     // x cylinder height, y planar scale, z tri-planar exponent.
     mapping_f: vec4<f32>,
+    // The baked maps' uv rectangle: u0, v0, du, dv (the baked module's).
+    domain: vec4<f32>,
 }
 
+// The view, bound twice over one buffer. Arithmetic reads the uniform binding, which a
+// software adapter loads once for all pixels. Branches and loop bounds read the storage
+// binding: lavapipe folds uniforms that steer control flow into the shader, and so
+// recompiled it at every draw (half a core while orbiting).
 @group(0) @binding(1) var<uniform> patina_view: PatinaView;
+@group(0) @binding(2) var<storage, read> patina_view_flags: PatinaView;
 
 struct PatinaVertex {
     @location(0) p: vec3<f32>,
@@ -80,7 +87,7 @@ fn patina_surface(ctx: PatinaContext) -> PatinaMaterial {
         w = patina_triplanar_weights(ctx.n, patina_view.mapping_f.z, 0.0);
     }
     var acc = PatinaMaterial(vec4<f32>(0.0), 0.0, 0.0, 0.0, 0.0, 0.0);
-    for (var k = 0u; k < patina_view.mapping.z; k++) {
+    for (var k = 0u; k < patina_view_flags.mapping.z; k++) {
         acc = patina_add_material(acc, patina_material(patina_project(ctx, k)), w[k]);
     }
     return acc;
@@ -91,16 +98,10 @@ fn patina_vs(v: PatinaVertex) -> PatinaVarying {
     _ = patina_params[0];
     let n = normalize(v.n);
     var p = v.p;
-    if (patina_view.settings.x != 0.0) {
+    if (patina_view_flags.settings.x != 0.0) {
         p = p + n * patina_surface(PatinaContext(v.p, n, v.uv)).height * patina_view.settings.x;
     }
     return PatinaVarying(patina_view.view_proj * vec4<f32>(p, 1.0), v.p, n, v.uv);
-}
-
-fn patina_ggx(n_dot_h: f32, a: f32) -> f32 {
-    let a2 = a * a;
-    let d = n_dot_h * n_dot_h * (a2 - 1.0) + 1.0;
-    return a2 / (3.14159265 * d * d);
 }
 
 @fragment
@@ -120,7 +121,7 @@ fn patina_fs(in: PatinaVarying) -> @location(0) vec4<f32> {
     let offsets = array<vec3<f32>, 5>(vec3<f32>(0.0), t * eps, -t * eps, b * eps, -b * eps);
     var m = PatinaMaterial(vec4<f32>(0.0), 0.0, 0.0, 0.0, 0.0, 0.0);
     var h = array<f32, 5>(0.0, 0.0, 0.0, 0.0, 0.0);
-    for (var j = 0u; j < patina_view.mapping.y; j++) {
+    for (var j = 0u; j < patina_view_flags.mapping.y; j++) {
         var c = ctx;
         c.p = in.p + offsets[j];
         let tap = patina_surface(c);
@@ -129,7 +130,7 @@ fn patina_fs(in: PatinaVarying) -> @location(0) vec4<f32> {
         }
         h[j] = tap.height;
     }
-    let cutoff = patina_view.settings.w;
+    let cutoff = patina_view_flags.settings.w;
     if (cutoff > 0.0 && m.alpha < cutoff) {
         discard;
     }
@@ -137,42 +138,61 @@ fn patina_fs(in: PatinaVarying) -> @location(0) vec4<f32> {
     let nt = patina_normal_from_slopes((h[1] - h[2]) * inv, (h[3] - h[4]) * inv, patina_view.settings.y);
     let n = normalize(t * nt.x + b * nt.y + n0 * nt.z);
 
-    return patina_shade(m, n, in.p);
+    return patina_shade(m, n, in.p, cutoff);
 }
 
 // Lights the material `m` at `p` with the normal `n`: two lights, GGX specular, Reinhard
-// tone mapping, sRGB for the Rgba8Unorm target, alpha by the view's mode.
-fn patina_shade(m: PatinaMaterial, n: vec3<f32>, p: vec3<f32>) -> vec4<f32> {
-    let cutoff = patina_view.settings.w;
+// tone mapping (linear light, for an sRGB target), alpha by the view's mode (`cutoff`,
+// the flags' `settings.w`). Written for a
+// software adapter, which pays for every operation of every lane: no loop, one division
+// per light, powers as products, light directions unit length from the CPU.
+fn patina_shade(m: PatinaMaterial, n: vec3<f32>, p: vec3<f32>, cutoff: f32) -> vec4<f32> {
     let base = max(m.base_color.rgb, vec3<f32>(0.0));
     let metallic = patina_clamp01(m.metallic);
     let rough = max(patina_clamp01(m.roughness), 0.04);
     let v = normalize(patina_view.camera.xyz - p);
     let f0 = vec3<f32>(0.04) * (1.0 - metallic) + base * metallic;
+    let a = rough * rough;
+    let n_dot_v = max(dot(n, v), 0.001);
+    let surface = PatinaShading(n, v, f0, base * ((1.0 - metallic) * 0.31830987), a, n_dot_v, n_dot_v * (1.0 - 0.5 * a) + 0.5 * a);
     var color = base * (0.06 + 0.04 * patina_view.background.rgb);
-    for (var k = 0; k < 2; k++) {
-        var light = patina_view.light0;
-        if (k == 1) {
-            light = patina_view.light1;
-        }
-        let l = normalize(light.xyz);
-        let h = normalize(l + v);
-        let n_dot_l = max(dot(n, l), 0.0);
-        let n_dot_v = max(dot(n, v), 0.001);
-        let f = f0 + (vec3<f32>(1.0) - f0) * pow(1.0 - max(dot(h, v), 0.0), 5.0);
-        let a = rough * rough;
-        let kk = a * 0.5;
-        let g = (n_dot_l / (n_dot_l * (1.0 - kk) + kk)) * (n_dot_v / (n_dot_v * (1.0 - kk) + kk));
-        let spec = patina_ggx(max(dot(n, h), 0.0), a) * g * f / (4.0 * n_dot_v * max(n_dot_l, 0.001));
-        let diffuse = (vec3<f32>(1.0) - f) * (1.0 - metallic) * base / 3.14159265;
-        color += (diffuse + spec) * n_dot_l * light.w;
-    }
-    // Reinhard tone map, then sRGB for the Rgba8Unorm target.
-    let mapped = color / (vec3<f32>(1.0) + color);
-    let out = vec3<f32>(patina_srgb_encode(mapped.x), patina_srgb_encode(mapped.y), patina_srgb_encode(mapped.z));
+    color += patina_light(surface, patina_view.light0);
+    color += patina_light(surface, patina_view.light1);
+    // Reinhard tone map; the sRGB target encodes.
+    let out = color / (vec3<f32>(1.0) + color);
     var alpha = 1.0;
     if (cutoff == 0.0) {
         alpha = patina_clamp01(m.alpha);
     }
     return vec4<f32>(out, alpha);
+}
+
+// What both lights of `patina_shade` share: the normal, the view direction, F0, the
+// diffuse albedo over pi, GGX's alpha, n.v and Smith's view term's denominator.
+struct PatinaShading {
+    n: vec3<f32>,
+    v: vec3<f32>,
+    f0: vec3<f32>,
+    diffuse: vec3<f32>,
+    a: f32,
+    n_dot_v: f32,
+    g_v: f32,
+}
+
+// One light (`light.xyz` a unit direction, `w` its intensity): GGX distribution, Schlick
+// Fresnel, Smith-Schlick visibility, Lambert diffuse.
+fn patina_light(s: PatinaShading, light: vec4<f32>) -> vec3<f32> {
+    let l = light.xyz;
+    let h = normalize(l + s.v);
+    let n_dot_l = max(dot(s.n, l), 0.0);
+    let x = 1.0 - max(dot(h, s.v), 0.0);
+    let x2 = x * x;
+    let f = s.f0 + (vec3<f32>(1.0) - s.f0) * (x2 * x2 * x);
+    let n_dot_h = max(dot(s.n, h), 0.0);
+    let a2 = s.a * s.a;
+    let d = n_dot_h * n_dot_h * (a2 - 1.0) + 1.0;
+    let g_l = n_dot_l * (1.0 - 0.5 * s.a) + 0.5 * s.a;
+    // D G / (4 n.v n.l) with G = n.l n.v / (g_l g_v): the n.v cancel, n.l stays clamped.
+    let k = a2 * n_dot_l / (12.566371 * d * d * g_l * s.g_v * max(n_dot_l, 0.001));
+    return ((vec3<f32>(1.0) - f) * s.diffuse + k * f) * (n_dot_l * light.w);
 }

@@ -1,27 +1,26 @@
 // The 3D preview's material read from baked textures (preview3d.rs, `Evaluation::Baked`):
 // the graph's channels evaluated on the CPU at the texel centres of a uv rectangle
-// (`patina_params` words 0-3: u0, v0, du, dv), sampled back with bilinear filtering (the
+// (the view's `domain`: u0, v0, du, dv), sampled back with bilinear filtering (the
 // sampler repeats the unit square, as a bake tiles when the graph does, and clamps a larger
 // rectangle, which covers every uv the mapping reaches). Takes the place of a graph's
 // `patina_material`, so the harness's vertex stage and mappings (tri-planar samples three
 // times) stay the same. Its own fragment stage reads the normal from a normal map baked
 // with the maps (as the bake's normal channel, the picture an engine shows of an export)
 // in a tangent frame from screen-space derivatives, instead of four more taps: a frame
-// costs a few texture reads a pixel.
+// costs two texture reads a pixel.
 
-// 8-bit maps sample fastest on software adapters: colour sRGB (decoded by the sampler)
-// with alpha; roughness, metallic, occlusion; the normal as 0.5 + 0.5 n. Height, which
-// only the vertex stage reads (displacement), keeps full floats, read at the nearest texel.
+// Two 8-bit maps (a software adapter pays for each texture read, whatever its channels):
+// the colour's sRGB levels with alpha (decoded after filtering, `patina_baked_linear`), and the normal
+// as 0.5 + 0.5 n (x, y; z is the rest of a unit vector) with roughness and metallic.
+// Height, which only the vertex stage reads (displacement), keeps full floats, read at the
+// nearest texel.
 @group(1) @binding(0) var patina_baked_color: texture_2d<f32>;
-@group(1) @binding(1) var patina_baked_data: texture_2d<f32>;
+@group(1) @binding(1) var patina_baked_surface_map: texture_2d<f32>;
 @group(1) @binding(2) var patina_baked_sampler: sampler;
-@group(1) @binding(3) var patina_baked_normal_map: texture_2d<f32>;
-@group(1) @binding(4) var patina_baked_height: texture_2d<f32>;
+@group(1) @binding(3) var patina_baked_height: texture_2d<f32>;
 
 fn patina_baked_uv(uv: vec2<f32>) -> vec2<f32> {
-    let origin = vec2<f32>(patina_f32(0u), patina_f32(1u));
-    let extent = vec2<f32>(patina_f32(2u), patina_f32(3u));
-    return (uv - origin) / extent;
+    return (uv - patina_view.domain.xy) / patina_view.domain.zw;
 }
 
 // The material as the vertex stage needs it: the height (for displacement), at the
@@ -29,7 +28,7 @@ fn patina_baked_uv(uv: vec2<f32>) -> vec2<f32> {
 fn patina_material(ctx: PatinaContext) -> PatinaMaterial {
     let size = vec2<i32>(textureDimensions(patina_baked_height));
     var at = patina_baked_uv(ctx.uv);
-    if (all(patina_baked_uv(vec2<f32>(0.0)) == vec2<f32>(0.0)) && all(patina_baked_uv(vec2<f32>(1.0)) == vec2<f32>(1.0))) {
+    if (all(patina_view_flags.domain == vec4<f32>(0.0, 0.0, 1.0, 1.0))) {
         at = fract(at);
     }
     let texel = clamp(vec2<i32>(floor(at * vec2<f32>(size))), vec2<i32>(0), size - 1);
@@ -67,8 +66,9 @@ fn patina_baked_projection(acc: PatinaBaked, ctx: PatinaContext, k: u32, w: f32,
     let n0 = ctx.n;
     let at = patina_baked_uv(patina_project(ctx, k).uv);
     let c = textureSampleLevel(patina_baked_color, patina_baked_sampler, at, 0.0);
-    let d = textureSampleLevel(patina_baked_data, patina_baked_sampler, at, 0.0);
-    let nt = textureSampleLevel(patina_baked_normal_map, patina_baked_sampler, at, 0.0).xyz * 2.0 - 1.0;
+    let d = textureSampleLevel(patina_baked_surface_map, patina_baked_sampler, at, 0.0);
+    let nxy = d.xy * 2.0 - 1.0;
+    let nt = vec3<f32>(nxy, sqrt(max(1.0 - dot(nxy, nxy), 0.0)));
     var a = t;
     var bb = b;
     let mode = patina_mapping_mode();
@@ -81,15 +81,27 @@ fn patina_baked_projection(acc: PatinaBaked, ctx: PatinaContext, k: u32, w: f32,
     }
     let m = acc.material;
     let material = PatinaMaterial(
-        m.base_color + w * vec4<f32>(c.rgb, 0.0),
+        m.base_color + w * vec4<f32>(patina_baked_linear(c.rgb), 0.0),
         0.0,
-        m.roughness + w * d.x,
-        m.metallic + w * d.y,
+        m.roughness + w * d.z,
+        m.metallic + w * d.w,
         m.alpha + w * c.w,
-        m.occlusion + w * d.z,
+        1.0,
     );
     let normal = acc.normal + w * (a * nt.x + bb * nt.y + n0 * nt.z);
     return PatinaBaked(material, normal);
+}
+
+// sRGB levels (filtered) to linear: the sRGB curve's linear toe, then a quintic fitted to
+// its power segment, where `pow` would cost a software adapter more than the texture
+// read. Encoded back, every 8-bit level comes within 0.06 of itself.
+fn patina_baked_linear(c: vec3<f32>) -> vec3<f32> {
+    var q = c * 0.104209012 - 0.340822694;
+    q = q * c + 0.689104585;
+    q = q * c + 0.51383209;
+    q = q * c + 0.033238835;
+    q = q * c + 0.00090519387;
+    return select(q, c * (1.0 / 12.92), c <= vec3<f32>(0.04045));
 }
 
 struct PatinaBaked {
@@ -116,9 +128,9 @@ fn patina_baked_fs(in: PatinaVarying) -> @location(0) vec4<f32> {
     let scale = inverseSqrt(max(max(dot(t, t), dot(b, b)), 1e-30));
     var s = patina_baked_surface(ctx, t * scale, b * scale);
     s.material.base_color.w = 1.0;
-    let cutoff = patina_view.settings.w;
+    let cutoff = patina_view_flags.settings.w;
     if (cutoff > 0.0 && s.material.alpha < cutoff) {
         discard;
     }
-    return patina_shade(s.material, s.normal, in.p);
+    return patina_shade(s.material, s.normal, in.p, cutoff);
 }

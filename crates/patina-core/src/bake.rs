@@ -757,20 +757,20 @@ pub struct MaterialMaps {
     /// Base colour (8-bit sRGB levels, as a bake writes them) and alpha (linear): 4
     /// bytes a texel.
     pub color: Vec<u8>,
-    /// Roughness, metallic and occlusion as 8-bit levels, then 255: 4 bytes a texel.
-    pub data: Vec<u8>,
-    /// The tangent-space normal from height (x along +u, y along +v, z out) as the
-    /// 8-bit levels of `0.5 + 0.5 n`, then 255: 4 bytes a texel. It is the bake's normal
-    /// channel: the surface `z = normal_strength * height` over uv, by central
-    /// differences on the texels.
-    pub normal: Vec<u8>,
+    /// The tangent-space normal from height (x along +u, y along +v; z, out of the
+    /// surface, is `sqrt(1 - x^2 - y^2)`) as the 8-bit levels of `0.5 + 0.5 n`, then
+    /// roughness and metallic as 8-bit levels: 4 bytes a texel. The normal is the bake's
+    /// normal channel: the surface `z = normal_strength * height` over uv, by central
+    /// differences on the texels. (Two maps, not three: a software adapter pays for every
+    /// texture read of every pixel. The preview does not shade occlusion.)
+    pub surface: Vec<u8>,
     /// The height, one value a texel.
     pub heights: Vec<f32>,
 }
 
 /// The Output node's inputs a [`MaterialMaps`] holds (base colour, height, roughness,
-/// metallic, alpha, occlusion), in their declaration order.
-const MAP_INPUTS: [usize; 6] = [0, 1, 2, 3, 4, 5];
+/// metallic, alpha), in their declaration order.
+const MAP_INPUTS: [usize; 5] = [0, 1, 2, 3, 4];
 
 /// Evaluates `program`'s material at `width x height` texels over `domain` (see
 /// [`MaterialMaps`]; in bands over rayon, like a bake, each band writing its own rows);
@@ -788,31 +788,31 @@ pub fn material_maps(
         width,
         height,
         color: vec![0; texels * 4],
-        data: vec![0; texels * 4],
-        normal: Vec::new(),
+        surface: vec![0; texels * 4],
         heights: vec![0.0; texels],
     };
     let band = BAND_ROWS as usize * width as usize;
     let finished = maps
         .color
         .par_chunks_mut(band * 4)
-        .zip(maps.data.par_chunks_mut(band * 4))
+        .zip(maps.surface.par_chunks_mut(band * 4))
         .zip(maps.heights.par_chunks_mut(band))
         .enumerate()
-        .all(|(k, ((color, data), heights))| {
+        .all(|(k, ((color, surface), heights))| {
             let first = k as u32 * BAND_ROWS;
             let rows = first..(first + BAND_ROWS).min(height);
-            map_rows(program, (width, height), domain, rows, (color, data, heights), cancel).is_some()
+            map_rows(program, (width, height), domain, rows, (color, surface, heights), cancel).is_some()
         });
     if !finished {
         return None;
     }
     let strength = program.nodes[program.output].float("normal_strength").unwrap_or(0.0);
-    maps.normal = normals_of_heights(&maps, strength);
+    normals_of_heights(&mut maps, strength);
     Some(maps)
 }
 
-/// The texels of `rows` into a band's slices of [`MaterialMaps::color`], `data` and
+/// The texels of `rows` into a band's slices of [`MaterialMaps::color`], `surface`
+/// (roughness and metallic; the normal is written once every height is known) and
 /// `heights` (`None` once `cancel` says so): one batch per chunk of a row, its `v`
 /// rewritten row after row.
 fn map_rows(
@@ -820,7 +820,7 @@ fn map_rows(
     (width, height): (u32, u32),
     domain: [f32; 4],
     rows: std::ops::Range<u32>,
-    (color, data, heights): (&mut [u8], &mut [u8], &mut [f32]),
+    (color, surface, heights): (&mut [u8], &mut [u8], &mut [f32]),
     cancel: &(dyn Fn() -> bool + Sync),
 ) -> Option<()> {
     let srgb = Srgb8::get();
@@ -828,17 +828,17 @@ fn map_rows(
     row_batches(program, (width, height), domain, rows, &MAP_INPUTS, cancel, |batch, eval| {
         let m = |k: usize| eval.input(k);
         let (r, g, b) = (m(0).channel(0), m(0).channel(1), m(0).channel(2));
-        let (h, ro, me, a, o) = (m(1).channel(0), m(2).channel(0), m(3).channel(0), m(4).channel(0), m(5).channel(0));
+        let (h, ro, me, a) = (m(1).channel(0), m(2).channel(0), m(3).channel(0), m(4).channel(0));
         let n = batch.len();
         let mut levels = [[0u8; MAX_LANES]; 3];
         for (l, c) in levels.iter_mut().zip([r, g, b]) {
             srgb.levels(c, &mut l[..n]);
         }
         let texels =
-            color[at * 4..(at + n) * 4].chunks_exact_mut(4).zip(data[at * 4..(at + n) * 4].chunks_exact_mut(4));
-        for (i, (c, d)) in texels.enumerate() {
+            color[at * 4..(at + n) * 4].chunks_exact_mut(4).zip(surface[at * 4..(at + n) * 4].chunks_exact_mut(4));
+        for (i, (c, s)) in texels.enumerate() {
             c.copy_from_slice(&[levels[0][i], levels[1][i], levels[2][i], unorm(a[i])]);
-            d.copy_from_slice(&[unorm(ro[i]), unorm(me[i]), unorm(o[i]), 255]);
+            s[2..].copy_from_slice(&[unorm(ro[i]), unorm(me[i])]);
         }
         heights[at..at + n].copy_from_slice(h);
         at += n;
@@ -850,10 +850,10 @@ fn unorm(v: f32) -> u8 {
     quantize(v, 255.0) as u8
 }
 
-/// The normals of [`MaterialMaps::normal`] from `maps.heights`: central differences,
+/// The normals of [`MaterialMaps::surface`] from `maps.heights`: central differences,
 /// wrapping around the unit square (a tiling bake) and clamped at the edges of a larger
 /// domain; rows over rayon.
-fn normals_of_heights(maps: &MaterialMaps, strength: f32) -> Vec<u8> {
+fn normals_of_heights(maps: &mut MaterialMaps, strength: f32) {
     let (w, h) = (maps.width as usize, maps.height as usize);
     let wrap = maps.domain == [0.0, 0.0, 1.0, 1.0];
     let at = |x: isize, y: isize| {
@@ -866,18 +866,16 @@ fn normals_of_heights(maps: &MaterialMaps, strength: f32) -> Vec<u8> {
     };
     // Two texels apart, in uv units.
     let (step_u, step_v) = (2.0 * maps.domain[2] / w as f32, 2.0 * maps.domain[3] / h as f32);
-    let mut out = vec![0u8; w * h * 4];
-    out.par_chunks_mut((w * 4).max(1)).enumerate().for_each(|(y, row)| {
+    maps.surface.par_chunks_mut((w * 4).max(1)).enumerate().for_each(|(y, row)| {
         let y = y as isize;
         for (x, texel) in row.chunks_exact_mut(4).enumerate() {
             let x = x as isize;
             let dx = (at(x + 1, y) - at(x - 1, y)) / step_u;
             let dy = (at(x, y + 1) - at(x, y - 1)) / step_v;
-            let [nx, ny, nz] = normal_from_slopes(dx, dy, strength);
-            texel.copy_from_slice(&[unorm(0.5 + 0.5 * nx), unorm(0.5 + 0.5 * ny), unorm(0.5 + 0.5 * nz), 255]);
+            let [nx, ny, _] = normal_from_slopes(dx, dy, strength);
+            texel[..2].copy_from_slice(&[unorm(0.5 + 0.5 * nx), unorm(0.5 + 0.5 * ny)]);
         }
     });
-    out
 }
 
 #[cfg(test)]

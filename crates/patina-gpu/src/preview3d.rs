@@ -159,8 +159,11 @@ fn mapping_mode_fn(value: &str) -> String {
     format!("fn patina_mapping_mode() -> u32 {{\n    return {value};\n}}\n")
 }
 
-/// Colour format of the preview texture (values are written sRGB-encoded).
+/// Colour format of the preview texture (values are stored sRGB-encoded).
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+/// The format the preview draws through: an sRGB view of the texture, so that the adapter
+/// encodes (and blends in linear light) as it stores, not the shader with `pow`.
+const DRAW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// A mesh uploaded for drawing: (shape, detail, user mesh identity), vertices, indices, index count.
@@ -175,8 +178,29 @@ struct Binding {
     pipeline: usize,
 }
 
-/// What a pipeline is built from: the WGSL, and whether back faces are culled.
-type PipelineKey = (String, bool);
+/// What a pipeline is built from: the WGSL and its fixed-function state.
+type PipelineKey = (String, Raster);
+
+/// The fixed-function state of a preview pipeline.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Raster {
+    /// Back faces dropped (closed meshes, whose back faces are hidden: a software adapter
+    /// would shade them first, then paint over them).
+    culled: bool,
+    /// Alpha blended over the background ([`AlphaMode::Blend`] only: an opaque or
+    /// cut-out fragment writes alpha 1, and blending it would cost a software adapter a
+    /// read of every covered pixel).
+    blended: bool,
+}
+
+impl Raster {
+    fn of(settings: &Settings) -> Self {
+        Raster {
+            culled: settings.user_mesh.is_none() && settings.shape.closed(),
+            blended: settings.alpha == AlphaMode::Blend,
+        }
+    }
+}
 
 /// GPU state of the preview: pipeline (rebuilt only when the WGSL changes), mesh, targets.
 pub struct Preview3d {
@@ -245,12 +269,17 @@ impl Preview3d {
     ) -> Result<bool, GpuError> {
         let size = (size.0.max(1), size.1.max(1));
         let module = wgsl::generate(program, Root::Material, ParamSource::Buffer).map_err(GpuError::Shader)?;
-        let module = module.with_appended(&mapping_mode_fn("patina_view.mapping.x")).with_appended(HARNESS);
+        let module = module.with_appended(&mapping_mode_fn("patina_view_flags.mapping.x")).with_appended(HARNESS);
         if !self.ensure_pipeline(device, &module, settings, wait)? {
             return Ok(false);
         }
         self.ensure_mesh_and_targets(device, settings, size);
-        self.bind_params(device, queue, &wgsl::pack_params(program), &view_uniform(settings, size));
+        self.bind_params(
+            device,
+            queue,
+            &wgsl::pack_params(program),
+            &view_uniform(settings, size, [0.0, 0.0, 1.0, 1.0]),
+        );
         let atlas = if module.uses_buffers { patina_core::buffer::atlas(program) } else { Vec::new() };
         let limit = device.limits().max_storage_buffer_binding_size;
         if atlas.len() as u64 * 4 > limit {
@@ -295,7 +324,8 @@ impl Preview3d {
             return Ok(false);
         }
         self.ensure_mesh_and_targets(device, settings, size);
-        self.bind_params(device, queue, &maps.domain.map(f32::to_bits), &view_uniform(settings, size));
+        // The baked module has no graph parameters; its binding needs a word.
+        self.bind_params(device, queue, &[0], &view_uniform(settings, size, maps.domain));
         if self.atlas.as_ref().is_none_or(|(id, _)| *id != maps_id || maps_id == 0) {
             let (_, pipeline) = self.pipeline.as_ref().expect("built above");
             let group = upload_maps(device, queue, maps, &pipeline.get_bind_group_layout(1));
@@ -314,8 +344,8 @@ impl Preview3d {
         settings: &Settings,
         wait: bool,
     ) -> Result<bool, GpuError> {
-        let culled = settings.user_mesh.is_none() && settings.shape.closed();
-        let same = |key: &PipelineKey| key.0 == module.source && key.1 == culled;
+        let raster = Raster::of(settings);
+        let same = |key: &PipelineKey| key.0 == module.source && key.1 == raster;
         if self.pipeline.as_ref().is_some_and(|(k, _)| same(k)) {
             return Ok(true);
         }
@@ -325,13 +355,13 @@ impl Preview3d {
                 let _ = handle.join();
             }
             let (device, source) = (device.clone(), module.source.clone());
-            let key = (source.clone(), culled);
+            let key = (source.clone(), raster);
             let module = module.clone();
             let handle = std::thread::spawn(move || {
                 module.validate().map_err(GpuError::Shader)?;
                 let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
                 let fragment = if source.contains("fn patina_baked_fs(") { "patina_baked_fs" } else { "patina_fs" };
-                let pipeline = build_pipeline(&device, &source, fragment, culled);
+                let pipeline = build_pipeline(&device, &source, fragment, raster);
                 match pollster::block_on(scope.pop()) {
                     Some(e) => Err(GpuError::Runtime(e.to_string())),
                     None => Ok(pipeline),
@@ -367,7 +397,7 @@ impl Preview3d {
             self.mesh = Some((key, vertices, indices, mesh.indices.len() as u32));
         }
         if self.targets.as_ref().is_none_or(|t| t.0 != size) {
-            let texture = |format, usage| {
+            let texture = |format, usage, view_formats: &[wgpu::TextureFormat]| {
                 device.create_texture(&wgpu::TextureDescriptor {
                     label: Some("patina preview"),
                     size: wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
@@ -376,7 +406,7 @@ impl Preview3d {
                     dimension: wgpu::TextureDimension::D2,
                     format,
                     usage,
-                    view_formats: &[],
+                    view_formats,
                 })
             };
             let color = texture(
@@ -384,9 +414,12 @@ impl Preview3d {
                 wgpu::TextureUsages::RENDER_ATTACHMENT
                     | wgpu::TextureUsages::COPY_SRC
                     | wgpu::TextureUsages::TEXTURE_BINDING,
+                &[DRAW_FORMAT],
             );
-            let depth = texture(DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT);
-            let (cv, dv) = (color.create_view(&Default::default()), depth.create_view(&Default::default()));
+            let depth = texture(DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT, &[]);
+            let cv =
+                color.create_view(&wgpu::TextureViewDescriptor { format: Some(DRAW_FORMAT), ..Default::default() });
+            let dv = depth.create_view(&Default::default());
             self.targets = Some((size, color, cv, dv));
         }
     }
@@ -412,7 +445,7 @@ impl Preview3d {
         let view = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("view"),
             contents: view,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
         });
         let (_, pipeline) = self.pipeline.as_ref().expect("built before binding");
         let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -421,13 +454,14 @@ impl Preview3d {
             entries: &[
                 wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 1, resource: view.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: view.as_entire_binding() },
             ],
         });
         self.bind = Some(Binding { group, params, view, pipeline: self.pipelines_built });
     }
 
     fn set_clear(&mut self, settings: &Settings) {
-        let [r, g, b] = settings.background.map(|c| patina_core::bake::srgb_encode(c) as f64);
+        let [r, g, b] = settings.background.map(f64::from);
         self.clear = wgpu::Color { r, g, b, a: 1.0 };
     }
 
@@ -552,10 +586,10 @@ fn upload_maps(
         }
         t.create_view(&Default::default())
     };
+    // Plain 8-bit formats, the colour's sRGB levels included (decoded in the shader).
     let views = [
-        texture(wgpu::TextureFormat::Rgba8UnormSrgb, &maps.color, 4),
-        texture(wgpu::TextureFormat::Rgba8Unorm, &maps.data, 4),
-        texture(wgpu::TextureFormat::Rgba8Unorm, &maps.normal, 4),
+        texture(wgpu::TextureFormat::Rgba8Unorm, &maps.color, 4),
+        texture(wgpu::TextureFormat::Rgba8Unorm, &maps.surface, 4),
         texture(wgpu::TextureFormat::R32Float, bytemuck::cast_slice(&maps.heights), 4),
     ];
     let address =
@@ -577,15 +611,12 @@ fn upload_maps(
             wgpu::BindGroupEntry { binding: 1, resource: view(1) },
             wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&sampler) },
             wgpu::BindGroupEntry { binding: 3, resource: view(2) },
-            wgpu::BindGroupEntry { binding: 4, resource: view(3) },
         ],
     })
 }
 
-/// Builds the preview's pipeline; `culled` drops the triangles facing away (for closed
-/// meshes, whose back faces are hidden: a software adapter would shade them first, then
-/// paint over them).
-fn build_pipeline(device: &wgpu::Device, source: &str, fragment: &str, culled: bool) -> wgpu::RenderPipeline {
+/// Builds the preview's pipeline with the fixed-function state `raster`.
+fn build_pipeline(device: &wgpu::Device, source: &str, fragment: &str, raster: Raster) -> wgpu::RenderPipeline {
     let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("patina preview"),
         source: wgpu::ShaderSource::Wgsl(source.into()),
@@ -608,12 +639,12 @@ fn build_pipeline(device: &wgpu::Device, source: &str, fragment: &str, culled: b
             entry_point: Some(fragment),
             compilation_options: Default::default(),
             targets: &[Some(wgpu::ColorTargetState {
-                format: COLOR_FORMAT,
-                blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                format: DRAW_FORMAT,
+                blend: raster.blended.then_some(wgpu::BlendState::ALPHA_BLENDING),
                 write_mask: wgpu::ColorWrites::ALL,
             })],
         }),
-        primitive: wgpu::PrimitiveState { cull_mode: culled.then_some(wgpu::Face::Back), ..Default::default() },
+        primitive: wgpu::PrimitiveState { cull_mode: raster.culled.then_some(wgpu::Face::Back), ..Default::default() },
         depth_stencil: Some(wgpu::DepthStencilState {
             format: DEPTH_FORMAT,
             depth_write_enabled: Some(true),
@@ -681,8 +712,9 @@ pub fn view_projection(eye: [f32; 3], target: [f32; 3], aspect: f32, fov_y: f32)
     (proj * view).to_cols_array()
 }
 
-/// The uniform block `PatinaView` of the harness, as 32-bit words.
-fn view_uniform(settings: &Settings, size: (u32, u32)) -> Vec<u32> {
+/// The block `PatinaView` of the harness, as 32-bit words; `domain` is the baked maps' uv
+/// rectangle (the unit square for a graph's module, which does not read it).
+fn view_uniform(settings: &Settings, size: (u32, u32), domain: [f32; 4]) -> Vec<u32> {
     let eye = eye(settings);
     let mut f: Vec<f32> = view_projection(eye, settings.target, size.0 as f32 / size.1 as f32, FOV_Y).to_vec();
     let l = [
@@ -707,6 +739,7 @@ fn view_uniform(settings: &Settings, size: (u32, u32)) -> Vec<u32> {
     let projections = if settings.mapping == Mapping::Triplanar { 3 } else { 1 };
     words.extend_from_slice(&[mode, 5, projections, 0]);
     words.extend_from_slice(&[1.6f32.to_bits(), 1.0f32.to_bits(), 4.0f32.to_bits(), 0]);
+    words.extend(domain.map(f32::to_bits));
     words
 }
 
