@@ -42,6 +42,13 @@ impl Shape {
         matches!(self, Shape::Sphere | Shape::Cube | Shape::Torus)
     }
 
+    /// Whether some view shows one part of the surface behind another (the torus, the
+    /// open cylinder's inside). A convex closed shape seen from outside with its back
+    /// faces culled, or a flat one, never does: drawing it needs no depth test.
+    pub fn covers_itself(self) -> bool {
+        matches!(self, Shape::Cylinder | Shape::Torus)
+    }
+
     /// Display name.
     pub fn name(self) -> &'static str {
         match self {

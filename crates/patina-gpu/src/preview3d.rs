@@ -191,13 +191,19 @@ struct Raster {
     /// cut-out fragment writes alpha 1, and blending it would cost a software adapter a
     /// read of every covered pixel).
     blended: bool,
+    /// Depth tested: unless the surface never covers itself (a built-in convex or flat
+    /// shape, not displaced), where the test changes no pixel and costs a software
+    /// adapter a read and a write of every covered one.
+    depth: bool,
 }
 
 impl Raster {
     fn of(settings: &Settings) -> Self {
+        let builtin = settings.user_mesh.is_none();
         Raster {
-            culled: settings.user_mesh.is_none() && settings.shape.closed(),
+            culled: builtin && settings.shape.closed(),
             blended: settings.alpha == AlphaMode::Blend,
+            depth: !builtin || settings.shape.covers_itself() || settings.displacement != 0.0,
         }
     }
 }
@@ -647,8 +653,8 @@ fn build_pipeline(device: &wgpu::Device, source: &str, fragment: &str, raster: R
         primitive: wgpu::PrimitiveState { cull_mode: raster.culled.then_some(wgpu::Face::Back), ..Default::default() },
         depth_stencil: Some(wgpu::DepthStencilState {
             format: DEPTH_FORMAT,
-            depth_write_enabled: Some(true),
-            depth_compare: Some(wgpu::CompareFunction::Less),
+            depth_write_enabled: Some(raster.depth),
+            depth_compare: Some(if raster.depth { wgpu::CompareFunction::Less } else { wgpu::CompareFunction::Always }),
             stencil: Default::default(),
             bias: Default::default(),
         }),

@@ -312,15 +312,19 @@ fn baked_normals_show_the_relief() {
 }
 
 /// Closed shapes are drawn with their back faces culled (a software adapter would shade
-/// them, then paint over them): the same picture as the same mesh drawn whole.
+/// them, then paint over them), and shapes that never cover themselves without the depth
+/// test: the same picture as the same mesh drawn whole and depth tested.
 #[test]
-fn culling_the_back_faces_of_closed_shapes_changes_no_pixel() {
+fn culling_back_faces_and_skipping_the_depth_test_change_no_pixel() {
     use patina_gpu::preview3d::{bake_domain, render_baked_offscreen, Evaluation, UserMesh};
     let Some(gpu) = gpu() else { return };
     let p = program("marble");
     let maps = patina_core::bake::material_maps(&p, 128, 128, bake_domain(Mapping::MeshUv), &|| false).unwrap();
-    for shape in [Shape::Sphere, Shape::Cube, Shape::Torus] {
-        assert!(shape.closed());
+    // A user's mesh is drawn whole and depth tested: the sphere, the cube and the plane
+    // are drawn without the depth test, the torus with it.
+    for shape in [Shape::Sphere, Shape::Cube, Shape::Torus, Shape::Plane] {
+        assert_eq!(shape.closed(), shape != Shape::Plane);
+        assert_eq!(shape.covers_itself(), shape == Shape::Torus);
         let settings = Settings { shape, detail: 32, evaluation: Evaluation::Baked, ..Settings::default() };
         let culled = render_baked_offscreen(&gpu, &maps, &settings, SIZE).unwrap();
         let user = UserMesh { name: "same".into(), mesh: std::sync::Arc::new(shape.mesh(32)) };
@@ -329,7 +333,7 @@ fn culling_the_back_faces_of_closed_shapes_changes_no_pixel() {
         assert!(share_differing(&culled, &drawn_whole, 0) < 0.001, "{shape:?}");
         assert!(coverage(&culled, [0, 0, 0]) > 0.05);
     }
-    assert!(!Shape::Plane.closed() && !Shape::Cylinder.closed());
+    assert!(!Shape::Cylinder.closed() && Shape::Cylinder.covers_itself());
 }
 
 /// Without displacement the drawn tessellation follows the outline's size on screen
