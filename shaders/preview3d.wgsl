@@ -143,9 +143,9 @@ fn patina_fs(in: PatinaVarying) -> @location(0) vec4<f32> {
 
 // Lights the material `m` at `p` with the normal `n`: two lights, GGX specular, Reinhard
 // tone mapping (linear light, for an sRGB target), alpha by the view's mode (`cutoff`,
-// the flags' `settings.w`). Written for a
-// software adapter, which pays for every operation of every lane: no loop, one division
-// per light, powers as products, light directions unit length from the CPU.
+// the flags' `settings.w`). Written for a software adapter, which pays for every operation
+// of every lane: no loop, one division per light, powers as products, light directions
+// unit length from the CPU.
 fn patina_shade(m: PatinaMaterial, n: vec3<f32>, p: vec3<f32>, cutoff: f32) -> vec4<f32> {
     let base = max(m.base_color.rgb, vec3<f32>(0.0));
     let metallic = patina_clamp01(m.metallic);
@@ -154,7 +154,8 @@ fn patina_shade(m: PatinaMaterial, n: vec3<f32>, p: vec3<f32>, cutoff: f32) -> v
     let f0 = vec3<f32>(0.04) * (1.0 - metallic) + base * metallic;
     let a = rough * rough;
     let n_dot_v = max(dot(n, v), 0.001);
-    let surface = PatinaShading(n, v, f0, base * ((1.0 - metallic) * 0.31830987), a, n_dot_v, n_dot_v * (1.0 - 0.5 * a) + 0.5 * a);
+    let diffuse = base * ((1.0 - metallic) * 0.31830987);
+    let surface = PatinaShading(n, v, f0, diffuse, a, n_dot_v * (1.0 - 0.5 * a) + 0.5 * a);
     var color = base * (0.06 + 0.04 * patina_view.background.rgb);
     color += patina_light(surface, patina_view.light0);
     color += patina_light(surface, patina_view.light1);
@@ -168,14 +169,13 @@ fn patina_shade(m: PatinaMaterial, n: vec3<f32>, p: vec3<f32>, cutoff: f32) -> v
 }
 
 // What both lights of `patina_shade` share: the normal, the view direction, F0, the
-// diffuse albedo over pi, GGX's alpha, n.v and Smith's view term's denominator.
+// diffuse albedo over pi, GGX's alpha and Smith's view term's denominator.
 struct PatinaShading {
     n: vec3<f32>,
     v: vec3<f32>,
     f0: vec3<f32>,
     diffuse: vec3<f32>,
     a: f32,
-    n_dot_v: f32,
     g_v: f32,
 }
 

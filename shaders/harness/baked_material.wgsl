@@ -10,8 +10,9 @@
 // costs two texture reads a pixel.
 
 // Two 8-bit maps (a software adapter pays for each texture read, whatever its channels):
-// the colour's sRGB levels with alpha (decoded after filtering, `patina_baked_linear`), and the normal
-// as 0.5 + 0.5 n (x, y; z is the rest of a unit vector) with roughness and metallic.
+// the colour's sRGB levels with alpha (decoded after filtering, `patina_baked_linear`),
+// and the normal as 0.5 + 0.5 n (x, y; z is the rest of a unit vector) with roughness and
+// metallic.
 // Height, which only the vertex stage reads (displacement), keeps full floats, read at the
 // nearest texel.
 @group(1) @binding(0) var patina_baked_color: texture_2d<f32>;
