@@ -6,6 +6,7 @@
 pub mod layout;
 
 use super::edit;
+use super::thumbnails::Thumbnails;
 use crate::compile::Diagnostic;
 use crate::graph::{Graph, NodeId, Position, Source};
 use crate::node::{InputType, NodeDef, OutputType};
@@ -489,7 +490,7 @@ pub fn show(
     state: &mut CanvasState,
     graph: &mut Graph,
     diagnostics: &[Diagnostic],
-    thumbnails: &BTreeMap<NodeId, egui::TextureHandle>,
+    thumbnails: &Thumbnails,
     interfaces: &Interfaces,
 ) -> CanvasOutput {
     let mut out = CanvasOutput::default();
@@ -948,16 +949,90 @@ fn draw_wires(painter: &egui::Painter, state: &CanvasState, graph: &Graph, f: &F
 
 /// Every node: box, header, thumbnail, ports, outline, and its worst diagnostic under it
 /// (errors, else warnings: an expensive node, a missing input).
+///
+/// Nodes are painted in batches of nodes that do not overlap, each in three passes (what
+/// is under the thumbnails, the thumbnails, what is over them), so that a batch is three
+/// draw calls whatever its size, not a few per node: the thumbnails share a texture of
+/// their own, and each change of texture between shapes starts a draw call.
 fn draw_nodes(
     painter: &egui::Painter,
     state: &CanvasState,
     graph: &Graph,
     f: &Frame,
     diagnostics: &[Diagnostic],
-    thumbnails: &BTreeMap<NodeId, egui::TextureHandle>,
+    thumbnails: &Thumbnails,
 ) {
-    // A diagnostic from inside a subgraph (`wall/mortar`) shows on its instance, naming
-    // the inner node.
+    let worst = worst_diagnostics(diagnostics);
+    let nodes: Vec<Painted> = state
+        .draw_order(&f.geo)
+        .into_iter()
+        .map(|(id, g)| {
+            let note = worst.get(id.as_str()).map(|d| diagnostic_galley(painter, d, f.zoom));
+            Painted { id, g, thumbnail: thumbnails.get(id), note }
+        })
+        .collect();
+    for batch in batches(&nodes, f.zoom) {
+        for n in batch {
+            draw_node_under(painter, state, graph, n, f);
+        }
+        let mut images: Vec<&Painted> = batch.iter().filter(|n| n.thumbnail.is_some() && !n.g.shape.compact).collect();
+        images.sort_by_key(|n| n.thumbnail.map(|(t, _)| t));
+        for n in images {
+            if let Some((texture, uv)) = n.thumbnail {
+                painter.image(texture, thumb_rect(n.g, f.zoom), uv, Color32::WHITE);
+            }
+        }
+        for n in batch {
+            draw_node_over(painter, state, graph, n, worst.get(n.id.as_str()), f);
+        }
+    }
+}
+
+/// A node as this frame paints it.
+struct Painted<'a> {
+    id: &'a NodeId,
+    g: &'a Geo,
+    /// Its thumbnail's texture and uv, once computed.
+    thumbnail: Option<(egui::TextureId, Rect)>,
+    /// Its worst diagnostic, laid out.
+    note: Option<Arc<egui::Galley>>,
+}
+
+impl Painted<'_> {
+    /// Everything the node paints: its box with the outline and the stack edge of an
+    /// instance, and its diagnostic under it.
+    fn extent(&self, zoom: f32) -> Rect {
+        let r = self.g.rect.expand(3.0 * zoom + 3.0);
+        match &self.note {
+            Some(note) => r.union(Rect::from_min_size(self.g.rect.left_bottom(), note.size() + Vec2::new(0.0, 4.0))),
+            None => r,
+        }
+    }
+}
+
+/// `nodes` (in draw order) cut into runs in which no two overlap: within a run, the order
+/// of painting changes no pixel.
+fn batches<'n, 'a>(nodes: &'n [Painted<'a>], zoom: f32) -> Vec<&'n [Painted<'a>]> {
+    let mut runs = Vec::new();
+    let (mut start, mut taken): (usize, Vec<Rect>) = (0, Vec::new());
+    for (k, n) in nodes.iter().enumerate() {
+        let extent = n.extent(zoom);
+        if taken.iter().any(|r| r.intersects(extent)) {
+            runs.push(&nodes[start..k]);
+            start = k;
+            taken.clear();
+        }
+        taken.push(extent);
+    }
+    if start < nodes.len() {
+        runs.push(&nodes[start..]);
+    }
+    runs
+}
+
+/// The worst diagnostic of each node. One from inside a subgraph (`wall/mortar`) shows on
+/// its instance, naming the inner node.
+fn worst_diagnostics(diagnostics: &[Diagnostic]) -> BTreeMap<&str, Diagnostic> {
     let mut worst: BTreeMap<&str, Diagnostic> = BTreeMap::new();
     for d in diagnostics {
         if let Some(path) = d.node.as_deref() {
@@ -971,82 +1046,102 @@ fn draw_nodes(
             }
         }
     }
-    for (id, g) in state.draw_order(&f.geo) {
-        if g.shape.compact {
-            let selected = state.selection.contains(id);
-            let ring = if selected { Color32::from_rgb(255, 210, 90) } else { Color32::from_gray(20) };
-            painter.circle(g.rect.center(), g.rect.width() / 2.0, Color32::from_gray(150), Stroke::new(1.5, ring));
-            continue;
-        }
-        let thumb = draw_node_box(painter, id, g, f.zoom, thumbnails.get(id));
-        if let (Some(def), Some(node)) = (g.shape.def, graph.nodes.get(id)) {
-            draw_resolution(painter, def, node, thumb, f.zoom);
-        }
-        draw_ports(painter, graph, id, g, f);
-        let diagnostic = worst.get(id.as_str());
-        let outline = if diagnostic.is_some_and(|d| d.severity == crate::compile::Severity::Error) {
-            Stroke::new(2.5, Color32::from_rgb(230, 70, 60))
-        } else if state.selection.contains(id) {
-            Stroke::new(2.0, Color32::from_rgb(255, 210, 90))
-        } else {
-            Stroke::new(1.0, Color32::from_gray(20))
-        };
-        if graph.nodes.get(id).is_some_and(|n| n.muted) {
-            // Muted: dimmed, and saying so, since the node now only passes its input through.
-            painter.rect_filled(g.rect, CornerRadius::same(6), Color32::from_black_alpha(150));
-            let font = FontId::proportional(11.0 * f.zoom.clamp(0.5, 1.5));
-            let at = Pos2::new(g.rect.max.x - 6.0 * f.zoom, g.rect.min.y + HEADER * f.zoom / 2.0);
-            painter.text(at, Align2::RIGHT_CENTER, "muted", font, Color32::from_gray(230));
-        }
-        painter.rect_stroke(g.rect, CornerRadius::same(6), outline, StrokeKind::Outside);
-        if let Some(d) = diagnostic {
-            let color = match d.severity {
-                crate::compile::Severity::Error => Color32::from_rgb(255, 140, 130),
-                crate::compile::Severity::Warning => Color32::from_rgb(240, 190, 90),
-            };
-            let width = NODE_WIDTH * f.zoom.max(1.0) * 1.6;
-            let galley = painter.layout(d.message.clone(), FontId::proportional(11.0), color, width);
-            painter.galley(Pos2::new(g.rect.min.x, g.rect.max.y + 4.0), galley, Color32::WHITE);
-        }
+    worst
+}
+
+fn diagnostic_galley(painter: &egui::Painter, d: &Diagnostic, zoom: f32) -> Arc<egui::Galley> {
+    let color = match d.severity {
+        crate::compile::Severity::Error => Color32::from_rgb(255, 140, 130),
+        crate::compile::Severity::Warning => Color32::from_rgb(240, 190, 90),
+    };
+    let width = NODE_WIDTH * zoom.max(1.0) * 1.6;
+    painter.layout(d.message.clone(), FontId::proportional(11.0), color, width)
+}
+
+/// What lies under a node's thumbnail: its box, header and title, the thumbnail's place
+/// while it has none, and the ports (a reroute is all of it: a dot).
+fn draw_node_under(painter: &egui::Painter, state: &CanvasState, graph: &Graph, n: &Painted, f: &Frame) {
+    let g = n.g;
+    if g.shape.compact {
+        let selected = state.selection.contains(n.id);
+        let ring = if selected { Color32::from_rgb(255, 210, 90) } else { Color32::from_gray(20) };
+        painter.circle(g.rect.center(), g.rect.width() / 2.0, Color32::from_gray(150), Stroke::new(1.5, ring));
+        return;
+    }
+    draw_node_box(painter, n.id, g, f.zoom);
+    if n.thumbnail.is_none() {
+        painter.rect_filled(thumb_rect(g, f.zoom), 0.0, Color32::from_gray(36));
+    }
+    draw_ports(painter, graph, n.id, g, f);
+}
+
+/// What lies over a node's thumbnail: the image size of a buffer node, the veil of a
+/// muted one, the outline (selected, or in error) and the diagnostic under the box.
+fn draw_node_over(
+    painter: &egui::Painter,
+    state: &CanvasState,
+    graph: &Graph,
+    n: &Painted,
+    diagnostic: Option<&Diagnostic>,
+    f: &Frame,
+) {
+    let (id, g) = (n.id, n.g);
+    if g.shape.compact {
+        return;
+    }
+    if let (Some(def), Some(node)) = (g.shape.def, graph.nodes.get(id)) {
+        draw_resolution(painter, def, node, thumb_rect(g, f.zoom), f.zoom);
+    }
+    let outline = if diagnostic.is_some_and(|d| d.severity == crate::compile::Severity::Error) {
+        Stroke::new(2.5, Color32::from_rgb(230, 70, 60))
+    } else if state.selection.contains(id) {
+        Stroke::new(2.0, Color32::from_rgb(255, 210, 90))
+    } else {
+        Stroke::new(1.0, Color32::from_gray(20))
+    };
+    if graph.nodes.get(id).is_some_and(|n| n.muted) {
+        // Muted: dimmed, and saying so, since the node now only passes its input through.
+        painter.rect_filled(g.rect, corner(f.zoom), Color32::from_black_alpha(150));
+        let font = FontId::proportional(11.0 * f.zoom.clamp(0.5, 1.5));
+        let at = Pos2::new(g.rect.max.x - 6.0 * f.zoom, g.rect.min.y + HEADER * f.zoom / 2.0);
+        painter.text(at, Align2::RIGHT_CENTER, "muted", font, Color32::from_gray(230));
+    }
+    painter.rect_stroke(g.rect, corner(f.zoom), outline, StrokeKind::Outside);
+    if let Some(note) = &n.note {
+        painter.galley(Pos2::new(g.rect.min.x, g.rect.max.y + 4.0), note.clone(), Color32::WHITE);
     }
 }
 
-/// A node's box, coloured header with its title, and thumbnail; returns where the
-/// thumbnail is.
-fn draw_node_box(
-    painter: &egui::Painter,
-    id: &str,
-    g: &Geo,
-    zoom: f32,
-    thumbnail: Option<&egui::TextureHandle>,
-) -> Rect {
+/// Where a node's thumbnail goes, under its header.
+fn thumb_rect(g: &Geo, zoom: f32) -> Rect {
     let r = g.rect;
-    painter.rect_filled(r, CornerRadius::same(6), Color32::from_rgb(48, 51, 58));
+    Rect::from_min_size(
+        Pos2::new(r.center().x - THUMB * zoom / 2.0, r.min.y + (HEADER + 4.0) * zoom),
+        Vec2::splat(THUMB * zoom),
+    )
+}
+
+/// A node's box and coloured header with its title (a long one cut short with an ellipsis:
+/// the full title is in the inspector).
+fn draw_node_box(painter: &egui::Painter, id: &str, g: &Geo, zoom: f32) {
+    let r = g.rect;
+    painter.rect_filled(r, corner(zoom), Color32::from_rgb(48, 51, 58));
     let header = Rect::from_min_max(r.min, Pos2::new(r.max.x, r.min.y + HEADER * zoom));
-    painter.rect_filled(header, CornerRadius { nw: 6, ne: 6, sw: 0, se: 0 }, g.shape.color);
+    let top = corner(zoom).nw;
+    painter.rect_filled(header, CornerRadius { nw: top, ne: top, sw: 0, se: 0 }, g.shape.color);
     if g.shape.instance {
         // A subgraph: a second edge under the box, like a stack of cards.
         let under = r.translate(Vec2::splat(3.0 * zoom));
-        painter.rect_stroke(under, CornerRadius::same(6), Stroke::new(1.0, g.shape.color), StrokeKind::Outside);
+        painter.rect_stroke(under, corner(zoom), Stroke::new(1.0, g.shape.color), StrokeKind::Outside);
     }
-    let title = title(&g.shape, id);
     let font = FontId::proportional(12.0 * zoom.clamp(0.5, 1.5));
-    // A long title is cut at the node's edge (the full one is in the inspector).
-    let clipped = painter.with_clip_rect(header.shrink2(Vec2::new(4.0 * zoom, 0.0)).intersect(painter.clip_rect()));
-    clipped.text(header.left_center() + Vec2::new(6.0 * zoom, 0.0), Align2::LEFT_CENTER, title, font, Color32::WHITE);
-    let thumb = Rect::from_min_size(
-        Pos2::new(r.center().x - THUMB * zoom / 2.0, header.max.y + 4.0 * zoom),
-        Vec2::splat(THUMB * zoom),
-    );
-    match thumbnail {
-        Some(t) => {
-            painter.image(t.id(), thumb, Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)), Color32::WHITE);
-        }
-        None => {
-            painter.rect_filled(thumb, 0.0, Color32::from_gray(36));
-        }
+    if fits(&font, header.height()) {
+        let mut job = egui::text::LayoutJob::simple_singleline(title(&g.shape, id), font, Color32::WHITE);
+        job.wrap = egui::text::TextWrapping::truncate_at_width((header.width() - 10.0 * zoom).max(0.0));
+        let galley = painter.layout_job(job);
+        let at = header.left_center() + Vec2::new(6.0 * zoom, -galley.size().y / 2.0);
+        painter.galley(at, galley, Color32::WHITE);
     }
-    thumb
 }
 
 /// A buffer node computes an image of its own: say how large on its thumbnail, since
@@ -1061,8 +1156,8 @@ fn draw_resolution(painter: &egui::Painter, def: &NodeDef, node: &crate::graph::
             _ => None,
         })
     });
-    if let Some(side) = side.filter(|s| *s > 0.0) {
-        let font = FontId::proportional(10.0 * zoom.clamp(0.5, 1.5));
+    let font = FontId::proportional(10.0 * zoom.clamp(0.5, 1.5));
+    if let Some(side) = side.filter(|s| *s > 0.0 && fits(&font, thumb.height() / 3.0)) {
         let galley = painter.layout_no_wrap(format!("{side}\u{b2}"), font, Color32::WHITE);
         let at = thumb.right_bottom() - galley.size() - Vec2::splat(2.0 * zoom);
         let back = Rect::from_min_size(at, galley.size()).expand(1.5 * zoom);
@@ -1074,16 +1169,22 @@ fn draw_resolution(painter: &egui::Painter, def: &NodeDef, node: &crate::graph::
 /// A node's input and output ports with their names, coloured by type.
 fn draw_ports(painter: &egui::Painter, graph: &Graph, id: &str, g: &Geo, f: &Frame) {
     let font = FontId::proportional(12.0 * f.zoom.clamp(0.5, 1.5));
+    // Names only where they fit their row: zoomed further out they would overlap.
+    let named = fits(&font, ROW * f.zoom);
     let label = Color32::from_gray(210);
     for (k, i) in g.shape.inputs.iter().enumerate() {
         let p = g.inputs[k];
         painter.circle_filled(p, f.port_radius, type_color(i.ty.unwrap_or(ValueType::Scalar)));
-        painter.text(p + Vec2::new(10.0 * f.zoom, 0.0), Align2::LEFT_CENTER, &i.name, font.clone(), label);
+        if named {
+            painter.text(p + Vec2::new(10.0 * f.zoom, 0.0), Align2::LEFT_CENTER, &i.name, font.clone(), label);
+        }
     }
     for (k, o) in g.shape.outputs.iter().enumerate() {
         let p = g.outputs[k];
         painter.circle_filled(p, f.port_radius, type_color(output_type(graph, id, k, 0)));
-        painter.text(p - Vec2::new(10.0 * f.zoom, 0.0), Align2::RIGHT_CENTER, &o.name, font.clone(), label);
+        if named {
+            painter.text(p - Vec2::new(10.0 * f.zoom, 0.0), Align2::RIGHT_CENTER, &o.name, font.clone(), label);
+        }
     }
 }
 
@@ -1204,12 +1305,31 @@ fn drop_on_wire(state: &mut CanvasState, graph: &mut Graph, f: &Frame) {
 
 fn wire(painter: &egui::Painter, a: Pos2, b: Pos2, color: Color32, zoom: f32) {
     let points = wire_points(a, b, zoom);
-    painter.add(Shape::CubicBezier(egui::epaint::CubicBezierShape::from_points_stroke(
+    let curve = egui::epaint::CubicBezierShape::from_points_stroke(
         points,
         false,
         Color32::TRANSPARENT,
         Stroke::new(2.0 * zoom.clamp(0.6, 1.5), color),
-    )));
+    );
+    // Flattened to within a quarter of a pixel (egui's default is a tenth): the same curve
+    // to the eye in half the triangles, which a software adapter draws one by one.
+    painter.extend(curve.to_path_shapes(Some(WIRE_TOLERANCE), None).into_iter().map(Shape::Path));
+}
+
+/// How far a drawn wire may stray from its curve, in pixels.
+const WIRE_TOLERANCE: f32 = 0.25;
+
+/// The corners of a node's box at `zoom`: rounded in proportion, and square once the
+/// rounding would be under 3 pixels (too small to see, and a polygon of 12 sides to draw).
+fn corner(zoom: f32) -> CornerRadius {
+    let radius = (6.0 * zoom).round().min(9.0);
+    CornerRadius::same(if radius < 3.0 { 0 } else { radius as u8 })
+}
+
+/// Whether text in `font` fits a row `height` pixels tall (else it is left out, as it
+/// would overlap its neighbours).
+fn fits(font: &FontId, height: f32) -> bool {
+    font.size <= height
 }
 
 fn category_color(category: crate::node::Category) -> Color32 {

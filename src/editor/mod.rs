@@ -14,6 +14,7 @@ mod previews;
 pub mod render;
 mod side_panel;
 pub mod subgraphs;
+pub mod thumbnails;
 pub mod view3d;
 
 use crate::bake::{self, BitDepth, Channel};
@@ -90,7 +91,7 @@ pub struct Editor {
     preview_pan: egui::Vec2,
     renderer: Renderer,
     rendered_graph: Option<(Graph, Option<PreviewTarget>)>,
-    thumbnails: BTreeMap<NodeId, egui::TextureHandle>,
+    thumbnails: thumbnails::Thumbnails,
     thumbnail_generation: BTreeMap<NodeId, u64>,
     thumbnail_request: u64,
     preview: Option<egui::TextureHandle>,
@@ -154,7 +155,7 @@ impl Editor {
             preview_pan: egui::Vec2::ZERO,
             renderer: Renderer::new(),
             rendered_graph: None,
-            thumbnails: BTreeMap::new(),
+            thumbnails: thumbnails::Thumbnails::new(THUMBNAIL),
             thumbnail_generation: BTreeMap::new(),
             thumbnail_request: 0,
             preview: None,

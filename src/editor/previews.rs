@@ -63,18 +63,12 @@ impl Editor {
                     if r.generation == newest {
                         self.last_refresh = Some(r.elapsed);
                     }
-                    self.thumbnail_generation.insert(id.clone(), r.generation);
-                    match self.thumbnails.get_mut(&id) {
-                        Some(t) => t.set(image, egui::TextureOptions::LINEAR),
-                        None => {
-                            let t = ctx.load_texture(format!("thumb-{id}"), image, egui::TextureOptions::LINEAR);
-                            self.thumbnails.insert(id, t);
-                        }
-                    }
+                    self.thumbnails.set(ctx, &id, image);
+                    self.thumbnail_generation.insert(id, r.generation);
                 }
             }
         }
-        self.thumbnails.retain(|id, _| self.graph.nodes.contains_key(id));
+        self.thumbnails.retain(|id| self.graph.nodes.contains_key(id));
         // No polling: the worker wakes the UI when it sends a result or a new status.
     }
 }
