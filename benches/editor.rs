@@ -90,7 +90,7 @@ impl Target {
                         view: &self.view,
                         resolve_target: None,
                         ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                            load: wgpu::LoadOp::Clear(clear()),
                             store: wgpu::StoreOp::Store,
                         },
                         depth_slice: None,
@@ -103,6 +103,12 @@ impl Target {
         queue.submit(user.into_iter().chain([encoder.finish()]));
         device.poll(wgpu::PollType::wait_indefinitely()).expect("the adapter finishes the frame");
     }
+}
+
+/// The application's clear colour, the canvas's.
+fn clear() -> wgpu::Color {
+    let [r, g, b, a] = patina::editor::canvas::BACKGROUND.to_normalized_gamma_f32().map(f64::from);
+    wgpu::Color { r, g, b, a }
 }
 
 fn input(time: f64) -> egui::RawInput {
@@ -203,6 +209,9 @@ fn main() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("graphs/stress/library_300.ron");
     let mut editor = Editor::open_or_empty(&path);
     editor.show_timings = false;
+    // As the application: the window is cleared to the canvas's colour, which is then not
+    // painted again.
+    editor.cleared_to_background = true;
     let ctx = egui::Context::default();
     let target = Target::new();
     let start = Instant::now();

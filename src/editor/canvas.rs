@@ -177,6 +177,8 @@ impl NodeShape {
 
 /// Width of a node in canvas units.
 pub const NODE_WIDTH: f32 = 176.0;
+/// The canvas's colour, under the nodes.
+pub const BACKGROUND: Color32 = Color32::from_rgb(28, 30, 34);
 const HEADER: f32 = 22.0;
 /// Side of a reroute point in canvas units.
 const REROUTE: f32 = 16.0;
@@ -212,6 +214,11 @@ pub struct CanvasState {
     pub library: Arc<Vec<crate::subgraph::LibraryEntry>>,
     /// The selected frame or comment (the inspector edits it).
     pub item: Option<layout::Item>,
+    /// Set where the window is cleared to [`BACKGROUND`] before egui paints (the eframe
+    /// application; the editor sets it every frame): the canvas then leaves its background
+    /// unpainted. A software adapter
+    /// fills pixels at about 15 ns each, so a canvas-sized fill is a fifth of a frame.
+    pub cleared_to_background: bool,
     typing: bool,
     space_menu: bool,
     auto_frame: bool,
@@ -233,6 +240,7 @@ impl Default for CanvasState {
             resolver: Arc::default(),
             library: Arc::default(),
             item: None,
+            cleared_to_background: false,
             typing: false,
             space_menu: false,
             auto_frame: true,
@@ -495,7 +503,9 @@ pub fn show(
 ) -> CanvasOutput {
     let mut out = CanvasOutput::default();
     let (response, painter) = ui.allocate_painter(ui.available_size(), Sense::click_and_drag());
-    painter.rect_filled(response.rect, 0.0, Color32::from_rgb(28, 30, 34));
+    if !state.cleared_to_background {
+        painter.rect_filled(response.rect, 0.0, BACKGROUND);
+    }
     update_shapes(state, graph, interfaces);
     let mut f = frame(ui, state, graph, &response);
     zoom_at_cursor(state, &f);

@@ -100,6 +100,9 @@ pub struct Editor {
     pub last_refresh: Option<std::time::Duration>,
     /// Whether the status bar shows timings (off for pixel snapshots, which must not vary).
     pub show_timings: bool,
+    /// Whether the window is cleared to the canvas's colour before egui paints (see
+    /// [`canvas::CanvasState::cleared_to_background`]).
+    pub cleared_to_background: bool,
     /// CPU time of the last frame, as eframe measures it.
     pub frame_time: Option<f32>,
     /// Files opened or saved recently, newest first.
@@ -165,6 +168,7 @@ impl Editor {
             buffer_progress: None,
             buffers_seen: 0,
             show_timings: true,
+            cleared_to_background: false,
             frame_time: None,
             recent: document::load_recent(),
             pending: None,
@@ -297,6 +301,7 @@ impl Editor {
             self.file_error_banner(ui);
             self.breadcrumb_bar(ui);
             let shown: Vec<Diagnostic> = self.diagnostics.iter().chain(&self.buffer_errors).cloned().collect();
+            self.canvas.cleared_to_background = self.cleared_to_background;
             let out = canvas::show(ui, &mut self.canvas, &mut self.graph, &shown, &self.thumbnails, &self.interfaces);
             if out.selection_changed {
                 self.preview_pan = egui::Vec2::ZERO;
@@ -421,6 +426,12 @@ pub struct App {
 }
 
 impl eframe::App for App {
+    /// The canvas's colour: the canvas is most of the window, and leaves its background to
+    /// this clear ([`canvas::CanvasState::cleared_to_background`]).
+    fn clear_color(&self, _visuals: &egui::Visuals) -> [f32; 4] {
+        canvas::BACKGROUND.to_normalized_gamma_f32()
+    }
+
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         self.editor.frame_time = frame.info().cpu_usage;
         if ui.ctx().input(|i| i.viewport().close_requested()) && !self.editor.close_allowed() {
@@ -463,6 +474,7 @@ pub fn run(path: Option<PathBuf>) -> Result<(), eframe::Error> {
                 editor.view3d = Some(view);
                 editor.show_3d = true;
             }
+            editor.cleared_to_background = true;
             Ok(Box::new(App { editor }))
         }),
     )
