@@ -1078,3 +1078,47 @@ fn an_edit_redraws_only_the_thumbnails_downstream_nearest_first() {
     exposed.params.insert("x".into(), Default::default());
     assert_eq!(affected(&old, &exposed), None);
 }
+
+/// The draw calls of the last frame: egui starts one at each change of texture or clip
+/// rectangle between shapes.
+fn draw_calls(h: &Harness<'static, Editor>) -> usize {
+    h.ctx.tessellate(h.output().shapes.clone(), h.ctx.pixels_per_point()).len()
+}
+
+#[test]
+fn the_canvas_draws_its_nodes_in_a_few_draw_calls_however_many_they_are() {
+    // On a software adapter each draw call costs tens of microseconds: with a texture per
+    // thumbnail, a frame of this graph was two draw calls a node.
+    isolate();
+    // The wood graph (10 nodes, to its material output) and 40 more below it.
+    let mut graph = patina::file::from_str(patina::editor::DEFAULT_GRAPH, "wood").unwrap();
+    for k in 0..40 {
+        let at = Position { x: (k % 8) as f32 * 220.0, y: 700.0 + (k / 8) as f32 * 200.0 };
+        let kind = ["checker", "gradient_noise_2d", "voronoi"][k % 3];
+        edit::add_node(&mut graph, kind, at).expect("a node of the library");
+    }
+    let mut h = harness(Editor::new(graph, None), false);
+    h.state_mut().show_timings = false;
+    step_until(&mut h, "50 thumbnails", Editor::previews_ready);
+    h.run_steps(2);
+    let framed = draw_calls(&h);
+    assert!(framed <= 16, "{framed} draw calls for 50 nodes, framed whole");
+    // Two nodes on top of each other: the one drawn last stays whole above the other, so
+    // the runs split there (one run more, not a run per node).
+    let (a, b) = {
+        let g = &mut h.state_mut().graph;
+        let ids: Vec<String> = g.nodes.keys().take(2).cloned().collect();
+        let p = g.layout.nodes[&ids[0]];
+        g.layout.nodes.insert(ids[1].clone(), Position { x: p.x + 30.0, y: p.y + 30.0 });
+        (ids[0].clone(), ids[1].clone())
+    };
+    h.state_mut().canvas.raise([&b]);
+    h.run_steps(2);
+    let stacked = draw_calls(&h);
+    assert!(stacked > framed && stacked <= framed + 3, "{framed} draw calls, then {stacked} with `{b}` over `{a}`");
+    // Zoomed in, the titles and port names show: still not a draw call per node.
+    h.state_mut().canvas.zoom = 1.0;
+    h.run_steps(2);
+    let near = draw_calls(&h);
+    assert!(near <= 16, "{near} draw calls at 100 %");
+}
