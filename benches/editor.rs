@@ -89,10 +89,7 @@ impl Target {
                     color_attachments: &[Some(wgpu::RenderPassColorAttachment {
                         view: &self.view,
                         resolve_target: None,
-                        ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(clear()),
-                            store: wgpu::StoreOp::Store,
-                        },
+                        ops: wgpu::Operations { load: wgpu::LoadOp::Clear(clear()), store: wgpu::StoreOp::Store },
                         depth_slice: None,
                     })],
                     ..Default::default()
