@@ -7,7 +7,7 @@
 //! Each phase is timed on its own, with the triangle count, so that a change shows where it
 //! went. The previews come first (from the editor's worker), so every node shows its
 //! thumbnail as a user would see it. Two views: the whole graph framed (as it opens), and
-//! 100 %. `PATINA_BENCH_FRAMES=N` sets the number of frames; `PATINA_BENCH_SHAPES=1` also
+//! 100 %; then the 3D view shown in the side panel and orbited (its own draw included). `PATINA_BENCH_FRAMES=N` sets the number of frames; `PATINA_BENCH_SHAPES=1` also
 //! draws each kind of shape alone (text, rectangles, images, ...), to see where a frame goes.
 //!
 //! The "egui frame" (UI and tessellation) is what the editor's status bar shows; the render
@@ -179,7 +179,7 @@ fn pan(ctx: &egui::Context, editor: &mut Editor, target: &Target, zoom: Option<f
     for _ in 0..3 {
         frame(ctx, editor, target, time());
     }
-    let frames = std::env::var("PATINA_BENCH_FRAMES").ok().and_then(|n| n.parse().ok()).unwrap_or(30);
+    let frames = frames();
     let mut timings = Vec::new();
     for _ in 0..frames {
         // Panning as a middle-button drag does: the view moves, nothing else changes.
@@ -196,6 +196,58 @@ fn pan(ctx: &egui::Context, editor: &mut Editor, target: &Target, zoom: Option<f
     if std::env::var_os("PATINA_BENCH_SHAPES").is_some() {
         shapes(ctx, editor, target, time());
     }
+}
+
+/// Shows the 3D view (baked maps on a software adapter, as the application does) and
+/// orbits it: the preview's own draw and egui's pass, each frame.
+fn orbit(ctx: &egui::Context, editor: &mut Editor, target: &Target, start: Instant) {
+    use patina::editor::view3d;
+    view3d::install(&target.state);
+    let software = view3d::is_software(&target.state);
+    let mut view = view3d::View3d { software, ..Default::default() };
+    if software {
+        view.settings.evaluation = patina::preview3d::Evaluation::Baked;
+    }
+    editor.view3d = Some(view);
+    editor.show_3d = true;
+    let time = || start.elapsed().as_secs_f64();
+    let ready = |e: &Editor| {
+        e.view3d.as_ref().is_some_and(|v| {
+            v.baked.ready.lock().is_ok_and(|r| r.is_some()) && !v.building.load(std::sync::atomic::Ordering::Relaxed)
+        })
+    };
+    while !ready(editor) {
+        frame(ctx, editor, target, time());
+        std::thread::sleep(Duration::from_millis(20));
+        assert!(start.elapsed() < Duration::from_secs(600), "the 3D view never drew");
+    }
+    for _ in 0..3 {
+        frame(ctx, editor, target, time());
+    }
+    let mut timings = Vec::new();
+    for _ in 0..frames() {
+        if let Some(v) = editor.view3d.as_mut() {
+            v.settings.yaw += 0.05;
+        }
+        timings.push(frame(ctx, editor, target, time()));
+    }
+    let of = |f: fn(&Timing) -> f64| median(timings.iter().map(f).collect());
+    println!(
+        "  orbiting the 3D view ({}), median of {} frames:",
+        if software { "baked" } else { "per fragment" },
+        frames()
+    );
+    println!(
+        "    egui frame {:.1} ms, render with the 3D view {:.1} ms",
+        of(|t| t.ui + t.tessellate),
+        of(|t| t.render)
+    );
+    println!("    whole frame {:.1} ms", of(|t| t.ui + t.tessellate + t.render));
+}
+
+/// Frames to time: `PATINA_BENCH_FRAMES`, else 30.
+fn frames() -> usize {
+    std::env::var("PATINA_BENCH_FRAMES").ok().and_then(|n| n.parse().ok()).unwrap_or(30)
 }
 
 fn main() {
@@ -222,5 +274,6 @@ fn main() {
     println!("editor, 300 nodes panning in a {} x {} window ({adapter}):", SIZE.x, SIZE.y);
     pan(&ctx, &mut editor, &target, None, start);
     pan(&ctx, &mut editor, &target, Some(1.0), start);
+    orbit(&ctx, &mut editor, &target, start);
     let _ = std::fs::remove_dir_all(&config);
 }

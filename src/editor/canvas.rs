@@ -943,7 +943,11 @@ fn draw_wires(painter: &egui::Painter, state: &CanvasState, graph: &Graph, f: &F
             let Some(sg) = f.geo.get(&src.node) else { continue };
             let o = sg.shape.output_index(src.output.as_deref()).unwrap_or(0);
             if let (Some(a), Some(b)) = (sg.outputs.get(o), g.inputs.get(k)) {
-                wire(painter, *a, *b, type_color(output_type(graph, &src.node, o, 0)), f.zoom);
+                // The curve lies within its control points: one off the canvas is skipped.
+                let hull = Rect::from_points(&wire_points(*a, *b, f.zoom)).expand(4.0);
+                if hull.intersects(f.rect) {
+                    wire(painter, *a, *b, type_color(output_type(graph, &src.node, o, 0)), f.zoom);
+                }
             }
         }
     }
@@ -980,6 +984,8 @@ fn draw_nodes(
             let note = worst.get(id.as_str()).map(|d| diagnostic_galley(painter, d, f.zoom));
             Painted { id, g, thumbnail: thumbnails.get(id), note }
         })
+        // Off the canvas, a node costs nothing: no text laid out, no shape made.
+        .filter(|n| n.extent(f.zoom).intersects(f.rect))
         .collect();
     for batch in batches(&nodes, f.zoom) {
         for n in batch {
