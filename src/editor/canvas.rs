@@ -216,8 +216,8 @@ pub struct CanvasState {
     pub item: Option<layout::Item>,
     /// Set where the window is cleared to [`BACKGROUND`] before egui paints (the eframe
     /// application; the editor sets it every frame): the canvas then leaves its background
-    /// unpainted. A software adapter
-    /// fills pixels at about 15 ns each, so a canvas-sized fill is a fifth of a frame.
+    /// unpainted. A software adapter fills pixels at about 15 ns each, so a canvas-sized
+    /// fill is a fifth of a frame.
     pub cleared_to_background: bool,
     typing: bool,
     space_menu: bool,
@@ -964,9 +964,9 @@ fn draw_wires(painter: &egui::Painter, state: &CanvasState, graph: &Graph, f: &F
 /// Every node: box, header, thumbnail, ports, outline, and its worst diagnostic under it
 /// (errors, else warnings: an expensive node, a missing input).
 ///
-/// Nodes are painted in batches of nodes that do not overlap, each in three passes (what
-/// is under the thumbnails, the thumbnails, what is over them), so that a batch is three
-/// draw calls whatever its size, not a few per node: the thumbnails share a texture of
+/// Nodes are painted in runs of nodes that do not overlap, each in three passes (what is
+/// under the thumbnails, the thumbnails, what is over them), so that a run is three draw
+/// calls whatever its size, not a few per node: the thumbnails share a texture of
 /// their own, and each change of texture between shapes starts a draw call.
 fn draw_nodes(
     painter: &egui::Painter,
@@ -987,18 +987,18 @@ fn draw_nodes(
         // Off the canvas, a node costs nothing: no text laid out, no shape made.
         .filter(|n| n.extent(f.zoom).intersects(f.rect))
         .collect();
-    for batch in batches(&nodes, f.zoom) {
-        for n in batch {
+    for run in runs(&nodes, f.zoom) {
+        for n in run {
             draw_node_under(painter, state, graph, n, f);
         }
-        let mut images: Vec<&Painted> = batch.iter().filter(|n| n.thumbnail.is_some() && !n.g.shape.compact).collect();
+        let mut images: Vec<&Painted> = run.iter().filter(|n| n.thumbnail.is_some() && !n.g.shape.compact).collect();
         images.sort_by_key(|n| n.thumbnail.map(|(t, _)| t));
         for n in images {
             if let Some((texture, uv)) = n.thumbnail {
                 painter.image(texture, thumb_rect(n.g, f.zoom), uv, Color32::WHITE);
             }
         }
-        for n in batch {
+        for n in run {
             draw_node_over(painter, state, graph, n, worst.get(n.id.as_str()), f);
         }
     }
@@ -1028,7 +1028,7 @@ impl Painted<'_> {
 
 /// `nodes` (in draw order) cut into runs in which no two overlap: within a run, the order
 /// of painting changes no pixel.
-fn batches<'n, 'a>(nodes: &'n [Painted<'a>], zoom: f32) -> Vec<&'n [Painted<'a>]> {
+fn runs<'n, 'a>(nodes: &'n [Painted<'a>], zoom: f32) -> Vec<&'n [Painted<'a>]> {
     let mut runs = Vec::new();
     let (mut start, mut taken): (usize, Vec<Rect>) = (0, Vec::new());
     for (k, n) in nodes.iter().enumerate() {
