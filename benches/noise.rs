@@ -2,8 +2,9 @@
 //! work, side by side in one run: `cargo bench` (set `PATINA_BENCH_SIZE` for a smaller image).
 //!
 //! Each case fills a SIZE x SIZE image with the noise at 4 cells across (8 octaves for
-//! fBm), once on one thread and once on all threads, and reports the best of 3 runs in
-//! Msamples/s, plus Patina's speed as a ratio of each competitor's.
+//! fBm), on one thread and on all threads (runs of the two alternating), and reports the
+//! best of at least 5 runs and 1 s each in Msamples/s, plus Patina's speed as a ratio of
+//! each competitor's.
 //! Patina runs through its real path: a compiled graph baked by `patina::bake`.
 //! `PATINA_BENCH_CASES=voronoi,whole` runs only the cases whose names start with those words
 //! (`fbm`, `perlin`, `voronoi`, `whole`), `PATINA_BENCH_ONLY=simdnoise` only Patina and that
@@ -40,19 +41,31 @@ fn simd_bands(size: usize, band: impl Fn(usize, usize) -> Vec<f32> + Sync) -> f3
     rows[0][0]
 }
 
-/// Best-of-3 seconds of `work` on a pool of `threads` threads.
-fn time(threads: usize, work: &(dyn Fn() -> f32 + Sync)) -> f64 {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("thread pool");
-    pool.install(|| {
-        let mut best = f64::MAX;
-        for _ in 0..3 {
+/// The best seconds of `work` on one thread and on `all` threads, runs of the two
+/// alternating until each has had at least [`MIN_RUNS`] runs and [`MIN_SECONDS`] in all:
+/// on a shared machine a short run is often slowed by a neighbour, the best of many is the
+/// speed the code has, and alternating puts both sides through the same slow spells.
+fn time(all: usize, work: &(dyn Fn() -> f32 + Sync)) -> (f64, f64) {
+    let pool = |n| rayon::ThreadPoolBuilder::new().num_threads(n).build().expect("thread pool");
+    let pools = [pool(1), pool(all)];
+    let (mut best, mut spent, mut runs) = ([f64::MAX; 2], [0.0; 2], 0);
+    while runs < MIN_RUNS || spent.iter().any(|&s| s < MIN_SECONDS) {
+        for (k, pool) in pools.iter().enumerate() {
             let t = Instant::now();
-            std::hint::black_box(work());
-            best = best.min(t.elapsed().as_secs_f64());
+            std::hint::black_box(pool.install(work));
+            let s = t.elapsed().as_secs_f64();
+            best[k] = best[k].min(s);
+            spent[k] += s;
         }
-        best
-    })
+        runs += 1;
+    }
+    (best[0], best[1])
 }
+
+/// See [`time`].
+const MIN_RUNS: usize = 5;
+/// See [`time`].
+const MIN_SECONDS: f64 = 1.0;
 
 /// One contender's work: fill the image, return a sample so the work is not optimised away.
 type Run = Box<dyn Fn() -> f32 + Sync>;
@@ -290,7 +303,7 @@ fn main() {
     }
     let level = patina::kernels::simd_level();
     println!(
-        "{size} x {size} samples, best of 3; Msamples/s (ratio = patina / that crate); {all} threads available; \
+        "{size} x {size} samples, best of >= {MIN_RUNS} runs and {MIN_SECONDS} s; Msamples/s (ratio = patina / that crate); {all} threads available; \
          Patina's kernels at {level:?} (PATINA_SIMD)\n"
     );
     for case in &cases {
@@ -305,8 +318,8 @@ fn main() {
         );
         let mut patina = (0.0, 0.0);
         for (k, (who, run)) in case.runs.iter().enumerate() {
-            let one = (size * size) as f64 / time(1, run.as_ref()) / 1e6;
-            let many = (size * size) as f64 / time(all, run.as_ref()) / 1e6;
+            let (t1, tn) = time(all, run.as_ref());
+            let (one, many) = ((size * size) as f64 / t1 / 1e6, (size * size) as f64 / tn / 1e6);
             if k == 0 {
                 patina = (one, many);
             }

@@ -12,6 +12,7 @@ use crate::value::{Batch, MAX_LANES};
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use image::{ExtendedColorType, ImageEncoder};
 use rayon::prelude::*;
+use std::mem::MaybeUninit;
 use std::path::Path;
 
 /// A material channel a bake can write.
@@ -164,8 +165,14 @@ pub struct Image {
 impl Image {
     /// An image with no pixels yet, with room for all of them.
     pub fn empty(channel: Channel, width: u32, height: u32) -> Image {
-        let capacity = width as usize * height as usize * channel.components();
-        Image { channel, width, height, data: Vec::with_capacity(capacity) }
+        let mut image = Image { channel, width, height, data: Vec::new() };
+        image.data.reserve_exact(image.value_count());
+        image
+    }
+
+    /// How many values the whole image has: `width * height * channel.components()`.
+    pub fn value_count(&self) -> usize {
+        self.width as usize * self.height as usize * self.channel.components()
     }
 }
 
@@ -260,22 +267,21 @@ pub fn bake(
     let bands = height.div_ceil(BAND_ROWS) as usize;
     let done = std::sync::atomic::AtomicU64::new(0);
     // The images are allocated once and each band writes its own rows in place (no band
-    // buffers to allocate, fault in and copy).
-    let mut images: Vec<Image> = channels
-        .iter()
-        .map(|&c| {
-            let data = vec![0.0; width as usize * height as usize * c.components()];
-            Image { channel: c, width, height, data }
-        })
-        .collect();
-    let mut slices: Vec<Vec<&mut [f32]>> = (0..bands).map(|_| Vec::with_capacity(channels.len())).collect();
+    // buffers to allocate, fault in and copy), zeroing them first on its own thread: a
+    // whole-image `vec![0.0; n]` is one memset on the calling thread once the allocator
+    // reuses freed memory (8 % of a noise bake, serial).
+    let mut images: Vec<Image> = channels.iter().map(|&c| Image::empty(c, width, height)).collect();
+    let mut slices: Vec<Vec<&mut [MaybeUninit<f32>]>> =
+        (0..bands).map(|_| Vec::with_capacity(channels.len())).collect();
     for image in images.iter_mut() {
         let band_len = BAND_ROWS as usize * width as usize * image.channel.components();
-        for (band, rows) in image.data.chunks_mut(band_len).enumerate() {
+        let len = image.value_count();
+        for (band, rows) in image.data.spare_capacity_mut()[..len].chunks_mut(band_len).enumerate() {
             slices[band].push(rows);
         }
     }
-    let finished = slices.into_par_iter().enumerate().all(|(band, mut out)| {
+    let finished = slices.into_par_iter().enumerate().all(|(band, out)| {
+        let mut out: Vec<&mut [f32]> = out.into_iter().map(zeroed).collect();
         let band = band as u32;
         let rows = band * BAND_ROWS..((band + 1) * BAND_ROWS).min(height);
         if bake_rows(program, (width, height), rows.clone(), channels, &mut out, true, cancel).is_none() {
@@ -288,7 +294,22 @@ pub fn bake(
     if !finished {
         return Err(BakeError::Cancelled);
     }
+    for image in images.iter_mut() {
+        let len = image.value_count();
+        // SAFETY: `Image::empty` reserved room for `len` values, the bands' slices cover
+        // the first `len`, and every band ran (`finished`) and zeroed its slices (`zeroed`).
+        unsafe { image.data.set_len(len) };
+    }
     Ok(images)
+}
+
+/// `values` set to zero, as the floats they now are.
+fn zeroed(values: &mut [MaybeUninit<f32>]) -> &mut [f32] {
+    for v in values.iter_mut() {
+        v.write(0.0);
+    }
+    // SAFETY: every element was just written, and `MaybeUninit<f32>` has `f32`'s layout.
+    unsafe { &mut *(values as *mut [MaybeUninit<f32>] as *mut [f32]) }
 }
 
 /// One band of rows into `out` (one slice per channel, its values interleaved; `None`

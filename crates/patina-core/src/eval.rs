@@ -411,12 +411,25 @@ impl<'a> Eval<'a> {
 
     /// Output `i` to write (zero until written).
     pub fn out(&mut self, i: usize) -> &mut Value {
+        self.out_with(i, true)
+    }
+
+    /// Output `i` for a kernel that writes every lane of it: unlike [`Eval::out`], a buffer
+    /// reused from an earlier batch is not zeroed first, so its lanes hold that batch's
+    /// values until written. Skipping the zeroing saves a pass over the buffer per batch.
+    pub fn out_to_fill(&mut self, i: usize) -> &mut Value {
+        self.out_with(i, false)
+    }
+
+    fn out_with(&mut self, i: usize, zeroed: bool) -> &mut Value {
         let (ty, len) = (self.node.output_types[i], self.batch.len());
         let spare = &mut self.spare;
         self.outputs[i].get_or_insert_with(|| {
             match spare.get_mut(i).and_then(Option::take).filter(|v| v.ty() == ty && v.len() == len) {
                 Some(mut v) => {
-                    v.clear();
+                    if zeroed {
+                        v.clear();
+                    }
                     v
                 }
                 None => Value::zeros(ty, len),

@@ -123,3 +123,62 @@ fn every_node_round_trips_through_a_file_with_all_parameters_written() {
         compile(&again).unwrap_or_else(|d| panic!("{}: {d:?}", def.id));
     }
 }
+
+/// Every node gives the same values when its buffers are reused from an earlier batch of
+/// the same size (as a bake's band reuses them row after row) as when evaluated afresh:
+/// a kernel that skips zeroing an output ([`patina_core::eval::Eval::out_to_fill`]) must
+/// write every lane of it. Each output of the node feeds an Output input of its type, as
+/// far as there are such inputs, so that they are all wanted.
+#[test]
+fn every_node_gives_the_same_values_on_reused_buffers() {
+    let points = |seed| common::batch(&Rng(seed).points(300, -3.0, 3.0));
+    let (first, second) = (points(5), points(6));
+    let mut rng = Rng(77);
+    for def in REGISTRY.iter().filter(|d| d.id != "output") {
+        for round in 0..3 {
+            let params = def.params.iter().map(|p| (p.name.to_string(), random_param(&p.kind, &mut rng))).collect();
+            let mut g = graph_for(def, if round == 0 { vec![] } else { params }, round != 1);
+            let checked = wire_every_output(&mut g, def);
+            let mut p = compile(&g).unwrap_or_else(|d| panic!("{} (round {round}): {d:?}", def.id));
+            common::prepare_small(&mut p);
+            let which: Vec<usize> = checked.iter().map(|&(input, _)| input).collect();
+            let mut reused = patina_core::eval::OutputEval::new(&p, &which);
+            reused.run(&first);
+            reused.run(&second);
+            let fresh = p.eval_output_inputs(&second, &which);
+            for (k, (f, &(_, o))) in fresh.iter().zip(&checked).enumerate() {
+                let r = reused.input(k);
+                assert_eq!((r.ty(), r.len()), (f.ty(), f.len()), "{}.{}", def.id, def.outputs[o].name);
+                let lane = (0..f.ty().channels())
+                    .flat_map(|c| r.channel(c).iter().zip(f.channel(c)).enumerate().map(move |(i, v)| (c, i, v)))
+                    .find(|(_, _, (a, b))| a.to_bits() != b.to_bits());
+                assert!(
+                    lane.is_none(),
+                    "{}.{} (round {round}): (channel, lane, (reused, fresh)) {lane:?}",
+                    def.id,
+                    def.outputs[o].name
+                );
+            }
+        }
+    }
+}
+
+/// Wires each output of node `n` in `g` to the first free input of the Output node `out`
+/// of the same type, and returns the pairs (Output input, output of `n`) it wired.
+fn wire_every_output(g: &mut Graph, def: &NodeDef) -> Vec<(usize, usize)> {
+    let p = compile(g).unwrap_or_else(|d| panic!("{}: {d:?}", def.id));
+    let (types, wanted) = (&p.nodes[p.index["n"]].output_types, &p.nodes[p.output].input_types);
+    let mut pairs = Vec::new();
+    for (o, ty) in types.iter().enumerate() {
+        let free = (0..wanted.len()).find(|&i| wanted[i] == *ty && pairs.iter().all(|&(j, _)| j != i));
+        if let Some(i) = free {
+            pairs.push((i, o));
+        }
+    }
+    let output = &p.nodes[p.output].def;
+    let out = g.nodes.get_mut("out").expect("graph_for adds an output node");
+    for &(i, o) in &pairs {
+        out.inputs.insert(output.inputs[i].name.into(), patina_core::graph::Source::port("n", def.outputs[o].name));
+    }
+    pairs
+}

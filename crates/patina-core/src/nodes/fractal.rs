@@ -280,8 +280,9 @@ const SOURCE: &[InputDef] = &[InputDef {
 
 fn eval_with(call: &mut Eval<'_>, combine: Combine) {
     let f = Fractal::from_call(call);
-    // The output's buffer (reused from the last batch) taken out while the call is read.
-    let mut acc = std::mem::replace(call.out(0), Value::zeros(ValueType::Scalar, 0));
+    // The output's buffer (reused from the last batch, every lane rewritten) taken out
+    // while the call is read.
+    let mut acc = std::mem::replace(call.out_to_fill(0), Value::zeros(ValueType::Scalar, 0));
     let source = call.is_connected("source").then_some(&*call);
     f.eval_into(call.batch(), combine, source, acc.channel_mut(0));
     call.set_out(0, acc);

@@ -5,7 +5,7 @@ use crate::kernels::gradient::{gradient2_batch, gradient3_batch, LatticeParams};
 use crate::kernels::hash::seed_hash;
 use crate::kernels::Smoothing;
 use crate::node::{choice, float, int, scalar_out, seed, NodeDef, Options, OutputDef, ParamDef};
-use crate::value::{scale_lanes, Scratch, CHUNK_LANES};
+use crate::value::{scale_lanes, Scratch, Value, ValueType, CHUNK_LANES};
 
 /// Parameters every lattice noise node shares.
 pub const LATTICE_PARAMS: &[ParamDef] = &[
@@ -50,22 +50,33 @@ pub fn finish_noise(call: &mut Eval<'_>, noise: Vec<f32>) {
 }
 
 /// Fills output 0 with `kernel` of `frequency * p` (its first `axes` coordinates), a
-/// chunk of lanes at a time through scratch on the stack (no allocation), then `unsigned`.
+/// chunk of lanes at a time through scratch on the stack (no allocation), straight into
+/// the output; then `unsigned`, when anybody reads it.
 fn lattice_noise(call: &mut Eval<'_>, axes: usize, kernel: impl Fn(&Scratch, usize, &mut [f32])) {
     let f = call.float("frequency");
     let n = call.len();
+    let batch = call.batch();
     let mut q: Scratch = [[0.0f32; CHUNK_LANES]; 3];
+    let value = call.out_to_fill(0).channel_mut(0);
     for start in (0..n).step_by(CHUNK_LANES) {
         let lanes = start..(start + CHUNK_LANES).min(n);
         let m = lanes.len();
-        scale_lanes(&call.batch().p, lanes.clone(), f, axes, &mut q);
-        let mut noise = [0.0f32; CHUNK_LANES];
-        kernel(&q, m, &mut noise[..m]);
-        call.out(0).channel_mut(0)[lanes.clone()].copy_from_slice(&noise[..m]);
-        for (o, v) in call.out(1).channel_mut(0)[lanes].iter_mut().zip(&noise[..m]) {
-            *o = 0.5 + 0.5 * v;
-        }
+        scale_lanes(&batch.p, lanes.clone(), f, axes, &mut q);
+        kernel(&q, m, &mut value[lanes]);
     }
+    if call.wants(1) {
+        unsigned(call);
+    }
+}
+
+/// `unsigned = 0.5 + 0.5 * value`, from output 0 into output 1.
+fn unsigned(call: &mut Eval<'_>) {
+    // Moved out while output 1 is written (a value of no lanes allocates nothing).
+    let value = std::mem::replace(call.out_to_fill(0), Value::zeros(ValueType::Scalar, 0));
+    for (o, v) in call.out_to_fill(1).channel_mut(0).iter_mut().zip(value.channel(0)) {
+        *o = 0.5 + 0.5 * v;
+    }
+    *call.out_to_fill(0) = value;
 }
 
 /// 2D gradient noise.

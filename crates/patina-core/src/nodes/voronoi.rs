@@ -96,7 +96,7 @@ pub static VORONOI: NodeDef = NodeDef {
                 cells2_batch(&x[..m], &y[..m], &params, &mut found);
             }
             if call.wants(0) {
-                let value = &mut call.out(0).channel_mut(0)[lanes.clone()];
+                let value = &mut call.out_to_fill(0).channel_mut(0)[lanes.clone()];
                 match feature {
                     Feature::F1 => value.copy_from_slice(&f1[..m]),
                     Feature::F2 => value.copy_from_slice(&f2[..m]),
@@ -109,14 +109,14 @@ pub static VORONOI: NodeDef = NodeDef {
                 }
             }
             if call.wants(1) {
-                let out = call.out(1);
+                let out = call.out_to_fill(1);
                 for ch in 0..3 {
                     cell_values(&cell[..m], 8 + ch as u32, &mut out.channel_mut(ch)[lanes.clone()]);
                 }
             }
         }
         if call.wants(1) {
-            call.out(1).channel_mut(3).fill(1.0);
+            call.out_to_fill(1).channel_mut(3).fill(1.0);
         }
     },
 };
