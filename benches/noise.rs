@@ -4,7 +4,8 @@
 //! Each case fills a SIZE x SIZE image with the noise at 4 cells across (8 octaves for
 //! fBm), on one thread and on all threads (runs of the two alternating), and reports the
 //! best of at least 5 runs and 1 s each in Msamples/s, plus Patina's speed as a ratio of
-//! each competitor's.
+//! each competitor's, and how busy the threads were on all threads (CPU time over threads
+//! x wall time: on a shared machine, what keeps the speed-up below the thread count).
 //! Patina runs through its real path: a compiled graph baked by `patina::bake`.
 //! `PATINA_BENCH_CASES=voronoi,whole` runs only the cases whose names start with those words
 //! (`fbm`, `perlin`, `voronoi`, `whole`), `PATINA_BENCH_ONLY=simdnoise` only Patina and that
@@ -41,25 +42,49 @@ fn simd_bands(size: usize, band: impl Fn(usize, usize) -> Vec<f32> + Sync) -> f3
     rows[0][0]
 }
 
-/// The best seconds of `work` on one thread and on `all` threads, runs of the two
-/// alternating until each has had at least [`MIN_RUNS`] runs and [`MIN_SECONDS`] in all:
-/// on a shared machine a short run is often slowed by a neighbour, the best of many is the
-/// speed the code has, and alternating puts both sides through the same slow spells.
-fn time(all: usize, work: &(dyn Fn() -> f32 + Sync)) -> (f64, f64) {
+/// How fast one contender ran: the best seconds on one thread and on all threads, and how
+/// busy the threads were on all of them.
+struct Timing {
+    one: f64,
+    all: f64,
+    /// CPU time over threads x wall time, over the runs on all threads (Linux only): below
+    /// 1 when a thread waited, for work or for the machine (a shared host's other tenants).
+    busy: Option<f64>,
+}
+
+/// Times `work` on one thread and on `all` threads, runs of the two alternating until each
+/// has had at least [`MIN_RUNS`] runs and [`MIN_SECONDS`] in all: on a shared machine a
+/// short run is often slowed by a neighbour, the best of many is the speed the code has,
+/// and alternating puts both sides through the same slow spells.
+fn time(all: usize, work: &(dyn Fn() -> f32 + Sync)) -> Timing {
     let pool = |n| rayon::ThreadPoolBuilder::new().num_threads(n).build().expect("thread pool");
     let pools = [pool(1), pool(all)];
-    let (mut best, mut spent, mut runs) = ([f64::MAX; 2], [0.0; 2], 0);
+    let (mut best, mut spent, mut runs, mut cpu) = ([f64::MAX; 2], [0.0; 2], 0, Some(0.0));
     while runs < MIN_RUNS || spent.iter().any(|&s| s < MIN_SECONDS) {
         for (k, pool) in pools.iter().enumerate() {
-            let t = Instant::now();
+            let (t, c) = (Instant::now(), cpu_seconds());
             std::hint::black_box(pool.install(work));
             let s = t.elapsed().as_secs_f64();
             best[k] = best[k].min(s);
             spent[k] += s;
+            if k == 1 {
+                cpu = cpu.zip(c).zip(cpu_seconds()).map(|((sum, a), b)| sum + b - a);
+            }
         }
         runs += 1;
     }
-    (best[0], best[1])
+    Timing { one: best[0], all: best[1], busy: cpu.map(|c| c / (spent[1] * all as f64)) }
+}
+
+/// The CPU time this process has used, all threads together (user and system), from
+/// `/proc/self/stat` in clock ticks of 1/100 s; `None` where there is no such file.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the command name (which may hold spaces), from the third: utime and
+    // stime are the 14th and 15th.
+    let fields: Vec<&str> = stat.rsplit_once(')')?.1.split_whitespace().collect();
+    let ticks = |i: usize| fields.get(i)?.parse::<f64>().ok();
+    Some((ticks(11)? + ticks(12)?) / 100.0)
 }
 
 /// See [`time`].
@@ -309,21 +334,27 @@ fn main() {
     for case in &cases {
         println!("{}", case.name);
         println!(
-            "  {:<16} {:>12} {:>12} {:>11} {:>11}",
+            "  {:<16} {:>12} {:>12} {:>11} {:>11} {:>9}",
             "crate",
             "1 thread",
             format!("{all} threads"),
             "ratio 1t",
-            format!("ratio {all}t")
+            format!("ratio {all}t"),
+            format!("busy {all}t")
         );
         let mut patina = (0.0, 0.0);
         for (k, (who, run)) in case.runs.iter().enumerate() {
-            let (t1, tn) = time(all, run.as_ref());
-            let (one, many) = ((size * size) as f64 / t1 / 1e6, (size * size) as f64 / tn / 1e6);
+            let t = time(all, run.as_ref());
+            let (one, many) = ((size * size) as f64 / t.one / 1e6, (size * size) as f64 / t.all / 1e6);
             if k == 0 {
                 patina = (one, many);
             }
-            println!("  {who:<16} {one:>12.1} {many:>12.1} {:>10.2}x {:>10.2}x", patina.0 / one, patina.1 / many);
+            let busy = t.busy.map_or("-".to_string(), |b| format!("{:.0} %", b * 100.0));
+            println!(
+                "  {who:<16} {one:>12.1} {many:>12.1} {:>10.2}x {:>10.2}x {busy:>9}",
+                patina.0 / one,
+                patina.1 / many
+            );
         }
         println!();
     }
