@@ -280,7 +280,10 @@ pub fn bake(
             slices[band].push(rows);
         }
     }
-    let finished = slices.into_par_iter().enumerate().all(|(band, out)| {
+    // One band per task, so that a thread that falls behind (preempted on a shared
+    // machine) leaves its remaining bands to the others; rayon's default splitting hands
+    // out a few long runs of bands that cannot be shared once started.
+    let finished = slices.into_par_iter().with_max_len(1).enumerate().all(|(band, out)| {
         let mut out: Vec<&mut [f32]> = out.into_iter().map(zeroed).collect();
         let band = band as u32;
         let rows = band * BAND_ROWS..((band + 1) * BAND_ROWS).min(height);
@@ -818,6 +821,7 @@ pub fn material_maps(
         .par_chunks_mut(band * 4)
         .zip(maps.surface.par_chunks_mut(band * 4))
         .zip(maps.heights.par_chunks_mut(band))
+        .with_max_len(1) // One band per task, as in `bake`.
         .enumerate()
         .all(|(k, ((color, surface), heights))| {
             let first = k as u32 * BAND_ROWS;
