@@ -1,10 +1,9 @@
 // Gradient noise, twin of src/kernels/gradient.rs.
 
-fn patina_grad3(h0: u32, x: f32, y: f32, z: f32) -> f32 {
-    let h = h0 & 15u;
-    let u = select(y, x, h < 8u);
-    let v = select(select(z, x, (h & 13u) == 12u), y, h < 4u);
-    let su = bitcast<f32>(bitcast<u32>(u) ^ ((h & 1u) << 31u));
+fn patina_grad3(h: u32, x: f32, y: f32, z: f32) -> f32 {
+    let u = select(y, x, (h & 8u) == 0u);
+    let v = select(select(z, x, (h & 13u) == 12u), y, (h & 12u) == 0u);
+    let su = bitcast<f32>(bitcast<u32>(u) ^ (h << 31u));
     let sv = bitcast<f32>(bitcast<u32>(v) ^ ((h & 2u) << 30u));
     return su + sv;
 }

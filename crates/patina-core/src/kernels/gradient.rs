@@ -16,20 +16,22 @@ pub struct LatticeParams {
 }
 
 /// Perlin's 2002 gradient choice: 12 cube edges (4 repeated), picked by the low 4 bits.
+/// Written as tests of those bits (`h & 8 == 0` is `h & 15 < 8`, `h & 12 == 0` is
+/// `h & 15 < 4`), each one mask instruction in the SIMD copies, with no `h & 15` first.
 #[inline(always)]
 pub fn grad3(h: u32, x: f32, y: f32, z: f32) -> f32 {
-    let h = h & 15;
-    let u = if h < 8 { x } else { y };
-    // `h & 13 == 12` is `h == 12 || h == 14`.
-    let v = if h < 4 {
+    let u = if h & 8 == 0 { x } else { y };
+    // `h & 13 == 12` is `h & 15` being 12 or 14.
+    let v = if h & 12 == 0 {
         y
     } else if h & 13 == 12 {
         x
     } else {
         z
     };
-    // Negation as a sign-bit flip: the same bits as `-u`, without a select.
-    let u = f32::from_bits(u.to_bits() ^ ((h & 1) << 31));
+    // Negation as a sign-bit flip: the same bits as `-u`, without a select (bit 0 of `h`
+    // flips `u`, bit 1 flips `v`).
+    let u = f32::from_bits(u.to_bits() ^ (h << 31));
     let v = f32::from_bits(v.to_bits() ^ ((h & 2) << 30));
     u + v
 }
