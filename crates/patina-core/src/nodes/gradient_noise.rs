@@ -41,12 +41,12 @@ pub fn lattice_params(call: &Eval<'_>) -> (f32, LatticeParams) {
     (call.float("frequency"), p)
 }
 
-/// Writes `value` and `unsigned` from the signed noise in output 0.
+/// Writes `value` from the signed noise, then `unsigned`, when anybody reads it.
 pub fn finish_noise(call: &mut Eval<'_>, noise: Vec<f32>) {
-    for (o, n) in call.out(1).channel_mut(0).iter_mut().zip(&noise) {
-        *o = 0.5 + 0.5 * n;
+    call.out_to_fill(0).channel_mut(0).copy_from_slice(&noise);
+    if call.wants(1) {
+        unsigned(call);
     }
-    call.out(0).channel_mut(0).copy_from_slice(&noise);
 }
 
 /// Fills output 0 with `kernel` of `frequency * p` (its first `axes` coordinates), a
