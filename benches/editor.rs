@@ -172,8 +172,7 @@ fn triangles(jobs: &[egui::ClippedPrimitive]) -> usize {
 /// the medians.
 fn pan(ctx: &egui::Context, editor: &mut Editor, target: &Target, zoom: Option<f32>, start: Instant) {
     if let Some(zoom) = zoom {
-        editor.canvas.zoom = zoom;
-        editor.canvas.pan = Vec2::new(-300.0, -200.0);
+        editor.canvas.transform = egui::emath::TSTransform::new(Vec2::new(-300.0, -200.0), zoom);
     }
     let time = || start.elapsed().as_secs_f64();
     for _ in 0..3 {
@@ -183,13 +182,13 @@ fn pan(ctx: &egui::Context, editor: &mut Editor, target: &Target, zoom: Option<f
     let mut timings = Vec::new();
     for _ in 0..frames {
         // Panning as a middle-button drag does: the view moves, nothing else changes.
-        editor.canvas.pan += Vec2::new(2.0, 1.0);
+        editor.canvas.transform.translation += Vec2::new(2.0, 1.0);
         timings.push(frame(ctx, editor, target, time()));
     }
     let of = |f: fn(&Timing) -> f64| median(timings.iter().map(f).collect());
     let (ui, tessellate, render) = (of(|t| t.ui), of(|t| t.tessellate), of(|t| t.render));
     let (jobs, tris) = timings.last().map_or((0, 0), |t| (t.jobs, t.triangles));
-    println!("  zoom {:.0} %, median of {frames} frames:", editor.canvas.zoom * 100.0);
+    println!("  zoom {:.0} %, median of {frames} frames:", editor.canvas.transform.scaling * 100.0);
     println!("    ui {ui:.1} ms + tessellation {tessellate:.1} ms = egui frame {:.1} ms", ui + tessellate);
     println!("    render {render:.1} ms ({jobs} draw calls, {tris} triangles)");
     println!("    whole frame {:.1} ms", of(|t| t.ui + t.tessellate + t.render));

@@ -103,7 +103,8 @@ struct Case {
 /// A bake of the height channel of `p` at `size`, as a run.
 fn bake_height(p: Program, size: usize) -> Run {
     Box::new(move || {
-        let images = bake(&p, size as u32, size as u32, &[Channel::Height], &|_, _| {}, &|| false).unwrap();
+        let images = bake(&p, size as u32, size as u32, &[Channel::Height], &|_, _| {}, &|| false)
+            .expect("the bench graph bakes");
         images[0].data[size * size / 2]
     })
 }
@@ -294,10 +295,14 @@ fn whole_bake(size: usize) {
     let png = dir.join("patina.png");
     let s = size.to_string();
     let patina = env!("CARGO_BIN_EXE_patina");
-    let ours = run(patina, &["bake", graph.to_str().unwrap(), "-o", png.to_str().unwrap(), "--size", &s]);
+    let ours = run(
+        patina,
+        &["bake", graph.to_str().expect("a UTF-8 path"), "-o", png.to_str().expect("a UTF-8 path"), "--size", &s],
+    );
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/blender_bake.py");
     let out = dir.join("blender.png");
-    let blender_args = ["-b", "--factory-startup", "-noaudio", "--python", script, "--", out.to_str().unwrap(), &s];
+    let blender_args =
+        ["-b", "--factory-startup", "-noaudio", "--python", script, "--", out.to_str().expect("a UTF-8 path"), &s];
     let theirs = run("blender", &blender_args);
     println!("Whole bake, fBm-8 -> colour ramp -> {size} x {size} PNG (process wall time, best of 3)");
     match ours {

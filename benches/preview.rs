@@ -71,11 +71,13 @@ fn per_fragment(gpu: &Gpu, program: &Program) -> (f64, f64, f64) {
     preview.update(device, queue, program, &exact, SIZE).expect("pipeline");
     read_back(gpu, &preview, SIZE).expect("frame");
     let first = t.elapsed().as_secs_f64() * 1e3;
-    let per_frame = orbit(gpu, &mut preview, &exact, &|p, s| p.update(device, queue, program, s, SIZE).unwrap());
+    let per_frame = orbit(gpu, &mut preview, &exact, &|p, s| {
+        p.update(device, queue, program, s, SIZE).expect("the preview updates")
+    });
     let t = Instant::now();
     let edited = wood(0.09);
-    preview.update(device, queue, &edited, &exact, SIZE).unwrap();
-    read_back(gpu, &preview, SIZE).unwrap();
+    preview.update(device, queue, &edited, &exact, SIZE).expect("the preview updates");
+    read_back(gpu, &preview, SIZE).expect("the picture reads back");
     (first, per_frame, t.elapsed().as_secs_f64() * 1e3)
 }
 
@@ -93,22 +95,22 @@ fn main() {
         if skip_exact { (f64::NAN, f64::NAN, f64::NAN) } else { per_fragment(&gpu, &program) };
     let baked = Settings { evaluation: Evaluation::Baked, ..Settings::default() };
     let domain = bake_domain(baked.mapping);
-    let maps = material_maps(&program, 512, 512, domain, &|| false).unwrap();
+    let maps = material_maps(&program, 512, 512, domain, &|| false).expect("the maps bake");
     let mut preview = Preview3d::new();
     let t = Instant::now();
     preview.update_baked(device, queue, &maps, 1, &baked, SIZE, true).expect("pipeline");
     read_back(&gpu, &preview, SIZE).expect("frame");
     let baked_first = t.elapsed().as_secs_f64() * 1e3;
     let baked_frame = orbit(&gpu, &mut preview, &baked, &|p, s| {
-        p.update_baked(device, queue, &maps, 1, s, SIZE, true).map(|_| ()).unwrap()
+        p.update_baked(device, queue, &maps, 1, s, SIZE, true).map(|_| ()).expect("the baked preview updates")
     });
     let mut edits = Vec::new();
     for k in 0..FRAMES {
         let t = Instant::now();
         let edited = wood(0.06 + 0.005 * k as f64);
-        let maps = material_maps(&edited, 512, 512, domain, &|| false).unwrap();
-        preview.update_baked(device, queue, &maps, 2 + k, &baked, SIZE, true).unwrap();
-        read_back(&gpu, &preview, SIZE).unwrap();
+        let maps = material_maps(&edited, 512, 512, domain, &|| false).expect("the maps bake");
+        preview.update_baked(device, queue, &maps, 2 + k, &baked, SIZE, true).expect("the baked preview updates");
+        read_back(&gpu, &preview, SIZE).expect("the picture reads back");
         edits.push(t.elapsed().as_secs_f64() * 1e3);
     }
     let baked_edit = median(edits);

@@ -13,8 +13,6 @@
 //! assert!(patina::compile::compile(&graph).is_ok());
 //! ```
 
-#![warn(missing_docs)]
-
 pub mod editor;
 
 pub use patina_core::{

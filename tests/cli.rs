@@ -1,4 +1,7 @@
 //! The command line as scripts use it: outputs, exit codes and messages.
+// Test code: a panic is a failed test, so its helpers may unwrap (clippy.toml allows it
+// in `#[test]` functions only).
+#![allow(clippy::unwrap_used)]
 
 #[path = "../crates/patina-gpu/tests/support/mod.rs"]
 mod support;

@@ -1,5 +1,8 @@
 //! `patina export`: presets, packed channels against the separate bakes, the glTF scene
 //! loaded back, user presets and the errors.
+// Test code: a panic is a failed test, so its helpers may unwrap (clippy.toml allows it
+// in `#[test]` functions only).
+#![allow(clippy::unwrap_used)]
 
 mod common;
 

@@ -142,8 +142,8 @@ impl Editor {
                         Ok((g, Target::File(path.clone()), Some(path)))
                     }
                     None => {
-                        let g =
-                            crate::subgraph::definition(r, &Graph::default(), &crate::subgraph::Context::default())?;
+                        let g = crate::subgraph::definition(r, &Graph::default(), &crate::subgraph::Context::default())
+                            .map_err(|e| e.to_string())?;
                         Ok((g, Target::Shipped(name.clone()), None))
                     }
                 }

@@ -289,7 +289,7 @@ impl View3d {
                 self.settings.user_mesh = Some(u);
                 self.load_error = None;
             }
-            Err(e) => self.load_error = Some(e),
+            Err(e) => self.load_error = Some(e.to_string()),
         }
     }
 

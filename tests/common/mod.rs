@@ -20,7 +20,7 @@ pub fn patina_with(args: &[&str], env: &[(&str, &Path)]) -> Output {
 pub fn scratch(kind: &str, name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("patina-{kind}-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::create_dir_all(&dir).expect("a temporary folder");
     dir
 }
 

@@ -5,7 +5,7 @@
 //! no full-size float image in between.
 
 use crate::bake::{bake_rows, flip_green, quantize8, BakeError, BitDepth, Channel, Srgb8, BAND_ROWS};
-use crate::compile::Program;
+use crate::ir::Program;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::io::Write;

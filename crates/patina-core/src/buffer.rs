@@ -15,8 +15,9 @@
 //! `@group(1) @binding(0)` of the generated module, and the WGSL twin of [`sample`]
 //! (`shaders/kernels/buffer.wgsl`) does the same bilinear arithmetic.
 
-use crate::compile::{Binding, CompiledNode, Diagnostic, ParamVal, Program, Severity};
+use crate::diagnostic::Diagnostic;
 use crate::eval::{Eval, Params};
+use crate::ir::{Binding, CompiledNode, ParamVal, Program};
 use crate::kernels::{floor_i, lerp, wrap};
 use crate::node::ParamKind;
 use crate::value::{Batch, Value, MAX_LANES};
@@ -308,16 +309,22 @@ pub struct Stencil<'a> {
 /// [`BufferEnv::with_gpu`].
 pub trait BufferAccelerator: Sync {
     /// Runs `stencil` from `state` and returns the final state, or `Ok(None)` if `cancel`
-    /// (polled between submissions) said so; `progress` hears how far along it is. An
-    /// `Err` is a message: the caller then computes on the CPU.
+    /// (polled between submissions) said so; `progress` hears how far along it is. On an
+    /// `Err` the caller computes on the CPU.
     fn iterate(
         &self,
         stencil: &Stencil<'_>,
         state: Vec<Vec<f32>>,
         progress: &dyn Fn(f32),
         cancel: &dyn Fn() -> bool,
-    ) -> Result<Option<Vec<Vec<f32>>>, String>;
+    ) -> Result<Option<Vec<Vec<f32>>>, AcceleratorError>;
 }
+
+/// Why an accelerator could not run a stencil (the caller then computes on the CPU): the
+/// accelerator's own error, which the core cannot name.
+#[derive(Debug, thiserror::Error)]
+#[error(transparent)]
+pub struct AcceleratorError(pub Box<dyn std::error::Error + Send + Sync>);
 
 impl<'a> BufferEnv<'a> {
     /// Full resolution, no base folder, no progress, never cancelled.
@@ -414,9 +421,9 @@ impl Program {
                     self.buffers[i] = Some(image);
                     (env.progress)(&self.nodes[i].id, 1.0);
                 }
-                Err(message) => {
+                Err(e) => {
                     broken[i] = true;
-                    failed.push(Diagnostic { node: Some(node.id.clone()), severity: Severity::Error, message });
+                    failed.push(Diagnostic::error(&node.id, e.to_string()));
                 }
             }
         }
@@ -539,21 +546,69 @@ pub fn embed(bytes: &[u8]) -> String {
 /// Decodes the image a path parameter holds: the file itself when `text` embeds it (see
 /// [`embed`]), else the file at `path` (`text` resolved). The error says what is wrong
 /// with the image; callers say which one it is.
-pub fn read_image(text: &str, path: &Path) -> Result<image::DynamicImage, String> {
+pub fn read_image(text: &str, path: &Path) -> Result<image::DynamicImage, ImageReadError> {
     match text.strip_prefix(EMBEDDED_PREFIX) {
         Some(data) => {
             use base64::Engine as _;
-            let bytes = base64::engine::general_purpose::STANDARD
-                .decode(data.trim())
-                .map_err(|e| format!("the embedded image is not valid base64: {e}"))?;
-            image::load_from_memory(&bytes).map_err(|e| e.to_string())
+            let bytes = base64::engine::general_purpose::STANDARD.decode(data.trim())?;
+            Ok(image::load_from_memory(&bytes)?)
         }
-        None => image::ImageReader::open(path)
-            .map_err(|e| e.to_string())?
-            .with_guessed_format()
-            .map_err(|e| e.to_string())?
-            .decode()
-            .map_err(|e| e.to_string()),
+        None => Ok(image::ImageReader::open(path)?.with_guessed_format()?.decode()?),
+    }
+}
+
+/// Why [`read_image`] cannot decode an image.
+#[derive(Debug, thiserror::Error)]
+pub enum ImageReadError {
+    /// An embedded image whose text is not base64.
+    #[error("the embedded image is not valid base64: {0}")]
+    Base64(#[from] base64::DecodeError),
+    /// The file cannot be read.
+    #[error("{0}")]
+    Io(#[from] std::io::Error),
+    /// The bytes are not an image the decoder knows.
+    #[error("{0}")]
+    Decode(#[from] image::ImageError),
+}
+
+/// Why a buffer node's image could not be computed: a diagnostic on the node, which then
+/// reads as zero.
+#[derive(Debug, thiserror::Error)]
+pub enum BufferError {
+    /// The caller cancelled the computation.
+    #[error("cancelled")]
+    Cancelled,
+    /// A file the node's parameters name cannot be used.
+    #[error("cannot read {what}: {source}")]
+    Read {
+        /// Which file, for people (`image `bricks.png` (/home/me/bricks.png)`).
+        what: String,
+        /// What is wrong with it.
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+    /// An image larger or smaller than the node takes.
+    #[error("image `{text}` is {width} x {height} pixels; images may be 1 to {cap} on a side")]
+    ImageSize {
+        /// The parameter's text.
+        text: String,
+        /// Its width in pixels.
+        width: usize,
+        /// Its height in pixels.
+        height: usize,
+        /// The largest side allowed.
+        cap: usize,
+    },
+}
+
+impl BufferError {
+    /// A [`BufferError::Read`] of the file that path parameter text `text` names (at
+    /// `path`): `the embedded {noun}` or `{noun} `text` (path)`.
+    pub fn read(noun: &str, text: &str, path: &Path, source: impl std::error::Error + Send + Sync + 'static) -> Self {
+        let what = match text.starts_with(EMBEDDED_PREFIX) {
+            true => format!("the embedded {noun}"),
+            false => format!("{noun} `{text}` ({})", path.display()),
+        };
+        BufferError::Read { what, source: Box::new(source) }
     }
 }
 

@@ -2,196 +2,24 @@
 //! evaluator can run), with diagnostics keyed by node id.
 //!
 //! Every problem in a graph becomes a [`Diagnostic`] here; nothing downstream of a
-//! `Program` has to handle bad input.
+//! `Program` has to handle bad input. The program's types live in [`crate::ir`], the
+//! diagnostics in [`crate::diagnostic`]; both are re-exported here. The node types come
+//! from the [`Registry`] in the [`Context`] (the shipped [`crate::nodes::REGISTRY`] by
+//! default): no step below names a node.
 
-use crate::graph::{is_valid_id, Graph, NodeId, ParamValue};
-use crate::node::{InputDef, InputDefault, InputType, NodeDef, OutputType, ParamKind};
-use crate::nodes;
+pub use crate::diagnostic::{Diagnostic, Severity};
+pub use crate::ir::{output_bit, Binding, CompiledNode, ParamVal, Program, OUTPUT_KIND};
+pub use crate::param::{resolve_param, ParamError};
+
+use crate::graph::{is_valid_id, Graph, NodeId};
+use crate::node::{InputDef, InputDefault, InputType, NodeDef, OutputType, Registry};
 use crate::subgraph::{self, Context};
 use crate::value::ValueType;
 use std::collections::BTreeMap;
-use std::fmt;
-
-/// How bad a diagnostic is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Severity {
-    /// The graph still evaluates; something is probably not what the author meant.
-    Warning,
-    /// The graph cannot be evaluated.
-    Error,
-}
-
-/// One problem found in a graph.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Diagnostic {
-    /// The node it is about, or `None` for the graph as a whole.
-    pub node: Option<NodeId>,
-    /// Error or warning.
-    pub severity: Severity,
-    /// What is wrong, naming the parameter or port.
-    pub message: String,
-}
-
-impl Severity {
-    /// `error` or `warning`, as messages begin.
-    pub fn name(self) -> &'static str {
-        match self {
-            Severity::Error => "error",
-            Severity::Warning => "warning",
-        }
-    }
-}
-
-impl fmt::Display for Diagnostic {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let level = self.severity.name();
-        match &self.node {
-            Some(n) => write!(f, "{level}: node `{n}`: {}", self.message),
-            None => write!(f, "{level}: {}", self.message),
-        }
-    }
-}
-
-/// A parameter value after validation, typed by its declaration.
-#[derive(Clone, Debug, PartialEq)]
-pub enum ParamVal {
-    /// A float parameter.
-    Float(f32),
-    /// An integer parameter.
-    Int(i32),
-    /// A switch.
-    Bool(bool),
-    /// The index of the chosen option in the declaration's option list.
-    Enum(usize),
-    /// A colour.
-    Color([f32; 4]),
-    /// A vector.
-    Vec3([f32; 3]),
-    /// A rotation: its Euler angles in degrees as written, and its matrix, built once.
-    Rotation {
-        /// X, Y, Z angles in degrees.
-        degrees: [f32; 3],
-        /// `Rz Ry Rx`.
-        matrix: glam::Mat3,
-    },
-    /// Colour-ramp stops sorted by position (at least one).
-    Ramp(Vec<(f32, [f32; 4])>),
-    /// A file path as written (relative to the graph file), possibly empty.
-    Text(String),
-}
-
-/// Where a compiled input gets its value.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Binding {
-    /// From output `output` of compiled node `node`.
-    Wire {
-        /// Index into [`Program::nodes`].
-        node: usize,
-        /// Index into that node's outputs.
-        output: usize,
-    },
-    /// Unconnected: this constant lane (already of the input's resolved type).
-    Constant(Vec<f32>),
-    /// Unconnected, and the node computes something of its own instead.
-    Builtin,
-}
-
-/// A node after validation.
-#[derive(Clone, Debug)]
-pub struct CompiledNode {
-    /// The node's id in the graph.
-    pub id: NodeId,
-    /// Its type.
-    pub def: &'static NodeDef,
-    /// Parameter values in declaration order.
-    pub params: Vec<ParamVal>,
-    /// Input bindings in declaration order.
-    pub inputs: Vec<Binding>,
-    /// The resolved type of each input.
-    pub input_types: Vec<ValueType>,
-    /// The resolved type of each output.
-    pub output_types: Vec<ValueType>,
-}
-
-impl CompiledNode {
-    /// The value of parameter `name`, if the node declares one.
-    pub fn param(&self, name: &str) -> Option<&ParamVal> {
-        let i = self.def.params.iter().position(|p| p.name == name)?;
-        Some(&self.params[i])
-    }
-
-    /// The value of float parameter `name`, if the node has one.
-    pub fn float(&self, name: &str) -> Option<f32> {
-        let i = self.def.params.iter().position(|p| p.name == name)?;
-        match self.params[i] {
-            ParamVal::Float(f) => Some(f),
-            _ => None,
-        }
-    }
-}
-
-/// A validated graph, ready to evaluate: nodes in topological order (every wire goes from
-/// a lower index to a higher one), the output node last among its ancestors.
-#[derive(Clone, Debug)]
-pub struct Program {
-    /// Compiled nodes, topologically sorted.
-    pub nodes: Vec<CompiledNode>,
-    /// Node id -> index in `nodes`.
-    pub index: BTreeMap<NodeId, usize>,
-    /// Index of the Output node.
-    pub output: usize,
-    /// Added to every `seed` parameter (the `--seed` of a bake).
-    pub seed_offset: u32,
-    /// Warnings found while compiling (the graph is still valid).
-    pub warnings: Vec<Diagnostic>,
-    /// The images of buffer nodes, by node index, once
-    /// [`Program::prepare_buffers`](crate::buffer) has computed them (`None` before: such
-    /// a node then reads as zero).
-    pub buffers: Vec<Option<std::sync::Arc<crate::buffer::BufferImage>>>,
-    /// What each node costs per pixel (see [`crate::cost`]); every node is within
-    /// [`crate::cost::MAX_COST`].
-    pub costs: crate::cost::Costs,
-    /// Each top-level subgraph instance's output ports and the flattened nodes behind
-    /// them (see [`crate::subgraph`]); empty for a graph without instances.
-    pub instances: BTreeMap<NodeId, Vec<(String, crate::graph::Source)>>,
-    /// For each node, a bit per output that some wire reads (bit `k` for output `k`; the
-    /// last bit stands for any output past it): a kernel may skip computing the others
-    /// (see [`crate::eval::Eval::wants`]) unless the node itself is being inspected.
-    pub read_outputs: Vec<u64>,
-}
-
-impl Program {
-    /// Kernel evaluations per pixel of node `node` (per texel of its image for a buffer
-    /// node, when that is more).
-    pub fn cost(&self, node: usize) -> f64 {
-        self.costs.worst(node)
-    }
-
-    /// The compiled node behind output `output` (`None`: the first) of graph node `id`:
-    /// the node itself, or for a subgraph instance the node its output comes from.
-    pub fn node_of(&self, id: &str, output: Option<&str>) -> Option<(usize, usize)> {
-        if let Some(&i) = self.index.get(id) {
-            let o = match output {
-                Some(name) => self.nodes[i].def.output_index(name)?,
-                None => 0,
-            };
-            return Some((i, o));
-        }
-        let ports = self.instances.get(id)?;
-        let (_, src) = match output {
-            Some(name) => ports.iter().find(|(n, _)| n == name)?,
-            None => ports.first()?,
-        };
-        self.node_of(&src.node, src.output.as_deref())
-    }
-}
 
 /// How deeply field inputs may nest (a warp of a warp of ...): each level is a nested
 /// evaluation of its subgraph.
 pub const MAX_FIELD_DEPTH: usize = 64;
-
-/// The node type id of the material output node.
-pub const OUTPUT_KIND: &str = "output";
 
 /// All diagnostics of a graph, errors first then warnings, each group in node order.
 pub fn validate(graph: &Graph) -> Vec<Diagnostic> {
@@ -230,7 +58,7 @@ pub fn compile_costed(graph: &Graph, cx: &Context) -> (Result<Program, Vec<Diagn
         || !graph.nodes.values().any(|n| n.kind == OUTPUT_KIND)
         || !cx.overrides.is_empty();
     if !needs_flat {
-        return (compile_into(graph, &mut costs), costs);
+        return (compile_into(graph, cx.registry, &mut costs), costs);
     }
     let mut set = graph.clone();
     let mut diags = subgraph::apply_overrides(&mut set, cx.overrides);
@@ -242,7 +70,7 @@ pub fn compile_costed(graph: &Graph, cx: &Context) -> (Result<Program, Vec<Diagn
     if !diags.is_empty() {
         return (Err(diags), costs);
     }
-    let mut result = compile_into(&flat.graph, &mut costs);
+    let mut result = compile_into(&flat.graph, cx.registry, &mut costs);
     for (id, outputs) in &flat.instances {
         if let Some((_, src)) = outputs.first() {
             if let Some(&c) = costs.get(&src.node) {
@@ -256,9 +84,13 @@ pub fn compile_costed(graph: &Graph, cx: &Context) -> (Result<Program, Vec<Diagn
     (result, costs)
 }
 
-fn compile_into(graph: &Graph, node_costs: &mut BTreeMap<NodeId, f64>) -> Result<Program, Vec<Diagnostic>> {
+fn compile_into(
+    graph: &Graph,
+    registry: Registry,
+    node_costs: &mut BTreeMap<NodeId, f64>,
+) -> Result<Program, Vec<Diagnostic>> {
     let mut diags = Vec::new();
-    let (defs, mut params) = node_types(graph, &mut diags);
+    let (defs, mut params) = node_types(graph, registry, &mut diags);
     let outputs = output_nodes(graph, &mut diags);
     let wires = wires(graph, &defs, &mut diags);
     let order = order(&defs, &wires, &mut diags);
@@ -298,14 +130,9 @@ fn read_outputs(nodes: &[CompiledNode]) -> Vec<u64> {
     read
 }
 
-/// The bit of output `k` in [`Program::read_outputs`].
-pub fn output_bit(k: usize) -> u64 {
-    1 << k.min(63)
-}
-
 /// An error diagnostic on node `node`.
 fn error(node: &str, message: String) -> Diagnostic {
-    Diagnostic { node: Some(node.to_string()), severity: Severity::Error, message }
+    Diagnostic::error(node, message)
 }
 
 /// Node type by node id, for the nodes whose type is known.
@@ -315,7 +142,11 @@ type Wires<'g> = BTreeMap<&'g str, Vec<(usize, &'g str, usize)>>;
 
 /// Step 1: node ids, types and parameters, checked against their declarations (a bad
 /// value is reported and replaced by the default, so later steps still run).
-fn node_types<'g>(graph: &'g Graph, diags: &mut Vec<Diagnostic>) -> (Defs<'g>, BTreeMap<&'g str, Vec<ParamVal>>) {
+fn node_types<'g>(
+    graph: &'g Graph,
+    registry: Registry,
+    diags: &mut Vec<Diagnostic>,
+) -> (Defs<'g>, BTreeMap<&'g str, Vec<ParamVal>>) {
     let mut defs: BTreeMap<&str, &'static NodeDef> = BTreeMap::new();
     let mut params: BTreeMap<&str, Vec<ParamVal>> = BTreeMap::new();
     for (id, node) in &graph.nodes {
@@ -324,7 +155,7 @@ fn node_types<'g>(graph: &'g Graph, diags: &mut Vec<Diagnostic>) -> (Defs<'g>, B
             diags.push(error(id, "node ids may only hold letters, digits, `_` and `-`".into()));
             continue;
         }
-        let Some(def) = nodes::find(&node.kind) else {
+        let Some(def) = registry.find(&node.kind) else {
             diags.push(error(id, format!("unknown node type `{}` (see `patina nodes`)", node.kind)));
             continue;
         };
@@ -529,7 +360,7 @@ fn bypass(compiled: &[CompiledNode], mut node: usize, mut output: usize, graph: 
                 }
                 _ => None,
             })?;
-        } else if nodes::interface::is_passthrough(n.def.id) {
+        } else if crate::ir::is_passthrough(n.def.id) {
             match n.inputs.first() {
                 Some(Binding::Wire { node: src, output: o }) if compiled[*src].output_types[*o] == want => {
                     (node, output) = (*src, *o);
@@ -682,153 +513,5 @@ fn param_lane(p: &ParamVal, ty: ValueType) -> Vec<f32> {
         (ParamVal::Vec3(v), ValueType::Color) => vec![v[0], v[1], v[2], 1.0],
         (ParamVal::Vec3(v), _) => v[..ty.channels()].to_vec(),
         _ => constant_lane(ty, 0.0),
-    }
-}
-
-/// Reads a file value against its declaration; `None` gives the default.
-pub fn resolve_param(kind: &ParamKind, value: Option<&ParamValue>) -> Result<ParamVal, String> {
-    let number = |v: &ParamValue| -> Result<f64, String> {
-        let x = v.as_f64().ok_or_else(|| format!("expected a number, found {}", describe(v)))?;
-        if !x.is_finite() {
-            return Err(format!("{x} is not a finite number"));
-        }
-        Ok(x)
-    };
-    let numbers = |v: &ParamValue, lens: &[usize]| -> Result<Vec<f32>, String> {
-        let ParamValue::List(items) = v else {
-            return Err(format!("expected a list of {} numbers, found {}", lens[0], describe(v)));
-        };
-        if !lens.contains(&items.len()) {
-            return Err(format!("expected {} numbers, found {}", lens[0], items.len()));
-        }
-        items.iter().map(|i| number(i).map(|x| x as f32)).collect()
-    };
-    let in_range = |x: f64, min: f64, max: f64| -> Result<(), String> {
-        if x < min || x > max {
-            // The bounds are declared as f32: print them as such (0.001, not 0.0010000000474974513).
-            Err(format!("{x} is out of range [{}, {}]", min as f32, max as f32))
-        } else {
-            Ok(())
-        }
-    };
-    Ok(match kind {
-        ParamKind::Float { default, min, max } => match value {
-            None => ParamVal::Float(*default),
-            Some(v) => {
-                let x = number(v)?;
-                in_range(x, *min as f64, *max as f64)?;
-                ParamVal::Float(x as f32)
-            }
-        },
-        ParamKind::Int { default, min, max } => match value {
-            None => ParamVal::Int(*default),
-            Some(v) => {
-                let x = number(v)?;
-                if x.fract() != 0.0 {
-                    return Err(format!("expected a whole number, found {x}"));
-                }
-                in_range(x, *min as f64, *max as f64)?;
-                ParamVal::Int(x as i32)
-            }
-        },
-        ParamKind::Bool { default } => match value {
-            None => ParamVal::Bool(*default),
-            Some(ParamValue::Bool(b)) => ParamVal::Bool(*b),
-            Some(v) => return Err(format!("expected true or false, found {}", describe(v))),
-        },
-        ParamKind::Enum { default, options } => {
-            let name = match value {
-                None => *default,
-                Some(ParamValue::Text(t)) => t.as_str(),
-                Some(v) => return Err(format!("expected one of {}, found {}", quoted(options), describe(v))),
-            };
-            match options.iter().position(|o| *o == name) {
-                Some(i) => ParamVal::Enum(i),
-                None => return Err(format!("`{name}` is not one of {}", quoted(options))),
-            }
-        }
-        ParamKind::Color { default } => match value {
-            None => ParamVal::Color(*default),
-            Some(v) => ParamVal::Color(color(numbers(v, &[4, 3])?)?),
-        },
-        ParamKind::Vec3 { default, min, max } => match value {
-            None => ParamVal::Vec3(*default),
-            Some(v) => {
-                let xs = numbers(v, &[3])?;
-                for &x in &xs {
-                    in_range(x as f64, *min as f64, *max as f64)?;
-                }
-                ParamVal::Vec3([xs[0], xs[1], xs[2]])
-            }
-        },
-        ParamKind::Rotation { default } => {
-            let degrees = match value {
-                None => *default,
-                Some(v) => {
-                    let xs = numbers(v, &[3])?;
-                    for &x in &xs {
-                        in_range(x as f64, -360.0, 360.0)?;
-                    }
-                    [xs[0], xs[1], xs[2]]
-                }
-            };
-            ParamVal::Rotation { degrees, matrix: crate::kernels::euler_matrix(degrees) }
-        }
-        ParamKind::Ramp { default } => {
-            let mut stops = match value {
-                None => default.to_vec(),
-                Some(ParamValue::List(items)) => {
-                    let mut stops = Vec::with_capacity(items.len());
-                    for (k, item) in items.iter().enumerate() {
-                        let ParamValue::List(pair) = item else {
-                            return Err(format!(
-                                "stop {k}: expected [position, [r, g, b, a]], found {}",
-                                describe(item)
-                            ));
-                        };
-                        let [pos, col] = pair.as_slice() else {
-                            return Err(format!("stop {k}: expected [position, [r, g, b, a]]"));
-                        };
-                        let pos = number(pos).map_err(|m| format!("stop {k}: {m}"))?;
-                        in_range(pos, 0.0, 1.0).map_err(|m| format!("stop {k}: position {m}"))?;
-                        let col = numbers(col, &[4, 3]).and_then(color).map_err(|m| format!("stop {k}: {m}"))?;
-                        stops.push((pos as f32, col));
-                    }
-                    stops
-                }
-                Some(v) => return Err(format!("expected a list of stops, found {}", describe(v))),
-            };
-            if stops.is_empty() {
-                return Err("a colour ramp needs at least one stop".into());
-            }
-            stops.sort_by(|a, b| a.0.total_cmp(&b.0));
-            ParamVal::Ramp(stops)
-        }
-        ParamKind::Path { .. } | ParamKind::Text => match value {
-            None => ParamVal::Text(String::new()),
-            Some(ParamValue::Text(t)) => ParamVal::Text(t.clone()),
-            Some(v) => return Err(format!("expected a file path in quotes, found {}", describe(v))),
-        },
-    })
-}
-
-fn color(xs: Vec<f32>) -> Result<[f32; 4], String> {
-    if let Some(x) = xs.iter().find(|x| !(0.0..=1.0).contains(*x)) {
-        return Err(format!("colour channel {x} is out of range [0, 1]"));
-    }
-    Ok([xs[0], xs[1], xs[2], xs.get(3).copied().unwrap_or(1.0)])
-}
-
-fn quoted(options: &[&str]) -> String {
-    options.iter().map(|o| format!("`{o}`")).collect::<Vec<_>>().join(", ")
-}
-
-fn describe(v: &ParamValue) -> String {
-    match v {
-        ParamValue::Int(i) => format!("the integer {i}"),
-        ParamValue::Float(f) => format!("the number {f}"),
-        ParamValue::Bool(b) => format!("`{b}`"),
-        ParamValue::Text(t) => format!("the string \"{t}\""),
-        ParamValue::List(l) => format!("a list of {} items", l.len()),
     }
 }

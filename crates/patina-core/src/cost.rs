@@ -24,7 +24,9 @@
 //! or a plain `math` node, so [`MAX_COST`] evaluations per pixel is about 10 s for a
 //! 2048 x 2048 bake on one core, and [`WARN_COST`] about 1 s.
 
-use crate::compile::{Binding, CompiledNode, Diagnostic, ParamVal, Severity};
+use crate::diagnostic::{Diagnostic, Severity};
+pub use crate::ir::Costs;
+use crate::ir::{Binding, CompiledNode, ParamVal};
 use crate::node::{Sampling, Taps};
 
 /// Evaluations per pixel above which a node gets a warning: a 2048 x 2048 bake of it takes
@@ -35,23 +37,6 @@ pub const WARN_COST: f64 = 64.0;
 /// would take more than about 10 s on one core (measured: three nested 8-octave fBm, 585
 /// evaluations, take 9.1 s), and a GPU could hit its driver's timeout.
 pub const MAX_COST: f64 = 640.0;
-
-/// The per-point cost of every node, and the per-texel cost of computing each buffer
-/// node's image (0 for point nodes).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Costs {
-    /// Kernel evaluations to evaluate node `i` afresh at one point.
-    pub point: Vec<f64>,
-    /// Kernel evaluations per texel of buffer node `i`'s image (0 for point nodes).
-    pub raster: Vec<f64>,
-}
-
-impl Costs {
-    /// The larger of the two costs of node `i`: what the limits are checked against.
-    pub fn worst(&self, i: usize) -> f64 {
-        self.point[i].max(self.raster[i])
-    }
-}
 
 /// How many points node `node` samples its field input at per point, for `taps`.
 fn taps(node: &CompiledNode, taps: Taps) -> f64 {

@@ -4,7 +4,7 @@
 //! input is different: the consumer asks for its upstream subgraph at new points through
 //! [`Eval::sample`], which evaluates that subgraph afresh on the transformed batch.
 
-use crate::compile::{output_bit, Binding, CompiledNode, ParamVal, Program};
+use crate::ir::{output_bit, Binding, CompiledNode, ParamVal, Program};
 use crate::node::Sampling;
 use crate::value::{Batch, Value, ValueType};
 use std::borrow::Cow;

@@ -7,8 +7,9 @@
 //! glTF preset which file plays which part of a glTF material. [`Presets::load`] finds the
 //! shipped presets, then the user's folders (a user's preset of the same name wins).
 
+pub use crate::bake::Written;
 use crate::bake::{self, BakeError, BitDepth, Channel, Format, Image, Pixels};
-use crate::compile::Program;
+use crate::ir::Program;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -259,7 +260,7 @@ fn packed_file(f: &FileText) -> Result<PackedFile, String> {
     };
     let mut sources = Vec::new();
     for text in &f.channels {
-        sources.extend(parse_sources(text).map_err(at)?);
+        sources.extend(parse_sources(text).map_err(|e| at(e.to_string()))?);
     }
     if sources.is_empty() || sources.len() > 4 {
         return Err(at(format!(
@@ -278,9 +279,38 @@ fn packed_file(f: &FileText) -> Result<PackedFile, String> {
     })
 }
 
+/// Why an entry of a preset's `channels` names no component.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SourceError {
+    /// A number outside [0, 1].
+    #[error("`{0}`: a constant component is a number in [0, 1]")]
+    Constant(String),
+    /// Neither a channel, a component of one, nor a number.
+    #[error(
+        "`{0}` is not a source: write a channel ({names}), one component of a colour one (base_color.r, \
+         normal.g), `1 - ` before either to invert it, or a number in [0, 1]",
+        names = channel_names()
+    )]
+    Unknown(String),
+    /// A component of a grey channel.
+    #[error("`{text}`: {} is grey, it has no `.{part}`", .channel.name())]
+    Grey {
+        /// The entry.
+        text: String,
+        /// Its channel.
+        channel: Channel,
+        /// The component asked for.
+        part: String,
+    },
+}
+
+fn channel_names() -> String {
+    Channel::ALL.iter().map(|c| c.name()).collect::<Vec<_>>().join(", ")
+}
+
 /// The components one entry of `channels` gives: `roughness`, `base_color` (3),
 /// `base_color.g`, `1 - roughness`, or a number in [0, 1].
-pub fn parse_sources(text: &str) -> Result<Vec<Source>, String> {
+pub fn parse_sources(text: &str) -> Result<Vec<Source>, SourceError> {
     let t = text.trim();
     let (invert, rest) = match t.strip_prefix('1').map(str::trim_start).and_then(|r| r.strip_prefix('-')) {
         Some(rest) => (true, rest.trim()),
@@ -291,7 +321,7 @@ pub fn parse_sources(text: &str) -> Result<Vec<Source>, String> {
             return if (0.0..=1.0).contains(&v) {
                 Ok(vec![Source::Constant(v)])
             } else {
-                Err(format!("`{t}`: a constant component is a number in [0, 1]"))
+                Err(SourceError::Constant(t.to_string()))
             };
         }
     }
@@ -299,21 +329,14 @@ pub fn parse_sources(text: &str) -> Result<Vec<Source>, String> {
         Some((n, p)) => (n, Some(p)),
         None => (rest, None),
     };
-    let bad = || {
-        let names: Vec<&str> = Channel::ALL.iter().map(|c| c.name()).collect();
-        format!(
-            "`{t}` is not a source: write a channel ({}), one component of a colour one (base_color.r, \
-             normal.g), `1 - ` before either to invert it, or a number in [0, 1]",
-            names.join(", ")
-        )
-    };
+    let bad = || SourceError::Unknown(t.to_string());
     let channel = Channel::from_name(name).ok_or_else(bad)?;
     let components: Vec<usize> = match part {
         None => (0..channel.components()).collect(),
         Some(p) => {
             let i = ["r", "g", "b"].iter().position(|c| *c == p).ok_or_else(bad)?;
             if i >= channel.components() {
-                return Err(format!("`{t}`: {} is grey, it has no `.{p}`", channel.name()));
+                return Err(SourceError::Grey { text: t.to_string(), channel, part: p.to_string() });
             }
             vec![i]
         }
@@ -383,19 +406,6 @@ pub struct ExportRequest {
     pub dir: PathBuf,
     /// The glTF file's mesh.
     pub mesh: crate::gltf::GltfMesh,
-}
-
-/// One file an export wrote.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Written {
-    /// Where.
-    pub path: PathBuf,
-    /// What it holds, for people: `occlusion, roughness, metallic`, `glTF scene`.
-    pub holds: String,
-    /// Its format: `png`, `exr`, `gltf`, `bin`.
-    pub format: &'static str,
-    /// Bits per component (0 for the glTF files).
-    pub bits: u8,
 }
 
 /// `pattern` with the placeholders filled in.
@@ -494,9 +504,9 @@ mod tests {
         assert_eq!(parse_sources("base_color").unwrap().len(), 3);
         assert_eq!(parse_sources("0.5").unwrap(), vec![Source::Constant(0.5)]);
         assert_eq!(parse_sources("1").unwrap(), vec![Source::Constant(1.0)]);
-        assert!(parse_sources("roughnes").unwrap_err().contains("`roughnes` is not a source"));
-        assert!(parse_sources("height.g").unwrap_err().contains("height is grey"));
-        assert!(parse_sources("2").unwrap_err().contains("[0, 1]"));
+        assert!(parse_sources("roughnes").unwrap_err().to_string().contains("`roughnes` is not a source"));
+        assert!(parse_sources("height.g").unwrap_err().to_string().contains("height is grey"));
+        assert!(parse_sources("2").unwrap_err().to_string().contains("[0, 1]"));
     }
 
     #[test]

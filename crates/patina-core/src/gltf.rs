@@ -7,7 +7,7 @@
 //! left, as Patina's bakes are, so uv go across unchanged.
 
 use crate::bake::BakeError;
-use crate::export::Written;
+use crate::bake::Written;
 use crate::json::quote;
 use crate::mesh::{Mesh, Shape};
 use glam::{Vec2, Vec3};

@@ -11,6 +11,20 @@ use crate::subgraph::{self, is_input_kind, Context, SEED, SUBGRAPH_KIND};
 use crate::value::ValueType;
 use std::collections::{BTreeMap, BTreeSet};
 
+/// Why nodes cannot be grouped or an instance ungrouped.
+#[derive(Clone, Debug, thiserror::Error)]
+pub enum GroupError {
+    /// No node that can go into a subgraph is selected.
+    #[error("select the nodes to group (the material output stays in its graph)")]
+    NothingSelected,
+    /// Ungrouping a node that is not an instance.
+    #[error("`{0}` is not a subgraph instance")]
+    NotAnInstance(String),
+    /// The instance's graph cannot be used.
+    #[error(transparent)]
+    Subgraph(#[from] crate::subgraph::SubgraphError),
+}
+
 /// A name among `taken` made from `base` (`base`, `base_2`, ...).
 fn unique(base: &str, taken: impl Fn(&str) -> bool) -> String {
     let base: String = base.chars().filter(|c| c.is_ascii_alphanumeric() || *c == '_' || *c == '-').collect();
@@ -38,11 +52,11 @@ fn input_kind(ty: ValueType) -> &'static str {
 /// Moves nodes `ids` into a new embedded subgraph and puts an instance of it in their
 /// place (the material output stays out). Wires from outside become its inputs (one per
 /// source), wires to outside its outputs. Returns the instance's id.
-pub fn group(graph: &mut Graph, ids: &BTreeSet<NodeId>, cx: &Context) -> Result<NodeId, String> {
+pub fn group(graph: &mut Graph, ids: &BTreeSet<NodeId>, cx: &Context) -> Result<NodeId, GroupError> {
     let ids: BTreeSet<NodeId> =
         ids.iter().filter(|id| graph.nodes.get(*id).is_some_and(|n| n.kind != OUTPUT_KIND)).cloned().collect();
     if ids.is_empty() {
-        return Err("select the nodes to group (the material output stays in its graph)".into());
+        return Err(GroupError::NothingSelected);
     }
     let program = compile_in(graph, cx).ok();
     let name = unique("group", |n| graph.subgraphs.contains_key(n));
@@ -154,9 +168,9 @@ fn centroid(graph: &Graph, ids: &BTreeSet<NodeId>) -> Position {
 /// Replaces instance `id` by its graph's nodes, with the instance's parameters and seed
 /// written into them and its wires kept: the texture does not change. Returns the ids
 /// of the nodes put in.
-pub fn ungroup(graph: &mut Graph, id: &str, cx: &Context) -> Result<BTreeSet<NodeId>, String> {
+pub fn ungroup(graph: &mut Graph, id: &str, cx: &Context) -> Result<BTreeSet<NodeId>, GroupError> {
     let node = graph.nodes.get(id).filter(|n| n.kind == SUBGRAPH_KIND).cloned();
-    let node = node.ok_or_else(|| format!("`{id}` is not a subgraph instance"))?;
+    let node = node.ok_or_else(|| GroupError::NotAnInstance(id.to_string()))?;
     let (inner, from_file) = subgraph::instantiate(&node, graph, cx)?;
     let seed = node.params.get(SEED).and_then(ParamValue::as_f64).unwrap_or(0.0) as i64;
     // Fresh ids for the inner nodes.
@@ -199,7 +213,7 @@ pub fn ungroup(graph: &mut Graph, id: &str, cx: &Context) -> Result<BTreeSet<Nod
         }
         let mut copy = if unwired_input { constant_for(n) } else { n.clone() };
         copy.inputs = n.inputs.iter().filter_map(|(port, s)| Some((port.clone(), through(s)?))).collect();
-        subgraph::add_seed(&mut copy, seed);
+        subgraph::add_seed(&mut copy, seed, cx.registry);
         if let Some(GraphRef::File(p)) = &mut copy.graph {
             if let Some(dir) = from_file.as_ref().filter(|d| Some(d.as_path()) != cx.dir) {
                 *p = dir.join(&*p).display().to_string();

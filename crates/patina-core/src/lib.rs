@@ -3,7 +3,7 @@
 //! (`patina-gpu` runs it). This crate depends on no GPU API and no UI toolkit.
 //!
 //! The pipeline: a [`graph::Graph`] (read from RON by [`file`]) is validated and compiled
-//! by [`compile`] into a [`compile::Program`], which [`eval`] runs over batches of points
+//! by [`compile`] into a [`ir::Program`], which [`eval`] runs over batches of points
 //! and [`bake`] rasterises into PNG images. The node library is [`nodes`]. See
 //! `ARCHITECTURE.md` for the map and the invariants.
 //!
@@ -28,24 +28,26 @@
 
 // Structure-of-arrays kernels index several lane arrays with one loop counter.
 #![allow(clippy::needless_range_loop)]
-#![warn(missing_docs)]
 
 pub mod bake;
 pub mod bake_stream;
 pub mod buffer;
 pub mod compile;
 pub mod cost;
+pub mod diagnostic;
 pub mod eval;
 pub mod export;
 pub mod file;
 pub mod gltf;
 pub mod graph;
 pub mod grouping;
+pub mod ir;
 pub mod json;
 pub mod kernels;
 pub mod mesh;
 pub mod node;
 pub mod nodes;
+pub mod param;
 pub mod subgraph;
 pub mod value;
 pub mod wgsl;

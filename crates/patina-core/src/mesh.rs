@@ -4,6 +4,45 @@
 use glam::Vec3;
 use std::f32::consts::{PI, TAU};
 
+/// Why an OBJ file does not parse.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ObjError {
+    /// A line that does not parse (1-based).
+    #[error("OBJ line {line}: {problem}")]
+    Line {
+        /// The line, from 1.
+        line: usize,
+        /// What is wrong with it.
+        problem: ObjProblem,
+    },
+    /// A file without one face.
+    #[error("the OBJ file has no faces")]
+    NoFaces,
+}
+
+/// What is wrong with one line of an OBJ file.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ObjProblem {
+    /// A coordinate that is not a number.
+    #[error("{0}")]
+    Number(std::num::ParseFloatError),
+    /// Too few coordinates, or one that is not finite.
+    #[error("expected numbers")]
+    ExpectedNumbers,
+    /// A face corner's index that is not an integer.
+    #[error("`{0}` is not an index")]
+    NotAnIndex(String),
+    /// A face corner's index past the vertices read so far.
+    #[error("index {0} is out of range")]
+    IndexOutOfRange(String),
+    /// A face corner without its vertex index.
+    #[error("a face corner needs a vertex")]
+    NoVertex,
+    /// A face of one or two corners.
+    #[error("a face needs at least 3 corners")]
+    FewCorners,
+}
+
 /// An indexed triangle mesh. Object space: z is up.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mesh {
@@ -123,22 +162,22 @@ impl Mesh {
 
     /// Parses a Wavefront OBJ file (`v`, `vt`, `vn`, `f` with any polygon size, negative
     /// indices). Missing normals are computed from the faces; missing uvs are zero.
-    pub fn from_obj(text: &str) -> Result<Mesh, String> {
+    pub fn from_obj(text: &str) -> Result<Mesh, ObjError> {
         let (mut v, mut vt, mut vn) = (Vec::new(), Vec::new(), Vec::new());
         let mut mesh = Mesh::default();
         let mut have_normals = true;
         let mut seen = std::collections::HashMap::new();
         for (k, line) in text.lines().enumerate() {
-            let err = |m: &str| format!("OBJ line {}: {m}", k + 1);
+            let err = |problem: ObjProblem| ObjError::Line { line: k + 1, problem };
             let mut parts = line.split_whitespace();
-            let floats = |parts: std::str::SplitWhitespace, n: usize| -> Result<Vec<f32>, String> {
+            let floats = |parts: std::str::SplitWhitespace, n: usize| -> Result<Vec<f32>, ObjError> {
                 let xs: Vec<f32> = parts
                     .take(n)
                     .map(|s| s.parse::<f32>())
                     .collect::<Result<_, _>>()
-                    .map_err(|e| err(&e.to_string()))?;
+                    .map_err(|e| err(ObjProblem::Number(e)))?;
                 if xs.len() < n.min(2) || xs.iter().any(|x| !x.is_finite()) {
-                    return Err(err("expected numbers"));
+                    return Err(err(ObjProblem::ExpectedNumbers));
                 }
                 Ok(xs)
             };
@@ -159,21 +198,21 @@ impl Mesh {
                     let mut corners = Vec::new();
                     for c in parts {
                         let mut ids = c.split('/');
-                        let index = |s: Option<&str>, len: usize| -> Result<Option<usize>, String> {
+                        let index = |s: Option<&str>, len: usize| -> Result<Option<usize>, ObjError> {
                             match s.filter(|s| !s.is_empty()) {
                                 None => Ok(None),
                                 Some(s) => {
-                                    let i: i64 = s.parse().map_err(|_| err(&format!("`{s}` is not an index")))?;
+                                    let i: i64 = s.parse().map_err(|_| err(ObjProblem::NotAnIndex(s.to_string())))?;
                                     let i = if i < 0 { len as i64 + i } else { i - 1 };
                                     if i < 0 || i as usize >= len {
-                                        return Err(err(&format!("index {s} is out of range")));
+                                        return Err(err(ObjProblem::IndexOutOfRange(s.to_string())));
                                     }
                                     Ok(Some(i as usize))
                                 }
                             }
                         };
                         let key = (
-                            index(ids.next(), v.len())?.ok_or_else(|| err("a face corner needs a vertex"))?,
+                            index(ids.next(), v.len())?.ok_or_else(|| err(ObjProblem::NoVertex))?,
                             index(ids.next(), vt.len())?,
                             index(ids.next(), vn.len())?,
                         );
@@ -188,7 +227,7 @@ impl Mesh {
                         corners.push(id);
                     }
                     if corners.len() < 3 {
-                        return Err(err("a face needs at least 3 corners"));
+                        return Err(err(ObjProblem::FewCorners));
                     }
                     for i in 1..corners.len() - 1 {
                         mesh.indices.extend_from_slice(&[corners[0], corners[i], corners[i + 1]]);
@@ -198,7 +237,7 @@ impl Mesh {
             }
         }
         if mesh.indices.is_empty() {
-            return Err("the OBJ file has no faces".into());
+            return Err(ObjError::NoFaces);
         }
         if !have_normals {
             mesh.compute_normals();

@@ -7,6 +7,42 @@
 use crate::eval::Eval;
 use crate::value::ValueType;
 
+/// A set of node types, looked up by stable id: what compiling and flattening resolve a
+/// node's `type` in. The shipped one is [`crate::nodes::REGISTRY`]; the passes are handed
+/// one at their entry point (in [`crate::subgraph::Context`]) and never name the library.
+#[derive(Clone, Copy)]
+pub struct Registry(pub &'static [&'static NodeDef]);
+
+impl Registry {
+    /// The node type with stable id `id`.
+    pub fn find(self, id: &str) -> Option<&'static NodeDef> {
+        self.0.iter().copied().find(|d| d.id == id)
+    }
+}
+
+impl std::ops::Deref for Registry {
+    type Target = [&'static NodeDef];
+
+    fn deref(&self) -> &Self::Target {
+        self.0
+    }
+}
+
+impl IntoIterator for Registry {
+    type Item = &'static &'static NodeDef;
+    type IntoIter = std::slice::Iter<'static, &'static NodeDef>;
+
+    fn into_iter(self) -> Self::IntoIter {
+        self.0.iter()
+    }
+}
+
+impl std::fmt::Debug for Registry {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Registry({} node types)", self.0.len())
+    }
+}
+
 /// A node type.
 pub struct NodeDef {
     /// Stable type id written in graph files. Never renamed: a changed behaviour gets a
@@ -170,7 +206,8 @@ impl Discontinuity {
 
 /// How a buffer node computes its image; an `Err` is a message about the node's input
 /// (an unreadable example image, say), shown on the node.
-pub type BufferFn = fn(&mut crate::buffer::BufferJob<'_>) -> Result<crate::buffer::BufferImage, String>;
+pub type BufferFn =
+    fn(&mut crate::buffer::BufferJob<'_>) -> Result<crate::buffer::BufferImage, crate::buffer::BufferError>;
 
 impl NodeDef {
     /// The parameter called `name`.

@@ -207,6 +207,23 @@ pub struct Batch {
 }
 
 impl Batch {
+    /// Central-difference slopes of `height` at this batch's points, `eps` apart: the
+    /// batch is shifted four times (`+-eps` in x and y) and `height` evaluated at each
+    /// (the normal-from-height node and the bake's normal channel).
+    pub fn slopes(&self, eps: f32, mut height: impl FnMut(&Batch) -> Vec<f32>) -> (Vec<f32>, Vec<f32>) {
+        let shifted = |axis: usize, d: f32| {
+            let mut p = self.p.clone();
+            p[axis].iter_mut().for_each(|x| *x += d);
+            self.with_points(p)
+        };
+        let (xp, xm) = (height(&shifted(0, eps)), height(&shifted(0, -eps)));
+        let (yp, ym) = (height(&shifted(1, eps)), height(&shifted(1, -eps)));
+        let inv = 1.0 / (2.0 * eps);
+        let dx = xp.iter().zip(&xm).map(|(a, b)| (a - b) * inv).collect();
+        let dy = yp.iter().zip(&ym).map(|(a, b)| (a - b) * inv).collect();
+        (dx, dy)
+    }
+
     /// A flat-bake batch: `p = (u, v, 0)`, `n = (0, 0, 1)`.
     pub fn flat(u: Vec<f32>, v: Vec<f32>) -> Batch {
         let n = u.len();

@@ -30,7 +30,8 @@
 //! when the module has a buffer node), at a place, size and edge mode held in three
 //! hidden parameter words after the node's own. Its upstream subgraph is not generated at all.
 
-use crate::compile::{Binding, CompiledNode, Diagnostic, ParamVal, Program, Severity};
+use crate::diagnostic::{Diagnostic, Severity};
+use crate::ir::{Binding, CompiledNode, ParamVal, Program};
 use crate::node::{InputDefault, ParamKind, Sampling};
 use crate::value::ValueType;
 use std::fmt::Write;

@@ -1,5 +1,8 @@
 //! Buffer nodes: the mechanism (sampling, caching, errors, thread independence) and the
 //! stated properties of reaction-diffusion, quilting, blur, Sobel and the weathering nodes.
+// Test code: a panic is a failed test, so its helpers may unwrap (clippy.toml allows it
+// in `#[test]` functions only).
+#![allow(clippy::unwrap_used)]
 
 mod common;
 

@@ -1,4 +1,7 @@
 //! The batch evaluator against scalar evaluation, thread counts, and field re-sampling.
+// Test code: a panic is a failed test, so its helpers may unwrap (clippy.toml allows it
+// in `#[test]` functions only).
+#![allow(clippy::unwrap_used)]
 
 mod common;
 

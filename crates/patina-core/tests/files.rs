@@ -1,4 +1,7 @@
 //! Graph files: round trips, byte-stable saves, and a broken file for each kind of error.
+// Test code: a panic is a failed test, so its helpers may unwrap (clippy.toml allows it
+// in `#[test]` functions only).
+#![allow(clippy::unwrap_used)]
 
 mod common;
 
@@ -34,6 +37,8 @@ fn save_is_atomic_and_leaves_no_temporary_file() {
 
 /// Each file in `tests/broken/` starts with `// expect: <text>` lines: every one must appear
 /// in the error (load error, or an error diagnostic from validation), and nothing panics.
+/// The whole message is a snapshot too (`tests/snapshots/broken/<file>.txt`, the
+/// workspace's folder written `$ROOT`), so a reviewer reads what a user would.
 fn check_broken(path: &std::path::Path) {
     let text = std::fs::read_to_string(path).unwrap();
     let expected: Vec<&str> = text.lines().filter_map(|l| l.strip_prefix("// expect: ")).collect();
@@ -53,6 +58,9 @@ fn check_broken(path: &std::path::Path) {
     for e in expected {
         assert!(message.contains(e), "{name}: error does not mention `{e}`:\n{message}");
     }
+    let root = common::root().display().to_string();
+    let snapshot = format!("{}\n", message.replace(&root, "$ROOT"));
+    common::check_text_snapshot(&format!("broken/{}.txt", name.trim_end_matches(".ron")), &snapshot);
 }
 
 #[test]

@@ -1,12 +1,16 @@
 //! Every example graph bakes to a real texture, and its pixels match its snapshot.
 //!
-//! Snapshots in `tests/golden/` hold a hash of each channel's 8-bit pixels at 64 x 64.
-//! After an intended change of look, rerun with `PATINA_BLESS=1` and review the PNGs.
+//! Snapshots in `tests/golden/` hold a hash of each channel's 8-bit pixels at 64 x 64. A
+//! graph that no longer matches writes its pictures under `target/test-output/` to look at;
+//! after an intended change of look, rerun with `UPDATE_SNAPSHOTS=1` and review them.
+// Test code: a panic is a failed test, so its helpers may unwrap (clippy.toml allows it
+// in `#[test]` functions only).
+#![allow(clippy::unwrap_used)]
 
 mod common;
 
 use common::{example_graphs, program};
-use patina_core::bake::{bake, quantize, Channel, Image};
+use patina_core::bake::{bake, quantize, write_png, BitDepth, Channel, Image};
 use std::fmt::Write;
 
 fn fnv1a(bytes: impl Iterator<Item = u8>) -> u64 {
@@ -30,13 +34,29 @@ fn check_snapshot(name: &str, images: &[Image]) {
         writeln!(text, "{} {hash:016x}", image.channel.name()).unwrap();
     }
     let path = common::root().join(format!("tests/golden/{name}.txt"));
-    if std::env::var_os("PATINA_BLESS").is_some() {
+    if common::blessing() {
         std::fs::write(&path, &text).unwrap();
         return;
     }
     let expected = std::fs::read_to_string(&path)
-        .unwrap_or_else(|_| panic!("{name}: no snapshot {}; run with PATINA_BLESS=1", path.display()));
-    assert_eq!(expected, text, "{name}: pixels changed; if intended, rerun with PATINA_BLESS=1");
+        .unwrap_or_else(|_| panic!("{name}: no snapshot {}; run with UPDATE_SNAPSHOTS=1", path.display()));
+    if expected != text {
+        let written = write_pictures(name, images);
+        panic!(
+            "{name}: pixels changed (expected\n{expected}made\n{text}); look at {written}; \
+             if intended, rerun with UPDATE_SNAPSHOTS=1"
+        );
+    }
+}
+
+/// Writes every channel of `images` as `target/test-output/<name>_<channel>.png`; says where.
+fn write_pictures(name: &str, images: &[Image]) -> String {
+    let first = common::output_path(&format!("{name}_{}.png", images[0].channel.name()));
+    for image in images {
+        let path = common::output_path(&format!("{name}_{}.png", image.channel.name()));
+        write_png(image, BitDepth::Eight, &path).unwrap_or_else(|e| panic!("{e}"));
+    }
+    first.with_file_name(format!("{name}_*.png")).display().to_string()
 }
 
 #[test]

@@ -1,5 +1,7 @@
 //! Properties of the node kernels that the lecture and the references state.
-
+// Test code: a panic is a failed test, so its helpers may unwrap (clippy.toml allows it
+// in `#[test]` functions only).
+#![allow(clippy::unwrap_used)]
 // 3.14 is the reference implementation's published test input, not an approximation of pi.
 #![allow(clippy::approx_constant)]
 #![allow(clippy::needless_range_loop)]

@@ -1,4 +1,7 @@
 //! Sweeps over the whole node registry: adding a node adds no test code here.
+// Test code: a panic is a failed test, so its helpers may unwrap (clippy.toml allows it
+// in `#[test]` functions only).
+#![allow(clippy::unwrap_used)]
 
 mod common;
 

@@ -1,6 +1,9 @@
 //! The second shelf's stated properties: bricks and their random values tile, distances
 //! are exact and the same at every resolution, flood fill finds every brick, the tile
 //! sampler's drop-out and coverage do what they say, HSV round-trips.
+// Test code: a panic is a failed test, so its helpers may unwrap (clippy.toml allows it
+// in `#[test]` functions only).
+#![allow(clippy::unwrap_used)]
 
 mod common;
 

@@ -1,6 +1,9 @@
 //! Subgraphs: an instance bakes exactly like its nodes written out by hand, seeds and
 //! exposed parameters reach inside, a subgraph file previews alone, and the interface an
 //! instance shows has the kinds of the parameters it binds.
+// Test code: a panic is a failed test, so its helpers may unwrap (clippy.toml allows it
+// in `#[test]` functions only).
+#![allow(clippy::unwrap_used)]
 
 mod common;
 

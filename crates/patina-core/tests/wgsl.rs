@@ -1,5 +1,8 @@
 //! The WGSL path without a GPU: naga validates every node's twin, every example graph
 //! and thousands of random graphs; parameter edits never change the source.
+// Test code: a panic is a failed test, so its helpers may unwrap (clippy.toml allows it
+// in `#[test]` functions only).
+#![allow(clippy::unwrap_used)]
 
 mod common;
 
@@ -48,6 +51,16 @@ fn every_example_graph_compiles_to_valid_wgsl() {
             module.validate().unwrap_or_else(|d| panic!("{name} ({source:?}): {}", d[0]));
             assert!(module.source.contains("fn patina_material(ctx: PatinaContext) -> PatinaMaterial"));
         }
+    }
+}
+
+/// Each example's module is committed as text (`tests/snapshots/wgsl/<graph>.wgsl`), so a
+/// change to the code generator shows in review as a diff of what it generates.
+#[test]
+fn every_example_graph_generates_its_snapshot_wgsl() {
+    for (name, path) in example_graphs() {
+        let module = generate(&program(&path), Root::Material, ParamSource::Buffer).unwrap();
+        common::check_text_snapshot(&format!("wgsl/{name}.wgsl"), &module.source);
     }
 }
 

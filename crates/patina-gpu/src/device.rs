@@ -526,9 +526,9 @@ impl patina_core::buffer::BufferAccelerator for Gpu {
         state: Vec<Vec<f32>>,
         progress: &dyn Fn(f32),
         cancel: &dyn Fn() -> bool,
-    ) -> Result<Option<Vec<Vec<f32>>>, String> {
+    ) -> Result<Option<Vec<Vec<f32>>>, patina_core::buffer::AcceleratorError> {
         let s = stencil;
         Gpu::iterate(self, s.source, s.entry, s.uniform, s.fixed, state, s.size, s.steps, progress, cancel)
-            .map_err(|e| e.to_string())
+            .map_err(|e| patina_core::buffer::AcceleratorError(Box::new(e)))
     }
 }

@@ -3,8 +3,6 @@
 //! twins of buffer nodes, lent to the core as a [`patina_core::buffer::BufferAccelerator`]),
 //! the 3D preview renderer ([`preview3d`]) and its meshes ([`mesh`]). No UI toolkit.
 
-#![warn(missing_docs)]
-
 mod device;
 pub mod mesh;
 pub mod preview3d;

@@ -3,6 +3,9 @@
 //!
 //! Without an adapter these tests fail when `CI` is set (CI installs lavapipe, so a
 //! missing adapter is a broken set-up) and are skipped with a printed reason otherwise.
+// Test code: a panic is a failed test, so its helpers may unwrap (clippy.toml allows it
+// in `#[test]` functions only).
+#![allow(clippy::unwrap_used)]
 
 #[path = "../../patina-core/tests/common/mod.rs"]
 mod common;

@@ -1,4 +1,7 @@
 //! The preview's meshes: well-formed, outward-facing, with usable uvs; OBJ files.
+// Test code: a panic is a failed test, so its helpers may unwrap (clippy.toml allows it
+// in `#[test]` functions only).
+#![allow(clippy::unwrap_used)]
 
 use patina_gpu::mesh::{Mesh, Shape};
 
@@ -64,11 +67,11 @@ fn obj_files_load_with_quads_negative_indices_and_computed_normals() {
 
 #[test]
 fn bad_obj_files_say_where() {
-    let e = Mesh::from_obj("v 0 0 0\nv 1 0 0\nf 1 2 7\n").unwrap_err();
+    let e = Mesh::from_obj("v 0 0 0\nv 1 0 0\nf 1 2 7\n").unwrap_err().to_string();
     assert!(e.contains("line 3") && e.contains("out of range"), "{e}");
-    let e = Mesh::from_obj("v 0 0 zero\n").unwrap_err();
+    let e = Mesh::from_obj("v 0 0 zero\n").unwrap_err().to_string();
     assert!(e.contains("line 1"), "{e}");
-    assert!(Mesh::from_obj("v 0 0 0\n").unwrap_err().contains("no faces"));
-    let e = Mesh::from_obj("v 0 0 0\nv 1 0 0\nf 1 2\n").unwrap_err();
+    assert!(Mesh::from_obj("v 0 0 0\n").unwrap_err().to_string().contains("no faces"));
+    let e = Mesh::from_obj("v 0 0 0\nv 1 0 0\nf 1 2\n").unwrap_err().to_string();
     assert!(e.contains("at least 3"), "{e}");
 }

@@ -1,6 +1,9 @@
 //! The 3D preview on a real adapter (lavapipe in CI): one mapping per mesh against
 //! snapshots, displacement and alpha visibly at work, parameter edits without pipeline
 //! builds, and a failed build keeping the last good picture.
+// Test code: a panic is a failed test, so its helpers may unwrap (clippy.toml allows it
+// in `#[test]` functions only).
+#![allow(clippy::unwrap_used)]
 
 #[path = "../../patina-core/tests/common/mod.rs"]
 mod common;
@@ -33,11 +36,12 @@ fn coverage(rgba: &[u8], background: [u8; 3]) -> f32 {
 }
 
 /// The picture matches `tests/snapshots/<name>.png` (to 3 levels on 99.5% of pixels), or
-/// writes it with `UPDATE_SNAPSHOTS=1`.
+/// writes it with `UPDATE_SNAPSHOTS=1`; one that does not match is written under
+/// `target/test-output/` to look at.
 fn check_snapshot(name: &str, rgba: &[u8]) {
     let path = common::root().join(format!("tests/snapshots/{name}.png"));
     let image = image::RgbaImage::from_raw(SIZE.0, SIZE.1, rgba.to_vec()).unwrap();
-    if std::env::var_os("UPDATE_SNAPSHOTS").is_some() {
+    if common::blessing() {
         image.save(&path).unwrap();
         return;
     }
@@ -49,7 +53,11 @@ fn check_snapshot(name: &str, rgba: &[u8]) {
         .zip(rgba.chunks(4))
         .filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| x.abs_diff(*y) > 3))
         .count();
-    assert!((off as f32) < 0.005 * (SIZE.0 * SIZE.1) as f32, "{name}: {off} pixels differ from the snapshot");
+    if (off as f32) >= 0.005 * (SIZE.0 * SIZE.1) as f32 {
+        let made = common::output_path(&format!("{name}.png"));
+        image.save(&made).unwrap();
+        panic!("{name}: {off} pixels differ from the snapshot; look at {}", made.display());
+    }
 }
 
 /// The marble graph drawn once: the graph, its settings, the preview and its picture.
@@ -149,7 +157,7 @@ fn a_user_obj_mesh_is_shown() {
     let rgba = render_offscreen(&gpu, &program("marble"), &settings, SIZE).unwrap();
     let bg = settings.background.map(|c| (patina_core::bake::srgb_encode(c) * 255.0).round() as u8);
     assert!(coverage(&rgba, bg) > 0.05, "the tetrahedron is visible");
-    let err = patina_gpu::mesh::load_obj(&dir.join("missing.obj")).unwrap_err();
+    let err = patina_gpu::mesh::load_obj(&dir.join("missing.obj")).unwrap_err().to_string();
     assert!(err.contains("cannot read"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

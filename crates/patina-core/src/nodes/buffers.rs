@@ -1,6 +1,6 @@
 //! General-purpose buffer nodes: cache, Gaussian blur and a Sobel normal map.
 
-use crate::buffer::{BufferImage, BufferJob, SAMPLE_WGSL};
+use crate::buffer::{BufferError, BufferImage, BufferJob, SAMPLE_WGSL};
 use crate::kernels::image::{gaussian_blur, sobel};
 use crate::kernels::normal::normal_from_slopes;
 use crate::node::{
@@ -44,7 +44,7 @@ pub static CACHE: NodeDef = NodeDef {
     eval: crate::buffer::sample,
 };
 
-fn cache(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+fn cache(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let value = job.raster("source");
     Ok(BufferImage::from_values(job.size(), &[&value]).wrapping(job.flag("tileable")))
 }
@@ -70,7 +70,7 @@ pub static BLUR: NodeDef = NodeDef {
     eval: crate::buffer::sample,
 };
 
-fn blur(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+fn blur(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
     let periodic = job.flag("tileable");
     let mut image = BufferImage::from_values(size, &[&job.raster("source")]).wrapping(periodic);
@@ -104,7 +104,7 @@ pub static SOBEL_NORMAL: NodeDef = NodeDef {
     eval: crate::buffer::sample,
 };
 
-fn sobel_normal(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+fn sobel_normal(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
     let height = job.raster("height");
     let periodic = job.flag("tileable");
@@ -139,7 +139,7 @@ pub static AUTO_LEVELS: NodeDef = NodeDef {
     eval: crate::buffer::sample,
 };
 
-fn auto_levels(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+fn auto_levels(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
     let value = job.raster("source");
     let (lo, hi) = crate::kernels::image::range(value.channel(0));

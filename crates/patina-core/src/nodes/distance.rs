@@ -1,7 +1,7 @@
 //! Distance and bevel: the exact Euclidean distance to a mask's shapes, and a height
 //! shaped from the distance inside them.
 
-use crate::buffer::{BufferImage, BufferJob, SAMPLE_WGSL};
+use crate::buffer::{BufferError, BufferImage, BufferJob, SAMPLE_WGSL};
 use crate::kernels::distance::distance;
 use crate::node::{choice, field_in, flag, float, resolution, scalar_out, NodeDef, Options};
 use crate::value::ValueType;
@@ -41,7 +41,7 @@ pub static DISTANCE: NodeDef = NodeDef {
     eval: crate::buffer::sample,
 };
 
-fn distance_image(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+fn distance_image(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
     let periodic = job.flag("tileable");
     let max = job.float("max_distance");
@@ -107,7 +107,7 @@ pub static BEVEL: NodeDef = NodeDef {
     eval: crate::buffer::sample,
 };
 
-fn bevel_image(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+fn bevel_image(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
     let periodic = job.flag("tileable");
     let width = job.float("width");
@@ -143,7 +143,7 @@ pub static EDGE_DETECT: NodeDef = NodeDef {
     eval: crate::buffer::sample,
 };
 
-fn edge_image(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+fn edge_image(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
     let periodic = job.flag("tileable");
     let width = job.float("width");

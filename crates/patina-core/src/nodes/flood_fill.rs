@@ -2,7 +2,7 @@
 //! gradient across it and its size (Substance's flood fill to random grayscale, colour,
 //! gradient and bounding-box size, in one node).
 
-use crate::buffer::{BufferImage, BufferJob, SAMPLE_WGSL};
+use crate::buffer::{BufferError, BufferImage, BufferJob, SAMPLE_WGSL};
 use crate::kernels::hash::{hash2, rehash, seed_hash, to_unit};
 use crate::node::{color_out, field_in, flag, float, resolution, scalar_out, seed, NodeDef};
 use crate::value::ValueType;
@@ -81,7 +81,7 @@ pub static FLOOD_FILL: NodeDef = NodeDef {
     eval: crate::buffer::sample,
 };
 
-fn flood_fill(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+fn flood_fill(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
     let periodic = job.flag("tileable");
     let inside: Vec<bool> = job.raster("mask").channel(0).iter().map(|&m| m >= 0.5).collect();

@@ -112,9 +112,3 @@ pub static REROUTE: NodeDef = NodeDef {
     outputs: &[OutputDef { name: "value", doc: "The same wire.", ty: OutputType::Widest(&["value"]) }],
     ..GRAPH_INPUT
 };
-
-/// Whether nodes of type `kind` only pass their input through (compile resolves wires
-/// from them to their source, when the types agree).
-pub fn is_passthrough(kind: &str) -> bool {
-    matches!(kind, "graph_input" | "graph_input_color" | "graph_input_vector" | "graph_output" | "reroute")
-}

@@ -2,7 +2,7 @@
 //! [`NodeDef`]s (parameters, ports, docs, CPU kernel). [`REGISTRY`] lists them all: adding
 //! a node is its file plus one line there, and the registry-wide tests cover it.
 
-use crate::node::NodeDef;
+use crate::node::{NodeDef, Registry};
 
 pub mod adjust;
 pub mod blend;
@@ -44,7 +44,7 @@ pub mod weathering;
 pub mod wood;
 
 /// Every node type, in menu order.
-pub static REGISTRY: &[&NodeDef] = &[
+pub static REGISTRY: Registry = Registry(&[
     &constant::VALUE,
     &constant::COLOR,
     &constant::VECTOR,
@@ -115,11 +115,11 @@ pub static REGISTRY: &[&NodeDef] = &[
     &interface::GRAPH_OUTPUT,
     &interface::REROUTE,
     &output::OUTPUT,
-];
+]);
 
 /// The node type with stable id `id`.
 pub fn find(id: &str) -> Option<&'static NodeDef> {
-    REGISTRY.iter().copied().find(|d| d.id == id)
+    REGISTRY.find(id)
 }
 
 /// Writes `a + t (b - a)` per lane into colour output `out` (shared by wood and marble).

@@ -1,6 +1,6 @@
 //! Normal from height: finite differences of a height field.
 
-use crate::kernels::normal::{normal_from_slopes, slopes};
+use crate::kernels::normal::normal_from_slopes;
 use crate::node::{color_out, float, vec3_out, InputDef, InputDefault, InputType, NodeDef, Sampling, Taps};
 use crate::value::ValueType;
 
@@ -29,7 +29,7 @@ pub static NORMAL_FROM_HEIGHT: NodeDef = NodeDef {
     wgsl: include_str!("../../../../shaders/nodes/normal_from_height.wgsl"),
     eval: |call| {
         let (strength, eps) = (call.float("strength"), call.float("eps"));
-        let (dx, dy) = slopes(call.batch(), eps, |b| call.sample("height", b).channel(0).to_vec());
+        let (dx, dy) = call.batch().slopes(eps, |b| call.sample("height", b).channel(0).to_vec());
         let normals: Vec<[f32; 3]> = dx.iter().zip(&dy).map(|(x, y)| normal_from_slopes(*x, *y, strength)).collect();
         for c in 0..3 {
             for (i, n) in normals.iter().enumerate() {

@@ -1,6 +1,6 @@
 //! The image node: a picture (a photo, a mask, a logo, a height map) brought into the graph.
 
-use crate::buffer::{read_image, BufferImage, BufferJob, EMBEDDED_PREFIX, MAX_RESOLUTION, SAMPLE_WGSL};
+use crate::buffer::{read_image, BufferError, BufferImage, BufferJob, MAX_RESOLUTION, SAMPLE_WGSL};
 use crate::node::{color_out, flag, int, scalar_out, NodeDef, Options, ParamDef, ParamKind, Slider};
 use crate::nodes::quilt::srgb_decode;
 use crate::value::LUMINANCE;
@@ -67,7 +67,7 @@ struct Picture {
     grey: bool,
 }
 
-fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let picture = read(job)?;
     let data = job.option::<Interpretation>("interpretation") == Interpretation::Data;
     let side = match job.int("resolution") {
@@ -94,19 +94,16 @@ fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
 }
 
 /// The file the node names (or the built-in test card), decoded.
-fn read(job: &BufferJob<'_>) -> Result<Picture, String> {
+fn read(job: &BufferJob<'_>) -> Result<Picture, BufferError> {
     let (text, path) = job.path("file");
     if text.is_empty() {
         return Ok(test_card());
     }
-    let decoded = read_image(text, &path).map_err(|e| match text.starts_with(EMBEDDED_PREFIX) {
-        true => format!("cannot read the embedded image: {e}"),
-        false => format!("cannot read image `{text}` ({}): {e}", path.display()),
-    })?;
+    let decoded = read_image(text, &path).map_err(|e| BufferError::read("image", text, &path, e))?;
     let (width, height) = (decoded.width() as usize, decoded.height() as usize);
     let cap = MAX_RESOLUTION as usize;
     if width > cap || height > cap || width == 0 || height == 0 {
-        return Err(format!("image `{text}` is {width} x {height} pixels; images may be 1 to {cap} on a side"));
+        return Err(BufferError::ImageSize { text: text.to_string(), width, height, cap });
     }
     let grey = !decoded.color().has_color();
     let rgba = decoded.to_rgba32f().pixels().map(|p| p.0).collect();

@@ -3,7 +3,7 @@
 //! chosen among the example pixels that continue its neighbours' sources (plus a few
 //! random ones) by the best match of the two neighbourhoods.
 
-use crate::buffer::{BufferImage, BufferJob, SAMPLE_WGSL};
+use crate::buffer::{BufferError, BufferImage, BufferJob, SAMPLE_WGSL};
 use crate::kernels::hash::{hash2, rehash, seed_hash, to_unit};
 use crate::node::{color_out, flag, int, resolution, NodeDef};
 use crate::nodes::quilt::{color_image, example_param, Example, EXAMPLE};
@@ -146,7 +146,7 @@ pub static PIXEL_SYNTHESIS: NodeDef = NodeDef {
     eval: crate::buffer::sample,
 };
 
-fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let example = example_param(job, "example")?;
     let settings = PixelSynthesis {
         size: job.size(),
@@ -156,7 +156,7 @@ fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
         seed: job.seed("seed"),
         tileable: job.flag("tileable"),
     };
-    let pixels = synthesize(&example, &settings, &|f| job.progress(f), &|| job.cancelled())
-        .ok_or_else(|| "cancelled".to_string())?;
+    let pixels =
+        synthesize(&example, &settings, &|f| job.progress(f), &|| job.cancelled()).ok_or(BufferError::Cancelled)?;
     Ok(color_image(job.size(), &pixels).wrapping(settings.tileable))
 }

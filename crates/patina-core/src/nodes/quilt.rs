@@ -2,7 +2,7 @@
 //! made of square patches of a small example image, each chosen to match what is already
 //! laid down in its overlap and joined to it along a minimum-error boundary cut.
 
-use crate::buffer::{read_image, BufferImage, BufferJob, EMBEDDED_PREFIX, SAMPLE_WGSL};
+use crate::buffer::{read_image, BufferError, BufferImage, BufferJob, EMBEDDED_PREFIX, SAMPLE_WGSL};
 use crate::kernels::hash::{hash2, rehash, seed_hash, to_unit};
 use crate::node::{color_out, float, int, resolution, NodeDef, ParamDef, ParamKind};
 use rayon::prelude::*;
@@ -33,30 +33,23 @@ pub fn srgb_decode(c: f32) -> f32 {
 
 impl Example {
     /// Reads a PNG (or any format the `image` crate decodes) as sRGB.
-    pub fn load(path: &Path) -> Result<Example, String> {
+    pub fn load(path: &Path) -> Result<Example, ExampleError> {
         Example::from_image(read_image("", path)?)
     }
 
     /// The example a parameter names: a `data:image/png;base64,` URI holding the file
     /// itself, or a path (already resolved against the graph's folder).
-    pub fn from_param(text: &str, path: &Path) -> Result<Example, String> {
+    pub fn from_param(text: &str, path: &Path) -> Result<Example, ExampleError> {
         Example::from_image(read_image(text, path)?)
     }
 
-    fn from_image(image: image::DynamicImage) -> Result<Example, String> {
-        if image.width() > MAX_EXAMPLE_SIDE || image.height() > MAX_EXAMPLE_SIDE {
-            return Err(format!(
-                "it is {} x {} pixels; examples may be at most {MAX_EXAMPLE_SIDE} on a side",
-                image.width(),
-                image.height()
-            ));
+    fn from_image(image: image::DynamicImage) -> Result<Example, ExampleError> {
+        let (width, height) = (image.width(), image.height());
+        if width > MAX_EXAMPLE_SIDE || height > MAX_EXAMPLE_SIDE {
+            return Err(ExampleError::TooLarge { width, height });
         }
-        if image.width() < 4 || image.height() < 4 {
-            return Err(format!(
-                "it is {} x {} pixels; examples need at least 4 on a side",
-                image.width(),
-                image.height()
-            ));
+        if width < 4 || height < 4 {
+            return Err(ExampleError::TooSmall { width, height });
         }
         let lut: Vec<f32> = (0..256).map(|i| srgb_decode(i as f32 / 255.0)).collect();
         let rgb = image.to_rgb8();
@@ -260,15 +253,40 @@ pub fn vertical_cut(err: &[f32], p: usize, cols: std::ops::Range<usize>) -> Vec<
 
 /// The example image path parameter `name` of a synthesis node names: the built-in one
 /// when empty, an embedded one, or a file; the error says which and why.
-pub fn example_param(job: &BufferJob<'_>, name: &str) -> Result<Example, String> {
+pub fn example_param(job: &BufferJob<'_>, name: &str) -> Result<Example, BufferError> {
     let (text, path) = job.path(name);
     if text.is_empty() {
-        Ok(Example::builtin())
-    } else if text.starts_with(EMBEDDED_PREFIX) {
-        Example::from_param(text, &path).map_err(|e| format!("cannot read the embedded example image: {e}"))
-    } else {
-        Example::load(&path).map_err(|e| format!("cannot read example image `{text}` ({}): {e}", path.display()))
+        return Ok(Example::builtin());
     }
+    let example = match text.starts_with(EMBEDDED_PREFIX) {
+        true => Example::from_param(text, &path),
+        false => Example::load(&path),
+    };
+    example.map_err(|e| BufferError::read("example image", text, &path, e))
+}
+
+/// Why an image cannot be a synthesis example.
+#[derive(Debug, thiserror::Error)]
+pub enum ExampleError {
+    /// The image cannot be read or decoded.
+    #[error(transparent)]
+    Read(#[from] crate::buffer::ImageReadError),
+    /// Larger than [`MAX_EXAMPLE_SIDE`] on a side.
+    #[error("it is {width} x {height} pixels; examples may be at most {MAX_EXAMPLE_SIDE} on a side")]
+    TooLarge {
+        /// Its width in pixels.
+        width: u32,
+        /// Its height in pixels.
+        height: u32,
+    },
+    /// Smaller than 4 on a side.
+    #[error("it is {width} x {height} pixels; examples need at least 4 on a side")]
+    TooSmall {
+        /// Its width in pixels.
+        width: u32,
+        /// Its height in pixels.
+        height: u32,
+    },
 }
 
 /// The `example` parameter of the synthesis nodes.
@@ -307,7 +325,7 @@ pub static QUILT: NodeDef = NodeDef {
     eval: crate::buffer::sample,
 };
 
-fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let example = example_param(job, "example")?;
     let settings = Quilting {
         size: job.size(),
@@ -317,8 +335,7 @@ fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
         tileable: job.flag("tileable"),
         tolerance: job.float("tolerance"),
     };
-    let pixels =
-        quilt(&example, &settings, &|f| job.progress(f), &|| job.cancelled()).ok_or_else(|| "cancelled".to_string())?;
+    let pixels = quilt(&example, &settings, &|f| job.progress(f), &|| job.cancelled()).ok_or(BufferError::Cancelled)?;
     Ok(color_image(job.size(), &pixels).wrapping(settings.tileable))
 }
 

@@ -1,6 +1,6 @@
 //! Reaction-diffusion (Turk 1991), the Gray-Scott model, as a buffer node.
 
-use crate::buffer::{BufferImage, BufferJob, SAMPLE_WGSL};
+use crate::buffer::{BufferError, BufferImage, BufferJob, SAMPLE_WGSL};
 use crate::kernels::hash::{hash2, rehash, seed_hash, to_unit};
 use crate::node::{
     choice, float, int, resolution, scalar_field_in, scalar_out, seed, InputDef, InputDefault, InputType, NodeDef,
@@ -205,7 +205,7 @@ pub fn simulate_gpu(
     steps: u32,
     progress: &dyn Fn(f32),
     cancel: &dyn Fn() -> bool,
-) -> Result<Option<Concentrations>, String> {
+) -> Result<Option<Concentrations>, crate::buffer::AcceleratorError> {
     let words = [n as u32, model.da.to_bits(), model.db.to_bits(), model.dt.to_bits()];
     let state = vec![a.to_vec(), b.to_vec()];
     let stencil = crate::buffer::Stencil {
@@ -297,7 +297,7 @@ pub static REACTION_DIFFUSION: NodeDef = NodeDef {
     eval: crate::buffer::sample,
 };
 
-fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let n = job.size();
     // Option 0 is `custom`; option k > 0 is `PRESETS[k - 1]` (the names match: tested).
     let preset = job.choice("preset").checked_sub(1).and_then(|k| PRESETS.get(k));
@@ -325,7 +325,7 @@ fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
         Some(result) => result,
         None => simulate(n, &model, &feed, &kill, a, b, steps, &progress, &cancel),
     }
-    .ok_or_else(|| "cancelled".to_string())?;
+    .ok_or(BufferError::Cancelled)?;
     let mut image = BufferImage::new(n, 2);
     image.plane_mut(0).copy_from_slice(&b);
     image.plane_mut(1).copy_from_slice(&a);

@@ -1,7 +1,7 @@
 //! Ambient occlusion and curvature from a height field: what lighting and wear masks read
 //! off a surface's shape.
 
-use crate::buffer::{BufferImage, BufferJob, SAMPLE_WGSL};
+use crate::buffer::{BufferError, BufferImage, BufferJob, SAMPLE_WGSL};
 use crate::kernels::image::{edge, gaussian_blur};
 use crate::node::{field_in, flag, float, int, resolution, scalar_out, NodeDef};
 use crate::value::ValueType;
@@ -52,7 +52,7 @@ fn at(plane: &[f32], size: usize, periodic: bool, x: i64, y: i64) -> f32 {
     plane[edge(y as isize, n, periodic) * size + edge(x as isize, n, periodic)]
 }
 
-fn ambient_occlusion(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+fn ambient_occlusion(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
     let periodic = job.flag("tileable");
     let h = job.raster("height").channel(0).to_vec();
@@ -134,7 +134,7 @@ pub static CURVATURE: NodeDef = NodeDef {
     eval: crate::buffer::sample,
 };
 
-fn curvature(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+fn curvature(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
     let periodic = job.flag("tileable");
     let radius = job.float("radius");

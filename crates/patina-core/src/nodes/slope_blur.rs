@@ -1,6 +1,6 @@
 //! Slope blur: a texture smeared along the slopes of another.
 
-use crate::buffer::{BufferImage, BufferJob, SAMPLE_WGSL};
+use crate::buffer::{BufferError, BufferImage, BufferJob, SAMPLE_WGSL};
 use crate::kernels::image::{edge, sobel};
 use crate::node::{
     field_in, flag, float, int, resolution, InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType,
@@ -42,7 +42,7 @@ pub static SLOPE_BLUR: NodeDef = NodeDef {
     eval: crate::buffer::sample,
 };
 
-fn slope_blur(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+fn slope_blur(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
     let periodic = job.flag("tileable");
     let source = BufferImage::from_values(size, &[&job.raster("source")]).wrapping(periodic);

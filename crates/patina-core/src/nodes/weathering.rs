@@ -2,7 +2,7 @@
 //! simulates; these imitate): masks grown from the shape of a height input, broken up
 //! by noise, plus flow streaks simulated down the texture.
 
-use crate::buffer::{BufferImage, BufferJob, SAMPLE_WGSL};
+use crate::buffer::{BufferError, BufferImage, BufferJob, SAMPLE_WGSL};
 use crate::kernels::clamp01;
 use crate::kernels::hash::{hash2, rehash, seed_hash, to_unit};
 use crate::kernels::image::{gaussian_blur, periodic_noise, range};
@@ -84,7 +84,7 @@ pub static RUST: NodeDef = NodeDef {
     eval: crate::buffer::sample,
 };
 
-fn rust(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+fn rust(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
     // Rust spreads out of the cavities: their depth, blurred again over `radius`.
     let (h, mean) = height_and_mean(job);
@@ -120,7 +120,7 @@ pub static DIRT: NodeDef = NodeDef {
     eval: crate::buffer::sample,
 };
 
-fn dirt(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+fn dirt(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
     let (h, mean) = height_and_mean(job);
     let fine = relief(&h, &mean, 1.0);
@@ -157,7 +157,7 @@ pub static EDGE_WEAR: NodeDef = NodeDef {
     eval: crate::buffer::sample,
 };
 
-fn edge_wear(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+fn edge_wear(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
     let (h, mean) = height_and_mean(job);
     let edges = relief(&h, &mean, -1.0);
@@ -197,7 +197,7 @@ pub static MOSS: NodeDef = NodeDef {
     eval: crate::buffer::sample,
 };
 
-fn moss(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+fn moss(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
     let (h, mean) = height_and_mean(job);
     let cavity = relief(&h, &mean, 1.0);
@@ -244,7 +244,7 @@ pub static STREAKS: NodeDef = NodeDef {
     eval: crate::buffer::sample,
 };
 
-fn streaks(job: &mut BufferJob<'_>) -> Result<BufferImage, String> {
+fn streaks(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let n = job.size();
     let source = job.raster("source");
     let source = source.channel(0);

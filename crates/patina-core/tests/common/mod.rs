@@ -16,6 +16,48 @@ pub fn root() -> PathBuf {
     dir
 }
 
+/// Whether this run writes snapshots instead of comparing them: `UPDATE_SNAPSHOTS=1`, the
+/// one bless variable of every snapshot (egui_kittest's pictures read it too).
+pub fn blessing() -> bool {
+    std::env::var_os("UPDATE_SNAPSHOTS").is_some()
+}
+
+/// Where a test leaves what it made for a person to look at (a picture that no longer
+/// matches its snapshot): `target/test-output/<name>`, its folder created.
+pub fn output_path(name: &str) -> PathBuf {
+    let dir = root().join("target/test-output");
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    dir.join(name)
+}
+
+/// `actual` equals the text snapshot `tests/snapshots/<rel>` (or is written there when
+/// [`blessing`]); a mismatch names the first line that differs and writes what was made
+/// beside the build output to diff against.
+pub fn check_text_snapshot(rel: &str, actual: &str) {
+    let path = root().join("tests/snapshots").join(rel);
+    if blessing() {
+        std::fs::create_dir_all(path.parent().expect("a snapshot has a folder")).expect("snapshot folder");
+        std::fs::write(&path, actual).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        return;
+    }
+    let expected = std::fs::read_to_string(&path)
+        .unwrap_or_else(|_| panic!("no snapshot {}; run with UPDATE_SNAPSHOTS=1 and review it", path.display()));
+    if expected != actual {
+        let made = output_path(&rel.replace('/', "__"));
+        std::fs::write(&made, actual).unwrap_or_else(|e| panic!("{}: {e}", made.display()));
+        let line = expected.lines().zip(actual.lines()).position(|(a, b)| a != b);
+        let line = line.unwrap_or(expected.lines().count().min(actual.lines().count()));
+        panic!(
+            "{rel} differs from its snapshot from line {}:\n  expected: {}\n  made:     {}\n\
+             (what was made: {}; if the change is intended, rerun with UPDATE_SNAPSHOTS=1 and review the diff)",
+            line + 1,
+            expected.lines().nth(line).unwrap_or("<end>"),
+            actual.lines().nth(line).unwrap_or("<end>"),
+            made.display()
+        );
+    }
+}
+
 /// The example graphs shipped in `graphs/`, as (name, path), sorted.
 pub fn example_graphs() -> Vec<(String, PathBuf)> {
     let dir = root().join("graphs");
@@ -23,7 +65,7 @@ pub fn example_graphs() -> Vec<(String, PathBuf)> {
         .expect("graphs/ exists")
         .map(|e| e.expect("readable entry").path())
         .filter(|p| p.extension().is_some_and(|e| e == "ron"))
-        .map(|p| (p.file_stem().unwrap().to_string_lossy().into_owned(), p))
+        .map(|p| (p.file_stem().expect("a file name").to_string_lossy().into_owned(), p))
         .collect();
     out.sort();
     assert!(out.len() >= 9, "expected the example graphs in {}", dir.display());
@@ -62,7 +104,7 @@ pub fn graph_with(kind: &str, params: &[(&str, ParamValue)], inputs: &[(&str, &s
     let node = Node {
         kind: kind.into(),
         params: params.iter().map(|(k, v)| (k.to_string(), v.clone())).collect(),
-        inputs: inputs.iter().map(|(k, s)| (k.to_string(), s.parse::<Source>().unwrap())).collect(),
+        inputs: inputs.iter().map(|(k, s)| (k.to_string(), s.parse::<Source>().expect("a test wire"))).collect(),
         ..Default::default()
     };
     g.nodes.insert("n".into(), node);

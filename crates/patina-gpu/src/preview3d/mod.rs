@@ -5,152 +5,24 @@
 //! It draws into its own colour and depth textures, so the same code serves the editor
 //! (which shows the texture) and headless tests (which read it back).
 
+mod camera;
+mod settings;
+
+pub use camera::{drawn_detail, eye, view_projection};
+pub use settings::{AlphaMode, Evaluation, Mapping, Settings, UserMesh};
+
 use crate::mesh::{Mesh, Shape};
 use crate::GpuError;
-use glam::{Mat4, Vec3};
+use camera::view_uniform;
 use patina_core::bake::MaterialMaps;
 use patina_core::compile::Program;
 use patina_core::wgsl::{self, ParamSource, Root};
 use wgpu::util::DeviceExt;
 
-/// How the graph's point is formed from the surface (SPEC section 1).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Mapping {
-    /// The mesh's uv: `p = (u, v, 0)`, as a flat bake sees it.
-    MeshUv,
-    /// `u = atan2(y, x) / 2pi + 1/2`, `v = z / h` (h = 1.6, the cylinder's height) + 1/2.
-    Cylindrical,
-    /// `u` as cylindrical, `v = asin(z / |p|) / pi + 1/2`.
-    Spherical,
-    /// `u = x / l`, `v = y / l` (l = 1): stretches on steep slopes.
-    Planar,
-    /// The graph at the object-space point itself.
-    Solid,
-    /// Three planar projections blended by the normal (mu = 4).
-    Triplanar,
-}
-
-impl Mapping {
-    /// Every mapping, in menu order.
-    pub const ALL: [Mapping; 6] = [
-        Mapping::MeshUv,
-        Mapping::Cylindrical,
-        Mapping::Spherical,
-        Mapping::Planar,
-        Mapping::Solid,
-        Mapping::Triplanar,
-    ];
-
-    /// Display name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Mapping::MeshUv => "mesh uv",
-            Mapping::Cylindrical => "cylindrical",
-            Mapping::Spherical => "spherical",
-            Mapping::Planar => "planar",
-            Mapping::Solid => "solid",
-            Mapping::Triplanar => "tri-planar",
-        }
-    }
-}
-
-/// How alpha is used.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum AlphaMode {
-    /// Ignored.
-    Opaque,
-    /// Fragments below 0.5 are discarded (fences, leaves).
-    Cutout,
-    /// Blended over what is behind.
-    Blend,
-}
-
-/// A mesh the user loaded (an OBJ file). Compared by identity, not by content, so that
-/// checking whether the preview must redraw stays cheap.
-#[derive(Clone, Debug)]
-pub struct UserMesh {
-    /// Where it came from, for display.
-    pub name: String,
-    /// The mesh, fitted into the unit sphere.
-    pub mesh: std::sync::Arc<Mesh>,
-}
-
-impl PartialEq for UserMesh {
-    fn eq(&self, other: &UserMesh) -> bool {
-        std::sync::Arc::ptr_eq(&self.mesh, &other.mesh)
-    }
-}
-
-/// What the preview shows and from where.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Settings {
-    /// The mesh.
-    pub shape: Shape,
-    /// A loaded mesh shown instead of `shape`.
-    pub user_mesh: Option<UserMesh>,
-    /// Its tessellation.
-    pub detail: u32,
-    /// How the graph's point is formed.
-    pub mapping: Mapping,
-    /// Camera angle around z, radians.
-    pub yaw: f32,
-    /// Camera elevation, radians.
-    pub pitch: f32,
-    /// Camera distance from the target.
-    pub distance: f32,
-    /// The point the camera looks at.
-    pub target: [f32; 3],
-    /// Key light angle around z and elevation, radians.
-    pub light: [f32; 2],
-    /// Height times this moves vertices along their normal.
-    pub displacement: f32,
-    /// Height slope scale for the shading normal.
-    pub normal_strength: f32,
-    /// Alpha handling.
-    pub alpha: AlphaMode,
-    /// Background colour (linear).
-    pub background: [f32; 3],
-    /// Whether the graph runs per fragment or is sampled from baked textures.
-    pub evaluation: Evaluation,
-}
-
-/// How the preview gets the material at a surface point.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Evaluation {
-    /// The graph's WGSL per fragment, exact at any zoom (the default on a GPU).
-    PerFragment,
-    /// The graph baked on the CPU into textures ([`MaterialMaps`]) that a fixed shader
-    /// samples: a structural edit builds no pipeline and a frame costs the same for any
-    /// graph (the default on a software adapter). Solid mapping and graphs that read the
-    /// surface normal are always evaluated per fragment.
-    Baked,
-}
-
-impl Default for Settings {
-    fn default() -> Self {
-        Settings {
-            shape: Shape::Sphere,
-            user_mesh: None,
-            detail: 128,
-            mapping: Mapping::MeshUv,
-            yaw: 0.6,
-            pitch: 0.45,
-            distance: 3.2,
-            target: [0.0; 3],
-            light: [0.9, 0.8],
-            displacement: 0.0,
-            normal_strength: 0.05,
-            alpha: AlphaMode::Opaque,
-            background: [0.03, 0.035, 0.04],
-            evaluation: Evaluation::PerFragment,
-        }
-    }
-}
-
 /// The harness appended to the graph's module: vertex and fragment shaders. It reads the
 /// mapping through `patina_mapping_mode()`, which the module it is appended to defines
 /// (the view uniform's word for a graph's module, a constant in [`baked_module`]).
-pub const HARNESS: &str = include_str!("../../../shaders/preview3d.wgsl");
+pub const HARNESS: &str = include_str!("../../../../shaders/preview3d.wgsl");
 
 /// The harness's `patina_mapping_mode()`, returning the WGSL expression `value`: the view
 /// uniform's word for a graph's module (switching the mapping only rewrites the uniform),
@@ -527,7 +399,7 @@ pub fn baked_module(mapping: Mapping) -> &'static wgsl::Module {
             source.push_str(text);
             source.push('\n');
         }
-        source.push_str(include_str!("../../../shaders/harness/baked_material.wgsl"));
+        source.push_str(include_str!("../../../../shaders/harness/baked_material.wgsl"));
         source.push('\n');
         source.push_str(&mapping_mode_fn(&format!("{mode}u")));
         wgsl::Module::plain(&source).with_appended(HARNESS)
@@ -535,7 +407,7 @@ pub fn baked_module(mapping: Mapping) -> &'static wgsl::Module {
 }
 
 /// The mapping's number in the harness (`PatinaView::mapping.x`): its place in [`Mapping::ALL`].
-fn mapping_mode(mapping: Mapping) -> u32 {
+pub(super) fn mapping_mode(mapping: Mapping) -> u32 {
     Mapping::ALL.iter().position(|m| *m == mapping).unwrap_or(0) as u32
 }
 
@@ -682,71 +554,6 @@ fn buffers(device: &wgpu::Device, mesh: &Mesh) -> (wgpu::Buffer, wgpu::Buffer) {
         usage: wgpu::BufferUsages::INDEX,
     });
     (v, i)
-}
-
-/// The camera position for `settings`: `distance` from `target`, at `yaw` around z and
-/// `pitch` above the xy plane.
-pub fn eye(settings: &Settings) -> [f32; 3] {
-    let (cp, sp) = (settings.pitch.cos(), settings.pitch.sin());
-    let dir = Vec3::new(cp * settings.yaw.cos(), cp * settings.yaw.sin(), sp);
-    (Vec3::from(settings.target) + dir * settings.distance).to_array()
-}
-
-/// The camera's vertical field of view, radians.
-const FOV_Y: f32 = 40.0 * std::f32::consts::PI / 180.0;
-
-/// The tessellation drawn for `settings` at `size`: the chosen `detail`, but without
-/// displacement (when it changes only the outline) no more than keeps the outline of a
-/// unit radius within half a pixel of the true curve at this distance (a power of two, at
-/// least 16): a software adapter pays for every triangle, visible or not.
-pub fn drawn_detail(settings: &Settings, size: (u32, u32)) -> u32 {
-    let distance = Vec3::from(eye(settings)).length();
-    if settings.displacement != 0.0 || distance <= 1.0 {
-        return settings.detail;
-    }
-    // The unit sphere's radius on screen, and the segments whose chords stray at most
-    // half a pixel from it: r (1 - cos(pi / n)) <= 0.5.
-    let radius = 0.5 * size.1 as f32 * (1.0 / distance).asin().tan() / (0.5 * FOV_Y).tan();
-    let segments = std::f32::consts::PI / (1.0 - 0.5 / radius.max(1.0)).acos().max(1e-3);
-    settings.detail.min((segments.ceil() as u32).next_power_of_two().max(16))
-}
-
-/// Column-major `projection * view` for a right-handed camera with z up, wgpu depth [0, 1].
-pub fn view_projection(eye: [f32; 3], target: [f32; 3], aspect: f32, fov_y: f32) -> [f32; 16] {
-    let view = Mat4::look_at_rh(Vec3::from(eye), Vec3::from(target), Vec3::Z);
-    let proj = Mat4::perspective_rh(fov_y, aspect, 0.05, 100.0);
-    (proj * view).to_cols_array()
-}
-
-/// The block `PatinaView` of the harness, as 32-bit words; `domain` is the baked maps' uv
-/// rectangle (the unit square for a graph's module, which does not read it).
-fn view_uniform(settings: &Settings, size: (u32, u32), domain: [f32; 4]) -> Vec<u32> {
-    let eye = eye(settings);
-    let mut f: Vec<f32> = view_projection(eye, settings.target, size.0 as f32 / size.1 as f32, FOV_Y).to_vec();
-    let l = [
-        settings.light[1].cos() * settings.light[0].cos(),
-        settings.light[1].cos() * settings.light[0].sin(),
-        settings.light[1].sin(),
-    ];
-    // The fill light comes from the other side, a little above.
-    let fill = Vec3::new(-l[0], -l[1], 0.3).normalize_or(Vec3::Z).to_array();
-    f.extend_from_slice(&[eye[0], eye[1], eye[2], 0.0]);
-    f.extend_from_slice(&[l[0], l[1], l[2], 2.6]);
-    f.extend_from_slice(&[fill[0], fill[1], fill[2], 0.7]);
-    f.extend_from_slice(&[settings.background[0], settings.background[1], settings.background[2], 1.0]);
-    let cutoff = match settings.alpha {
-        AlphaMode::Opaque => -1.0,
-        AlphaMode::Cutout => 0.5,
-        AlphaMode::Blend => 0.0,
-    };
-    f.extend_from_slice(&[settings.displacement, settings.normal_strength, 0.002, cutoff]);
-    let mut words: Vec<u32> = f.iter().map(|x| x.to_bits()).collect();
-    let mode = mapping_mode(settings.mapping);
-    let projections = if settings.mapping == Mapping::Triplanar { 3 } else { 1 };
-    words.extend_from_slice(&[mode, 5, projections, 0]);
-    words.extend_from_slice(&[1.6f32.to_bits(), 1.0f32.to_bits(), 4.0f32.to_bits(), 0]);
-    words.extend(domain.map(f32::to_bits));
-    words
 }
 
 /// Renders the preview of `maps` (baked textures) headlessly and reads it back as RGBA8.

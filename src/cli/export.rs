@@ -1,7 +1,8 @@
 //! `patina export`: bakes graphs with an export preset (packed channels, formats, the
 //! normal convention, a glTF scene) into a folder; `--list-presets` lists the presets.
 
-use crate::{file_digest, prepared_program, rows_bar, usage};
+use crate::cli::common::{file_digest, prepared_program, rows_bar, usage, BatchArgs};
+use crate::cli::Session;
 use anyhow::{Context, Result};
 use patina::bake;
 use patina::export::{self, ExportRequest, Preset, Presets, Written};
@@ -11,7 +12,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
-pub(crate) struct ExportArgs {
+pub struct Args {
     /// The graph files (.ron): several export one after the other.
     #[arg(required_unless_present = "list_presets")]
     graph: Vec<PathBuf>,
@@ -27,7 +28,7 @@ pub(crate) struct ExportArgs {
     #[arg(long, default_value_t = 1024)]
     size: u64,
     #[command(flatten)]
-    batch: crate::BatchArgs,
+    batch: BatchArgs,
     /// The mesh of a glTF preset's scene.
     #[arg(long, default_value = "plane", value_parser = ["plane", "sphere"])]
     mesh: String,
@@ -48,7 +49,8 @@ struct Exported {
     seconds: f64,
 }
 
-pub(crate) fn run(args: ExportArgs) -> Result<()> {
+/// Exports every graph at every seed with the preset (or lists the presets).
+pub fn exec(args: Args, session: &Session) -> Result<()> {
     let mut dirs: Vec<PathBuf> = export::user_dir().into_iter().collect();
     for dir in &args.presets {
         if !dir.is_dir() {
@@ -70,7 +72,7 @@ pub(crate) fn run(args: ExportArgs) -> Result<()> {
     let mut done = Vec::new();
     for graph in &args.graph {
         for &seed in &seeds {
-            done.push(export_one(&args, preset, graph, seed, out)?);
+            done.push(export_one(&args, session, preset, graph, seed, out)?);
         }
     }
     for e in &done {
@@ -97,9 +99,16 @@ fn check_names_apart(preset: &Preset, out: &Path, graphs: usize, seeds: usize) -
     Ok(())
 }
 
-fn export_one(args: &ExportArgs, preset: &Preset, graph: &Path, seed: u32, out: &Path) -> Result<Exported> {
+fn export_one(
+    args: &Args,
+    session: &Session,
+    preset: &Preset,
+    graph: &Path,
+    seed: u32,
+    out: &Path,
+) -> Result<Exported> {
     let start = std::time::Instant::now();
-    let program = prepared_program(graph, &args.batch.set, seed, None)?;
+    let program = prepared_program(session, graph, &args.batch.set, seed, None)?;
     let name = graph.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let dir = PathBuf::from(out.to_string_lossy().replace("{graph}", &name).replace("{seed}", &seed.to_string()));
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create the output folder {}", dir.display()))?;
@@ -139,7 +148,7 @@ fn list(presets: &Presets) -> Result<()> {
 }
 
 /// The `--json` manifest.
-fn manifest(done: &[Exported], args: &ExportArgs, preset: &Preset) -> Result<String> {
+fn manifest(done: &[Exported], args: &Args, preset: &Preset) -> Result<String> {
     let overrides = args.batch.overrides_json();
     let mut exports = Vec::new();
     for e in done {

@@ -12,11 +12,19 @@
 //! missing graph, graphs that use each other in a loop, a wire to a port the graph no
 //! longer has, are errors on the instance; the graph model keeps the wire.
 
-use crate::compile::{Diagnostic, Severity, OUTPUT_KIND};
+mod interface;
+mod library;
+mod overrides;
+
+pub use interface::{interface, output_type, ExposedParam, Interface, Port};
+pub use library::{Library, LibraryEntry};
+pub use overrides::{apply_inner_overrides, apply_overrides, Override};
+
+use crate::diagnostic::{Diagnostic, Severity};
+use crate::file::LoadError;
 use crate::graph::{is_valid_id, Exposed, Graph, GraphRef, Node, NodeId, ParamValue, Source};
-use crate::node::{ParamKind, Slider};
-use crate::nodes;
-use crate::value::ValueType;
+use crate::ir::OUTPUT_KIND;
+use crate::node::{ParamKind, Registry};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -29,100 +37,6 @@ pub const SEED: &str = "seed";
 
 /// How deeply subgraphs may nest.
 pub const MAX_DEPTH: usize = 16;
-
-/// The library shipped with Patina: `graphs/library/*.ron`, built in.
-static BUILTIN: &[(&str, &str)] = &[
-    ("brick_wall", include_str!("../../../graphs/library/brick_wall.ron")),
-    ("rust_layer", include_str!("../../../graphs/library/rust_layer.ron")),
-    ("wood_planks", include_str!("../../../graphs/library/wood_planks.ron")),
-    ("tiled_floor", include_str!("../../../graphs/library/tiled_floor.ron")),
-];
-
-/// Where [`GraphRef::Library`] names are looked up: the user's folders first (in order),
-/// then the library shipped with Patina.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Library {
-    /// Folders of `<name>.ron` graphs.
-    pub dirs: Vec<PathBuf>,
-}
-
-/// A graph the library offers.
-#[derive(Clone, Debug, PartialEq)]
-pub struct LibraryEntry {
-    /// The name a `Library(..)` reference uses.
-    pub name: String,
-    /// The graph's `doc`.
-    pub doc: String,
-    /// Its file, or `None` for a graph shipped with Patina.
-    pub file: Option<PathBuf>,
-}
-
-static NO_FOLDERS: Library = Library { dirs: Vec::new() };
-
-/// A shipped graph by name, parsed (or why not).
-type Shipped = (&'static str, Result<Arc<Graph>, String>);
-
-/// The shipped graphs, parsed once.
-fn shipped() -> &'static [Shipped] {
-    static PARSED: std::sync::OnceLock<Vec<Shipped>> = std::sync::OnceLock::new();
-    PARSED.get_or_init(|| {
-        BUILTIN
-            .iter()
-            .map(|(name, text)| {
-                let origin = format!("library/{name}.ron");
-                (*name, crate::file::from_str(text, &origin).map(Arc::new).map_err(|e| e.to_string()))
-            })
-            .collect()
-    })
-}
-
-impl Library {
-    /// The shipped library alone.
-    pub fn builtin() -> &'static Library {
-        &NO_FOLDERS
-    }
-
-    /// Every graph on offer, by name (a user's graph hides a shipped one of the same name).
-    pub fn entries(&self) -> Vec<LibraryEntry> {
-        let mut found: BTreeMap<String, LibraryEntry> = BTreeMap::new();
-        for (name, graph) in shipped() {
-            let doc = graph.as_ref().map(|g| g.doc.clone()).unwrap_or_default();
-            found.insert(name.to_string(), LibraryEntry { name: name.to_string(), doc, file: None });
-        }
-        for dir in self.dirs.iter().rev() {
-            let Ok(read) = std::fs::read_dir(dir) else { continue };
-            let mut files: Vec<PathBuf> = read.flatten().map(|e| e.path()).collect();
-            files.sort();
-            for path in files.into_iter().filter(|p| p.extension().is_some_and(|e| e == "ron")) {
-                let Some(name) = path.file_stem().map(|s| s.to_string_lossy().into_owned()) else { continue };
-                if !is_valid_id(&name) {
-                    continue;
-                }
-                let doc = crate::file::load(&path).map(|g| g.doc).unwrap_or_default();
-                found.insert(name.clone(), LibraryEntry { name, doc, file: Some(path) });
-            }
-        }
-        found.into_values().collect()
-    }
-
-    /// The graph called `name`, with the folder its own file references are relative to.
-    fn load(&self, name: &str) -> Result<(Arc<Graph>, Option<PathBuf>, String), String> {
-        for dir in &self.dirs {
-            let path = dir.join(format!("{name}.ron"));
-            if path.is_file() {
-                let graph = crate::file::load(&path).map_err(|e| e.to_string())?;
-                return Ok((Arc::new(graph), Some(dir.clone()), path.display().to_string()));
-            }
-        }
-        match shipped().iter().find(|(n, _)| *n == name) {
-            Some((_, graph)) => Ok((graph.clone()?, None, format!("library/{name}.ron"))),
-            None => {
-                let known: Vec<String> = self.entries().into_iter().map(|e| e.name).collect();
-                Err(format!("there is no library graph `{name}` (the library has: {})", known.join(", ")))
-            }
-        }
-    }
-}
 
 /// Where the references of a graph resolve: the folder of its file (for
 /// [`GraphRef::File`]), the library, and the graphs around it whose embedded
@@ -137,88 +51,105 @@ pub struct Context<'a> {
     pub outer: &'a [Graph],
     /// Parameter values set for this compile only (`patina bake --set`).
     pub overrides: &'a [Override],
+    /// The node types a graph's `type`s name (the shipped [`crate::nodes::REGISTRY`] by
+    /// default): compiling and flattening look nodes up here and nowhere else.
+    pub registry: Registry,
 }
 
-/// A parameter value set from outside the file: `node.param=value`, where `node` may be a
-/// path into a subgraph instance (`wall/bricks`) and `param` an instance's exposed
-/// parameter.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Override {
-    /// The node (a path through instances).
-    pub node: String,
-    /// The parameter.
-    pub param: String,
-    /// The value, as a file would hold it.
-    pub value: ParamValue,
+/// Why a subgraph reference or an instance cannot be used.
+#[derive(Clone, Debug, thiserror::Error)]
+pub enum SubgraphError {
+    /// An instance whose `graph` is missing.
+    #[error("names no graph")]
+    NoGraph,
+    /// Instances inside instances, deeper than [`MAX_DEPTH`].
+    #[error("subgraphs nest more than {MAX_DEPTH} deep")]
+    TooDeep,
+    /// A graph file (or a shipped graph) that does not load.
+    #[error("{0}")]
+    Load(Arc<LoadError>),
+    /// A library name that no folder and no shipped graph has.
+    #[error("there is no library graph `{name}` (the library has: {known})")]
+    NotInLibrary {
+        /// The name.
+        name: String,
+        /// The names the library has, comma-separated.
+        known: String,
+    },
+    /// An embedded name that the file's `subgraphs` table does not hold.
+    #[error("there is no embedded graph `{name}` in this file (it has: {known})")]
+    NoEmbedded {
+        /// The name.
+        name: String,
+        /// The embedded graphs there are, comma-separated, or `none`.
+        known: String,
+    },
+    /// An exposed parameter whose binding is broken.
+    #[error("{what}'s parameter `{name}` {error}")]
+    Exposed {
+        /// The reference whose graph exposes it (`library graph `brick_wall``).
+        what: String,
+        /// The exposed parameter.
+        name: String,
+        /// What is wrong with its binding.
+        error: Box<SubgraphError>,
+    },
+    /// A binding that names no parameter.
+    #[error(transparent)]
+    Bind(#[from] BindError),
+    /// An instance whose values do not fit its graph (the diagnostics flattening gives).
+    #[error("{}", messages(.0))]
+    Instance(Vec<Diagnostic>),
 }
 
-impl std::str::FromStr for Override {
-    type Err = String;
-
-    /// `NODE.PARAM=VALUE`; the value is written as in a graph file (`12`, `0.5`, `[1, 0, 0, 1]`,
-    /// `"quintic"`), a bare word being taken as text (`quintic`).
-    fn from_str(s: &str) -> Result<Override, String> {
-        let (target, value) = s.split_once('=').ok_or_else(|| format!("`{s}` is not NODE.PARAM=VALUE"))?;
-        let (node, param) = target
-            .rsplit_once('.')
-            .ok_or_else(|| format!("`{target}` is not NODE.PARAM (a node, a dot, a parameter)"))?;
-        if !node.split('/').all(is_valid_id) || !is_valid_id(param) {
-            return Err(format!("`{target}` is not NODE.PARAM: ids are letters, digits, `_` and `-`"));
-        }
-        let value = value.trim();
-        let parsed = ron::from_str::<ParamValue>(value)
-            .or_else(|_| if is_valid_id(value) { Ok(ParamValue::Text(value.to_string())) } else { Err(()) })
-            .map_err(|_| format!("`{value}` is not a value: write a number, true or false, a list [..] or a word"))?;
-        Ok(Override { node: node.to_string(), param: param.to_string(), value: parsed })
-    }
+/// What is wrong with an exposed parameter's binding (`bind: ["node.param"]`).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum BindError {
+    /// An exposed parameter with no binding.
+    #[error("binds nothing")]
+    Nothing,
+    /// A binding without a dot.
+    #[error("binds `{target}`, which is not `node.parameter`")]
+    NotNodeParam {
+        /// The binding as written.
+        target: String,
+    },
+    /// A binding to a node the graph does not have.
+    #[error("binds `{target}`, but the graph has no node `{node}`")]
+    NoNode {
+        /// The binding as written.
+        target: String,
+        /// Its node.
+        node: String,
+    },
+    /// A binding to a parameter the node's type does not have.
+    #[error("binds `{target}`, but `{kind}` has no parameter `{param}`")]
+    NoParam {
+        /// The binding as written.
+        target: String,
+        /// The node's type.
+        kind: String,
+        /// Its parameter.
+        param: String,
+    },
+    /// A binding to a parameter that an inner instance does not expose.
+    #[error("binds `{target}`, which that subgraph does not expose")]
+    NotExposed {
+        /// The binding as written.
+        target: String,
+    },
+    /// A binding to a node of a type the registry does not have.
+    #[error("binds `{target}`, of unknown type `{kind}`")]
+    UnknownType {
+        /// The binding as written.
+        target: String,
+        /// The node's type.
+        kind: String,
+    },
 }
 
-impl std::fmt::Display for Override {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let value = ron::to_string(&self.value).unwrap_or_default();
-        write!(f, "{}.{}={value}", self.node, self.param)
-    }
-}
-
-/// Applies `overrides` to `graph`'s own nodes (an instance's exposed parameters too),
-/// leaving those inside instances (paths with `/`) for [`apply_inner_overrides`].
-pub fn apply_overrides(graph: &mut Graph, overrides: &[Override]) -> Vec<Diagnostic> {
-    let mut diags = Vec::new();
-    for o in overrides.iter().filter(|o| !o.node.contains('/')) {
-        match graph.nodes.get_mut(&o.node) {
-            Some(n) => {
-                n.params.insert(o.param.clone(), o.value.clone());
-            }
-            None => diags.push(Diagnostic {
-                node: None,
-                severity: Severity::Error,
-                message: format!("--set {o}: there is no node `{}`", o.node),
-            }),
-        }
-    }
-    diags
-}
-
-/// Applies the overrides that reach inside instances to the flattened graph.
-pub fn apply_inner_overrides(flat: &mut Graph, overrides: &[Override]) -> Vec<Diagnostic> {
-    let mut diags = Vec::new();
-    for o in overrides.iter().filter(|o| o.node.contains('/')) {
-        match flat.nodes.get_mut(&o.node) {
-            Some(n) => {
-                n.params.insert(o.param.clone(), o.value.clone());
-            }
-            None => diags.push(Diagnostic {
-                node: None,
-                severity: Severity::Error,
-                message: format!(
-                    "--set {o}: there is no node `{}` (inside an instance, name a node of its graph; \
-                     an instance's exposed parameters are set on the instance itself)",
-                    o.node
-                ),
-            }),
-        }
-    }
-    diags
+fn messages(diags: &[Diagnostic]) -> String {
+    diags.iter().map(|d| d.message.as_str()).collect::<Vec<_>>().join("; ")
 }
 
 /// An owned [`Context`], for threads and UI state.
@@ -235,25 +166,33 @@ pub struct Resolver {
 impl Resolver {
     /// The context to resolve in.
     pub fn context(&self) -> Context<'_> {
-        Context { dir: self.dir.as_deref(), library: &self.library, outer: &self.outer, overrides: &[] }
+        Context {
+            dir: self.dir.as_deref(),
+            library: &self.library,
+            outer: &self.outer,
+            overrides: &[],
+            registry: crate::nodes::REGISTRY,
+        }
     }
 }
 
+/// The entry point that names the shipped node library: the working folder, the shipped
+/// graphs, [`crate::nodes::REGISTRY`].
 impl Default for Context<'_> {
     fn default() -> Self {
-        Context { dir: None, library: Library::builtin(), outer: &[], overrides: &[] }
+        Context { dir: None, library: Library::builtin(), outer: &[], overrides: &[], registry: crate::nodes::REGISTRY }
     }
 }
 
 /// A resolved reference: the graph, where its own references resolve, and names for
 /// messages and loop detection.
-struct Resolved {
-    graph: Arc<Graph>,
+pub(crate) struct Resolved {
+    pub(crate) graph: Arc<Graph>,
     /// The reference, for messages (`library graph `brick_wall``).
-    what: String,
-    scope: Scope,
+    pub(crate) what: String,
+    pub(crate) scope: Scope,
     key: String,
-    label: String,
+    pub(crate) label: String,
 }
 
 /// The `subgraphs` table of `graph` alone, as a scope holds it.
@@ -263,27 +202,27 @@ fn table(graph: &Graph) -> Arc<Graph> {
 
 /// Where references inside a graph resolve.
 #[derive(Clone)]
-struct Scope {
+pub(crate) struct Scope {
     dir: Option<PathBuf>,
     /// Graphs whose `subgraphs` are visible, innermost last.
     embedded: Vec<Arc<Graph>>,
 }
 
 impl Scope {
-    fn root(graph: &Graph, cx: &Context) -> Scope {
+    pub(crate) fn root(graph: &Graph, cx: &Context) -> Scope {
         let mut embedded: Vec<Arc<Graph>> = cx.outer.iter().map(table).collect();
         embedded.push(table(graph));
         Scope { dir: cx.dir.map(Path::to_path_buf), embedded }
     }
 
-    fn resolve(&self, r: &GraphRef, library: &Library) -> Result<Resolved, String> {
+    pub(crate) fn resolve(&self, r: &GraphRef, library: &Library) -> Result<Resolved, SubgraphError> {
         match r {
             GraphRef::File(p) => {
                 let path = match &self.dir {
                     Some(d) => d.join(p),
                     None => PathBuf::from(p),
                 };
-                let graph = crate::file::load(&path).map_err(|e| e.to_string())?;
+                let graph = crate::file::load(&path).map_err(|e| SubgraphError::Load(Arc::new(e)))?;
                 let key = std::fs::canonicalize(&path).unwrap_or(path.clone()).display().to_string();
                 let dir = path.parent().map(Path::to_path_buf);
                 Ok(Resolved {
@@ -310,10 +249,8 @@ impl Scope {
                 let Some((found_in, graph)) = found else {
                     let known: Vec<&String> = self.embedded.iter().flat_map(|g| g.subgraphs.keys()).collect();
                     let known: Vec<&str> = known.iter().map(|s| s.as_str()).collect();
-                    return Err(format!(
-                        "there is no embedded graph `{name}` in this file (it has: {})",
-                        if known.is_empty() { "none".to_string() } else { known.join(", ") }
-                    ));
+                    let known = if known.is_empty() { "none".to_string() } else { known.join(", ") };
+                    return Err(SubgraphError::NoEmbedded { name: name.clone(), known });
                 };
                 let mut scope = self.clone();
                 scope.embedded.push(table(graph));
@@ -348,14 +285,13 @@ pub struct Flat {
 /// (each on the instance or node it is about, by path). A graph without a material
 /// output but with graph outputs gets one, so a subgraph previews and bakes alone.
 pub fn flatten(graph: &Graph, cx: &Context) -> Result<Flat, Vec<Diagnostic>> {
-    let root_dir = cx.dir.map(Path::to_path_buf);
-    let mut f = Flattener { library: cx.library, out: BTreeMap::new(), diags: Vec::new(), chain: Vec::new(), root_dir };
+    let mut f = Flattener::new(cx);
     let scope = Scope::root(graph, cx);
     let ports = f.expand(graph, &scope, "", 0, true);
     if f.diags.is_empty() {
         let instances = ports.instances.into_iter().map(|(id, p)| (id.to_string(), p)).collect();
         let flat = Graph { nodes: f.out, ..Graph::default() };
-        Ok(Flat { graph: preview_output(flat), instances })
+        Ok(Flat { graph: preview_output(flat, f.registry), instances })
     } else {
         Err(f.diags)
     }
@@ -368,7 +304,7 @@ pub fn has_instances(graph: &Graph) -> bool {
 
 /// Graph outputs named like the material's channels feed them; otherwise the first
 /// output is the colour.
-fn preview_output(mut graph: Graph) -> Graph {
+fn preview_output(mut graph: Graph, registry: Registry) -> Graph {
     if graph.nodes.values().any(|n| n.kind == OUTPUT_KIND) {
         return graph;
     }
@@ -379,7 +315,7 @@ fn preview_output(mut graph: Graph) -> Graph {
         .map(|(id, _)| id.clone())
         .collect();
     let Some(first) = outputs.first() else { return graph };
-    let channels = &nodes::output::OUTPUT.inputs;
+    let channels = registry.find(OUTPUT_KIND).map_or(&[][..], |d| d.inputs);
     let mut out = Node { kind: OUTPUT_KIND.into(), ..Node::default() };
     for id in &outputs {
         if channels.iter().any(|c| c.name == id) {
@@ -410,6 +346,7 @@ struct Ports<'g> {
 
 struct Flattener<'a> {
     library: &'a Library,
+    registry: Registry,
     out: BTreeMap<NodeId, Node>,
     diags: Vec<Diagnostic>,
     /// The graphs being expanded, outermost first: (key, label).
@@ -424,6 +361,12 @@ pub fn is_input_kind(kind: &str) -> bool {
 }
 
 impl<'a> Flattener<'a> {
+    fn new(cx: &Context<'a>) -> Flattener<'a> {
+        let root_dir = cx.dir.map(Path::to_path_buf);
+        let (out, diags, chain) = (BTreeMap::new(), Vec::new(), Vec::new());
+        Flattener { library: cx.library, registry: cx.registry, out, diags, chain, root_dir }
+    }
+
     fn error(&mut self, node: String, message: String) {
         self.diags.push(Diagnostic { node: Some(node), severity: Severity::Error, message });
     }
@@ -445,9 +388,9 @@ impl<'a> Flattener<'a> {
                 self.error(path, format!("only a `{SUBGRAPH_KIND}` node names a graph, not a `{}`", node.kind));
             } else if node.kind != OUTPUT_KIND || root {
                 let mut copy = Node { inputs: BTreeMap::new(), ..node.clone() };
-                offset_seed(&mut copy, seed);
+                offset_seed(&mut copy, seed, self.registry);
                 if scope.dir != self.root_dir {
-                    rebase_paths(&mut copy, scope.dir.as_deref());
+                    rebase_paths(&mut copy, scope.dir.as_deref(), self.registry);
                 }
                 if is_input_kind(&node.kind) {
                     ports.inputs.insert(id.clone(), path.clone());
@@ -604,7 +547,7 @@ impl<'a> Flattener<'a> {
                 }
             }
             for target in &exposed.bind {
-                match bind_target(&r.graph, target) {
+                match bind_target(&r.graph, target, self.registry) {
                     Ok((n, p)) => {
                         if let Some(v) = &value {
                             if let Some(inner_node) = inner.nodes.get_mut(n) {
@@ -632,7 +575,7 @@ fn list(names: &[&str]) -> String {
 }
 
 /// The graph `r` names, as written (in `graph`, resolved in `cx`).
-pub fn definition(r: &GraphRef, graph: &Graph, cx: &Context) -> Result<Graph, String> {
+pub fn definition(r: &GraphRef, graph: &Graph, cx: &Context) -> Result<Graph, SubgraphError> {
     let resolved = Scope::root(graph, cx).resolve(r, cx.library)?;
     Ok((*resolved.graph).clone())
 }
@@ -640,22 +583,21 @@ pub fn definition(r: &GraphRef, graph: &Graph, cx: &Context) -> Result<Graph, St
 /// The graph instance `node` (in `graph`) stands for, with its parameter values written
 /// into the nodes they bind, and the folder of its file (for a file or a user's library
 /// graph): what ungrouping puts back.
-pub fn instantiate(node: &Node, graph: &Graph, cx: &Context) -> Result<(Graph, Option<PathBuf>), String> {
-    let r = node.graph.as_ref().ok_or_else(|| "names no graph".to_string())?;
+pub fn instantiate(node: &Node, graph: &Graph, cx: &Context) -> Result<(Graph, Option<PathBuf>), SubgraphError> {
+    let r = node.graph.as_ref().ok_or(SubgraphError::NoGraph)?;
     let scope = Scope::root(graph, cx);
     let resolved = scope.resolve(r, cx.library)?;
-    let root_dir = cx.dir.map(Path::to_path_buf);
-    let mut f = Flattener { library: cx.library, out: BTreeMap::new(), diags: Vec::new(), chain: Vec::new(), root_dir };
+    let mut f = Flattener::new(cx);
     match f.bind_params(node, &resolved, "") {
         Some(inner) => Ok((inner, resolved.scope.dir.filter(|_| !matches!(r, GraphRef::Embedded(_))))),
-        None => Err(f.diags.into_iter().map(|d| d.message).collect::<Vec<_>>().join("; ")),
+        None => Err(SubgraphError::Instance(f.diags)),
     }
 }
 
 /// A subgraph from another folder reads its files (images, examples) from its own folder:
 /// its relative paths are made to say so.
-fn rebase_paths(node: &mut Node, dir: Option<&Path>) {
-    let (Some(def), Some(dir)) = (nodes::find(&node.kind), dir) else { return };
+fn rebase_paths(node: &mut Node, dir: Option<&Path>, registry: Registry) {
+    let (Some(def), Some(dir)) = (registry.find(&node.kind), dir) else { return };
     for p in def.params.iter().filter(|p| matches!(p.kind, ParamKind::Path { .. })) {
         if let Some(ParamValue::Text(t)) = node.params.get_mut(p.name) {
             let relative =
@@ -668,23 +610,23 @@ fn rebase_paths(node: &mut Node, dir: Option<&Path>) {
 }
 
 /// Adds `offset` to the node's seed: a library node's `seed` parameter, or an instance's.
-pub fn add_seed(node: &mut Node, offset: i64) {
+pub fn add_seed(node: &mut Node, offset: i64, registry: Registry) {
     if node.kind == SUBGRAPH_KIND && offset != 0 {
         let own = node.params.get(SEED).and_then(ParamValue::as_f64).unwrap_or(0.0) as i64;
         let seed = (own + offset).rem_euclid(i32::MAX as i64 + 1);
         node.params.insert(SEED.into(), ParamValue::Int(seed));
     } else {
-        offset_seed(node, offset);
+        offset_seed(node, offset, registry);
     }
 }
 
 /// Adds `offset` to the node's `seed` parameter, if its type has one (wrapping within
 /// the parameter's range).
-fn offset_seed(node: &mut Node, offset: i64) {
+fn offset_seed(node: &mut Node, offset: i64, registry: Registry) {
     if offset == 0 {
         return;
     }
-    let Some(def) = nodes::find(&node.kind) else { return };
+    let Some(def) = registry.find(&node.kind) else { return };
     let Some(p) = def.param(SEED) else { return };
     let base = match node.params.get(SEED) {
         Some(ParamValue::Int(i)) => *i,
@@ -699,19 +641,23 @@ fn offset_seed(node: &mut Node, offset: i64) {
 }
 
 /// `"node.param"` split, checked against the graph.
-fn bind_target<'t>(graph: &Graph, target: &'t str) -> Result<(&'t str, &'t str), String> {
+pub(crate) fn bind_target<'t>(
+    graph: &Graph,
+    target: &'t str,
+    registry: Registry,
+) -> Result<(&'t str, &'t str), BindError> {
     let Some((n, p)) = target.split_once('.') else {
-        return Err(format!("binds `{target}`, which is not `node.parameter`"));
+        return Err(BindError::NotNodeParam { target: target.to_string() });
     };
     let Some(node) = graph.nodes.get(n) else {
-        return Err(format!("binds `{target}`, but the graph has no node `{n}`"));
+        return Err(BindError::NoNode { target: target.to_string(), node: n.to_string() });
     };
     if node.kind == SUBGRAPH_KIND {
         return Ok((n, p));
     }
-    match nodes::find(&node.kind) {
+    match registry.find(&node.kind) {
         Some(def) if def.param(p).is_none() => {
-            Err(format!("binds `{target}`, but `{}` has no parameter `{p}`", def.id))
+            Err(BindError::NoParam { target: target.to_string(), kind: def.id.to_string(), param: p.to_string() })
         }
         _ => Ok((n, p)),
     }
@@ -726,172 +672,4 @@ fn check_range(exposed: &Exposed, v: &ParamValue) -> Result<(), String> {
         return Err(format!("{x} is above the largest value the subgraph allows, {max}"));
     }
     Ok(())
-}
-
-/// An instance's ports and parameters, as the editor shows them.
-#[derive(Clone, Debug, Default)]
-pub struct Interface {
-    /// The graph's doc.
-    pub doc: String,
-    /// What `graph` resolved to, for people (`brick_wall`, `parts/bricks.ron`).
-    pub label: String,
-    /// Input ports in order.
-    pub inputs: Vec<Port>,
-    /// Output ports in order.
-    pub outputs: Vec<Port>,
-    /// `seed` first, then the exposed parameters by name.
-    pub params: Vec<ExposedParam>,
-}
-
-/// A port of an instance.
-#[derive(Clone, Debug)]
-pub struct Port {
-    /// Its name (the inner node's id).
-    pub name: String,
-    /// Its type where the graph fixes one (inputs).
-    pub ty: Option<ValueType>,
-    /// What it means.
-    pub doc: String,
-}
-
-/// A parameter of an instance.
-#[derive(Clone, Debug)]
-pub struct ExposedParam {
-    /// Its name.
-    pub name: String,
-    /// What it changes.
-    pub doc: String,
-    /// Its kind, default (what an instance that does not set it gets) and range.
-    pub kind: ParamKind,
-    /// How its slider spans it.
-    pub slider: Slider,
-}
-
-/// The interface of instance `node`, resolved in `cx` (`graph` is the graph holding it,
-/// whose embedded subgraphs it may name).
-pub fn interface(node: &Node, graph: &Graph, cx: &Context) -> Result<Interface, String> {
-    let scope = Scope::root(graph, cx);
-    interface_in(node, &scope, cx.library, 0)
-}
-
-fn interface_in(node: &Node, scope: &Scope, library: &Library, depth: usize) -> Result<Interface, String> {
-    let r = node.graph.as_ref().ok_or_else(|| "names no graph".to_string())?;
-    if depth > MAX_DEPTH {
-        return Err(format!("subgraphs nest more than {MAX_DEPTH} deep"));
-    }
-    let resolved = scope.resolve(r, library)?;
-    let g = &resolved.graph;
-    let inputs = g
-        .nodes
-        .iter()
-        .filter(|(_, n)| is_input_kind(&n.kind))
-        .map(|(id, n)| Port {
-            name: id.clone(),
-            ty: nodes::find(&n.kind).and_then(|d| match d.outputs[0].ty {
-                crate::node::OutputType::Fixed(t) => Some(t),
-                _ => None,
-            }),
-            doc: match n.params.get("doc") {
-                Some(ParamValue::Text(t)) => t.clone(),
-                _ => String::new(),
-            },
-        })
-        .collect();
-    let outputs = g
-        .nodes
-        .iter()
-        .filter(|(_, n)| n.kind == "graph_output")
-        .map(|(id, _)| Port { name: id.clone(), ty: None, doc: String::new() })
-        .collect();
-    let mut params = vec![ExposedParam {
-        name: SEED.into(),
-        doc: "Offsets every seed inside, so that two instances differ.".into(),
-        kind: ParamKind::Int { default: 0, min: 0, max: i32::MAX },
-        slider: Slider { soft: Some((0.0, 100.0)), log: false },
-    }];
-    for (name, exposed) in &g.params {
-        let (kind, slider) = exposed_kind(g, exposed, &resolved.scope, library, depth)
-            .map_err(|m| format!("{}'s parameter `{name}` {m}", resolved.what))?;
-        params.push(ExposedParam { name: name.clone(), doc: exposed.doc.clone(), kind, slider });
-    }
-    let label = match r {
-        GraphRef::Embedded(name) => name.clone(),
-        _ => resolved.label,
-    };
-    Ok(Interface { doc: g.doc.clone(), label, inputs, outputs, params })
-}
-
-/// The kind of an exposed parameter: its first binding's, with the exposed default and range.
-fn exposed_kind(
-    g: &Graph,
-    exposed: &Exposed,
-    scope: &Scope,
-    library: &Library,
-    depth: usize,
-) -> Result<(ParamKind, Slider), String> {
-    let target = exposed.bind.first().ok_or_else(|| "binds nothing".to_string())?;
-    let (n, p) = bind_target(g, target)?;
-    let node = &g.nodes[n];
-    let (kind, slider) = if node.kind == SUBGRAPH_KIND {
-        let inner = interface_in(node, scope, library, depth + 1)?;
-        let found = inner.params.into_iter().find(|x| x.name == p);
-        let x = found.ok_or_else(|| format!("binds `{target}`, which that subgraph does not expose"))?;
-        (x.kind, x.slider)
-    } else {
-        let def =
-            nodes::find(&node.kind).ok_or_else(|| format!("binds `{target}`, of unknown type `{}`", node.kind))?;
-        let d = def.param(p).expect("bind_target checked");
-        (d.kind, d.slider)
-    };
-    let value = exposed.default.as_ref().or(node.params.get(p));
-    Ok((with_default(kind, value, exposed), slider))
-}
-
-/// `kind` with `value` as its default (when it fits) and the exposed range.
-fn with_default(kind: ParamKind, value: Option<&ParamValue>, exposed: &Exposed) -> ParamKind {
-    let num = value.and_then(ParamValue::as_f64);
-    let lo = |m: f64| exposed.min.map_or(m, |x| x.max(m));
-    let hi = |m: f64| exposed.max.map_or(m, |x| x.min(m));
-    let list = |n: usize| match value {
-        Some(ParamValue::List(xs)) if xs.len() == n => xs.iter().map(|x| x.as_f64().map(|f| f as f32)).collect(),
-        _ => None,
-    };
-    match kind {
-        ParamKind::Float { default, min, max } => ParamKind::Float {
-            default: num.map_or(default, |x| x as f32),
-            min: lo(min as f64) as f32,
-            max: hi(max as f64) as f32,
-        },
-        ParamKind::Int { default, min, max } => ParamKind::Int {
-            default: num.map_or(default, |x| x as i32),
-            min: lo(min as f64) as i32,
-            max: hi(max as f64) as i32,
-        },
-        ParamKind::Bool { default } => ParamKind::Bool {
-            default: match value {
-                Some(ParamValue::Bool(b)) => *b,
-                _ => default,
-            },
-        },
-        ParamKind::Enum { default, options } => ParamKind::Enum {
-            default: match value {
-                Some(ParamValue::Text(t)) => options.iter().find(|o| **o == t).copied().unwrap_or(default),
-                _ => default,
-            },
-            options,
-        },
-        ParamKind::Color { default } => {
-            let v: Option<Vec<f32>> = list(4);
-            ParamKind::Color { default: v.map_or(default, |v| [v[0], v[1], v[2], v[3]]) }
-        }
-        ParamKind::Vec3 { default, min, max } => {
-            let v: Option<Vec<f32>> = list(3);
-            ParamKind::Vec3 { default: v.map_or(default, |v| [v[0], v[1], v[2]]), min, max }
-        }
-        ParamKind::Rotation { default } => {
-            let v: Option<Vec<f32>> = list(3);
-            ParamKind::Rotation { default: v.map_or(default, |v| [v[0], v[1], v[2]]) }
-        }
-        other => other,
-    }
 }

@@ -1,0 +1,245 @@
+//! What an instance shows: its ports and its exposed parameters with the kinds, defaults
+//! and ranges of what they bind (the editor's inspector and canvas draw it).
+
+use crate::graph::{Exposed, Graph, GraphRef, Node, ParamValue};
+use crate::node::{OutputType, ParamKind, Registry, Slider};
+use crate::subgraph::{bind_target, is_input_kind, BindError, Context, Library, Scope, SubgraphError};
+use crate::subgraph::{MAX_DEPTH, SEED, SUBGRAPH_KIND};
+use crate::value::ValueType;
+
+/// An instance's ports and parameters, as the editor shows them.
+#[derive(Clone, Debug, Default)]
+pub struct Interface {
+    /// The graph's doc.
+    pub doc: String,
+    /// What `graph` resolved to, for people (`brick_wall`, `parts/bricks.ron`).
+    pub label: String,
+    /// Input ports in order.
+    pub inputs: Vec<Port>,
+    /// Output ports in order.
+    pub outputs: Vec<Port>,
+    /// `seed` first, then the exposed parameters by name.
+    pub params: Vec<ExposedParam>,
+}
+
+/// A port of an instance.
+#[derive(Clone, Debug)]
+pub struct Port {
+    /// Its name (the inner node's id).
+    pub name: String,
+    /// Its type where the graph fixes one: an input's declared type, an output's as
+    /// [`output_type`] finds it.
+    pub ty: Option<ValueType>,
+    /// What it means.
+    pub doc: String,
+}
+
+/// A parameter of an instance.
+#[derive(Clone, Debug)]
+pub struct ExposedParam {
+    /// Its name.
+    pub name: String,
+    /// What it changes.
+    pub doc: String,
+    /// Its kind, default (what an instance that does not set it gets) and range.
+    pub kind: ParamKind,
+    /// How its slider spans it.
+    pub slider: Slider,
+}
+
+/// The interface of instance `node`, resolved in `cx` (`graph` is the graph holding it,
+/// whose embedded subgraphs it may name).
+pub fn interface(node: &Node, graph: &Graph, cx: &Context) -> Result<Interface, SubgraphError> {
+    let scope = Scope::root(graph, cx);
+    let lookup = Lookup { library: cx.library, registry: cx.registry };
+    interface_in(node, &scope, lookup, 0)
+}
+
+/// Where an interface's references and node types are looked up.
+#[derive(Clone, Copy)]
+struct Lookup<'a> {
+    library: &'a Library,
+    registry: Registry,
+}
+
+fn interface_in(node: &Node, scope: &Scope, lookup: Lookup, depth: usize) -> Result<Interface, SubgraphError> {
+    let r = node.graph.as_ref().ok_or(SubgraphError::NoGraph)?;
+    if depth > MAX_DEPTH {
+        return Err(SubgraphError::TooDeep);
+    }
+    let resolved = scope.resolve(r, lookup.library)?;
+    let g = &resolved.graph;
+    let inputs = g
+        .nodes
+        .iter()
+        .filter(|(_, n)| is_input_kind(&n.kind))
+        .map(|(id, n)| Port {
+            name: id.clone(),
+            ty: lookup.registry.find(&n.kind).and_then(|d| match d.outputs[0].ty {
+                crate::node::OutputType::Fixed(t) => Some(t),
+                _ => None,
+            }),
+            doc: match n.params.get("doc") {
+                Some(ParamValue::Text(t)) => t.clone(),
+                _ => String::new(),
+            },
+        })
+        .collect();
+    let outputs = g
+        .nodes
+        .iter()
+        .filter(|(_, n)| n.kind == "graph_output")
+        .map(|(id, _)| {
+            let nested = |inner: &str| -> Option<Vec<Port>> {
+                let node = g.nodes.get(inner)?;
+                Some(interface_in(node, &resolved.scope, lookup, depth + 1).ok()?.outputs)
+            };
+            let ty = output_type(g, id, 0, lookup.registry, &nested);
+            Port { name: id.clone(), ty: Some(ty), doc: String::new() }
+        })
+        .collect();
+    let mut params = vec![ExposedParam {
+        name: SEED.into(),
+        doc: "Offsets every seed inside, so that two instances differ.".into(),
+        kind: ParamKind::Int { default: 0, min: 0, max: i32::MAX },
+        slider: Slider { soft: Some((0.0, 100.0)), log: false },
+    }];
+    for (name, exposed) in &g.params {
+        let (kind, slider) = exposed_kind(g, exposed, &resolved.scope, lookup, depth).map_err(|e| {
+            SubgraphError::Exposed { what: resolved.what.clone(), name: name.clone(), error: Box::new(e) }
+        })?;
+        params.push(ExposedParam { name: name.clone(), doc: exposed.doc.clone(), kind, slider });
+    }
+    let label = match r {
+        GraphRef::Embedded(name) => name.clone(),
+        _ => resolved.label,
+    };
+    Ok(Interface { doc: g.doc.clone(), label, inputs, outputs, params })
+}
+
+/// The kind of an exposed parameter: its first binding's, with the exposed default and range.
+fn exposed_kind(
+    g: &Graph,
+    exposed: &Exposed,
+    scope: &Scope,
+    lookup: Lookup,
+    depth: usize,
+) -> Result<(ParamKind, Slider), SubgraphError> {
+    let target = exposed.bind.first().ok_or(BindError::Nothing)?;
+    let (n, p) = bind_target(g, target, lookup.registry)?;
+    let node = &g.nodes[n];
+    let (kind, slider) = if node.kind == SUBGRAPH_KIND {
+        let inner = interface_in(node, scope, lookup, depth + 1)?;
+        let found = inner.params.into_iter().find(|x| x.name == p);
+        let x = found.ok_or_else(|| BindError::NotExposed { target: target.clone() })?;
+        (x.kind, x.slider)
+    } else {
+        let unknown = || BindError::UnknownType { target: target.clone(), kind: node.kind.clone() };
+        let def = lookup.registry.find(&node.kind).ok_or_else(unknown)?;
+        let d = def.param(p).expect("bind_target checked");
+        (d.kind, d.slider)
+    };
+    let value = exposed.default.as_ref().or(node.params.get(p));
+    Ok((with_default(kind, value, exposed), slider))
+}
+
+/// `kind` with `value` as its default (when it fits) and the exposed range.
+fn with_default(kind: ParamKind, value: Option<&ParamValue>, exposed: &Exposed) -> ParamKind {
+    let num = value.and_then(ParamValue::as_f64);
+    let lo = |m: f64| exposed.min.map_or(m, |x| x.max(m));
+    let hi = |m: f64| exposed.max.map_or(m, |x| x.min(m));
+    let list = |n: usize| match value {
+        Some(ParamValue::List(xs)) if xs.len() == n => xs.iter().map(|x| x.as_f64().map(|f| f as f32)).collect(),
+        _ => None,
+    };
+    match kind {
+        ParamKind::Float { default, min, max } => ParamKind::Float {
+            default: num.map_or(default, |x| x as f32),
+            min: lo(min as f64) as f32,
+            max: hi(max as f64) as f32,
+        },
+        ParamKind::Int { default, min, max } => ParamKind::Int {
+            default: num.map_or(default, |x| x as i32),
+            min: lo(min as f64) as i32,
+            max: hi(max as f64) as i32,
+        },
+        ParamKind::Bool { default } => ParamKind::Bool {
+            default: match value {
+                Some(ParamValue::Bool(b)) => *b,
+                _ => default,
+            },
+        },
+        ParamKind::Enum { default, options } => ParamKind::Enum {
+            default: match value {
+                Some(ParamValue::Text(t)) => options.iter().find(|o| **o == t).copied().unwrap_or(default),
+                _ => default,
+            },
+            options,
+        },
+        ParamKind::Color { default } => {
+            let v: Option<Vec<f32>> = list(4);
+            ParamKind::Color { default: v.map_or(default, |v| [v[0], v[1], v[2], v[3]]) }
+        }
+        ParamKind::Vec3 { default, min, max } => {
+            let v: Option<Vec<f32>> = list(3);
+            ParamKind::Vec3 { default: v.map_or(default, |v| [v[0], v[1], v[2]]), min, max }
+        }
+        ParamKind::Rotation { default } => {
+            let v: Option<Vec<f32>> = list(3);
+            ParamKind::Rotation { default: v.map_or(default, |v| [v[0], v[1], v[2]]) }
+        }
+        other => other,
+    }
+}
+
+/// How deeply [`output_type`] follows generic nodes' inputs.
+const MAX_TYPE_DEPTH: usize = 64;
+
+/// The type of output `output` of node `node` in `graph` as written (before compiling, so
+/// also where it does not compile, as the editor draws it): a fixed type, a generic node's
+/// widest wired input, an instance's output port as `instance_outputs` gives its ports
+/// (its interface's). `Scalar` where nothing says more (an unknown node, a cycle).
+pub fn output_type(
+    graph: &Graph,
+    node: &str,
+    output: usize,
+    registry: Registry,
+    instance_outputs: &dyn Fn(&str) -> Option<Vec<Port>>,
+) -> ValueType {
+    output_type_at(graph, node, output, registry, instance_outputs, 0)
+}
+
+fn output_type_at(
+    graph: &Graph,
+    node: &str,
+    output: usize,
+    registry: Registry,
+    instance_outputs: &dyn Fn(&str) -> Option<Vec<Port>>,
+    depth: usize,
+) -> ValueType {
+    let Some(n) = graph.nodes.get(node) else { return ValueType::Scalar };
+    if n.kind == SUBGRAPH_KIND {
+        let ports = instance_outputs(node).unwrap_or_default();
+        return ports.get(output).and_then(|p| p.ty).unwrap_or(ValueType::Scalar);
+    }
+    let Some(def) = registry.find(&n.kind) else { return ValueType::Scalar };
+    match def.outputs.get(output).map(|d| d.ty) {
+        Some(OutputType::Fixed(t)) => t,
+        Some(OutputType::Widest(names)) if depth < MAX_TYPE_DEPTH => names
+            .iter()
+            .filter_map(|name| n.inputs.get(*name))
+            .map(|s| {
+                let index = match (&s.output, graph.nodes.get(&s.node)) {
+                    (Some(name), Some(m)) if m.kind == SUBGRAPH_KIND => instance_outputs(&s.node)
+                        .and_then(|ports| ports.iter().position(|p| p.name == *name))
+                        .unwrap_or(0),
+                    (Some(name), Some(m)) => registry.find(&m.kind).and_then(|d| d.output_index(name)).unwrap_or(0),
+                    _ => 0,
+                };
+                output_type_at(graph, &s.node, index, registry, instance_outputs, depth + 1)
+            })
+            .max()
+            .unwrap_or(ValueType::Scalar),
+        _ => ValueType::Scalar,
+    }
+}

@@ -1,0 +1,107 @@
+//! The library: the graphs shipped with Patina (`graphs/library/*.ron`, built in) and the
+//! user's folders of graphs, where [`GraphRef::Library`](crate::graph::GraphRef) names
+//! are looked up.
+
+use crate::file::LoadError;
+use crate::graph::{is_valid_id, Graph};
+use crate::subgraph::SubgraphError;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// The library shipped with Patina: `graphs/library/*.ron`, built in.
+static BUILTIN: &[(&str, &str)] = &[
+    ("brick_wall", include_str!("../../../../graphs/library/brick_wall.ron")),
+    ("rust_layer", include_str!("../../../../graphs/library/rust_layer.ron")),
+    ("wood_planks", include_str!("../../../../graphs/library/wood_planks.ron")),
+    ("tiled_floor", include_str!("../../../../graphs/library/tiled_floor.ron")),
+];
+
+/// Where [`GraphRef::Library`] names are looked up: the user's folders first (in order),
+/// then the library shipped with Patina.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Library {
+    /// Folders of `<name>.ron` graphs.
+    pub dirs: Vec<PathBuf>,
+}
+
+/// A graph the library offers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LibraryEntry {
+    /// The name a `Library(..)` reference uses.
+    pub name: String,
+    /// The graph's `doc`.
+    pub doc: String,
+    /// Its file, or `None` for a graph shipped with Patina.
+    pub file: Option<PathBuf>,
+}
+
+static NO_FOLDERS: Library = Library { dirs: Vec::new() };
+
+/// A shipped graph by name, parsed (or why not).
+type Shipped = (&'static str, Result<Arc<Graph>, Arc<LoadError>>);
+
+/// The shipped graphs, parsed once.
+fn shipped() -> &'static [Shipped] {
+    static PARSED: std::sync::OnceLock<Vec<Shipped>> = std::sync::OnceLock::new();
+    PARSED.get_or_init(|| {
+        BUILTIN
+            .iter()
+            .map(|(name, text)| {
+                let origin = format!("library/{name}.ron");
+                (*name, crate::file::from_str(text, &origin).map(Arc::new).map_err(Arc::new))
+            })
+            .collect()
+    })
+}
+
+impl Library {
+    /// The shipped library alone.
+    pub fn builtin() -> &'static Library {
+        &NO_FOLDERS
+    }
+
+    /// Every graph on offer, by name (a user's graph hides a shipped one of the same name).
+    pub fn entries(&self) -> Vec<LibraryEntry> {
+        let mut found: BTreeMap<String, LibraryEntry> = BTreeMap::new();
+        for (name, graph) in shipped() {
+            let doc = graph.as_ref().map(|g| g.doc.clone()).unwrap_or_default();
+            found.insert(name.to_string(), LibraryEntry { name: name.to_string(), doc, file: None });
+        }
+        for dir in self.dirs.iter().rev() {
+            let Ok(read) = std::fs::read_dir(dir) else { continue };
+            let mut files: Vec<PathBuf> = read.flatten().map(|e| e.path()).collect();
+            files.sort();
+            for path in files.into_iter().filter(|p| p.extension().is_some_and(|e| e == "ron")) {
+                let Some(name) = path.file_stem().map(|s| s.to_string_lossy().into_owned()) else { continue };
+                if !is_valid_id(&name) {
+                    continue;
+                }
+                let doc = crate::file::load(&path).map(|g| g.doc).unwrap_or_default();
+                found.insert(name.clone(), LibraryEntry { name, doc, file: Some(path) });
+            }
+        }
+        found.into_values().collect()
+    }
+
+    /// The graph called `name`, with the folder its own file references are relative to.
+    pub(crate) fn load(&self, name: &str) -> Result<(Arc<Graph>, Option<PathBuf>, String), SubgraphError> {
+        for dir in &self.dirs {
+            let path = dir.join(format!("{name}.ron"));
+            if path.is_file() {
+                let graph = crate::file::load(&path).map_err(|e| SubgraphError::Load(Arc::new(e)))?;
+                return Ok((Arc::new(graph), Some(dir.clone()), path.display().to_string()));
+            }
+        }
+        match shipped().iter().find(|(n, _)| *n == name) {
+            Some((_, graph)) => {
+                let graph = graph.clone().map_err(SubgraphError::Load)?;
+                Ok((graph, None, format!("library/{name}.ron")))
+            }
+            None => {
+                let known: Vec<String> = self.entries().into_iter().map(|e| e.name).collect();
+                Err(SubgraphError::NotInLibrary { name: name.to_string(), known: known.join(", ") })
+            }
+        }
+    }
+}

@@ -1,0 +1,221 @@
+//! What several commands share: error kinds and their exit codes, loading and preparing
+//! a graph, progress bars, the batch options of `bake` and `export`, value parsers.
+
+use crate::cli::Session;
+use anyhow::{Context as _, Result};
+use patina::compile::{self, Diagnostic, Program};
+use patina::file;
+use patina::json::quote as json_string;
+use patina::node::ParamKind;
+use std::path::Path;
+
+/// An error whose message is already complete, with its own `error:` or `warning:` on
+/// each line: printed as it is.
+#[derive(Debug)]
+pub struct Reported(String);
+
+impl std::fmt::Display for Reported {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Reported {}
+
+/// Diagnostics as lines of an error message: `error: FILE: node `x`: ...`.
+pub fn reported(path: &Path, diags: &[Diagnostic]) -> anyhow::Error {
+    let lines: Vec<String> = diags.iter().map(|d| located(path, d)).collect();
+    Reported(lines.join("\n")).into()
+}
+
+/// One diagnostic with its file: `error: FILE: node `x`: message`.
+pub fn located(path: &Path, d: &Diagnostic) -> String {
+    let level = d.severity.name();
+    match &d.node {
+        Some(n) => format!("{level}: {}: node `{n}`: {}", path.display(), d.message),
+        None => format!("{level}: {}: {}", path.display(), d.message),
+    }
+}
+/// A usage error (exit 2), said like clap's.
+#[derive(Debug)]
+pub struct Usage(String);
+
+impl std::fmt::Display for Usage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "error: {}", self.0)
+    }
+}
+
+impl std::error::Error for Usage {}
+
+pub fn usage(message: &str) -> anyhow::Error {
+    Usage(message.to_string()).into()
+}
+
+/// Whether `e` is a write to a pipe whose reader has gone.
+pub fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| c.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe))
+}
+
+/// Loads and compiles a graph, turning diagnostics into one error message.
+pub fn load_program(session: &Session, path: &Path) -> Result<Program> {
+    let graph = file::load(path)?;
+    match compile::compile_in(&graph, &session.context(path)) {
+        Ok(p) => {
+            for w in &p.warnings {
+                eprintln!("{}", located(path, w));
+            }
+            Ok(p)
+        }
+        Err(diags) => Err(reported(path, &diags)),
+    }
+}
+
+/// Computes the buffer nodes upstream of node `root` (reaction-diffusion, quilting...),
+/// with a progress bar; relative paths are read from the graph file's folder.
+pub fn prepare_buffers(program: &mut Program, path: &Path, root: usize, gpu: Option<&patina::gpu::Gpu>) -> Result<()> {
+    if !program.has_buffers() {
+        return Ok(());
+    }
+    let bar = indicatif::ProgressBar::new(1000);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {percent}%")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    let progress = |node: &str, fraction: f32| {
+        bar.set_message(format!("computing `{node}`"));
+        bar.set_position((fraction.clamp(0.0, 1.0) * 1000.0) as u64);
+    };
+    let cache = patina::buffer::BufferCache::new();
+    let env = patina::buffer::BufferEnv { progress: &progress, ..patina::buffer::BufferEnv::new(&cache) }
+        .with_base_dir(path.parent())
+        .with_gpu(gpu.map(|g| g as &dyn patina::buffer::BufferAccelerator));
+    let result = program.prepare_buffers(&env, Some(root));
+    bar.finish_and_clear();
+    match result {
+        Ok(()) => Ok(()),
+        Err(patina::buffer::PrepareError::Failed(diags)) => Err(reported(path, &diags)),
+        Err(e) => Err(anyhow::anyhow!("{}: {e}", path.display())),
+    }
+}
+
+pub fn start_gpu() -> Result<patina::gpu::Gpu> {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        // Mesa's Vulkan drivers complain on every start without one (headless
+        // machines, CI). Still single-threaded here, so setting it is sound.
+        std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
+    }
+    let gpu = patina::gpu::Gpu::new()?;
+    eprintln!("baking on {}", gpu.adapter);
+    Ok(gpu)
+}
+
+/// Loads and compiles `graph` with the overrides `set` at `seed`, and computes its buffer
+/// nodes (on `gpu` where they have a compute twin): ready to bake.
+pub fn prepared_program(
+    session: &Session,
+    graph: &Path,
+    set: &[patina::subgraph::Override],
+    seed: u32,
+    gpu: Option<&patina::gpu::Gpu>,
+) -> Result<Program> {
+    let model = file::load(graph)?;
+    let cx = patina::subgraph::Context { overrides: set, ..session.context(graph) };
+    let mut program = match compile::compile_in(&model, &cx) {
+        Ok(p) => p,
+        Err(diags) => return Err(reported(graph, &diags)),
+    };
+    for w in &program.warnings {
+        eprintln!("{}", located(graph, w));
+    }
+    program.seed_offset = seed;
+    let output = program.output;
+    // With --gpu, nodes with a compute-shader twin (reaction-diffusion) run there too.
+    prepare_buffers(&mut program, graph, output, gpu)?;
+    Ok(program)
+}
+
+/// A progress bar for `total` rows of a bake of `graph`.
+pub fn rows_bar(graph: &Path, total: u64) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(total);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} rows ({eta})")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    bar.set_message(format!("baking {}", graph.display()));
+    bar
+}
+
+/// The size and SHA-256 (hex) of the file at `path`, read back after writing.
+pub fn file_digest(path: &Path) -> Result<(usize, String)> {
+    use sha2::Digest;
+    let bytes = std::fs::read(path).with_context(|| format!("reading back {}", path.display()))?;
+    Ok((bytes.len(), sha2::Sha256::digest(&bytes).iter().map(|x| format!("{x:02x}")).collect()))
+}
+
+/// What `patina bake` and `patina export` share: seeds, overrides and the manifest.
+#[derive(clap::Args)]
+pub struct BatchArgs {
+    /// Added to every node's seed: the same graph with another pattern.
+    #[arg(long, default_value_t = 0, conflicts_with = "seeds")]
+    pub seed: u32,
+    /// One bake per seed from A to B included (`3..7`); put `{seed}` in the output name.
+    #[arg(long, value_parser = parse_seeds, value_name = "A..B")]
+    pub seeds: Option<(u32, u32)>,
+    /// Sets a parameter for this bake: `NODE.PARAM=VALUE`, checked like the file's values;
+    /// `wall/mortar.scale=3` reaches inside a subgraph instance, `wall.rows=12` sets an
+    /// instance's exposed parameter. May be given several times.
+    #[arg(long = "set", value_name = "NODE.PARAM=VALUE")]
+    pub set: Vec<patina::subgraph::Override>,
+    /// Print a JSON manifest on stdout: every bake's graph, seed, overrides, files (path,
+    /// what each holds, format, bits, bytes, SHA-256) and time. Progress stays on stderr.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl BatchArgs {
+    /// The seeds to bake, in order.
+    pub fn seeds(&self) -> Vec<u32> {
+        match self.seeds {
+            Some((a, b)) => (a..=b).collect(),
+            None => vec![self.seed],
+        }
+    }
+
+    /// The overrides as JSON string literals.
+    pub fn overrides_json(&self) -> Vec<String> {
+        self.set.iter().map(|o| json_string(&o.to_string())).collect()
+    }
+}
+
+/// `--seeds A..B`: at most 10000 seeds, in order.
+pub fn parse_seeds(s: &str) -> Result<(u32, u32), String> {
+    let (a, b) = s.split_once("..").ok_or_else(|| format!("`{s}` is not a range of seeds: write A..B (3..7)"))?;
+    let a: u32 = a.trim().parse().map_err(|_| format!("`{a}` is not a seed (a whole number)"))?;
+    let b: u32 = b.trim().parse().map_err(|_| format!("`{b}` is not a seed (a whole number)"))?;
+    if b < a {
+        return Err(format!("{a}..{b} is empty: the second seed is the last one baked"));
+    }
+    if b - a >= 10_000 {
+        return Err(format!("{a}..{b} is {} bakes; at most 10000 in one call", b as u64 - a as u64 + 1));
+    }
+    Ok((a, b))
+}
+
+/// A parameter's kind, default and range as `patina nodes` prints them.
+pub fn describe_kind(kind: &ParamKind) -> String {
+    match kind {
+        ParamKind::Float { default, min, max } => format!("float {default} in [{min}, {max}]"),
+        ParamKind::Int { default, min, max } => format!("int {default} in [{min}, {max}]"),
+        ParamKind::Bool { default } => format!("bool {default}"),
+        ParamKind::Enum { default, options } => format!("\"{default}\" of {}", options.join("|")),
+        ParamKind::Color { default } => format!("colour {default:?}"),
+        ParamKind::Vec3 { default, min, max } => format!("vec3 {default:?} in [{min}, {max}]"),
+        ParamKind::Rotation { default } => format!("rotation {default:?} (degrees X, Y, Z)"),
+        ParamKind::Ramp { default } => format!("ramp of {} stops", default.len()),
+        ParamKind::Path { extensions } => format!("path to a {} file (empty: built-in)", extensions.join("|")),
+        ParamKind::Text => "text".to_string(),
+    }
+}
