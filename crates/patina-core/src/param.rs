@@ -113,30 +113,6 @@ fn found_suffix(found: &Option<String>) -> String {
 
 /// Reads a file value against its declaration; `None` gives the default.
 pub fn resolve_param(kind: &ParamKind, value: Option<&ParamValue>) -> Result<ParamVal, ParamError> {
-    let number = |v: &ParamValue| -> Result<f64, ParamError> {
-        let x = v.as_f64().ok_or_else(|| ParamError::NotANumber { found: describe(v) })?;
-        if !x.is_finite() {
-            return Err(ParamError::NotFinite(x));
-        }
-        Ok(x)
-    };
-    let numbers = |v: &ParamValue, lens: &[usize]| -> Result<Vec<f32>, ParamError> {
-        let ParamValue::List(items) = v else {
-            return Err(ParamError::NotAList { len: lens[0], found: describe(v) });
-        };
-        if !lens.contains(&items.len()) {
-            return Err(ParamError::WrongLength { expected: lens[0], found: items.len() });
-        }
-        items.iter().map(|i| number(i).map(|x| x as f32)).collect()
-    };
-    let in_range = |x: f64, min: f64, max: f64| -> Result<(), ParamError> {
-        if x < min || x > max {
-            // The bounds are declared as f32: print them as such (0.001, not 0.0010000000474974513).
-            Err(ParamError::OutOfRange { value: x, min: min as f32, max: max as f32 })
-        } else {
-            Ok(())
-        }
-    };
     Ok(match kind {
         ParamKind::Float { default, min, max } => match value {
             None => ParamVal::Float(*default),
@@ -200,40 +176,74 @@ pub fn resolve_param(kind: &ParamKind, value: Option<&ParamValue>) -> Result<Par
             };
             ParamVal::Rotation { degrees, matrix: crate::kernels::euler_matrix(degrees) }
         }
-        ParamKind::Ramp { default } => {
-            let mut stops = match value {
-                None => default.to_vec(),
-                Some(ParamValue::List(items)) => {
-                    let mut stops = Vec::with_capacity(items.len());
-                    for (k, item) in items.iter().enumerate() {
-                        let ParamValue::List(pair) = item else {
-                            return Err(ParamError::StopShape { stop: k, found: Some(describe(item)) });
-                        };
-                        let [pos, col] = pair.as_slice() else {
-                            return Err(ParamError::StopShape { stop: k, found: None });
-                        };
-                        let stop = |position: bool| move |e| ParamError::Stop { stop: k, position, error: Box::new(e) };
-                        let pos = number(pos).map_err(stop(false))?;
-                        in_range(pos, 0.0, 1.0).map_err(stop(true))?;
-                        let col = numbers(col, &[4, 3]).and_then(color).map_err(stop(false))?;
-                        stops.push((pos as f32, col));
-                    }
-                    stops
-                }
-                Some(v) => return Err(ParamError::NotARamp { found: describe(v) }),
-            };
-            if stops.is_empty() {
-                return Err(ParamError::EmptyRamp);
-            }
-            stops.sort_by(|a, b| a.0.total_cmp(&b.0));
-            ParamVal::Ramp(stops)
-        }
+        ParamKind::Ramp { default } => ramp(default, value)?,
         ParamKind::Path { .. } | ParamKind::Text => match value {
             None => ParamVal::Text(String::new()),
             Some(ParamValue::Text(t)) => ParamVal::Text(t.clone()),
             Some(v) => return Err(ParamError::NotAPath { found: describe(v) }),
         },
     })
+}
+
+/// A finite number.
+fn number(v: &ParamValue) -> Result<f64, ParamError> {
+    let x = v.as_f64().ok_or_else(|| ParamError::NotANumber { found: describe(v) })?;
+    if !x.is_finite() {
+        return Err(ParamError::NotFinite(x));
+    }
+    Ok(x)
+}
+
+/// A list of finite numbers, of one of the lengths `lens` (the first is what messages say).
+fn numbers(v: &ParamValue, lens: &[usize]) -> Result<Vec<f32>, ParamError> {
+    let ParamValue::List(items) = v else {
+        return Err(ParamError::NotAList { len: lens[0], found: describe(v) });
+    };
+    if !lens.contains(&items.len()) {
+        return Err(ParamError::WrongLength { expected: lens[0], found: items.len() });
+    }
+    items.iter().map(|i| number(i).map(|x| x as f32)).collect()
+}
+
+/// `x` within `[min, max]`.
+fn in_range(x: f64, min: f64, max: f64) -> Result<(), ParamError> {
+    if x < min || x > max {
+        // The bounds are declared as f32: print them as such (0.001, not 0.0010000000474974513).
+        Err(ParamError::OutOfRange { value: x, min: min as f32, max: max as f32 })
+    } else {
+        Ok(())
+    }
+}
+
+/// A colour ramp's stops (the declared `default` for `None`), sorted by position.
+fn ramp(default: &[(f32, [f32; 4])], value: Option<&ParamValue>) -> Result<ParamVal, ParamError> {
+    let mut stops = match value {
+        None => default.to_vec(),
+        Some(ParamValue::List(items)) => {
+            items.iter().enumerate().map(|(k, item)| stop(k, item)).collect::<Result<_, _>>()?
+        }
+        Some(v) => return Err(ParamError::NotARamp { found: describe(v) }),
+    };
+    if stops.is_empty() {
+        return Err(ParamError::EmptyRamp);
+    }
+    stops.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(ParamVal::Ramp(stops))
+}
+
+/// Stop `k` of a colour ramp: `[position, [r, g, b, a]]`.
+fn stop(k: usize, item: &ParamValue) -> Result<(f32, [f32; 4]), ParamError> {
+    let ParamValue::List(pair) = item else {
+        return Err(ParamError::StopShape { stop: k, found: Some(describe(item)) });
+    };
+    let [pos, col] = pair.as_slice() else {
+        return Err(ParamError::StopShape { stop: k, found: None });
+    };
+    let at = |position: bool| move |e| ParamError::Stop { stop: k, position, error: Box::new(e) };
+    let pos = number(pos).map_err(at(false))?;
+    in_range(pos, 0.0, 1.0).map_err(at(true))?;
+    let col = numbers(col, &[4, 3]).and_then(color).map_err(at(false))?;
+    Ok((pos as f32, col))
 }
 
 fn color(xs: Vec<f32>) -> Result<[f32; 4], ParamError> {
