@@ -3,7 +3,12 @@
 //! progress and Cancel, through the same `bake::bake_to_files` / `export::export` as the
 //! command line.
 
-use super::*;
+use crate::bake::{self, BitDepth, Channel};
+use crate::editor::Editor;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
 
 /// A bake running on its own thread.
 pub(super) struct BakeJob {

@@ -1,8 +1,12 @@
 //! The document side of the editor: files (open, save, save as, drop, recent files), the
 //! unsaved-changes question, undo and redo, the menu bar and keyboard shortcuts.
 
-use super::files::Purpose;
-use super::*;
+use crate::editor::canvas::{self, CanvasState};
+use crate::editor::files::Purpose;
+use crate::editor::{edit, inspector, Editor, Guarded};
+use crate::file;
+use crate::graph::Graph;
+use std::path::{Path, PathBuf};
 
 impl Editor {
     /// Whether the graph differs from the file.

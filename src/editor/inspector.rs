@@ -1,8 +1,8 @@
 //! The inspector: the selected node's parameters as widgets, with their ranges, a
 //! re-roll for seeds, colour pickers, a colour-ramp editor and reset to default.
 
-use super::edit::{default_value, ramp_value};
 use crate::compile::{resolve_param, ParamVal};
+use crate::editor::edit::{default_value, ramp_value};
 use crate::graph::{Node, ParamValue};
 use crate::node::{NodeDef, ParamDef, ParamKind, Slider};
 use egui::{Color32, Pos2, Rect, Sense, Stroke, StrokeKind, Vec2};

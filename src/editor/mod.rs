@@ -17,7 +17,7 @@ pub mod subgraphs;
 pub mod thumbnails;
 pub mod view3d;
 
-use crate::bake::{self, BitDepth, Channel};
+use crate::bake::Channel;
 use crate::compile::{Diagnostic, Severity};
 use crate::file;
 use crate::graph::{Graph, NodeId};
@@ -26,8 +26,6 @@ use history::History;
 use render::{PreviewTarget, Renderer};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::Arc;
 
 /// The graph a new editor opens on: it shows off the library.
 pub const DEFAULT_GRAPH: &str = include_str!("../../graphs/wood.ron");

@@ -1,7 +1,9 @@
 //! Asking the worker for thumbnails and previews when the graph or the preview target
 //! changes, and taking what it sends back.
 
-use super::*;
+use crate::editor::render::{self, PreviewTarget};
+use crate::editor::{Editor, PREVIEW, THUMBNAIL};
+use std::path::Path;
 
 impl Editor {
     pub(super) fn request_renders(&mut self) {

@@ -1,7 +1,11 @@
 //! The side panel: the selected node's inspector, the 2D or 3D preview, and the status
 //! bar's word on the selected node's cost.
 
-use super::*;
+use crate::bake::Channel;
+use crate::compile::{Diagnostic, Severity};
+use crate::editor::{buffer_env, canvas, inspector, Editor};
+use crate::graph::NodeId;
+use std::path::Path;
 
 impl Editor {
     /// The status bar's word on the selected node: what one pixel of it costs.

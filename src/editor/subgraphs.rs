@@ -3,9 +3,14 @@
 //! grouping and ungrouping, saving an embedded subgraph as its own file, and the user's
 //! library folder.
 
-use super::*;
+use crate::editor::canvas::{self, CanvasState};
+use crate::editor::history::History;
+use crate::editor::{document, files, inspector, Editor};
+use crate::file;
 use crate::graph::GraphRef;
+use crate::graph::{Graph, NodeId};
 use crate::subgraph::{Library, Resolver};
+use std::path::{Path, PathBuf};
 
 /// A graph the editor went down from, kept while one of its instances is open.
 pub struct Level {
