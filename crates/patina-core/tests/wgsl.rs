@@ -60,8 +60,27 @@ fn every_example_graph_compiles_to_valid_wgsl() {
 fn every_example_graph_generates_its_snapshot_wgsl() {
     for (name, path) in example_graphs() {
         let module = generate(&program(&path), Root::Material, ParamSource::Buffer).unwrap();
-        common::check_text_snapshot(&format!("wgsl/{name}.wgsl"), &module.source);
+        common::check_text_snapshot(&format!("wgsl/{name}.wgsl"), &generated_part(&module.source));
     }
+}
+
+/// A module as its snapshot holds it: each shared file it includes whole (the prelude,
+/// the kernels) cut down to a line naming it, so that the snapshot shows what the
+/// generator wrote for the graph, and a change to a shared file is one diff, not one a
+/// graph.
+fn generated_part(source: &str) -> String {
+    let shaders = common::root().join("shaders");
+    let mut shared = vec![shaders.join("prelude.wgsl")];
+    let mut kernels: Vec<_> = std::fs::read_dir(shaders.join("kernels")).unwrap().map(|e| e.unwrap().path()).collect();
+    kernels.sort();
+    shared.extend(kernels);
+    let mut text = source.to_string();
+    for path in shared {
+        let body = std::fs::read_to_string(&path).unwrap();
+        let name = path.strip_prefix(common::root()).unwrap().display().to_string();
+        text = text.replace(&body, &format!("// ({name}, included whole)\n"));
+    }
+    text
 }
 
 #[test]
