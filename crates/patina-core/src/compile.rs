@@ -130,11 +130,6 @@ fn read_outputs(nodes: &[CompiledNode]) -> Vec<u64> {
     read
 }
 
-/// An error diagnostic on node `node`.
-fn error(node: &str, message: String) -> Diagnostic {
-    Diagnostic::error(node, message)
-}
-
 /// Node type by node id, for the nodes whose type is known.
 type Defs<'g> = BTreeMap<&'g str, &'static NodeDef>;
 /// Wires by consumer id: (input index, source id, source output index).
@@ -152,17 +147,17 @@ fn node_types<'g>(
     for (id, node) in &graph.nodes {
         // Flattened subgraph nodes have paths (`wall/mortar`) of valid ids.
         if !id.split('/').all(is_valid_id) {
-            diags.push(error(id, "node ids may only hold letters, digits, `_` and `-`".into()));
+            diags.push(Diagnostic::error(id, "node ids may only hold letters, digits, `_` and `-`"));
             continue;
         }
         let Some(def) = registry.find(&node.kind) else {
-            diags.push(error(id, format!("unknown node type `{}` (see `patina nodes`)", node.kind)));
+            diags.push(Diagnostic::error(id, format!("unknown node type `{}` (see `patina nodes`)", node.kind)));
             continue;
         };
         for name in node.params.keys() {
             if def.param(name).is_none() {
                 let known: Vec<_> = def.params.iter().map(|p| p.name).collect();
-                diags.push(error(
+                diags.push(Diagnostic::error(
                     id,
                     format!("unknown parameter `{name}` for `{}` (it has: {})", def.id, known.join(", ")),
                 ));
@@ -173,7 +168,7 @@ fn node_types<'g>(
             match resolve_param(&p.kind, node.params.get(p.name)) {
                 Ok(v) => values.push(v),
                 Err(m) => {
-                    diags.push(error(id, format!("parameter `{}`: {m}", p.name)));
+                    diags.push(Diagnostic::error(id, format!("parameter `{}`: {m}", p.name)));
                     values.push(resolve_param(&p.kind, None).expect("defaults are valid"));
                 }
             }
@@ -198,7 +193,10 @@ fn output_nodes<'g>(graph: &'g Graph, diags: &mut Vec<Diagnostic>) -> Vec<&'g st
         1 => {}
         _ => {
             for id in &outputs[1..] {
-                diags.push(error(id, format!("a graph has one `output` node; `{}` is the first", outputs[0])));
+                diags.push(Diagnostic::error(
+                    id,
+                    format!("a graph has one `output` node; `{}` is the first", outputs[0]),
+                ));
             }
         }
     }
@@ -215,12 +213,15 @@ fn wires<'g>(graph: &'g Graph, defs: &Defs<'g>, diags: &mut Vec<Diagnostic>) -> 
         for (port, source) in &node.inputs {
             let Some(input) = def.input_index(port) else {
                 let known: Vec<_> = def.inputs.iter().map(|p| p.name).collect();
-                diags.push(error(id, format!("`{}` has no input `{port}` (it has: {})", def.id, known.join(", "))));
+                diags.push(Diagnostic::error(
+                    id,
+                    format!("`{}` has no input `{port}` (it has: {})", def.id, known.join(", ")),
+                ));
                 continue;
             };
             let Some(src_def) = defs.get(source.node.as_str()) else {
                 if !graph.nodes.contains_key(&source.node) {
-                    diags.push(error(
+                    diags.push(Diagnostic::error(
                         id,
                         format!("input `{port}` is wired to `{source}`, but there is no node `{}`", source.node),
                     ));
@@ -233,7 +234,7 @@ fn wires<'g>(graph: &'g Graph, defs: &Defs<'g>, diags: &mut Vec<Diagnostic>) -> 
                     Some(i) => i,
                     None => {
                         let known: Vec<_> = src_def.outputs.iter().map(|p| p.name).collect();
-                        diags.push(error(
+                        diags.push(Diagnostic::error(
                             id,
                             format!(
                                 "input `{port}` is wired to `{source}`, but node `{}` ({}) has no output `{o}` (it has: {})",
@@ -261,7 +262,7 @@ fn order<'g>(defs: &Defs<'g>, wires: &Wires<'g>, diags: &mut Vec<Diagnostic>) ->
         Err(cycle) => {
             let path = cycle.join(" -> ");
             for id in &cycle[..cycle.len() - 1] {
-                diags.push(error(id, format!("this node is part of a cycle: {path}")));
+                diags.push(Diagnostic::error(id, format!("this node is part of a cycle: {path}")));
             }
             Vec::new()
         }
@@ -325,7 +326,7 @@ impl<'g> Typed<'_, 'g> {
         match input.ty {
             InputType::Fixed(t) => {
                 if !src_ty.converts_to(t) {
-                    diags.push(error(
+                    diags.push(Diagnostic::error(
                         id,
                         format!(
                             "input `{}` takes a {} but `{}` gives a {} (use `split` to pick a component)",
@@ -389,11 +390,7 @@ fn unwired(
         InputDefault::Builtin => Binding::Builtin,
         InputDefault::Constant(c) => Binding::Constant(constant_lane(ty, c)),
         InputDefault::Required(c) => {
-            warnings.push(Diagnostic {
-                node: Some(id.to_string()),
-                severity: Severity::Warning,
-                message: format!("input `{}` is not connected; using {c}", input.name),
-            });
+            warnings.push(Diagnostic::warning(id, format!("input `{}` is not connected; using {c}", input.name)));
             Binding::Constant(constant_lane(ty, c))
         }
         InputDefault::Param(name) => {
@@ -433,7 +430,7 @@ fn check_field_depth(compiled: &[CompiledNode], diags: &mut Vec<Diagnostic>) {
         }
         if depth[i] > MAX_FIELD_DEPTH && !reported {
             reported = true;
-            diags.push(error(
+            diags.push(Diagnostic::error(
                 &node.id,
                 format!(
                     "re-sampled inputs (warp, transform, fractal or normal sources) nest {} deep here; the limit is {MAX_FIELD_DEPTH}",

@@ -13,6 +13,7 @@ use crate::value::ValueType;
 use egui::emath::TSTransform;
 use egui::{Key, Pos2, Rect, Vec2};
 
+/// A drag in progress, from the press that started it to the release that ends it.
 #[derive(Debug, Clone)]
 pub(super) enum Drag {
     /// The selected nodes, from where the pointer was last.

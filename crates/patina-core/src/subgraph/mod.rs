@@ -20,7 +20,7 @@ pub use interface::{interface, output_type, ExposedParam, Interface, Port};
 pub use library::{Library, LibraryEntry};
 pub use overrides::{apply_inner_overrides, apply_overrides, Override};
 
-use crate::diagnostic::{Diagnostic, Severity};
+use crate::diagnostic::Diagnostic;
 use crate::file::LoadError;
 use crate::graph::{is_valid_id, Exposed, Graph, GraphRef, Node, NodeId, ParamValue, Source};
 use crate::ir::OUTPUT_KIND;
@@ -368,7 +368,7 @@ impl<'a> Flattener<'a> {
     }
 
     fn error(&mut self, node: String, message: String) {
-        self.diags.push(Diagnostic { node: Some(node), severity: Severity::Error, message });
+        self.diags.push(Diagnostic::error(&node, message));
     }
 
     /// Copies `g`'s nodes into `out` under `prefix`, expanding its instances.
