@@ -7,6 +7,7 @@ use patina::compile::{self, Diagnostic, Program};
 use patina::file;
 use patina::json::quote as json_string;
 use patina::node::ParamKind;
+use patina::subgraph::Context;
 use std::path::Path;
 
 /// An error whose message is already complete, with its own `error:` or `warning:` on
@@ -36,6 +37,7 @@ pub fn located(path: &Path, d: &Diagnostic) -> String {
         None => format!("{level}: {}: {}", path.display(), d.message),
     }
 }
+
 /// A usage error (exit 2), said like clap's.
 #[derive(Debug)]
 pub struct Usage(String);
@@ -48,6 +50,7 @@ impl std::fmt::Display for Usage {
 
 impl std::error::Error for Usage {}
 
+/// A [`Usage`] error saying `message`.
 pub fn usage(message: &str) -> anyhow::Error {
     Usage(message.to_string()).into()
 }
@@ -59,16 +62,18 @@ pub fn is_broken_pipe(e: &anyhow::Error) -> bool {
 
 /// Loads and compiles a graph, turning diagnostics into one error message.
 pub fn load_program(session: &Session, path: &Path) -> Result<Program> {
+    load_in(path, &session.context(path))
+}
+
+/// Loads the graph file at `path` and compiles it in `cx`: its warnings printed, its
+/// errors one message.
+fn load_in(path: &Path, cx: &Context) -> Result<Program> {
     let graph = file::load(path)?;
-    match compile::compile_in(&graph, &session.context(path)) {
-        Ok(p) => {
-            for w in &p.warnings {
-                eprintln!("{}", located(path, w));
-            }
-            Ok(p)
-        }
-        Err(diags) => Err(reported(path, &diags)),
+    let program = compile::compile_in(&graph, cx).map_err(|diags| reported(path, &diags))?;
+    for w in &program.warnings {
+        eprintln!("{}", located(path, w));
     }
+    Ok(program)
 }
 
 /// Computes the buffer nodes upstream of node `root` (reaction-diffusion, quilting...),
@@ -120,15 +125,7 @@ pub fn prepared_program(
     seed: u32,
     gpu: Option<&patina::gpu::Gpu>,
 ) -> Result<Program> {
-    let model = file::load(graph)?;
-    let cx = patina::subgraph::Context { overrides: set, ..session.context(graph) };
-    let mut program = match compile::compile_in(&model, &cx) {
-        Ok(p) => p,
-        Err(diags) => return Err(reported(graph, &diags)),
-    };
-    for w in &program.warnings {
-        eprintln!("{}", located(graph, w));
-    }
+    let mut program = load_in(graph, &Context { overrides: set, ..session.context(graph) })?;
     program.seed_offset = seed;
     let output = program.output;
     // With --gpu, nodes with a compute-shader twin (reaction-diffusion) run there too.
