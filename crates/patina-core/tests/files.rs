@@ -66,15 +66,16 @@ fn check_broken(path: &std::path::Path) {
 #[test]
 fn every_broken_file_gives_its_error() {
     let dir = common::root().join("tests/broken");
-    let mut n = 0;
+    let mut snapshots = Vec::new();
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "ron") {
             check_broken(&path);
-            n += 1;
+            snapshots.push(format!("{}.txt", path.file_stem().unwrap().to_string_lossy()));
         }
     }
-    assert!(n >= 15, "expected the broken-file cases, found {n}");
+    assert!(snapshots.len() >= 15, "expected the broken-file cases, found {}", snapshots.len());
+    common::check_no_stale_snapshots("broken", &snapshots);
 }
 
 #[test]

@@ -58,10 +58,13 @@ fn every_example_graph_compiles_to_valid_wgsl() {
 /// change to the code generator shows in review as a diff of what it generates.
 #[test]
 fn every_example_graph_generates_its_snapshot_wgsl() {
+    let mut names = Vec::new();
     for (name, path) in example_graphs() {
         let module = generate(&program(&path), Root::Material, ParamSource::Buffer).unwrap();
         common::check_text_snapshot(&format!("wgsl/{name}.wgsl"), &generated_part(&module.source));
+        names.push(format!("{name}.wgsl"));
     }
+    common::check_no_stale_snapshots("wgsl", &names);
 }
 
 /// A module as its snapshot holds it: each shared file it includes whole (the prelude,

@@ -58,6 +58,25 @@ pub fn check_text_snapshot(rel: &str, actual: &str) {
     }
 }
 
+/// The snapshot folder `tests/snapshots/<folder>` holds exactly `names` (file names): a
+/// snapshot whose graph or file is gone fails (or is removed when [`blessing`]).
+pub fn check_no_stale_snapshots(folder: &str, names: &[String]) {
+    let dir = root().join("tests/snapshots").join(folder);
+    let mut stale = Vec::new();
+    for entry in std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())) {
+        let path = entry.expect("readable entry").path();
+        let name = path.file_name().expect("a file name").to_string_lossy().into_owned();
+        if !names.contains(&name) {
+            if blessing() {
+                std::fs::remove_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            } else {
+                stale.push(name);
+            }
+        }
+    }
+    assert!(stale.is_empty(), "snapshots of nothing in {}: {stale:?}; rerun with UPDATE_SNAPSHOTS=1", dir.display());
+}
+
 /// The example graphs shipped in `graphs/`, as (name, path), sorted.
 pub fn example_graphs() -> Vec<(String, PathBuf)> {
     let dir = root().join("graphs");
