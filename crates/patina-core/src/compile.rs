@@ -10,6 +10,8 @@
 pub use crate::diagnostic::{Diagnostic, Severity};
 pub use crate::ir::{output_bit, Binding, CompiledNode, ParamVal, Program, OUTPUT_KIND};
 pub use crate::param::{resolve_param, ParamError};
+/// An output's type in the graph as written, before (or without) compiling.
+pub use crate::subgraph::output_type;
 
 use crate::graph::{is_valid_id, Graph, NodeId};
 use crate::node::{InputDef, InputDefault, InputType, NodeDef, OutputType, Registry};
