@@ -6,7 +6,7 @@ use crate::editor::canvas::{CanvasState, HEADER, NODE_WIDTH, REROUTE, ROW, THUMB
 use crate::graph::{Graph, NodeId};
 use crate::node::{InputType, NodeDef};
 use crate::nodes;
-use crate::subgraph::Port;
+use crate::subgraph::InstanceOutputs;
 use crate::value::ValueType;
 use egui::Color32;
 use std::collections::{BTreeMap, BTreeSet};
@@ -221,9 +221,18 @@ pub(super) fn category_color(category: crate::node::Category) -> Color32 {
 /// core's [`crate::subgraph::output_type`], an instance's from the ports its shape shows
 /// (its interface's).
 pub(super) fn output_type(state: &CanvasState, graph: &Graph, id: &str, o: usize) -> ValueType {
-    let ports = |n: &str| -> Option<Vec<Port>> {
-        let shape = state.shapes.get(n)?;
-        Some(shape.outputs.iter().map(|p| Port { name: p.name.clone(), ty: p.ty, doc: String::new() }).collect())
-    };
-    crate::subgraph::output_type(graph, id, o, nodes::REGISTRY, &ports)
+    crate::subgraph::output_type(graph, id, o, nodes::REGISTRY, &Drawn(&state.shapes))
+}
+
+/// Instances' output ports as the canvas drew them (from their interfaces).
+struct Drawn<'a>(&'a BTreeMap<NodeId, Arc<NodeShape>>);
+
+impl InstanceOutputs for Drawn<'_> {
+    fn index(&self, node: &str, name: &str) -> Option<usize> {
+        self.0.get(node)?.output_index(Some(name))
+    }
+
+    fn ty(&self, node: &str, output: usize) -> Option<ValueType> {
+        self.0.get(node)?.outputs.get(output)?.ty
+    }
 }

@@ -85,15 +85,12 @@ fn interface_in(node: &Node, scope: &Scope, lookup: Lookup, depth: usize) -> Res
             },
         })
         .collect();
+    let nested = Nested { graph: g, scope: &resolved.scope, lookup, depth, outputs: Default::default() };
     let outputs = g
         .nodes
         .iter()
         .filter(|(_, n)| n.kind == "graph_output")
         .map(|(id, _)| {
-            let nested = |inner: &str| -> Option<Vec<Port>> {
-                let node = g.nodes.get(inner)?;
-                Some(interface_in(node, &resolved.scope, lookup, depth + 1).ok()?.outputs)
-            };
             let ty = output_type(g, id, 0, lookup.registry, &nested);
             Port { name: id.clone(), ty: Some(ty), doc: String::new() }
         })
@@ -192,21 +189,65 @@ fn with_default(kind: ParamKind, value: Option<&ParamValue>, exposed: &Exposed) 
     }
 }
 
+/// Where [`output_type`] finds the output ports of an instance: its interface, or what a
+/// user interface drew of it.
+pub trait InstanceOutputs {
+    /// The index of output port `name` of instance `node`.
+    fn index(&self, node: &str, name: &str) -> Option<usize>;
+    /// The type of output port `output` of instance `node`, where its graph says it.
+    fn ty(&self, node: &str, output: usize) -> Option<ValueType>;
+}
+
+/// The instances inside a graph whose interface is being read, each resolved once.
+struct Nested<'a> {
+    graph: &'a Graph,
+    scope: &'a Scope,
+    lookup: Lookup<'a>,
+    depth: usize,
+    outputs: std::cell::RefCell<std::collections::BTreeMap<String, Vec<Port>>>,
+}
+
+impl Nested<'_> {
+    /// What `f` makes of instance `node`'s output ports (none when they cannot be read).
+    fn with<T>(&self, node: &str, f: impl FnOnce(&[Port]) -> Option<T>) -> Option<T> {
+        let mut outputs = self.outputs.borrow_mut();
+        if !outputs.contains_key(node) {
+            let ports = self
+                .graph
+                .nodes
+                .get(node)
+                .and_then(|n| interface_in(n, self.scope, self.lookup, self.depth + 1).ok().map(|i| i.outputs));
+            outputs.insert(node.to_string(), ports.unwrap_or_default());
+        }
+        f(&outputs[node])
+    }
+}
+
+impl InstanceOutputs for Nested<'_> {
+    fn index(&self, node: &str, name: &str) -> Option<usize> {
+        self.with(node, |ports| ports.iter().position(|p| p.name == name))
+    }
+
+    fn ty(&self, node: &str, output: usize) -> Option<ValueType> {
+        self.with(node, |ports| ports.get(output)?.ty)
+    }
+}
+
 /// How deeply [`output_type`] follows generic nodes' inputs.
 const MAX_TYPE_DEPTH: usize = 64;
 
 /// The type of output `output` of node `node` in `graph` as written (before compiling, so
 /// also where it does not compile, as the editor draws it): a fixed type, a generic node's
-/// widest wired input, an instance's output port as `instance_outputs` gives its ports
-/// (its interface's). `Scalar` where nothing says more (an unknown node, a cycle).
+/// widest wired input, an instance's output port as `instances` gives it (its
+/// interface's). `Scalar` where nothing says more (an unknown node, a cycle).
 pub fn output_type(
     graph: &Graph,
     node: &str,
     output: usize,
     registry: Registry,
-    instance_outputs: &dyn Fn(&str) -> Option<Vec<Port>>,
+    instances: &dyn InstanceOutputs,
 ) -> ValueType {
-    output_type_at(graph, node, output, registry, instance_outputs, 0)
+    output_type_at(graph, node, output, registry, instances, 0)
 }
 
 fn output_type_at(
@@ -214,13 +255,12 @@ fn output_type_at(
     node: &str,
     output: usize,
     registry: Registry,
-    instance_outputs: &dyn Fn(&str) -> Option<Vec<Port>>,
+    instances: &dyn InstanceOutputs,
     depth: usize,
 ) -> ValueType {
     let Some(n) = graph.nodes.get(node) else { return ValueType::Scalar };
     if n.kind == SUBGRAPH_KIND {
-        let ports = instance_outputs(node).unwrap_or_default();
-        return ports.get(output).and_then(|p| p.ty).unwrap_or(ValueType::Scalar);
+        return instances.ty(node, output).unwrap_or(ValueType::Scalar);
     }
     let Some(def) = registry.find(&n.kind) else { return ValueType::Scalar };
     match def.outputs.get(output).map(|d| d.ty) {
@@ -230,13 +270,11 @@ fn output_type_at(
             .filter_map(|name| n.inputs.get(*name))
             .map(|s| {
                 let index = match (&s.output, graph.nodes.get(&s.node)) {
-                    (Some(name), Some(m)) if m.kind == SUBGRAPH_KIND => instance_outputs(&s.node)
-                        .and_then(|ports| ports.iter().position(|p| p.name == *name))
-                        .unwrap_or(0),
+                    (Some(name), Some(m)) if m.kind == SUBGRAPH_KIND => instances.index(&s.node, name).unwrap_or(0),
                     (Some(name), Some(m)) => registry.find(&m.kind).and_then(|d| d.output_index(name)).unwrap_or(0),
                     _ => 0,
                 };
-                output_type_at(graph, &s.node, index, registry, instance_outputs, depth + 1)
+                output_type_at(graph, &s.node, index, registry, instances, depth + 1)
             })
             .max()
             .unwrap_or(ValueType::Scalar),

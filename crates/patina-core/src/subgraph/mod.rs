@@ -16,7 +16,7 @@ mod interface;
 mod library;
 mod overrides;
 
-pub use interface::{interface, output_type, ExposedParam, Interface, Port};
+pub use interface::{interface, output_type, ExposedParam, InstanceOutputs, Interface, Port};
 pub use library::{Library, LibraryEntry};
 pub use overrides::{apply_inner_overrides, apply_overrides, Override};
 
