@@ -1,7 +1,9 @@
 //! `patina bake`: graphs to PNG or EXR files, one per channel, at any seed, with a JSON
 //! manifest scripts can read.
 
-use crate::cli::common::{file_digest, prepared_program, rows_bar, start_gpu, usage, BatchArgs};
+use crate::cli::common::{
+    check_memory, file_digest, load_program, prepared_program, rows_bar, start_gpu, usage, BatchArgs,
+};
 use crate::cli::Session;
 use anyhow::{bail, Result};
 use patina::bake::{self, BitDepth, Channel};
@@ -119,6 +121,12 @@ pub fn exec(args: Args, session: &Session) -> Result<()> {
     if args.graph.len() > 1 && !pattern.contains("{graph}") {
         return Err(usage("several graphs would write to one file: put `{graph}` in the output name"));
     }
+    // Every graph's buffers are counted before the first is baked: a bake that cannot
+    // finish writes nothing.
+    let sizing = args.batch.sizing(width as u32, height as u32);
+    for graph in &args.graph {
+        check_memory(&load_program(session, graph)?, graph, sizing)?;
+    }
     let gpu = if args.gpu { Some(start_gpu()?) } else { None };
     let mut done = Vec::new();
     for graph in &args.graph {
@@ -148,7 +156,8 @@ fn bake_one(
     gpu: Option<&patina::gpu::Gpu>,
 ) -> Result<Baked> {
     let start = std::time::Instant::now();
-    let program = prepared_program(session, graph, &args.batch.set, seed, gpu)?;
+    let sizing = args.batch.sizing(size.0, size.1);
+    let program = prepared_program(session, graph, &args.batch.set, seed, sizing, gpu)?;
     let name = graph.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let out = args.output.to_string_lossy().replace("{graph}", &name).replace("{seed}", &seed.to_string());
     let bits = bit_depth(args.bits);

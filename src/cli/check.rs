@@ -13,6 +13,10 @@ use std::process::ExitCode;
 pub struct Args {
     /// The graph file (.ron).
     graph: PathBuf,
+    /// The output size to count buffer nodes' memory and texels at (relative resolutions
+    /// follow it).
+    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..=65536))]
+    size: u32,
 }
 
 /// Prints every diagnostic; exit code 1 when one is an error.
@@ -20,9 +24,9 @@ pub fn exec(args: Args, session: &Session) -> Result<ExitCode> {
     let path = args.graph.as_path();
     let graph = file::load(path)?;
     let (result, costs) = compile::compile_costed(&graph, &session.context(path));
-    let diags = match result {
-        Ok(p) => p.warnings,
-        Err(d) => d,
+    let (diags, program) = match result {
+        Ok(p) => (p.warnings.clone(), Some(p)),
+        Err(d) => (d, None),
     };
     for d in &diags {
         outln!("{}: {d}", path.display());
@@ -43,5 +47,37 @@ pub fn exec(args: Args, session: &Session) -> Result<ExitCode> {
         diags.len(),
         patina::cost::format_cost(cost)
     );
+    if let Some(program) = program.filter(|p| p.has_buffers()) {
+        print_footprint(&program, args.size)?;
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The buffer nodes' sizes, texels and memory at an output of `size`, largest first.
+fn print_footprint(program: &patina::compile::Program, size: u32) -> Result<()> {
+    let cache = patina::buffer::BufferCache::with_limit(0);
+    let env = patina::buffer::BufferEnv::new(&cache).with_output_size(size);
+    let footprint = program.buffer_footprint(&env, Some(program.output));
+    let mb = |n: u64| patina::buffer::bytes(n);
+    outln!(
+        "buffers at {size} px: {} node(s), {:.1} M texels, {} kept, {} at the peak",
+        footprint.nodes.len(),
+        footprint.texels() as f64 / 1e6,
+        mb(footprint.kept()),
+        mb(footprint.peak())
+    );
+    let mut nodes = footprint.nodes.clone();
+    nodes.sort_by_key(|n| std::cmp::Reverse(n.kept + n.working));
+    for n in nodes {
+        outln!(
+            "  {:<20} {:<18} {:>5} x {:<5} {:>7} (+{} while computing)",
+            n.id,
+            n.kind,
+            n.side,
+            n.side,
+            mb(n.kept),
+            mb(n.working)
+        );
+    }
+    Ok(())
 }

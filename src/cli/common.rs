@@ -76,9 +76,43 @@ fn load_in(path: &Path, cx: &Context) -> Result<Program> {
     Ok(program)
 }
 
+/// What buffer nodes are sized for and how much memory they may take.
+#[derive(Clone, Copy, Debug)]
+pub struct Sizing {
+    /// The side relative resolutions follow: the bake's larger side.
+    pub output: u32,
+    /// The most bytes their images may take.
+    pub max_memory: u64,
+}
+
+impl Sizing {
+    /// For an output `output` texels a side, without a memory limit.
+    pub fn unbounded(output: u32) -> Sizing {
+        Sizing { output, max_memory: u64::MAX }
+    }
+
+    fn env<'a>(self, cache: &'a patina::buffer::BufferCache) -> patina::buffer::BufferEnv<'a> {
+        patina::buffer::BufferEnv::new(cache).with_output_size(self.output).with_max_memory(self.max_memory)
+    }
+}
+
+/// Refuses, before any work, a graph whose buffer images would not fit in memory.
+pub fn check_memory(program: &Program, path: &Path, sizing: Sizing) -> Result<()> {
+    let cache = patina::buffer::BufferCache::with_limit(0);
+    let footprint = program.buffer_footprint(&sizing.env(&cache), Some(program.output));
+    footprint.check(sizing.max_memory).map_err(|e| anyhow::anyhow!("{}: {e} (--max-memory)", path.display()))
+}
+
 /// Computes the buffer nodes upstream of node `root` (reaction-diffusion, quilting...),
-/// with a progress bar; relative paths are read from the graph file's folder.
-pub fn prepare_buffers(program: &mut Program, path: &Path, root: usize, gpu: Option<&patina::gpu::Gpu>) -> Result<()> {
+/// sized for `sizing`, with a progress bar; relative paths are read from the graph
+/// file's folder.
+pub fn prepare_buffers(
+    program: &mut Program,
+    path: &Path,
+    root: usize,
+    sizing: Sizing,
+    gpu: Option<&patina::gpu::Gpu>,
+) -> Result<()> {
     if !program.has_buffers() {
         return Ok(());
     }
@@ -93,7 +127,7 @@ pub fn prepare_buffers(program: &mut Program, path: &Path, root: usize, gpu: Opt
         bar.set_position((fraction.clamp(0.0, 1.0) * 1000.0) as u64);
     };
     let cache = patina::buffer::BufferCache::new();
-    let env = patina::buffer::BufferEnv { progress: &progress, ..patina::buffer::BufferEnv::new(&cache) }
+    let env = patina::buffer::BufferEnv { progress: &progress, ..sizing.env(&cache) }
         .with_base_dir(path.parent())
         .with_gpu(gpu.map(|g| g as &dyn patina::buffer::BufferAccelerator));
     let result = program.prepare_buffers(&env, Some(root));
@@ -101,6 +135,7 @@ pub fn prepare_buffers(program: &mut Program, path: &Path, root: usize, gpu: Opt
     match result {
         Ok(()) => Ok(()),
         Err(patina::buffer::PrepareError::Failed(diags)) => Err(reported(path, &diags)),
+        Err(patina::buffer::PrepareError::Memory(e)) => Err(anyhow::anyhow!("{}: {e} (--max-memory)", path.display())),
         Err(e) => Err(anyhow::anyhow!("{}: {e}", path.display())),
     }
 }
@@ -123,13 +158,14 @@ pub fn prepared_program(
     graph: &Path,
     set: &[patina::subgraph::Override],
     seed: u32,
+    sizing: Sizing,
     gpu: Option<&patina::gpu::Gpu>,
 ) -> Result<Program> {
     let mut program = load_in(graph, &Context { overrides: set, ..session.context(graph) })?;
     program.seed_offset = seed;
     let output = program.output;
     // With --gpu, nodes with a compute-shader twin (reaction-diffusion) run there too.
-    prepare_buffers(&mut program, graph, output, gpu)?;
+    prepare_buffers(&mut program, graph, output, sizing, gpu)?;
     Ok(program)
 }
 
@@ -170,6 +206,10 @@ pub struct BatchArgs {
     /// what each holds, format, bits, bytes, SHA-256) and time. Progress stays on stderr.
     #[arg(long)]
     pub json: bool,
+    /// The most memory buffer nodes may take (`800MB`, `12GB`); a graph that needs more
+    /// is refused before any work. Default: 80 % of the memory free now.
+    #[arg(long, value_parser = parse_bytes, value_name = "BYTES")]
+    pub max_memory: Option<u64>,
 }
 
 impl BatchArgs {
@@ -181,10 +221,34 @@ impl BatchArgs {
         }
     }
 
+    /// Buffer sizes for an output of `width x height`, bounded by `--max-memory`.
+    pub fn sizing(&self, width: u32, height: u32) -> Sizing {
+        let max_memory = self.max_memory.or_else(patina::buffer::default_memory_limit).unwrap_or(u64::MAX);
+        Sizing { output: width.max(height), max_memory }
+    }
+
     /// The overrides as JSON string literals.
     pub fn overrides_json(&self) -> Vec<String> {
         self.set.iter().map(|o| json_string(&o.to_string())).collect()
     }
+}
+
+/// `--max-memory 12GB`: a number of bytes with an optional `kB`, `MB`, `GB` or `TB`
+/// (powers of 1000; `K`, `M`, `G`, `T` the same).
+pub fn parse_bytes(s: &str) -> Result<u64, String> {
+    let t = s.trim();
+    let split = t.find(|c: char| !(c.is_ascii_digit() || c == '.')).unwrap_or(t.len());
+    let (number, unit) = t.split_at(split);
+    let n: f64 = number.parse().map_err(|_| format!("`{s}` is not an amount of memory: write 800MB or 12GB"))?;
+    let scale = match unit.trim().to_ascii_lowercase().as_str() {
+        "" | "b" => 1.0,
+        "k" | "kb" => 1e3,
+        "m" | "mb" => 1e6,
+        "g" | "gb" => 1e9,
+        "t" | "tb" => 1e12,
+        _ => return Err(format!("`{s}`: the unit is kB, MB, GB or TB")),
+    };
+    Ok((n * scale) as u64)
 }
 
 /// `--seeds A..B`: at most 10000 seeds, in order.
@@ -214,5 +278,10 @@ pub fn describe_kind(kind: &ParamKind) -> String {
         ParamKind::Ramp { default } => format!("ramp of {} stops", default.len()),
         ParamKind::Path { extensions } => format!("path to a {} file (empty: built-in)", extensions.join("|")),
         ParamKind::Text => "text".to_string(),
+        ParamKind::Resolution { default } => format!(
+            "resolution {default} (x2|x1|x1/2|x1/4|x1/8|x1/16 of the output, or {}-{} texels)",
+            patina::buffer::MIN_RESOLUTION,
+            patina::buffer::MAX_RESOLUTION
+        ),
     }
 }

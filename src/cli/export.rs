@@ -108,7 +108,8 @@ fn export_one(
     out: &Path,
 ) -> Result<Exported> {
     let start = std::time::Instant::now();
-    let program = prepared_program(session, graph, &args.batch.set, seed, None)?;
+    let sizing = args.batch.sizing(args.size as u32, args.size as u32);
+    let program = prepared_program(session, graph, &args.batch.set, seed, sizing, None)?;
     let name = graph.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let dir = PathBuf::from(out.to_string_lossy().replace("{graph}", &name).replace("{seed}", &seed.to_string()));
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create the output folder {}", dir.display()))?;

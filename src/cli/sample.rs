@@ -1,6 +1,6 @@
 //! `patina sample`: the values of a node's outputs at one point, for debugging a graph.
 
-use crate::cli::common::{load_program, prepare_buffers};
+use crate::cli::common::{load_program, prepare_buffers, Sizing};
 use crate::cli::Session;
 use anyhow::{Context as _, Result};
 use patina::value::Batch;
@@ -17,6 +17,9 @@ pub struct Args {
     /// The node to sample; the output node if omitted.
     #[arg(long)]
     node: Option<String>,
+    /// The output size buffer nodes with a relative resolution are computed for.
+    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    size: u32,
 }
 
 fn parse_point(s: &str) -> Result<[f32; 3], String> {
@@ -42,7 +45,7 @@ pub fn exec(args: Args, session: &Session) -> Result<()> {
         None => program.output,
         Some(id) => *program.index.get(id).with_context(|| format!("{} has no node `{id}`", path.display()))?,
     };
-    prepare_buffers(&mut program, path, index, None)?;
+    prepare_buffers(&mut program, path, index, Sizing::unbounded(args.size), None)?;
     let compiled = &program.nodes[index];
     let batch = Batch::points(vec![at[0]], vec![at[1]], vec![at[2]]);
     let values = program.eval_node(index, &batch);

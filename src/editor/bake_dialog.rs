@@ -37,6 +37,9 @@ pub(super) struct BakeDialog {
     pub(super) presets: crate::export::Presets,
     /// The chosen preset's name; `None` bakes the ticked channels.
     pub(super) preset: Option<String>,
+    /// What the buffer nodes will cost at the size shown: the size it was counted at and
+    /// the words said (counted again when the size changes or the dialog opens).
+    pub(super) buffers: Option<(u32, String, bool)>,
 }
 
 impl Default for BakeDialog {
@@ -54,6 +57,7 @@ impl Default for BakeDialog {
             missing: None,
             presets: crate::export::Presets::default(),
             preset: None,
+            buffers: None,
         }
     }
 }
@@ -122,6 +126,12 @@ impl Editor {
                 ui.label("Size");
                 ui.add(egui::DragValue::new(&mut self.bake.size).range(1..=16384).suffix(" px"));
                 ui.end_row();
+                if let Some((text, over)) = self.buffers_said() {
+                    ui.label("Buffers");
+                    let color = if over { ui.visuals().error_fg_color } else { ui.visuals().weak_text_color() };
+                    ui.label(egui::RichText::new(text).color(color));
+                    ui.end_row();
+                }
                 self.bake_contents(ui);
                 ui.label("Folder");
                 ui.horizontal(|ui| {
@@ -246,6 +256,31 @@ impl Editor {
         ui.end_row();
     }
 
+    /// The buffer nodes' size and memory at the dialog's size, and whether that is over
+    /// the limit (`None` for a graph without buffer nodes).
+    fn buffers_said(&mut self) -> Option<(String, bool)> {
+        let size = self.bake.size;
+        if self.bake.buffers.as_ref().is_none_or(|(s, ..)| *s != size) {
+            let program = crate::compile::compile_in(&self.graph, &self.resolver().context()).ok();
+            let said = program.filter(|p| p.has_buffers()).map(|p| {
+                let cache = crate::buffer::BufferCache::with_limit(0);
+                let env = bake_env(&cache, size);
+                let footprint = p.buffer_footprint(&env, Some(p.output));
+                let sides: std::collections::BTreeSet<usize> = footprint.nodes.iter().map(|n| n.side).collect();
+                let sides: Vec<String> = sides.iter().map(|s| format!("{s} px")).collect();
+                let peak = crate::buffer::bytes(footprint.peak());
+                match footprint.check(env.max_memory) {
+                    Ok(()) => (format!("computed at {}, {peak} of memory", sides.join(", ")), false),
+                    Err(e) => (format!("too large: {e}"), true),
+                }
+            });
+            self.bake.buffers =
+                Some((size, said.as_ref().map(|s| s.0.clone()).unwrap_or_default(), said.is_some_and(|s| s.1)));
+        }
+        let (_, text, over) = self.bake.buffers.as_ref()?;
+        (!text.is_empty()).then(|| (text.clone(), *over))
+    }
+
     /// Opens the bake dialog, its folder the graph's own (the working folder for an
     /// untitled graph) unless one was chosen.
     pub(super) fn open_bake_dialog(&mut self) {
@@ -264,6 +299,7 @@ impl Editor {
             }
         }
         self.bake.open = true;
+        self.bake.buffers = None;
     }
 
     fn bake_failed(&mut self, message: String) {
@@ -292,6 +328,13 @@ impl Editor {
                 return;
             }
         };
+        // Refused at once, before any work, if the buffers would not fit in memory.
+        let counted = crate::buffer::BufferCache::with_limit(0);
+        let env = bake_env(&counted, size);
+        if let Err(e) = program.buffer_footprint(&env, Some(program.output)).check(env.max_memory) {
+            self.bake_failed(format!("Not baked: {e}."));
+            return;
+        }
         // The previews' images, unless the worker computed some on its GPU: a bake
         // computes the CPU reference.
         let cache = if self.renderer.buffers_on_gpu.load(Ordering::Relaxed) {
@@ -312,12 +355,8 @@ impl Editor {
                     *s = Some((node.to_string(), f));
                 }
             };
-            let env = crate::buffer::BufferEnv {
-                cancel: &cancelled,
-                progress: &progress,
-                ..crate::buffer::BufferEnv::new(&cache)
-            }
-            .with_base_dir(base_dir.as_deref());
+            let env = crate::buffer::BufferEnv { cancel: &cancelled, progress: &progress, ..bake_env(&cache, size) }
+                .with_base_dir(base_dir.as_deref());
             let root = Some(program.output);
             let result = program.prepare_buffers(&env, root).map_err(|e| e.to_string()).and_then(|()| {
                 let progress = |done, _| d.store(done, Ordering::Relaxed);
@@ -335,4 +374,12 @@ impl Editor {
         self.bake.job = Some(BakeJob { done_rows, buffer, total_rows: size as u64, cancel, result: rx });
         self.bake.message.clear();
     }
+}
+
+/// How a bake of `size` pixels computes its buffers: relative sizes follow it, within most
+/// of the free memory.
+fn bake_env(cache: &crate::buffer::BufferCache, size: u32) -> crate::buffer::BufferEnv<'_> {
+    crate::buffer::BufferEnv::new(cache)
+        .with_output_size(size)
+        .with_max_memory(crate::buffer::default_memory_limit().unwrap_or(u64::MAX))
 }

@@ -31,6 +31,15 @@ pub fn default_value(kind: &ParamKind) -> ParamValue {
         crate::compile::ParamVal::Rotation { degrees, .. } => ParamValue::numbers(&degrees),
         crate::compile::ParamVal::Ramp(stops) => ramp_value(&stops),
         crate::compile::ParamVal::Text(t) => ParamValue::Text(t),
+        crate::compile::ParamVal::Resolution(r) => resolution_value(r),
+    }
+}
+
+/// The file value of a buffer size: the number of texels, or the factor as text (`"x1/2"`).
+pub fn resolution_value(r: crate::buffer::Resolution) -> ParamValue {
+    match r {
+        crate::buffer::Resolution::Absolute(n) => ParamValue::Int(n as i64),
+        relative => ParamValue::Text(relative.to_string()),
     }
 }
 

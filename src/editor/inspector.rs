@@ -1,8 +1,9 @@
 //! The inspector: the selected node's parameters as widgets, with their ranges, a
 //! re-roll for seeds, colour pickers, a colour-ramp editor and reset to default.
 
+use crate::buffer::{Resolution, MAX_RESOLUTION, MIN_RESOLUTION};
 use crate::compile::{resolve_param, ParamVal};
-use crate::editor::edit::{default_value, ramp_value};
+use crate::editor::edit::{default_value, ramp_value, resolution_value};
 use crate::graph::{Node, ParamValue};
 use crate::node::{NodeDef, ParamDef, ParamKind, Slider};
 use egui::{Color32, Pos2, Rect, Sense, Stroke, StrokeKind, Vec2};
@@ -287,6 +288,11 @@ fn param_row(ui: &mut egui::Ui, id: &str, node: &mut Node, p: &ParamView<'_>, fi
                 set(ParamValue::Text(text));
             }
         }
+        (ParamKind::Resolution { .. }, ParamVal::Resolution(r)) => {
+            if let Some(r) = resolution_field(ui, r, label) {
+                set(resolution_value(r));
+            }
+        }
         _ => {
             ui.weak("?");
         }
@@ -294,6 +300,42 @@ fn param_row(ui: &mut egui::Ui, id: &str, node: &mut Node, p: &ParamView<'_>, fi
     if ui.small_button("reset").on_hover_text("Reset to default").clicked() {
         node.params.insert(p.name.to_string(), default_value(&p.kind));
     }
+}
+
+/// A buffer size: a factor of the output's size from a menu, or a fixed number of
+/// texels; the new value if it changed.
+fn resolution_field(ui: &mut egui::Ui, r: Resolution, label: egui::Id) -> Option<Resolution> {
+    let mut chosen = r;
+    ui.horizontal(|ui| {
+        let shown = match r {
+            Resolution::Relative(0) => "x1 (output)".to_string(),
+            Resolution::Absolute(_) => "fixed".to_string(),
+            r => r.to_string(),
+        };
+        egui::ComboBox::from_id_salt(("resolution", label))
+            .selected_text(shown)
+            .show_ui(ui, |ui| {
+                for f in Resolution::factors() {
+                    let text = if f == Resolution::OUTPUT { "x1 (output)".to_string() } else { f.to_string() };
+                    ui.selectable_value(&mut chosen, f, text).on_hover_text("A factor of the size baked or previewed");
+                }
+                let fixed = Resolution::Absolute(match r {
+                    Resolution::Absolute(n) => n,
+                    _ => 512,
+                });
+                ui.selectable_value(&mut chosen, fixed, "fixed").on_hover_text("The same number of texels at any size");
+            })
+            .response
+            .on_hover_text("Side of the node's image")
+            .labelled_by(label);
+        if let Resolution::Absolute(mut n) = chosen {
+            let drag = egui::DragValue::new(&mut n).range(MIN_RESOLUTION..=MAX_RESOLUTION).suffix(" px");
+            if ui.add(drag).changed() {
+                chosen = Resolution::Absolute(n);
+            }
+        }
+    });
+    (chosen != r).then_some(chosen)
 }
 
 /// A new seed from the current time, different from `old`.

@@ -412,9 +412,18 @@ fn diagnose(graph: &Graph, resolver: &crate::subgraph::Resolver) -> Diagnosis {
     }
 }
 
-/// How the UI thread looks up buffer images the worker computed (it computes none).
+/// The output size the editor computes buffer images for: its previews, thumbnails and
+/// 3D view share them (a bake computes its own, at its size).
+pub const PREVIEW_BUFFERS: u32 = 512;
+
+/// How buffer images are computed for the previews, and how the UI thread looks up those
+/// the worker computed (it computes none): sized for [`PREVIEW_BUFFERS`], within most of
+/// the free memory.
 fn buffer_env<'a>(cache: &'a crate::buffer::BufferCache, graph_path: Option<&Path>) -> crate::buffer::BufferEnv<'a> {
-    crate::buffer::BufferEnv::new(cache).with_base_dir(graph_path.and_then(Path::parent))
+    crate::buffer::BufferEnv::new(cache)
+        .with_base_dir(graph_path.and_then(Path::parent))
+        .with_output_size(PREVIEW_BUFFERS)
+        .with_max_memory(crate::buffer::default_memory_limit().unwrap_or(u64::MAX))
 }
 
 /// The eframe application around an [`Editor`].

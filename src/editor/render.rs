@@ -286,13 +286,15 @@ fn prepare(program: &mut Program, job: &Job, shared: &Shared, gpu: Option<&crate
             s.computing = (fraction < 1.0).then(|| (node.to_string(), fraction));
         }
     };
-    let env = BufferEnv { cancel: &cancel, progress: &progress, ..BufferEnv::new(&shared.cache) }
+    let env = BufferEnv { cancel: &cancel, progress: &progress, ..super::buffer_env(&shared.cache, None) }
         .with_base_dir(job.base_dir.as_deref())
         .with_gpu(gpu.map(|g| g as &dyn crate::buffer::BufferAccelerator));
     let errors = match program.prepare_buffers(&env, None) {
         Ok(()) => Vec::new(),
         Err(PrepareError::Cancelled) => return false,
         Err(PrepareError::Failed(errors)) => errors,
+        // Said on the node that needs the most, with the remedy.
+        Err(PrepareError::Memory(e)) => vec![crate::compile::Diagnostic::error(&e.node, e.to_string())],
     };
     if let Ok(mut s) = shared.status.lock() {
         *s = BufferStatus { generation: job.generation, computing: None, errors };

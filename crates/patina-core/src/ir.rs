@@ -46,6 +46,8 @@ pub enum ParamVal {
     Ramp(Vec<(f32, [f32; 4])>),
     /// A file path as written (relative to the graph file), possibly empty.
     Text(String),
+    /// A buffer node's image size.
+    Resolution(crate::buffer::Resolution),
 }
 
 /// Where a compiled input gets its value.

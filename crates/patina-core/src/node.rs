@@ -336,6 +336,13 @@ pub enum ParamKind {
     },
     /// Free text that changes nothing computed (a subgraph input's description).
     Text,
+    /// A buffer node's image size: a factor of the output's size (`"x1"`, `"x1/2"`), or
+    /// a number of texels from [`crate::buffer::MIN_RESOLUTION`] to
+    /// [`crate::buffer::MAX_RESOLUTION`].
+    Resolution {
+        /// Size of a new node.
+        default: crate::buffer::Resolution,
+    },
 }
 
 /// The type an input port accepts.
@@ -527,12 +534,13 @@ pub const fn scalar_field_in(name: &'static str, doc: &'static str) -> InputDef 
 }
 
 /// Shorthand for the `resolution` parameter of a buffer node.
-pub const fn resolution(default: i32) -> ParamDef {
-    int(
-        "resolution",
-        "Side of the node's image in texels; downstream nodes sample it bilinearly.",
-        default,
-        16,
-        crate::buffer::MAX_RESOLUTION,
-    )
+pub const fn resolution(default: crate::buffer::Resolution) -> ParamDef {
+    ParamDef {
+        name: "resolution",
+        doc: "Side of the node's image: a factor of the size baked or previewed (x1 follows it, \
+              x1/2 is half as sharp and a quarter of the memory), or a fixed number of texels. \
+              Downstream nodes sample the image bilinearly.",
+        kind: ParamKind::Resolution { default },
+        slider: Slider::PLAIN,
+    }
 }

@@ -99,6 +99,16 @@ pub enum ParamError {
     /// A colour ramp without stops.
     #[error("a colour ramp needs at least one stop")]
     EmptyRamp,
+    /// Neither a number of texels nor a factor of the output's size.
+    #[error(
+        "expected a size in texels ({}-{}) or a factor of the output's size (\"x2\", \"x1\", \"x1/2\", \"x1/4\", \"x1/8\", \"x1/16\"), found {found}",
+        crate::buffer::MIN_RESOLUTION,
+        crate::buffer::MAX_RESOLUTION
+    )]
+    NotAResolution {
+        /// What the file holds, described.
+        found: String,
+    },
     /// Not a string for a file path or a text.
     #[error("expected a file path in quotes, found {found}")]
     NotAPath {
@@ -177,12 +187,30 @@ pub fn resolve_param(kind: &ParamKind, value: Option<&ParamValue>) -> Result<Par
             ParamVal::Rotation { degrees, matrix: crate::kernels::euler_matrix(degrees) }
         }
         ParamKind::Ramp { default } => ramp(default, value)?,
+        ParamKind::Resolution { default } => match value {
+            None => ParamVal::Resolution(*default),
+            Some(v) => ParamVal::Resolution(resolution(v)?),
+        },
         ParamKind::Path { .. } | ParamKind::Text => match value {
             None => ParamVal::Text(String::new()),
             Some(ParamValue::Text(t)) => ParamVal::Text(t.clone()),
             Some(v) => return Err(ParamError::NotAPath { found: describe(v) }),
         },
     })
+}
+
+/// A buffer size: a whole number of texels in range, or a factor of the output's size.
+fn resolution(v: &ParamValue) -> Result<crate::buffer::Resolution, ParamError> {
+    use crate::buffer::{Resolution, MAX_RESOLUTION, MIN_RESOLUTION};
+    if let ParamValue::Text(t) = v {
+        return Resolution::parse(t).ok_or_else(|| ParamError::NotAResolution { found: describe(v) });
+    }
+    let x = number(v).map_err(|_| ParamError::NotAResolution { found: describe(v) })?;
+    if x.fract() != 0.0 {
+        return Err(ParamError::NotWhole(x));
+    }
+    in_range(x, MIN_RESOLUTION as f64, MAX_RESOLUTION as f64)?;
+    Ok(Resolution::Absolute(x as u32))
 }
 
 /// A finite number.

@@ -181,7 +181,7 @@ fn hidden_words(n: &CompiledNode) -> u32 {
 fn param_words(p: &ParamVal) -> u32 {
     match p {
         ParamVal::Float(_) | ParamVal::Int(_) | ParamVal::Bool(_) => 1,
-        ParamVal::Enum(_) | ParamVal::Text(_) => 0,
+        ParamVal::Enum(_) | ParamVal::Text(_) | ParamVal::Resolution(_) => 0,
         ParamVal::Color(_) => 4,
         ParamVal::Vec3(_) => 3,
         ParamVal::Rotation { .. } => 9,
@@ -199,7 +199,7 @@ pub fn pack_params(program: &Program) -> Vec<u32> {
                 ParamVal::Float(f) => words.push(f.to_bits()),
                 ParamVal::Int(i) => words.push(*i as u32),
                 ParamVal::Bool(b) => words.push(*b as u32),
-                ParamVal::Enum(_) | ParamVal::Text(_) => {}
+                ParamVal::Enum(_) | ParamVal::Text(_) | ParamVal::Resolution(_) => {}
                 ParamVal::Color(c) => words.extend(c.iter().map(|x| x.to_bits())),
                 ParamVal::Vec3(v) => words.extend(v.iter().map(|x| x.to_bits())),
                 // Column-major, as WGSL's mat3x3 reads it.

@@ -219,15 +219,19 @@ fn draw_resolution(painter: &egui::Painter, def: &NodeDef, node: &crate::graph::
     if def.buffer.is_none() {
         return;
     }
-    let side = node.params.get("resolution").and_then(|v| v.as_f64()).or_else(|| {
-        def.param("resolution").and_then(|p| match p.kind {
-            crate::node::ParamKind::Int { default, .. } => Some(default as f64),
-            _ => None,
-        })
-    });
+    use crate::buffer::Resolution;
+    use crate::compile::ParamVal;
+    let Some(p) = def.param("resolution") else { return };
+    // A factor says so (`x1/2`); a fixed size is its texels (`512²`).
+    let text = match crate::compile::resolve_param(&p.kind, node.params.get("resolution")) {
+        Ok(ParamVal::Resolution(Resolution::Absolute(n))) => format!("{n}\u{b2}"),
+        Ok(ParamVal::Resolution(r)) => r.to_string(),
+        Ok(ParamVal::Int(n)) if n > 0 => format!("{n}\u{b2}"),
+        _ => return,
+    };
     let font = FontId::proportional(10.0 * zoom.clamp(0.5, 1.5));
-    if let Some(side) = side.filter(|s| *s > 0.0 && fits(&font, thumb.height() / 3.0)) {
-        let galley = painter.layout_no_wrap(format!("{side}\u{b2}"), font, Color32::WHITE);
+    if fits(&font, thumb.height() / 3.0) {
+        let galley = painter.layout_no_wrap(text, font, Color32::WHITE);
         let at = thumb.right_bottom() - galley.size() - Vec2::splat(2.0 * zoom);
         let back = Rect::from_min_size(at, galley.size()).expand(1.5 * zoom);
         painter.rect_filled(back, 2.0, Color32::from_black_alpha(170));

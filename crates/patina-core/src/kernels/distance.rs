@@ -1,17 +1,23 @@
 //! The exact Euclidean distance transform (Felzenszwalb and Huttenlocher 2012, "Distance
 //! Transforms of Sampled Functions"): two passes of the 1D lower envelope of parabolas,
-//! columns then rows, periodic when the image tiles.
+//! columns then rows, periodic when the image tiles. It finds each texel's nearest site;
+//! [`edge_distance`] then measures to the edge through that site to a fraction of a texel
+//! from its coverage (Gustavson and Strand 2011, "Anti-aliased Euclidean distance
+//! transform"), so a slope built from it is smooth at any size.
 
 use rayon::prelude::*;
 
 /// "Far": large but finite, so that differences never make NaN.
 const FAR: f32 = 1.0e20;
 
-/// The squared 1D distance transform of `f` (0 on features, `FAR` elsewhere) into `d`.
-fn edt_1d(f: &[f32], d: &mut [f32]) {
+/// The squared 1D distance transform of `f` (0 on sites, `FAR` elsewhere) into `d`, and
+/// in `arg` the index of the site each point is nearest.
+fn edt_1d(f: &[f32], d: &mut [f32], arg: &mut [u32], v: &mut Vec<usize>, z: &mut Vec<f32>) {
     let n = f.len();
-    let mut v = vec![0usize; n];
-    let mut z = vec![0.0f32; n + 1];
+    v.clear();
+    v.resize(n, 0);
+    z.clear();
+    z.resize(n + 1, 0.0);
     let mut k = 0;
     z[0] = -FAR;
     z[1] = FAR;
@@ -35,51 +41,210 @@ fn edt_1d(f: &[f32], d: &mut [f32]) {
         z[k + 1] = FAR;
     }
     k = 0;
-    for (q, out) in d.iter_mut().enumerate() {
+    for q in 0..n {
         while z[k + 1] < q as f32 {
             k += 1;
         }
         let dq = q as f32 - v[k] as f32;
-        *out = dq * dq + f[v[k]];
+        d[q] = dq * dq + f[v[k]];
+        arg[q] = v[k] as u32;
     }
 }
 
-/// One line's transform, with `margin` texels of the line wrapped on each side when periodic.
-fn line(f: &[f32], periodic: bool, margin: usize) -> Vec<f32> {
-    let n = f.len();
-    if !periodic {
-        let mut d = vec![0.0; n];
-        edt_1d(f, &mut d);
-        return d;
+/// Scratch of one line's transform, reused along a pass.
+#[derive(Default)]
+struct Line {
+    f: Vec<f32>,
+    d: Vec<f32>,
+    arg: Vec<u32>,
+    v: Vec<usize>,
+    z: Vec<f32>,
+}
+
+impl Line {
+    /// Transforms `f(i)` for `i` in `0..n`, with `margin` texels of the line wrapped on each
+    /// side when periodic. Afterwards `self.d[m + i]` is point `i`'s squared distance and
+    /// `self.arg[m + i] - m` the (unwrapped) coordinate of its nearest site, `m` returned.
+    fn transform(&mut self, n: usize, periodic: bool, margin: usize, f: impl Fn(usize) -> f32) -> usize {
+        let m = if periodic { margin.min(n) } else { 0 };
+        self.f.clear();
+        self.f.extend((0..n + 2 * m).map(|i| f((i + n - m) % n)));
+        self.d.resize(self.f.len(), 0.0);
+        self.arg.resize(self.f.len(), 0);
+        edt_1d(&self.f, &mut self.d, &mut self.arg, &mut self.v, &mut self.z);
+        m
     }
-    let m = margin.min(n);
-    let ext: Vec<f32> = (0..n + 2 * m).map(|i| f[(i + n - m) % n]).collect();
-    let mut d = vec![0.0; ext.len()];
-    edt_1d(&ext, &mut d);
-    d[m..m + n].to_vec()
+}
+
+/// For every texel of a `size x size` image, the offset `(dx, dy)` in texels to its
+/// nearest site (a texel where `site` holds; unwrapped across the edges when periodic),
+/// exact up to `reach` texels, handed to `finish` with the texel's index; what `finish`
+/// returns is the output (`None` offset: no site within reach).
+fn nearest<F>(size: usize, periodic: bool, reach: usize, site: impl Fn(usize) -> bool + Sync, finish: F) -> Vec<f32>
+where
+    F: Fn(usize, Option<(i32, i32)>) -> f32 + Sync,
+{
+    let margin = reach + 1;
+    // Columns, stored column-major: each texel's squared distance to the nearest site in
+    // its column and that site's row offset (within 16384, so an i16).
+    let mut cols = vec![0.0f32; size * size];
+    let mut dy = vec![0i16; size * size];
+    cols.par_chunks_mut(size).zip(dy.par_chunks_mut(size)).enumerate().for_each_init(
+        Line::default,
+        |line, (x, (d, off))| {
+            let m = line.transform(size, periodic, margin, |y| if site(y * size + x) { 0.0 } else { FAR });
+            for y in 0..size {
+                d[y] = line.d[m + y];
+                off[y] = (line.arg[m + y] as i32 - m as i32 - y as i32) as i16;
+            }
+        },
+    );
+    let mut out = vec![0.0f32; size * size];
+    // Rows: the nearest column's site, through its column distance.
+    out.par_chunks_mut(size).enumerate().for_each_init(Line::default, |line, (y, row)| {
+        let m = line.transform(size, periodic, margin, |x| cols[x * size + y]);
+        for (x, o) in row.iter_mut().enumerate() {
+            let sx = line.arg[m + x] as i32 - m as i32;
+            let near = (line.d[m + x] < FAR * 0.5).then(|| {
+                let col = sx.rem_euclid(size as i32) as usize;
+                (sx - x as i32, dy[col * size + y] as i32)
+            });
+            *o = finish(y * size + x, near);
+        }
+    });
+    out
 }
 
 /// The distance in texels from every texel of a `size x size` image to the nearest texel
 /// where `feature` holds, exact up to `reach` texels (beyond it, at least `reach`).
 pub fn distance(features: &[bool], size: usize, periodic: bool, reach: usize) -> Vec<f32> {
-    let margin = reach + 1;
-    let init: Vec<f32> = features.iter().map(|&f| if f { 0.0 } else { FAR }).collect();
-    // Columns: transpose, transform each row, transpose back.
-    let cols: Vec<Vec<f32>> = (0..size)
-        .into_par_iter()
-        .map(|x| {
-            let col: Vec<f32> = (0..size).map(|y| init[y * size + x]).collect();
-            line(&col, periodic, margin)
-        })
+    nearest(
+        size,
+        periodic,
+        reach,
+        |i| features[i],
+        |_, near| match near {
+            Some((dx, dy)) => ((dx * dx + dy * dy) as f32).sqrt(),
+            None => FAR.sqrt(),
+        },
+    )
+}
+
+/// The distance from a texel's centre to the edge of a shape that covers `a` of it, the
+/// edge running across `(gx, gy)` (Gustavson and Strand's estimate for a straight edge):
+/// positive while the centre is outside (`a < 0.5`).
+fn edge_offset(gx: f32, gy: f32, a: f32) -> f32 {
+    if gx == 0.0 || gy == 0.0 {
+        return 0.5 - a;
+    }
+    let l = (gx * gx + gy * gy).sqrt();
+    let (mut gx, mut gy) = ((gx / l).abs(), (gy / l).abs());
+    if gx < gy {
+        std::mem::swap(&mut gx, &mut gy);
+    }
+    let a1 = 0.5 * gy / gx;
+    if a < a1 {
+        0.5 * (gx + gy) - (2.0 * gx * gy * a).sqrt()
+    } else if a < 1.0 - a1 {
+        (0.5 - a) * gx
+    } else {
+        -0.5 * (gx + gy) + (2.0 * gx * gy * (1.0 - a)).sqrt()
+    }
+}
+
+/// For every texel of a `size x size` coverage image (1 inside a shape, 0 outside, the
+/// covered fraction on its edge), the distance in texels from its centre to the shape's
+/// edge, measured outside the shapes (0 inside them); with `inside`, measured inside the
+/// shapes from their edge (0 outside). Exact up to `reach` texels, to a small fraction of
+/// a texel.
+pub fn edge_distance(coverage: &[f32], size: usize, periodic: bool, reach: usize, inside: bool) -> Vec<f32> {
+    let a = |i: usize| {
+        let c = coverage[i].clamp(0.0, 1.0);
+        if inside {
+            1.0 - c
+        } else {
+            c
+        }
+    };
+    let n = size as isize;
+    let at = |x: isize, y: isize| a(super::image::edge(y, n, periodic) * size + super::image::edge(x, n, periodic));
+    let normals = edge_normals(size, &at);
+    nearest(
+        size,
+        periodic,
+        reach,
+        |i| a(i) > 0.0,
+        |i, near| {
+            let Some((dx, dy)) = near else { return FAR.sqrt() };
+            let (x, y) = ((i % size) as isize, (i / size) as isize);
+            let (sx, sy) = (x + dx as isize, y + dy as isize);
+            let cover = at(sx, sy);
+            if dx == 0 && dy == 0 && cover >= 1.0 {
+                return 0.0;
+            }
+            let di = ((dx * dx + dy * dy) as f32).sqrt();
+            let site = super::image::edge(sy, n, periodic) * size + super::image::edge(sx, n, periodic);
+            let Some((nx, ny)) = normal_of(normals[site]) else {
+                return (di + edge_offset(dx as f32, dy as f32, cover)).max(0.0);
+            };
+            // The edge as the straight line through the site across its normal: how far the
+            // texel is from the site along the normal, plus the site's own offset. For a
+            // straight edge every site gives the same answer, so the distance does not jump
+            // where the nearest site changes.
+            let along = -(dx as f32 * nx + dy as f32 * ny);
+            (along + edge_offset(nx, ny, cover)).max(0.0)
+        },
+    )
+}
+
+/// No normal: a texel away from any edge.
+const NO_NORMAL: u16 = u16::MAX;
+
+/// The direction out of the shape at every texel on its edge (where the coverage is
+/// neither all 0 nor all 1 around it), as an angle in 1/65535 of a turn: the gradient of
+/// the coverage under a Gaussian of 1.2 texels over 5 x 5, accurate to a fraction of a
+/// degree for a straight edge. `NO_NORMAL` elsewhere.
+fn edge_normals(size: usize, at: &(impl Fn(isize, isize) -> f32 + Sync)) -> Vec<u16> {
+    let weights: Vec<(isize, isize, f32)> = (-2..=2isize)
+        .flat_map(|dy| (-2..=2isize).map(move |dx| (dx, dy)))
+        .filter(|&(dx, dy)| dx != 0 || dy != 0)
+        .map(|(dx, dy)| (dx, dy, (-((dx * dx + dy * dy) as f32) / (2.0 * 1.44)).exp()))
         .collect();
-    let rows: Vec<Vec<f32>> = (0..size)
-        .into_par_iter()
-        .map(|y| {
-            let row: Vec<f32> = (0..size).map(|x| cols[x][y]).collect();
-            line(&row, periodic, margin)
-        })
-        .collect();
-    rows.into_iter().flatten().map(|d2| d2.min(FAR).sqrt()).collect()
+    let mut out = vec![NO_NORMAL; size * size];
+    out.par_chunks_mut(size).enumerate().for_each(|(y, row)| {
+        let y = y as isize;
+        for (x, o) in row.iter_mut().enumerate() {
+            let x = x as isize;
+            let c = at(x, y);
+            let uniform = (c == 0.0 || c == 1.0)
+                && at(x - 1, y) == c
+                && at(x + 1, y) == c
+                && at(x, y - 1) == c
+                && at(x, y + 1) == c;
+            if uniform {
+                continue;
+            }
+            let (mut gx, mut gy) = (0.0f32, 0.0f32);
+            for &(dx, dy, w) in &weights {
+                let v = at(x + dx, y + dy);
+                gx -= w * v * dx as f32;
+                gy -= w * v * dy as f32;
+            }
+            if gx * gx + gy * gy > 1e-12 {
+                let turn = gy.atan2(gx) / std::f32::consts::TAU;
+                *o = (turn.rem_euclid(1.0) * 65535.0).round().min(65534.0) as u16;
+            }
+        }
+    });
+    out
+}
+
+/// The unit vector of an angle [`edge_normals`] stored.
+fn normal_of(code: u16) -> Option<(f32, f32)> {
+    (code != NO_NORMAL).then(|| {
+        let (s, c) = (code as f32 / 65535.0 * std::f32::consts::TAU).sin_cos();
+        (c, s)
+    })
 }
 
 #[cfg(test)]
@@ -116,5 +281,60 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_straight_edge_is_found_between_texels() {
+        // A half plane x >= 10.3: texel 10 is 70 % covered, and its centre 0.2 inside.
+        let size = 32;
+        let cover: Vec<f32> = (0..size * size)
+            .map(|i| match i % size {
+                x if x < 10 => 0.0,
+                10 => 0.7,
+                _ => 1.0,
+            })
+            .collect();
+        let outside = edge_distance(&cover, size, false, size, false);
+        let inside = edge_distance(&cover, size, false, size, true);
+        for x in 0..size {
+            let exact = x as f32 + 0.5 - 10.3;
+            let (o, i) = (outside[5 * size + x], inside[5 * size + x]);
+            assert!((o - (-exact).max(0.0)).abs() < 1e-4, "outside at {x}: {o}");
+            assert!((i - exact.max(0.0)).abs() < 1e-4, "inside at {x}: {i}");
+        }
+    }
+
+    #[test]
+    fn a_slanted_edge_is_found_to_a_tenth_of_a_texel() {
+        let size = 96;
+        let (nx, ny) = (20f32.to_radians().cos(), 20f32.to_radians().sin());
+        let sd = |x: f32, y: f32| (x - 40.0) * nx + (y - 40.0) * ny; // > 0 inside
+        let k = 8;
+        let cover: Vec<f32> = (0..size * size)
+            .map(|i| {
+                let (x, y) = ((i % size) as f32, (i / size) as f32);
+                let mut c = 0;
+                for j in 0..k * k {
+                    let (px, py) = (x + ((j % k) as f32 + 0.5) / k as f32, y + ((j / k) as f32 + 0.5) / k as f32);
+                    c += (sd(px, py) >= 0.0) as u32;
+                }
+                c as f32 / (k * k) as f32
+            })
+            .collect();
+        let inside = edge_distance(&cover, size, false, size, true);
+        // The largest error, where the edge nearest the texel lies inside the image.
+        let mut worst = (0.0f32, 0.0, 0);
+        for i in 0..size * size {
+            let (x, y) = ((i % size) as f32 + 0.5, (i / size) as f32 + 0.5);
+            let want = sd(x, y).max(0.0);
+            let (fx, fy) = (x - want * nx, y - want * ny);
+            if want > 0.0 && want < 20.0 && fx > 6.0 && fy > 6.0 && fx < 90.0 && fy < 90.0 && x < 94.0 && y < 94.0 {
+                let e = inside[i] - want;
+                if e.abs() > worst.0.abs() {
+                    worst = (e, want, i);
+                }
+            }
+        }
+        assert!(worst.0.abs() < 0.15, "{worst:?}");
     }
 }

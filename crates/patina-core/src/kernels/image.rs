@@ -33,9 +33,21 @@ pub fn edge(i: isize, n: isize, periodic: bool) -> usize {
     }
 }
 
+/// The largest standard deviation, in texels, blurred with exact Gaussian taps; wider ones
+/// take [`BOX_PASSES`] box filters, whose cost does not grow with the radius.
+pub const EXACT_SIGMA: f32 = 3.0;
+/// Box filters that make a wide Gaussian (four: a cubic B-spline, smooth to its second
+/// derivative, so the Laplacian of a blurred height has no steps).
+pub const BOX_PASSES: usize = 4;
+
 /// `plane` blurred by a separable Gaussian of `sigma` texels, wrapping at the edges
-/// (`periodic`) or repeating the edge texels.
+/// (`periodic`) or repeating the edge texels. Up to [`EXACT_SIGMA`] with exact taps,
+/// wider by [`BOX_PASSES`] running-sum box filters of the same variance (Kovesi 2010,
+/// "Fast almost-Gaussian filtering"): the same work per texel at any radius.
 pub fn gaussian_blur(plane: &[f32], size: usize, sigma: f32, periodic: bool) -> Vec<f32> {
+    if sigma > EXACT_SIGMA && sigma.is_finite() {
+        return box_blur(plane, size, &box_radii(sigma), periodic);
+    }
     let w = gaussian_taps(sigma);
     if w.len() == 1 {
         return plane.to_vec();
@@ -68,6 +80,71 @@ pub fn gaussian_blur(plane: &[f32], size: usize, sigma: f32, periodic: bool) -> 
             }
         }
     });
+    out
+}
+
+/// The radii of [`BOX_PASSES`] box filters whose sum has variance close to `sigma^2`
+/// (Kovesi's widths: the passes differ by at most one step).
+fn box_radii(sigma: f32) -> Vec<usize> {
+    let n = BOX_PASSES as f64;
+    let var = (sigma as f64).powi(2);
+    let ideal = (12.0 * var / n + 1.0).sqrt();
+    let mut wl = ideal.floor() as i64;
+    if wl % 2 == 0 {
+        wl -= 1;
+    }
+    let wl = wl.max(1);
+    let wl_f = wl as f64;
+    let m = ((12.0 * var - n * wl_f * wl_f - 4.0 * n * wl_f - 3.0 * n) / (-4.0 * wl_f - 4.0)).round() as i64;
+    (0..BOX_PASSES as i64).map(|i| if i < m { (wl - 1) as usize / 2 } else { (wl + 1) as usize / 2 }).collect()
+}
+
+/// Rows of the image [`box_blur`] sums down in one go: fixed, so that where a running
+/// sum starts (and so its rounding) does not depend on the thread count.
+const BANDS: usize = 16;
+
+/// `plane` through box filters of `radii`, along rows then down columns, with running
+/// sums (in f64, so that they do not drift along a 16384-texel line).
+fn box_blur(plane: &[f32], size: usize, radii: &[usize], periodic: bool) -> Vec<f32> {
+    let n = size as isize;
+    let at = |i: isize| edge(i, n, periodic);
+    let mut out = plane.to_vec();
+    out.par_chunks_mut(size).for_each(|row| {
+        let mut tmp = vec![0.0f32; size];
+        for &r in radii {
+            let (r, inv) = (r as isize, 1.0 / (2 * r + 1) as f64);
+            let mut sum: f64 = (-r..=r).map(|k| row[at(k)] as f64).sum();
+            for (x, t) in tmp.iter_mut().enumerate() {
+                *t = (sum * inv) as f32;
+                let x = x as isize;
+                sum += row[at(x + r + 1)] as f64 - row[at(x - r)] as f64;
+            }
+            row.copy_from_slice(&tmp);
+        }
+    });
+    let mut next = vec![0.0f32; plane.len()];
+    let band = size.div_ceil(BANDS).max(1);
+    for &r in radii {
+        let (r, inv) = (r as isize, 1.0 / (2 * r + 1) as f64);
+        let src = &out;
+        let row = |y: isize| &src[at(y) * size..][..size];
+        next.par_chunks_mut(band * size).enumerate().for_each(|(b, chunk)| {
+            let y0 = (b * band) as isize;
+            let mut acc = vec![0.0f64; size];
+            for k in -r..=r {
+                acc.iter_mut().zip(row(y0 + k)).for_each(|(a, v)| *a += *v as f64);
+            }
+            for (dy, o) in chunk.chunks_mut(size).enumerate() {
+                let y = y0 + dy as isize;
+                o.iter_mut().zip(&acc).for_each(|(o, a)| *o = (a * inv) as f32);
+                let (add, sub) = (row(y + r + 1), row(y - r));
+                for ((a, p), m) in acc.iter_mut().zip(add).zip(sub) {
+                    *a += *p as f64 - *m as f64;
+                }
+            }
+        });
+        std::mem::swap(&mut out, &mut next);
+    }
     out
 }
 
@@ -135,5 +212,31 @@ pub fn range(plane: &[f32]) -> (f32, f32) {
         (0.0, 0.0)
     } else {
         (lo, hi)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wide_blurs_match_the_gaussian() {
+        // A bright texel blurred wide: the box passes' spread is the Gaussian's, and the
+        // peak within the few per cent that four boxes are flatter than a Gaussian.
+        let size = 128;
+        let mut plane = vec![0.0; size * size];
+        plane[64 * size + 64] = 1.0;
+        for sigma in [3.5f32, 6.0, 11.3] {
+            let fast = gaussian_blur(&plane, size, sigma, true);
+            let w = gaussian_taps(sigma);
+            let total: f32 = fast.iter().sum();
+            assert!((total - 1.0).abs() < 1e-4, "sigma {sigma}: total {total}");
+            let var: f32 = (0..size).map(|x| fast[64 * size + x] * ((x as f32 - 64.0).powi(2))).sum::<f32>()
+                / (0..size).map(|x| fast[64 * size + x]).sum::<f32>();
+            assert!((var.sqrt() - sigma).abs() < 0.15, "sigma {sigma}: measured {}", var.sqrt());
+            let peak = fast[64 * size + 64];
+            let exact = w[0] * w[0];
+            assert!((peak - exact).abs() < 0.12 * exact, "sigma {sigma}: peak {peak} vs {exact}");
+        }
     }
 }

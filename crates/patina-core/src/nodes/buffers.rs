@@ -1,6 +1,6 @@
 //! General-purpose buffer nodes: cache, Gaussian blur and a Sobel normal map.
 
-use crate::buffer::{BufferError, BufferImage, BufferJob, SAMPLE_WGSL};
+use crate::buffer::{BufferError, BufferImage, BufferJob, Resolution, SAMPLE_WGSL};
 use crate::kernels::image::{gaussian_blur, sobel};
 use crate::kernels::normal::normal_from_slopes;
 use crate::node::{
@@ -37,7 +37,7 @@ pub static CACHE: NodeDef = NodeDef {
     doc: "Freezes an expensive upstream subgraph: rasterises `source` once at `resolution` and \
           is read bilinearly from then on (wrapping), so downstream edits and re-sampling nodes do \
           not re-evaluate it. Recomputed only when something upstream changes.",
-    params: &[resolution(512), TILEABLE],
+    params: &[resolution(Resolution::OUTPUT), TILEABLE],
     inputs: ANY_SOURCE,
     outputs: SAME_OUT,
     wgsl: SAMPLE_WGSL,
@@ -60,7 +60,7 @@ pub static BLUR: NodeDef = NodeDef {
           `radius` in texture units (1 = the whole texture), truncated at 3 sigma, wrapping at \
           the edges when `tileable` (a tileable input stays tileable), else repeating the edge texels.",
     params: &[
-        resolution(512),
+        resolution(Resolution::OUTPUT),
         float("radius", "Standard deviation, in texture units.", 0.01, 0.0, 0.25).soft(0.0, 0.05),
         TILEABLE,
     ],
@@ -94,7 +94,7 @@ pub static SOBEL_NORMAL: NodeDef = NodeDef {
           3x3 Sobel operator (wrapping), then `normalize(-strength dh/du, -strength dh/dv, 1)` \
           like `normal_from_height`. Also as a colour `0.5 + 0.5 n`.",
     params: &[
-        resolution(512),
+        resolution(Resolution::OUTPUT),
         float("strength", "Height scale: larger tilts the normals more.", 0.05, 0.0, 1.0e3).soft(0.0, 2.0),
         TILEABLE,
     ],
@@ -132,7 +132,7 @@ pub static AUTO_LEVELS: NodeDef = NodeDef {
     doc: "Stretches a number over the whole of [0, 1]: `source` rasterised at `resolution`, then \
           `(x - min) / (max - min)` with the image's own darkest and lightest values (0.5 \
           everywhere for a flat image). Makes the most of a mask whose values sit in a narrow band.",
-    params: &[resolution(512), TILEABLE],
+    params: &[resolution(Resolution::OUTPUT), TILEABLE],
     inputs: &[field_in("source", "The number to stretch.", ValueType::Scalar, 0.0)],
     outputs: &[crate::node::scalar_out("value", "The stretched number, in [0, 1].")],
     wgsl: SAMPLE_WGSL,

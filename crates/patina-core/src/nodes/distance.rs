@@ -1,18 +1,13 @@
 //! Distance and bevel: the exact Euclidean distance to a mask's shapes, and a height
 //! shaped from the distance inside them.
 
-use crate::buffer::{BufferError, BufferImage, BufferJob, SAMPLE_WGSL};
-use crate::kernels::distance::distance;
+use crate::buffer::{BufferError, BufferImage, BufferJob, Resolution, SAMPLE_WGSL};
+use crate::kernels::distance::edge_distance;
 use crate::node::{choice, field_in, flag, float, resolution, scalar_out, NodeDef, Options};
 use crate::value::ValueType;
 
 const TILEABLE: crate::node::ParamDef =
     flag("tileable", "The mask repeats over the unit square: distances are measured across its edges.", true);
-
-/// The mask's texels where it is at least one half (`inside`) or below.
-fn mask(mask: &crate::value::Value, inside: bool) -> Vec<bool> {
-    mask.channel(0).iter().map(|&m| (m >= 0.5) == inside).collect()
-}
 
 /// The distance node.
 pub static DISTANCE: NodeDef = NodeDef {
@@ -24,9 +19,10 @@ pub static DISTANCE: NodeDef = NodeDef {
     doc: "How far each point is from the nearest shape of `mask` (where it is at least 0.5), in \
           texture units, divided by `max_distance` and capped at 1: 0 on the shapes, rising to 1 \
           `max_distance` away. Exact Euclidean distance (Felzenszwalb and Huttenlocher's two-pass \
-          transform), so glows, outlines and falloffs are round, and the same at every resolution.",
+          transform) to the edge placed between texels from the mask's coverage (Gustavson and \
+          Strand's anti-aliased transform), so glows, outlines and falloffs are round, and the same at every resolution.",
     params: &[
-        resolution(512),
+        resolution(Resolution::OUTPUT),
         float("max_distance", "The distance that maps to 1, in texture units.", 0.05, 1.0e-4, 1.0)
             .soft(0.005, 0.5)
             .log(),
@@ -46,19 +42,14 @@ fn distance_image(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let periodic = job.flag("tileable");
     let max = job.float("max_distance");
     let reach = (max * size as f32).ceil() as usize + 1;
-    let m = job.raster("mask");
-    let outside = distance(&mask(&m, true), size, periodic, reach);
-    job.progress(0.5);
-    let inside = distance(&mask(&m, false), size, periodic, reach);
-    let mut image = BufferImage::new(size, 2).wrapping(periodic);
+    let cover = job.coverage("mask", periodic);
     let scale = 1.0 / (max * size as f32);
-    for (o, d) in image.plane_mut(0).iter_mut().zip(&outside) {
-        *o = (d * scale).min(1.0);
-    }
-    for (o, d) in image.plane_mut(1).iter_mut().zip(&inside) {
-        *o = (d * scale).min(1.0);
-    }
-    Ok(image)
+    let mut data = edge_distance(&cover, size, periodic, reach, false);
+    job.progress(0.5);
+    data.extend(edge_distance(&cover, size, periodic, reach, true));
+    drop(cover);
+    data.iter_mut().for_each(|d| *d = (*d * scale).min(1.0));
+    Ok(BufferImage { size, channels: 2, data, wrap: periodic })
 }
 
 crate::options! {
@@ -90,11 +81,12 @@ pub static BEVEL: NodeDef = NodeDef {
     label: "Bevel",
     category: crate::node::Category::Buffer,
     doc: "Turns a mask's shapes into raised, bevelled heights: with `d` the distance from a point \
-          inside a shape to its edge (in texture units, exact), the height is `profile(min(d / width, 1))`: \
+          inside a shape to its edge (in texture units, exact, the edge placed to a fraction of a texel, so \
+          slopes are smooth at every size), the height is `profile(min(d / width, 1))`: \
           0 at the edge, 1 once `width` in. Linear makes chamfers, smooth soft edges, round \
           pillows and pebbles. 0 outside the shapes.",
     params: &[
-        resolution(512),
+        resolution(Resolution::OUTPUT),
         float("width", "How far in from the edge the bevel reaches full height, in texture units.", 0.02, 1.0e-4, 1.0)
             .soft(0.002, 0.2)
             .log(),
@@ -113,13 +105,12 @@ fn bevel_image(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let width = job.float("width");
     let kind: Profile = job.option("profile");
     let reach = (width * size as f32).ceil() as usize + 1;
-    let inside = distance(&mask(&job.raster("mask"), false), size, periodic, reach);
-    let mut image = BufferImage::new(size, 1).wrapping(periodic);
+    let cover = job.coverage("mask", periodic);
+    let mut data = edge_distance(&cover, size, periodic, reach, true);
+    drop(cover);
     let scale = 1.0 / (width * size as f32);
-    for (o, d) in image.plane_mut(0).iter_mut().zip(&inside) {
-        *o = profile(kind, (d * scale).min(1.0));
-    }
-    Ok(image)
+    data.iter_mut().for_each(|d| *d = profile(kind, (*d * scale).min(1.0)));
+    Ok(BufferImage { size, channels: 1, data, wrap: periodic })
 }
 
 /// The edge detect node.
@@ -133,7 +124,7 @@ pub static EDGE_DETECT: NodeDef = NodeDef {
           to 0 `width` away on both sides, measured with the exact distance transform, so the \
           line is as wide at every resolution and round at corners.",
     params: &[
-        resolution(512),
+        resolution(Resolution::OUTPUT),
         float("width", "Half the line's width, in texture units.", 0.004, 1.0e-4, 0.5).soft(0.0005, 0.05).log(),
         TILEABLE,
     ],
@@ -148,15 +139,14 @@ fn edge_image(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let periodic = job.flag("tileable");
     let width = job.float("width");
     let reach = (width * size as f32).ceil() as usize + 2;
-    let m = job.raster("mask");
-    let outside = distance(&mask(&m, true), size, periodic, reach);
-    let inside = distance(&mask(&m, false), size, periodic, reach);
-    let mut image = BufferImage::new(size, 1).wrapping(periodic);
+    let cover = job.coverage("mask", periodic);
+    let mut data = edge_distance(&cover, size, periodic, reach, false);
+    let inside = edge_distance(&cover, size, periodic, reach, true);
+    drop(cover);
     let scale = 1.0 / (width * size as f32);
-    for ((o, a), b) in image.plane_mut(0).iter_mut().zip(&outside).zip(&inside) {
-        // The edge lies half a texel from the first texel on either side.
-        let d = (a.max(*b) - 0.5).max(0.0);
-        *o = (1.0 - d * scale).max(0.0);
+    for (o, b) in data.iter_mut().zip(&inside) {
+        // One of the two is 0: the distance to the edge on whichever side the texel is.
+        *o = (1.0 - o.max(*b) * scale).max(0.0);
     }
-    Ok(image)
+    Ok(BufferImage { size, channels: 1, data, wrap: periodic })
 }

@@ -50,7 +50,7 @@ pub static IMAGE: NodeDef = NodeDef {
             "Side of the image the texture reads, in pixels; 0 keeps the file's own (its larger side).",
             0,
             0,
-            MAX_RESOLUTION,
+            MAX_RESOLUTION as i32,
         ),
     ],
     inputs: &[],

@@ -3,7 +3,7 @@
 //! chosen among the example pixels that continue its neighbours' sources (plus a few
 //! random ones) by the best match of the two neighbourhoods.
 
-use crate::buffer::{BufferError, BufferImage, BufferJob, SAMPLE_WGSL};
+use crate::buffer::{BufferError, BufferImage, BufferJob, Resolution, SAMPLE_WGSL};
 use crate::kernels::hash::{hash2, rehash, seed_hash, to_unit};
 use crate::node::{color_out, flag, int, resolution, NodeDef};
 use crate::nodes::quilt::{color_image, example_param, Example, EXAMPLE};
@@ -133,7 +133,7 @@ pub static PIXEL_SYNTHESIS: NodeDef = NodeDef {
           Every output pixel is an example pixel; `tileable` wraps the neighbourhoods.",
     params: &[
         EXAMPLE,
-        resolution(256),
+        resolution(Resolution::Absolute(256)),
         int("radius", "Half side of the neighbourhood compared (2: 5x5).", 2, 1, 6),
         int("random_candidates", "Random example positions tried per pixel besides the coherent ones.", 2, 0, 32),
         int("passes", "Passes over the image; later ones compare whole neighbourhoods.", 2, 1, 4),

@@ -2,7 +2,7 @@
 //! made of square patches of a small example image, each chosen to match what is already
 //! laid down in its overlap and joined to it along a minimum-error boundary cut.
 
-use crate::buffer::{read_image, BufferError, BufferImage, BufferJob, EMBEDDED_PREFIX, SAMPLE_WGSL};
+use crate::buffer::{read_image, BufferError, BufferImage, BufferJob, Resolution, EMBEDDED_PREFIX, SAMPLE_WGSL};
 use crate::kernels::hash::{hash2, rehash, seed_hash, to_unit};
 use crate::node::{color_out, float, int, resolution, NodeDef, ParamDef, ParamKind};
 use rayon::prelude::*;
@@ -312,7 +312,7 @@ pub static QUILT: NodeDef = NodeDef {
           `tileable` also matches and cuts the last row and column against the first.",
     params: &[
         EXAMPLE,
-        resolution(256),
+        resolution(Resolution::Absolute(256)),
         int("patch", "Patch side in pixels (at most the example's).", 24, 4, 256),
         int("overlap", "Overlap of neighbouring patches in pixels (at most half a patch).", 6, 1, 128),
         float("tolerance", "How much worse than the best match a patch may be and still be chosen.", 0.1, 0.0, 2.0),

@@ -1,6 +1,6 @@
 //! Reaction-diffusion (Turk 1991), the Gray-Scott model, as a buffer node.
 
-use crate::buffer::{BufferError, BufferImage, BufferJob, SAMPLE_WGSL};
+use crate::buffer::{BufferError, BufferImage, BufferJob, Resolution, SAMPLE_WGSL};
 use crate::kernels::hash::{hash2, rehash, seed_hash, to_unit};
 use crate::node::{
     choice, float, int, resolution, scalar_field_in, scalar_out, seed, InputDef, InputDefault, InputType, NodeDef,
@@ -266,7 +266,7 @@ pub static REACTION_DIFFUSION: NodeDef = NodeDef {
           (spots, stripes, labyrinth, coral, mitosis); `custom` uses the parameters; wiring \
           `feed` or `kill` varies them over the texture. Outputs the concentration of B and A.",
     params: &[
-        resolution(256),
+        resolution(Resolution::Absolute(256)),
         choice(
             "preset",
             "Named feed/kill pairs; `custom` uses `feed` and `kill`.",

@@ -1,7 +1,7 @@
 //! Ambient occlusion and curvature from a height field: what lighting and wear masks read
 //! off a surface's shape.
 
-use crate::buffer::{BufferError, BufferImage, BufferJob, SAMPLE_WGSL};
+use crate::buffer::{BufferError, BufferImage, BufferJob, Resolution, SAMPLE_WGSL};
 use crate::kernels::image::{edge, gaussian_blur};
 use crate::node::{field_in, flag, float, int, resolution, scalar_out, NodeDef};
 use crate::value::ValueType;
@@ -23,7 +23,7 @@ pub static AMBIENT_OCCLUSION: NodeDef = NodeDef {
           sky; the output is 1 minus the average, raised to `contrast`. 1 on open ground, darker in \
           creases, joints and at the foot of walls.",
     params: &[
-        resolution(512),
+        resolution(Resolution::OUTPUT),
         float("radius", "How far around a point is looked at, in texture units.", 0.03, 1.0e-3, 0.5)
             .soft(0.005, 0.2)
             .log(),
@@ -42,6 +42,8 @@ pub static AMBIENT_OCCLUSION: NodeDef = NodeDef {
 
 /// How many directions ambient occlusion looks in.
 const DIRECTIONS: usize = 8;
+/// Fixed-point scale of the march's coordinates (16 bits of a texel).
+const FIXED: f32 = 65536.0;
 /// How many turns of those directions texels choose from.
 const TURNS: usize = 16;
 
@@ -55,16 +57,22 @@ fn at(plane: &[f32], size: usize, periodic: bool, x: i64, y: i64) -> f32 {
 fn ambient_occlusion(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
     let periodic = job.flag("tileable");
-    let h = job.raster("height").channel(0).to_vec();
+    let raster = job.raster("height");
+    let h = raster.channel(0);
     let radius = job.float("radius") * size as f32;
     // Heights in texels, like the distances they are compared with.
     let depth = job.float("depth") * size as f32;
     let steps = job.int("samples").max(2) as usize;
     let contrast = job.float("contrast");
-    // The march of each of `TURNS` rotations of the 8 directions, precomputed: texel
-    // offsets and `depth / r` per step. Each texel takes one rotation by a hash of its
+    // Heights are read at the level of detail of the steps' spacing (averaged over blocks
+    // of `factor` texels): a wide radius at a large size neither aliases small bumps nor
+    // strays over memory, and the work per texel stays the same at any size.
+    let factor = 1usize << ((radius / steps as f32).max(1.0).log2().floor() as u32).min(10);
+    let (coarse, side) = block_average(h, size, factor, periodic);
+    // The march of each of `TURNS` rotations of the 8 directions, precomputed: offsets in
+    // texels and `depth / r` per step. Each texel takes one rotation by a hash of its
     // position: fine noise rather than the star-shaped streaks one fixed set draws.
-    let marches: Vec<Vec<(i64, i64, f32)>> = (0..TURNS)
+    let marches: Vec<Vec<(i32, i32, f32)>> = (0..TURNS)
         .map(|turn| {
             let mut m = Vec::with_capacity(DIRECTIONS * steps);
             for d in 0..DIRECTIONS {
@@ -72,36 +80,71 @@ fn ambient_occlusion(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError
                 let (dy, dx) = a.sin_cos();
                 for k in 1..=steps {
                     let r = (radius * k as f32 / steps as f32).max(1.0);
-                    m.push(((dx * r).round() as i64, (dy * r).round() as i64, depth / r));
+                    let fixed = |d: f32| (d * r / factor as f32 * FIXED).round() as i32;
+                    m.push((fixed(dx), fixed(dy), depth / r));
                 }
             }
             m
         })
         .collect();
-    let rows: Vec<Vec<f32>> = (0..size)
-        .into_par_iter()
-        .map(|y| {
-            (0..size)
-                .map(|x| {
-                    let h0 = h[y * size + x];
-                    let turn = crate::kernels::hash::hash2(x as i32, y as i32, 0x5eed) as usize % TURNS;
-                    let mut hidden = 0.0;
-                    for dir in marches[turn].chunks(steps) {
-                        let mut steepest = 0.0f32;
-                        for &(dx, dy, scale) in dir {
-                            let q = at(&h, size, periodic, x as i64 + dx, y as i64 + dy);
-                            steepest = steepest.max((q - h0) * scale);
-                        }
-                        hidden += steepest / (1.0 + steepest * steepest).sqrt();
-                    }
-                    (1.0 - hidden / DIRECTIONS as f32).max(0.0).powf(contrast)
-                })
-                .collect()
-        })
-        .collect();
+    let to_coarse = 1.0 / factor as f32;
+    // Texels whose whole march stays inside the coarse image read it without wrapping.
+    let reach = radius * to_coarse + 2.0;
+    let inner = |c: f32| c - reach >= 0.0 && c + reach < side as f32 - 1.0;
     let mut image = BufferImage::new(size, 1).wrapping(periodic);
-    image.data.copy_from_slice(&rows.concat());
+    image.data.par_chunks_mut(size).enumerate().for_each(|(y, row)| {
+        for (x, o) in row.iter_mut().enumerate() {
+            let h0 = h[y * size + x];
+            let turn = crate::kernels::hash::hash2(x as i32, y as i32, 0x5eed) as usize % TURNS;
+            let (cx, cy) = ((x as f32 + 0.5) * to_coarse - 0.5, (y as f32 + 0.5) * to_coarse - 0.5);
+            let fast = inner(cx) && inner(cy);
+            // In 1/65536 of a coarse texel, half a texel on: `>> 16` rounds to the nearest.
+            let (fx, fy) = (((cx + 0.5) * FIXED).round() as i32, ((cy + 0.5) * FIXED).round() as i32);
+            let mut hidden = 0.0;
+            for dir in marches[turn].chunks(steps) {
+                let mut steepest = 0.0f32;
+                for &(dx, dy, scale) in dir {
+                    // The nearest coarse texel: the rounding moves a step by at most half
+                    // its spacing, differently for every step and texel (jitter, not bands).
+                    let (qx, qy) = ((fx + dx) >> 16, (fy + dy) >> 16);
+                    let q = if fast {
+                        coarse[qy as usize * side + qx as usize]
+                    } else {
+                        at(&coarse, side, periodic, qx as i64, qy as i64)
+                    };
+                    steepest = steepest.max((q - h0) * scale);
+                }
+                hidden += steepest / (1.0 + steepest * steepest).sqrt();
+            }
+            let open = (1.0 - hidden / DIRECTIONS as f32).max(0.0);
+            *o = if contrast == 1.0 { open } else { open.powf(contrast) };
+        }
+    });
     Ok(image)
+}
+
+/// `plane` averaged over blocks of `factor x factor` texels (wrapping or clamping past its
+/// edges), and the new side; `plane` itself for a factor of 1.
+fn block_average(plane: &[f32], size: usize, factor: usize, periodic: bool) -> (std::borrow::Cow<'_, [f32]>, usize) {
+    if factor <= 1 {
+        return (std::borrow::Cow::Borrowed(plane), size);
+    }
+    let side = size.div_ceil(factor);
+    let n = size as isize;
+    let mut out = vec![0.0; side * side];
+    out.par_chunks_mut(side).enumerate().for_each(|(j, row)| {
+        for (i, o) in row.iter_mut().enumerate() {
+            let mut sum = 0.0;
+            for y in j * factor..(j + 1) * factor {
+                let line = &plane[edge(y as isize, n, periodic) * size..][..size];
+                for x in i * factor..(i + 1) * factor {
+                    sum += line[edge(x as isize, n, periodic)];
+                }
+            }
+            *o = sum / (factor * factor) as f32;
+        }
+    });
+    (std::borrow::Cow::Owned(out), side)
 }
 
 /// The curvature node.
@@ -117,7 +160,7 @@ pub static CURVATURE: NodeDef = NodeDef {
           where paint wears; `concave` is `clamp(k)`: creases and cavities, where dirt gathers; \
           `curvature` is `0.5 - k / 2`, mid-grey where flat.",
     params: &[
-        resolution(512),
+        resolution(Resolution::OUTPUT),
         float("radius", "The size of the bends looked for, in texture units.", 0.01, 1.0e-3, 0.25)
             .soft(0.002, 0.1)
             .log(),
@@ -139,8 +182,7 @@ fn curvature(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let periodic = job.flag("tileable");
     let radius = job.float("radius");
     let strength = job.float("strength");
-    let h = job.raster("height").channel(0).to_vec();
-    let smooth = gaussian_blur(&h, size, radius * size as f32 * 0.5, periodic);
+    let smooth = gaussian_blur(job.raster("height").channel(0), size, radius * size as f32 * 0.5, periodic);
     // The Laplacian per texel, times size^2 for texture units, times radius^2.
     let scale = (radius * size as f32).powi(2) * strength;
     let plane = size * size;

@@ -1,6 +1,6 @@
 //! Slope blur: a texture smeared along the slopes of another.
 
-use crate::buffer::{BufferError, BufferImage, BufferJob, SAMPLE_WGSL};
+use crate::buffer::{BufferError, BufferImage, BufferJob, Resolution, SAMPLE_WGSL};
 use crate::kernels::image::{edge, sobel};
 use crate::node::{
     field_in, flag, float, int, resolution, InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType,
@@ -21,7 +21,7 @@ pub static SLOPE_BLUR: NodeDef = NodeDef {
           gradient down (uphill with a negative intensity). Flows, drips, eroded and organic \
           looks: bark, leather, rock worn by water. Flat places are left as they are.",
     params: &[
-        resolution(512),
+        resolution(Resolution::OUTPUT),
         float("intensity", "How long the path is, in texture units (negative: uphill).", 0.02, -1.0, 1.0)
             .soft(-0.1, 0.1),
         int("samples", "Texels averaged along the path (more: smoother).", 16, 1, 128),

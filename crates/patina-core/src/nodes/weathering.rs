@@ -2,7 +2,7 @@
 //! simulates; these imitate): masks grown from the shape of a height input, broken up
 //! by noise, plus flow streaks simulated down the texture.
 
-use crate::buffer::{BufferError, BufferImage, BufferJob, SAMPLE_WGSL};
+use crate::buffer::{BufferError, BufferImage, BufferJob, Resolution, SAMPLE_WGSL};
 use crate::kernels::clamp01;
 use crate::kernels::hash::{hash2, rehash, seed_hash, to_unit};
 use crate::kernels::image::{gaussian_blur, periodic_noise, range};
@@ -69,7 +69,7 @@ pub static RUST: NodeDef = NodeDef {
           `n` a tileable fractal noise of `scale` cells, and the mask is a smooth step of `r` at \
           `1 - coverage` of width `softness`.",
     params: &[
-        resolution(512),
+        resolution(Resolution::OUTPUT),
         RADIUS,
         float("coverage", "How much of the surface rusts.", 0.4, 0.0, 1.0),
         float("growth", "How strongly cavities pull rust in.", 1.5, 0.0, 10.0),
@@ -109,7 +109,7 @@ pub static DIRT: NodeDef = NodeDef {
           percentile, averaged, times \
           `strength`, clamped, to the power `contrast`.",
     params: &[
-        resolution(512),
+        resolution(Resolution::OUTPUT),
         RADIUS,
         float("strength", "How quickly dirt saturates.", 2.0, 0.0, 20.0),
         float("contrast", "Exponent: above 1 keeps dirt to the deepest places.", 1.0, 0.1, 8.0),
@@ -143,7 +143,7 @@ pub static EDGE_WEAR: NodeDef = NodeDef {
           tileable noise `n` of `scale` cells, and the mask is a smooth step of `w` at \
           `1 - amount` of width `softness`.",
     params: &[
-        resolution(512),
+        resolution(Resolution::OUTPUT),
         RADIUS,
         float("amount", "How much of the edges is worn.", 0.5, 0.0, 1.0),
         float("breakup", "How much noise chips the wear.", 0.5, 0.0, 4.0),
@@ -181,7 +181,7 @@ pub static MOSS: NodeDef = NodeDef {
           [0, 1]), `m = growth c + facing u + breakup (n - 0.5)` with a tileable fractal noise `n` \
           of `scale` cells, then a smooth step of `m` at `1 - coverage` of width `softness`.",
     params: &[
-        resolution(512),
+        resolution(Resolution::OUTPUT),
         RADIUS,
         float("coverage", "How much of the surface is overgrown.", 0.4, 0.0, 1.0),
         float("growth", "How strongly cavities hold moss.", 1.0, 0.0, 10.0),
@@ -225,7 +225,7 @@ pub static STREAKS: NodeDef = NodeDef {
           `source * (1 - travelled / length)` behind (the strongest drip wins at each texel). \
           The trails are then softened by a Gaussian of `width` texels. Wraps (tileable).",
     params: &[
-        resolution(512),
+        resolution(Resolution::OUTPUT),
         float("length", "Longest drip, as a fraction of the texture's height.", 0.3, 0.0, 1.0),
         float("spread", "Chance per step that a drip moves one texel sideways.", 0.15, 0.0, 1.0),
         float("density", "Chance per texel of full source that a drip starts.", 0.01, 0.0, 1.0),

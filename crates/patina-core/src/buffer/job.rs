@@ -1,0 +1,167 @@
+//! One buffer node's computation: its parameters, its size, its rasterised inputs.
+
+use super::env::{BufferAccelerator, BufferEnv};
+use super::files::resolve_path;
+use crate::eval::Params;
+use crate::ir::{Binding, CompiledNode, Program};
+use crate::value::{Batch, Value, MAX_LANES};
+use rayon::prelude::*;
+use std::path::PathBuf;
+
+/// Points per side a texel on a mask's edge is sampled at by [`BufferJob::coverage`].
+pub const SUPERSAMPLE: usize = 8;
+
+/// One buffer node's computation: what its [`crate::node::BufferFn`] reads. Its
+/// parameters are read through [`Params`] (`job.float("radius")`).
+pub struct BufferJob<'a> {
+    pub(super) params: Params<'a>,
+    pub(super) program: &'a Program,
+    pub(super) node: &'a CompiledNode,
+    pub(super) env: &'a BufferEnv<'a>,
+    pub(super) size: usize,
+}
+
+impl<'a> std::ops::Deref for BufferJob<'a> {
+    type Target = Params<'a>;
+
+    fn deref(&self) -> &Params<'a> {
+        &self.params
+    }
+}
+
+impl<'a> BufferJob<'a> {
+    /// The side of the image to compute, in texels.
+    pub fn size(&self) -> usize {
+        self.size
+    }
+
+    /// The side of the output the buffers feed (what relative resolutions follow).
+    pub fn output_size(&self) -> usize {
+        self.env.output_size as usize
+    }
+
+    /// The largest side the environment lets a buffer have (quick previews, tests cap it).
+    pub fn max_resolution(&self) -> usize {
+        self.env.max_resolution.max(1) as usize
+    }
+
+    /// An iteration count parameter, capped by the environment.
+    pub fn iterations(&self, name: &str) -> u32 {
+        (self.int(name).max(0) as u32).min(self.env.max_iterations)
+    }
+
+    /// A path parameter as written, and where it points (relative to the graph's folder).
+    pub fn path(&self, name: &str) -> (&'a str, PathBuf) {
+        let text = self.params.text(name);
+        (text, resolve_path(self.env.base_dir.as_deref(), text))
+    }
+
+    /// Whether a wire feeds input `name`.
+    pub fn is_connected(&self, name: &str) -> bool {
+        let i = self.node.def.input_index(name).expect("declared input");
+        matches!(self.node.inputs[i], Binding::Wire { .. })
+    }
+
+    /// Input `name` evaluated at every texel centre of the `size x size` grid over the unit
+    /// square (`p = ((x + 0.5) / size, (y + 0.5) / size, 0)`, flat normal), row-major.
+    pub fn raster(&self, name: &str) -> Value {
+        let size = self.size;
+        let i = self.node.def.input_index(name).expect("declared input");
+        let ty = self.node.input_types[i];
+        let n = size * size;
+        let (node, output) = match &self.node.inputs[i] {
+            Binding::Wire { node, output } => (*node, *output),
+            Binding::Constant(lane) => return Value::splat(ty, n, lane),
+            Binding::Builtin => return Value::zeros(ty, n),
+        };
+        let mut out = Value::zeros(ty, n);
+        let u: Vec<f32> = (0..size).map(|x| (x as f32 + 0.5) / size as f32).collect();
+        // Each channel's plane cut into rows, written in place by the row's thread.
+        let mut planes: Vec<std::slice::ChunksMut<'_, f32>> =
+            out.channels_mut().into_iter().map(|c| c.chunks_mut(size)).collect();
+        let rows: Vec<Vec<&mut [f32]>> =
+            (0..size).map(|_| planes.iter_mut().filter_map(|p| p.next()).collect()).collect();
+        rows.into_par_iter().enumerate().for_each(|(y, mut row)| {
+            let v = (y as f32 + 0.5) / size as f32;
+            for (k, chunk) in u.chunks(MAX_LANES).enumerate() {
+                // A cancelled computation's image is dropped: stop within a batch.
+                if self.cancelled() {
+                    break;
+                }
+                let batch = Batch::flat(chunk.to_vec(), vec![v; chunk.len()]);
+                let value = self.program.eval_node(node, &batch).swap_remove(output).convert(ty);
+                for (c, plane) in row.iter_mut().enumerate() {
+                    plane[k * MAX_LANES..k * MAX_LANES + chunk.len()].copy_from_slice(value.channel(c));
+                }
+            }
+        });
+        out
+    }
+
+    /// Scalar input `name` as the coverage of the region where it is at least 0.5: 1 for
+    /// a texel wholly inside, 0 wholly outside, and for a texel the 0.5 crossing runs
+    /// through (one of its eight neighbours lies on the other side) the fraction of
+    /// `SUPERSAMPLE^2` points across it that are inside. So a hard-edged shape's edge is
+    /// known to a fraction of a texel, at any size.
+    /// `periodic`: the neighbours of an edge texel wrap around the image (else clamp).
+    pub fn coverage(&self, name: &str, periodic: bool) -> Vec<f32> {
+        let size = self.size;
+        let mask = self.raster(name);
+        let m = mask.channel(0);
+        let i = self.node.def.input_index(name).expect("declared input");
+        let at = |x: isize, y: isize| {
+            let n = size as isize;
+            m[crate::kernels::image::edge(y, n, periodic) * size + crate::kernels::image::edge(x, n, periodic)]
+        };
+        let mut out = vec![0.0; size * size];
+        out.par_chunks_mut(size).enumerate().for_each(|(y, row)| {
+            for (o, &v) in row.iter_mut().zip(&m[y * size..(y + 1) * size]) {
+                *o = (v >= 0.5) as u8 as f32;
+            }
+            let Binding::Wire { node, output } = self.node.inputs[i] else { return };
+            let edges: Vec<usize> = (0..size)
+                .filter(|&x| {
+                    let inside = row[x] > 0.5;
+                    let (x, y) = (x as isize, y as isize);
+                    (-1..=1).any(|dy| (-1..=1).any(|dx| (at(x + dx, y + dy) >= 0.5) != inside))
+                })
+                .collect();
+            if edges.is_empty() || self.cancelled() {
+                return;
+            }
+            let k = SUPERSAMPLE;
+            let (mut px, mut py) = (Vec::new(), Vec::new());
+            for &x in &edges {
+                for j in 0..k * k {
+                    px.push((x as f32 + ((j % k) as f32 + 0.5) / k as f32) / size as f32);
+                    py.push((y as f32 + ((j / k) as f32 + 0.5) / k as f32) / size as f32);
+                }
+            }
+            let mut inside = Vec::with_capacity(px.len());
+            for (xs, ys) in px.chunks(MAX_LANES).zip(py.chunks(MAX_LANES)) {
+                let batch = Batch::flat(xs.to_vec(), ys.to_vec());
+                let value = self.program.eval_node(node, &batch).swap_remove(output);
+                inside.extend(value.channel(0).iter().map(|&v| (v >= 0.5) as u32));
+            }
+            for (&x, points) in edges.iter().zip(inside.chunks(k * k)) {
+                row[x] = points.iter().sum::<u32>() as f32 / (k * k) as f32;
+            }
+        });
+        out
+    }
+
+    /// Reports progress in `[0, 1]`.
+    pub fn progress(&self, fraction: f32) {
+        (self.env.progress)(&self.node.id, fraction);
+    }
+
+    /// Whether the caller wants the computation abandoned (its result is then dropped).
+    pub fn cancelled(&self) -> bool {
+        (self.env.cancel)()
+    }
+
+    /// The GPU the caller lets this computation use, if any.
+    pub fn gpu(&self) -> Option<&'a dyn BufferAccelerator> {
+        self.env.gpu
+    }
+}

@@ -1,0 +1,383 @@
+//! Buffer nodes: textures that are not a function of one point (blur, reaction-diffusion,
+//! example-based synthesis, weathering).
+//!
+//! A buffer node rasterises its inputs over the texture domain (the unit square, `p.xy`
+//! in `[0, 1)^2`) at a resolution it chooses, computes an image from them
+//! ([`crate::node::BufferFn`]), and is then read like any other field: at a context `p`
+//! its outputs are the image bilinearly sampled at `p.xy`, wrapping (the domain repeats,
+//! so a periodic image tiles; a non-periodic one clamps to its edges). Images are computed before any point is evaluated, by
+//! [`Program::prepare_buffers`], in topological order (a buffer may read another one), and
+//! kept in a [`BufferCache`] under a hash of everything upstream plus the node's own
+//! parameters, so an edit elsewhere in the graph does not recompute them.
+//!
+//! The CPU computes every image (the reference, multi-threaded with rayon). The GPU reads
+//! the same images: [`atlas`] concatenates them into one storage buffer bound at
+//! `@group(1) @binding(0)` of the generated module, and the WGSL twin of [`sample`]
+//! (`shaders/kernels/buffer.wgsl`) does the same bilinear arithmetic.
+
+mod cache;
+mod env;
+mod files;
+mod job;
+pub mod size;
+
+pub use cache::BufferCache;
+pub use env::{AcceleratorError, BufferAccelerator, BufferEnv, Stencil, DEFAULT_OUTPUT};
+pub use files::{embed, read_image, resolve_path, BufferError, ImageReadError, EMBEDDED_PREFIX};
+pub use job::BufferJob;
+pub use size::{Footprint, MemoryError, NodeFootprint, Resolution, MAX_RESOLUTION, MIN_RESOLUTION};
+
+pub use size::{bytes, default_memory_limit, node_side};
+
+use crate::diagnostic::Diagnostic;
+use crate::eval::{Eval, Params};
+use crate::ir::{Binding, ParamVal, Program};
+use crate::kernels::{floor_i, lerp, wrap};
+use crate::node::ParamKind;
+use crate::value::Value;
+use std::hash::{Hash, Hasher};
+use std::sync::atomic::Ordering;
+use std::sync::Arc;
+
+/// The WGSL template of every buffer node: its outputs read from its image.
+pub const SAMPLE_WGSL: &str = include_str!("../../../../shaders/nodes/buffer.wgsl");
+
+/// A computed buffer: `channels` square planes of `size x size` texels, row-major, one
+/// after the other. The channels are the node's outputs' channels in declaration order.
+#[derive(Clone, PartialEq)]
+pub struct BufferImage {
+    /// Side in texels.
+    pub size: usize,
+    /// Number of planes.
+    pub channels: usize,
+    /// `channels * size * size` values, plane after plane.
+    pub data: Vec<f32>,
+    /// Whether the image is periodic: sampling wraps around its edges (tileable results),
+    /// or else clamps to the edge texels.
+    pub wrap: bool,
+}
+
+impl std::fmt::Debug for BufferImage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let edges = if self.wrap { "wrapping" } else { "clamped" };
+        write!(f, "BufferImage({}x{}, {} channels, {edges})", self.size, self.size, self.channels)
+    }
+}
+
+impl BufferImage {
+    /// A periodic image of zeros.
+    pub fn new(size: usize, channels: usize) -> BufferImage {
+        BufferImage { size, channels, data: vec![0.0; size * size * channels], wrap: true }
+    }
+
+    /// This image, sampled wrapping (`true`) or clamped at its edges.
+    pub fn wrapping(mut self, wrap: bool) -> BufferImage {
+        self.wrap = wrap;
+        self
+    }
+
+    /// A periodic image whose planes are the channels of `values` (each `size * size`
+    /// long), in order.
+    pub fn from_values(size: usize, values: &[&Value]) -> BufferImage {
+        let channels = values.iter().map(|v| v.ty().channels()).sum();
+        let mut data = Vec::with_capacity(size * size * channels);
+        for v in values {
+            for c in 0..v.ty().channels() {
+                data.extend_from_slice(v.channel(c));
+            }
+        }
+        BufferImage { size, channels, data, wrap: true }
+    }
+
+    /// Plane `c`.
+    pub fn plane(&self, c: usize) -> &[f32] {
+        let n = self.size * self.size;
+        &self.data[c * n..(c + 1) * n]
+    }
+
+    /// Plane `c`, writable.
+    pub fn plane_mut(&mut self, c: usize) -> &mut [f32] {
+        let n = self.size * self.size;
+        &mut self.data[c * n..(c + 1) * n]
+    }
+
+    /// Bytes of memory the texels take.
+    pub fn bytes(&self) -> usize {
+        self.data.len() * 4
+    }
+}
+
+/// The four texels and weights of one bilinear sample (the same arithmetic as
+/// `patina_buffer_sample` in `shaders/kernels/buffer.wgsl`).
+#[derive(Clone, Copy)]
+struct Taps {
+    row0: usize,
+    row1: usize,
+    x0: usize,
+    x1: usize,
+    tx: f32,
+    ty: f32,
+}
+
+impl Taps {
+    #[inline(always)]
+    fn at(size: usize, periodic: bool, x: f32, y: f32) -> Taps {
+        let s = size as f32;
+        let (fx, fy) = (x * s - 0.5, y * s - 0.5);
+        let (ix, iy) = (floor_i(fx), floor_i(fy));
+        let (tx, ty) = (fx - ix as f32, fy - iy as f32);
+        let n = size as i32;
+        let (x0, x1, y0, y1) = if periodic {
+            let (x0, y0) = (wrap(ix, n), wrap(iy, n));
+            (x0, wrap(x0 + 1, n), y0, wrap(y0 + 1, n))
+        } else {
+            // `ix + 1` cannot overflow: `floor_i` stays below 2^31 - 128.
+            let edge = |i: i32| i.clamp(0, n - 1);
+            (edge(ix), edge(ix + 1), edge(iy), edge(iy + 1))
+        };
+        Taps { row0: y0 as usize * size, row1: y1 as usize * size, x0: x0 as usize, x1: x1 as usize, tx, ty }
+    }
+
+    #[inline(always)]
+    fn read(&self, plane: &[f32]) -> f32 {
+        let a = lerp(plane[self.row0 + self.x0], plane[self.row0 + self.x1], self.tx);
+        let b = lerp(plane[self.row1 + self.x0], plane[self.row1 + self.x1], self.tx);
+        lerp(a, b, self.ty)
+    }
+}
+
+/// The CPU kernel of every buffer node: its outputs are its image sampled at `p.xy`
+/// (zero until the image is computed).
+pub fn sample(call: &mut Eval<'_>) {
+    let Some(image) = call.buffer_image() else { return };
+    if image.size == 0 {
+        return;
+    }
+    let batch = call.batch();
+    let taps: Vec<Taps> =
+        batch.p[0].iter().zip(&batch.p[1]).map(|(&x, &y)| Taps::at(image.size, image.wrap, x, y)).collect();
+    let mut plane = 0;
+    for o in 0..call.outputs() {
+        let ty = call.output_type(o);
+        let out = call.out(o);
+        for c in 0..ty.channels() {
+            if plane < image.channels {
+                let texels = image.plane(plane);
+                for (v, t) in out.channel_mut(c).iter_mut().zip(&taps) {
+                    *v = t.read(texels);
+                }
+            }
+            plane += 1;
+        }
+    }
+}
+
+/// The images of every computed buffer of `program`, one after the other in node order,
+/// as the GPU reads them (never empty: wgpu refuses zero-sized bindings).
+pub fn atlas(program: &Program) -> Vec<f32> {
+    let mut data = Vec::new();
+    for image in program.buffers.iter().flatten() {
+        data.extend_from_slice(&image.data);
+    }
+    data.resize(data.len().max(4), 0.0);
+    data
+}
+
+/// Where each buffer node's image starts in [`atlas`], its side and whether it wraps, by
+/// node index (`[0, 0, 0]` for a node without an image): the node's hidden parameter words.
+pub fn atlas_places(program: &Program) -> Vec<[u32; 3]> {
+    let mut next = 0u32;
+    program
+        .buffers
+        .iter()
+        .map(|b| match b {
+            Some(image) => {
+                let at = next;
+                next = next.saturating_add(image.data.len() as u32);
+                [at, image.size as u32, image.wrap as u32]
+            }
+            None => [0, 0, 0],
+        })
+        .collect()
+}
+
+/// Why [`Program::prepare_buffers`] stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum PrepareError {
+    /// The caller's `cancel` said so.
+    #[error("buffer computation was cancelled")]
+    Cancelled,
+    /// The images would need more memory than the caller allows; nothing was computed.
+    #[error(transparent)]
+    Memory(#[from] MemoryError),
+    /// Some buffers could not be computed (each diagnostic names its node); the others were.
+    #[error("{}", .0.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n"))]
+    Failed(Vec<Diagnostic>),
+}
+
+impl Program {
+    /// Whether any node of the program is a buffer node.
+    pub fn has_buffers(&self) -> bool {
+        self.nodes.iter().any(|n| n.def.buffer.is_some())
+    }
+
+    /// What the images of the buffer nodes (upstream of node `root`, or all) cost in
+    /// memory in `env`, before computing any.
+    pub fn buffer_footprint(&self, env: &BufferEnv<'_>, root: Option<usize>) -> Footprint {
+        Footprint::of(self, &wanted(self, root), env.output_size, env.max_resolution)
+    }
+
+    /// Computes (or finds in the cache) the image of every buffer node, or only of those
+    /// upstream of node `root`. Refused, before any work, if the images would need more
+    /// than `env.max_memory`. A node that fails keeps no image (it reads as zero) and
+    /// is reported; the others are still computed.
+    pub fn prepare_buffers(&mut self, env: &BufferEnv<'_>, root: Option<usize>) -> Result<(), PrepareError> {
+        let wanted = wanted(self, root);
+        Footprint::of(self, &wanted, env.output_size, env.max_resolution).check(env.max_memory)?;
+        let keys = signatures(self, env);
+        let mut failed = Vec::new();
+        let mut broken = vec![false; self.nodes.len()];
+        for i in 0..self.nodes.len() {
+            let node = &self.nodes[i];
+            // A node downstream of a failed buffer is not computed from zeros.
+            broken[i] = node.inputs.iter().any(|b| matches!(b, Binding::Wire { node, .. } if broken[*node]));
+            let Some(compute) = node.def.buffer else { continue };
+            if !wanted[i] || broken[i] {
+                continue;
+            }
+            if let Some(image) = env.cache.get(keys[i]) {
+                self.buffers[i] = Some(image);
+                continue;
+            }
+            if (env.cancel)() {
+                return Err(PrepareError::Cancelled);
+            }
+            (env.progress)(&node.id, 0.0);
+            let size = node_side(node, env.output_size, env.max_resolution);
+            let params = Params::of(self, node);
+            let mut job = BufferJob { params, program: self, node, env, size };
+            let result = compute(&mut job);
+            if (env.cancel)() {
+                return Err(PrepareError::Cancelled);
+            }
+            match result {
+                Ok(image) => {
+                    let expected: usize = node.output_types.iter().map(|t| t.channels()).sum();
+                    debug_assert_eq!(image.channels, expected, "`{}` computed the wrong channel count", node.def.id);
+                    let image = Arc::new(image);
+                    env.cache.computed.fetch_add(1, Ordering::Relaxed);
+                    env.cache.insert(keys[i], image.clone());
+                    self.buffers[i] = Some(image);
+                    (env.progress)(&self.nodes[i].id, 1.0);
+                }
+                Err(e) => {
+                    broken[i] = true;
+                    failed.push(Diagnostic::error(&node.id, e.to_string()));
+                }
+            }
+        }
+        if failed.is_empty() {
+            Ok(())
+        } else {
+            Err(PrepareError::Failed(failed))
+        }
+    }
+
+    /// Fills in the images the cache already holds, computing nothing (what a UI thread
+    /// does while a worker computes the rest). Returns whether every buffer was found.
+    pub fn attach_cached_buffers(&mut self, env: &BufferEnv<'_>) -> bool {
+        let keys = signatures(self, env);
+        let mut all = true;
+        for i in 0..self.nodes.len() {
+            if self.nodes[i].def.buffer.is_some() {
+                self.buffers[i] = env.cache.get(keys[i]);
+                all &= self.buffers[i].is_some();
+            }
+        }
+        all
+    }
+}
+
+/// Nodes upstream of `root` (itself included), or all of them.
+fn wanted(program: &Program, root: Option<usize>) -> Vec<bool> {
+    match root {
+        Some(r) => ancestors(program, r),
+        None => vec![true; program.nodes.len()],
+    }
+}
+
+/// Nodes upstream of `root` through any wire (itself included).
+fn ancestors(program: &Program, root: usize) -> Vec<bool> {
+    let mut seen = vec![false; program.nodes.len()];
+    seen[root] = true;
+    for i in (0..=root).rev() {
+        if seen[i] {
+            for b in &program.nodes[i].inputs {
+                if let Binding::Wire { node, .. } = b {
+                    seen[*node] = true;
+                }
+            }
+        }
+    }
+    seen
+}
+
+/// A hash of everything node `i`'s value depends on, for every node: its type, its
+/// parameters (a path also by the file's size and modification time), its inputs'
+/// hashes, the seed offset, the image's side and the iteration cap. (Not whether a GPU computed it: a cache is used
+/// either with a GPU or without one; see `editor::render`.) Stable within a run (not written anywhere).
+fn signatures(program: &Program, env: &BufferEnv<'_>) -> Vec<u64> {
+    let mut keys: Vec<u64> = Vec::with_capacity(program.nodes.len());
+    for node in &program.nodes {
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        node.def.id.hash(&mut h);
+        program.seed_offset.hash(&mut h);
+        if node.def.buffer.is_some() {
+            (node_side(node, env.output_size, env.max_resolution), env.max_iterations).hash(&mut h);
+        }
+        for (p, def) in node.params.iter().zip(node.def.params) {
+            hash_param(p, &mut h);
+            if let (ParamVal::Text(t), ParamKind::Path { .. }) = (p, &def.kind) {
+                if t.starts_with(EMBEDDED_PREFIX) {
+                    continue;
+                }
+                let path = resolve_path(env.base_dir.as_deref(), t);
+                path.hash(&mut h);
+                if let Ok(meta) = std::fs::metadata(&path) {
+                    meta.len().hash(&mut h);
+                    meta.modified().ok().hash(&mut h);
+                }
+            }
+        }
+        for (b, ty) in node.inputs.iter().zip(&node.input_types) {
+            (*ty as u8).hash(&mut h);
+            match b {
+                Binding::Wire { node, output } => (0u8, keys[*node], *output).hash(&mut h),
+                Binding::Constant(lane) => (1u8, lane.iter().map(|x| x.to_bits()).collect::<Vec<_>>()).hash(&mut h),
+                Binding::Builtin => 2u8.hash(&mut h),
+            }
+        }
+        keys.push(h.finish());
+    }
+    keys
+}
+
+fn hash_param(p: &ParamVal, h: &mut impl Hasher) {
+    match p {
+        ParamVal::Float(f) => (0u8, f.to_bits()).hash(h),
+        ParamVal::Int(i) => (1u8, *i).hash(h),
+        ParamVal::Bool(b) => (2u8, *b).hash(h),
+        ParamVal::Enum(k) => (3u8, *k).hash(h),
+        ParamVal::Color(c) => (4u8, c.map(f32::to_bits)).hash(h),
+        ParamVal::Vec3(v) => (5u8, v.map(f32::to_bits)).hash(h),
+        ParamVal::Rotation { degrees, .. } => (7u8, degrees.map(f32::to_bits)).hash(h),
+        ParamVal::Ramp(stops) => {
+            6u8.hash(h);
+            for (pos, c) in stops {
+                (pos.to_bits(), c.map(f32::to_bits)).hash(h);
+            }
+        }
+        ParamVal::Text(t) => (7u8, t).hash(h),
+        ParamVal::Resolution(r) => (8u8, r).hash(h),
+    }
+}
