@@ -472,8 +472,8 @@ fn an_image_node_baked_at_the_image_size_gives_its_pixels_back() {
         assert_eq!(d[0].node.as_deref(), Some("pic"));
         assert!(d[0].message.contains(needle), "{}", d[0].message);
     }
-    image::GrayImage::new(4097, 1).save(dir.join("wide.png")).unwrap();
-    let Err(PrepareError::Failed(d)) = image_graph(&dir, "wide.png", "data") else { panic!("a 4097 px image read") };
-    assert!(d[0].message.contains("4097 x 1"), "{}", d[0].message);
+    image::GrayImage::new(16385, 1).save(dir.join("wide.png")).unwrap();
+    let Err(PrepareError::Failed(d)) = image_graph(&dir, "wide.png", "data") else { panic!("a 16385 px image read") };
+    assert!(d[0].message.contains("16385 x 1"), "{}", d[0].message);
     std::fs::remove_dir_all(&dir).unwrap();
 }

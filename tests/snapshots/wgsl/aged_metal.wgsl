@@ -161,7 +161,7 @@ struct n4_dirt_out {
 
 fn n4_dirt(ctx: PatinaContext) -> n4_dirt_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n4_dirt_out(patina_buffer_sample(22u, 0u, ctx.p.xy));
+    return n4_dirt_out(patina_buffer_sample(21u, 0u, ctx.p.xy));
 }
 
 // node `dirt_amount` (math)
@@ -179,7 +179,7 @@ struct n6_paint_out {
 }
 
 fn n6_paint(ctx: PatinaContext) -> n6_paint_out {
-    return n6_paint_out(patina_vec4(27u));
+    return n6_paint_out(patina_vec4(26u));
 }
 
 // node `metal` (color)
@@ -188,7 +188,7 @@ struct n7_metal_out {
 }
 
 fn n7_metal(ctx: PatinaContext) -> n7_metal_out {
-    return n7_metal_out(patina_vec4(31u));
+    return n7_metal_out(patina_vec4(30u));
 }
 
 // node `wear` (edge_wear)
@@ -198,7 +198,7 @@ struct n8_wear_out {
 
 fn n8_wear(ctx: PatinaContext) -> n8_wear_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n8_wear_out(patina_buffer_sample(42u, 0u, ctx.p.xy));
+    return n8_wear_out(patina_buffer_sample(40u, 0u, ctx.p.xy));
 }
 
 // node `worn` (mix)
@@ -218,7 +218,7 @@ struct n10_stain_color_out {
 }
 
 fn n10_stain_color(ctx: PatinaContext) -> n10_stain_color_out {
-    return n10_stain_color_out(patina_vec4(48u));
+    return n10_stain_color_out(patina_vec4(46u));
 }
 
 // node `rust` (rust)
@@ -228,7 +228,7 @@ struct n11_rust_out {
 
 fn n11_rust(ctx: PatinaContext) -> n11_rust_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n11_rust_out(patina_buffer_sample(60u, 0u, ctx.p.xy));
+    return n11_rust_out(patina_buffer_sample(57u, 0u, ctx.p.xy));
 }
 
 // node `streaks` (streaks)
@@ -238,7 +238,7 @@ struct n12_streaks_out {
 
 fn n12_streaks(ctx: PatinaContext) -> n12_streaks_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n12_streaks_out(patina_buffer_sample(70u, 0u, ctx.p.xy));
+    return n12_streaks_out(patina_buffer_sample(66u, 0u, ctx.p.xy));
 }
 
 // node `stain_amount` (math)
@@ -267,7 +267,7 @@ struct n15_rust_color_out {
 }
 
 fn n15_rust_color(ctx: PatinaContext) -> n15_rust_color_out {
-    return n15_rust_color_out(patina_vec4(78u));
+    return n15_rust_color_out(patina_vec4(74u));
 }
 
 // node `rusted` (mix)
@@ -287,7 +287,7 @@ struct n17_grime_out {
 }
 
 fn n17_grime(ctx: PatinaContext) -> n17_grime_out {
-    return n17_grime_out(patina_vec4(85u));
+    return n17_grime_out(patina_vec4(81u));
 }
 
 // node `dirty` (mix)
@@ -332,7 +332,7 @@ fn patina_material(ctx: PatinaContext) -> PatinaMaterial {
     let v2 = n2_seams(ctx, v1.o_value);
     let v3 = n3_height(ctx, v2.o_value, v0.o_value);
     let v4 = n4_dirt(ctx);
-    let v5 = n5_dirt_amount(ctx, v4.o_mask, patina_f32(26u));
+    let v5 = n5_dirt_amount(ctx, v4.o_mask, patina_f32(25u));
     let v6 = n6_paint(ctx);
     let v7 = n7_metal(ctx);
     let v8 = n8_wear(ctx);
@@ -340,13 +340,13 @@ fn patina_material(ctx: PatinaContext) -> PatinaMaterial {
     let v10 = n10_stain_color(ctx);
     let v11 = n11_rust(ctx);
     let v12 = n12_streaks(ctx);
-    let v13 = n13_stain_amount(ctx, v12.o_mask, patina_f32(74u));
+    let v13 = n13_stain_amount(ctx, v12.o_mask, patina_f32(70u));
     let v14 = n14_stained(ctx, v9.o_value, v10.o_color, v13.o_value);
     let v15 = n15_rust_color(ctx);
     let v16 = n16_rusted(ctx, v14.o_value, v15.o_color, v11.o_mask);
     let v17 = n17_grime(ctx);
     let v18 = n18_dirty(ctx, v16.o_value, v17.o_color, v5.o_value);
-    let v19 = n19_roughness(ctx, patina_f32(92u), patina_f32(93u), v11.o_mask);
+    let v19 = n19_roughness(ctx, patina_f32(88u), patina_f32(89u), v11.o_mask);
     let v20 = n20_out(ctx, v18.o_value, v3.o_value, v19.o_value, v8.o_mask, 1.0, 1.0);
     return PatinaMaterial(v20.o_base_color, v20.o_height, v20.o_roughness, v20.o_metallic, v20.o_alpha, v20.o_occlusion);
 }

@@ -254,7 +254,7 @@ struct n21_grime_out {
 
 fn n21_grime(ctx: PatinaContext) -> n21_grime_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n21_grime_out(patina_buffer_sample(49u, 0u, ctx.p.xy));
+    return n21_grime_out(patina_buffer_sample(48u, 0u, ctx.p.xy));
 }
 
 // node `amount` (math)
@@ -272,13 +272,13 @@ struct n23_finish_out {
 }
 
 fn n23_finish(ctx: PatinaContext, in_value: f32) -> n23_finish_out {
-    let a = patina_f32(55u);
-    let span = patina_f32(56u) - a;
+    let a = patina_f32(54u);
+    let span = patina_f32(55u) - a;
     var t = select((in_value - a) / span, 0.0, span == 0.0);
-    if (patina_bool(59u)) {
+    if (patina_bool(58u)) {
         t = patina_clamp01(t);
     }
-    return n23_finish_out(patina_lerp(patina_f32(57u), patina_f32(58u), t));
+    return n23_finish_out(patina_lerp(patina_f32(56u), patina_f32(57u), t));
 }
 
 // node `mortar` (color)
@@ -287,7 +287,7 @@ struct n24_mortar_out {
 }
 
 fn n24_mortar(ctx: PatinaContext) -> n24_mortar_out {
-    return n24_mortar_out(patina_vec4(60u));
+    return n24_mortar_out(patina_vec4(59u));
 }
 
 // node `wall/brick_color` (graph_input_color)
@@ -305,7 +305,7 @@ struct n27_wall_dark_out {
 }
 
 fn n27_wall_dark(ctx: PatinaContext) -> n27_wall_dark_out {
-    return n27_wall_dark_out(patina_vec4(72u));
+    return n27_wall_dark_out(patina_vec4(71u));
 }
 
 // node `wall/to_brick_y` (math)
@@ -343,15 +343,15 @@ struct n31_wall_cells_out {
 }
 
 fn n31_wall_cells(ctx: PatinaContext) -> n31_wall_cells_out {
-    let s = patina_f32(84u);
+    let s = patina_f32(83u);
     let feature = 3u;
     let need_f2 = feature == 1u || feature == 2u;
-    let seed = patina_seed_hash(patina_seed(86u));
+    let seed = patina_seed_hash(patina_seed(85u));
     var cells: PatinaCells;
     if (0u == 1u) {
-        cells = patina_cells3(ctx.p.x * s, ctx.p.y * s, ctx.p.z * s, seed, patina_i32(87u), patina_f32(85u), 0u, need_f2);
+        cells = patina_cells3(ctx.p.x * s, ctx.p.y * s, ctx.p.z * s, seed, patina_i32(86u), patina_f32(84u), 0u, need_f2);
     } else {
-        cells = patina_cells2(ctx.p.x * s, ctx.p.y * s, seed, patina_i32(87u), patina_f32(85u), 0u, need_f2);
+        cells = patina_cells2(ctx.p.x * s, ctx.p.y * s, seed, patina_i32(86u), patina_f32(84u), 0u, need_f2);
     }
     var v = cells.f1;
     if (feature == 1u) {
@@ -377,7 +377,7 @@ struct n32_wall_tone_out {
 
 fn n32_wall_tone(ctx: PatinaContext, in_offset: vec3<f32>) -> n32_wall_tone_out {
     var c = ctx;
-    c.p = ctx.p + patina_f32(88u) * in_offset;
+    c.p = ctx.p + patina_f32(87u) * in_offset;
     return n32_wall_tone_out(n32_wall_tone_sample_source(c));
 }
 
@@ -423,7 +423,7 @@ struct n37_soot_out {
 }
 
 fn n37_soot(ctx: PatinaContext) -> n37_soot_out {
-    return n37_soot_out(patina_vec4(97u));
+    return n37_soot_out(patina_vec4(96u));
 }
 
 // node `sooted` (mix)
@@ -473,16 +473,16 @@ fn patina_material(ctx: PatinaContext) -> PatinaMaterial {
     let v18 = n18_wall_roughen(ctx, v17.o_value);
     let v19 = n19_wall_relief(ctx, v16.o_value, v18.o_value);
     let v21 = n21_grime(ctx);
-    let v22 = n22_amount(ctx, v21.o_mask, patina_f32(53u));
+    let v22 = n22_amount(ctx, v21.o_mask, patina_f32(52u));
     let v23 = n23_finish(ctx, v21.o_mask);
     let v24 = n24_mortar(ctx);
-    let v26 = n26_wall_brick_color(ctx, patina_vec4(68u));
+    let v26 = n26_wall_brick_color(ctx, patina_vec4(67u));
     let v27 = n27_wall_dark(ctx);
     let v28 = n28_wall_to_brick_y(ctx, v2.o_value, v0.o_y);
     let v29 = n29_wall_to_brick_x(ctx, v6.o_value, v0.o_x);
-    let v30 = n30_wall_to_brick(ctx, v29.o_value, v28.o_value, patina_f32(82u), patina_f32(83u));
+    let v30 = n30_wall_to_brick(ctx, v29.o_value, v28.o_value, patina_f32(81u), patina_f32(82u));
     let v32 = n32_wall_tone(ctx, v30.o_vector);
-    let v33 = n33_wall_shade(ctx, v32.o_value, patina_f32(90u));
+    let v33 = n33_wall_shade(ctx, v32.o_value, patina_f32(89u));
     let v34 = n34_wall_brick(ctx, v26.o_value, v27.o_color, v33.o_value);
     let v35 = n35_wall_wall(ctx, v24.o_color, v34.o_value, v16.o_value);
     let v37 = n37_soot(ctx);

@@ -179,7 +179,7 @@ struct n5_occlusion_out {
 
 fn n5_occlusion(ctx: PatinaContext) -> n5_occlusion_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n5_occlusion_out(patina_buffer_sample(34u, 0u, ctx.p.xy));
+    return n5_occlusion_out(patina_buffer_sample(33u, 0u, ctx.p.xy));
 }
 
 // node `shapes` (flood_fill)
@@ -192,7 +192,7 @@ struct n6_shapes_out {
 
 fn n6_shapes(ctx: PatinaContext) -> n6_shapes_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n6_shapes_out(patina_buffer_sample(42u, 0u, ctx.p.xy), vec4<f32>(patina_buffer_sample(42u, 1u, ctx.p.xy), patina_buffer_sample(42u, 2u, ctx.p.xy), patina_buffer_sample(42u, 3u, ctx.p.xy), patina_buffer_sample(42u, 4u, ctx.p.xy)), patina_buffer_sample(42u, 5u, ctx.p.xy), patina_buffer_sample(42u, 6u, ctx.p.xy));
+    return n6_shapes_out(patina_buffer_sample(40u, 0u, ctx.p.xy), vec4<f32>(patina_buffer_sample(40u, 1u, ctx.p.xy), patina_buffer_sample(40u, 2u, ctx.p.xy), patina_buffer_sample(40u, 3u, ctx.p.xy), patina_buffer_sample(40u, 4u, ctx.p.xy)), patina_buffer_sample(40u, 5u, ctx.p.xy), patina_buffer_sample(40u, 6u, ctx.p.xy));
 }
 
 // node `tone` (color_ramp)
@@ -204,7 +204,7 @@ fn n7_tone(ctx: PatinaContext, in_value: f32) -> n7_tone_out {
     // ramp_at in color_ramp.rs: stops are [position, r, g, b, a], sorted by position.
     let v = in_value;
     let n = 3u;
-    let base = 45u;
+    let base = 43u;
     let first = patina_f32(base);
     let last = patina_f32(base + (n - 1u) * 5u);
     if (v <= first) {
@@ -249,7 +249,7 @@ struct n9_worn_tone_out {
 }
 
 fn n9_worn_tone(ctx: PatinaContext) -> n9_worn_tone_out {
-    return n9_worn_tone_out(patina_vec4(63u));
+    return n9_worn_tone_out(patina_vec4(61u));
 }
 
 // node `wear` (edge_wear)
@@ -259,7 +259,7 @@ struct n10_wear_out {
 
 fn n10_wear(ctx: PatinaContext) -> n10_wear_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n10_wear_out(patina_buffer_sample(74u, 0u, ctx.p.xy));
+    return n10_wear_out(patina_buffer_sample(71u, 0u, ctx.p.xy));
 }
 
 // node `worn` (mix)

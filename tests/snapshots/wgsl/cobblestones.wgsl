@@ -155,7 +155,7 @@ struct n2_domed_out {
 
 fn n2_domed(ctx: PatinaContext) -> n2_domed_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n2_domed_out(patina_buffer_sample(11u, 0u, ctx.p.xy));
+    return n2_domed_out(patina_buffer_sample(10u, 0u, ctx.p.xy));
 }
 
 // node `each` (flood_fill)
@@ -168,7 +168,7 @@ struct n3_each_out {
 
 fn n3_each(ctx: PatinaContext) -> n3_each_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n3_each_out(patina_buffer_sample(19u, 0u, ctx.p.xy), vec4<f32>(patina_buffer_sample(19u, 1u, ctx.p.xy), patina_buffer_sample(19u, 2u, ctx.p.xy), patina_buffer_sample(19u, 3u, ctx.p.xy), patina_buffer_sample(19u, 4u, ctx.p.xy)), patina_buffer_sample(19u, 5u, ctx.p.xy), patina_buffer_sample(19u, 6u, ctx.p.xy));
+    return n3_each_out(patina_buffer_sample(17u, 0u, ctx.p.xy), vec4<f32>(patina_buffer_sample(17u, 1u, ctx.p.xy), patina_buffer_sample(17u, 2u, ctx.p.xy), patina_buffer_sample(17u, 3u, ctx.p.xy), patina_buffer_sample(17u, 4u, ctx.p.xy)), patina_buffer_sample(17u, 5u, ctx.p.xy), patina_buffer_sample(17u, 6u, ctx.p.xy));
 }
 
 // node `greys` (color_ramp)
@@ -180,7 +180,7 @@ fn n4_greys(ctx: PatinaContext, in_value: f32) -> n4_greys_out {
     // ramp_at in color_ramp.rs: stops are [position, r, g, b, a], sorted by position.
     let v = in_value;
     let n = 2u;
-    let base = 22u;
+    let base = 20u;
     let first = patina_f32(base);
     let last = patina_f32(base + (n - 1u) * 5u);
     if (v <= first) {
@@ -214,7 +214,7 @@ struct n5_sand_out {
 }
 
 fn n5_sand(ctx: PatinaContext) -> n5_sand_out {
-    return n5_sand_out(patina_vec4(32u));
+    return n5_sand_out(patina_vec4(30u));
 }
 
 // node `stone_color` (hsv)
@@ -224,7 +224,7 @@ struct n6_stone_color_out {
 
 fn n6_stone_color(ctx: PatinaContext, in_color: vec4<f32>) -> n6_stone_color_out {
     let hsv = patina_rgb_to_hsv(in_color.xyz);
-    let rgb = patina_hsv_to_rgb(hsv.x + patina_f32(36u), patina_clamp01(hsv.y * patina_f32(37u)), hsv.z * patina_f32(38u));
+    let rgb = patina_hsv_to_rgb(hsv.x + patina_f32(34u), patina_clamp01(hsv.y * patina_f32(35u)), hsv.z * patina_f32(36u));
     return n6_stone_color_out(vec4<f32>(rgb, in_color.w));
 }
 
@@ -246,7 +246,7 @@ struct n8_occlusion_out {
 
 fn n8_occlusion(ctx: PatinaContext) -> n8_occlusion_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n8_occlusion_out(patina_buffer_sample(48u, 0u, ctx.p.xy));
+    return n8_occlusion_out(patina_buffer_sample(45u, 0u, ctx.p.xy));
 }
 
 // node `out` (output)

@@ -100,7 +100,7 @@ struct n6_even_out {
 
 fn n6_even(ctx: PatinaContext) -> n6_even_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n6_even_out(patina_buffer_sample(25u, 0u, ctx.p.xy));
+    return n6_even_out(patina_buffer_sample(24u, 0u, ctx.p.xy));
 }
 
 // node `creases` (curvature)
@@ -112,7 +112,7 @@ struct n7_creases_out {
 
 fn n7_creases(ctx: PatinaContext) -> n7_creases_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n7_creases_out(patina_buffer_sample(32u, 0u, ctx.p.xy), patina_buffer_sample(32u, 1u, ctx.p.xy), patina_buffer_sample(32u, 2u, ctx.p.xy));
+    return n7_creases_out(patina_buffer_sample(30u, 0u, ctx.p.xy), patina_buffer_sample(30u, 1u, ctx.p.xy), patina_buffer_sample(30u, 2u, ctx.p.xy));
 }
 
 // node `dark` (color)
@@ -121,7 +121,7 @@ struct n8_dark_out {
 }
 
 fn n8_dark(ctx: PatinaContext) -> n8_dark_out {
-    return n8_dark_out(patina_vec4(35u));
+    return n8_dark_out(patina_vec4(33u));
 }
 
 // node `worn` (slope_blur)
@@ -131,7 +131,7 @@ struct n9_worn_out {
 
 fn n9_worn(ctx: PatinaContext) -> n9_worn_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n9_worn_out(patina_buffer_sample(43u, 0u, ctx.p.xy));
+    return n9_worn_out(patina_buffer_sample(40u, 0u, ctx.p.xy));
 }
 
 // node `tone` (remap)
@@ -140,13 +140,13 @@ struct n10_tone_out {
 }
 
 fn n10_tone(ctx: PatinaContext, in_value: f32) -> n10_tone_out {
-    let a = patina_f32(47u);
-    let span = patina_f32(48u) - a;
+    let a = patina_f32(44u);
+    let span = patina_f32(45u) - a;
     var t = select((in_value - a) / span, 0.0, span == 0.0);
-    if (patina_bool(51u)) {
+    if (patina_bool(48u)) {
         t = patina_clamp01(t);
     }
-    return n10_tone_out(patina_lerp(patina_f32(49u), patina_f32(50u), t));
+    return n10_tone_out(patina_lerp(patina_f32(46u), patina_f32(47u), t));
 }
 
 // node `hide` (blend)
@@ -199,7 +199,7 @@ fn patina_material(ctx: PatinaContext) -> PatinaMaterial {
     let v8 = n8_dark(ctx);
     let v9 = n9_worn(ctx);
     let v10 = n10_tone(ctx, v9.o_value);
-    let v11 = n11_hide(ctx, v0.o_color, vec4<f32>(vec3<f32>(v10.o_value), 1.0), patina_f32(60u));
+    let v11 = n11_hide(ctx, v0.o_color, vec4<f32>(vec3<f32>(v10.o_value), 1.0), patina_f32(57u));
     let v12 = n12_leather(ctx, v11.o_color, v8.o_color, v7.o_concave);
     let v13 = n13_out(ctx, v12.o_value, v6.o_value, v7.o_curvature, 0.0, 1.0, 1.0);
     return PatinaMaterial(v13.o_base_color, v13.o_height, v13.o_roughness, v13.o_metallic, v13.o_alpha, v13.o_occlusion);

@@ -250,7 +250,7 @@ struct n7_moss_out {
 
 fn n7_moss(ctx: PatinaContext) -> n7_moss_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n7_moss_out(patina_buffer_sample(58u, 0u, ctx.p.xy));
+    return n7_moss_out(patina_buffer_sample(57u, 0u, ctx.p.xy));
 }
 
 // node `covered` (mix)
@@ -299,7 +299,7 @@ fn patina_material(ctx: PatinaContext) -> PatinaMaterial {
     let v6 = n6_moss_tone(ctx, v5.o_value);
     let v7 = n7_moss(ctx);
     let v8 = n8_covered(ctx, v4.o_color, v6.o_color, v7.o_mask);
-    let v9 = n9_roughness(ctx, patina_f32(64u), patina_f32(65u), v7.o_mask);
+    let v9 = n9_roughness(ctx, patina_f32(63u), patina_f32(64u), v7.o_mask);
     let v10 = n10_out(ctx, v8.o_value, v3.o_value, v9.o_value, 0.0, 1.0, 1.0);
     return PatinaMaterial(v10.o_base_color, v10.o_height, v10.o_roughness, v10.o_metallic, v10.o_alpha, v10.o_occlusion);
 }

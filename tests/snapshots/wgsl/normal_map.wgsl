@@ -57,7 +57,7 @@ struct n5_soft_out {
 
 fn n5_soft(ctx: PatinaContext) -> n5_soft_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n5_soft_out(patina_buffer_sample(23u, 0u, ctx.p.xy));
+    return n5_soft_out(patina_buffer_sample(21u, 0u, ctx.p.xy));
 }
 
 // node `normals` (sobel_normal)
@@ -68,7 +68,7 @@ struct n6_normals_out {
 
 fn n6_normals(ctx: PatinaContext) -> n6_normals_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n6_normals_out(vec3<f32>(patina_buffer_sample(29u, 0u, ctx.p.xy), patina_buffer_sample(29u, 1u, ctx.p.xy), patina_buffer_sample(29u, 2u, ctx.p.xy)), vec4<f32>(patina_buffer_sample(29u, 3u, ctx.p.xy), patina_buffer_sample(29u, 4u, ctx.p.xy), patina_buffer_sample(29u, 5u, ctx.p.xy), patina_buffer_sample(29u, 6u, ctx.p.xy)));
+    return n6_normals_out(vec3<f32>(patina_buffer_sample(26u, 0u, ctx.p.xy), patina_buffer_sample(26u, 1u, ctx.p.xy), patina_buffer_sample(26u, 2u, ctx.p.xy)), vec4<f32>(patina_buffer_sample(26u, 3u, ctx.p.xy), patina_buffer_sample(26u, 4u, ctx.p.xy), patina_buffer_sample(26u, 5u, ctx.p.xy), patina_buffer_sample(26u, 6u, ctx.p.xy)));
 }
 
 // node `slope` (split)
@@ -89,13 +89,13 @@ struct n8_shade_out {
 }
 
 fn n8_shade(ctx: PatinaContext, in_value: f32) -> n8_shade_out {
-    let a = patina_f32(33u);
-    let span = patina_f32(34u) - a;
+    let a = patina_f32(30u);
+    let span = patina_f32(31u) - a;
     var t = select((in_value - a) / span, 0.0, span == 0.0);
-    if (patina_bool(37u)) {
+    if (patina_bool(34u)) {
         t = patina_clamp01(t);
     }
-    return n8_shade_out(patina_lerp(patina_f32(35u), patina_f32(36u), t));
+    return n8_shade_out(patina_lerp(patina_f32(32u), patina_f32(33u), t));
 }
 
 // node `lit` (color_ramp)
@@ -107,7 +107,7 @@ fn n9_lit(ctx: PatinaContext, in_value: f32) -> n9_lit_out {
     // ramp_at in color_ramp.rs: stops are [position, r, g, b, a], sorted by position.
     let v = in_value;
     let n = 3u;
-    let base = 38u;
+    let base = 35u;
     let first = patina_f32(base);
     let last = patina_f32(base + (n - 1u) * 5u);
     if (v <= first) {

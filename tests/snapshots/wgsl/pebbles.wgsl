@@ -151,7 +151,7 @@ struct n4_near_out {
 
 fn n4_near(ctx: PatinaContext) -> n4_near_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n4_near_out(patina_buffer_sample(26u, 0u, ctx.p.xy), patina_buffer_sample(26u, 1u, ctx.p.xy));
+    return n4_near_out(patina_buffer_sample(25u, 0u, ctx.p.xy), patina_buffer_sample(25u, 1u, ctx.p.xy));
 }
 
 // node `sand` (mix)
@@ -174,7 +174,7 @@ fn n6_tones(ctx: PatinaContext, in_value: f32) -> n6_tones_out {
     // ramp_at in color_ramp.rs: stops are [position, r, g, b, a], sorted by position.
     let v = in_value;
     let n = 3u;
-    let base = 32u;
+    let base = 31u;
     let first = patina_f32(base);
     let last = patina_f32(base + (n - 1u) * 5u);
     if (v <= first) {
@@ -220,7 +220,7 @@ struct n8_shape_out {
 
 fn n8_shape(ctx: PatinaContext) -> n8_shape_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n8_shape_out(patina_buffer_sample(53u, 0u, ctx.p.xy));
+    return n8_shape_out(patina_buffer_sample(51u, 0u, ctx.p.xy));
 }
 
 // node `out` (output)

@@ -57,7 +57,7 @@ struct n0_synth_out {
 
 fn n0_synth(ctx: PatinaContext) -> n0_synth_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n0_synth_out(vec4<f32>(patina_buffer_sample(7u, 0u, ctx.p.xy), patina_buffer_sample(7u, 1u, ctx.p.xy), patina_buffer_sample(7u, 2u, ctx.p.xy), patina_buffer_sample(7u, 3u, ctx.p.xy)));
+    return n0_synth_out(vec4<f32>(patina_buffer_sample(6u, 0u, ctx.p.xy), patina_buffer_sample(6u, 1u, ctx.p.xy), patina_buffer_sample(6u, 2u, ctx.p.xy), patina_buffer_sample(6u, 3u, ctx.p.xy)));
 }
 
 // node `out` (output)

@@ -58,7 +58,7 @@ struct n2_rd_out {
 
 fn n2_rd(ctx: PatinaContext) -> n2_rd_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n2_rd_out(patina_buffer_sample(18u, 0u, ctx.p.xy), patina_buffer_sample(18u, 1u, ctx.p.xy));
+    return n2_rd_out(patina_buffer_sample(17u, 0u, ctx.p.xy), patina_buffer_sample(17u, 1u, ctx.p.xy));
 }
 
 // node `ramp` (color_ramp)
@@ -70,7 +70,7 @@ fn n3_ramp(ctx: PatinaContext, in_value: f32) -> n3_ramp_out {
     // ramp_at in color_ramp.rs: stops are [position, r, g, b, a], sorted by position.
     let v = in_value;
     let n = 3u;
-    let base = 21u;
+    let base = 20u;
     let first = patina_f32(base);
     let last = patina_f32(base + (n - 1u) * 5u);
     if (v <= first) {

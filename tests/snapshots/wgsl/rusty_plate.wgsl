@@ -136,7 +136,7 @@ struct n5_corrosion_oxide_out {
 
 fn n5_corrosion_oxide(ctx: PatinaContext) -> n5_corrosion_oxide_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n5_corrosion_oxide_out(patina_buffer_sample(34u, 0u, ctx.p.xy));
+    return n5_corrosion_oxide_out(patina_buffer_sample(33u, 0u, ctx.p.xy));
 }
 
 // node `corrosion/bare` (invert)
@@ -154,7 +154,7 @@ struct n7_steel_out {
 }
 
 fn n7_steel(ctx: PatinaContext) -> n7_steel_out {
-    return n7_steel_out(patina_vec4(37u));
+    return n7_steel_out(patina_vec4(36u));
 }
 
 // node `corrosion/flakes` (fbm)
@@ -166,15 +166,15 @@ fn n9_corrosion_flakes(ctx: PatinaContext) -> n9_corrosion_flakes_out {
     const combine = 0u;
     // Fractal::eval in fractal.rs, step by step. `combine` is declared by each node of the
     // family just before this text (0 fBm, 1 turbulence, 2 ridged).
-    let st = sin(patina_f32(50u) * 0.017453292);
-    let ct = cos(patina_f32(50u) * 0.017453292);
+    let st = sin(patina_f32(49u) * 0.017453292);
+    let ct = cos(patina_f32(49u) * 0.017453292);
     var c = 1.0;
     var s = 0.0;
-    var a = patina_f32(46u);
-    var lambda = patina_f32(47u);
-    var period = f32(patina_i32(52u));
+    var a = patina_f32(45u);
+    var lambda = patina_f32(46u);
+    var period = f32(patina_i32(51u));
     var acc = 0.0;
-    for (var k = 0; k < patina_i32(45u); k++) {
+    for (var k = 0; k < patina_i32(44u); k++) {
         // MIN_WAVELENGTH in fractal.rs: finer octaves add nothing.
         if (lambda < 1.0e-6) {
             break;
@@ -187,12 +187,12 @@ fn n9_corrosion_flakes(ctx: PatinaContext) -> n9_corrosion_flakes_out {
             at.p = q;
             n = n9_corrosion_flakes_sample_source(at);
         } else {
-            n = patina_fractal_basis(0u, 1u, q, patina_seed_hash(patina_seed(51u) + u32(k)), i32(floor(period + 0.5)));
+            n = patina_fractal_basis(0u, 1u, q, patina_seed_hash(patina_seed(50u) + u32(k)), i32(floor(period + 0.5)));
         }
         acc += a * patina_fractal_combine(combine, n);
-        a *= patina_f32(49u);
-        lambda /= patina_f32(48u);
-        period *= patina_f32(48u);
+        a *= patina_f32(48u);
+        lambda /= patina_f32(47u);
+        period *= patina_f32(47u);
         let c_next = c * ct - s * st;
         s = s * ct + c * st;
         c = c_next;
@@ -210,13 +210,13 @@ struct n10_corrosion_flake_tone_out {
 }
 
 fn n10_corrosion_flake_tone(ctx: PatinaContext, in_value: f32) -> n10_corrosion_flake_tone_out {
-    let a = patina_f32(54u);
-    let span = patina_f32(55u) - a;
+    let a = patina_f32(53u);
+    let span = patina_f32(54u) - a;
     var t = select((in_value - a) / span, 0.0, span == 0.0);
-    if (patina_bool(58u)) {
+    if (patina_bool(57u)) {
         t = patina_clamp01(t);
     }
-    return n10_corrosion_flake_tone_out(patina_lerp(patina_f32(56u), patina_f32(57u), t));
+    return n10_corrosion_flake_tone_out(patina_lerp(patina_f32(55u), patina_f32(56u), t));
 }
 
 // node `corrosion/rust_color` (color_ramp)
@@ -228,7 +228,7 @@ fn n11_corrosion_rust_color(ctx: PatinaContext, in_value: f32) -> n11_corrosion_
     // ramp_at in color_ramp.rs: stops are [position, r, g, b, a], sorted by position.
     let v = in_value;
     let n = 3u;
-    let base = 59u;
+    let base = 58u;
     let first = patina_f32(base);
     let last = patina_f32(base + (n - 1u) * 5u);
     if (v <= first) {
@@ -273,13 +273,13 @@ struct n14_corrosion_finish_out {
 }
 
 fn n14_corrosion_finish(ctx: PatinaContext, in_value: f32) -> n14_corrosion_finish_out {
-    let a = patina_f32(78u);
-    let span = patina_f32(79u) - a;
+    let a = patina_f32(77u);
+    let span = patina_f32(78u) - a;
     var t = select((in_value - a) / span, 0.0, span == 0.0);
-    if (patina_bool(82u)) {
+    if (patina_bool(81u)) {
         t = patina_clamp01(t);
     }
-    return n14_corrosion_finish_out(patina_lerp(patina_f32(80u), patina_f32(81u), t));
+    return n14_corrosion_finish_out(patina_lerp(patina_f32(79u), patina_f32(80u), t));
 }
 
 // node `out` (output)

@@ -173,7 +173,7 @@ struct n1_raised_out {
 
 fn n1_raised(ctx: PatinaContext) -> n1_raised_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n1_raised_out(patina_buffer_sample(11u, 0u, ctx.p.xy));
+    return n1_raised_out(patina_buffer_sample(10u, 0u, ctx.p.xy));
 }
 
 // node `hatch` (shape)
@@ -183,16 +183,16 @@ struct n2_hatch_out {
 }
 
 fn n2_hatch(ctx: PatinaContext) -> n2_hatch_out {
-    let c = patina_vec3(14u);
-    let a = radians(patina_f32(18u));
+    let c = patina_vec3(13u);
+    let a = radians(patina_f32(17u));
     let s = sin(a);
     let co = cos(a);
     let qx = ctx.p.x - c.x;
     let qy = ctx.p.y - c.y;
     let x = co * qx + s * qy;
     let y = co * qy - s * qx;
-    let d = patina_shape_distance(1u, x, y, patina_f32(17u), patina_f32(20u), patina_f32(21u), patina_f32(22u), patina_i32(23u), patina_f32(24u));
-    let soft = patina_f32(19u);
+    let d = patina_shape_distance(1u, x, y, patina_f32(16u), patina_f32(19u), patina_f32(20u), patina_f32(21u), patina_i32(22u), patina_f32(23u));
+    let soft = patina_f32(18u);
     var mask = select(0.0, 1.0, d <= 0.0);
     if (soft > 0.0) {
         mask = patina_clamp01(0.5 - d / soft);
@@ -207,16 +207,16 @@ struct n3_bolt_out {
 }
 
 fn n3_bolt(ctx: PatinaContext) -> n3_bolt_out {
-    let c = patina_vec3(25u);
-    let a = radians(patina_f32(29u));
+    let c = patina_vec3(24u);
+    let a = radians(patina_f32(28u));
     let s = sin(a);
     let co = cos(a);
     let qx = ctx.p.x - c.x;
     let qy = ctx.p.y - c.y;
     let x = co * qx + s * qy;
     let y = co * qy - s * qx;
-    let d = patina_shape_distance(3u, x, y, patina_f32(28u), patina_f32(31u), patina_f32(32u), patina_f32(33u), patina_i32(34u), patina_f32(35u));
-    let soft = patina_f32(30u);
+    let d = patina_shape_distance(3u, x, y, patina_f32(27u), patina_f32(30u), patina_f32(31u), patina_f32(32u), patina_i32(33u), patina_f32(34u));
+    let soft = patina_f32(29u);
     var mask = select(0.0, 1.0, d <= 0.0);
     if (soft > 0.0) {
         mask = patina_clamp01(0.5 - d / soft);
@@ -262,21 +262,21 @@ struct n7_inset_out {
 }
 
 fn n7_inset(ctx: PatinaContext) -> n7_inset_out {
-    let rows = patina_f32(42u);
-    let cols = patina_f32(43u);
-    let mortar = patina_f32(45u);
-    let bevel = patina_f32(46u);
-    let seed = patina_seed_hash(patina_seed(48u));
+    let rows = patina_f32(41u);
+    let cols = patina_f32(42u);
+    let mortar = patina_f32(44u);
+    let bevel = patina_f32(45u);
+    let seed = patina_seed_hash(patina_seed(47u));
     let y = ctx.p.y * rows;
     let row = patina_floor_i(y);
     let fy = y - f32(row);
-    let x = ctx.p.x * cols + patina_f32(44u) * f32(row);
+    let x = ctx.p.x * cols + patina_f32(43u) * f32(row);
     let col = patina_floor_i(x);
     let fx = x - f32(col);
     let rw = patina_wrap(row, patina_count_period(rows));
     let cw = patina_wrap(col, patina_count_period(cols));
     let h = patina_hash2(cw, rw, seed);
-    let shrink = patina_f32(47u) * patina_to_unit(patina_rehash(h, 1u));
+    let shrink = patina_f32(46u) * patina_to_unit(patina_rehash(h, 1u));
     let dx = (min(fx, 1.0 - fx) - shrink) / cols;
     let dy = min(fy, 1.0 - fy) / rows;
     let d = min(dx, dy);
@@ -320,7 +320,7 @@ struct n10_bends_out {
 
 fn n10_bends(ctx: PatinaContext) -> n10_bends_out {
     // Every buffer node: its outputs are its image (computed on the CPU), sampled at p.xy.
-    return n10_bends_out(patina_buffer_sample(57u, 0u, ctx.p.xy), patina_buffer_sample(57u, 1u, ctx.p.xy), patina_buffer_sample(57u, 2u, ctx.p.xy));
+    return n10_bends_out(patina_buffer_sample(55u, 0u, ctx.p.xy), patina_buffer_sample(55u, 1u, ctx.p.xy), patina_buffer_sample(55u, 2u, ctx.p.xy));
 }
 
 // node `paint` (color)
@@ -329,7 +329,7 @@ struct n11_paint_out {
 }
 
 fn n11_paint(ctx: PatinaContext) -> n11_paint_out {
-    return n11_paint_out(patina_vec4(60u));
+    return n11_paint_out(patina_vec4(58u));
 }
 
 // node `stripe` (color)
@@ -338,7 +338,7 @@ struct n12_stripe_out {
 }
 
 fn n12_stripe(ctx: PatinaContext) -> n12_stripe_out {
-    return n12_stripe_out(patina_vec4(64u));
+    return n12_stripe_out(patina_vec4(62u));
 }
 
 // node `which` (quantize)
@@ -347,7 +347,7 @@ struct n13_which_out {
 }
 
 fn n13_which(ctx: PatinaContext, in_value: f32) -> n13_which_out {
-    return n13_which_out(patina_quantize_f32(in_value, f32(patina_i32(68u))));
+    return n13_which_out(patina_quantize_f32(in_value, f32(patina_i32(66u))));
 }
 
 // node `painted` (mix)
@@ -367,9 +367,9 @@ struct n15_shade_out {
 }
 
 fn n15_shade(ctx: PatinaContext) -> n15_shade_out {
-    let c = patina_vec3(72u);
-    let size = patina_f32(76u);
-    let a = radians(patina_f32(75u));
+    let c = patina_vec3(70u);
+    let size = patina_f32(74u);
+    let a = radians(patina_f32(73u));
     let s = sin(a);
     let co = cos(a);
     let qx = ctx.p.x - c.x;
@@ -405,7 +405,7 @@ struct n17_metal_out {
 }
 
 fn n17_metal(ctx: PatinaContext) -> n17_metal_out {
-    return n17_metal_out(patina_vec4(80u));
+    return n17_metal_out(patina_vec4(78u));
 }
 
 // node `edged` (mix)
@@ -439,10 +439,10 @@ fn patina_material(ctx: PatinaContext) -> PatinaMaterial {
     let v2 = n2_hatch(ctx);
     let v3 = n3_bolt(ctx);
     let v4 = n4_marks(ctx, v2.o_mask, v3.o_mask);
-    let v5 = n5_cut(ctx, v4.o_value, patina_f32(39u));
+    let v5 = n5_cut(ctx, v4.o_value, patina_f32(38u));
     let v6 = n6_grooved(ctx, v1.o_height, v5.o_value);
     let v7 = n7_inset(ctx);
-    let v8 = n8_vents(ctx, v7.o_height, patina_f32(50u));
+    let v8 = n8_vents(ctx, v7.o_height, patina_f32(49u));
     let v9 = n9_relief(ctx, v6.o_value, v8.o_value);
     let v10 = n10_bends(ctx);
     let v11 = n11_paint(ctx);
@@ -450,7 +450,7 @@ fn patina_material(ctx: PatinaContext) -> PatinaMaterial {
     let v13 = n13_which(ctx, v0.o_value);
     let v14 = n14_painted(ctx, v11.o_color, v12.o_color, v13.o_value);
     let v15 = n15_shade(ctx);
-    let v16 = n16_toned(ctx, v14.o_value, v15.o_value, patina_f32(79u));
+    let v16 = n16_toned(ctx, v14.o_value, v15.o_value, patina_f32(77u));
     let v17 = n17_metal(ctx);
     let v18 = n18_edged(ctx, v16.o_value, v17.o_color, v10.o_convex);
     let v19 = n19_out(ctx, v18.o_value, v9.o_value, v15.o_value, v10.o_convex, 1.0, 1.0);

@@ -217,6 +217,11 @@ pub fn random_param(kind: &patina_core::node::ParamKind, rng: &mut Rng) -> Param
             let (lo, hi) = narrow(min, max);
             ParamValue::numbers(&[rng.range(lo, hi), rng.range(lo, hi), rng.range(lo, hi)])
         }
+        // A small fixed size or a factor of the output: both kinds of file value.
+        patina_core::node::ParamKind::Resolution { .. } => match rng.next_f32() < 0.5 {
+            true => ParamValue::Int(16 + (rng.next_f32() * 48.0) as i64),
+            false => ParamValue::Text(["x1", "x1/2", "x1/4"][(rng.next_f32() * 3.0) as usize % 3].into()),
+        },
         // Empty: the node's built-in default (a file would make the sweeps depend on one).
         patina_core::node::ParamKind::Path { .. } | patina_core::node::ParamKind::Text => {
             ParamValue::Text(String::new())
