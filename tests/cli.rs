@@ -215,6 +215,30 @@ fn a_graph_whose_cost_explodes_is_refused_before_it_runs() {
 }
 
 #[test]
+fn buffers_over_the_memory_limit_are_refused_with_the_figure_and_nothing_written() {
+    let dir = scratch("memory");
+    let out = dir.join("cobbles.png");
+    let o = out.to_str().unwrap();
+    // At 16384 its flood fill alone keeps seven planes of 16384^2 floats (7.5 GB).
+    let needles = [
+        "graphs/cobblestones.ron",
+        "GB at an output of 16384 px, more than the 2.0 GB allowed",
+        "`each` (flood_fill, 16384 x 16384 texels",
+        "smaller resolution",
+        "--max-memory",
+    ];
+    let args = ["bake", "graphs/cobblestones.ron", "-o", o, "--size", "16384", "--max-memory", "2GB"];
+    check_exit(&patina(&args), 1, &needles);
+    assert!(!out.exists() && std::fs::read_dir(&dir).unwrap().next().is_none(), "nothing written");
+    check_exit(&patina(&["bake", "graphs/cobblestones.ron", "-o", o, "--max-memory", "lots"]), 2, &["800MB or 12GB"]);
+    // `check --size` says what the buffers will cost before anything is baked.
+    let check = patina(&["check", "graphs/cobblestones.ron", "--size", "8192"]);
+    let text = String::from_utf8_lossy(&check.stdout);
+    assert!(text.contains("buffers at 8192 px: 3 node(s), 201.3 M texels, 2.4 GB kept"), "{text}");
+    assert!(text.contains("domed                bevel               8192 x 8192"), "{text}");
+}
+
+#[test]
 fn an_output_format_other_than_png_or_exr_is_a_usage_error() {
     let dir = scratch("format");
     for name in ["x.jpg", "x.tiff", "x"] {

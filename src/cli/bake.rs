@@ -112,7 +112,13 @@ pub fn exec(args: Args, session: &Session) -> Result<()> {
     if bits == BitDepth::ThirtyTwo && bake::Format::of(&args.output) == Some(bake::Format::Png) {
         return Err(usage("a PNG holds 8 or 16 bits per component: write an .exr for 32-bit floats"));
     }
-    bake::check_size(width, height, &args.channel.0, bits)?;
+    // PNGs baked on the CPU stream in bands of rows: only whole images count against the
+    // bake's memory limit (buffer nodes are counted on their own, below).
+    let streamed = !args.gpu && bake::Format::of(&args.output) != Some(bake::Format::Exr);
+    match streamed {
+        true => bake::check_sides(width, height, &args.channel.0, bits)?,
+        false => bake::check_size(width, height, &args.channel.0, bits)?,
+    }
     let seeds = args.batch.seeds();
     let pattern = args.output.to_string_lossy().into_owned();
     if seeds.len() > 1 && !pattern.contains("{seed}") {

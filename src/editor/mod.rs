@@ -77,6 +77,9 @@ pub struct Editor {
     shown_title: String,
     /// What one pixel of each node costs, in kernel evaluations (see [`crate::cost`]).
     pub costs: BTreeMap<NodeId, f64>,
+    /// Each buffer node's image at the previews' size, and at the bake dialog's size (the
+    /// side and bytes), counted when the graph changes: shown in the status bar.
+    pub buffer_sizes: BTreeMap<NodeId, [(usize, u64); 2]>,
     /// What the worker is computing for buffer nodes, shown in the status bar.
     buffer_progress: Option<(NodeId, f32)>,
     /// The buffer cache generation the 3D view's program last took its images from.
@@ -150,6 +153,7 @@ impl Editor {
             picker: files::Picker::default(),
             after_save: None,
             costs,
+            buffer_sizes: BTreeMap::new(),
             preview_channel: Channel::BaseColor,
             preview_tiled: false,
             preview_zoom: 1.0,
@@ -331,6 +335,7 @@ impl Editor {
             self.canvas.resolver = std::sync::Arc::new(resolver);
             self.diagnostics = diagnostics;
             self.costs = costs;
+            self.buffer_sizes = program.as_ref().map(|p| buffer_sizes(p, self.bake.size)).unwrap_or_default();
             if let (Some(v), Some(mut p)) = (&mut self.view3d, program) {
                 self.buffers_seen = self.renderer.cache.generation();
                 p.attach_cached_buffers(&buffer_env(&self.renderer.cache, self.path.as_deref()));
@@ -410,6 +415,18 @@ fn diagnose(graph: &Graph, resolver: &crate::subgraph::Resolver) -> Diagnosis {
             (d, Some(program), costs)
         }
     }
+}
+
+/// The side and bytes of each buffer node's image at the previews' size and at a bake of
+/// `bake` pixels.
+fn buffer_sizes(program: &crate::compile::Program, bake: u32) -> BTreeMap<NodeId, [(usize, u64); 2]> {
+    let cache = crate::buffer::BufferCache::with_limit(0);
+    let at = |output: u32| {
+        let env = crate::buffer::BufferEnv::new(&cache).with_output_size(output);
+        program.buffer_footprint(&env, None).nodes
+    };
+    let (preview, baked) = (at(PREVIEW_BUFFERS), at(bake));
+    preview.iter().zip(baked).map(|(p, b)| (p.id.clone(), [(p.side, p.kept), (b.side, b.kept)])).collect()
 }
 
 /// The output size the editor computes buffer images for: its previews, thumbnails and

@@ -12,7 +12,16 @@ impl Editor {
     pub(super) fn selected_cost(&self, ui: &mut egui::Ui) {
         let [id] = self.canvas.selection.iter().collect::<Vec<_>>()[..] else { return };
         let Some(&cost) = self.costs.get(id) else { return };
-        let text = format!("`{id}`: {} evaluations per pixel", crate::cost::format_cost(cost));
+        let mut text = format!("`{id}`: {} evaluations per pixel", crate::cost::format_cost(cost));
+        if let Some([(side, bytes), (bake_side, bake_bytes)]) = self.buffer_sizes.get(id) {
+            let mb = |b: u64| crate::buffer::bytes(b);
+            text += &format!(
+                "; image {side} px ({}) in the previews, {bake_side} px ({}) in a {} px bake",
+                mb(*bytes),
+                mb(*bake_bytes),
+                self.bake.size
+            );
+        }
         if cost > crate::cost::MAX_COST {
             ui.colored_label(egui::Color32::from_rgb(240, 110, 100), text);
         } else if cost > crate::cost::WARN_COST {

@@ -229,6 +229,18 @@ pub fn memory_needed(width: u64, height: u64, channels: &[Channel], bits: BitDep
 
 /// Refuses empty or absurd sizes, saying how much memory they would need.
 pub fn check_size(width: u64, height: u64, channels: &[Channel], bits: BitDepth) -> Result<(), BakeError> {
+    check_sides(width, height, channels, bits)?;
+    let fail = |reason: String| Err(BakeError::Size { width, height, reason });
+    let need = memory_needed(width, height, channels, bits);
+    if need > MEMORY_LIMIT {
+        return fail(format!("it would need {} of memory; the limit is {}", gib(need), gib(MEMORY_LIMIT)));
+    }
+    Ok(())
+}
+
+/// Refuses empty sides or sides over 65536 pixels: all a streamed bake (which holds bands
+/// of rows, not whole images) needs checked.
+pub fn check_sides(width: u64, height: u64, channels: &[Channel], bits: BitDepth) -> Result<(), BakeError> {
     let fail = |reason: String| Err(BakeError::Size { width, height, reason });
     if width == 0 || height == 0 {
         return fail("width and height must be at least 1".into());
@@ -238,10 +250,6 @@ pub fn check_size(width: u64, height: u64, channels: &[Channel], bits: BitDepth)
             "the largest side is 65536 pixels (and it would need {})",
             gib(memory_needed(width, height, channels, bits))
         ));
-    }
-    let need = memory_needed(width, height, channels, bits);
-    if need > MEMORY_LIMIT {
-        return fail(format!("it would need {} of memory; the limit is {}", gib(need), gib(MEMORY_LIMIT)));
     }
     Ok(())
 }
