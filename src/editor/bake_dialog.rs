@@ -264,7 +264,7 @@ impl Editor {
             let program = crate::compile::compile_in(&self.graph, &self.resolver().context()).ok();
             let said = program.filter(|p| p.has_buffers()).map(|p| {
                 let cache = crate::buffer::BufferCache::with_limit(0);
-                let env = bake_env(&cache, size);
+                let env = bake_env(&cache, size, self.bake_memory_limit);
                 let footprint = p.buffer_footprint(&env, Some(p.output));
                 let sides: std::collections::BTreeSet<usize> = footprint.nodes.iter().map(|n| n.side).collect();
                 let sides: Vec<String> = sides.iter().map(|s| format!("{s} px")).collect();
@@ -330,7 +330,7 @@ impl Editor {
         };
         // Refused at once, before any work, if the buffers would not fit in memory.
         let counted = crate::buffer::BufferCache::with_limit(0);
-        let env = bake_env(&counted, size);
+        let env = bake_env(&counted, size, self.bake_memory_limit);
         if let Err(e) = program.buffer_footprint(&env, Some(program.output)).check(env.max_memory) {
             self.bake_failed(format!("Not baked: {e}."));
             return;
@@ -343,6 +343,7 @@ impl Editor {
             self.renderer.cache.clone()
         };
         let base_dir = self.path.as_deref().and_then(Path::parent).map(Path::to_path_buf);
+        let limit = self.bake_memory_limit;
         let (done_rows, cancel) = (Arc::new(AtomicU64::new(0)), Arc::new(AtomicBool::new(false)));
         let (tx, rx) = std::sync::mpsc::channel();
         let (d, c) = (done_rows.clone(), cancel.clone());
@@ -355,8 +356,9 @@ impl Editor {
                     *s = Some((node.to_string(), f));
                 }
             };
-            let env = crate::buffer::BufferEnv { cancel: &cancelled, progress: &progress, ..bake_env(&cache, size) }
-                .with_base_dir(base_dir.as_deref());
+            let env =
+                crate::buffer::BufferEnv { cancel: &cancelled, progress: &progress, ..bake_env(&cache, size, limit) }
+                    .with_base_dir(base_dir.as_deref());
             let root = Some(program.output);
             let result = program.prepare_buffers(&env, root).map_err(|e| e.to_string()).and_then(|()| {
                 let progress = |done, _| d.store(done, Ordering::Relaxed);
@@ -376,10 +378,9 @@ impl Editor {
     }
 }
 
-/// How a bake of `size` pixels computes its buffers: relative sizes follow it, within most
-/// of the free memory.
-fn bake_env(cache: &crate::buffer::BufferCache, size: u32) -> crate::buffer::BufferEnv<'_> {
-    crate::buffer::BufferEnv::new(cache)
-        .with_output_size(size)
-        .with_max_memory(crate::buffer::default_memory_limit().unwrap_or(u64::MAX))
+/// How a bake of `size` pixels computes its buffers: relative sizes follow it, within
+/// `limit` (by default most of the free memory).
+fn bake_env(cache: &crate::buffer::BufferCache, size: u32, limit: Option<u64>) -> crate::buffer::BufferEnv<'_> {
+    let limit = limit.or_else(crate::buffer::default_memory_limit).unwrap_or(u64::MAX);
+    crate::buffer::BufferEnv::new(cache).with_output_size(size).with_max_memory(limit)
 }

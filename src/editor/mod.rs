@@ -101,6 +101,9 @@ pub struct Editor {
     pub last_refresh: Option<std::time::Duration>,
     /// Whether the status bar shows timings (off for pixel snapshots, which must not vary).
     pub show_timings: bool,
+    /// The most memory a bake's buffer nodes may take; `None`: most of the memory free
+    /// when the bake starts (what `patina bake` allows too).
+    pub bake_memory_limit: Option<u64>,
     /// Whether the window is cleared to the canvas's colour before egui paints (see
     /// [`canvas::CanvasState::cleared_to_background`]).
     pub cleared_to_background: bool,
@@ -170,6 +173,7 @@ impl Editor {
             buffer_progress: None,
             buffers_seen: 0,
             show_timings: true,
+            bake_memory_limit: None,
             cleared_to_background: false,
             frame_time: None,
             recent: document::load_recent(),

@@ -61,6 +61,45 @@ fn the_bake_dialog_bakes_off_the_ui_thread_with_the_same_code_as_the_cli() {
 }
 
 #[test]
+fn the_bake_dialog_says_the_buffers_size_and_refuses_one_over_the_memory_limit() {
+    isolate();
+    let dir = std::env::temp_dir().join(format!("patina-bake-memory-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let graph_path = dir.join("disc.ron");
+    std::fs::write(
+        &graph_path,
+        r#"(version: 2, nodes: {
+            "disc": (type: "shape", params: {"softness": 0.0}),
+            "bevel": (type: "bevel", inputs: {"mask": "disc"}),
+            "out": (type: "output", inputs: {"height": "bevel"}),
+        })"#,
+    )
+    .unwrap();
+    let mut h = harness(Editor::open_or_empty(&graph_path), false);
+    // 100 MB: a 2048 bevel fits (16 MB kept, 84 MB at the peak), a 4096 one does not.
+    h.state_mut().bake_memory_limit = Some(100_000_000);
+    steps(&mut h, 3);
+    h.get_by_label("File").click();
+    steps(&mut h, 2);
+    h.get_by_label("Bake…").click();
+    steps(&mut h, 2);
+    h.get_by_role(egui::accesskit::Role::SpinButton).set_value_accesskit(2048.0);
+    steps(&mut h, 2);
+    assert!(h.query_by_label_contains("computed at 2048 px, 84 MB of memory").is_some());
+    h.get_by_role(egui::accesskit::Role::SpinButton).set_value_accesskit(4096.0);
+    steps(&mut h, 2);
+    assert!(h.query_by_label_contains("too large: the buffer nodes need 336 MB").is_some());
+    h.get_by_role_and_label(egui::accesskit::Role::Button, "Bake").click();
+    steps(&mut h, 2);
+    let said = h.state().bake_message().to_string();
+    assert!(said.starts_with("Not baked: the buffer nodes need 336 MB"), "{said}");
+    assert!(said.contains("`bevel` (bevel, 4096 x 4096 texels"), "{said}");
+    assert!(!dir.join("disc.png").exists(), "nothing written");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn the_bake_dialog_exports_with_a_preset() {
     isolate();
     let (dir, mut h) = bake_dialog_on_saved_wood("bake-preset", 24.0);

@@ -191,8 +191,18 @@ pub fn edge_distance(coverage: &[f32], size: usize, periodic: bool, reach: usize
             // texel is from the site along the normal, plus the site's own offset. For a
             // straight edge every site gives the same answer, so the distance does not jump
             // where the nearest site changes.
-            let along = -(dx as f32 * nx + dy as f32 * ny);
-            (along + edge_offset(nx, ny, cover)).max(0.0)
+            let d = -(dx as f32 * nx + dy as f32 * ny) + edge_offset(nx, ny, cover);
+            // The nearest site by its centre may lie well along the edge from the point
+            // nearest the texel, where a small error of its normal would tilt the line:
+            // measure again through the edge texel at that point.
+            let (fx, fy) = (x as f32 - d * nx, y as f32 - d * ny);
+            let (qx, qy) = ((fx + 0.5).floor() as isize, (fy + 0.5).floor() as isize);
+            let q = super::image::edge(qy, n, periodic) * size + super::image::edge(qx, n, periodic);
+            let refined = normal_of(normals[q]).filter(|_| (qx, qy) != (sx, sy) && a(q) > 0.0).map(|(mx, my)| {
+                let (ex, ey) = ((qx - x) as f32, (qy - y) as f32);
+                -(ex * mx + ey * my) + edge_offset(mx, my, a(q))
+            });
+            refined.unwrap_or(d).max(0.0)
         },
     )
 }

@@ -9,6 +9,7 @@ use crate::kernels::image::{gaussian_blur, periodic_noise, range};
 use crate::node::{field_in, float, int, resolution, scalar_out, seed, NodeDef, ParamDef};
 use crate::value::ValueType;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU32, Ordering};
 
 const HEIGHT: &[crate::node::InputDef] =
     &[field_in("height", "The surface's height field (cavities are low, edges high).", ValueType::Scalar, 0.0)];
@@ -212,6 +213,10 @@ fn moss(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     Ok(scalar_image(size, mask))
 }
 
+/// The image side at which `streaks`' density is per texel; larger images start fewer
+/// drips per texel, as many per length of texture.
+const DRIP_REFERENCE: f32 = 512.0;
+
 /// The flow-streaks node.
 pub static STREAKS: NodeDef = NodeDef {
     id: "streaks",
@@ -220,7 +225,8 @@ pub static STREAKS: NodeDef = NodeDef {
     label: "Flow streaks",
     category: crate::node::Category::Weathering,
     doc: "Drips (coulures) run down the texture from `source`: each texel starts a drip with \
-          probability `density * source`; a drip flows down (+v) for up to `length` of the \
+          probability `density * source` (per texel of a 512-texel image: as many drips per \
+          length of texture at any size); a drip flows down (+v) for up to `length` of the \
           texture, wandering sideways by one texel with probability `spread` per step, and leaves \
           `source * (1 - travelled / length)` behind (the strongest drip wins at each texel). \
           The trails are then softened by a Gaussian of `width` texels. Wraps (tileable).",
@@ -252,42 +258,39 @@ fn streaks(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let (spread, density) = (job.float("spread"), job.float("density"));
     let samples = job.int("samples").max(1) as u32;
     let seed = seed_hash(job.seed("seed"));
-    // Bands of source rows in parallel, each into its own trail image; `max` merges them
-    // in any order to the same result.
-    let band = n.div_ceil(16).max(1);
-    let trails = (0..n.div_ceil(band))
-        .into_par_iter()
-        .map(|b| {
-            let mut trail = vec![0.0f32; n * n];
-            for y in b * band..((b + 1) * band).min(n) {
-                for x in 0..n {
-                    let s = clamp01(source[y * n + x]);
-                    for k in 0..samples {
-                        let h = rehash(hash2(x as i32, y as i32, seed), k);
-                        if s <= 0.0 || to_unit(h) >= density * s {
-                            continue;
-                        }
-                        let mut col = x as isize;
-                        let mut walk = rehash(h, 101);
-                        for t in 0..steps {
-                            let row = (y + t) % n;
-                            let strength = s * (1.0 - t as f32 / steps as f32);
-                            let at = row * n + col.rem_euclid(n as isize) as usize;
-                            trail[at] = trail[at].max(strength);
-                            walk = rehash(walk, t as u32);
-                            let r = to_unit(walk);
-                            if r < spread * 0.5 {
-                                col -= 1;
-                            } else if r < spread {
-                                col += 1;
-                            }
-                        }
+    // Drips per texel fall as the image grows, so that as many start per length of the
+    // texture at any size (the look stays; at 512 texels it is the given density).
+    let density = density * (DRIP_REFERENCE / n as f32).min(1.0);
+    // One trail image, every source row in parallel: `max` on the bits of non-negative
+    // floats is their `max`, in any order the same result.
+    let trail: Vec<AtomicU32> = (0..n * n).map(|_| AtomicU32::new(0)).collect();
+    (0..n).into_par_iter().for_each(|y| {
+        for x in 0..n {
+            let s = clamp01(source[y * n + x]);
+            for k in 0..samples {
+                let h = rehash(hash2(x as i32, y as i32, seed), k);
+                if s <= 0.0 || to_unit(h) >= density * s {
+                    continue;
+                }
+                let mut col = x as isize;
+                let mut walk = rehash(h, 101);
+                for t in 0..steps {
+                    let row = (y + t) % n;
+                    let strength = s * (1.0 - t as f32 / steps as f32);
+                    let at = row * n + col.rem_euclid(n as isize) as usize;
+                    trail[at].fetch_max(strength.to_bits(), Ordering::Relaxed);
+                    walk = rehash(walk, t as u32);
+                    let r = to_unit(walk);
+                    if r < spread * 0.5 {
+                        col -= 1;
+                    } else if r < spread {
+                        col += 1;
                     }
                 }
             }
-            trail
-        })
-        .reduce(|| vec![0.0; n * n], |a, b| a.iter().zip(&b).map(|(x, y)| x.max(*y)).collect());
+        }
+    });
+    let trails: Vec<f32> = trail.into_iter().map(|t| f32::from_bits(t.into_inner())).collect();
     job.progress(0.9);
     let soft = gaussian_blur(&trails, n, job.float("width"), true);
     let (_, top) = range(&soft);
