@@ -2,7 +2,7 @@
 //! for 5000 steps, image quilting and pixel synthesis from a 64^2 example to a 512^2
 //! output, the whole buffer preparation of the weathering example, and the second shelf's
 //! filters (flood fill, distance, bevel, ambient occlusion, curvature, slope blur) at 2048^2, each on
-//! one thread and on all cores.
+//! one thread and on all cores; then the buffers of `cobblestones.ron` at 1024 to 8192.
 
 use patina::buffer::{BufferCache, BufferEnv};
 use patina::nodes::quilt::{quilt, Example, Quilting};
@@ -107,6 +107,30 @@ fn main() {
         println!("aged_metal.ron buffers (rust, dirt, edge wear, streaks at 512^2), {t} thread(s): {time:.2?}");
     }
     filters_2048(&threads);
+    production_sizes(all);
+}
+
+/// `cobblestones.ron`'s buffers (flood fill, bevel, ambient occlusion, all following the
+/// output) at production sizes, on all cores: each doubling of the side should cost about
+/// four times, whatever the radii.
+fn production_sizes(threads: usize) {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("graphs");
+    let graph = patina::file::load(&dir.join("cobblestones.ron")).expect("example graph");
+    for side in [1024, 2048, 4096, 8192] {
+        let (footprint, time) = on_threads(threads, || {
+            let mut program = patina::compile::compile(&graph).expect("valid");
+            let cache = BufferCache::new();
+            let env = BufferEnv::new(&cache).with_output_size(side);
+            let footprint = program.buffer_footprint(&env, None);
+            program.prepare_buffers(&env, None).expect("buffers");
+            footprint
+        });
+        println!(
+            "cobblestones.ron buffers at {side}^2 ({} kept, {} counted at the peak), {threads} thread(s): {time:.2?}",
+            patina::buffer::bytes(footprint.kept()),
+            patina::buffer::bytes(footprint.peak())
+        );
+    }
 }
 
 /// Each filter at 2048^2 on a brick mask, after a `cache` of the same mask (what

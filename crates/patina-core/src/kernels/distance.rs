@@ -183,29 +183,36 @@ pub fn edge_distance(coverage: &[f32], size: usize, periodic: bool, reach: usize
                 return 0.0;
             }
             let di = ((dx * dx + dy * dy) as f32).sqrt();
+            // Through the site along the direction to it: right at corners, a little long
+            // where the site lies obliquely (Gustavson and Strand's estimate).
+            let towards = (di + edge_offset(dx as f32, dy as f32, cover)).max(0.0);
             let site = super::image::edge(sy, n, periodic) * size + super::image::edge(sx, n, periodic);
-            let Some((nx, ny)) = normal_of(normals[site]) else {
-                return (di + edge_offset(dx as f32, dy as f32, cover)).max(0.0);
-            };
-            // The edge as the straight line through the site across its normal: how far the
-            // texel is from the site along the normal, plus the site's own offset. For a
-            // straight edge every site gives the same answer, so the distance does not jump
-            // where the nearest site changes.
+            let Some((nx, ny)) = normal_of(normals[site]) else { return towards };
+            // The edge as the straight line through the site across its normal, then again
+            // through the edge texel at the point of that line nearest the texel (the site
+            // by its centre may lie well along the edge, where a small error of its normal
+            // tilts the line). For a straight edge every site gives the same answer, so the
+            // distance does not jump where the nearest site changes. Where the direction to
+            // the texel leaves the normal (a corner), the line is not the edge: `towards`.
             let d = -(dx as f32 * nx + dy as f32 * ny) + edge_offset(nx, ny, cover);
-            // The nearest site by its centre may lie well along the edge from the point
-            // nearest the texel, where a small error of its normal would tilt the line:
-            // measure again through the edge texel at that point.
-            let (fx, fy) = (x as f32 - d * nx, y as f32 - d * ny);
-            let (qx, qy) = ((fx + 0.5).floor() as isize, (fy + 0.5).floor() as isize);
+            let (qx, qy) = ((x as f32 - d * nx + 0.5).floor() as isize, (y as f32 - d * ny + 0.5).floor() as isize);
             let q = super::image::edge(qy, n, periodic) * size + super::image::edge(qx, n, periodic);
-            let refined = normal_of(normals[q]).filter(|_| (qx, qy) != (sx, sy) && a(q) > 0.0).map(|(mx, my)| {
-                let (ex, ey) = ((qx - x) as f32, (qy - y) as f32);
-                -(ex * mx + ey * my) + edge_offset(mx, my, a(q))
-            });
-            refined.unwrap_or(d).max(0.0)
+            let line = |ex: f32, ey: f32, (mx, my): (f32, f32), cover: f32| {
+                let l = (ex * ex + ey * ey).sqrt();
+                let along = -(ex * mx + ey * my);
+                (l < 1.0 || along >= ALIGNED * l).then(|| along + edge_offset(mx, my, cover))
+            };
+            let refined = normal_of(normals[q])
+                .filter(|_| a(q) > 0.0)
+                .and_then(|m| line((qx - x) as f32, (qy - y) as f32, m, a(q)));
+            refined.or_else(|| line(dx as f32, dy as f32, (nx, ny), cover)).unwrap_or(towards).max(0.0)
         },
     )
 }
+
+/// How closely the direction from an edge texel to a texel must follow the edge's normal
+/// there for the edge to be taken as straight between them (the cosine: 14 degrees).
+const ALIGNED: f32 = 0.97;
 
 /// No normal: a texel away from any edge.
 const NO_NORMAL: u16 = u16::MAX;
