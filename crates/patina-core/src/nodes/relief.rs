@@ -187,20 +187,24 @@ fn curvature(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let scale = (radius * size as f32).powi(2) * strength;
     let plane = size * size;
     let mut image = BufferImage::new(size, 3).wrapping(periodic);
-    for y in 0..size as i64 {
-        for x in 0..size as i64 {
-            let c = at(&smooth, size, periodic, x, y);
-            let lap = at(&smooth, size, periodic, x - 1, y)
-                + at(&smooth, size, periodic, x + 1, y)
-                + at(&smooth, size, periodic, x, y - 1)
-                + at(&smooth, size, periodic, x, y + 1)
+    let (grey, rest) = image.data.split_at_mut(plane);
+    let (convex, concave) = rest.split_at_mut(plane);
+    let rows = grey.par_chunks_mut(size).zip(convex.par_chunks_mut(size)).zip(concave.par_chunks_mut(size));
+    rows.enumerate().for_each(|(y, ((g, vx), cv))| {
+        let y = y as i64;
+        for x in 0..size {
+            let xi = x as i64;
+            let c = at(&smooth, size, periodic, xi, y);
+            let lap = at(&smooth, size, periodic, xi - 1, y)
+                + at(&smooth, size, periodic, xi + 1, y)
+                + at(&smooth, size, periodic, xi, y - 1)
+                + at(&smooth, size, periodic, xi, y + 1)
                 - 4.0 * c;
             let k = (lap * scale).clamp(-1.0, 1.0);
-            let i = y as usize * size + x as usize;
-            image.data[i] = 0.5 - 0.5 * k;
-            image.data[plane + i] = (-k).max(0.0);
-            image.data[2 * plane + i] = k.max(0.0);
+            g[x] = 0.5 - 0.5 * k;
+            vx[x] = (-k).max(0.0);
+            cv[x] = k.max(0.0);
         }
-    }
+    });
     Ok(image)
 }
