@@ -6,10 +6,12 @@ use crate::eval::Params;
 use crate::ir::{Binding, CompiledNode, Program};
 use crate::value::{Batch, Value, MAX_LANES};
 use rayon::prelude::*;
+use std::collections::HashMap;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 /// Points per side a texel on a mask's edge is sampled at by [`BufferJob::coverage`].
-pub const SUPERSAMPLE: usize = 8;
+pub const SUPERSAMPLE: usize = 6;
 
 /// One buffer node's computation: what its [`crate::node::BufferFn`] reads. Its
 /// parameters are read through [`Params`] (`job.float("radius")`).
@@ -19,6 +21,39 @@ pub struct BufferJob<'a> {
     pub(super) node: &'a CompiledNode,
     pub(super) env: &'a BufferEnv<'a>,
     pub(super) size: usize,
+    pub(super) shared: &'a SharedRasters,
+}
+
+/// Where several buffer nodes of one [`Program::prepare_buffers`] rasterise the same
+/// output at the same size and type (a bevel and a flood fill of one mask), the raster
+/// made for the first, kept until the last has taken it.
+#[derive(Default)]
+pub(super) struct SharedRasters {
+    /// By (node, output, type, side): how many takers are still to come, and the raster.
+    rasters: std::sync::Mutex<HashMap<RasterKey, Taken>>,
+}
+
+/// A shared raster's key: the node, its output, the type it is read as, the side.
+type RasterKey = (usize, usize, u8, usize);
+/// How many takers are still to come, and the raster once made.
+type Taken = (usize, Option<Arc<Value>>);
+
+impl SharedRasters {
+    /// Counts the rasters `nodes` (about to be computed, each at its side) will take.
+    pub(super) fn plan(program: &Program, nodes: &[(usize, usize)]) -> SharedRasters {
+        let mut counts: HashMap<RasterKey, Taken> = HashMap::new();
+        for &(i, side) in nodes {
+            let node = &program.nodes[i];
+            for ((b, def), ty) in node.inputs.iter().zip(node.def.inputs).zip(&node.input_types) {
+                if let (Binding::Wire { node, output }, true) = (b, def.sampling.is_field()) {
+                    counts.entry((*node, *output, *ty as u8, side)).or_default().0 += 1;
+                }
+            }
+        }
+        // Only what more than one node takes is kept.
+        counts.retain(|_, (n, _)| *n > 1);
+        SharedRasters { rasters: std::sync::Mutex::new(counts) }
+    }
 }
 
 impl<'a> std::ops::Deref for BufferJob<'a> {
@@ -64,9 +99,45 @@ impl<'a> BufferJob<'a> {
 
     /// Input `name` evaluated at every texel centre of the `size x size` grid over the unit
     /// square (`p = ((x + 0.5) / size, (y + 0.5) / size, 0)`, flat normal), row-major.
-    pub fn raster(&self, name: &str) -> Value {
-        let size = self.size;
+    /// Two nodes that rasterise the same output at the same size share one raster.
+    pub fn raster(&self, name: &str) -> Arc<Value> {
         let i = self.node.def.input_index(name).expect("declared input");
+        let ty = self.node.input_types[i];
+        let Binding::Wire { node, output } = self.node.inputs[i] else { return Arc::new(self.rasterise(i)) };
+        let key = (node, output, ty as u8, self.size);
+        let found = match self.shared.rasters.lock() {
+            Ok(mut shared) => match shared.get_mut(&key) {
+                Some((left, raster)) => {
+                    *left = left.saturating_sub(1);
+                    let found = raster.clone();
+                    if *left == 0 {
+                        shared.remove(&key);
+                    }
+                    found.map(Ok).unwrap_or(Err(true))
+                }
+                None => Err(false),
+            },
+            Err(_) => Err(false),
+        };
+        match found {
+            Ok(raster) => raster,
+            Err(keep) => {
+                let raster = Arc::new(self.rasterise(i));
+                if keep {
+                    if let Ok(mut shared) = self.shared.rasters.lock() {
+                        if let Some((_, slot)) = shared.get_mut(&key) {
+                            *slot = Some(raster.clone());
+                        }
+                    }
+                }
+                raster
+            }
+        }
+    }
+
+    /// Input `i` evaluated at every texel centre (see [`BufferJob::raster`]).
+    fn rasterise(&self, i: usize) -> Value {
+        let size = self.size;
         let ty = self.node.input_types[i];
         let n = size * size;
         let (node, output) = match &self.node.inputs[i] {

@@ -235,6 +235,11 @@ impl Program {
         let wanted = wanted(self, root);
         Footprint::of(self, &wanted, env.output_size, env.max_resolution).check(env.max_memory)?;
         let keys = signatures(self, env);
+        let to_compute: Vec<(usize, usize)> = (0..self.nodes.len())
+            .filter(|&i| wanted[i] && self.nodes[i].def.buffer.is_some() && env.cache.get(keys[i]).is_none())
+            .map(|i| (i, node_side(&self.nodes[i], env.output_size, env.max_resolution)))
+            .collect();
+        let shared = job::SharedRasters::plan(self, &to_compute);
         let mut failed = Vec::new();
         let mut broken = vec![false; self.nodes.len()];
         for i in 0..self.nodes.len() {
@@ -255,7 +260,7 @@ impl Program {
             (env.progress)(&node.id, 0.0);
             let size = node_side(node, env.output_size, env.max_resolution);
             let params = Params::of(self, node);
-            let mut job = BufferJob { params, program: self, node, env, size };
+            let mut job = BufferJob { params, program: self, node, env, size, shared: &shared };
             let result = compute(&mut job);
             if (env.cancel)() {
                 return Err(PrepareError::Cancelled);
