@@ -190,11 +190,14 @@ impl<'a> BufferJob<'a> {
                 *o = (v >= 0.5) as u8 as f32;
             }
             let Binding::Wire { node, output } = self.node.inputs[i] else { return };
+            // The three rows around this one, each side of 0.5, wrapped or clamped at the ends.
+            let n = size as isize;
+            let sides = |dy: isize| -> Vec<bool> { (-1..=n).map(|x| at(x, y as isize + dy) >= 0.5).collect() };
+            let (above, here, below) = (sides(-1), sides(0), sides(1));
             let edges: Vec<usize> = (0..size)
                 .filter(|&x| {
-                    let inside = row[x] > 0.5;
-                    let (x, y) = (x as isize, y as isize);
-                    (-1..=1).any(|dy| (-1..=1).any(|dx| (at(x + dx, y + dy) >= 0.5) != inside))
+                    let inside = here[x + 1];
+                    [&above, &here, &below].iter().any(|r| r[x] != inside || r[x + 1] != inside || r[x + 2] != inside)
                 })
                 .collect();
             if edges.is_empty() || self.cancelled() {

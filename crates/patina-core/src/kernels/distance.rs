@@ -215,13 +215,15 @@ pub fn edge_distance(coverage: &[f32], size: usize, periodic: bool, reach: usize
 const ALIGNED: f32 = 0.97;
 
 /// No normal: a texel away from any edge.
-const NO_NORMAL: u16 = u16::MAX;
+const NO_NORMAL: [i16; 2] = [0, 0];
+/// The scale of a normal's components as stored.
+const UNIT: f32 = 32767.0;
 
 /// The direction out of the shape at every texel on its edge (where the coverage is
-/// neither all 0 nor all 1 around it), as an angle in 1/65535 of a turn: the gradient of
+/// neither all 0 nor all 1 around it), its components in 1/32767: the gradient of
 /// the coverage under a Gaussian of 1.2 texels over 5 x 5, accurate to a fraction of a
 /// degree for a straight edge. `NO_NORMAL` elsewhere.
-fn edge_normals(size: usize, at: &(impl Fn(isize, isize) -> f32 + Sync)) -> Vec<u16> {
+fn edge_normals(size: usize, at: &(impl Fn(isize, isize) -> f32 + Sync)) -> Vec<[i16; 2]> {
     let weights: Vec<(isize, isize, f32)> = (-2..=2isize)
         .flat_map(|dy| (-2..=2isize).map(move |dx| (dx, dy)))
         .filter(|&(dx, dy)| dx != 0 || dy != 0)
@@ -247,21 +249,18 @@ fn edge_normals(size: usize, at: &(impl Fn(isize, isize) -> f32 + Sync)) -> Vec<
                 gx -= w * v * dx as f32;
                 gy -= w * v * dy as f32;
             }
-            if gx * gx + gy * gy > 1e-12 {
-                let turn = gy.atan2(gx) / std::f32::consts::TAU;
-                *o = (turn.rem_euclid(1.0) * 65535.0).round().min(65534.0) as u16;
+            let g = (gx * gx + gy * gy).sqrt();
+            if g > 1e-6 {
+                *o = [(gx / g * UNIT).round() as i16, (gy / g * UNIT).round() as i16];
             }
         }
     });
     out
 }
 
-/// The unit vector of an angle [`edge_normals`] stored.
-fn normal_of(code: u16) -> Option<(f32, f32)> {
-    (code != NO_NORMAL).then(|| {
-        let (s, c) = (code as f32 / 65535.0 * std::f32::consts::TAU).sin_cos();
-        (c, s)
-    })
+/// The unit vector [`edge_normals`] stored, if any.
+fn normal_of(code: [i16; 2]) -> Option<(f32, f32)> {
+    (code != NO_NORMAL).then(|| (code[0] as f32 / UNIT, code[1] as f32 / UNIT))
 }
 
 #[cfg(test)]
