@@ -76,7 +76,7 @@ fn a_disc_bevel_follows_its_analytic_profile_at_every_size() {
 
 #[test]
 fn a_disc_distance_follows_its_analytic_profile_at_every_size() {
-    for size in [512, 2048] {
+    for size in [512, 1024, 2048] {
         let (mean, p99) = distance_errors(size);
         eprintln!("distance at {size}: mean {mean:.5}, p99 {p99:.5}");
         assert!(mean <= 0.005 && p99 <= 0.02, "distance at {size}: mean {mean}, p99 {p99}");
