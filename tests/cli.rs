@@ -231,6 +231,16 @@ fn buffers_over_the_memory_limit_are_refused_with_the_figure_and_nothing_written
     check_exit(&patina(&args), 1, &needles);
     assert!(!out.exists() && std::fs::read_dir(&dir).unwrap().next().is_none(), "nothing written");
     check_exit(&patina(&["bake", "graphs/cobblestones.ron", "-o", o, "--max-memory", "lots"]), 2, &["800MB or 12GB"]);
+    // An export counts every graph first: the valid small one before it is not written.
+    let export = ["export", "graphs/wood.ron", "graphs/cobblestones.ron", "--preset", "gltf", "-o"];
+    let folder = dir.join("{graph}");
+    let args = [&export[..], &[folder.to_str().unwrap(), "--size", "8192", "--max-memory", "1GB"]].concat();
+    check_exit(
+        &patina(&args),
+        1,
+        &["graphs/cobblestones.ron", "more than the 1.0 GB allowed", "`each` (flood_fill, 8192"],
+    );
+    assert!(std::fs::read_dir(&dir).unwrap().next().is_none(), "nothing exported");
     // `check --size` says what the buffers will cost before anything is baked.
     let check = patina(&["check", "graphs/cobblestones.ron", "--size", "8192"]);
     let text = String::from_utf8_lossy(&check.stdout);

@@ -1,7 +1,7 @@
 //! `patina export`: bakes graphs with an export preset (packed channels, formats, the
 //! normal convention, a glTF scene) into a folder; `--list-presets` lists the presets.
 
-use crate::cli::common::{file_digest, prepared_program, rows_bar, usage, BatchArgs};
+use crate::cli::common::{check_memory, file_digest, load_program, prepared_program, rows_bar, usage, BatchArgs};
 use crate::cli::Session;
 use anyhow::{Context, Result};
 use patina::bake;
@@ -69,6 +69,11 @@ pub fn exec(args: Args, session: &Session) -> Result<()> {
     bake::check_size(args.size, args.size, &preset.channels(), bake::BitDepth::Sixteen)?;
     let seeds = args.batch.seeds();
     check_names_apart(preset, out, args.graph.len(), seeds.len())?;
+    // Every graph's buffers are counted before the first is exported.
+    let sizing = args.batch.sizing(args.size as u32, args.size as u32);
+    for graph in &args.graph {
+        check_memory(&load_program(session, graph)?, graph, sizing)?;
+    }
     let mut done = Vec::new();
     for graph in &args.graph {
         for &seed in &seeds {
