@@ -121,7 +121,7 @@ fn production_sizes(threads: usize) {
             let mut program = patina::compile::compile(&graph).expect("valid");
             let cache = BufferCache::new();
             let env = BufferEnv::new(&cache).with_output_size(side);
-            let footprint = program.buffer_footprint(&env, None);
+            let footprint = program.buffer_footprint(side, None);
             program.prepare_buffers(&env, None).expect("buffers");
             footprint
         });

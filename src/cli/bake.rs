@@ -1,9 +1,7 @@
 //! `patina bake`: graphs to PNG or EXR files, one per channel, at any seed, with a JSON
 //! manifest scripts can read.
 
-use crate::cli::common::{
-    check_memory, file_digest, load_program, prepared_program, rows_bar, start_gpu, usage, BatchArgs,
-};
+use crate::cli::common::{check_memory, file_digest, prepared_program, rows_bar, start_gpu, usage, BatchArgs};
 use crate::cli::Session;
 use anyhow::{bail, Result};
 use patina::bake::{self, BitDepth, Channel};
@@ -114,8 +112,7 @@ pub fn exec(args: Args, session: &Session) -> Result<()> {
     }
     // PNGs baked on the CPU stream in bands of rows: only whole images count against the
     // bake's memory limit (buffer nodes are counted on their own, below).
-    let streamed = !args.gpu && bake::Format::of(&args.output) != Some(bake::Format::Exr);
-    match streamed {
+    match streams(args.gpu, &args.output) {
         true => bake::check_sides(width, height, &args.channel.0, bits)?,
         false => bake::check_size(width, height, &args.channel.0, bits)?,
     }
@@ -131,7 +128,7 @@ pub fn exec(args: Args, session: &Session) -> Result<()> {
     // finish writes nothing.
     let sizing = args.batch.sizing(width as u32, height as u32);
     for graph in &args.graph {
-        check_memory(&load_program(session, graph)?, graph, sizing)?;
+        check_memory(session, graph, &args.batch.set, sizing)?;
     }
     let gpu = if args.gpu { Some(start_gpu()?) } else { None };
     let mut done = Vec::new();
@@ -173,8 +170,7 @@ fn bake_one(
         bail!("{}: the output folder {} does not exist", graph.display(), dir.display());
     }
     let paths = bake::file_paths(&request.channels, &request.out);
-    let pngs = paths.iter().all(|p| bake::Format::of(p) != Some(bake::Format::Exr));
-    if gpu.is_none() && pngs {
+    if streams(gpu.is_some(), &request.out) {
         // PNGs are written as the bands finish, encoding beside the evaluation.
         let files = request.channels.iter().copied().zip(paths.iter().cloned()).collect();
         let png =
@@ -199,6 +195,12 @@ fn bake_one(
     }
     let files = paths.into_iter().zip(request.channels.iter().copied()).collect();
     Ok(Baked { graph: graph.to_path_buf(), seed, files, seconds: start.elapsed().as_secs_f64() })
+}
+
+/// Whether a bake to `out` streams its PNGs in bands of rows (on the CPU), or holds whole
+/// images (EXR, or on the GPU).
+fn streams(gpu: bool, out: &Path) -> bool {
+    !gpu && bake::Format::of(out) != Some(bake::Format::Exr)
 }
 
 /// The `--json` manifest.

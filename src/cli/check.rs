@@ -55,9 +55,7 @@ pub fn exec(args: Args, session: &Session) -> Result<ExitCode> {
 
 /// The buffer nodes' sizes, texels and memory at an output of `size`, largest first.
 fn print_footprint(program: &patina::compile::Program, size: u32) -> Result<()> {
-    let cache = patina::buffer::BufferCache::with_limit(0);
-    let env = patina::buffer::BufferEnv::new(&cache).with_output_size(size);
-    let footprint = program.buffer_footprint(&env, Some(program.output));
+    let footprint = program.buffer_footprint(size, Some(program.output));
     let mb = |n: u64| patina::buffer::bytes(n);
     outln!(
         "buffers at {size} px: {} node(s), {:.1} M texels, {} kept, {} at the peak",

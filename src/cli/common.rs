@@ -91,16 +91,22 @@ impl Sizing {
         Sizing { output, max_memory: u64::MAX }
     }
 
-    fn env<'a>(self, cache: &'a patina::buffer::BufferCache) -> patina::buffer::BufferEnv<'a> {
+    fn env(self, cache: &patina::buffer::BufferCache) -> patina::buffer::BufferEnv<'_> {
         patina::buffer::BufferEnv::new(cache).with_output_size(self.output).with_max_memory(self.max_memory)
     }
 }
 
-/// Refuses, before any work, a graph whose buffer images would not fit in memory.
-pub fn check_memory(program: &Program, path: &Path, sizing: Sizing) -> Result<()> {
-    let cache = patina::buffer::BufferCache::with_limit(0);
-    let footprint = program.buffer_footprint(&sizing.env(&cache), Some(program.output));
-    footprint.check(sizing.max_memory).map_err(|e| anyhow::anyhow!("{}: {e} (--max-memory)", path.display()))
+/// Refuses, before any work, a graph (with the overrides `set`) whose buffer images would
+/// not fit in memory.
+pub fn check_memory(session: &Session, graph: &Path, set: &[patina::subgraph::Override], sizing: Sizing) -> Result<()> {
+    let program = load_with(session, graph, set)?;
+    let footprint = program.buffer_footprint(sizing.output, Some(program.output));
+    footprint.check(sizing.max_memory).map_err(|e| anyhow::anyhow!("{}: {e} (--max-memory)", graph.display()))
+}
+
+/// Loads and compiles `graph` with the overrides `set`.
+fn load_with(session: &Session, graph: &Path, set: &[patina::subgraph::Override]) -> Result<Program> {
+    load_in(graph, &Context { overrides: set, ..session.context(graph) })
 }
 
 /// Computes the buffer nodes upstream of node `root` (reaction-diffusion, quilting...),
@@ -161,7 +167,7 @@ pub fn prepared_program(
     sizing: Sizing,
     gpu: Option<&patina::gpu::Gpu>,
 ) -> Result<Program> {
-    let mut program = load_in(graph, &Context { overrides: set, ..session.context(graph) })?;
+    let mut program = load_with(session, graph, set)?;
     program.seed_offset = seed;
     let output = program.output;
     // With --gpu, nodes with a compute-shader twin (reaction-diffusion) run there too.

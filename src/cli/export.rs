@@ -1,7 +1,7 @@
 //! `patina export`: bakes graphs with an export preset (packed channels, formats, the
 //! normal convention, a glTF scene) into a folder; `--list-presets` lists the presets.
 
-use crate::cli::common::{check_memory, file_digest, load_program, prepared_program, rows_bar, usage, BatchArgs};
+use crate::cli::common::{check_memory, file_digest, prepared_program, rows_bar, usage, BatchArgs};
 use crate::cli::Session;
 use anyhow::{Context, Result};
 use patina::bake;
@@ -72,7 +72,7 @@ pub fn exec(args: Args, session: &Session) -> Result<()> {
     // Every graph's buffers are counted before the first is exported.
     let sizing = args.batch.sizing(args.size as u32, args.size as u32);
     for graph in &args.graph {
-        check_memory(&load_program(session, graph)?, graph, sizing)?;
+        check_memory(session, graph, &args.batch.set, sizing)?;
     }
     let mut done = Vec::new();
     for graph in &args.graph {

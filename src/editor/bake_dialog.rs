@@ -263,13 +263,11 @@ impl Editor {
         if self.bake.buffers.as_ref().is_none_or(|(s, ..)| *s != size) {
             let program = crate::compile::compile_in(&self.graph, &self.resolver().context()).ok();
             let said = program.filter(|p| p.has_buffers()).map(|p| {
-                let cache = crate::buffer::BufferCache::with_limit(0);
-                let env = bake_env(&cache, size, self.bake_memory_limit);
-                let footprint = p.buffer_footprint(&env, Some(p.output));
+                let footprint = p.buffer_footprint(size, Some(p.output));
                 let sides: std::collections::BTreeSet<usize> = footprint.nodes.iter().map(|n| n.side).collect();
                 let sides: Vec<String> = sides.iter().map(|s| format!("{s} px")).collect();
                 let peak = crate::buffer::bytes(footprint.peak());
-                match footprint.check(env.max_memory) {
+                match footprint.check(memory_limit(self.bake_memory_limit)) {
                     Ok(()) => (format!("computed at {}, {peak} of memory", sides.join(", ")), false),
                     Err(e) => (format!("too large: {e}"), true),
                 }
@@ -329,9 +327,8 @@ impl Editor {
             }
         };
         // Refused at once, before any work, if the buffers would not fit in memory.
-        let counted = crate::buffer::BufferCache::with_limit(0);
-        let env = bake_env(&counted, size, self.bake_memory_limit);
-        if let Err(e) = program.buffer_footprint(&env, Some(program.output)).check(env.max_memory) {
+        let allowed = memory_limit(self.bake_memory_limit);
+        if let Err(e) = program.buffer_footprint(size, Some(program.output)).check(allowed) {
             self.bake_failed(format!("Not baked: {e}."));
             return;
         }
@@ -381,6 +378,10 @@ impl Editor {
 /// How a bake of `size` pixels computes its buffers: relative sizes follow it, within
 /// `limit` (by default most of the free memory).
 fn bake_env(cache: &crate::buffer::BufferCache, size: u32, limit: Option<u64>) -> crate::buffer::BufferEnv<'_> {
-    let limit = limit.or_else(crate::buffer::default_memory_limit).unwrap_or(u64::MAX);
-    crate::buffer::BufferEnv::new(cache).with_output_size(size).with_max_memory(limit)
+    crate::buffer::BufferEnv::new(cache).with_output_size(size).with_max_memory(memory_limit(limit))
+}
+
+/// `limit`, or by default most of the memory free now.
+fn memory_limit(limit: Option<u64>) -> u64 {
+    limit.or_else(crate::buffer::default_memory_limit).unwrap_or(u64::MAX)
 }

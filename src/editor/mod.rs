@@ -77,9 +77,10 @@ pub struct Editor {
     shown_title: String,
     /// What one pixel of each node costs, in kernel evaluations (see [`crate::cost`]).
     pub costs: BTreeMap<NodeId, f64>,
-    /// Each buffer node's image at the previews' size, and at the bake dialog's size (the
-    /// side and bytes), counted when the graph changes: shown in the status bar.
-    pub buffer_sizes: BTreeMap<NodeId, [(usize, u64); 2]>,
+    /// The bake size they were counted for, and each buffer node's image (side and bytes)
+    /// at the previews' size and at that bake size, counted when the graph changes: shown
+    /// in the status bar.
+    pub buffer_sizes: (u32, BTreeMap<NodeId, [(usize, u64); 2]>),
     /// What the worker is computing for buffer nodes, shown in the status bar.
     buffer_progress: Option<(NodeId, f32)>,
     /// The buffer cache generation the 3D view's program last took its images from.
@@ -156,7 +157,7 @@ impl Editor {
             picker: files::Picker::default(),
             after_save: None,
             costs,
-            buffer_sizes: BTreeMap::new(),
+            buffer_sizes: Default::default(),
             preview_channel: Channel::BaseColor,
             preview_tiled: false,
             preview_zoom: 1.0,
@@ -339,7 +340,8 @@ impl Editor {
             self.canvas.resolver = std::sync::Arc::new(resolver);
             self.diagnostics = diagnostics;
             self.costs = costs;
-            self.buffer_sizes = program.as_ref().map(|p| buffer_sizes(p, self.bake.size)).unwrap_or_default();
+            let sizes = program.as_ref().map(|p| buffer_sizes(p, self.bake.size)).unwrap_or_default();
+            self.buffer_sizes = (self.bake.size, sizes);
             if let (Some(v), Some(mut p)) = (&mut self.view3d, program) {
                 self.buffers_seen = self.renderer.cache.generation();
                 p.attach_cached_buffers(&buffer_env(&self.renderer.cache, self.path.as_deref()));
@@ -424,12 +426,8 @@ fn diagnose(graph: &Graph, resolver: &crate::subgraph::Resolver) -> Diagnosis {
 /// The side and bytes of each buffer node's image at the previews' size and at a bake of
 /// `bake` pixels.
 fn buffer_sizes(program: &crate::compile::Program, bake: u32) -> BTreeMap<NodeId, [(usize, u64); 2]> {
-    let cache = crate::buffer::BufferCache::with_limit(0);
-    let at = |output: u32| {
-        let env = crate::buffer::BufferEnv::new(&cache).with_output_size(output);
-        program.buffer_footprint(&env, None).nodes
-    };
-    let (preview, baked) = (at(PREVIEW_BUFFERS), at(bake));
+    let (preview, baked) = (program.buffer_footprint(PREVIEW_BUFFERS, None), program.buffer_footprint(bake, None));
+    let (preview, baked) = (preview.nodes, baked.nodes);
     preview.iter().zip(baked).map(|(p, b)| (p.id.clone(), [(p.side, p.kept), (b.side, b.kept)])).collect()
 }
 
@@ -437,14 +435,12 @@ fn buffer_sizes(program: &crate::compile::Program, bake: u32) -> BTreeMap<NodeId
 /// 3D view share them (a bake computes its own, at its size).
 pub const PREVIEW_BUFFERS: u32 = 512;
 
-/// How buffer images are computed for the previews, and how the UI thread looks up those
-/// the worker computed (it computes none): sized for [`PREVIEW_BUFFERS`], within most of
-/// the free memory.
+/// How buffer images are sized for the previews, and how the UI thread looks up those the
+/// worker computed (it computes none): for [`PREVIEW_BUFFERS`].
 fn buffer_env<'a>(cache: &'a crate::buffer::BufferCache, graph_path: Option<&Path>) -> crate::buffer::BufferEnv<'a> {
     crate::buffer::BufferEnv::new(cache)
         .with_base_dir(graph_path.and_then(Path::parent))
         .with_output_size(PREVIEW_BUFFERS)
-        .with_max_memory(crate::buffer::default_memory_limit().unwrap_or(u64::MAX))
 }
 
 /// The eframe application around an [`Editor`].

@@ -288,6 +288,7 @@ fn prepare(program: &mut Program, job: &Job, shared: &Shared, gpu: Option<&crate
     };
     let env = BufferEnv { cancel: &cancel, progress: &progress, ..super::buffer_env(&shared.cache, None) }
         .with_base_dir(job.base_dir.as_deref())
+        .with_max_memory(crate::buffer::default_memory_limit().unwrap_or(u64::MAX))
         .with_gpu(gpu.map(|g| g as &dyn crate::buffer::BufferAccelerator));
     let errors = match program.prepare_buffers(&env, None) {
         Ok(()) => Vec::new(),

@@ -13,13 +13,14 @@ impl Editor {
         let [id] = self.canvas.selection.iter().collect::<Vec<_>>()[..] else { return };
         let Some(&cost) = self.costs.get(id) else { return };
         let mut text = format!("`{id}`: {} evaluations per pixel", crate::cost::format_cost(cost));
-        if let Some([(side, bytes), (bake_side, bake_bytes)]) = self.buffer_sizes.get(id) {
+        let (bake, sizes) = &self.buffer_sizes;
+        if let Some([(side, bytes), (bake_side, bake_bytes)]) = sizes.get(id) {
             let mb = |b: u64| crate::buffer::bytes(b);
             text += &format!(
                 "; image {side} px ({}) in the previews, {bake_side} px ({}) in a {} px bake",
                 mb(*bytes),
                 mb(*bake_bytes),
-                self.bake.size
+                bake
             );
         }
         if cost > crate::cost::MAX_COST {

@@ -70,11 +70,6 @@ impl<'a> BufferJob<'a> {
         self.size
     }
 
-    /// The side of the output the buffers feed (what relative resolutions follow).
-    pub fn output_size(&self) -> usize {
-        self.env.output_size as usize
-    }
-
     /// The largest side the environment lets a buffer have (quick previews, tests cap it).
     pub fn max_resolution(&self) -> usize {
         self.env.max_resolution.max(1) as usize

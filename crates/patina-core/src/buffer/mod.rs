@@ -25,9 +25,10 @@ pub use cache::BufferCache;
 pub use env::{AcceleratorError, BufferAccelerator, BufferEnv, Stencil, DEFAULT_OUTPUT};
 pub use files::{embed, read_image, resolve_path, BufferError, ImageReadError, EMBEDDED_PREFIX};
 pub use job::BufferJob;
-pub use size::{Footprint, MemoryError, NodeFootprint, Resolution, MAX_RESOLUTION, MIN_RESOLUTION};
-
-pub use size::{bytes, default_memory_limit, node_side};
+pub use size::{
+    bytes, default_memory_limit, node_side, Footprint, MemoryError, NodeFootprint, Resolution, MAX_RESOLUTION,
+    MIN_RESOLUTION,
+};
 
 use crate::diagnostic::Diagnostic;
 use crate::eval::{Eval, Params};
@@ -222,9 +223,9 @@ impl Program {
     }
 
     /// What the images of the buffer nodes (upstream of node `root`, or all) cost in
-    /// memory in `env`, before computing any.
-    pub fn buffer_footprint(&self, env: &BufferEnv<'_>, root: Option<usize>) -> Footprint {
-        Footprint::of(self, &wanted(self, root), env.output_size, env.max_resolution)
+    /// memory for an output `output` texels a side, before computing any.
+    pub fn buffer_footprint(&self, output: u32, root: Option<usize>) -> Footprint {
+        Footprint::of(self, &wanted(self, root), output, u32::MAX)
     }
 
     /// Computes (or finds in the cache) the image of every buffer node, or only of those
