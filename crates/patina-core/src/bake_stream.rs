@@ -58,7 +58,7 @@ pub fn bake_pngs(
             let rows = band * BAND_ROWS..((band + 1) * BAND_ROWS).min(height);
             let pixels = rows.len() * width as usize;
             let mut out: Vec<Vec<f32>> = channels.iter().map(|c| vec![0.0; pixels * c.components()]).collect();
-            let mut slices: Vec<&mut [f32]> = out.iter_mut().map(Vec::as_mut_slice).collect();
+            let mut slices: Vec<_> = out.iter_mut().map(|v| crate::bake::as_slots(v)).collect();
             // At 8 bits the base colour stays linear and is encoded by table (the same levels).
             if bake_rows(program, (width, height), rows.clone(), &channels, &mut slices, !eight, cancel).is_none() {
                 return false;

@@ -196,28 +196,33 @@ fn fractal_params(seed: i64) -> Vec<(&'static str, ParamValue)> {
 #[test]
 fn fbm_turbulence_and_ridged_equal_the_hand_written_sum() {
     let points = Rng(3).points(2000, -2.0, 2.0);
+    // And on the plane z = 0, as a flat bake evaluates them (a batch of its own: the sum
+    // there takes each octave's plane in one pass).
+    let flat: Vec<[f32; 3]> = points.iter().map(|p| [p[0], p[1], 0.0]).collect();
     for (kind, combine) in [("fbm", 0), ("turbulence", 1), ("ridged", 2)] {
-        let values = eval_single(kind, &fractal_params(9), &points)[0].channel(0).to_vec();
-        for (p, v) in points.iter().zip(values) {
-            let mut sum = 0.0f64;
-            for k in 0..5 {
-                let a = 0.7 * 0.45f64.powi(k);
-                let lambda = 0.3 * 2.1f64.powi(-k);
-                let th = (20.0f64 * k as f64).to_radians();
-                let q = [
-                    (th.cos() * p[0] as f64 - th.sin() * p[1] as f64) / lambda,
-                    (th.sin() * p[0] as f64 + th.cos() * p[1] as f64) / lambda,
-                    p[2] as f64 / lambda,
-                ];
-                let lp = LatticeParams { seed: seed_hash(9 + k as u32), period: 0, smoothing: Smoothing::Quintic };
-                let n = gradient3(q[0] as f32, q[1] as f32, q[2] as f32, &lp) as f64;
-                sum += a * match combine {
-                    0 => n,
-                    1 => n.abs(),
-                    _ => (1.0 - n.abs()).powi(2),
-                };
+        for points in [&points, &flat] {
+            let values = eval_single(kind, &fractal_params(9), points)[0].channel(0).to_vec();
+            for (p, v) in points.iter().zip(values) {
+                let mut sum = 0.0f64;
+                for k in 0..5 {
+                    let a = 0.7 * 0.45f64.powi(k);
+                    let lambda = 0.3 * 2.1f64.powi(-k);
+                    let th = (20.0f64 * k as f64).to_radians();
+                    let q = [
+                        (th.cos() * p[0] as f64 - th.sin() * p[1] as f64) / lambda,
+                        (th.sin() * p[0] as f64 + th.cos() * p[1] as f64) / lambda,
+                        p[2] as f64 / lambda,
+                    ];
+                    let lp = LatticeParams { seed: seed_hash(9 + k as u32), period: 0, smoothing: Smoothing::Quintic };
+                    let n = gradient3(q[0] as f32, q[1] as f32, q[2] as f32, &lp) as f64;
+                    sum += a * match combine {
+                        0 => n,
+                        1 => n.abs(),
+                        _ => (1.0 - n.abs()).powi(2),
+                    };
+                }
+                assert!((v as f64 - sum).abs() < 2e-4, "{kind} at {p:?}: {v} vs {sum}");
             }
-            assert!((v as f64 - sum).abs() < 2e-4, "{kind} at {p:?}: {v} vs {sum}");
         }
     }
 }
@@ -250,7 +255,7 @@ fn voronoi_matches_brute_force_and_f1_is_at_most_f2() {
     let points = Rng(11).points(4000, -30.0, 30.0);
     for metric in [Metric::Euclidean, Metric::Manhattan, Metric::Chebyshev] {
         for jitter in [0.0, 0.5, 1.0] {
-            let params = CellParams { seed: seed_hash(5), period: 0, jitter, metric, need_f2: true };
+            let params = CellParams { seed: seed_hash(5), period: 0, jitter, metric, need_f2: true, need_cell: true };
             for p in &points {
                 let c = cells2(p[0], p[1], &params);
                 let (f1, f2) = brute_force_cells(p[0], p[1], params.seed, jitter, metric);
@@ -265,10 +270,13 @@ fn voronoi_matches_brute_force_and_f1_is_at_most_f2() {
     // The batch kernel the node uses gives the same bits as the point-wise search.
     for period in [0, 5] {
         for metric in [Metric::Euclidean, Metric::Manhattan, Metric::Chebyshev] {
-            for (jitter, need_f2) in [(1.0, false), (1.0, true), (0.3, true)] {
-                let params = CellParams { seed: seed_hash(2), period, jitter, metric, need_f2 };
-                // F2 is only searched for, and only read, when it is needed.
+            for (jitter, need_f2, need_cell) in
+                [(1.0, false, true), (1.0, false, false), (1.0, true, true), (0.3, true, false)]
+            {
+                let params = CellParams { seed: seed_hash(2), period, jitter, metric, need_f2, need_cell };
+                // F2 and the cell are only searched for, and only read, when they are needed.
                 let f2 = |c: &Cells| if need_f2 { c.f2.to_bits() } else { 0 };
+                let cell = |c: &Cells| if need_cell { c.cell } else { 0 };
                 // Scattered points, then rows of an image at two scales (blocks of lanes
                 // in one cell, across two, and across the tiling period's seam).
                 let rows =
@@ -280,8 +288,8 @@ fn voronoi_matches_brute_force_and_f1_is_at_most_f2() {
                 for (k, b) in batch.iter().enumerate() {
                     let one = cells2(x[k], y[k], &params);
                     assert_eq!(
-                        (b.f1.to_bits(), f2(b), b.cell),
-                        (one.f1.to_bits(), f2(&one), one.cell),
+                        (b.f1.to_bits(), f2(b), cell(b)),
+                        (one.f1.to_bits(), f2(&one), cell(&one)),
                         "{metric:?} period {period} at ({}, {})",
                         x[k],
                         y[k]
@@ -295,8 +303,8 @@ fn voronoi_matches_brute_force_and_f1_is_at_most_f2() {
                 for (k, b) in batch3.iter().enumerate() {
                     let one = cells3(x[k], y[k], z[k], &params);
                     assert_eq!(
-                        (b.f1.to_bits(), f2(b), b.cell),
-                        (one.f1.to_bits(), f2(&one), one.cell),
+                        (b.f1.to_bits(), f2(b), cell(b)),
+                        (one.f1.to_bits(), f2(&one), cell(&one)),
                         "3D {metric:?} period {period} at ({}, {}, {})",
                         x[k],
                         y[k],

@@ -301,8 +301,7 @@ pub fn bake(
     // One band per task, so that a thread that falls behind (preempted on a shared
     // machine) leaves its remaining bands to the others; rayon's default splitting hands
     // out a few long runs of bands that cannot be shared once started.
-    let finished = slices.into_par_iter().with_max_len(1).enumerate().all(|(band, out)| {
-        let mut out: Vec<&mut [f32]> = out.into_iter().map(zeroed).collect();
+    let finished = slices.into_par_iter().with_max_len(1).enumerate().all(|(band, mut out)| {
         let band = band as u32;
         let rows = band * BAND_ROWS..((band + 1) * BAND_ROWS).min(height);
         if bake_rows(program, (width, height), rows.clone(), channels, &mut out, true, cancel).is_none() {
@@ -318,23 +317,33 @@ pub fn bake(
     for image in images.iter_mut() {
         let len = image.value_count();
         // SAFETY: `Image::empty` reserved room for `len` values, the bands' slices cover
-        // the first `len`, and every band ran (`finished`) and zeroed its slices (`zeroed`).
+        // the first `len`, and every band ran to its end (`finished`), which writes every
+        // value of its slices (`bake_rows`).
         unsafe { image.data.set_len(len) };
     }
     Ok(images)
 }
 
-/// `values` set to zero, as the floats they now are.
-fn zeroed(values: &mut [MaybeUninit<f32>]) -> &mut [f32] {
-    for v in values.iter_mut() {
-        v.write(0.0);
+/// `dst = src`, element by element (a `memcpy`) into memory that may not be initialised.
+fn write_all(dst: &mut [MaybeUninit<f32>], src: &[f32]) {
+    // Every slot must be written (the image is then declared initialised).
+    assert_eq!(dst.len(), src.len(), "a bake writes every value of its rows");
+    for (d, &s) in dst.iter_mut().zip(src) {
+        d.write(s);
     }
-    // SAFETY: every element was just written, and `MaybeUninit<f32>` has `f32`'s layout.
-    unsafe { &mut *(values as *mut [MaybeUninit<f32>] as *mut [f32]) }
+}
+
+/// `values` seen as slots that may be written (whose old values are never read), as
+/// [`bake_rows`] takes its output.
+pub(crate) fn as_slots(values: &mut [f32]) -> &mut [MaybeUninit<f32>] {
+    // SAFETY: `MaybeUninit<f32>` has `f32`'s layout, and everything written through the
+    // slots is an initialised `f32`, so `values` stays initialised.
+    unsafe { &mut *(values as *mut [f32] as *mut [MaybeUninit<f32>]) }
 }
 
 /// One band of rows into `out` (one slice per channel, its values interleaved; `None`
-/// once `cancel` says so). Batches run along rows (a row's `u` values are computed once),
+/// once `cancel` says so). When it returns `Some`, every value of `out` has been written
+/// (the slices may start uninitialised: the images are allocated, not zeroed). Batches run along rows (a row's `u` values are computed once),
 /// at most [`MAX_LANES`] pixels each.
 /// `srgb` false leaves the base colour linear (for a writer that encodes it itself).
 pub(crate) fn bake_rows(
@@ -342,7 +351,7 @@ pub(crate) fn bake_rows(
     (width, height): (u32, u32),
     rows: std::ops::Range<u32>,
     channels: &[Channel],
-    out: &mut [&mut [f32]],
+    out: &mut [&mut [MaybeUninit<f32>]],
     srgb: bool,
     cancel: &(dyn Fn() -> bool + Sync),
 ) -> Option<()> {
@@ -361,11 +370,14 @@ pub(crate) fn bake_rows(
                 Channel::BaseColor => {
                     let (r, g, b) = (material(0).channel(0), material(0).channel(1), material(0).channel(2));
                     for (i, px) in dst.chunks_exact_mut(3).enumerate() {
-                        px.copy_from_slice(&if srgb {
-                            [srgb_encode(r[i]), srgb_encode(g[i]), srgb_encode(b[i])]
-                        } else {
-                            [r[i], g[i], b[i]]
-                        });
+                        write_all(
+                            px,
+                            &if srgb {
+                                [srgb_encode(r[i]), srgb_encode(g[i]), srgb_encode(b[i])]
+                            } else {
+                                [r[i], g[i], b[i]]
+                            },
+                        );
                     }
                 }
                 Channel::Normal => {
@@ -374,10 +386,10 @@ pub(crate) fn bake_rows(
                     for (i, px) in dst.chunks_exact_mut(3).enumerate() {
                         let [nx, ny, nz] = normal_from_slopes(dx[i], dy[i], strength);
                         // v grows down the image; OpenGL normal maps have +y up the image.
-                        px.copy_from_slice(&[0.5 + 0.5 * nx, 0.5 - 0.5 * ny, 0.5 + 0.5 * nz]);
+                        write_all(px, &[0.5 + 0.5 * nx, 0.5 - 0.5 * ny, 0.5 + 0.5 * nz]);
                     }
                 }
-                grey => dst.copy_from_slice(material(grey.material_input()).channel(0)),
+                grey => write_all(dst, material(grey.material_input()).channel(0)),
             }
         }
     })

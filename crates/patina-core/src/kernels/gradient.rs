@@ -123,9 +123,9 @@ fn gradient2_k(kind: u8, x: f32, y: f32, seed: u32, period: i32) -> f32 {
 /// Generates a batch function that specialises the kernel per smoothing kind and lets
 /// LLVM vectorise the lane loop, in SIMD copies chosen at run time ([`super::simd_call`]).
 macro_rules! batch_kernel {
-    ($(#[$doc:meta])* $name:ident, $kernel:ident, ($($c:ident),+)) => {
+    ($(#[$doc:meta])* $vis:vis $name:ident, $kernel:ident, ($($c:ident),+)) => {
         $(#[$doc])*
-        pub fn $name($($c: &[f32],)+ out: &mut [f32], p: &LatticeParams) {
+        $vis fn $name($($c: &[f32],)+ out: &mut [f32], p: &LatticeParams) {
             #[inline(always)]
             fn run<const K: u8>($($c: &[f32],)+ out: &mut [f32], seed: u32, period: i32) {
                 let n = out.len();
@@ -153,11 +153,93 @@ macro_rules! batch_kernel {
     };
 }
 
+/// 3D gradient noise over a batch of points.
+///
+/// A batch whose points all lie on one lattice plane `z = k` (a flat bake puts every
+/// texel at `z = 0`) takes the plane's four corners only: there `fz = 0`, so the upper
+/// corners' weight `smooth(0)` is zero and the last interpolation gives back its first
+/// operand. The value is the same as the full cell's, bit for bit (a zero may come out
+/// `+0` where the full sum gives `-0`); it costs half the work.
+pub fn gradient3_batch(x: &[f32], y: &[f32], z: &[f32], out: &mut [f32], p: &LatticeParams) {
+    match lattice_plane(&z[..out.len()]) {
+        Some(k) => {
+            let hz = (wrap(k, p.period) as u32).wrapping_mul(PRIME_Z) ^ p.seed;
+            plane3_batch(x, y, out, &LatticeParams { seed: hz, ..*p })
+        }
+        None => cell3_batch(x, y, z, out, p),
+    }
+}
+
+/// The lattice plane `k` when every one of `z` is the same whole number `k` (`|k| < 2^24`,
+/// where f32 still has fractions), else `None`.
+pub fn lattice_plane(z: &[f32]) -> Option<i32> {
+    let first = *z.first()?;
+    let same = z.iter().fold(true, |all, &v| all & (v == first));
+    (same && first == first.floor() && first.abs() < 16_777_216.0).then_some(first as i32)
+}
+
+/// [`gradient3_k`] on the lattice plane whose z hash term (seed included) is `hz`: its
+/// four lower corners with `fz = 0`, as the full cell computes them.
+#[inline(always)]
+pub fn plane3_k(kind: u8, x: f32, y: f32, hz: u32, period: i32) -> f32 {
+    let (ix, iy) = (floor_i(x), floor_i(y));
+    let (fx, fy) = (x - ix as f32, y - iy as f32);
+    let hx0 = (wrap(ix, period) as u32).wrapping_mul(PRIME_X);
+    let hx1 = (wrap(ix + 1, period) as u32).wrapping_mul(PRIME_X);
+    let hy0 = (wrap(iy, period) as u32).wrapping_mul(PRIME_Y) ^ hz;
+    let hy1 = (wrap(iy + 1, period) as u32).wrapping_mul(PRIME_Y) ^ hz;
+    let n000 = grad3(lattice(hx0 ^ hy0), fx, fy, 0.0);
+    let n100 = grad3(lattice(hx1 ^ hy0), fx - 1.0, fy, 0.0);
+    let n010 = grad3(lattice(hx0 ^ hy1), fx, fy - 1.0, 0.0);
+    let n110 = grad3(lattice(hx1 ^ hy1), fx - 1.0, fy - 1.0, 0.0);
+    let (u, v) = (smooth(kind, fx), smooth(kind, fy));
+    lerp(lerp(n000, n100, u), lerp(n010, n110, u), v)
+}
+
 batch_kernel!(
-    /// 3D gradient noise over a batch of points.
-    gradient3_batch, gradient3_k, (x, y, z)
+    /// 3D gradient noise over a batch of points, the whole cell.
+    cell3_batch, gradient3_k, (x, y, z)
+);
+batch_kernel!(
+    /// 3D gradient noise over a batch of points on one lattice plane; `p.seed` is the
+    /// plane's z hash term, seed included.
+    plane3_batch, plane3_k, (x, y)
 );
 batch_kernel!(
     /// 2D gradient noise over a batch of points (`z` is ignored).
-    gradient2_batch, gradient2_k, (x, y)
+    pub gradient2_batch, gradient2_k, (x, y)
 );
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernels::hash::seed_hash;
+
+    /// The batch gives the point-wise values, on lattice planes (where it takes the plane's
+    /// four corners), off them, and with tiling; every smoothing.
+    #[test]
+    fn the_batch_and_its_plane_shortcut_give_the_point_wise_values() {
+        let n = 300;
+        let x: Vec<f32> = (0..n).map(|i| i as f32 * 0.037 - 3.0).collect();
+        let y: Vec<f32> = (0..n).map(|i| (i as f32 * 0.011).sin() * 4.0).collect();
+        for smoothing in [Smoothing::Cubic, Smoothing::Quintic, Smoothing::Septic] {
+            for period in [0, 3] {
+                let p = LatticeParams { seed: seed_hash(4), period, smoothing };
+                for z in [vec![0.0; n], vec![-2.0; n], vec![0.5; n], (0..n).map(|i| (i % 3) as f32).collect()] {
+                    let mut out = vec![0.0; n];
+                    gradient3_batch(&x, &y, &z, &mut out, &p);
+                    for i in 0..n {
+                        let one = gradient3(x[i], y[i], z[i], &p);
+                        // Equal as numbers (the plane may give +0 where the cell gives -0).
+                        assert_eq!(out[i], one, "{smoothing:?} period {period} at ({}, {}, {})", x[i], y[i], z[i]);
+                    }
+                }
+            }
+        }
+        assert_eq!(lattice_plane(&[2.0, 2.0]), Some(2));
+        assert_eq!(lattice_plane(&[2.0, 2.5]), None);
+        assert_eq!(lattice_plane(&[0.5]), None);
+        assert_eq!(lattice_plane(&[f32::NAN]), None);
+        assert_eq!(lattice_plane(&[]), None);
+    }
+}

@@ -62,6 +62,9 @@ pub struct CellParams {
     /// Search depth needed: `false` stops at F1 (F2 is then not searched for, and its
     /// value is unspecified), `true` also needs an exact F2.
     pub need_f2: bool,
+    /// Whether the nearest point's cell hash is read: `false` leaves it unspecified (the
+    /// batch searches then skip tracking it where that saves work).
+    pub need_cell: bool,
 }
 
 /// What a cellular evaluation finds at a point.

@@ -3,7 +3,7 @@
 
 use super::gradient_noise::LATTICE_PARAMS;
 use crate::eval::Eval;
-use crate::kernels::gradient::{gradient2_batch, gradient3_batch, LatticeParams};
+use crate::kernels::gradient::{gradient2_batch, gradient3_batch, lattice_plane, plane3_k, LatticeParams};
 use crate::kernels::hash::seed_hash;
 use crate::kernels::perlin2002::perlin2002;
 use crate::kernels::value_noise::value3;
@@ -122,6 +122,18 @@ impl Fractal {
             let acc = &mut acc[lanes.clone()];
             acc.fill(0.0);
             let p = [&batch.p[0][lanes.clone()], &batch.p[1][lanes.clone()], &batch.p[2][lanes.clone()]];
+            if source.is_none() && self.basis == Basis::Gradient3d && lattice_plane(p[2]) == Some(0) {
+                // A flat bake: every octave's points lie on the lattice plane z = 0.
+                for (k, octave) in self.octaves().enumerate() {
+                    let lp = LatticeParams {
+                        seed: seed_hash(self.seed.wrapping_add(k as u32)),
+                        period: octave.period,
+                        smoothing: self.smoothing,
+                    };
+                    plane_octave(combine, [p[0], p[1]], &octave, &lp, acc);
+                }
+                continue;
+            }
             for (k, octave) in self.octaves().enumerate() {
                 octave_points(p, octave.rotation, 1.0 / octave.wavelength, &mut q);
                 let q = [&q[0][..m], &q[1][..m], &q[2][..m]];
@@ -197,6 +209,59 @@ fn octave_points(p: [&[f32]; 3], rotation: (f32, f32), inv: f32, q: &mut Scratch
         }
     }
     crate::kernels::simd_call!(each(p: [&[f32]; 3], rotation: (f32, f32), inv: f32, q: &mut Scratch))
+}
+
+/// One octave of 3D gradient noise for points on the plane `z = 0` (whose octave points
+/// stay on the lattice plane `z = 0`), summed into `acc` in one pass: [`octave_points`],
+/// [`gradient3_batch`] (its plane case) and [`accumulate`] with the same operations in the
+/// same order, so the same values, without the lanes' round trips through memory.
+fn plane_octave(combine: Combine, p: [&[f32]; 2], octave: &Octave, lp: &LatticeParams, acc: &mut [f32]) {
+    #[inline(always)]
+    fn each<const K: u8, const C: u8, const TILE: bool>(
+        p: [&[f32]; 2],
+        o: &Octave,
+        lp: &LatticeParams,
+        acc: &mut [f32],
+    ) {
+        let ((c, s), inv, a) = (o.rotation, 1.0 / o.wavelength, o.amplitude);
+        // The z hash term of the plane z = 0: wrap(0) * PRIME_Z ^ seed.
+        let (hz, period) = (lp.seed, if TILE { lp.period } else { 0 });
+        let n = acc.len();
+        let (px, py) = (&p[0][..n], &p[1][..n]);
+        for i in 0..n {
+            let qx = (c * px[i] - s * py[i]) * inv;
+            let qy = (s * px[i] + c * py[i]) * inv;
+            let v = plane3_k(K, qx, qy, hz, period);
+            acc[i] += match C {
+                0 => a * v,
+                1 => a * v.abs(),
+                _ => {
+                    let r = 1.0 - v.abs();
+                    a * (r * r)
+                }
+            };
+        }
+    }
+    #[inline(always)]
+    fn by_combine<const K: u8>(combine: Combine, p: [&[f32]; 2], o: &Octave, lp: &LatticeParams, acc: &mut [f32]) {
+        match (combine, lp.period > 0) {
+            (Combine::Sum, false) => each::<K, 0, false>(p, o, lp, acc),
+            (Combine::Abs, false) => each::<K, 1, false>(p, o, lp, acc),
+            (Combine::Ridged, false) => each::<K, 2, false>(p, o, lp, acc),
+            (Combine::Sum, true) => each::<K, 0, true>(p, o, lp, acc),
+            (Combine::Abs, true) => each::<K, 1, true>(p, o, lp, acc),
+            (Combine::Ridged, true) => each::<K, 2, true>(p, o, lp, acc),
+        }
+    }
+    #[inline(always)]
+    fn dispatch(combine: Combine, p: [&[f32]; 2], o: &Octave, lp: &LatticeParams, acc: &mut [f32]) {
+        match lp.smoothing {
+            Smoothing::Cubic => by_combine::<0>(combine, p, o, lp, acc),
+            Smoothing::Quintic => by_combine::<1>(combine, p, o, lp, acc),
+            Smoothing::Septic => by_combine::<2>(combine, p, o, lp, acc),
+        }
+    }
+    crate::kernels::simd_call!(dispatch(combine: Combine, p: [&[f32]; 2], octave: &Octave, lp: &LatticeParams, acc: &mut [f32]))
 }
 
 /// `acc += a * combine(noise)`, lane by lane.

@@ -78,6 +78,7 @@ pub static VORONOI: NodeDef = NodeDef {
             jitter: call.float("jitter"),
             metric: call.option::<Metric>("metric"),
             need_f2: matches!(feature, Feature::F2 | Feature::F2MinusF1),
+            need_cell: call.wants(1) || feature == Feature::CellValue,
         };
         let n = call.len();
         // Fixed-size scratch on the stack, a chunk of lanes at a time: no allocation.

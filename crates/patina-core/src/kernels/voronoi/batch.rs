@@ -23,7 +23,8 @@ pub struct CellLanes<'a> {
 /// `cells2`. (A skipped cell's points are all farther than the lane's F1, or F2 when it is
 /// needed, so visiting it changes nothing that is read.) Neighbouring points mostly share
 /// their cells, so a block whose points lie within 2 x 2 cells hashes the cells around them
-/// once rather than once per point.
+/// once rather than once per point, and a block inside one cell (most blocks of an image)
+/// visits its 9 cells with no per-lane choices and no skipping ([`search_one`]).
 pub fn cells2_batch(x: &[f32], y: &[f32], p: &CellParams, out: &mut CellLanes) {
     #[inline(always)]
     fn dispatch(x: &[f32], y: &[f32], p: &CellParams, out: &mut CellLanes) {
@@ -69,6 +70,18 @@ fn rank_k<const M: u8>(dx: f32, dy: f32, dz: f32) -> f32 {
         0 => Metric::Euclidean.rank(dx, dy, dz),
         1 => Metric::Manhattan.rank(dx, dy, dz),
         _ => Metric::Chebyshev.rank(dx, dy, dz),
+    }
+}
+
+/// [`rank_k`] in 2D (`dz = 0`) without its `+ 0` term where that gives the same bits: the
+/// Euclidean and Manhattan sums are never `-0`, so adding `+0` changes nothing. (Chebyshev
+/// keeps it: `max(NaN, 0)` is 0.)
+#[inline(always)]
+fn rank2_k<const M: u8>(dx: f32, dy: f32) -> f32 {
+    match M {
+        0 => dx * dx + dy * dy,
+        1 => dx.abs() + dy.abs(),
+        _ => rank_k::<M>(dx, dy, 0.0),
     }
 }
 
@@ -173,6 +186,29 @@ fn bound_add<const M: u8>(a: f32, b: f32) -> f32 {
     }
 }
 
+/// `kept.min(d)` for a rank `kept` that is never NaN (the nearest so far): `d` when it is
+/// less, else `kept` (a NaN `d` too). Written as the choice, one `minps` on x86, where
+/// `f32::min` needs two more instructions to return the non-NaN operand; the same result,
+/// since ranks are never NaN on the kept side and never `-0`.
+#[inline(always)]
+fn min_rank(kept: f32, d: f32) -> f32 {
+    if d < kept {
+        d
+    } else {
+        kept
+    }
+}
+
+/// `kept.max(d)` for a rank `kept` that is never NaN, as [`min_rank`]: one `maxps`.
+#[inline(always)]
+fn max_rank(kept: f32, d: f32) -> f32 {
+    if d > kept {
+        d
+    } else {
+        kept
+    }
+}
+
 /// The nearest ranks so far of a block's lanes (`a` F1, `b` F2 when `F2`, `c` F1's cell).
 struct Nearest<const F2: bool> {
     a: Lanes<f32>,
@@ -195,9 +231,9 @@ impl<const F2: bool> Nearest<F2> {
         let lt = d < self.a[l];
         self.c[l] = if lt { h } else { self.c[l] };
         if F2 {
-            self.b[l] = self.b[l].min(self.a[l].max(d));
+            self.b[l] = min_rank(self.b[l], max_rank(self.a[l], d));
         }
-        self.a[l] = self.a[l].min(d);
+        self.a[l] = min_rank(self.a[l], d);
     }
 
     /// Whether no lane's search can change by visiting a cell whose points are at least
@@ -328,7 +364,7 @@ fn cells2_block<const M: u8, const TILE: bool, const F2: bool>(
     match (span(&ix), span(&iy)) {
         (Some((x0, true)), Some((y0, true))) => {
             let t = table.get::<2, TILE>([x0, y0, 0], p);
-            search2::<M, TILE, F2, FROM_ONE>(&mut near, [&ix, &iy], [&fx, &fy], [x0, y0], t, p);
+            search_one::<M, F2, 2, 9, 16>(&mut near, [&fx, &fy, &fy], t, p.need_cell);
         }
         (Some((x0, _)), Some((y0, _))) => {
             let t = table.get::<2, TILE>([x0, y0, 0], p);
@@ -347,13 +383,12 @@ fn cells2_block<const M: u8, const TILE: bool, const F2: bool>(
     near.write(p, out);
 }
 
-/// Where a block search takes its feature points from: hashing each lane's cells, a
-/// [`Features`] table picked per lane, or (all lanes in one cell) one table entry per cell.
+/// Where a block search takes its feature points from: hashing each lane's cells, or a
+/// [`Features`] table picked per lane. (A block whose lanes all lie in one cell takes
+/// [`search_one`].)
 const FROM_HASH: u8 = 0;
 /// See [`FROM_HASH`].
 const FROM_TABLE: u8 = 1;
-/// See [`FROM_HASH`].
-const FROM_ONE: u8 = 2;
 
 /// The least lattice cell of a block's lanes along one axis, when every lane's cell is
 /// that one or the next, and whether all lanes share it.
@@ -377,12 +412,16 @@ fn span(i: &Lanes<i32>) -> Option<(i32, bool)> {
 struct Features<const N: usize> {
     off: [[f32; N]; 3],
     h: [u32; N],
+    /// The 3 x 3 (x 3) cells around `base` in the search's order ([`ORDER2`] or
+    /// [`ORDER3`]), in passes of [`GROUP`] cells, for [`search_one`]: each cell's feature
+    /// point relative to cell `base` (per axis) and its hash.
+    near: [([[f32; GROUP]; 3], [u32; GROUP]); 3],
 }
 
 impl<const N: usize> Features<N> {
     #[inline(always)]
     fn empty() -> Features<N> {
-        Features { off: [[0.0; N]; 3], h: [0; N] }
+        Features { off: [[0.0; N]; 3], h: [0; N], near: [([[0.0; GROUP]; 3], [0; GROUP]); 3] }
     }
 
     #[inline(always)]
@@ -402,6 +441,16 @@ impl<const N: usize> Features<N> {
                 t.off[a][e] = feature_offset(h, a as u32, p.jitter);
             }
             t.h[e] = h;
+        }
+        let order: &[[usize; 3]] = if D == 3 { &ORDER3 } else { &ORDER2 };
+        for (k, &[kx, ky, kz]) in order.iter().enumerate() {
+            let e = kx + 4 * ky + if D == 3 { 16 * kz } else { 0 };
+            let (pass, c) = (&mut t.near[k / GROUP], k % GROUP);
+            // The cell's own offset plus the point's, as the search adds them first.
+            for (a, k) in [kx, ky, kz].into_iter().enumerate().take(D) {
+                pass.0[a][c] = (k as f32 - 1.0) + t.off[a][e];
+            }
+            pass.1[c] = t.h[e];
         }
         t
     }
@@ -459,12 +508,8 @@ impl<const N: usize> Cached<N> {
 
 /// Of a cell's [`Features::corners`], the one for a lane one cell further along the axes
 /// where `up` is set: a choice between values, branch-free, so the lane loops vectorise.
-/// `SRC` [`FROM_ONE`] knows no lane is.
 #[inline(always)]
-fn pick<T: Copy, const SRC: u8>(c: &[T; 8], up: [bool; 3]) -> T {
-    if SRC == FROM_ONE {
-        return c[0];
-    }
+fn pick<T: Copy>(c: &[T; 8], up: [bool; 3]) -> T {
     let row = |k: usize| if up[0] { c[k + 1] } else { c[k] };
     let layer = |k: usize| if up[1] { row(k + 2) } else { row(k) };
     if up[2] {
@@ -473,6 +518,65 @@ fn pick<T: Copy, const SRC: u8>(c: &[T; 8], up: [bool; 3]) -> T {
         layer(0)
     }
 }
+
+/// The 3 x 3 (x 3) search of a block whose lanes all lie in one cell (`D` dimensions,
+/// `C` cells): every lane sees the same feature points ([`Features::near`]), so each lane
+/// runs through all of them with its nearest ranks in registers, [`GROUP`] at a time (the
+/// cell loop has a constant length and unrolls; the lane loop around it vectorises),
+/// skipping none: with no per-lane choice of point, visiting a cell costs less than
+/// deciding to skip it. The same points in the same order as the point-wise search, so
+/// the same bits.
+#[inline(always)]
+fn search_one<const M: u8, const F2: bool, const D: usize, const C: usize, const N: usize>(
+    near: &mut Nearest<F2>,
+    f: [&Lanes<f32>; 3],
+    t: &Features<N>,
+    cell: bool,
+) {
+    for (c, h) in &t.near[..C / GROUP] {
+        // Copies, which nothing the pass writes can alias: LLVM keeps them in registers
+        // (reading them through `t` it would reload them for every lane, and not
+        // vectorise the lane loop).
+        let ([cx, cy, cz], h) = (*c, *h);
+        if cell {
+            pass::<M, F2, D, true>(near, f, [&cx, &cy, &cz], &h);
+        } else {
+            pass::<M, F2, D, false>(near, f, [&cx, &cy, &cz], &h);
+        }
+    }
+}
+
+/// One pass of [`search_one`]: [`GROUP`] cells (their feature points `c` relative to the
+/// lanes' cell, hashes `h`) over a block's lanes.
+#[inline(always)]
+fn pass<const M: u8, const F2: bool, const D: usize, const CELL: bool>(
+    near: &mut Nearest<F2>,
+    f: [&Lanes<f32>; 3],
+    c: [&[f32; GROUP]; 3],
+    h: &[u32; GROUP],
+) {
+    for l in 0..BLOCK {
+        let (mut a, mut b, mut best) = (near.a[l], near.b[l], near.c[l]);
+        for k in 0..GROUP {
+            let px = c[0][k] - f[0][l];
+            let py = c[1][k] - f[1][l];
+            let d = if D == 3 { rank_k::<M>(px, py, c[2][k] - f[2][l]) } else { rank2_k::<M>(px, py) };
+            // As `Nearest::consider` (the cell only when it is read).
+            if CELL {
+                best = if d < a { h[k] } else { best };
+            }
+            if F2 {
+                b = min_rank(b, max_rank(a, d));
+            }
+            a = min_rank(a, d);
+        }
+        (near.a[l], near.b[l], near.c[l]) = (a, b, best);
+    }
+}
+
+/// Cells per pass of [`search_one`] over a block's lanes: a loop this long unrolls (27
+/// would not, and the lanes would run one by one).
+const GROUP: usize = 9;
 
 /// The 3 x 3 search of [`cells2_block`], feature points from `SRC`.
 #[inline(always)]
@@ -501,7 +605,7 @@ fn search2<const M: u8, const TILE: bool, const F2: bool, const SRC: u8>(
                 (feature_offset(h, 0, p.jitter), feature_offset(h, 1, p.jitter), h)
             } else {
                 let up = [ix[l] != x0, iy[l] != y0, false];
-                (pick::<f32, SRC>(&cx, up), pick::<f32, SRC>(&cy, up), pick::<u32, SRC>(&ch, up))
+                (pick::<f32>(&cx, up), pick::<f32>(&cy, up), pick::<u32>(&ch, up))
             };
             let px = dx + ox - fx[l];
             let py = dy + oy - fy[l];
@@ -526,7 +630,7 @@ fn cells3_block<const M: u8, const TILE: bool, const F2: bool>(
     match (span(&ix), span(&iy), span(&iz)) {
         (Some((x0, true)), Some((y0, true)), Some((z0, true))) => {
             let t = table.get::<3, TILE>([x0, y0, z0], p);
-            search3::<M, TILE, F2, FROM_ONE>(&mut near, i, f, [x0, y0, z0], t, p);
+            search_one::<M, F2, 3, 27, 64>(&mut near, f, t, p.need_cell);
         }
         (Some((x0, _)), Some((y0, _)), Some((z0, _))) => {
             let t = table.get::<3, TILE>([x0, y0, z0], p);
@@ -571,8 +675,8 @@ fn search3<const M: u8, const TILE: bool, const F2: bool, const SRC: u8>(
                 (feature_offset(h, 0, p.jitter), feature_offset(h, 1, p.jitter), feature_offset(h, 2, p.jitter), h)
             } else {
                 let up = [ix[l] != x0, iy[l] != y0, iz[l] != z0];
-                let o = |c: &[f32; 8]| pick::<f32, SRC>(c, up);
-                (o(&cx), o(&cy), o(&cz), pick::<u32, SRC>(&ch, up))
+                let o = |c: &[f32; 8]| pick::<f32>(c, up);
+                (o(&cx), o(&cy), o(&cz), pick::<u32>(&ch, up))
             };
             let px = dx + ox - fx[l];
             let py = dy + oy - fy[l];
