@@ -3,11 +3,16 @@
 //! output, the whole buffer preparation of the weathering example, and the second shelf's
 //! filters (flood fill, distance, bevel, ambient occlusion, curvature, slope blur) at 2048^2, each on
 //! one thread and on all cores; then the buffers of `cobblestones.ron` at 1024 to 8192.
+//! First of all, the kernels alone on mask images against the `imageproc` crate
+//! (`benches/kernels.rs`; `PATINA_BENCH_KERNELS_ONLY=1` stops there).
 
 use patina::buffer::{BufferCache, BufferEnv};
 use patina::nodes::quilt::{quilt, Example, Quilting};
 use patina::nodes::reaction_diffusion::{initial_b, simulate, simulate_gpu, GrayScott, PRESETS};
 use std::time::{Duration, Instant};
+
+#[path = "buffers/kernels.rs"]
+mod kernels;
 
 fn on_threads<T>(threads: usize, f: impl FnOnce() -> T + Send) -> (T, Duration)
 where
@@ -30,6 +35,10 @@ fn coral(n: usize) -> (GrayScott, Vec<f32>, Vec<f32>, Vec<f32>, Vec<f32>) {
 fn main() {
     let all = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads: Vec<usize> = if all > 1 { vec![1, all] } else { vec![1] };
+    kernels::alone(&threads);
+    if std::env::var_os("PATINA_BENCH_KERNELS_ONLY").is_some() {
+        return;
+    }
     let (n, steps) = (512, 5000);
     for &t in &threads {
         let (model, feed, kill, a, b) = coral(n);

@@ -62,13 +62,17 @@ struct Line {
 }
 
 impl Line {
-    /// Transforms `f(i)` for `i` in `0..n`, with `margin` texels of the line wrapped on each
+    /// Transforms the line `f`, with `margin` texels of the line wrapped on each
     /// side when periodic. Afterwards `self.d[m + i]` is point `i`'s squared distance and
     /// `self.arg[m + i] - m` the (unwrapped) coordinate of its nearest site, `m` returned.
-    fn transform(&mut self, n: usize, periodic: bool, margin: usize, f: impl Fn(usize) -> f32) -> usize {
+    fn transform(&mut self, periodic: bool, margin: usize, f: &[f32]) -> usize {
+        let n = f.len();
         let m = if periodic { margin.min(n) } else { 0 };
         self.f.clear();
-        self.f.extend((0..n + 2 * m).map(|i| f((i + n - m) % n)));
+        // The line, with `m` texels of its other end before and after it.
+        self.f.extend_from_slice(&f[n - m..]);
+        self.f.extend_from_slice(f);
+        self.f.extend_from_slice(&f[..m]);
         self.d.resize(self.f.len(), 0.0);
         self.arg.resize(self.f.len(), 0);
         edt_1d(&self.f, &mut self.d, &mut self.arg, &mut self.v, &mut self.z);
@@ -76,58 +80,137 @@ impl Line {
     }
 }
 
+/// Columns per strip of the column pass: the strips run in parallel, each scanning its
+/// columns down and up the image a row of the strip at a time (contiguous lanes, so the
+/// scan vectorises across the columns).
+const STRIP: usize = 128;
+
+/// "No site seen yet" for the column scans: far enough that every difference saturates.
+const NONE: i32 = i32::MAX / 4;
+
+/// The column pass: for every texel, the row offset to the nearest site (a texel where
+/// `sites` holds) in its column, exact at any distance (across the edges when periodic;
+/// ties go to the site above, as the lower envelope of parabolas picks them), and its
+/// square as the row pass reads it (`FAR` for a column without sites). Two scans per
+/// column, down then up (Meijster, Roerdink and Hesselink 2000, "A general algorithm for
+/// computing distance transforms in linear time", first phase). Stored strip by strip
+/// ([`strip_index`]): each strip's block is one slice, written by one task.
+fn columns(sites: &[bool], size: usize, periodic: bool) -> (Vec<f32>, Vec<i16>) {
+    let (mut g2, mut dy) = (vec![0.0f32; size * size], vec![0i16; size * size]);
+    g2.par_chunks_mut(STRIP * size)
+        .zip(dy.par_chunks_mut(STRIP * size))
+        .enumerate()
+        .for_each(|(s, (g2, dy))| column_strip(sites, size, periodic, s * STRIP, g2, dy));
+    (g2, dy)
+}
+
+/// [`columns`] for the strip of columns from `x0` (its block of `g2` and `dy`), in the
+/// CPU's widest SIMD copy.
+fn column_strip(sites: &[bool], size: usize, periodic: bool, x0: usize, g2: &mut [f32], dy: &mut [i16]) {
+    #[inline(always)]
+    fn each(sites: &[bool], size: usize, periodic: bool, x0: usize, g2: &mut [f32], dy: &mut [i16]) {
+        let w = g2.len() / size;
+        let site = |y: usize| &sites[y * size + x0..][..w];
+        // Down: the distance to the nearest site above (through the bottom edge when
+        // periodic: the column's last site, one period up), saturated to i16.
+        let mut last = vec![-NONE; w];
+        if periodic {
+            for y in 0..size {
+                for (l, &s) in last.iter_mut().zip(site(y)) {
+                    *l = if s { y as i32 - size as i32 } else { *l };
+                }
+            }
+        }
+        for y in 0..size {
+            let up = &mut dy[y * w..][..w];
+            for ((l, &s), u) in last.iter_mut().zip(site(y)).zip(up.iter_mut()) {
+                *l = if s { y as i32 } else { *l };
+                *u = (y as i32 - *l).min(i16::MAX as i32) as i16;
+            }
+        }
+        // Up: the nearest site below, then the nearer of the two.
+        let mut next = vec![NONE; w];
+        if periodic {
+            for y in (0..size).rev() {
+                for (n, &s) in next.iter_mut().zip(site(y)) {
+                    *n = if s { (y + size) as i32 } else { *n };
+                }
+            }
+        }
+        let next = &mut next[..w];
+        for y in (0..size).rev() {
+            let (s, off, d2) = (site(y), &mut dy[y * w..][..w], &mut g2[y * w..][..w]);
+            for i in 0..w {
+                next[i] = if s[i] { y as i32 } else { next[i] };
+                let (up, down) = (off[i] as i32, (next[i] - y as i32).min(i16::MAX as i32));
+                let d = up.min(down);
+                let signed = if up <= down { -up } else { down };
+                // Both saturated: no site in the column.
+                let none = d >= i16::MAX as i32;
+                let f = d as f32;
+                d2[i] = if none { FAR } else { f * f };
+                off[i] = if none { 0 } else { signed } as i16;
+            }
+        }
+    }
+    super::simd_call!(each(sites: &[bool], size: usize, periodic: bool, x0: usize, g2: &mut [f32], dy: &mut [i16]))
+}
+
+/// Where texel `(x, y)` of a `size x size` image lies in the column pass's strip-by-strip
+/// layout: strip `x / STRIP` is one block, row after row of its columns.
+#[inline(always)]
+fn strip_index(x: usize, y: usize, size: usize) -> usize {
+    let x0 = x / STRIP * STRIP;
+    let w = STRIP.min(size - x0);
+    x0 * size + y * w + (x - x0)
+}
+
 /// For every texel of a `size x size` image, the offset `(dx, dy)` in texels to its
-/// nearest site (a texel where `site` holds; unwrapped across the edges when periodic),
+/// nearest site (a texel where `sites` holds; unwrapped across the edges when periodic),
 /// exact up to `reach` texels, handed to `finish` with the texel's index; what `finish`
 /// returns is the output (`None` offset: no site within reach).
-fn nearest<F>(size: usize, periodic: bool, reach: usize, site: impl Fn(usize) -> bool + Sync, finish: F) -> Vec<f32>
+fn nearest<F>(size: usize, periodic: bool, reach: usize, sites: &[bool], finish: F) -> Vec<f32>
 where
     F: Fn(usize, Option<(i32, i32)>) -> f32 + Sync,
 {
     let margin = reach + 1;
-    // Columns, stored column-major: each texel's squared distance to the nearest site in
-    // its column and that site's row offset (within 16384, so an i16).
-    let mut cols = vec![0.0f32; size * size];
-    let mut dy = vec![0i16; size * size];
-    cols.par_chunks_mut(size).zip(dy.par_chunks_mut(size)).enumerate().for_each_init(
-        Line::default,
-        |line, (x, (d, off))| {
-            let m = line.transform(size, periodic, margin, |y| if site(y * size + x) { 0.0 } else { FAR });
-            for y in 0..size {
-                d[y] = line.d[m + y];
-                off[y] = (line.arg[m + y] as i32 - m as i32 - y as i32) as i16;
+    let (cols, dy) = columns(sites, size, periodic);
+    let mut out = vec![0.0f32; size * size];
+    // Rows: the nearest column's site, through its column distance.
+    out.par_chunks_mut(size).enumerate().for_each_init(
+        || (Line::default(), vec![0.0f32; size]),
+        |(line, row_g2), (y, row)| {
+            for (x0, part) in (0..size).step_by(STRIP).zip(row_g2.chunks_mut(STRIP)) {
+                part.copy_from_slice(&cols[strip_index(x0, y, size)..][..part.len()]);
+            }
+            let m = line.transform(periodic, margin, row_g2);
+            for (x, o) in row.iter_mut().enumerate() {
+                let sx = line.arg[m + x] as i32 - m as i32;
+                let near = (line.d[m + x] < FAR * 0.5).then(|| {
+                    // `sx` lies within one period of the row (the margin is at most one).
+                    let col = if sx < 0 {
+                        sx + size as i32
+                    } else if sx >= size as i32 {
+                        sx - size as i32
+                    } else {
+                        sx
+                    } as usize;
+                    (sx - x as i32, dy[strip_index(col, y, size)] as i32)
+                });
+                *o = finish(y * size + x, near);
             }
         },
     );
-    let mut out = vec![0.0f32; size * size];
-    // Rows: the nearest column's site, through its column distance.
-    out.par_chunks_mut(size).enumerate().for_each_init(Line::default, |line, (y, row)| {
-        let m = line.transform(size, periodic, margin, |x| cols[x * size + y]);
-        for (x, o) in row.iter_mut().enumerate() {
-            let sx = line.arg[m + x] as i32 - m as i32;
-            let near = (line.d[m + x] < FAR * 0.5).then(|| {
-                let col = sx.rem_euclid(size as i32) as usize;
-                (sx - x as i32, dy[col * size + y] as i32)
-            });
-            *o = finish(y * size + x, near);
-        }
-    });
     out
 }
 
 /// The distance in texels from every texel of a `size x size` image to the nearest texel
 /// where `feature` holds, exact up to `reach` texels (beyond it, at least `reach`).
 pub fn distance(features: &[bool], size: usize, periodic: bool, reach: usize) -> Vec<f32> {
-    nearest(
-        size,
-        periodic,
-        reach,
-        |i| features[i],
-        |_, near| match near {
-            Some((dx, dy)) => ((dx * dx + dy * dy) as f32).sqrt(),
-            None => FAR.sqrt(),
-        },
-    )
+    nearest(size, periodic, reach, features, |_, near| match near {
+        Some((dx, dy)) => ((dx * dx + dy * dy) as f32).sqrt(),
+        None => FAR.sqrt(),
+    })
 }
 
 /// The distance from a texel's centre to the edge of a shape that covers `a` of it, the
@@ -169,45 +252,39 @@ pub fn edge_distance(coverage: &[f32], size: usize, periodic: bool, reach: usize
     let n = size as isize;
     let at = |x: isize, y: isize| a(super::image::edge(y, n, periodic) * size + super::image::edge(x, n, periodic));
     let normals = edge_normals(size, &at);
-    nearest(
-        size,
-        periodic,
-        reach,
-        |i| a(i) > 0.0,
-        |i, near| {
-            let Some((dx, dy)) = near else { return FAR.sqrt() };
-            let (x, y) = ((i % size) as isize, (i / size) as isize);
-            let (sx, sy) = (x + dx as isize, y + dy as isize);
-            let cover = at(sx, sy);
-            if dx == 0 && dy == 0 && cover >= 1.0 {
-                return 0.0;
-            }
-            let di = ((dx * dx + dy * dy) as f32).sqrt();
-            // Through the site along the direction to it: right at corners, a little long
-            // where the site lies obliquely (Gustavson and Strand's estimate).
-            let towards = (di + edge_offset(dx as f32, dy as f32, cover)).max(0.0);
-            let site = super::image::edge(sy, n, periodic) * size + super::image::edge(sx, n, periodic);
-            let Some((nx, ny)) = normal_of(normals[site]) else { return towards };
-            // The edge as the straight line through the site across its normal, then again
-            // through the edge texel at the point of that line nearest the texel (the site
-            // by its centre may lie well along the edge, where a small error of its normal
-            // tilts the line). For a straight edge every site gives the same answer, so the
-            // distance does not jump where the nearest site changes. Where the direction to
-            // the texel leaves the normal (a corner), the line is not the edge: `towards`.
-            let d = -(dx as f32 * nx + dy as f32 * ny) + edge_offset(nx, ny, cover);
-            let (qx, qy) = ((x as f32 - d * nx + 0.5).floor() as isize, (y as f32 - d * ny + 0.5).floor() as isize);
-            let q = super::image::edge(qy, n, periodic) * size + super::image::edge(qx, n, periodic);
-            let line = |ex: f32, ey: f32, (mx, my): (f32, f32), cover: f32| {
-                let l = (ex * ex + ey * ey).sqrt();
-                let along = -(ex * mx + ey * my);
-                (l < 1.0 || along >= ALIGNED * l).then(|| along + edge_offset(mx, my, cover))
-            };
-            let refined = normal_of(normals[q])
-                .filter(|_| a(q) > 0.0)
-                .and_then(|m| line((qx - x) as f32, (qy - y) as f32, m, a(q)));
-            refined.or_else(|| line(dx as f32, dy as f32, (nx, ny), cover)).unwrap_or(towards).max(0.0)
-        },
-    )
+    let sites: Vec<bool> = (0..size * size).map(|i| a(i) > 0.0).collect();
+    nearest(size, periodic, reach, &sites, |i, near| {
+        let Some((dx, dy)) = near else { return FAR.sqrt() };
+        let (x, y) = ((i % size) as isize, (i / size) as isize);
+        let (sx, sy) = (x + dx as isize, y + dy as isize);
+        let cover = at(sx, sy);
+        if dx == 0 && dy == 0 && cover >= 1.0 {
+            return 0.0;
+        }
+        let di = ((dx * dx + dy * dy) as f32).sqrt();
+        // Through the site along the direction to it: right at corners, a little long
+        // where the site lies obliquely (Gustavson and Strand's estimate).
+        let towards = (di + edge_offset(dx as f32, dy as f32, cover)).max(0.0);
+        let site = super::image::edge(sy, n, periodic) * size + super::image::edge(sx, n, periodic);
+        let Some((nx, ny)) = normal_of(normals[site]) else { return towards };
+        // The edge as the straight line through the site across its normal, then again
+        // through the edge texel at the point of that line nearest the texel (the site
+        // by its centre may lie well along the edge, where a small error of its normal
+        // tilts the line). For a straight edge every site gives the same answer, so the
+        // distance does not jump where the nearest site changes. Where the direction to
+        // the texel leaves the normal (a corner), the line is not the edge: `towards`.
+        let d = -(dx as f32 * nx + dy as f32 * ny) + edge_offset(nx, ny, cover);
+        let (qx, qy) = ((x as f32 - d * nx + 0.5).floor() as isize, (y as f32 - d * ny + 0.5).floor() as isize);
+        let q = super::image::edge(qy, n, periodic) * size + super::image::edge(qx, n, periodic);
+        let line = |ex: f32, ey: f32, (mx, my): (f32, f32), cover: f32| {
+            let l = (ex * ex + ey * ey).sqrt();
+            let along = -(ex * mx + ey * my);
+            (l < 1.0 || along >= ALIGNED * l).then(|| along + edge_offset(mx, my, cover))
+        };
+        let refined =
+            normal_of(normals[q]).filter(|_| a(q) > 0.0).and_then(|m| line((qx - x) as f32, (qy - y) as f32, m, a(q)));
+        refined.or_else(|| line(dx as f32, dy as f32, (nx, ny), cover)).unwrap_or(towards).max(0.0)
+    })
 }
 
 /// How closely the direction from an edge texel to a texel must follow the edge's normal

@@ -54,33 +54,64 @@ pub fn gaussian_blur(plane: &[f32], size: usize, sigma: f32, periodic: bool) -> 
     }
     let n = size as isize;
     let at = |i: isize| edge(i, n, periodic);
+    let r = w.len() - 1;
     let mut rows = vec![0.0; plane.len()];
-    rows.par_chunks_mut(size).enumerate().for_each(|(y, out)| {
-        let src = &plane[y * size..(y + 1) * size];
-        for (x, o) in out.iter_mut().enumerate() {
-            let mut acc = w[0] * src[x];
-            for (k, wk) in w.iter().enumerate().skip(1) {
-                let k = k as isize;
-                acc += wk * (src[at(x as isize - k)] + src[at(x as isize + k)]);
+    rows.par_chunks_mut(size).enumerate().for_each_init(
+        || vec![0.0f32; size + 2 * r],
+        |padded, (y, out)| {
+            // The row with `r` texels of its edges (wrapped or repeated) on each side, so
+            // that the taps run without a test per texel.
+            let src = &plane[y * size..(y + 1) * size];
+            for (i, p) in padded.iter_mut().enumerate() {
+                *p = src[at(i as isize - r as isize)];
             }
-            *o = acc;
-        }
-    });
+            taps_along_row(padded, &w, out);
+        },
+    );
     let mut out = vec![0.0; plane.len()];
     out.par_chunks_mut(size).enumerate().for_each(|(y, out)| {
         let row = |dy: isize| &rows[at(y as isize + dy) * size..][..size];
-        let centre = row(0);
-        for (o, c) in out.iter_mut().zip(centre) {
+        let lines: Vec<(&[f32], &[f32])> = (0..=r as isize).map(|k| (row(-k), row(k))).collect();
+        taps_down_columns(&lines, &w, out);
+    });
+    out
+}
+
+/// `out[x] = w[0] p[x + r] + sum_k w[k] (p[x + r - k] + p[x + r + k])` for a row padded by
+/// `r = w.len() - 1` on each side, the taps added in order (the same sums, bit for bit, as
+/// one texel at a time), in the CPU's widest SIMD copy.
+fn taps_along_row(padded: &[f32], w: &[f32], out: &mut [f32]) {
+    #[inline(always)]
+    fn each(padded: &[f32], w: &[f32], out: &mut [f32]) {
+        let (r, n) = (w.len() - 1, out.len());
+        for (o, c) in out.iter_mut().zip(&padded[r..r + n]) {
             *o = w[0] * c;
         }
-        for (k, wk) in w.iter().enumerate().skip(1) {
-            let (up, down) = (row(-(k as isize)), row(k as isize));
-            for ((o, u), d) in out.iter_mut().zip(up).zip(down) {
+        for (k, &wk) in w.iter().enumerate().skip(1) {
+            let (left, right) = (&padded[r - k..r - k + n], &padded[r + k..r + k + n]);
+            for ((o, a), b) in out.iter_mut().zip(left).zip(right) {
+                *o += wk * (a + b);
+            }
+        }
+    }
+    super::simd_call!(each(padded: &[f32], w: &[f32], out: &mut [f32]))
+}
+
+/// The same taps down the columns: `lines[k]` are the rows `k` above and below (`lines[0]`
+/// the row itself, twice).
+fn taps_down_columns(lines: &[(&[f32], &[f32])], w: &[f32], out: &mut [f32]) {
+    #[inline(always)]
+    fn each(lines: &[(&[f32], &[f32])], w: &[f32], out: &mut [f32]) {
+        for (o, c) in out.iter_mut().zip(lines[0].0) {
+            *o = w[0] * c;
+        }
+        for (&wk, (up, down)) in w.iter().zip(lines).skip(1) {
+            for ((o, u), d) in out.iter_mut().zip(*up).zip(*down) {
                 *o += wk * (u + d);
             }
         }
-    });
-    out
+    }
+    super::simd_call!(each(lines: &[(&[f32], &[f32])], w: &[f32], out: &mut [f32]))
 }
 
 /// The radii of [`BOX_PASSES`] box filters whose sum has variance close to `sigma^2`

@@ -106,11 +106,30 @@ fn flood_fill(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
     let periodic = job.flag("tileable");
     let inside: Vec<bool> = job.raster("mask").channel(0).iter().map(|&m| m >= 0.5).collect();
-    let Regions { label, turns, found } = regions(&inside, size, periodic);
-    drop(inside);
-    job.progress(0.5);
-    let seed = seed_hash(job.seed("seed"));
-    let (fixed, random) = (job.float("angle").to_radians(), job.flag("random_angle"));
+    let look = FillLook {
+        seed: seed_hash(job.seed("seed")),
+        angle: job.float("angle"),
+        random_angle: job.flag("random_angle"),
+    };
+    Ok(fill(&inside, size, periodic, &look))
+}
+
+/// How [`fill`] draws the shapes' random values and gradients.
+#[derive(Clone, Copy, Debug)]
+pub struct FillLook {
+    /// The seed, already through [`seed_hash`].
+    pub seed: u32,
+    /// The gradients' direction in degrees, anticlockwise from +x.
+    pub angle: f32,
+    /// A random direction per shape instead.
+    pub random_angle: bool,
+}
+
+/// The flood fill of a `size x size` mask (`inside`: the shapes), as the node outputs it:
+/// 7 planes (value, colour RGB, 1, gradient, size), 0 outside the shapes.
+pub fn fill(inside: &[bool], size: usize, periodic: bool, look: &FillLook) -> BufferImage {
+    let Regions { label, turns, found } = regions(inside, size, periodic);
+    let (seed, fixed, random) = (look.seed, look.angle.to_radians(), look.random_angle);
     let looks: Vec<Look> = found.iter().map(|r| Look::of(r, size, seed, fixed, random)).collect();
     let mut image = BufferImage::new(size, 7).wrapping(periodic);
     let n = size as i64;
@@ -138,7 +157,7 @@ fn flood_fill(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
             }
         });
     }
-    Ok(image)
+    image
 }
 
 /// What a shape's texels are given: its random value and colour, its gradient's

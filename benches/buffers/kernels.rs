@@ -1,0 +1,144 @@
+//! The buffer kernels alone, on mask images given to them (no rasterising), against the
+//! `imageproc` crate on the same masks, side by side in one run; the masks are written as
+//! PNG files for `benches/opencv_buffers.py`, which times OpenCV on them.
+//!
+//! Exact distance (to the nearest texel outside the shape, as OpenCV's and imageproc's
+//! transforms measure it), connected regions (Patina's flood fill also gives every region
+//! its value, colour, gradient and size: 7 planes) and Gaussian blur at sigma 2, 20 and
+//! 200 texels. `PATINA_BENCH_KERNEL_SIZE` sets the side (4096).
+
+use patina::kernels::distance::distance;
+use patina::kernels::image::gaussian_blur;
+use patina::nodes::flood_fill::{fill, FillLook};
+use std::time::{Duration, Instant};
+
+/// A mask: 1 inside the shapes, 0 outside.
+struct Mask {
+    name: &'static str,
+    side: usize,
+    inside: Vec<bool>,
+}
+
+impl Mask {
+    /// A disc of radius 0.4 of the side at the centre.
+    fn disc(side: usize) -> Mask {
+        let c = side as f32 / 2.0;
+        let r2 = (0.4 * side as f32).powi(2);
+        let inside = (0..side * side)
+            .map(|i| {
+                let (x, y) = ((i % side) as f32 + 0.5 - c, (i / side) as f32 + 0.5 - c);
+                x * x + y * y <= r2
+            })
+            .collect();
+        Mask { name: "disc", side, inside }
+    }
+
+    /// Running-bond bricks, 16 rows of 8, mortar 1/64 of a brick's height wide: 136
+    /// regions (the half bricks at the ends included).
+    fn bricks(side: usize) -> Mask {
+        let row_h = side / 16;
+        let mortar = (row_h / 8).max(1);
+        let brick_w = side / 8;
+        let inside = (0..side * side)
+            .map(|i| {
+                let (x, y) = (i % side, i / side);
+                let row = y / row_h;
+                let shift = if row % 2 == 1 { brick_w / 2 } else { 0 };
+                let bx = (x + shift) % brick_w;
+                y % row_h >= mortar && bx >= mortar
+            })
+            .collect();
+        Mask { name: "bricks", side, inside }
+    }
+
+    fn gray(&self) -> image::GrayImage {
+        let bytes = self.inside.iter().map(|&v| if v { 255 } else { 0 }).collect();
+        image::GrayImage::from_raw(self.side as u32, self.side as u32, bytes).expect("a square mask")
+    }
+}
+
+/// The best of `runs` runs of `work` on a pool of `threads`.
+fn best(threads: usize, runs: usize, work: &(dyn Fn() + Sync)) -> Duration {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("thread pool");
+    (0..runs)
+        .map(|_| {
+            let t = Instant::now();
+            pool.install(work);
+            t.elapsed()
+        })
+        .min()
+        .expect("at least one run")
+}
+
+/// One line of the table: Patina's time per texel on one thread and all, and each
+/// contender's (one thread), as ratios (theirs / ours: above 1, Patina is faster).
+fn line(what: &str, texels: usize, ours: [Duration; 2], theirs: &[(&str, Option<Duration>)]) {
+    let ns = |d: Duration| d.as_secs_f64() * 1e9 / texels as f64;
+    let mut text = format!("  {what:<28} patina {:>7.2} ns ({:>6.2} ns on all threads)", ns(ours[0]), ns(ours[1]));
+    for (who, t) in theirs {
+        match t {
+            Some(t) => {
+                text += &format!("   {who} {:>7.2} ns = {:.2}x", ns(*t), t.as_secs_f64() / ours[0].as_secs_f64())
+            }
+            None => text += &format!("   {who}: skipped (O(sigma), minutes)"),
+        }
+    }
+    println!("{text}");
+}
+
+/// Times every kernel on both masks; see the module's doc.
+pub fn alone(threads: &[usize]) {
+    let side: usize = std::env::var("PATINA_BENCH_KERNEL_SIZE").ok().and_then(|s| s.parse().ok()).unwrap_or(4096);
+    let all = *threads.last().expect("a thread count");
+    let dir = std::env::temp_dir().join("patina-bench-masks");
+    std::fs::create_dir_all(&dir).expect("a folder for the masks");
+    println!("Buffer kernels alone on {side}^2 masks (best of 3; per texel; ratio = imageproc / patina, one thread)");
+    for mask in [Mask::disc(side), Mask::bricks(side)] {
+        let gray = mask.gray();
+        let file = dir.join(format!("{}_{side}.png", mask.name));
+        gray.save(&file).expect("mask written");
+        println!(" {} ({})", mask.name, file.display());
+        let texels = side * side;
+        let time = |t: usize, work: &(dyn Fn() + Sync)| best(t, 3, work);
+        let outside: Vec<bool> = mask.inside.iter().map(|&v| !v).collect();
+        let ours = |work: &(dyn Fn() + Sync)| [time(1, work), time(all, work)];
+        let d = ours(&|| drop(std::hint::black_box(distance(&outside, side, false, side))));
+        // imageproc measures to the nearest non-zero texel: the outside is the feature.
+        let out_img = image::GrayImage::from_raw(
+            side as u32,
+            side as u32,
+            outside.iter().map(|&v| if v { 255 } else { 0 }).collect(),
+        )
+        .expect("a square mask");
+        let ip = time(1, &|| {
+            let sq = imageproc::distance_transform::euclidean_squared_distance_transform(&out_img);
+            let v: Vec<f32> = sq.iter().map(|d| d.sqrt() as f32).collect();
+            drop(std::hint::black_box(v));
+        });
+        line("exact distance", texels, d, &[("imageproc", Some(ip))]);
+        let look = FillLook { seed: 1, angle: 0.0, random_angle: false };
+        let f = ours(&|| drop(std::hint::black_box(fill(&mask.inside, side, false, &look))));
+        let ip = time(1, &|| {
+            let labels = imageproc::region_labelling::connected_components(
+                &gray,
+                imageproc::region_labelling::Connectivity::Four,
+                image::Luma([0u8]),
+            );
+            drop(std::hint::black_box(labels));
+        });
+        line("flood fill / labelling", texels, f, &[("imageproc", Some(ip))]);
+        if mask.name != "disc" {
+            continue;
+        }
+        let plane: Vec<f32> = mask.inside.iter().map(|&v| v as u8 as f32).collect();
+        let fimg = image::ImageBuffer::<image::Luma<f32>, Vec<f32>>::from_raw(side as u32, side as u32, plane.clone())
+            .expect("a square plane");
+        for sigma in [2.0f32, 20.0, 200.0] {
+            let b = ours(&|| drop(std::hint::black_box(gaussian_blur(&plane, side, sigma, false))));
+            let ip = (sigma <= 20.0)
+                .then(|| time(1, &|| drop(std::hint::black_box(imageproc::filter::gaussian_blur_f32(&fimg, sigma)))));
+            line(&format!("gaussian blur sigma {sigma}"), texels, b, &[("imageproc", ip)]);
+        }
+    }
+    println!("  (OpenCV on the same files: python3 benches/opencv_buffers.py {})\n", dir.display());
+}
