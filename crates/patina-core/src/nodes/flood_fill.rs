@@ -7,7 +7,6 @@ use crate::kernels::hash::{hash2, rehash, seed_hash, to_unit};
 use crate::node::{color_out, field_in, flag, float, resolution, scalar_out, seed, NodeDef};
 use crate::value::ValueType;
 use rayon::prelude::*;
-use std::collections::VecDeque;
 
 /// A shape found by the fill: its bounding box, in unwrapped texel coordinates.
 struct Region {
@@ -25,50 +24,96 @@ struct Regions {
 }
 
 fn regions(inside: &[bool], size: usize, periodic: bool) -> Regions {
-    let mut label = vec![u32::MAX; inside.len()];
-    let mut turns = vec![[0i8; 2]; inside.len()];
+    let mut fill = Filler {
+        inside,
+        size: size as i64,
+        periodic,
+        label: vec![u32::MAX; inside.len()],
+        turns: vec![[0i8; 2]; inside.len()],
+        stack: Vec::new(),
+    };
     let mut found = Vec::new();
-    let n = size as i32;
-    // Wrapped coordinates and how many times each went round: no division per texel.
-    let mut queue: VecDeque<(i32, i32, [i8; 2])> = VecDeque::new();
     for start in 0..inside.len() {
-        if !inside[start] || label[start] != u32::MAX {
-            continue;
+        if inside[start] && fill.label[start] == u32::MAX {
+            let id = found.len() as u32;
+            found.push(fill.region(id, ((start % size) as i64, (start / size) as i64)));
         }
-        let id = found.len() as u32;
-        label[start] = id;
-        let (sx, sy) = ((start % size) as i64, (start / size) as i64);
-        let mut region = Region { min: (sx, sy), max: (sx, sy) };
-        queue.push_back((sx as i32, sy as i32, [0, 0]));
-        while let Some((x, y, turn)) = queue.pop_front() {
-            let (ux, uy) = (x as i64 + turn[0] as i64 * n as i64, y as i64 + turn[1] as i64 * n as i64);
-            region.min = (region.min.0.min(ux), region.min.1.min(uy));
-            region.max = (region.max.0.max(ux), region.max.1.max(uy));
-            for (dx, dy) in [(1i32, 0i32), (-1, 0), (0, 1), (0, -1)] {
-                let (mut wx, mut wy, mut t) = (x + dx, y + dy, turn);
-                if !(0..n).contains(&wx) || !(0..n).contains(&wy) {
-                    if !periodic {
-                        continue;
+    }
+    Regions { label: fill.label, turns: fill.turns, found }
+}
+
+/// A scanline flood fill (Heckbert 1990, "A seed fill algorithm"): a run of a row at a
+/// time, then the runs it touches in the rows above and below. Positions are unwrapped
+/// (`x + turns * size`) so a shape across the edge has one box.
+struct Filler<'a> {
+    inside: &'a [bool],
+    size: i64,
+    periodic: bool,
+    label: Vec<u32>,
+    turns: Vec<[i8; 2]>,
+    stack: Vec<(i64, i64)>,
+}
+
+impl Filler<'_> {
+    /// The texel at unwrapped `(ux, uy)` and its turns, or `None` off a non-tiling image.
+    #[inline(always)]
+    fn at(&self, ux: i64, uy: i64) -> Option<(usize, [i8; 2])> {
+        let n = self.size;
+        // Mostly on the image itself: no division there.
+        let turns = |u: i64| if (0..n).contains(&u) { 0 } else { u.div_euclid(n) };
+        let (tx, ty) = (turns(ux), turns(uy));
+        if !self.periodic && (tx != 0 || ty != 0) {
+            return None;
+        }
+        let (x, y) = (ux - tx * n, uy - ty * n);
+        let turn = |t: i64| t.clamp(i8::MIN as i64, i8::MAX as i64) as i8;
+        Some(((y * n + x) as usize, [turn(tx), turn(ty)]))
+    }
+
+    /// Whether unwrapped `(ux, uy)` is inside and not yet filled.
+    #[inline(always)]
+    fn open(&self, ux: i64, uy: i64) -> bool {
+        self.at(ux, uy).is_some_and(|(i, _)| self.inside[i] && self.label[i] == u32::MAX)
+    }
+
+    /// Fills region `id` from `start` and returns its box.
+    fn region(&mut self, id: u32, start: (i64, i64)) -> Region {
+        let mut region = Region { min: start, max: start };
+        self.stack.push(start);
+        while let Some((ux, uy)) = self.stack.pop() {
+            if !self.open(ux, uy) {
+                continue;
+            }
+            // The run through the seed, at most one period long (a row that wraps
+            // round on itself stops where it started).
+            let (mut l, mut r) = (ux, ux);
+            while r - l + 1 < self.size && self.open(l - 1, uy) {
+                l -= 1;
+            }
+            while r - l + 1 < self.size && self.open(r + 1, uy) {
+                r += 1;
+            }
+            for u in l..=r {
+                let (i, turn) = self.at(u, uy).expect("the run is on the image");
+                self.label[i] = id;
+                self.turns[i] = turn;
+            }
+            region.min = (region.min.0.min(l), region.min.1.min(uy));
+            region.max = (region.max.0.max(r), region.max.1.max(uy));
+            // The starts of the open runs above and below, within the run's columns.
+            for vy in [uy - 1, uy + 1] {
+                let mut was_open = false;
+                for u in l..=r {
+                    let open = self.open(u, vy);
+                    if open && !was_open {
+                        self.stack.push((u, vy));
                     }
-                    let step = |w: &mut i32, t: &mut i8| match *w {
-                        w2 if w2 < 0 => (*w, *t) = (w2 + n, t.saturating_sub(1)),
-                        w2 if w2 >= n => (*w, *t) = (w2 - n, t.saturating_add(1)),
-                        _ => {}
-                    };
-                    step(&mut wx, &mut t[0]);
-                    step(&mut wy, &mut t[1]);
-                }
-                let j = wy as usize * size + wx as usize;
-                if inside[j] && label[j] == u32::MAX {
-                    label[j] = id;
-                    turns[j] = t;
-                    queue.push_back((wx, wy, t));
+                    was_open = open;
                 }
             }
         }
-        found.push(region);
+        region
     }
-    Regions { label, turns, found }
 }
 
 /// The flood fill node.
@@ -133,30 +178,36 @@ pub fn fill(inside: &[bool], size: usize, periodic: bool, look: &FillLook) -> Bu
     let looks: Vec<Look> = found.iter().map(|r| Look::of(r, size, seed, fixed, random)).collect();
     let mut image = BufferImage::new(size, 7).wrapping(periodic);
     let n = size as i64;
-    // Plane after plane, rows in parallel: each texel's value from its shape's look.
-    for (c, plane) in image.data.chunks_mut(size * size).enumerate() {
-        plane.par_chunks_mut(size).enumerate().for_each(|(y, row)| {
-            for (x, o) in row.iter_mut().enumerate() {
-                let i = y * size + x;
-                let Some(look) = looks.get(label[i] as usize) else { continue };
-                *o = match c {
-                    0 => look.value,
-                    1..=3 => look.color[c - 1],
-                    4 => 1.0,
-                    5 => {
-                        let r = &found[label[i] as usize];
-                        let turn = turns[i];
-                        let (ux, uy) = (x as i64 + turn[0] as i64 * n, y as i64 + turn[1] as i64 * n);
-                        let (u, v) = ((ux - r.min.0) as f32 + 0.5, (uy - r.min.1) as f32 + 0.5);
-                        // Image y runs down: an anticlockwise angle turns towards -y.
-                        let along = u * look.cos - v * look.sin;
-                        ((along - look.lo) / look.span).clamp(0.0, 1.0)
-                    }
-                    _ => look.extent,
-                };
+    // Rows in parallel, all seven planes of a row in one pass over its labels.
+    let mut planes = image.data.chunks_mut(size * size).map(|p| p.chunks_mut(size)).collect::<Vec<_>>();
+    let rows: Vec<Vec<&mut [f32]>> = (0..size).map(|_| planes.iter_mut().filter_map(|p| p.next()).collect()).collect();
+    rows.into_par_iter().enumerate().for_each(|(y, mut row)| {
+        let labels = &label[y * size..][..size];
+        let mut x = 0;
+        // Run by run of one label: the constant planes filled, the gradient per texel.
+        while x < size {
+            let id = labels[x];
+            let end = labels[x..].iter().position(|&l| l != id).map_or(size, |k| x + k);
+            if let Some(look) = looks.get(id as usize) {
+                let constant = [look.value, look.color[0], look.color[1], look.color[2], 1.0];
+                for (plane, value) in row.iter_mut().zip(constant) {
+                    plane[x..end].fill(value);
+                }
+                row[6][x..end].fill(look.extent);
+                let r = &found[id as usize];
+                for (k, o) in row[5][x..end].iter_mut().enumerate() {
+                    let turn = turns[y * size + x + k];
+                    let ux = (x + k) as i64 + turn[0] as i64 * n;
+                    let uy = y as i64 + turn[1] as i64 * n;
+                    let (u, v) = ((ux - r.min.0) as f32 + 0.5, (uy - r.min.1) as f32 + 0.5);
+                    // Image y runs down: an anticlockwise angle turns towards -y.
+                    let along = u * look.cos - v * look.sin;
+                    *o = ((along - look.lo) / look.span).clamp(0.0, 1.0);
+                }
             }
-        });
-    }
+            x = end;
+        }
+    });
     image
 }
 
