@@ -9,7 +9,8 @@
 //! Patina runs through its real path: a compiled graph baked by `patina::bake`.
 //! `PATINA_BENCH_CASES=voronoi,whole` runs only the cases whose names start with those words
 //! (`fbm`, `perlin`, `voronoi`, `whole`), `PATINA_BENCH_ONLY=simdnoise` only Patina and that
-//! contender.
+//! contender. On a CPU with AVX-512 the noise cases run again with the AVX2 copies
+//! (`PATINA_SIMD=avx2`), in a second process, unless `PATINA_SIMD` is set.
 
 use fastnoise_lite::{CellularDistanceFunction, CellularReturnType, FastNoiseLite, FractalType, NoiseType};
 use noise::{Fbm, MultiFractal, NoiseFn, Perlin, Worley};
@@ -365,5 +366,27 @@ fn main() {
     }
     if filter("PATINA_BENCH_CASES", "whole bake") {
         whole_bake(size);
+    }
+    if level == patina::kernels::SimdLevel::Avx512 && std::env::var_os("PATINA_SIMD").is_none() {
+        avx2_too();
+    }
+}
+
+/// On a CPU with AVX-512, the noise cases again with the AVX2 copies (what most users'
+/// machines run), in a second process: the level is chosen once per process.
+fn avx2_too() {
+    // The noise cases asked for, without the whole bake (a process's start and a PNG).
+    let asked = std::env::var("PATINA_BENCH_CASES").unwrap_or_else(|_| "fbm,perlin,voronoi".to_string());
+    let cases: Vec<&str> = asked.split(',').filter(|w| !w.trim().eq_ignore_ascii_case("whole")).collect();
+    if cases.is_empty() {
+        return;
+    }
+    let cases = cases.join(",");
+    println!("\nThe same with the AVX2 copies (PATINA_SIMD=avx2), in a second process:\n");
+    let ran = std::env::current_exe().and_then(|exe| {
+        std::process::Command::new(exe).env("PATINA_SIMD", "avx2").env("PATINA_BENCH_CASES", cases).status()
+    });
+    if let Err(e) = ran {
+        println!("  could not run it: {e}");
     }
 }

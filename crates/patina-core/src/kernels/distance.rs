@@ -12,31 +12,35 @@ const FAR: f32 = 1.0e20;
 
 /// The squared 1D distance transform of `f` (0 on sites, `FAR` elsewhere) into `d`, and
 /// in `arg` the index of the site each point is nearest.
-fn edt_1d(f: &[f32], d: &mut [f32], arg: &mut [u32], v: &mut Vec<usize>, z: &mut Vec<f32>) {
+fn edt_1d(f: &[f32], d: &mut [f32], arg: &mut [u32], scratch: &mut Envelope) {
     let n = f.len();
-    v.clear();
-    v.resize(n, 0);
-    z.clear();
-    z.resize(n + 1, 0.0);
+    let Envelope { v, z, h } = scratch;
+    // Every entry is written before it is read: no clearing.
+    v.resize(n.max(v.len()), 0);
+    z.resize((n + 1).max(z.len()), 0.0);
+    h.clear();
+    // Each parabola's height at the origin, `f(q) + q^2`, once.
+    h.extend(f.iter().enumerate().map(|(q, &fq)| fq + (q * q) as f32));
     let mut k = 0;
+    v[0] = 0;
     z[0] = -FAR;
     z[1] = FAR;
-    let sq = |q: usize| (q * q) as f32;
     for q in 1..n {
-        let mut s = ((f[q] + sq(q)) - (f[v[k]] + sq(v[k]))) / (2.0 * q as f32 - 2.0 * v[k] as f32);
+        let hq = h[q];
+        let mut s = (hq - h[v[k] as usize]) / (2.0 * q as f32 - 2.0 * v[k] as f32);
         while s <= z[k] && k > 0 {
             k -= 1;
-            s = ((f[q] + sq(q)) - (f[v[k]] + sq(v[k]))) / (2.0 * q as f32 - 2.0 * v[k] as f32);
+            s = (hq - h[v[k] as usize]) / (2.0 * q as f32 - 2.0 * v[k] as f32);
         }
         if s <= z[k] {
             // k == 0 and the new parabola is lower everywhere left of it.
-            v[0] = q;
+            v[0] = q as u32;
             z[0] = -FAR;
             z[1] = FAR;
             continue;
         }
         k += 1;
-        v[k] = q;
+        v[k] = q as u32;
         z[k] = s;
         z[k + 1] = FAR;
     }
@@ -45,10 +49,20 @@ fn edt_1d(f: &[f32], d: &mut [f32], arg: &mut [u32], v: &mut Vec<usize>, z: &mut
         while z[k + 1] < q as f32 {
             k += 1;
         }
-        let dq = q as f32 - v[k] as f32;
-        d[q] = dq * dq + f[v[k]];
-        arg[q] = v[k] as u32;
+        let site = v[k] as usize;
+        let dq = q as f32 - site as f32;
+        d[q] = dq * dq + f[site];
+        arg[q] = site as u32;
     }
+}
+
+/// The lower envelope's parabolas (their sites `v` and where each takes over, `z`) and
+/// their heights `f(q) + q^2`, reused line after line.
+#[derive(Default)]
+struct Envelope {
+    v: Vec<u32>,
+    z: Vec<f32>,
+    h: Vec<f32>,
 }
 
 /// Scratch of one line's transform, reused along a pass.
@@ -57,25 +71,23 @@ struct Line {
     f: Vec<f32>,
     d: Vec<f32>,
     arg: Vec<u32>,
-    v: Vec<usize>,
-    z: Vec<f32>,
+    envelope: Envelope,
 }
 
 impl Line {
-    /// Transforms the line `f`, with `margin` texels of the line wrapped on each
+    /// Transforms the line of `n` texels that `load` writes, with `margin` texels of the line wrapped on each
     /// side when periodic. Afterwards `self.d[m + i]` is point `i`'s squared distance and
     /// `self.arg[m + i] - m` the (unwrapped) coordinate of its nearest site, `m` returned.
-    fn transform(&mut self, periodic: bool, margin: usize, f: &[f32]) -> usize {
-        let n = f.len();
+    fn transform(&mut self, n: usize, periodic: bool, margin: usize, load: impl FnOnce(&mut [f32])) -> usize {
         let m = if periodic { margin.min(n) } else { 0 };
-        self.f.clear();
-        // The line, with `m` texels of its other end before and after it.
-        self.f.extend_from_slice(&f[n - m..]);
-        self.f.extend_from_slice(f);
-        self.f.extend_from_slice(&f[..m]);
+        // The line (written by `load`), with `m` texels of its other end before and after it.
+        self.f.resize(n + 2 * m, 0.0);
+        load(&mut self.f[m..m + n]);
+        self.f.copy_within(n..n + m, 0);
+        self.f.copy_within(m..2 * m, m + n);
         self.d.resize(self.f.len(), 0.0);
         self.arg.resize(self.f.len(), 0);
-        edt_1d(&self.f, &mut self.d, &mut self.arg, &mut self.v, &mut self.z);
+        edt_1d(&self.f, &mut self.d, &mut self.arg, &mut self.envelope);
         m
     }
 }
@@ -140,16 +152,18 @@ fn column_strip(sites: &[bool], size: usize, periodic: bool, x0: usize, g2: &mut
         let next = &mut next[..w];
         for y in (0..size).rev() {
             let (s, off, d2) = (site(y), &mut dy[y * w..][..w], &mut g2[y * w..][..w]);
+            // Two simple loops (one would not vectorise): the offset, then its square.
             for i in 0..w {
                 next[i] = if s[i] { y as i32 } else { next[i] };
                 let (up, down) = (off[i] as i32, (next[i] - y as i32).min(i16::MAX as i32));
-                let d = up.min(down);
                 let signed = if up <= down { -up } else { down };
                 // Both saturated: no site in the column.
-                let none = d >= i16::MAX as i32;
-                let f = d as f32;
-                d2[i] = if none { FAR } else { f * f };
-                off[i] = if none { 0 } else { signed } as i16;
+                off[i] = if up.min(down) >= i16::MAX as i32 { i16::MIN } else { signed as i16 };
+            }
+            for (g, o) in d2.iter_mut().zip(off.iter_mut()) {
+                let f = *o as f32;
+                *g = if *o == i16::MIN { FAR } else { f * f };
+                *o = if *o == i16::MIN { 0 } else { *o };
             }
         }
     }
@@ -177,30 +191,28 @@ where
     let (cols, dy) = columns(sites, size, periodic);
     let mut out = vec![0.0f32; size * size];
     // Rows: the nearest column's site, through its column distance.
-    out.par_chunks_mut(size).enumerate().for_each_init(
-        || (Line::default(), vec![0.0f32; size]),
-        |(line, row_g2), (y, row)| {
-            for (x0, part) in (0..size).step_by(STRIP).zip(row_g2.chunks_mut(STRIP)) {
+    out.par_chunks_mut(size).enumerate().for_each_init(Line::default, |line, (y, row)| {
+        let m = line.transform(size, periodic, margin, |f| {
+            for (x0, part) in (0..size).step_by(STRIP).zip(f.chunks_mut(STRIP)) {
                 part.copy_from_slice(&cols[strip_index(x0, y, size)..][..part.len()]);
             }
-            let m = line.transform(periodic, margin, row_g2);
-            for (x, o) in row.iter_mut().enumerate() {
-                let sx = line.arg[m + x] as i32 - m as i32;
-                let near = (line.d[m + x] < FAR * 0.5).then(|| {
-                    // `sx` lies within one period of the row (the margin is at most one).
-                    let col = if sx < 0 {
-                        sx + size as i32
-                    } else if sx >= size as i32 {
-                        sx - size as i32
-                    } else {
-                        sx
-                    } as usize;
-                    (sx - x as i32, dy[strip_index(col, y, size)] as i32)
-                });
-                *o = finish(y * size + x, near);
-            }
-        },
-    );
+        });
+        for (x, o) in row.iter_mut().enumerate() {
+            let sx = line.arg[m + x] as i32 - m as i32;
+            let near = (line.d[m + x] < FAR * 0.5).then(|| {
+                // `sx` lies within one period of the row (the margin is at most one).
+                let col = if sx < 0 {
+                    sx + size as i32
+                } else if sx >= size as i32 {
+                    sx - size as i32
+                } else {
+                    sx
+                } as usize;
+                (sx - x as i32, dy[strip_index(col, y, size)] as i32)
+            });
+            *o = finish(y * size + x, near);
+        }
+    });
     out
 }
 

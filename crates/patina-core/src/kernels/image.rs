@@ -55,27 +55,39 @@ pub fn gaussian_blur(plane: &[f32], size: usize, sigma: f32, periodic: bool) -> 
     let n = size as isize;
     let at = |i: isize| edge(i, n, periodic);
     let r = w.len() - 1;
-    let mut rows = vec![0.0; plane.len()];
-    rows.par_chunks_mut(size).enumerate().for_each_init(
-        || vec![0.0f32; size + 2 * r],
-        |padded, (y, out)| {
-            // The row with `r` texels of its edges (wrapped or repeated) on each side, so
-            // that the taps run without a test per texel.
-            let src = &plane[y * size..(y + 1) * size];
-            for (i, p) in padded.iter_mut().enumerate() {
-                *p = src[at(i as isize - r as isize)];
+    let mut out = vec![0.0; plane.len()];
+    // Bands of rows in parallel, each blurring along the rows it reads (its own and `r`
+    // on each side) into scratch and then down its columns: no intermediate image.
+    out.par_chunks_mut(BAND * size).enumerate().for_each_init(
+        || (vec![0.0f32; size + 2 * r], Vec::new()),
+        |(padded, along), (b, chunk)| {
+            let (y0, rows) = ((b * BAND) as isize, chunk.len() / size);
+            along.resize((rows + 2 * r) * size, 0.0f32);
+            for (j, line) in along.chunks_mut(size).enumerate() {
+                // The row with `r` texels of its edges (wrapped or repeated) on each side,
+                // so that the taps run without a test per texel.
+                let src = &plane[at(y0 + j as isize - r as isize) * size..][..size];
+                padded[r..r + size].copy_from_slice(src);
+                for e in 0..r {
+                    padded[e] = src[at(e as isize - r as isize)];
+                    padded[r + size + e] = src[at((size + e) as isize)];
+                }
+                taps_along_row(padded, &w, line);
             }
-            taps_along_row(padded, &w, out);
+            let along = &along[..];
+            for (dy, o) in chunk.chunks_mut(size).enumerate() {
+                let line = |j: usize| &along[j * size..][..size];
+                let lines: Vec<(&[f32], &[f32])> = (0..=r).map(|k| (line(dy + r - k), line(dy + r + k))).collect();
+                taps_down_columns(&lines, &w, o);
+            }
         },
     );
-    let mut out = vec![0.0; plane.len()];
-    out.par_chunks_mut(size).enumerate().for_each(|(y, out)| {
-        let row = |dy: isize| &rows[at(y as isize + dy) * size..][..size];
-        let lines: Vec<(&[f32], &[f32])> = (0..=r as isize).map(|k| (row(-k), row(k))).collect();
-        taps_down_columns(&lines, &w, out);
-    });
     out
 }
+
+/// Rows per task of the exact blur (each recomputes the `2 r` rows around it along the
+/// rows: a few percent).
+const BAND: usize = 64;
 
 /// `out[x] = w[0] p[x + r] + sum_k w[k] (p[x + r - k] + p[x + r + k])` for a row padded by
 /// `r = w.len() - 1` on each side, the taps added in order (the same sums, bit for bit, as
