@@ -52,9 +52,14 @@ impl Mask {
     }
 
     fn gray(&self) -> image::GrayImage {
-        let bytes = self.inside.iter().map(|&v| if v { 255 } else { 0 }).collect();
-        image::GrayImage::from_raw(self.side as u32, self.side as u32, bytes).expect("a square mask")
+        gray(self.side, &self.inside)
     }
+}
+
+/// A mask as an 8-bit image: 255 where it holds, 0 elsewhere.
+fn gray(side: usize, mask: &[bool]) -> image::GrayImage {
+    let bytes = mask.iter().map(|&v| if v { 255 } else { 0 }).collect();
+    image::GrayImage::from_raw(side as u32, side as u32, bytes).expect("a square mask")
 }
 
 /// The best of `runs` runs of `work` on a pool of `threads`.
@@ -94,9 +99,9 @@ pub fn alone(threads: &[usize]) {
     std::fs::create_dir_all(&dir).expect("a folder for the masks");
     println!("Buffer kernels alone on {side}^2 masks (best of 3; per texel; ratio = imageproc / patina, one thread)");
     for mask in [Mask::disc(side), Mask::bricks(side)] {
-        let gray = mask.gray();
+        let picture = mask.gray();
         let file = dir.join(format!("{}_{side}.png", mask.name));
-        gray.save(&file).expect("mask written");
+        picture.save(&file).expect("mask written");
         println!(" {} ({})", mask.name, file.display());
         let texels = side * side;
         let time = |t: usize, work: &(dyn Fn() + Sync)| best(t, 3, work);
@@ -104,12 +109,7 @@ pub fn alone(threads: &[usize]) {
         let ours = |work: &(dyn Fn() + Sync)| [time(1, work), time(all, work)];
         let d = ours(&|| drop(std::hint::black_box(distance(&outside, side, false, side))));
         // imageproc measures to the nearest non-zero texel: the outside is the feature.
-        let out_img = image::GrayImage::from_raw(
-            side as u32,
-            side as u32,
-            outside.iter().map(|&v| if v { 255 } else { 0 }).collect(),
-        )
-        .expect("a square mask");
+        let out_img = gray(side, &outside);
         let ip = time(1, &|| {
             let sq = imageproc::distance_transform::euclidean_squared_distance_transform(&out_img);
             let v: Vec<f32> = sq.iter().map(|d| d.sqrt() as f32).collect();
@@ -120,7 +120,7 @@ pub fn alone(threads: &[usize]) {
         let f = ours(&|| drop(std::hint::black_box(fill(&mask.inside, side, false, &look))));
         let ip = time(1, &|| {
             let labels = imageproc::region_labelling::connected_components(
-                &gray,
+                &picture,
                 imageproc::region_labelling::Connectivity::Four,
                 image::Luma([0u8]),
             );

@@ -203,8 +203,7 @@ fn octave_points(p: [&[f32]; 3], rotation: (f32, f32), inv: f32, q: &mut Scratch
         let [qx, qy, qz] = q;
         let points = p[0].iter().zip(p[1]).zip(p[2]);
         for ((((px, py), pz), qx), (qy, qz)) in points.zip(qx.iter_mut()).zip(qy.iter_mut().zip(qz.iter_mut())) {
-            *qx = (c * px - s * py) * inv;
-            *qy = (s * px + c * py) * inv;
+            (*qx, *qy) = turned((c, s), inv, *px, *py);
             *qz = pz * inv;
         }
     }
@@ -223,23 +222,14 @@ fn plane_octave(combine: Combine, p: [&[f32]; 2], octave: &Octave, lp: &LatticeP
         lp: &LatticeParams,
         acc: &mut [f32],
     ) {
-        let ((c, s), inv, a) = (o.rotation, 1.0 / o.wavelength, o.amplitude);
+        let (inv, a) = (1.0 / o.wavelength, o.amplitude);
         // The z hash term of the plane z = 0: wrap(0) * PRIME_Z ^ seed.
         let (hz, period) = (lp.seed, if TILE { lp.period } else { 0 });
         let n = acc.len();
         let (px, py) = (&p[0][..n], &p[1][..n]);
         for i in 0..n {
-            let qx = (c * px[i] - s * py[i]) * inv;
-            let qy = (s * px[i] + c * py[i]) * inv;
-            let v = plane3_k(K, qx, qy, hz, period);
-            acc[i] += match C {
-                0 => a * v,
-                1 => a * v.abs(),
-                _ => {
-                    let r = 1.0 - v.abs();
-                    a * (r * r)
-                }
-            };
+            let (qx, qy) = turned(o.rotation, inv, px[i], py[i]);
+            acc[i] += term::<C>(a, plane3_k(K, qx, qy, hz, period));
         }
     }
     #[inline(always)]
@@ -264,17 +254,35 @@ fn plane_octave(combine: Combine, p: [&[f32]; 2], octave: &Octave, lp: &LatticeP
     crate::kernels::simd_call!(dispatch(combine: Combine, p: [&[f32]; 2], octave: &Octave, lp: &LatticeParams, acc: &mut [f32]))
 }
 
+/// An octave's point `R p / lambda` in the plane (`(c, s)` the turn's cosine and sine,
+/// `inv` is `1 / lambda`).
+#[inline(always)]
+fn turned((c, s): (f32, f32), inv: f32, px: f32, py: f32) -> (f32, f32) {
+    ((c * px - s * py) * inv, (s * px + c * py) * inv)
+}
+
+/// An octave's term `a * combine(v)`, the combination by number ([`Combine`]'s order:
+/// sum, abs, ridged), resolved at compile time.
+#[inline(always)]
+fn term<const C: u8>(a: f32, v: f32) -> f32 {
+    match C {
+        0 => a * v,
+        1 => a * v.abs(),
+        _ => {
+            let r = 1.0 - v.abs();
+            a * (r * r)
+        }
+    }
+}
+
 /// `acc += a * combine(noise)`, lane by lane.
 fn accumulate(combine: Combine, a: f32, noise: &[f32], acc: &mut [f32]) {
     #[inline(always)]
     fn each(combine: Combine, a: f32, noise: &[f32], acc: &mut [f32]) {
         match combine {
-            Combine::Sum => acc.iter_mut().zip(noise).for_each(|(t, v)| *t += a * v),
-            Combine::Abs => acc.iter_mut().zip(noise).for_each(|(t, v)| *t += a * v.abs()),
-            Combine::Ridged => acc.iter_mut().zip(noise).for_each(|(t, v)| {
-                let r = 1.0 - v.abs();
-                *t += a * (r * r)
-            }),
+            Combine::Sum => acc.iter_mut().zip(noise).for_each(|(t, &v)| *t += term::<0>(a, v)),
+            Combine::Abs => acc.iter_mut().zip(noise).for_each(|(t, &v)| *t += term::<1>(a, v)),
+            Combine::Ridged => acc.iter_mut().zip(noise).for_each(|(t, &v)| *t += term::<2>(a, v)),
         }
     }
     crate::kernels::simd_call!(each(combine: Combine, a: f32, noise: &[f32], acc: &mut [f32]))

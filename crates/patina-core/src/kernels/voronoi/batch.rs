@@ -209,6 +209,22 @@ fn max_rank(kept: f32, d: f32) -> f32 {
     }
 }
 
+/// One lane's nearest ranks so far (`a` F1, `b` F2 when `F2`, `c` F1's cell when `CELL`)
+/// after a point at rank `d` in cell `h`, without branches: the same choices as the
+/// point-wise search, NaN ranks included (they change nothing). As minima (ranks are never
+/// -0, and a NaN rank comes with NaN ranks for every cell, which leave `a` and `b` at
+/// their start): no stores under masks.
+#[inline(always)]
+fn keep<const F2: bool, const CELL: bool>((a, b, c): (&mut f32, &mut f32, &mut u32), d: f32, h: u32) {
+    if CELL {
+        *c = if d < *a { h } else { *c };
+    }
+    if F2 {
+        *b = min_rank(*b, max_rank(*a, d));
+    }
+    *a = min_rank(*a, d);
+}
+
 /// The nearest ranks so far of a block's lanes (`a` F1, `b` F2 when `F2`, `c` F1's cell).
 struct Nearest<const F2: bool> {
     a: Lanes<f32>,
@@ -222,18 +238,10 @@ impl<const F2: bool> Nearest<F2> {
         Nearest { a: [f32::MAX; BLOCK], b: [f32::MAX; BLOCK], c: [0; BLOCK] }
     }
 
-    /// `consider` for lane `l`, without branches: the same choices, NaN ranks included
-    /// (they change nothing).
+    /// [`keep`] for lane `l`, its cell tracked.
     #[inline(always)]
     fn consider(&mut self, l: usize, d: f32, h: u32) {
-        // As minima (ranks are never -0, and a NaN rank comes with NaN ranks for every
-        // cell, which leave `a` and `b` at their start): no stores under masks.
-        let lt = d < self.a[l];
-        self.c[l] = if lt { h } else { self.c[l] };
-        if F2 {
-            self.b[l] = min_rank(self.b[l], max_rank(self.a[l], d));
-        }
-        self.a[l] = min_rank(self.a[l], d);
+        keep::<F2, true>((&mut self.a[l], &mut self.b[l], &mut self.c[l]), d, h);
     }
 
     /// Whether no lane's search can change by visiting a cell whose points are at least
@@ -561,14 +569,7 @@ fn pass<const M: u8, const F2: bool, const D: usize, const CELL: bool>(
             let px = c[0][k] - f[0][l];
             let py = c[1][k] - f[1][l];
             let d = if D == 3 { rank_k::<M>(px, py, c[2][k] - f[2][l]) } else { rank2_k::<M>(px, py) };
-            // As `Nearest::consider` (the cell only when it is read).
-            if CELL {
-                best = if d < a { h[k] } else { best };
-            }
-            if F2 {
-                b = min_rank(b, max_rank(a, d));
-            }
-            a = min_rank(a, d);
+            keep::<F2, CELL>((&mut a, &mut b, &mut best), d, h[k]);
         }
         (near.a[l], near.b[l], near.c[l]) = (a, b, best);
     }
