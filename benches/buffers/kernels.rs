@@ -116,8 +116,12 @@ pub fn alone(threads: &[usize]) {
             drop(std::hint::black_box(v));
         });
         line("exact distance", texels, d, &[("imageproc", Some(ip))]);
-        let look = FillLook { seed: 1, angle: 0.0, random_angle: false };
+        // Every output (value, colour, gradient, size), then the value alone: what a bake
+        // reading one output computes, and what a labelling gives.
+        let look = FillLook { seed: 1, angle: 0.0, random_angle: false, wanted: [true; 4] };
         let f = ours(&|| drop(std::hint::black_box(fill(&mask.inside, side, false, &look))));
+        let value = FillLook { wanted: [true, false, false, false], ..look };
+        let v = ours(&|| drop(std::hint::black_box(fill(&mask.inside, side, false, &value))));
         let ip = time(1, &|| {
             let labels = imageproc::region_labelling::connected_components(
                 &picture,
@@ -126,7 +130,8 @@ pub fn alone(threads: &[usize]) {
             );
             drop(std::hint::black_box(labels));
         });
-        line("flood fill / labelling", texels, f, &[("imageproc", Some(ip))]);
+        line("flood fill, every output", texels, f, &[("imageproc", Some(ip))]);
+        line("flood fill, value only", texels, v, &[("imageproc", Some(ip))]);
         if mask.name != "disc" {
             continue;
         }

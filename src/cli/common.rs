@@ -92,7 +92,10 @@ impl Sizing {
     }
 
     fn env(self, cache: &patina::buffer::BufferCache) -> patina::buffer::BufferEnv<'_> {
-        patina::buffer::BufferEnv::new(cache).with_output_size(self.output).with_max_memory(self.max_memory)
+        patina::buffer::BufferEnv::new(cache)
+            .with_output_size(self.output)
+            .with_max_memory(self.max_memory)
+            .reading_wired_outputs_only()
     }
 }
 

@@ -378,7 +378,10 @@ impl Editor {
 /// How a bake of `size` pixels computes its buffers: relative sizes follow it, within
 /// `limit` (by default most of the free memory).
 fn bake_env(cache: &crate::buffer::BufferCache, size: u32, limit: Option<u64>) -> crate::buffer::BufferEnv<'_> {
-    crate::buffer::BufferEnv::new(cache).with_output_size(size).with_max_memory(memory_limit(limit))
+    crate::buffer::BufferEnv::new(cache)
+        .with_output_size(size)
+        .with_max_memory(memory_limit(limit))
+        .reading_wired_outputs_only()
 }
 
 /// `limit`, or by default most of the memory free now.

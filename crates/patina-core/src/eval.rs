@@ -193,6 +193,34 @@ impl<'p> OutputEval<'p> {
     }
 }
 
+/// One output of one node evaluated batch after batch (a buffer node's raster of an
+/// input): the node computes that output alone, the plan is made once and each batch
+/// reuses the buffers of the one before.
+pub struct NodeOutputEval<'p> {
+    program: &'p Program,
+    node: usize,
+    output: usize,
+    plan: Plan,
+    memo: Vec<Option<Vec<Value>>>,
+}
+
+impl<'p> NodeOutputEval<'p> {
+    /// An evaluation of node `node`'s output `output`.
+    pub fn new(program: &'p Program, node: usize, output: usize) -> NodeOutputEval<'p> {
+        let mut plan = Plan::new(program, &[node], false);
+        if let Some(k) = plan.nodes.iter().position(|&i| i == node) {
+            plan.wanted[k] = crate::ir::output_bit(output);
+        }
+        NodeOutputEval { program, node, output, plan, memo: Vec::new() }
+    }
+
+    /// The output over `batch` (what [`Program::eval_node`] gives for it).
+    pub fn run(&mut self, batch: &Batch) -> &Value {
+        self.plan.run(self.program, batch, &mut self.memo);
+        &self.memo[self.node].as_ref().expect("the requested node is computed")[self.output]
+    }
+}
+
 /// A node's parameters by name, typed by their declarations, with the program's seed
 /// offset: what both a point kernel ([`Eval`]) and a buffer computation
 /// ([`crate::buffer::BufferJob`]) read (both dereference to it).

@@ -477,3 +477,48 @@ fn an_image_node_baked_at_the_image_size_gives_its_pixels_back() {
     assert!(d[0].message.contains("16385 x 1"), "{}", d[0].message);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn an_image_node_keeps_its_picture_as_the_file_stores_it() {
+    let dir = std::env::temp_dir().join(format!("patina-image-stored-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mask = image::GrayImage::from_fn(256, 256, |x, y| image::Luma([((x ^ y) & 0xff) as u8]));
+    mask.save(dir.join("mask.png")).unwrap();
+    let p = image_graph(&dir, "mask.png", "data").unwrap();
+    let held = image(&p, "pic").bytes();
+    // One byte a texel, plus its two level tables: within twice the decoded size.
+    assert!(held <= 2 * 256 * 256, "a 64 KiB grey picture is held in {held} bytes");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A disc's distance, baked reading `a` and `b` of its outputs (added).
+fn distance_bake(a: &str, b: &str) -> (Vec<f32>, Program) {
+    use patina_core::bake::{bake, Channel};
+    let text = format!(
+        r#"(version: 2, nodes: {{
+            "disc": (type: "shape", params: {{"size": 0.5}}),
+            "d": (type: "distance", params: {{"resolution": 64, "max_distance": 0.2}}, inputs: {{"mask": "disc"}}),
+            "sum": (type: "math", inputs: {{"a": "{a}", "b": "{b}"}}),
+            "out": (type: "output", inputs: {{"height": "sum"}}),
+        }})"#
+    );
+    let mut p = compile(&from_str(&text, "distance").unwrap()).unwrap();
+    let cache = BufferCache::new();
+    p.prepare_buffers(&BufferEnv::new(&cache).reading_wired_outputs_only(), None).unwrap();
+    let baked = bake(&p, 64, 64, &[Channel::Height], &|_, _| {}, &|| false).unwrap();
+    (baked[0].data.clone(), p)
+}
+
+#[test]
+fn a_bake_computes_only_the_buffer_outputs_wires_read() {
+    let (value, p) = distance_bake("d.value", "d.value");
+    let (inside, q) = distance_bake("d.inside", "d.inside");
+    let (_, r) = distance_bake("d.value", "d.inside");
+    // The output nobody reads is left zero; the one read is what computing both gives.
+    let full = image(&r, "d");
+    assert!(image(&p, "d").plane(1).iter().all(|&v| v == 0.0), "`inside` was computed for a bake of `value`");
+    assert!(image(&q, "d").plane(0).iter().all(|&v| v == 0.0), "`value` was computed for a bake of `inside`");
+    assert_eq!(image(&p, "d").plane(0), full.plane(0));
+    assert_eq!(image(&q, "d").plane(1), full.plane(1));
+    assert!(value.iter().any(|&v| v > 0.0) && inside.iter().any(|&v| v > 0.0));
+}

@@ -158,14 +158,7 @@ pub fn write_exr_pixels(pixels: Pixels<'_>, bits: BitDepth, path: &Path) -> Resu
     std::fs::rename(&tmp, path).map_err(|e| err(e.to_string()))
 }
 
-/// sRGB-encoded [0, 1] back to linear.
-pub fn srgb_decode(c: f32) -> f32 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
+pub use crate::kernels::srgb_decode;
 
 /// Writes `images`: the one image to `out`, or each channel beside it
 /// ([`channel_path`]: `wood.png` -> `wood_height.png`) when there are several; a `{channel}`

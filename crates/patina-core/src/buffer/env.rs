@@ -30,6 +30,11 @@ pub struct BufferEnv<'a> {
     /// A GPU (or anything else) that nodes with a compute-shader twin (reaction-diffusion)
     /// may run on; `None` computes everything on the CPU (the reference).
     pub gpu: Option<&'a dyn BufferAccelerator>,
+    /// Whether a buffer node computes only the outputs some wire reads (a bake, which
+    /// reads nothing else), or all of them (the editor, whose thumbnails show every
+    /// output). The node given to [`crate::ir::Program::prepare_buffers`] as its root
+    /// computes all of its outputs either way.
+    pub read_outputs_only: bool,
 }
 
 /// A stencil computation for a [`BufferAccelerator`]: a compute shader run `steps` times
@@ -87,7 +92,15 @@ impl<'a> BufferEnv<'a> {
             cancel: &|| false,
             progress: &|_, _| {},
             gpu: None,
+            read_outputs_only: false,
         }
+    }
+
+    /// This environment, with buffer nodes computing only the outputs wires read (see
+    /// [`BufferEnv::read_outputs_only`]).
+    pub fn reading_wired_outputs_only(mut self) -> BufferEnv<'a> {
+        self.read_outputs_only = true;
+        self
     }
 
     /// This environment letting nodes with a compute-shader twin run on `gpu`.

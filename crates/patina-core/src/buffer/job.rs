@@ -2,7 +2,7 @@
 
 use super::env::{BufferAccelerator, BufferEnv};
 use super::files::resolve_path;
-use crate::eval::Params;
+use crate::eval::{NodeOutputEval, Params};
 use crate::ir::{Binding, CompiledNode, Program};
 use crate::value::{Batch, Value, MAX_LANES};
 use rayon::prelude::*;
@@ -22,6 +22,8 @@ pub struct BufferJob<'a> {
     pub(super) env: &'a BufferEnv<'a>,
     pub(super) size: usize,
     pub(super) shared: &'a SharedRasters,
+    /// The outputs to compute ([`crate::ir::output_bit`]s; see [`BufferJob::wants`]).
+    pub(super) outputs: u64,
 }
 
 /// Where several buffer nodes of one [`Program::prepare_buffers`] rasterise the same
@@ -86,6 +88,13 @@ impl<'a> BufferJob<'a> {
         (text, resolve_path(self.env.base_dir.as_deref(), text))
     }
 
+    /// Whether anything reads output `name`: a bake reads only the outputs wires take, and
+    /// a node may leave the others' planes zero (never read) and skip computing them.
+    pub fn wants(&self, name: &str) -> bool {
+        let k = self.node.def.outputs.iter().position(|o| o.name == name).expect("declared output");
+        self.outputs & crate::ir::output_bit(k) != 0
+    }
+
     /// Whether a wire feeds input `name`.
     pub fn is_connected(&self, name: &str) -> bool {
         let i = self.node.def.input_index(name).expect("declared input");
@@ -147,17 +156,32 @@ impl<'a> BufferJob<'a> {
             out.channels_mut().into_iter().map(|c| c.chunks_mut(size)).collect();
         let rows: Vec<Vec<&mut [f32]>> =
             (0..size).map(|_| planes.iter_mut().filter_map(|p| p.next()).collect()).collect();
-        rows.into_par_iter().enumerate().for_each(|(y, mut row)| {
+        // Per thread: the evaluation and one batch per chunk of a row (`v` rewritten).
+        let init = || {
+            let batches: Vec<Batch> =
+                u.chunks(MAX_LANES).map(|u| Batch::flat(u.to_vec(), vec![0.0; u.len()])).collect();
+            (NodeOutputEval::new(self.program, node, output), batches)
+        };
+        rows.into_par_iter().enumerate().for_each_init(init, |(eval, batches), (y, mut row)| {
             let v = (y as f32 + 0.5) / size as f32;
-            for (k, chunk) in u.chunks(MAX_LANES).enumerate() {
+            for (k, batch) in batches.iter_mut().enumerate() {
                 // A cancelled computation's image is dropped: stop within a batch.
                 if self.cancelled() {
                     break;
                 }
-                let batch = Batch::flat(chunk.to_vec(), vec![v; chunk.len()]);
-                let value = self.program.eval_node(node, &batch).swap_remove(output).convert(ty);
+                batch.p[1].fill(v);
+                batch.uv[1].fill(v);
+                let value = eval.run(batch);
+                let converted;
+                let value = match value.ty() == ty {
+                    true => value,
+                    false => {
+                        converted = value.convert(ty);
+                        &converted
+                    }
+                };
                 for (c, plane) in row.iter_mut().enumerate() {
-                    plane[k * MAX_LANES..k * MAX_LANES + chunk.len()].copy_from_slice(value.channel(c));
+                    plane[k * MAX_LANES..k * MAX_LANES + batch.len()].copy_from_slice(value.channel(c));
                 }
             }
         });
@@ -207,9 +231,9 @@ impl<'a> BufferJob<'a> {
                 }
             }
             let mut inside = Vec::with_capacity(px.len());
+            let mut eval = NodeOutputEval::new(self.program, node, output);
             for (xs, ys) in px.chunks(MAX_LANES).zip(py.chunks(MAX_LANES)) {
-                let batch = Batch::flat(xs.to_vec(), ys.to_vec());
-                let value = self.program.eval_node(node, &batch).swap_remove(output);
+                let value = eval.run(&Batch::flat(xs.to_vec(), ys.to_vec()));
                 inside.extend(value.channel(0).iter().map(|&v| (v >= 0.5) as u32));
             }
             for (&x, points) in edges.iter().zip(inside.chunks(k * k)) {

@@ -20,6 +20,7 @@ mod env;
 mod files;
 mod job;
 pub mod size;
+mod stored;
 
 pub use cache::BufferCache;
 pub use env::{AcceleratorError, BufferAccelerator, BufferEnv, Stencil, DEFAULT_OUTPUT};
@@ -29,6 +30,7 @@ pub use size::{
     bytes, default_memory_limit, node_side, Footprint, MemoryError, NodeFootprint, Resolution, MAX_RESOLUTION,
     MIN_RESOLUTION,
 };
+pub use stored::{Levels, PlaneUser, Stored};
 
 use crate::diagnostic::Diagnostic;
 use crate::eval::{Eval, Params};
@@ -51,11 +53,14 @@ pub struct BufferImage {
     pub size: usize,
     /// Number of planes.
     pub channels: usize,
-    /// `channels * size * size` values, plane after plane.
+    /// `channels * size * size` values, plane after plane (empty when `stored` holds them).
     pub data: Vec<f32>,
     /// Whether the image is periodic: sampling wraps around its edges (tileable results),
     /// or else clamps to the edge texels.
     pub wrap: bool,
+    /// The image node's picture as its file stores it, decoded texel by texel as it is
+    /// read (its five planes are not kept as `f32`).
+    pub stored: Option<Stored>,
 }
 
 impl std::fmt::Debug for BufferImage {
@@ -68,7 +73,19 @@ impl std::fmt::Debug for BufferImage {
 impl BufferImage {
     /// A periodic image of zeros.
     pub fn new(size: usize, channels: usize) -> BufferImage {
-        BufferImage { size, channels, data: vec![0.0; size * size * channels], wrap: true }
+        BufferImage::from_planes(size, channels, vec![0.0; size * size * channels])
+    }
+
+    /// A periodic image of `channels` planes held in `data`, one after the other.
+    pub fn from_planes(size: usize, channels: usize, data: Vec<f32>) -> BufferImage {
+        debug_assert_eq!(data.len(), size * size * channels);
+        BufferImage { size, channels, data, wrap: true, stored: None }
+    }
+
+    /// A periodic image of the image node's five planes read from `stored`, `size` a side.
+    pub fn from_stored(size: usize, stored: Stored) -> BufferImage {
+        debug_assert_eq!(stored.texels(), size * size);
+        BufferImage { size, channels: 5, data: Vec::new(), wrap: true, stored: Some(stored) }
     }
 
     /// This image, sampled wrapping (`true`) or clamped at its edges.
@@ -87,10 +104,10 @@ impl BufferImage {
                 data.extend_from_slice(v.channel(c));
             }
         }
-        BufferImage { size, channels, data, wrap: true }
+        BufferImage::from_planes(size, channels, data)
     }
 
-    /// Plane `c`.
+    /// Plane `c` of an image computed as planes (not a [`Stored`] picture).
     pub fn plane(&self, c: usize) -> &[f32] {
         let n = self.size * self.size;
         &self.data[c * n..(c + 1) * n]
@@ -104,7 +121,25 @@ impl BufferImage {
 
     /// Bytes of memory the texels take.
     pub fn bytes(&self) -> usize {
-        self.data.len() * 4
+        self.data.len() * 4 + self.stored.as_ref().map_or(0, Stored::bytes)
+    }
+
+    /// Every plane as `f32`, one after the other (a stored picture decoded).
+    pub fn planes(&self) -> std::borrow::Cow<'_, [f32]> {
+        match &self.stored {
+            Some(stored) => std::borrow::Cow::Owned(stored.planes()),
+            None => std::borrow::Cow::Borrowed(&self.data),
+        }
+    }
+
+    /// Values in all planes.
+    pub fn len(&self) -> usize {
+        self.channels * self.size * self.size
+    }
+
+    /// Whether the image has no texels.
+    pub fn is_empty(&self) -> bool {
+        self.size == 0
     }
 }
 
@@ -141,9 +176,29 @@ impl Taps {
 
     #[inline(always)]
     fn read(&self, plane: &[f32]) -> f32 {
-        let a = lerp(plane[self.row0 + self.x0], plane[self.row0 + self.x1], self.tx);
-        let b = lerp(plane[self.row1 + self.x0], plane[self.row1 + self.x1], self.tx);
+        self.read_with(&|k| plane[k])
+    }
+
+    #[inline(always)]
+    fn read_with(&self, texel: &impl Fn(usize) -> f32) -> f32 {
+        let a = lerp(texel(self.row0 + self.x0), texel(self.row0 + self.x1), self.tx);
+        let b = lerp(texel(self.row1 + self.x0), texel(self.row1 + self.x1), self.tx);
         lerp(a, b, self.ty)
+    }
+}
+
+/// Plane reads of a [`Stored`] picture, lane `i` at `tap(i)`.
+struct ReadTaps<'a, T> {
+    tap: &'a T,
+    out: &'a mut [f32],
+}
+
+impl<T: Fn(usize) -> Taps> PlaneUser<()> for ReadTaps<'_, T> {
+    #[inline(always)]
+    fn run(self, texel: impl Fn(usize) -> f32) {
+        for (i, v) in self.out.iter_mut().enumerate() {
+            *v = (self.tap)(i).read_with(&texel);
+        }
     }
 }
 
@@ -155,21 +210,42 @@ pub fn sample(call: &mut Eval<'_>) {
         return;
     }
     let batch = call.batch();
-    let taps: Vec<Taps> =
-        batch.p[0].iter().zip(&batch.p[1]).map(|(&x, &y)| Taps::at(image.size, image.wrap, x, y)).collect();
+    let (size, wrap) = (image.size, image.wrap);
+    let (xs, ys) = (&batch.p[0][..batch.len()], &batch.p[1][..batch.len()]);
+    let read = (0..call.outputs()).filter(|&o| call.wants(o)).map(|o| call.output_type(o).channels()).sum::<usize>();
+    if read <= 1 {
+        // One plane read (a mask, a height): each lane's taps as it is read.
+        return read_planes(call, image, |i| Taps::at(size, wrap, xs[i], ys[i]));
+    }
+    let mut taps = [Taps { row0: 0, row1: 0, x0: 0, x1: 0, tx: 0.0, ty: 0.0 }; crate::value::MAX_LANES];
+    for ((t, &x), &y) in taps.iter_mut().zip(xs).zip(ys) {
+        *t = Taps::at(size, wrap, x, y);
+    }
+    read_planes(call, image, |i| taps[i]);
+}
+
+/// Writes the wanted outputs of a buffer node from `image`, lane `i` read at `tap(i)`.
+#[inline(always)]
+fn read_planes(call: &mut Eval<'_>, image: &BufferImage, tap: impl Fn(usize) -> Taps) {
     let mut plane = 0;
     for o in 0..call.outputs() {
-        let ty = call.output_type(o);
-        let out = call.out(o);
-        for c in 0..ty.channels() {
-            if plane < image.channels {
-                let texels = image.plane(plane);
-                for (v, t) in out.channel_mut(c).iter_mut().zip(&taps) {
-                    *v = t.read(texels);
+        let channels = call.output_type(o).channels();
+        if call.wants(o) && plane + channels <= image.channels {
+            let out = call.out_to_fill(o);
+            for c in 0..channels {
+                let out = out.channel_mut(c);
+                match &image.stored {
+                    Some(stored) => stored.with_plane(plane + c, ReadTaps { tap: &tap, out }),
+                    None => {
+                        let texels = image.plane(plane + c);
+                        for (i, v) in out.iter_mut().enumerate() {
+                            *v = tap(i).read(texels);
+                        }
+                    }
                 }
             }
-            plane += 1;
         }
+        plane += channels;
     }
 }
 
@@ -178,7 +254,7 @@ pub fn sample(call: &mut Eval<'_>) {
 pub fn atlas(program: &Program) -> Vec<f32> {
     let mut data = Vec::new();
     for image in program.buffers.iter().flatten() {
-        data.extend_from_slice(&image.data);
+        data.extend_from_slice(&image.planes());
     }
     data.resize(data.len().max(4), 0.0);
     data
@@ -194,7 +270,7 @@ pub fn atlas_places(program: &Program) -> Vec<[u32; 3]> {
         .map(|b| match b {
             Some(image) => {
                 let at = next;
-                next = next.saturating_add(image.data.len() as u32);
+                next = next.saturating_add(image.len() as u32);
                 [at, image.size as u32, image.wrap as u32]
             }
             None => [0, 0, 0],
@@ -235,7 +311,7 @@ impl Program {
     pub fn prepare_buffers(&mut self, env: &BufferEnv<'_>, root: Option<usize>) -> Result<(), PrepareError> {
         let wanted = wanted(self, root);
         Footprint::of(self, &wanted, env.output_size, env.max_resolution).check(env.max_memory)?;
-        let keys = signatures(self, env);
+        let keys = signatures(self, env, root);
         let to_compute: Vec<(usize, usize)> = (0..self.nodes.len())
             .filter(|&i| wanted[i] && self.nodes[i].def.buffer.is_some() && env.cache.get(keys[i]).is_none())
             .map(|i| (i, node_side(&self.nodes[i], env.output_size, env.max_resolution)))
@@ -261,7 +337,8 @@ impl Program {
             (env.progress)(&node.id, 0.0);
             let size = node_side(node, env.output_size, env.max_resolution);
             let params = Params::of(self, node);
-            let mut job = BufferJob { params, program: self, node, env, size, shared: &shared };
+            let outputs = computed_outputs(self, env, root, i);
+            let mut job = BufferJob { params, program: self, node, env, size, shared: &shared, outputs };
             let result = compute(&mut job);
             if (env.cancel)() {
                 return Err(PrepareError::Cancelled);
@@ -292,7 +369,7 @@ impl Program {
     /// Fills in the images the cache already holds, computing nothing (what a UI thread
     /// does while a worker computes the rest). Returns whether every buffer was found.
     pub fn attach_cached_buffers(&mut self, env: &BufferEnv<'_>) -> bool {
-        let keys = signatures(self, env);
+        let keys = signatures(self, env, None);
         let mut all = true;
         for i in 0..self.nodes.len() {
             if self.nodes[i].def.buffer.is_some() {
@@ -301,6 +378,15 @@ impl Program {
             }
         }
         all
+    }
+}
+
+/// The outputs buffer node `i` computes ([`crate::ir::output_bit`]s): those wires read
+/// when the environment asks for no more and `i` is not the root, else all.
+fn computed_outputs(program: &Program, env: &BufferEnv<'_>, root: Option<usize>, i: usize) -> u64 {
+    match env.read_outputs_only && root != Some(i) {
+        true => program.read_outputs[i],
+        false => u64::MAX,
     }
 }
 
@@ -330,16 +416,18 @@ fn ancestors(program: &Program, root: usize) -> Vec<bool> {
 
 /// A hash of everything node `i`'s value depends on, for every node: its type, its
 /// parameters (a path also by the file's size and modification time), its inputs'
-/// hashes, the seed offset, the image's side and the iteration cap. (Not whether a GPU computed it: a cache is used
+/// hashes, the seed offset, the image's side, the iteration cap and the outputs it
+/// computes. (Not whether a GPU computed it: a cache is used
 /// either with a GPU or without one; see `editor::render`.) Stable within a run (not written anywhere).
-fn signatures(program: &Program, env: &BufferEnv<'_>) -> Vec<u64> {
+fn signatures(program: &Program, env: &BufferEnv<'_>, root: Option<usize>) -> Vec<u64> {
     let mut keys: Vec<u64> = Vec::with_capacity(program.nodes.len());
-    for node in &program.nodes {
+    for (i, node) in program.nodes.iter().enumerate() {
         let mut h = std::collections::hash_map::DefaultHasher::new();
         node.def.id.hash(&mut h);
         program.seed_offset.hash(&mut h);
         if node.def.buffer.is_some() {
-            (node_side(node, env.output_size, env.max_resolution), env.max_iterations).hash(&mut h);
+            let side = node_side(node, env.output_size, env.max_resolution);
+            (side, env.max_iterations, computed_outputs(program, env, root, i)).hash(&mut h);
         }
         for (p, def) in node.params.iter().zip(node.def.params) {
             hash_param(p, &mut h);

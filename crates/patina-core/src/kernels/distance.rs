@@ -5,6 +5,7 @@
 //! from its coverage (Gustavson and Strand 2011, "Anti-aliased Euclidean distance
 //! transform"), so a slope built from it is smooth at any size.
 
+use super::floor_i;
 use rayon::prelude::*;
 
 /// "Far": large but finite, so that differences never make NaN.
@@ -183,13 +184,12 @@ fn strip_index(x: usize, y: usize, size: usize) -> usize {
 /// nearest site (a texel where `sites` holds; unwrapped across the edges when periodic),
 /// exact up to `reach` texels, handed to `finish` with the texel's index; what `finish`
 /// returns is the output (`None` offset: no site within reach).
-fn nearest<F>(size: usize, periodic: bool, reach: usize, sites: &[bool], finish: F) -> Vec<f32>
+fn nearest<F>(size: usize, periodic: bool, reach: usize, sites: &[bool], out: &mut [f32], finish: F)
 where
     F: Fn(usize, Option<(i32, i32)>) -> f32 + Sync,
 {
     let margin = reach + 1;
     let (cols, dy) = columns(sites, size, periodic);
-    let mut out = vec![0.0f32; size * size];
     // Rows: the nearest column's site, through its column distance.
     out.par_chunks_mut(size).enumerate().for_each_init(Line::default, |line, (y, row)| {
         let m = line.transform(size, periodic, margin, |f| {
@@ -213,16 +213,17 @@ where
             *o = finish(y * size + x, near);
         }
     });
-    out
 }
 
 /// The distance in texels from every texel of a `size x size` image to the nearest texel
 /// where `feature` holds, exact up to `reach` texels (beyond it, at least `reach`).
 pub fn distance(features: &[bool], size: usize, periodic: bool, reach: usize) -> Vec<f32> {
-    nearest(size, periodic, reach, features, |_, near| match near {
+    let mut out = vec![0.0; size * size];
+    nearest(size, periodic, reach, features, &mut out, |_, near| match near {
         Some((dx, dy)) => ((dx * dx + dy * dy) as f32).sqrt(),
         None => FAR.sqrt(),
-    })
+    });
+    out
 }
 
 /// The distance from a texel's centre to the edge of a shape that covers `a` of it, the
@@ -253,6 +254,13 @@ fn edge_offset(gx: f32, gy: f32, a: f32) -> f32 {
 /// shapes from their edge (0 outside). Exact up to `reach` texels, to a small fraction of
 /// a texel.
 pub fn edge_distance(coverage: &[f32], size: usize, periodic: bool, reach: usize, inside: bool) -> Vec<f32> {
+    let mut out = vec![0.0; size * size];
+    edge_distance_into(coverage, size, periodic, reach, inside, &mut out);
+    out
+}
+
+/// [`edge_distance`] written into `out` (`size * size` texels).
+pub fn edge_distance_into(coverage: &[f32], size: usize, periodic: bool, reach: usize, inside: bool, out: &mut [f32]) {
     let a = |i: usize| {
         let c = coverage[i].clamp(0.0, 1.0);
         if inside {
@@ -263,9 +271,9 @@ pub fn edge_distance(coverage: &[f32], size: usize, periodic: bool, reach: usize
     };
     let n = size as isize;
     let at = |x: isize, y: isize| a(super::image::edge(y, n, periodic) * size + super::image::edge(x, n, periodic));
-    let normals = edge_normals(size, &at);
-    let sites: Vec<bool> = (0..size * size).map(|i| a(i) > 0.0).collect();
-    nearest(size, periodic, reach, &sites, |i, near| {
+    let normals = edge_normals(size, &a, periodic);
+    let sites: Vec<bool> = (0..size * size).into_par_iter().map(|i| a(i) > 0.0).collect();
+    nearest(size, periodic, reach, &sites, out, |i, near| {
         let Some((dx, dy)) = near else { return FAR.sqrt() };
         let (x, y) = ((i % size) as isize, (i / size) as isize);
         let (sx, sy) = (x + dx as isize, y + dy as isize);
@@ -273,12 +281,11 @@ pub fn edge_distance(coverage: &[f32], size: usize, periodic: bool, reach: usize
         if dx == 0 && dy == 0 && cover >= 1.0 {
             return 0.0;
         }
-        let di = ((dx * dx + dy * dy) as f32).sqrt();
         // Through the site along the direction to it: right at corners, a little long
         // where the site lies obliquely (Gustavson and Strand's estimate).
-        let towards = (di + edge_offset(dx as f32, dy as f32, cover)).max(0.0);
+        let towards = || (((dx * dx + dy * dy) as f32).sqrt() + edge_offset(dx as f32, dy as f32, cover)).max(0.0);
         let site = super::image::edge(sy, n, periodic) * size + super::image::edge(sx, n, periodic);
-        let Some((nx, ny)) = normal_of(normals[site]) else { return towards };
+        let Some((nx, ny)) = normal_of(normals[site]) else { return towards() };
         // The edge as the straight line through the site across its normal, then again
         // through the edge texel at the point of that line nearest the texel (the site
         // by its centre may lie well along the edge, where a small error of its normal
@@ -286,7 +293,7 @@ pub fn edge_distance(coverage: &[f32], size: usize, periodic: bool, reach: usize
         // distance does not jump where the nearest site changes. Where the direction to
         // the texel leaves the normal (a corner), the line is not the edge: `towards`.
         let d = -(dx as f32 * nx + dy as f32 * ny) + edge_offset(nx, ny, cover);
-        let (qx, qy) = ((x as f32 - d * nx + 0.5).floor() as isize, (y as f32 - d * ny + 0.5).floor() as isize);
+        let (qx, qy) = (floor_i(x as f32 - d * nx + 0.5) as isize, floor_i(y as f32 - d * ny + 0.5) as isize);
         let q = super::image::edge(qy, n, periodic) * size + super::image::edge(qx, n, periodic);
         let line = |ex: f32, ey: f32, (mx, my): (f32, f32), cover: f32| {
             let l = (ex * ex + ey * ey).sqrt();
@@ -295,7 +302,7 @@ pub fn edge_distance(coverage: &[f32], size: usize, periodic: bool, reach: usize
         };
         let refined =
             normal_of(normals[q]).filter(|_| a(q) > 0.0).and_then(|m| line((qx - x) as f32, (qy - y) as f32, m, a(q)));
-        refined.or_else(|| line(dx as f32, dy as f32, (nx, ny), cover)).unwrap_or(towards).max(0.0)
+        refined.or_else(|| line(dx as f32, dy as f32, (nx, ny), cover)).unwrap_or_else(towards).max(0.0)
     })
 }
 
@@ -312,7 +319,9 @@ const UNIT: f32 = 32767.0;
 /// neither all 0 nor all 1 around it), its components in 1/32767: the gradient of
 /// the coverage under a Gaussian of 1.2 texels over 5 x 5, accurate to a fraction of a
 /// degree for a straight edge. `NO_NORMAL` elsewhere.
-fn edge_normals(size: usize, at: &(impl Fn(isize, isize) -> f32 + Sync)) -> Vec<[i16; 2]> {
+fn edge_normals(size: usize, a: &(impl Fn(usize) -> f32 + Sync), periodic: bool) -> Vec<[i16; 2]> {
+    let n = size as isize;
+    let at = |x: isize, y: isize| a(super::image::edge(y, n, periodic) * size + super::image::edge(x, n, periodic));
     let weights: Vec<(isize, isize, f32)> = (-2..=2isize)
         .flat_map(|dy| (-2..=2isize).map(move |dx| (dx, dy)))
         .filter(|&(dx, dy)| dx != 0 || dy != 0)
@@ -323,12 +332,19 @@ fn edge_normals(size: usize, at: &(impl Fn(isize, isize) -> f32 + Sync)) -> Vec<
         let y = y as isize;
         for (x, o) in row.iter_mut().enumerate() {
             let x = x as isize;
-            let c = at(x, y);
-            let uniform = (c == 0.0 || c == 1.0)
-                && at(x - 1, y) == c
-                && at(x + 1, y) == c
-                && at(x, y - 1) == c
-                && at(x, y + 1) == c;
+            let uniform = if (1..n - 1).contains(&x) && (1..n - 1).contains(&y) {
+                // Away from the image's edges the neighbours are at fixed offsets.
+                let k = y as usize * size + x as usize;
+                let c = a(k);
+                (c == 0.0 || c == 1.0) && a(k - 1) == c && a(k + 1) == c && a(k - size) == c && a(k + size) == c
+            } else {
+                let c = at(x, y);
+                (c == 0.0 || c == 1.0)
+                    && at(x - 1, y) == c
+                    && at(x + 1, y) == c
+                    && at(x, y - 1) == c
+                    && at(x, y + 1) == c
+            };
             if uniform {
                 continue;
             }

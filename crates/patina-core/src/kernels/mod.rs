@@ -189,6 +189,15 @@ pub fn floor_i(x: f32) -> i32 {
     i - ((i as f32 > c) as i32)
 }
 
+/// sRGB-encoded `c` in `[0, 1]` to linear (the inverse of [`crate::bake::srgb_encode`]).
+pub fn srgb_decode(c: f32) -> f32 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
 /// `a + t (b - a)`, the interpolation every kernel uses (not WGSL's `mix`, whose
 /// formula differs in rounding).
 #[inline(always)]

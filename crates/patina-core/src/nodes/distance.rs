@@ -2,9 +2,10 @@
 //! shaped from the distance inside them.
 
 use crate::buffer::{BufferError, BufferImage, BufferJob, Resolution, SAMPLE_WGSL};
-use crate::kernels::distance::edge_distance;
+use crate::kernels::distance::{edge_distance, edge_distance_into};
 use crate::node::{choice, field_in, flag, float, resolution, scalar_out, NodeDef, Options};
 use crate::value::ValueType;
+use rayon::prelude::*;
 
 const TILEABLE: crate::node::ParamDef =
     flag("tileable", "The mask repeats over the unit square: distances are measured across its edges.", true);
@@ -44,12 +45,18 @@ fn distance_image(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let reach = (max * size as f32).ceil() as usize + 1;
     let cover = job.coverage("mask", periodic);
     let scale = 1.0 / (max * size as f32);
-    let mut data = edge_distance(&cover, size, periodic, reach, false);
-    job.progress(0.5);
-    data.extend(edge_distance(&cover, size, periodic, reach, true));
+    // Zero pages, which the system gives without touching them: an output nobody reads
+    // costs no memory.
+    let mut data = vec![0.0; 2 * size * size];
+    for (k, (plane, name)) in data.chunks_mut(size * size).zip(["value", "inside"]).enumerate() {
+        if job.wants(name) {
+            edge_distance_into(&cover, size, periodic, reach, k == 1, plane);
+            plane.par_iter_mut().for_each(|d| *d = (*d * scale).min(1.0));
+        }
+        job.progress(0.5 * (k + 1) as f32);
+    }
     drop(cover);
-    data.iter_mut().for_each(|d| *d = (*d * scale).min(1.0));
-    Ok(BufferImage { size, channels: 2, data, wrap: periodic })
+    Ok(BufferImage::from_planes(size, 2, data).wrapping(periodic))
 }
 
 crate::options! {
@@ -110,7 +117,7 @@ fn bevel_image(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     drop(cover);
     let scale = 1.0 / (width * size as f32);
     data.iter_mut().for_each(|d| *d = profile(kind, (*d * scale).min(1.0)));
-    Ok(BufferImage { size, channels: 1, data, wrap: periodic })
+    Ok(BufferImage::from_planes(size, 1, data).wrapping(periodic))
 }
 
 /// The edge detect node.
@@ -148,5 +155,5 @@ fn edge_image(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
         // One of the two is 0: the distance to the edge on whichever side the texel is.
         *o = (1.0 - o.max(*b) * scale).max(0.0);
     }
-    Ok(BufferImage { size, channels: 1, data, wrap: periodic })
+    Ok(BufferImage::from_planes(size, 1, data).wrapping(periodic))
 }

@@ -155,9 +155,13 @@ fn flood_fill(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
         seed: seed_hash(job.seed("seed")),
         angle: job.float("angle"),
         random_angle: job.flag("random_angle"),
+        wanted: ["value", "color", "gradient", "size"].map(|o| job.wants(o)),
     };
     Ok(fill(&inside, size, periodic, &look))
 }
+
+/// The output each of the first five planes belongs to (value, colour and its alpha).
+const PLANE_OUTPUT: [usize; 5] = [0, 1, 1, 1, 1];
 
 /// How [`fill`] draws the shapes' random values and gradients.
 #[derive(Clone, Copy, Debug)]
@@ -168,13 +172,15 @@ pub struct FillLook {
     pub angle: f32,
     /// A random direction per shape instead.
     pub random_angle: bool,
+    /// Which outputs to write (value, colour, gradient, size); the others' planes stay 0.
+    pub wanted: [bool; 4],
 }
 
 /// The flood fill of a `size x size` mask (`inside`: the shapes), as the node outputs it:
 /// 7 planes (value, colour RGB, 1, gradient, size), 0 outside the shapes.
 pub fn fill(inside: &[bool], size: usize, periodic: bool, look: &FillLook) -> BufferImage {
     let Regions { label, turns, found } = regions(inside, size, periodic);
-    let (seed, fixed, random) = (look.seed, look.angle.to_radians(), look.random_angle);
+    let (seed, fixed, random, wanted) = (look.seed, look.angle.to_radians(), look.random_angle, look.wanted);
     let looks: Vec<Look> = found.iter().map(|r| Look::of(r, size, seed, fixed, random)).collect();
     let mut image = BufferImage::new(size, 7).wrapping(periodic);
     let n = size as i64;
@@ -190,10 +196,18 @@ pub fn fill(inside: &[bool], size: usize, periodic: bool, look: &FillLook) -> Bu
             let end = labels[x..].iter().position(|&l| l != id).map_or(size, |k| x + k);
             if let Some(look) = looks.get(id as usize) {
                 let constant = [look.value, look.color[0], look.color[1], look.color[2], 1.0];
-                for (plane, value) in row.iter_mut().zip(constant) {
-                    plane[x..end].fill(value);
+                for (k, (plane, value)) in row.iter_mut().zip(constant).enumerate() {
+                    if wanted[PLANE_OUTPUT[k]] {
+                        plane[x..end].fill(value);
+                    }
                 }
-                row[6][x..end].fill(look.extent);
+                if wanted[3] {
+                    row[6][x..end].fill(look.extent);
+                }
+                if !wanted[2] {
+                    x = end;
+                    continue;
+                }
                 let r = &found[id as usize];
                 for (k, o) in row[5][x..end].iter_mut().enumerate() {
                     let turn = turns[y * size + x + k];

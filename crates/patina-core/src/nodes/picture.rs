@@ -1,9 +1,7 @@
 //! The image node: a picture (a photo, a mask, a logo, a height map) brought into the graph.
 
-use crate::buffer::{read_image, BufferError, BufferImage, BufferJob, MAX_RESOLUTION, SAMPLE_WGSL};
+use crate::buffer::{read_image, BufferError, BufferImage, BufferJob, Levels, Stored, MAX_RESOLUTION, SAMPLE_WGSL};
 use crate::node::{color_out, flag, int, scalar_out, NodeDef, Options, ParamDef, ParamKind, Slider};
-use crate::nodes::quilt::srgb_decode;
-use crate::value::LUMINANCE;
 
 crate::options! {
     /// How the file's numbers are read.
@@ -59,38 +57,29 @@ pub static IMAGE: NodeDef = NodeDef {
     eval: crate::buffer::sample,
 };
 
-/// A decoded picture: `width * height` RGBA pixels (values in [0, 1] as stored), row-major.
+/// A decoded picture: `width * height` texels of `comps` interleaved components, as stored.
 struct Picture {
     width: usize,
     height: usize,
-    rgba: Vec<[f32; 4]>,
-    grey: bool,
+    comps: usize,
+    levels: Levels,
 }
 
 fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let picture = read(job)?;
-    let data = job.option::<Interpretation>("interpretation") == Interpretation::Data;
+    let srgb = job.option::<Interpretation>("interpretation") == Interpretation::Color;
     let side = match job.int("resolution") {
         0 => picture.width.max(picture.height),
         r => r as usize,
     }
     .min(job.max_resolution());
     let tile = job.flag("tile");
-    let n = side * side;
-    let mut image = BufferImage::new(side, 5);
-    for y in 0..side {
-        for x in 0..side {
-            let px = resample(&picture, side, x, y, tile);
-            let linear = if data { px } else { [srgb_decode(px[0]), srgb_decode(px[1]), srgb_decode(px[2]), px[3]] };
-            let k = y * side + x;
-            for (c, v) in linear.iter().enumerate() {
-                image.data[c * n + k] = *v;
-            }
-            let value = if picture.grey { linear[0] } else { (0..3).map(|c| LUMINANCE[c] * linear[c]).sum() };
-            image.data[4 * n + k] = value;
-        }
-    }
-    Ok(image.wrapping(tile))
+    let levels = match side == picture.width && side == picture.height {
+        // At its own size the picture is kept as stored: 8-bit stays 8-bit, grey one channel.
+        true => picture.levels,
+        false => resampled(&picture, side, tile),
+    };
+    Ok(BufferImage::from_stored(side, Stored::new(levels, picture.comps, srgb)).wrapping(tile))
 }
 
 /// The file the node names (or the built-in test card), decoded.
@@ -105,42 +94,76 @@ fn read(job: &BufferJob<'_>) -> Result<Picture, BufferError> {
     if width > cap || height > cap || width == 0 || height == 0 {
         return Err(BufferError::ImageSize { text: text.to_string(), width, height, cap });
     }
-    let grey = !decoded.color().has_color();
-    let rgba = decoded.to_rgba32f().pixels().map(|p| p.0).collect();
-    Ok(Picture { width, height, rgba, grey })
+    let comps = decoded.color().channel_count() as usize;
+    use image::DynamicImage as D;
+    let levels = match decoded {
+        D::ImageLuma8(p) => Levels::U8(p.into_raw()),
+        D::ImageLumaA8(p) => Levels::U8(p.into_raw()),
+        D::ImageRgb8(p) => Levels::U8(p.into_raw()),
+        D::ImageRgba8(p) => Levels::U8(p.into_raw()),
+        D::ImageLuma16(p) => Levels::U16(p.into_raw()),
+        D::ImageLumaA16(p) => Levels::U16(p.into_raw()),
+        D::ImageRgb16(p) => Levels::U16(p.into_raw()),
+        D::ImageRgba16(p) => Levels::U16(p.into_raw()),
+        D::ImageRgb32F(p) => Levels::F32(p.into_raw()),
+        other => return Ok(Picture { width, height, comps: 4, levels: Levels::F32(other.into_rgba32f().into_raw()) }),
+    };
+    Ok(Picture { width, height, comps, levels })
 }
 
-/// The picture at texel `(x, y)` of a `side x side` image stretched over it: bilinear
-/// between the picture's pixel centres, repeating or clamped. At `side == width == height`
-/// every texel centre is a pixel centre, so the pixels come back unchanged.
-fn resample(p: &Picture, side: usize, x: usize, y: usize, tile: bool) -> [f32; 4] {
+/// The picture resampled to `side x side`, its components still as stored (not decoded).
+fn resampled(p: &Picture, side: usize, tile: bool) -> Levels {
+    let value = |i: usize| -> f32 {
+        match &p.levels {
+            Levels::U8(v) => v[i] as f32 / u8::MAX as f32,
+            Levels::U16(v) => v[i] as f32 / u16::MAX as f32,
+            Levels::F32(v) => v[i],
+        }
+    };
+    let mut out = Vec::with_capacity(side * side * p.comps);
+    for y in 0..side {
+        for x in 0..side {
+            resample(p, side, [x, y], tile, &value, &mut out);
+        }
+    }
+    Levels::F32(out)
+}
+
+/// Pushes the picture's components at texel `(x, y)` of a `side x side` image stretched
+/// over it: bilinear between the picture's pixel centres, repeating or clamped.
+fn resample(
+    p: &Picture,
+    side: usize,
+    [x, y]: [usize; 2],
+    tile: bool,
+    value: &impl Fn(usize) -> f32,
+    out: &mut Vec<f32>,
+) {
     let fx = (x as f32 + 0.5) / side as f32 * p.width as f32 - 0.5;
     let fy = (y as f32 + 0.5) / side as f32 * p.height as f32 - 0.5;
     let (x0, y0) = (fx.floor(), fy.floor());
     let (tx, ty) = (fx - x0, fy - y0);
-    let at = |i: f32, j: f32| -> [f32; 4] {
-        let wrap =
-            |v: i64, n: usize| if tile { v.rem_euclid(n as i64) as usize } else { v.clamp(0, n as i64 - 1) as usize };
-        p.rgba[wrap(j as i64, p.height) * p.width + wrap(i as i64, p.width)]
-    };
+    let wrap =
+        move |v: i64, n: usize| if tile { v.rem_euclid(n as i64) as usize } else { v.clamp(0, n as i64 - 1) as usize };
+    let at = move |i: f32, j: f32| (wrap(j as i64, p.height) * p.width + wrap(i as i64, p.width)) * p.comps;
     let (a, b, c, d) = (at(x0, y0), at(x0 + 1.0, y0), at(x0, y0 + 1.0), at(x0 + 1.0, y0 + 1.0));
-    std::array::from_fn(|k| {
-        let top = a[k] + tx * (b[k] - a[k]);
-        let bottom = c[k] + tx * (d[k] - c[k]);
+    out.extend((0..p.comps).map(|k| {
+        let top = value(a + k) + tx * (value(b + k) - value(a + k));
+        let bottom = value(c + k) + tx * (value(d + k) - value(c + k));
         top + ty * (bottom - top)
-    })
+    }));
 }
 
 /// What an unconfigured image node shows: 64 x 64, red rising along u, green along v,
 /// blue a checker of 8 x 8 squares (so orientation and tiling read at a glance).
 fn test_card() -> Picture {
     let side = 64;
-    let rgba = (0..side * side)
-        .map(|k| {
+    let levels = (0..side * side)
+        .flat_map(|k| {
             let (x, y) = (k % side, k / side);
             let check = ((x / 8 + y / 8) % 2) as f32;
             [(x as f32 + 0.5) / side as f32, (y as f32 + 0.5) / side as f32, check, 1.0]
         })
         .collect();
-    Picture { width: side, height: side, rgba, grey: false }
+    Picture { width: side, height: side, comps: 4, levels: Levels::F32(levels) }
 }

@@ -22,14 +22,7 @@ pub struct Example {
 /// The largest example side accepted (the search visits every patch position of it).
 pub const MAX_EXAMPLE_SIDE: u32 = 1024;
 
-/// sRGB-encoded `c` in `[0, 1]` to linear (the inverse of [`crate::bake::srgb_encode`]).
-pub fn srgb_decode(c: f32) -> f32 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
+pub use crate::kernels::srgb_decode;
 
 impl Example {
     /// Reads a PNG (or any format the `image` crate decodes) as sRGB.

@@ -54,7 +54,7 @@ fn soft_threshold(t: f32, edge: f32, width: f32) -> f32 {
 }
 
 fn scalar_image(size: usize, plane: Vec<f32>) -> BufferImage {
-    BufferImage { size, channels: 1, data: plane, wrap: true }
+    BufferImage::from_planes(size, 1, plane)
 }
 
 /// The rust node.
