@@ -116,6 +116,11 @@ fn check_sample_and_nodes_commands() {
     for cmd in ["bake", "check", "sample", "nodes"] {
         assert_eq!(patina(&[cmd, "--help"]).status.code(), Some(0), "{cmd} --help");
     }
+    // The help names every channel a bake can write.
+    let help = String::from_utf8_lossy(&patina(&["bake", "--help"]).stdout).into_owned();
+    for channel in patina::bake::Channel::ALL {
+        assert!(help.contains(channel.name()), "`bake --help` omits `{}`", channel.name());
+    }
 }
 
 #[test]

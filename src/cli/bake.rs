@@ -30,7 +30,7 @@ pub struct Args {
     #[arg(long, requires = "width")]
     height: Option<u64>,
     /// Which material channel to write: base_color, height, normal, roughness, metallic,
-    /// alpha, or all.
+    /// alpha, occlusion, or all.
     #[arg(long, value_parser = parse_channels, default_value = "base_color")]
     channel: Channels,
     /// Bits per component: 8 or 16 for PNG; an EXR is half floats (16, also for the default

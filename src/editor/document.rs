@@ -108,6 +108,7 @@ impl Editor {
                 let _ = self.open_path(&path);
             }
             Guarded::Close => self.close_allowed = true,
+            Guarded::Recover(k) => self.recover(k),
         }
     }
 
@@ -124,9 +125,14 @@ impl Editor {
         self.close_allowed || !self.is_dirty()
     }
 
+    /// Whether the user asked to quit and nothing holds it back: the window closes.
+    pub fn quitting(&self) -> bool {
+        self.close_allowed && self.pending.is_none()
+    }
+
     pub(super) fn shortcuts(&mut self, ctx: &egui::Context) {
         use egui::{Key, KeyboardShortcut, Modifiers};
-        let (redo, undo, redo_y, save_as, save, open, new) = ctx.input_mut(|i| {
+        let (redo, undo, redo_y, save_as, save, open, new, quit) = ctx.input_mut(|i| {
             // Shift+Z first: egui matches shortcuts ignoring extra Shift, so Ctrl+Z would
             // also take Ctrl+Shift+Z.
             (
@@ -137,8 +143,12 @@ impl Editor {
                 i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::S)),
                 i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::O)),
                 i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::N)),
+                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Q)),
             )
         });
+        if quit {
+            self.guarded(Guarded::Close);
+        }
         if redo || redo_y {
             self.redo();
         } else if undo {
@@ -291,6 +301,10 @@ impl Editor {
                         self.set_library_folder(Some(p));
                     }
                 }
+                ui.separator();
+                if ui.add(egui::Button::new("Quit").shortcut_text("Ctrl+Q")).clicked() {
+                    self.guarded(Guarded::Close);
+                }
             });
             ui.menu_button("Edit", |ui| self.edit_menu(ui));
             ui.menu_button("View", |ui| {
@@ -408,8 +422,9 @@ impl Editor {
                 }
             }
             Some("discard") => {
+                // The action itself replaces the graph; if it fails (a file that does not
+                // open), the edits stay, still unsaved.
                 self.pending = None;
-                self.saved = self.graph.clone();
                 self.perform(action);
             }
             Some(_) => self.pending = None,

@@ -192,9 +192,9 @@ fn param_row(ui: &mut egui::Ui, id: &str, node: &mut Node, p: &ParamView<'_>, fi
         (ParamKind::Int { min, max, .. }, ParamVal::Int(mut i)) => {
             ui.horizontal(|ui| {
                 let changed = if (*max as i64 - *min as i64) <= 64 {
-                    ui.add(egui::Slider::new(&mut i, *min..=*max)).changed()
+                    ui.add(egui::Slider::new(&mut i, *min..=*max)).labelled_by(label).changed()
                 } else {
-                    ui.add(egui::DragValue::new(&mut i).range(*min..=*max)).changed()
+                    ui.add(egui::DragValue::new(&mut i).range(*min..=*max)).labelled_by(label).changed()
                 };
                 let reroll = p.name == "seed" && ui.button("re-roll").on_hover_text("Another random seed").clicked();
                 if reroll {

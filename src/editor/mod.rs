@@ -11,6 +11,7 @@ pub mod files;
 pub mod history;
 pub mod inspector;
 mod previews;
+pub mod recovery;
 pub mod render;
 mod side_panel;
 pub mod subgraphs;
@@ -44,6 +45,8 @@ pub enum Guarded {
     Open(PathBuf),
     /// Close the window.
     Close,
+    /// Open the graph a session that died left (its index in [`Editor::orphans`]).
+    Recover(usize),
 }
 
 /// The editor: document, history and UI state.
@@ -127,6 +130,14 @@ pub struct Editor {
     /// Each instance's interface, as resolved when the graph last changed.
     pub interfaces: canvas::Interfaces,
     menu_was_open: bool,
+    /// Recovery copies of unsaved work, once enabled ([`Editor::enable_recovery`]).
+    pub recovery: Option<recovery::Recovery>,
+    /// What editors that died left, offered until recovered, discarded or put off.
+    orphans: Vec<recovery::Orphan>,
+    /// Their sessions' locks, held while the offer stands.
+    orphan_locks: Vec<std::fs::File>,
+    /// Whether the user put the offer off until the next start.
+    recovery_later: bool,
 }
 
 impl Editor {
@@ -183,6 +194,10 @@ impl Editor {
             close_allowed: false,
             view3d: None,
             show_3d: false,
+            recovery: None,
+            orphans: Vec::new(),
+            orphan_locks: Vec::new(),
+            recovery_later: false,
         }
     }
 
@@ -294,9 +309,10 @@ impl Editor {
                     if let Some(t) = self.frame_time.filter(|_| self.show_timings) {
                         ui.weak(format!("frame {:.1} ms", t * 1000.0));
                     }
+                    let n = self.graph.nodes.len();
                     ui.weak(format!(
-                        "{} nodes · undo {} · redo {}",
-                        self.graph.nodes.len(),
+                        "{n} node{} · undo {} · redo {}",
+                        if n == 1 { "" } else { "s" },
                         self.history.undo_len(),
                         self.history.redo_len()
                     ));
@@ -327,6 +343,7 @@ impl Editor {
         self.menu_was_open = menu_open;
         self.bake_window(&ctx);
         self.unsaved_modal(&ctx);
+        self.recovery_offer(&ctx);
         if let Some((purpose, path)) = self.picker.show(&ctx) {
             self.apply_choice(purpose, path);
         }
@@ -361,8 +378,10 @@ impl Editor {
                 }
             }
         }
-        let interacting = ctx.input(|i| i.pointer.any_down());
+        // Typing is one step when the field is left (not a step a character), like a drag.
+        let interacting = ctx.input(|i| i.pointer.any_down()) || ctx.egui_wants_keyboard_input();
         self.history.update(&self.graph, interacting);
+        self.keep_recovery(&ctx);
         self.request_renders();
         // Only when it changes: every viewport command asks for another frame.
         let title = self.title();
@@ -463,9 +482,14 @@ impl eframe::App for App {
             self.editor.guarded(Guarded::Close);
         }
         self.editor.ui(ui);
-        if self.editor.close_allowed && self.editor.pending.is_none() {
+        if self.editor.quitting() {
             ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
         }
+    }
+
+    /// A clean quit: the unsaved changes were saved or discarded, so no copy is kept.
+    fn on_exit(&mut self) {
+        self.editor.quit_cleanly();
     }
 }
 
@@ -499,6 +523,9 @@ pub fn run(path: Option<PathBuf>) -> Result<(), eframe::Error> {
                 editor.show_3d = true;
             }
             editor.cleared_to_background = true;
+            if let Some(root) = recovery::Recovery::default_root() {
+                editor.enable_recovery(root);
+            }
             Ok(Box::new(App { editor }))
         }),
     )

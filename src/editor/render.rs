@@ -330,7 +330,12 @@ fn worker(inbox: Receiver<Job>, outbox: Sender<Rendered>, gpu: Option<crate::gpu
         if let Some((target, size)) = &job.preview {
             let rgba = match target {
                 PreviewTarget::Node(id) => {
-                    program.node_of(id, None).and_then(|(n, _)| render_node(&program, n, *size, &cancel))
+                    match program.node_of(id, None).map(|(n, o)| passed_on(&program, &job.graph, n, o)) {
+                        Some(Some((n, o))) => render_output(&program, n, o, *size, &cancel),
+                        // A muted node with nothing to pass on gives nothing.
+                        Some(None) => Some([0, 0, 0, 255].repeat((*size * *size) as usize)),
+                        None => None,
+                    }
                 }
                 PreviewTarget::Channel(c) => render_channel(&program, *c, *size, &cancel),
             };
@@ -410,6 +415,38 @@ fn display_pixel(ty: ValueType, channel: impl Fn(usize) -> f32) -> [u8; 4] {
 /// grey (clamped to [0, 1]), vectors as `0.5 + 0.5 v`, colours sRGB-encoded. `None` when
 /// `cancel` said so, which it is asked before every batch of points.
 pub fn render_node(program: &Program, node: usize, size: u32, cancel: &(dyn Fn() -> bool + Sync)) -> Option<Vec<u8>> {
+    render_output(program, node, 0, size, cancel)
+}
+
+/// What output `output` of node `node` gives downstream: itself, or for a muted node what
+/// it passes on (its first wired input of a type that converts, through muted chains, as
+/// `compile` wires it); `None` when a muted node has nothing to pass on.
+pub fn passed_on(program: &Program, graph: &Graph, mut node: usize, mut output: usize) -> Option<(usize, usize)> {
+    loop {
+        let n = &program.nodes[node];
+        if !graph.nodes.get(&n.id).is_some_and(|g| g.muted) {
+            return Some((node, output));
+        }
+        let want = n.output_types[output];
+        (node, output) = n.inputs.iter().find_map(|b| match b {
+            crate::compile::Binding::Wire { node: src, output: o }
+                if program.nodes[*src].output_types[*o].converts_to(want) =>
+            {
+                Some((*src, *o))
+            }
+            _ => None,
+        })?;
+    }
+}
+
+/// Output `output` of node `node` over the unit square, as RGBA8 (`None` if cancelled).
+pub fn render_output(
+    program: &Program,
+    node: usize,
+    output: usize,
+    size: u32,
+    cancel: &(dyn Fn() -> bool + Sync),
+) -> Option<Vec<u8>> {
     let rows: Option<Vec<Vec<u8>>> = (0..size)
         .into_par_iter()
         .map(|y| {
@@ -422,7 +459,7 @@ pub fn render_node(program: &Program, node: usize, size: u32, cancel: &(dyn Fn()
                     return None;
                 }
                 let batch = Batch::flat(chunk.to_vec(), vec![v; chunk.len()]);
-                let value = program.eval_node(node, &batch).swap_remove(0);
+                let value = program.eval_node(node, &batch).swap_remove(output);
                 row.extend((0..chunk.len()).flat_map(|i| display_pixel(value.ty(), |c| value.channel(c)[i])));
             }
             Some(row)

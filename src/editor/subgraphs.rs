@@ -26,6 +26,13 @@ pub struct Level {
     pub target: Target,
 }
 
+impl Level {
+    /// The file the level's graph was loaded from, if any.
+    pub(super) fn path(&self) -> Option<&PathBuf> {
+        self.path.as_ref()
+    }
+}
+
 /// Where an open subgraph's edits are written when going back up.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Target {

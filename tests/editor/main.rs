@@ -11,6 +11,7 @@ mod support;
 mod bakes;
 mod canvas;
 mod editing;
+mod second_pass;
 mod subgraphs;
 
 use egui::{Key, Modifiers, Pos2, Rect, Vec2};

@@ -296,16 +296,30 @@ impl<'g> Typed<'_, 'g> {
             let mut inputs = Vec::with_capacity(def.inputs.len());
             let mut input_types = Vec::with_capacity(def.inputs.len());
             for (i, input) in def.inputs.iter().enumerate() {
-                let wire = self.wires[id].iter().find(|w| w.0 == i);
+                let plugged = self.wires[id].iter().find(|w| w.0 == i);
                 // A wire from a muted node comes from what that node passes through.
-                let wire = wire.and_then(|&(_, src, output)| bypass(&compiled, index[src], output, self.graph));
+                let wire = plugged.and_then(|&(_, src, output)| bypass(&compiled, index[src], output, self.graph));
                 let (binding, ty) = match wire {
                     Some((src, output)) => {
                         let src_ty = compiled[src].output_types[output];
                         let ty = self.wired_type(id, input, src_ty, diags);
                         (Binding::Wire { node: src, output }, ty)
                     }
-                    None => unwired(id, def, input, &node_params, warnings),
+                    None => {
+                        if let Some(&(_, src, _)) = plugged {
+                            // Wired, but to a muted node that has nothing to pass on.
+                            let muted = muted_source(&compiled, index[src], self.graph);
+                            warnings.push(Diagnostic::warning(
+                                id,
+                                format!(
+                                    "input `{}` gets nothing from muted `{muted}`: it uses its default",
+                                    input.name
+                                ),
+                            ));
+                        }
+                        let mut quiet = Vec::new();
+                        unwired(id, def, input, &node_params, if plugged.is_some() { &mut quiet } else { warnings })
+                    }
                 };
                 inputs.push(binding);
                 input_types.push(ty);
@@ -372,6 +386,20 @@ fn bypass(compiled: &[CompiledNode], mut node: usize, mut output: usize, graph: 
             }
         } else {
             return Some((node, output));
+        }
+    }
+}
+
+/// The muted node a wire from `node` stops at (through reroutes and other muted nodes).
+fn muted_source<'c>(compiled: &'c [CompiledNode], mut node: usize, graph: &Graph) -> &'c str {
+    loop {
+        let n = &compiled[node];
+        if graph.nodes.get(&n.id).is_some_and(|n| n.muted) {
+            return &n.id;
+        }
+        match n.inputs.first() {
+            Some(Binding::Wire { node: src, .. }) => node = *src,
+            _ => return &n.id,
         }
     }
 }

@@ -152,6 +152,10 @@ pub struct Exposed {
     /// Largest value an instance may set (numbers), within the inner parameter's range.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max: Option<f64>,
+    /// Whole numbers only (a count: rows, columns, sides), though the inner parameter is a
+    /// number with fractions: the inspector steps it by 1.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub integer: bool,
 }
 
 /// One node: its type, its parameter values and what feeds its inputs.

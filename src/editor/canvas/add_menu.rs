@@ -24,12 +24,15 @@ pub struct AddMenu {
     /// new node is wired to it.
     pub wire: Option<(Source, ValueType)>,
     focused: bool,
+    /// The height its list took when last drawn (the same whatever the search, so the
+    /// menu never shrinks to a few rows).
+    pub list_height: f32,
 }
 
 impl AddMenu {
     /// A menu opening at `screen`, adding its node at canvas point `at`.
     pub(super) fn new(screen: Pos2, at: Pos2, wire: Option<(Source, ValueType)>) -> AddMenu {
-        AddMenu { screen, at: pos2_to_position(at), search: String::new(), wire, focused: false }
+        AddMenu { screen, at: pos2_to_position(at), search: String::new(), wire, focused: false, list_height: 0.0 }
     }
 }
 
@@ -75,6 +78,9 @@ pub fn accepting_input(def: &NodeDef, t: ValueType) -> Option<&'static str> {
         .map(|i| i.name)
 }
 
+/// The height of the menu's list, in points.
+const LIST_HEIGHT: f32 = 320.0;
+
 pub(super) fn add_menu(ui: &mut egui::Ui, state: &mut CanvasState, graph: &mut Graph, out: &mut CanvasOutput) {
     let Some(menu) = &mut state.menu else { return };
     // The click that opened the menu must not close it.
@@ -85,7 +91,7 @@ pub(super) fn add_menu(ui: &mut egui::Ui, state: &mut CanvasState, graph: &mut G
     let library = state.library.clone();
     // Opened near the bottom or the right edge, the menu moves up or left so that its
     // whole list shows (rather than two rows and a scroll bar).
-    const MENU_SIZE: Vec2 = Vec2::new(240.0, 400.0);
+    const MENU_SIZE: Vec2 = Vec2::new(240.0, LIST_HEIGHT + 80.0);
     let screen = ui.ctx().content_rect();
     let at = Pos2::new(
         menu.screen.x.min(screen.max.x - MENU_SIZE.x).max(screen.min.x),
@@ -116,27 +122,34 @@ pub(super) fn add_menu(ui: &mut egui::Ui, state: &mut CanvasState, graph: &mut G
                         chosen_graph = graphs.first().cloned();
                     }
                 }
-                egui::ScrollArea::vertical().max_height(320.0).show(ui, |ui| {
-                    let mut category = None;
-                    for def in &entries {
-                        if category != Some(def.category) {
-                            category = Some(def.category);
-                            ui.weak(def.category.name());
+                // A list of one height whatever the search: a narrow search must not leave
+                // the menu two rows high the next time it opens (an area keeps its size).
+                let list = egui::ScrollArea::vertical().max_height(LIST_HEIGHT).auto_shrink([true, false]);
+                menu.list_height = list
+                    .show(ui, |ui| {
+                        let mut category = None;
+                        for def in &entries {
+                            if category != Some(def.category) {
+                                category = Some(def.category);
+                                ui.weak(def.category.name());
+                            }
+                            if ui.button(def.label).on_hover_text(def.doc).clicked() {
+                                chosen = Some(def);
+                            }
                         }
-                        if ui.button(def.label).on_hover_text(def.doc).clicked() {
-                            chosen = Some(def);
+                        if !graphs.is_empty() {
+                            ui.weak("library");
                         }
-                    }
-                    if !graphs.is_empty() {
-                        ui.weak("library");
-                    }
-                    for e in &graphs {
-                        let from = e.file.as_ref().map_or("shipped with Patina".into(), |f| f.display().to_string());
-                        if ui.button(&e.name).on_hover_text(format!("{}\n({from})", e.doc)).clicked() {
-                            chosen_graph = Some(e.clone());
+                        for e in &graphs {
+                            let from =
+                                e.file.as_ref().map_or("shipped with Patina".into(), |f| f.display().to_string());
+                            if ui.button(&e.name).on_hover_text(format!("{}\n({from})", e.doc)).clicked() {
+                                chosen_graph = Some(e.clone());
+                            }
                         }
-                    }
-                });
+                    })
+                    .inner_rect
+                    .height();
             });
         });
     if ui.input(|i| i.key_pressed(Key::Escape)) {

@@ -137,7 +137,37 @@ fn exposed_kind(
         (d.kind, d.slider)
     };
     let value = exposed.default.as_ref().or(node.params.get(p));
-    Ok((with_default(kind, value, exposed), slider))
+    let kind = with_default(kind, value, exposed);
+    Ok((whole(kind, exposed), within(slider, &kind)))
+}
+
+/// An `integer` exposed number as an integer parameter over the whole numbers of its range.
+fn whole(kind: ParamKind, exposed: &Exposed) -> ParamKind {
+    match kind {
+        ParamKind::Float { default, min, max } if exposed.integer => ParamKind::Int {
+            default: (default + 0.5).floor() as i32,
+            min: min.ceil().max(i32::MIN as f32) as i32,
+            max: max.floor().min(i32::MAX as f32) as i32,
+        },
+        other => other,
+    }
+}
+
+/// The inner parameter's slider, its soft range cut to the exposed range (or that range
+/// where they do not meet), so the handle never sits pinned beyond an end.
+fn within(slider: Slider, kind: &ParamKind) -> Slider {
+    let range = match *kind {
+        ParamKind::Float { min, max, .. } => (min, max),
+        ParamKind::Int { min, max, .. } => (min as f32, max as f32),
+        _ => return slider,
+    };
+    let soft = match slider.soft {
+        Some((lo, hi)) if lo.max(range.0) < hi.min(range.1) => (lo.max(range.0), hi.min(range.1)),
+        _ if range.1 - range.0 < 1.0e6 => range,
+        _ => return slider,
+    };
+    // A log slider needs a positive range.
+    Slider { soft: Some(soft), log: slider.log && soft.0 > 0.0 }
 }
 
 /// `kind` with `value` as its default (when it fits) and the exposed range.
