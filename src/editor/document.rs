@@ -28,6 +28,9 @@ impl Editor {
     pub fn open_path(&mut self, path: &Path) -> Result<(), String> {
         match file::load(path) {
             Ok(graph) => {
+                if let Some(view) = &graph.layout.view {
+                    self.apply_view_settings(view);
+                }
                 // Whatever subgraph was open belongs to the graph being left.
                 self.levels.clear();
                 self.history.reset(&graph);
@@ -53,6 +56,13 @@ impl Editor {
 
     /// Saves atomically to `path` (which becomes the document's path).
     pub fn save_to(&mut self, path: &Path) -> Result<(), String> {
+        // The previews' settings go with the file, so it reopens as it was left (not an
+        // edit: no undo step, and changing a preview never makes the graph unsaved).
+        let committed = self.history_is_current();
+        self.graph.layout.view = Some(self.view_settings());
+        if committed {
+            self.history.amend(&self.graph);
+        }
         file::save(&self.graph, path).map_err(|e| {
             self.file_error = Some(format!("Cannot save {}: {e}", path.display()));
             self.status = format!("Cannot save {}", path.display());
@@ -64,6 +74,12 @@ impl Editor {
         self.file_error = None;
         self.set_status(format!("Saved {}", path.display()));
         Ok(())
+    }
+
+    /// Whether the history's last state is the graph as it is (no edit waiting to be
+    /// recorded).
+    fn history_is_current(&self) -> bool {
+        self.history.is_current(&self.graph)
     }
 
     /// A new, empty-but-for-an-output graph.
@@ -311,7 +327,12 @@ impl Editor {
                 if ui.add(egui::Button::new("Frame all").shortcut_text("F")).clicked() {
                     self.canvas.frame_all = true;
                 }
-                ui.checkbox(&mut self.preview_tiled, "Tiled preview (2 × 2)");
+                ui.horizontal(|ui| {
+                    ui.label("Preview repeats");
+                    for n in 1..=3 {
+                        ui.selectable_value(&mut self.view2d.tiles, n, format!("{n} × {n}"));
+                    }
+                });
             });
         });
     }

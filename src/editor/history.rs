@@ -52,6 +52,17 @@ impl History {
         Some(next)
     }
 
+    /// Whether `graph` is the last committed state.
+    pub fn is_current(&self, graph: &Graph) -> bool {
+        self.committed == *graph
+    }
+
+    /// Takes `graph` as the current state without a step: a change that is not an edit
+    /// (the previews' settings written into the layout as the file is saved).
+    pub fn amend(&mut self, graph: &Graph) {
+        self.committed = graph.clone();
+    }
+
     /// Forgets every step: a new or freshly opened document.
     pub fn reset(&mut self, graph: &Graph) {
         *self = History::new(graph);

@@ -354,7 +354,9 @@ fn reroll_seed(old: i32, time: f64) -> i32 {
 fn ramp_editor(ui: &mut egui::Ui, stops: &mut Vec<(f32, [f32; 4])>, name: &str) -> bool {
     let mut changed = false;
     ui.vertical(|ui| {
-        let (rect, response) = ui.allocate_exact_size(Vec2::new(220.0, 26.0), Sense::click_and_drag());
+        // Within the panel's width, so that selecting a ramp never widens the panel.
+        let width = (ui.available_width() - 4.0).clamp(100.0, 220.0);
+        let (rect, response) = ui.allocate_exact_size(Vec2::new(width, 26.0), Sense::click_and_drag());
         let painter = ui.painter_at(rect);
         let steps = 64;
         for k in 0..steps {

@@ -16,6 +16,7 @@ pub mod render;
 mod side_panel;
 pub mod subgraphs;
 pub mod thumbnails;
+pub mod view2d;
 pub mod view3d;
 
 use crate::bake::Channel;
@@ -90,16 +91,13 @@ pub struct Editor {
     buffers_seen: u64,
     /// What the 2D preview shows when no node is selected.
     pub preview_channel: Channel,
-    /// Whether the preview repeats the texture 2 x 2 (to see whether it tiles).
-    pub preview_tiled: bool,
-    preview_zoom: f32,
-    preview_pan: egui::Vec2,
+    /// The 2D preview: its picture, repeats, zoom, reading and histogram.
+    pub view2d: view2d::View2d,
     renderer: Renderer,
     rendered_graph: Option<(Graph, Option<PreviewTarget>)>,
     thumbnails: thumbnails::Thumbnails,
     thumbnail_generation: BTreeMap<NodeId, u64>,
     thumbnail_request: u64,
-    preview: Option<egui::TextureHandle>,
     preview_generation: u64,
     /// How long the last thumbnail refresh took, from the edit to the last image.
     pub last_refresh: Option<std::time::Duration>,
@@ -170,15 +168,12 @@ impl Editor {
             costs,
             buffer_sizes: Default::default(),
             preview_channel: Channel::BaseColor,
-            preview_tiled: false,
-            preview_zoom: 1.0,
-            preview_pan: egui::Vec2::ZERO,
+            view2d: view2d::View2d::default(),
             renderer: Renderer::new(),
             rendered_graph: None,
             thumbnails: thumbnails::Thumbnails::new(THUMBNAIL),
             thumbnail_generation: BTreeMap::new(),
             thumbnail_request: 0,
-            preview: None,
             preview_generation: 0,
             last_refresh: None,
             buffer_errors: Vec::new(),
@@ -327,7 +322,7 @@ impl Editor {
             self.canvas.cleared_to_background = self.cleared_to_background;
             let out = canvas::show(ui, &mut self.canvas, &mut self.graph, &shown, &self.thumbnails, &self.interfaces);
             if out.selection_changed {
-                self.preview_pan = egui::Vec2::ZERO;
+                self.view2d.pan = egui::Vec2::ZERO;
             }
             if let Some(id) = out.open {
                 if let Err(e) = self.open_instance(&id) {
@@ -521,6 +516,10 @@ pub fn run(path: Option<PathBuf>) -> Result<(), eframe::Error> {
                 }
                 editor.view3d = Some(view);
                 editor.show_3d = true;
+                // The file's own previews, now that the 3D one exists.
+                if let Some(v) = editor.graph.layout.view.clone() {
+                    editor.apply_view_settings(&v);
+                }
             }
             editor.cleared_to_background = true;
             if let Some(root) = recovery::Recovery::default_root() {

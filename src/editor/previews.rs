@@ -56,10 +56,7 @@ impl Editor {
             match r.node {
                 None => {
                     self.preview_generation = self.preview_generation.max(r.generation);
-                    match &mut self.preview {
-                        Some(t) => t.set(image, egui::TextureOptions::LINEAR),
-                        None => self.preview = Some(ctx.load_texture("preview", image, egui::TextureOptions::LINEAR)),
-                    }
+                    self.view2d.set_picture(ctx, image, r.values);
                 }
                 Some(id) => {
                     if r.generation == newest {

@@ -83,6 +83,8 @@ pub struct Rendered {
     pub size: u32,
     /// `size * size * 4` bytes.
     pub rgba: Vec<u8>,
+    /// The numbers behind the preview (`None` for a thumbnail).
+    pub values: Option<Values>,
     /// How long the whole job had taken when this image was done.
     pub elapsed: Duration,
 }
@@ -328,20 +330,29 @@ fn worker(inbox: Receiver<Job>, outbox: Sender<Rendered>, gpu: Option<crate::gpu
         }
         let cancel = || shared.stale(job.generation);
         if let Some((target, size)) = &job.preview {
-            let rgba = match target {
+            let rendered = match target {
                 PreviewTarget::Node(id) => {
                     match program.node_of(id, None).map(|(n, o)| passed_on(&program, &job.graph, n, o)) {
-                        Some(Some((n, o))) => render_output(&program, n, o, *size, &cancel),
+                        Some(Some((n, o))) => render_output_values(&program, n, o, *size, &cancel),
                         // A muted node with nothing to pass on gives nothing.
-                        Some(None) => Some([0, 0, 0, 255].repeat((*size * *size) as usize)),
+                        Some(None) => {
+                            let n = (*size * *size) as usize;
+                            Some(([0, 0, 0, 255].repeat(n), Values { channels: 1, data: vec![0.0; n], colour: false }))
+                        }
                         None => None,
                     }
                 }
-                PreviewTarget::Channel(c) => render_channel(&program, *c, *size, &cancel),
+                PreviewTarget::Channel(c) => render_channel_values(&program, *c, *size, &cancel),
             };
-            if let Some(rgba) = rgba {
-                let r =
-                    Rendered { generation: job.generation, node: None, size: *size, rgba, elapsed: start.elapsed() };
+            if let Some((rgba, values)) = rendered {
+                let r = Rendered {
+                    generation: job.generation,
+                    node: None,
+                    size: *size,
+                    rgba,
+                    values: Some(values),
+                    elapsed: start.elapsed(),
+                };
                 if !shared.send(&outbox, r) {
                     return;
                 }
@@ -362,6 +373,7 @@ fn worker(inbox: Receiver<Job>, outbox: Sender<Rendered>, gpu: Option<crate::gpu
                     node: Some(id.clone()),
                     size: job.thumbnails,
                     rgba,
+                    values: None,
                     elapsed: start.elapsed(),
                 };
                 if !shared.send(&outbox, r) {
@@ -447,12 +459,26 @@ pub fn render_output(
     size: u32,
     cancel: &(dyn Fn() -> bool + Sync),
 ) -> Option<Vec<u8>> {
-    let rows: Option<Vec<Vec<u8>>> = (0..size)
+    render_output_values(program, node, output, size, cancel).map(|(rgba, _)| rgba)
+}
+
+/// [`render_output`] and the numbers behind it.
+pub fn render_output_values(
+    program: &Program,
+    node: usize,
+    output: usize,
+    size: u32,
+    cancel: &(dyn Fn() -> bool + Sync),
+) -> Option<(Vec<u8>, Values)> {
+    let ty = program.nodes[node].output_types[output];
+    let channels = ty.channels().min(3);
+    let rows: Option<Vec<(Vec<u8>, Vec<f32>)>> = (0..size)
         .into_par_iter()
         .map(|y| {
             let v = (y as f32 + 0.5) / size as f32;
             let u: Vec<f32> = (0..size).map(|x| (x as f32 + 0.5) / size as f32).collect();
             let mut row = Vec::with_capacity(size as usize * 4);
+            let mut numbers = Vec::with_capacity(size as usize * channels);
             // Small batches: a newer edit stops a preview within a few hundred pixels.
             for chunk in u.chunks(CHUNK_LANES) {
                 if cancel() {
@@ -461,11 +487,34 @@ pub fn render_output(
                 let batch = Batch::flat(chunk.to_vec(), vec![v; chunk.len()]);
                 let value = program.eval_node(node, &batch).swap_remove(output);
                 row.extend((0..chunk.len()).flat_map(|i| display_pixel(value.ty(), |c| value.channel(c)[i])));
+                numbers.extend(
+                    (0..chunk.len()).flat_map(|i| (0..channels).map(move |c| (i, c))).map(|(i, c)| value.channel(c)[i]),
+                );
             }
-            Some(row)
+            Some((row, numbers))
         })
         .collect();
-    rows.map(|r| r.concat())
+    let (rgba, data): (Vec<Vec<u8>>, Vec<Vec<f32>>) = rows?.into_iter().unzip();
+    Some((rgba.concat(), Values { channels, data: data.concat(), colour: ty == ValueType::Color }))
+}
+
+/// The numbers behind a picture, for the 2D view's probe and histogram: `channels` values
+/// a pixel, row-major (a colour's linear RGB, a vector's components, or one number).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Values {
+    /// Values a pixel: 1 or 3.
+    pub channels: usize,
+    /// `channels` values for each pixel.
+    pub data: Vec<f32>,
+    /// Whether they are a linear colour (shown sRGB-encoded).
+    pub colour: bool,
+}
+
+impl Values {
+    /// Pixel `k`'s values.
+    pub fn pixel(&self, k: usize) -> &[f32] {
+        self.data.get(k * self.channels..(k + 1) * self.channels).unwrap_or(&[])
+    }
 }
 
 /// A material channel baked exactly as `patina bake` does, as RGBA8 (`None` if cancelled).
@@ -475,9 +524,22 @@ pub fn render_channel(
     size: u32,
     cancel: &(dyn Fn() -> bool + Sync),
 ) -> Option<Vec<u8>> {
+    render_channel_values(program, channel, size, cancel).map(|(rgba, _)| rgba)
+}
+
+/// [`render_channel`] and the numbers behind it (the base colour decoded to linear).
+pub fn render_channel_values(
+    program: &Program,
+    channel: Channel,
+    size: u32,
+    cancel: &(dyn Fn() -> bool + Sync),
+) -> Option<(Vec<u8>, Values)> {
     let images = bake::bake(program, size, size, &[channel], &|_, _| {}, cancel).ok()?;
-    let Some(image) = images.first() else { return Some(vec![0; (size * size * 4) as usize]) };
     let comps = channel.components();
+    let Some(image) = images.first() else {
+        let values = Values { channels: comps, data: vec![0.0; (size * size) as usize * comps], colour: false };
+        return Some((vec![0; (size * size * 4) as usize], values));
+    };
     let rgba = image
         .data
         .chunks(comps)
@@ -490,5 +552,10 @@ pub fn render_channel(
             }
         })
         .collect();
-    Some(rgba)
+    let colour = channel == Channel::BaseColor;
+    let data = match colour {
+        true => image.data.iter().map(|&v| bake::srgb_decode(v)).collect(),
+        false => image.data.clone(),
+    };
+    Some((rgba, Values { channels: comps, data, colour }))
 }

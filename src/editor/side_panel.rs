@@ -7,6 +7,9 @@ use crate::editor::{buffer_env, canvas, inspector, Editor};
 use crate::graph::NodeId;
 use std::path::Path;
 
+/// The height the previews and their controls keep below the inspector, in points.
+const PREVIEW_BLOCK: f32 = 380.0;
+
 impl Editor {
     /// The status bar's word on the selected node: what one pixel of it costs.
     pub(super) fn selected_cost(&self, ui: &mut egui::Ui) {
@@ -34,59 +37,53 @@ impl Editor {
 
     pub(super) fn side_panel(&mut self, ui: &mut egui::Ui) {
         let selected: Vec<NodeId> = self.canvas.selection.iter().cloned().collect();
-        egui::ScrollArea::vertical().max_height(ui.available_height() * 0.55).show(ui, |ui| {
-            match selected.as_slice() {
-                [id] => {
-                    let base_dir = self.path.as_deref().and_then(Path::parent).map(Path::to_path_buf);
-                    let mut files = inspector::FileAsk {
-                        picker: &mut self.picker,
-                        base_dir: base_dir.as_deref(),
-                        recent: &self.recent,
-                    };
-                    if let Some(node) = self.graph.nodes.get_mut(id) {
-                        match crate::nodes::find(&node.kind) {
-                            Some(def) => inspector::show(ui, id, node, def, &mut files),
-                            None if node.kind == crate::subgraph::SUBGRAPH_KIND => match self.interfaces.get(id) {
-                                Some(Ok(face)) => inspector::show_instance(ui, id, node, face, &mut files),
-                                Some(Err(e)) => {
-                                    ui.colored_label(egui::Color32::LIGHT_RED, format!("Cannot read its graph: {e}"));
-                                }
-                                None => {
-                                    ui.weak("…");
-                                }
-                            },
-                            None => {
-                                ui.colored_label(
-                                    egui::Color32::LIGHT_RED,
-                                    format!("Unknown node type `{}`", node.kind),
-                                );
+        // The inspector scrolls rather than pushing the preview off the window: the preview
+        // and its controls keep at least `PREVIEW_BLOCK` points.
+        let inspector = (ui.available_height() - PREVIEW_BLOCK).max(ui.available_height() * 0.3);
+        egui::ScrollArea::vertical().max_height(inspector).show(ui, |ui| match selected.as_slice() {
+            [id] => {
+                let base_dir = self.path.as_deref().and_then(Path::parent).map(Path::to_path_buf);
+                let mut files = inspector::FileAsk {
+                    picker: &mut self.picker,
+                    base_dir: base_dir.as_deref(),
+                    recent: &self.recent,
+                };
+                if let Some(node) = self.graph.nodes.get_mut(id) {
+                    match crate::nodes::find(&node.kind) {
+                        Some(def) => inspector::show(ui, id, node, def, &mut files),
+                        None if node.kind == crate::subgraph::SUBGRAPH_KIND => match self.interfaces.get(id) {
+                            Some(Ok(face)) => inspector::show_instance(ui, id, node, face, &mut files),
+                            Some(Err(e)) => {
+                                ui.colored_label(egui::Color32::LIGHT_RED, format!("Cannot read its graph: {e}"));
                             }
+                            None => {
+                                ui.weak("…");
+                            }
+                        },
+                        None => {
+                            ui.colored_label(egui::Color32::LIGHT_RED, format!("Unknown node type `{}`", node.kind));
                         }
                     }
-                    let inside = format!("{id}/");
-                    let about =
-                        |d: &&Diagnostic| d.node.as_deref().is_some_and(|n| n == id.as_str() || n.starts_with(&inside));
-                    for d in self.diagnostics.iter().chain(&self.buffer_errors).filter(about) {
-                        ui.colored_label(
-                            if d.severity == Severity::Error {
-                                egui::Color32::LIGHT_RED
-                            } else {
-                                egui::Color32::YELLOW
-                            },
-                            &d.message,
-                        );
-                    }
                 }
-                [] if self.canvas.item.is_some() => self.layout_item_panel(ui),
-                [] => {
-                    ui.weak("Select a node to edit its parameters. Right click, Tab or Space on the canvas adds one.");
-                    for d in self.diagnostics.iter().filter(|d| d.node.is_none()) {
-                        ui.colored_label(egui::Color32::LIGHT_RED, &d.message);
-                    }
+                let inside = format!("{id}/");
+                let about =
+                    |d: &&Diagnostic| d.node.as_deref().is_some_and(|n| n == id.as_str() || n.starts_with(&inside));
+                for d in self.diagnostics.iter().chain(&self.buffer_errors).filter(about) {
+                    ui.colored_label(
+                        if d.severity == Severity::Error { egui::Color32::LIGHT_RED } else { egui::Color32::YELLOW },
+                        &d.message,
+                    );
                 }
-                many => {
-                    ui.label(format!("{} nodes selected", many.len()));
+            }
+            [] if self.canvas.item.is_some() => self.layout_item_panel(ui),
+            [] => {
+                ui.weak("Select a node to edit its parameters. Right click, Tab or Space on the canvas adds one.");
+                for d in self.diagnostics.iter().filter(|d| d.node.is_none()) {
+                    ui.colored_label(egui::Color32::LIGHT_RED, &d.message);
                 }
+            }
+            many => {
+                ui.label(format!("{} nodes selected", many.len()));
             }
         });
         ui.separator();
@@ -111,7 +108,7 @@ impl Editor {
                 return;
             }
         }
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             ui.label("Preview");
             if self.preview_target_node().is_none() {
                 egui::ComboBox::from_label("channel").selected_text(self.preview_channel.name()).show_ui(ui, |ui| {
@@ -122,40 +119,9 @@ impl Editor {
             } else {
                 ui.weak("selected node");
             }
-            ui.checkbox(&mut self.preview_tiled, "2 × 2");
-            if ui.small_button("reset view").clicked() {
-                self.preview_zoom = 1.0;
-                self.preview_pan = egui::Vec2::ZERO;
-            }
+            self.view2d.controls(ui);
         });
-        let size = ui.available_width().min(ui.available_height()).max(64.0);
-        let (rect, response) = ui.allocate_exact_size(egui::Vec2::splat(size), egui::Sense::drag());
-        if response.hovered() {
-            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
-            self.preview_zoom = (self.preview_zoom * (scroll * 0.002).exp()).clamp(0.25, 16.0);
-        }
-        self.preview_pan += response.drag_delta();
-        let painter = ui.painter_at(rect);
-        painter.rect_filled(rect, 0.0, egui::Color32::from_gray(20));
-        if let Some(t) = &self.preview {
-            let tiles = if self.preview_tiled { 2 } else { 1 };
-            let side = size * self.preview_zoom / tiles as f32;
-            let start = rect.center() + self.preview_pan - egui::Vec2::splat(side * tiles as f32 / 2.0);
-            for ty in 0..tiles {
-                for tx in 0..tiles {
-                    let r = egui::Rect::from_min_size(
-                        start + egui::Vec2::new(tx as f32, ty as f32) * side,
-                        egui::Vec2::splat(side),
-                    );
-                    painter.image(
-                        t.id(),
-                        r,
-                        egui::Rect::from_min_max(egui::Pos2::ZERO, egui::Pos2::new(1.0, 1.0)),
-                        egui::Color32::WHITE,
-                    );
-                }
-            }
-        }
+        self.view2d.ui(ui);
     }
 
     /// The selected frame's title and colour, or the selected comment's text.

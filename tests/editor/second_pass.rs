@@ -211,3 +211,80 @@ fn after_a_kill_the_next_start_recovers_the_unsaved_graph() {
     assert!(left.is_empty(), "copies left after a clean quit: {left:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn the_2d_view_reads_texels_counts_values_repeats_and_reopens_as_left() {
+    let mut h = wood_editor();
+    steps(&mut h, 2);
+    let view = &h.state().view2d;
+    let values = view.values.clone().expect("the preview's numbers");
+    // The histogram counts every texel, once per channel, between the extremes.
+    assert_eq!(view.stats.len(), 3);
+    for s in &view.stats {
+        assert_eq!(s.bins.iter().sum::<u32>() as usize, values.data.len() / 3);
+        assert!(s.min <= s.mean && s.mean <= s.max, "{s:?}");
+    }
+    // The pointer reads the texel under it: the linear colour and the 8-bit levels shown.
+    let rect = view.rect;
+    let at = rect.min + Vec2::new(rect.width() * 0.3, rect.height() * 0.6);
+    h.hover_at(at);
+    steps(&mut h, 2);
+    let probe = h.state().view2d.probe.clone().expect("a reading under the pointer");
+    let [x, y] = probe.texel;
+    assert_eq!((x, y), (((0.3 * 256.0) as usize), ((0.6 * 256.0) as usize)));
+    assert_eq!(probe.values, values.pixel(y * 256 + x));
+    let encoded: Vec<u8> =
+        probe.values.iter().map(|&v| patina::bake::quantize(patina::bake::srgb_encode(v), 255.0) as u8).collect();
+    assert_eq!(probe.levels, encoded, "the 8-bit levels are the linear values shown");
+    assert!(h.query_by_label_contains("8-bit").is_some(), "the reading is on screen");
+    // 3 x 3: the same texel lands at a third of the distance.
+    h.get_by_label("3 × 3").click();
+    steps(&mut h, 2);
+    let rect = h.state().view2d.rect;
+    h.hover_at(rect.min + Vec2::new(rect.width() * 0.1, rect.height() * 0.2));
+    steps(&mut h, 2);
+    assert_eq!(h.state().view2d.probe.as_ref().map(|p| p.texel), Some([x, y]));
+    // Zoomed in, texels are squares.
+    assert!(!h.state().view2d.nearest());
+    for _ in 0..10 {
+        h.event(egui::Event::MouseWheel {
+            unit: egui::MouseWheelUnit::Point,
+            delta: Vec2::new(0.0, 120.0),
+            modifiers: Modifiers::NONE,
+            phase: egui::TouchPhase::Move,
+            source: egui::MouseWheelSource::Wheel,
+        });
+        h.step();
+    }
+    steps(&mut h, 3);
+    assert!(h.state().view2d.zoom > 2.0 && h.state().view2d.nearest(), "zoom {}", h.state().view2d.zoom);
+    // Saved with the file, without the graph becoming unsaved; reopened as left.
+    assert!(!h.state().is_dirty(), "changing the view is not an edit");
+    let dir = std::env::temp_dir().join(format!("patina-view-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("wood.ron");
+    h.state_mut().preview_channel = patina::bake::Channel::Height;
+    h.state_mut().save_to(&path).unwrap();
+    assert!(!h.state().is_dirty());
+    let zoom = h.state().view2d.zoom;
+    let reopened = Editor::open_or_empty(&path);
+    assert_eq!(reopened.view2d.tiles, 3);
+    assert!((reopened.view2d.zoom - zoom).abs() < 1e-4);
+    assert_eq!(reopened.preview_channel, patina::bake::Channel::Height);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn clicking_a_node_selects_it_without_an_edit() {
+    let mut h = wood_editor();
+    let at = h.state().canvas.node_rect(&h.state().graph, "grain").unwrap().min + Vec2::new(20.0, 8.0);
+    h.hover_at(at);
+    h.step();
+    h.drag_at(at);
+    h.step();
+    h.drop_at(at);
+    steps(&mut h, 2);
+    assert!(h.state().canvas.selection.contains("grain"));
+    assert!(!h.state().is_dirty(), "a click moved nothing: {:?}", h.state().graph.layout.nodes.keys());
+    assert_eq!(h.state().history.undo_len(), 0);
+}

@@ -62,12 +62,53 @@ pub struct Layout {
     /// Free text on the canvas.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub comments: Vec<Comment>,
+    /// How the graph was last looked at in the editor, so it reopens as it was left.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub view: Option<View>,
 }
 
 impl Layout {
     /// Whether there is nothing to write.
     pub fn is_empty(&self) -> bool {
-        self.nodes.is_empty() && self.frames.is_empty() && self.comments.is_empty()
+        self.nodes.is_empty() && self.frames.is_empty() && self.comments.is_empty() && self.view.is_none()
+    }
+}
+
+/// The editor's previews as they were when the graph was saved. Names are the editor's
+/// own (a channel, a mesh, a mapping); one it does not know keeps its default.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct View {
+    /// Which preview shows: `"2d"` or `"3d"`.
+    pub preview: String,
+    /// The material channel the 2D preview shows when no node is selected (`base_color`...).
+    pub channel: String,
+    /// The 2D preview's magnification.
+    pub zoom: f32,
+    /// How many times the 2D preview repeats the texture across: 1, 2 or 3.
+    pub tiles: u32,
+    /// The 3D preview's mesh (`sphere`, `plane`, ...).
+    pub mesh: String,
+    /// How the 3D preview maps the texture onto it (`mesh uv`, `tri-planar`, ...).
+    pub mapping: String,
+    /// The key light's angle around the vertical and its elevation, in degrees.
+    pub light: [f32; 2],
+    /// The 3D preview's background colour (linear RGB).
+    pub background: [f32; 3],
+}
+
+impl Default for View {
+    fn default() -> View {
+        View {
+            preview: "2d".into(),
+            channel: "base_color".into(),
+            zoom: 1.0,
+            tiles: 1,
+            mesh: "sphere".into(),
+            mapping: "mesh uv".into(),
+            light: [51.6, 45.8],
+            background: [0.03, 0.035, 0.04],
+        }
     }
 }
 

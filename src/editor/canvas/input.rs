@@ -159,6 +159,10 @@ pub(super) fn drags(state: &mut CanvasState, graph: &mut Graph, view: &View) {
                 let d = (p - *last) / view.zoom();
                 *moved |= d != Vec2::ZERO;
                 *last = p;
+                // A click is not a move: an arranged node keeps no position until dragged.
+                if d == Vec2::ZERO {
+                    return;
+                }
                 for id in &state.selection {
                     let cur = view.pos.get(id).copied().unwrap_or_default();
                     let q = graph.layout.nodes.entry(id.clone()).or_insert(pos2_to_position(cur));
