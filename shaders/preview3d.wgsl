@@ -115,15 +115,43 @@ fn patina_fs(in: PatinaVarying) -> @location(0) vec4<f32> {
     if (abs(n0.z) > 0.9) {
         up = vec3<f32>(1.0, 0.0, 0.0);
     }
-    let t = normalize(cross(up, n0));
-    let b = cross(n0, t);
+    var t = normalize(cross(up, n0));
+    var b = cross(n0, t);
     let eps = patina_view.settings.z;
+    // Mesh uv reads the graph at the surface's uv, so its taps step in uv (as the bake's
+    // normal does), along the surface's directions of +u and +v: the screen derivatives of
+    // the point and its uv give them (taken here, in uniform control flow).
+    let dp1 = dpdx(in.p);
+    let dp2 = dpdy(in.p);
+    let duv1 = dpdx(in.uv);
+    let duv2 = dpdy(in.uv);
+    let det = duv1.x * duv2.y - duv1.y * duv2.x;
+    var uv_step = vec2<f32>(0.0);
+    if (patina_mapping_mode() == 0u && abs(det) > 1.0e-20) {
+        let dpdu = (dp1 * duv2.y - dp2 * duv1.y) / det;
+        let dpdv = (dp2 * duv1.x - dp1 * duv2.x) / det;
+        let tu = dpdu - n0 * dot(n0, dpdu);
+        let tv = dpdv - n0 * dot(n0, dpdv);
+        if (dot(tu, tu) > 1.0e-20 && dot(tv, tv) > 1.0e-20) {
+            t = normalize(tu);
+            b = normalize(tv);
+            uv_step = vec2<f32>(eps, eps);
+        }
+    }
     let offsets = array<vec3<f32>, 5>(vec3<f32>(0.0), t * eps, -t * eps, b * eps, -b * eps);
+    let uv_offsets = array<vec2<f32>, 5>(
+        vec2<f32>(0.0),
+        vec2<f32>(uv_step.x, 0.0),
+        vec2<f32>(-uv_step.x, 0.0),
+        vec2<f32>(0.0, uv_step.y),
+        vec2<f32>(0.0, -uv_step.y),
+    );
     var m = PatinaMaterial(vec4<f32>(0.0), 0.0, 0.0, 0.0, 0.0, 0.0);
     var h = array<f32, 5>(0.0, 0.0, 0.0, 0.0, 0.0);
     for (var j = 0u; j < patina_view_flags.mapping.y; j++) {
         var c = ctx;
         c.p = in.p + offsets[j];
+        c.uv = in.uv + uv_offsets[j];
         let tap = patina_surface(c);
         if (j == 0u) {
             m = tap;

@@ -82,42 +82,7 @@ pub fn add_instance(graph: &mut Graph, r: crate::graph::GraphRef, name: &str, po
     id
 }
 
-/// The box of node `id` at `pos` on the canvas, with a margin around it.
-fn footprint(graph: &Graph, id: &str, pos: egui::Pos2) -> egui::Rect {
-    let shape = super::canvas::shape_of(graph, id, &super::canvas::Interfaces::new());
-    egui::Rect::from_min_size(pos, egui::vec2(shape.width(), shape.height())).expand(12.0)
-}
-
-/// Moves the nodes `ids` (just added or pasted) together by the smallest step that keeps
-/// them clear of every other node, so that nothing lands on top of a node and hides its
-/// ports. Candidates lie on rings of growing size around where they were put.
-pub fn place_clear(graph: &mut Graph, ids: &BTreeSet<NodeId>) {
-    let pos = super::canvas::positions(graph);
-    let others: Vec<egui::Rect> =
-        pos.iter().filter(|(id, _)| !ids.contains(*id)).map(|(id, p)| footprint(graph, id, *p)).collect();
-    let group: Vec<egui::Rect> = ids.iter().filter_map(|id| Some(footprint(graph, id, *pos.get(id)?))).collect();
-    let clear = |d: egui::Vec2| group.iter().all(|g| others.iter().all(|o| !o.intersects(g.translate(d))));
-    const STEP: f32 = 24.0;
-    let ring = |k: i32| {
-        let mut found: Option<egui::Vec2> = None;
-        for i in -k..=k {
-            for (x, y) in [(i, -k), (i, k), (-k, i), (k, i)] {
-                let d = egui::vec2(x as f32 * STEP, y as f32 * STEP);
-                if clear(d) && found.is_none_or(|f| d.length() < f.length()) {
-                    found = Some(d);
-                }
-            }
-        }
-        found
-    };
-    if let Some(d) = (0..60).find_map(ring).filter(|d| *d != egui::Vec2::ZERO) {
-        for id in ids {
-            if let Some(p) = pos.get(id) {
-                graph.layout.nodes.insert(id.clone(), Position { x: p.x + d.x, y: p.y + d.y });
-            }
-        }
-    }
-}
+pub use super::placement::place_clear;
 
 /// Splices node `id` into the wire that feeds input `input` of node `to`: the wire's source
 /// goes into the first of the node's inputs that takes it, and the first of its outputs

@@ -22,7 +22,10 @@ pub fn show(ui: &mut egui::Ui, id: &str, node: &mut Node, def: &NodeDef, files: 
     }
     egui::Grid::new(("inspector", id)).num_columns(3).striped(true).show(ui, |ui| {
         for p in def.params {
-            param_row(ui, id, node, &ParamView::from(p), files);
+            // The input this parameter stands in for, when it is wired.
+            let input = def.inputs.iter().find(|i| i.default == crate::node::InputDefault::Param(p.name));
+            let wire = input.and_then(|i| node.inputs.get(i.name)).cloned();
+            param_row(ui, id, node, &ParamView::from(p), wire.as_ref(), files);
             ui.end_row();
         }
     });
@@ -47,7 +50,8 @@ pub fn show_instance(
     egui::Grid::new(("inspector", id)).num_columns(3).striped(true).show(ui, |ui| {
         for p in &face.params {
             let view = ParamView { name: &p.name, doc: &p.doc, kind: p.kind, slider: p.slider };
-            param_row(ui, id, node, &view, files);
+            let wire = node.inputs.get(&p.name).cloned();
+            param_row(ui, id, node, &view, wire.as_ref(), files);
             ui.end_row();
         }
     });
@@ -174,9 +178,26 @@ pub fn relative_to(base_dir: Option<&std::path::Path>, path: &std::path::Path) -
     base_dir.and_then(|d| path.strip_prefix(d).ok()).unwrap_or(path).to_string_lossy().into_owned()
 }
 
-fn param_row(ui: &mut egui::Ui, id: &str, node: &mut Node, p: &ParamView<'_>, files: &mut FileAsk<'_>) {
+fn param_row(
+    ui: &mut egui::Ui,
+    id: &str,
+    node: &mut Node,
+    p: &ParamView<'_>,
+    wire: Option<&crate::graph::Source>,
+    files: &mut FileAsk<'_>,
+) {
     let base_dir = files.base_dir;
     let label = ui.label(p.name).on_hover_text(p.doc).id;
+    // A wired input's value comes from the wire: its field would change nothing.
+    if let Some(src) = wire {
+        let from = match &src.output {
+            Some(o) => format!("from {}.{o}", src.node),
+            None => format!("from {}", src.node),
+        };
+        let tip = "Set by the wire into this input; disconnect it to set the value here";
+        ui.label(egui::RichText::new(from).weak()).on_hover_text(tip);
+        return;
+    }
     // Values that do not resolve (a hand-edited file) show their default until edited.
     let value = resolve_param(&p.kind, node.params.get(p.name))
         .unwrap_or_else(|_| resolve_param(&p.kind, None).expect("declared defaults are valid"));

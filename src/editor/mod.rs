@@ -10,6 +10,7 @@ pub mod edit;
 pub mod files;
 pub mod history;
 pub mod inspector;
+pub mod placement;
 mod previews;
 pub mod recovery;
 pub mod render;

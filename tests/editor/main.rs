@@ -11,6 +11,7 @@ mod support;
 mod bakes;
 mod canvas;
 mod editing;
+mod overlap;
 mod second_pass;
 mod subgraphs;
 

@@ -360,3 +360,18 @@ fn the_drawn_detail_follows_the_outline_unless_displacing() {
     let inside = Settings { distance: 0.5, detail: 40, ..s };
     assert_eq!(drawn_detail(&inside, (200, 150)), 40);
 }
+
+#[test]
+fn per_fragment_mesh_uv_normals_show_the_relief() {
+    // Mesh uv reads the graph at the surface's uv: the normal's taps must step in uv, or
+    // all five read one texel and the surface shades flat.
+    let Some(gpu) = gpu() else { return };
+    let p = program("marble");
+    let render = |strength: f32| {
+        let settings = Settings { mapping: Mapping::MeshUv, normal_strength: strength, ..Settings::default() };
+        render_offscreen(&gpu, &p, &settings, SIZE).unwrap()
+    };
+    let (bumpy, flat) = (render(1.0), render(0.0));
+    let off = share_differing(&bumpy, &flat, 12);
+    assert!(off > 0.05, "the marble's relief changes {:.1} % of the pixels", off * 100.0);
+}

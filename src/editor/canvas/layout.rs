@@ -28,15 +28,9 @@ fn frame_rect(b: &Frame, view: &View) -> Rect {
     Rect::from_min_size(view.to_screen * Pos2::new(b.x, b.y), Vec2::new(b.width, b.height) * view.zoom())
 }
 
-/// The size of a comment in canvas units (13-point text, as drawn).
-fn comment_size(c: &Comment) -> Vec2 {
-    let lines = c.text.lines().count().max(1) as f32;
-    let widest = c.text.lines().map(|l| l.chars().count()).max().unwrap_or(1).max(4) as f32;
-    Vec2::new(widest * 7.2 + 12.0, lines * 17.0 + 8.0)
-}
-
 fn comment_rect(c: &Comment, view: &View) -> Rect {
-    Rect::from_min_size(view.to_screen * Pos2::new(c.x, c.y), comment_size(c) * view.zoom())
+    let b = crate::editor::placement::comment_box(c);
+    Rect::from_min_size(view.to_screen * b.min, b.size() * view.zoom())
 }
 
 /// Frames and comments, behind the wires and nodes.
@@ -136,7 +130,8 @@ pub(super) fn drag(graph: &mut Graph, drag: &Drag, d: Vec2, view: &View) {
     }
 }
 
-/// A new frame around nodes `ids` (as drawn last frame), titled `title`; its index.
+/// A new frame around nodes `ids` (as drawn last frame), titled `title`, the other nodes
+/// and comments it would cover moved out of it; its index.
 pub fn frame_around(graph: &mut Graph, state: &CanvasState, ids: &BTreeSet<NodeId>, title: &str) -> Option<usize> {
     let pos = positions(graph);
     let mut bounds = Rect::NOTHING;
@@ -156,13 +151,18 @@ pub fn frame_around(graph: &mut Graph, state: &CanvasState, ids: &BTreeSet<NodeI
         height: r.height() + TITLE,
         color: Frame::default_color(),
     });
-    Some(graph.layout.frames.len() - 1)
+    let i = graph.layout.frames.len() - 1;
+    crate::editor::placement::clear_frame(graph, i, ids);
+    Some(i)
 }
 
-/// A new comment at canvas point `at`; its index.
+/// A new comment at canvas point `at`, or the nearest place clear of nodes, comments and
+/// frames' edges; its index.
 pub fn add_comment(graph: &mut Graph, at: Position, text: &str) -> usize {
     graph.layout.comments.push(Comment { text: text.to_string(), x: at.x, y: at.y });
-    graph.layout.comments.len() - 1
+    let i = graph.layout.comments.len() - 1;
+    crate::editor::placement::place_comment_clear(graph, i);
+    i
 }
 
 /// Removes a frame or comment (the nodes in a frame stay).

@@ -243,7 +243,8 @@ pub fn show(
     wires::draw_wires(&painter, state, graph, &view);
     paint::draw_nodes(&painter, state, graph, &view, diagnostics, thumbnails);
     paint::draw_overlays(ui, &painter, state, &view);
-    if state.drag.is_none() && state.menu.is_none() {
+    // A refused edit's reason is shown at the pointer: no port tooltip over it meanwhile.
+    if state.drag.is_none() && state.menu.is_none() && state.toast.is_none() {
         if let Some(tip) = input::port_tooltip(state, graph, &view) {
             response.on_hover_text_at_pointer(tip);
         }
