@@ -312,7 +312,7 @@ fn the_library_lists_its_graphs_and_a_user_folder_adds_to_it_and_overrides() {
     for name in ["brick_wall (shipped)", "rust_layer (shipped)", "wood_planks (shipped)", "tiled_floor (shipped)"] {
         assert!(text.contains(name), "{text}");
     }
-    assert!(text.contains("param  rows: float 8 in [1, 64]"), "{text}");
+    assert!(text.contains("param  rows: int 8 in [1, 64]"), "{text}");
 
     // A folder of the user's: its graphs join the library; one of a shipped name wins.
     let dir = scratch("library");
