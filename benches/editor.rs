@@ -7,8 +7,10 @@
 //! Each phase is timed on its own, with the triangle count, so that a change shows where it
 //! went. The previews come first (from the editor's worker), so every node shows its
 //! thumbnail as a user would see it. Two views: the whole graph framed (as it opens), and
-//! 100 %; then the 3D view shown in the side panel and orbited (its own draw included). `PATINA_BENCH_FRAMES=N` sets the number of frames; `PATINA_BENCH_SHAPES=1` also
-//! draws each kind of shape alone (text, rectangles, images, ...), to see where a frame goes.
+//! 100 %; then the 3D view shown in the side panel and orbited (its own draw included).
+//! Before those, how long a parameter edit takes to every preview redrawn.
+//! `PATINA_BENCH_FRAMES=N` sets the number of frames; `PATINA_BENCH_SHAPES=1` also draws
+//! each kind of shape alone (text, rectangles, images, ...), to see where a frame goes.
 //!
 //! The "egui frame" (UI and tessellation) is what the editor's status bar shows; the render
 //! is the adapter's (on lavapipe, the CPU's) and overlaps the next frame's UI.
@@ -244,6 +246,29 @@ fn orbit(ctx: &egui::Context, editor: &mut Editor, target: &Target, start: Insta
     println!("    whole frame {:.1} ms", of(|t| t.ui + t.tessellate + t.render));
 }
 
+/// A parameter edit to the new previews, as a user waits for it: the seed of the instance
+/// the output shows changed (its thumbnail, the mix it feeds, the output's and the side
+/// panel's previews redrawn), frames run as the worker wakes them, until every preview is
+/// in. Five edits, each to a seed not seen before (no cache hit); their median and worst.
+fn refresh(ctx: &egui::Context, editor: &mut Editor, target: &Target, start: Instant) {
+    let time = || start.elapsed().as_secs_f64();
+    let mut waits = Vec::new();
+    for seed in 1000..1005 {
+        let node = editor.graph.nodes.get_mut("brick_wall_0").expect("the stress graph's first instance");
+        node.params.insert("seed".into(), patina::graph::ParamValue::Int(seed));
+        let t = Instant::now();
+        frame(ctx, editor, target, time());
+        while !editor.previews_ready() {
+            std::thread::sleep(Duration::from_millis(2));
+            frame(ctx, editor, target, time());
+            assert!(t.elapsed() < Duration::from_secs(120), "the previews never finished");
+        }
+        waits.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    let worst = waits.iter().copied().fold(0.0, f64::max);
+    println!("  a parameter edit to every preview redrawn: median {:.0} ms, worst {worst:.0} ms", median(waits));
+}
+
 /// Frames to time: `PATINA_BENCH_FRAMES`, else 30.
 fn frames() -> usize {
     std::env::var("PATINA_BENCH_FRAMES").ok().and_then(|n| n.parse().ok()).unwrap_or(30)
@@ -271,6 +296,8 @@ fn main() {
     }
     let adapter = target.state.adapter.get_info().name;
     println!("editor, 300 nodes panning in a {} x {} window ({adapter}):", SIZE.x, SIZE.y);
+    println!("  every preview of the opened graph: {:.1} s", start.elapsed().as_secs_f64());
+    refresh(&ctx, &mut editor, &target, start);
     pan(&ctx, &mut editor, &target, None, start);
     pan(&ctx, &mut editor, &target, Some(1.0), start);
     orbit(&ctx, &mut editor, &target, start);

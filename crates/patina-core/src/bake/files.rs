@@ -3,8 +3,6 @@
 
 use crate::bake::quantize::{quantize16, quantize8};
 use crate::bake::{channel_path, BakeError, BitDepth, Channel, Format, Image};
-use image::codecs::png::{CompressionType, FilterType, PngEncoder};
-use image::{ExtendedColorType, ImageEncoder};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -19,7 +17,7 @@ pub enum EncodeError {
     Components(usize),
     /// The encoder failed.
     #[error("{0}")]
-    Png(#[from] image::ImageError),
+    Png(#[from] png::EncodingError),
 }
 
 /// Pixels on their way to a file: `comps` values per pixel, interleaved, row-major
@@ -57,14 +55,10 @@ pub fn encode_png_pixels(pixels: Pixels<'_>, bits: BitDepth) -> Result<Vec<u8>, 
     }
     let eight = bits == BitDepth::Eight;
     let color = match pixels.comps {
-        1 if eight => ExtendedColorType::L8,
-        1 => ExtendedColorType::L16,
-        2 if eight => ExtendedColorType::La8,
-        2 => ExtendedColorType::La16,
-        3 if eight => ExtendedColorType::Rgb8,
-        3 => ExtendedColorType::Rgb16,
-        4 if eight => ExtendedColorType::Rgba8,
-        4 => ExtendedColorType::Rgba16,
+        1 => png::ColorType::Grayscale,
+        2 => png::ColorType::GrayscaleAlpha,
+        3 => png::ColorType::Rgb,
+        4 => png::ColorType::Rgba,
         n => return Err(EncodeError::Components(n)),
     };
     let raw: Vec<u8> = if eight {
@@ -72,18 +66,21 @@ pub fn encode_png_pixels(pixels: Pixels<'_>, bits: BitDepth) -> Result<Vec<u8>, 
         raw.par_chunks_mut(1 << 16).zip(pixels.data.par_chunks(1 << 16)).for_each(|(o, d)| quantize8(d, o));
         raw
     } else {
-        // The encoder takes native-endian 16-bit samples and writes them big-endian.
+        // Big-endian samples, as the file holds them: the encoder takes them as they are.
         let mut raw = vec![0u8; pixels.data.len() * 2];
         raw.par_chunks_mut(1 << 17).zip(pixels.data.par_chunks(1 << 16)).for_each(|(o, d)| quantize16(d, o));
         raw
     };
     let mut png = Vec::new();
-    PngEncoder::new_with_quality(&mut png, CompressionType::Fast, FilterType::Adaptive).write_image(
-        &raw,
-        pixels.width,
-        pixels.height,
-        color,
-    )?;
+    let mut encoder = png::Encoder::new(&mut png, pixels.width, pixels.height);
+    encoder.set_color(color);
+    encoder.set_depth(if eight { png::BitDepth::Eight } else { png::BitDepth::Sixteen });
+    // fdeflate's fast mode, each row's filter chosen by the encoder.
+    encoder.set_compression(png::Compression::Fast);
+    encoder.set_filter(png::Filter::Adaptive);
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(&raw)?;
+    writer.finish()?;
     Ok(png)
 }
 

@@ -116,12 +116,13 @@ pub(crate) fn quantize8(d: &[f32], o: &mut [u8]) {
     crate::kernels::simd_call!(each(d: &[f32], o: &mut [u8]))
 }
 
-/// [`quantize`] to 16 bits of every value of `d` into `o` (native-endian pairs of bytes).
+/// [`quantize`] to 16 bits of every value of `d` into `o` (big-endian pairs of bytes, as
+/// a PNG file holds them).
 pub(crate) fn quantize16(d: &[f32], o: &mut [u8]) {
     #[inline(always)]
     fn each(d: &[f32], o: &mut [u8]) {
         for (o, &v) in o.chunks_exact_mut(2).zip(d) {
-            o.copy_from_slice(&(quantize_lane(v, 65535.0) as u16).to_ne_bytes());
+            o.copy_from_slice(&(quantize_lane(v, 65535.0) as u16).to_be_bytes());
         }
     }
     crate::kernels::simd_call!(each(d: &[f32], o: &mut [u8]))

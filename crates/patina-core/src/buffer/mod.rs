@@ -212,6 +212,9 @@ pub fn sample(call: &mut Eval<'_>) {
     let batch = call.batch();
     let (size, wrap) = (image.size, image.wrap);
     let (xs, ys) = (&batch.p[0][..batch.len()], &batch.p[1][..batch.len()]);
+    if let Some(first) = texel_run(size, wrap, xs, ys) {
+        return read_run(call, image, first);
+    }
     let read = (0..call.outputs()).filter(|&o| call.wants(o)).map(|o| call.output_type(o).channels()).sum::<usize>();
     if read <= 1 {
         // One plane read (a mask, a height): each lane's taps as it is read.
@@ -222,6 +225,89 @@ pub fn sample(call: &mut Eval<'_>) {
         *t = Taps::at(size, wrap, x, y);
     }
     read_planes(call, image, |i| taps[i]);
+}
+
+/// The first lane's taps when the lanes are the texel centres of one row, one texel
+/// after the other (a flat bake at the image's own size): every weight is zero.
+fn texel_run(size: usize, wrap: bool, xs: &[f32], ys: &[f32]) -> Option<Taps> {
+    let (&x, &y) = (xs.first()?, ys.first()?);
+    let first = Taps::at(size, wrap, x, y);
+    // As `Taps::at` computes them: the first lane's texel, not wrapped nor clamped.
+    let fx = x * size as f32 - 0.5;
+    if first.tx != 0.0 || first.ty != 0.0 || fx != first.x0 as f32 || first.x0 + xs.len() > size {
+        return None;
+    }
+    // Then lane `i` has the same row, and column `x0 + i` with no weight, when its point
+    // is `i` texels on exactly (whole numbers below 2^24 are exact in f32). No early
+    // exit: the test runs in SIMD.
+    let mut on_run = true;
+    for (i, (&x, &y)) in xs.iter().zip(ys).enumerate() {
+        on_run &= (x * size as f32 - 0.5 == fx + i as f32) & (y == ys[0]);
+    }
+    on_run.then_some(first)
+}
+
+/// [`read_planes`] for a [`texel_run`] starting at `first`: a stored picture whose
+/// texels are exact at centres reads one texel a lane; anything else takes the four taps
+/// of each lane as [`Taps::at`] would give them (the same bits either way).
+fn read_run(call: &mut Eval<'_>, image: &BufferImage, first: Taps) {
+    let (size, wrap) = (image.size, image.wrap);
+    let last = if wrap { 0 } else { size - 1 };
+    let tap = |i: usize| {
+        let x0 = first.x0 + i;
+        Taps { x0, x1: if x0 + 1 < size { x0 + 1 } else { last }, ..first }
+    };
+    let mut plane = 0;
+    for o in 0..call.outputs() {
+        let channels = call.output_type(o).channels();
+        if call.wants(o) && plane + channels <= image.channels {
+            let out = call.out_to_fill(o);
+            for c in 0..channels {
+                let out = out.channel_mut(c);
+                match &image.stored {
+                    Some(stored) if stored.exact_at_centres() => {
+                        stored.with_plane(plane + c, ReadRun { start: first.row0 + first.x0, out })
+                    }
+                    Some(stored) => stored.with_plane(plane + c, ReadTaps { tap: &tap, out }),
+                    None => lerp_run(image.plane(plane + c), size, first, out, &tap),
+                }
+            }
+        }
+        plane += channels;
+    }
+}
+
+/// The bilinear samples of a [`texel_run`] starting at `first` in a plane of `size`
+/// texels a row: the lanes whose right-hand neighbour is the next texel in memory
+/// together (in SIMD), the one at the last column, if any, by its own taps `tap(i)`.
+#[inline(always)]
+fn lerp_run(texels: &[f32], size: usize, first: Taps, out: &mut [f32], tap: &impl Fn(usize) -> Taps) {
+    let n = out.len();
+    let inner = if first.x0 + n < size { n } else { n - 1 };
+    let (x, tx, ty) = (first.x0, first.tx, first.ty);
+    let (a0, a1) = (&texels[first.row0 + x..][..inner], &texels[first.row0 + x + 1..][..inner]);
+    let (b0, b1) = (&texels[first.row1 + x..][..inner], &texels[first.row1 + x + 1..][..inner]);
+    for ((((o, &a0), &a1), &b0), &b1) in out[..inner].iter_mut().zip(a0).zip(a1).zip(b0).zip(b1) {
+        *o = lerp(lerp(a0, a1, tx), lerp(b0, b1, tx), ty);
+    }
+    for (i, o) in out.iter_mut().enumerate().skip(inner) {
+        *o = tap(i).read(texels);
+    }
+}
+
+/// Plane reads of a [`Stored`] picture, lane `i` at texel `start + i`.
+struct ReadRun<'a> {
+    start: usize,
+    out: &'a mut [f32],
+}
+
+impl PlaneUser<()> for ReadRun<'_> {
+    #[inline(always)]
+    fn run(self, texel: impl Fn(usize) -> f32) {
+        for (i, v) in self.out.iter_mut().enumerate() {
+            *v = texel(self.start + i);
+        }
+    }
 }
 
 /// Writes the wanted outputs of a buffer node from `image`, lane `i` read at `tap(i)`.

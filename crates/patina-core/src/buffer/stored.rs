@@ -88,6 +88,14 @@ impl Stored {
         self.levels.bytes() + (self.colour.len() + self.alpha.len()) * 4
     }
 
+    /// Whether every plane's texels are finite, at least zero and never `-0.0` (levels
+    /// read through their tables): then a bilinear sample whose weights are zero gives its
+    /// first texel exactly (`a + 0 (b - a) = a`), and a run of texel centres reads one
+    /// texel a lane.
+    pub fn exact_at_centres(&self) -> bool {
+        !matches!(self.levels, Levels::F32(_))
+    }
+
     /// Texels in the picture.
     pub fn texels(&self) -> usize {
         self.levels.len() / self.comps
@@ -224,5 +232,30 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// What [`Stored::exact_at_centres`] promises: every value a plane can read is finite,
+    /// at least zero and not `-0.0`, so that `a + 0 (b - a)` is `a` for any two of them.
+    #[test]
+    fn levels_read_exactly_at_texel_centres() {
+        let all8: Vec<u8> = (0..=u8::MAX).flat_map(|v| [v, u8::MAX - v, v / 2, v]).collect();
+        let all16: Vec<u16> = (0..=u16::MAX).flat_map(|v| [v, u16::MAX - v, v / 3, v]).collect();
+        for srgb in [false, true] {
+            for stored in
+                [Stored::new(Levels::U8(all8.clone()), 4, srgb), Stored::new(Levels::U16(all16.clone()), 4, srgb)]
+            {
+                assert!(stored.exact_at_centres());
+                let planes = stored.planes();
+                for &a in &planes {
+                    assert!(a.is_finite() && a >= 0.0 && a.to_bits() != (-0.0f32).to_bits(), "{a}");
+                }
+                // And so the bilinear sum with zero weights gives its first texel.
+                for pair in planes.windows(2).step_by(97) {
+                    let (a, b) = (pair[0], pair[1]);
+                    assert_eq!(crate::kernels::lerp(a, b, 0.0).to_bits(), a.to_bits());
+                }
+            }
+        }
+        assert!(!Stored::new(Levels::F32(vec![-0.0, f32::NAN]), 1, false).exact_at_centres());
     }
 }
