@@ -587,3 +587,51 @@ fn an_occlusion_channel_and_directx_normals() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_preset_bakes_like_its_values_set_by_hand_and_a_bad_one_is_named() {
+    let dir = scratch("presets");
+    let graph = "graphs/library/brick_wall.ron";
+    let out = |name: &str| dir.join(name).to_str().unwrap().to_string();
+    let (preset, by_hand) = (out("preset.png"), out("by_hand.png"));
+    let o = patina(&["bake", graph, "-o", &preset, "--size", "32", "--values", "old worn", "--json"]);
+    check_exit(&o, 0, &[]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains(r#""values": "old worn""#));
+    // The preset's values written into what each exposed parameter binds.
+    let text = std::fs::read_to_string(graph).unwrap();
+    let graph_file = patina::file::from_str(&text, graph).unwrap();
+    let mut sets = Vec::new();
+    for (param, value) in &graph_file.presets["old worn"] {
+        for target in &graph_file.params[param].bind {
+            sets.push(format!("{target}={value}"));
+        }
+    }
+    let mut args = vec!["bake", graph, "-o", &by_hand, "--size", "32"];
+    for s in &sets {
+        args.extend(["--set", s]);
+    }
+    check_exit(&patina(&args), 0, &[]);
+    assert_eq!(std::fs::read(&preset).unwrap(), std::fs::read(&by_hand).unwrap(), "{sets:?}");
+    // --set wins over the preset.
+    let o = patina(&["bake", graph, "-o", &by_hand, "--size", "32", "--values", "old worn", "--set", "shade.b=0.1"]);
+    check_exit(&o, 0, &[]);
+    assert_ne!(std::fs::read(&preset).unwrap(), std::fs::read(&by_hand).unwrap());
+    // A preset the graph does not have: exit 1, naming those it has.
+    let o = patina(&["bake", graph, "-o", &by_hand, "--size", "32", "--values", "shiny"]);
+    check_exit(&o, 1, &["there is no preset `shiny`", "`clean red`"]);
+    // The library lists them; check names a broken one.
+    let listed = patina(&["library"]);
+    assert!(String::from_utf8_lossy(&listed.stdout).contains(r#"preset "old worn": "#));
+    let broken = dir.join("broken.ron");
+    let text = text
+        .replace(r#""clean red": {"rows": 8,"#, r#""clean red": {"rows": 80,"#)
+        .replace(r#""long thin": {"#, r#""long thin": {"tilt": 1.0, "#);
+    std::fs::write(&broken, text).unwrap();
+    let o = patina(&["check", broken.to_str().unwrap()]);
+    check_exit(&o, 1, &[]);
+    let said = String::from_utf8_lossy(&o.stdout);
+    for needle in ["preset `clean red`, parameter `rows`: 80 is above", "preset `long thin` sets `tilt`, which"] {
+        assert!(said.contains(needle), "{said}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -128,7 +128,7 @@ pub fn exec(args: Args, session: &Session) -> Result<()> {
     // finish writes nothing.
     let sizing = args.batch.sizing(width as u32, height as u32);
     for graph in &args.graph {
-        check_memory(session, graph, &args.batch.set, sizing)?;
+        check_memory(session, graph, &args.batch, sizing)?;
     }
     let gpu = if args.gpu { Some(start_gpu()?) } else { None };
     let mut done = Vec::new();
@@ -160,7 +160,7 @@ fn bake_one(
 ) -> Result<Baked> {
     let start = std::time::Instant::now();
     let sizing = args.batch.sizing(size.0, size.1);
-    let program = prepared_program(session, graph, &args.batch.set, seed, sizing, gpu)?;
+    let program = prepared_program(session, graph, &args.batch, seed, sizing, gpu)?;
     let name = graph.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let out = args.output.to_string_lossy().replace("{graph}", &name).replace("{seed}", &seed.to_string());
     let bits = bit_depth(args.bits);
@@ -222,9 +222,10 @@ fn manifest(done: &[Baked], args: &Args, size: (u64, u64)) -> Result<String> {
             ));
         }
         bakes.push(format!(
-            r#"{{"graph": {}, "seed": {}, "width": {}, "height": {}, "overrides": [{}], "files": [{}], "seconds": {:.3}}}"#,
+            r#"{{"graph": {}, "seed": {}, "values": {}, "width": {}, "height": {}, "overrides": [{}], "files": [{}], "seconds": {:.3}}}"#,
             json_string(&b.graph.display().to_string()),
             b.seed,
+            args.batch.values_json(),
             size.0,
             size.1,
             overrides.join(", "),

@@ -24,10 +24,11 @@ pub fn exec(args: Args, session: &Session) -> Result<ExitCode> {
     let path = args.graph.as_path();
     let graph = file::load(path)?;
     let (result, costs) = compile::compile_costed(&graph, &session.context(path));
-    let (diags, program) = match result {
+    let (mut diags, program) = match result {
         Ok(p) => (p.warnings.clone(), Some(p)),
         Err(d) => (d, None),
     };
+    diags.extend(compile::check_presets_in(&graph, &session.context(path)));
     for d in &diags {
         outln!("{}: {d}", path.display());
     }
@@ -41,9 +42,13 @@ pub fn exec(args: Args, session: &Session) -> Result<ExitCode> {
     let output = graph.nodes.iter().find(|(_, n)| n.kind == compile::OUTPUT_KIND).map(|(id, _)| id.as_str());
     let cost = costs.get(output.unwrap_or(compile::OUTPUT_KIND)).copied().unwrap_or(0.0);
     outln!(
-        "{}: ok ({} nodes, {} warning(s), {} kernel evaluations per pixel)",
+        "{}: ok ({} nodes{}, {} warning(s), {} kernel evaluations per pixel)",
         path.display(),
         graph.nodes.len(),
+        match graph.presets.len() {
+            0 => String::new(),
+            n => format!(", {n} preset(s) that compile"),
+        },
         diags.len(),
         patina::cost::format_cost(cost)
     );

@@ -99,17 +99,17 @@ impl Sizing {
     }
 }
 
-/// Refuses, before any work, a graph (with the overrides `set`) whose buffer images would
+/// Refuses, before any work, a graph (with the batch's preset and overrides) whose buffer images would
 /// not fit in memory.
-pub fn check_memory(session: &Session, graph: &Path, set: &[patina::subgraph::Override], sizing: Sizing) -> Result<()> {
-    let program = load_with(session, graph, set)?;
+pub fn check_memory(session: &Session, graph: &Path, batch: &BatchArgs, sizing: Sizing) -> Result<()> {
+    let program = load_with(session, graph, batch)?;
     let footprint = program.buffer_footprint(sizing.output, Some(program.output));
     footprint.check(sizing.max_memory).map_err(|e| anyhow::anyhow!("{}: {e} (--max-memory)", graph.display()))
 }
 
-/// Loads and compiles `graph` with the overrides `set`.
-fn load_with(session: &Session, graph: &Path, set: &[patina::subgraph::Override]) -> Result<Program> {
-    load_in(graph, &Context { overrides: set, ..session.context(graph) })
+/// Loads and compiles `graph` with the batch's preset (`--values`) and overrides (`--set`).
+fn load_with(session: &Session, graph: &Path, batch: &BatchArgs) -> Result<Program> {
+    load_in(graph, &Context { overrides: &batch.set, values: batch.values.as_deref(), ..session.context(graph) })
 }
 
 /// Computes the buffer nodes upstream of node `root` (reaction-diffusion, quilting...),
@@ -160,17 +160,17 @@ pub fn start_gpu() -> Result<patina::gpu::Gpu> {
     Ok(gpu)
 }
 
-/// Loads and compiles `graph` with the overrides `set` at `seed`, and computes its buffer
+/// Loads and compiles `graph` with the batch's preset and overrides at `seed`, and computes its buffer
 /// nodes (on `gpu` where they have a compute twin): ready to bake.
 pub fn prepared_program(
     session: &Session,
     graph: &Path,
-    set: &[patina::subgraph::Override],
+    batch: &BatchArgs,
     seed: u32,
     sizing: Sizing,
     gpu: Option<&patina::gpu::Gpu>,
 ) -> Result<Program> {
-    let mut program = load_with(session, graph, set)?;
+    let mut program = load_with(session, graph, batch)?;
     program.seed_offset = seed;
     let output = program.output;
     // With --gpu, nodes with a compute-shader twin (reaction-diffusion) run there too.
@@ -211,6 +211,10 @@ pub struct BatchArgs {
     /// instance's exposed parameter. May be given several times.
     #[arg(long = "set", value_name = "NODE.PARAM=VALUE")]
     pub set: Vec<patina::subgraph::Override>,
+    /// Bakes the graph with one of its presets (`patina library` lists them): its values
+    /// for the graph's exposed parameters, applied before `--set`.
+    #[arg(long, value_name = "PRESET")]
+    pub values: Option<String>,
     /// Print a JSON manifest on stdout: every bake's graph, seed, overrides, files (path,
     /// what each holds, format, bits, bytes, SHA-256) and time. Progress stays on stderr.
     #[arg(long)]
@@ -234,6 +238,11 @@ impl BatchArgs {
     pub fn sizing(&self, width: u32, height: u32) -> Sizing {
         let max_memory = self.max_memory.or_else(patina::buffer::default_memory_limit).unwrap_or(u64::MAX);
         Sizing { output: width.max(height), max_memory }
+    }
+
+    /// The preset as JSON: a string, or `null`.
+    pub fn values_json(&self) -> String {
+        self.values.as_deref().map_or("null".into(), json_string)
     }
 
     /// The overrides as JSON string literals.

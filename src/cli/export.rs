@@ -72,7 +72,7 @@ pub fn exec(args: Args, session: &Session) -> Result<()> {
     // Every graph's buffers are counted before the first is exported.
     let sizing = args.batch.sizing(args.size as u32, args.size as u32);
     for graph in &args.graph {
-        check_memory(session, graph, &args.batch.set, sizing)?;
+        check_memory(session, graph, &args.batch, sizing)?;
     }
     let mut done = Vec::new();
     for graph in &args.graph {
@@ -114,7 +114,7 @@ fn export_one(
 ) -> Result<Exported> {
     let start = std::time::Instant::now();
     let sizing = args.batch.sizing(args.size as u32, args.size as u32);
-    let program = prepared_program(session, graph, &args.batch.set, seed, sizing, None)?;
+    let program = prepared_program(session, graph, &args.batch, seed, sizing, None)?;
     let name = graph.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let dir = PathBuf::from(out.to_string_lossy().replace("{graph}", &name).replace("{seed}", &seed.to_string()));
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create the output folder {}", dir.display()))?;
@@ -170,10 +170,11 @@ fn manifest(done: &[Exported], args: &Args, preset: &Preset) -> Result<String> {
             ));
         }
         exports.push(format!(
-            r#"{{"graph": {}, "preset": {}, "seed": {}, "width": {}, "height": {}, "overrides": [{}], "files": [{}], "seconds": {:.3}}}"#,
+            r#"{{"graph": {}, "preset": {}, "seed": {}, "values": {}, "width": {}, "height": {}, "overrides": [{}], "files": [{}], "seconds": {:.3}}}"#,
             json_string(&e.graph.display().to_string()),
             json_string(&preset.name),
             e.seed,
+            args.batch.values_json(),
             args.size,
             args.size,
             overrides.join(", "),

@@ -1,5 +1,5 @@
 //! `patina library`: the subgraph library (shipped graphs and `--library` folders), each
-//! graph with its ports and exposed parameters.
+//! graph with its ports, exposed parameters, presets and tags.
 
 use crate::cli::common::describe_kind;
 use crate::cli::Session;
@@ -30,6 +30,13 @@ pub fn exec(session: &Session) -> Result<()> {
                 }
                 for p in &i.outputs {
                     outln!("    output {}", p.name);
+                }
+                for (name, values) in &i.presets {
+                    let set: Vec<String> = values.iter().map(|(k, v)| format!("{k}={v}")).collect();
+                    outln!("    preset \"{name}\": {}", set.join(" "));
+                }
+                if !i.tags.is_empty() {
+                    outln!("    tags   {}", i.tags.join(", "));
                 }
             }
             Err(e) => outln!("    error: {e}"),

@@ -46,6 +46,7 @@ pub fn show_instance(
         ui.label(&face.doc);
     }
     ui.weak("Double-click it on the canvas (or Edit > Open subgraph) to edit its nodes.");
+    presets_row(ui, node, face);
     ui.separator();
     egui::Grid::new(("inspector", id)).num_columns(3).striped(true).show(ui, |ui| {
         for p in &face.params {
@@ -55,6 +56,29 @@ pub fn show_instance(
             ui.end_row();
         }
     });
+}
+
+/// The instance's presets as buttons, the one its values match lit: a click sets every
+/// value the preset holds (one undo step); the exposed parameters it leaves out go back to
+/// their defaults. Presets the graph cannot apply are said in red.
+fn presets_row(ui: &mut egui::Ui, node: &mut Node, face: &crate::subgraph::Interface) {
+    if !face.presets.is_empty() {
+        let current = crate::subgraph::current_preset(node, face).map(str::to_owned);
+        ui.horizontal_wrapped(|ui| {
+            ui.label("Presets");
+            for (name, values) in &face.presets {
+                let on = current.as_deref() == Some(name.as_str());
+                let summary: Vec<String> = values.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+                let hint = format!("Sets {}", summary.join(", "));
+                if ui.selectable_label(on, name).on_hover_text(hint).clicked() && !on {
+                    crate::subgraph::set_instance_preset(node, face, name);
+                }
+            }
+        });
+    }
+    for e in &face.preset_errors {
+        ui.colored_label(Color32::LIGHT_RED, e.to_string());
+    }
 }
 
 /// A parameter as the inspector shows it: a node type's declaration, or a subgraph's

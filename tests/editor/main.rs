@@ -12,6 +12,7 @@ mod bakes;
 mod canvas;
 mod editing;
 mod overlap;
+mod presets;
 mod second_pass;
 mod subgraphs;
 

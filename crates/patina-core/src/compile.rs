@@ -51,6 +51,27 @@ pub fn compile_in(graph: &Graph, cx: &Context) -> Result<Program, Vec<Diagnostic
     compile_costed(graph, cx).0
 }
 
+/// Every preset of `graph` compiled in `cx`: the problems each would have, said as
+/// `preset `NAME`: ...` (a name the graph does not expose, a value out of range or of the
+/// wrong kind). Empty when every preset is usable.
+pub fn check_presets_in(graph: &Graph, cx: &Context) -> Vec<Diagnostic> {
+    let mut diags = Vec::new();
+    for name in graph.presets.keys() {
+        let with = Context { values: Some(name), ..*cx };
+        if let Err(found) = compile_in(graph, &with) {
+            // The preset's own errors name it already; those of the graph it makes do not.
+            diags.extend(found.into_iter().map(|d| Diagnostic {
+                message: match d.message.strip_prefix("--values: ") {
+                    Some(said) => said.to_string(),
+                    None => format!("preset `{name}`: {}", d.message),
+                },
+                ..d
+            }));
+        }
+    }
+    diags
+}
+
 /// [`compile_in`], plus what each node costs per pixel (see [`crate::cost`]) by node id,
 /// even when the graph does not compile (for nodes that got that far): what the editor
 /// shows of the selected node. An instance's cost is its first output's.
@@ -58,12 +79,19 @@ pub fn compile_costed(graph: &Graph, cx: &Context) -> (Result<Program, Vec<Diagn
     let mut costs = BTreeMap::new();
     let needs_flat = subgraph::has_instances(graph)
         || !graph.nodes.values().any(|n| n.kind == OUTPUT_KIND)
-        || !cx.overrides.is_empty();
+        || !cx.overrides.is_empty()
+        || cx.values.is_some();
     if !needs_flat {
         return (compile_into(graph, cx.registry, &mut costs), costs);
     }
     let mut set = graph.clone();
-    let mut diags = subgraph::apply_overrides(&mut set, cx.overrides);
+    let mut diags = Vec::new();
+    if let Some(name) = cx.values {
+        if let Err(e) = subgraph::apply_preset(&mut set, name) {
+            diags.push(Diagnostic { node: None, severity: Severity::Error, message: format!("--values: {e}") });
+        }
+    }
+    diags.extend(subgraph::apply_overrides(&mut set, cx.overrides));
     let mut flat = match subgraph::flatten(&set, cx) {
         Ok(flat) => flat,
         Err(d) => return (Err(diags.into_iter().chain(d).collect()), costs),

@@ -3,7 +3,7 @@
 //! The format is documented for people in `docs/graph-format.md`. Loading is two-pass, as
 //! LESSONS.md recommends: peek at `version`, then deserialise the schema of that version.
 
-use crate::graph::{Exposed, Graph, Layout, Node, NodeId, Position};
+use crate::graph::{Exposed, Graph, Layout, Node, NodeId, Position, Preset};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -69,8 +69,12 @@ struct FileV2 {
     version: u32,
     #[serde(default, skip_serializing_if = "String::is_empty")]
     doc: String,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    tags: Vec<String>,
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     params: BTreeMap<String, Exposed>,
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    presets: BTreeMap<String, Preset>,
     nodes: BTreeMap<NodeId, Node>,
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     subgraphs: BTreeMap<String, Graph>,
@@ -109,7 +113,15 @@ pub fn from_str(text: &str, origin: &str) -> Result<Graph, LoadError> {
         return Ok(migrate_v1(file));
     }
     let f: FileV2 = ron.from_str(text).map_err(syntax)?;
-    Ok(Graph { doc: f.doc, params: f.params, nodes: f.nodes, subgraphs: f.subgraphs, layout: f.layout })
+    Ok(Graph {
+        doc: f.doc,
+        tags: f.tags,
+        params: f.params,
+        presets: f.presets,
+        nodes: f.nodes,
+        subgraphs: f.subgraphs,
+        layout: f.layout,
+    })
 }
 
 /// Version 1 to 2: the layout's node positions move under `layout.nodes`. Each future
@@ -136,7 +148,9 @@ pub fn to_string(graph: &Graph) -> String {
     let file = FileV2 {
         version: CURRENT_VERSION,
         doc: graph.doc.clone(),
+        tags: graph.tags.clone(),
         params: graph.params.clone(),
+        presets: graph.presets.clone(),
         nodes: graph.nodes.clone(),
         subgraphs: graph.subgraphs.clone(),
         layout: graph.layout.clone(),

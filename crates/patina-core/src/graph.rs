@@ -22,9 +22,17 @@ pub struct Graph {
     /// What the graph makes, shown where it is offered as a subgraph.
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub doc: String,
+    /// Words the library's search finds the graph by (`masonry`, `brick`, `wear`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub tags: Vec<String>,
     /// Exposed parameters: what an instance of this graph may set, by name.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub params: BTreeMap<String, Exposed>,
+    /// Named sets of values for the exposed parameters (`"clean red"`, `"old soot-stained"`):
+    /// what the inspector applies to an instance at once and `patina bake --values NAME`
+    /// bakes. A preset sets some or all of them; the rest keep their defaults.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub presets: BTreeMap<String, Preset>,
     /// The nodes by id. A `BTreeMap` so that files are written in a stable order.
     pub nodes: BTreeMap<NodeId, Node>,
     /// Graphs embedded in this one by name, for `subgraph` nodes that name them with
@@ -44,9 +52,14 @@ impl Graph {
         self.nodes == other.nodes
             && self.subgraphs == other.subgraphs
             && self.params == other.params
+            && self.presets == other.presets
+            && self.tags == other.tags
             && self.doc == other.doc
     }
 }
+
+/// A preset: values for some of a graph's exposed parameters, by name.
+pub type Preset = BTreeMap<String, ParamValue>;
 
 /// The canvas's arrangement: node positions, frames and comments. Nothing here changes
 /// the texture.
@@ -335,6 +348,13 @@ impl ParamValue {
     /// A list of numbers, as colours and vectors are written.
     pub fn numbers(values: &[f32]) -> ParamValue {
         ParamValue::List(values.iter().map(|&v| ParamValue::Float(v as f64)).collect())
+    }
+}
+
+/// The value as a graph file writes it: `8`, `0.5`, `true`, `"quintic"`, `[1.0, 0.0, 0.0, 1.0]`.
+impl fmt::Display for ParamValue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&ron::to_string(self).map_err(|_| fmt::Error)?)
     }
 }
 

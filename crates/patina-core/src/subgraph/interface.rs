@@ -20,6 +20,12 @@ pub struct Interface {
     pub outputs: Vec<Port>,
     /// `seed` first, then the exposed parameters by name.
     pub params: Vec<ExposedParam>,
+    /// The graph's presets by name, those that can be applied (see [`super::preset`]).
+    pub presets: std::collections::BTreeMap<String, crate::graph::Preset>,
+    /// Why each of the others cannot.
+    pub preset_errors: Vec<super::PresetError>,
+    /// The graph's tags.
+    pub tags: Vec<String>,
 }
 
 /// A port of an instance.
@@ -111,7 +117,21 @@ fn interface_in(node: &Node, scope: &Scope, lookup: Lookup, depth: usize) -> Res
         GraphRef::Embedded(name) => name.clone(),
         _ => resolved.label,
     };
-    Ok(Interface { doc: g.doc.clone(), label, inputs, outputs, params })
+    Ok(Interface {
+        doc: g.doc.clone(),
+        label,
+        inputs,
+        outputs,
+        params,
+        presets: g
+            .presets
+            .iter()
+            .filter(|(name, _)| super::preset(g, name).is_ok())
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect(),
+        preset_errors: super::check_presets(g),
+        tags: g.tags.clone(),
+    })
 }
 
 /// The kind of an exposed parameter: its first binding's, with the exposed default and range.

@@ -12,9 +12,17 @@ use std::sync::Arc;
 /// The library shipped with Patina: `graphs/library/*.ron`, built in.
 static BUILTIN: &[(&str, &str)] = &[
     ("brick_wall", include_str!("../../../../graphs/library/brick_wall.ron")),
+    ("brushed_aluminium", include_str!("../../../../graphs/library/brushed_aluminium.ron")),
+    ("cobblestone", include_str!("../../../../graphs/library/cobblestone.ron")),
+    ("corrugated_iron", include_str!("../../../../graphs/library/corrugated_iron.ron")),
+    ("cracked_mud", include_str!("../../../../graphs/library/cracked_mud.ron")),
+    ("glazed_tiles", include_str!("../../../../graphs/library/glazed_tiles.ron")),
+    ("red_brick", include_str!("../../../../graphs/library/red_brick.ron")),
     ("rust_layer", include_str!("../../../../graphs/library/rust_layer.ron")),
-    ("wood_planks", include_str!("../../../../graphs/library/wood_planks.ron")),
+    ("sand_ripples", include_str!("../../../../graphs/library/sand_ripples.ron")),
+    ("slate_roof", include_str!("../../../../graphs/library/slate_roof.ron")),
     ("tiled_floor", include_str!("../../../../graphs/library/tiled_floor.ron")),
+    ("wood_planks", include_str!("../../../../graphs/library/wood_planks.ron")),
 ];
 
 /// Where [`GraphRef::Library`] names are looked up: the user's folders first (in order),

@@ -15,10 +15,12 @@
 mod interface;
 mod library;
 mod overrides;
+mod presets;
 
 pub use interface::{interface, output_type, ExposedParam, InstanceOutputs, Interface, Port};
 pub use library::{Library, LibraryEntry};
 pub use overrides::{apply_inner_overrides, apply_overrides, Override};
+pub use presets::{apply_preset, check_presets, current_preset, preset, set_instance_preset, PresetError};
 
 use crate::diagnostic::Diagnostic;
 use crate::file::LoadError;
@@ -51,6 +53,9 @@ pub struct Context<'a> {
     pub outer: &'a [Graph],
     /// Parameter values set for this compile only (`patina bake --set`).
     pub overrides: &'a [Override],
+    /// The graph's own preset to apply for this compile only (`patina bake --values NAME`),
+    /// before the overrides.
+    pub values: Option<&'a str>,
     /// The node types a graph's `type`s name (the shipped [`crate::nodes::REGISTRY`] by
     /// default): compiling and flattening look nodes up here and nowhere else.
     pub registry: Registry,
@@ -171,6 +176,7 @@ impl Resolver {
             library: &self.library,
             outer: &self.outer,
             overrides: &[],
+            values: None,
             registry: crate::nodes::REGISTRY,
         }
     }
@@ -180,7 +186,14 @@ impl Resolver {
 /// graphs, [`crate::nodes::REGISTRY`].
 impl Default for Context<'_> {
     fn default() -> Self {
-        Context { dir: None, library: Library::builtin(), outer: &[], overrides: &[], registry: crate::nodes::REGISTRY }
+        Context {
+            dir: None,
+            library: Library::builtin(),
+            outer: &[],
+            overrides: &[],
+            values: None,
+            registry: crate::nodes::REGISTRY,
+        }
     }
 }
 

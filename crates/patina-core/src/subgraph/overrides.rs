@@ -40,8 +40,7 @@ impl std::str::FromStr for Override {
 
 impl std::fmt::Display for Override {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let value = ron::to_string(&self.value).unwrap_or_default();
-        write!(f, "{}.{}={value}", self.node, self.param)
+        write!(f, "{}.{}={}", self.node, self.param, self.value)
     }
 }
 

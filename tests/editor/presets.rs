@@ -1,0 +1,69 @@
+//! A library instance's presets in the inspector, and the side panel keeping its width and
+//! its preview in the window whatever is selected.
+
+use crate::*;
+use patina::graph::ParamValue;
+
+/// An editor on the wood graph with a `brick_wall` instance added from the menu, selected,
+/// its interface read; and the instance's id.
+fn with_brick_wall() -> (Harness<'static, Editor>, String) {
+    let mut h = wood_editor();
+    search_menu(&mut h, "brick");
+    h.get_by_label("brick_wall").click();
+    steps(&mut h, 3);
+    let id = h.state().canvas.selection.first().cloned().unwrap();
+    step_until(&mut h, "the interface", |e| e.interfaces.contains_key(&id));
+    steps(&mut h, 2);
+    (h, id)
+}
+
+#[test]
+fn a_preset_sets_its_values_in_one_undo_step_and_lights_up() {
+    let (mut h, id) = with_brick_wall();
+    let undo = h.state().history.undo_len();
+    // Every preset of the graph is offered.
+    for name in ["clean red", "old worn", "long thin"] {
+        assert!(h.query_by_label(name).is_some(), "preset `{name}` is not in the inspector");
+    }
+    h.get_by_label("old worn").click();
+    steps(&mut h, 3);
+    let params = &h.state().graph.nodes[&id].params;
+    assert_eq!(params.get("rows"), Some(&ParamValue::Int(10)));
+    assert_eq!(params.get("variation").and_then(ParamValue::as_f64), Some(1.0));
+    assert_eq!(h.state().history.undo_len(), undo + 1, "one undo step");
+    let face = h.state().interfaces[&id].as_ref().unwrap().clone();
+    assert_eq!(patina::subgraph::current_preset(&h.state().graph.nodes[&id], &face), Some("old worn"));
+    // Another preset replaces it whole; undo gives the first back.
+    h.get_by_label("long thin").click();
+    steps(&mut h, 3);
+    assert_eq!(h.state().graph.nodes[&id].params.get("rows"), Some(&ParamValue::Int(16)));
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    steps(&mut h, 3);
+    assert_eq!(h.state().graph.nodes[&id].params.get("rows"), Some(&ParamValue::Int(10)));
+    // An edit by hand leaves every preset unlit.
+    h.state_mut().graph.nodes.get_mut(&id).unwrap().params.insert("rows".into(), ParamValue::Int(9));
+    steps(&mut h, 2);
+    assert_eq!(patina::subgraph::current_preset(&h.state().graph.nodes[&id], &face), None);
+}
+
+#[test]
+fn selecting_a_wide_inspector_moves_neither_the_canvas_nor_the_preview_off_the_window() {
+    let mut h = wood_editor();
+    let canvas = h.state().canvas.rect;
+    let node = h.state().canvas.node_rect(&h.state().graph, "plank").unwrap();
+    // The colour ramp's editor and the instance's many rows: the panel keeps its width.
+    for ids in [&["ramp"][..], &["grain"][..], &[][..]] {
+        h.state_mut().canvas.selection = ids.iter().map(|s| s.to_string()).collect();
+        steps(&mut h, 3);
+        assert_eq!(h.state().canvas.rect, canvas, "the canvas moved with {ids:?} selected");
+        assert_eq!(h.state().canvas.node_rect(&h.state().graph, "plank"), Some(node));
+        let preview = h.state().view2d.rect;
+        assert!(preview.height() > 100.0 && preview.max.y <= 900.0, "the preview is at {preview:?} with {ids:?}");
+    }
+    // An instance with every exposed parameter in the inspector: the preview stays in view.
+    search_menu(&mut h, "brick");
+    h.get_by_label("brick_wall").click();
+    steps(&mut h, 4);
+    let preview = h.state().view2d.rect;
+    assert!(preview.height() > 100.0 && preview.max.y <= 900.0, "the preview is at {preview:?}");
+}
