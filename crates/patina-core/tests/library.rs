@@ -101,27 +101,29 @@ fn check_finite(what: &str, images: &[Image]) {
     }
 }
 
-/// The material is the same at `(0, t)` and `(1, t)`, and at `(t, 0)` and `(t, 1)`, for
-/// every output: its left and right, top and bottom edges meet.
+/// The material repeats over the unit square: every output is the same at `(x, y)`,
+/// `(x + 1, y)` and `(x, y + 1)`, at points spread over the square (its left and right,
+/// top and bottom edges meet, and the tile's inside repeats whole).
 fn check_tiles(what: &str, program: &Program) {
-    let n = 61;
-    let t: Vec<f32> = (0..n).map(|j| (j as f32 + 0.37) / n as f32).collect();
-    let pairs = [
-        ("left and right", (vec![0.0; n], t.clone()), (vec![1.0; n], t.clone())),
-        ("top and bottom", (t.clone(), vec![0.0; n]), (t.clone(), vec![1.0; n])),
-    ];
-    for (edges, (ax, ay), (bx, by)) in pairs {
-        let a = program.eval_node(program.output, &Batch::points(ax, ay, vec![0.0; n]));
-        let b = program.eval_node(program.output, &Batch::points(bx, by, vec![0.0; n]));
-        let outputs = program.nodes[program.output].def.outputs;
-        for ((va, vb), def) in a.iter().zip(&b).zip(outputs) {
-            for (lane, at) in t.iter().enumerate() {
-                let (x, y) = (va.lane(lane), vb.lane(lane));
-                let worst = x.iter().zip(&y).map(|(p, q)| (p - q).abs()).fold(0.0f32, f32::max);
+    let n = 97;
+    let x: Vec<f32> = (0..n).map(|i| (i as f32 + 0.37) / n as f32).collect();
+    let y: Vec<f32> = (0..n).map(|i| ((i * 31 % n) as f32 + 0.61) / n as f32).collect();
+    let shifted = |v: &[f32]| v.iter().map(|a| a + 1.0).collect::<Vec<f32>>();
+    let at = |x: Vec<f32>, y: Vec<f32>| program.eval_node(program.output, &Batch::points(x, y, vec![0.0; n]));
+    let here = at(x.clone(), y.clone());
+    let repeats = [("left and right", at(shifted(&x), y.clone())), ("top and bottom", at(x.clone(), shifted(&y)))];
+    let outputs = program.nodes[program.output].def.outputs;
+    for (edges, there) in repeats {
+        for ((va, vb), def) in here.iter().zip(&there).zip(outputs) {
+            for lane in 0..n {
+                let (a, b) = (va.lane(lane), vb.lane(lane));
+                let worst = a.iter().zip(&b).map(|(p, q)| (p - q).abs()).fold(0.0f32, f32::max);
                 assert!(
                     worst < 2e-3,
-                    "{what}: {}'s {edges} edges do not meet at t = {at}: {x:?} against {y:?}",
-                    def.name
+                    "{what}: {}'s {edges} edges do not meet (at {}, {}: {a:?} against {b:?})",
+                    def.name,
+                    x[lane],
+                    y[lane]
                 );
             }
         }

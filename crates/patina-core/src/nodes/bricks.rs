@@ -15,12 +15,13 @@ pub static BRICKS: NodeDef = NodeDef {
     label: "Bricks",
     category: crate::node::Category::Pattern,
     doc: "Rows of bricks over the unit square, each row shifted by `offset` bricks (0.5: a running \
-          bond). With `y = rows p.y`, `x = columns p.x + offset floor(y)`, a brick is a cell of \
-          `(floor x, floor y)`; `d` is the distance from the point to its brick's edge in texture \
+          bond). With `y = rows p.y` and its course `r = floor(y)` (counted within the tile when \
+          `rows` is whole), `x = columns p.x + offset r`, a brick is a cell of `(floor x, r)`; `d` is the distance from the point to its brick's edge in texture \
           units (its sides pulled in by a random fraction up to `size_jitter`). `mask` is 1 where \
           `d > mortar`; `height` rises smoothly from 0 at the mortar to 1 a `bevel` further in. \
           Each brick has a random `value`, a random `color` and a `number` (`row * 4096 + column`). \
-          Whole `rows` and `columns` (and an offset that repeats within them) tile.",
+          Whole `rows` and `columns` tile, whatever the offset: courses are counted within the \
+          tile, so the course below the last is the first again.",
     params: &[
         float("rows", "Courses of bricks per unit, top to bottom.", 8.0, 0.01, 1024.0).soft(1.0, 64.0).log(),
         float("columns", "Bricks per unit along a course.", 4.0, 0.01, 1024.0).soft(1.0, 64.0).log(),
@@ -68,10 +69,12 @@ pub static BRICKS: NodeDef = NodeDef {
             let y = p[1][i] * rows;
             let row = floor_i(y);
             let fy = y - row as f32;
-            let x = p[0][i] * cols + offset * row as f32;
+            // The course's shift counts courses within the tile, so the tile repeats whole.
+            let rw = wrap(row, rp);
+            let x = p[0][i] * cols + offset * rw as f32;
             let col = floor_i(x);
             let fx = x - col as f32;
-            let (rw, cw) = (wrap(row, rp), wrap(col, cp));
+            let cw = wrap(col, cp);
             let h = hash2(cw, rw, seed);
             let shrink = jitter * to_unit(rehash(h, 1));
             let dx = (fx.min(1.0 - fx) - shrink) / cols;
