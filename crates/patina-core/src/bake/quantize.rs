@@ -183,7 +183,7 @@ mod tests {
         quantize16(&d, &mut sixteen);
         for (k, &v) in d.iter().enumerate() {
             assert_eq!(eight[k] as f32, quantize(v, 255.0), "{v}");
-            let level = u16::from_ne_bytes([sixteen[2 * k], sixteen[2 * k + 1]]);
+            let level = u16::from_be_bytes([sixteen[2 * k], sixteen[2 * k + 1]]);
             assert_eq!(level as f32, quantize(v, 65_535.0), "{v}");
         }
     }
