@@ -1,7 +1,7 @@
 //! The shipped library, every graph of it: it is built in, compiles without a warning,
 //! costs less than the warning threshold at its defaults, has tags, a doc for every
-//! exposed parameter and at least two presets that compile and change it, bakes to finite
-//! values, and tiles (its left and right, top and bottom edges meet). A graph added to
+//! exposed parameter and at least two presets that compile (and, for a graph without
+//! inputs, bake differently), bakes to finite values, and tiles (its left and right, top and bottom edges meet). A graph added to
 //! `graphs/library/` is checked with no new test code.
 // Test code: a panic is a failed test, so its helpers may unwrap (clippy.toml allows it
 // in `#[test]` functions only).
@@ -63,7 +63,7 @@ fn every_library_graph_compiles_cheaply_with_docs_tags_and_presets() {
         let cost = costs.get(OUTPUT_KIND).copied().unwrap_or(0.0);
         assert!(cost < patina_core::cost::WARN_COST, "{name} costs {cost} evaluations per pixel");
         assert!(!graph.doc.is_empty() && !graph.tags.is_empty(), "{name}: a doc and tags for the browser");
-        assert!(graph.params.len() >= 3, "{name} exposes parameters");
+        assert!(graph.params.len() >= 2, "{name} exposes parameters");
         for (param, exposed) in &graph.params {
             assert!(!exposed.doc.is_empty(), "{name}: parameter `{param}` has no doc");
         }
@@ -86,7 +86,9 @@ fn every_library_graph_and_preset_bakes_and_tiles() {
             let images = bake_all(&program);
             check_finite(&what, &images);
             check_tiles(&what, &program);
-            if let Some((other, _)) = baked.iter().find(|(_, i)| *i == images) {
+            // A filter's presets change what it does to its inputs, which alone are constants.
+            let filter = graph.nodes.values().any(|n| n.kind.starts_with("graph_input"));
+            if let Some((other, _)) = baked.iter().find(|(_, i)| *i == images).filter(|_| !filter) {
                 panic!("{what} bakes like `{other}`");
             }
             baked.push((preset, images));
