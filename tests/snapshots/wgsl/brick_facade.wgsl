@@ -308,50 +308,95 @@ fn n27_wall_dark(ctx: PatinaContext) -> n27_wall_dark_out {
     return n27_wall_dark_out(patina_vec4(71u));
 }
 
-// node `wall/to_brick_y` (math)
-struct n28_wall_to_brick_y_out {
+// node `wall/row_wrap` (math)
+struct n28_wall_row_wrap_out {
     o_value: f32,
 }
 
-fn n28_wall_to_brick_y(ctx: PatinaContext, in_a: f32, in_b: f32) -> n28_wall_to_brick_y_out {
-    return n28_wall_to_brick_y_out(patina_math(1u, in_a, in_b));
+fn n28_wall_row_wrap(ctx: PatinaContext, in_a: f32, in_b: f32) -> n28_wall_row_wrap_out {
+    return n28_wall_row_wrap_out(patina_math(7u, in_a, in_b));
+}
+
+// node `wall/centre_y` (math)
+struct n29_wall_centre_y_out {
+    o_value: f32,
+}
+
+fn n29_wall_centre_y(ctx: PatinaContext, in_a: f32, in_b: f32) -> n29_wall_centre_y_out {
+    return n29_wall_centre_y_out(patina_math(0u, in_a, in_b));
+}
+
+// node `wall/to_brick_y` (math)
+struct n30_wall_to_brick_y_out {
+    o_value: f32,
+}
+
+fn n30_wall_to_brick_y(ctx: PatinaContext, in_a: f32, in_b: f32) -> n30_wall_to_brick_y_out {
+    return n30_wall_to_brick_y_out(patina_math(1u, in_a, in_b));
+}
+
+// node `wall/col` (math)
+struct n31_wall_col_out {
+    o_value: f32,
+}
+
+fn n31_wall_col(ctx: PatinaContext, in_a: f32, in_b: f32) -> n31_wall_col_out {
+    return n31_wall_col_out(patina_math(11u, in_a, in_b));
+}
+
+// node `wall/col_wrap` (math)
+struct n32_wall_col_wrap_out {
+    o_value: f32,
+}
+
+fn n32_wall_col_wrap(ctx: PatinaContext, in_a: f32, in_b: f32) -> n32_wall_col_wrap_out {
+    return n32_wall_col_wrap_out(patina_math(7u, in_a, in_b));
+}
+
+// node `wall/centre_x` (math)
+struct n33_wall_centre_x_out {
+    o_value: f32,
+}
+
+fn n33_wall_centre_x(ctx: PatinaContext, in_a: f32, in_b: f32) -> n33_wall_centre_x_out {
+    return n33_wall_centre_x_out(patina_math(0u, in_a, in_b));
 }
 
 // node `wall/to_brick_x` (math)
-struct n29_wall_to_brick_x_out {
+struct n34_wall_to_brick_x_out {
     o_value: f32,
 }
 
-fn n29_wall_to_brick_x(ctx: PatinaContext, in_a: f32, in_b: f32) -> n29_wall_to_brick_x_out {
-    return n29_wall_to_brick_x_out(patina_math(1u, in_a, in_b));
+fn n34_wall_to_brick_x(ctx: PatinaContext, in_a: f32, in_b: f32) -> n34_wall_to_brick_x_out {
+    return n34_wall_to_brick_x_out(patina_math(1u, in_a, in_b));
 }
 
 // node `wall/to_brick` (combine)
-struct n30_wall_to_brick_out {
+struct n35_wall_to_brick_out {
     o_color: vec4<f32>,
     o_vector: vec3<f32>,
 }
 
-fn n30_wall_to_brick(ctx: PatinaContext, in_r: f32, in_g: f32, in_b: f32, in_a: f32) -> n30_wall_to_brick_out {
-    return n30_wall_to_brick_out(vec4<f32>(in_r, in_g, in_b, in_a), vec3<f32>(in_r, in_g, in_b));
+fn n35_wall_to_brick(ctx: PatinaContext, in_r: f32, in_g: f32, in_b: f32, in_a: f32) -> n35_wall_to_brick_out {
+    return n35_wall_to_brick_out(vec4<f32>(in_r, in_g, in_b, in_a), vec3<f32>(in_r, in_g, in_b));
 }
 
 // node `wall/cells` (voronoi)
-struct n31_wall_cells_out {
+struct n36_wall_cells_out {
     o_value: f32,
     o_color: vec4<f32>,
 }
 
-fn n31_wall_cells(ctx: PatinaContext) -> n31_wall_cells_out {
-    let s = patina_f32(83u);
+fn n36_wall_cells(ctx: PatinaContext) -> n36_wall_cells_out {
+    let s = patina_f32(93u);
     let feature = 3u;
     let need_f2 = feature == 1u || feature == 2u;
-    let seed = patina_seed_hash(patina_seed(85u));
+    let seed = patina_seed_hash(patina_seed(95u));
     var cells: PatinaCells;
     if (0u == 1u) {
-        cells = patina_cells3(ctx.p.x * s, ctx.p.y * s, ctx.p.z * s, seed, patina_i32(86u), patina_f32(84u), 0u, need_f2);
+        cells = patina_cells3(ctx.p.x * s, ctx.p.y * s, ctx.p.z * s, seed, patina_i32(96u), patina_f32(94u), 0u, need_f2);
     } else {
-        cells = patina_cells2(ctx.p.x * s, ctx.p.y * s, seed, patina_i32(86u), patina_f32(84u), 0u, need_f2);
+        cells = patina_cells2(ctx.p.x * s, ctx.p.y * s, seed, patina_i32(96u), patina_f32(94u), 0u, need_f2);
     }
     var v = cells.f1;
     if (feature == 1u) {
@@ -367,78 +412,78 @@ fn n31_wall_cells(ctx: PatinaContext) -> n31_wall_cells_out {
         patina_to_unit(patina_rehash(cells.cell, 10u)),
         1.0,
     );
-    return n31_wall_cells_out(v, col);
+    return n36_wall_cells_out(v, col);
 }
 
 // node `wall/tone` (warp)
-struct n32_wall_tone_out {
+struct n37_wall_tone_out {
     o_value: f32,
 }
 
-fn n32_wall_tone(ctx: PatinaContext, in_offset: vec3<f32>) -> n32_wall_tone_out {
+fn n37_wall_tone(ctx: PatinaContext, in_offset: vec3<f32>) -> n37_wall_tone_out {
     var c = ctx;
-    c.p = ctx.p + patina_f32(87u) * in_offset;
-    return n32_wall_tone_out(n32_wall_tone_sample_source(c));
+    c.p = ctx.p + patina_f32(97u) * in_offset;
+    return n37_wall_tone_out(n37_wall_tone_sample_source(c));
 }
 
-fn n32_wall_tone_sample_source(ctx: PatinaContext) -> f32 {
-    let v31 = n31_wall_cells(ctx);
-    return v31.o_value;
+fn n37_wall_tone_sample_source(ctx: PatinaContext) -> f32 {
+    let v36 = n36_wall_cells(ctx);
+    return v36.o_value;
 }
 
 // node `wall/shade` (math)
-struct n33_wall_shade_out {
+struct n38_wall_shade_out {
     o_value: f32,
 }
 
-fn n33_wall_shade(ctx: PatinaContext, in_a: f32, in_b: f32) -> n33_wall_shade_out {
-    return n33_wall_shade_out(patina_math(2u, in_a, in_b));
+fn n38_wall_shade(ctx: PatinaContext, in_a: f32, in_b: f32) -> n38_wall_shade_out {
+    return n38_wall_shade_out(patina_math(2u, in_a, in_b));
 }
 
 // node `wall/brick` (mix)
-struct n34_wall_brick_out {
+struct n39_wall_brick_out {
     o_value: vec4<f32>,
 }
 
-fn n34_wall_brick(ctx: PatinaContext, in_a: vec4<f32>, in_b: vec4<f32>, in_t: f32) -> n34_wall_brick_out {
+fn n39_wall_brick(ctx: PatinaContext, in_a: vec4<f32>, in_b: vec4<f32>, in_t: f32) -> n39_wall_brick_out {
     let a = in_a;
     let b = in_b;
-    return n34_wall_brick_out(a + in_t * (b - a));
+    return n39_wall_brick_out(a + in_t * (b - a));
 }
 
 // node `wall/wall` (mix)
-struct n35_wall_wall_out {
+struct n40_wall_wall_out {
     o_value: vec4<f32>,
 }
 
-fn n35_wall_wall(ctx: PatinaContext, in_a: vec4<f32>, in_b: vec4<f32>, in_t: f32) -> n35_wall_wall_out {
+fn n40_wall_wall(ctx: PatinaContext, in_a: vec4<f32>, in_b: vec4<f32>, in_t: f32) -> n40_wall_wall_out {
     let a = in_a;
     let b = in_b;
-    return n35_wall_wall_out(a + in_t * (b - a));
+    return n40_wall_wall_out(a + in_t * (b - a));
 }
 
 // node `soot` (color)
-struct n37_soot_out {
+struct n42_soot_out {
     o_color: vec4<f32>,
 }
 
-fn n37_soot(ctx: PatinaContext) -> n37_soot_out {
-    return n37_soot_out(patina_vec4(96u));
+fn n42_soot(ctx: PatinaContext) -> n42_soot_out {
+    return n42_soot_out(patina_vec4(106u));
 }
 
 // node `sooted` (mix)
-struct n38_sooted_out {
+struct n43_sooted_out {
     o_value: vec4<f32>,
 }
 
-fn n38_sooted(ctx: PatinaContext, in_a: vec4<f32>, in_b: vec4<f32>, in_t: f32) -> n38_sooted_out {
+fn n43_sooted(ctx: PatinaContext, in_a: vec4<f32>, in_b: vec4<f32>, in_t: f32) -> n43_sooted_out {
     let a = in_a;
     let b = in_b;
-    return n38_sooted_out(a + in_t * (b - a));
+    return n43_sooted_out(a + in_t * (b - a));
 }
 
 // node `out` (output)
-struct n39_out_out {
+struct n44_out_out {
     o_base_color: vec4<f32>,
     o_height: f32,
     o_roughness: f32,
@@ -447,8 +492,8 @@ struct n39_out_out {
     o_occlusion: f32,
 }
 
-fn n39_out(ctx: PatinaContext, in_base_color: vec4<f32>, in_height: f32, in_roughness: f32, in_metallic: f32, in_alpha: f32, in_occlusion: f32) -> n39_out_out {
-    return n39_out_out(in_base_color, in_height, in_roughness, in_metallic, in_alpha, in_occlusion);
+fn n44_out(ctx: PatinaContext, in_base_color: vec4<f32>, in_height: f32, in_roughness: f32, in_metallic: f32, in_alpha: f32, in_occlusion: f32) -> n44_out_out {
+    return n44_out_out(in_base_color, in_height, in_roughness, in_metallic, in_alpha, in_occlusion);
 }
 
 fn patina_material(ctx: PatinaContext) -> PatinaMaterial {
@@ -478,15 +523,20 @@ fn patina_material(ctx: PatinaContext) -> PatinaMaterial {
     let v24 = n24_mortar(ctx);
     let v26 = n26_wall_brick_color(ctx, patina_vec4(67u));
     let v27 = n27_wall_dark(ctx);
-    let v28 = n28_wall_to_brick_y(ctx, v2.o_value, v0.o_y);
-    let v29 = n29_wall_to_brick_x(ctx, v6.o_value, v0.o_x);
-    let v30 = n30_wall_to_brick(ctx, v29.o_value, v28.o_value, patina_f32(81u), patina_f32(82u));
-    let v32 = n32_wall_tone(ctx, v30.o_vector);
-    let v33 = n33_wall_shade(ctx, v32.o_value, patina_f32(89u));
-    let v34 = n34_wall_brick(ctx, v26.o_value, v27.o_color, v33.o_value);
-    let v35 = n35_wall_wall(ctx, v24.o_color, v34.o_value, v16.o_value);
-    let v37 = n37_soot(ctx);
-    let v38 = n38_sooted(ctx, v35.o_value, v37.o_color, v22.o_value);
-    let v39 = n39_out(ctx, v38.o_value, v19.o_value, v23.o_value, 0.0, 1.0, 1.0);
-    return PatinaMaterial(v39.o_base_color, v39.o_height, v39.o_roughness, v39.o_metallic, v39.o_alpha, v39.o_occlusion);
+    let v28 = n28_wall_row_wrap(ctx, v3.o_value, patina_f32(76u));
+    let v29 = n29_wall_centre_y(ctx, v28.o_value, patina_f32(78u));
+    let v30 = n30_wall_to_brick_y(ctx, v29.o_value, v0.o_y);
+    let v31 = n31_wall_col(ctx, v6.o_value, patina_f32(82u));
+    let v32 = n32_wall_col_wrap(ctx, v31.o_value, patina_f32(84u));
+    let v33 = n33_wall_centre_x(ctx, v32.o_value, patina_f32(86u));
+    let v34 = n34_wall_to_brick_x(ctx, v33.o_value, v0.o_x);
+    let v35 = n35_wall_to_brick(ctx, v34.o_value, v30.o_value, patina_f32(91u), patina_f32(92u));
+    let v37 = n37_wall_tone(ctx, v35.o_vector);
+    let v38 = n38_wall_shade(ctx, v37.o_value, patina_f32(99u));
+    let v39 = n39_wall_brick(ctx, v26.o_value, v27.o_color, v38.o_value);
+    let v40 = n40_wall_wall(ctx, v24.o_color, v39.o_value, v16.o_value);
+    let v42 = n42_soot(ctx);
+    let v43 = n43_sooted(ctx, v40.o_value, v42.o_color, v22.o_value);
+    let v44 = n44_out(ctx, v43.o_value, v19.o_value, v23.o_value, 0.0, 1.0, 1.0);
+    return PatinaMaterial(v44.o_base_color, v44.o_height, v44.o_roughness, v44.o_metallic, v44.o_alpha, v44.o_occlusion);
 }

@@ -69,10 +69,10 @@ fn n0_bricks(ctx: PatinaContext) -> n0_bricks_out {
     let y = ctx.p.y * rows;
     let row = patina_floor_i(y);
     let fy = y - f32(row);
-    let x = ctx.p.x * cols + patina_f32(3u) * f32(row);
+    let rw = patina_wrap(row, patina_count_period(rows));
+    let x = ctx.p.x * cols + patina_f32(3u) * f32(rw);
     let col = patina_floor_i(x);
     let fx = x - f32(col);
-    let rw = patina_wrap(row, patina_count_period(rows));
     let cw = patina_wrap(col, patina_count_period(cols));
     let h = patina_hash2(cw, rw, seed);
     let shrink = patina_f32(6u) * patina_to_unit(patina_rehash(h, 1u));

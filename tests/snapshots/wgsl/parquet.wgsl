@@ -62,590 +62,641 @@ fn n0_boards_grain(ctx: PatinaContext) -> n0_boards_grain_out {
     return n0_boards_grain_out(dark + r * (light - dark), r);
 }
 
-// node `boards/along` (transform)
-struct n1_boards_along_out {
-    o_value: vec4<f32>,
+// node `boards/along_rings` (transform)
+struct n1_boards_along_rings_out {
+    o_value: f32,
 }
 
-fn n1_boards_along(ctx: PatinaContext) -> n1_boards_along_out {
+fn n1_boards_along_rings(ctx: PatinaContext) -> n1_boards_along_rings_out {
     // p' = R (s p) + t, with R the rotation matrix `compile` built once (`euler_matrix`),
     // applied column by column as glam's `Mat3 * Vec3` does in transform.rs.
     let m = patina_mat3(20u);
     let q = ctx.p * patina_vec3(17u);
     var c = ctx;
     c.p = m[0] * q.x + m[1] * q.y + m[2] * q.z + patina_vec3(29u);
-    return n1_boards_along_out(n1_boards_along_sample_source(c));
+    return n1_boards_along_rings_out(n1_boards_along_rings_sample_source(c));
 }
 
-fn n1_boards_along_sample_source(ctx: PatinaContext) -> vec4<f32> {
-    let v0 = n0_boards_grain(ctx);
-    return v0.o_color;
-}
-
-// node `boards/along_rings` (transform)
-struct n2_boards_along_rings_out {
-    o_value: f32,
-}
-
-fn n2_boards_along_rings(ctx: PatinaContext) -> n2_boards_along_rings_out {
-    // p' = R (s p) + t, with R the rotation matrix `compile` built once (`euler_matrix`),
-    // applied column by column as glam's `Mat3 * Vec3` does in transform.rs.
-    let m = patina_mat3(35u);
-    let q = ctx.p * patina_vec3(32u);
-    var c = ctx;
-    c.p = m[0] * q.x + m[1] * q.y + m[2] * q.z + patina_vec3(44u);
-    return n2_boards_along_rings_out(n2_boards_along_rings_sample_source(c));
-}
-
-fn n2_boards_along_rings_sample_source(ctx: PatinaContext) -> f32 {
+fn n1_boards_along_rings_sample_source(ctx: PatinaContext) -> f32 {
     let v0 = n0_boards_grain(ctx);
     return v0.o_rings;
 }
 
 // node `boards/gap_color` (color)
-struct n3_boards_gap_color_out {
+struct n2_boards_gap_color_out {
     o_color: vec4<f32>,
 }
 
-fn n3_boards_gap_color(ctx: PatinaContext) -> n3_boards_gap_color_out {
-    return n3_boards_gap_color_out(patina_vec4(47u));
+fn n2_boards_gap_color(ctx: PatinaContext) -> n2_boards_gap_color_out {
+    return n2_boards_gap_color_out(patina_vec4(32u));
+}
+
+// node `boards/dark_wood` (color)
+struct n3_boards_dark_wood_out {
+    o_color: vec4<f32>,
+}
+
+fn n3_boards_dark_wood(ctx: PatinaContext) -> n3_boards_dark_wood_out {
+    return n3_boards_dark_wood_out(patina_vec4(36u));
+}
+
+// node `boards/light_wood` (color)
+struct n4_boards_light_wood_out {
+    o_color: vec4<f32>,
+}
+
+fn n4_boards_light_wood(ctx: PatinaContext) -> n4_boards_light_wood_out {
+    return n4_boards_light_wood_out(patina_vec4(40u));
+}
+
+// node `boards/boards` (bricks)
+struct n5_boards_boards_out {
+    o_height: f32,
+    o_mask: f32,
+    o_value: f32,
+    o_color: vec4<f32>,
+    o_number: f32,
+    o_uv: vec3<f32>,
+}
+
+fn n5_boards_boards(ctx: PatinaContext) -> n5_boards_boards_out {
+    let rows = patina_f32(44u);
+    let cols = patina_f32(45u);
+    let mortar = patina_f32(47u);
+    let bevel = patina_f32(48u);
+    let seed = patina_seed_hash(patina_seed(50u));
+    let y = ctx.p.y * rows;
+    let row = patina_floor_i(y);
+    let fy = y - f32(row);
+    let rw = patina_wrap(row, patina_count_period(rows));
+    let x = ctx.p.x * cols + patina_f32(46u) * f32(rw);
+    let col = patina_floor_i(x);
+    let fx = x - f32(col);
+    let cw = patina_wrap(col, patina_count_period(cols));
+    let h = patina_hash2(cw, rw, seed);
+    let shrink = patina_f32(49u) * patina_to_unit(patina_rehash(h, 1u));
+    let dx = (min(fx, 1.0 - fx) - shrink) / cols;
+    let dy = min(fy, 1.0 - fy) / rows;
+    let d = min(dx, dy);
+    var t = select(0.0, 1.0, d > mortar);
+    if (bevel > 0.0) {
+        t = patina_clamp01((d - mortar) / bevel);
+    }
+    let col4 = vec4<f32>(
+        patina_to_unit(patina_rehash(h, 2u)),
+        patina_to_unit(patina_rehash(h, 3u)),
+        patina_to_unit(patina_rehash(h, 4u)),
+        1.0,
+    );
+    return n5_boards_boards_out(t * t * (3.0 - 2.0 * t), select(0.0, 1.0, d > mortar), patina_to_unit(h), col4, f32(rw * 4096 + cw), vec3<f32>(fx, fy, 0.0));
+}
+
+// node `boards/within` (split)
+struct n6_boards_within_out {
+    o_r: f32,
+    o_g: f32,
+    o_b: f32,
+    o_a: f32,
+}
+
+fn n6_boards_within(ctx: PatinaContext, in_color: vec4<f32>) -> n6_boards_within_out {
+    return n6_boards_within_out(in_color.x, in_color.y, in_color.z, in_color.w);
+}
+
+// node `boards/local_y` (math)
+struct n7_boards_local_y_out {
+    o_value: f32,
+}
+
+fn n7_boards_local_y(ctx: PatinaContext, in_a: f32, in_b: f32) -> n7_boards_local_y_out {
+    return n7_boards_local_y_out(patina_math(3u, in_a, in_b));
 }
 
 // node `boards/p` (position)
-struct n4_boards_p_out {
+struct n8_boards_p_out {
     o_point: vec3<f32>,
     o_x: f32,
     o_y: f32,
     o_z: f32,
 }
 
-fn n4_boards_p(ctx: PatinaContext) -> n4_boards_p_out {
-    return n4_boards_p_out(ctx.p, ctx.p.x, ctx.p.y, ctx.p.z);
+fn n8_boards_p(ctx: PatinaContext) -> n8_boards_p_out {
+    return n8_boards_p_out(ctx.p, ctx.p.x, ctx.p.y, ctx.p.z);
 }
 
-// node `boards/rows_scale` (math)
-struct n5_boards_rows_scale_out {
+// node `boards/shift_y` (math)
+struct n9_boards_shift_y_out {
     o_value: f32,
 }
 
-fn n5_boards_rows_scale(ctx: PatinaContext, in_a: f32, in_b: f32) -> n5_boards_rows_scale_out {
-    return n5_boards_rows_scale_out(patina_math(2u, in_a, in_b));
+fn n9_boards_shift_y(ctx: PatinaContext, in_a: f32, in_b: f32) -> n9_boards_shift_y_out {
+    return n9_boards_shift_y_out(patina_math(1u, in_a, in_b));
 }
 
-// node `boards/row` (math)
-struct n6_boards_row_out {
+// node `boards/cut_along` (math)
+struct n10_boards_cut_along_out {
     o_value: f32,
 }
 
-fn n6_boards_row(ctx: PatinaContext, in_a: f32, in_b: f32) -> n6_boards_row_out {
-    return n6_boards_row_out(patina_math(11u, in_a, in_b));
+fn n10_boards_cut_along(ctx: PatinaContext, in_a: f32, in_b: f32) -> n10_boards_cut_along_out {
+    return n10_boards_cut_along_out(patina_math(2u, in_a, in_b));
 }
 
 // node `boards/cut_y` (math)
-struct n7_boards_cut_y_out {
+struct n11_boards_cut_y_out {
     o_value: f32,
 }
 
-fn n7_boards_cut_y(ctx: PatinaContext, in_a: f32, in_b: f32) -> n7_boards_cut_y_out {
-    return n7_boards_cut_y_out(patina_math(2u, in_a, in_b));
+fn n11_boards_cut_y(ctx: PatinaContext, in_a: f32, in_b: f32) -> n11_boards_cut_y_out {
+    return n11_boards_cut_y_out(patina_math(0u, in_a, in_b));
+}
+
+// node `boards/local_x` (math)
+struct n12_boards_local_x_out {
+    o_value: f32,
+}
+
+fn n12_boards_local_x(ctx: PatinaContext, in_a: f32, in_b: f32) -> n12_boards_local_x_out {
+    return n12_boards_local_x_out(patina_math(3u, in_a, in_b));
+}
+
+// node `boards/shift_x` (math)
+struct n13_boards_shift_x_out {
+    o_value: f32,
+}
+
+fn n13_boards_shift_x(ctx: PatinaContext, in_a: f32, in_b: f32) -> n13_boards_shift_x_out {
+    return n13_boards_shift_x_out(patina_math(1u, in_a, in_b));
 }
 
 // node `boards/cut_x` (math)
-struct n8_boards_cut_x_out {
+struct n14_boards_cut_x_out {
     o_value: f32,
 }
 
-fn n8_boards_cut_x(ctx: PatinaContext, in_a: f32, in_b: f32) -> n8_boards_cut_x_out {
-    return n8_boards_cut_x_out(patina_math(2u, in_a, in_b));
+fn n14_boards_cut_x(ctx: PatinaContext, in_a: f32, in_b: f32) -> n14_boards_cut_x_out {
+    return n14_boards_cut_x_out(patina_math(0u, in_a, in_b));
 }
 
 // node `boards/cut` (combine)
-struct n9_boards_cut_out {
+struct n15_boards_cut_out {
     o_color: vec4<f32>,
     o_vector: vec3<f32>,
 }
 
-fn n9_boards_cut(ctx: PatinaContext, in_r: f32, in_g: f32, in_b: f32, in_a: f32) -> n9_boards_cut_out {
-    return n9_boards_cut_out(vec4<f32>(in_r, in_g, in_b, in_a), vec3<f32>(in_r, in_g, in_b));
-}
-
-// node `boards/board` (warp)
-struct n10_boards_board_out {
-    o_value: vec4<f32>,
-}
-
-fn n10_boards_board(ctx: PatinaContext, in_offset: vec3<f32>) -> n10_boards_board_out {
-    var c = ctx;
-    c.p = ctx.p + patina_f32(63u) * in_offset;
-    return n10_boards_board_out(n10_boards_board_sample_source(c));
-}
-
-fn n10_boards_board_sample_source(ctx: PatinaContext) -> vec4<f32> {
-    let v1 = n1_boards_along(ctx);
-    return v1.o_value;
-}
-
-// node `boards/fy` (math)
-struct n11_boards_fy_out {
-    o_value: f32,
-}
-
-fn n11_boards_fy(ctx: PatinaContext, in_a: f32, in_b: f32) -> n11_boards_fy_out {
-    return n11_boards_fy_out(patina_math(12u, in_a, in_b));
-}
-
-// node `boards/fy_far` (math)
-struct n12_boards_fy_far_out {
-    o_value: f32,
-}
-
-fn n12_boards_fy_far(ctx: PatinaContext, in_a: f32, in_b: f32) -> n12_boards_fy_far_out {
-    return n12_boards_fy_far_out(patina_math(1u, in_a, in_b));
-}
-
-// node `boards/edge_y` (math)
-struct n13_boards_edge_y_out {
-    o_value: f32,
-}
-
-fn n13_boards_edge_y(ctx: PatinaContext, in_a: f32, in_b: f32) -> n13_boards_edge_y_out {
-    return n13_boards_edge_y_out(patina_math(4u, in_a, in_b));
-}
-
-// node `boards/row_units` (math)
-struct n14_boards_row_units_out {
-    o_value: f32,
-}
-
-fn n14_boards_row_units(ctx: PatinaContext, in_a: f32, in_b: f32) -> n14_boards_row_units_out {
-    return n14_boards_row_units_out(patina_math(3u, in_a, in_b));
-}
-
-// node `boards/edge` (smoothstep)
-struct n15_boards_edge_out {
-    o_value: f32,
-}
-
-fn n15_boards_edge(ctx: PatinaContext, in_value: f32) -> n15_boards_edge_out {
-    let e0 = patina_f32(73u);
-    let e1 = patina_f32(74u);
-    if (e1 == e0) {
-        return n15_boards_edge_out(select(1.0, 0.0, in_value < e0));
-    }
-    return n15_boards_edge_out(patina_smooth(0u, patina_clamp01((in_value - e0) / (e1 - e0))));
-}
-
-// node `boards/floor` (mix)
-struct n16_boards_floor_out {
-    o_value: vec4<f32>,
-}
-
-fn n16_boards_floor(ctx: PatinaContext, in_a: vec4<f32>, in_b: vec4<f32>, in_t: f32) -> n16_boards_floor_out {
-    let a = in_a;
-    let b = in_b;
-    return n16_boards_floor_out(a + in_t * (b - a));
+fn n15_boards_cut(ctx: PatinaContext, in_r: f32, in_g: f32, in_b: f32, in_a: f32) -> n15_boards_cut_out {
+    return n15_boards_cut_out(vec4<f32>(in_r, in_g, in_b, in_a), vec3<f32>(in_r, in_g, in_b));
 }
 
 // node `boards/board_rings` (warp)
-struct n18_boards_board_rings_out {
+struct n16_boards_board_rings_out {
     o_value: f32,
 }
 
-fn n18_boards_board_rings(ctx: PatinaContext, in_offset: vec3<f32>) -> n18_boards_board_rings_out {
+fn n16_boards_board_rings(ctx: PatinaContext, in_offset: vec3<f32>) -> n16_boards_board_rings_out {
     var c = ctx;
-    c.p = ctx.p + patina_f32(78u) * in_offset;
-    return n18_boards_board_rings_out(n18_boards_board_rings_sample_source(c));
+    c.p = ctx.p + patina_f32(69u) * in_offset;
+    return n16_boards_board_rings_out(n16_boards_board_rings_sample_source(c));
 }
 
-fn n18_boards_board_rings_sample_source(ctx: PatinaContext) -> f32 {
-    let v2 = n2_boards_along_rings(ctx);
-    return v2.o_value;
+fn n16_boards_board_rings_sample_source(ctx: PatinaContext) -> f32 {
+    let v1 = n1_boards_along_rings(ctx);
+    return v1.o_value;
+}
+
+// node `boards/board` (mix)
+struct n17_boards_board_out {
+    o_value: vec4<f32>,
+}
+
+fn n17_boards_board(ctx: PatinaContext, in_a: vec4<f32>, in_b: vec4<f32>, in_t: f32) -> n17_boards_board_out {
+    let a = in_a;
+    let b = in_b;
+    return n17_boards_board_out(a + in_t * (b - a));
+}
+
+// node `boards/floor` (mix)
+struct n18_boards_floor_out {
+    o_value: vec4<f32>,
+}
+
+fn n18_boards_floor(ctx: PatinaContext, in_a: vec4<f32>, in_b: vec4<f32>, in_t: f32) -> n18_boards_floor_out {
+    let a = in_a;
+    let b = in_b;
+    return n18_boards_floor_out(a + in_t * (b - a));
 }
 
 // node `boards/finish` (remap)
-struct n19_boards_finish_out {
+struct n20_boards_finish_out {
     o_value: f32,
 }
 
-fn n19_boards_finish(ctx: PatinaContext, in_value: f32) -> n19_boards_finish_out {
-    let a = patina_f32(80u);
-    let span = patina_f32(81u) - a;
+fn n20_boards_finish(ctx: PatinaContext, in_value: f32) -> n20_boards_finish_out {
+    let a = patina_f32(77u);
+    let span = patina_f32(78u) - a;
     var t = select((in_value - a) / span, 0.0, span == 0.0);
-    if (patina_bool(84u)) {
+    if (patina_bool(81u)) {
         t = patina_clamp01(t);
     }
-    return n19_boards_finish_out(patina_lerp(patina_f32(82u), patina_f32(83u), t));
+    return n20_boards_finish_out(patina_lerp(patina_f32(79u), patina_f32(80u), t));
 }
 
 // node `boards/grain_relief` (remap)
-struct n20_boards_grain_relief_out {
+struct n21_boards_grain_relief_out {
     o_value: f32,
 }
 
-fn n20_boards_grain_relief(ctx: PatinaContext, in_value: f32) -> n20_boards_grain_relief_out {
-    let a = patina_f32(86u);
-    let span = patina_f32(87u) - a;
+fn n21_boards_grain_relief(ctx: PatinaContext, in_value: f32) -> n21_boards_grain_relief_out {
+    let a = patina_f32(83u);
+    let span = patina_f32(84u) - a;
     var t = select((in_value - a) / span, 0.0, span == 0.0);
-    if (patina_bool(90u)) {
+    if (patina_bool(87u)) {
         t = patina_clamp01(t);
     }
-    return n20_boards_grain_relief_out(patina_lerp(patina_f32(88u), patina_f32(89u), t));
+    return n21_boards_grain_relief_out(patina_lerp(patina_f32(85u), patina_f32(86u), t));
 }
 
 // node `boards/relief` (math)
-struct n21_boards_relief_out {
+struct n22_boards_relief_out {
     o_value: f32,
 }
 
-fn n21_boards_relief(ctx: PatinaContext, in_a: f32, in_b: f32) -> n21_boards_relief_out {
-    return n21_boards_relief_out(patina_math(2u, in_a, in_b));
+fn n22_boards_relief(ctx: PatinaContext, in_a: f32, in_b: f32) -> n22_boards_relief_out {
+    return n22_boards_relief_out(patina_math(2u, in_a, in_b));
 }
 
 // node `cross/gap_color` (color)
-struct n24_cross_gap_color_out {
+struct n25_cross_gap_color_out {
     o_color: vec4<f32>,
 }
 
-fn n24_cross_gap_color(ctx: PatinaContext) -> n24_cross_gap_color_out {
-    return n24_cross_gap_color_out(patina_vec4(93u));
+fn n25_cross_gap_color(ctx: PatinaContext) -> n25_cross_gap_color_out {
+    return n25_cross_gap_color_out(patina_vec4(90u));
+}
+
+// node `cross/dark_wood` (color)
+struct n26_cross_dark_wood_out {
+    o_color: vec4<f32>,
+}
+
+fn n26_cross_dark_wood(ctx: PatinaContext) -> n26_cross_dark_wood_out {
+    return n26_cross_dark_wood_out(patina_vec4(94u));
+}
+
+// node `cross/light_wood` (color)
+struct n27_cross_light_wood_out {
+    o_color: vec4<f32>,
+}
+
+fn n27_cross_light_wood(ctx: PatinaContext) -> n27_cross_light_wood_out {
+    return n27_cross_light_wood_out(patina_vec4(98u));
+}
+
+// node `cross/boards` (bricks)
+struct n28_cross_boards_out {
+    o_height: f32,
+    o_mask: f32,
+    o_value: f32,
+    o_color: vec4<f32>,
+    o_number: f32,
+    o_uv: vec3<f32>,
+}
+
+fn n28_cross_boards(ctx: PatinaContext) -> n28_cross_boards_out {
+    let rows = patina_f32(102u);
+    let cols = patina_f32(103u);
+    let mortar = patina_f32(105u);
+    let bevel = patina_f32(106u);
+    let seed = patina_seed_hash(patina_seed(108u));
+    let y = ctx.p.y * rows;
+    let row = patina_floor_i(y);
+    let fy = y - f32(row);
+    let rw = patina_wrap(row, patina_count_period(rows));
+    let x = ctx.p.x * cols + patina_f32(104u) * f32(rw);
+    let col = patina_floor_i(x);
+    let fx = x - f32(col);
+    let cw = patina_wrap(col, patina_count_period(cols));
+    let h = patina_hash2(cw, rw, seed);
+    let shrink = patina_f32(107u) * patina_to_unit(patina_rehash(h, 1u));
+    let dx = (min(fx, 1.0 - fx) - shrink) / cols;
+    let dy = min(fy, 1.0 - fy) / rows;
+    let d = min(dx, dy);
+    var t = select(0.0, 1.0, d > mortar);
+    if (bevel > 0.0) {
+        t = patina_clamp01((d - mortar) / bevel);
+    }
+    let col4 = vec4<f32>(
+        patina_to_unit(patina_rehash(h, 2u)),
+        patina_to_unit(patina_rehash(h, 3u)),
+        patina_to_unit(patina_rehash(h, 4u)),
+        1.0,
+    );
+    return n28_cross_boards_out(t * t * (3.0 - 2.0 * t), select(0.0, 1.0, d > mortar), patina_to_unit(h), col4, f32(rw * 4096 + cw), vec3<f32>(fx, fy, 0.0));
+}
+
+// node `cross/within` (split)
+struct n29_cross_within_out {
+    o_r: f32,
+    o_g: f32,
+    o_b: f32,
+    o_a: f32,
+}
+
+fn n29_cross_within(ctx: PatinaContext, in_color: vec4<f32>) -> n29_cross_within_out {
+    return n29_cross_within_out(in_color.x, in_color.y, in_color.z, in_color.w);
+}
+
+// node `cross/local_y` (math)
+struct n30_cross_local_y_out {
+    o_value: f32,
+}
+
+fn n30_cross_local_y(ctx: PatinaContext, in_a: f32, in_b: f32) -> n30_cross_local_y_out {
+    return n30_cross_local_y_out(patina_math(3u, in_a, in_b));
 }
 
 // node `cross/p` (position)
-struct n25_cross_p_out {
+struct n31_cross_p_out {
     o_point: vec3<f32>,
     o_x: f32,
     o_y: f32,
     o_z: f32,
 }
 
-fn n25_cross_p(ctx: PatinaContext) -> n25_cross_p_out {
-    return n25_cross_p_out(ctx.p, ctx.p.x, ctx.p.y, ctx.p.z);
+fn n31_cross_p(ctx: PatinaContext) -> n31_cross_p_out {
+    return n31_cross_p_out(ctx.p, ctx.p.x, ctx.p.y, ctx.p.z);
 }
 
-// node `cross/rows_scale` (math)
-struct n26_cross_rows_scale_out {
+// node `cross/shift_y` (math)
+struct n32_cross_shift_y_out {
     o_value: f32,
 }
 
-fn n26_cross_rows_scale(ctx: PatinaContext, in_a: f32, in_b: f32) -> n26_cross_rows_scale_out {
-    return n26_cross_rows_scale_out(patina_math(2u, in_a, in_b));
+fn n32_cross_shift_y(ctx: PatinaContext, in_a: f32, in_b: f32) -> n32_cross_shift_y_out {
+    return n32_cross_shift_y_out(patina_math(1u, in_a, in_b));
 }
 
-// node `cross/row` (math)
-struct n27_cross_row_out {
+// node `cross/cut_along` (math)
+struct n33_cross_cut_along_out {
     o_value: f32,
 }
 
-fn n27_cross_row(ctx: PatinaContext, in_a: f32, in_b: f32) -> n27_cross_row_out {
-    return n27_cross_row_out(patina_math(11u, in_a, in_b));
+fn n33_cross_cut_along(ctx: PatinaContext, in_a: f32, in_b: f32) -> n33_cross_cut_along_out {
+    return n33_cross_cut_along_out(patina_math(2u, in_a, in_b));
 }
 
 // node `cross/cut_y` (math)
-struct n28_cross_cut_y_out {
+struct n34_cross_cut_y_out {
     o_value: f32,
 }
 
-fn n28_cross_cut_y(ctx: PatinaContext, in_a: f32, in_b: f32) -> n28_cross_cut_y_out {
-    return n28_cross_cut_y_out(patina_math(2u, in_a, in_b));
+fn n34_cross_cut_y(ctx: PatinaContext, in_a: f32, in_b: f32) -> n34_cross_cut_y_out {
+    return n34_cross_cut_y_out(patina_math(0u, in_a, in_b));
+}
+
+// node `cross/local_x` (math)
+struct n35_cross_local_x_out {
+    o_value: f32,
+}
+
+fn n35_cross_local_x(ctx: PatinaContext, in_a: f32, in_b: f32) -> n35_cross_local_x_out {
+    return n35_cross_local_x_out(patina_math(3u, in_a, in_b));
+}
+
+// node `cross/shift_x` (math)
+struct n36_cross_shift_x_out {
+    o_value: f32,
+}
+
+fn n36_cross_shift_x(ctx: PatinaContext, in_a: f32, in_b: f32) -> n36_cross_shift_x_out {
+    return n36_cross_shift_x_out(patina_math(1u, in_a, in_b));
 }
 
 // node `cross/cut_x` (math)
-struct n29_cross_cut_x_out {
+struct n37_cross_cut_x_out {
     o_value: f32,
 }
 
-fn n29_cross_cut_x(ctx: PatinaContext, in_a: f32, in_b: f32) -> n29_cross_cut_x_out {
-    return n29_cross_cut_x_out(patina_math(2u, in_a, in_b));
+fn n37_cross_cut_x(ctx: PatinaContext, in_a: f32, in_b: f32) -> n37_cross_cut_x_out {
+    return n37_cross_cut_x_out(patina_math(0u, in_a, in_b));
 }
 
 // node `cross/cut` (combine)
-struct n30_cross_cut_out {
+struct n38_cross_cut_out {
     o_color: vec4<f32>,
     o_vector: vec3<f32>,
 }
 
-fn n30_cross_cut(ctx: PatinaContext, in_r: f32, in_g: f32, in_b: f32, in_a: f32) -> n30_cross_cut_out {
-    return n30_cross_cut_out(vec4<f32>(in_r, in_g, in_b, in_a), vec3<f32>(in_r, in_g, in_b));
+fn n38_cross_cut(ctx: PatinaContext, in_r: f32, in_g: f32, in_b: f32, in_a: f32) -> n38_cross_cut_out {
+    return n38_cross_cut_out(vec4<f32>(in_r, in_g, in_b, in_a), vec3<f32>(in_r, in_g, in_b));
 }
 
 // node `cross/grain` (wood)
-struct n31_cross_grain_out {
+struct n39_cross_grain_out {
     o_color: vec4<f32>,
     o_rings: f32,
 }
 
-fn n31_cross_grain(ctx: PatinaContext) -> n31_cross_grain_out {
-    let t = patina_turbulence(ctx.p, patina_i32(115u), patina_f32(114u), patina_seed(116u));
-    let c = patina_vec3(110u);
-    let amount = patina_f32(113u);
+fn n39_cross_grain(ctx: PatinaContext) -> n39_cross_grain_out {
+    let t = patina_turbulence(ctx.p, patina_i32(133u), patina_f32(132u), patina_seed(134u));
+    let c = patina_vec3(128u);
+    let amount = patina_f32(131u);
     let dx = ctx.p.x + amount * t - c.x;
     let dy = ctx.p.y + amount * t - c.y;
-    let r = 0.5 * (1.0 + sin(6.2831855 * patina_f32(109u) * sqrt(dx * dx + dy * dy)));
-    let dark = patina_vec4(117u);
-    let light = patina_vec4(121u);
-    return n31_cross_grain_out(dark + r * (light - dark), r);
+    let r = 0.5 * (1.0 + sin(6.2831855 * patina_f32(127u) * sqrt(dx * dx + dy * dy)));
+    let dark = patina_vec4(135u);
+    let light = patina_vec4(139u);
+    return n39_cross_grain_out(dark + r * (light - dark), r);
 }
 
-// node `cross/along` (transform)
-struct n32_cross_along_out {
-    o_value: vec4<f32>,
+// node `cross/along_rings` (transform)
+struct n40_cross_along_rings_out {
+    o_value: f32,
 }
 
-fn n32_cross_along(ctx: PatinaContext) -> n32_cross_along_out {
+fn n40_cross_along_rings(ctx: PatinaContext) -> n40_cross_along_rings_out {
     // p' = R (s p) + t, with R the rotation matrix `compile` built once (`euler_matrix`),
     // applied column by column as glam's `Mat3 * Vec3` does in transform.rs.
-    let m = patina_mat3(128u);
-    let q = ctx.p * patina_vec3(125u);
+    let m = patina_mat3(146u);
+    let q = ctx.p * patina_vec3(143u);
     var c = ctx;
-    c.p = m[0] * q.x + m[1] * q.y + m[2] * q.z + patina_vec3(137u);
-    return n32_cross_along_out(n32_cross_along_sample_source(c));
+    c.p = m[0] * q.x + m[1] * q.y + m[2] * q.z + patina_vec3(155u);
+    return n40_cross_along_rings_out(n40_cross_along_rings_sample_source(c));
 }
 
-fn n32_cross_along_sample_source(ctx: PatinaContext) -> vec4<f32> {
-    let v31 = n31_cross_grain(ctx);
-    return v31.o_color;
+fn n40_cross_along_rings_sample_source(ctx: PatinaContext) -> f32 {
+    let v39 = n39_cross_grain(ctx);
+    return v39.o_rings;
 }
 
-// node `cross/board` (warp)
-struct n33_cross_board_out {
+// node `cross/board_rings` (warp)
+struct n41_cross_board_rings_out {
+    o_value: f32,
+}
+
+fn n41_cross_board_rings(ctx: PatinaContext, in_offset: vec3<f32>) -> n41_cross_board_rings_out {
+    var c = ctx;
+    c.p = ctx.p + patina_f32(158u) * in_offset;
+    return n41_cross_board_rings_out(n41_cross_board_rings_sample_source(c));
+}
+
+fn n41_cross_board_rings_sample_source(ctx: PatinaContext) -> f32 {
+    let v40 = n40_cross_along_rings(ctx);
+    return v40.o_value;
+}
+
+// node `cross/board` (mix)
+struct n42_cross_board_out {
     o_value: vec4<f32>,
 }
 
-fn n33_cross_board(ctx: PatinaContext, in_offset: vec3<f32>) -> n33_cross_board_out {
-    var c = ctx;
-    c.p = ctx.p + patina_f32(140u) * in_offset;
-    return n33_cross_board_out(n33_cross_board_sample_source(c));
-}
-
-fn n33_cross_board_sample_source(ctx: PatinaContext) -> vec4<f32> {
-    let v32 = n32_cross_along(ctx);
-    return v32.o_value;
-}
-
-// node `cross/fy` (math)
-struct n34_cross_fy_out {
-    o_value: f32,
-}
-
-fn n34_cross_fy(ctx: PatinaContext, in_a: f32, in_b: f32) -> n34_cross_fy_out {
-    return n34_cross_fy_out(patina_math(12u, in_a, in_b));
-}
-
-// node `cross/fy_far` (math)
-struct n35_cross_fy_far_out {
-    o_value: f32,
-}
-
-fn n35_cross_fy_far(ctx: PatinaContext, in_a: f32, in_b: f32) -> n35_cross_fy_far_out {
-    return n35_cross_fy_far_out(patina_math(1u, in_a, in_b));
-}
-
-// node `cross/edge_y` (math)
-struct n36_cross_edge_y_out {
-    o_value: f32,
-}
-
-fn n36_cross_edge_y(ctx: PatinaContext, in_a: f32, in_b: f32) -> n36_cross_edge_y_out {
-    return n36_cross_edge_y_out(patina_math(4u, in_a, in_b));
-}
-
-// node `cross/row_units` (math)
-struct n37_cross_row_units_out {
-    o_value: f32,
-}
-
-fn n37_cross_row_units(ctx: PatinaContext, in_a: f32, in_b: f32) -> n37_cross_row_units_out {
-    return n37_cross_row_units_out(patina_math(3u, in_a, in_b));
-}
-
-// node `cross/edge` (smoothstep)
-struct n38_cross_edge_out {
-    o_value: f32,
-}
-
-fn n38_cross_edge(ctx: PatinaContext, in_value: f32) -> n38_cross_edge_out {
-    let e0 = patina_f32(150u);
-    let e1 = patina_f32(151u);
-    if (e1 == e0) {
-        return n38_cross_edge_out(select(1.0, 0.0, in_value < e0));
-    }
-    return n38_cross_edge_out(patina_smooth(0u, patina_clamp01((in_value - e0) / (e1 - e0))));
+fn n42_cross_board(ctx: PatinaContext, in_a: vec4<f32>, in_b: vec4<f32>, in_t: f32) -> n42_cross_board_out {
+    let a = in_a;
+    let b = in_b;
+    return n42_cross_board_out(a + in_t * (b - a));
 }
 
 // node `cross/floor` (mix)
-struct n39_cross_floor_out {
+struct n43_cross_floor_out {
     o_value: vec4<f32>,
 }
 
-fn n39_cross_floor(ctx: PatinaContext, in_a: vec4<f32>, in_b: vec4<f32>, in_t: f32) -> n39_cross_floor_out {
+fn n43_cross_floor(ctx: PatinaContext, in_a: vec4<f32>, in_b: vec4<f32>, in_t: f32) -> n43_cross_floor_out {
     let a = in_a;
     let b = in_b;
-    return n39_cross_floor_out(a + in_t * (b - a));
+    return n43_cross_floor_out(a + in_t * (b - a));
 }
 
 // node `turned` (transform)
-struct n41_turned_out {
+struct n45_turned_out {
     o_value: vec4<f32>,
 }
 
-fn n41_turned(ctx: PatinaContext) -> n41_turned_out {
+fn n45_turned(ctx: PatinaContext) -> n45_turned_out {
     // p' = R (s p) + t, with R the rotation matrix `compile` built once (`euler_matrix`),
     // applied column by column as glam's `Mat3 * Vec3` does in transform.rs.
-    let m = patina_mat3(158u);
-    let q = ctx.p * patina_vec3(155u);
+    let m = patina_mat3(168u);
+    let q = ctx.p * patina_vec3(165u);
     var c = ctx;
-    c.p = m[0] * q.x + m[1] * q.y + m[2] * q.z + patina_vec3(167u);
-    return n41_turned_out(n41_turned_sample_source(c));
+    c.p = m[0] * q.x + m[1] * q.y + m[2] * q.z + patina_vec3(177u);
+    return n45_turned_out(n45_turned_sample_source(c));
 }
 
-fn n41_turned_sample_source(ctx: PatinaContext) -> vec4<f32> {
-    let v24 = n24_cross_gap_color(ctx);
-    let v25 = n25_cross_p(ctx);
-    let v26 = n26_cross_rows_scale(ctx, v25.o_y, patina_f32(98u));
-    let v27 = n27_cross_row(ctx, v26.o_value, patina_f32(100u));
-    let v28 = n28_cross_cut_y(ctx, v27.o_value, patina_f32(102u));
-    let v29 = n29_cross_cut_x(ctx, v27.o_value, patina_f32(104u));
-    let v30 = n30_cross_cut(ctx, v29.o_value, v28.o_value, patina_f32(107u), patina_f32(108u));
-    let v33 = n33_cross_board(ctx, v30.o_vector);
-    let v34 = n34_cross_fy(ctx, v26.o_value, patina_f32(142u));
-    let v35 = n35_cross_fy_far(ctx, patina_f32(143u), v34.o_value);
-    let v36 = n36_cross_edge_y(ctx, v34.o_value, v35.o_value);
-    let v37 = n37_cross_row_units(ctx, v36.o_value, patina_f32(148u));
-    let v38 = n38_cross_edge(ctx, v37.o_value);
-    let v39 = n39_cross_floor(ctx, v24.o_color, v33.o_value, v38.o_value);
-    return v39.o_value;
+fn n45_turned_sample_source(ctx: PatinaContext) -> vec4<f32> {
+    let v25 = n25_cross_gap_color(ctx);
+    let v26 = n26_cross_dark_wood(ctx);
+    let v27 = n27_cross_light_wood(ctx);
+    let v28 = n28_cross_boards(ctx);
+    let v29 = n29_cross_within(ctx, vec4<f32>(v28.o_uv, 1.0));
+    let v30 = n30_cross_local_y(ctx, v29.o_g, patina_f32(110u));
+    let v31 = n31_cross_p(ctx);
+    let v32 = n32_cross_shift_y(ctx, v30.o_value, v31.o_y);
+    let v33 = n33_cross_cut_along(ctx, v28.o_value, patina_f32(114u));
+    let v34 = n34_cross_cut_y(ctx, v32.o_value, v33.o_value);
+    let v35 = n35_cross_local_x(ctx, v29.o_r, patina_f32(118u));
+    let v36 = n36_cross_shift_x(ctx, v35.o_value, v31.o_x);
+    let v37 = n37_cross_cut_x(ctx, v36.o_value, v33.o_value);
+    let v38 = n38_cross_cut(ctx, v37.o_value, v34.o_value, patina_f32(125u), patina_f32(126u));
+    let v41 = n41_cross_board_rings(ctx, v38.o_vector);
+    let v42 = n42_cross_board(ctx, v26.o_color, v27.o_color, v41.o_value);
+    let v43 = n43_cross_floor(ctx, v25.o_color, v42.o_value, v28.o_height);
+    return v43.o_value;
 }
 
 // node `squares` (checker)
-struct n42_squares_out {
+struct n46_squares_out {
     o_color: vec4<f32>,
     o_mask: f32,
 }
 
-fn n42_squares(ctx: PatinaContext) -> n42_squares_out {
-    let s = patina_f32(170u);
+fn n46_squares(ctx: PatinaContext) -> n46_squares_out {
+    let s = patina_f32(180u);
     let sum = patina_floor_i(ctx.p.x * s) + patina_floor_i(ctx.p.y * s) + patina_floor_i(ctx.p.z * s);
     let m = f32(sum & 1);
-    return n42_squares_out(select(patina_vec4(171u), patina_vec4(175u), m != 0.0), m);
+    return n46_squares_out(select(patina_vec4(181u), patina_vec4(185u), m != 0.0), m);
 }
 
 // node `color` (mix)
-struct n43_color_out {
+struct n47_color_out {
     o_value: vec4<f32>,
 }
 
-fn n43_color(ctx: PatinaContext, in_a: vec4<f32>, in_b: vec4<f32>, in_t: f32) -> n43_color_out {
+fn n47_color(ctx: PatinaContext, in_a: vec4<f32>, in_b: vec4<f32>, in_t: f32) -> n47_color_out {
     let a = in_a;
     let b = in_b;
-    return n43_color_out(a + in_t * (b - a));
-}
-
-// node `cross/along_rings` (transform)
-struct n44_cross_along_rings_out {
-    o_value: f32,
-}
-
-fn n44_cross_along_rings(ctx: PatinaContext) -> n44_cross_along_rings_out {
-    // p' = R (s p) + t, with R the rotation matrix `compile` built once (`euler_matrix`),
-    // applied column by column as glam's `Mat3 * Vec3` does in transform.rs.
-    let m = patina_mat3(185u);
-    let q = ctx.p * patina_vec3(182u);
-    var c = ctx;
-    c.p = m[0] * q.x + m[1] * q.y + m[2] * q.z + patina_vec3(194u);
-    return n44_cross_along_rings_out(n44_cross_along_rings_sample_source(c));
-}
-
-fn n44_cross_along_rings_sample_source(ctx: PatinaContext) -> f32 {
-    let v31 = n31_cross_grain(ctx);
-    return v31.o_rings;
-}
-
-// node `cross/board_rings` (warp)
-struct n45_cross_board_rings_out {
-    o_value: f32,
-}
-
-fn n45_cross_board_rings(ctx: PatinaContext, in_offset: vec3<f32>) -> n45_cross_board_rings_out {
-    var c = ctx;
-    c.p = ctx.p + patina_f32(197u) * in_offset;
-    return n45_cross_board_rings_out(n45_cross_board_rings_sample_source(c));
-}
-
-fn n45_cross_board_rings_sample_source(ctx: PatinaContext) -> f32 {
-    let v44 = n44_cross_along_rings(ctx);
-    return v44.o_value;
+    return n47_color_out(a + in_t * (b - a));
 }
 
 // node `cross/grain_relief` (remap)
-struct n47_cross_grain_relief_out {
+struct n49_cross_grain_relief_out {
     o_value: f32,
 }
 
-fn n47_cross_grain_relief(ctx: PatinaContext, in_value: f32) -> n47_cross_grain_relief_out {
-    let a = patina_f32(205u);
-    let span = patina_f32(206u) - a;
+fn n49_cross_grain_relief(ctx: PatinaContext, in_value: f32) -> n49_cross_grain_relief_out {
+    let a = patina_f32(199u);
+    let span = patina_f32(200u) - a;
     var t = select((in_value - a) / span, 0.0, span == 0.0);
-    if (patina_bool(209u)) {
+    if (patina_bool(203u)) {
         t = patina_clamp01(t);
     }
-    return n47_cross_grain_relief_out(patina_lerp(patina_f32(207u), patina_f32(208u), t));
+    return n49_cross_grain_relief_out(patina_lerp(patina_f32(201u), patina_f32(202u), t));
 }
 
 // node `cross/relief` (math)
-struct n48_cross_relief_out {
+struct n50_cross_relief_out {
     o_value: f32,
 }
 
-fn n48_cross_relief(ctx: PatinaContext, in_a: f32, in_b: f32) -> n48_cross_relief_out {
-    return n48_cross_relief_out(patina_math(2u, in_a, in_b));
+fn n50_cross_relief(ctx: PatinaContext, in_a: f32, in_b: f32) -> n50_cross_relief_out {
+    return n50_cross_relief_out(patina_math(2u, in_a, in_b));
 }
 
 // node `turned_height` (transform)
-struct n51_turned_height_out {
+struct n53_turned_height_out {
     o_value: f32,
 }
 
-fn n51_turned_height(ctx: PatinaContext) -> n51_turned_height_out {
+fn n53_turned_height(ctx: PatinaContext) -> n53_turned_height_out {
     // p' = R (s p) + t, with R the rotation matrix `compile` built once (`euler_matrix`),
     // applied column by column as glam's `Mat3 * Vec3` does in transform.rs.
-    let m = patina_mat3(215u);
-    let q = ctx.p * patina_vec3(212u);
+    let m = patina_mat3(209u);
+    let q = ctx.p * patina_vec3(206u);
     var c = ctx;
-    c.p = m[0] * q.x + m[1] * q.y + m[2] * q.z + patina_vec3(224u);
-    return n51_turned_height_out(n51_turned_height_sample_source(c));
+    c.p = m[0] * q.x + m[1] * q.y + m[2] * q.z + patina_vec3(218u);
+    return n53_turned_height_out(n53_turned_height_sample_source(c));
 }
 
-fn n51_turned_height_sample_source(ctx: PatinaContext) -> f32 {
-    let v25 = n25_cross_p(ctx);
-    let v26 = n26_cross_rows_scale(ctx, v25.o_y, patina_f32(98u));
-    let v27 = n27_cross_row(ctx, v26.o_value, patina_f32(100u));
-    let v28 = n28_cross_cut_y(ctx, v27.o_value, patina_f32(102u));
-    let v29 = n29_cross_cut_x(ctx, v27.o_value, patina_f32(104u));
-    let v30 = n30_cross_cut(ctx, v29.o_value, v28.o_value, patina_f32(107u), patina_f32(108u));
-    let v34 = n34_cross_fy(ctx, v26.o_value, patina_f32(142u));
-    let v35 = n35_cross_fy_far(ctx, patina_f32(143u), v34.o_value);
-    let v36 = n36_cross_edge_y(ctx, v34.o_value, v35.o_value);
-    let v37 = n37_cross_row_units(ctx, v36.o_value, patina_f32(148u));
-    let v38 = n38_cross_edge(ctx, v37.o_value);
-    let v45 = n45_cross_board_rings(ctx, v30.o_vector);
-    let v47 = n47_cross_grain_relief(ctx, v45.o_value);
-    let v48 = n48_cross_relief(ctx, v38.o_value, v47.o_value);
-    return v48.o_value;
+fn n53_turned_height_sample_source(ctx: PatinaContext) -> f32 {
+    let v28 = n28_cross_boards(ctx);
+    let v29 = n29_cross_within(ctx, vec4<f32>(v28.o_uv, 1.0));
+    let v30 = n30_cross_local_y(ctx, v29.o_g, patina_f32(110u));
+    let v31 = n31_cross_p(ctx);
+    let v32 = n32_cross_shift_y(ctx, v30.o_value, v31.o_y);
+    let v33 = n33_cross_cut_along(ctx, v28.o_value, patina_f32(114u));
+    let v34 = n34_cross_cut_y(ctx, v32.o_value, v33.o_value);
+    let v35 = n35_cross_local_x(ctx, v29.o_r, patina_f32(118u));
+    let v36 = n36_cross_shift_x(ctx, v35.o_value, v31.o_x);
+    let v37 = n37_cross_cut_x(ctx, v36.o_value, v33.o_value);
+    let v38 = n38_cross_cut(ctx, v37.o_value, v34.o_value, patina_f32(125u), patina_f32(126u));
+    let v41 = n41_cross_board_rings(ctx, v38.o_vector);
+    let v49 = n49_cross_grain_relief(ctx, v41.o_value);
+    let v50 = n50_cross_relief(ctx, v28.o_height, v49.o_value);
+    return v50.o_value;
 }
 
 // node `height` (mix)
-struct n52_height_out {
+struct n54_height_out {
     o_value: f32,
 }
 
-fn n52_height(ctx: PatinaContext, in_a: f32, in_b: f32, in_t: f32) -> n52_height_out {
+fn n54_height(ctx: PatinaContext, in_a: f32, in_b: f32, in_t: f32) -> n54_height_out {
     let a = in_a;
     let b = in_b;
-    return n52_height_out(a + in_t * (b - a));
+    return n54_height_out(a + in_t * (b - a));
 }
 
 // node `out` (output)
-struct n53_out_out {
+struct n55_out_out {
     o_base_color: vec4<f32>,
     o_height: f32,
     o_roughness: f32,
@@ -654,34 +705,36 @@ struct n53_out_out {
     o_occlusion: f32,
 }
 
-fn n53_out(ctx: PatinaContext, in_base_color: vec4<f32>, in_height: f32, in_roughness: f32, in_metallic: f32, in_alpha: f32, in_occlusion: f32) -> n53_out_out {
-    return n53_out_out(in_base_color, in_height, in_roughness, in_metallic, in_alpha, in_occlusion);
+fn n55_out(ctx: PatinaContext, in_base_color: vec4<f32>, in_height: f32, in_roughness: f32, in_metallic: f32, in_alpha: f32, in_occlusion: f32) -> n55_out_out {
+    return n55_out_out(in_base_color, in_height, in_roughness, in_metallic, in_alpha, in_occlusion);
 }
 
 fn patina_material(ctx: PatinaContext) -> PatinaMaterial {
-    let v3 = n3_boards_gap_color(ctx);
-    let v4 = n4_boards_p(ctx);
-    let v5 = n5_boards_rows_scale(ctx, v4.o_y, patina_f32(52u));
-    let v6 = n6_boards_row(ctx, v5.o_value, patina_f32(54u));
-    let v7 = n7_boards_cut_y(ctx, v6.o_value, patina_f32(56u));
-    let v8 = n8_boards_cut_x(ctx, v6.o_value, patina_f32(58u));
-    let v9 = n9_boards_cut(ctx, v8.o_value, v7.o_value, patina_f32(61u), patina_f32(62u));
-    let v10 = n10_boards_board(ctx, v9.o_vector);
-    let v11 = n11_boards_fy(ctx, v5.o_value, patina_f32(65u));
-    let v12 = n12_boards_fy_far(ctx, patina_f32(66u), v11.o_value);
-    let v13 = n13_boards_edge_y(ctx, v11.o_value, v12.o_value);
-    let v14 = n14_boards_row_units(ctx, v13.o_value, patina_f32(71u));
-    let v15 = n15_boards_edge(ctx, v14.o_value);
-    let v16 = n16_boards_floor(ctx, v3.o_color, v10.o_value, v15.o_value);
-    let v18 = n18_boards_board_rings(ctx, v9.o_vector);
-    let v19 = n19_boards_finish(ctx, v15.o_value);
-    let v20 = n20_boards_grain_relief(ctx, v18.o_value);
-    let v21 = n21_boards_relief(ctx, v15.o_value, v20.o_value);
-    let v41 = n41_turned(ctx);
-    let v42 = n42_squares(ctx);
-    let v43 = n43_color(ctx, v16.o_value, v41.o_value, v42.o_mask);
-    let v51 = n51_turned_height(ctx);
-    let v52 = n52_height(ctx, v21.o_value, v51.o_value, v42.o_mask);
-    let v53 = n53_out(ctx, v43.o_value, v52.o_value, v19.o_value, 0.0, 1.0, 1.0);
-    return PatinaMaterial(v53.o_base_color, v53.o_height, v53.o_roughness, v53.o_metallic, v53.o_alpha, v53.o_occlusion);
+    let v2 = n2_boards_gap_color(ctx);
+    let v3 = n3_boards_dark_wood(ctx);
+    let v4 = n4_boards_light_wood(ctx);
+    let v5 = n5_boards_boards(ctx);
+    let v6 = n6_boards_within(ctx, vec4<f32>(v5.o_uv, 1.0));
+    let v7 = n7_boards_local_y(ctx, v6.o_g, patina_f32(52u));
+    let v8 = n8_boards_p(ctx);
+    let v9 = n9_boards_shift_y(ctx, v7.o_value, v8.o_y);
+    let v10 = n10_boards_cut_along(ctx, v5.o_value, patina_f32(56u));
+    let v11 = n11_boards_cut_y(ctx, v9.o_value, v10.o_value);
+    let v12 = n12_boards_local_x(ctx, v6.o_r, patina_f32(60u));
+    let v13 = n13_boards_shift_x(ctx, v12.o_value, v8.o_x);
+    let v14 = n14_boards_cut_x(ctx, v13.o_value, v10.o_value);
+    let v15 = n15_boards_cut(ctx, v14.o_value, v11.o_value, patina_f32(67u), patina_f32(68u));
+    let v16 = n16_boards_board_rings(ctx, v15.o_vector);
+    let v17 = n17_boards_board(ctx, v3.o_color, v4.o_color, v16.o_value);
+    let v18 = n18_boards_floor(ctx, v2.o_color, v17.o_value, v5.o_height);
+    let v20 = n20_boards_finish(ctx, v5.o_height);
+    let v21 = n21_boards_grain_relief(ctx, v16.o_value);
+    let v22 = n22_boards_relief(ctx, v5.o_height, v21.o_value);
+    let v45 = n45_turned(ctx);
+    let v46 = n46_squares(ctx);
+    let v47 = n47_color(ctx, v18.o_value, v45.o_value, v46.o_mask);
+    let v53 = n53_turned_height(ctx);
+    let v54 = n54_height(ctx, v22.o_value, v53.o_value, v46.o_mask);
+    let v55 = n55_out(ctx, v47.o_value, v54.o_value, v20.o_value, 0.0, 1.0, 1.0);
+    return PatinaMaterial(v55.o_base_color, v55.o_height, v55.o_roughness, v55.o_metallic, v55.o_alpha, v55.o_occlusion);
 }

@@ -143,10 +143,10 @@ fn n0_plates(ctx: PatinaContext) -> n0_plates_out {
     let y = ctx.p.y * rows;
     let row = patina_floor_i(y);
     let fy = y - f32(row);
-    let x = ctx.p.x * cols + patina_f32(3u) * f32(row);
+    let rw = patina_wrap(row, patina_count_period(rows));
+    let x = ctx.p.x * cols + patina_f32(3u) * f32(rw);
     let col = patina_floor_i(x);
     let fx = x - f32(col);
-    let rw = patina_wrap(row, patina_count_period(rows));
     let cw = patina_wrap(col, patina_count_period(cols));
     let h = patina_hash2(cw, rw, seed);
     let shrink = patina_f32(6u) * patina_to_unit(patina_rehash(h, 1u));
@@ -270,10 +270,10 @@ fn n7_inset(ctx: PatinaContext) -> n7_inset_out {
     let y = ctx.p.y * rows;
     let row = patina_floor_i(y);
     let fy = y - f32(row);
-    let x = ctx.p.x * cols + patina_f32(43u) * f32(row);
+    let rw = patina_wrap(row, patina_count_period(rows));
+    let x = ctx.p.x * cols + patina_f32(43u) * f32(rw);
     let col = patina_floor_i(x);
     let fx = x - f32(col);
-    let rw = patina_wrap(row, patina_count_period(rows));
     let cw = patina_wrap(col, patina_count_period(cols));
     let h = patina_hash2(cw, rw, seed);
     let shrink = patina_f32(46u) * patina_to_unit(patina_rehash(h, 1u));

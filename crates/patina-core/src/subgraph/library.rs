@@ -11,6 +11,7 @@ use std::sync::Arc;
 
 /// The library shipped with Patina: `graphs/library/*.ron`, built in.
 static BUILTIN: &[(&str, &str)] = &[
+    ("asphalt", include_str!("../../../../graphs/library/asphalt.ron")),
     ("brick_wall", include_str!("../../../../graphs/library/brick_wall.ron")),
     ("brushed_aluminium", include_str!("../../../../graphs/library/brushed_aluminium.ron")),
     ("cobblestone", include_str!("../../../../graphs/library/cobblestone.ron")),
@@ -24,6 +25,7 @@ static BUILTIN: &[(&str, &str)] = &[
     ("grunge_spots", include_str!("../../../../graphs/library/grunge_spots.ron")),
     ("grunge_streaks", include_str!("../../../../graphs/library/grunge_streaks.ron")),
     ("height_blend", include_str!("../../../../graphs/library/height_blend.ron")),
+    ("leather", include_str!("../../../../graphs/library/leather.ron")),
     ("noise_to_stone", include_str!("../../../../graphs/library/noise_to_stone.ron")),
     ("non_uniform_blur", include_str!("../../../../graphs/library/non_uniform_blur.ron")),
     ("painted_metal", include_str!("../../../../graphs/library/painted_metal.ron")),
@@ -124,8 +126,35 @@ impl Library {
             }
             None => {
                 let known: Vec<String> = self.entries().into_iter().map(|e| e.name).collect();
-                Err(SubgraphError::NotInLibrary { name: name.to_string(), known: known.join(", ") })
+                Err(SubgraphError::NotInLibrary { name: name.to_string(), known: nearest(name, &known) })
             }
         }
     }
+}
+
+/// What to say of the library's names when `name` is not one: the names within two edits
+/// of it (`did you mean `brick_wall`?`), else all of them.
+fn nearest(name: &str, known: &[String]) -> String {
+    let close: Vec<String> = known.iter().filter(|k| edits(name, k) <= 2).map(|k| format!("`{k}`")).collect();
+    if close.is_empty() {
+        format!("the library has: {}", known.join(", "))
+    } else {
+        format!("did you mean {}? `patina library` lists them all", close.join(" or "))
+    }
+}
+
+/// The Levenshtein distance between `a` and `b`, by characters.
+fn edits(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let next = (row[j + 1] + 1).min(row[j] + 1).min(diagonal + usize::from(ca != *cb));
+            diagonal = row[j + 1];
+            row[j + 1] = next;
+        }
+    }
+    row[b.len()]
 }

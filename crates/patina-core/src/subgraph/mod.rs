@@ -74,11 +74,11 @@ pub enum SubgraphError {
     #[error("{0}")]
     Load(Arc<LoadError>),
     /// A library name that no folder and no shipped graph has.
-    #[error("there is no library graph `{name}` (the library has: {known})")]
+    #[error("there is no library graph `{name}` ({known})")]
     NotInLibrary {
         /// The name.
         name: String,
-        /// The names the library has, comma-separated.
+        /// The nearest names the library has (`did you mean ...?`), or all of them.
         known: String,
     },
     /// An embedded name that the file's `subgraphs` table does not hold.
