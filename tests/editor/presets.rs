@@ -67,3 +67,23 @@ fn selecting_a_wide_inspector_moves_neither_the_canvas_nor_the_preview_off_the_w
     let preview = h.state().view2d.rect;
     assert!(preview.height() > 100.0 && preview.max.y <= 900.0, "the preview is at {preview:?}");
 }
+
+#[test]
+fn the_add_menu_finds_library_graphs_by_tag() {
+    let all = patina::subgraph::Library::builtin().entries();
+    let names = |search: &str| -> Vec<String> {
+        patina::editor::canvas::library_entries(&all, search).into_iter().map(|e| e.name).collect()
+    };
+    assert!(names("roof").contains(&"slate_roof".to_string()), "{:?}", names("roof"));
+    let metals = names("metal");
+    for name in ["corrugated_iron", "brushed_aluminium", "painted_metal", "rust_layer"] {
+        assert!(metals.contains(&name.to_string()), "`metal` finds {metals:?}");
+    }
+    assert!(!metals.contains(&"sand_ripples".to_string()));
+    // Typed into the menu, a tag lists the graphs it names.
+    let mut h = wood_editor();
+    search_menu(&mut h, "masonry");
+    for name in ["red_brick", "cobblestone", "glazed_tiles"] {
+        assert!(h.query_by_label(name).is_some(), "`masonry` does not list {name}");
+    }
+}

@@ -53,13 +53,14 @@ pub fn menu_entries(search: &str, wire: Option<ValueType>) -> Vec<&'static NodeD
         .collect()
 }
 
-/// The library graphs the menu offers for `search` (by name or doc).
+/// The library graphs the menu offers for `search` (by name, tag or doc).
 pub fn library_entries(all: &[crate::subgraph::LibraryEntry], search: &str) -> Vec<crate::subgraph::LibraryEntry> {
     let needle = search.trim().to_lowercase();
     all.iter()
         .filter(|e| {
             needle.is_empty()
                 || e.name.contains(&needle)
+                || e.tags.iter().any(|t| t.to_lowercase().contains(&needle))
                 || e.doc.to_lowercase().contains(&needle)
                 || "library".contains(&needle)
         })
@@ -143,7 +144,12 @@ pub(super) fn add_menu(ui: &mut egui::Ui, state: &mut CanvasState, graph: &mut G
                         for e in &graphs {
                             let from =
                                 e.file.as_ref().map_or("shipped with Patina".into(), |f| f.display().to_string());
-                            if ui.button(&e.name).on_hover_text(format!("{}\n({from})", e.doc)).clicked() {
+                            let tags = if e.tags.is_empty() {
+                                String::new()
+                            } else {
+                                format!("\ntags: {}", e.tags.join(", "))
+                            };
+                            if ui.button(&e.name).on_hover_text(format!("{}{tags}\n({from})", e.doc)).clicked() {
                                 chosen_graph = Some(e.clone());
                             }
                         }

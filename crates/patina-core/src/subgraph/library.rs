@@ -58,6 +58,8 @@ pub struct LibraryEntry {
     pub name: String,
     /// The graph's `doc`.
     pub doc: String,
+    /// The graph's `tags`, which the add-node menu's search finds it by.
+    pub tags: Vec<String>,
     /// Its file, or `None` for a graph shipped with Patina.
     pub file: Option<PathBuf>,
 }
@@ -91,8 +93,8 @@ impl Library {
     pub fn entries(&self) -> Vec<LibraryEntry> {
         let mut found: BTreeMap<String, LibraryEntry> = BTreeMap::new();
         for (name, graph) in shipped() {
-            let doc = graph.as_ref().map(|g| g.doc.clone()).unwrap_or_default();
-            found.insert(name.to_string(), LibraryEntry { name: name.to_string(), doc, file: None });
+            let (doc, tags) = graph.as_ref().map(|g| (g.doc.clone(), g.tags.clone())).unwrap_or_default();
+            found.insert(name.to_string(), LibraryEntry { name: name.to_string(), doc, tags, file: None });
         }
         for dir in self.dirs.iter().rev() {
             let Ok(read) = std::fs::read_dir(dir) else { continue };
@@ -103,8 +105,8 @@ impl Library {
                 if !is_valid_id(&name) {
                     continue;
                 }
-                let doc = crate::file::load(&path).map(|g| g.doc).unwrap_or_default();
-                found.insert(name.clone(), LibraryEntry { name, doc, file: Some(path) });
+                let (doc, tags) = crate::file::load(&path).map(|g| (g.doc, g.tags)).unwrap_or_default();
+                found.insert(name.clone(), LibraryEntry { name, doc, tags, file: Some(path) });
             }
         }
         found.into_values().collect()
