@@ -94,6 +94,28 @@ impl Editor {
         self.canvas = CanvasState::default();
     }
 
+    /// A new graph that is a copy of library graph `name`, a material to start from: its
+    /// nodes, exposed parameters and presets, never saved (closing asks), its file chosen
+    /// at the first save. A graph that cannot be read is said in the banner.
+    pub fn new_from_library(&mut self, name: &str) {
+        let cx = crate::subgraph::Context { library: &self.library, ..crate::subgraph::Context::default() };
+        let r = crate::graph::GraphRef::Library(name.to_string());
+        match crate::subgraph::definition(&r, &Graph::default(), &cx) {
+            Ok(graph) => {
+                self.levels.clear();
+                self.history.reset(&graph);
+                // New work: unsaved until the user saves it somewhere of their own.
+                self.saved = Graph::default();
+                self.graph = graph;
+                self.path = None;
+                self.canvas = CanvasState::default();
+                self.file_error = None;
+                self.set_status(format!("A copy of `{name}`: edit it, then save it as your own"));
+            }
+            Err(e) => self.file_error = Some(format!("Cannot copy library graph `{name}`: {e}")),
+        }
+    }
+
     /// Undoes the last step.
     pub fn undo(&mut self) {
         if let Some(g) = self.history.undo(&self.graph) {
@@ -125,6 +147,7 @@ impl Editor {
             }
             Guarded::Close => self.close_allowed = true,
             Guarded::Recover(k) => self.recover(k),
+            Guarded::CopyOf(name) => self.new_from_library(&name),
         }
     }
 
@@ -285,6 +308,22 @@ impl Editor {
                 if ui.add(egui::Button::new("New").shortcut_text("Ctrl+N")).clicked() {
                     self.guarded(Guarded::New);
                 }
+                ui.menu_button("New from library", |ui| {
+                    ui.weak("A copy of a material or filter to start from");
+                    egui::ScrollArea::vertical().max_height(420.0).show(ui, |ui| {
+                        for e in self.library.entries() {
+                            let hint = if e.tags.is_empty() {
+                                e.doc.clone()
+                            } else {
+                                format!("{}\ntags: {}", e.doc, e.tags.join(", "))
+                            };
+                            if ui.button(&e.name).on_hover_text(hint).clicked() {
+                                self.guarded(Guarded::CopyOf(e.name.clone()));
+                                ui.close();
+                            }
+                        }
+                    });
+                });
                 if ui.add(egui::Button::new("Open…").shortcut_text("Ctrl+O")).clicked() {
                     self.open_dialog();
                 }

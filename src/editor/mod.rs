@@ -49,6 +49,8 @@ pub enum Guarded {
     Close,
     /// Open the graph a session that died left (its index in [`Editor::orphans`]).
     Recover(usize),
+    /// File > New from library: a new graph that is a copy of this library graph.
+    CopyOf(String),
 }
 
 /// The editor: document, history and UI state.

@@ -87,3 +87,28 @@ fn the_add_menu_finds_library_graphs_by_tag() {
         assert!(h.query_by_label(name).is_some(), "`masonry` does not list {name}");
     }
 }
+
+#[test]
+fn file_new_from_library_starts_an_unsaved_copy_of_a_material() {
+    let mut h = wood_editor();
+    h.get_by_label("File").click();
+    steps(&mut h, 2);
+    h.get_by_label("New from library").click();
+    steps(&mut h, 2);
+    h.get_by_label("cobblestone").click();
+    steps(&mut h, 3);
+    let e = h.state();
+    assert!(e.path.is_none(), "the copy has no file yet");
+    assert!(e.is_dirty(), "the copy is unsaved work ({})", e.status);
+    assert!(e.graph.nodes.contains_key("centres") && e.graph.presets.contains_key("grey granite"));
+    let shipped = patina::subgraph::Library::builtin().entries().into_iter().find(|x| x.name == "cobblestone").unwrap();
+    assert_eq!(e.graph.tags, shipped.tags);
+    assert!(e.status.contains("A copy of `cobblestone`"), "{}", e.status);
+    // It previews as a material: the copy compiles with its outputs as the channels.
+    step_until(&mut h, "the copy's previews", Editor::previews_ready);
+    assert!(
+        h.state().diagnostics.iter().all(|d| d.severity != patina::compile::Severity::Error),
+        "{:?}",
+        h.state().diagnostics
+    );
+}
