@@ -39,6 +39,8 @@ enum Command {
     /// Bake a graph for an engine or a glTF viewer with an export preset: packed channels
     /// (ORM, mask maps), each file's format and bits, the normal convention, a .gltf scene.
     Export(cli::export::Args),
+    /// Draw graphs on a lit sphere (or another mesh) with the 3D preview's renderer, to PNG.
+    Render(cli::render::Args),
     /// Validate a graph file and print its diagnostics; exit 0 only when it is valid.
     Check(cli::check::Args),
     /// Print the values of a node's outputs at one point (for debugging a graph).
@@ -91,6 +93,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         }
         Command::Bake(args) => cli::bake::exec(args, &session).map(|()| ExitCode::SUCCESS),
         Command::Export(args) => cli::export::exec(args, &session).map(|()| ExitCode::SUCCESS),
+        Command::Render(args) => cli::render::exec(args, &session).map(|()| ExitCode::SUCCESS),
         Command::Check(args) => cli::check::exec(args, &session),
         Command::Sample(args) => cli::sample::exec(args, &session).map(|()| ExitCode::SUCCESS),
         Command::Wgsl(args) => cli::wgsl::exec(args, &session).map(|()| ExitCode::SUCCESS),

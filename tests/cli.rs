@@ -635,3 +635,49 @@ fn a_preset_bakes_like_its_values_set_by_hand_and_a_bad_one_is_named() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn render_draws_a_graph_on_a_lit_sphere() {
+    if gpu().is_none() {
+        return; // said by `gpu()`; CI has lavapipe and fails instead
+    }
+    let dir = scratch("render");
+    let out = dir.join("{graph}.png");
+    let o = patina(&[
+        "render",
+        "graphs/library/red_brick.ron",
+        "graphs/library/slate_roof.ron",
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "48",
+        "--texture",
+        "64",
+        "--values",
+        "old soot-stained",
+    ]);
+    // A preset one of the graphs lacks is named before any work.
+    check_exit(&o, 1, &["slate_roof.ron", "there is no preset `old soot-stained`"]);
+    let o = patina(&[
+        "render",
+        "graphs/library/red_brick.ron",
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "48",
+        "--texture",
+        "64",
+    ]);
+    check_exit(&o, 0, &[]);
+    let picture = image::open(dir.join("red_brick.png")).unwrap().to_rgba8();
+    assert_eq!(picture.dimensions(), (48, 48));
+    let (corner, centre) = (picture.get_pixel(0, 0), picture.get_pixel(24, 24));
+    assert_ne!(corner, centre, "the sphere covers the middle, the background the corner");
+    assert!(centre[0] > centre[2], "brick is red: {centre:?}");
+    check_exit(
+        &patina(&["render", "graphs/wood.ron", "-o", "x.png", "--mesh", "teapot"]),
+        2,
+        &["`teapot` is not a mesh"],
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

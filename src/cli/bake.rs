@@ -130,7 +130,7 @@ pub fn exec(args: Args, session: &Session) -> Result<()> {
     for graph in &args.graph {
         check_memory(session, graph, &args.batch, sizing)?;
     }
-    let gpu = if args.gpu { Some(start_gpu()?) } else { None };
+    let gpu = if args.gpu { Some(start_gpu("baking")?) } else { None };
     let mut done = Vec::new();
     for graph in &args.graph {
         for &seed in &seeds {

@@ -76,6 +76,11 @@ fn load_in(path: &Path, cx: &Context) -> Result<Program> {
     Ok(program)
 }
 
+/// Loads and compiles the graph at `path` with one of its presets (`--values`), if any.
+pub fn load_valued(session: &Session, path: &Path, values: Option<&str>) -> Result<Program> {
+    load_in(path, &Context { values, ..session.context(path) })
+}
+
 /// What buffer nodes are sized for and how much memory they may take.
 #[derive(Clone, Copy, Debug)]
 pub struct Sizing {
@@ -149,14 +154,16 @@ pub fn prepare_buffers(
     }
 }
 
-pub fn start_gpu() -> Result<patina::gpu::Gpu> {
+/// Starts the GPU (wgpu on Vulkan: a hardware adapter or Mesa's lavapipe) and says on
+/// stderr which adapter is `doing` the work.
+pub fn start_gpu(doing: &str) -> Result<patina::gpu::Gpu> {
     if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
         // Mesa's Vulkan drivers complain on every start without one (headless
         // machines, CI). Still single-threaded here, so setting it is sound.
         std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
     }
     let gpu = patina::gpu::Gpu::new()?;
-    eprintln!("baking on {}", gpu.adapter);
+    eprintln!("{doing} on {}", gpu.adapter);
     Ok(gpu)
 }
 

@@ -16,6 +16,7 @@ pub mod common;
 pub mod export;
 pub mod library;
 pub mod nodes;
+pub mod render;
 pub mod sample;
 pub mod wgsl;
 
