@@ -10,6 +10,7 @@ pub mod edit;
 pub mod files;
 pub mod history;
 pub mod inspector;
+pub mod library_pictures;
 pub mod placement;
 mod previews;
 pub mod recovery;
@@ -131,6 +132,8 @@ pub struct Editor {
     /// Each instance's interface, as resolved when the graph last changed.
     pub interfaces: canvas::Interfaces,
     menu_was_open: bool,
+    /// The library's sphere pictures for the add-node menu, made when it first opens.
+    pub library_pictures: library_pictures::LibraryPictures,
     /// Recovery copies of unsaved work, once enabled ([`Editor::enable_recovery`]).
     pub recovery: Option<recovery::Recovery>,
     /// What editors that died left, offered until recovered, discarded or put off.
@@ -156,6 +159,7 @@ impl Editor {
             levels: Vec::new(),
             interfaces: canvas::Interfaces::new(),
             menu_was_open: false,
+            library_pictures: Default::default(),
             history: History::new(&graph),
             saved: graph.clone(),
             graph,
@@ -337,6 +341,15 @@ impl Editor {
         let menu_open = self.canvas.menu.is_some();
         if menu_open && !self.menu_was_open {
             self.canvas.library = std::sync::Arc::new(self.library.entries());
+            self.library_pictures.request(&ctx, &self.canvas.library, &self.library);
+        }
+        let opened = menu_open && !self.menu_was_open;
+        if self.library_pictures.poll(&ctx) || opened {
+            for e in self.canvas.library.iter() {
+                if let Some(t) = self.library_pictures.get(&e.name) {
+                    self.canvas.pictures.insert(e.name.clone(), t.id());
+                }
+            }
         }
         self.menu_was_open = menu_open;
         self.bake_window(&ctx);

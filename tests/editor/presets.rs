@@ -112,3 +112,32 @@ fn file_new_from_library_starts_an_unsaved_copy_of_a_material() {
         h.state().diagnostics
     );
 }
+
+#[test]
+fn the_add_menu_shows_each_library_graph_as_a_lit_sphere() {
+    use patina::editor::library_pictures::{sphere, SIDE};
+    let library = patina::subgraph::Library::builtin();
+    let cx = patina::subgraph::Context::default();
+    let brick =
+        patina::subgraph::definition(&patina::graph::GraphRef::Library("red_brick".into()), &Graph::default(), &cx)
+            .unwrap();
+    let picture = sphere(&brick, library).expect("red_brick compiles");
+    let at = |x: usize, y: usize| picture.pixels[y * SIDE + x];
+    assert_eq!(at(0, 0).a(), 0, "around the sphere is transparent");
+    let centre = at(SIDE / 2, SIDE / 2);
+    assert!(centre.a() == 255 && centre.r() > centre.b(), "brick is red: {centre:?}");
+    // Lit from the upper left: that side is brighter than the lower right.
+    let lum = |c: egui::Color32| c.r() as u32 + c.g() as u32 + c.b() as u32;
+    let (lit, shadow) = (SIDE * 3 / 10, SIDE * 7 / 10);
+    let sum = |x0: usize, y0: usize| {
+        (0..6).flat_map(|i| (0..6).map(move |j| (x0 + i, y0 + j))).map(|(x, y)| lum(at(x, y))).sum::<u32>()
+    };
+    assert!(sum(lit, lit) > sum(shadow, shadow), "the light comes from the upper left");
+    // In the menu: the pictures arrive off the UI thread and the entries show them.
+    let mut h = wood_editor();
+    search_menu(&mut h, "brick");
+    step_until(&mut h, "the library's pictures", |e| {
+        !e.library_pictures.busy() && e.canvas.pictures.contains_key("red_brick")
+    });
+    assert!(h.state().canvas.pictures.contains_key("brick_wall"));
+}

@@ -149,7 +149,22 @@ pub(super) fn add_menu(ui: &mut egui::Ui, state: &mut CanvasState, graph: &mut G
                             } else {
                                 format!("\ntags: {}", e.tags.join(", "))
                             };
-                            if ui.button(&e.name).on_hover_text(format!("{}{tags}\n({from})", e.doc)).clicked() {
+                            let hint = format!("{}{tags}\n({from})", e.doc);
+                            let picture = state.pictures.get(&e.name);
+                            let button = match picture {
+                                Some(t) => egui::Button::image_and_text(
+                                    egui::load::SizedTexture::new(*t, egui::vec2(28.0, 28.0)),
+                                    &e.name,
+                                ),
+                                None => egui::Button::new(&e.name),
+                            };
+                            let response = ui.add(button).on_hover_ui(|ui| {
+                                if let Some(t) = picture {
+                                    ui.image(egui::load::SizedTexture::new(*t, egui::vec2(128.0, 128.0)));
+                                }
+                                ui.label(&hint);
+                            });
+                            if response.clicked() {
                                 chosen_graph = Some(e.clone());
                             }
                         }

@@ -69,6 +69,8 @@ pub struct CanvasState {
     pub resolver: Arc<crate::subgraph::Resolver>,
     /// The library graphs the add-node menu offers.
     pub library: Arc<Vec<crate::subgraph::LibraryEntry>>,
+    /// The library graphs' sphere pictures made so far, by name.
+    pub pictures: std::collections::BTreeMap<String, egui::TextureId>,
     /// The selected frame or comment (the inspector edits it).
     pub item: Option<layout::Item>,
     /// Set where the window is cleared to [`BACKGROUND`] before egui paints (the eframe
@@ -95,6 +97,7 @@ impl Default for CanvasState {
             shapes: BTreeMap::new(),
             resolver: Arc::default(),
             library: Arc::default(),
+            pictures: Default::default(),
             item: None,
             cleared_to_background: false,
             typing: false,
