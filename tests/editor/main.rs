@@ -77,6 +77,19 @@ fn steps(h: &mut Harness<'static, Editor>, n: usize) {
     }
 }
 
+/// An editor on the wood graph with a `brick_wall` instance added from the menu, selected,
+/// its interface read; and the instance's id.
+fn with_brick_wall() -> (Harness<'static, Editor>, String) {
+    let mut h = wood_editor();
+    search_menu(&mut h, "brick");
+    h.get_by_label("brick_wall").click();
+    steps(&mut h, 3);
+    let id = h.state().canvas.selection.first().cloned().expect("the new instance is selected");
+    step_until(&mut h, "the interface", |e| e.interfaces.contains_key(&id));
+    steps(&mut h, 2);
+    (h, id)
+}
+
 /// Opens the add-node menu with Tab over empty canvas and types `text` in its search.
 fn search_menu(h: &mut Harness<'static, Editor>, text: &str) {
     let empty = h.state().canvas.rect.min + Vec2::new(30.0, 30.0);

@@ -1,21 +1,9 @@
-//! A library instance's presets in the inspector, and the side panel keeping its width and
-//! its preview in the window whatever is selected.
+//! The library in the editor: an instance's presets in the inspector, the add-node menu's
+//! tags and sphere pictures, File > New from library; and the side panel keeping its width
+//! and its preview in the window whatever is selected.
 
 use crate::*;
 use patina::graph::ParamValue;
-
-/// An editor on the wood graph with a `brick_wall` instance added from the menu, selected,
-/// its interface read; and the instance's id.
-fn with_brick_wall() -> (Harness<'static, Editor>, String) {
-    let mut h = wood_editor();
-    search_menu(&mut h, "brick");
-    h.get_by_label("brick_wall").click();
-    steps(&mut h, 3);
-    let id = h.state().canvas.selection.first().cloned().unwrap();
-    step_until(&mut h, "the interface", |e| e.interfaces.contains_key(&id));
-    steps(&mut h, 2);
-    (h, id)
-}
 
 #[test]
 fn a_preset_sets_its_values_in_one_undo_step_and_lights_up() {

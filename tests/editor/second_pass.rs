@@ -56,12 +56,7 @@ fn the_add_menu_keeps_its_height_after_a_search_and_shift_a_opens_it_over_a_sele
 
 #[test]
 fn an_instances_counts_step_in_whole_numbers_within_their_range() {
-    let mut h = wood_editor();
-    search_menu(&mut h, "brick");
-    h.get_by_label("brick_wall").click();
-    steps(&mut h, 3);
-    let id = h.state().canvas.selection.first().cloned().unwrap();
-    step_until(&mut h, "the interface", |e| e.interfaces.contains_key(&id));
+    let (mut h, id) = with_brick_wall();
     let face = h.state().interfaces[&id].as_ref().unwrap().clone();
     let rows = face.params.iter().find(|p| p.name == "rows").unwrap();
     assert!(matches!(rows.kind, patina::node::ParamKind::Int { min: 1, max: 64, .. }), "{:?}", rows.kind);

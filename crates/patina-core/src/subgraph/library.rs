@@ -40,6 +40,7 @@ static BUILTIN: &[(&str, &str)] = &[
     ("rust_layer", include_str!("../../../../graphs/library/rust_layer.ron")),
     ("rusted_steel", include_str!("../../../../graphs/library/rusted_steel.ron")),
     ("sand_ripples", include_str!("../../../../graphs/library/sand_ripples.ron")),
+    ("sci_fi_panels", include_str!("../../../../graphs/library/sci_fi_panels.ron")),
     ("scratches", include_str!("../../../../graphs/library/scratches.ron")),
     ("slate_roof", include_str!("../../../../graphs/library/slate_roof.ron")),
     ("splatter", include_str!("../../../../graphs/library/splatter.ron")),
