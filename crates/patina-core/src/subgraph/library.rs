@@ -29,6 +29,7 @@ static BUILTIN: &[(&str, &str)] = &[
     ("grunge_spots", include_str!("../../../../graphs/library/grunge_spots.ron")),
     ("grunge_streaks", include_str!("../../../../graphs/library/grunge_streaks.ron")),
     ("height_blend", include_str!("../../../../graphs/library/height_blend.ron")),
+    ("herringbone_parquet", include_str!("../../../../graphs/library/herringbone_parquet.ron")),
     ("hexagon_tiles", include_str!("../../../../graphs/library/hexagon_tiles.ron")),
     ("leather", include_str!("../../../../graphs/library/leather.ron")),
     ("marble_slabs", include_str!("../../../../graphs/library/marble_slabs.ron")),
