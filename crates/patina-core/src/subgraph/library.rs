@@ -26,6 +26,7 @@ static BUILTIN: &[(&str, &str)] = &[
     ("flagstone", include_str!("../../../../graphs/library/flagstone.ron")),
     ("glazed_tiles", include_str!("../../../../graphs/library/glazed_tiles.ron")),
     ("gravel", include_str!("../../../../graphs/library/gravel.ron")),
+    ("grunge_scuffs", include_str!("../../../../graphs/library/grunge_scuffs.ron")),
     ("grunge_spots", include_str!("../../../../graphs/library/grunge_spots.ron")),
     ("grunge_streaks", include_str!("../../../../graphs/library/grunge_streaks.ron")),
     ("height_blend", include_str!("../../../../graphs/library/height_blend.ron")),
