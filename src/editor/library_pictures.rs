@@ -1,7 +1,8 @@
 //! The add-node menu's pictures of the library: each graph as a lit sphere, shaded on the
 //! CPU from a small bake of its channels (base colour, normal, roughness, metallic,
 //! occlusion), so it needs no GPU and runs off the UI thread. A picture is made once per
-//! graph text and kept for the session.
+//! graph text: kept for the session and as a PNG in the settings folder
+//! (`library-pictures/NAME-HASH.png`), so the next start reads it instead.
 
 use crate::bake::{bake, Channel, Image};
 use crate::graph::{Graph, GraphRef};
@@ -48,8 +49,16 @@ impl LibraryPictures {
         self.pending.extend(wanted.iter().map(|(n, _, _)| n.clone()));
         let (ctx, library) = (ctx.clone(), library.clone());
         std::thread::spawn(move || {
+            let folder = crate::file::config_dir().map(|d| d.join("library-pictures"));
             for (name, key, graph) in wanted {
-                let picture = sphere(&graph, &library);
+                let file = folder.as_ref().map(|d| d.join(format!("{name}-{key:016x}.png")));
+                let picture = file.as_deref().and_then(read_picture).or_else(|| {
+                    let made = sphere(&graph, &library)?;
+                    if let Some(file) = &file {
+                        write_picture(file, &made);
+                    }
+                    Some(made)
+                });
                 if send.send((name, key, picture)).is_err() {
                     return;
                 }
@@ -95,6 +104,32 @@ fn fingerprint(graph: &Graph) -> u64 {
     let mut h = std::collections::hash_map::DefaultHasher::new();
     crate::file::to_string(graph).hash(&mut h);
     h.finish()
+}
+
+/// A picture saved by an earlier session, if `file` holds one of the right size.
+fn read_picture(file: &std::path::Path) -> Option<ColorImage> {
+    let image = image::open(file).ok()?.to_rgba8();
+    if image.dimensions() != (SIDE as u32, SIDE as u32) {
+        return None;
+    }
+    Some(ColorImage::from_rgba_unmultiplied([SIDE, SIDE], image.as_raw()))
+}
+
+/// Keeps `picture` at `file` for the next session; a folder that cannot be written only
+/// means the picture is made again then.
+fn write_picture(file: &std::path::Path, picture: &ColorImage) {
+    let Some(dir) = file.parent() else { return };
+    if std::fs::create_dir_all(dir).is_err() {
+        return;
+    }
+    let rgba: Vec<u8> = picture.pixels.iter().flat_map(|c| c.to_srgba_unmultiplied()).collect();
+    let mut png = Vec::new();
+    let encoder = image::codecs::png::PngEncoder::new(&mut png);
+    if image::ImageEncoder::write_image(encoder, &rgba, SIDE as u32, SIDE as u32, image::ExtendedColorType::Rgba8)
+        .is_ok()
+    {
+        let _ = crate::file::write_atomic(file, &png);
+    }
 }
 
 /// The channels a picture is shaded from, in this order.

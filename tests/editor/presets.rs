@@ -128,4 +128,21 @@ fn the_add_menu_shows_each_library_graph_as_a_lit_sphere() {
         !e.library_pictures.busy() && e.canvas.pictures.contains_key("red_brick")
     });
     assert!(h.state().canvas.pictures.contains_key("brick_wall"));
+    // Kept in the (test's own) settings folder for the next start: the same picture.
+    let folder = patina::file::config_dir().unwrap().join("library-pictures");
+    let saved = std::fs::read_dir(&folder)
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .find(|p| p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("red_brick-")))
+        .expect("red_brick's picture is saved");
+    let kept = image::open(&saved).unwrap().to_rgba8();
+    assert_eq!(kept.dimensions(), (SIDE as u32, SIDE as u32));
+    assert_eq!(kept.get_pixel(SIDE as u32 / 2, SIDE as u32 / 2).0, centre.to_srgba_unmultiplied());
+    // A second editor reads them back.
+    let mut again = wood_editor();
+    search_menu(&mut again, "brick");
+    step_until(&mut again, "the saved pictures", |e| {
+        !e.library_pictures.busy() && e.canvas.pictures.contains_key("red_brick")
+    });
 }
