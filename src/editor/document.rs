@@ -310,14 +310,14 @@ impl Editor {
                 }
                 ui.menu_button("New from library", |ui| {
                     ui.weak("A copy of a material or filter to start from");
+                    // The library as the add-node menu last read it (read once if it never was).
+                    if self.canvas.library.is_empty() {
+                        self.canvas.library = std::sync::Arc::new(self.library.entries());
+                    }
+                    let entries = self.canvas.library.clone();
                     egui::ScrollArea::vertical().max_height(420.0).show(ui, |ui| {
-                        for e in self.library.entries() {
-                            let hint = if e.tags.is_empty() {
-                                e.doc.clone()
-                            } else {
-                                format!("{}\ntags: {}", e.doc, e.tags.join(", "))
-                            };
-                            if ui.button(&e.name).on_hover_text(hint).clicked() {
+                        for e in entries.iter() {
+                            if ui.button(&e.name).on_hover_text(e.description()).clicked() {
                                 self.guarded(Guarded::CopyOf(e.name.clone()));
                                 ui.close();
                             }

@@ -57,16 +57,16 @@ pub fn compile_in(graph: &Graph, cx: &Context) -> Result<Program, Vec<Diagnostic
 pub fn check_presets_in(graph: &Graph, cx: &Context) -> Vec<Diagnostic> {
     let mut diags = Vec::new();
     for name in graph.presets.keys() {
+        // A preset's own errors name it already; those of the graph it makes do not.
+        if let Err(e) = subgraph::preset(graph, name) {
+            diags.push(Diagnostic { node: None, severity: Severity::Error, message: e.to_string() });
+            continue;
+        }
         let with = Context { values: Some(name), ..*cx };
         if let Err(found) = compile_in(graph, &with) {
-            // The preset's own errors name it already; those of the graph it makes do not.
-            diags.extend(found.into_iter().map(|d| Diagnostic {
-                message: match d.message.strip_prefix("--values: ") {
-                    Some(said) => said.to_string(),
-                    None => format!("preset `{name}`: {}", d.message),
-                },
-                ..d
-            }));
+            diags.extend(
+                found.into_iter().map(|d| Diagnostic { message: format!("preset `{name}`: {}", d.message), ..d }),
+            );
         }
     }
     diags

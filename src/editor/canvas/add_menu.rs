@@ -144,12 +144,7 @@ pub(super) fn add_menu(ui: &mut egui::Ui, state: &mut CanvasState, graph: &mut G
                         for e in &graphs {
                             let from =
                                 e.file.as_ref().map_or("shipped with Patina".into(), |f| f.display().to_string());
-                            let tags = if e.tags.is_empty() {
-                                String::new()
-                            } else {
-                                format!("\ntags: {}", e.tags.join(", "))
-                            };
-                            let hint = format!("{}{tags}\n({from})", e.doc);
+                            let hint = format!("{}\n({from})", e.description());
                             let picture = state.pictures.get(&e.name);
                             let button = match picture {
                                 Some(t) => egui::Button::image_and_text(

@@ -117,21 +117,16 @@ fn interface_in(node: &Node, scope: &Scope, lookup: Lookup, depth: usize) -> Res
         GraphRef::Embedded(name) => name.clone(),
         _ => resolved.label,
     };
-    Ok(Interface {
-        doc: g.doc.clone(),
-        label,
-        inputs,
-        outputs,
-        params,
-        presets: g
-            .presets
-            .iter()
-            .filter(|(name, _)| super::preset(g, name).is_ok())
-            .map(|(k, v)| (k.clone(), v.clone()))
-            .collect(),
-        preset_errors: super::check_presets(g),
-        tags: g.tags.clone(),
-    })
+    let (mut presets, mut preset_errors) = (std::collections::BTreeMap::new(), Vec::new());
+    for name in g.presets.keys() {
+        match super::preset(g, name) {
+            Ok(values) => {
+                presets.insert(name.clone(), values.clone());
+            }
+            Err(e) => preset_errors.push(e),
+        }
+    }
+    Ok(Interface { doc: g.doc.clone(), label, inputs, outputs, params, presets, preset_errors, tags: g.tags.clone() })
 }
 
 /// The kind of an exposed parameter: its first binding's, with the exposed default and range.

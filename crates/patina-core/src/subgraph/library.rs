@@ -77,6 +77,16 @@ pub struct LibraryEntry {
     pub file: Option<PathBuf>,
 }
 
+impl LibraryEntry {
+    /// Its doc and tags, for a tooltip.
+    pub fn description(&self) -> String {
+        match self.tags.is_empty() {
+            true => self.doc.clone(),
+            false => format!("{}\ntags: {}", self.doc, self.tags.join(", ")),
+        }
+    }
+}
+
 static NO_FOLDERS: Library = Library { dirs: Vec::new() };
 
 /// A shipped graph by name, parsed (or why not).

@@ -20,7 +20,7 @@ mod presets;
 pub use interface::{interface, output_type, ExposedParam, InstanceOutputs, Interface, Port};
 pub use library::{Library, LibraryEntry};
 pub use overrides::{apply_inner_overrides, apply_overrides, Override};
-pub use presets::{apply_preset, check_presets, current_preset, preset, set_instance_preset, PresetError};
+pub use presets::{apply_preset, current_preset, preset, set_instance_preset, PresetError};
 
 use crate::diagnostic::Diagnostic;
 use crate::file::LoadError;

@@ -71,11 +71,6 @@ pub fn preset<'g>(graph: &'g Graph, name: &str) -> Result<&'g Preset, PresetErro
     Ok(values)
 }
 
-/// Every preset of `graph` that cannot be applied, with why.
-pub fn check_presets(graph: &Graph) -> Vec<PresetError> {
-    graph.presets.keys().filter_map(|name| preset(graph, name).err()).collect()
-}
-
 /// Writes preset `name`'s values into the parameters `graph`'s exposed parameters bind:
 /// the graph as an instance setting them would make it.
 pub fn apply_preset(graph: &mut Graph, name: &str) -> Result<(), PresetError> {
