@@ -39,6 +39,9 @@ enum Command {
     /// Bake a graph for an engine or a glTF viewer with an export preset: packed channels
     /// (ORM, mask maps), each file's format and bits, the normal convention, a .gltf scene.
     Export(cli::export::Args),
+    /// Bake maps from a mesh into its uv layout: ambient occlusion, curvature, position,
+    /// normals, thickness, ids, and normal and height maps from a high-poly mesh.
+    BakeMesh(cli::bake_mesh::Args),
     /// Draw graphs on a lit sphere (or another mesh) with the 3D preview's renderer, to PNG.
     Render(cli::render::Args),
     /// Validate a graph file and print its diagnostics; exit 0 only when it is valid.
@@ -93,6 +96,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         }
         Command::Bake(args) => cli::bake::exec(args, &session).map(|()| ExitCode::SUCCESS),
         Command::Export(args) => cli::export::exec(args, &session).map(|()| ExitCode::SUCCESS),
+        Command::BakeMesh(args) => cli::bake_mesh::exec(args).map(|()| ExitCode::SUCCESS),
         Command::Render(args) => cli::render::exec(args, &session).map(|()| ExitCode::SUCCESS),
         Command::Check(args) => cli::check::exec(args, &session),
         Command::Sample(args) => cli::sample::exec(args, &session).map(|()| ExitCode::SUCCESS),

@@ -11,6 +11,7 @@ macro_rules! outln {
 }
 
 pub mod bake;
+pub mod bake_mesh;
 pub mod check;
 pub mod common;
 pub mod export;

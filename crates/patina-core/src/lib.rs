@@ -45,6 +45,7 @@ pub mod ir;
 pub mod json;
 pub mod kernels;
 pub mod mesh;
+pub mod mesh_bake;
 pub mod node;
 pub mod nodes;
 pub mod param;

@@ -161,90 +161,12 @@ impl Mesh {
     }
 
     /// Parses a Wavefront OBJ file (`v`, `vt`, `vn`, `f` with any polygon size, negative
-    /// indices). Missing normals are computed from the faces; missing uvs are zero.
+    /// indices). Missing normals are computed from the faces; missing uvs are zero. OBJ's `v`
+    /// grows upwards and an image's rows downwards: `vt u v` becomes `(u, 1 - v)`, so a
+    /// texture lies on the mesh as it does in Blender and in glTF.
     pub fn from_obj(text: &str) -> Result<Mesh, ObjError> {
-        let (mut v, mut vt, mut vn) = (Vec::new(), Vec::new(), Vec::new());
-        let mut mesh = Mesh::default();
-        let mut have_normals = true;
-        let mut seen = std::collections::HashMap::new();
-        for (k, line) in text.lines().enumerate() {
-            let err = |problem: ObjProblem| ObjError::Line { line: k + 1, problem };
-            let mut parts = line.split_whitespace();
-            let floats = |parts: std::str::SplitWhitespace, n: usize| -> Result<Vec<f32>, ObjError> {
-                let xs: Vec<f32> = parts
-                    .take(n)
-                    .map(|s| s.parse::<f32>())
-                    .collect::<Result<_, _>>()
-                    .map_err(|e| err(ObjProblem::Number(e)))?;
-                if xs.len() < n.min(2) || xs.iter().any(|x| !x.is_finite()) {
-                    return Err(err(ObjProblem::ExpectedNumbers));
-                }
-                Ok(xs)
-            };
-            match parts.next() {
-                Some("v") => {
-                    let p = floats(parts, 3)?;
-                    v.push([p[0], p[1], *p.get(2).unwrap_or(&0.0)]);
-                }
-                Some("vt") => {
-                    let t = floats(parts, 2)?;
-                    vt.push([t[0], t[1]]);
-                }
-                Some("vn") => {
-                    let n = floats(parts, 3)?;
-                    vn.push([n[0], n[1], *n.get(2).unwrap_or(&1.0)]);
-                }
-                Some("f") => {
-                    let mut corners = Vec::new();
-                    for c in parts {
-                        let mut ids = c.split('/');
-                        let index = |s: Option<&str>, len: usize| -> Result<Option<usize>, ObjError> {
-                            match s.filter(|s| !s.is_empty()) {
-                                None => Ok(None),
-                                Some(s) => {
-                                    let i: i64 = s.parse().map_err(|_| err(ObjProblem::NotAnIndex(s.to_string())))?;
-                                    let i = if i < 0 { len as i64 + i } else { i - 1 };
-                                    if i < 0 || i as usize >= len {
-                                        return Err(err(ObjProblem::IndexOutOfRange(s.to_string())));
-                                    }
-                                    Ok(Some(i as usize))
-                                }
-                            }
-                        };
-                        let key = (
-                            index(ids.next(), v.len())?.ok_or_else(|| err(ObjProblem::NoVertex))?,
-                            index(ids.next(), vt.len())?,
-                            index(ids.next(), vn.len())?,
-                        );
-                        have_normals &= key.2.is_some();
-                        let next = mesh.positions.len() as u32;
-                        let id = *seen.entry(key).or_insert_with(|| {
-                            mesh.positions.push(v[key.0]);
-                            mesh.uvs.push(key.1.map_or([0.0, 0.0], |t| vt[t]));
-                            mesh.normals.push(key.2.map_or([0.0, 0.0, 1.0], |n| unit(vn[n])));
-                            next
-                        });
-                        corners.push(id);
-                    }
-                    if corners.len() < 3 {
-                        return Err(err(ObjProblem::FewCorners));
-                    }
-                    for i in 1..corners.len() - 1 {
-                        mesh.indices.extend_from_slice(&[corners[0], corners[i], corners[i + 1]]);
-                    }
-                }
-                _ => {}
-            }
-        }
-        if mesh.indices.is_empty() {
-            return Err(ObjError::NoFaces);
-        }
-        if !have_normals {
-            mesh.compute_normals();
-        }
-        Ok(mesh)
+        ObjScene::parse(text).map(|scene| scene.mesh)
     }
-
     /// Area-weighted vertex normals from the triangles.
     pub fn compute_normals(&mut self) {
         let mut acc = vec![Vec3::ZERO; self.positions.len()];
@@ -272,6 +194,136 @@ impl Mesh {
         let r = self.positions.iter().map(|p| Vec3::from(*p).distance(c)).fold(0.0f32, f32::max).max(1e-6);
         for p in &mut self.positions {
             *p = ((Vec3::from(*p) - c) / r).to_array();
+        }
+    }
+}
+
+/// An OBJ file's mesh with what the mesh bakers read beside it: each triangle's part (`o`
+/// or `g`) and material (`usemtl`), and whether the file gives texture coordinates.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ObjScene {
+    /// The triangles.
+    pub mesh: Mesh,
+    /// Whether every face corner names a texture coordinate.
+    pub has_uvs: bool,
+    /// Each triangle's part, an index into `parts`.
+    pub triangle_parts: Vec<u32>,
+    /// Each triangle's material, an index into `materials`.
+    pub triangle_materials: Vec<u32>,
+    /// The parts' names, in the order they first hold a face.
+    pub parts: Vec<String>,
+    /// The materials' names, in the order they first hold a face.
+    pub materials: Vec<String>,
+}
+
+/// The vertices an OBJ file has listed so far.
+#[derive(Default)]
+struct ObjLists {
+    v: Vec<[f32; 3]>,
+    vt: Vec<[f32; 2]>,
+    vn: Vec<[f32; 3]>,
+}
+
+impl ObjScene {
+    /// Parses a Wavefront OBJ file as [`Mesh::from_obj`] does, keeping parts and materials.
+    pub fn parse(text: &str) -> Result<ObjScene, ObjError> {
+        let mut lists = ObjLists::default();
+        let mut scene = ObjScene { has_uvs: true, ..ObjScene::default() };
+        let mut have_normals = true;
+        let mut seen = std::collections::HashMap::new();
+        let (mut part, mut material) = ("default".to_string(), "default".to_string());
+        for (k, line) in text.lines().enumerate() {
+            let err = |problem: ObjProblem| ObjError::Line { line: k + 1, problem };
+            let mut parts = line.split_whitespace();
+            match parts.next() {
+                Some("v") => {
+                    let p = obj_floats(parts, 3).map_err(err)?;
+                    lists.v.push([p[0], p[1], *p.get(2).unwrap_or(&0.0)]);
+                }
+                Some("vt") => {
+                    let t = obj_floats(parts, 2).map_err(err)?;
+                    lists.vt.push([t[0], 1.0 - t[1]]);
+                }
+                Some("vn") => {
+                    let n = obj_floats(parts, 3).map_err(err)?;
+                    lists.vn.push([n[0], n[1], *n.get(2).unwrap_or(&1.0)]);
+                }
+                Some(key @ ("o" | "g" | "usemtl")) => {
+                    let name = parts.collect::<Vec<_>>().join(" ");
+                    let name = if name.is_empty() { "default".to_string() } else { name };
+                    *(if key == "usemtl" { &mut material } else { &mut part }) = name;
+                }
+                Some("f") => {
+                    let mut corners = Vec::new();
+                    for c in parts {
+                        let key = obj_corner(c, &lists).map_err(err)?;
+                        have_normals &= key.2.is_some();
+                        scene.has_uvs &= key.1.is_some();
+                        let mesh = &mut scene.mesh;
+                        let next = mesh.positions.len() as u32;
+                        let id = *seen.entry(key).or_insert_with(|| {
+                            mesh.positions.push(lists.v[key.0]);
+                            mesh.uvs.push(key.1.map_or([0.0, 0.0], |t| lists.vt[t]));
+                            mesh.normals.push(key.2.map_or([0.0, 0.0, 1.0], |n| unit(lists.vn[n])));
+                            next
+                        });
+                        corners.push(id);
+                    }
+                    if corners.len() < 3 {
+                        return Err(err(ObjProblem::FewCorners));
+                    }
+                    let (p, m) = (index_of(&mut scene.parts, &part), index_of(&mut scene.materials, &material));
+                    for i in 1..corners.len() - 1 {
+                        scene.mesh.indices.extend_from_slice(&[corners[0], corners[i], corners[i + 1]]);
+                        scene.triangle_parts.push(p);
+                        scene.triangle_materials.push(m);
+                    }
+                }
+                _ => {}
+            }
+        }
+        if scene.mesh.indices.is_empty() {
+            return Err(ObjError::NoFaces);
+        }
+        if !have_normals {
+            scene.mesh.compute_normals();
+        }
+        Ok(scene)
+    }
+}
+
+/// The first `n` numbers of a `v`, `vt` or `vn` line (at least two, all finite).
+fn obj_floats(parts: std::str::SplitWhitespace, n: usize) -> Result<Vec<f32>, ObjProblem> {
+    let xs: Vec<f32> = parts.take(n).map(|s| s.parse::<f32>()).collect::<Result<_, _>>().map_err(ObjProblem::Number)?;
+    if xs.len() < n.min(2) || xs.iter().any(|x| !x.is_finite()) {
+        return Err(ObjProblem::ExpectedNumbers);
+    }
+    Ok(xs)
+}
+
+/// A face corner `v/vt/vn` as indices into the lists read so far.
+fn obj_corner(c: &str, lists: &ObjLists) -> Result<(usize, Option<usize>, Option<usize>), ObjProblem> {
+    let mut ids = c.split('/');
+    let index = |s: Option<&str>, len: usize| -> Result<Option<usize>, ObjProblem> {
+        let Some(s) = s.filter(|s| !s.is_empty()) else { return Ok(None) };
+        let i: i64 = s.parse().map_err(|_| ObjProblem::NotAnIndex(s.to_string()))?;
+        let i = if i < 0 { len as i64 + i } else { i - 1 };
+        if i < 0 || i as usize >= len {
+            return Err(ObjProblem::IndexOutOfRange(s.to_string()));
+        }
+        Ok(Some(i as usize))
+    };
+    let v = index(ids.next(), lists.v.len())?.ok_or(ObjProblem::NoVertex)?;
+    Ok((v, index(ids.next(), lists.vt.len())?, index(ids.next(), lists.vn.len())?))
+}
+
+/// The index of `name` in `names`, added at the end if it is new.
+fn index_of(names: &mut Vec<String>, name: &str) -> u32 {
+    match names.iter().position(|n| n == name) {
+        Some(i) => i as u32,
+        None => {
+            names.push(name.to_string());
+            names.len() as u32 - 1
         }
     }
 }

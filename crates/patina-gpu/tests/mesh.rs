@@ -61,7 +61,8 @@ fn obj_files_load_with_quads_negative_indices_and_computed_normals() {
     }
     let tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvn 0 0 1\nf 1/1/1 2/2/1 3/3/1\n";
     let m = Mesh::from_obj(tri).unwrap();
-    assert_eq!(m.uvs[1], [1.0, 0.0]);
+    // OBJ's v grows upwards, an image's rows downwards.
+    assert_eq!(m.uvs[1], [1.0, 1.0]);
     assert_eq!(m.normals[0], [0.0, 0.0, 1.0]);
 }
 

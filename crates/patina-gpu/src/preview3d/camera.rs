@@ -2,7 +2,7 @@
 //! mesh is drawn at the panel's size, and the `PatinaView` words the harness reads.
 
 use crate::preview3d::{mapping_mode, AlphaMode, Mapping, Settings};
-use glam::{Mat4, Vec3};
+use glam::Vec3;
 
 /// The camera position for `settings`: `distance` from `target`, at `yaw` around z and
 /// `pitch` above the xy plane.
@@ -33,8 +33,8 @@ pub fn drawn_detail(settings: &Settings, size: (u32, u32)) -> u32 {
 
 /// Column-major `projection * view` for a right-handed camera with z up, wgpu depth [0, 1].
 pub fn view_projection(eye: [f32; 3], target: [f32; 3], aspect: f32, fov_y: f32) -> [f32; 16] {
-    let view = Mat4::look_at_rh(Vec3::from(eye), Vec3::from(target), Vec3::Z);
-    let proj = Mat4::perspective_rh(fov_y, aspect, 0.05, 100.0);
+    let view = glam::camera::rh::view::look_at_mat4(Vec3::from(eye), Vec3::from(target), Vec3::Z);
+    let proj = glam::camera::rh::proj::directx::perspective(fov_y, aspect, 0.05, 100.0);
     (proj * view).to_cols_array()
 }
 

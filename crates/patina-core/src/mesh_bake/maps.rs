@@ -1,0 +1,228 @@
+//! Each map at one texel: the surface point under it, then occlusion, curvature and
+//! thickness by rays, position, normal and id read off the mesh.
+
+use super::raster::Texel;
+use super::scene::Scene;
+use super::transfer::Transfer;
+use super::{Distances, MapKind, Settings, SourceMesh};
+use crate::kernels::hash::{finalize, to_unit};
+use crate::mesh::Mesh;
+use glam::Vec3;
+use std::f32::consts::TAU;
+
+/// What every texel's computation reads.
+pub struct Context<'a> {
+    /// The mesh the maps follow.
+    pub low: &'a SourceMesh,
+    /// Its BVH, when a map casts rays on it.
+    pub scene: Option<&'a Scene>,
+    /// The bake's settings.
+    pub settings: &'a Settings,
+    /// The distances in use.
+    pub distances: Distances,
+    /// The low mesh's bounding box.
+    pub bounds: (Vec3, Vec3),
+    /// The high mesh, for normal and height.
+    pub transfer: Option<Transfer<'a>>,
+}
+
+/// The low mesh's surface under a texel.
+#[derive(Clone, Copy, Debug)]
+pub struct Surface {
+    /// The point.
+    pub p: Vec3,
+    /// The interpolated vertex normal, unit.
+    pub n: Vec3,
+    /// The triangle's own normal, unit, on the side of `n`.
+    pub ng: Vec3,
+    /// The triangle.
+    pub triangle: u32,
+    /// Where in it.
+    pub bary: [f32; 3],
+}
+
+impl Surface {
+    /// The point of triangle `t` of `mesh` at `bary`.
+    pub fn of(mesh: &Mesh, t: u32, bary: [f32; 3]) -> Surface {
+        let corners = corner_indices(mesh, t);
+        let p = interpolate(corners.map(|i| Vec3::from(mesh.positions[i])), bary);
+        let n = interpolate(corners.map(|i| Vec3::from(mesh.normals[i])), bary);
+        let [a, b, c] = corners.map(|i| Vec3::from(mesh.positions[i]));
+        let n = super::unit_or(n, (b - a).cross(c - a).normalize_or(Vec3::Z));
+        let ng = (b - a).cross(c - a).normalize_or(n);
+        let ng = if ng.dot(n) < 0.0 { -ng } else { ng };
+        Surface { p, n, ng, triangle: t, bary }
+    }
+}
+
+/// The vertex indices of triangle `t`.
+pub fn corner_indices(mesh: &Mesh, t: u32) -> [usize; 3] {
+    let k = t as usize * 3;
+    [mesh.indices[k] as usize, mesh.indices[k + 1] as usize, mesh.indices[k + 2] as usize]
+}
+
+/// `bary`'s weighting of three corner values.
+pub fn interpolate(v: [Vec3; 3], bary: [f32; 3]) -> Vec3 {
+    v[0] * bary[0] + v[1] * bary[1] + v[2] * bary[2]
+}
+
+impl Context<'_> {
+    /// Writes every map of `kinds` at `texel` into `out` (their components one after the
+    /// other); true when the high mesh was looked for and not found.
+    pub fn texel(&self, texel: &Texel, kinds: &[MapKind], out: &mut [f32]) -> bool {
+        let s = Surface::of(&self.low.mesh, texel.triangle, texel.bary);
+        let found = self.transfer.as_ref().map(|t| t.find(&s));
+        let mut at = 0;
+        for (k, kind) in kinds.iter().enumerate() {
+            let seed = finalize(texel.pixel ^ finalize(k as u32 + 0x9e37_79b9));
+            let v = match kind {
+                MapKind::Ao => [self.ao(&s, seed); 3],
+                MapKind::Curvature => [self.curvature(&s, seed); 3],
+                MapKind::Thickness => [self.thickness(&s, seed); 3],
+                MapKind::Position => self.position(s.p),
+                MapKind::WorldNormal => (s.n * 0.5 + 0.5).to_array(),
+                MapKind::Id => {
+                    let (id, _) = self.low.id(s.triangle as usize, self.settings.id_by);
+                    id_colour(id)
+                }
+                MapKind::Normal => match (&self.transfer, found.flatten()) {
+                    (Some(t), Some(f)) => t.tangent_normal(&s, f.normal),
+                    _ => [0.5, 0.5, 1.0],
+                },
+                MapKind::Height => match (&self.transfer, found.flatten()) {
+                    (Some(t), Some(f)) => [0.5 + 0.5 * (f.offset / t.distance).clamp(-1.0, 1.0); 3],
+                    _ => [0.5; 3],
+                },
+            };
+            let c = kind.components();
+            out[at..at + c].copy_from_slice(&v[..c]);
+            at += c;
+        }
+        matches!(found, Some(None))
+    }
+
+    /// How far ray origins are lifted off the surface, so a ray never meets its own triangle.
+    fn lift(&self) -> f32 {
+        1e-4 * (self.bounds.1 - self.bounds.0).length().max(1e-6)
+    }
+
+    /// Ambient occlusion: the share of cosine-weighted rays over the normal's hemisphere
+    /// that nothing stops within the distance (1 open, 0 enclosed).
+    fn ao(&self, s: &Surface, seed: u32) -> f32 {
+        let Some(scene) = self.scene else { return 1.0 };
+        let rays = self.settings.rays;
+        let origin = s.p + s.ng * self.lift();
+        let hits = (0..rays)
+            .filter(|&k| {
+                let d = above(cosine_direction(s.n, sample(seed, k)), s.ng);
+                scene.occluded(origin, d, 0.0, self.distances.ao)
+            })
+            .count();
+        1.0 - hits as f32 / rays as f32
+    }
+
+    /// Convexity: one minus the share of a ball around the point that lies inside the mesh
+    /// (Pottmann et al. 2007, "Principal curvature estimation via integral invariants"):
+    /// 0.5 on a flat face, 0.75 on a right-angled convex edge, 0.875 at a cube's corner, 0.25
+    /// in a right-angled crease. Each ray crosses the surface at most once within the radius:
+    /// a ray into the mesh is inside up to its hit, a ray out of it is inside after its hit,
+    /// and each part counts by the volume it sweeps (the cube of its length). Rays come in
+    /// opposite pairs, so a flat face reads exactly 0.5.
+    fn curvature(&self, s: &Surface, seed: u32) -> f32 {
+        let Some(scene) = self.scene else { return 0.5 };
+        let r = self.distances.curvature;
+        let pairs = self.settings.rays.div_ceil(2);
+        let mut inside = 0.0;
+        for k in 0..pairs {
+            let d = sphere_direction(sample(seed, k));
+            for dir in [d, -d] {
+                let inward = dir.dot(s.n) < 0.0;
+                let origin = s.p + s.ng * if inward { -self.lift() } else { self.lift() };
+                let swept = scene.closest(origin, dir, 0.0, r).map(|h| (h.t / r).powi(3));
+                inside += match (inward, swept) {
+                    (true, None) => 1.0,
+                    (true, Some(v)) => v,
+                    (false, None) => 0.0,
+                    (false, Some(v)) => 1.0 - v,
+                };
+            }
+        }
+        1.0 - inside / (2 * pairs) as f32
+    }
+
+    /// Thickness: the mean distance cosine-weighted rays into the mesh travel before they
+    /// leave it, over the longest distance counted (1 where they all go that far).
+    fn thickness(&self, s: &Surface, seed: u32) -> f32 {
+        let Some(scene) = self.scene else { return 0.0 };
+        let (rays, far) = (self.settings.rays, self.distances.thickness);
+        let origin = s.p - s.ng * self.lift();
+        let total: f32 = (0..rays)
+            .map(|k| {
+                let d = above(cosine_direction(-s.n, sample(seed, k)), -s.ng);
+                scene.closest(origin, d, 0.0, far).map_or(far, |h| h.t)
+            })
+            .sum();
+        total / (rays as f32 * far)
+    }
+
+    /// The point in the bounding box, each axis from 0 to 1.
+    fn position(&self, p: Vec3) -> [f32; 3] {
+        let (lo, hi) = self.bounds;
+        let extent = hi - lo;
+        let axis = |v: f32, lo: f32, e: f32| if e > 0.0 { ((v - lo) / e).clamp(0.0, 1.0) } else { 0.5 };
+        [axis(p.x, lo.x, extent.x), axis(p.y, lo.y, extent.y), axis(p.z, lo.z, extent.z)]
+    }
+}
+
+/// The `k`-th of a texel's sample points in the unit square: the R2 sequence (Roberts 2018),
+/// shifted by the texel's own hash, so neighbouring texels' noise does not line up.
+pub fn sample(seed: u32, k: u32) -> (f32, f32) {
+    const G1: f32 = 0.754_877_7;
+    const G2: f32 = 0.569_840_3;
+    let (r1, r2) = (to_unit(finalize(seed)), to_unit(finalize(seed ^ 0x68e3_1da4)));
+    let k = k as f32;
+    ((r1 + G1 * k).fract(), (r2 + G2 * k).fract())
+}
+
+/// A cosine-weighted direction about unit `n`.
+fn cosine_direction(n: Vec3, (u1, u2): (f32, f32)) -> Vec3 {
+    let (t, b) = n.any_orthonormal_pair();
+    let r = u1.sqrt();
+    let phi = TAU * u2;
+    t * (r * phi.cos()) + b * (r * phi.sin()) + n * (1.0 - u1).max(0.0).sqrt()
+}
+
+/// A direction spread evenly over the sphere.
+fn sphere_direction((u1, u2): (f32, f32)) -> Vec3 {
+    let z = 1.0 - 2.0 * u1;
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    let phi = TAU * u2;
+    Vec3::new(r * phi.cos(), r * phi.sin(), z)
+}
+
+/// `d` kept above the plane of normal `ng`: where smooth normals lean away from a face, a
+/// ray below its plane would meet the face itself.
+fn above(d: Vec3, ng: Vec3) -> Vec3 {
+    let h = d.dot(ng);
+    if h > 1e-3 {
+        return d;
+    }
+    (d + ng * (1e-3 - h)).normalize_or(ng)
+}
+
+/// The id map's colour for id `i`: hues spread by the golden ratio, so neighbouring ids
+/// differ and any count stays distinct (sRGB-encoded).
+pub fn id_colour(i: u32) -> [f32; 3] {
+    let h = (i as f32 * 0.618_034 + 0.1).fract() * 6.0;
+    let (s, v) = (0.65, 0.95);
+    let f = h.fract();
+    let (p, q, t) = (v * (1.0 - s), v * (1.0 - s * f), v * (1.0 - s * (1.0 - f)));
+    match h as u32 {
+        0 => [v, t, p],
+        1 => [q, v, p],
+        2 => [p, v, t],
+        3 => [p, q, v],
+        4 => [t, p, v],
+        _ => [v, p, q],
+    }
+}

@@ -1,0 +1,244 @@
+//! The meshes a bake reads: OBJ and glTF (`.gltf` with its buffers, `.glb`) files, with each
+//! triangle's part and material, checked before any work.
+
+use super::{IdBy, MeshBakeError};
+use crate::mesh::{Mesh, ObjScene};
+use glam::{Mat3, Mat4, Vec3};
+use std::path::Path;
+
+/// A mesh to bake from or onto: its triangles, and the names of its parts and materials.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SourceMesh {
+    /// The file, as messages name it.
+    pub path: String,
+    /// The triangles, in the file's units; uvs with v growing downwards, as image rows.
+    pub mesh: Mesh,
+    /// Whether the file gives texture coordinates.
+    pub has_uvs: bool,
+    /// Each triangle's part (an index into `parts`).
+    pub triangle_parts: Vec<u32>,
+    /// Each triangle's material (an index into `materials`).
+    pub triangle_materials: Vec<u32>,
+    /// Part names.
+    pub parts: Vec<String>,
+    /// Material names.
+    pub materials: Vec<String>,
+}
+
+/// Reads a mesh file: `.obj`, `.gltf` or `.glb`.
+pub fn load(path: &Path) -> Result<SourceMesh, MeshBakeError> {
+    let name = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|source| MeshBakeError::Read { path: name.clone(), source })?;
+    let invalid = |message: String| MeshBakeError::Invalid { path: name.clone(), message };
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let mesh = match ext.as_str() {
+        "obj" => {
+            let text = String::from_utf8(bytes).map_err(|_| invalid("an OBJ file is text, and this is not".into()))?;
+            let scene = ObjScene::parse(&text).map_err(|e| invalid(e.to_string()))?;
+            SourceMesh::from_obj(name.clone(), scene)
+        }
+        "gltf" | "glb" => read_gltf(&name, &bytes, path.parent()).map_err(invalid)?,
+        _ => return Err(invalid("Patina reads meshes from .obj, .gltf and .glb files".into())),
+    };
+    Ok(mesh)
+}
+
+impl SourceMesh {
+    /// A mesh read from an OBJ file.
+    pub fn from_obj(path: String, scene: ObjScene) -> SourceMesh {
+        SourceMesh {
+            path,
+            mesh: scene.mesh,
+            has_uvs: scene.has_uvs,
+            triangle_parts: scene.triangle_parts,
+            triangle_materials: scene.triangle_materials,
+            parts: scene.parts,
+            materials: scene.materials,
+        }
+    }
+
+    /// A mesh of one part and one material (the built-in shapes, tests).
+    pub fn from_mesh(path: &str, mesh: Mesh) -> SourceMesh {
+        let n = mesh.indices.len() / 3;
+        SourceMesh {
+            path: path.to_string(),
+            mesh,
+            has_uvs: true,
+            triangle_parts: vec![0; n],
+            triangle_materials: vec![0; n],
+            parts: vec!["default".into()],
+            materials: vec!["default".into()],
+        }
+    }
+
+    /// Its triangle count.
+    pub fn triangles(&self) -> usize {
+        self.mesh.indices.len() / 3
+    }
+
+    /// The id triangle `t` has in the id map, and how many ids there are.
+    pub fn id(&self, t: usize, by: IdBy) -> (u32, usize) {
+        match by {
+            IdBy::Material => (self.triangle_materials[t], self.materials.len()),
+            IdBy::Part => (self.triangle_parts[t], self.parts.len()),
+        }
+    }
+
+    /// Refuses a mesh maps cannot be baked onto: no triangles, positions or uvs that are
+    /// not numbers, no uvs at all.
+    pub fn check_bakeable(&self) -> Result<(), MeshBakeError> {
+        self.check_triangles()?;
+        let invalid = |message: String| MeshBakeError::Invalid { path: self.path.clone(), message };
+        if !self.has_uvs {
+            return Err(invalid(
+                "the mesh has no texture coordinates; maps follow its uv layout (unwrap it first, \
+                 in Blender: UV > Smart UV Project)"
+                    .into(),
+            ));
+        }
+        if let Some(i) = self.mesh.uvs.iter().position(|t| !(t[0].is_finite() && t[1].is_finite())) {
+            return Err(invalid(format!("vertex {} has a texture coordinate that is not a number", i + 1)));
+        }
+        Ok(())
+    }
+
+    /// Refuses a mesh without triangles or with positions that are not numbers (any mesh
+    /// of a bake, the high one included).
+    pub fn check_triangles(&self) -> Result<(), MeshBakeError> {
+        let invalid = |message: String| MeshBakeError::Invalid { path: self.path.clone(), message };
+        if self.mesh.indices.is_empty() {
+            return Err(invalid("the mesh has no triangles".into()));
+        }
+        let finite = |p: &[f32; 3]| p.iter().all(|x| x.is_finite());
+        if let Some(i) = self.mesh.positions.iter().position(|p| !finite(p)) {
+            return Err(invalid(format!("vertex {} has a position that is not a number", i + 1)));
+        }
+        Ok(())
+    }
+
+    /// Refuses a cage that is not this mesh with other positions.
+    pub fn check_cage_of(&self, low: &SourceMesh) -> Result<(), MeshBakeError> {
+        self.check_triangles()?;
+        if self.mesh.indices.len() != low.mesh.indices.len() {
+            return Err(MeshBakeError::Invalid {
+                path: self.path.clone(),
+                message: format!(
+                    "a cage is the low mesh with its vertices moved out: it has {} triangles and {} has {}",
+                    self.triangles(),
+                    low.path,
+                    low.triangles()
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Reads a glTF file (JSON with external or embedded buffers, or binary): every triangle
+/// primitive of the default scene's nodes, placed by their transforms.
+fn read_gltf(name: &str, bytes: &[u8], dir: Option<&Path>) -> Result<SourceMesh, String> {
+    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| format!("not a glTF file: {e}"))?;
+    let buffers = gltf.buffers().map(|b| buffer_data(&gltf, b, dir)).collect::<Result<Vec<Vec<u8>>, String>>()?;
+    let mut out = SourceMesh { path: name.to_string(), has_uvs: true, ..SourceMesh::default() };
+    let scene = gltf.default_scene().or_else(|| gltf.scenes().next()).ok_or("the file has no scene")?;
+    let mut stack: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
+    while let Some((node, parent)) = stack.pop() {
+        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+        if let Some(mesh) = node.mesh() {
+            add_gltf_mesh(&mut out, &mesh, world, &buffers)?;
+        }
+        stack.extend(node.children().map(|c| (c, world)));
+    }
+    if out.mesh.indices.is_empty() {
+        return Err("the file's scene has no triangles".into());
+    }
+    Ok(out)
+}
+
+/// One glTF buffer's bytes: the binary chunk, a data URI, or a file beside the glTF.
+fn buffer_data(gltf: &gltf::Gltf, buffer: gltf::Buffer, dir: Option<&Path>) -> Result<Vec<u8>, String> {
+    use base64::Engine;
+    match buffer.source() {
+        gltf::buffer::Source::Bin => gltf.blob.clone().ok_or_else(|| "the binary buffer is missing".to_string()),
+        gltf::buffer::Source::Uri(uri) => match uri.split_once(";base64,") {
+            Some((head, data)) if head.starts_with("data:") => base64::engine::general_purpose::STANDARD
+                .decode(data)
+                .map_err(|e| format!("buffer {}: {e}", buffer.index())),
+            _ => {
+                let path = dir.map_or_else(|| Path::new(uri).to_path_buf(), |d| d.join(uri));
+                std::fs::read(&path).map_err(|e| format!("buffer `{uri}` ({}): {e}", path.display()))
+            }
+        },
+    }
+}
+
+/// Appends a glTF mesh's triangle primitives, transformed by `world`.
+fn add_gltf_mesh(out: &mut SourceMesh, mesh: &gltf::Mesh, world: Mat4, buffers: &[Vec<u8>]) -> Result<(), String> {
+    let normal_matrix = Mat3::from_mat4(world).inverse().transpose();
+    let part = index_of(&mut out.parts, mesh.name().map_or_else(|| format!("mesh {}", mesh.index()), str::to_string));
+    for primitive in mesh.primitives().filter(|p| p.mode() == gltf::mesh::Mode::Triangles) {
+        let reader = primitive.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+        let Some(positions) = reader.read_positions() else { continue };
+        let base = out.mesh.positions.len() as u32;
+        out.mesh.positions.extend(positions.map(|p| world.transform_point3(Vec3::from(p)).to_array()));
+        let count = out.mesh.positions.len() - base as usize;
+        match reader.read_tex_coords(0) {
+            Some(t) => out.mesh.uvs.extend(t.into_f32()),
+            None => {
+                out.has_uvs = false;
+                out.mesh.uvs.extend(std::iter::repeat_n([0.0, 0.0], count));
+            }
+        }
+        let normals: Vec<[f32; 3]> = match reader.read_normals() {
+            Some(n) => n.map(|n| super::unit_or(normal_matrix * Vec3::from(n), Vec3::Z).to_array()).collect(),
+            None => Vec::new(),
+        };
+        let indices: Vec<u32> = match reader.read_indices() {
+            Some(i) => i.into_u32().collect(),
+            None => (0..count as u32).collect(),
+        };
+        if out.mesh.uvs.len() != out.mesh.positions.len() || indices.iter().any(|&i| i as usize >= count) {
+            return Err(format!("mesh {} has a primitive whose accessors disagree", mesh.index()));
+        }
+        let material = primitive.material();
+        let material_name = material.name().map_or_else(
+            || material.index().map_or("default".to_string(), |i| format!("material {i}")),
+            str::to_string,
+        );
+        let material = index_of(&mut out.materials, material_name);
+        let triangles = indices.len() / 3;
+        out.mesh.indices.extend(indices[..triangles * 3].iter().map(|i| i + base));
+        out.triangle_parts.extend(std::iter::repeat_n(part, triangles));
+        out.triangle_materials.extend(std::iter::repeat_n(material, triangles));
+        append_normals(&mut out.mesh, normals, base as usize, &indices[..triangles * 3]);
+    }
+    Ok(())
+}
+
+/// Gives the vertices from `base` on the file's normals, or ones computed from their faces.
+fn append_normals(mesh: &mut Mesh, normals: Vec<[f32; 3]>, base: usize, indices: &[u32]) {
+    if normals.len() == mesh.positions.len() - base {
+        mesh.normals.extend(normals);
+        return;
+    }
+    let mut acc = vec![Vec3::ZERO; mesh.positions.len() - base];
+    for t in indices.chunks_exact(3) {
+        let [a, b, c] = [t[0], t[1], t[2]].map(|i| Vec3::from(mesh.positions[base + i as usize]));
+        let n = (b - a).cross(c - a);
+        for &i in t {
+            acc[i as usize] += n;
+        }
+    }
+    mesh.normals.extend(acc.into_iter().map(|n| super::unit_or(n, Vec3::Z).to_array()));
+}
+
+/// The index of `name` in `names`, added at the end if new.
+fn index_of(names: &mut Vec<String>, name: String) -> u32 {
+    match names.iter().position(|n| *n == name) {
+        Some(i) => i as u32,
+        None => {
+            names.push(name);
+            names.len() as u32 - 1
+        }
+    }
+}
