@@ -16,15 +16,17 @@ pub enum Purpose {
     SaveGraph,
     /// The bake dialog's output folder.
     BakeFolder,
-    /// A path parameter of a node (an example image).
+    /// A path parameter of a node (an example image, a mesh).
     Image {
         /// The node.
         node: NodeId,
         /// Its parameter.
         param: String,
+        /// The file name extensions it takes.
+        extensions: &'static [&'static str],
     },
     /// A mesh for the 3D preview.
-    Obj,
+    Mesh,
     /// Where to save the open embedded subgraph as a file of its own.
     SaveSubgraph,
     /// A folder of the user's own library graphs.
@@ -37,8 +39,9 @@ impl Purpose {
             Purpose::OpenGraph => "Open a graph",
             Purpose::SaveGraph => "Save the graph as",
             Purpose::BakeFolder => "Choose the bake folder",
-            Purpose::Image { .. } => "Choose an image",
-            Purpose::Obj => "Choose a mesh (OBJ)",
+            Purpose::Image { extensions, .. } if !extensions.contains(&"png") => "Choose a mesh",
+            Purpose::Image { .. } => "Choose a file",
+            Purpose::Mesh => "Choose a mesh (OBJ, glTF)",
             Purpose::SaveSubgraph => "Save the subgraph as its own file",
             Purpose::LibraryFolder => "Choose your library folder",
         }
@@ -49,8 +52,9 @@ impl Purpose {
         match self {
             Purpose::OpenGraph | Purpose::SaveGraph | Purpose::SaveSubgraph => ("Patina graphs", &["ron"]),
             Purpose::BakeFolder | Purpose::LibraryFolder => ("folders", &[]),
-            Purpose::Image { .. } => ("PNG images", &["png"]),
-            Purpose::Obj => ("Wavefront OBJ", &["obj"]),
+            Purpose::Image { extensions, .. } if *extensions == ["png"] => ("PNG images", &["png"]),
+            Purpose::Image { extensions, .. } => ("files", extensions),
+            Purpose::Mesh => ("meshes", &["obj", "gltf", "glb"]),
         }
     }
 

@@ -315,7 +315,8 @@ fn param_row(
                 }
                 if ui.button("Browse...").on_hover_text(format!("Choose a {} file", extensions.join(" or "))).clicked()
                 {
-                    let purpose = super::files::Purpose::Image { node: id.to_string(), param: p.name.to_string() };
+                    let purpose =
+                        super::files::Purpose::Image { node: id.to_string(), param: p.name.to_string(), extensions };
                     if let Some(path) = files.picker.request(purpose, base_dir, "", files.recent) {
                         text = relative_to(base_dir, &path);
                     }

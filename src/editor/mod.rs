@@ -370,6 +370,7 @@ impl Editor {
             self.costs = costs;
             let sizes = program.as_ref().map(|p| buffer_sizes(p, self.bake.size)).unwrap_or_default();
             self.buffer_sizes = (self.bake.size, sizes);
+            self.follow_mesh_map();
             if let (Some(v), Some(mut p)) = (&mut self.view3d, program) {
                 self.buffers_seen = self.renderer.cache.generation();
                 p.attach_cached_buffers(&buffer_env(&self.renderer.cache, self.path.as_deref()));
@@ -402,6 +403,18 @@ impl Editor {
         }
     }
 
+    /// The 3D view shows the mesh of the graph's first mesh map node (see
+    /// [`view3d::View3d::follow_mesh_map`]).
+    fn follow_mesh_map(&mut self) {
+        let Some(v) = &mut self.view3d else { return };
+        let node = self.graph.nodes.values().find(|n| n.kind == "mesh_map");
+        let text = node.map(|n| match n.params.get("mesh") {
+            Some(crate::graph::ParamValue::Text(t)) => t.as_str(),
+            _ => "",
+        });
+        v.follow_mesh_map(text, self.path.as_deref().and_then(Path::parent));
+    }
+
     /// Applies a path chosen in the in-app browser to what it was asked for.
     fn apply_choice(&mut self, purpose: files::Purpose, path: PathBuf) {
         match purpose {
@@ -414,7 +427,7 @@ impl Editor {
                 }
             }
             files::Purpose::BakeFolder => self.bake.folder = path.display().to_string(),
-            files::Purpose::Image { node, param } => {
+            files::Purpose::Image { node, param, .. } => {
                 let base_dir = self.path.as_deref().and_then(Path::parent);
                 let text = inspector::relative_to(base_dir, &path);
                 if let Some(n) = self.graph.nodes.get_mut(&node) {
@@ -423,7 +436,7 @@ impl Editor {
             }
             files::Purpose::SaveSubgraph => self.save_subgraph_as_file(&path),
             files::Purpose::LibraryFolder => self.set_library_folder(Some(path)),
-            files::Purpose::Obj => {
+            files::Purpose::Mesh => {
                 if let Some(v) = &mut self.view3d {
                     v.load_mesh(&path);
                 }

@@ -194,8 +194,11 @@ pub struct View3d {
     pub program: Option<Arc<Program>>,
     /// The last build error, if the newest graph's shader failed.
     pub error: Arc<Mutex<Option<String>>>,
-    /// Why the last OBJ file could not be loaded.
+    /// Why the last mesh file could not be loaded.
     pub load_error: Option<String>,
+    /// The mesh map node's mesh the view follows (its parameter text and the graph's
+    /// folder), so it is read once, not at every edit.
+    pub followed: Option<(String, Option<std::path::PathBuf>)>,
     /// Set by the paint callback while a pipeline builds.
     pub building: Arc<std::sync::atomic::AtomicBool>,
     /// Set by the paint callback to the program whose picture it finished.
@@ -264,7 +267,7 @@ impl Baked {
     }
 }
 
-pub use crate::mesh::load_obj;
+pub use crate::mesh::load_mesh;
 
 impl Default for View3d {
     fn default() -> Self {
@@ -273,6 +276,7 @@ impl Default for View3d {
             program: None,
             error: Arc::new(Mutex::new(None)),
             load_error: None,
+            followed: None,
             building: Default::default(),
             drawn: Default::default(),
             software: false,
@@ -282,11 +286,38 @@ impl Default for View3d {
 }
 
 impl View3d {
-    /// Shows the OBJ mesh at `path`, or says why it cannot.
+    /// Shows the mesh file at `path` (.obj, .gltf, .glb), or says why it cannot.
     pub fn load_mesh(&mut self, path: &std::path::Path) {
-        match load_obj(path) {
+        match load_mesh(path) {
             Ok(u) => {
                 self.settings.user_mesh = Some(u);
+                self.load_error = None;
+            }
+            Err(e) => self.load_error = Some(e.to_string()),
+        }
+    }
+
+    /// Shows the mesh a graph's mesh map node reads (`text` is its `mesh` parameter, read
+    /// from the graph's folder `dir`), in its uv layout, so the maps lie on the asset as
+    /// they were baked. Nothing changes while the node keeps naming the same mesh: the
+    /// person may have chosen another one meanwhile; a map file (.png) names no mesh.
+    pub fn follow_mesh_map(&mut self, text: Option<&str>, dir: Option<&std::path::Path>) {
+        let key = text.map(|t| (t.to_string(), dir.map(std::path::Path::to_path_buf)));
+        if self.followed == key {
+            return;
+        }
+        self.followed = key;
+        let Some(text) = text else { return };
+        let path = crate::buffer::resolve_path(dir, text);
+        let loaded = match crate::nodes::mesh_map::named(text, &path) {
+            Ok(crate::nodes::mesh_map::Named::Map) => return,
+            Ok(crate::nodes::mesh_map::Named::Mesh(name, mesh)) => Ok((name, mesh)),
+            Err(e) => Err(e),
+        };
+        match loaded {
+            Ok((name, mesh)) => {
+                self.settings.user_mesh = Some(crate::mesh::preview_mesh(name, mesh));
+                self.settings.mapping = crate::preview3d::Mapping::MeshUv;
                 self.load_error = None;
             }
             Err(e) => self.load_error = Some(e.to_string()),
@@ -321,8 +352,8 @@ impl View3d {
                 }
             });
             combo.response.labelled_by(label.id);
-            if ui.button("OBJ…").on_hover_text("Show a mesh of your own (Wavefront OBJ)").clicked() {
-                if let Some(path) = picker.request(super::files::Purpose::Obj, None, "", recent) {
+            if ui.button("Mesh…").on_hover_text("Show a mesh of your own (OBJ, glTF)").clicked() {
+                if let Some(path) = picker.request(super::files::Purpose::Mesh, None, "", recent) {
                     chosen_mesh = Some(path);
                 }
             }

@@ -64,7 +64,7 @@ fn face_mean(map: &[f32], size: usize, face: usize, pick: impl Fn(f32, f32) -> b
     sum / n as f32
 }
 
-const EDGE: f32 = 0.01;
+const EDGE: f32 = 0.02;
 fn centre(u: f32, v: f32) -> bool {
     (u - 0.5).abs() < 0.2 && (v - 0.5).abs() < 0.2
 }
@@ -77,36 +77,36 @@ fn corner(u: f32, v: f32) -> bool {
 
 #[test]
 fn a_cubes_curvature_is_flat_on_faces_convex_on_edges_and_more_at_corners() {
-    let s = Settings { curvature_radius: Some(0.1), ..settings(384, 256) };
+    let s = Settings { curvature_radius: Some(0.2), ..settings(192, 128) };
     let map = bake_one(&cube(false), MapKind::Curvature, &s);
     for face in 0..6 {
-        let flat = face_mean(&map, 384, face, centre);
+        let flat = face_mean(&map, 192, face, centre);
         assert!((flat - 0.5).abs() < 1e-4, "face {face} centre {flat}");
-        let edge = face_mean(&map, 384, face, edge_middle);
+        let edge = face_mean(&map, 192, face, edge_middle);
         assert!((edge - 0.75).abs() < 0.03, "face {face} edge {edge}");
-        let corner = face_mean(&map, 384, face, corner);
+        let corner = face_mean(&map, 192, face, corner);
         assert!((corner - 0.875).abs() < 0.05, "face {face} corner {corner}");
     }
     // Inside a room the same places are creases: below flat.
     let room = bake_one(&cube(true), MapKind::Curvature, &s);
-    let crease = face_mean(&room, 384, 0, edge_middle);
+    let crease = face_mean(&room, 192, 0, edge_middle);
     assert!((crease - 0.25).abs() < 0.03, "crease {crease}");
 }
 
 #[test]
 fn a_cubes_occlusion_is_open_outside_and_halved_in_a_rooms_creases() {
-    let s = Settings { ao_distance: Some(0.25), ..settings(384, 256) };
+    let s = Settings { ao_distance: Some(0.25), ..settings(192, 128) };
     let outside = bake_one(&cube(false), MapKind::Ao, &s);
     assert!(outside.iter().all(|&a| a == 1.0), "nothing occludes a convex shape");
     let room = bake_one(&cube(true), MapKind::Ao, &s);
     for face in 0..6 {
-        let open = face_mean(&room, 384, face, centre);
+        let open = face_mean(&room, 192, face, centre);
         assert_eq!(open, 1.0, "face {face}: the walls are further than the distance");
         // Half the cosine-weighted hemisphere looks into the wall beside a crease, three
         // quarters at a corner.
-        let crease = face_mean(&room, 384, face, edge_middle);
+        let crease = face_mean(&room, 192, face, edge_middle);
         assert!((crease - 0.5).abs() < 0.03, "face {face} crease {crease}");
-        let corner = face_mean(&room, 384, face, corner);
+        let corner = face_mean(&room, 192, face, corner);
         assert!((corner - 0.25).abs() < 0.04, "face {face} corner {corner}");
     }
 }

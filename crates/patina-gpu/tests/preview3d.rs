@@ -148,7 +148,7 @@ fn a_user_obj_mesh_is_shown() {
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("tetra.obj");
     std::fs::write(&path, "v 0 0 3\nv 3 0 -1\nv -2 2 -1\nv -2 -2 -1\nf 1 2 3\nf 1 3 4\nf 1 4 2\nf 2 4 3\n").unwrap();
-    let user = patina_gpu::mesh::load_obj(&path).unwrap();
+    let user = patina_gpu::mesh::load_mesh(&path).unwrap();
     assert!(
         user.mesh.positions.iter().all(|p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() <= 1.0 + 1e-5),
         "fitted"
@@ -157,7 +157,7 @@ fn a_user_obj_mesh_is_shown() {
     let rgba = render_offscreen(&gpu, &program("marble"), &settings, SIZE).unwrap();
     let bg = settings.background.map(|c| (patina_core::bake::srgb_encode(c) * 255.0).round() as u8);
     assert!(coverage(&rgba, bg) > 0.05, "the tetrahedron is visible");
-    let err = patina_gpu::mesh::load_obj(&dir.join("missing.obj")).unwrap_err().to_string();
+    let err = patina_gpu::mesh::load_mesh(&dir.join("missing.obj")).unwrap_err().to_string();
     assert!(err.contains("cannot read"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -89,7 +89,7 @@ fn blocks() -> Vec<Block> {
 fn planks(face: usize, core: f32, inner: f32) -> Vec<Block> {
     let (axis, sign) = (face / 2, if face % 2 == 0 { 1.0 } else { -1.0 });
     // Planks run along the first other axis, stacked along the second.
-    let (run, stack) = if axis == 2 { (0, 1) } else { ((axis + 1) % 3, 2) };
+    let (run, stack) = face_axes(axis);
     let (gap, depth) = (0.03, 0.03);
     let width = (2.0 * inner - 2.0 * gap) / 3.0;
     (0..3)
@@ -111,6 +111,16 @@ fn planks(face: usize, core: f32, inner: f32) -> Vec<Block> {
         .collect()
 }
 
+/// The other two axes of a face across `axis`: along its width, then up it (z on the
+/// sides).
+fn face_axes(axis: usize) -> (usize, usize) {
+    match axis {
+        0 => (1, 2),
+        1 => (0, 2),
+        _ => (0, 1),
+    }
+}
+
 /// A block's drawn faces as quads.
 fn block_quads(b: &Block) -> Vec<Quad> {
     let mut quads = Vec::new();
@@ -122,7 +132,7 @@ fn block_quads(b: &Block) -> Vec<Quad> {
             let mut normal = Vec3::ZERO;
             normal[axis] = sign;
             // u and v axes of the face, so that u x v = normal.
-            let (ua, va) = if axis == 2 { (0, 1) } else { ((axis + 1) % 3, 2) };
+            let (ua, va) = face_axes(axis);
             let mut u = Vec3::ZERO;
             u[ua] = 1.0;
             let mut v = Vec3::ZERO;

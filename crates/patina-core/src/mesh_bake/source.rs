@@ -29,18 +29,33 @@ pub struct SourceMesh {
 pub fn load(path: &Path) -> Result<SourceMesh, MeshBakeError> {
     let name = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|source| MeshBakeError::Read { path: name.clone(), source })?;
-    let invalid = |message: String| MeshBakeError::Invalid { path: name.clone(), message };
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-    let mesh = match ext.as_str() {
+    parse(&name, &bytes, Some(&ext), path.parent())
+}
+
+/// The kind of mesh file `bytes` hold, from their first bytes: `glb`, `gltf` or `obj`.
+pub fn sniff(bytes: &[u8]) -> &'static str {
+    match bytes {
+        [b'g', b'l', b'T', b'F', ..] => "glb",
+        _ if bytes.iter().find(|b| !b.is_ascii_whitespace()) == Some(&b'{') => "gltf",
+        _ => "obj",
+    }
+}
+
+/// Parses a mesh file's bytes, of the kind its extension says (or [`sniff`] finds, for
+/// `None`: a mesh embedded in a graph); a glTF's external buffers are read from `dir`.
+pub fn parse(name: &str, bytes: &[u8], ext: Option<&str>, dir: Option<&Path>) -> Result<SourceMesh, MeshBakeError> {
+    let invalid = |message: String| MeshBakeError::Invalid { path: name.to_string(), message };
+    match ext.unwrap_or_else(|| sniff(bytes)) {
         "obj" => {
-            let text = String::from_utf8(bytes).map_err(|_| invalid("an OBJ file is text, and this is not".into()))?;
-            let scene = ObjScene::parse(&text).map_err(|e| invalid(e.to_string()))?;
-            SourceMesh::from_obj(name.clone(), scene)
+            let text =
+                std::str::from_utf8(bytes).map_err(|_| invalid("an OBJ file is text, and this is not".into()))?;
+            let scene = ObjScene::parse(text).map_err(|e| invalid(e.to_string()))?;
+            Ok(SourceMesh::from_obj(name.to_string(), scene))
         }
-        "gltf" | "glb" => read_gltf(&name, &bytes, path.parent()).map_err(invalid)?,
-        _ => return Err(invalid("Patina reads meshes from .obj, .gltf and .glb files".into())),
-    };
-    Ok(mesh)
+        "gltf" | "glb" => read_gltf(name, bytes, dir).map_err(invalid),
+        _ => Err(invalid("Patina reads meshes from .obj, .gltf and .glb files".into())),
+    }
 }
 
 impl SourceMesh {

@@ -23,6 +23,7 @@ pub mod interface;
 pub mod mapping;
 pub mod marble;
 pub mod math;
+pub mod mesh_map;
 pub mod normal;
 pub mod output;
 pub mod perlin_2002;
@@ -52,6 +53,7 @@ pub static REGISTRY: Registry = Registry(&[
     &inputs::UV,
     &inputs::NORMAL,
     &picture::IMAGE,
+    &mesh_map::MESH_MAP,
     &transform::TRANSFORM,
     &warp::WARP,
     &warp::DIRECTIONAL_WARP,
