@@ -311,7 +311,7 @@ impl View3d {
         let path = crate::buffer::resolve_path(dir, text);
         let loaded = match crate::nodes::mesh_map::named(text, &path) {
             Ok(crate::nodes::mesh_map::Named::Map) => return,
-            Ok(crate::nodes::mesh_map::Named::Mesh(name, mesh)) => Ok((name, mesh)),
+            Ok(crate::nodes::mesh_map::Named::Mesh(name, mesh)) => Ok((name, *mesh)),
             Err(e) => Err(e),
         };
         match loaded {

@@ -1,6 +1,8 @@
 //! Mesh maps against what they must be: a cube's occlusion and curvature on its faces,
 //! edges and corners, a sphere's position and normals, a high sphere onto a low one, slopes
 //! in tangent space, the files read and the bad ones refused with their reasons.
+// Test code: a panic is a failed test, so its helpers may unwrap.
+#![allow(clippy::unwrap_used)]
 
 mod common;
 

@@ -294,7 +294,7 @@ pub fn bake(
     report.distances = Some(distances);
     let low_scene = kinds.iter().any(|k| k.casts_rays()).then(|| scene::Scene::new(&low.mesh));
     let high_scene = meshes.high.filter(|_| kinds.iter().any(|k| k.needs_high())).map(|h| scene::Scene::new(&h.mesh));
-    let frames = kinds.iter().any(|k| *k == MapKind::Normal).then(|| tangent::Frames::of(&low.mesh));
+    let frames = kinds.contains(&MapKind::Normal).then(|| tangent::Frames::of(&low.mesh));
     let bounds = low.mesh.bounds();
     let context = maps::Context {
         low,

@@ -58,7 +58,7 @@ impl Coverage {
     /// Draws one triangle given in texel units.
     fn triangle(&mut self, t: u32, [a, b, c]: [Vec2; 3]) {
         let area = (b - a).perp_dot(c - a);
-        if !(area.abs() > 0.0) {
+        if area.is_nan() || area == 0.0 {
             return;
         }
         // Wind every triangle the same way round, so the rule below is one rule.

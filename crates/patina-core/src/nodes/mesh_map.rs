@@ -110,7 +110,7 @@ fn bake(job: &BufferJob<'_>, kind: MapKind, size: usize) -> Result<Vec<f32>, Buf
         false => Some(mesh_bake::load(&high_path).map_err(|e| BufferError::read("mesh", high_text, &high_path, e))?),
     };
     // Without a high mesh the low one stands in: its own normals and height are flat.
-    let high = high.or_else(|| kind.needs_high().then(|| low.clone()));
+    let high = high.or_else(|| kind.needs_high().then(|| (*low).clone()));
     let reach = job.float("reach");
     let diagonal = {
         let (lo, hi) = low.mesh.bounds();
@@ -141,7 +141,7 @@ pub enum Named {
     /// A map baked before, which the node reads as it is.
     Map,
     /// A mesh to bake from, with its name for people.
-    Mesh(String, SourceMesh),
+    Mesh(String, Box<SourceMesh>),
 }
 
 /// Reads what the `mesh` parameter text `text` names (`path`: where it points): the
@@ -151,12 +151,12 @@ pub fn named(text: &str, path: &std::path::Path) -> Result<Named, MeshBakeError>
         return Ok(Named::Map);
     }
     match text.strip_prefix(EMBEDDED_PREFIX) {
-        _ if text.is_empty() => Ok(Named::Mesh("crate (example)".into(), example::crate_mesh())),
+        _ if text.is_empty() => Ok(Named::Mesh("crate (example)".into(), Box::new(example::crate_mesh()))),
         Some(data) => mesh_bake::source::parse("the embedded mesh", &embedded_bytes(data), None, None)
-            .map(|m| Named::Mesh("embedded mesh".into(), m)),
+            .map(|m| Named::Mesh("embedded mesh".into(), Box::new(m))),
         None => {
             let name = path.file_name().map_or(text.to_string(), |n| n.to_string_lossy().into_owned());
-            mesh_bake::load(path).map(|m| Named::Mesh(name, m))
+            mesh_bake::load(path).map(|m| Named::Mesh(name, Box::new(m)))
         }
     }
 }
