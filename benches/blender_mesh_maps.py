@@ -6,7 +6,7 @@ Cycles, and compares it with Patina's bake of the same map, texel by texel.
     blender -b --factory-startup --python benches/blender_mesh_maps.py -- \
         normal LOW.obj SIZE HIGH.obj DISTANCE PATINA.png
 
-Patina's map must be baked with `--margin 0` (texels outside the uv islands are left out of
+An optional seventh argument writes Cycles' bake there as a PNG. Patina's map must be baked with `--margin 0` (texels outside the uv islands are left out of
 the comparison, which uses only texels both bakes cover). Prints Cycles' bake time and the
 mean and 99th-percentile absolute difference, in 8-bit levels.
 """
@@ -30,7 +30,7 @@ scene.render.bake.margin = 0
 
 def import_obj(path):
     # Patina's meshes are z up, as written: keep the file's axes.
-    bpy.ops.wm.obj_import(filepath=path, forward_axis="Y", up_axis="Z")
+    bpy.ops.wm.obj_import(filepath=path, forward_axis="NEGATIVE_Y", up_axis="Z")
     obj = bpy.context.selected_objects[0]
     return obj
 
@@ -72,9 +72,11 @@ else:
         cage_extrusion=distance, max_ray_distance=2 * distance, margin=0,
     )
 seconds = time.time() - start
-image.filepath_raw = "/tmp/mb/cycles_bake.png"
-image.file_format = "PNG"
-image.save()
+if len(args) > 6:
+    # A copy of Cycles' bake to look at.
+    image.filepath_raw = args[6]
+    image.file_format = "PNG"
+    image.save()
 
 # Blender's rows run from the bottom of the image: flip them to a file's order.
 theirs = np.array(image.pixels[:], dtype=np.float32).reshape(size, size, 4)[::-1, :, :3]

@@ -19,7 +19,7 @@ pub fn load_mesh(path: &std::path::Path) -> Result<crate::preview3d::UserMesh, M
 /// A mesh read for baking, as a preview mesh fitted into the unit sphere (its uvs kept, so
 /// maps baked from it lie on it as they were baked).
 pub fn preview_mesh(name: String, source: SourceMesh) -> crate::preview3d::UserMesh {
-    let mut mesh = source.mesh;
+    let mut mesh = source.scene.mesh;
     mesh.fit_unit();
     crate::preview3d::UserMesh { name, mesh: std::sync::Arc::new(mesh) }
 }

@@ -5,7 +5,7 @@
 //! `mesh_map` node with no mesh reads it.
 
 use super::SourceMesh;
-use crate::mesh::Mesh;
+use crate::mesh::{Mesh, ObjScene};
 use glam::{Vec2, Vec3};
 
 /// A box: centre, half sizes along x, y, z, its material, and which faces are drawn (the
@@ -31,13 +31,9 @@ const MATERIALS: [&str; 3] = ["core", "frame", "planks"];
 pub fn crate_mesh() -> SourceMesh {
     let quads: Vec<Quad> = blocks().iter().flat_map(block_quads).collect();
     let places = pack(&quads);
-    let mut out = SourceMesh {
-        path: "the built-in crate".into(),
-        has_uvs: true,
-        parts: MATERIALS.iter().map(|m| m.to_string()).collect(),
-        materials: MATERIALS.iter().map(|m| m.to_string()).collect(),
-        ..SourceMesh::default()
-    };
+    let names: Vec<String> = MATERIALS.iter().map(|m| m.to_string()).collect();
+    let scene = ObjScene { has_uvs: true, parts: names.clone(), materials: names, ..ObjScene::default() };
+    let mut out = SourceMesh { path: "the built-in crate".into(), scene };
     for (q, (origin, scale)) in quads.iter().zip(places) {
         let base = out.mesh.positions.len() as u32;
         let uv = [Vec2::ZERO, Vec2::new(q.size.x, 0.0), q.size, Vec2::new(0.0, q.size.y)];

@@ -1,6 +1,7 @@
 //! Each map at one texel: the surface point under it, then occlusion, curvature and
 //! thickness by rays, position, normal and id read off the mesh.
 
+use super::packet::{Packet, Packets, LANES};
 use super::raster::Texel;
 use super::scene::Scene;
 use super::transfer::Transfer;
@@ -14,7 +15,9 @@ use std::f32::consts::TAU;
 pub struct Context<'a> {
     /// The mesh the maps follow.
     pub low: &'a SourceMesh,
-    /// Its BVH, when a map casts rays on it.
+    /// Its BVH for packets of rays, for ambient occlusion and curvature.
+    pub packets: Option<&'a Packets>,
+    /// Its BVH for single rays, for thickness.
     pub scene: Option<&'a Scene>,
     /// The bake's settings.
     pub settings: &'a Settings,
@@ -107,17 +110,20 @@ impl Context<'_> {
     }
 
     /// Ambient occlusion: the share of cosine-weighted rays over the normal's hemisphere
-    /// that nothing stops within the distance (1 open, 0 enclosed).
+    /// that nothing stops within the distance (1 open, 0 enclosed), traced in packets.
     fn ao(&self, s: &Surface, seed: u32) -> f32 {
-        let Some(scene) = self.scene else { return 1.0 };
+        let Some(packets) = self.packets else { return 1.0 };
         let rays = self.settings.rays;
         let origin = s.p + s.ng * self.lift();
-        let hits = (0..rays)
-            .filter(|&k| {
-                let d = above(cosine_direction(s.n, sample(seed, k)), s.ng);
-                scene.occluded(origin, d, 0.0, self.distances.ao)
-            })
-            .count();
+        // Packets of rays close in azimuth (the sample's second coordinate) cross more of
+        // the same nodes than packets spread over the whole hemisphere.
+        let mut samples: Vec<(f32, f32)> = (0..rays).map(|k| sample(seed, k)).collect();
+        samples.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let mut hits = 0;
+        let dirs: Vec<Vec3> = samples.iter().map(|&uv| above(cosine_direction(s.n, uv), s.ng)).collect();
+        for chunk in dirs.chunks(LANES) {
+            hits += packets.occluded(&packet_of(origin, chunk), self.distances.ao);
+        }
         1.0 - hits as f32 / rays as f32
     }
 
@@ -129,29 +135,40 @@ impl Context<'_> {
     /// and each part counts by the volume it sweeps (the cube of its length). Rays come in
     /// opposite pairs, so a flat face reads exactly 0.5.
     fn curvature(&self, s: &Surface, seed: u32) -> f32 {
-        let Some(scene) = self.scene else { return 0.5 };
+        let Some(packets) = self.packets else { return 0.5 };
         let r = self.distances.curvature;
         let pairs = self.settings.rays.div_ceil(2);
-        let mut inside = 0.0;
+        // Each pair's ray into the mesh, and its opposite out of it, in packets of their own
+        // (rays into the mesh start just under the surface, rays out of it just over).
+        let (mut into, mut out) = (Vec::with_capacity(pairs as usize), Vec::with_capacity(pairs as usize));
         for k in 0..pairs {
             let d = sphere_direction(sample(seed, k));
-            for dir in [d, -d] {
-                let inward = dir.dot(s.n) < 0.0;
-                let origin = s.p + s.ng * if inward { -self.lift() } else { self.lift() };
-                let swept = scene.closest(origin, dir, 0.0, r).map(|h| (h.t / r).powi(3));
-                inside += match (inward, swept) {
-                    (true, None) => 1.0,
-                    (true, Some(v)) => v,
-                    (false, None) => 0.0,
-                    (false, Some(v)) => 1.0 - v,
-                };
+            let (i, o) = if d.dot(s.n) < 0.0 { (d, -d) } else { (-d, d) };
+            into.push(i);
+            out.push(o);
+        }
+        let swept = |t: f32| if t.is_finite() { (t / r).powi(3) } else { -1.0 };
+        let mut inside = 0.0;
+        for (dirs, sign) in [(&into, -1.0), (&out, 1.0)] {
+            let origin = s.p + s.ng * (sign * self.lift());
+            for chunk in dirs.chunks(LANES) {
+                let t = packets.distances(&packet_of(origin, chunk), r);
+                for &t in &t[..chunk.len()] {
+                    inside += match (sign < 0.0, swept(t)) {
+                        (true, v) if v < 0.0 => 1.0,
+                        (true, v) => v,
+                        (false, v) if v < 0.0 => 0.0,
+                        (false, v) => 1.0 - v,
+                    };
+                }
             }
         }
         1.0 - inside / (2 * pairs) as f32
     }
 
     /// Thickness: the mean distance cosine-weighted rays into the mesh travel before they
-    /// leave it, over the longest distance counted (1 where they all go that far).
+    /// leave it, over the longest distance counted (1 where they all go that far). One ray
+    /// at a time: crossing the mesh they spread apart, and packets would wait for the last.
     fn thickness(&self, s: &Surface, seed: u32) -> f32 {
         let Some(scene) = self.scene else { return 0.0 };
         let (rays, far) = (self.settings.rays, self.distances.thickness);
@@ -172,6 +189,17 @@ impl Context<'_> {
         let axis = |v: f32, lo: f32, e: f32| if e > 0.0 { ((v - lo) / e).clamp(0.0, 1.0) } else { 0.5 };
         [axis(p.x, lo.x, extent.x), axis(p.y, lo.y, extent.y), axis(p.z, lo.z, extent.z)]
     }
+}
+
+/// A packet of the rays from `origin` along `dirs` (at most [`LANES`]).
+fn packet_of(origin: Vec3, dirs: &[Vec3]) -> Packet {
+    let mut packet = Packet { origin, dir: [[0.0; LANES]; 3], count: dirs.len().min(LANES) };
+    for (l, d) in dirs.iter().take(LANES).enumerate() {
+        packet.dir[0][l] = d.x;
+        packet.dir[1][l] = d.y;
+        packet.dir[2][l] = d.z;
+    }
+    packet
 }
 
 /// The `k`-th of a texel's sample points in the unit square: the R2 sequence (Roberts 2018),
@@ -213,16 +241,5 @@ fn above(d: Vec3, ng: Vec3) -> Vec3 {
 /// The id map's colour for id `i`: hues spread by the golden ratio, so neighbouring ids
 /// differ and any count stays distinct (sRGB-encoded).
 pub fn id_colour(i: u32) -> [f32; 3] {
-    let h = (i as f32 * 0.618_034 + 0.1).fract() * 6.0;
-    let (s, v) = (0.65, 0.95);
-    let f = h.fract();
-    let (p, q, t) = (v * (1.0 - s), v * (1.0 - s * f), v * (1.0 - s * (1.0 - f)));
-    match h as u32 {
-        0 => [v, t, p],
-        1 => [q, v, p],
-        2 => [p, v, t],
-        3 => [p, q, v],
-        4 => [t, p, v],
-        _ => [v, p, q],
-    }
+    crate::nodes::hsv::hsv_to_rgb((i as f32 * 0.618_034 + 0.1).fract(), 0.65, 0.95)
 }

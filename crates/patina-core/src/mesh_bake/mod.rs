@@ -16,6 +16,7 @@
 mod dilate;
 pub mod example;
 mod maps;
+mod packet;
 mod raster;
 mod scene;
 pub mod source;
@@ -292,12 +293,15 @@ pub fn bake(
     let mut report = coverage.report(low);
     let distances = distances(low, settings);
     report.distances = Some(distances);
-    let low_scene = kinds.iter().any(|k| k.casts_rays()).then(|| scene::Scene::new(&low.mesh));
+    let packets =
+        kinds.iter().any(|k| matches!(k, MapKind::Ao | MapKind::Curvature)).then(|| packet::Packets::new(&low.mesh));
+    let low_scene = kinds.contains(&MapKind::Thickness).then(|| scene::Scene::new(&low.mesh));
     let high_scene = meshes.high.filter(|_| kinds.iter().any(|k| k.needs_high())).map(|h| scene::Scene::new(&h.mesh));
     let frames = kinds.contains(&MapKind::Normal).then(|| tangent::Frames::of(&low.mesh));
     let bounds = low.mesh.bounds();
     let context = maps::Context {
         low,
+        packets: packets.as_ref(),
         scene: low_scene.as_ref(),
         settings,
         distances,

@@ -33,14 +33,7 @@ pub struct Hit {
 impl Scene {
     /// Builds the BVH of `mesh`'s triangles.
     pub fn new(mesh: &Mesh) -> Scene {
-        let tris: Vec<Triangle> = mesh
-            .indices
-            .chunks_exact(3)
-            .map(|t| {
-                let [v0, v1, v2] = [t[0], t[1], t[2]].map(|i| Vec3A::from(mesh.positions[i as usize]));
-                Triangle { v0, v1, v2 }
-            })
-            .collect();
+        let tris = triangles(mesh);
         let bvh = build_cwbvh_from_tris(&tris, BvhBuildParams::medium_build(), &mut std::time::Duration::default());
         let original = bvh.primitive_indices.clone();
         let triangles = original.iter().map(|&i| RtTriangle::from(&tris[i as usize])).collect();
@@ -65,11 +58,24 @@ impl Scene {
         })
     }
 
-    /// Whether anything lies along `origin + t dir` for `t` in `[tmin, tmax]`.
+    /// Whether anything lies along `origin + t dir` for `t` in `[tmin, tmax]` (ambient
+    /// occlusion traces packets instead, `packet.rs`; this is what they are checked against).
+    #[cfg(test)]
     pub fn occluded(&self, origin: Vec3, dir: Vec3, tmin: f32, tmax: f32) -> bool {
         let ray = ray(origin, dir, tmin, tmax);
         !self.bvh.ray_traverse_miss(ray, |r, id| intersect(&self.triangles[id], r))
     }
+}
+
+/// `mesh`'s triangles as the BVH builders take them.
+pub fn triangles(mesh: &Mesh) -> Vec<Triangle> {
+    mesh.indices
+        .chunks_exact(3)
+        .map(|t| {
+            let [v0, v1, v2] = [t[0], t[1], t[2]].map(|i| Vec3A::from(mesh.positions[i as usize]));
+            Triangle { v0, v1, v2 }
+        })
+        .collect()
 }
 
 /// The distance along `ray` to `tri` within its range, or infinity: Möller and Trumbore's

@@ -6,23 +6,29 @@ use crate::mesh::{Mesh, ObjScene};
 use glam::{Mat3, Mat4, Vec3};
 use std::path::Path;
 
-/// A mesh to bake from or onto: its triangles, and the names of its parts and materials.
+/// A mesh to bake from or onto: its file, and its triangles with their parts and
+/// materials (an [`ObjScene`], whatever file it came from: its fields read through).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SourceMesh {
     /// The file, as messages name it.
     pub path: String,
-    /// The triangles, in the file's units; uvs with v growing downwards, as image rows.
-    pub mesh: Mesh,
-    /// Whether the file gives texture coordinates.
-    pub has_uvs: bool,
-    /// Each triangle's part (an index into `parts`).
-    pub triangle_parts: Vec<u32>,
-    /// Each triangle's material (an index into `materials`).
-    pub triangle_materials: Vec<u32>,
-    /// Part names.
-    pub parts: Vec<String>,
-    /// Material names.
-    pub materials: Vec<String>,
+    /// The triangles, in the file's units (uvs with v growing downwards, as image rows),
+    /// with each one's part and material.
+    pub scene: ObjScene,
+}
+
+impl std::ops::Deref for SourceMesh {
+    type Target = ObjScene;
+
+    fn deref(&self) -> &ObjScene {
+        &self.scene
+    }
+}
+
+impl std::ops::DerefMut for SourceMesh {
+    fn deref_mut(&mut self) -> &mut ObjScene {
+        &mut self.scene
+    }
 }
 
 /// Reads a mesh file: `.obj`, `.gltf` or `.glb`.
@@ -61,29 +67,21 @@ pub fn parse(name: &str, bytes: &[u8], ext: Option<&str>, dir: Option<&Path>) ->
 impl SourceMesh {
     /// A mesh read from an OBJ file.
     pub fn from_obj(path: String, scene: ObjScene) -> SourceMesh {
-        SourceMesh {
-            path,
-            mesh: scene.mesh,
-            has_uvs: scene.has_uvs,
-            triangle_parts: scene.triangle_parts,
-            triangle_materials: scene.triangle_materials,
-            parts: scene.parts,
-            materials: scene.materials,
-        }
+        SourceMesh { path, scene }
     }
 
     /// A mesh of one part and one material (the built-in shapes, tests).
     pub fn from_mesh(path: &str, mesh: Mesh) -> SourceMesh {
         let n = mesh.indices.len() / 3;
-        SourceMesh {
-            path: path.to_string(),
+        let scene = ObjScene {
             mesh,
             has_uvs: true,
             triangle_parts: vec![0; n],
             triangle_materials: vec![0; n],
             parts: vec!["default".into()],
             materials: vec!["default".into()],
-        }
+        };
+        SourceMesh { path: path.to_string(), scene }
     }
 
     /// Its triangle count.
@@ -154,7 +152,8 @@ impl SourceMesh {
 fn read_gltf(name: &str, bytes: &[u8], dir: Option<&Path>) -> Result<SourceMesh, String> {
     let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| format!("not a glTF file: {e}"))?;
     let buffers = gltf.buffers().map(|b| buffer_data(&gltf, b, dir)).collect::<Result<Vec<Vec<u8>>, String>>()?;
-    let mut out = SourceMesh { path: name.to_string(), has_uvs: true, ..SourceMesh::default() };
+    let scene = ObjScene { has_uvs: true, ..ObjScene::default() };
+    let mut out = SourceMesh { path: name.to_string(), scene };
     let scene = gltf.default_scene().or_else(|| gltf.scenes().next()).ok_or("the file has no scene")?;
     let mut stack: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
     while let Some((node, parent)) = stack.pop() {
