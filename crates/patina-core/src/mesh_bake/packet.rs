@@ -237,7 +237,7 @@ mod tests {
                 let (a, b) = (k as f32 * 0.754_877_7 % 1.0, k as f32 * 0.569_840_3 % 1.0);
                 let z = 1.0 - 2.0 * a;
                 let r = (1.0 - z * z).sqrt();
-                let d = Vec3::new(r * (6.283 * b).cos(), r * (6.283 * b).sin(), z);
+                let d = Vec3::new(r * (std::f32::consts::TAU * b).cos(), r * (std::f32::consts::TAU * b).sin(), z);
                 for (axis, v) in d.to_array().into_iter().enumerate() {
                     packet.dir[axis][l] = v;
                 }
