@@ -140,11 +140,10 @@ fn occluded_lanes(packets: &Packets, packet: &Packet, tmax: f32, hits: &mut u32)
     let mut left = packet.count;
     walk(packets, packet, &mut slabs, |triangles, slabs| {
         for tri in triangles {
-            let t = lane_distances(tri, packet);
+            let hit = lane_hits(tri, packet, slabs);
             for l in 0..LANES {
-                let hit = slabs.live[l] & (t[l] <= slabs.tmax[l]);
-                left -= usize::from(hit);
-                slabs.live[l] &= !hit;
+                left -= usize::from(hit[l]);
+                slabs.live[l] &= !hit[l];
             }
             if left == 0 {
                 return true;
@@ -196,26 +195,61 @@ fn any_enters(node: &Bvh2Node, origin: Vec3, slabs: &Slabs) -> bool {
     any
 }
 
-/// Each lane's distance to one triangle (Möller and Trumbore, the origin's part shared,
-/// edges included as in `scene.rs`), or infinity where it misses or lies behind.
+/// Which live lanes meet one triangle within their range (occlusion needs no distance).
+#[inline(always)]
+fn lane_hits(tri: &[Vec3; 4], packet: &Packet, slabs: &Slabs) -> [bool; LANES] {
+    let shared = Shared::of(tri, packet);
+    let mut hit = [false; LANES];
+    for l in 0..LANES {
+        let (valid, t) = shared.lane(packet, l);
+        hit[l] = slabs.live[l] & valid & (t <= slabs.tmax[l]);
+    }
+    hit
+}
+
+/// Each lane's distance to one triangle, or infinity where it misses or lies behind.
 #[inline(always)]
 fn lane_distances(tri: &[Vec3; 4], packet: &Packet) -> [f32; LANES] {
-    const SLACK: f32 = -1e-6;
-    let [v0, e1, e2, ng] = *tri;
-    let c = v0 - packet.origin;
-    let nc = ng.dot(c);
+    let shared = Shared::of(tri, packet);
     let mut out = [f32::INFINITY; LANES];
     for l in 0..LANES {
-        let d = Vec3::new(packet.dir[0][l], packet.dir[1][l], packet.dir[2][l]);
-        let r = d.cross(c);
-        let det = ng.dot(d);
-        let inv = 1.0 / det;
-        let (u, v) = (r.dot(e2) * inv, r.dot(e1) * inv);
-        let t = nc * inv;
-        let inside = u >= SLACK && v >= SLACK && 1.0 - u - v >= SLACK;
-        out[l] = if (det != 0.0) & inside & (t > 0.0) { t } else { f32::INFINITY };
+        let (valid, t) = shared.lane(packet, l);
+        out[l] = if valid { t } else { f32::INFINITY };
     }
     out
+}
+
+/// One triangle against rays from the packet's origin (Möller and Trumbore, the origin's
+/// part computed once; edges included as in `scene.rs`).
+struct Shared {
+    e1: Vec3,
+    e2: Vec3,
+    ng: Vec3,
+    c: Vec3,
+    nc: f32,
+}
+
+impl Shared {
+    #[inline(always)]
+    fn of(tri: &[Vec3; 4], packet: &Packet) -> Shared {
+        let [v0, e1, e2, ng] = *tri;
+        let c = v0 - packet.origin;
+        Shared { e1, e2, ng, c, nc: ng.dot(c) }
+    }
+
+    /// Whether lane `l` meets the triangle ahead of the origin, and where.
+    #[inline(always)]
+    fn lane(&self, packet: &Packet, l: usize) -> (bool, f32) {
+        const SLACK: f32 = -1e-6;
+        let d = Vec3::new(packet.dir[0][l], packet.dir[1][l], packet.dir[2][l]);
+        let r = d.cross(self.c);
+        let det = self.ng.dot(d);
+        let inv = 1.0 / det;
+        let (u, v) = (r.dot(self.e2) * inv, r.dot(self.e1) * inv);
+        let t = self.nc * inv;
+        let inside = u >= SLACK && v >= SLACK && 1.0 - u - v >= SLACK;
+        ((det != 0.0) & inside & (t > 0.0), t)
+    }
 }
 
 #[cfg(test)]
