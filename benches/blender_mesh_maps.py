@@ -26,6 +26,8 @@ scene = bpy.context.scene
 scene.render.engine = "CYCLES"
 scene.cycles.device = "CPU"
 scene.render.bake.margin = 0
+# This build has no denoiser, and a bake that asks for one comes out black.
+scene.cycles.use_denoising = False
 
 
 def import_obj(path):

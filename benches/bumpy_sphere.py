@@ -27,9 +27,21 @@ with open(out, "w") as f:
     for j in range(rings + 1):
         for i in range(segments + 1):
             f.write(f"vt {i / segments:.6f} {j / rings:.6f}\n")
+    # Smooth normals from the surface's own derivatives, so every baker shades it alike.
+    for j in range(rings + 1):
+        for i in range(segments + 1):
+            e = 1e-3
+            p0, pu, pv = point(i, j), point(i + e, j), point(i, j + e)
+            du = [pu[k] - p0[k] for k in range(3)]
+            dv = [pv[k] - p0[k] for k in range(3)]
+            n = [du[1] * dv[2] - du[2] * dv[1], du[2] * dv[0] - du[0] * dv[2], du[0] * dv[1] - du[1] * dv[0]]
+            length = math.sqrt(sum(c * c for c in n))
+            if length < 1e-12:
+                n, length = [0.0, 0.0, 1.0 if j > rings / 2 else -1.0], 1.0
+            f.write(f"vn {n[0] / length:.6f} {n[1] / length:.6f} {n[2] / length:.6f}\n")
     row = segments + 1
     for j in range(rings):
         for i in range(segments):
             a = j * row + i + 1
             b, c, d = a + 1, a + row + 1, a + row
-            f.write(f"f {a}/{a} {b}/{b} {c}/{c}\nf {a}/{a} {c}/{c} {d}/{d}\n")
+            f.write(f"f {a}/{a}/{a} {b}/{b}/{b} {c}/{c}/{c}\nf {a}/{a}/{a} {c}/{c}/{c} {d}/{d}/{d}\n")
