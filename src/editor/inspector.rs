@@ -310,7 +310,9 @@ fn param_row(
                 if embedded {
                     ui.label(format!("embedded ({} KB)", text.len() * 3 / 4 / 1024));
                 } else {
-                    let hint = "built-in";
+                    // An image or a mesh left empty reads Patina's own example; a high mesh
+                    // left empty is none.
+                    let hint = if extensions.contains(&"png") { "built-in" } else { "none" };
                     ui.add(egui::TextEdit::singleline(&mut text).hint_text(hint).desired_width(120.0));
                 }
                 if ui.button("Browse...").on_hover_text(format!("Choose a {} file", extensions.join(" or "))).clicked()

@@ -137,6 +137,7 @@ pub fn euler_matrix(deg: [f32; 3]) -> glam::Mat3 {
 pub mod distance;
 pub mod gradient;
 pub mod hash;
+pub mod hsv;
 pub mod image;
 pub mod normal;
 pub mod perlin2002;

@@ -241,5 +241,5 @@ fn above(d: Vec3, ng: Vec3) -> Vec3 {
 /// The id map's colour for id `i`: hues spread by the golden ratio, so neighbouring ids
 /// differ and any count stays distinct (sRGB-encoded).
 pub fn id_colour(i: u32) -> [f32; 3] {
-    crate::nodes::hsv::hsv_to_rgb((i as f32 * 0.618_034 + 0.1).fract(), 0.65, 0.95)
+    crate::kernels::hsv::hsv_to_rgb((i as f32 * 0.618_034 + 0.1).fract(), 0.65, 0.95)
 }
