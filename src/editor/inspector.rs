@@ -313,7 +313,7 @@ fn param_row(
                     // An image or a mesh left empty reads Patina's own example; a high mesh
                     // left empty is none.
                     let hint = if extensions.contains(&"png") { "built-in" } else { "none" };
-                    ui.add(egui::TextEdit::singleline(&mut text).hint_text(hint).desired_width(120.0));
+                    ui.add(egui::TextEdit::singleline(&mut text).hint_text(hint).desired_width(80.0));
                 }
                 if ui.button("Browse...").on_hover_text(format!("Choose a {} file", extensions.join(" or "))).clicked()
                 {

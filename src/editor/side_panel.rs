@@ -37,10 +37,11 @@ impl Editor {
 
     pub(super) fn side_panel(&mut self, ui: &mut egui::Ui) {
         let selected: Vec<NodeId> = self.canvas.selection.iter().cloned().collect();
-        // The inspector scrolls rather than pushing the preview off the window: the preview
-        // and its controls keep at least `PREVIEW_BLOCK` points.
+        // The inspector scrolls rather than pushing the preview off the window (the preview
+        // and its controls keep at least `PREVIEW_BLOCK` points) or widening the panel over
+        // the canvas (a row wider than the panel scrolls sideways).
         let inspector = (ui.available_height() - PREVIEW_BLOCK).max(ui.available_height() * 0.3);
-        egui::ScrollArea::vertical().max_height(inspector).show(ui, |ui| match selected.as_slice() {
+        egui::ScrollArea::both().max_height(inspector).show(ui, |ui| match selected.as_slice() {
             [id] => {
                 let base_dir = self.path.as_deref().and_then(Path::parent).map(Path::to_path_buf);
                 let mut files = inspector::FileAsk {

@@ -57,6 +57,23 @@ fn selecting_a_wide_inspector_moves_neither_the_canvas_nor_the_preview_off_the_w
 }
 
 #[test]
+fn no_node_types_inspector_widens_the_side_panel() {
+    // Every node of the registry selected in turn: its parameter rows (file paths with their
+    // buttons, colours, ramps, choices) fit the panel, so the canvas never moves.
+    let mut h = wood_editor();
+    let canvas = h.state().canvas.rect;
+    for def in patina::nodes::REGISTRY.iter() {
+        let id = format!("sweep_{}", def.id);
+        let node = patina::graph::Node { kind: def.id.to_string(), ..Default::default() };
+        h.state_mut().graph.nodes.insert(id.clone(), node);
+        h.state_mut().canvas.selection = [id.clone()].into_iter().collect();
+        steps(&mut h, 3);
+        assert_eq!(h.state().canvas.rect, canvas, "the canvas moved with a `{}` node selected", def.id);
+        h.state_mut().graph.nodes.remove(&id);
+    }
+}
+
+#[test]
 fn the_add_menu_finds_library_graphs_by_tag() {
     let all = patina::subgraph::Library::builtin().entries();
     let names = |search: &str| -> Vec<String> {
