@@ -2,7 +2,7 @@
 //! normals, thickness, ids; normal and height from a high-poly mesh) baked into its uv
 //! layout, as PNG or EXR files with a JSON manifest.
 
-use crate::cli::common::{file_digest, parse_bytes, usage};
+use crate::cli::common::{file_digest, parse_bytes, rows_bar, usage};
 use anyhow::{Context as _, Result};
 use patina::bake::{write_pixels, BitDepth, Format, Pixels};
 use patina::json::quote as json_string;
@@ -106,14 +106,9 @@ pub fn exec(args: Args) -> Result<()> {
     let settings = settings(&args);
     let meshes = Meshes { low: &low, high: high.as_ref(), cage: cage.as_ref() };
     let start = std::time::Instant::now();
-    let bar = indicatif::ProgressBar::new(1000);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {percent}% ({eta})")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
-    bar.set_message(format!("baking {}", args.mesh.display()));
-    let progress = |f: f32| bar.set_position((f * 1000.0) as u64);
+    let rows = u64::from(args.size);
+    let bar = rows_bar(&args.mesh, rows);
+    let progress = |f: f32| bar.set_position((f * rows as f32).round() as u64);
     let maps = mesh_bake::bake(meshes, &kinds, &settings, &Watch { progress: &progress, cancel: &|| false })?;
     bar.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
@@ -189,7 +184,7 @@ fn manifest(
         ));
     }
     let r = &maps.report;
-    let d = r.distances.unwrap_or(mesh_bake::Distances { ao: 0.0, curvature: 0.0, thickness: 0.0, ray: 0.0 });
+    let d = r.distances;
     let warnings: Vec<String> = r.warnings.iter().map(|w| json_string(w)).collect();
     Ok(format!(
         concat!(

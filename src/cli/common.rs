@@ -185,7 +185,7 @@ pub fn prepared_program(
     Ok(program)
 }
 
-/// A progress bar for `total` rows of a bake of `graph`.
+/// A progress bar for `total` rows of a bake of `graph` (or of a mesh's maps).
 pub fn rows_bar(graph: &Path, total: u64) -> indicatif::ProgressBar {
     let bar = indicatif::ProgressBar::new(total);
     bar.set_style(
@@ -301,7 +301,7 @@ pub fn describe_kind(kind: &ParamKind) -> String {
         ParamKind::Vec3 { default, min, max } => format!("vec3 {default:?} in [{min}, {max}]"),
         ParamKind::Rotation { default } => format!("rotation {default:?} (degrees X, Y, Z)"),
         ParamKind::Ramp { default } => format!("ramp of {} stops", default.len()),
-        ParamKind::Path { extensions } => format!("path to a {} file (empty: built-in)", extensions.join("|")),
+        ParamKind::Path { extensions, empty } => format!("path to a {} file (empty: {empty})", extensions.join("|")),
         ParamKind::Text => "text".to_string(),
         ParamKind::Resolution { default } => format!(
             "resolution {default} (x2|x1|x1/2|x1/4|x1/8|x1/16 of the output, or {}-{} texels)",

@@ -303,17 +303,14 @@ fn param_row(
                 set(ramp_value(&stops));
             }
         }
-        (ParamKind::Path { extensions }, ParamVal::Text(mut text)) => {
+        (ParamKind::Path { extensions, empty }, ParamVal::Text(mut text)) => {
             let before = text.clone();
             ui.horizontal(|ui| {
                 let embedded = text.starts_with(crate::buffer::EMBEDDED_PREFIX);
                 if embedded {
                     ui.label(format!("embedded ({} KB)", text.len() * 3 / 4 / 1024));
                 } else {
-                    // An image or a mesh left empty reads Patina's own example; a high mesh
-                    // left empty is none.
-                    let hint = if extensions.contains(&"png") { "built-in" } else { "none" };
-                    ui.add(egui::TextEdit::singleline(&mut text).hint_text(hint).desired_width(80.0));
+                    ui.add(egui::TextEdit::singleline(&mut text).hint_text(*empty).desired_width(80.0));
                 }
                 if ui.button("Browse...").on_hover_text(format!("Choose a {} file", extensions.join(" or "))).clicked()
                 {

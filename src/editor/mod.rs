@@ -407,7 +407,7 @@ impl Editor {
     /// [`view3d::View3d::follow_mesh_map`]).
     fn follow_mesh_map(&mut self) {
         let Some(v) = &mut self.view3d else { return };
-        let node = self.graph.nodes.values().find(|n| n.kind == "mesh_map");
+        let node = self.graph.nodes.values().find(|n| n.kind == crate::nodes::mesh_map::MESH_MAP.id);
         let text = node.map(|n| match n.params.get("mesh") {
             Some(crate::graph::ParamValue::Text(t)) => t.as_str(),
             _ => "",

@@ -288,7 +288,12 @@ impl Default for View3d {
 impl View3d {
     /// Shows the mesh file at `path` (.obj, .gltf, .glb), or says why it cannot.
     pub fn load_mesh(&mut self, path: &std::path::Path) {
-        match load_mesh(path) {
+        self.show_mesh(load_mesh(path));
+    }
+
+    /// Shows a mesh that was read, or says why it could not be.
+    fn show_mesh(&mut self, mesh: Result<crate::preview3d::UserMesh, crate::mesh_bake::MeshBakeError>) {
+        match mesh {
             Ok(u) => {
                 self.settings.user_mesh = Some(u);
                 self.load_error = None;
@@ -308,20 +313,16 @@ impl View3d {
         }
         self.followed = key;
         let Some(text) = text else { return };
-        let path = crate::buffer::resolve_path(dir, text);
-        let loaded = match crate::nodes::mesh_map::named(text, &path) {
-            Ok(crate::nodes::mesh_map::Named::Map) => return,
-            Ok(crate::nodes::mesh_map::Named::Mesh(name, mesh)) => Ok((name, *mesh)),
+        use crate::nodes::mesh_map::{named, Named};
+        let shown = match named(text, &crate::buffer::resolve_path(dir, text)) {
+            Ok(Named::Map) => return,
+            Ok(Named::Mesh(name, mesh)) => Ok(crate::mesh::preview_mesh(name, *mesh)),
             Err(e) => Err(e),
         };
-        match loaded {
-            Ok((name, mesh)) => {
-                self.settings.user_mesh = Some(crate::mesh::preview_mesh(name, mesh));
-                self.settings.mapping = crate::preview3d::Mapping::MeshUv;
-                self.load_error = None;
-            }
-            Err(e) => self.load_error = Some(e.to_string()),
+        if shown.is_ok() {
+            self.settings.mapping = crate::preview3d::Mapping::MeshUv;
         }
+        self.show_mesh(shown);
     }
 
     /// The panel: settings, then the picture with orbit (drag), pan (secondary or middle

@@ -318,7 +318,7 @@ fn obj_corner(c: &str, lists: &ObjLists) -> Result<(usize, Option<usize>, Option
 }
 
 /// The index of `name` in `names`, added at the end if it is new.
-fn index_of(names: &mut Vec<String>, name: &str) -> u32 {
+pub(crate) fn index_of(names: &mut Vec<String>, name: &str) -> u32 {
     match names.iter().position(|n| n == name) {
         Some(i) => i as u32,
         None => {

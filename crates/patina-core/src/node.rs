@@ -333,6 +333,8 @@ pub enum ParamKind {
     Path {
         /// File name extensions offered by the file picker (`png`).
         extensions: &'static [&'static str],
+        /// What an empty value means, in a word or two (`built-in`, `none`).
+        empty: &'static str,
     },
     /// Free text that changes nothing computed (a subgraph input's description).
     Text,

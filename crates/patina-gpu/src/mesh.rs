@@ -5,12 +5,9 @@
 pub use patina_core::mesh::*;
 use patina_core::mesh_bake::{MeshBakeError, SourceMesh};
 
-/// Why a user's mesh file cannot be shown; the message names the file.
-pub type MeshFileError = MeshBakeError;
-
 /// Reads a mesh file (.obj, .gltf, .glb) into a preview mesh fitted into the unit sphere;
 /// an error names the file and what is wrong with it.
-pub fn load_mesh(path: &std::path::Path) -> Result<crate::preview3d::UserMesh, MeshFileError> {
+pub fn load_mesh(path: &std::path::Path) -> Result<crate::preview3d::UserMesh, MeshBakeError> {
     let source = patina_core::mesh_bake::load(path)?;
     let name = path.file_name().map_or("mesh".into(), |n| n.to_string_lossy().into_owned());
     Ok(preview_mesh(name, source))

@@ -18,13 +18,16 @@ pub fn embed(bytes: &[u8]) -> String {
 /// with the image; callers say which one it is.
 pub fn read_image(text: &str, path: &Path) -> Result<image::DynamicImage, ImageReadError> {
     match text.strip_prefix(EMBEDDED_PREFIX) {
-        Some(data) => {
-            use base64::Engine as _;
-            let bytes = base64::engine::general_purpose::STANDARD.decode(data.trim())?;
-            Ok(image::load_from_memory(&bytes)?)
-        }
+        Some(data) => Ok(image::load_from_memory(&embedded_bytes(data)?)?),
         None => Ok(image::ImageReader::open(path)?.with_guessed_format()?.decode()?),
     }
+}
+
+/// The bytes of a file embedded in a path parameter (`data`: the text after
+/// [`EMBEDDED_PREFIX`]).
+pub fn embedded_bytes(data: &str) -> Result<Vec<u8>, base64::DecodeError> {
+    use base64::Engine as _;
+    base64::engine::general_purpose::STANDARD.decode(data.trim())
 }
 
 /// Why [`read_image`] cannot decode an image.

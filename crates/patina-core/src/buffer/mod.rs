@@ -24,7 +24,7 @@ mod stored;
 
 pub use cache::BufferCache;
 pub use env::{AcceleratorError, BufferAccelerator, BufferEnv, Stencil, DEFAULT_OUTPUT};
-pub use files::{embed, read_image, resolve_path, BufferError, ImageReadError, EMBEDDED_PREFIX};
+pub use files::{embed, embedded_bytes, read_image, resolve_path, BufferError, ImageReadError, EMBEDDED_PREFIX};
 pub use job::BufferJob;
 pub use size::{
     bytes, default_memory_limit, node_side, Footprint, MemoryError, NodeFootprint, Resolution, MAX_RESOLUTION,

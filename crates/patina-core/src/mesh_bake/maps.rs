@@ -25,6 +25,9 @@ pub struct Context<'a> {
     pub distances: Distances,
     /// The low mesh's bounding box.
     pub bounds: (Vec3, Vec3),
+    /// How far ray origins are lifted off the surface, so a ray never meets its own
+    /// triangle ([`lift`] of the bounds).
+    pub lift: f32,
     /// The high mesh, for normal and height.
     pub transfer: Option<Transfer<'a>>,
 }
@@ -47,12 +50,11 @@ pub struct Surface {
 impl Surface {
     /// The point of triangle `t` of `mesh` at `bary`.
     pub fn of(mesh: &Mesh, t: u32, bary: [f32; 3]) -> Surface {
-        let corners = corner_indices(mesh, t);
-        let p = interpolate(corners.map(|i| Vec3::from(mesh.positions[i])), bary);
-        let n = interpolate(corners.map(|i| Vec3::from(mesh.normals[i])), bary);
-        let [a, b, c] = corners.map(|i| Vec3::from(mesh.positions[i]));
-        let n = super::unit_or(n, (b - a).cross(c - a).normalize_or(Vec3::Z));
-        let ng = (b - a).cross(c - a).normalize_or(n);
+        let [a, b, c] = corner_indices(mesh, t).map(|i| Vec3::from(mesh.positions[i]));
+        let p = a * bary[0] + b * bary[1] + c * bary[2];
+        let face = (b - a).cross(c - a);
+        let n = interpolate(&mesh.normals, mesh, t, bary).normalize_or(face.normalize_or(Vec3::Z));
+        let ng = face.normalize_or(n);
         let ng = if ng.dot(n) < 0.0 { -ng } else { ng };
         Surface { p, n, ng, triangle: t, bary }
     }
@@ -64,9 +66,11 @@ pub fn corner_indices(mesh: &Mesh, t: u32) -> [usize; 3] {
     [mesh.indices[k] as usize, mesh.indices[k + 1] as usize, mesh.indices[k + 2] as usize]
 }
 
-/// `bary`'s weighting of three corner values.
-pub fn interpolate(v: [Vec3; 3], bary: [f32; 3]) -> Vec3 {
-    v[0] * bary[0] + v[1] * bary[1] + v[2] * bary[2]
+/// A per-vertex attribute of `mesh` (`values`: its positions or normals) at `bary` in
+/// triangle `t`.
+pub fn interpolate(values: &[[f32; 3]], mesh: &Mesh, t: u32, bary: [f32; 3]) -> Vec3 {
+    let [a, b, c] = corner_indices(mesh, t).map(|i| Vec3::from(values[i]));
+    a * bary[0] + b * bary[1] + c * bary[2]
 }
 
 impl Context<'_> {
@@ -84,10 +88,7 @@ impl Context<'_> {
                 MapKind::Thickness => [self.thickness(&s, seed); 3],
                 MapKind::Position => self.position(s.p),
                 MapKind::WorldNormal => (s.n * 0.5 + 0.5).to_array(),
-                MapKind::Id => {
-                    let (id, _) = self.low.id(s.triangle as usize, self.settings.id_by);
-                    id_colour(id)
-                }
+                MapKind::Id => id_colour(self.low.id(s.triangle as usize, self.settings.id_by)),
                 MapKind::Normal => match (&self.transfer, found.flatten()) {
                     (Some(t), Some(f)) => t.tangent_normal(&s, f.normal),
                     _ => [0.5, 0.5, 1.0],
@@ -104,17 +105,12 @@ impl Context<'_> {
         matches!(found, Some(None))
     }
 
-    /// How far ray origins are lifted off the surface, so a ray never meets its own triangle.
-    fn lift(&self) -> f32 {
-        1e-4 * (self.bounds.1 - self.bounds.0).length().max(1e-6)
-    }
-
     /// Ambient occlusion: the share of cosine-weighted rays over the normal's hemisphere
     /// that nothing stops within the distance (1 open, 0 enclosed), traced in packets.
     fn ao(&self, s: &Surface, seed: u32) -> f32 {
         let Some(packets) = self.packets else { return 1.0 };
         let rays = self.settings.rays;
-        let origin = s.p + s.ng * self.lift();
+        let origin = s.p + s.ng * self.lift;
         // Packets of rays close in azimuth (the sample's second coordinate) cross more of
         // the same nodes than packets spread over the whole hemisphere.
         let mut samples: Vec<(f32, f32)> = (0..rays).map(|k| sample(seed, k)).collect();
@@ -147,19 +143,15 @@ impl Context<'_> {
             into.push(i);
             out.push(o);
         }
-        let swept = |t: f32| if t.is_finite() { (t / r).powi(3) } else { -1.0 };
         let mut inside = 0.0;
         for (dirs, sign) in [(&into, -1.0), (&out, 1.0)] {
-            let origin = s.p + s.ng * (sign * self.lift());
+            let origin = s.p + s.ng * (sign * self.lift);
             for chunk in dirs.chunks(LANES) {
                 let t = packets.distances(&packet_of(origin, chunk), r);
                 for &t in &t[..chunk.len()] {
-                    inside += match (sign < 0.0, swept(t)) {
-                        (true, v) if v < 0.0 => 1.0,
-                        (true, v) => v,
-                        (false, v) if v < 0.0 => 0.0,
-                        (false, v) => 1.0 - v,
-                    };
+                    // The share of the ray's length before its hit (all of it without one).
+                    let swept = (t.min(r) / r).powi(3);
+                    inside += if sign < 0.0 { swept } else { 1.0 - swept };
                 }
             }
         }
@@ -172,7 +164,7 @@ impl Context<'_> {
     fn thickness(&self, s: &Surface, seed: u32) -> f32 {
         let Some(scene) = self.scene else { return 0.0 };
         let (rays, far) = (self.settings.rays, self.distances.thickness);
-        let origin = s.p - s.ng * self.lift();
+        let origin = s.p - s.ng * self.lift;
         let total: f32 = (0..rays)
             .map(|k| {
                 let d = above(cosine_direction(-s.n, sample(seed, k)), -s.ng);
@@ -189,6 +181,12 @@ impl Context<'_> {
         let axis = |v: f32, lo: f32, e: f32| if e > 0.0 { ((v - lo) / e).clamp(0.0, 1.0) } else { 0.5 };
         [axis(p.x, lo.x, extent.x), axis(p.y, lo.y, extent.y), axis(p.z, lo.z, extent.z)]
     }
+}
+
+/// How far ray origins are lifted off a mesh with bounding box `bounds`: a ten-thousandth
+/// of its diagonal.
+pub fn lift((lo, hi): (Vec3, Vec3)) -> f32 {
+    1e-4 * (hi - lo).length().max(1e-6)
 }
 
 /// A packet of the rays from `origin` along `dirs` (at most [`LANES`]).

@@ -8,7 +8,8 @@
 //!
 //! The phases, one module each: `source` reads OBJ and glTF files and checks them, `raster`
 //! finds the triangle and barycentric coordinates under each texel centre, `scene` casts
-//! rays on a BVH (the `obvhs` crate), `maps` computes each map at a texel, `transfer` the
+//! single rays on a BVH (the `obvhs` crate) and `packet` a texel's rays sixteen at a time,
+//! `maps` computes each map at a texel, `transfer` the
 //! high-to-low maps, `tangent` the tangent frames, `dilate` spreads the maps past the uv
 //! islands' edges. Every texel's rays come from its own index, so the bytes are the same at
 //! any thread count.
@@ -26,7 +27,6 @@ mod transfer;
 pub use source::{load, SourceMesh};
 
 use crate::node::Options;
-use glam::Vec3;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
@@ -64,11 +64,6 @@ impl MapKind {
     /// Whether this map needs a high-poly mesh.
     pub fn needs_high(self) -> bool {
         matches!(self, MapKind::Normal | MapKind::Height)
-    }
-
-    /// Whether the map casts rays per texel (what `rays` sets).
-    pub fn casts_rays(self) -> bool {
-        matches!(self, MapKind::Ao | MapKind::Curvature | MapKind::Thickness)
     }
 }
 
@@ -136,7 +131,7 @@ impl Default for Settings {
 }
 
 /// The distances a bake used, resolved from [`Settings`] and the mesh's size.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Distances {
     /// Ambient occlusion's reach.
     pub ao: f32,
@@ -163,7 +158,7 @@ pub struct Report {
     /// Share of the high mesh's rays that found no surface (when there is one).
     pub missed: Option<f32>,
     /// The distances used.
-    pub distances: Option<Distances>,
+    pub distances: Distances,
     /// Warnings for people, each naming its file.
     pub warnings: Vec<String>,
 }
@@ -292,11 +287,12 @@ pub fn bake(
     let coverage = raster::Coverage::of(&low.mesh, size);
     let mut report = coverage.report(low);
     let distances = distances(low, settings);
-    report.distances = Some(distances);
+    report.distances = distances;
     let packets =
         kinds.iter().any(|k| matches!(k, MapKind::Ao | MapKind::Curvature)).then(|| packet::Packets::new(&low.mesh));
     let low_scene = kinds.contains(&MapKind::Thickness).then(|| scene::Scene::new(&low.mesh));
-    let high_scene = meshes.high.filter(|_| kinds.iter().any(|k| k.needs_high())).map(|h| scene::Scene::new(&h.mesh));
+    let high = meshes.high.filter(|_| kinds.iter().any(|k| k.needs_high()));
+    let high_scene = high.map(|h| (h, scene::Scene::new(&h.mesh)));
     let frames = kinds.contains(&MapKind::Normal).then(|| tangent::Frames::of(&low.mesh));
     let bounds = low.mesh.bounds();
     let context = maps::Context {
@@ -306,9 +302,10 @@ pub fn bake(
         settings,
         distances,
         bounds,
-        transfer: high_scene.as_ref().map(|s| transfer::Transfer {
-            high: meshes.high.map_or(low, |h| h),
-            scene: s,
+        lift: maps::lift(bounds),
+        transfer: high_scene.as_ref().map(|(high, scene)| transfer::Transfer {
+            high,
+            scene,
             cage: meshes.cage,
             frames: frames.as_ref(),
             distance: distances.ray,
@@ -389,15 +386,27 @@ pub fn memory_needed(meshes: Meshes<'_>, kinds: &[MapKind], size: usize) -> u64 
     mesh(meshes.low) + meshes.high.map_or(0, mesh) + texels * (4 + 24) + texels * components * 4 * 2
 }
 
-/// The distances to use: those given, else shares of the low mesh's diagonal.
+/// The distances to use: those given, else [`default_distances`].
 fn distances(low: &SourceMesh, settings: &Settings) -> Distances {
+    let d = default_distances(low);
+    Distances {
+        ao: settings.ao_distance.unwrap_or(d.ao),
+        curvature: settings.curvature_radius.unwrap_or(d.curvature),
+        thickness: settings.thickness_distance.unwrap_or(d.thickness),
+        ray: settings.ray_distance.unwrap_or(d.ray),
+    }
+}
+
+/// The distances a bake of `low` takes when none are given: the `DEFAULT_*` shares of its
+/// bounding box's diagonal.
+pub fn default_distances(low: &SourceMesh) -> Distances {
     let (lo, hi) = low.mesh.bounds();
     let diagonal = (hi - lo).length().max(1e-6);
     Distances {
-        ao: settings.ao_distance.unwrap_or(DEFAULT_AO_DISTANCE * diagonal),
-        curvature: settings.curvature_radius.unwrap_or(DEFAULT_CURVATURE_RADIUS * diagonal),
-        thickness: settings.thickness_distance.unwrap_or(DEFAULT_THICKNESS_DISTANCE * diagonal),
-        ray: settings.ray_distance.unwrap_or(DEFAULT_RAY_DISTANCE * diagonal),
+        ao: DEFAULT_AO_DISTANCE * diagonal,
+        curvature: DEFAULT_CURVATURE_RADIUS * diagonal,
+        thickness: DEFAULT_THICKNESS_DISTANCE * diagonal,
+        ray: DEFAULT_RAY_DISTANCE * diagonal,
     }
 }
 
@@ -467,9 +476,4 @@ fn texel_values(
         offset += c;
     }
     Ok(TexelValues { planes, misses: misses.load(Ordering::Relaxed) })
-}
-
-/// `v` scaled to unit length, or `fallback` when it has none.
-fn unit_or(v: Vec3, fallback: Vec3) -> Vec3 {
-    v.try_normalize().unwrap_or(fallback)
 }

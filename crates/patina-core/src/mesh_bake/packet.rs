@@ -4,6 +4,7 @@
 //! allows): for occlusion a ray leaves the packet at its first hit, for distances each
 //! ray's range shrinks to its nearest hit so far.
 
+use super::scene::{crossing, prepared, triangles, Prepared};
 use crate::mesh::Mesh;
 use glam::Vec3;
 use obvhs::bvh2::node::Bvh2Node;
@@ -19,8 +20,8 @@ const LEAF: u32 = 4;
 /// A mesh's triangles under a binary BVH, for packets.
 pub struct Packets {
     nodes: Vec<Bvh2Node>,
-    /// The triangles in the BVH's order: `v0`, `v0 - v1`, `v2 - v0`, `(v0 - v1) x (v2 - v0)`.
-    triangles: Vec<[Vec3; 4]>,
+    /// The triangles in the BVH's order.
+    triangles: Vec<Prepared>,
 }
 
 /// Rays from one origin: directions (unit) lane by lane; lanes past `count` are unused.
@@ -36,18 +37,10 @@ pub struct Packet {
 impl Packets {
     /// Builds the BVH of `mesh`'s triangles.
     pub fn new(mesh: &Mesh) -> Packets {
-        let tris = super::scene::triangles(mesh);
+        let tris = triangles(mesh);
         let params = BvhBuildParams { max_prims_per_leaf: LEAF, ..BvhBuildParams::medium_build() };
         let bvh: Bvh2 = build_bvh2_from_tris(&tris, params, &mut std::time::Duration::default());
-        let triangles = bvh
-            .primitive_indices
-            .iter()
-            .map(|&i| {
-                let t = &tris[i as usize];
-                let (v0, e1, e2) = (Vec3::from(t.v0), Vec3::from(t.v0 - t.v1), Vec3::from(t.v2 - t.v0));
-                [v0, e1, e2, e1.cross(e2)]
-            })
-            .collect();
+        let triangles = bvh.primitive_indices.iter().map(|&i| prepared(&tris[i as usize])).collect();
         Packets { nodes: bvh.nodes, triangles }
     }
 
@@ -105,7 +98,7 @@ impl Slabs {
 /// Walks the BVH with the packet, nearer child first, calling `leaf` with each leaf's
 /// triangles that some live ray reaches; `leaf` returns true to stop.
 #[inline(always)]
-fn walk(packets: &Packets, packet: &Packet, slabs: &mut Slabs, mut leaf: impl FnMut(&[[Vec3; 4]], &mut Slabs) -> bool) {
+fn walk(packets: &Packets, packet: &Packet, slabs: &mut Slabs, mut leaf: impl FnMut(&[Prepared], &mut Slabs) -> bool) {
     let mut stack = [0u32; 64];
     let mut top = 1;
     while top > 0 {
@@ -197,59 +190,28 @@ fn any_enters(node: &Bvh2Node, origin: Vec3, slabs: &Slabs) -> bool {
 
 /// Which live lanes meet one triangle within their range (occlusion needs no distance).
 #[inline(always)]
-fn lane_hits(tri: &[Vec3; 4], packet: &Packet, slabs: &Slabs) -> [bool; LANES] {
-    let shared = Shared::of(tri, packet);
+fn lane_hits(tri: &Prepared, packet: &Packet, slabs: &Slabs) -> [bool; LANES] {
+    let t = lane_distances(tri, packet);
     let mut hit = [false; LANES];
     for l in 0..LANES {
-        let (valid, t) = shared.lane(packet, l);
-        hit[l] = slabs.live[l] & valid & (t <= slabs.tmax[l]);
+        hit[l] = slabs.live[l] & (t[l] <= slabs.tmax[l]);
     }
     hit
 }
 
-/// Each lane's distance to one triangle, or infinity where it misses or lies behind.
+/// Each lane's distance to one triangle, or infinity where it misses or lies behind (the
+/// origin's part of the test computed once for all lanes).
 #[inline(always)]
-fn lane_distances(tri: &[Vec3; 4], packet: &Packet) -> [f32; LANES] {
-    let shared = Shared::of(tri, packet);
+fn lane_distances(tri: &Prepared, packet: &Packet) -> [f32; LANES] {
+    let c = tri[0] - packet.origin;
+    let nc = tri[3].dot(c);
     let mut out = [f32::INFINITY; LANES];
     for l in 0..LANES {
-        let (valid, t) = shared.lane(packet, l);
-        out[l] = if valid { t } else { f32::INFINITY };
+        let d = Vec3::new(packet.dir[0][l], packet.dir[1][l], packet.dir[2][l]);
+        let x = crossing(tri, c, nc, d);
+        out[l] = if x.inside & (x.t > 0.0) { x.t } else { f32::INFINITY };
     }
     out
-}
-
-/// One triangle against rays from the packet's origin (Möller and Trumbore, the origin's
-/// part computed once; edges included as in `scene.rs`).
-struct Shared {
-    e1: Vec3,
-    e2: Vec3,
-    ng: Vec3,
-    c: Vec3,
-    nc: f32,
-}
-
-impl Shared {
-    #[inline(always)]
-    fn of(tri: &[Vec3; 4], packet: &Packet) -> Shared {
-        let [v0, e1, e2, ng] = *tri;
-        let c = v0 - packet.origin;
-        Shared { e1, e2, ng, c, nc: ng.dot(c) }
-    }
-
-    /// Whether lane `l` meets the triangle ahead of the origin, and where.
-    #[inline(always)]
-    fn lane(&self, packet: &Packet, l: usize) -> (bool, f32) {
-        const SLACK: f32 = -1e-6;
-        let d = Vec3::new(packet.dir[0][l], packet.dir[1][l], packet.dir[2][l]);
-        let r = d.cross(self.c);
-        let det = self.ng.dot(d);
-        let inv = 1.0 / det;
-        let (u, v) = (r.dot(self.e2) * inv, r.dot(self.e1) * inv);
-        let t = self.nc * inv;
-        let inside = u >= SLACK && v >= SLACK && 1.0 - u - v >= SLACK;
-        ((det != 0.0) & inside & (t > 0.0), t)
-    }
 }
 
 #[cfg(test)]

@@ -4,7 +4,6 @@ use crate::mesh::Mesh;
 use glam::{Vec3, Vec3A};
 use obvhs::cwbvh::{builder::build_cwbvh_from_tris, CwBvh};
 use obvhs::ray::{Ray, RayHit};
-use obvhs::rt_triangle::RtTriangle;
 use obvhs::triangle::Triangle;
 use obvhs::BvhBuildParams;
 
@@ -12,7 +11,7 @@ use obvhs::BvhBuildParams;
 pub struct Scene {
     bvh: CwBvh,
     /// The triangles in the BVH's order.
-    triangles: Vec<RtTriangle>,
+    triangles: Vec<Prepared>,
     /// Each of them's index in the mesh.
     original: Vec<u32>,
 }
@@ -36,7 +35,7 @@ impl Scene {
         let tris = triangles(mesh);
         let bvh = build_cwbvh_from_tris(&tris, BvhBuildParams::medium_build(), &mut std::time::Duration::default());
         let original = bvh.primitive_indices.clone();
-        let triangles = original.iter().map(|&i| RtTriangle::from(&tris[i as usize])).collect();
+        let triangles = original.iter().map(|&i| prepared(&tris[i as usize])).collect();
         Scene { bvh, triangles, original }
     }
 
@@ -48,13 +47,14 @@ impl Scene {
             return None;
         }
         let tri = &self.triangles[hit.primitive_id as usize];
-        let uv = tri.compute_barycentric(&ray);
+        let (c, d) = (tri[0] - origin, Vec3::from(ray.direction));
+        let [u, v] = crossing(tri, c, tri[3].dot(c), d).uv;
         Some(Hit {
             triangle: self.original[hit.primitive_id as usize],
             t: hit.t,
-            bary: [1.0 - uv.x - uv.y, uv.x, uv.y],
-            // `ng` is e1 x e2 = (v0 - v1) x (v2 - v0): the winding's normal reversed.
-            front: tri.ng.dot(ray.direction) > 0.0,
+            bary: [1.0 - u - v, u, v],
+            // `ng` is the winding's normal reversed.
+            front: tri[3].dot(d) > 0.0,
         })
     }
 
@@ -78,28 +78,53 @@ pub fn triangles(mesh: &Mesh) -> Vec<Triangle> {
         .collect()
 }
 
-/// The distance along `ray` to `tri` within its range, or infinity: Möller and Trumbore's
-/// test as `obvhs` has it, but with barycentric coordinates a hair below zero accepted, so
-/// that a ray through an edge (or a vertex) meets one of the triangles there rather than
-/// slipping between them (the crate's own test refuses a coordinate of -0.0 on both sides).
-fn intersect(tri: &RtTriangle, ray: &Ray) -> f32 {
+/// A triangle ready for ray tests, as `obvhs` lays one out: `v0`, `e1 = v0 - v1`,
+/// `e2 = v2 - v0` and `ng = e1 x e2` (the winding's normal reversed).
+pub type Prepared = [Vec3; 4];
+
+/// `t` as [`Prepared`].
+pub fn prepared(t: &Triangle) -> Prepared {
+    let (v0, e1, e2) = (Vec3::from(t.v0), Vec3::from(t.v0 - t.v1), Vec3::from(t.v2 - t.v0));
+    [v0, e1, e2, e1.cross(e2)]
+}
+
+/// Where a ray meets a triangle's plane, and whether inside the triangle.
+#[derive(Clone, Copy, Debug)]
+pub struct Crossing {
+    /// Whether the ray crosses the plane inside the triangle (edges included).
+    pub inside: bool,
+    /// The distance along the ray (negative behind its origin).
+    pub t: f32,
+    /// The barycentric weights of `v1` and `v2`.
+    pub uv: [f32; 2],
+}
+
+/// Möller and Trumbore's test of a ray along `d` from a point `c` short of `tri`'s `v0`
+/// (`c = v0 - origin`, `nc = ng . c`, shared by the rays of a packet), with barycentric
+/// coordinates a hair below zero accepted: a ray through an edge (or a vertex) meets one of
+/// the triangles there rather than slipping between them (`obvhs`'s own test refuses a
+/// coordinate of -0.0 on both sides).
+#[inline(always)]
+pub fn crossing(tri: &Prepared, c: Vec3, nc: f32, d: Vec3) -> Crossing {
     const SLACK: f32 = -1e-6;
-    let c = tri.v0 - ray.origin;
-    let r = ray.direction.cross(c);
-    let det = tri.ng.dot(ray.direction);
-    if det == 0.0 {
-        return f32::INFINITY;
+    let [_, e1, e2, ng] = *tri;
+    let r = d.cross(c);
+    let det = ng.dot(d);
+    let inv = 1.0 / det;
+    let (u, v) = (r.dot(e2) * inv, r.dot(e1) * inv);
+    let inside = (det != 0.0) & (u >= SLACK) & (v >= SLACK) & (1.0 - u - v >= SLACK);
+    Crossing { inside, t: nc * inv, uv: [u, v] }
+}
+
+/// The distance along `ray` to `tri` within its range, or infinity.
+fn intersect(tri: &Prepared, ray: &Ray) -> f32 {
+    let c = tri[0] - Vec3::from(ray.origin);
+    let x = crossing(tri, c, tri[3].dot(c), Vec3::from(ray.direction));
+    if x.inside && x.t >= ray.tmin && x.t <= ray.tmax {
+        x.t
+    } else {
+        f32::INFINITY
     }
-    let inv_det = 1.0 / det;
-    let u = r.dot(tri.e2) * inv_det;
-    let v = r.dot(tri.e1) * inv_det;
-    if u >= SLACK && v >= SLACK && 1.0 - u - v >= SLACK {
-        let t = tri.ng.dot(c) * inv_det;
-        if t >= ray.tmin && t <= ray.tmax {
-            return t;
-        }
-    }
-    f32::INFINITY
 }
 
 /// The BVH's ray. Its traversal picks the octant from the sign bits of the direction, and a

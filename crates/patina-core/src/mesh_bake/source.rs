@@ -2,7 +2,7 @@
 //! triangle's part and material, checked before any work.
 
 use super::{IdBy, MeshBakeError};
-use crate::mesh::{Mesh, ObjScene};
+use crate::mesh::{index_of, Mesh, ObjScene};
 use glam::{Mat3, Mat4, Vec3};
 use std::path::Path;
 
@@ -57,7 +57,7 @@ pub fn parse(name: &str, bytes: &[u8], ext: Option<&str>, dir: Option<&Path>) ->
             let text =
                 std::str::from_utf8(bytes).map_err(|_| invalid("an OBJ file is text, and this is not".into()))?;
             let scene = ObjScene::parse(text).map_err(|e| invalid(e.to_string()))?;
-            Ok(SourceMesh::from_obj(name.to_string(), scene))
+            Ok(SourceMesh { path: name.to_string(), scene })
         }
         "gltf" | "glb" => read_gltf(name, bytes, dir).map_err(invalid),
         _ => Err(invalid("Patina reads meshes from .obj, .gltf and .glb files".into())),
@@ -65,11 +65,6 @@ pub fn parse(name: &str, bytes: &[u8], ext: Option<&str>, dir: Option<&Path>) ->
 }
 
 impl SourceMesh {
-    /// A mesh read from an OBJ file.
-    pub fn from_obj(path: String, scene: ObjScene) -> SourceMesh {
-        SourceMesh { path, scene }
-    }
-
     /// A mesh of one part and one material (the built-in shapes, tests).
     pub fn from_mesh(path: &str, mesh: Mesh) -> SourceMesh {
         let n = mesh.indices.len() / 3;
@@ -89,11 +84,11 @@ impl SourceMesh {
         self.mesh.indices.len() / 3
     }
 
-    /// The id triangle `t` has in the id map, and how many ids there are.
-    pub fn id(&self, t: usize, by: IdBy) -> (u32, usize) {
+    /// The id triangle `t` has in the id map.
+    pub fn id(&self, t: usize, by: IdBy) -> u32 {
         match by {
-            IdBy::Material => (self.triangle_materials[t], self.materials.len()),
-            IdBy::Part => (self.triangle_parts[t], self.parts.len()),
+            IdBy::Material => self.triangle_materials[t],
+            IdBy::Part => self.triangle_parts[t],
         }
     }
 
@@ -188,30 +183,13 @@ fn buffer_data(gltf: &gltf::Gltf, buffer: gltf::Buffer, dir: Option<&Path>) -> R
 
 /// Appends a glTF mesh's triangle primitives, transformed by `world`.
 fn add_gltf_mesh(out: &mut SourceMesh, mesh: &gltf::Mesh, world: Mat4, buffers: &[Vec<u8>]) -> Result<(), String> {
-    let normal_matrix = Mat3::from_mat4(world).inverse().transpose();
-    let part = index_of(&mut out.parts, mesh.name().map_or_else(|| format!("mesh {}", mesh.index()), str::to_string));
+    let part = index_of(&mut out.parts, &mesh.name().map_or_else(|| format!("mesh {}", mesh.index()), str::to_string));
     for primitive in mesh.primitives().filter(|p| p.mode() == gltf::mesh::Mode::Triangles) {
         let reader = primitive.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
-        let Some(positions) = reader.read_positions() else { continue };
-        let base = out.mesh.positions.len() as u32;
-        out.mesh.positions.extend(positions.map(|p| world.transform_point3(Vec3::from(p)).to_array()));
-        let count = out.mesh.positions.len() - base as usize;
-        match reader.read_tex_coords(0) {
-            Some(t) => out.mesh.uvs.extend(t.into_f32()),
-            None => {
-                out.has_uvs = false;
-                out.mesh.uvs.extend(std::iter::repeat_n([0.0, 0.0], count));
-            }
-        }
-        let normals: Vec<[f32; 3]> = match reader.read_normals() {
-            Some(n) => n.map(|n| super::unit_or(normal_matrix * Vec3::from(n), Vec3::Z).to_array()).collect(),
-            None => Vec::new(),
-        };
-        let indices: Vec<u32> = match reader.read_indices() {
-            Some(i) => i.into_u32().collect(),
-            None => (0..count as u32).collect(),
-        };
-        if out.mesh.uvs.len() != out.mesh.positions.len() || indices.iter().any(|&i| i as usize >= count) {
+        let Some((triangles, has_uvs)) = read_primitive(&reader, world) else { continue };
+        let triangles_count = triangles.indices.len() / 3;
+        let count = triangles.positions.len();
+        if triangles.uvs.len() != count || triangles.indices.iter().any(|&i| i as usize >= count) {
             return Err(format!("mesh {} has a primitive whose accessors disagree", mesh.index()));
         }
         let material = primitive.material();
@@ -219,40 +197,41 @@ fn add_gltf_mesh(out: &mut SourceMesh, mesh: &gltf::Mesh, world: Mat4, buffers: 
             || material.index().map_or("default".to_string(), |i| format!("material {i}")),
             str::to_string,
         );
-        let material = index_of(&mut out.materials, material_name);
-        let triangles = indices.len() / 3;
-        out.mesh.indices.extend(indices[..triangles * 3].iter().map(|i| i + base));
-        out.triangle_parts.extend(std::iter::repeat_n(part, triangles));
-        out.triangle_materials.extend(std::iter::repeat_n(material, triangles));
-        append_normals(&mut out.mesh, normals, base as usize, &indices[..triangles * 3]);
+        let material = index_of(&mut out.materials, &material_name);
+        out.has_uvs &= has_uvs;
+        out.mesh.append(&triangles);
+        out.triangle_parts.extend(std::iter::repeat_n(part, triangles_count));
+        out.triangle_materials.extend(std::iter::repeat_n(material, triangles_count));
     }
     Ok(())
 }
 
-/// Gives the vertices from `base` on the file's normals, or ones computed from their faces.
-fn append_normals(mesh: &mut Mesh, normals: Vec<[f32; 3]>, base: usize, indices: &[u32]) {
-    if normals.len() == mesh.positions.len() - base {
-        mesh.normals.extend(normals);
-        return;
+/// One triangle primitive as a mesh of its own, placed by `world` (normals from its faces
+/// where the file has none), and whether it has uvs; `None` without positions.
+fn read_primitive<'a, F>(reader: &gltf::mesh::Reader<'a, 'a, F>, world: Mat4) -> Option<(Mesh, bool)>
+where
+    F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'a [u8]>,
+{
+    let positions = reader.read_positions()?;
+    let mut mesh = Mesh {
+        positions: positions.map(|p| world.transform_point3(Vec3::from(p)).to_array()).collect(),
+        ..Mesh::default()
+    };
+    let count = mesh.positions.len();
+    let uvs = reader.read_tex_coords(0).map(|t| t.into_f32().collect::<Vec<_>>());
+    let has_uvs = uvs.is_some();
+    mesh.uvs = uvs.unwrap_or_else(|| vec![[0.0, 0.0]; count]);
+    mesh.indices = match reader.read_indices() {
+        Some(i) => i.into_u32().collect(),
+        None => (0..count as u32).collect(),
+    };
+    mesh.indices.truncate(mesh.indices.len() / 3 * 3);
+    let normal_matrix = Mat3::from_mat4(world).inverse().transpose();
+    let turn = |n: [f32; 3]| (normal_matrix * Vec3::from(n)).normalize_or(Vec3::Z).to_array();
+    mesh.normals = reader.read_normals().map(|n| n.map(turn).collect()).unwrap_or_default();
+    // None in the file (or not one a vertex): from the faces, where the indices allow.
+    if mesh.normals.len() != count && mesh.indices.iter().all(|&i| (i as usize) < count) {
+        mesh.compute_normals();
     }
-    let mut acc = vec![Vec3::ZERO; mesh.positions.len() - base];
-    for t in indices.chunks_exact(3) {
-        let [a, b, c] = [t[0], t[1], t[2]].map(|i| Vec3::from(mesh.positions[base + i as usize]));
-        let n = (b - a).cross(c - a);
-        for &i in t {
-            acc[i as usize] += n;
-        }
-    }
-    mesh.normals.extend(acc.into_iter().map(|n| super::unit_or(n, Vec3::Z).to_array()));
-}
-
-/// The index of `name` in `names`, added at the end if new.
-fn index_of(names: &mut Vec<String>, name: String) -> u32 {
-    match names.iter().position(|n| *n == name) {
-        Some(i) => i as u32,
-        None => {
-            names.push(name);
-            names.len() as u32 - 1
-        }
-    }
+    Some((mesh, has_uvs))
 }

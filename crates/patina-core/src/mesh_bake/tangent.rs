@@ -58,10 +58,10 @@ impl Frames {
     /// with the corner's sign, `n` through the inverse of that basis, then normalised.
     pub fn to_tangent(&self, mesh: &Mesh, s: &Surface, n: Vec3) -> Vec3 {
         let k = s.triangle as usize * 3;
-        let t = interpolate([0, 1, 2].map(|i| Vec3::from_slice(&self.corners[k + i][..3])), s.bary);
+        let [t0, t1, t2] = [0, 1, 2].map(|i| Vec3::from_slice(&self.corners[k + i][..3]));
+        let t = t0 * s.bary[0] + t1 * s.bary[1] + t2 * s.bary[2];
         let sign = self.corners[k][3];
-        let corners = super::maps::corner_indices(mesh, s.triangle);
-        let normal = interpolate(corners.map(|i| Vec3::from(mesh.normals[i])), s.bary);
+        let normal = interpolate(&mesh.normals, mesh, s.triangle, s.bary);
         let b = normal.cross(t) * sign;
         let basis = Mat3::from_cols(t, b, normal);
         if basis.determinant().abs() < 1e-12 {

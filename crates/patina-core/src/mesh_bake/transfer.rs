@@ -1,7 +1,7 @@
 //! Normal and height maps from a high-poly mesh onto the low one: a ray per texel along the
 //! low mesh's normal, from outside it (or from the cage) inwards, to the high mesh's surface.
 
-use super::maps::{corner_indices, interpolate, Surface};
+use super::maps::{interpolate, Surface};
 use super::scene::Scene;
 use super::tangent::Frames;
 use super::SourceMesh;
@@ -38,8 +38,7 @@ impl Transfer<'_> {
     pub fn find(&self, s: &Surface) -> Option<Found> {
         let (origin, dir, tmax) = match self.cage {
             Some(cage) => {
-                let corners = corner_indices(&cage.mesh, s.triangle);
-                let start = interpolate(corners.map(|i| Vec3::from(cage.mesh.positions[i])), s.bary);
+                let start = interpolate(&cage.mesh.positions, &cage.mesh, s.triangle, s.bary);
                 let to = s.p - start;
                 match to.try_normalize() {
                     Some(dir) => (start, dir, to.length() + self.distance),
@@ -49,8 +48,7 @@ impl Transfer<'_> {
             None => (s.p + s.n * self.distance, -s.n, 2.0 * self.distance),
         };
         let hit = self.scene.closest(origin, dir, 0.0, tmax)?;
-        let corners = corner_indices(&self.high.mesh, hit.triangle);
-        let normal = interpolate(corners.map(|i| Vec3::from(self.high.mesh.normals[i])), hit.bary);
+        let normal = interpolate(&self.high.mesh.normals, &self.high.mesh, hit.triangle, hit.bary);
         let point = origin + dir * hit.t;
         Some(Found { normal: normal.normalize_or(s.n), offset: (point - s.p).dot(s.n) })
     }

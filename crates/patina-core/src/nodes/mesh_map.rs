@@ -3,7 +3,10 @@
 //! material ids), baked from the mesh or read from a map baked before, so a graph can put
 //! wear on the asset's convex edges and dirt in its crevices.
 
-use crate::buffer::{read_image, BufferError, BufferImage, BufferJob, Resolution, EMBEDDED_PREFIX, SAMPLE_WGSL};
+use crate::buffer::{
+    embedded_bytes, read_image, BufferError, BufferImage, BufferJob, Resolution, EMBEDDED_PREFIX, SAMPLE_WGSL,
+};
+use crate::kernels::srgb_decode;
 use crate::mesh_bake::{self, example, MapKind, MeshBakeError, Meshes, Settings, SourceMesh, Watch};
 use crate::node::{
     choice, color_out, float, int, resolution, scalar_out, NodeDef, Options, ParamDef, ParamKind, Slider,
@@ -16,7 +19,7 @@ const MESH: ParamDef = ParamDef {
     doc: "The asset (.obj, .gltf, .glb) whose uv layout the texture follows, relative to the graph file; \
           or a map baked before (.png, from `patina bake-mesh`). Empty reads the example crate \
           (`graphs/meshes/crate.obj`).",
-    kind: ParamKind::Path { extensions: &["obj", "gltf", "glb", "png"] },
+    kind: ParamKind::Path { extensions: &["obj", "gltf", "glb", "png"], empty: "built-in" },
     slider: Slider::PLAIN,
 };
 
@@ -24,7 +27,7 @@ const MESH: ParamDef = ParamDef {
 const HIGH: ParamDef = ParamDef {
     name: "high",
     doc: "A detailed mesh over the same shape, for the `normal` and `height` maps.",
-    kind: ParamKind::Path { extensions: &["obj", "gltf", "glb"] },
+    kind: ParamKind::Path { extensions: &["obj", "gltf", "glb"], empty: "none" },
     slider: Slider::PLAIN,
 };
 
@@ -73,11 +76,9 @@ fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
     let kind = job.option::<MapKind>("map");
     let (text, path) = job.path("mesh");
-    let (rgb, comps) = if is_map(text) {
-        (read_map(text, &path, size)?, 3)
-    } else {
-        let map = bake(job, kind, size)?;
-        (map, kind.components())
+    let (rgb, comps) = match named(text, &path).map_err(|e| BufferError::read("mesh", text, &path, e))? {
+        Named::Map => (read_map(text, &path, size)?, 3),
+        Named::Mesh(_, low) => (bake(job, *low, kind, size)?, kind.components()),
     };
     let mut image = BufferImage::new(size, 5).wrapping(false);
     let n = size * size;
@@ -97,32 +98,29 @@ fn compute(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     Ok(image)
 }
 
-/// The map baked from the node's mesh (or the example crate), `comps` values a texel.
-fn bake(job: &BufferJob<'_>, kind: MapKind, size: usize) -> Result<Vec<f32>, BufferError> {
+/// The map baked from `low` (the node's mesh, or the example crate), `comps` values a texel.
+fn bake(job: &BufferJob<'_>, low: SourceMesh, kind: MapKind, size: usize) -> Result<Vec<f32>, BufferError> {
     let (text, path) = job.path("mesh");
     let fail = |e: MeshBakeError| BufferError::read("mesh", text, &path, e);
-    let Named::Mesh(_, low) = named(text, &path).map_err(fail)? else {
-        return Err(BufferError::read("mesh", text, &path, MeshBakeError::Settings("a map, not a mesh".into())));
-    };
     let (high_text, high_path) = job.path("high");
-    let high: Option<SourceMesh> = match high_text.is_empty() {
-        true => None,
-        false => Some(mesh_bake::load(&high_path).map_err(|e| BufferError::read("mesh", high_text, &high_path, e))?),
+    let high = match (!high_text.is_empty()).then(|| named(high_text, &high_path)) {
+        None => None,
+        Some(Ok(Named::Mesh(_, high))) => Some(*high),
+        Some(Ok(Named::Map)) => {
+            return Err(fail(MeshBakeError::Settings(format!("`{high_text}` is a map, not a high mesh"))))
+        }
+        Some(Err(e)) => return Err(BufferError::read("mesh", high_text, &high_path, e)),
     };
     // Without a high mesh the low one stands in: its own normals and height are flat.
-    let high = high.or_else(|| kind.needs_high().then(|| (*low).clone()));
-    let reach = job.float("reach");
-    let diagonal = {
-        let (lo, hi) = low.mesh.bounds();
-        (hi - lo).length().max(1e-6)
-    };
+    let high = high.or_else(|| kind.needs_high().then(|| low.clone()));
+    let (reach, d) = (job.float("reach"), mesh_bake::default_distances(&low));
     let settings = Settings {
         size,
         rays: job.int("rays").clamp(1, 1024) as u32,
-        ao_distance: Some(reach * mesh_bake::DEFAULT_AO_DISTANCE * diagonal),
-        curvature_radius: Some(reach * mesh_bake::DEFAULT_CURVATURE_RADIUS * diagonal),
-        thickness_distance: Some(reach * mesh_bake::DEFAULT_THICKNESS_DISTANCE * diagonal),
-        ray_distance: Some(reach * mesh_bake::DEFAULT_RAY_DISTANCE * diagonal),
+        ao_distance: Some(reach * d.ao),
+        curvature_radius: Some(reach * d.curvature),
+        thickness_distance: Some(reach * d.thickness),
+        ray_distance: Some(reach * d.ray),
         margin: (size as u32 / 32).max(2),
         ..Settings::default()
     };
@@ -152,8 +150,12 @@ pub fn named(text: &str, path: &std::path::Path) -> Result<Named, MeshBakeError>
     }
     match text.strip_prefix(EMBEDDED_PREFIX) {
         _ if text.is_empty() => Ok(Named::Mesh("crate (example)".into(), Box::new(example::crate_mesh()))),
-        Some(data) => mesh_bake::source::parse("the embedded mesh", &embedded_bytes(data), None, None)
-            .map(|m| Named::Mesh("embedded mesh".into(), Box::new(m))),
+        Some(data) => {
+            // Text that is not base64 gives no bytes, which then fail to parse and say so.
+            let bytes = embedded_bytes(data).unwrap_or_default();
+            mesh_bake::source::parse("the embedded mesh", &bytes, None, None)
+                .map(|m| Named::Mesh("embedded mesh".into(), Box::new(m)))
+        }
         None => {
             let name = path.file_name().map_or(text.to_string(), |n| n.to_string_lossy().into_owned());
             mesh_bake::load(path).map(|m| Named::Mesh(name, Box::new(m)))
@@ -165,16 +167,9 @@ pub fn named(text: &str, path: &std::path::Path) -> Result<Named, MeshBakeError>
 /// than a mesh.
 fn is_map(text: &str) -> bool {
     match text.strip_prefix(EMBEDDED_PREFIX) {
-        Some(data) => embedded_bytes(data).starts_with(b"\x89PNG"),
+        Some(data) => embedded_bytes(data).is_ok_and(|b| b.starts_with(b"\x89PNG")),
         None => text.to_ascii_lowercase().ends_with(".png"),
     }
-}
-
-/// The bytes of an embedded file (none when the text is not base64: the mesh then fails
-/// to parse and says so).
-fn embedded_bytes(data: &str) -> Vec<u8> {
-    use base64::Engine as _;
-    base64::engine::general_purpose::STANDARD.decode(data.trim()).unwrap_or_default()
 }
 
 /// A map baked before, as RGB in [0, 1] resampled to `size` (nearest texel: maps are data).
@@ -191,13 +186,4 @@ fn read_map(text: &str, path: &std::path::Path, size: usize) -> Result<Vec<f32>,
         }
     });
     Ok(out)
-}
-
-/// An sRGB-encoded level as linear light (the id map's colours, which the graph mixes linearly).
-fn srgb_decode(c: f32) -> f32 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
 }

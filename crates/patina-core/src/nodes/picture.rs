@@ -18,7 +18,7 @@ const FILE: ParamDef = ParamDef {
     name: "file",
     doc: "The image (PNG or JPEG; grey, RGB or RGBA; 8 or 16 bits), relative to the graph file, or embedded in \
           it. Empty shows a built-in test card.",
-    kind: ParamKind::Path { extensions: &["png", "jpg", "jpeg"] },
+    kind: ParamKind::Path { extensions: &["png", "jpg", "jpeg"], empty: "built-in" },
     slider: Slider::PLAIN,
 };
 

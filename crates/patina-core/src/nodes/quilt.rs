@@ -287,7 +287,7 @@ pub const EXAMPLE: ParamDef = ParamDef {
     name: "example",
     doc: "The example image (PNG), relative to the graph file, or embedded in it (`data:image/png;base64,...`); \
           empty uses a built-in brick wall.",
-    kind: ParamKind::Path { extensions: &["png"] },
+    kind: ParamKind::Path { extensions: &["png"], empty: "built-in" },
     slider: crate::node::Slider::PLAIN,
 };
 
