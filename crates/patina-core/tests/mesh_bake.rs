@@ -306,6 +306,12 @@ fn bad_meshes_are_refused_with_the_file_and_the_reason() {
             .unwrap_err(),
     );
     assert!(e.contains("cube") && e.contains("vertex 4") && e.contains("not a number"), "{e}");
+    let mut nan_high = cube(false);
+    nan_high.path = "high.obj".into();
+    nan_high.mesh.positions[2][0] = f32::NAN;
+    let meshes = Meshes { low: &cube(false), high: Some(&nan_high), cage: None };
+    let e = message(bake(meshes, &[MapKind::Normal], &settings(16, 1), &Watch::none()).unwrap_err());
+    assert!(e.contains("high.obj") && e.contains("vertex 3") && e.contains("not a number"), "{e}");
 
     let c = cube(false);
     let e = message(

@@ -359,6 +359,9 @@ fn check_settings(meshes: Meshes<'_>, kinds: &[MapKind], settings: &Settings) ->
         return Err(MeshBakeError::NeedsHigh(*kind));
     }
     meshes.low.check_bakeable()?;
+    if let Some(high) = meshes.high {
+        high.check_triangles()?;
+    }
     if let Some(cage) = meshes.cage {
         cage.check_cage_of(meshes.low)?;
     }
