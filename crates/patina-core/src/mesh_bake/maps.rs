@@ -1,9 +1,10 @@
 //! Each map at one texel: the surface point under it, then occlusion, curvature and
 //! thickness by rays, position, normal and id read off the mesh.
 
-use super::packet::{Packet, Packets, LANES};
+use super::packet::Packets;
 use super::raster::Texel;
 use super::scene::Scene;
+use super::tiles::{Traced, TracedMaps};
 use super::transfer::Transfer;
 use super::{Distances, MapKind, Settings, SourceMesh};
 use crate::kernels::hash::{finalize, to_unit};
@@ -75,16 +76,17 @@ pub fn interpolate(values: &[[f32; 3]], mesh: &Mesh, t: u32, bary: [f32; 3]) -> 
 
 impl Context<'_> {
     /// Writes every map of `kinds` at `texel` into `out` (their components one after the
-    /// other); true when the high mesh was looked for and not found.
-    pub fn texel(&self, texel: &Texel, kinds: &[MapKind], out: &mut [f32]) -> bool {
+    /// other), those traced a tile at a time read from `traced`; true when the high mesh
+    /// was looked for and not found.
+    pub fn texel(&self, texel: &Texel, kinds: &[MapKind], traced: &TracedMaps, out: &mut [f32]) -> bool {
         let s = Surface::of(&self.low.mesh, texel.triangle, texel.bary);
         let found = self.transfer.as_ref().map(|t| t.find(&s));
         let mut at = 0;
         for (k, kind) in kinds.iter().enumerate() {
-            let seed = finalize(texel.pixel ^ finalize(k as u32 + 0x9e37_79b9));
+            let seed = seed(texel.pixel, k);
             let v = match kind {
-                MapKind::Ao => [self.ao(&s, seed); 3],
-                MapKind::Curvature => [self.curvature(&s, seed); 3],
+                MapKind::Ao => [traced.value(Traced::Ao, texel.pixel); 3],
+                MapKind::Curvature => [traced.value(Traced::Curvature, texel.pixel); 3],
                 MapKind::Thickness => [self.thickness(&s, seed); 3],
                 MapKind::Position => self.position(s.p),
                 MapKind::WorldNormal => (s.n * 0.5 + 0.5).to_array(),
@@ -105,57 +107,78 @@ impl Context<'_> {
         matches!(found, Some(None))
     }
 
-    /// Ambient occlusion: the share of cosine-weighted rays over the normal's hemisphere
-    /// that nothing stops within the distance (1 open, 0 enclosed), traced in packets.
-    fn ao(&self, s: &Surface, seed: u32) -> f32 {
-        let Some(packets) = self.packets else { return 1.0 };
-        let rays = self.settings.rays;
-        let origin = s.p + s.ng * self.lift;
-        // Packets of rays close in azimuth (the sample's second coordinate) cross more of
-        // the same nodes than packets spread over the whole hemisphere.
-        let mut samples: Vec<(f32, f32)> = (0..rays).map(|k| sample(seed, k)).collect();
-        samples.sort_by(|a, b| a.1.total_cmp(&b.1));
-        let mut hits = 0;
-        let dirs: Vec<Vec3> = samples.iter().map(|&uv| above(cosine_direction(s.n, uv), s.ng)).collect();
-        for chunk in dirs.chunks(LANES) {
-            hits += packets.occluded(&packet_of(origin, chunk), self.distances.ao);
-        }
-        1.0 - hits as f32 / rays as f32
-    }
-
-    /// Convexity: one minus the share of a ball around the point that lies inside the mesh
-    /// (Pottmann et al. 2007, "Principal curvature estimation via integral invariants"):
-    /// 0.5 on a flat face, 0.75 on a right-angled convex edge, 0.875 at a cube's corner, 0.25
-    /// in a right-angled crease. Each ray crosses the surface at most once within the radius:
-    /// a ray into the mesh is inside up to its hit, a ray out of it is inside after its hit,
-    /// and each part counts by the volume it sweeps (the cube of its length). Rays come in
-    /// opposite pairs, so a flat face reads exactly 0.5.
-    fn curvature(&self, s: &Surface, seed: u32) -> f32 {
-        let Some(packets) = self.packets else { return 0.5 };
-        let r = self.distances.curvature;
-        let pairs = self.settings.rays.div_ceil(2);
-        // Each pair's ray into the mesh, and its opposite out of it, in packets of their own
-        // (rays into the mesh start just under the surface, rays out of it just over).
-        let (mut into, mut out) = (Vec::with_capacity(pairs as usize), Vec::with_capacity(pairs as usize));
-        for k in 0..pairs {
-            let d = sphere_direction(sample(seed, k));
-            let (i, o) = if d.dot(s.n) < 0.0 { (d, -d) } else { (-d, d) };
-            into.push(i);
-            out.push(o);
-        }
-        let mut inside = 0.0;
-        for (dirs, sign) in [(&into, -1.0), (&out, 1.0)] {
-            let origin = s.p + s.ng * (sign * self.lift);
-            for chunk in dirs.chunks(LANES) {
-                let t = packets.distances(&packet_of(origin, chunk), r);
-                for &t in &t[..chunk.len()] {
-                    // The share of the ray's length before its hit (all of it without one).
-                    let swept = (t.min(r) / r).powi(3);
-                    inside += if sign < 0.0 { swept } else { 1.0 - swept };
-                }
+    /// The rays `kind` casts at `s` (see [`Traced`]), appended to `out` as origin and
+    /// direction.
+    ///
+    /// Ambient occlusion: cosine-weighted rays over the normal's hemisphere.
+    ///
+    /// Curvature: rays in opposite pairs, each pair's ray into the mesh first (they start
+    /// just under the surface), then their opposites out of it (just over).
+    pub fn rays(&self, kind: Traced, s: &Surface, seed: u32, out: &mut Vec<(Vec3, Vec3)>) {
+        match kind {
+            Traced::Ao => {
+                let origin = s.p + s.ng * self.lift;
+                let (samples, about) = (Samples::of(seed), Hemisphere::about(s.n));
+                out.extend((0..self.settings.rays).map(|k| (origin, above(about.cosine(samples.at(k)), s.ng))));
+            }
+            Traced::Curvature => {
+                let pairs = self.settings.rays.div_ceil(2);
+                let samples = Samples::of(seed);
+                let into = |k| {
+                    let d = sphere_direction(samples.at(k));
+                    if d.dot(s.n) < 0.0 {
+                        d
+                    } else {
+                        -d
+                    }
+                };
+                let (under, over) = (s.p - s.ng * self.lift, s.p + s.ng * self.lift);
+                out.extend((0..pairs).map(|k| (under, into(k))));
+                out.extend((0..pairs).map(|k| (over, -into(k))));
             }
         }
-        1.0 - inside / (2 * pairs) as f32
+    }
+
+    /// How far `kind`'s rays look.
+    pub fn reach(&self, kind: Traced) -> f32 {
+        match kind {
+            Traced::Ao => self.distances.ao,
+            Traced::Curvature => self.distances.curvature,
+        }
+    }
+
+    /// `kind`'s value at a texel from what its rays found, in the order [`Context::rays`]
+    /// cast them: for occlusion 1 where a ray was stopped (else 0), for curvature each
+    /// ray's distance to its hit (infinity without one).
+    ///
+    /// Ambient occlusion: the share of rays that nothing stops within the distance (1
+    /// open, 0 enclosed).
+    ///
+    /// Curvature (convexity): one minus the share of a ball around the point that lies
+    /// inside the mesh (Pottmann et al. 2007, "Principal curvature estimation via integral
+    /// invariants"): 0.5 on a flat face, 0.75 on a right-angled convex edge, 0.875 at a
+    /// cube's corner, 0.25 in a right-angled crease. Each ray crosses the surface at most
+    /// once within the radius: a ray into the mesh is inside up to its hit, a ray out of
+    /// it is inside after its hit, and each part counts by the volume it sweeps (the cube
+    /// of its length). Rays come in opposite pairs, so a flat face reads exactly 0.5.
+    pub fn fold(&self, kind: Traced, found: &[f32]) -> f32 {
+        match kind {
+            Traced::Ao => {
+                let hits = found.iter().filter(|&&h| h > 0.0).count();
+                1.0 - hits as f32 / found.len() as f32
+            }
+            Traced::Curvature => {
+                let r = self.distances.curvature;
+                let pairs = found.len() / 2;
+                let mut inside = 0.0;
+                for (i, &t) in found.iter().enumerate() {
+                    // The share of the ray's length before its hit (all of it without one).
+                    let swept = (t.min(r) / r).powi(3);
+                    inside += if i < pairs { swept } else { 1.0 - swept };
+                }
+                1.0 - inside / (2 * pairs) as f32
+            }
+        }
     }
 
     /// Thickness: the mean distance cosine-weighted rays into the mesh travel before they
@@ -165,9 +188,10 @@ impl Context<'_> {
         let Some(scene) = self.scene else { return 0.0 };
         let (rays, far) = (self.settings.rays, self.distances.thickness);
         let origin = s.p - s.ng * self.lift;
+        let (samples, about) = (Samples::of(seed), Hemisphere::about(-s.n));
         let total: f32 = (0..rays)
             .map(|k| {
-                let d = above(cosine_direction(-s.n, sample(seed, k)), -s.ng);
+                let d = above(about.cosine(samples.at(k)), -s.ng);
                 scene.closest(origin, d, 0.0, far).map_or(far, |h| h.t)
             })
             .sum();
@@ -189,33 +213,58 @@ pub fn lift((lo, hi): (Vec3, Vec3)) -> f32 {
     1e-4 * (hi - lo).length().max(1e-6)
 }
 
-/// A packet of the rays from `origin` along `dirs` (at most [`LANES`]).
-fn packet_of(origin: Vec3, dirs: &[Vec3]) -> Packet {
-    let mut packet = Packet { origin, dir: [[0.0; LANES]; 3], count: dirs.len().min(LANES) };
-    for (l, d) in dirs.iter().take(LANES).enumerate() {
-        packet.dir[0][l] = d.x;
-        packet.dir[1][l] = d.y;
-        packet.dir[2][l] = d.z;
+/// The seed of the rays of the `k`-th map of a bake at texel `pixel`.
+pub fn seed(pixel: u32, k: usize) -> u32 {
+    finalize(pixel ^ finalize(k as u32 + 0x9e37_79b9))
+}
+
+/// A texel's sample points in the unit square: the R2 sequence (Roberts 2018), shifted by
+/// the texel's own hash, so neighbouring texels' noise does not line up.
+#[derive(Clone, Copy, Debug)]
+pub struct Samples {
+    shift: (f32, f32),
+}
+
+impl Samples {
+    /// The sample points of the texel whose rays' seed is `seed`.
+    pub fn of(seed: u32) -> Samples {
+        Samples { shift: (to_unit(finalize(seed)), to_unit(finalize(seed ^ 0x68e3_1da4))) }
     }
-    packet
+
+    /// The `k`-th point.
+    pub fn at(self, k: u32) -> (f32, f32) {
+        const G1: f32 = 0.754_877_7;
+        const G2: f32 = 0.569_840_3;
+        let k = k as f32;
+        (fract(self.shift.0 + G1 * k), fract(self.shift.1 + G2 * k))
+    }
 }
 
-/// The `k`-th of a texel's sample points in the unit square: the R2 sequence (Roberts 2018),
-/// shifted by the texel's own hash, so neighbouring texels' noise does not line up.
-pub fn sample(seed: u32, k: u32) -> (f32, f32) {
-    const G1: f32 = 0.754_877_7;
-    const G2: f32 = 0.569_840_3;
-    let (r1, r2) = (to_unit(finalize(seed)), to_unit(finalize(seed ^ 0x68e3_1da4)));
-    let k = k as f32;
-    ((r1 + G1 * k).fract(), (r2 + G2 * k).fract())
+/// The fractional part of `x`, for `0 <= x < 2^31`: `f32::fract` without its call to
+/// `truncf` (x86-64's baseline has no rounding instruction).
+fn fract(x: f32) -> f32 {
+    x - (x as i32) as f32
 }
 
-/// A cosine-weighted direction about unit `n`.
-fn cosine_direction(n: Vec3, (u1, u2): (f32, f32)) -> Vec3 {
-    let (t, b) = n.any_orthonormal_pair();
-    let r = u1.sqrt();
-    let phi = TAU * u2;
-    t * (r * phi.cos()) + b * (r * phi.sin()) + n * (1.0 - u1).max(0.0).sqrt()
+/// A hemisphere's frame: the tangents across unit `n`, and `n`.
+struct Hemisphere {
+    t: Vec3,
+    b: Vec3,
+    n: Vec3,
+}
+
+impl Hemisphere {
+    fn about(n: Vec3) -> Hemisphere {
+        let (t, b) = n.any_orthonormal_pair();
+        Hemisphere { t, b, n }
+    }
+
+    /// A cosine-weighted direction over the hemisphere from sample point `(u1, u2)`.
+    fn cosine(&self, (u1, u2): (f32, f32)) -> Vec3 {
+        let r = u1.sqrt();
+        let phi = TAU * u2;
+        self.t * (r * phi.cos()) + self.b * (r * phi.sin()) + self.n * (1.0 - u1).max(0.0).sqrt()
+    }
 }
 
 /// A direction spread evenly over the sphere.

@@ -8,8 +8,9 @@
 //!
 //! The phases, one module each: `source` reads OBJ and glTF files and checks them, `raster`
 //! finds the triangle and barycentric coordinates under each texel centre, `scene` casts
-//! single rays on a BVH (the `obvhs` crate) and `packet` a texel's rays sixteen at a time,
-//! `maps` computes each map at a texel, `transfer` the
+//! single rays on a BVH (the `obvhs` crate) and `packet` sixteen rays at a time, `tiles`
+//! traces the maps of many short rays (occlusion, curvature) a tile of texels at a time in
+//! packets of similar directions, `maps` computes each map at a texel, `transfer` the
 //! high-to-low maps, `tangent` the tangent frames, `dilate` spreads the maps past the uv
 //! islands' edges. Every texel's rays come from its own index, so the bytes are the same at
 //! any thread count.
@@ -22,6 +23,7 @@ mod raster;
 mod scene;
 pub mod source;
 mod tangent;
+mod tiles;
 mod transfer;
 
 pub use source::{load, SourceMesh};
@@ -312,7 +314,14 @@ pub fn bake(
             low,
         }),
     };
-    let mut baked = texel_values(&coverage, kinds, &context, watch)?;
+    // The traced maps first, then the rest texel by texel: each phase has its share of the
+    // progress bar by its rough cost.
+    let traced_share = traced_share(kinds);
+    let progress = |p: f32| (watch.progress)(p * traced_share);
+    let traced = tiles::trace(&coverage, kinds, &context, &Watch { progress: &progress, cancel: watch.cancel })?;
+    let progress = |p: f32| (watch.progress)(traced_share + p * (1.0 - traced_share));
+    let texel_watch = Watch { progress: &progress, cancel: watch.cancel };
+    let mut baked = texel_values(&coverage, kinds, &context, &traced, &texel_watch)?;
     if let Some(t) = &context.transfer {
         report.missed = Some(baked.misses as f32 / coverage.covered().max(1) as f32);
         check_misses(meshes, t.distance, &mut report)?;
@@ -326,6 +335,14 @@ pub fn bake(
         })
         .collect();
     Ok(MeshMaps { size, maps, report })
+}
+
+/// The share of a bake of `kinds` that tracing its occlusion and curvature takes: about
+/// even with the others that cast rays, nearly all of it beside those that do not.
+fn traced_share(kinds: &[MapKind]) -> f32 {
+    let traced = kinds.iter().filter(|k| tiles::Traced::of(**k).is_some()).count() as f32;
+    let others = kinds.iter().filter(|k| matches!(k, MapKind::Thickness) || k.needs_high()).count() as f32;
+    traced / (traced + others + 0.05)
 }
 
 /// What a texel outside every island holds when no margin reaches it.
@@ -386,7 +403,8 @@ pub fn memory_needed(meshes: Meshes<'_>, kinds: &[MapKind], size: usize) -> u64 
     let mesh = |m: &SourceMesh| m.mesh.positions.len() as u64 * 36 + m.triangles() as u64 * 200;
     let texels = (size * size) as u64;
     let components: u64 = kinds.iter().map(|k| k.components() as u64).sum();
-    mesh(meshes.low) + meshes.high.map_or(0, mesh) + texels * (4 + 24) + texels * components * 4 * 2
+    let traced = kinds.iter().filter(|k| tiles::Traced::of(**k).is_some()).count() as u64;
+    mesh(meshes.low) + meshes.high.map_or(0, mesh) + texels * (4 + 24) + texels * (components * 2 + traced) * 4
 }
 
 /// The distances to use: those given, else [`default_distances`].
@@ -442,6 +460,7 @@ fn texel_values(
     coverage: &raster::Coverage,
     kinds: &[MapKind],
     context: &maps::Context<'_>,
+    traced: &tiles::TracedMaps,
     watch: &Watch<'_>,
 ) -> Result<TexelValues, MeshBakeError> {
     let size = coverage.size;
@@ -460,7 +479,7 @@ fn texel_values(
         let mut missed = 0;
         for (x, out) in row.chunks_exact_mut(stride).enumerate() {
             match coverage.texel_at(y * size + x) {
-                Some(texel) => missed += usize::from(context.texel(texel, kinds, out)),
+                Some(texel) => missed += usize::from(context.texel(texel, kinds, traced, out)),
                 None => out.copy_from_slice(&empty),
             }
         }

@@ -1,8 +1,9 @@
-//! Rays in packets: a texel's rays leave one point, so they cross the same BVH nodes near
-//! it. Sixteen rays go down an `obvhs` binary BVH together, each node and triangle tested
-//! for all of them at once (plain `f32` lanes, compiled for AVX-512 and AVX2 as the CPU
-//! allows): for occlusion a ray leaves the packet at its first hit, for distances each
-//! ray's range shrinks to its nearest hit so far.
+//! Rays in packets: rays that leave nearby points in nearly the same direction cross the
+//! same BVH nodes (`tiles` gathers them so). Sixteen rays go down an `obvhs` binary BVH
+//! together, each node and triangle tested for all of them at once (plain `f32` lanes,
+//! compiled for AVX-512 and AVX2 as the CPU allows): for occlusion a ray leaves the packet
+//! at its first hit, for distances each ray's range shrinks to its nearest hit so far.
+//! Each ray's answer is the one it would get alone: packets change the speed, not the bits.
 
 use super::scene::{crossing, prepared, triangles, Prepared};
 use crate::mesh::Mesh;
@@ -24,10 +25,10 @@ pub struct Packets {
     triangles: Vec<Prepared>,
 }
 
-/// Rays from one origin: directions (unit) lane by lane; lanes past `count` are unused.
+/// Rays lane by lane: origins and unit directions; lanes past `count` are unused.
 pub struct Packet {
-    /// The shared origin.
-    pub origin: Vec3,
+    /// Origins' x, y, z.
+    pub origin: [[f32; LANES]; 3],
     /// Directions' x, y, z.
     pub dir: [[f32; LANES]; 3],
     /// How many lanes hold rays.
@@ -44,12 +45,12 @@ impl Packets {
         Packets { nodes: bvh.nodes, triangles }
     }
 
-    /// How many of the packet's rays meet a triangle within `(0, tmax]`.
+    /// Which of the packet's rays meet a triangle within `(0, tmax]`: bit `l` for lane `l`.
     pub fn occluded(&self, packet: &Packet, tmax: f32) -> u32 {
-        let mut count = 0;
-        let (packets, hits) = (self, &mut count);
+        let mut mask = 0;
+        let (packets, hits) = (self, &mut mask);
         occluded_dispatch(packets, packet, tmax, hits);
-        count
+        mask
     }
 
     /// Each ray's distance to the nearest triangle within `(0, tmax]`, or infinity.
@@ -71,20 +72,24 @@ fn distances_dispatch(packets: &Packets, packet: &Packet, tmax: f32, t: &mut [f3
     crate::kernels::simd_call!(distances_lanes(packets: &Packets, packet: &Packet, tmax: f32, t: &mut [f32; LANES]))
 }
 
-/// A packet's rays prepared for slab tests: inverse directions, each ray's far end, and
-/// whether it is still looked for.
+/// A packet's rays prepared for slab tests: inverse directions and each ray's far end
+/// (below zero once it is no longer looked for, so it enters no box and meets nothing).
 struct Slabs {
     inv: [[f32; LANES]; 3],
     tmax: [f32; LANES],
-    live: [bool; LANES],
 }
+
+/// The far end of a ray no longer looked for.
+const DONE: f32 = -1.0;
 
 impl Slabs {
     #[inline(always)]
     fn of(packet: &Packet, tmax: f32) -> Slabs {
-        let mut slabs = Slabs { inv: [[0.0; LANES]; 3], tmax: [tmax; LANES], live: [false; LANES] };
+        let mut slabs = Slabs { inv: [[0.0; LANES]; 3], tmax: [tmax; LANES] };
         for l in 0..LANES {
-            slabs.live[l] = l < packet.count;
+            if l >= packet.count {
+                slabs.tmax[l] = DONE;
+            }
             for a in 0..3 {
                 let d = packet.dir[a][l];
                 // As `obvhs`'s rays: no infinities from an axis-parallel direction.
@@ -95,23 +100,31 @@ impl Slabs {
     }
 }
 
-/// Walks the BVH with the packet, nearer child first, calling `leaf` with each leaf's
-/// triangles that some live ray reaches; `leaf` returns true to stop.
+/// What a walk does at a leaf: tests its triangles against the packet's live rays, and
+/// says whether to stop. A trait rather than a closure, so it is inlined into the SIMD
+/// copies (a closure is compiled on its own, at the baseline level).
+trait Leaf {
+    fn triangles(&mut self, triangles: &[Prepared], packet: &Packet, slabs: &mut Slabs) -> bool;
+}
+
+/// Walks the BVH with the packet, nearer child first (nearer the first ray's origin),
+/// handing `leaf` each leaf's triangles that some live ray reaches.
 #[inline(always)]
-fn walk(packets: &Packets, packet: &Packet, slabs: &mut Slabs, mut leaf: impl FnMut(&[Prepared], &mut Slabs) -> bool) {
+fn walk(packets: &Packets, packet: &Packet, slabs: &mut Slabs, leaf: &mut impl Leaf) {
     let mut stack = [0u32; 64];
     let mut top = 1;
+    let near = Vec3::new(packet.origin[0][0], packet.origin[1][0], packet.origin[2][0]);
     while top > 0 {
         top -= 1;
         let node = &packets.nodes[stack[top] as usize];
-        if !any_enters(node, packet.origin, slabs) {
+        if !any_enters(node, packet, slabs) {
             continue;
         }
         if node.prim_count == 0 {
             let (a, b) = (node.first_index, node.first_index + 1);
             // The nearer child last on the stack, so it is visited first.
-            let near_a = centre_distance(&packets.nodes[a as usize], packet.origin)
-                <= centre_distance(&packets.nodes[b as usize], packet.origin);
+            let near_a =
+                centre_distance(&packets.nodes[a as usize], near) <= centre_distance(&packets.nodes[b as usize], near);
             if top + 2 > stack.len() {
                 continue;
             }
@@ -121,48 +134,69 @@ fn walk(packets: &Packets, packet: &Packet, slabs: &mut Slabs, mut leaf: impl Fn
             continue;
         }
         let first = node.first_index as usize;
-        if leaf(&packets.triangles[first..first + node.prim_count as usize], slabs) {
+        if leaf.triangles(&packets.triangles[first..first + node.prim_count as usize], packet, slabs) {
             return;
         }
+    }
+}
+
+/// Occlusion: which rays hit something (a ray leaves the packet at its first hit).
+struct Occlusion {
+    mask: u32,
+    all: u32,
+}
+
+impl Leaf for Occlusion {
+    #[inline(always)]
+    fn triangles(&mut self, triangles: &[Prepared], packet: &Packet, slabs: &mut Slabs) -> bool {
+        for tri in triangles {
+            let t = lane_distances(tri, packet);
+            for l in 0..LANES {
+                let hit = t[l] <= slabs.tmax[l];
+                self.mask |= u32::from(hit) << l;
+                slabs.tmax[l] = if hit { DONE } else { slabs.tmax[l] };
+            }
+            if self.mask == self.all {
+                return true;
+            }
+        }
+        false
+    }
+}
+
+/// Distances: each ray's nearest hit so far (its range shrinks to it).
+struct Nearest<'a> {
+    out: &'a mut [f32; LANES],
+}
+
+impl Leaf for Nearest<'_> {
+    #[inline(always)]
+    fn triangles(&mut self, triangles: &[Prepared], packet: &Packet, slabs: &mut Slabs) -> bool {
+        for tri in triangles {
+            let t = lane_distances(tri, packet);
+            for l in 0..LANES {
+                let nearer = t[l] <= slabs.tmax[l];
+                slabs.tmax[l] = if nearer { t[l] } else { slabs.tmax[l] };
+                self.out[l] = if nearer { t[l] } else { self.out[l] };
+            }
+        }
+        false
     }
 }
 
 #[inline(always)]
 fn occluded_lanes(packets: &Packets, packet: &Packet, tmax: f32, hits: &mut u32) {
     let mut slabs = Slabs::of(packet, tmax);
-    let mut left = packet.count;
-    walk(packets, packet, &mut slabs, |triangles, slabs| {
-        for tri in triangles {
-            let hit = lane_hits(tri, packet, slabs);
-            for l in 0..LANES {
-                left -= usize::from(hit[l]);
-                slabs.live[l] &= !hit[l];
-            }
-            if left == 0 {
-                return true;
-            }
-        }
-        false
-    });
-    *hits = (packet.count - left) as u32;
+    let all = if packet.count >= 32 { u32::MAX } else { (1u32 << packet.count) - 1 };
+    let mut occlusion = Occlusion { mask: 0, all };
+    walk(packets, packet, &mut slabs, &mut occlusion);
+    *hits = occlusion.mask;
 }
 
 #[inline(always)]
 fn distances_lanes(packets: &Packets, packet: &Packet, tmax: f32, out: &mut [f32; LANES]) {
     let mut slabs = Slabs::of(packet, tmax);
-    walk(packets, packet, &mut slabs, |triangles, slabs| {
-        for tri in triangles {
-            let t = lane_distances(tri, packet);
-            for l in 0..LANES {
-                let nearer = slabs.live[l] & (t[l] <= slabs.tmax[l]);
-                if nearer {
-                    slabs.tmax[l] = t[l];
-                    out[l] = t[l];
-                }
-            }
-        }
-        false
-    });
+    walk(packets, packet, &mut slabs, &mut Nearest { out });
 }
 
 /// The squared distance from `p` to the centre of `node`'s box.
@@ -173,40 +207,50 @@ fn centre_distance(node: &Bvh2Node, p: Vec3) -> f32 {
 
 /// Whether some live ray of the packet enters `node`'s box within its range.
 #[inline(always)]
-fn any_enters(node: &Bvh2Node, origin: Vec3, slabs: &Slabs) -> bool {
-    let (lo, hi) = (Vec3::from(node.aabb.min) - origin, Vec3::from(node.aabb.max) - origin);
+fn any_enters(node: &Bvh2Node, packet: &Packet, slabs: &Slabs) -> bool {
+    let (lo, hi) = (Vec3::from(node.aabb.min), Vec3::from(node.aabb.max));
+    let [ox, oy, oz] = &packet.origin;
     let mut any = false;
     for l in 0..LANES {
         let (ix, iy, iz) = (slabs.inv[0][l], slabs.inv[1][l], slabs.inv[2][l]);
-        let (x0, x1) = (lo.x * ix, hi.x * ix);
-        let (y0, y1) = (lo.y * iy, hi.y * iy);
-        let (z0, z1) = (lo.z * iz, hi.z * iz);
-        let near = x0.min(x1).max(y0.min(y1)).max(z0.min(z1)).max(0.0);
-        let far = x0.max(x1).min(y0.max(y1)).min(z0.max(z1)).min(slabs.tmax[l]);
-        any |= slabs.live[l] & (near <= far);
+        let (x0, x1) = ((lo.x - ox[l]) * ix, (hi.x - ox[l]) * ix);
+        let (y0, y1) = ((lo.y - oy[l]) * iy, (hi.y - oy[l]) * iy);
+        let (z0, z1) = ((lo.z - oz[l]) * iz, (hi.z - oz[l]) * iz);
+        let near = max(max(min(x0, x1), min(y0, y1)), max(min(z0, z1), 0.0));
+        let far = min(min(max(x0, x1), max(y0, y1)), min(max(z0, z1), slabs.tmax[l]));
+        any |= near <= far;
     }
     any
 }
 
-/// Which live lanes meet one triangle within their range (occlusion needs no distance).
+/// The smaller of two numbers that are never NaN (one `minps`, where `f32::min`'s care for
+/// NaN costs a compare and a blend more).
 #[inline(always)]
-fn lane_hits(tri: &Prepared, packet: &Packet, slabs: &Slabs) -> [bool; LANES] {
-    let t = lane_distances(tri, packet);
-    let mut hit = [false; LANES];
-    for l in 0..LANES {
-        hit[l] = slabs.live[l] & (t[l] <= slabs.tmax[l]);
+fn min(a: f32, b: f32) -> f32 {
+    if a < b {
+        a
+    } else {
+        b
     }
-    hit
 }
 
-/// Each lane's distance to one triangle, or infinity where it misses or lies behind (the
-/// origin's part of the test computed once for all lanes).
+/// The larger of two numbers that are never NaN (see [`min`]).
+#[inline(always)]
+fn max(a: f32, b: f32) -> f32 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// Each lane's distance to one triangle, or infinity where it misses or lies behind.
 #[inline(always)]
 fn lane_distances(tri: &Prepared, packet: &Packet) -> [f32; LANES] {
-    let c = tri[0] - packet.origin;
-    let nc = tri[3].dot(c);
     let mut out = [f32::INFINITY; LANES];
     for l in 0..LANES {
+        let c = tri[0] - Vec3::new(packet.origin[0][l], packet.origin[1][l], packet.origin[2][l]);
+        let nc = tri[3].dot(c);
         let d = Vec3::new(packet.dir[0][l], packet.dir[1][l], packet.dir[2][l]);
         let x = crossing(tri, c, nc, d);
         out[l] = if x.inside & (x.t > 0.0) { x.t } else { f32::INFINITY };
@@ -226,7 +270,7 @@ mod tests {
         let mut k = 0u32;
         for i in 0..40 {
             let origin = Vec3::new(0.7 + 0.01 * i as f32, 0.0, 0.35);
-            let mut packet = Packet { origin, dir: [[0.0; LANES]; 3], count: 13 };
+            let mut packet = Packet { origin: [[0.0; LANES]; 3], dir: [[0.0; LANES]; 3], count: 13 };
             let mut expected = 0;
             for l in 0..13 {
                 k += 1;
@@ -234,16 +278,20 @@ mod tests {
                 let z = 1.0 - 2.0 * a;
                 let r = (1.0 - z * z).sqrt();
                 let d = Vec3::new(r * (std::f32::consts::TAU * b).cos(), r * (std::f32::consts::TAU * b).sin(), z);
-                for (axis, v) in d.to_array().into_iter().enumerate() {
-                    packet.dir[axis][l] = v;
+                // Every other ray leaves a point a little further along.
+                let o = origin + Vec3::X * (0.003 * (l % 2) as f32);
+                for axis in 0..3 {
+                    packet.dir[axis][l] = d[axis];
+                    packet.origin[axis][l] = o[axis];
                 }
-                expected += u32::from(scene.occluded(origin, d, 0.0, 0.6));
+                expected |= u32::from(scene.occluded(o, d, 0.0, 0.6)) << l;
             }
             assert_eq!(packets.occluded(&packet, 0.6), expected, "origin {origin}");
             let t = packets.distances(&packet, 0.6);
             for l in 0..13 {
                 let d = Vec3::new(packet.dir[0][l], packet.dir[1][l], packet.dir[2][l]);
-                let single = scene.closest(origin, d, 0.0, 0.6).map_or(f32::INFINITY, |h| h.t);
+                let o = Vec3::new(packet.origin[0][l], packet.origin[1][l], packet.origin[2][l]);
+                let single = scene.closest(o, d, 0.0, 0.6).map_or(f32::INFINITY, |h| h.t);
                 assert!(t[l] == single || (t[l] - single).abs() < 1e-6, "lane {l}: {} {single}", t[l]);
             }
             assert!(t[13..].iter().all(|t| t.is_infinite()));
