@@ -31,6 +31,8 @@ pub struct Context<'a> {
     pub lift: f32,
     /// The high mesh, for normal and height.
     pub transfer: Option<Transfer<'a>>,
+    /// The turns of the sample sequence's second coordinate ([`turns`]).
+    pub turns: Vec<[f32; 2]>,
 }
 
 /// The low mesh's surface under a texel.
@@ -118,12 +120,12 @@ impl Context<'_> {
         match kind {
             Traced::Ao => {
                 let origin = s.p + s.ng * self.lift;
-                let (samples, about) = (Samples::of(seed), Hemisphere::about(s.n));
+                let (samples, about) = (Samples::of(seed, &self.turns), Hemisphere::about(s.n));
                 out.extend((0..self.settings.rays).map(|k| (origin, above(about.cosine(samples.at(k)), s.ng))));
             }
             Traced::Curvature => {
                 let pairs = self.settings.rays.div_ceil(2);
-                let samples = Samples::of(seed);
+                let samples = Samples::of(seed, &self.turns);
                 let into = |k| {
                     let d = sphere_direction(samples.at(k));
                     if d.dot(s.n) < 0.0 {
@@ -188,7 +190,7 @@ impl Context<'_> {
         let Some(scene) = self.scene else { return 0.0 };
         let (rays, far) = (self.settings.rays, self.distances.thickness);
         let origin = s.p - s.ng * self.lift;
-        let (samples, about) = (Samples::of(seed), Hemisphere::about(-s.n));
+        let (samples, about) = (Samples::of(seed, &self.turns), Hemisphere::about(-s.n));
         let total: f32 = (0..rays)
             .map(|k| {
                 let d = above(about.cosine(samples.at(k)), -s.ng);
@@ -218,25 +220,56 @@ pub fn seed(pixel: u32, k: usize) -> u32 {
     finalize(pixel ^ finalize(k as u32 + 0x9e37_79b9))
 }
 
-/// A texel's sample points in the unit square: the R2 sequence (Roberts 2018), shifted by
-/// the texel's own hash, so neighbouring texels' noise does not line up.
-#[derive(Clone, Copy, Debug)]
-pub struct Samples {
-    shift: (f32, f32),
+/// The R2 sequence's steps (Roberts 2018, "The unreasonable effectiveness of
+/// quasirandom sequences"): the `k`-th point is `k` times them, shifted.
+const R2: [f32; 2] = [0.754_877_7, 0.569_840_3];
+
+/// The cosine and sine of the first `rays` turns of the R2 sequence's second coordinate
+/// (`2 pi fract(k R2[1])`), which [`Samples`] rotates by each texel's own shift: a bake's
+/// rays need no sine or cosine of their own.
+pub fn turns(rays: u32) -> Vec<[f32; 2]> {
+    (0..rays)
+        .map(|k| {
+            let (sin, cos) = (TAU * fract(R2[1] * k as f32)).sin_cos();
+            [cos, sin]
+        })
+        .collect()
 }
 
-impl Samples {
-    /// The sample points of the texel whose rays' seed is `seed`.
-    pub fn of(seed: u32) -> Samples {
-        Samples { shift: (to_unit(finalize(seed)), to_unit(finalize(seed ^ 0x68e3_1da4))) }
+/// A texel's sample points: the R2 sequence, shifted by the texel's own hash so
+/// neighbouring texels' noise does not line up. The first coordinate is a point of the
+/// unit interval, the second an angle (as its cosine and sine).
+#[derive(Clone, Copy, Debug)]
+pub struct Samples<'a> {
+    shift: f32,
+    spin: [f32; 2],
+    turns: &'a [[f32; 2]],
+}
+
+/// One sample point: `u` in the unit interval and an angle.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample {
+    /// The point in the unit interval.
+    pub u: f32,
+    /// The angle's cosine.
+    pub cos: f32,
+    /// The angle's sine.
+    pub sin: f32,
+}
+
+impl<'a> Samples<'a> {
+    /// The sample points of the texel whose rays' seed is `seed` (`turns` as [`turns`]
+    /// makes them).
+    pub fn of(seed: u32, turns: &'a [[f32; 2]]) -> Samples<'a> {
+        let (sin, cos) = (TAU * to_unit(finalize(seed ^ 0x68e3_1da4))).sin_cos();
+        Samples { shift: to_unit(finalize(seed)), spin: [cos, sin], turns }
     }
 
     /// The `k`-th point.
-    pub fn at(self, k: u32) -> (f32, f32) {
-        const G1: f32 = 0.754_877_7;
-        const G2: f32 = 0.569_840_3;
-        let k = k as f32;
-        (fract(self.shift.0 + G1 * k), fract(self.shift.1 + G2 * k))
+    pub fn at(self, k: u32) -> Sample {
+        let [c, s] = self.turns[k as usize];
+        let [cs, ss] = self.spin;
+        Sample { u: fract(self.shift + R2[0] * k as f32), cos: cs * c - ss * s, sin: ss * c + cs * s }
     }
 }
 
@@ -259,20 +292,18 @@ impl Hemisphere {
         Hemisphere { t, b, n }
     }
 
-    /// A cosine-weighted direction over the hemisphere from sample point `(u1, u2)`.
-    fn cosine(&self, (u1, u2): (f32, f32)) -> Vec3 {
-        let r = u1.sqrt();
-        let phi = TAU * u2;
-        self.t * (r * phi.cos()) + self.b * (r * phi.sin()) + self.n * (1.0 - u1).max(0.0).sqrt()
+    /// A cosine-weighted direction over the hemisphere from sample point `p`.
+    fn cosine(&self, p: Sample) -> Vec3 {
+        let r = p.u.sqrt();
+        self.t * (r * p.cos) + self.b * (r * p.sin) + self.n * (1.0 - p.u).max(0.0).sqrt()
     }
 }
 
 /// A direction spread evenly over the sphere.
-fn sphere_direction((u1, u2): (f32, f32)) -> Vec3 {
-    let z = 1.0 - 2.0 * u1;
+fn sphere_direction(p: Sample) -> Vec3 {
+    let z = 1.0 - 2.0 * p.u;
     let r = (1.0 - z * z).max(0.0).sqrt();
-    let phi = TAU * u2;
-    Vec3::new(r * phi.cos(), r * phi.sin(), z)
+    Vec3::new(r * p.cos, r * p.sin, z)
 }
 
 /// `d` kept above the plane of normal `ng`: where smooth normals lean away from a face, a

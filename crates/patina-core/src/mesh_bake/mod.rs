@@ -305,6 +305,7 @@ pub fn bake(
         distances,
         bounds,
         lift: maps::lift(bounds),
+        turns: maps::turns(settings.rays),
         transfer: high_scene.as_ref().map(|(high, scene)| transfer::Transfer {
             high,
             scene,

@@ -107,13 +107,13 @@ trait Leaf {
     fn triangles(&mut self, triangles: &[Prepared], packet: &Packet, slabs: &mut Slabs) -> bool;
 }
 
-/// Walks the BVH with the packet, nearer child first (nearer the first ray's origin),
-/// handing `leaf` each leaf's triangles that some live ray reaches.
+/// Walks the BVH with the packet, handing `leaf` each leaf's triangles that some live ray
+/// reaches. Children go in the BVH's order: sorting them by distance cost more than it
+/// saved (a fifth of a curvature bake).
 #[inline(always)]
 fn walk(packets: &Packets, packet: &Packet, slabs: &mut Slabs, leaf: &mut impl Leaf) {
     let mut stack = [0u32; 64];
     let mut top = 1;
-    let near = Vec3::new(packet.origin[0][0], packet.origin[1][0], packet.origin[2][0]);
     while top > 0 {
         top -= 1;
         let node = &packets.nodes[stack[top] as usize];
@@ -121,15 +121,11 @@ fn walk(packets: &Packets, packet: &Packet, slabs: &mut Slabs, leaf: &mut impl L
             continue;
         }
         if node.prim_count == 0 {
-            let (a, b) = (node.first_index, node.first_index + 1);
-            // The nearer child last on the stack, so it is visited first.
-            let near_a =
-                centre_distance(&packets.nodes[a as usize], near) <= centre_distance(&packets.nodes[b as usize], near);
             if top + 2 > stack.len() {
                 continue;
             }
-            stack[top] = if near_a { b } else { a };
-            stack[top + 1] = if near_a { a } else { b };
+            stack[top] = node.first_index + 1;
+            stack[top + 1] = node.first_index;
             top += 2;
             continue;
         }
@@ -197,12 +193,6 @@ fn occluded_lanes(packets: &Packets, packet: &Packet, tmax: f32, hits: &mut u32)
 fn distances_lanes(packets: &Packets, packet: &Packet, tmax: f32, out: &mut [f32; LANES]) {
     let mut slabs = Slabs::of(packet, tmax);
     walk(packets, packet, &mut slabs, &mut Nearest { out });
-}
-
-/// The squared distance from `p` to the centre of `node`'s box.
-#[inline(always)]
-fn centre_distance(node: &Bvh2Node, p: Vec3) -> f32 {
-    (Vec3::from(node.aabb.min + node.aabb.max) * 0.5 - p).length_squared()
 }
 
 /// Whether some live ray of the packet enters `node`'s box within its range.

@@ -194,7 +194,8 @@ const CELLS: usize = 64 * 64;
 /// The cell of unit direction `d` on a 64 x 64 grid over the octahedron's unfolding,
 /// numbered along a Z-order curve, so cells close in number hold close directions.
 fn direction_cell(d: Vec3) -> u32 {
-    let p = d / (d.x.abs() + d.y.abs() + d.z.abs()).max(f32::MIN_POSITIVE);
+    // (One division: the cell only orders the rays, it changes no answer.)
+    let p = d * (1.0 / (d.x.abs() + d.y.abs() + d.z.abs()).max(f32::MIN_POSITIVE));
     let (u, v) =
         if p.z >= 0.0 { (p.x, p.y) } else { ((1.0 - p.y.abs()).copysign(p.x), (1.0 - p.x.abs()).copysign(p.y)) };
     let cell = |a: f32| (((a + 1.0) * 32.0) as u32).min(63);
