@@ -8,7 +8,7 @@
 //!
 //! The phases, one module each: `source` reads OBJ and glTF files and checks them, `raster`
 //! finds the triangle and barycentric coordinates under each texel centre, `scene` casts
-//! single rays on a BVH (the `obvhs` crate) and `packet` sixteen rays at a time, `tiles`
+//! single rays on a BVH (the `obvhs` crate) and `packet` 32 rays at a time, `tiles`
 //! traces the maps of many short rays (occlusion, curvature) a tile of texels at a time in
 //! packets of similar directions, `maps` computes each map at a texel, `transfer` the
 //! high-to-low maps, `tangent` the tangent frames, `dilate` spreads the maps past the uv

@@ -1,7 +1,8 @@
 //! Rays in packets: rays that leave nearby points in nearly the same direction cross the
-//! same BVH nodes (`tiles` gathers them so). Sixteen rays go down an `obvhs` binary BVH
-//! together, each node and triangle tested for all of them at once (plain `f32` lanes,
-//! compiled for AVX-512 and AVX2 as the CPU allows): for occlusion a ray leaves the packet
+//! same BVH nodes (`tiles` gathers them so). Thirty-two rays go down an `obvhs` binary BVH
+//! together, each node and triangle tested for eight of them at once (plain `f32` lanes,
+//! compiled for AVX-512 and AVX2 as the CPU allows; a node the first eight enter needs no
+//! test of the others, a leaf's triangles meet only the eights that enter it): for occlusion a ray leaves the packet
 //! at its first hit, for distances each ray's range shrinks to its nearest hit so far.
 //! Each ray's answer is the one it would get alone: packets change the speed, not the bits.
 
@@ -13,9 +14,9 @@ use obvhs::bvh2::{builder::build_bvh2_from_tris, Bvh2};
 use obvhs::BvhBuildParams;
 
 /// Rays in a packet.
-pub const LANES: usize = 16;
+pub const LANES: usize = 32;
 
-/// The most triangles a leaf holds: each costs a test of every lane.
+/// The most triangles a leaf holds: each costs a test of every eight lanes that reach it.
 const LEAF: u32 = 4;
 
 /// A mesh's triangles under a binary BVH, for packets.
@@ -104,7 +105,8 @@ impl Slabs {
 /// says whether to stop. A trait rather than a closure, so it is inlined into the SIMD
 /// copies (a closure is compiled on its own, at the baseline level).
 trait Leaf {
-    fn triangles(&mut self, triangles: &[Prepared], packet: &Packet, slabs: &mut Slabs) -> bool;
+    /// Tests `triangles` against lanes `first..first + HALF`; true to stop.
+    fn triangles(&mut self, triangles: &[Prepared], packet: &Packet, slabs: &mut Slabs, first: usize) -> bool;
 }
 
 /// Walks the BVH with the packet, handing `leaf` each leaf's triangles that some live ray
@@ -117,21 +119,23 @@ fn walk(packets: &Packets, packet: &Packet, slabs: &mut Slabs, leaf: &mut impl L
     while top > 0 {
         top -= 1;
         let node = &packets.nodes[stack[top] as usize];
-        if !any_enters(node, packet, slabs) {
+        if node.prim_count > 0 {
+            // A leaf's triangles are tested only for the eight lanes that reach its box.
+            let first = node.first_index as usize;
+            let triangles = &packets.triangles[first..first + node.prim_count as usize];
+            let mut half = 0;
+            while half < LANES {
+                if enters_from(node, packet, slabs, half) && leaf.triangles(triangles, packet, slabs, half) {
+                    return;
+                }
+                half += HALF;
+            }
             continue;
         }
-        if node.prim_count == 0 {
-            if top + 2 > stack.len() {
-                continue;
-            }
+        if top + 2 <= stack.len() && any_enters(node, packet, slabs) {
             stack[top] = node.first_index + 1;
             stack[top + 1] = node.first_index;
             top += 2;
-            continue;
-        }
-        let first = node.first_index as usize;
-        if leaf.triangles(&packets.triangles[first..first + node.prim_count as usize], packet, slabs) {
-            return;
         }
     }
 }
@@ -144,11 +148,11 @@ struct Occlusion {
 
 impl Leaf for Occlusion {
     #[inline(always)]
-    fn triangles(&mut self, triangles: &[Prepared], packet: &Packet, slabs: &mut Slabs) -> bool {
+    fn triangles(&mut self, triangles: &[Prepared], packet: &Packet, slabs: &mut Slabs, first: usize) -> bool {
         for tri in triangles {
-            let t = lane_distances(tri, packet);
-            for l in 0..LANES {
-                let hit = t[l] <= slabs.tmax[l];
+            let t = lane_distances(tri, packet, first);
+            for (i, l) in (first..first + HALF).enumerate() {
+                let hit = t[i] <= slabs.tmax[l];
                 self.mask |= u32::from(hit) << l;
                 slabs.tmax[l] = if hit { DONE } else { slabs.tmax[l] };
             }
@@ -167,13 +171,13 @@ struct Nearest<'a> {
 
 impl Leaf for Nearest<'_> {
     #[inline(always)]
-    fn triangles(&mut self, triangles: &[Prepared], packet: &Packet, slabs: &mut Slabs) -> bool {
+    fn triangles(&mut self, triangles: &[Prepared], packet: &Packet, slabs: &mut Slabs, first: usize) -> bool {
         for tri in triangles {
-            let t = lane_distances(tri, packet);
-            for l in 0..LANES {
-                let nearer = t[l] <= slabs.tmax[l];
-                slabs.tmax[l] = if nearer { t[l] } else { slabs.tmax[l] };
-                self.out[l] = if nearer { t[l] } else { self.out[l] };
+            let t = lane_distances(tri, packet, first);
+            for (i, l) in (first..first + HALF).enumerate() {
+                let nearer = t[i] <= slabs.tmax[l];
+                slabs.tmax[l] = if nearer { t[i] } else { slabs.tmax[l] };
+                self.out[l] = if nearer { t[i] } else { self.out[l] };
             }
         }
         false
@@ -195,13 +199,33 @@ fn distances_lanes(packets: &Packets, packet: &Packet, tmax: f32, out: &mut [f32
     walk(packets, packet, &mut slabs, &mut Nearest { out });
 }
 
-/// Whether some live ray of the packet enters `node`'s box within its range.
+/// Whether some live ray of the packet enters `node`'s box within its range, eight lanes
+/// at a time: in a packet of nearly parallel rays, when one ray of the first eight enters
+/// a box the others mostly do too, and the second eight need no test. (At a leaf, each
+/// eight is tested on its own, and meets the triangles only if it enters.)
 #[inline(always)]
 fn any_enters(node: &Bvh2Node, packet: &Packet, slabs: &Slabs) -> bool {
+    // (Not an iterator's `any`: its closure would run at the baseline level.)
+    let mut first = 0;
+    while first < LANES {
+        if enters_from(node, packet, slabs, first) {
+            return true;
+        }
+        first += HALF;
+    }
+    false
+}
+
+/// Lanes tested together by [`any_enters`].
+const HALF: usize = 8;
+
+/// Whether one of lanes `first..first + HALF` enters `node`'s box within its range.
+#[inline(always)]
+fn enters_from(node: &Bvh2Node, packet: &Packet, slabs: &Slabs, first: usize) -> bool {
     let (lo, hi) = (Vec3::from(node.aabb.min), Vec3::from(node.aabb.max));
     let [ox, oy, oz] = &packet.origin;
     let mut any = false;
-    for l in 0..LANES {
+    for l in first..first + HALF {
         let (ix, iy, iz) = (slabs.inv[0][l], slabs.inv[1][l], slabs.inv[2][l]);
         let (x0, x1) = ((lo.x - ox[l]) * ix, (hi.x - ox[l]) * ix);
         let (y0, y1) = ((lo.y - oy[l]) * iy, (hi.y - oy[l]) * iy);
@@ -234,16 +258,17 @@ fn max(a: f32, b: f32) -> f32 {
     }
 }
 
-/// Each lane's distance to one triangle, or infinity where it misses or lies behind.
+/// Lanes `first..first + HALF`'s distances to one triangle, or infinity where they miss
+/// or it lies behind.
 #[inline(always)]
-fn lane_distances(tri: &Prepared, packet: &Packet) -> [f32; LANES] {
-    let mut out = [f32::INFINITY; LANES];
-    for l in 0..LANES {
+fn lane_distances(tri: &Prepared, packet: &Packet, first: usize) -> [f32; HALF] {
+    let mut out = [f32::INFINITY; HALF];
+    for (i, l) in (first..first + HALF).enumerate() {
         let c = tri[0] - Vec3::new(packet.origin[0][l], packet.origin[1][l], packet.origin[2][l]);
         let nc = tri[3].dot(c);
         let d = Vec3::new(packet.dir[0][l], packet.dir[1][l], packet.dir[2][l]);
         let x = crossing(tri, c, nc, d);
-        out[l] = if x.inside & (x.t > 0.0) { x.t } else { f32::INFINITY };
+        out[i] = if x.inside & (x.t > 0.0) { x.t } else { f32::INFINITY };
     }
     out
 }
@@ -257,12 +282,14 @@ mod tests {
     fn packets_count_the_rays_single_rays_find_blocked() {
         let mesh = Shape::Torus.mesh(48);
         let (packets, scene) = (Packets::new(&mesh), super::super::scene::Scene::new(&mesh));
+        // Rays in every eight of the lanes but the last few.
+        const RAYS: usize = LANES - 3;
         let mut k = 0u32;
         for i in 0..40 {
             let origin = Vec3::new(0.7 + 0.01 * i as f32, 0.0, 0.35);
-            let mut packet = Packet { origin: [[0.0; LANES]; 3], dir: [[0.0; LANES]; 3], count: 13 };
+            let mut packet = Packet { origin: [[0.0; LANES]; 3], dir: [[0.0; LANES]; 3], count: RAYS };
             let mut expected = 0;
-            for l in 0..13 {
+            for l in 0..RAYS {
                 k += 1;
                 let (a, b) = (k as f32 * 0.754_877_7 % 1.0, k as f32 * 0.569_840_3 % 1.0);
                 let z = 1.0 - 2.0 * a;
@@ -278,13 +305,13 @@ mod tests {
             }
             assert_eq!(packets.occluded(&packet, 0.6), expected, "origin {origin}");
             let t = packets.distances(&packet, 0.6);
-            for l in 0..13 {
+            for l in 0..RAYS {
                 let d = Vec3::new(packet.dir[0][l], packet.dir[1][l], packet.dir[2][l]);
                 let o = Vec3::new(packet.origin[0][l], packet.origin[1][l], packet.origin[2][l]);
                 let single = scene.closest(o, d, 0.0, 0.6).map_or(f32::INFINITY, |h| h.t);
                 assert!(t[l] == single || (t[l] - single).abs() < 1e-6, "lane {l}: {} {single}", t[l]);
             }
-            assert!(t[13..].iter().all(|t| t.is_infinite()));
+            assert!(t[RAYS..].iter().all(|t| t.is_infinite()));
         }
     }
 }

@@ -1,7 +1,7 @@
 //! The maps made of many short rays (ambient occlusion, curvature), traced a tile of
 //! texels at a time: a texel's rays spread over a hemisphere or a sphere, so a packet of
 //! one texel's rays soon splits up in the BVH. Neighbouring texels' rays leave nearly the
-//! same point, so a tile's rays are sorted by direction and traced sixteen at a time, each
+//! same point, so a tile's rays are sorted by direction and traced thirty-two at a time, each
 //! packet a narrow beam that crosses the same nodes. Each ray's answer is the one it gets
 //! alone, and each texel folds its rays' answers in its own order, so the bytes do not
 //! depend on the tiles, the packets or the threads.
