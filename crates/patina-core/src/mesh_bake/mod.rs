@@ -290,8 +290,7 @@ pub fn bake(
     let mut report = coverage.report(low);
     let distances = distances(low, settings);
     report.distances = distances;
-    let packets =
-        kinds.iter().any(|k| matches!(k, MapKind::Ao | MapKind::Curvature)).then(|| packet::Packets::new(&low.mesh));
+    let packets = (tiles::count(kinds) > 0).then(|| packet::Packets::new(&low.mesh));
     let low_scene = kinds.contains(&MapKind::Thickness).then(|| scene::Scene::new(&low.mesh));
     let high = meshes.high.filter(|_| kinds.iter().any(|k| k.needs_high()));
     let high_scene = high.map(|h| (h, scene::Scene::new(&h.mesh)));
@@ -341,7 +340,7 @@ pub fn bake(
 /// The share of a bake of `kinds` that tracing its occlusion and curvature takes: about
 /// even with the others that cast rays, nearly all of it beside those that do not.
 fn traced_share(kinds: &[MapKind]) -> f32 {
-    let traced = kinds.iter().filter(|k| tiles::Traced::of(**k).is_some()).count() as f32;
+    let traced = tiles::count(kinds) as f32;
     let others = kinds.iter().filter(|k| matches!(k, MapKind::Thickness) || k.needs_high()).count() as f32;
     traced / (traced + others + 0.05)
 }
@@ -404,7 +403,7 @@ pub fn memory_needed(meshes: Meshes<'_>, kinds: &[MapKind], size: usize) -> u64 
     let mesh = |m: &SourceMesh| m.mesh.positions.len() as u64 * 36 + m.triangles() as u64 * 200;
     let texels = (size * size) as u64;
     let components: u64 = kinds.iter().map(|k| k.components() as u64).sum();
-    let traced = kinds.iter().filter(|k| tiles::Traced::of(**k).is_some()).count() as u64;
+    let traced = tiles::count(kinds) as u64;
     mesh(meshes.low) + meshes.high.map_or(0, mesh) + texels * (4 + 24) + texels * (components * 2 + traced) * 4
 }
 

@@ -105,7 +105,7 @@ impl Slabs {
 /// says whether to stop. A trait rather than a closure, so it is inlined into the SIMD
 /// copies (a closure is compiled on its own, at the baseline level).
 trait Leaf {
-    /// Tests `triangles` against lanes `first..first + HALF`; true to stop.
+    /// Tests `triangles` against lanes `first..first + GROUP`; true to stop.
     fn triangles(&mut self, triangles: &[Prepared], packet: &Packet, slabs: &mut Slabs, first: usize) -> bool;
 }
 
@@ -120,15 +120,15 @@ fn walk(packets: &Packets, packet: &Packet, slabs: &mut Slabs, leaf: &mut impl L
         top -= 1;
         let node = &packets.nodes[stack[top] as usize];
         if node.prim_count > 0 {
-            // A leaf's triangles are tested only for the eight lanes that reach its box.
+            // A leaf's triangles are tested only for the groups of lanes that reach its box.
             let first = node.first_index as usize;
             let triangles = &packets.triangles[first..first + node.prim_count as usize];
-            let mut half = 0;
-            while half < LANES {
-                if enters_from(node, packet, slabs, half) && leaf.triangles(triangles, packet, slabs, half) {
+            let mut group = 0;
+            while group < LANES {
+                if enters_from(node, packet, slabs, group) && leaf.triangles(triangles, packet, slabs, group) {
                     return;
                 }
-                half += HALF;
+                group += GROUP;
             }
             continue;
         }
@@ -151,7 +151,7 @@ impl Leaf for Occlusion {
     fn triangles(&mut self, triangles: &[Prepared], packet: &Packet, slabs: &mut Slabs, first: usize) -> bool {
         for tri in triangles {
             let t = lane_distances(tri, packet, first);
-            for (i, l) in (first..first + HALF).enumerate() {
+            for (i, l) in (first..first + GROUP).enumerate() {
                 let hit = t[i] <= slabs.tmax[l];
                 self.mask |= u32::from(hit) << l;
                 slabs.tmax[l] = if hit { DONE } else { slabs.tmax[l] };
@@ -174,7 +174,7 @@ impl Leaf for Nearest<'_> {
     fn triangles(&mut self, triangles: &[Prepared], packet: &Packet, slabs: &mut Slabs, first: usize) -> bool {
         for tri in triangles {
             let t = lane_distances(tri, packet, first);
-            for (i, l) in (first..first + HALF).enumerate() {
+            for (i, l) in (first..first + GROUP).enumerate() {
                 let nearer = t[i] <= slabs.tmax[l];
                 slabs.tmax[l] = if nearer { t[i] } else { slabs.tmax[l] };
                 self.out[l] = if nearer { t[i] } else { self.out[l] };
@@ -201,8 +201,8 @@ fn distances_lanes(packets: &Packets, packet: &Packet, tmax: f32, out: &mut [f32
 
 /// Whether some live ray of the packet enters `node`'s box within its range, eight lanes
 /// at a time: in a packet of nearly parallel rays, when one ray of the first eight enters
-/// a box the others mostly do too, and the second eight need no test. (At a leaf, each
-/// eight is tested on its own, and meets the triangles only if it enters.)
+/// a box the others mostly do too, and need no test. (At a leaf, each eight is tested on
+/// its own, and meets the triangles only if it enters.)
 #[inline(always)]
 fn any_enters(node: &Bvh2Node, packet: &Packet, slabs: &Slabs) -> bool {
     // (Not an iterator's `any`: its closure would run at the baseline level.)
@@ -211,21 +211,21 @@ fn any_enters(node: &Bvh2Node, packet: &Packet, slabs: &Slabs) -> bool {
         if enters_from(node, packet, slabs, first) {
             return true;
         }
-        first += HALF;
+        first += GROUP;
     }
     false
 }
 
-/// Lanes tested together by [`any_enters`].
-const HALF: usize = 8;
+/// Lanes tested together (one AVX2 vector).
+const GROUP: usize = 8;
 
-/// Whether one of lanes `first..first + HALF` enters `node`'s box within its range.
+/// Whether one of lanes `first..first + GROUP` enters `node`'s box within its range.
 #[inline(always)]
 fn enters_from(node: &Bvh2Node, packet: &Packet, slabs: &Slabs, first: usize) -> bool {
     let (lo, hi) = (Vec3::from(node.aabb.min), Vec3::from(node.aabb.max));
     let [ox, oy, oz] = &packet.origin;
     let mut any = false;
-    for l in first..first + HALF {
+    for l in first..first + GROUP {
         let (ix, iy, iz) = (slabs.inv[0][l], slabs.inv[1][l], slabs.inv[2][l]);
         let (x0, x1) = ((lo.x - ox[l]) * ix, (hi.x - ox[l]) * ix);
         let (y0, y1) = ((lo.y - oy[l]) * iy, (hi.y - oy[l]) * iy);
@@ -258,12 +258,12 @@ fn max(a: f32, b: f32) -> f32 {
     }
 }
 
-/// Lanes `first..first + HALF`'s distances to one triangle, or infinity where they miss
+/// Lanes `first..first + GROUP`'s distances to one triangle, or infinity where they miss
 /// or it lies behind.
 #[inline(always)]
-fn lane_distances(tri: &Prepared, packet: &Packet, first: usize) -> [f32; HALF] {
-    let mut out = [f32::INFINITY; HALF];
-    for (i, l) in (first..first + HALF).enumerate() {
+fn lane_distances(tri: &Prepared, packet: &Packet, first: usize) -> [f32; GROUP] {
+    let mut out = [f32::INFINITY; GROUP];
+    for (i, l) in (first..first + GROUP).enumerate() {
         let c = tri[0] - Vec3::new(packet.origin[0][l], packet.origin[1][l], packet.origin[2][l]);
         let nc = tri[3].dot(c);
         let d = Vec3::new(packet.dir[0][l], packet.dir[1][l], packet.dir[2][l]);

@@ -37,6 +37,11 @@ impl Traced {
     }
 }
 
+/// How many of `kinds` are traced.
+pub fn count(kinds: &[MapKind]) -> usize {
+    kinds.iter().filter(|k| Traced::of(**k).is_some()).count()
+}
+
 /// The traced maps' values, texel by texel.
 #[derive(Default)]
 pub struct TracedMaps {
