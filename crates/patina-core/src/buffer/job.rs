@@ -203,7 +203,7 @@ impl<'a> BufferJob<'a> {
             let n = size as isize;
             m[crate::kernels::image::edge(y, n, periodic) * size + crate::kernels::image::edge(x, n, periodic)]
         };
-        let mut out = vec![0.0; size * size];
+        let mut out = crate::kernels::plane::zeroed(size * size);
         out.par_chunks_mut(size).enumerate().for_each(|(y, row)| {
             for (o, &v) in row.iter_mut().zip(&m[y * size..(y + 1) * size]) {
                 *o = (v >= 0.5) as u8 as f32;

@@ -73,7 +73,7 @@ impl std::fmt::Debug for BufferImage {
 impl BufferImage {
     /// A periodic image of zeros.
     pub fn new(size: usize, channels: usize) -> BufferImage {
-        BufferImage::from_planes(size, channels, vec![0.0; size * size * channels])
+        BufferImage::from_planes(size, channels, crate::kernels::plane::zeroed(size * size * channels))
     }
 
     /// A periodic image of `channels` planes held in `data`, one after the other.

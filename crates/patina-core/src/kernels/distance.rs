@@ -109,7 +109,7 @@ const NONE: i32 = i32::MAX / 4;
 /// computing distance transforms in linear time", first phase). Stored strip by strip
 /// ([`strip_index`]): each strip's block is one slice, written by one task.
 fn columns(sites: &[bool], size: usize, periodic: bool) -> (Vec<f32>, Vec<i16>) {
-    let (mut g2, mut dy) = (vec![0.0f32; size * size], vec![0i16; size * size]);
+    let (mut g2, mut dy) = (super::plane::zeroed::<f32>(size * size), super::plane::zeroed::<i16>(size * size));
     g2.par_chunks_mut(STRIP * size)
         .zip(dy.par_chunks_mut(STRIP * size))
         .enumerate()
@@ -218,7 +218,7 @@ where
 /// The distance in texels from every texel of a `size x size` image to the nearest texel
 /// where `feature` holds, exact up to `reach` texels (beyond it, at least `reach`).
 pub fn distance(features: &[bool], size: usize, periodic: bool, reach: usize) -> Vec<f32> {
-    let mut out = vec![0.0; size * size];
+    let mut out = super::plane::zeroed(size * size);
     nearest(size, periodic, reach, features, &mut out, |_, near| match near {
         Some((dx, dy)) => ((dx * dx + dy * dy) as f32).sqrt(),
         None => FAR.sqrt(),
@@ -254,7 +254,7 @@ fn edge_offset(gx: f32, gy: f32, a: f32) -> f32 {
 /// shapes from their edge (0 outside). Exact up to `reach` texels, to a small fraction of
 /// a texel.
 pub fn edge_distance(coverage: &[f32], size: usize, periodic: bool, reach: usize, inside: bool) -> Vec<f32> {
-    let mut out = vec![0.0; size * size];
+    let mut out = super::plane::zeroed(size * size);
     edge_distance_into(coverage, size, periodic, reach, inside, &mut out);
     out
 }

@@ -55,39 +55,57 @@ pub fn gaussian_blur(plane: &[f32], size: usize, sigma: f32, periodic: bool) -> 
     let n = size as isize;
     let at = |i: isize| edge(i, n, periodic);
     let r = w.len() - 1;
-    let mut out = vec![0.0; plane.len()];
-    // Bands of rows in parallel, each blurring along the rows it reads (its own and `r`
-    // on each side) into scratch and then down its columns: no intermediate image.
+    let mut out = super::plane::zeroed(plane.len());
+    // Bands of rows in parallel. A band blurs along the rows it reads (its own and `r` on
+    // each side) one at a time into a ring of the last `2 r + 1`, and down the columns of
+    // the ring as soon as it holds an output row's: the ring stays in the cache, and
+    // there is no intermediate image.
+    let m = 2 * r + 1;
     out.par_chunks_mut(BAND * size).enumerate().for_each_init(
-        || (vec![0.0f32; size + 2 * r], Vec::new()),
-        |(padded, along), (b, chunk)| {
-            let (y0, rows) = ((b * BAND) as isize, chunk.len() / size);
-            along.resize((rows + 2 * r) * size, 0.0f32);
-            for (j, line) in along.chunks_mut(size).enumerate() {
+        || (vec![0.0f32; size + 2 * r], vec![0.0f32; m * ring_stride(size)], Vec::with_capacity(r + 1)),
+        |(padded, ring, slots), (b, chunk)| {
+            let stride = ring_stride(size);
+            let y0 = (b * BAND) as isize;
+            // Row `j` of the band's rows along (image row `y0 + j - r`) into its slot.
+            let mut along = |j: usize, ring: &mut [f32]| {
+                let src = &plane[at(y0 + j as isize - r as isize) * size..][..size];
                 // The row with `r` texels of its edges (wrapped or repeated) on each side,
                 // so that the taps run without a test per texel.
-                let src = &plane[at(y0 + j as isize - r as isize) * size..][..size];
                 padded[r..r + size].copy_from_slice(src);
                 for e in 0..r {
                     padded[e] = src[at(e as isize - r as isize)];
                     padded[r + size + e] = src[at((size + e) as isize)];
                 }
-                taps_along_row(padded, &w, line);
+                taps_along_row(padded, &w, &mut ring[j % m * stride..][..size]);
+            };
+            for j in 0..2 * r {
+                along(j, ring);
             }
-            let along = &along[..];
             for (dy, o) in chunk.chunks_mut(size).enumerate() {
-                let line = |j: usize| &along[j * size..][..size];
-                let lines: Vec<(&[f32], &[f32])> = (0..=r).map(|k| (line(dy + r - k), line(dy + r + k))).collect();
-                taps_down_columns(&lines, &w, o);
+                along(dy + 2 * r, ring);
+                slots.clear();
+                slots.extend((0..=r).map(|k| ((dy + r - k) % m * stride, (dy + r + k) % m * stride)));
+                taps_down_columns(ring, slots, &w, o);
             }
         },
     );
     out
 }
 
+/// The distance between the rows of the exact blur's ring: a cache line more than a row,
+/// since rows a power of two apart would share the cache's sets, and the column taps read
+/// `2 r + 1` of them at once.
+const fn ring_stride(size: usize) -> usize {
+    size + 16
+}
+
 /// Rows per task of the exact blur (each recomputes the `2 r` rows around it along the
 /// rows: a few percent).
 const BAND: usize = 64;
+
+/// Texels a blur keeps in registers at once while it adds up all its taps (two AVX2 or one
+/// AVX-512 register): each output is stored once, not once per tap.
+const LANES: usize = 16;
 
 /// `out[x] = w[0] p[x + r] + sum_k w[k] (p[x + r - k] + p[x + r + k])` for a row padded by
 /// `r = w.len() - 1` on each side, the taps added in order (the same sums, bit for bit, as
@@ -95,35 +113,64 @@ const BAND: usize = 64;
 fn taps_along_row(padded: &[f32], w: &[f32], out: &mut [f32]) {
     #[inline(always)]
     fn each(padded: &[f32], w: &[f32], out: &mut [f32]) {
-        let (r, n) = (w.len() - 1, out.len());
-        for (o, c) in out.iter_mut().zip(&padded[r..r + n]) {
-            *o = w[0] * c;
+        let r = w.len() - 1;
+        let blocks = out.len() / LANES * LANES;
+        let (body, tail) = out.split_at_mut(blocks);
+        for (b, o) in body.chunks_exact_mut(LANES).enumerate() {
+            let c = &padded[b * LANES..][..LANES + 2 * r];
+            // Not `array::from_fn`: its closure would run outside the SIMD copy.
+            let mut acc = [0.0f32; LANES];
+            for (a, c) in acc.iter_mut().zip(&c[r..r + LANES]) {
+                *a = w[0] * c;
+            }
+            for (k, &wk) in w.iter().enumerate().skip(1) {
+                let (left, right) = (&c[r - k..][..LANES], &c[r + k..][..LANES]);
+                for j in 0..LANES {
+                    acc[j] += wk * (left[j] + right[j]);
+                }
+            }
+            o.copy_from_slice(&acc);
         }
-        for (k, &wk) in w.iter().enumerate().skip(1) {
-            let (left, right) = (&padded[r - k..r - k + n], &padded[r + k..r + k + n]);
-            for ((o, a), b) in out.iter_mut().zip(left).zip(right) {
-                *o += wk * (a + b);
+        for (x, o) in (blocks..).zip(tail) {
+            *o = w[0] * padded[x + r];
+            for (k, &wk) in w.iter().enumerate().skip(1) {
+                *o += wk * (padded[x + r - k] + padded[x + r + k]);
             }
         }
     }
     super::simd_call!(each(padded: &[f32], w: &[f32], out: &mut [f32]))
 }
 
-/// The same taps down the columns: `lines[k]` are the rows `k` above and below (`lines[0]`
-/// the row itself, twice).
-fn taps_down_columns(lines: &[(&[f32], &[f32])], w: &[f32], out: &mut [f32]) {
+/// The same taps down the columns of `ring`: `slots[k]` are where the rows `k` above and
+/// below start (`slots[0]` the row itself, twice).
+fn taps_down_columns(ring: &[f32], slots: &[(usize, usize)], w: &[f32], out: &mut [f32]) {
     #[inline(always)]
-    fn each(lines: &[(&[f32], &[f32])], w: &[f32], out: &mut [f32]) {
-        for (o, c) in out.iter_mut().zip(lines[0].0) {
-            *o = w[0] * c;
+    fn each(ring: &[f32], slots: &[(usize, usize)], w: &[f32], out: &mut [f32]) {
+        let n = out.len();
+        let blocks = n / LANES * LANES;
+        let (body, tail) = out.split_at_mut(blocks);
+        for (b, o) in body.chunks_exact_mut(LANES).enumerate() {
+            let x = b * LANES;
+            let mut acc = [0.0f32; LANES];
+            for (a, c) in acc.iter_mut().zip(&ring[slots[0].0 + x..][..LANES]) {
+                *a = w[0] * c;
+            }
+            for (&wk, &(up, down)) in w.iter().zip(slots).skip(1) {
+                let (up, down) = (&ring[up + x..][..LANES], &ring[down + x..][..LANES]);
+                for j in 0..LANES {
+                    acc[j] += wk * (up[j] + down[j]);
+                }
+            }
+            o.copy_from_slice(&acc);
         }
-        for (&wk, (up, down)) in w.iter().zip(lines).skip(1) {
-            for ((o, u), d) in out.iter_mut().zip(*up).zip(*down) {
-                *o += wk * (u + d);
+        for (x, o) in (blocks..).zip(tail) {
+            *o = w[0] * ring[slots[0].0 + x];
+            for (&wk, &(up, down)) in w.iter().zip(slots).skip(1) {
+                *o += wk * (ring[up + x] + ring[down + x]);
             }
         }
     }
-    super::simd_call!(each(lines: &[(&[f32], &[f32])], w: &[f32], out: &mut [f32]))
+    super::simd_call!(each(ring: &[f32], slots: &[(usize, usize)], w: &[f32], out: &mut [f32]))
 }
 
 /// The radii of [`BOX_PASSES`] box filters whose sum has variance close to `sigma^2`
@@ -151,7 +198,7 @@ const BANDS: usize = 16;
 fn box_blur(plane: &[f32], size: usize, radii: &[usize], periodic: bool) -> Vec<f32> {
     let n = size as isize;
     let at = |i: isize| edge(i, n, periodic);
-    let mut out = plane.to_vec();
+    let mut out = super::plane::copied(plane);
     out.par_chunks_mut(size).for_each(|row| {
         let mut tmp = vec![0.0f32; size];
         for &r in radii {
@@ -165,7 +212,7 @@ fn box_blur(plane: &[f32], size: usize, radii: &[usize], periodic: bool) -> Vec<
             row.copy_from_slice(&tmp);
         }
     });
-    let mut next = vec![0.0f32; plane.len()];
+    let mut next = super::plane::zeroed(plane.len());
     let band = size.div_ceil(BANDS).max(1);
     for &r in radii {
         let (r, inv) = (r as isize, 1.0 / (2 * r + 1) as f64);
@@ -198,8 +245,8 @@ pub fn sobel(plane: &[f32], size: usize, periodic: bool) -> (Vec<f32>, Vec<f32>)
     let at = |x: isize, y: isize| plane[edge(y, n, periodic) * size + edge(x, n, periodic)];
     // The kernel sums 8 texel differences two texels apart: 8 * 2 / size per unit slope.
     let scale = size as f32 / 8.0;
-    let mut dx = vec![0.0; plane.len()];
-    let mut dy = vec![0.0; plane.len()];
+    let mut dx = super::plane::zeroed(plane.len());
+    let mut dy = super::plane::zeroed(plane.len());
     dx.par_chunks_mut(size).zip(dy.par_chunks_mut(size)).enumerate().for_each(|(y, (rx, ry))| {
         let y = y as isize;
         for x in 0..n {
@@ -218,7 +265,7 @@ pub fn sobel(plane: &[f32], size: usize, periodic: bool) -> (Vec<f32>, Vec<f32>)
 /// `frequency` cells across (rounded to a whole number so it tiles), doubling the
 /// frequency and halving the amplitude each time; in about `[0, 1]`.
 pub fn periodic_noise(size: usize, frequency: f32, octaves: u32, seed: u32) -> Vec<f32> {
-    let mut out = vec![0.0; size * size];
+    let mut out = super::plane::zeroed(size * size);
     out.par_chunks_mut(size).enumerate().for_each(|(y, row)| {
         let v = (y as f32 + 0.5) / size as f32;
         for (x, o) in row.iter_mut().enumerate() {

@@ -141,6 +141,7 @@ pub mod hsv;
 pub mod image;
 pub mod normal;
 pub mod perlin2002;
+pub mod plane;
 pub mod trig;
 pub mod value_noise;
 pub mod voronoi;

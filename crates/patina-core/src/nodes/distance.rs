@@ -47,7 +47,7 @@ fn distance_image(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let scale = 1.0 / (max * size as f32);
     // Zero pages, which the system gives without touching them: an output nobody reads
     // costs no memory.
-    let mut data = vec![0.0; 2 * size * size];
+    let mut data = crate::kernels::plane::zeroed(2 * size * size);
     for (k, (plane, name)) in data.chunks_mut(size * size).zip(["value", "inside"]).enumerate() {
         if job.wants(name) {
             edge_distance_into(&cover, size, periodic, reach, k == 1, plane);

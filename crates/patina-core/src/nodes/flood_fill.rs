@@ -14,105 +14,185 @@ struct Region {
     max: (i64, i64),
 }
 
-/// The 4-connected regions of `inside`, wrapping across the edges when `periodic`: each
-/// texel's region (`u32::MAX` outside) and how many times its unwrapped position went
-/// round the image (so a shape across the edge has one box), and the regions.
+/// A run of inside texels of one row, `x0..x1`.
+#[derive(Clone, Copy)]
+struct Run {
+    x0: u32,
+    x1: u32,
+}
+
+/// The 4-connected regions of `inside`, wrapping across the edges when `periodic`, found
+/// run by run (a two-pass labelling on runs with a union-find, as in Wu, Otoo and Suzuki
+/// 2009, instead of a per-texel fill): each row's runs, each run's region and how many
+/// times its unwrapped position went round the image (so a shape across the edge has one
+/// box), and the regions.
 struct Regions {
-    label: Vec<u32>,
-    turns: Vec<[i8; 2]>,
+    /// `runs[rows[y]..rows[y + 1]]` are row `y`'s runs.
+    rows: Vec<usize>,
+    runs: Vec<Run>,
+    /// Each run's region, an index into `found`.
+    region: Vec<u32>,
+    /// Each run's turns round the image, in x and y.
+    turns: Vec<[i32; 2]>,
     found: Vec<Region>,
 }
 
 fn regions(inside: &[bool], size: usize, periodic: bool) -> Regions {
-    let mut fill = Filler {
-        inside,
-        size: size as i64,
-        periodic,
-        label: vec![u32::MAX; inside.len()],
-        turns: vec![[0i8; 2]; inside.len()],
-        stack: Vec::new(),
-    };
-    let mut found = Vec::new();
-    for start in 0..inside.len() {
-        if inside[start] && fill.label[start] == u32::MAX {
-            let id = found.len() as u32;
-            found.push(fill.region(id, ((start % size) as i64, (start / size) as i64)));
+    let (rows, runs) = row_runs(inside, size);
+    let mut sets = Sets::new(runs.len());
+    for y in 0..size {
+        if y > 0 {
+            sets.join_rows(&runs, rows[y - 1]..rows[y], rows[y]..rows[y + 1], [0, 0]);
+        }
+        let row = rows[y]..rows[y + 1];
+        // A run reaching the right edge continues at the left one, a turn further on.
+        if periodic && row.len() > 1 && runs[row.start].x0 == 0 && runs[row.end - 1].x1 as usize == size {
+            sets.join(row.end - 1, row.start, [1, 0]);
         }
     }
-    Regions { label: fill.label, turns: fill.turns, found }
+    if periodic && size > 1 {
+        sets.join_rows(&runs, rows[size - 1]..rows[size], rows[0]..rows[1], [0, 1]);
+    }
+    let (region, turns, found) = sets.regions(&runs, &rows, size);
+    Regions { rows, runs, region, turns, found }
 }
 
-/// A scanline flood fill (Heckbert 1990, "A seed fill algorithm"): a run of a row at a
-/// time, then the runs it touches in the rows above and below. Positions are unwrapped
-/// (`x + turns * size`) so a shape across the edge has one box.
-struct Filler<'a> {
-    inside: &'a [bool],
-    size: i64,
-    periodic: bool,
-    label: Vec<u32>,
-    turns: Vec<[i8; 2]>,
-    stack: Vec<(i64, i64)>,
-}
-
-impl Filler<'_> {
-    /// The texel at unwrapped `(ux, uy)` and its turns, or `None` off a non-tiling image.
-    #[inline(always)]
-    fn at(&self, ux: i64, uy: i64) -> Option<(usize, [i8; 2])> {
-        let n = self.size;
-        // Mostly on the image itself: no division there.
-        let turns = |u: i64| if (0..n).contains(&u) { 0 } else { u.div_euclid(n) };
-        let (tx, ty) = (turns(ux), turns(uy));
-        if !self.periodic && (tx != 0 || ty != 0) {
-            return None;
+/// The runs of inside texels of every row, in order, with each row's first run.
+fn row_runs(inside: &[bool], size: usize) -> (Vec<usize>, Vec<Run>) {
+    let mut rows = Vec::with_capacity(size + 1);
+    let mut runs = Vec::new();
+    for row in inside.chunks_exact(size) {
+        rows.push(runs.len());
+        let mut x = 0;
+        while x < size {
+            let x0 = next_change(row, x, false);
+            if x0 == size {
+                break;
+            }
+            let x1 = next_change(row, x0, true);
+            runs.push(Run { x0: x0 as u32, x1: x1 as u32 });
+            x = x1;
         }
-        let (x, y) = (ux - tx * n, uy - ty * n);
-        let turn = |t: i64| t.clamp(i8::MIN as i64, i8::MAX as i64) as i8;
-        Some(((y * n + x) as usize, [turn(tx), turn(ty)]))
+    }
+    rows.push(runs.len());
+    (rows, runs)
+}
+
+/// The first texel from `from` on that is not `now`, or the row's length: eight texels at a
+/// time where they all are.
+#[inline]
+fn next_change(row: &[bool], from: usize, now: bool) -> usize {
+    let all = if now { 0x0101_0101_0101_0101u64 } else { 0 };
+    let mut x = from;
+    while x + 8 <= row.len() {
+        let word: [u8; 8] = std::array::from_fn(|k| row[x + k] as u8);
+        if u64::from_le_bytes(word) != all {
+            break;
+        }
+        x += 8;
+    }
+    x + row[x..].iter().position(|&v| v != now).unwrap_or(row.len() - x)
+}
+
+/// A union-find over runs that keeps each run's offset from its parent in turns round the
+/// image, so a shape's runs can be placed in one unwrapped frame.
+struct Sets {
+    parent: Vec<u32>,
+    offset: Vec<[i32; 2]>,
+}
+
+impl Sets {
+    fn new(n: usize) -> Sets {
+        Sets { parent: (0..n as u32).collect(), offset: vec![[0; 2]; n] }
     }
 
-    /// Whether unwrapped `(ux, uy)` is inside and not yet filled.
-    #[inline(always)]
-    fn open(&self, ux: i64, uy: i64) -> bool {
-        self.at(ux, uy).is_some_and(|(i, _)| self.inside[i] && self.label[i] == u32::MAX)
+    /// The root of run `i` and `i`'s turns from it, pointing every run on the way straight
+    /// at the root (no recursion: a chain may be as long as the runs).
+    fn find(&mut self, i: usize) -> (usize, [i32; 2]) {
+        let mut root = i;
+        let mut total = [0, 0];
+        while self.parent[root] as usize != root {
+            let o = self.offset[root];
+            total = [total[0] + o[0], total[1] + o[1]];
+            root = self.parent[root] as usize;
+        }
+        // Again from `i`, each run's offset becoming its whole way to the root.
+        let (mut at, mut left) = (i, total);
+        while at != root {
+            let (next, o) = (self.parent[at] as usize, self.offset[at]);
+            self.parent[at] = root as u32;
+            self.offset[at] = left;
+            left = [left[0] - o[0], left[1] - o[1]];
+            at = next;
+        }
+        (root, total)
     }
 
-    /// Fills region `id` from `start` and returns its box.
-    fn region(&mut self, id: u32, start: (i64, i64)) -> Region {
-        let mut region = Region { min: start, max: start };
-        self.stack.push(start);
-        while let Some((ux, uy)) = self.stack.pop() {
-            if !self.open(ux, uy) {
-                continue;
+    /// Puts runs `a` and `b` in one set, `b` lying `delta` turns from `a`. Runs already
+    /// together stay as they are (a shape that goes round the image keeps its first frame).
+    fn join(&mut self, a: usize, b: usize, delta: [i32; 2]) {
+        let ((ra, oa), (rb, ob)) = (self.find(a), self.find(b));
+        if ra == rb {
+            return;
+        }
+        // b = rb + ob = a + delta = ra + oa + delta.
+        let d = [oa[0] + delta[0] - ob[0], oa[1] + delta[1] - ob[1]];
+        // The earlier run stays the root, so the sets do not depend on the join order.
+        if ra < rb {
+            self.parent[rb] = ra as u32;
+            self.offset[rb] = d;
+        } else {
+            self.parent[ra] = rb as u32;
+            self.offset[ra] = [-d[0], -d[1]];
+        }
+    }
+
+    /// Joins the runs of one row to the runs of the next that share a column with them.
+    fn join_rows(
+        &mut self,
+        runs: &[Run],
+        above: std::ops::Range<usize>,
+        below: std::ops::Range<usize>,
+        delta: [i32; 2],
+    ) {
+        let (mut i, mut j) = (above.start, below.start);
+        while i < above.end && j < below.end {
+            let (a, b) = (runs[i], runs[j]);
+            if a.x0 < b.x1 && b.x0 < a.x1 {
+                self.join(i, j, delta);
             }
-            // The run through the seed, at most one period long (a row that wraps
-            // round on itself stops where it started).
-            let (mut l, mut r) = (ux, ux);
-            while r - l + 1 < self.size && self.open(l - 1, uy) {
-                l -= 1;
+            if a.x1 <= b.x1 {
+                i += 1;
+            } else {
+                j += 1;
             }
-            while r - l + 1 < self.size && self.open(r + 1, uy) {
-                r += 1;
-            }
-            for u in l..=r {
-                let (i, turn) = self.at(u, uy).expect("the run is on the image");
-                self.label[i] = id;
-                self.turns[i] = turn;
-            }
-            region.min = (region.min.0.min(l), region.min.1.min(uy));
-            region.max = (region.max.0.max(r), region.max.1.max(uy));
-            // The starts of the open runs above and below, within the run's columns.
-            for vy in [uy - 1, uy + 1] {
-                let mut was_open = false;
-                for u in l..=r {
-                    let open = self.open(u, vy);
-                    if open && !was_open {
-                        self.stack.push((u, vy));
-                    }
-                    was_open = open;
+        }
+    }
+
+    /// Each run's region (numbered in the order of their first runs) and turns, and every
+    /// region's unwrapped box.
+    fn regions(&mut self, runs: &[Run], rows: &[usize], size: usize) -> (Vec<u32>, Vec<[i32; 2]>, Vec<Region>) {
+        let n = size as i64;
+        let mut region = vec![u32::MAX; runs.len()];
+        let mut turns = vec![[0; 2]; runs.len()];
+        let mut found: Vec<Region> = Vec::new();
+        for y in 0..size {
+            for i in rows[y]..rows[y + 1] {
+                let (root, t) = self.find(i);
+                if region[root] == u32::MAX {
+                    region[root] = found.len() as u32;
+                    found.push(Region { min: (i64::MAX, i64::MAX), max: (i64::MIN, i64::MIN) });
                 }
+                region[i] = region[root];
+                turns[i] = t;
+                let r = &mut found[region[i] as usize];
+                let (x0, x1) = (runs[i].x0 as i64 + t[0] as i64 * n, runs[i].x1 as i64 - 1 + t[0] as i64 * n);
+                let uy = y as i64 + t[1] as i64 * n;
+                r.min = (r.min.0.min(x0), r.min.1.min(uy));
+                r.max = (r.max.0.max(x1), r.max.1.max(uy));
             }
         }
-        region
+        (region, turns, found)
     }
 }
 
@@ -179,50 +259,59 @@ pub struct FillLook {
 /// The flood fill of a `size x size` mask (`inside`: the shapes), as the node outputs it:
 /// 7 planes (value, colour RGB, 1, gradient, size), 0 outside the shapes.
 pub fn fill(inside: &[bool], size: usize, periodic: bool, look: &FillLook) -> BufferImage {
-    let Regions { label, turns, found } = regions(inside, size, periodic);
-    let (seed, fixed, random, wanted) = (look.seed, look.angle.to_radians(), look.random_angle, look.wanted);
-    let looks: Vec<Look> = found.iter().map(|r| Look::of(r, size, seed, fixed, random)).collect();
+    let regions = regions(inside, size, periodic);
+    let (seed, fixed, random) = (look.seed, look.angle.to_radians(), look.random_angle);
+    let looks: Vec<Look> = regions.found.iter().map(|r| Look::of(r, size, seed, fixed, random)).collect();
     let mut image = BufferImage::new(size, 7).wrapping(periodic);
-    let n = size as i64;
-    // Rows in parallel, all seven planes of a row in one pass over its labels.
-    let mut planes = image.data.chunks_mut(size * size).map(|p| p.chunks_mut(size)).collect::<Vec<_>>();
-    let rows: Vec<Vec<&mut [f32]>> = (0..size).map(|_| planes.iter_mut().filter_map(|p| p.next()).collect()).collect();
-    rows.into_par_iter().enumerate().for_each(|(y, mut row)| {
-        let labels = &label[y * size..][..size];
-        let mut x = 0;
-        // Run by run of one label: the constant planes filled, the gradient per texel.
-        while x < size {
-            let id = labels[x];
-            let end = labels[x..].iter().position(|&l| l != id).map_or(size, |k| x + k);
-            if let Some(look) = looks.get(id as usize) {
-                let constant = [look.value, look.color[0], look.color[1], look.color[2], 1.0];
-                for (k, (plane, value)) in row.iter_mut().zip(constant).enumerate() {
-                    if wanted[PLANE_OUTPUT[k]] {
-                        plane[x..end].fill(value);
-                    }
-                }
-                if wanted[3] {
-                    row[6][x..end].fill(look.extent);
-                }
-                if !wanted[2] {
-                    x = end;
-                    continue;
-                }
-                let r = &found[id as usize];
-                for (k, o) in row[5][x..end].iter_mut().enumerate() {
-                    let turn = turns[y * size + x + k];
-                    let ux = (x + k) as i64 + turn[0] as i64 * n;
-                    let uy = y as i64 + turn[1] as i64 * n;
-                    let (u, v) = ((ux - r.min.0) as f32 + 0.5, (uy - r.min.1) as f32 + 0.5);
-                    // Image y runs down: an anticlockwise angle turns towards -y.
-                    let along = u * look.cos - v * look.sin;
-                    *o = ((along - look.lo) / look.span).clamp(0.0, 1.0);
-                }
-            }
-            x = end;
+    // Bands of rows in parallel, all seven planes of a band in one pass over its runs.
+    let band = 16;
+    let mut planes = image.data.chunks_mut(size * size).map(|p| p.chunks_mut(size * band)).collect::<Vec<_>>();
+    let bands: Vec<Vec<&mut [f32]>> =
+        (0..size.div_ceil(band)).map(|_| planes.iter_mut().filter_map(|p| p.next()).collect()).collect();
+    bands.into_par_iter().enumerate().for_each(|(b, mut planes)| {
+        for y in b * band..((b + 1) * band).min(size) {
+            let offset = (y - b * band) * size;
+            let mut row: Vec<&mut [f32]> = planes.iter_mut().map(|p| &mut p[offset..offset + size]).collect();
+            fill_row(&regions, &looks, look.wanted, y, size, &mut row);
         }
     });
     image
+}
+
+/// Row `y` of the seven planes, run by run: the constant planes filled, the gradient per
+/// texel.
+fn fill_row(regions: &Regions, looks: &[Look], wanted: [bool; 4], y: usize, size: usize, row: &mut [&mut [f32]]) {
+    let n = size as i64;
+    for i in regions.rows[y]..regions.rows[y + 1] {
+        let Run { x0, x1 } = regions.runs[i];
+        let (x0, x1) = (x0 as usize, x1 as usize);
+        let id = regions.region[i] as usize;
+        let look = &looks[id];
+        let constant = [look.value, look.color[0], look.color[1], look.color[2], 1.0];
+        for (k, (plane, value)) in row.iter_mut().zip(constant).enumerate() {
+            if wanted[PLANE_OUTPUT[k]] {
+                plane[x0..x1].fill(value);
+            }
+        }
+        if wanted[3] {
+            row[6][x0..x1].fill(look.extent);
+        }
+        if !wanted[2] {
+            continue;
+        }
+        let r = &regions.found[id];
+        let turn = regions.turns[i];
+        let v = (y as i64 + turn[1] as i64 * n - r.min.1) as f32 + 0.5;
+        // The texel's column in the box, as i32 (a box is narrower than 2^24 texels, so
+        // the conversions are exact) for conversions in SIMD.
+        let left = (turn[0] as i64 * n - r.min.0) as i32;
+        for (x, o) in (x0 as i32..x1 as i32).zip(&mut row[5][x0..x1]) {
+            let u = (x + left) as f32 + 0.5;
+            // Image y runs down: an anticlockwise angle turns towards -y.
+            let along = u * look.cos - v * look.sin;
+            *o = ((along - look.lo) / look.span).clamp(0.0, 1.0);
+        }
+    }
 }
 
 /// What a shape's texels are given: its random value and colour, its gradient's
@@ -267,6 +356,7 @@ impl Look {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::collections::HashMap;
 
     #[test]
     fn regions_wrap_across_edges_when_periodic() {
@@ -277,5 +367,93 @@ mod tests {
         assert_eq!(regions(&inside, size, false).found.len(), 2);
         let one = &regions(&inside, size, true).found[0];
         assert_eq!(one.max.0 - one.min.0 + 1, 2, "its box is two texels wide, across the edge");
+    }
+
+    /// A texel-by-texel search: each inside texel's region and unwrapped position, and
+    /// whether each region meets itself a turn away (goes round the image).
+    fn by_texels(inside: &[bool], size: usize, periodic: bool) -> (Vec<usize>, Vec<(i64, i64)>, Vec<bool>) {
+        let n = size as i64;
+        let mut region = vec![usize::MAX; inside.len()];
+        let mut at = vec![(0i64, 0i64); inside.len()];
+        let mut round = Vec::new();
+        for start in 0..inside.len() {
+            if !inside[start] || region[start] != usize::MAX {
+                continue;
+            }
+            let id = round.len();
+            round.push(false);
+            let mut stack = vec![((start % size) as i64, (start / size) as i64)];
+            region[start] = id;
+            at[start] = stack[0];
+            while let Some((ux, uy)) = stack.pop() {
+                for (vx, vy) in [(ux - 1, uy), (ux + 1, uy), (ux, uy - 1), (ux, uy + 1)] {
+                    let (x, y) = (vx.rem_euclid(n), vy.rem_euclid(n));
+                    if !periodic && (x != vx || y != vy) {
+                        continue;
+                    }
+                    let i = (y * n + x) as usize;
+                    if !inside[i] {
+                        continue;
+                    }
+                    if region[i] == usize::MAX {
+                        region[i] = id;
+                        at[i] = (vx, vy);
+                        stack.push((vx, vy));
+                    } else if at[i] != (vx, vy) {
+                        round[id] = true;
+                    }
+                }
+            }
+        }
+        (region, at, round)
+    }
+
+    #[test]
+    fn runs_find_the_regions_and_boxes_of_a_texel_search() {
+        let mut state = 7u32;
+        for case in 0..200 {
+            let size = [1, 2, 3, 5, 8, 13, 31][case % 7];
+            let periodic = case % 2 == 0;
+            let density = [0.2, 0.45, 0.55, 0.8][case / 7 % 4];
+            let inside: Vec<bool> = (0..size * size)
+                .map(|_| {
+                    state = rehash(state, 1);
+                    to_unit(state) < density
+                })
+                .collect();
+            let found = regions(&inside, size, periodic);
+            let (region, at, round) = by_texels(&inside, size, periodic);
+            // Each run's region is one of the search's, one to one.
+            let mut same: HashMap<u32, usize> = HashMap::new();
+            for y in 0..size {
+                for i in found.rows[y]..found.rows[y + 1] {
+                    let run = found.runs[i];
+                    for x in run.x0 as usize..run.x1 as usize {
+                        assert!(inside[y * size + x], "case {case}: a run covers an outside texel");
+                        let theirs = region[y * size + x];
+                        assert_eq!(*same.entry(found.region[i]).or_insert(theirs), theirs, "case {case}");
+                    }
+                }
+            }
+            let covered: usize = found.runs.iter().map(|r| (r.x1 - r.x0) as usize).sum();
+            assert_eq!(covered, inside.iter().filter(|&&v| v).count(), "case {case}");
+            assert_eq!(same.len(), found.found.len(), "case {case}");
+            assert_eq!(found.found.len(), round.len(), "case {case}: one to one");
+            // A region that does not go round the image has the same box, a whole number of
+            // turns away.
+            for (&ours, &theirs) in &same {
+                if round[theirs] {
+                    continue;
+                }
+                let points: Vec<(i64, i64)> =
+                    (0..inside.len()).filter(|&i| region[i] == theirs).map(|i| at[i]).collect();
+                let min = (points.iter().map(|p| p.0).min().unwrap(), points.iter().map(|p| p.1).min().unwrap());
+                let max = (points.iter().map(|p| p.0).max().unwrap(), points.iter().map(|p| p.1).max().unwrap());
+                let r = &found.found[ours as usize];
+                let n = size as i64;
+                assert_eq!((r.max.0 - r.min.0, r.max.1 - r.min.1), (max.0 - min.0, max.1 - min.1), "case {case}");
+                assert_eq!((r.min.0.rem_euclid(n), r.min.1.rem_euclid(n)), (min.0.rem_euclid(n), min.1.rem_euclid(n)));
+            }
+        }
     }
 }

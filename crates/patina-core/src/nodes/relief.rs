@@ -131,7 +131,7 @@ fn block_average(plane: &[f32], size: usize, factor: usize, periodic: bool) -> (
     }
     let side = size.div_ceil(factor);
     let n = size as isize;
-    let mut out = vec![0.0; side * side];
+    let mut out = crate::kernels::plane::zeroed(side * side);
     out.par_chunks_mut(side).enumerate().for_each(|(j, row)| {
         for (i, o) in row.iter_mut().enumerate() {
             let mut sum = 0.0;
