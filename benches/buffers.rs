@@ -4,7 +4,8 @@
 //! filters (flood fill, distance, bevel, ambient occlusion, curvature, slope blur) at 2048^2, each on
 //! one thread and on all cores; then the buffers of `cobblestones.ron` at 1024 to 8192.
 //! First of all, the kernels alone on mask images against the `imageproc` crate
-//! (`benches/kernels.rs`; `PATINA_BENCH_KERNELS_ONLY=1` stops there).
+//! (`benches/kernels.rs`; `PATINA_BENCH_KERNELS_ONLY=1` stops there, and
+//! `PATINA_BENCH_FILTERS_ONLY=1` runs the filters at 2048^2 alone).
 
 use patina::buffer::{BufferCache, BufferEnv};
 use patina::nodes::quilt::{quilt, Example, Quilting};
@@ -35,6 +36,10 @@ fn coral(n: usize) -> (GrayScott, Vec<f32>, Vec<f32>, Vec<f32>, Vec<f32>) {
 fn main() {
     let all = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads: Vec<usize> = if all > 1 { vec![1, all] } else { vec![1] };
+    if std::env::var_os("PATINA_BENCH_FILTERS_ONLY").is_some() {
+        filters_2048(&threads);
+        return;
+    }
     kernels::alone(&threads);
     if std::env::var_os("PATINA_BENCH_KERNELS_ONLY").is_some() {
         return;

@@ -242,23 +242,43 @@ fn box_blur(plane: &[f32], size: usize, radii: &[usize], periodic: bool) -> Vec<
 /// wrapping at the edges (`periodic`) or repeating the edge texels.
 pub fn sobel(plane: &[f32], size: usize, periodic: bool) -> (Vec<f32>, Vec<f32>) {
     let n = size as isize;
-    let at = |x: isize, y: isize| plane[edge(y, n, periodic) * size + edge(x, n, periodic)];
     // The kernel sums 8 texel differences two texels apart: 8 * 2 / size per unit slope.
     let scale = size as f32 / 8.0;
     let mut dx = super::plane::zeroed(plane.len());
     let mut dy = super::plane::zeroed(plane.len());
-    dx.par_chunks_mut(size).zip(dy.par_chunks_mut(size)).enumerate().for_each(|(y, (rx, ry))| {
-        let y = y as isize;
-        for x in 0..n {
-            let gx = (at(x + 1, y - 1) + 2.0 * at(x + 1, y) + at(x + 1, y + 1))
-                - (at(x - 1, y - 1) + 2.0 * at(x - 1, y) + at(x - 1, y + 1));
-            let gy = (at(x - 1, y + 1) + 2.0 * at(x, y + 1) + at(x + 1, y + 1))
-                - (at(x - 1, y - 1) + 2.0 * at(x, y - 1) + at(x + 1, y - 1));
-            rx[x as usize] = gx * scale;
-            ry[x as usize] = gy * scale;
-        }
-    });
+    dx.par_chunks_mut(size).zip(dy.par_chunks_mut(size)).enumerate().for_each_init(
+        || [vec![0.0f32; size + 2], vec![0.0f32; size + 2], vec![0.0f32; size + 2]],
+        |rows, (y, (rx, ry))| {
+            // The rows above, at and below, each with its edge texel (wrapped or repeated)
+            // on both sides: `p[x + 1]` is texel `x`.
+            for (padded, dy) in rows.iter_mut().zip(-1..=1) {
+                let src = &plane[edge(y as isize + dy, n, periodic) * size..][..size];
+                padded[1..=size].copy_from_slice(src);
+                padded[0] = src[edge(-1, n, periodic)];
+                padded[size + 1] = src[edge(n, n, periodic)];
+            }
+            sobel_row(rows, scale, rx, ry);
+        },
+    );
     (dx, dy)
+}
+
+/// One row of [`sobel`] from its padded rows above, at and below, in the CPU's widest
+/// SIMD copy (the sums in the order of one texel at a time).
+fn sobel_row(rows: &[Vec<f32>; 3], scale: f32, rx: &mut [f32], ry: &mut [f32]) {
+    #[inline(always)]
+    fn each(rows: &[Vec<f32>; 3], scale: f32, rx: &mut [f32], ry: &mut [f32]) {
+        let n = rx.len();
+        let [u, m, d] = rows;
+        let (u, m, d) = (&u[..n + 2], &m[..n + 2], &d[..n + 2]);
+        for (x, (ox, oy)) in rx.iter_mut().zip(ry.iter_mut()).enumerate() {
+            let gx = (u[x + 2] + 2.0 * m[x + 2] + d[x + 2]) - (u[x] + 2.0 * m[x] + d[x]);
+            let gy = (d[x] + 2.0 * d[x + 1] + d[x + 2]) - (u[x] + 2.0 * u[x + 1] + u[x + 2]);
+            *ox = gx * scale;
+            *oy = gy * scale;
+        }
+    }
+    super::simd_call!(each(rows: &[Vec<f32>; 3], scale: f32, rx: &mut [f32], ry: &mut [f32]))
 }
 
 /// Periodic fractal noise over the unit square, `octaves` of 2D gradient noise from

@@ -69,58 +69,147 @@ fn ambient_occlusion(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError
     // strays over memory, and the work per texel stays the same at any size.
     let factor = 1usize << ((radius / steps as f32).max(1.0).log2().floor() as u32).min(10);
     let (coarse, side) = block_average(h, size, factor, periodic);
-    // The march of each of `TURNS` rotations of the 8 directions, precomputed: offsets in
-    // texels and `depth / r` per step. Each texel takes one rotation by a hash of its
-    // position: fine noise rather than the star-shaped streaks one fixed set draws.
-    let marches: Vec<Vec<(i32, i32, f32)>> = (0..TURNS)
-        .map(|turn| {
-            let mut m = Vec::with_capacity(DIRECTIONS * steps);
+    let march = March::new(radius, depth, steps, factor);
+    let coarse = Coarse { h: &coarse, side, periodic };
+    let mut image = BufferImage::new(size, 1).wrapping(periodic);
+    image.data.par_chunks_mut(size).enumerate().for_each_init(
+        || Row::new(size),
+        |row, (y, out)| {
+            row.occlusion(&h[y * size..][..size], y, factor, &march, &coarse);
+            for (o, hidden) in out.iter_mut().zip(&row.hidden) {
+                let open = (1.0 - hidden / DIRECTIONS as f32).max(0.0);
+                *o = if contrast == 1.0 { open } else { open.powf(contrast) };
+            }
+        },
+    );
+    Ok(image)
+}
+
+/// The march of each of [`TURNS`] rotations of the 8 directions, precomputed: for step
+/// `k` of direction `d`, the offsets in 1/65536 of a coarse texel for every turn, and
+/// `depth / r`. Each texel takes one turn by a hash of its position: fine noise rather
+/// than the star-shaped streaks one fixed set draws.
+struct March {
+    steps: usize,
+    offsets: Vec<[[i32; TURNS]; 2]>,
+    scale: Vec<f32>,
+}
+
+impl March {
+    fn new(radius: f32, depth: f32, steps: usize, factor: usize) -> March {
+        let mut offsets = vec![[[0; TURNS]; 2]; DIRECTIONS * steps];
+        let mut scale = vec![0.0; DIRECTIONS * steps];
+        for turn in 0..TURNS {
             for d in 0..DIRECTIONS {
                 let a = (d as f32 + turn as f32 / TURNS as f32) * std::f32::consts::TAU / DIRECTIONS as f32;
                 let (dy, dx) = a.sin_cos();
                 for k in 1..=steps {
                     let r = (radius * k as f32 / steps as f32).max(1.0);
                     let fixed = |d: f32| (d * r / factor as f32 * FIXED).round() as i32;
-                    m.push((fixed(dx), fixed(dy), depth / r));
+                    let i = d * steps + k - 1;
+                    offsets[i][0][turn] = fixed(dx);
+                    offsets[i][1][turn] = fixed(dy);
+                    scale[i] = depth / r;
                 }
             }
-            m
-        })
-        .collect();
-    let to_coarse = 1.0 / factor as f32;
-    // Texels whose whole march stays inside the coarse image read it without wrapping.
-    let reach = radius * to_coarse + 2.0;
-    let inner = |c: f32| c - reach >= 0.0 && c + reach < side as f32 - 1.0;
-    let mut image = BufferImage::new(size, 1).wrapping(periodic);
-    image.data.par_chunks_mut(size).enumerate().for_each(|(y, row)| {
-        for (x, o) in row.iter_mut().enumerate() {
-            let h0 = h[y * size + x];
-            let turn = crate::kernels::hash::hash2(x as i32, y as i32, 0x5eed) as usize % TURNS;
-            let (cx, cy) = ((x as f32 + 0.5) * to_coarse - 0.5, (y as f32 + 0.5) * to_coarse - 0.5);
-            let fast = inner(cx) && inner(cy);
+        }
+        March { steps, offsets, scale }
+    }
+}
+
+/// The heights at the steps' level of detail (see [`block_average`]).
+struct Coarse<'a> {
+    h: &'a [f32],
+    side: usize,
+    periodic: bool,
+}
+
+/// One row's march, a pass over the whole row at a time (each simple enough to run in
+/// SIMD): per texel its turn, position and height, the coarse texel a step reads and the
+/// steepest rise of the direction so far, and the sky hidden.
+struct Row {
+    turn: Vec<u32>,
+    from: [Vec<i32>; 2],
+    at: [Vec<i32>; 2],
+    steepest: Vec<f32>,
+    hidden: Vec<f32>,
+}
+
+impl Row {
+    fn new(size: usize) -> Row {
+        let plane = || vec![0i32; size];
+        Row {
+            turn: vec![0; size],
+            from: [plane(), plane()],
+            at: [plane(), plane()],
+            steepest: vec![0.0; size],
+            hidden: vec![0.0; size],
+        }
+    }
+
+    /// The sky hidden at each texel of row `y` (heights `h`), summed over the directions
+    /// in order, as a texel at a time would.
+    fn occlusion(&mut self, h: &[f32], y: usize, factor: usize, march: &March, coarse: &Coarse<'_>) {
+        let to_coarse = 1.0 / factor as f32;
+        let [from_x, from_y] = &mut self.from;
+        for (x, ((turn, fx), fy)) in self.turn.iter_mut().zip(from_x).zip(from_y).enumerate() {
+            *turn = crate::kernels::hash::hash2(x as i32, y as i32, 0x5eed) % TURNS as u32;
             // In 1/65536 of a coarse texel, half a texel on: `>> 16` rounds to the nearest.
-            let (fx, fy) = (((cx + 0.5) * FIXED).round() as i32, ((cy + 0.5) * FIXED).round() as i32);
-            let mut hidden = 0.0;
-            for dir in marches[turn].chunks(steps) {
-                let mut steepest = 0.0f32;
-                for &(dx, dy, scale) in dir {
+            let (cx, cy) = ((x as f32 + 0.5) * to_coarse - 0.5, (y as f32 + 0.5) * to_coarse - 0.5);
+            (*fx, *fy) = (((cx + 0.5) * FIXED).round() as i32, ((cy + 0.5) * FIXED).round() as i32);
+        }
+        self.hidden.iter_mut().for_each(|v| *v = 0.0);
+        for d in 0..DIRECTIONS {
+            self.steepest.iter_mut().for_each(|v| *v = 0.0);
+            for i in d * march.steps..(d + 1) * march.steps {
+                self.step(&march.offsets[i], coarse);
+                rise(&mut self.steepest, &self.at[0], coarse.h, h, march.scale[i]);
+            }
+            for (hidden, &s) in self.hidden.iter_mut().zip(&self.steepest) {
+                *hidden += s / (1.0 + s * s).sqrt();
+            }
+        }
+    }
+
+    /// The coarse texel each texel's step reads (its offsets by turn, `>> 16` to the
+    /// nearest coarse texel, wrapped or clamped), into `at[0]`.
+    fn step(&mut self, offsets: &[[i32; TURNS]; 2], coarse: &Coarse<'_>) {
+        #[inline(always)]
+        fn each(row: &mut Row, offsets: &[[i32; TURNS]; 2], coarse: &Coarse<'_>) {
+            let n = coarse.side as i32;
+            for ((at, from), offsets) in row.at.iter_mut().zip(&row.from).zip(offsets) {
+                for ((q, f), &turn) in at.iter_mut().zip(from).zip(&row.turn) {
                     // The nearest coarse texel: the rounding moves a step by at most half
                     // its spacing, differently for every step and texel (jitter, not bands).
-                    let (qx, qy) = ((fx + dx) >> 16, (fy + dy) >> 16);
-                    let q = if fast {
-                        coarse[qy as usize * side + qx as usize]
+                    // A march reaches at most half the image away (radius <= 0.5).
+                    let v = ((f + offsets[turn as usize % TURNS]) >> 16).clamp(-n, 2 * n - 1);
+                    *q = if !coarse.periodic {
+                        v.clamp(0, n - 1)
+                    } else if v < 0 {
+                        v + n
+                    } else if v >= n {
+                        v - n
                     } else {
-                        at(&coarse, side, periodic, qx as i64, qy as i64)
+                        v
                     };
-                    steepest = steepest.max((q - h0) * scale);
                 }
-                hidden += steepest / (1.0 + steepest * steepest).sqrt();
             }
-            let open = (1.0 - hidden / DIRECTIONS as f32).max(0.0);
-            *o = if contrast == 1.0 { open } else { open.powf(contrast) };
+            let [qx, qy] = &mut row.at;
+            for (qx, qy) in qx.iter_mut().zip(&*qy) {
+                *qx += qy * n;
+            }
         }
-    });
-    Ok(image)
+        let row = self;
+        crate::kernels::simd_call!(each(row: &mut Row, offsets: &[[i32; TURNS]; 2], coarse: &Coarse<'_>))
+    }
+}
+
+/// Each texel's steepest rise so far, with the coarse height at `at` (relative to its own
+/// height `h0`, times `scale`).
+fn rise(steepest: &mut [f32], at: &[i32], coarse: &[f32], h0: &[f32], scale: f32) {
+    for ((s, &at), h0) in steepest.iter_mut().zip(at).zip(h0) {
+        *s = s.max((coarse[at as usize] - h0) * scale);
+    }
 }
 
 /// `plane` averaged over blocks of `factor x factor` texels (wrapping or clamping past its

@@ -1,7 +1,7 @@
 //! Slope blur: a texture smeared along the slopes of another.
 
 use crate::buffer::{BufferError, BufferImage, BufferJob, Resolution, SAMPLE_WGSL};
-use crate::kernels::image::{edge, sobel};
+use crate::kernels::image::sobel;
 use crate::node::{
     field_in, flag, float, int, resolution, InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType,
     Sampling, Taps,
@@ -46,35 +46,45 @@ fn slope_blur(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
     let periodic = job.flag("tileable");
     let source = BufferImage::from_values(size, &[&job.raster("source")]).wrapping(periodic);
-    let slope = job.raster("slope");
-    let (gx, gy) = sobel(slope.channel(0), size, periodic);
+    let (gx, gy) = sobel(job.raster("slope").channel(0), size, periodic);
     let length = job.float("intensity") * size as f32;
-    let steps = job.int("samples").max(1) as usize;
-    let n = size as isize;
-    let mut image = BufferImage::new(size, source.channels).wrapping(periodic);
+    Ok(smear(&source, &gx, &gy, length, job.int("samples").max(1) as usize))
+}
+
+/// `source` smeared along the downhill direction of the slopes `(gx, gy)`: each texel the
+/// mean of `steps` texels on a path `length` texels long (uphill when negative; at most
+/// the image's side), wrapping or clamping at the edges as `source` does.
+pub fn smear(source: &BufferImage, gx: &[f32], gy: &[f32], length: f32, steps: usize) -> BufferImage {
+    let size = source.size;
+    let length = length.clamp(-(size as f32), size as f32);
+    // The distance of each step along the path, computed once.
+    let along: Vec<f32> = (0..steps).map(|k| length * (k as f32 + 0.5) / steps as f32).collect();
+    let mut image = BufferImage::new(size, source.channels).wrapping(source.wrap);
     let plane = size * size;
     let rows: Vec<Vec<f32>> = (0..size)
         .into_par_iter()
-        .map(|y| {
-            let mut row = vec![0.0; source.channels * size];
-            for x in 0..size {
-                let i = y * size + x;
-                let g = (gx[i] * gx[i] + gy[i] * gy[i]).sqrt();
-                let (dx, dy) = if g > 1e-12 { (-gx[i] / g, -gy[i] / g) } else { (0.0, 0.0) };
-                for k in 0..steps {
-                    let t = length * (k as f32 + 0.5) / steps as f32;
-                    let qx = edge((x as f32 + dx * t).round() as isize, n, periodic);
-                    let qy = edge((y as f32 + dy * t).round() as isize, n, periodic);
-                    for c in 0..source.channels {
-                        row[c * size + x] += source.data[c * plane + qy * size + qx];
+        .map_init(
+            || Path {
+                from: [vec![0.0; size], vec![0.0; size]],
+                dir: [vec![0.0; size], vec![0.0; size]],
+                at: [vec![0; size], vec![0; size]],
+            },
+            |path, y| {
+                let mut row = vec![0.0; source.channels * size];
+                path.start(&gx[y * size..][..size], &gy[y * size..][..size], y);
+                for &t in &along {
+                    path.step(t, size as i32, source.wrap);
+                    for (c, sums) in row.chunks_exact_mut(size).enumerate() {
+                        let data = &source.data[c * plane..][..plane];
+                        for (s, &at) in sums.iter_mut().zip(path.at()) {
+                            *s += data[at as usize];
+                        }
                     }
                 }
-                for c in 0..source.channels {
-                    row[c * size + x] /= steps as f32;
-                }
-            }
-            row
-        })
+                row.iter_mut().for_each(|s| *s /= steps as f32);
+                row
+            },
+        )
         .collect();
     for (y, row) in rows.iter().enumerate() {
         for c in 0..source.channels {
@@ -82,5 +92,86 @@ fn slope_blur(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
                 .copy_from_slice(&row[c * size..(c + 1) * size]);
         }
     }
-    Ok(image)
+    image
+}
+
+/// The paths of one row's texels: where each starts and goes, and where a step reads.
+struct Path {
+    from: [Vec<f32>; 2],
+    dir: [Vec<f32>; 2],
+    /// Each texel's column and row read, then the column becomes the texel's index.
+    at: [Vec<i32>; 2],
+}
+
+impl Path {
+    /// The paths of row `y`, downhill along the slopes `(gx, gy)`.
+    fn start(&mut self, gx: &[f32], gy: &[f32], y: usize) {
+        for (x, (gx, gy)) in gx.iter().zip(gy).enumerate() {
+            let g = (gx * gx + gy * gy).sqrt();
+            let (dx, dy) = if g > 1e-12 { (-gx / g, -gy / g) } else { (0.0, 0.0) };
+            // An infinite slope gives a NaN direction, whose positions round to 0: that
+            // path stays on column (or row) 0.
+            self.from[0][x] = if dx.is_nan() { 0.0 } else { x as f32 };
+            self.from[1][x] = if dy.is_nan() { 0.0 } else { y as f32 };
+            self.dir[0][x] = if dx.is_nan() { 0.0 } else { dx };
+            self.dir[1][x] = if dy.is_nan() { 0.0 } else { dy };
+        }
+    }
+
+    /// Where each path reads `t` texels along, on an image of side `n`: the columns, then
+    /// the rows, each in a loop simple enough to run in SIMD.
+    fn step(&mut self, t: f32, n: i32, periodic: bool) {
+        #[inline(always)]
+        fn each(paths: &mut Path, t: f32, n: i32, periodic: bool) {
+            let Path { from, dir, at } = paths;
+            for (axis, (from, dir)) in from.iter().zip(dir.iter()).enumerate() {
+                let q = &mut at[axis];
+                for ((q, f), d) in q.iter_mut().zip(from).zip(dir) {
+                    *q = round(f + d * t);
+                }
+                if periodic {
+                    q.iter_mut().for_each(|q| *q = wrap(*q, n));
+                } else {
+                    q.iter_mut().for_each(|q| *q = (*q).clamp(0, n - 1));
+                }
+            }
+            let [qx, qy] = at;
+            for (qx, qy) in qx.iter_mut().zip(&*qy) {
+                *qx += qy * n;
+            }
+        }
+        let paths = self;
+        crate::kernels::simd_call!(each(paths: &mut Path, t: f32, n: i32, periodic: bool))
+    }
+
+    /// Where each texel's step reads (after [`Path::step`]).
+    fn at(&self) -> &[i32] {
+        &self.at[0]
+    }
+}
+
+/// `v` to the nearest whole number, halves away from zero, as `f32::round` then `as`
+/// give it for the paths' positions (finite, `|v|` below 2^24). Written to vectorise:
+/// `f32::round` is a call the SIMD copies cannot inline, and the saturating `as i32` is
+/// lowered lane by lane (see `kernels::floor_i`).
+#[inline(always)]
+#[allow(clippy::manual_clamp)] // `clamp` would keep a NaN, which the conversion must never see.
+fn round(v: f32) -> i32 {
+    const MOST: f32 = 16_777_216.0;
+    let c = v.max(-MOST).min(MOST);
+    // SAFETY: `c` is finite (`max` drops a NaN) and well inside i32's range.
+    let whole = unsafe { c.to_int_unchecked::<i32>() };
+    let rest = c - whole as f32;
+    whole + (rest >= 0.5) as i32 - (rest <= -0.5) as i32
+}
+
+/// Column or row `q`, within one side of the image, wrapped onto it.
+#[inline(always)]
+fn wrap(q: i32, n: i32) -> i32 {
+    let q = if q < 0 { q + n } else { q };
+    if q >= n {
+        q - n
+    } else {
+        q
+    }
 }
