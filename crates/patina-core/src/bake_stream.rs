@@ -116,7 +116,11 @@ fn levels(data: &[f32], eight: bool) -> Vec<u8> {
         quantize8(data, &mut bytes);
         bytes
     } else {
-        data.iter().flat_map(|&v| (crate::bake::quantize(v, 65_535.0) as u16).to_be_bytes()).collect()
+        let mut bytes = vec![0u8; 2 * data.len()];
+        for (b, &v) in bytes.chunks_exact_mut(2).zip(data) {
+            b.copy_from_slice(&(crate::bake::quantize(v, 65_535.0) as u16).to_be_bytes());
+        }
+        bytes
     }
 }
 

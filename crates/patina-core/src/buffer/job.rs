@@ -199,47 +199,57 @@ impl<'a> BufferJob<'a> {
         let mask = self.raster(name);
         let m = mask.channel(0);
         let i = self.node.def.input_index(name).expect("declared input");
-        let at = |x: isize, y: isize| {
-            let n = size as isize;
-            m[crate::kernels::image::edge(y, n, periodic) * size + crate::kernels::image::edge(x, n, periodic)]
-        };
+        let n = size as isize;
+        let edge = |i: isize| crate::kernels::image::edge(i, n, periodic);
         let mut out = crate::kernels::plane::zeroed(size * size);
-        out.par_chunks_mut(size).enumerate().for_each(|(y, row)| {
-            for (o, &v) in row.iter_mut().zip(&m[y * size..(y + 1) * size]) {
-                *o = (v >= 0.5) as u8 as f32;
-            }
-            let Binding::Wire { node, output } = self.node.inputs[i] else { return };
-            // The three rows around this one, each side of 0.5, wrapped or clamped at the ends.
-            let n = size as isize;
-            let sides = |dy: isize| -> Vec<bool> { (-1..=n).map(|x| at(x, y as isize + dy) >= 0.5).collect() };
-            let (above, here, below) = (sides(-1), sides(0), sides(1));
-            let edges: Vec<usize> = (0..size)
-                .filter(|&x| {
-                    let inside = here[x + 1];
-                    [&above, &here, &below].iter().any(|r| r[x] != inside || r[x + 1] != inside || r[x + 2] != inside)
-                })
-                .collect();
-            if edges.is_empty() || self.cancelled() {
-                return;
-            }
-            let k = SUPERSAMPLE;
-            let (mut px, mut py) = (Vec::new(), Vec::new());
-            for &x in &edges {
-                for j in 0..k * k {
-                    px.push((x as f32 + ((j % k) as f32 + 0.5) / k as f32) / size as f32);
-                    py.push((y as f32 + ((j / k) as f32 + 0.5) / k as f32) / size as f32);
+        out.par_chunks_mut(size).enumerate().for_each_init(
+            || (vec![0u8; 3 * (size + 2)], Vec::new()),
+            |(sides, edges), (y, row)| {
+                for (o, &v) in row.iter_mut().zip(&m[y * size..(y + 1) * size]) {
+                    *o = (v >= 0.5) as u8 as f32;
                 }
-            }
-            let mut inside = Vec::with_capacity(px.len());
-            let mut eval = NodeOutputEval::new(self.program, node, output);
-            for (xs, ys) in px.chunks(MAX_LANES).zip(py.chunks(MAX_LANES)) {
-                let value = eval.run(&Batch::flat(xs.to_vec(), ys.to_vec()));
-                inside.extend(value.channel(0).iter().map(|&v| (v >= 0.5) as u32));
-            }
-            for (&x, points) in edges.iter().zip(inside.chunks(k * k)) {
-                row[x] = points.iter().sum::<u32>() as f32 / (k * k) as f32;
-            }
-        });
+                let Binding::Wire { node, output } = self.node.inputs[i] else { return };
+                // The three rows around this one, each side of 0.5 (1 inside), with the texel past
+                // each end (wrapped or clamped).
+                for (side, dy) in sides.chunks_exact_mut(size + 2).zip(-1..=1) {
+                    let line = &m[edge(y as isize + dy) * size..][..size];
+                    for (s, &v) in side[1..=size].iter_mut().zip(line) {
+                        *s = (v >= 0.5) as u8;
+                    }
+                    side[0] = (line[edge(-1)] >= 0.5) as u8;
+                    side[size + 1] = (line[edge(n)] >= 0.5) as u8;
+                }
+                // A texel is on an edge unless its 3 x 3 neighbours are all inside (9) or all
+                // outside (0).
+                let (above, rest) = sides.split_at(size + 2);
+                let (here, below) = rest.split_at(size + 2);
+                edges.clear();
+                edges.extend((0..size).filter(|&x| {
+                    let count: u8 = [above, here, below].iter().map(|r| r[x] + r[x + 1] + r[x + 2]).sum();
+                    count != 0 && count != 9
+                }));
+                if edges.is_empty() || self.cancelled() {
+                    return;
+                }
+                let k = SUPERSAMPLE;
+                let (mut px, mut py) = (Vec::new(), Vec::new());
+                for &x in edges.iter() {
+                    for j in 0..k * k {
+                        px.push((x as f32 + ((j % k) as f32 + 0.5) / k as f32) / size as f32);
+                        py.push((y as f32 + ((j / k) as f32 + 0.5) / k as f32) / size as f32);
+                    }
+                }
+                let mut inside = Vec::with_capacity(px.len());
+                let mut eval = NodeOutputEval::new(self.program, node, output);
+                for (xs, ys) in px.chunks(MAX_LANES).zip(py.chunks(MAX_LANES)) {
+                    let value = eval.run(&Batch::flat(xs.to_vec(), ys.to_vec()));
+                    inside.extend(value.channel(0).iter().map(|&v| (v >= 0.5) as u32));
+                }
+                for (&x, points) in edges.iter().zip(inside.chunks(k * k)) {
+                    row[x] = points.iter().sum::<u32>() as f32 / (k * k) as f32;
+                }
+            },
+        );
         out
     }
 

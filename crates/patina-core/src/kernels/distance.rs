@@ -182,11 +182,11 @@ fn strip_index(x: usize, y: usize, size: usize) -> usize {
 
 /// For every texel of a `size x size` image, the offset `(dx, dy)` in texels to its
 /// nearest site (a texel where `sites` holds; unwrapped across the edges when periodic),
-/// exact up to `reach` texels, handed to `finish` with the texel's index; what `finish`
-/// returns is the output (`None` offset: no site within reach).
+/// exact up to `reach` texels, handed to `finish` with the texel's column and row; what
+/// `finish` returns is the output (`None` offset: no site within reach).
 fn nearest<F>(size: usize, periodic: bool, reach: usize, sites: &[bool], out: &mut [f32], finish: F)
 where
-    F: Fn(usize, Option<(i32, i32)>) -> f32 + Sync,
+    F: Fn((usize, usize), Option<(i32, i32)>) -> f32 + Sync,
 {
     let margin = reach + 1;
     let (cols, dy) = columns(sites, size, periodic);
@@ -210,7 +210,7 @@ where
                 } as usize;
                 (sx - x as i32, dy[strip_index(col, y, size)] as i32)
             });
-            *o = finish(y * size + x, near);
+            *o = finish((x, y), near);
         }
     });
 }
@@ -272,10 +272,15 @@ pub fn edge_distance_into(coverage: &[f32], size: usize, periodic: bool, reach: 
     let n = size as isize;
     let at = |x: isize, y: isize| a(super::image::edge(y, n, periodic) * size + super::image::edge(x, n, periodic));
     let normals = edge_normals(size, &a, periodic);
-    let sites: Vec<bool> = (0..size * size).into_par_iter().map(|i| a(i) > 0.0).collect();
-    nearest(size, periodic, reach, &sites, out, |i, near| {
+    let mut sites = super::plane::zeroed::<bool>(size * size);
+    sites.par_chunks_mut(size).enumerate().for_each(|(y, row)| {
+        for (x, s) in row.iter_mut().enumerate() {
+            *s = a(y * size + x) > 0.0;
+        }
+    });
+    nearest(size, periodic, reach, &sites, out, |(x, y), near| {
         let Some((dx, dy)) = near else { return FAR.sqrt() };
-        let (x, y) = ((i % size) as isize, (i / size) as isize);
+        let (x, y) = (x as isize, y as isize);
         let (sx, sy) = (x + dx as isize, y + dy as isize);
         let cover = at(sx, sy);
         if dx == 0 && dy == 0 && cover >= 1.0 {
@@ -327,7 +332,8 @@ fn edge_normals(size: usize, a: &(impl Fn(usize) -> f32 + Sync), periodic: bool)
         .filter(|&(dx, dy)| dx != 0 || dy != 0)
         .map(|(dx, dy)| (dx, dy, (-((dx * dx + dy * dy) as f32) / (2.0 * 1.44)).exp()))
         .collect();
-    let mut out = vec![NO_NORMAL; size * size];
+    // NO_NORMAL is all zeros: untouched pages hold it.
+    let mut out = super::plane::zeroed::<[i16; 2]>(size * size);
     out.par_chunks_mut(size).enumerate().for_each(|(y, row)| {
         let y = y as isize;
         for (x, o) in row.iter_mut().enumerate() {

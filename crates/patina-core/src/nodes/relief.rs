@@ -131,6 +131,7 @@ struct Row {
     turn: Vec<u32>,
     from: [Vec<i32>; 2],
     at: [Vec<i32>; 2],
+    heights: Vec<f32>,
     steepest: Vec<f32>,
     hidden: Vec<f32>,
 }
@@ -142,6 +143,7 @@ impl Row {
             turn: vec![0; size],
             from: [plane(), plane()],
             at: [plane(), plane()],
+            heights: vec![0.0; size],
             steepest: vec![0.0; size],
             hidden: vec![0.0; size],
         }
@@ -163,7 +165,10 @@ impl Row {
             self.steepest.iter_mut().for_each(|v| *v = 0.0);
             for i in d * march.steps..(d + 1) * march.steps {
                 self.step(&march.offsets[i], coarse);
-                rise(&mut self.steepest, &self.at[0], coarse.h, h, march.scale[i]);
+                for (q, &at) in self.heights.iter_mut().zip(&self.at[0]) {
+                    *q = coarse.h[at as usize];
+                }
+                rise(&mut self.steepest, &self.heights, h, march.scale[i]);
             }
             for (hidden, &s) in self.hidden.iter_mut().zip(&self.steepest) {
                 *hidden += s / (1.0 + s * s).sqrt();
@@ -204,12 +209,16 @@ impl Row {
     }
 }
 
-/// Each texel's steepest rise so far, with the coarse height at `at` (relative to its own
-/// height `h0`, times `scale`).
-fn rise(steepest: &mut [f32], at: &[i32], coarse: &[f32], h0: &[f32], scale: f32) {
-    for ((s, &at), h0) in steepest.iter_mut().zip(at).zip(h0) {
-        *s = s.max((coarse[at as usize] - h0) * scale);
+/// Each texel's steepest rise so far, with the coarse heights `q` its step read (relative
+/// to its own height `h0`, times `scale`), in the CPU's widest SIMD copy.
+fn rise(steepest: &mut [f32], q: &[f32], h0: &[f32], scale: f32) {
+    #[inline(always)]
+    fn each(steepest: &mut [f32], q: &[f32], h0: &[f32], scale: f32) {
+        for ((s, q), h0) in steepest.iter_mut().zip(q).zip(h0) {
+            *s = s.max((q - h0) * scale);
+        }
     }
+    crate::kernels::simd_call!(each(steepest: &mut [f32], q: &[f32], h0: &[f32], scale: f32))
 }
 
 /// `plane` averaged over blocks of `factor x factor` texels (wrapping or clamping past its
