@@ -33,6 +33,23 @@ pub fn edge(i: isize, n: isize, periodic: bool) -> usize {
     }
 }
 
+/// Column or row `q` of a line of `n`, wrapped (`periodic`) or clamped onto it, for a `q`
+/// at most one length off the line (`-n <= q < 2 n`; further is held there): [`edge`]
+/// without a division, in `i32` lanes that run in SIMD.
+#[inline(always)]
+pub fn edge_near(q: i32, n: i32, periodic: bool) -> i32 {
+    let q = q.clamp(-n, 2 * n - 1);
+    if !periodic {
+        q.clamp(0, n - 1)
+    } else if q < 0 {
+        q + n
+    } else if q >= n {
+        q - n
+    } else {
+        q
+    }
+}
+
 /// The largest standard deviation, in texels, blurred with exact Gaussian taps; wider ones
 /// take [`BOX_PASSES`] box filters, whose cost does not grow with the radius.
 pub const EXACT_SIGMA: f32 = 3.0;
@@ -52,8 +69,6 @@ pub fn gaussian_blur(plane: &[f32], size: usize, sigma: f32, periodic: bool) -> 
     if w.len() == 1 {
         return plane.to_vec();
     }
-    let n = size as isize;
-    let at = |i: isize| edge(i, n, periodic);
     let r = w.len() - 1;
     let mut out = super::plane::zeroed(plane.len());
     // Bands of rows in parallel. A band blurs along the rows it reads (its own and `r` on
@@ -61,6 +76,8 @@ pub fn gaussian_blur(plane: &[f32], size: usize, sigma: f32, periodic: bool) -> 
     // the ring as soon as it holds an output row's: the ring stays in the cache, and
     // there is no intermediate image.
     let m = 2 * r + 1;
+    // The taps' texels along a padded row.
+    let along_row: Vec<(usize, usize)> = (0..=r).map(|k| (r - k, r + k)).collect();
     out.par_chunks_mut(BAND * size).enumerate().for_each_init(
         || (vec![0.0f32; size + 2 * r], vec![0.0f32; m * ring_stride(size)], Vec::with_capacity(r + 1)),
         |(padded, ring, slots), (b, chunk)| {
@@ -68,15 +85,8 @@ pub fn gaussian_blur(plane: &[f32], size: usize, sigma: f32, periodic: bool) -> 
             let y0 = (b * BAND) as isize;
             // Row `j` of the band's rows along (image row `y0 + j - r`) into its slot.
             let mut along = |j: usize, ring: &mut [f32]| {
-                let src = &plane[at(y0 + j as isize - r as isize) * size..][..size];
-                // The row with `r` texels of its edges (wrapped or repeated) on each side,
-                // so that the taps run without a test per texel.
-                padded[r..r + size].copy_from_slice(src);
-                for e in 0..r {
-                    padded[e] = src[at(e as isize - r as isize)];
-                    padded[r + size + e] = src[at((size + e) as isize)];
-                }
-                taps_along_row(padded, &w, &mut ring[j % m * stride..][..size]);
+                pad_row(plane, size, y0 + j as isize - r as isize, periodic, padded);
+                taps(padded, &along_row, &w, &mut ring[j % m * stride..][..size]);
             };
             for j in 0..2 * r {
                 along(j, ring);
@@ -85,7 +95,7 @@ pub fn gaussian_blur(plane: &[f32], size: usize, sigma: f32, periodic: bool) -> 
                 along(dy + 2 * r, ring);
                 slots.clear();
                 slots.extend((0..=r).map(|k| ((dy + r - k) % m * stride, (dy + r + k) % m * stride)));
-                taps_down_columns(ring, slots, &w, o);
+                taps(ring, slots, &w, o);
             }
         },
     );
@@ -107,56 +117,25 @@ const BAND: usize = 64;
 /// AVX-512 register): each output is stored once, not once per tap.
 const LANES: usize = 16;
 
-/// `out[x] = w[0] p[x + r] + sum_k w[k] (p[x + r - k] + p[x + r + k])` for a row padded by
-/// `r = w.len() - 1` on each side, the taps added in order (the same sums, bit for bit, as
-/// one texel at a time), in the CPU's widest SIMD copy.
-fn taps_along_row(padded: &[f32], w: &[f32], out: &mut [f32]) {
+/// `out[x] = w[0] data[s0 + x] + sum_k w[k] (data[up_k + x] + data[down_k + x])` where
+/// `slots[k] = (up_k, down_k)` are the starts of the texels `k` before and after (`slots[0]`
+/// the texel itself, twice): along a padded row (`slots[k] = (r - k, r + k)`) or down the
+/// rows of the ring. The taps are added in order (the same sums, bit for bit, as one texel
+/// at a time), [`LANES`] texels' sums in registers, in the CPU's widest SIMD copy.
+fn taps(data: &[f32], slots: &[(usize, usize)], w: &[f32], out: &mut [f32]) {
     #[inline(always)]
-    fn each(padded: &[f32], w: &[f32], out: &mut [f32]) {
-        let r = w.len() - 1;
+    fn each(data: &[f32], slots: &[(usize, usize)], w: &[f32], out: &mut [f32]) {
         let blocks = out.len() / LANES * LANES;
         let (body, tail) = out.split_at_mut(blocks);
         for (b, o) in body.chunks_exact_mut(LANES).enumerate() {
-            let c = &padded[b * LANES..][..LANES + 2 * r];
+            let x = b * LANES;
             // Not `array::from_fn`: its closure would run outside the SIMD copy.
             let mut acc = [0.0f32; LANES];
-            for (a, c) in acc.iter_mut().zip(&c[r..r + LANES]) {
-                *a = w[0] * c;
-            }
-            for (k, &wk) in w.iter().enumerate().skip(1) {
-                let (left, right) = (&c[r - k..][..LANES], &c[r + k..][..LANES]);
-                for j in 0..LANES {
-                    acc[j] += wk * (left[j] + right[j]);
-                }
-            }
-            o.copy_from_slice(&acc);
-        }
-        for (x, o) in (blocks..).zip(tail) {
-            *o = w[0] * padded[x + r];
-            for (k, &wk) in w.iter().enumerate().skip(1) {
-                *o += wk * (padded[x + r - k] + padded[x + r + k]);
-            }
-        }
-    }
-    super::simd_call!(each(padded: &[f32], w: &[f32], out: &mut [f32]))
-}
-
-/// The same taps down the columns of `ring`: `slots[k]` are where the rows `k` above and
-/// below start (`slots[0]` the row itself, twice).
-fn taps_down_columns(ring: &[f32], slots: &[(usize, usize)], w: &[f32], out: &mut [f32]) {
-    #[inline(always)]
-    fn each(ring: &[f32], slots: &[(usize, usize)], w: &[f32], out: &mut [f32]) {
-        let n = out.len();
-        let blocks = n / LANES * LANES;
-        let (body, tail) = out.split_at_mut(blocks);
-        for (b, o) in body.chunks_exact_mut(LANES).enumerate() {
-            let x = b * LANES;
-            let mut acc = [0.0f32; LANES];
-            for (a, c) in acc.iter_mut().zip(&ring[slots[0].0 + x..][..LANES]) {
+            for (a, c) in acc.iter_mut().zip(&data[slots[0].0 + x..][..LANES]) {
                 *a = w[0] * c;
             }
             for (&wk, &(up, down)) in w.iter().zip(slots).skip(1) {
-                let (up, down) = (&ring[up + x..][..LANES], &ring[down + x..][..LANES]);
+                let (up, down) = (&data[up + x..][..LANES], &data[down + x..][..LANES]);
                 for j in 0..LANES {
                     acc[j] += wk * (up[j] + down[j]);
                 }
@@ -164,13 +143,26 @@ fn taps_down_columns(ring: &[f32], slots: &[(usize, usize)], w: &[f32], out: &mu
             o.copy_from_slice(&acc);
         }
         for (x, o) in (blocks..).zip(tail) {
-            *o = w[0] * ring[slots[0].0 + x];
+            *o = w[0] * data[slots[0].0 + x];
             for (&wk, &(up, down)) in w.iter().zip(slots).skip(1) {
-                *o += wk * (ring[up + x] + ring[down + x]);
+                *o += wk * (data[up + x] + data[down + x]);
             }
         }
     }
-    super::simd_call!(each(ring: &[f32], slots: &[(usize, usize)], w: &[f32], out: &mut [f32]))
+    super::simd_call!(each(data: &[f32], slots: &[(usize, usize)], w: &[f32], out: &mut [f32]))
+}
+
+/// Row `y` of a `size`-texel-wide `plane` into `padded`, with `r` texels of its edges
+/// (wrapped or repeated) on each side, so that taps across it run without a test per texel.
+fn pad_row(plane: &[f32], size: usize, y: isize, periodic: bool, padded: &mut [f32]) {
+    let n = size as isize;
+    let r = (padded.len() - size) / 2;
+    let src = &plane[edge(y, n, periodic) * size..][..size];
+    padded[r..r + size].copy_from_slice(src);
+    for e in 0..r {
+        padded[e] = src[edge(e as isize - r as isize, n, periodic)];
+        padded[r + size + e] = src[edge((size + e) as isize, n, periodic)];
+    }
 }
 
 /// The radii of [`BOX_PASSES`] box filters whose sum has variance close to `sigma^2`
@@ -241,7 +233,6 @@ fn box_blur(plane: &[f32], size: usize, radii: &[usize], periodic: bool) -> Vec<
 /// Sobel slopes of `plane` per unit of texture space (`dh/du`, `dh/dv`, v down the image),
 /// wrapping at the edges (`periodic`) or repeating the edge texels.
 pub fn sobel(plane: &[f32], size: usize, periodic: bool) -> (Vec<f32>, Vec<f32>) {
-    let n = size as isize;
     // The kernel sums 8 texel differences two texels apart: 8 * 2 / size per unit slope.
     let scale = size as f32 / 8.0;
     let mut dx = super::plane::zeroed(plane.len());
@@ -252,10 +243,7 @@ pub fn sobel(plane: &[f32], size: usize, periodic: bool) -> (Vec<f32>, Vec<f32>)
             // The rows above, at and below, each with its edge texel (wrapped or repeated)
             // on both sides: `p[x + 1]` is texel `x`.
             for (padded, dy) in rows.iter_mut().zip(-1..=1) {
-                let src = &plane[edge(y as isize + dy, n, periodic) * size..][..size];
-                padded[1..=size].copy_from_slice(src);
-                padded[0] = src[edge(-1, n, periodic)];
-                padded[size + 1] = src[edge(n, n, periodic)];
+                pad_row(plane, size, y as isize + dy, periodic, padded);
             }
             sobel_row(rows, scale, rx, ry);
         },

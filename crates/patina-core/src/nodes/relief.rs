@@ -2,7 +2,7 @@
 //! off a surface's shape.
 
 use crate::buffer::{BufferError, BufferImage, BufferJob, Resolution, SAMPLE_WGSL};
-use crate::kernels::image::{edge, gaussian_blur};
+use crate::kernels::image::{edge, edge_near, gaussian_blur};
 use crate::node::{field_in, flag, float, int, resolution, scalar_out, NodeDef};
 use crate::value::ValueType;
 use rayon::prelude::*;
@@ -187,16 +187,7 @@ impl Row {
                     // The nearest coarse texel: the rounding moves a step by at most half
                     // its spacing, differently for every step and texel (jitter, not bands).
                     // A march reaches at most half the image away (radius <= 0.5).
-                    let v = ((f + offsets[turn as usize % TURNS]) >> 16).clamp(-n, 2 * n - 1);
-                    *q = if !coarse.periodic {
-                        v.clamp(0, n - 1)
-                    } else if v < 0 {
-                        v + n
-                    } else if v >= n {
-                        v - n
-                    } else {
-                        v
-                    };
+                    *q = edge_near((f + offsets[turn as usize % TURNS]) >> 16, n, coarse.periodic);
                 }
             }
             let [qx, qy] = &mut row.at;

@@ -1,7 +1,7 @@
 //! Slope blur: a texture smeared along the slopes of another.
 
 use crate::buffer::{BufferError, BufferImage, BufferJob, Resolution, SAMPLE_WGSL};
-use crate::kernels::image::sobel;
+use crate::kernels::image::{edge_near, sobel};
 use crate::node::{
     field_in, flag, float, int, resolution, InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType,
     Sampling, Taps,
@@ -129,11 +129,8 @@ impl Path {
                 for ((q, f), d) in q.iter_mut().zip(from).zip(dir) {
                     *q = round(f + d * t);
                 }
-                if periodic {
-                    q.iter_mut().for_each(|q| *q = wrap(*q, n));
-                } else {
-                    q.iter_mut().for_each(|q| *q = (*q).clamp(0, n - 1));
-                }
+                // Paths are at most one side long (`smear` clamps them).
+                q.iter_mut().for_each(|q| *q = edge_near(*q, n, periodic));
             }
             let [qx, qy] = at;
             for (qx, qy) in qx.iter_mut().zip(&*qy) {
@@ -163,15 +160,4 @@ fn round(v: f32) -> i32 {
     let whole = unsafe { c.to_int_unchecked::<i32>() };
     let rest = c - whole as f32;
     whole + (rest >= 0.5) as i32 - (rest <= -0.5) as i32
-}
-
-/// Column or row `q`, within one side of the image, wrapped onto it.
-#[inline(always)]
-fn wrap(q: i32, n: i32) -> i32 {
-    let q = if q < 0 { q + n } else { q };
-    if q >= n {
-        q - n
-    } else {
-        q
-    }
 }
