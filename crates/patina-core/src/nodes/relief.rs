@@ -76,7 +76,7 @@ fn ambient_occlusion(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError
         || Row::new(size),
         |row, (y, out)| {
             row.occlusion(&h[y * size..][..size], y, factor, &march, &coarse);
-            for (o, hidden) in out.iter_mut().zip(&row.hidden) {
+            for (o, hidden) in out.iter_mut().zip(&row.out) {
                 let open = (1.0 - hidden / DIRECTIONS as f32).max(0.0);
                 *o = if contrast == 1.0 { open } else { open.powf(contrast) };
             }
@@ -124,92 +124,124 @@ struct Coarse<'a> {
     periodic: bool,
 }
 
-/// One row's march, a pass over the whole row at a time (each simple enough to run in
-/// SIMD): per texel its turn, position and height, the coarse texel a step reads and the
-/// steepest rise of the direction so far, and the sky hidden.
+/// One row's march. The row's texels are grouped by turn, so that within a group every
+/// texel's step has the same offsets and reads the same coarse row: each pass over a group
+/// is a simple loop over its texels (each simple enough to run in SIMD), per texel its
+/// position and height, the steepest rise of the direction so far, and the sky hidden.
 struct Row {
-    turn: Vec<u32>,
-    from: [Vec<i32>; 2],
-    at: [Vec<i32>; 2],
+    /// The row's texels in order of turn, and where each turn's group starts.
+    order: Vec<u32>,
+    starts: [usize; TURNS + 1],
+    /// Per texel of `order`: its column in 1/65536 of a coarse texel, its height, the
+    /// steepest rise so far and the sky hidden.
+    from: Vec<i32>,
     heights: Vec<f32>,
     steepest: Vec<f32>,
     hidden: Vec<f32>,
+    /// The row's hidden sky in texel order.
+    out: Vec<f32>,
 }
 
 impl Row {
     fn new(size: usize) -> Row {
-        let plane = || vec![0i32; size];
         Row {
-            turn: vec![0; size],
-            from: [plane(), plane()],
-            at: [plane(), plane()],
+            order: vec![0; size],
+            starts: [0; TURNS + 1],
+            from: vec![0; size],
             heights: vec![0.0; size],
             steepest: vec![0.0; size],
             hidden: vec![0.0; size],
+            out: vec![0.0; size],
         }
     }
 
     /// The sky hidden at each texel of row `y` (heights `h`), summed over the directions
-    /// in order, as a texel at a time would.
+    /// in order, as a texel at a time would, into `out`.
     fn occlusion(&mut self, h: &[f32], y: usize, factor: usize, march: &March, coarse: &Coarse<'_>) {
         let to_coarse = 1.0 / factor as f32;
-        let [from_x, from_y] = &mut self.from;
-        for (x, ((turn, fx), fy)) in self.turn.iter_mut().zip(from_x).zip(from_y).enumerate() {
-            *turn = crate::kernels::hash::hash2(x as i32, y as i32, 0x5eed) % TURNS as u32;
-            // In 1/65536 of a coarse texel, half a texel on: `>> 16` rounds to the nearest.
-            let (cx, cy) = ((x as f32 + 0.5) * to_coarse - 0.5, (y as f32 + 0.5) * to_coarse - 0.5);
-            (*fx, *fy) = (((cx + 0.5) * FIXED).round() as i32, ((cy + 0.5) * FIXED).round() as i32);
+        // In 1/65536 of a coarse texel, half a texel on: `>> 16` rounds to the nearest.
+        let fixed = |x: usize| (((x as f32 + 0.5) * to_coarse - 0.5 + 0.5) * FIXED).round() as i32;
+        self.group(y);
+        for (j, &x) in self.order.iter().enumerate() {
+            self.from[j] = fixed(x as usize);
+            self.heights[j] = h[x as usize];
         }
+        let from_y = fixed(y);
         self.hidden.iter_mut().for_each(|v| *v = 0.0);
         for d in 0..DIRECTIONS {
             self.steepest.iter_mut().for_each(|v| *v = 0.0);
             for i in d * march.steps..(d + 1) * march.steps {
-                self.step(&march.offsets[i], coarse);
-                for (q, &at) in self.heights.iter_mut().zip(&self.at[0]) {
-                    *q = coarse.h[at as usize];
+                for turn in 0..TURNS {
+                    let offsets = [march.offsets[i][0][turn], march.offsets[i][1][turn]];
+                    self.step(turn, from_y, offsets, march.scale[i], coarse);
                 }
-                rise(&mut self.steepest, &self.heights, h, march.scale[i]);
             }
             for (hidden, &s) in self.hidden.iter_mut().zip(&self.steepest) {
                 *hidden += s / (1.0 + s * s).sqrt();
             }
         }
+        for (&x, &hidden) in self.order.iter().zip(&self.hidden) {
+            self.out[x as usize] = hidden;
+        }
     }
 
-    /// The coarse texel each texel's step reads (its offsets by turn, `>> 16` to the
-    /// nearest coarse texel, wrapped or clamped), into `at[0]`.
-    fn step(&mut self, offsets: &[[i32; TURNS]; 2], coarse: &Coarse<'_>) {
-        #[inline(always)]
-        fn each(row: &mut Row, offsets: &[[i32; TURNS]; 2], coarse: &Coarse<'_>) {
-            let n = coarse.side as i32;
-            for ((at, from), offsets) in row.at.iter_mut().zip(&row.from).zip(offsets) {
-                for ((q, f), &turn) in at.iter_mut().zip(from).zip(&row.turn) {
-                    // The nearest coarse texel: the rounding moves a step by at most half
-                    // its spacing, differently for every step and texel (jitter, not bands).
-                    // A march reaches at most half the image away (radius <= 0.5).
-                    *q = edge_near((f + offsets[turn as usize % TURNS]) >> 16, n, coarse.periodic);
-                }
-            }
-            let [qx, qy] = &mut row.at;
-            for (qx, qy) in qx.iter_mut().zip(&*qy) {
-                *qx += qy * n;
-            }
+    /// The row's texels sorted by their turn (a hash of the position), into `order` and
+    /// `starts`.
+    fn group(&mut self, y: usize) {
+        let turn = |x: usize| (crate::kernels::hash::hash2(x as i32, y as i32, 0x5eed) % TURNS as u32) as usize;
+        let mut counts = [0usize; TURNS + 1];
+        for x in 0..self.order.len() {
+            counts[turn(x) + 1] += 1;
         }
-        let row = self;
-        crate::kernels::simd_call!(each(row: &mut Row, offsets: &[[i32; TURNS]; 2], coarse: &Coarse<'_>))
+        for t in 0..TURNS {
+            counts[t + 1] += counts[t];
+        }
+        self.starts = counts;
+        for x in 0..self.order.len() {
+            let t = turn(x);
+            self.order[counts[t]] = x as u32;
+            counts[t] += 1;
+        }
+    }
+
+    /// One step of the texels of one turn: the coarse texel each reads (its offsets, `>> 16`
+    /// to the nearest coarse texel, wrapped or clamped) and the steepest rise so far.
+    fn step(&mut self, turn: usize, from_y: i32, offsets: [i32; 2], scale: f32, coarse: &Coarse<'_>) {
+        let n = coarse.side as i32;
+        // The nearest coarse texel: the rounding moves a step by at most half its spacing,
+        // differently for every step and texel (jitter, not bands). A march reaches at
+        // most half the image away (radius <= 0.5).
+        let row = edge_near((from_y + offsets[1]) >> 16, n, coarse.periodic) as usize * coarse.side;
+        let line = &coarse.h[row..][..coarse.side];
+        let group = self.starts[turn]..self.starts[turn + 1];
+        let (from, h0, steepest) = (&self.from[group.clone()], &self.heights[group.clone()], &mut self.steepest[group]);
+        rise(steepest, from, h0, line, offsets[0], scale, coarse.periodic)
     }
 }
 
-/// Each texel's steepest rise so far, with the coarse heights `q` its step read (relative
-/// to its own height `h0`, times `scale`), in the CPU's widest SIMD copy.
-fn rise(steepest: &mut [f32], q: &[f32], h0: &[f32], scale: f32) {
+/// Each texel's steepest rise so far, with the coarse height it reads at column
+/// `(from + offset) >> 16` of `line` (relative to its own height `h0`, times `scale`), in
+/// the CPU's widest SIMD copy.
+fn rise(steepest: &mut [f32], from: &[i32], h0: &[f32], line: &[f32], offset: i32, scale: f32, periodic: bool) {
     #[inline(always)]
-    fn each(steepest: &mut [f32], q: &[f32], h0: &[f32], scale: f32) {
-        for ((s, q), h0) in steepest.iter_mut().zip(q).zip(h0) {
+    fn each(steepest: &mut [f32], from: &[i32], h0: &[f32], line: &[f32], offset: i32, scale: f32, periodic: bool) {
+        let n = line.len() as i32;
+        for ((s, &from), h0) in steepest.iter_mut().zip(from).zip(h0) {
+            let q = edge_near((from + offset) >> 16, n, periodic) as usize;
+            // SAFETY: `edge_near` keeps `q` in `0..n` for a line of `n >= 1` texels.
+            let q = unsafe { *line.get_unchecked(q) };
             *s = s.max((q - h0) * scale);
         }
     }
-    crate::kernels::simd_call!(each(steepest: &mut [f32], q: &[f32], h0: &[f32], scale: f32))
+    crate::kernels::simd_call!(each(
+        steepest: &mut [f32],
+        from: &[i32],
+        h0: &[f32],
+        line: &[f32],
+        offset: i32,
+        scale: f32,
+        periodic: bool,
+    ))
 }
 
 /// `plane` averaged over blocks of `factor x factor` texels (wrapping or clamping past its
