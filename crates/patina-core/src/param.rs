@@ -128,7 +128,9 @@ pub fn resolve_param(kind: &ParamKind, value: Option<&ParamValue>) -> Result<Par
             None => ParamVal::Float(*default),
             Some(v) => {
                 let x = number(v)?;
-                in_range(x, *min as f64, *max as f64)?;
+                // Checked as it is kept, an f32: `0.001` in a file is the declared bound
+                // `1.0e-3`, though as f64 it lies a little below that f32's value.
+                in_range((x as f32) as f64, *min as f64, *max as f64).map_err(|_| out_of_range(x, *min, *max))?;
                 ParamVal::Float(x as f32)
             }
         },
@@ -231,6 +233,11 @@ fn numbers(v: &ParamValue, lens: &[usize]) -> Result<Vec<f32>, ParamError> {
         return Err(ParamError::WrongLength { expected: lens[0], found: items.len() });
     }
     items.iter().map(|i| number(i).map(|x| x as f32)).collect()
+}
+
+/// `x` is outside the declared `[min, max]`.
+fn out_of_range(value: f64, min: f32, max: f32) -> ParamError {
+    ParamError::OutOfRange { value, min, max }
 }
 
 /// `x` within `[min, max]`.

@@ -31,6 +31,13 @@ fn declarations_are_complete_and_consistent() {
             match p.kind {
                 ParamKind::Float { default, min, max } => {
                     assert!(min <= default && default <= max, "{}.{}", def.id, p.name);
+                    // A bound as a file writes it (the shortest decimal, `0.001`) is in range.
+                    for bound in [min, max] {
+                        let written: f64 = bound.to_string().parse().unwrap();
+                        let value = patina_core::graph::ParamValue::Float(written);
+                        resolve_param(&p.kind, Some(&value))
+                            .unwrap_or_else(|e| panic!("{}.{}: its bound {bound} refused: {e}", def.id, p.name));
+                    }
                     // A slider's soft range lies within the hard one; a logarithmic one is positive.
                     if let Some((lo, hi)) = p.slider.soft {
                         assert!(min <= lo && lo < hi && hi <= max, "{}.{}: soft range [{lo}, {hi}]", def.id, p.name);

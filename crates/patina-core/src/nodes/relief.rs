@@ -56,33 +56,59 @@ fn at(plane: &[f32], size: usize, periodic: bool, x: i64, y: i64) -> f32 {
 
 fn ambient_occlusion(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
-    let periodic = job.flag("tileable");
     let raster = job.raster("height");
-    let h = raster.channel(0);
-    let radius = job.float("radius") * size as f32;
-    // Heights in texels, like the distances they are compared with.
-    let depth = job.float("depth") * size as f32;
-    let steps = job.int("samples").max(2) as usize;
-    let contrast = job.float("contrast");
+    let look = Occlusion {
+        radius: job.float("radius") * size as f32,
+        // Heights in texels, like the distances they are compared with.
+        depth: job.float("depth") * size as f32,
+        steps: job.int("samples").max(2) as usize,
+        contrast: job.float("contrast"),
+        periodic: job.flag("tileable"),
+    };
+    Ok(occlusion(raster.channel(0), size, &look))
+}
+
+/// What ambient occlusion looks at, in texels.
+#[derive(Clone, Copy, Debug)]
+pub struct Occlusion {
+    /// How far around a texel is looked at.
+    pub radius: f32,
+    /// How tall a height of 1 is.
+    pub depth: f32,
+    /// Steps along each direction (at least 2).
+    pub steps: usize,
+    /// Exponent of the result.
+    pub contrast: f32,
+    /// Whether the heights wrap round the edges.
+    pub periodic: bool,
+}
+
+/// The ambient occlusion of the height field `h` (`size x size`), one plane: 1 where the sky
+/// is open. Its work per texel is the same at any radius.
+pub fn occlusion(h: &[f32], size: usize, look: &Occlusion) -> BufferImage {
+    let Occlusion { radius, depth, steps, contrast, periodic } = *look;
+    let steps = steps.max(2);
     // Heights are read at the level of detail of the steps' spacing (averaged over blocks
     // of `factor` texels): a wide radius at a large size neither aliases small bumps nor
     // strays over memory, and the work per texel stays the same at any size.
     let factor = 1usize << ((radius / steps as f32).max(1.0).log2().floor() as u32).min(10);
     let (coarse, side) = block_average(h, size, factor, periodic);
-    let march = March::new(radius, depth, steps, factor);
-    let coarse = Coarse { h: &coarse, side, periodic };
+    let march = March::new(radius, depth, steps, factor, size);
+    let coarse = Coarse::new(&coarse, side, march.reach(), periodic);
     let mut image = BufferImage::new(size, 1).wrapping(periodic);
     image.data.par_chunks_mut(size).enumerate().for_each_init(
         || Row::new(size),
         |row, (y, out)| {
-            row.occlusion(&h[y * size..][..size], y, factor, &march, &coarse);
-            for (o, hidden) in out.iter_mut().zip(&row.out) {
-                let open = (1.0 - hidden / DIRECTIONS as f32).max(0.0);
-                *o = if contrast == 1.0 { open } else { open.powf(contrast) };
+            row.occlusion(&h[y * size..][..size], y, &march, &coarse);
+            let open = row.out.iter().map(|hidden| (1.0 - hidden / DIRECTIONS as f32).max(0.0));
+            if contrast == 1.0 {
+                out.iter_mut().zip(open).for_each(|(o, open)| *o = open);
+            } else {
+                out.iter_mut().zip(open).for_each(|(o, open)| *o = open.powf(contrast));
             }
         },
     );
-    Ok(image)
+    image
 }
 
 /// The march of each of [`TURNS`] rotations of the 8 directions, precomputed: for step
@@ -91,12 +117,17 @@ fn ambient_occlusion(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError
 /// than the star-shaped streaks one fixed set draws.
 struct March {
     steps: usize,
+    /// Each column's (and row's) position in 1/65536 of a coarse texel, half a texel on:
+    /// `>> 16` rounds to the nearest.
+    columns: Vec<i32>,
     offsets: Vec<[[i32; TURNS]; 2]>,
     scale: Vec<f32>,
 }
 
 impl March {
-    fn new(radius: f32, depth: f32, steps: usize, factor: usize) -> March {
+    fn new(radius: f32, depth: f32, steps: usize, factor: usize, size: usize) -> March {
+        let to_coarse = 1.0 / factor as f32;
+        let columns = (0..size).map(|x| (((x as f32 + 0.5) * to_coarse - 0.5 + 0.5) * FIXED).round() as i32).collect();
         let mut offsets = vec![[[0; TURNS]; 2]; DIRECTIONS * steps];
         let mut scale = vec![0.0; DIRECTIONS * steps];
         for turn in 0..TURNS {
@@ -113,15 +144,43 @@ impl March {
                 }
             }
         }
-        March { steps, offsets, scale }
+        March { steps, columns, offsets, scale }
+    }
+
+    /// The largest column offset of a step, in 1/65536 of a coarse texel.
+    fn reach(&self) -> i32 {
+        self.offsets.iter().flat_map(|o| o[0]).map(i32::abs).max().unwrap_or(0)
     }
 }
 
-/// The heights at the steps' level of detail (see [`block_average`]).
-struct Coarse<'a> {
-    h: &'a [f32],
+/// The heights at the steps' level of detail (see [`block_average`]), each row with
+/// `margin` more texels on both sides, wrapped or clamped as its edges are: a step then
+/// reads its column with no wrapping of its own.
+struct Coarse {
+    h: Vec<f32>,
     side: usize,
+    /// From one row to the next: `side + 2 margin`.
+    stride: usize,
+    margin: usize,
     periodic: bool,
+}
+
+impl Coarse {
+    /// `plane` (`side x side`) padded for a march whose column offsets are at most
+    /// `reach` (in 1/65536 of a coarse texel).
+    fn new(plane: &[f32], side: usize, reach: i32, periodic: bool) -> Coarse {
+        // A texel's column is in `0..side` (in 1/65536, half a texel on), so a step's is
+        // within `reach` (rounded down) and one more of it.
+        let margin = (reach >> 16) as usize + 2;
+        let stride = side + 2 * margin;
+        let mut h = crate::kernels::plane::zeroed(stride * side);
+        for (row, out) in plane.chunks_exact(side).zip(h.chunks_exact_mut(stride)) {
+            for (j, o) in out.iter_mut().enumerate() {
+                *o = row[edge_near(j as i32 - margin as i32, side as i32, periodic) as usize];
+            }
+        }
+        Coarse { h, side, stride, margin, periodic }
+    }
 }
 
 /// One row's march. The row's texels are grouped by turn, so that within a group every
@@ -157,29 +216,15 @@ impl Row {
 
     /// The sky hidden at each texel of row `y` (heights `h`), summed over the directions
     /// in order, as a texel at a time would, into `out`.
-    fn occlusion(&mut self, h: &[f32], y: usize, factor: usize, march: &March, coarse: &Coarse<'_>) {
-        let to_coarse = 1.0 / factor as f32;
-        // In 1/65536 of a coarse texel, half a texel on: `>> 16` rounds to the nearest.
-        let fixed = |x: usize| (((x as f32 + 0.5) * to_coarse - 0.5 + 0.5) * FIXED).round() as i32;
+    fn occlusion(&mut self, h: &[f32], y: usize, march: &March, coarse: &Coarse) {
         self.group(y);
+        // Columns of the padded coarse rows.
+        let margin = (coarse.margin as i32) << 16;
         for (j, &x) in self.order.iter().enumerate() {
-            self.from[j] = fixed(x as usize);
+            self.from[j] = march.columns[x as usize] + margin;
             self.heights[j] = h[x as usize];
         }
-        let from_y = fixed(y);
-        self.hidden.iter_mut().for_each(|v| *v = 0.0);
-        for d in 0..DIRECTIONS {
-            self.steepest.iter_mut().for_each(|v| *v = 0.0);
-            for i in d * march.steps..(d + 1) * march.steps {
-                for turn in 0..TURNS {
-                    let offsets = [march.offsets[i][0][turn], march.offsets[i][1][turn]];
-                    self.step(turn, from_y, offsets, march.scale[i], coarse);
-                }
-            }
-            for (hidden, &s) in self.hidden.iter_mut().zip(&self.steepest) {
-                *hidden += s / (1.0 + s * s).sqrt();
-            }
-        }
+        sky(self, march.columns[y], march, coarse);
         for (&x, &hidden) in self.order.iter().zip(&self.hidden) {
             self.out[x as usize] = hidden;
         }
@@ -203,45 +248,55 @@ impl Row {
             counts[t] += 1;
         }
     }
+}
 
-    /// One step of the texels of one turn: the coarse texel each reads (its offsets, `>> 16`
-    /// to the nearest coarse texel, wrapped or clamped) and the steepest rise so far.
-    fn step(&mut self, turn: usize, from_y: i32, offsets: [i32; 2], scale: f32, coarse: &Coarse<'_>) {
+/// The sky hidden at each texel of `row` (grouped, with its columns and heights), whose
+/// row is `from_y` in 1/65536 of a coarse texel: every direction, step and group in one
+/// call of the CPU's widest SIMD copy.
+fn sky(row: &mut Row, from_y: i32, march: &March, coarse: &Coarse) {
+    #[inline(always)]
+    fn each(row: &mut Row, from_y: i32, march: &March, coarse: &Coarse) {
+        let Row { starts, from, heights, steepest, hidden, .. } = row;
         let n = coarse.side as i32;
-        // The nearest coarse texel: the rounding moves a step by at most half its spacing,
-        // differently for every step and texel (jitter, not bands). A march reaches at
-        // most half the image away (radius <= 0.5).
-        let row = edge_near((from_y + offsets[1]) >> 16, n, coarse.periodic) as usize * coarse.side;
-        let line = &coarse.h[row..][..coarse.side];
-        let group = self.starts[turn]..self.starts[turn + 1];
-        let (from, h0, steepest) = (&self.from[group.clone()], &self.heights[group.clone()], &mut self.steepest[group]);
-        rise(steepest, from, h0, line, offsets[0], scale, coarse.periodic)
+        hidden.fill(0.0);
+        for d in 0..DIRECTIONS {
+            steepest.fill(0.0);
+            for i in d * march.steps..(d + 1) * march.steps {
+                for turn in 0..TURNS {
+                    // Within a group every texel's step has the same offsets, so it reads
+                    // one coarse row. The nearest coarse texel: the rounding moves a step by
+                    // at most half its spacing, differently for every step and texel
+                    // (jitter, not bands). A march reaches at most half the image away
+                    // (radius <= 0.5).
+                    let [ox, oy] = [march.offsets[i][0][turn], march.offsets[i][1][turn]];
+                    let start = edge_near((from_y + oy) >> 16, n, coarse.periodic) as usize * coarse.stride;
+                    let line = &coarse.h[start..][..coarse.stride];
+                    let group = starts[turn]..starts[turn + 1];
+                    let (f, h0, s) = (&from[group.clone()], &heights[group.clone()], &mut steepest[group]);
+                    rise(s, f, h0, line, ox, march.scale[i]);
+                }
+            }
+            for (hidden, &s) in hidden.iter_mut().zip(&*steepest) {
+                *hidden += s / (1.0 + s * s).sqrt();
+            }
+        }
     }
+    crate::kernels::simd_call!(each(row: &mut Row, from_y: i32, march: &March, coarse: &Coarse))
 }
 
 /// Each texel's steepest rise so far, with the coarse height it reads at column
-/// `(from + offset) >> 16` of `line` (relative to its own height `h0`, times `scale`), in
-/// the CPU's widest SIMD copy.
-fn rise(steepest: &mut [f32], from: &[i32], h0: &[f32], line: &[f32], offset: i32, scale: f32, periodic: bool) {
-    #[inline(always)]
-    fn each(steepest: &mut [f32], from: &[i32], h0: &[f32], line: &[f32], offset: i32, scale: f32, periodic: bool) {
-        let n = line.len() as i32;
-        for ((s, &from), h0) in steepest.iter_mut().zip(from).zip(h0) {
-            let q = edge_near((from + offset) >> 16, n, periodic) as usize;
-            // SAFETY: `edge_near` keeps `q` in `0..n` for a line of `n >= 1` texels.
-            let q = unsafe { *line.get_unchecked(q) };
-            *s = s.max((q - h0) * scale);
-        }
+/// `(from + offset) >> 16` of the padded `line` (relative to its own height `h0`, times
+/// `scale`).
+#[inline(always)]
+fn rise(steepest: &mut [f32], from: &[i32], h0: &[f32], line: &[f32], offset: i32, scale: f32) {
+    let last = line.len() as i32 - 1;
+    for ((s, &from), h0) in steepest.iter_mut().zip(from).zip(h0) {
+        // The margin keeps the column on the line; the clamp makes it certain.
+        let q = ((from + offset) >> 16).clamp(0, last) as usize;
+        // SAFETY: `q` is in `0..line.len()` (clamped above; lines are never empty).
+        let q = unsafe { *line.get_unchecked(q) };
+        *s = s.max((q - h0) * scale);
     }
-    crate::kernels::simd_call!(each(
-        steepest: &mut [f32],
-        from: &[i32],
-        h0: &[f32],
-        line: &[f32],
-        offset: i32,
-        scale: f32,
-        periodic: bool,
-    ))
 }
 
 /// `plane` averaged over blocks of `factor x factor` texels (wrapping or clamping past its
@@ -300,10 +355,14 @@ pub static CURVATURE: NodeDef = NodeDef {
 
 fn curvature(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
-    let periodic = job.flag("tileable");
-    let radius = job.float("radius");
-    let strength = job.float("strength");
-    let smooth = gaussian_blur(job.raster("height").channel(0), size, radius * size as f32 * 0.5, periodic);
+    let (radius, strength) = (job.float("radius"), job.float("strength"));
+    Ok(bends(job.raster("height").channel(0), size, radius, strength, job.flag("tileable")))
+}
+
+/// The curvature of the height field `h` (`size x size`) over `radius` (texture units),
+/// times `strength`: three planes, curvature, convex and concave (see [`CURVATURE`]).
+pub fn bends(h: &[f32], size: usize, radius: f32, strength: f32, periodic: bool) -> BufferImage {
+    let smooth = gaussian_blur(h, size, radius * size as f32 * 0.5, periodic);
     // The Laplacian per texel, times size^2 for texture units, times radius^2.
     let scale = (radius * size as f32).powi(2) * strength;
     let plane = size * size;
@@ -327,5 +386,5 @@ fn curvature(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
             cv[x] = k.max(0.0);
         }
     });
-    Ok(image)
+    image
 }

@@ -59,37 +59,29 @@ pub fn smear(source: &BufferImage, gx: &[f32], gy: &[f32], length: f32, steps: u
     let length = length.clamp(-(size as f32), size as f32);
     // The distance of each step along the path, computed once.
     let along: Vec<f32> = (0..steps).map(|k| length * (k as f32 + 0.5) / steps as f32).collect();
-    let mut image = BufferImage::new(size, source.channels).wrapping(source.wrap);
+    let channels = source.channels;
+    // Row after row, each row's planes one after the other: for one plane, the image.
+    let mut rows = crate::kernels::plane::zeroed(channels * size * size);
+    rows.par_chunks_mut(channels * size).enumerate().for_each_init(
+        || Path {
+            from: [vec![0.0; size], vec![0.0; size]],
+            dir: [vec![0.0; size], vec![0.0; size]],
+            at: [vec![0; size], vec![0; size]],
+        },
+        |path, (y, row)| {
+            path.start(&gx[y * size..][..size], &gy[y * size..][..size], y);
+            path.march(row, &along, source);
+            row.iter_mut().for_each(|s| *s /= steps as f32);
+        },
+    );
+    if channels == 1 {
+        return BufferImage::from_planes(size, 1, rows).wrapping(source.wrap);
+    }
+    let mut image = BufferImage::new(size, channels).wrapping(source.wrap);
     let plane = size * size;
-    let rows: Vec<Vec<f32>> = (0..size)
-        .into_par_iter()
-        .map_init(
-            || Path {
-                from: [vec![0.0; size], vec![0.0; size]],
-                dir: [vec![0.0; size], vec![0.0; size]],
-                at: [vec![0; size], vec![0; size]],
-            },
-            |path, y| {
-                let mut row = vec![0.0; source.channels * size];
-                path.start(&gx[y * size..][..size], &gy[y * size..][..size], y);
-                for &t in &along {
-                    path.step(t, size as i32, source.wrap);
-                    for (c, sums) in row.chunks_exact_mut(size).enumerate() {
-                        let data = &source.data[c * plane..][..plane];
-                        for (s, &at) in sums.iter_mut().zip(path.at()) {
-                            *s += data[at as usize];
-                        }
-                    }
-                }
-                row.iter_mut().for_each(|s| *s /= steps as f32);
-                row
-            },
-        )
-        .collect();
-    for (y, row) in rows.iter().enumerate() {
-        for c in 0..source.channels {
-            image.data[c * plane + y * size..c * plane + (y + 1) * size]
-                .copy_from_slice(&row[c * size..(c + 1) * size]);
+    for (y, row) in rows.chunks_exact(channels * size).enumerate() {
+        for (c, part) in row.chunks_exact(size).enumerate() {
+            image.data[c * plane + y * size..][..size].copy_from_slice(part);
         }
     }
     image
@@ -118,32 +110,46 @@ impl Path {
         }
     }
 
-    /// Where each path reads `t` texels along, on an image of side `n`: the columns, then
-    /// the rows, each in a loop simple enough to run in SIMD.
-    fn step(&mut self, t: f32, n: i32, periodic: bool) {
+    /// The sums along each path of the row (after [`Path::start`]) of every plane of
+    /// `source`, into `row` (plane after plane): a step at each of the distances `along`,
+    /// all in one call of the CPU's widest SIMD copy.
+    fn march(&mut self, row: &mut [f32], along: &[f32], source: &BufferImage) {
         #[inline(always)]
-        fn each(paths: &mut Path, t: f32, n: i32, periodic: bool) {
-            let Path { from, dir, at } = paths;
-            for (axis, (from, dir)) in from.iter().zip(dir.iter()).enumerate() {
-                let q = &mut at[axis];
-                for ((q, f), d) in q.iter_mut().zip(from).zip(dir) {
-                    *q = round(f + d * t);
+        fn each(paths: &mut Path, row: &mut [f32], along: &[f32], source: &BufferImage) {
+            let (n, plane) = (source.size, source.size * source.size);
+            for &t in along {
+                paths.step(t, n as i32, source.wrap);
+                for (sums, data) in row.chunks_exact_mut(n).zip(source.data.chunks_exact(plane)) {
+                    for (s, &at) in sums.iter_mut().zip(&paths.at[0]) {
+                        // `step` keeps both coordinates on the image; the clamp makes it certain.
+                        let at = (at.max(0) as usize).min(plane - 1);
+                        // SAFETY: `at < plane == data.len()`.
+                        *s += unsafe { *data.get_unchecked(at) };
+                    }
                 }
-                // Paths are at most one side long (`smear` clamps them).
-                q.iter_mut().for_each(|q| *q = edge_near(*q, n, periodic));
-            }
-            let [qx, qy] = at;
-            for (qx, qy) in qx.iter_mut().zip(&*qy) {
-                *qx += qy * n;
             }
         }
         let paths = self;
-        crate::kernels::simd_call!(each(paths: &mut Path, t: f32, n: i32, periodic: bool))
+        crate::kernels::simd_call!(each(paths: &mut Path, row: &mut [f32], along: &[f32], source: &BufferImage))
     }
 
-    /// Where each texel's step reads (after [`Path::step`]).
-    fn at(&self) -> &[i32] {
-        &self.at[0]
+    /// Where each path reads `t` texels along, on an image of side `n`: the columns, then
+    /// the rows, each in a loop simple enough to run in SIMD, into `at[0]`.
+    #[inline(always)]
+    fn step(&mut self, t: f32, n: i32, periodic: bool) {
+        let Path { from, dir, at } = self;
+        for (axis, (from, dir)) in from.iter().zip(dir.iter()).enumerate() {
+            let q = &mut at[axis];
+            for ((q, f), d) in q.iter_mut().zip(from).zip(dir) {
+                *q = round(f + d * t);
+            }
+            // Paths are at most one side long (`smear` clamps them).
+            q.iter_mut().for_each(|q| *q = edge_near(*q, n, periodic));
+        }
+        let [qx, qy] = at;
+        for (qx, qy) in qx.iter_mut().zip(&*qy) {
+            *qx += qy * n;
+        }
     }
 }
 
