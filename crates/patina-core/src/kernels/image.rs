@@ -154,7 +154,7 @@ fn taps(data: &[f32], slots: &[(usize, usize)], w: &[f32], out: &mut [f32]) {
 
 /// Row `y` of a `size`-texel-wide `plane` into `padded`, with `r` texels of its edges
 /// (wrapped or repeated) on each side, so that taps across it run without a test per texel.
-fn pad_row(plane: &[f32], size: usize, y: isize, periodic: bool, padded: &mut [f32]) {
+pub(crate) fn pad_row(plane: &[f32], size: usize, y: isize, periodic: bool, padded: &mut [f32]) {
     let n = size as isize;
     let r = (padded.len() - size) / 2;
     let src = &plane[edge(y, n, periodic) * size..][..size];

@@ -2,7 +2,7 @@
 //! off a surface's shape.
 
 use crate::buffer::{BufferError, BufferImage, BufferJob, Resolution, SAMPLE_WGSL};
-use crate::kernels::image::{edge, edge_near, gaussian_blur};
+use crate::kernels::image::{edge, edge_near, gaussian_blur, pad_row};
 use crate::node::{field_in, flag, float, int, resolution, scalar_out, NodeDef};
 use crate::value::ValueType;
 use rayon::prelude::*;
@@ -46,13 +46,6 @@ const DIRECTIONS: usize = 8;
 const FIXED: f32 = 65536.0;
 /// How many turns of those directions texels choose from.
 const TURNS: usize = 16;
-
-/// Texel `(x, y)` of `plane`, wrapped or clamped at the edges.
-#[inline(always)]
-fn at(plane: &[f32], size: usize, periodic: bool, x: i64, y: i64) -> f32 {
-    let n = size as isize;
-    plane[edge(y as isize, n, periodic) * size + edge(x as isize, n, periodic)]
-}
 
 fn ambient_occlusion(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
@@ -370,21 +363,35 @@ pub fn bends(h: &[f32], size: usize, radius: f32, strength: f32, periodic: bool)
     let (grey, rest) = image.data.split_at_mut(plane);
     let (convex, concave) = rest.split_at_mut(plane);
     let rows = grey.par_chunks_mut(size).zip(convex.par_chunks_mut(size)).zip(concave.par_chunks_mut(size));
-    rows.enumerate().for_each(|(y, ((g, vx), cv))| {
-        let y = y as i64;
-        for x in 0..size {
-            let xi = x as i64;
-            let c = at(&smooth, size, periodic, xi, y);
-            let lap = at(&smooth, size, periodic, xi - 1, y)
-                + at(&smooth, size, periodic, xi + 1, y)
-                + at(&smooth, size, periodic, xi, y - 1)
-                + at(&smooth, size, periodic, xi, y + 1)
-                - 4.0 * c;
-            let k = (lap * scale).clamp(-1.0, 1.0);
-            g[x] = 0.5 - 0.5 * k;
-            vx[x] = (-k).max(0.0);
-            cv[x] = k.max(0.0);
-        }
-    });
+    rows.enumerate().for_each_init(
+        || vec![0.0; size + 2],
+        |mid, (y, ((g, vx), cv))| {
+            let n = size as isize;
+            let line = |y: isize| &smooth[edge(y, n, periodic) * size..][..size];
+            pad_row(&smooth, size, y as isize, periodic, mid);
+            bend_row([g, vx, cv], [line(y as isize - 1), mid, line(y as isize + 1)], scale);
+        },
+    );
     image
+}
+
+/// One row of [`bends`]: curvature, convex and concave from the smoothed rows above, at
+/// (padded with one texel each side) and below, in the CPU's widest SIMD copy.
+fn bend_row(out: [&mut [f32]; 3], rows: [&[f32]; 3], scale: f32) {
+    #[inline(always)]
+    fn each(out: [&mut [f32]; 3], rows: [&[f32]; 3], scale: f32) {
+        let [g, vx, cv] = out;
+        let [up, mid, down] = rows;
+        let size = g.len();
+        let (left, centre, right) = (&mid[..size], &mid[1..size + 1], &mid[2..size + 2]);
+        let near = left.iter().zip(right).zip(up).zip(down).zip(centre);
+        for (((g, vx), cv), ((((l, r), u), d), c)) in g.iter_mut().zip(vx).zip(cv).zip(near) {
+            let lap = l + r + u + d - 4.0 * c;
+            let k = (lap * scale).clamp(-1.0, 1.0);
+            *g = 0.5 - 0.5 * k;
+            *vx = (-k).max(0.0);
+            *cv = k.max(0.0);
+        }
+    }
+    crate::kernels::simd_call!(each(out: [&mut [f32]; 3], rows: [&[f32]; 3], scale: f32))
 }
