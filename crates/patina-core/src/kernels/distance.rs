@@ -180,38 +180,48 @@ fn strip_index(x: usize, y: usize, size: usize) -> usize {
     x0 * size + y * w + (x - x0)
 }
 
-/// For every texel of a `size x size` image, the offset `(dx, dy)` in texels to its
-/// nearest site (a texel where `sites` holds; unwrapped across the edges when periodic),
-/// exact up to `reach` texels, handed to `finish` with the texel's column and row; what
-/// `finish` returns is the output (`None` offset: no site within reach).
+/// One row's nearest sites: for each texel the offset `(dx, dy)` in texels to its nearest
+/// site (unwrapped across the edges when periodic) and whether one was found (`(0, 0)`
+/// where not).
+struct Near {
+    dx: Vec<i32>,
+    dy: Vec<i32>,
+    found: Vec<bool>,
+}
+
+/// For every row of a `size x size` image, the offsets to each texel's nearest site (a
+/// texel where `sites` holds), exact up to `reach` texels, handed to `finish` with the row's
+/// number and its part of `out`.
 fn nearest<F>(size: usize, periodic: bool, reach: usize, sites: &[bool], out: &mut [f32], finish: F)
 where
-    F: Fn((usize, usize), Option<(i32, i32)>) -> f32 + Sync,
+    F: Fn(usize, &Near, &mut [f32]) + Sync,
 {
     let margin = reach + 1;
     let (cols, dy) = columns(sites, size, periodic);
+    let start = || (Line::default(), Near { dx: vec![0; size], dy: vec![0; size], found: vec![false; size] });
     // Rows: the nearest column's site, through its column distance.
-    out.par_chunks_mut(size).enumerate().for_each_init(Line::default, |line, (y, row)| {
+    out.par_chunks_mut(size).enumerate().for_each_init(start, |(line, near), (y, row)| {
         let m = line.transform(size, periodic, margin, |f| {
             for (x0, part) in (0..size).step_by(STRIP).zip(f.chunks_mut(STRIP)) {
                 part.copy_from_slice(&cols[strip_index(x0, y, size)..][..part.len()]);
             }
         });
-        for (x, o) in row.iter_mut().enumerate() {
+        for x in 0..size {
             let sx = line.arg[m + x] as i32 - m as i32;
-            let near = (line.d[m + x] < FAR * 0.5).then(|| {
-                // `sx` lies within one period of the row (the margin is at most one).
-                let col = if sx < 0 {
-                    sx + size as i32
-                } else if sx >= size as i32 {
-                    sx - size as i32
-                } else {
-                    sx
-                } as usize;
-                (sx - x as i32, dy[strip_index(col, y, size)] as i32)
-            });
-            *o = finish((x, y), near);
+            let found = line.d[m + x] < FAR * 0.5;
+            // `sx` lies within one period of the row (the margin is at most one).
+            let col = if sx < 0 {
+                sx + size as i32
+            } else if sx >= size as i32 {
+                sx - size as i32
+            } else {
+                sx
+            } as usize;
+            near.found[x] = found;
+            (near.dx[x], near.dy[x]) =
+                if found { (sx - x as i32, dy[strip_index(col, y, size)] as i32) } else { (0, 0) };
         }
+        finish(y, near, row);
     });
 }
 
@@ -219,32 +229,38 @@ where
 /// where `feature` holds, exact up to `reach` texels (beyond it, at least `reach`).
 pub fn distance(features: &[bool], size: usize, periodic: bool, reach: usize) -> Vec<f32> {
     let mut out = super::plane::zeroed(size * size);
-    nearest(size, periodic, reach, features, &mut out, |_, near| match near {
-        Some((dx, dy)) => ((dx * dx + dy * dy) as f32).sqrt(),
-        None => FAR.sqrt(),
+    nearest(size, periodic, reach, features, &mut out, |_, near, row| {
+        for (((o, &dx), &dy), &found) in row.iter_mut().zip(&near.dx).zip(&near.dy).zip(&near.found) {
+            *o = if found { ((dx * dx + dy * dy) as f32).sqrt() } else { FAR.sqrt() };
+        }
     });
     out
 }
 
 /// The distance from a texel's centre to the edge of a shape that covers `a` of it, the
 /// edge running across `(gx, gy)` (Gustavson and Strand's estimate for a straight edge):
-/// positive while the centre is outside (`a < 0.5`).
+/// positive while the centre is outside (`a < 0.5`). Every case is computed and one kept,
+/// so that it runs in SIMD; the one kept is computed as on its own.
+#[inline(always)]
 fn edge_offset(gx: f32, gy: f32, a: f32) -> f32 {
-    if gx == 0.0 || gy == 0.0 {
-        return 0.5 - a;
-    }
+    let on_axis = gx == 0.0 || gy == 0.0;
     let l = (gx * gx + gy * gy).sqrt();
-    let (mut gx, mut gy) = ((gx / l).abs(), (gy / l).abs());
-    if gx < gy {
-        std::mem::swap(&mut gx, &mut gy);
-    }
+    let (ax, ay) = ((gx / l).abs(), (gy / l).abs());
+    let (gx, gy) = if ax < ay { (ay, ax) } else { (ax, ay) };
     let a1 = 0.5 * gy / gx;
-    if a < a1 {
-        0.5 * (gx + gy) - (2.0 * gx * gy * a).sqrt()
-    } else if a < 1.0 - a1 {
+    let (low, middle) = (a < a1, a < 1.0 - a1);
+    let root = (2.0 * gx * gy * if low { a } else { 1.0 - a }).sqrt();
+    let slanted = if low {
+        0.5 * (gx + gy) - root
+    } else if middle {
         (0.5 - a) * gx
     } else {
-        -0.5 * (gx + gy) + (2.0 * gx * gy * (1.0 - a)).sqrt()
+        -0.5 * (gx + gy) + root
+    };
+    if on_axis {
+        0.5 - a
+    } else {
+        slanted
     }
 }
 
@@ -261,16 +277,7 @@ pub fn edge_distance(coverage: &[f32], size: usize, periodic: bool, reach: usize
 
 /// [`edge_distance`] written into `out` (`size * size` texels).
 pub fn edge_distance_into(coverage: &[f32], size: usize, periodic: bool, reach: usize, inside: bool, out: &mut [f32]) {
-    let a = |i: usize| {
-        let c = coverage[i].clamp(0.0, 1.0);
-        if inside {
-            1.0 - c
-        } else {
-            c
-        }
-    };
-    let n = size as isize;
-    let at = |x: isize, y: isize| a(super::image::edge(y, n, periodic) * size + super::image::edge(x, n, periodic));
+    let a = |i: usize| covered(coverage[i], inside);
     let normals = edge_normals(size, &a, periodic);
     let mut sites = super::plane::zeroed::<bool>(size * size);
     sites.par_chunks_mut(size).enumerate().for_each(|(y, row)| {
@@ -278,37 +285,126 @@ pub fn edge_distance_into(coverage: &[f32], size: usize, periodic: bool, reach: 
             *s = a(y * size + x) > 0.0;
         }
     });
-    nearest(size, periodic, reach, &sites, out, |(x, y), near| {
-        let Some((dx, dy)) = near else { return FAR.sqrt() };
-        let (x, y) = (x as isize, y as isize);
-        let (sx, sy) = (x + dx as isize, y + dy as isize);
-        let cover = at(sx, sy);
-        if dx == 0 && dy == 0 && cover >= 1.0 {
-            return 0.0;
+    let edges = Edges { coverage, normals: &normals, size, periodic, inside };
+    nearest(size, periodic, reach, &sites, out, |y, near, row| edge_row(row, y, near, &edges));
+}
+
+/// How much of a texel of coverage `c` the measured side covers.
+#[inline(always)]
+fn covered(c: f32, inside: bool) -> f32 {
+    let c = c.clamp(0.0, 1.0);
+    if inside {
+        1.0 - c
+    } else {
+        c
+    }
+}
+
+/// What [`edge_row`] reads: the coverage, its edge normals, and how to read them.
+struct Edges<'a> {
+    coverage: &'a [f32],
+    normals: &'a [[i16; 2]],
+    size: usize,
+    periodic: bool,
+    inside: bool,
+}
+
+impl Edges<'_> {
+    /// The index of texel `(x, y)`, wrapped or clamped onto the image, whatever the
+    /// coordinates.
+    #[inline(always)]
+    fn index(&self, x: i32, y: i32) -> usize {
+        let n = self.size as i32;
+        (edge_any(y, n, self.periodic) * n + edge_any(x, n, self.periodic)) as usize
+    }
+
+    /// The coverage of the measured side at texel `i`, whether an edge normal is stored
+    /// there, and that normal (`(0, 0)` where none).
+    #[inline(always)]
+    fn at(&self, i: usize) -> (f32, bool, (f32, f32)) {
+        let i = i.min(self.coverage.len() - 1);
+        // SAFETY: `i` is clamped onto the image, which both planes cover.
+        let (c, code) = unsafe { (*self.coverage.get_unchecked(i), *self.normals.get_unchecked(i)) };
+        (covered(c, self.inside), code != NO_NORMAL, (code[0] as f32 / UNIT, code[1] as f32 / UNIT))
+    }
+}
+
+/// [`super::image::edge`] for `i32` lanes that run in SIMD, for any `q` up to 2^22 off the
+/// line.
+#[inline(always)]
+#[allow(clippy::manual_clamp)]
+fn edge_any(q: i32, n: i32, periodic: bool) -> i32 {
+    if !periodic {
+        return q.max(0).min(n - 1);
+    }
+    // Integers this small divide exactly enough in f32 for the floor to be right or one
+    // off, which the two corrections mend.
+    let q = q.max(-(1 << 22)).min(1 << 22);
+    let r = q - floor_i(q as f32 / n as f32) * n;
+    let r = if r < 0 { r + n } else { r };
+    if r >= n {
+        r - n
+    } else {
+        r
+    }
+}
+
+/// One row of [`edge_distance_into`], every texel computed the same way (in the CPU's
+/// widest SIMD copy).
+fn edge_row(out: &mut [f32], y: usize, near: &Near, edges: &Edges<'_>) {
+    #[inline(always)]
+    fn each(out: &mut [f32], y: usize, near: &Near, edges: &Edges<'_>) {
+        let texels = out.iter_mut().zip(&near.dx).zip(&near.dy).zip(&near.found);
+        for (x, (((o, &dx), &dy), &found)) in texels.enumerate() {
+            let d = edge_texel(x as i32, y as i32, dx, dy, edges);
+            *o = if found { d } else { FAR.sqrt() };
         }
-        // Through the site along the direction to it: right at corners, a little long
-        // where the site lies obliquely (Gustavson and Strand's estimate).
-        let towards = || (((dx * dx + dy * dy) as f32).sqrt() + edge_offset(dx as f32, dy as f32, cover)).max(0.0);
-        let site = super::image::edge(sy, n, periodic) * size + super::image::edge(sx, n, periodic);
-        let Some((nx, ny)) = normal_of(normals[site]) else { return towards() };
-        // The edge as the straight line through the site across its normal, then again
-        // through the edge texel at the point of that line nearest the texel (the site
-        // by its centre may lie well along the edge, where a small error of its normal
-        // tilts the line). For a straight edge every site gives the same answer, so the
-        // distance does not jump where the nearest site changes. Where the direction to
-        // the texel leaves the normal (a corner), the line is not the edge: `towards`.
-        let d = -(dx as f32 * nx + dy as f32 * ny) + edge_offset(nx, ny, cover);
-        let (qx, qy) = (floor_i(x as f32 - d * nx + 0.5) as isize, floor_i(y as f32 - d * ny + 0.5) as isize);
-        let q = super::image::edge(qy, n, periodic) * size + super::image::edge(qx, n, periodic);
-        let line = |ex: f32, ey: f32, (mx, my): (f32, f32), cover: f32| {
-            let l = (ex * ex + ey * ey).sqrt();
-            let along = -(ex * mx + ey * my);
-            (l < 1.0 || along >= ALIGNED * l).then(|| along + edge_offset(mx, my, cover))
-        };
-        let refined =
-            normal_of(normals[q]).filter(|_| a(q) > 0.0).and_then(|m| line((qx - x) as f32, (qy - y) as f32, m, a(q)));
-        refined.or_else(|| line(dx as f32, dy as f32, (nx, ny), cover)).unwrap_or_else(towards).max(0.0)
-    })
+    }
+    super::simd_call!(each(out: &mut [f32], y: usize, near: &Near, edges: &Edges<'_>))
+}
+
+/// The distance from texel `(x, y)` to the edge, its nearest site `(dx, dy)` away.
+#[inline(always)]
+fn edge_texel(x: i32, y: i32, dx: i32, dy: i32, edges: &Edges<'_>) -> f32 {
+    let (cover, has_normal, (nx, ny)) = edges.at(edges.index(x + dx, y + dy));
+    let (fx, fy) = (dx as f32, dy as f32);
+    // Through the site along the direction to it: right at corners, a little long where
+    // the site lies obliquely (Gustavson and Strand's estimate).
+    let towards = (((dx * dx + dy * dy) as f32).sqrt() + edge_offset(fx, fy, cover)).max(0.0);
+    // The edge as the straight line through the site across its normal, then again
+    // through the edge texel at the point of that line nearest the texel (the site by its
+    // centre may lie well along the edge, where a small error of its normal tilts the
+    // line). For a straight edge every site gives the same answer, so the distance does
+    // not jump where the nearest site changes. Where the direction to the texel leaves
+    // the normal (a corner), the line is not the edge: `towards`.
+    let d = -(fx * nx + fy * ny) + edge_offset(nx, ny, cover);
+    let (qx, qy) = (floor_i(x as f32 - d * nx + 0.5), floor_i(y as f32 - d * ny + 0.5));
+    let (q_cover, q_normal, m) = edges.at(edges.index(qx, qy));
+    let (refined, through_q) = line((qx - x) as f32, (qy - y) as f32, m, q_cover);
+    let (straight, through_site) = line(fx, fy, (nx, ny), cover);
+    let lined = if q_normal && q_cover > 0.0 && refined {
+        through_q
+    } else if straight {
+        through_site
+    } else {
+        towards
+    };
+    if dx == 0 && dy == 0 && cover >= 1.0 {
+        0.0
+    } else if !has_normal {
+        towards
+    } else {
+        lined.max(0.0)
+    }
+}
+
+/// Whether the edge through a texel `(ex, ey)` away with normal `(mx, my)` and coverage
+/// `cover` may be taken as straight to here, and the distance to it.
+#[inline(always)]
+fn line(ex: f32, ey: f32, (mx, my): (f32, f32), cover: f32) -> (bool, f32) {
+    let l = (ex * ex + ey * ey).sqrt();
+    let along = -(ex * mx + ey * my);
+    (l < 1.0 || along >= ALIGNED * l, along + edge_offset(mx, my, cover))
 }
 
 /// How closely the direction from an edge texel to a texel must follow the edge's normal
@@ -367,11 +463,6 @@ fn edge_normals(size: usize, a: &(impl Fn(usize) -> f32 + Sync), periodic: bool)
         }
     });
     out
-}
-
-/// The unit vector [`edge_normals`] stored, if any.
-fn normal_of(code: [i16; 2]) -> Option<(f32, f32)> {
-    (code != NO_NORMAL).then(|| (code[0] as f32 / UNIT, code[1] as f32 / UNIT))
 }
 
 #[cfg(test)]
