@@ -5,11 +5,17 @@
 //! Exact distance (to the nearest texel outside the shape, as OpenCV's and imageproc's
 //! transforms measure it), connected regions (Patina's flood fill also gives every region
 //! its value, colour, gradient and size: 7 planes) and Gaussian blur at sigma 2, 20 and
-//! 200 texels. `PATINA_BENCH_KERNEL_SIZE` sets the side (4096).
+//! 200 texels. `PATINA_BENCH_KERNEL_SIZE` sets the side (4096). Then the relief filters
+//! alone on heights given to them (no contender: their target is 40 ns a texel at any
+//! radius): ambient occlusion, curvature and slope blur, on the brick mask blurred into a
+//! bevelled height and on a rolling height whose slopes turn everywhere.
 
+use patina::buffer::BufferImage;
 use patina::kernels::distance::distance;
 use patina::kernels::image::gaussian_blur;
 use patina::nodes::flood_fill::{fill, FillLook};
+use patina::nodes::relief::{bends, occlusion, Occlusion};
+use patina::nodes::slope_blur::smear;
 use std::time::{Duration, Instant};
 
 /// A mask: 1 inside the shapes, 0 outside.
@@ -146,4 +152,50 @@ pub fn alone(threads: &[usize]) {
         }
     }
     println!("  (OpenCV on the same files: python3 benches/opencv_buffers.py {})\n", dir.display());
+    relief(side, all);
+}
+
+/// Ambient occlusion, curvature and slope blur alone on two heights at several radii (in
+/// texture units, the nodes' own), one thread and `all`.
+fn relief(side: usize, all: usize) {
+    let bricks: Vec<f32> = Mask::bricks(side).inside.iter().map(|&v| v as u8 as f32).collect();
+    let bevelled = gaussian_blur(&bricks, side, side as f32 / 512.0, true);
+    let rolling: Vec<f32> = (0..side * side)
+        .map(|i| {
+            let (x, y) = ((i % side) as f32 / side as f32, (i / side) as f32 / side as f32);
+            let tau = std::f32::consts::TAU;
+            0.5 + 0.2 * (tau * (3.0 * x + 2.0 * y)).sin() * (tau * 5.0 * y).cos()
+                + 0.1 * (tau * (11.0 * x - 7.0 * y)).sin()
+        })
+        .collect();
+    println!("Relief filters alone on {side}^2 heights (best of 3; per texel; target 40 ns at any radius)");
+    let texels = side * side;
+    let ours = |work: &(dyn Fn() + Sync)| [best(1, 3, work), best(all, 3, work)];
+    for (name, h) in [("bevelled bricks", &bevelled), ("rolling", &rolling)] {
+        println!(" {name}");
+        for radius in [0.005f32, 0.03, 0.1, 0.3] {
+            let look = Occlusion {
+                radius: radius * side as f32,
+                depth: 0.05 * side as f32,
+                steps: 12,
+                contrast: 1.0,
+                periodic: true,
+            };
+            let t = ours(&|| drop(std::hint::black_box(occlusion(h, side, &look))));
+            line(&format!("ambient occlusion r {radius}"), texels, t, &[]);
+        }
+        for radius in [0.002f32, 0.01, 0.1] {
+            let t = ours(&|| drop(std::hint::black_box(bends(h, side, radius, 4.0, true))));
+            line(&format!("curvature r {radius}"), texels, t, &[]);
+        }
+        let source = BufferImage::from_planes(side, 1, h.clone()).wrapping(true);
+        for length in [0.005f32, 0.02, 0.1] {
+            let t = ours(&|| {
+                let (gx, gy) = patina::kernels::image::sobel(h, side, true);
+                drop(std::hint::black_box(smear(&source, &gx, &gy, length * side as f32, 16)))
+            });
+            line(&format!("slope blur length {length}"), texels, t, &[]);
+        }
+    }
+    println!();
 }
