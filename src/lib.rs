@@ -16,8 +16,8 @@
 pub mod editor;
 
 pub use patina_core::{
-    bake, bake_stream, buffer, compile, cost, eval, export, file, gltf, graph, grouping, json, kernels, mesh_bake,
-    node, nodes, subgraph, value, wgsl,
+    bake, bake_stream, buffer, compile, cost, eval, export, file, gltf, graph, grouping, json, kernels, materialx,
+    mesh_bake, node, nodes, subgraph, value, wgsl,
 };
 /// The GPU crate: the device ([`gpu::Gpu`]), the 3D preview and meshes.
 pub use patina_gpu as gpu;

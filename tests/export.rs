@@ -1,5 +1,5 @@
 //! `patina export`: presets, packed channels against the separate bakes, the glTF scene
-//! loaded back, user presets and the errors.
+//! loaded back, the MaterialX material's files, user presets and the errors.
 // Test code: a panic is a failed test, so its helpers may unwrap (clippy.toml allows it
 // in `#[test]` functions only).
 #![allow(clippy::unwrap_used)]
@@ -221,4 +221,57 @@ fn user_presets_batches_manifests_and_errors() {
     let o = patina_in(&cfg, &["export", "--list-presets"]);
     check_exit(&o, 1, &["broken.ron: 1:"]);
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_materialx_material_reads_the_files_written_beside_it() {
+    let dir = scratch("materialx");
+    let cfg = dir.join("config");
+    for shader in ["gltf_pbr", "standard_surface", "open_pbr_surface"] {
+        let out = dir.join(shader);
+        let o = patina_in(
+            &cfg,
+            &[
+                "export",
+                "graphs/parquet.ron",
+                "--preset",
+                "materialx",
+                "--shader",
+                shader,
+                "-o",
+                out.to_str().unwrap(),
+                "--size",
+                "16",
+            ],
+        );
+        check_exit(&o, 0, &[]);
+        let text = std::fs::read_to_string(out.join("parquet.mtlx")).unwrap();
+        assert!(text.contains(&format!("<{shader} name=\"SR_parquet\" type=\"surfaceshader\">")), "{text}");
+        assert!(text.contains("<surfacematerial name=\"M_parquet\" type=\"material\">"), "{text}");
+        // Every file the material reads is there, and holds what its role needs.
+        let files: Vec<&str> =
+            text.split("type=\"filename\" value=\"").skip(1).filter_map(|rest| rest.split('"').next()).collect();
+        assert_eq!(files.len(), if shader == "gltf_pbr" { 5 } else { 4 }, "{text}");
+        for file in files {
+            let (_, comps) = pixels(&out.join(file));
+            let colour = file.ends_with("base_color.png") || file.ends_with("normal.png");
+            assert_eq!(comps, if colour { 3 } else { 1 }, "{file}");
+        }
+        assert!(text.contains("value=\"parquet_base_color.png\" colorspace=\"srgb_texture\""), "{text}");
+    }
+    // `--shader` belongs to a MaterialX preset.
+    let o = patina_in(
+        &cfg,
+        &[
+            "export",
+            "graphs/parquet.ron",
+            "--preset",
+            "gltf",
+            "--shader",
+            "open_pbr_surface",
+            "-o",
+            dir.join("x").to_str().unwrap(),
+        ],
+    );
+    check_exit(&o, 2, &["--shader: preset `gltf` writes no MaterialX material"]);
 }

@@ -1,5 +1,5 @@
 //! `patina export`: bakes graphs with an export preset (packed channels, formats, the
-//! normal convention, a glTF scene) into a folder; `--list-presets` lists the presets.
+//! normal convention, a glTF scene, a MaterialX material) into a folder; `--list-presets` lists the presets.
 
 use crate::cli::common::{check_memory, file_digest, prepared_program, rows_bar, usage, BatchArgs};
 use crate::cli::Session;
@@ -32,6 +32,9 @@ pub struct Args {
     /// The mesh of a glTF preset's scene.
     #[arg(long, default_value = "plane", value_parser = ["plane", "sphere"])]
     mesh: String,
+    /// The surface shader of a MaterialX preset's material (`--preset materialx`).
+    #[arg(long, default_value = "gltf_pbr", value_parser = ["gltf_pbr", "standard_surface", "open_pbr_surface"])]
+    shader: String,
     /// A folder of the user's presets (`NAME.ron`), besides `presets` in Patina's settings
     /// folder; may be given several times.
     #[arg(long = "presets", value_name = "DIR")]
@@ -66,6 +69,9 @@ pub fn exec(args: Args, session: &Session) -> Result<()> {
         return Err(usage("--preset and --output are needed to export"));
     };
     let preset = presets.get(name).map_err(|e| usage(&e.to_string()))?;
+    if args.shader != "gltf_pbr" && preset.materialx.is_none() {
+        return Err(usage(&format!("--shader: preset `{name}` writes no MaterialX material")));
+    }
     bake::check_size(args.size, args.size, &preset.channels(), bake::BitDepth::Sixteen)?;
     let seeds = args.batch.seeds();
     check_names_apart(preset, out, args.graph.len(), seeds.len())?;
@@ -120,7 +126,8 @@ fn export_one(
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create the output folder {}", dir.display()))?;
     let size = args.size as u32;
     let mesh = GltfMesh::from_name(&args.mesh).unwrap_or_default();
-    let request = ExportRequest { width: size, height: size, graph: name, seed, dir, mesh };
+    let shader = patina::materialx::Shader::from_name(&args.shader).unwrap_or_default();
+    let request = ExportRequest { width: size, height: size, graph: name, seed, dir, mesh, shader };
     let bar = rows_bar(graph, size as u64);
     let files = export::export(&program, preset, &request, &|done, _| bar.set_position(done), &|| false);
     bar.finish_and_clear();
@@ -148,6 +155,9 @@ fn list(presets: &Presets) -> Result<()> {
         }
         if p.gltf.is_some() {
             outln!("    {{graph}}.gltf + {{graph}}.bin  glTF scene using the files above");
+        }
+        if p.materialx.is_some() {
+            outln!("    {{graph}}.mtlx  MaterialX material using the files above (--shader)");
         }
     }
     Ok(())

@@ -67,7 +67,7 @@ enum BakeWork {
     /// The ticked channels, one file each.
     Channels(bake::BakeRequest),
     /// An export preset's files.
-    Preset(crate::export::Preset, crate::export::ExportRequest),
+    Preset(Box<crate::export::Preset>, crate::export::ExportRequest),
 }
 
 impl Editor {
@@ -98,8 +98,10 @@ impl Editor {
                 seed: 0,
                 dir: folder.into(),
                 mesh,
+                // The MaterialX preset's default shader, glTF PBR.
+                shader: Default::default(),
             };
-            return Some(BakeWork::Preset(preset, request));
+            return Some(BakeWork::Preset(Box::new(preset), request));
         }
         let channels: Vec<Channel> =
             Channel::ALL.into_iter().filter(|c| self.bake.channels.get(c.name()).copied().unwrap_or(false)).collect();

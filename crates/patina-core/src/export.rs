@@ -14,13 +14,14 @@ use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
 /// The presets shipped with Patina, by name.
-const BUILT_IN: [(&str, &str); 6] = [
+const BUILT_IN: [(&str, &str); 7] = [
     ("separate", include_str!("../../../presets/separate.ron")),
     ("gltf", include_str!("../../../presets/gltf.ron")),
     ("unreal", include_str!("../../../presets/unreal.ron")),
     ("unity_hdrp", include_str!("../../../presets/unity_hdrp.ron")),
     ("godot", include_str!("../../../presets/godot.ron")),
     ("bevy", include_str!("../../../presets/bevy.ron")),
+    ("materialx", include_str!("../../../presets/materialx.ron")),
 ];
 
 /// Which way a normal map's green channel points.
@@ -94,6 +95,42 @@ pub struct GltfRoles {
     pub normal: Option<String>,
 }
 
+/// Which files a MaterialX material reads, by their name patterns: each holds its
+/// channel alone (a grey file, or the three components of the base colour or normal).
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(rename = "materialx", deny_unknown_fields)]
+pub struct MaterialXRoles {
+    /// The base colour.
+    #[serde(default)]
+    pub base_color: Option<String>,
+    /// Roughness.
+    #[serde(default)]
+    pub roughness: Option<String>,
+    /// Metallic.
+    #[serde(default)]
+    pub metallic: Option<String>,
+    /// The normal map (OpenGL convention).
+    #[serde(default)]
+    pub normal: Option<String>,
+    /// Ambient occlusion (glTF PBR reads it; the other shaders have no such input).
+    #[serde(default)]
+    pub occlusion: Option<String>,
+}
+
+impl MaterialXRoles {
+    /// Each role and the file named for it.
+    fn each(&self) -> [(crate::materialx::Role, Channel, &Option<String>); 5] {
+        use crate::materialx::Role;
+        [
+            (Role::BaseColor, Channel::BaseColor, &self.base_color),
+            (Role::Roughness, Channel::Roughness, &self.roughness),
+            (Role::Metallic, Channel::Metallic, &self.metallic),
+            (Role::Normal, Channel::Normal, &self.normal),
+            (Role::Occlusion, Channel::Occlusion, &self.occlusion),
+        ]
+    }
+}
+
 /// An export preset, validated.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Preset {
@@ -109,6 +146,8 @@ pub struct Preset {
     pub files: Vec<PackedFile>,
     /// With a glTF section, it also writes `{graph}.gltf` and `{graph}.bin`.
     pub gltf: Option<GltfRoles>,
+    /// With a MaterialX section, it also writes `{graph}.mtlx`.
+    pub materialx: Option<MaterialXRoles>,
 }
 
 /// A preset file as written.
@@ -122,6 +161,8 @@ struct PresetText {
     files: Vec<FileText>,
     #[serde(default)]
     gltf: Option<GltfRoles>,
+    #[serde(default)]
+    materialx: Option<MaterialXRoles>,
 }
 
 fn opengl() -> NormalConvention {
@@ -180,8 +221,10 @@ impl Preset {
             normal: t.normal,
             files,
             gltf: t.gltf,
+            materialx: t.materialx,
         };
-        preset.check_gltf().map_err(invalid)?;
+        preset.check_gltf().map_err(&invalid)?;
+        preset.check_materialx().map_err(invalid)?;
         Ok(preset)
     }
 
@@ -237,6 +280,28 @@ impl Preset {
         }
         if roles.normal.is_some() && self.normal != NormalConvention::OpenGl {
             return Err("gltf.normal: glTF normal maps are OpenGL (+Y up): set `normal: opengl`".into());
+        }
+        Ok(())
+    }
+}
+
+impl Preset {
+    /// A MaterialX section must name files of this preset that each hold their channel
+    /// alone, in order.
+    fn check_materialx(&self) -> Result<(), String> {
+        let Some(roles) = &self.materialx else { return Ok(()) };
+        for (role, channel, name) in roles.each() {
+            let Some(name) = name else { continue };
+            let at = |m: &str| format!("materialx.{}: `{name}` {m}", role.name());
+            let file = self.file(name).ok_or_else(|| at("is not one of the preset's files"))?;
+            let alone =
+                (0..channel.components()).map(|component| Source::Channel { channel, component, invert: false });
+            if !file.sources.iter().copied().eq(alone) {
+                return Err(at(&format!("must hold {} alone", channel.name())));
+            }
+        }
+        if roles.normal.is_some() && self.normal != NormalConvention::OpenGl {
+            return Err("materialx.normal: MaterialX normal maps are OpenGL (+Y up): set `normal: opengl`".into());
         }
         Ok(())
     }
@@ -406,6 +471,8 @@ pub struct ExportRequest {
     pub dir: PathBuf,
     /// The glTF file's mesh.
     pub mesh: crate::gltf::GltfMesh,
+    /// The MaterialX document's surface shader.
+    pub shader: crate::materialx::Shader,
 }
 
 /// `pattern` with the placeholders filled in.
@@ -465,7 +532,26 @@ pub fn write_preset(images: &[Image], preset: &Preset, request: &ExportRequest) 
         };
         written.extend(crate::gltf::write(&request.dir, &request.graph, request.mesh, &textures)?);
     }
+    if let Some(roles) = &preset.materialx {
+        written.push(write_materialx(preset, roles, request)?);
+    }
     Ok(written)
+}
+
+/// Writes `{graph}.mtlx`, the material reading the files of `roles`.
+fn write_materialx(preset: &Preset, roles: &MaterialXRoles, request: &ExportRequest) -> Result<Written, BakeError> {
+    let mut textures = Vec::new();
+    for (role, channel, name) in roles.each() {
+        let Some(file) = name.as_deref().and_then(|n| preset.file(n)) else { continue };
+        let srgb = channel == Channel::BaseColor && file.color_space == ColorSpace::Srgb;
+        textures.push(crate::materialx::Texture { role, file: file_name(&file.name, file, request), srgb });
+    }
+    let text = crate::materialx::document(&request.graph, request.shader, &textures);
+    let path = request.dir.join(format!("{}.mtlx", request.graph));
+    crate::file::write_atomic(&path, text.as_bytes())
+        .map_err(|e| BakeError::Write { path: path.display().to_string(), message: e.to_string() })?;
+    let holds = format!("MaterialX material ({})", request.shader.name());
+    Ok(Written { path, holds, format: "mtlx", bits: 0 })
 }
 
 /// The values of `file`'s components, interleaved.
@@ -513,7 +599,8 @@ mod tests {
     fn every_shipped_preset_is_valid() {
         let presets = Presets::load(&[]).unwrap();
         let names: Vec<&str> = presets.all.iter().map(|p| p.name.as_str()).collect();
-        assert_eq!(names, ["separate", "gltf", "unreal", "unity_hdrp", "godot", "bevy"]);
+        assert_eq!(names, ["separate", "gltf", "unreal", "unity_hdrp", "godot", "bevy", "materialx"]);
+        assert!(presets.get("materialx").unwrap().materialx.is_some());
         assert_eq!(presets.get("separate").unwrap().channels(), Channel::ALL.to_vec());
         assert!(presets.get("gltf").unwrap().gltf.is_some());
         assert!(presets.get("nope").unwrap_err().to_string().contains("separate, gltf"));
@@ -535,5 +622,11 @@ mod tests {
             "(normal: directx, files: [(name: \"n.png\", channels: [\"normal\"])], gltf: (normal: \"n.png\"))"
         )
         .contains("OpenGL"));
+        assert!(err(
+            "(files: [(name: \"a.png\", channels: [\"roughness\", \"metallic\"])], materialx: (roughness: \"a.png\"))"
+        )
+        .contains("materialx.roughness: `a.png` must hold roughness alone"));
+        assert!(err("(files: [(name: \"a.png\", channels: [\"height\"])], materialx: (normal: \"n.png\"))")
+            .contains("materialx.normal: `n.png` is not one of the preset's files"));
     }
 }

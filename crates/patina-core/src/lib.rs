@@ -44,6 +44,7 @@ pub mod grouping;
 pub mod ir;
 pub mod json;
 pub mod kernels;
+pub mod materialx;
 pub mod mesh;
 pub mod mesh_bake;
 pub mod node;
