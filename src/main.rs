@@ -55,6 +55,9 @@ enum Command {
     /// List the subgraph library (shipped graphs and `--library` folders) with each
     /// graph's ports and exposed parameters.
     Library,
+    /// Work with `--json` manifests: `merge` joins the manifests of a batch's shares.
+    #[command(subcommand)]
+    Manifest(cli::manifest::Command),
 }
 
 fn main() -> ExitCode {
@@ -103,5 +106,6 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Wgsl(args) => cli::wgsl::exec(args, &session).map(|()| ExitCode::SUCCESS),
         Command::Nodes(args) => cli::nodes::exec(args).map(|()| ExitCode::SUCCESS),
         Command::Library => cli::library::exec(&session).map(|()| ExitCode::SUCCESS),
+        Command::Manifest(command) => cli::manifest::exec(command).map(|()| ExitCode::SUCCESS),
     }
 }

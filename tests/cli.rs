@@ -681,3 +681,75 @@ fn render_draws_a_graph_on_a_lit_sphere() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A manifest's entries without what differs between runs and folders: times, and the
+/// files' paths (their names stay in the entry's graph and seed).
+fn jobs_of(manifest: &serde_json::Value) -> Vec<serde_json::Value> {
+    let mut bakes = manifest["bakes"].as_array().unwrap().clone();
+    for bake in &mut bakes {
+        bake.as_object_mut().unwrap().remove("seconds");
+        for file in bake["files"].as_array_mut().unwrap() {
+            file.as_object_mut().unwrap().remove("path");
+        }
+    }
+    bakes
+}
+
+#[test]
+fn shards_of_a_batch_do_every_job_once_and_merge_into_its_manifest() {
+    let dir = scratch("shards");
+    let batch = |out: &Path, shard: Option<&str>| {
+        let pattern = out.join("{graph}_{seed}.png");
+        let mut args =
+            vec!["bake", "graphs/wood.ron", "graphs/marble.ron", "-o", pattern.to_str().unwrap(), "--seeds", "1..3"];
+        args.extend(["--size", "16", "--json"]);
+        args.extend(shard.iter().flat_map(|s| ["--shard", s]));
+        let args: Vec<String> = args.into_iter().map(String::from).collect();
+        std::thread::spawn(move || patina(&args.iter().map(String::as_str).collect::<Vec<_>>()))
+    };
+    let (whole, shares) = (dir.join("whole"), dir.join("shares"));
+    std::fs::create_dir_all(&whole).unwrap();
+    std::fs::create_dir_all(&shares).unwrap();
+    let o = batch(&whole, None).join().unwrap();
+    check_exit(&o, 0, &[]);
+    let manifest: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((manifest["jobs"].as_u64(), manifest["shard"].is_null()), (Some(6), true));
+    // Four processes at once, one share each.
+    let runs: Vec<_> = ["1/4", "2/4", "3/4", "4/4"].iter().map(|s| batch(&shares, Some(s))).collect();
+    let mut paths = Vec::new();
+    for (k, run) in runs.into_iter().enumerate() {
+        let o = run.join().unwrap();
+        check_exit(&o, 0, &[]);
+        let share: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let jobs: Vec<u64> = share["bakes"].as_array().unwrap().iter().map(|b| b["job"].as_u64().unwrap()).collect();
+        // Share K of 4 takes jobs K and K + 4 of the six.
+        assert_eq!(jobs, (k as u64 + 1..=6).step_by(4).collect::<Vec<_>>(), "share {}", k + 1);
+        let path = dir.join(format!("share{}.json", k + 1));
+        std::fs::write(&path, &o.stdout).unwrap();
+        paths.push(path.to_str().unwrap().to_string());
+    }
+    // No overlap, no gap: the same files, byte for byte, and the same manifest.
+    let mut names: Vec<_> = std::fs::read_dir(&whole).unwrap().map(|e| e.unwrap().file_name()).collect();
+    names.sort();
+    assert_eq!(names.len(), 6);
+    for name in &names {
+        assert_eq!(std::fs::read(whole.join(name)).unwrap(), std::fs::read(shares.join(name)).unwrap(), "{name:?}");
+    }
+    let merge = |files: &[&str]| patina(&[&["manifest", "merge"][..], files].concat());
+    let all: Vec<&str> = paths.iter().map(String::as_str).collect();
+    let o = merge(&[all[2], all[0], all[3], all[1]]);
+    check_exit(&o, 0, &[]);
+    let merged: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(jobs_of(&merged), jobs_of(&manifest));
+    // Running a share again rewrites the same bytes.
+    let before = std::fs::read(shares.join("marble_2.png")).unwrap();
+    check_exit(&batch(&shares, Some("1/4")).join().unwrap(), 0, &[]);
+    assert_eq!(std::fs::read(shares.join("marble_2.png")).unwrap(), before);
+    // A missing share, the same share twice, and not a manifest are refused, naming why.
+    check_exit(&merge(&[all[0], all[1], all[3]]), 1, &["2 of 6 jobs are in none of the manifests", ": 3"]);
+    check_exit(&merge(&[all[0], all[0], all[1], all[2], all[3]]), 1, &["job 1 is in both", "overlap"]);
+    let png = shares.join("wood_1.png");
+    check_exit(&merge(&[png.to_str().unwrap()]), 1, &["wood_1.png: not a Patina manifest"]);
+    check_exit(&patina(&["bake", "graphs/wood.ron", "-o", "x.png", "--shard", "5/4"]), 2, &["1 <= K <= N"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

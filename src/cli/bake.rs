@@ -93,6 +93,8 @@ pub fn bit_depth(bits: u8) -> BitDepth {
 
 /// One graph baked at one seed: what the manifest says of it.
 struct Baked {
+    /// Its number in the whole batch (see `BatchArgs::jobs`).
+    job: usize,
     graph: PathBuf,
     seed: u32,
     files: Vec<(PathBuf, Channel)>,
@@ -127,15 +129,17 @@ pub fn exec(args: Args, session: &Session) -> Result<()> {
     // Every graph's buffers are counted before the first is baked: a bake that cannot
     // finish writes nothing.
     let sizing = args.batch.sizing(width as u32, height as u32);
-    for graph in &args.graph {
+    let jobs = args.batch.jobs(&args.graph);
+    let mut graphs: Vec<&Path> = jobs.iter().map(|j| j.graph).collect();
+    graphs.dedup();
+    for graph in graphs {
         check_memory(session, graph, &args.batch, sizing)?;
     }
     let gpu = if args.gpu { Some(start_gpu("baking")?) } else { None };
     let mut done = Vec::new();
-    for graph in &args.graph {
-        for &seed in &seeds {
-            done.push(bake_one(&args, session, graph, seed, (width as u32, height as u32), gpu.as_ref())?);
-        }
+    for job in jobs {
+        let baked = bake_one(&args, session, job.graph, job.seed, (width as u32, height as u32), gpu.as_ref())?;
+        done.push(Baked { job: job.number, ..baked });
     }
     for b in &done {
         for (path, channel) in &b.files {
@@ -194,7 +198,7 @@ fn bake_one(
         bake::write_files(&images, bits, &request.out)?;
     }
     let files = paths.into_iter().zip(request.channels.iter().copied()).collect();
-    Ok(Baked { graph: graph.to_path_buf(), seed, files, seconds: start.elapsed().as_secs_f64() })
+    Ok(Baked { job: 0, graph: graph.to_path_buf(), seed, files, seconds: start.elapsed().as_secs_f64() })
 }
 
 /// Whether a bake to `out` streams its PNGs in bands of rows (on the CPU), or holds whole
@@ -222,7 +226,8 @@ fn manifest(done: &[Baked], args: &Args, size: (u64, u64)) -> Result<String> {
             ));
         }
         bakes.push(format!(
-            r#"{{"graph": {}, "seed": {}, "values": {}, "width": {}, "height": {}, "overrides": [{}], "files": [{}], "seconds": {:.3}}}"#,
+            r#"{{"job": {}, "graph": {}, "seed": {}, "values": {}, "width": {}, "height": {}, "overrides": [{}], "files": [{}], "seconds": {:.3}}}"#,
+            b.job,
             json_string(&b.graph.display().to_string()),
             b.seed,
             args.batch.values_json(),
@@ -233,5 +238,6 @@ fn manifest(done: &[Baked], args: &Args, size: (u64, u64)) -> Result<String> {
             b.seconds
         ));
     }
-    Ok(format!(r#"{{"patina": "{}", "bakes": [{}]}}"#, env!("CARGO_PKG_VERSION"), bakes.join(", ")))
+    let batch = args.batch.batch_json(&args.graph);
+    Ok(format!(r#"{{"patina": "{}", {batch}, "bakes": [{}]}}"#, env!("CARGO_PKG_VERSION"), bakes.join(", ")))
 }

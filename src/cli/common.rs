@@ -8,7 +8,7 @@ use patina::file;
 use patina::json::quote as json_string;
 use patina::node::ParamKind;
 use patina::subgraph::Context;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// An error whose message is already complete, with its own `error:` or `warning:` on
 /// each line: printed as it is.
@@ -230,9 +230,69 @@ pub struct BatchArgs {
     /// is refused before any work. Default: 80 % of the memory free now.
     #[arg(long, value_parser = parse_bytes, value_name = "BYTES")]
     pub max_memory: Option<u64>,
+    /// Does only this machine's share of the batch: its jobs (every graph at every seed,
+    /// graph after graph, numbered from 1) K, K + N, K + 2N... of N shares. The N shares
+    /// together do every job once; `patina manifest merge` joins their `--json` manifests.
+    #[arg(long, value_parser = parse_shard, value_name = "K/N")]
+    pub shard: Option<Shard>,
+}
+
+/// One share of a batch: `--shard K/N`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    /// Which share, from 1.
+    pub k: usize,
+    /// How many shares.
+    pub n: usize,
+}
+
+/// `--shard 3/8`: share K of N, 1 <= K <= N.
+pub fn parse_shard(s: &str) -> Result<Shard, String> {
+    let bad = || format!("`{s}` is not a share of a batch: write K/N with 1 <= K <= N, such as 3/8");
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let (k, n): (usize, usize) = (k.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+    if k == 0 || k > n {
+        return Err(bad());
+    }
+    Ok(Shard { k, n })
+}
+
+/// One bake of a batch: a graph at a seed, and its number in the whole batch (from 1).
+#[derive(Clone, Copy, Debug)]
+pub struct Job<'a> {
+    /// Its number among all the batch's jobs.
+    pub number: usize,
+    /// The graph.
+    pub graph: &'a Path,
+    /// The seed.
+    pub seed: u32,
 }
 
 impl BatchArgs {
+    /// The jobs of the batch over `graphs` this run does: every graph at every seed, graph
+    /// after graph, and of those only this shard's (`--shard`).
+    pub fn jobs<'a>(&self, graphs: &'a [PathBuf]) -> Vec<Job<'a>> {
+        let seeds = self.seeds();
+        let all = graphs.iter().flat_map(|g| seeds.iter().map(move |&seed| (g.as_path(), seed)));
+        let jobs = all.enumerate().map(|(i, (graph, seed))| Job { number: i + 1, graph, seed });
+        match self.shard {
+            Some(Shard { k, n }) => jobs.filter(|j| (j.number - 1) % n == k - 1).collect(),
+            None => jobs.collect(),
+        }
+    }
+
+    /// How many jobs the whole batch over `graphs` has, every shard's.
+    pub fn job_count(&self, graphs: &[PathBuf]) -> usize {
+        graphs.len() * self.seeds().len()
+    }
+
+    /// The manifest's fields that say which batch and share it is: `"jobs": 12, "shard":
+    /// "2/4"` (`null` without `--shard`).
+    pub fn batch_json(&self, graphs: &[PathBuf]) -> String {
+        let shard = self.shard.map_or("null".to_string(), |s| format!(r#""{}/{}""#, s.k, s.n));
+        format!(r#""jobs": {}, "shard": {shard}"#, self.job_count(graphs))
+    }
+
     /// The seeds to bake, in order.
     pub fn seeds(&self) -> Vec<u32> {
         match self.seeds {

@@ -46,6 +46,8 @@ pub struct Args {
 
 /// One graph exported at one seed.
 struct Exported {
+    /// Its number in the whole batch (see `BatchArgs::jobs`).
+    job: usize,
     graph: PathBuf,
     seed: u32,
     files: Vec<Written>,
@@ -77,14 +79,16 @@ pub fn exec(args: Args, session: &Session) -> Result<()> {
     check_names_apart(preset, out, args.graph.len(), seeds.len())?;
     // Every graph's buffers are counted before the first is exported.
     let sizing = args.batch.sizing(args.size as u32, args.size as u32);
-    for graph in &args.graph {
+    let jobs = args.batch.jobs(&args.graph);
+    let mut graphs: Vec<&Path> = jobs.iter().map(|j| j.graph).collect();
+    graphs.dedup();
+    for graph in graphs {
         check_memory(session, graph, &args.batch, sizing)?;
     }
     let mut done = Vec::new();
-    for graph in &args.graph {
-        for &seed in &seeds {
-            done.push(export_one(&args, session, preset, graph, seed, out)?);
-        }
+    for job in jobs {
+        let exported = export_one(&args, session, preset, job.graph, job.seed, out)?;
+        done.push(Exported { job: job.number, ..exported });
     }
     for e in &done {
         for f in &e.files {
@@ -131,7 +135,7 @@ fn export_one(
     let bar = rows_bar(graph, size as u64);
     let files = export::export(&program, preset, &request, &|done, _| bar.set_position(done), &|| false);
     bar.finish_and_clear();
-    Ok(Exported { graph: graph.to_path_buf(), seed, files: files?, seconds: start.elapsed().as_secs_f64() })
+    Ok(Exported { job: 0, graph: graph.to_path_buf(), seed, files: files?, seconds: start.elapsed().as_secs_f64() })
 }
 
 fn list(presets: &Presets) -> Result<()> {
@@ -180,7 +184,8 @@ fn manifest(done: &[Exported], args: &Args, preset: &Preset) -> Result<String> {
             ));
         }
         exports.push(format!(
-            r#"{{"graph": {}, "preset": {}, "seed": {}, "values": {}, "width": {}, "height": {}, "overrides": [{}], "files": [{}], "seconds": {:.3}}}"#,
+            r#"{{"job": {}, "graph": {}, "preset": {}, "seed": {}, "values": {}, "width": {}, "height": {}, "overrides": [{}], "files": [{}], "seconds": {:.3}}}"#,
+            e.job,
             json_string(&e.graph.display().to_string()),
             json_string(&preset.name),
             e.seed,
@@ -192,5 +197,6 @@ fn manifest(done: &[Exported], args: &Args, preset: &Preset) -> Result<String> {
             e.seconds
         ));
     }
-    Ok(format!(r#"{{"patina": "{}", "exports": [{}]}}"#, env!("CARGO_PKG_VERSION"), exports.join(", ")))
+    let batch = args.batch.batch_json(&args.graph);
+    Ok(format!(r#"{{"patina": "{}", {batch}, "exports": [{}]}}"#, env!("CARGO_PKG_VERSION"), exports.join(", ")))
 }

@@ -16,6 +16,7 @@ pub mod check;
 pub mod common;
 pub mod export;
 pub mod library;
+pub mod manifest;
 pub mod nodes;
 pub mod render;
 pub mod sample;
