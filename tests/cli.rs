@@ -746,7 +746,7 @@ fn shards_of_a_batch_do_every_job_once_and_merge_into_its_manifest() {
     check_exit(&batch(&shares, Some("1/4")).join().unwrap(), 0, &[]);
     assert_eq!(std::fs::read(shares.join("marble_2.png")).unwrap(), before);
     // A missing share, the same share twice, and not a manifest are refused, naming why.
-    check_exit(&merge(&[all[0], all[1], all[3]]), 1, &["2 of 6 jobs are in none of the manifests", ": 3"]);
+    check_exit(&merge(&[all[0], all[1], all[3]]), 1, &["jobs in no manifest (a share missing or failed?): 3 (1 of 6)"]);
     check_exit(&merge(&[all[0], all[0], all[1], all[2], all[3]]), 1, &["job 1 is in both", "overlap"]);
     let png = shares.join("wood_1.png");
     check_exit(&merge(&[png.to_str().unwrap()]), 1, &["wood_1.png: not a Patina manifest"]);

@@ -91,11 +91,7 @@ pub fn merge(paths: &[PathBuf]) -> Result<String> {
     if !missing.is_empty() {
         let shown = missing.iter().take(20).cloned().collect::<Vec<_>>().join(", ");
         let more = if missing.len() > 20 { format!(" and {} more", missing.len() - 20) } else { String::new() };
-        bail!(
-            "{} of {} jobs are in none of the manifests (a share missing or failed?): {shown}{more}",
-            missing.len(),
-            first.jobs
-        );
+        bail!("jobs in no manifest (a share missing or failed?): {shown}{more} ({} of {})", missing.len(), first.jobs);
     }
     let mut top = Map::new();
     top.insert("patina".into(), first.patina.clone());

@@ -173,16 +173,10 @@ pub fn save(graph: &Graph, path: &Path) -> std::io::Result<()> {
     write_atomic(path, to_string(graph).as_bytes())
 }
 
-/// Writes `bytes` to a temporary file beside `path`, then renames it over `path`: readers
-/// see the old file or the new one, never a part.
+/// Writes `bytes` as the file `path`, whole or not at all (see [`crate::atomic`]): readers
+/// see the old file or the new one, never a part, and a killed process leaves nothing.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })
+    crate::atomic::write(path, bytes)
 }
 
 /// Patina's settings folder (recent files, export presets): `$PATINA_CONFIG_DIR`, else

@@ -29,6 +29,7 @@
 // Structure-of-arrays kernels index several lane arrays with one loop counter.
 #![allow(clippy::needless_range_loop)]
 
+pub mod atomic;
 pub mod bake;
 pub mod bake_stream;
 pub mod buffer;

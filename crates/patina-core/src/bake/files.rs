@@ -126,33 +126,43 @@ pub fn write_exr_pixels(pixels: Pixels<'_>, bits: BitDepth, path: &Path) -> Resu
             _ => (d[i], d[i + 1], d[i + 2], d[i + 3]),
         }
     };
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
     let (wd, ht) = (w, pixels.height as usize);
     let alpha = comps == 2 || comps == 4;
-    use exr::prelude::f16;
+    use exr::prelude::{f16, Image, SpecificChannels, Vec2, WritableImage};
     let half = |v: f32| f16::from_f32(v);
+    let mut file = crate::atomic::AtomicFile::create(path).map_err(|e| err(e.to_string()))?;
+    let out = std::io::BufWriter::new(file.file());
+    let size = (wd, ht);
     let written = match (bits, alpha) {
-        (BitDepth::ThirtyTwo, false) => exr::prelude::write_rgb_file(&tmp, wd, ht, |x, y| {
-            let (r, g, b, _) = texel(x, y);
-            (r, g, b)
-        }),
-        (BitDepth::ThirtyTwo, true) => exr::prelude::write_rgba_file(&tmp, wd, ht, texel),
-        (_, false) => exr::prelude::write_rgb_file(&tmp, wd, ht, |x, y| {
-            let (r, g, b, _) = texel(x, y);
-            (half(r), half(g), half(b))
-        }),
-        (_, true) => exr::prelude::write_rgba_file(&tmp, wd, ht, |x, y| {
-            let (r, g, b, a) = texel(x, y);
-            (half(r), half(g), half(b), half(a))
-        }),
+        (BitDepth::ThirtyTwo, false) => {
+            let rgb = SpecificChannels::rgb(|Vec2(x, y): Vec2<usize>| {
+                let (r, g, b, _) = texel(x, y);
+                (r, g, b)
+            });
+            Image::from_channels(size, rgb).write().to_buffered(out)
+        }
+        (BitDepth::ThirtyTwo, true) => {
+            let rgba = SpecificChannels::rgba(|Vec2(x, y): Vec2<usize>| texel(x, y));
+            Image::from_channels(size, rgba).write().to_buffered(out)
+        }
+        (_, false) => {
+            let rgb = SpecificChannels::rgb(|Vec2(x, y): Vec2<usize>| {
+                let (r, g, b, _) = texel(x, y);
+                (half(r), half(g), half(b))
+            });
+            Image::from_channels(size, rgb).write().to_buffered(out)
+        }
+        (_, true) => {
+            let rgba = SpecificChannels::rgba(|Vec2(x, y): Vec2<usize>| {
+                let (r, g, b, a) = texel(x, y);
+                (half(r), half(g), half(b), half(a))
+            });
+            Image::from_channels(size, rgba).write().to_buffered(out)
+        }
     };
-    written.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        err(e.to_string())
-    })?;
-    std::fs::rename(&tmp, path).map_err(|e| err(e.to_string()))
+    // An unfinished file is dropped, and leaves nothing.
+    written.map_err(|e| err(e.to_string()))?;
+    file.commit().map_err(|e| err(e.to_string()))
 }
 
 pub use crate::kernels::srgb_decode;
