@@ -756,7 +756,10 @@ fn shards_of_a_batch_do_every_job_once_and_merge_into_its_manifest() {
 
 #[test]
 fn a_missing_file_is_named_and_its_reason_said_once() {
-    for args in [&["bake", "graphs/no_such.ron", "-o", "x.png"][..], &["bake-mesh", "no_such.obj", "-o", "maps"]] {
+    for args in [
+        &["bake", "graphs/no_such.ron", "-o", "x.png"][..],
+        &["bake-mesh", "no_such.obj", "--maps", "ao", "-o", "maps"],
+    ] {
         let o = patina(args);
         check_exit(&o, 1, &["cannot read", "no_such", "No such file or directory"]);
         let stderr = String::from_utf8_lossy(&o.stderr);
