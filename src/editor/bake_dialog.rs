@@ -37,6 +37,8 @@ pub(super) struct BakeDialog {
     pub(super) presets: crate::export::Presets,
     /// The chosen preset's name; `None` bakes the ticked channels.
     pub(super) preset: Option<String>,
+    /// The surface shader of a MaterialX preset's material.
+    pub(super) shader: crate::materialx::Shader,
     /// What the buffer nodes will cost at the size shown: the size it was counted at and
     /// the words said (counted again when the size changes or the dialog opens).
     pub(super) buffers: Option<(u32, String, bool)>,
@@ -57,6 +59,7 @@ impl Default for BakeDialog {
             missing: None,
             presets: crate::export::Presets::default(),
             preset: None,
+            shader: crate::materialx::Shader::default(),
             buffers: None,
         }
     }
@@ -98,8 +101,7 @@ impl Editor {
                 seed: 0,
                 dir: folder.into(),
                 mesh,
-                // The MaterialX preset's default shader, glTF PBR.
-                shader: Default::default(),
+                shader: self.bake.shader,
             };
             return Some(BakeWork::Preset(Box::new(preset), request));
         }
@@ -239,8 +241,20 @@ impl Editor {
                 if preset.gltf.is_some() {
                     ui.monospace(format!("{stem}.gltf + {stem}.bin  (a plane using them)"));
                 }
+                if preset.materialx.is_some() {
+                    ui.monospace(format!("{stem}.mtlx  (a MaterialX material using them)"));
+                }
             });
             ui.end_row();
+            if preset.materialx.is_some() {
+                ui.label("Shader");
+                ui.horizontal(|ui| {
+                    for shader in crate::materialx::Shader::ALL {
+                        ui.radio_value(&mut self.bake.shader, shader, shader.name());
+                    }
+                });
+                ui.end_row();
+            }
             return;
         }
         ui.label("Bit depth");

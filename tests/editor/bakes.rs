@@ -119,6 +119,25 @@ fn the_bake_dialog_exports_with_a_preset() {
 }
 
 #[test]
+fn the_bake_dialog_exports_a_materialx_material_with_the_chosen_shader() {
+    isolate();
+    let (dir, mut h) = bake_dialog_on_saved_wood("bake-materialx", 16.0);
+    h.get_by_role_and_label(egui::accesskit::Role::ComboBox, "Preset").click();
+    steps(&mut h, 2);
+    h.get_by_label("materialx").click();
+    steps(&mut h, 2);
+    assert!(h.query_by_label_contains("wood.mtlx  (a MaterialX material using them)").is_some());
+    h.get_by_label("open_pbr_surface").click();
+    steps(&mut h, 2);
+    h.get_by_role_and_label(egui::accesskit::Role::Button, "Bake").click();
+    wait_for_bake(&mut h);
+    let text = std::fs::read_to_string(dir.join("wood.mtlx")).unwrap();
+    assert!(text.contains("<open_pbr_surface name=\"SR_wood\""), "{text}");
+    assert!(dir.join("wood_normal.png").is_file());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn buffer_nodes_compute_off_the_ui_thread_with_progress_and_errors_on_the_node() {
     isolate();
     let text = r#"(version: 1, nodes: {
