@@ -1,7 +1,7 @@
 //! `patina bake`: graphs to PNG or EXR files, one per channel, at any seed, with a JSON
 //! manifest scripts can read.
 
-use crate::cli::common::{check_memory, file_digest, prepared_program, rows_bar, start_gpu, usage, BatchArgs};
+use crate::cli::common::{check_jobs_memory, file_digest, prepared_program, rows_bar, start_gpu, usage, BatchArgs};
 use crate::cli::Session;
 use anyhow::{bail, Result};
 use patina::bake::{self, BitDepth, Channel};
@@ -130,11 +130,7 @@ pub fn exec(args: Args, session: &Session) -> Result<()> {
     // finish writes nothing.
     let sizing = args.batch.sizing(width as u32, height as u32);
     let jobs = args.batch.jobs(&args.graph);
-    let mut graphs: Vec<&Path> = jobs.iter().map(|j| j.graph).collect();
-    graphs.dedup();
-    for graph in graphs {
-        check_memory(session, graph, &args.batch, sizing)?;
-    }
+    check_jobs_memory(session, &jobs, &args.batch, sizing)?;
     let gpu = if args.gpu { Some(start_gpu("baking")?) } else { None };
     let mut done = Vec::new();
     for job in jobs {

@@ -112,6 +112,14 @@ pub fn check_memory(session: &Session, graph: &Path, batch: &BatchArgs, sizing: 
     footprint.check(sizing.max_memory).map_err(|e| anyhow::anyhow!("{}: {e} (--max-memory)", graph.display()))
 }
 
+/// [`check_memory`] for each graph of `jobs`, once each: every job's buffers are counted
+/// before the first is baked.
+pub fn check_jobs_memory(session: &Session, jobs: &[Job<'_>], batch: &BatchArgs, sizing: Sizing) -> Result<()> {
+    let mut graphs: Vec<&Path> = jobs.iter().map(|j| j.graph).collect();
+    graphs.dedup();
+    graphs.into_iter().try_for_each(|graph| check_memory(session, graph, batch, sizing))
+}
+
 /// Loads and compiles `graph` with the batch's preset (`--values`) and overrides (`--set`).
 fn load_with(session: &Session, graph: &Path, batch: &BatchArgs) -> Result<Program> {
     load_in(graph, &Context { overrides: &batch.set, values: batch.values.as_deref(), ..session.context(graph) })

@@ -1,13 +1,14 @@
 //! `patina export`: bakes graphs with an export preset (packed channels, formats, the
 //! normal convention, a glTF scene, a MaterialX material) into a folder; `--list-presets` lists the presets.
 
-use crate::cli::common::{check_memory, file_digest, prepared_program, rows_bar, usage, BatchArgs};
+use crate::cli::common::{check_jobs_memory, file_digest, prepared_program, rows_bar, usage, BatchArgs};
 use crate::cli::Session;
 use anyhow::{Context, Result};
 use patina::bake;
 use patina::export::{self, ExportRequest, Preset, Presets, Written};
 use patina::gltf::GltfMesh;
 use patina::json::quote as json_string;
+use patina::materialx::Shader;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -32,9 +33,10 @@ pub struct Args {
     /// The mesh of a glTF preset's scene.
     #[arg(long, default_value = "plane", value_parser = ["plane", "sphere"])]
     mesh: String,
-    /// The surface shader of a MaterialX preset's material (`--preset materialx`).
-    #[arg(long, default_value = "gltf_pbr", value_parser = ["gltf_pbr", "standard_surface", "open_pbr_surface"])]
-    shader: String,
+    /// The surface shader of a MaterialX preset's material (`--preset materialx`):
+    /// gltf_pbr, standard_surface or open_pbr_surface.
+    #[arg(long, default_value = "gltf_pbr", value_parser = parse_shader)]
+    shader: Shader,
     /// A folder of the user's presets (`NAME.ron`), besides `presets` in Patina's settings
     /// folder; may be given several times.
     #[arg(long = "presets", value_name = "DIR")]
@@ -71,7 +73,7 @@ pub fn exec(args: Args, session: &Session) -> Result<()> {
         return Err(usage("--preset and --output are needed to export"));
     };
     let preset = presets.get(name).map_err(|e| usage(&e.to_string()))?;
-    if args.shader != "gltf_pbr" && preset.materialx.is_none() {
+    if args.shader != Shader::GltfPbr && preset.materialx.is_none() {
         return Err(usage(&format!("--shader: preset `{name}` writes no MaterialX material")));
     }
     bake::check_size(args.size, args.size, &preset.channels(), bake::BitDepth::Sixteen)?;
@@ -80,11 +82,7 @@ pub fn exec(args: Args, session: &Session) -> Result<()> {
     // Every graph's buffers are counted before the first is exported.
     let sizing = args.batch.sizing(args.size as u32, args.size as u32);
     let jobs = args.batch.jobs(&args.graph);
-    let mut graphs: Vec<&Path> = jobs.iter().map(|j| j.graph).collect();
-    graphs.dedup();
-    for graph in graphs {
-        check_memory(session, graph, &args.batch, sizing)?;
-    }
+    check_jobs_memory(session, &jobs, &args.batch, sizing)?;
     let mut done = Vec::new();
     for job in jobs {
         let exported = export_one(&args, session, preset, job.graph, job.seed, out)?;
@@ -130,8 +128,7 @@ fn export_one(
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create the output folder {}", dir.display()))?;
     let size = args.size as u32;
     let mesh = GltfMesh::from_name(&args.mesh).unwrap_or_default();
-    let shader = patina::materialx::Shader::from_name(&args.shader).unwrap_or_default();
-    let request = ExportRequest { width: size, height: size, graph: name, seed, dir, mesh, shader };
+    let request = ExportRequest { width: size, height: size, graph: name, seed, dir, mesh, shader: args.shader };
     let bar = rows_bar(graph, size as u64);
     let files = export::export(&program, preset, &request, &|done, _| bar.set_position(done), &|| false);
     bar.finish_and_clear();
@@ -199,4 +196,12 @@ fn manifest(done: &[Exported], args: &Args, preset: &Preset) -> Result<String> {
     }
     let batch = args.batch.batch_json(&args.graph);
     Ok(format!(r#"{{"patina": "{}", {batch}, "exports": [{}]}}"#, env!("CARGO_PKG_VERSION"), exports.join(", ")))
+}
+
+/// `--shader open_pbr_surface`: one of the MaterialX shaders.
+fn parse_shader(s: &str) -> Result<Shader, String> {
+    Shader::from_name(s).ok_or_else(|| {
+        let names: Vec<&str> = Shader::ALL.iter().map(|s| s.name()).collect();
+        format!("`{s}` is not a MaterialX shader: {}", names.join(", "))
+    })
 }

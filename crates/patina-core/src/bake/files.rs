@@ -131,7 +131,8 @@ pub fn write_exr_pixels(pixels: Pixels<'_>, bits: BitDepth, path: &Path) -> Resu
     use exr::prelude::{f16, Image, SpecificChannels, Vec2, WritableImage};
     let half = |v: f32| f16::from_f32(v);
     let mut file = crate::atomic::AtomicFile::create(path).map_err(|e| err(e.to_string()))?;
-    let out = std::io::BufWriter::new(file.file());
+    let mut buffered = std::io::BufWriter::new(file.file());
+    let out = &mut buffered;
     let size = (wd, ht);
     let written = match (bits, alpha) {
         (BitDepth::ThirtyTwo, false) => {
@@ -160,8 +161,11 @@ pub fn write_exr_pixels(pixels: Pixels<'_>, bits: BitDepth, path: &Path) -> Resu
             Image::from_channels(size, rgba).write().to_buffered(out)
         }
     };
-    // An unfinished file is dropped, and leaves nothing.
+    // An unfinished file is dropped, and leaves nothing; the last buffered bytes are
+    // flushed here, where a full disk is an error.
     written.map_err(|e| err(e.to_string()))?;
+    std::io::Write::flush(&mut buffered).map_err(|e| err(e.to_string()))?;
+    drop(buffered);
     file.commit().map_err(|e| err(e.to_string()))
 }
 
