@@ -6,9 +6,9 @@
 //! Patina decodes with `buffer::read_image` (what the `image` node reads a file with) and
 //! encodes with `bake::encode_png_pixels` (what a bake writes a file with, from its f32
 //! values: the quantisation to 16 bits is in its time, not in the others'). The others get
-//! the bytes of the file in memory, or the 16-bit samples ready. Each is the best of 5, on
-//! one thread (the encoders and decoders are all single-threaded; Patina's quantisation is
-//! not, and runs on every core).
+//! the bytes of the file in memory, or the 16-bit samples ready. Each is the best of 5. The
+//! crates' encoders and decoders are single-threaded; Patina's encoder quantises, filters
+//! and deflates bands of rows on every core, so it is timed on one thread and on all.
 
 use std::time::Instant;
 
@@ -110,9 +110,11 @@ fn encode(side: u32) {
     let big: Vec<u8> = levels.iter().flat_map(|v| v.to_be_bytes()).collect();
     println!("  encode 16-bit grey {side}^2 (a height):");
     let pixels = patina::bake::Pixels { data: &values, comps: 1, width: side, height: side };
-    let patina = best(5, &mut || {
-        patina::bake::encode_png_pixels(pixels, patina::bake::BitDepth::Sixteen).expect("encoded").len()
-    });
+    let mut patina_encode =
+        || patina::bake::encode_png_pixels(pixels, patina::bake::BitDepth::Sixteen).expect("encoded").len();
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a pool");
+    let patina_one = one.install(|| best(5, &mut patina_encode));
+    let patina = best(5, &mut patina_encode);
     let image_with = |compression, filter| {
         let native = &native;
         move || {
@@ -151,14 +153,15 @@ fn encode(side: u32) {
         out.len()
     });
     let all = [
-        ("Patina", patina),
+        ("Patina, 1 thread", patina_one),
+        ("Patina, all", patina),
         ("image (default)", image_default),
         ("image (fast)", image_fast),
         ("png (fast)", png_fast),
         ("png (fastest)", png_fastest),
         ("zune-png", zune),
     ];
-    let fastest = all[1..].iter().map(|(_, (ms, _))| *ms).fold(f64::INFINITY, f64::min);
+    let fastest = all[2..].iter().map(|(_, (ms, _))| *ms).fold(f64::INFINITY, f64::min);
     for (who, (ms, bytes)) in all {
         let mb = bytes as f64 / 1e6;
         println!("    {who:<16} {ms:7.1} ms  {mb:5.1} MB  ({:.2}x the fastest crate)", ms / fastest);

@@ -81,8 +81,15 @@ impl Drop for AtomicFile {
 
 /// Writes `bytes` as the file `path`, whole or not at all.
 pub fn write(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    write_pieces(path, &[bytes])
+}
+
+/// [`write`] of `pieces` one after the other.
+pub fn write_pieces(path: &Path, pieces: &[impl AsRef<[u8]>]) -> io::Result<()> {
     let mut file = AtomicFile::create(path)?;
-    file.file().write_all(bytes)?;
+    for piece in pieces {
+        file.file().write_all(piece.as_ref())?;
+    }
     file.commit()
 }
 

@@ -1,14 +1,13 @@
 //! Bakes written to PNG files as they are computed: each band of rows is quantised by the
 //! worker that computed it, while it is still in cache, and one encoder thread per file
 //! filters and deflates the rows in order while later bands are still being evaluated.
-//! The same pixels as [`crate::bake::bake`] followed by [`crate::bake::write_files`], with
-//! no full-size float image in between.
+//! The same file bytes as [`crate::bake::bake`] followed by [`crate::bake::write_files`],
+//! with no full-size float image in between.
 
-use crate::bake::{bake_rows, flip_green, quantize8, BakeError, BitDepth, Channel, Srgb8, BAND_ROWS};
+use crate::bake::{bake_rows, flip_green, quantize16, quantize8, BakeError, BitDepth, Channel, Rows, Srgb8, BAND_ROWS};
 use crate::ir::Program;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 use std::sync::mpsc::{channel, Receiver};
@@ -93,8 +92,8 @@ pub fn bake_pngs(
             }
         });
         drop(senders);
-        let encoded: Vec<Result<Vec<u8>, String>> =
-            encoders.into_iter().map(|h| h.join().unwrap_or_else(|_| Err("the PNG encoder panicked".into()))).collect();
+        let encoded: Vec<Result<Vec<Vec<u8>>, String>> =
+            encoders.into_iter().map(|h| h.join().map_err(|_| "the PNG encoder panicked".to_string())).collect();
         (finished, encoded)
     });
     let (finished, encoded) = encoded;
@@ -104,7 +103,7 @@ pub fn bake_pngs(
     for ((_, path), png) in request.files.iter().zip(encoded) {
         let err = |message: String| BakeError::Write { path: path.display().to_string(), message };
         let png = png.map_err(err)?;
-        crate::file::write_atomic(path, &png).map_err(|e| err(e.to_string()))?;
+        crate::atomic::write_pieces(path, &png).map_err(|e| err(e.to_string()))?;
     }
     Ok(())
 }
@@ -117,38 +116,22 @@ fn levels(data: &[f32], eight: bool) -> Vec<u8> {
         bytes
     } else {
         let mut bytes = vec![0u8; 2 * data.len()];
-        for (b, &v) in bytes.chunks_exact_mut(2).zip(data) {
-            b.copy_from_slice(&(crate::bake::quantize(v, 65_535.0) as u16).to_be_bytes());
-        }
+        quantize16(data, &mut bytes);
         bytes
     }
 }
 
 /// Encodes the bands `rx` brings, in any order, as one PNG of `comps` components (the
-/// compression and filtering of [`crate::bake::encode_png_pixels`]).
-fn encode(rx: Receiver<(u32, Vec<u8>)>, width: u32, height: u32, comps: usize, eight: bool) -> Result<Vec<u8>, String> {
-    let mut png = Vec::new();
-    let mut encoder = png::Encoder::new(&mut png, width, height);
-    encoder.set_color(match comps {
-        1 => png::ColorType::Grayscale,
-        2 => png::ColorType::GrayscaleAlpha,
-        3 => png::ColorType::Rgb,
-        _ => png::ColorType::Rgba,
-    });
-    encoder.set_depth(if eight { png::BitDepth::Eight } else { png::BitDepth::Sixteen });
-    encoder.set_compression(png::Compression::Fast);
-    encoder.set_filter(png::Filter::Adaptive);
-    let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
-    let mut stream = writer.stream_writer().map_err(|e| e.to_string())?;
+/// bytes [`crate::bake::encode_png_pixels`] gives), in pieces to write one after another.
+fn encode(rx: Receiver<(u32, Vec<u8>)>, width: u32, height: u32, comps: usize, eight: bool) -> Vec<Vec<u8>> {
+    let mut png = Rows::new(width, height, comps, eight);
     let (mut pending, mut next) = (BTreeMap::new(), 0u32);
     for (band, bytes) in rx {
         pending.insert(band, bytes);
         while let Some(bytes) = pending.remove(&next) {
-            stream.write_all(&bytes).map_err(|e| e.to_string())?;
+            png.push(&bytes);
             next += 1;
         }
     }
-    stream.finish().map_err(|e| e.to_string())?;
-    writer.finish().map_err(|e| e.to_string())?;
-    Ok(png)
+    png.finish()
 }

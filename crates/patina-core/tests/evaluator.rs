@@ -304,8 +304,9 @@ fn reused_output_evaluation_equals_a_fresh_one() {
     }
 }
 
-/// PNGs written band by band as they are baked hold the pixels of a bake written whole:
-/// every channel, 8 and 16 bits, DirectX normals, several bands and a short last one.
+/// PNGs written band by band as they are baked are the files of a bake written whole, byte
+/// for byte: every channel, 8 and 16 bits, DirectX normals, several bands and a short last
+/// one.
 #[test]
 fn streamed_png_bakes_equal_whole_ones() {
     use patina_core::bake::{file_paths, to_directx, write_files, BitDepth};
@@ -313,7 +314,7 @@ fn streamed_png_bakes_equal_whole_ones() {
     let dir = std::env::temp_dir().join(format!("patina-stream-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let p = program(&common::root().join("graphs/brick_wall.ron"));
-    let (w, h) = (70, 37);
+    let (w, h) = (70, 77);
     for (bits, directx) in [(BitDepth::Eight, false), (BitDepth::Sixteen, true)] {
         let mut images = bake(&p, w, h, &Channel::ALL, &|_, _| {}, &|| false).unwrap();
         if directx {
@@ -324,9 +325,9 @@ fn streamed_png_bakes_equal_whole_ones() {
         bake_pngs(&p, &PngBake { width: w, height: h, files, bits, directx }, &|_, _| {}, &|| false).unwrap();
         let streamed = file_paths(&Channel::ALL, &dir.join("streamed.png"));
         for ((a, b), c) in whole.iter().zip(&streamed).zip(Channel::ALL) {
-            let (a, b) = (image::open(a).unwrap(), image::open(b).unwrap());
-            assert_eq!((a.width(), a.height(), a.color()), (b.width(), b.height(), b.color()));
-            assert!(a.as_bytes() == b.as_bytes(), "{bits:?}: {} differs", c.name());
+            let (x, y) = (image::open(a).unwrap(), image::open(b).unwrap());
+            assert_eq!((x.width(), x.height(), x.color()), (y.width(), y.height(), y.color()));
+            assert!(std::fs::read(a).unwrap() == std::fs::read(b).unwrap(), "{bits:?}: {} differs", c.name());
         }
     }
     // A cancelled bake writes nothing.

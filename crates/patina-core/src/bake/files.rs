@@ -1,9 +1,8 @@
 //! Writing images: PNG (8 and 16 bits, fast compression) and OpenEXR (half and full
 //! floats), atomically, and the file names of a bake's channels.
 
-use crate::bake::quantize::{quantize16, quantize8};
+use crate::bake::png_encode;
 use crate::bake::{channel_path, BakeError, BitDepth, Channel, Format, Image};
-use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// Why pixels cannot be encoded as a PNG.
@@ -47,41 +46,22 @@ pub fn encode_png(image: &Image, bits: BitDepth) -> Result<Vec<u8>, EncodeError>
     encode_png_pixels(image.pixels(), bits)
 }
 
-/// The PNG file bytes of `pixels` (values in [0, 1], quantised to `bits`: in parallel;
-/// the encoder itself runs on one thread, fast: a 2048 x 2048 RGB image in about 30 ms).
+/// The PNG file bytes of `pixels` (values in [0, 1], quantised to `bits`), quantised,
+/// filtered and deflated in bands on every thread (the same bytes on any number).
 pub fn encode_png_pixels(pixels: Pixels<'_>, bits: BitDepth) -> Result<Vec<u8>, EncodeError> {
+    Ok(encode_png_pieces(pixels, bits)?.concat())
+}
+
+/// [`encode_png_pixels`] in the pieces that are written one after the other (with no
+/// copy into one buffer).
+fn encode_png_pieces(pixels: Pixels<'_>, bits: BitDepth) -> Result<Vec<Vec<u8>>, EncodeError> {
     if bits == BitDepth::ThirtyTwo {
         return Err(EncodeError::FloatPng);
     }
-    let eight = bits == BitDepth::Eight;
-    let color = match pixels.comps {
-        1 => png::ColorType::Grayscale,
-        2 => png::ColorType::GrayscaleAlpha,
-        3 => png::ColorType::Rgb,
-        4 => png::ColorType::Rgba,
-        n => return Err(EncodeError::Components(n)),
-    };
-    let raw: Vec<u8> = if eight {
-        let mut raw = vec![0u8; pixels.data.len()];
-        raw.par_chunks_mut(1 << 16).zip(pixels.data.par_chunks(1 << 16)).for_each(|(o, d)| quantize8(d, o));
-        raw
-    } else {
-        // Big-endian samples, as the file holds them: the encoder takes them as they are.
-        let mut raw = vec![0u8; pixels.data.len() * 2];
-        raw.par_chunks_mut(1 << 17).zip(pixels.data.par_chunks(1 << 16)).for_each(|(o, d)| quantize16(d, o));
-        raw
-    };
-    let mut png = Vec::new();
-    let mut encoder = png::Encoder::new(&mut png, pixels.width, pixels.height);
-    encoder.set_color(color);
-    encoder.set_depth(if eight { png::BitDepth::Eight } else { png::BitDepth::Sixteen });
-    // fdeflate's fast mode, each row's filter chosen by the encoder.
-    encoder.set_compression(png::Compression::Fast);
-    encoder.set_filter(png::Filter::Adaptive);
-    let mut writer = encoder.write_header()?;
-    writer.write_image_data(&raw)?;
-    writer.finish()?;
-    Ok(png)
+    if !(1..=4).contains(&pixels.comps) {
+        return Err(EncodeError::Components(pixels.comps));
+    }
+    Ok(png_encode::encode(pixels, bits == BitDepth::Eight))
 }
 
 /// Encodes and writes `image` to `path` atomically (temporary file, then rename).
@@ -94,8 +74,8 @@ pub fn write_pixels(pixels: Pixels<'_>, format: Format, bits: BitDepth, path: &P
     let err = |message: String| BakeError::Write { path: path.display().to_string(), message };
     match format {
         Format::Png => {
-            let png = encode_png_pixels(pixels, bits).map_err(|e| err(e.to_string()))?;
-            crate::file::write_atomic(path, &png).map_err(|e| err(e.to_string()))
+            let png = encode_png_pieces(pixels, bits).map_err(|e| err(e.to_string()))?;
+            crate::atomic::write_pieces(path, &png).map_err(|e| err(e.to_string()))
         }
         Format::Exr => write_exr_pixels(pixels, bits, path),
     }

@@ -7,6 +7,7 @@
 
 mod files;
 mod maps;
+mod png_encode;
 mod quantize;
 
 pub use files::{
@@ -14,8 +15,9 @@ pub use files::{
     write_png, EncodeError, Pixels, Written,
 };
 pub use maps::{material_maps, MaterialMaps};
-pub(crate) use quantize::quantize8;
+pub(crate) use png_encode::Rows;
 pub use quantize::{quantize, Srgb8};
+pub(crate) use quantize::{quantize16, quantize8};
 
 use crate::ir::Program;
 use crate::kernels::clamp01;

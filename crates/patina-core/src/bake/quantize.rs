@@ -121,20 +121,37 @@ pub(crate) fn quantize8(d: &[f32], o: &mut [u8]) {
 pub(crate) fn quantize16(d: &[f32], o: &mut [u8]) {
     #[inline(always)]
     fn each(d: &[f32], o: &mut [u8]) {
-        for (o, &v) in o.chunks_exact_mut(2).zip(d) {
+        // Eight at a time, so the byte swap is one shuffle.
+        let (mut od, mut dd) = (o.chunks_exact_mut(16), d.chunks_exact(8));
+        for (o, d) in (&mut od).zip(&mut dd) {
+            let mut levels = [0i32; 8];
+            for (l, &v) in levels.iter_mut().zip(d) {
+                *l = quantize_lane(v, 65535.0);
+            }
+            for (o, l) in o.chunks_exact_mut(2).zip(levels) {
+                o.copy_from_slice(&(l as u16).to_be_bytes());
+            }
+        }
+        for (o, &v) in od.into_remainder().chunks_exact_mut(2).zip(dd.remainder()) {
             o.copy_from_slice(&(quantize_lane(v, 65535.0) as u16).to_be_bytes());
         }
     }
     crate::kernels::simd_call!(each(d: &[f32], o: &mut [u8]))
 }
 
-/// [`quantize`] as an integer, written to vectorise: `clamp01` sends NaN to 0, and the
-/// clamped value times `max` is exact in an `i32`.
+/// [`quantize`] as an integer, written to vectorise on any x86-64 with no conversion
+/// instruction (Rust's saturating `as i32` does not): `clamp01` sends NaN to 0; for `x`
+/// in [0, 65535], adding and taking away 2^23 rounds it to a whole number (exactly), one
+/// less where that went up gives its floor, `x - floor` is exact, and the level plus
+/// 2^23 holds it in its low mantissa bits.
 #[inline(always)]
 fn quantize_lane(v: f32, max: f32) -> i32 {
+    const MAGIC: f32 = 8_388_608.0;
     let x = clamp01(v) * max;
-    let i = x as i32;
-    i + (x - i as f32 >= 0.5) as i32
+    let r = (x + MAGIC) - MAGIC;
+    let floor = r - if r > x { 1.0 } else { 0.0 };
+    let level = floor + if x - floor >= 0.5 { 1.0 } else { 0.0 };
+    ((level + MAGIC).to_bits() - MAGIC.to_bits()) as i32
 }
 
 #[cfg(test)]
@@ -171,11 +188,17 @@ mod tests {
     }
 
     /// The SIMD quantisation of file writing gives `quantize`'s levels for every kind of
-    /// value, halfway points and out-of-range ones included.
+    /// value: a sweep of [0, 1], the 40 values either side of every halfway point (where
+    /// a product rounds across it), out-of-range ones.
     #[test]
     fn batch_quantisation_equals_quantize() {
         let mut d: Vec<f32> = (0..=70_000).map(|k| k as f32 / 65_535.0 - 0.01).collect();
         d.extend((0..=512).map(|k| k as f32 / 510.0));
+        d.extend((0..=1.0f32.to_bits()).step_by(4099).map(f32::from_bits));
+        for max in [255u32, 65_535] {
+            let halfway = (0..max).map(|k| ((k as f64 + 0.5) / max as f64) as f32);
+            d.extend(halfway.flat_map(|t| (t.to_bits() - 40..t.to_bits() + 40).map(f32::from_bits)));
+        }
         d.extend([f32::NAN, f32::INFINITY, f32::NEG_INFINITY, -0.0, 1.5, 0.5 / 255.0, 254.5 / 255.0]);
         let mut eight = vec![0u8; d.len()];
         quantize8(&d, &mut eight);
