@@ -1,16 +1,16 @@
-//! Bakes written to PNG files as they are computed: each band of rows is quantised by the
-//! worker that computed it, while it is still in cache, and one encoder thread per file
-//! filters and deflates the rows in order while later bands are still being evaluated.
-//! The same file bytes as [`crate::bake::bake`] followed by [`crate::bake::write_files`],
-//! with no full-size float image in between.
+//! Bakes written to PNG files as they are computed: each band of rows is baked, quantised
+//! and compressed into its PNG chunk by the worker that computed it, while it is still in
+//! cache ([`crate::bake::png_encode`]'s bands compress alone), and the chunks are joined
+//! once all are done. The same file bytes as [`crate::bake::bake`] followed by
+//! [`crate::bake::write_files`], with no full-size float image in between.
 
-use crate::bake::{bake_rows, flip_green, quantize16, quantize8, BakeError, BitDepth, Channel, Rows, Srgb8, BAND_ROWS};
+use crate::bake::png_encode::{self, Band, Layout, BAND};
+use crate::bake::{bake_rows, flip_green, quantize16, quantize8, BakeError, BitDepth, Channel, Srgb8};
 use crate::ir::Program;
 use rayon::prelude::*;
-use std::collections::BTreeMap;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
-use std::sync::mpsc::{channel, Receiver};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::Mutex;
 
 /// What a streamed bake writes: the size, each channel with its PNG file, the bits, and
 /// whether normal maps get DirectX's green (`1 - g`).
@@ -39,70 +39,63 @@ pub fn bake_pngs(
     let (width, height) = (request.width, request.height);
     let channels: Vec<Channel> = request.files.iter().map(|f| f.0).collect();
     let eight = request.bits == BitDepth::Eight;
-    let encoded = std::thread::scope(|scope| {
-        let (senders, encoders): (Vec<_>, Vec<_>) = channels
-            .iter()
-            .map(|&c| {
-                let (tx, rx) = channel::<(u32, Vec<u8>)>();
-                (tx, scope.spawn(move || encode(rx, width, height, c.components(), eight)))
-            })
-            .collect();
-        let done = AtomicU64::new(0);
-        let bands = height.div_ceil(BAND_ROWS);
-        // Workers take the bands in order from a counter (not rayon's halving), so they
-        // finish nearly in order and the encoders keep pace instead of waiting on the
-        // first half while the second piles up.
-        let next = AtomicU32::new(0);
-        let band_task = |band: u32| {
-            let rows = band * BAND_ROWS..((band + 1) * BAND_ROWS).min(height);
-            let pixels = rows.len() * width as usize;
-            let mut out: Vec<Vec<f32>> = channels.iter().map(|c| vec![0.0; pixels * c.components()]).collect();
-            let mut slices: Vec<_> = out.iter_mut().map(|v| crate::bake::as_slots(v)).collect();
-            // At 8 bits the base colour stays linear and is encoded by table (the same levels).
-            if bake_rows(program, (width, height), rows.clone(), &channels, &mut slices, !eight, cancel).is_none() {
-                return false;
+    let layouts: Vec<Layout> = channels.iter().map(|c| Layout::new(width, height, c.components(), eight)).collect();
+    let bands = (height as usize).div_ceil(BAND);
+    let chunks: Vec<Mutex<Vec<Option<Band>>>> =
+        channels.iter().map(|_| Mutex::new((0..bands).map(|_| None).collect())).collect();
+    let done = AtomicU64::new(0);
+    let band_task = |band: usize| {
+        let rows = (band * BAND) as u32..(((band + 1) * BAND) as u32).min(height);
+        let pixels = rows.len() * width as usize;
+        let mut out: Vec<Vec<f32>> = channels.iter().map(|c| vec![0.0; pixels * c.components()]).collect();
+        let mut slices: Vec<_> = out.iter_mut().map(|v| crate::bake::as_slots(v)).collect();
+        // At 8 bits the base colour stays linear and is encoded by table (the same levels).
+        if bake_rows(program, (width, height), rows.clone(), &channels, &mut slices, !eight, cancel).is_none() {
+            return false;
+        }
+        for (k, (c, data)) in channels.iter().zip(&mut out).enumerate() {
+            if request.directx && *c == Channel::Normal {
+                flip_green(data);
             }
-            for ((c, data), tx) in channels.iter().zip(&mut out).zip(&senders) {
-                if request.directx && *c == Channel::Normal {
-                    flip_green(data);
-                }
-                let bytes = if eight && *c == Channel::BaseColor {
-                    let mut bytes = vec![0u8; data.len()];
-                    Srgb8::get().levels(data, &mut bytes);
-                    bytes
-                } else {
-                    levels(data, eight)
-                };
-                // A send fails only once the encoder has stopped on an error, said below.
-                let _ = tx.send((band, bytes));
+            let bytes = if eight && *c == Channel::BaseColor {
+                let mut bytes = vec![0u8; data.len()];
+                Srgb8::get().levels(data, &mut bytes);
+                bytes
+            } else {
+                levels(data, eight)
+            };
+            let chunk = png_encode::compress_band(&bytes, layouts[k], band);
+            if let Ok(mut slots) = chunks[k].lock() {
+                slots[band] = Some(chunk);
             }
-            let d = done.fetch_add(rows.len() as u64, Ordering::Relaxed) + rows.len() as u64;
-            progress(d, height as u64);
-            true
-        };
-        let finished = (0..rayon::current_num_threads()).into_par_iter().all(|_| loop {
-            let band = next.fetch_add(1, Ordering::Relaxed);
-            if band >= bands {
-                break true;
-            }
-            if !band_task(band) {
-                // Cancelled: the other workers stop at their next band.
-                next.store(bands, Ordering::Relaxed);
-                break false;
-            }
-        });
-        drop(senders);
-        let encoded: Vec<Result<Vec<Vec<u8>>, String>> =
-            encoders.into_iter().map(|h| h.join().map_err(|_| "the PNG encoder panicked".to_string())).collect();
-        (finished, encoded)
+        }
+        let d = done.fetch_add(rows.len() as u64, Ordering::Relaxed) + rows.len() as u64;
+        progress(d, height as u64);
+        true
+    };
+    // Workers take the bands in order from a counter (not rayon's halving), so progress
+    // moves down the image and a preempted worker leaves its bands to the others.
+    let next = AtomicUsize::new(0);
+    let finished = (0..rayon::current_num_threads()).into_par_iter().all(|_| loop {
+        let band = next.fetch_add(1, Ordering::Relaxed);
+        if band >= bands {
+            break true;
+        }
+        if !band_task(band) {
+            // Cancelled: the other workers stop at their next band.
+            next.store(bands, Ordering::Relaxed);
+            break false;
+        }
     });
-    let (finished, encoded) = encoded;
     if !finished {
         return Err(BakeError::Cancelled);
     }
-    for ((_, path), png) in request.files.iter().zip(encoded) {
+    for (((_, path), slots), layout) in request.files.iter().zip(chunks).zip(layouts) {
         let err = |message: String| BakeError::Write { path: path.display().to_string(), message };
-        let png = png.map_err(err)?;
+        let slots = slots.into_inner().map_err(|_| err("a worker panicked while compressing".into()))?;
+        let bands: Option<Vec<Band>> = slots.into_iter().collect();
+        let bands = bands.ok_or_else(|| err("a band of the file was not compressed".into()))?;
+        let png = png_encode::assemble(layout, bands);
         crate::atomic::write_pieces(path, &png).map_err(|e| err(e.to_string()))?;
     }
     Ok(())
@@ -119,19 +112,4 @@ fn levels(data: &[f32], eight: bool) -> Vec<u8> {
         quantize16(data, &mut bytes);
         bytes
     }
-}
-
-/// Encodes the bands `rx` brings, in any order, as one PNG of `comps` components (the
-/// bytes [`crate::bake::encode_png_pixels`] gives), in pieces to write one after another.
-fn encode(rx: Receiver<(u32, Vec<u8>)>, width: u32, height: u32, comps: usize, eight: bool) -> Vec<Vec<u8>> {
-    let mut png = Rows::new(width, height, comps, eight);
-    let (mut pending, mut next) = (BTreeMap::new(), 0u32);
-    for (band, bytes) in rx {
-        pending.insert(band, bytes);
-        while let Some(bytes) = pending.remove(&next) {
-            png.push(&bytes);
-            next += 1;
-        }
-    }
-    png.finish()
 }

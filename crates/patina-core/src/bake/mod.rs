@@ -7,7 +7,7 @@
 
 mod files;
 mod maps;
-mod png_encode;
+pub(crate) mod png_encode;
 mod quantize;
 
 pub use files::{
@@ -15,7 +15,6 @@ pub use files::{
     write_png, EncodeError, Pixels, Written,
 };
 pub use maps::{material_maps, MaterialMaps};
-pub(crate) use png_encode::Rows;
 pub use quantize::{quantize, Srgb8};
 pub(crate) use quantize::{quantize16, quantize8};
 

@@ -2,7 +2,9 @@
 //! thread, the bands joined into one zlib stream, each band its own `IDAT` chunk.
 //!
 //! Each row takes the filter (none, sub, up, average or Paeth) whose bytes have the smallest
-//! sum of magnitudes, the usual heuristic. Each band is one deflate block with a fixed Huffman
+//! sum of magnitudes, the usual heuristic; a band's first row takes none or sub, which do
+//! not read the row above, so a band is compressed from its own rows alone (by the worker
+//! that baked them, in a streamed bake). Each band is one deflate block with a fixed Huffman
 //! code tuned for filtered image bytes and runs of zeros as matches at distance 1: the
 //! method and the code of `fdeflate`'s fast mode (its code lengths are copied below). A band
 //! ends with an empty stored block (a "sync flush"), which brings the stream to a byte
@@ -15,74 +17,40 @@ use rayon::prelude::*;
 use std::cell::RefCell;
 
 /// Rows per band: a band is quantised, filtered, compressed, checksummed and made a chunk
-/// on one thread.
-const BAND: usize = 32;
+/// on one thread, from its own rows.
+pub(crate) const BAND: usize = 32;
 
 /// The PNG file of `pixels` (values in [0, 1], 1 to 4 components) at 8 or 16 bits, in
 /// pieces to be written one after the other: the signature and header, a chunk per band,
 /// the end.
 pub(crate) fn encode(pixels: Pixels<'_>, eight: bool) -> Vec<Vec<u8>> {
-    let layout = Layout { width: pixels.width, height: pixels.height, comps: pixels.comps, eight };
-    let bands = layout.bands();
-    let compressed: Vec<Band> = (0..bands).into_par_iter().map(|band| quantised_band(pixels, layout, band)).collect();
-    let mut pieces = Vec::with_capacity(bands + 2);
+    let layout = Layout::new(pixels.width, pixels.height, pixels.comps, eight);
+    let bands: Vec<Band> =
+        (0..layout.bands()).into_par_iter().map(|band| quantised_band(pixels, layout, band)).collect();
+    assemble(layout, bands)
+}
+
+/// The file's pieces from its bands' chunks, in order.
+pub(crate) fn assemble(layout: Layout, bands: Vec<Band>) -> Vec<Vec<u8>> {
+    debug_assert_eq!(bands.len(), layout.bands());
+    let mut pieces = Vec::with_capacity(bands.len() + 2);
     pieces.push(layout.start());
     let mut adler = 1u32;
-    for band in compressed {
+    for band in bands {
         adler = adler32_combine(adler, band.adler, band.filtered);
         pieces.push(band.chunk);
     }
-    pieces.push(end(adler));
+    // The zlib stream's checksum of the whole (its own chunk), then the end.
+    let mut end = Vec::with_capacity(28);
+    chunk(&mut end, b"IDAT", &adler.to_be_bytes());
+    chunk(&mut end, b"IEND", &[]);
+    pieces.push(end);
     pieces
-}
-
-/// A PNG file encoded from its rows of samples as they come, in order, on the caller's
-/// thread: the same bytes as [`encode`].
-pub(crate) struct Rows {
-    layout: Layout,
-    pieces: Vec<Vec<u8>>,
-    /// Samples not yet compressed, after the last row of the band before (if any).
-    pending: Vec<u8>,
-    band: usize,
-    adler: u32,
-}
-
-impl Rows {
-    pub(crate) fn new(width: u32, height: u32, comps: usize, eight: bool) -> Self {
-        let layout = Layout { width, height, comps, eight };
-        Self { layout, pieces: vec![layout.start()], pending: Vec::new(), band: 0, adler: 1 }
-    }
-
-    /// Takes the next whole rows of samples, as the file holds them (16 bits big-endian).
-    pub(crate) fn push(&mut self, samples: &[u8]) {
-        let row = self.layout.row_bytes();
-        self.pending.extend_from_slice(samples);
-        let above = usize::from(self.band > 0);
-        while self.band < self.layout.bands() && self.pending.len() >= (above + self.layout.band_rows(self.band)) * row
-        {
-            let rows = (above + self.layout.band_rows(self.band)) * row;
-            let band = SCRATCH.with_borrow_mut(|(_, filtered)| {
-                compress(&self.pending[..rows], above == 1, self.layout, self.band, filtered)
-            });
-            self.adler = adler32_combine(self.adler, band.adler, band.filtered);
-            self.pieces.push(band.chunk);
-            // Keep the band's last row, which the next band's filters read.
-            self.pending.drain(..rows - row);
-            self.band += 1;
-        }
-    }
-
-    /// The file in pieces, once every row was pushed.
-    pub(crate) fn finish(mut self) -> Vec<Vec<u8>> {
-        debug_assert_eq!(self.band, self.layout.bands(), "every row pushed");
-        self.pieces.push(end(self.adler));
-        self.pieces
-    }
 }
 
 /// A file's size and samples.
 #[derive(Clone, Copy, Debug)]
-struct Layout {
+pub(crate) struct Layout {
     width: u32,
     height: u32,
     /// 1 grey, 2 grey and alpha, 3 RGB, 4 RGBA.
@@ -91,6 +59,10 @@ struct Layout {
 }
 
 impl Layout {
+    pub(crate) fn new(width: u32, height: u32, comps: usize, eight: bool) -> Self {
+        Self { width, height, comps, eight }
+    }
+
     fn pixel_bytes(self) -> usize {
         self.comps * if self.eight { 1 } else { 2 }
     }
@@ -99,7 +71,7 @@ impl Layout {
         self.width as usize * self.pixel_bytes()
     }
 
-    fn bands(self) -> usize {
+    pub(crate) fn bands(self) -> usize {
         (self.height as usize).div_ceil(BAND)
     }
 
@@ -117,14 +89,6 @@ impl Layout {
         chunk(&mut start, b"IHDR", &header);
         start
     }
-}
-
-/// The zlib stream's checksum of the whole (its own chunk), then the end.
-fn end(adler: u32) -> Vec<u8> {
-    let mut end = Vec::with_capacity(28);
-    chunk(&mut end, b"IDAT", &adler.to_be_bytes());
-    chunk(&mut end, b"IEND", &[]);
-    end
 }
 
 /// PNG's colour type for `comps` components: grey, grey and alpha, RGB, RGBA.
@@ -148,14 +112,21 @@ fn chunk(file: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) {
     file.extend_from_slice(&crc.finalize().to_be_bytes());
 }
 
+/// A thread's quantised rows, filtered bytes and a row's filter candidate.
+struct Scratch {
+    samples: Vec<u8>,
+    filtered: Vec<u8>,
+    row: Vec<u8>,
+}
+
 thread_local! {
-    /// A thread's quantised rows and filtered bytes, kept from band to band.
-    static SCRATCH: RefCell<(Vec<u8>, Vec<u8>)> = const { RefCell::new((Vec::new(), Vec::new())) };
+    /// A thread's buffers, kept from band to band.
+    static SCRATCH: RefCell<Scratch> = const { RefCell::new(Scratch { samples: Vec::new(), filtered: Vec::new(), row: Vec::new() }) };
 }
 
 /// A band compressed: its whole `IDAT` chunk (the first with the zlib header), with the
 /// Adler-32 of its filtered bytes and their count.
-struct Band {
+pub(crate) struct Band {
     chunk: Vec<u8>,
     adler: u32,
     filtered: usize,
@@ -163,31 +134,35 @@ struct Band {
 
 /// Band `band` of `pixels`, quantised then compressed.
 fn quantised_band(pixels: Pixels<'_>, layout: Layout, band: usize) -> Band {
-    let (values, row) = (pixels.width as usize * pixels.comps, layout.row_bytes());
+    let values = pixels.width as usize * pixels.comps;
     let rows = band * BAND..band * BAND + layout.band_rows(band);
-    // The row above the band too, which the filters read.
-    let from = rows.start.saturating_sub(1);
-    SCRATCH.with_borrow_mut(|(samples, filtered)| {
-        samples.resize((rows.end - from) * row, 0);
-        let data = &pixels.data[from * values..rows.end * values];
+    SCRATCH.with_borrow_mut(|Scratch { samples, filtered, row }| {
+        samples.resize(rows.len() * layout.row_bytes(), 0);
+        let data = &pixels.data[rows.start * values..rows.end * values];
         if layout.eight {
             quantize8(data, samples);
         } else {
             quantize16(data, samples);
         }
-        compress(samples, band > 0, layout, band, filtered)
+        compress(samples, layout, band, filtered, row)
     })
 }
 
-/// Band `band` from its `samples` (after the row above it where `above`), filtered into
-/// `filtered` then deflated.
-fn compress(samples: &[u8], above: bool, layout: Layout, band: usize, filtered: &mut Vec<u8>) -> Band {
-    let row = layout.row_bytes();
-    let (mut prior, rows) = if above { (Some(&samples[..row]), &samples[row..]) } else { (None, samples) };
+/// Band `band` compressed from its rows of `samples`, as the file holds them (16 bits
+/// big-endian).
+pub(crate) fn compress_band(samples: &[u8], layout: Layout, band: usize) -> Band {
+    SCRATCH.with_borrow_mut(|Scratch { filtered, row, .. }| compress(samples, layout, band, filtered, row))
+}
+
+/// Band `band` from its `samples`, filtered into `filtered` (with `spare` for a row) then
+/// deflated.
+fn compress(samples: &[u8], layout: Layout, band: usize, filtered: &mut Vec<u8>, spare: &mut Vec<u8>) -> Band {
+    debug_assert_eq!(samples.len(), layout.band_rows(band) * layout.row_bytes());
     filtered.clear();
-    for line in rows.chunks_exact(row) {
-        filter_row(line, prior, layout.pixel_bytes(), filtered);
-        prior = Some(line);
+    let mut above = None;
+    for line in samples.chunks_exact(layout.row_bytes()) {
+        filter_row(line, above, layout.pixel_bytes(), filtered, spare);
+        above = Some(line);
     }
     let mut adler = simd_adler32::Adler32::new();
     adler.write(filtered);
@@ -202,31 +177,33 @@ fn compress(samples: &[u8], above: bool, layout: Layout, band: usize, filtered: 
     Band { chunk, adler: adler.finish(), filtered: filtered.len() }
 }
 
-/// Appends the filter byte and the filtered bytes of `line` (`above` is the row before it,
-/// none for the first row of the image), the filter whose bytes sum to the least.
-fn filter_row(line: &[u8], above: Option<&[u8]>, bpp: usize, out: &mut Vec<u8>) {
-    let zeros;
-    let above = match above {
-        Some(a) => a,
-        None => {
-            zeros = vec![0u8; line.len()];
-            &zeros
-        }
+/// Appends the filter byte and the filtered bytes of `line`, the filter whose bytes sum
+/// to the least: of none and sub without `above` (a band's first row), of all five with it.
+/// Each candidate is written where the best so far is not, `out` or `spare`, so the best
+/// is copied once at most.
+fn filter_row(line: &[u8], above: Option<&[u8]>, bpp: usize, out: &mut Vec<u8>, spare: &mut Vec<u8>) {
+    let (candidates, above): (&[Filter], &[u8]) = match above {
+        Some(a) => (&Filter::ALL, a),
+        None => (&Filter::ALL[..2], &[]),
     };
-    let start = out.len() + 1;
-    out.resize(start + 2 * line.len(), 0);
-    let (best, scratch) = out[start..].split_at_mut(line.len());
-    let mut least = (u64::MAX, Filter::None);
-    for filter in Filter::ALL {
-        filter.apply(line, above, bpp, scratch);
-        let cost = magnitudes(scratch);
-        if cost < least.0 {
-            least = (cost, filter);
-            best.copy_from_slice(scratch);
+    out.push(0);
+    let start = out.len();
+    out.resize(start + line.len(), 0);
+    spare.resize(line.len(), 0);
+    let (mut least, mut best, mut best_in_out) = (u64::MAX, Filter::None, false);
+    for &filter in candidates {
+        let into_out = !best_in_out;
+        let target = if into_out { &mut out[start..] } else { &mut spare[..] };
+        filter.apply(line, above, bpp, target);
+        let cost = magnitudes(target);
+        if cost < least {
+            (least, best, best_in_out) = (cost, filter, into_out);
         }
     }
-    out[start - 1] = least.1 as u8;
-    out.truncate(start + line.len());
+    if !best_in_out {
+        out[start..].copy_from_slice(spare);
+    }
+    out[start - 1] = best as u8;
 }
 
 /// The sum of the magnitudes of `bytes` taken as signed, 32 at a time (a sum of absolute
@@ -266,15 +243,18 @@ impl Filter {
         }
         let (x, o) = (&line[n..], &mut out[n..line.len()]);
         let len = x.len();
-        let (a, b, c) = (&line[..len], &above[n..n + len], &above[..len]);
+        let a = &line[..len];
+        // None and sub do not read the row above (which a band's first row may not have).
+        let (b, c) =
+            if matches!(self, Filter::None | Filter::Sub) { (a, a) } else { (&above[n..n + len], &above[..len]) };
         match self {
             Filter::None => o.copy_from_slice(x),
-            Filter::Sub => (0..x.len()).for_each(|i| o[i] = x[i].wrapping_sub(a[i])),
-            Filter::Up => (0..x.len()).for_each(|i| o[i] = x[i].wrapping_sub(b[i])),
+            Filter::Sub => (0..len).for_each(|i| o[i] = x[i].wrapping_sub(a[i])),
+            Filter::Up => (0..len).for_each(|i| o[i] = x[i].wrapping_sub(b[i])),
             Filter::Average => {
-                (0..x.len()).for_each(|i| o[i] = x[i].wrapping_sub(((a[i] as u16 + b[i] as u16) >> 1) as u8))
+                (0..len).for_each(|i| o[i] = x[i].wrapping_sub(((a[i] as u16 + b[i] as u16) >> 1) as u8))
             }
-            Filter::Paeth => (0..x.len()).for_each(|i| o[i] = x[i].wrapping_sub(paeth(a[i], b[i], c[i]))),
+            Filter::Paeth => (0..len).for_each(|i| o[i] = x[i].wrapping_sub(paeth(a[i], b[i], c[i]))),
         }
     }
 }
@@ -579,21 +559,19 @@ mod tests {
     }
 
     #[test]
-    fn rows_pushed_as_they_come_give_the_same_file() {
+    fn bands_compressed_alone_in_any_order_give_the_same_file() {
         let (width, height, comps) = (45, 101, 3);
         let levels: Vec<u16> = samples(width * height * comps, 3).iter().map(|&b| b as u16).collect();
         let (data, bytes) = values(&levels, 255);
         let whole = encode(Pixels { data: &data, comps, width: width as u32, height: height as u32 }, true).concat();
-        let mut rows = Rows::new(width as u32, height as u32, comps, true);
-        let row = width * comps;
-        for piece in [1, 7, 8, 40, 33, 12].iter().scan(0, |at, &n| {
-            let piece = &bytes[*at * row..(*at + n) * row];
-            *at += n;
-            Some(piece)
-        }) {
-            rows.push(piece);
-        }
-        assert!(rows.finish().concat() == whole);
+        let layout = Layout::new(width as u32, height as u32, comps, true);
+        let band_bytes = BAND * width * comps;
+        let mut bands: Vec<(usize, Band)> = (0..layout.bands())
+            .rev()
+            .map(|k| (k, compress_band(&bytes[k * band_bytes..((k + 1) * band_bytes).min(bytes.len())], layout, k)))
+            .collect();
+        bands.sort_by_key(|b| b.0);
+        assert!(assemble(layout, bands.into_iter().map(|b| b.1).collect()).concat() == whole);
     }
 
     #[test]
