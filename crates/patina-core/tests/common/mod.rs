@@ -254,18 +254,93 @@ pub fn random_graph(rng: &mut Rng, max_nodes: usize) -> Graph {
     }
 }
 
+/// A random graph as [`random_graph`] draws them, grown: 2 to `max_nodes` nodes, about one
+/// in ten muted and one in twenty an instance of a library graph (its ports wired like a
+/// node's), and at least one wire into the output. Over the cost limit or not: the caller
+/// checks that compiling gives a program or diagnostics.
+pub fn grown_graph(rng: &mut Rng, max_nodes: usize) -> Graph {
+    let mut g = random_graph_with(rng, max_nodes.max(2), true);
+    let ids: Vec<String> = g.nodes.keys().filter(|id| *id != "out").cloned().collect();
+    for id in ids {
+        if rng.next_f32() < 0.1 {
+            g.nodes.get_mut(&id).expect("a node").muted = true;
+        }
+    }
+    g
+}
+
+/// Library graphs instanced by [`grown_graph`]: name, (input, type) and (output, type).
+type Instance =
+    (&'static str, Vec<(String, patina_core::value::ValueType)>, Vec<(String, patina_core::value::ValueType)>);
+
+fn instances() -> &'static [Instance] {
+    use patina_core::graph::GraphRef;
+    use patina_core::subgraph::{interface, Context};
+    static INSTANCES: std::sync::OnceLock<Vec<Instance>> = std::sync::OnceLock::new();
+    INSTANCES.get_or_init(|| {
+        ["brick_wall", "rust_layer", "height_blend", "grunge_spots", "cracks"]
+            .into_iter()
+            .map(|name| {
+                let node =
+                    Node { kind: "subgraph".into(), graph: Some(GraphRef::Library(name.into())), ..Node::default() };
+                let face = interface(&node, &Graph::default(), &Context::default())
+                    .unwrap_or_else(|e| panic!("library graph {name}: {e}"));
+                let ports = |ports: &[patina_core::subgraph::Port]| {
+                    ports.iter().filter_map(|p| Some((p.name.clone(), p.ty?))).collect::<Vec<_>>()
+                };
+                (name, ports(&face.inputs), ports(&face.outputs))
+            })
+            .collect()
+    })
+}
+
 fn random_graph_once(rng: &mut Rng, max_nodes: usize) -> Graph {
+    random_graph_with(rng, max_nodes, false)
+}
+
+fn random_graph_with(rng: &mut Rng, max_nodes: usize, grown: bool) -> Graph {
     use patina_core::node::{InputType, OutputType, ParamKind};
     use patina_core::value::ValueType;
     let kinds: Vec<&patina_core::node::NodeDef> =
         patina_core::nodes::REGISTRY.iter().copied().filter(|d| d.id != "output").collect();
-    let count = 1 + (rng.next_f32() * max_nodes as f32) as usize % max_nodes;
+    let count = if grown {
+        2 + (rng.next_f32() * (max_nodes - 1) as f32) as usize % (max_nodes - 1)
+    } else {
+        1 + (rng.next_f32() * max_nodes as f32) as usize % max_nodes
+    };
     let mut g = Graph::default();
     /// A node made so far: id, (output name, type) list, field-nesting depth.
     type Made = (String, Vec<(String, ValueType)>, usize);
     let mut made: Vec<Made> = Vec::new();
     let pick = |rng: &mut Rng, n: usize| (rng.next_f32() * n as f32) as usize % n.max(1);
     for k in 0..count {
+        if grown && rng.next_f32() < 0.05 {
+            let (name, inputs, outputs) = &instances()[pick(rng, instances().len())];
+            let mut node = Node {
+                kind: "subgraph".into(),
+                graph: Some(patina_core::graph::GraphRef::Library(name.to_string())),
+                ..Node::default()
+            };
+            node.params.insert("seed".into(), ParamValue::Int(pick(rng, 1000) as i64));
+            for (input, want) in inputs {
+                let candidates: Vec<(usize, usize)> = made
+                    .iter()
+                    .enumerate()
+                    .flat_map(|(i, (_, outs, _))| outs.iter().enumerate().map(move |(o, (_, t))| (i, o, *t)))
+                    .filter(|&(_, _, t)| t.converts_to(*want))
+                    .map(|(i, o, _)| (i, o))
+                    .collect();
+                if !candidates.is_empty() && rng.next_f32() < 0.5 {
+                    let (i, o) = candidates[pick(rng, candidates.len())];
+                    node.inputs.insert(input.clone(), Source::port(&made[i].0, &made[i].1[o].0));
+                }
+            }
+            let id = format!("{name}{k}").replace('_', "");
+            g.nodes.insert(id.clone(), node);
+            // An instance's outputs are computed once (they count as deep as they can).
+            made.push((id, outputs.clone(), 3));
+            continue;
+        }
         let def = kinds[pick(rng, kinds.len())];
         let mut node = Node { kind: def.id.into(), ..Node::default() };
         for p in def.params {
