@@ -220,6 +220,31 @@ fn a_graph_whose_cost_explodes_is_refused_before_it_runs() {
 }
 
 #[test]
+fn bakes_predicted_over_the_time_limit_are_refused_naming_the_node_and_nothing_written() {
+    let dir = scratch("time");
+    let out = dir.join("fbm.png");
+    let o = out.to_str().unwrap();
+    let needles = [
+        "graphs/fbm.ron: a 16384 x 16384 bake would take about",
+        "over the limit of 5 s (--max-time)",
+        "node `fbm` (fbm)",
+        "lower `fbm`'s octaves",
+    ];
+    check_exit(&patina(&["bake", "graphs/fbm.ron", "-o", o, "--size", "16384", "--max-time", "5s"]), 1, &needles);
+    // A buffer node's image is named with its own remedy.
+    let args =
+        ["bake", "graphs/cobblestones.ron", "-o", o, "--size", "16384", "--max-time", "10", "--max-memory", "1TB"];
+    check_exit(&patina(&args), 1, &["computing the image of node", "a smaller resolution"]);
+    assert!(std::fs::read_dir(&dir).unwrap().next().is_none(), "nothing written");
+    check_exit(&patina(&["bake", "graphs/fbm.ron", "-o", o, "--max-time", "soon"]), 2, &["`90s`, `10m`, `2h`"]);
+    // Under the default limit of 10 minutes the same graph bakes; `check` gives the prediction.
+    check_exit(&patina(&["bake", "graphs/fbm.ron", "-o", o, "--size", "64"]), 0, &[]);
+    let check = patina(&["check", "graphs/fbm.ron", "--size", "4096"]);
+    assert!(String::from_utf8_lossy(&check.stdout).contains("a bake at 4096 px, every channel: about"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn buffers_over_the_memory_limit_are_refused_with_the_figure_and_nothing_written() {
     let dir = scratch("memory");
     let out = dir.join("cobbles.png");

@@ -1,7 +1,7 @@
 //! `patina bake`: graphs to PNG or EXR files, one per channel, at any seed, with a JSON
 //! manifest scripts can read.
 
-use crate::cli::common::{check_jobs_memory, file_digest, prepared_program, rows_bar, start_gpu, usage, BatchArgs};
+use crate::cli::common::{check_jobs_cost, file_digest, prepared_program, rows_bar, start_gpu, usage, BatchArgs};
 use crate::cli::Session;
 use anyhow::{bail, Result};
 use patina::bake::{self, BitDepth, Channel};
@@ -126,11 +126,13 @@ pub fn exec(args: Args, session: &Session) -> Result<()> {
     if args.graph.len() > 1 && !pattern.contains("{graph}") {
         return Err(usage("several graphs would write to one file: put `{graph}` in the output name"));
     }
-    // Every graph's buffers are counted before the first is baked: a bake that cannot
-    // finish writes nothing.
-    let sizing = args.batch.sizing(width as u32, height as u32);
+    // Every graph's buffers and time are counted before the first is baked: a bake that
+    // cannot finish writes nothing.
+    let size = (width as u32, height as u32);
+    let sizing = args.batch.sizing(size.0, size.1);
     let jobs = args.batch.jobs(&args.graph);
-    check_jobs_memory(session, &jobs, &args.batch, sizing)?;
+    let normal = args.channel.0.contains(&Channel::Normal);
+    check_jobs_cost(session, &jobs, &args.batch, sizing, size, normal)?;
     let gpu = if args.gpu { Some(start_gpu("baking")?) } else { None };
     let mut done = Vec::new();
     for job in jobs {

@@ -13,8 +13,8 @@ use std::process::ExitCode;
 pub struct Args {
     /// The graph file (.ron).
     graph: PathBuf,
-    /// The output size to count buffer nodes' memory and texels at (relative resolutions
-    /// follow it).
+    /// The output size to predict a bake's time and count buffer nodes' memory and texels
+    /// at (relative resolutions follow it).
     #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..=65536))]
     size: u32,
 }
@@ -52,10 +52,30 @@ pub fn exec(args: Args, session: &Session) -> Result<ExitCode> {
         diags.len(),
         patina::cost::format_cost(cost)
     );
-    if let Some(program) = program.filter(|p| p.has_buffers()) {
-        print_footprint(&program, args.size)?;
+    if let Some(program) = program {
+        print_time(&program, args.size)?;
+        if program.has_buffers() {
+            print_footprint(&program, args.size)?;
+        }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// What a bake of every channel at `size` is predicted to take, and where most of it goes.
+fn print_time(program: &patina::compile::Program, size: u32) -> Result<()> {
+    use patina::cost::time::{duration, estimate};
+    let e = estimate(program, size, size, true);
+    let threads = rayon::current_num_threads();
+    let c = &e.costliest;
+    outln!(
+        "a bake at {size} px, every channel: about {} on one thread, {} on {threads} (predicted); most of it {} `{}` ({})",
+        duration(e.seconds),
+        duration(e.on(threads)),
+        if c.buffer { "computing the image of" } else { "the pixels through" },
+        c.node,
+        c.kind
+    );
+    Ok(())
 }
 
 /// The buffer nodes' sizes, texels and memory at an output of `size`, largest first.

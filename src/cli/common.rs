@@ -104,20 +104,39 @@ impl Sizing {
     }
 }
 
-/// Refuses, before any work, a graph (with the batch's preset and overrides) whose buffer images would
-/// not fit in memory.
-pub fn check_memory(session: &Session, graph: &Path, batch: &BatchArgs, sizing: Sizing) -> Result<()> {
+/// Refuses, before any work, a graph (with the batch's preset and overrides) whose buffer
+/// images would not fit in memory, or whose bake of `size` (`normal`: with a normal map) is
+/// predicted to take longer than `--max-time`.
+pub fn check_cost(
+    session: &Session,
+    graph: &Path,
+    batch: &BatchArgs,
+    sizing: Sizing,
+    size: (u32, u32),
+    normal: bool,
+) -> Result<()> {
     let program = load_with(session, graph, batch)?;
     let footprint = program.buffer_footprint(sizing.output, Some(program.output));
-    footprint.check(sizing.max_memory).map_err(|e| anyhow::anyhow!("{}: {e} (--max-memory)", graph.display()))
+    footprint.check(sizing.max_memory).map_err(|e| anyhow::anyhow!("{}: {e} (--max-memory)", graph.display()))?;
+    let estimate = patina::cost::time::estimate(&program, size.0, size.1, normal);
+    let limit = batch.max_time.unwrap_or(patina::cost::time::DEFAULT_MAX_SECONDS);
+    patina::cost::time::check_time(estimate, size, rayon::current_num_threads(), limit)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", graph.display()))
 }
 
-/// [`check_memory`] for each graph of `jobs`, once each: every job's buffers are counted
-/// before the first is baked.
-pub fn check_jobs_memory(session: &Session, jobs: &[Job<'_>], batch: &BatchArgs, sizing: Sizing) -> Result<()> {
+/// [`check_cost`] for each graph of `jobs`, once each: every job's buffers and time are
+/// counted before the first is baked.
+pub fn check_jobs_cost(
+    session: &Session,
+    jobs: &[Job<'_>],
+    batch: &BatchArgs,
+    sizing: Sizing,
+    size: (u32, u32),
+    normal: bool,
+) -> Result<()> {
     let mut graphs: Vec<&Path> = jobs.iter().map(|j| j.graph).collect();
     graphs.dedup();
-    graphs.into_iter().try_for_each(|graph| check_memory(session, graph, batch, sizing))
+    graphs.into_iter().try_for_each(|graph| check_cost(session, graph, batch, sizing, size, normal))
 }
 
 /// Loads and compiles `graph` with the batch's preset (`--values`) and overrides (`--set`).
@@ -243,6 +262,11 @@ pub struct BatchArgs {
     /// together do every job once; `patina manifest merge` joins their `--json` manifests.
     #[arg(long, value_parser = parse_shard, value_name = "K/N")]
     pub shard: Option<Shard>,
+    /// The longest a graph's bake may be predicted to take (`90s`, `10m`, `2h`); a graph
+    /// predicted to take longer (`patina check --size N` prints the prediction) is refused
+    /// before any work, naming the node that costs most. Default: 10 minutes.
+    #[arg(long, value_parser = patina::cost::time::parse_duration, value_name = "DURATION")]
+    pub max_time: Option<f64>,
 }
 
 /// One share of a batch: `--shard K/N`.

@@ -1,7 +1,7 @@
 //! `patina export`: bakes graphs with an export preset (packed channels, formats, the
 //! normal convention, a glTF scene, a MaterialX material) into a folder; `--list-presets` lists the presets.
 
-use crate::cli::common::{check_jobs_memory, file_digest, prepared_program, rows_bar, usage, BatchArgs};
+use crate::cli::common::{check_jobs_cost, file_digest, prepared_program, rows_bar, usage, BatchArgs};
 use crate::cli::Session;
 use anyhow::{Context, Result};
 use patina::bake;
@@ -79,10 +79,12 @@ pub fn exec(args: Args, session: &Session) -> Result<()> {
     bake::check_size(args.size, args.size, &preset.channels(), bake::BitDepth::Sixteen)?;
     let seeds = args.batch.seeds();
     check_names_apart(preset, out, args.graph.len(), seeds.len())?;
-    // Every graph's buffers are counted before the first is exported.
-    let sizing = args.batch.sizing(args.size as u32, args.size as u32);
+    // Every graph's buffers and time are counted before the first is exported (presets
+    // hold normal maps).
+    let size = (args.size as u32, args.size as u32);
+    let sizing = args.batch.sizing(size.0, size.1);
     let jobs = args.batch.jobs(&args.graph);
-    check_jobs_memory(session, &jobs, &args.batch, sizing)?;
+    check_jobs_cost(session, &jobs, &args.batch, sizing, size, true)?;
     let mut done = Vec::new();
     for job in jobs {
         let exported = export_one(&args, session, preset, job.graph, job.seed, out)?;

@@ -24,6 +24,8 @@
 //! or a plain `math` node, so [`MAX_COST`] evaluations per pixel is about 10 s for a
 //! 2048 x 2048 bake on one core, and [`WARN_COST`] about 1 s.
 
+pub mod time;
+
 use crate::diagnostic::{Diagnostic, Severity};
 pub use crate::ir::Costs;
 use crate::ir::{Binding, CompiledNode, ParamVal};
