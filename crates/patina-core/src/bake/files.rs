@@ -14,9 +14,6 @@ pub enum EncodeError {
     /// Not 1 to 4 components per pixel.
     #[error("a PNG has 1 to 4 components per pixel, not {0}")]
     Components(usize),
-    /// The encoder failed.
-    #[error("{0}")]
-    Png(#[from] png::EncodingError),
 }
 
 /// Pixels on their way to a file: `comps` values per pixel, interleaved, row-major

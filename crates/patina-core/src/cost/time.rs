@@ -152,8 +152,24 @@ pub fn duration(seconds: f64) -> String {
     }
 }
 
+/// Why a `--max-time` value is not a duration.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum DurationError {
+    /// A unit other than s, m or h.
+    #[error("unknown unit `{unit}` in `{text}`: use s, m or h (`90s`, `10m`, `2h`)")]
+    Unit {
+        /// The unit written.
+        unit: String,
+        /// The whole value.
+        text: String,
+    },
+    /// Not a positive number.
+    #[error("`{0}` is not a positive duration (`90s`, `10m`, `2h`)")]
+    Number(String),
+}
+
 /// `--max-time` values: seconds (`90`, `90s`), minutes (`10m`) or hours (`2h`).
-pub fn parse_duration(text: &str) -> Result<f64, String> {
+pub fn parse_duration(text: &str) -> Result<f64, DurationError> {
     let t = text.trim();
     let (number, unit) = match t.char_indices().find(|(_, c)| c.is_ascii_alphabetic()) {
         Some((k, _)) => t.split_at(k),
@@ -163,11 +179,11 @@ pub fn parse_duration(text: &str) -> Result<f64, String> {
         "s" => 1.0,
         "m" | "min" => 60.0,
         "h" => 3600.0,
-        other => return Err(format!("unknown unit `{other}` in `{text}`: use s, m or h (`90s`, `10m`, `2h`)")),
+        other => return Err(DurationError::Unit { unit: other.to_string(), text: text.to_string() }),
     };
     match number.trim().parse::<f64>() {
         Ok(n) if n.is_finite() && n > 0.0 => Ok(n * scale),
-        _ => Err(format!("`{text}` is not a positive duration (`90s`, `10m`, `2h`)")),
+        _ => Err(DurationError::Number(text.to_string())),
     }
 }
 
@@ -183,7 +199,7 @@ mod tests {
         assert_eq!(parse_duration(" 1.5 min "), Ok(90.0));
         assert!(parse_duration("0").is_err());
         assert!(parse_duration("NaN").is_err());
-        assert!(parse_duration("5 days").unwrap_err().contains("unknown unit"));
+        assert!(parse_duration("5 days").unwrap_err().to_string().contains("unknown unit `days`"));
         assert_eq!(duration(0.25), "0.25 s");
         assert_eq!(duration(40.0), "40 s");
         assert_eq!(duration(720.0), "12 min");
