@@ -18,10 +18,12 @@ pub static AMBIENT_OCCLUSION: NodeDef = NodeDef {
     label: "Ambient occlusion",
     category: crate::node::Category::Buffer,
     doc: "How much of the sky each point of a height field sees (horizon-based, after Bavoil and \
-          Sainz 2008): in 8 directions (turned by a random angle at each texel), the steepest rise `s` of the surface within `radius` \
+          Sainz 2008): in 8 directions, the steepest rise `s` of the surface within `radius` \
           (heights scaled by `depth`, in texture units) hides `s / sqrt(1 + s^2)` of that direction's \
-          sky; the output is 1 minus the average, raised to `contrast`. 1 on open ground, darker in \
-          creases, joints and at the foot of walls.",
+          sky; the output is 1 minus the average, raised to `contrast`. Each texel of a 4 x 4 tile \
+          turns the directions by its own sixteenth of their spacing and the result is averaged \
+          over 5 x 5 texels, so every point counts 128 directions, smoothly, with no grain. 1 on \
+          open ground, darker in creases, joints and at the foot of walls.",
     params: &[
         resolution(Resolution::OUTPUT),
         float("radius", "How far around a point is looked at, in texture units.", 0.03, 1.0e-3, 0.5)
@@ -44,8 +46,11 @@ pub static AMBIENT_OCCLUSION: NodeDef = NodeDef {
 const DIRECTIONS: usize = 8;
 /// Fixed-point scale of the march's coordinates (16 bits of a texel).
 const FIXED: f32 = 65536.0;
-/// How many turns of those directions texels choose from.
+/// How many turns of those directions texels choose from: one per texel of a 4 x 4 tile.
 const TURNS: usize = 16;
+/// The turn of each texel of a 4 x 4 tile (row by row), in the order of a Bayer matrix:
+/// neighbours look between each other's directions.
+const TILE: [usize; TURNS] = [0, 8, 2, 10, 12, 4, 14, 6, 3, 11, 1, 9, 15, 7, 13, 5];
 
 fn ambient_occlusion(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
@@ -78,50 +83,144 @@ pub struct Occlusion {
 
 /// The ambient occlusion of the height field `h` (`size x size`), one plane: 1 where the sky
 /// is open. Its work per texel is the same at any radius.
+///
+/// Each texel of a 4 x 4 tile looks in its own turn of the 8 directions ([`TILE`]), and the
+/// sky hidden is then averaged over 5 x 5 texels with weights `1/2, 1, 1, 1, 1/2` on each
+/// axis, which count every turn once: 128 directions in all, with no noise (interleaved
+/// sampling, Keller and Heidrich 2001). Texels across an edge are left out ([`Near`]). The texels of one turn in a row are every fourth,
+/// so the steps of a direction read contiguous heights, eight texels at a time.
 pub fn occlusion(h: &[f32], size: usize, look: &Occlusion) -> BufferImage {
     let Occlusion { radius, depth, steps, contrast, periodic } = *look;
     let steps = steps.max(2);
     // Heights are read at the level of detail of the steps' spacing (averaged over blocks
     // of `factor` texels): a wide radius at a large size neither aliases small bumps nor
     // strays over memory, and the work per texel stays the same at any size.
-    let factor = 1usize << ((radius / steps as f32).max(1.0).log2().floor() as u32).min(10);
-    let (coarse, side) = block_average(h, size, factor, periodic);
-    let march = March::new(radius, depth, steps, factor, size);
-    let coarse = Coarse::new(&coarse, side, march.reach(), periodic);
-    let mut image = BufferImage::new(size, 1).wrapping(periodic);
-    image.data.par_chunks_mut(size).enumerate().for_each_init(
+    let shift = ((radius / steps as f32).max(1.0).log2().floor() as u32).min(10);
+    let (coarse, side) = block_average(h, size, 1 << shift, periodic);
+    let march = March::new(radius, depth, steps, shift, size);
+    let lines = Lines::new(&coarse, side, march.reach(), shift, periodic);
+    let mut hidden = crate::kernels::plane::zeroed(size * size);
+    hidden.par_chunks_mut(size).enumerate().for_each_init(
         || Row::new(size),
-        |row, (y, out)| {
-            row.occlusion(&h[y * size..][..size], y, &march, &coarse);
-            let open = row.out.iter().map(|hidden| (1.0 - hidden / DIRECTIONS as f32).max(0.0));
-            if contrast == 1.0 {
-                out.iter_mut().zip(open).for_each(|(o, open)| *o = open);
-            } else {
-                out.iter_mut().zip(open).for_each(|(o, open)| *o = open.powf(contrast));
+        |row, (y, out)| row.occlusion(&h[y * size..][..size], y, &march, &lines, out),
+    );
+    let mut image = BufferImage::new(size, 1).wrapping(periodic);
+    let near = Near::new(depth);
+    image.data.par_chunks_mut(size).enumerate().for_each_init(
+        || Smoothing::new(size),
+        |smoothing, (y, out)| {
+            smoothing.pad(&hidden, h, size, y, periodic);
+            smoothing.row(&near, out);
+            if contrast != 1.0 {
+                out.iter_mut().for_each(|o| *o = o.powf(contrast));
             }
         },
     );
     image
 }
 
+/// The 5 x 5 texels the sky hidden is averaged over (see [`occlusion`]): each one's weight,
+/// `1/2, 1, 1, 1, 1/2` on each axis, and the most its height may differ from the centre's
+/// (its distance over the depth: a slope of 45 degrees) for it to count. Past an edge or
+/// down a wall the texels stay apart, and the edge stays sharp.
+struct Near {
+    weight: [f32; 25],
+    rise: [f32; 25],
+}
+
+impl Near {
+    fn new(depth: f32) -> Near {
+        let axis = [0.5, 1.0, 1.0, 1.0, 0.5];
+        let mut near = Near { weight: [0.0; 25], rise: [0.0; 25] };
+        for (t, (w, r)) in near.weight.iter_mut().zip(&mut near.rise).enumerate() {
+            let (dx, dy) = (t % 5, t / 5);
+            *w = axis[dx] * axis[dy];
+            let far = (((dx as f32 - 2.0).powi(2) + (dy as f32 - 2.0).powi(2)).sqrt()) / depth;
+            *r = if far.is_finite() { far } else { f32::MAX };
+        }
+        near
+    }
+}
+
+/// One row's average of the sky hidden: the 5 rows around it of the hidden sky and of the
+/// heights, each padded with 2 texels on both sides; the sums of weights and of weighted
+/// hidden sky.
+struct Smoothing {
+    hidden: [Vec<f32>; 5],
+    heights: [Vec<f32>; 5],
+    sum: Vec<f32>,
+    weights: Vec<f32>,
+}
+
+impl Smoothing {
+    fn new(size: usize) -> Smoothing {
+        let row = || vec![0.0; size + 4];
+        Smoothing {
+            hidden: std::array::from_fn(|_| row()),
+            heights: std::array::from_fn(|_| row()),
+            sum: vec![0.0; size],
+            weights: vec![0.0; size],
+        }
+    }
+
+    /// The rows around row `y` of the planes `hidden` and `h`.
+    fn pad(&mut self, hidden: &[f32], h: &[f32], size: usize, y: usize, periodic: bool) {
+        for (i, dy) in (-2..=2).enumerate() {
+            pad_row(hidden, size, y as isize + dy, periodic, &mut self.hidden[i]);
+            pad_row(h, size, y as isize + dy, periodic, &mut self.heights[i]);
+        }
+    }
+
+    /// The open sky of the row: 1 minus its average hidden sky over the directions.
+    fn row(&mut self, near: &Near, out: &mut [f32]) {
+        #[inline(always)]
+        fn each(smoothing: &mut Smoothing, near: &Near, out: &mut [f32]) {
+            let Smoothing { hidden, heights, sum, weights } = smoothing;
+            let size = out.len();
+            sum.fill(0.0);
+            weights.fill(0.0);
+            let centre = &heights[2][2..size + 2];
+            for t in 0..25 {
+                let (dx, dy) = (t % 5, t / 5);
+                let (w, limit) = (near.weight[t], near.rise[t]);
+                let taps = hidden[dy][dx..size + dx].iter().zip(&heights[dy][dx..size + dx]).zip(centre);
+                for ((s, ws), ((&sky, &h), &c)) in sum.iter_mut().zip(weights.iter_mut()).zip(taps) {
+                    let w = if (h - c).abs() <= limit { w } else { 0.0 };
+                    *s += w * sky;
+                    *ws += w;
+                }
+            }
+            for ((o, &s), &w) in out.iter_mut().zip(&*sum).zip(&*weights) {
+                *o = (1.0 - s / w / DIRECTIONS as f32).max(0.0);
+            }
+        }
+        let smoothing = self;
+        crate::kernels::simd_call!(each(smoothing: &mut Smoothing, near: &Near, out: &mut [f32]))
+    }
+}
+
 /// The march of each of [`TURNS`] rotations of the 8 directions, precomputed: for step
-/// `k` of direction `d`, the offsets in 1/65536 of a coarse texel for every turn, and
-/// `depth / r`. Each texel takes one turn by a hash of its position: fine noise rather
-/// than the star-shaped streaks one fixed set draws.
+/// `k` of direction `d` and each turn, how far its column is from the texel's (see
+/// [`March::columns`]) and its row's offset in 1/65536 of a coarse texel; and `depth / r`.
 struct March {
     steps: usize,
-    /// Each column's (and row's) position in 1/65536 of a coarse texel, half a texel on:
-    /// `>> 16` rounds to the nearest.
-    columns: Vec<i32>,
-    offsets: Vec<[[i32; TURNS]; 2]>,
+    /// Each row's position in 1/65536 of a coarse texel, half a texel on: `>> 16` rounds to
+    /// the nearest.
+    rows: Vec<i32>,
+    /// Per step and turn: the column it reads in [`Lines`] is the texel's own plus this.
+    columns: Vec<[i32; TURNS]>,
+    /// Per step and turn: the offset of its row, in 1/65536 of a coarse texel.
+    offsets: Vec<[i32; TURNS]>,
     scale: Vec<f32>,
 }
 
 impl March {
-    fn new(radius: f32, depth: f32, steps: usize, factor: usize, size: usize) -> March {
-        let to_coarse = 1.0 / factor as f32;
-        let columns = (0..size).map(|x| (((x as f32 + 0.5) * to_coarse - 0.5 + 0.5) * FIXED).round() as i32).collect();
-        let mut offsets = vec![[[0; TURNS]; 2]; DIRECTIONS * steps];
+    fn new(radius: f32, depth: f32, steps: usize, shift: u32, size: usize) -> March {
+        let factor = (1u32 << shift) as f32;
+        // Exact: `(2 y + 1) 2^15` over a power of two no larger than 2^10.
+        let rows = (0..size).map(|y| ((y as f32 + 0.5) / factor * FIXED).round() as i32).collect();
+        let mut columns = vec![[0; TURNS]; DIRECTIONS * steps];
+        let mut offsets = vec![[0; TURNS]; DIRECTIONS * steps];
         let mut scale = vec![0.0; DIRECTIONS * steps];
         for turn in 0..TURNS {
             for d in 0..DIRECTIONS {
@@ -129,144 +228,124 @@ impl March {
                 let (dy, dx) = a.sin_cos();
                 for k in 1..=steps {
                     let r = (radius * k as f32 / steps as f32).max(1.0);
-                    let fixed = |d: f32| (d * r / factor as f32 * FIXED).round() as i32;
+                    let fixed = |d: f32| (d * r / factor * FIXED).round() as i32;
                     let i = d * steps + k - 1;
-                    offsets[i][0][turn] = fixed(dx);
-                    offsets[i][1][turn] = fixed(dy);
+                    // The nearest coarse texel to column `x` moved by `ox` (1/65536 of a
+                    // coarse texel) is `((x + 1/2) 2^16 / factor + ox) >> 16`, which is
+                    // `(x + m) >> shift` with this `m`: read in coarse texels each
+                    // stretched back over `factor` columns, it is column `x + m`.
+                    columns[i][turn] = ((1 << (15 - shift)) + fixed(dx)) >> (16 - shift);
+                    offsets[i][turn] = fixed(dy);
                     scale[i] = depth / r;
                 }
             }
         }
-        March { steps, columns, offsets, scale }
+        March { steps, rows, columns, offsets, scale }
     }
 
-    /// The largest column offset of a step, in 1/65536 of a coarse texel.
-    fn reach(&self) -> i32 {
-        self.offsets.iter().flat_map(|o| o[0]).map(i32::abs).max().unwrap_or(0)
+    /// The farthest a step's column is from its texel's, in texels.
+    fn reach(&self) -> usize {
+        self.columns.iter().flatten().map(|m| m.unsigned_abs() as usize).max().unwrap_or(0)
     }
 }
 
-/// The heights at the steps' level of detail (see [`block_average`]), each row with
-/// `margin` more texels on both sides, wrapped or clamped as its edges are: a step then
-/// reads its column with no wrapping of its own.
-struct Coarse {
+/// The heights at the steps' level of detail (see [`block_average`]), each coarse texel
+/// stretched back over `1 << shift` columns, each row with `margin` more columns on both
+/// sides (wrapped or clamped as its edges are), and split into 4 phases by column modulo
+/// 4: the texels of one turn in a row, every fourth, then read one phase contiguously.
+struct Lines {
+    /// Per coarse row, the 4 phases one after the other, each `phase` long.
     h: Vec<f32>,
     side: usize,
-    /// From one row to the next: `side + 2 margin`.
-    stride: usize,
+    phase: usize,
     margin: usize,
     periodic: bool,
 }
 
-impl Coarse {
-    /// `plane` (`side x side`) padded for a march whose column offsets are at most
-    /// `reach` (in 1/65536 of a coarse texel).
-    fn new(plane: &[f32], side: usize, reach: i32, periodic: bool) -> Coarse {
-        // A texel's column is in `0..side` (in 1/65536, half a texel on), so a step's is
-        // within `reach` (rounded down) and one more of it.
-        let margin = (reach >> 16) as usize + 2;
-        let stride = side + 2 * margin;
-        let mut h = crate::kernels::plane::zeroed(stride * side);
-        for (row, out) in plane.chunks_exact(side).zip(h.chunks_exact_mut(stride)) {
-            for (j, o) in out.iter_mut().enumerate() {
-                *o = row[edge_near(j as i32 - margin as i32, side as i32, periodic) as usize];
+impl Lines {
+    /// `plane` (`side x side`, coarse texels of `1 << shift` texels) for a march whose
+    /// columns are at most `reach` texels from their texel's.
+    fn new(plane: &[f32], side: usize, reach: usize, shift: u32, periodic: bool) -> Lines {
+        // Whole coarse texels, so that stretching them keeps each where it was.
+        let margin = (reach >> shift) + 2;
+        let width = (side + 2 * margin) << shift;
+        let phase = width.div_ceil(4);
+        let mut h = crate::kernels::plane::zeroed(side * 4 * phase);
+        h.par_chunks_mut(4 * phase).zip(plane.par_chunks(side)).for_each(|(out, row)| {
+            for (p, out) in out.chunks_exact_mut(phase).enumerate() {
+                for (t, o) in out.iter_mut().enumerate() {
+                    let column = ((4 * t + p) >> shift) as i32 - margin as i32;
+                    *o = row[edge_near(column, side as i32, periodic) as usize];
+                }
             }
-        }
-        Coarse { h, side, stride, margin, periodic }
+        });
+        Lines { h, side, phase, margin: margin << shift, periodic }
+    }
+
+    /// The heights read by `count` texels `4 i + first` (`i` from 0) of a row, their
+    /// columns moved by `m`, from coarse row `y` (in 1/65536 of a coarse texel, half a
+    /// texel on).
+    fn read(&self, y: i32, first: usize, m: i32, count: usize) -> &[f32] {
+        let row = edge_near(y >> 16, self.side as i32, self.periodic) as usize;
+        let column = (first + self.margin).wrapping_add_signed(m as isize);
+        let start = row * 4 * self.phase + (column & 3) * self.phase + (column >> 2);
+        &self.h[start..][..count]
     }
 }
 
-/// One row's march. The row's texels are grouped by turn, so that within a group every
-/// texel's step has the same offsets and reads the same coarse row: each pass over a group
-/// is a simple loop over its texels (each simple enough to run in SIMD), per texel its
-/// position and height, the steepest rise of the direction so far, and the sky hidden.
+/// One row's march, one turn (every fourth texel) at a time: per texel of the turn its
+/// height, the steepest rise of the direction so far and the sky hidden.
 struct Row {
-    /// The row's texels in order of turn, and where each turn's group starts.
-    order: Vec<u32>,
-    starts: [usize; TURNS + 1],
-    /// Per texel of `order`: its column in 1/65536 of a coarse texel, its height, the
-    /// steepest rise so far and the sky hidden.
-    from: Vec<i32>,
     heights: Vec<f32>,
     steepest: Vec<f32>,
     hidden: Vec<f32>,
-    /// The row's hidden sky in texel order.
-    out: Vec<f32>,
 }
 
 impl Row {
     fn new(size: usize) -> Row {
-        Row {
-            order: vec![0; size],
-            starts: [0; TURNS + 1],
-            from: vec![0; size],
-            heights: vec![0.0; size],
-            steepest: vec![0.0; size],
-            hidden: vec![0.0; size],
-            out: vec![0.0; size],
-        }
+        let n = size.div_ceil(4);
+        Row { heights: vec![0.0; n], steepest: vec![0.0; n], hidden: vec![0.0; n] }
     }
 
     /// The sky hidden at each texel of row `y` (heights `h`), summed over the directions
-    /// in order, as a texel at a time would, into `out`.
-    fn occlusion(&mut self, h: &[f32], y: usize, march: &March, coarse: &Coarse) {
-        self.group(y);
-        // Columns of the padded coarse rows.
-        let margin = (coarse.margin as i32) << 16;
-        for (j, &x) in self.order.iter().enumerate() {
-            self.from[j] = march.columns[x as usize] + margin;
-            self.heights[j] = h[x as usize];
-        }
-        sky(self, march.columns[y], march, coarse);
-        for (&x, &hidden) in self.order.iter().zip(&self.hidden) {
-            self.out[x as usize] = hidden;
-        }
-    }
-
-    /// The row's texels sorted by their turn (a hash of the position), into `order` and
-    /// `starts`.
-    fn group(&mut self, y: usize) {
-        let turn = |x: usize| (crate::kernels::hash::hash2(x as i32, y as i32, 0x5eed) % TURNS as u32) as usize;
-        let mut counts = [0usize; TURNS + 1];
-        for x in 0..self.order.len() {
-            counts[turn(x) + 1] += 1;
-        }
-        for t in 0..TURNS {
-            counts[t + 1] += counts[t];
-        }
-        self.starts = counts;
-        for x in 0..self.order.len() {
-            let t = turn(x);
-            self.order[counts[t]] = x as u32;
-            counts[t] += 1;
+    /// in order, into `out`.
+    fn occlusion(&mut self, h: &[f32], y: usize, march: &March, lines: &Lines, out: &mut [f32]) {
+        for first in 0..4.min(h.len()) {
+            let count = (h.len() - first).div_ceil(4);
+            for (o, &h) in self.heights.iter_mut().zip(h[first..].iter().step_by(4)) {
+                *o = h;
+            }
+            let turn = TILE[(y & 3) * 4 + first];
+            sky(self, count, [march.rows[y], first as i32, turn as i32], march, lines);
+            for (o, &hidden) in out[first..].iter_mut().step_by(4).zip(&self.hidden) {
+                *o = hidden;
+            }
         }
     }
 }
 
-/// The sky hidden at each texel of `row` (grouped, with its columns and heights), whose
-/// row is `from_y` in 1/65536 of a coarse texel: every direction, step and group in one
-/// call of the CPU's widest SIMD copy.
-fn sky(row: &mut Row, from_y: i32, march: &March, coarse: &Coarse) {
+/// The sky hidden at the first `count` texels of `row` (one turn's, their heights in it):
+/// at = [their row in 1/65536 of a coarse texel, the first's column, the turn]. Every
+/// direction and step in one call of the CPU's widest SIMD copy.
+fn sky(row: &mut Row, count: usize, at: [i32; 3], march: &March, lines: &Lines) {
     #[inline(always)]
-    fn each(row: &mut Row, from_y: i32, march: &March, coarse: &Coarse) {
-        let Row { starts, from, heights, steepest, hidden, .. } = row;
-        let n = coarse.side as i32;
+    fn each(row: &mut Row, count: usize, at: [i32; 3], march: &March, lines: &Lines) {
+        let [from_y, first, turn] = at;
+        let (first, turn) = (first as usize, turn as usize);
+        let heights = &row.heights[..count];
+        let steepest = &mut row.steepest[..count];
+        let hidden = &mut row.hidden[..count];
         hidden.fill(0.0);
         for d in 0..DIRECTIONS {
             steepest.fill(0.0);
             for i in d * march.steps..(d + 1) * march.steps {
-                for turn in 0..TURNS {
-                    // Within a group every texel's step has the same offsets, so it reads
-                    // one coarse row. The nearest coarse texel: the rounding moves a step by
-                    // at most half its spacing, differently for every step and texel
-                    // (jitter, not bands). A march reaches at most half the image away
-                    // (radius <= 0.5).
-                    let [ox, oy] = [march.offsets[i][0][turn], march.offsets[i][1][turn]];
-                    let start = edge_near((from_y + oy) >> 16, n, coarse.periodic) as usize * coarse.stride;
-                    let line = &coarse.h[start..][..coarse.stride];
-                    let group = starts[turn]..starts[turn + 1];
-                    let (f, h0, s) = (&from[group.clone()], &heights[group.clone()], &mut steepest[group]);
-                    rise(s, f, h0, line, ox, march.scale[i]);
+                // The nearest coarse texel: the rounding moves a step by at most half its
+                // spacing, differently for every step and turn. A march reaches at most
+                // half the image away (radius <= 0.5).
+                let line = lines.read(from_y + march.offsets[i][turn], first, march.columns[i][turn], count);
+                let scale = march.scale[i];
+                for ((s, &q), &h0) in steepest.iter_mut().zip(line).zip(heights) {
+                    *s = s.max((q - h0) * scale);
                 }
             }
             for (hidden, &s) in hidden.iter_mut().zip(&*steepest) {
@@ -274,22 +353,7 @@ fn sky(row: &mut Row, from_y: i32, march: &March, coarse: &Coarse) {
             }
         }
     }
-    crate::kernels::simd_call!(each(row: &mut Row, from_y: i32, march: &March, coarse: &Coarse))
-}
-
-/// Each texel's steepest rise so far, with the coarse height it reads at column
-/// `(from + offset) >> 16` of the padded `line` (relative to its own height `h0`, times
-/// `scale`).
-#[inline(always)]
-fn rise(steepest: &mut [f32], from: &[i32], h0: &[f32], line: &[f32], offset: i32, scale: f32) {
-    let last = line.len() as i32 - 1;
-    for ((s, &from), h0) in steepest.iter_mut().zip(from).zip(h0) {
-        // The margin keeps the column on the line; the clamp makes it certain.
-        let q = ((from + offset) >> 16).clamp(0, last) as usize;
-        // SAFETY: `q` is in `0..line.len()` (clamped above; lines are never empty).
-        let q = unsafe { *line.get_unchecked(q) };
-        *s = s.max((q - h0) * scale);
-    }
+    crate::kernels::simd_call!(each(row: &mut Row, count: usize, at: [i32; 3], march: &March, lines: &Lines))
 }
 
 /// `plane` averaged over blocks of `factor x factor` texels (wrapping or clamping past its
@@ -394,4 +458,112 @@ fn bend_row(out: [&mut [f32]; 3], rows: [&[f32]; 3], scale: f32) {
         }
     }
     crate::kernels::simd_call!(each(out: [&mut [f32]; 3], rows: [&[f32]; 3], scale: f32))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// [`occlusion`] one texel at a time, straight from its definition: the turn of the
+    /// texel's place in its tile, each step's nearest coarse texel found from its position,
+    /// then the 5 x 5 average of the texels near its height.
+    fn one_at_a_time(h: &[f32], size: usize, look: &Occlusion) -> Vec<f32> {
+        let steps = look.steps;
+        let shift = ((look.radius / steps as f32).max(1.0).log2().floor() as u32).min(10);
+        let factor = (1u32 << shift) as f32;
+        let (coarse, side) = block_average(h, size, 1 << shift, look.periodic);
+        let fixed = |d: f32, r: f32| (d * r / factor * FIXED).round() as i32;
+        let at = |v: usize| ((v as f32 + 0.5) / factor * FIXED).round() as i32;
+        let near = |q: i32| edge_near(q >> 16, side as i32, look.periodic) as usize;
+        let mut hidden = vec![0.0f32; size * size];
+        for (i, hidden) in hidden.iter_mut().enumerate() {
+            let (x, y) = (i % size, i / size);
+            let turn = TILE[(y & 3) * 4 + (x & 3)];
+            for d in 0..DIRECTIONS {
+                let a = (d as f32 + turn as f32 / TURNS as f32) * std::f32::consts::TAU / DIRECTIONS as f32;
+                let (dy, dx) = a.sin_cos();
+                let mut s = 0.0f32;
+                for k in 1..=steps {
+                    let r = (look.radius * k as f32 / steps as f32).max(1.0);
+                    let q = coarse[near(at(y) + fixed(dy, r)) * side + near(at(x) + fixed(dx, r))];
+                    s = s.max((q - h[i]) * (look.depth / r));
+                }
+                *hidden += s / (1.0 + s * s).sqrt();
+            }
+        }
+        let n = size as isize;
+        let e = |v: usize, o: isize| edge(v as isize + o, n, look.periodic);
+        let axis = [0.5f32, 1.0, 1.0, 1.0, 0.5];
+        (0..size * size)
+            .map(|i| {
+                let (x, y) = (i % size, i / size);
+                let (mut sum, mut weights) = (0.0f32, 0.0f32);
+                for t in 0..25 {
+                    let (dx, dy) = (t % 5, t / 5);
+                    let j = e(y, dy as isize - 2) * size + e(x, dx as isize - 2);
+                    let far = ((dx as f32 - 2.0).powi(2) + (dy as f32 - 2.0).powi(2)).sqrt() / look.depth;
+                    if (h[j] - h[i]).abs() <= far {
+                        sum += axis[dx] * axis[dy] * hidden[j];
+                        weights += axis[dx] * axis[dy];
+                    }
+                }
+                let open = (1.0 - sum / weights / DIRECTIONS as f32).max(0.0);
+                if look.contrast == 1.0 {
+                    open
+                } else {
+                    open.powf(look.contrast)
+                }
+            })
+            .collect()
+    }
+
+    fn bumps(size: usize) -> Vec<f32> {
+        (0..size * size)
+            .map(|i| {
+                let (x, y) = ((i % size) as f32 / size as f32, (i / size) as f32 / size as f32);
+                let tau = std::f32::consts::TAU;
+                0.5 + 0.3 * (tau * 2.0 * x).sin() * (tau * 3.0 * y).cos() + 0.2 * (tau * (5.0 * x - 4.0 * y)).sin()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn occlusion_is_its_definition_one_texel_at_a_time() {
+        // Sizes that are and are not multiples of the tile; steps one texel apart and
+        // several (coarse heights); edges wrapped and clamped; a contrast.
+        for (size, radius, periodic, contrast) in [
+            (37, 6.0, true, 1.0),
+            (37, 6.0, false, 2.0),
+            (64, 40.0, true, 1.0),
+            (50, 30.0, false, 0.5),
+            (3, 2.0, true, 1.0),
+        ] {
+            let h = bumps(size);
+            let look = Occlusion { radius, depth: size as f32 * 0.2, steps: 5, contrast, periodic };
+            let ours = occlusion(&h, size, &look).data;
+            let theirs = one_at_a_time(&h, size, &look);
+            let same = ours.iter().zip(&theirs).all(|(a, b)| a.to_bits() == b.to_bits());
+            assert!(
+                same,
+                "size {size}, radius {radius}, periodic {periodic}: {:?} against {:?}",
+                &ours[..8],
+                &theirs[..8]
+            );
+        }
+    }
+
+    #[test]
+    fn open_ground_is_open_and_a_pit_is_dark() {
+        let size = 64;
+        let look = Occlusion { radius: 8.0, depth: 16.0, steps: 8, contrast: 1.0, periodic: true };
+        let flat = occlusion(&vec![0.3; size * size], size, &look).data;
+        assert!(flat.iter().all(|&v| v == 1.0), "flat ground sees the whole sky");
+        // A square pit 6 texels wide, 1 deep, in the middle.
+        let pit: Vec<f32> = (0..size * size)
+            .map(|i| if (29..35).contains(&(i % size)) && (29..35).contains(&(i / size)) { 0.0 } else { 1.0 })
+            .collect();
+        let open = occlusion(&pit, size, &look).data;
+        let (centre, far) = (open[32 * size + 32], open[5 * size + 5]);
+        assert!(centre < 0.5 && far == 1.0, "the pit's floor {centre}, open ground {far}");
+    }
 }
