@@ -57,25 +57,44 @@ fn regions(inside: &[bool], size: usize, periodic: bool) -> Regions {
     Regions { rows, runs, region, turns, found }
 }
 
-/// The runs of inside texels of every row, in order, with each row's first run.
+/// The runs of inside texels of every row, in order, with each row's first run: bands of
+/// rows found in parallel, then put end to end.
 fn row_runs(inside: &[bool], size: usize) -> (Vec<usize>, Vec<Run>) {
-    let mut rows = Vec::with_capacity(size + 1);
-    let mut runs = Vec::new();
-    for row in inside.chunks_exact(size) {
-        rows.push(runs.len());
-        let mut x = 0;
-        while x < size {
-            let x0 = next_change(row, x, false);
-            if x0 == size {
-                break;
+    const BAND: usize = 64;
+    let bands: Vec<(Vec<usize>, Vec<Run>)> = inside
+        .par_chunks(size * BAND)
+        .map(|band| {
+            let (mut rows, mut runs) = (Vec::with_capacity(BAND), Vec::new());
+            for row in band.chunks_exact(size) {
+                rows.push(runs.len());
+                runs_of(row, &mut runs);
             }
-            let x1 = next_change(row, x0, true);
-            runs.push(Run { x0: x0 as u32, x1: x1 as u32 });
-            x = x1;
-        }
+            (rows, runs)
+        })
+        .collect();
+    let mut rows = Vec::with_capacity(size + 1);
+    let mut runs = Vec::with_capacity(bands.iter().map(|b| b.1.len()).sum());
+    for (starts, band) in bands {
+        rows.extend(starts.iter().map(|s| s + runs.len()));
+        runs.extend(band);
     }
     rows.push(runs.len());
     (rows, runs)
+}
+
+/// The runs of inside texels of `row`, in order, onto `runs`.
+fn runs_of(row: &[bool], runs: &mut Vec<Run>) {
+    let size = row.len();
+    let mut x = 0;
+    while x < size {
+        let x0 = next_change(row, x, false);
+        if x0 == size {
+            break;
+        }
+        let x1 = next_change(row, x0, true);
+        runs.push(Run { x0: x0 as u32, x1: x1 as u32 });
+        x = x1;
+    }
 }
 
 /// The first texel from `from` on that is not `now`, or the row's length: eight texels at a
