@@ -42,6 +42,9 @@ pub(super) struct BakeDialog {
     /// What the buffer nodes will cost at the size shown: the size it was counted at and
     /// the words said (counted again when the size changes or the dialog opens).
     pub(super) buffers: Option<(u32, String, bool)>,
+    /// The predicted time at the size shown: the size and whether the normal map is
+    /// baked, the words said, and whether it is over the command line's default limit.
+    pub(super) time: Option<((u32, bool), String, bool)>,
 }
 
 impl Default for BakeDialog {
@@ -61,6 +64,7 @@ impl Default for BakeDialog {
             preset: None,
             shader: crate::materialx::Shader::default(),
             buffers: None,
+            time: None,
         }
     }
 }
@@ -133,6 +137,12 @@ impl Editor {
                 if let Some((text, over)) = self.buffers_said() {
                     ui.label("Buffers");
                     let color = if over { ui.visuals().error_fg_color } else { ui.visuals().weak_text_color() };
+                    ui.label(egui::RichText::new(text).color(color));
+                    ui.end_row();
+                }
+                if let Some((text, long)) = self.time_said() {
+                    ui.label("Time");
+                    let color = if long { ui.visuals().warn_fg_color } else { ui.visuals().weak_text_color() };
                     ui.label(egui::RichText::new(text).color(color));
                     ui.end_row();
                 }
@@ -295,6 +305,43 @@ impl Editor {
         (!text.is_empty()).then(|| (text.clone(), *over))
     }
 
+    /// What the bake is predicted to take at the dialog's size on this machine's threads
+    /// (`patina check`'s prediction), and whether that is longer than `patina bake` runs
+    /// without `--max-time`: said, not refused, since a bake here runs beside the editor
+    /// and Cancel stops it.
+    fn time_said(&mut self) -> Option<(String, bool)> {
+        let normal = self.bake.preset.is_some() || self.bake.channels.get("normal").copied().unwrap_or(false);
+        let key = (self.bake.size, normal);
+        if self.bake.time.as_ref().is_none_or(|(k, ..)| *k != key) {
+            let Ok(program) = crate::compile::compile_in(&self.graph, &self.resolver().context()) else {
+                // An invalid graph says so when baked; nothing to predict.
+                self.bake.time = Some((key, String::new(), false));
+                return None;
+            };
+            let estimate = crate::cost::time::estimate(&program, key.0, key.0, normal);
+            let threads = rayon::current_num_threads();
+            let seconds = estimate.on(threads);
+            let long = seconds > crate::cost::time::DEFAULT_MAX_SECONDS;
+            let c = &estimate.costliest;
+            let what = if c.buffer { "computing the image of" } else { "the pixels through" };
+            let mut text = format!(
+                "about {} on {threads} thread(s) (predicted); most of it {what} `{}`",
+                crate::cost::time::duration(seconds),
+                c.node
+            );
+            if long {
+                text += if c.buffer {
+                    ": a smaller resolution there bakes faster"
+                } else {
+                    ": bake smaller to bake faster"
+                };
+            }
+            self.bake.time = Some((key, text, long));
+        }
+        let (_, text, long) = self.bake.time.as_ref()?;
+        (!text.is_empty()).then(|| (text.clone(), *long))
+    }
+
     /// Opens the bake dialog, its folder the graph's own (the working folder for an
     /// untitled graph) unless one was chosen.
     pub(super) fn open_bake_dialog(&mut self) {
@@ -314,6 +361,7 @@ impl Editor {
         }
         self.bake.open = true;
         self.bake.buffers = None;
+        self.bake.time = None;
     }
 
     fn bake_failed(&mut self, message: String) {

@@ -87,8 +87,21 @@ fn the_bake_dialog_says_the_buffers_size_and_refuses_one_over_the_memory_limit()
     h.get_by_role(egui::accesskit::Role::SpinButton).set_value_accesskit(2048.0);
     steps(&mut h, 2);
     assert!(h.query_by_label_contains("computed at 2048 px, 84 MB of memory").is_some());
-    h.get_by_role(egui::accesskit::Role::SpinButton).set_value_accesskit(4096.0);
-    steps(&mut h, 2);
+    // The predicted time, as `patina check --size 2048` says it, counted again at 4096.
+    let threads = rayon::current_num_threads();
+    let program = patina::compile::compile(&patina::file::load(&graph_path).unwrap()).unwrap();
+    for size in [2048, 4096] {
+        if size == 4096 {
+            h.get_by_role(egui::accesskit::Role::SpinButton).set_value_accesskit(4096.0);
+            steps(&mut h, 2);
+        }
+        let seconds = patina::cost::time::estimate(&program, size, size, false).on(threads);
+        let time = format!(
+            "about {} on {threads} thread(s) (predicted); most of it computing the image of `bevel`",
+            patina::cost::time::duration(seconds)
+        );
+        assert!(h.query_by_label_contains(&time).is_some(), "at {size}: {time}");
+    }
     assert!(h.query_by_label_contains("too large: the buffer nodes need 336 MB").is_some());
     h.get_by_role_and_label(egui::accesskit::Role::Button, "Bake").click();
     steps(&mut h, 2);

@@ -13,7 +13,7 @@ mod support;
 
 use support::gpu;
 
-use common::{example_graphs, graph_for, program, random_graph, random_param, Rng};
+use common::{example_graphs, graph_for, grown_graph, program, random_param, Rng};
 use patina_core::bake::{bake, quantize, Channel};
 use patina_core::compile::{compile, Program};
 use patina_core::node::{NodeDef, ParamKind};
@@ -206,32 +206,104 @@ fn every_example_graph_bakes_the_same_on_cpu_and_gpu_to_one_level() {
     }
 }
 
+/// How far from a sample the CPU looks for a jump or a slope too steep to compare at, on
+/// each axis both ways: rounding moves a jump by far less.
+const NEAR: f32 = 1e-4;
+
+/// One level of an 8-bit file.
+const LEVEL: f32 = 1.0 / 255.0;
+
+/// Grown graphs (2 to 200 nodes, muted nodes and library instances; `common::grown_graph`)
+/// give the same values on CPU and GPU within one level of an 8-bit file, at every output
+/// of the output node and every sample, away from jumps: a sample counts unless the CPU
+/// itself changes by more than a level within [`NEAR`] of it (a node's jump, or a slope so
+/// steep that f32 rounding alone moves it a level). No graph may fail.
 #[test]
-fn random_graphs_agree_on_cpu_and_gpu() {
+fn grown_graphs_agree_on_cpu_and_gpu_away_from_jumps() {
+    grown_graphs_agree(0..40);
+}
+
+/// [`grown_graphs_agree_on_cpu_and_gpu_away_from_jumps`] for 400 more seeds:
+/// `cargo test -p patina-gpu --release --test gpu -- --ignored`.
+#[test]
+#[ignore = "400 graphs on the GPU: minutes"]
+fn many_more_grown_graphs_agree_on_cpu_and_gpu() {
+    grown_graphs_agree(40..440);
+}
+
+/// Every grown graph of `seeds` that compiles agrees (see
+/// [`grown_graphs_agree_on_cpu_and_gpu_away_from_jumps`]); a failure names its seed and
+/// writes its graph, whole and shrunk to what still disagrees ([`common::shrink::shrink`]), to
+/// `target/test-output/gpu_graph_<seed>.ron` and `..._small.ron`.
+fn grown_graphs_agree(seeds: std::ops::Range<u64>) {
     let Some(gpu) = gpu() else { return };
-    let points = Rng(8).points(256, -1.0, 2.0);
-    let mut failures = Vec::new();
-    for seed in 0..60u64 {
-        let graph = random_graph(&mut Rng(10_000 + seed), 20);
-        let mut p = compile(&graph).unwrap();
+    let points = Rng(81).points(192, -1.0, 2.0);
+    let (mut failures, mut compared) = (Vec::new(), 0);
+    for seed in seeds.clone() {
+        let graph = grown_graph(&mut Rng(0x6E0 + seed), 200);
+        let Ok(mut p) = compile(&graph) else { continue };
         common::prepare_small(&mut p);
-        let cpu = p.eval_output(&common::batch(&points));
-        // Compare the base colour through the output node's first output.
-        let g = gpu.eval_node(&p, p.output, 0, &points).unwrap();
-        let over = (0..points.len())
-            .filter(|&k| (0..4).any(|c| difference(cpu[0].channel(c)[k], g[k][c]) > TOLERANCE))
-            .count();
-        // Random graphs mix discontinuous nodes and chains that amplify rounding, so the
-        // bound is on the fraction of differing samples.
-        if over as f64 > 0.02 * points.len() as f64 {
+        compared += 1;
+        if let Err(e) = agree_away_from_jumps(gpu, &p, &points) {
+            let file = common::output_path(&format!("gpu_graph_{seed}.ron"));
+            std::fs::write(&file, patina_core::file::to_string(&graph)).unwrap();
+            let disagrees = |g: &patina_core::graph::Graph| {
+                compile(g).is_ok_and(|mut p| {
+                    common::prepare_small(&mut p);
+                    agree_away_from_jumps(gpu, &p, &points).is_err()
+                })
+            };
+            let small = common::shrink::shrink(&graph, disagrees);
+            let small_file = common::output_path(&format!("gpu_graph_{seed}_small.ron"));
+            std::fs::write(&small_file, patina_core::file::to_string(&small)).unwrap();
             failures.push(format!(
-                "seed {seed}: {over}/{} samples differ\n{}",
-                points.len(),
-                patina_core::file::to_string(&graph)
+                "seed {seed} ({} nodes, {}): {e}\n  shrunk to {} nodes: {}",
+                graph.nodes.len(),
+                file.display(),
+                small.nodes.len(),
+                small_file.display()
             ));
         }
     }
-    assert!(failures.len() <= 1, "{} of 60 random graphs disagree; first:\n{}", failures.len(), failures[0]);
+    assert!(compared >= seeds.count() * 3 / 4, "only {compared} graphs compiled");
+    assert!(failures.is_empty(), "{} of {compared} grown graphs disagree:\n{}", failures.len(), failures.join("\n"));
+}
+
+/// Whether every output of `p`'s output node agrees at `points` (see
+/// [`grown_graphs_agree_on_cpu_and_gpu_away_from_jumps`]), or the first sample that does not.
+fn agree_away_from_jumps(gpu: &Gpu, p: &Program, points: &[[f32; 3]]) -> Result<(), String> {
+    let cpu = p.eval_output(&common::batch(points));
+    let moved: Vec<Vec<patina_core::value::Value>> = (0..6)
+        .map(|m| {
+            let shifted: Vec<[f32; 3]> = points
+                .iter()
+                .map(|q| {
+                    let mut q = *q;
+                    q[m / 2] += if m % 2 == 0 { NEAR } else { -NEAR };
+                    q
+                })
+                .collect();
+            p.eval_output(&common::batch(&shifted))
+        })
+        .collect();
+    for (o, c) in cpu.iter().enumerate() {
+        let g = gpu.eval_node(p, p.output, o, points).map_err(|e| format!("output {o}: {e}"))?;
+        for ch in 0..c.ty().channels() {
+            for (k, (&here, gpu)) in c.channel(ch).iter().zip(&g).enumerate() {
+                if moved.iter().any(|m| difference(here, m[o].channel(ch)[k]) > LEVEL) {
+                    continue;
+                }
+                let d = difference(here, gpu[ch]);
+                if d > LEVEL {
+                    return Err(format!(
+                        "output {o} channel {ch} at {:?}: CPU {here}, GPU {} ({d} apart)",
+                        points[k], gpu[ch]
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 #[test]

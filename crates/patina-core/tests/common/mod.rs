@@ -6,6 +6,8 @@ use patina_core::graph::{Graph, Node, ParamValue, Source};
 use patina_core::value::{Batch, Value};
 use std::path::PathBuf;
 
+pub mod shrink;
+
 /// The workspace's top folder, where `graphs/` and the test data (`tests/golden`,
 /// `tests/broken`, `tests/snapshots`) live, whichever crate's tests include this module.
 pub fn root() -> PathBuf {
