@@ -238,6 +238,8 @@ fn the_materialx_material_reads_the_files_written_beside_it() {
                 "materialx",
                 "--shader",
                 shader,
+                "--materialx",
+                "baked",
                 "-o",
                 out.to_str().unwrap(),
                 "--size",
@@ -274,4 +276,47 @@ fn the_materialx_material_reads_the_files_written_beside_it() {
         ],
     );
     check_exit(&o, 2, &["--shader: preset `gltf` writes no MaterialX material"]);
+}
+
+#[test]
+fn the_materialx_graph_is_translated_with_what_has_no_counterpart_baked_beside_it() {
+    let dir = scratch("materialx-graph");
+    let cfg = dir.join("config");
+    let export = |graph: &str, mode: &str| {
+        let out = dir.join(format!("{mode}-{graph}"));
+        let args = [
+            "export",
+            graph,
+            "--preset",
+            "materialx",
+            "--materialx",
+            mode,
+            "-o",
+            out.to_str().unwrap(),
+            "--size",
+            "16",
+        ];
+        (patina_in(&cfg, &args), out)
+    };
+    // Hybrid: the ramps and maths translated, the fBm baked once as a 16-bit grey PNG.
+    let (o, out) = export("graphs/fbm.ron", "hybrid");
+    check_exit(&o, 0, &[]);
+    let text = std::fs::read_to_string(out.join("fbm.mtlx")).unwrap();
+    assert!(text.contains("<!-- fbm: Patina's graph as a MaterialX material. -->"), "{text}");
+    assert!(text.contains("<mix ") && text.contains(r#"<convert name="base_color_rgb" type="color3">"#), "{text}");
+    assert_eq!(text.matches("type=\"filename\"").count(), 2, "the fBm and the normal map: {text}");
+    let (_, comps) = pixels(&out.join("fbm_fbm_value.png"));
+    assert_eq!(comps, 1);
+    // Procedural: MaterialX's own noise, nothing baked but the normal map.
+    let (o, out) = export("graphs/fbm.ron", "procedural");
+    check_exit(&o, 0, &[]);
+    let text = std::fs::read_to_string(out.join("fbm.mtlx")).unwrap();
+    assert!(text.contains("<fractal3d ") && !text.contains("fbm_fbm_value.png"), "{text}");
+    // A node without a counterpart refuses procedural mode before any work.
+    let (o, out) = export("graphs/wood.ron", "procedural");
+    check_exit(&o, 1, &["node `plank` (transform) has no MaterialX counterpart: export with --materialx hybrid"]);
+    assert!(!out.join("wood.mtlx").exists() && !out.join("wood_base_color.png").exists());
+    let (o, _) = export("graphs/wood.ron", "painted");
+    check_exit(&o, 2, &["`painted` is not a MaterialX mode: hybrid, baked, procedural"]);
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -8,7 +8,7 @@ use patina::bake;
 use patina::export::{self, ExportRequest, Preset, Presets, Written};
 use patina::gltf::GltfMesh;
 use patina::json::quote as json_string;
-use patina::materialx::Shader;
+use patina::materialx::{Mode as MaterialXMode, Shader};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -37,6 +37,13 @@ pub struct Args {
     /// gltf_pbr, standard_surface or open_pbr_surface.
     #[arg(long, default_value = "gltf_pbr", value_parser = parse_shader)]
     shader: Shader,
+    /// How a MaterialX preset's material holds the graph: hybrid (the nodes with a
+    /// faithful MaterialX counterpart translated, editable in any MaterialX tool, the
+    /// rest baked beside it as EXR images), baked (every channel a baked map) or
+    /// procedural (MaterialX nodes only, noise approximated; refused for a graph with a
+    /// node that has no counterpart). docs/materialx.md lists every node.
+    #[arg(long, default_value = "hybrid", value_parser = parse_materialx_mode)]
+    materialx: MaterialXMode,
     /// A folder of the user's presets (`NAME.ron`), besides `presets` in Patina's settings
     /// folder; may be given several times.
     #[arg(long = "presets", value_name = "DIR")]
@@ -75,6 +82,9 @@ pub fn exec(args: Args, session: &Session) -> Result<()> {
     let preset = presets.get(name).map_err(|e| usage(&e.to_string()))?;
     if args.shader != Shader::GltfPbr && preset.materialx.is_none() {
         return Err(usage(&format!("--shader: preset `{name}` writes no MaterialX material")));
+    }
+    if args.materialx != MaterialXMode::default() && preset.materialx.is_none() {
+        return Err(usage(&format!("--materialx: preset `{name}` writes no MaterialX material")));
     }
     bake::check_size(args.size, args.size, &preset.channels(), bake::BitDepth::Sixteen)?;
     let seeds = args.batch.seeds();
@@ -130,7 +140,8 @@ fn export_one(
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create the output folder {}", dir.display()))?;
     let size = args.size as u32;
     let mesh = GltfMesh::from_name(&args.mesh).unwrap_or_default();
-    let request = ExportRequest { width: size, height: size, graph: name, seed, dir, mesh, shader: args.shader };
+    let (shader, materialx) = (args.shader, args.materialx);
+    let request = ExportRequest { width: size, height: size, graph: name, seed, dir, mesh, shader, materialx };
     let bar = rows_bar(graph, size as u64);
     let files = export::export(&program, preset, &request, &|done, _| bar.set_position(done), &|| false);
     bar.finish_and_clear();
@@ -201,6 +212,13 @@ fn manifest(done: &[Exported], args: &Args, preset: &Preset) -> Result<String> {
 }
 
 /// `--shader open_pbr_surface`: one of the MaterialX shaders.
+fn parse_materialx_mode(s: &str) -> Result<MaterialXMode, String> {
+    MaterialXMode::from_name(s).ok_or_else(|| {
+        let names: Vec<&str> = MaterialXMode::ALL.iter().map(|m| m.name()).collect();
+        format!("`{s}` is not a MaterialX mode: {}", names.join(", "))
+    })
+}
+
 fn parse_shader(s: &str) -> Result<Shader, String> {
     Shader::from_name(s).ok_or_else(|| {
         let names: Vec<&str> = Shader::ALL.iter().map(|s| s.name()).collect();

@@ -39,6 +39,8 @@ pub(super) struct BakeDialog {
     pub(super) preset: Option<String>,
     /// The surface shader of a MaterialX preset's material.
     pub(super) shader: crate::materialx::Shader,
+    /// How that material holds the graph (translated nodes, baked maps or both).
+    pub(super) materialx: crate::materialx::Mode,
     /// What the buffer nodes will cost at the size shown: the size it was counted at and
     /// the words said (counted again when the size changes or the dialog opens).
     pub(super) buffers: Option<(u32, String, bool)>,
@@ -63,6 +65,7 @@ impl Default for BakeDialog {
             presets: crate::export::Presets::default(),
             preset: None,
             shader: crate::materialx::Shader::default(),
+            materialx: crate::materialx::Mode::default(),
             buffers: None,
             time: None,
         }
@@ -106,6 +109,7 @@ impl Editor {
                 dir: folder.into(),
                 mesh,
                 shader: self.bake.shader,
+                materialx: self.bake.materialx,
             };
             return Some(BakeWork::Preset(Box::new(preset), request));
         }
@@ -261,6 +265,21 @@ impl Editor {
                 ui.horizontal(|ui| {
                     for shader in crate::materialx::Shader::ALL {
                         ui.radio_value(&mut self.bake.shader, shader, shader.name());
+                    }
+                });
+                ui.end_row();
+                ui.label("Graph");
+                ui.horizontal(|ui| {
+                    for mode in crate::materialx::Mode::ALL {
+                        ui.radio_value(&mut self.bake.materialx, mode, mode.name()).on_hover_text(match mode {
+                            crate::materialx::Mode::Hybrid => {
+                                "The nodes MaterialX has a faithful counterpart for, translated and editable; the rest baked beside it"
+                            }
+                            crate::materialx::Mode::Baked => "Every channel a baked map",
+                            crate::materialx::Mode::Procedural => {
+                                "MaterialX nodes only, noise approximated; refused if a node has no counterpart"
+                            }
+                        });
                     }
                 });
                 ui.end_row();

@@ -473,6 +473,9 @@ pub struct ExportRequest {
     pub mesh: crate::gltf::GltfMesh,
     /// The MaterialX document's surface shader.
     pub shader: crate::materialx::Shader,
+    /// How the MaterialX document writes the graph: baked maps, translated nodes with the
+    /// rest baked (the default), or translated nodes only.
+    pub materialx: crate::materialx::Mode,
 }
 
 /// `pattern` with the placeholders filled in.
@@ -500,12 +503,77 @@ pub fn export(
     progress: &(dyn Fn(u64, u64) + Sync),
     cancel: &(dyn Fn() -> bool + Sync),
 ) -> Result<Vec<Written>, BakeError> {
+    // Translated first: a procedural export of a graph that cannot be is refused before
+    // any work.
+    let translated = match (&preset.materialx, request.materialx) {
+        (Some(_), mode) if mode != crate::materialx::Mode::Baked => {
+            Some(crate::materialx::translate::translate(program, mode, &request.graph, &TRANSLATED.map(|(_, k)| k))?)
+        }
+        _ => None,
+    };
     let channels = preset.channels();
     let mut images = bake::bake(program, request.width, request.height, &channels, progress, cancel)?;
     if preset.normal == NormalConvention::DirectX {
         bake::to_directx(&mut images);
     }
-    write_preset(&images, preset, request)
+    let mut written = write_preset(&images, preset, request)?;
+    if let (Some(roles), Some((translation, nodes))) = (&preset.materialx, translated) {
+        // The baked-maps document the preset wrote is replaced by the graph's.
+        written.retain(|w| w.format != "mtlx");
+        written.extend(write_graph_materialx(program, preset, roles, request, &translation, &nodes)?);
+    }
+    Ok(written)
+}
+
+/// The roles a hybrid or procedural MaterialX document translates, and the Output node's
+/// input each comes from (the normal map stays a baked file: Patina's is its own).
+const TRANSLATED: [(crate::materialx::Role, usize); 4] = [
+    (crate::materialx::Role::BaseColor, 0),
+    (crate::materialx::Role::Roughness, 2),
+    (crate::materialx::Role::Metallic, 3),
+    (crate::materialx::Role::Occlusion, 5),
+];
+
+/// Writes `{graph}.mtlx` holding `translation` (its nodes `nodes` giving the [`TRANSLATED`]
+/// roles), the normal map read from the preset's file, and the images the translation
+/// reads, baked beside it as 16-bit PNGs.
+fn write_graph_materialx(
+    program: &Program,
+    preset: &Preset,
+    roles: &MaterialXRoles,
+    request: &ExportRequest,
+    translation: &crate::materialx::translate::Translation,
+    nodes: &[String],
+) -> Result<Vec<Written>, BakeError> {
+    let mut written = Vec::new();
+    let mut translation = translation.clone();
+    for (k, image) in translation.images.clone().iter().enumerate() {
+        let path = request.dir.join(&image.file);
+        let mut data = crate::materialx::translate::bake_image(program, image, request.width, request.height);
+        crate::materialx::translate::finish(&mut translation, k, &mut data);
+        let comps = image.ty.channels();
+        let pixels = Pixels { data: &data, comps, width: request.width, height: request.height };
+        bake::write_pixels(pixels, Format::Png, BitDepth::Sixteen, &path)?;
+        let node = &program.nodes[image.node];
+        let holds = format!("node `{}` ({}), output `{}`", node.id, node.def.id, node.def.outputs[image.output].name);
+        written.push(Written { path, holds, format: "png", bits: 16 });
+    }
+    let mut textures = Vec::new();
+    for (role, _, name) in roles.each() {
+        let Some(file) = name.as_deref().and_then(|n| preset.file(n)) else { continue };
+        if role == crate::materialx::Role::Normal {
+            textures.push(crate::materialx::Texture { role, file: file_name(&file.name, file, request), srgb: false });
+        }
+    }
+    let translated: Vec<(crate::materialx::Role, String)> =
+        TRANSLATED.iter().zip(nodes).map(|((role, _), node)| (*role, node.clone())).collect();
+    let text = crate::materialx::graph_document(&request.graph, request.shader, &textures, &translation, &translated);
+    let path = request.dir.join(format!("{}.mtlx", request.graph));
+    crate::file::write_atomic(&path, text.as_bytes())
+        .map_err(|e| BakeError::Write { path: path.display().to_string(), message: e.to_string() })?;
+    let holds = format!("MaterialX material ({}, {})", request.shader.name(), request.materialx.name());
+    written.push(Written { path, holds, format: "mtlx", bits: 0 });
+    Ok(written)
 }
 
 /// Writes `preset`'s files from baked `images` (which hold every channel it needs).

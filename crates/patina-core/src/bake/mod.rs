@@ -211,6 +211,9 @@ pub enum BakeError {
     /// The bake was cancelled by its caller.
     #[error("bake cancelled")]
     Cancelled,
+    /// A procedural MaterialX export of a graph with a node MaterialX has no counterpart for.
+    #[error(transparent)]
+    MaterialX(#[from] crate::materialx::translate::NoCounterpart),
 }
 
 /// The most memory a bake may plan to use.

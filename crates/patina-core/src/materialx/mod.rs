@@ -1,12 +1,17 @@
-//! MaterialX documents (`.mtlx`, MaterialX 1.39) of a baked material: a `surfacematerial`
-//! whose surface shader (glTF PBR, Autodesk Standard Surface or OpenPBR Surface) reads the
-//! files an export wrote through a nodegraph of `tiledimage` nodes (and a `normalmap`).
+//! MaterialX documents (`.mtlx`, MaterialX 1.39) of a material: a `surfacematerial` whose
+//! surface shader (glTF PBR, Autodesk Standard Surface or OpenPBR Surface) reads a
+//! nodegraph: the files an export wrote through `tiledimage` nodes (and a `normalmap`),
+//! and, in hybrid and procedural mode, the graph's nodes translated ([`translate`]).
 //!
 //! CI checks every example's document with the MaterialX library itself: it loads with
 //! the standard libraries, `validate()` passes and its GLSL generator makes a shader of it
 //! (`.ci/validate-mtlx.py`).
 
 use std::fmt::Write as _;
+
+pub mod translate;
+
+pub use translate::{Fidelity, Mode};
 
 /// The surface shader a MaterialX document uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -123,12 +128,26 @@ fn attribute(text: &str) -> String {
 /// The document of material `name` (the graph's name) using `shader`, reading `textures`.
 /// A role the shader has no input for (occlusion outside glTF PBR) is left out.
 pub fn document(name: &str, shader: Shader, textures: &[Texture]) -> String {
+    graph_document(name, shader, textures, &translate::Translation::default(), &[])
+}
+
+/// [`document`] whose nodegraph also holds `translation`, its node `node` giving role
+/// `role` for each of `roles` (a colour as Patina's RGBA, a number as a float).
+pub fn graph_document(
+    name: &str,
+    shader: Shader,
+    textures: &[Texture],
+    translation: &translate::Translation,
+    roles: &[(Role, String)],
+) -> String {
     let id = valid_name(name);
     let used: Vec<(&Texture, &str)> = textures.iter().filter_map(|t| Some((t, shader.input(t.role)?))).collect();
+    let roles: Vec<&(Role, String)> = roles.iter().filter(|(r, _)| shader.input(*r).is_some()).collect();
     let mut x = String::new();
     // `write!` into a String cannot fail.
     let _ = writeln!(x, r#"<?xml version="1.0"?>"#);
-    let _ = writeln!(x, r#"<!-- {}: Patina's baked maps as a MaterialX material. -->"#, attribute(name));
+    let what = if roles.is_empty() { "Patina's baked maps" } else { "Patina's graph" };
+    let _ = writeln!(x, r#"<!-- {}: {what} as a MaterialX material. -->"#, attribute(name));
     let _ = writeln!(x, r#"<materialx version="1.39" colorspace="lin_rec709">"#);
     let _ = writeln!(x, r#"  <nodegraph name="NG_{id}">"#);
     for (t, _) in &used {
@@ -143,16 +162,34 @@ pub fn document(name: &str, shader: Shader, textures: &[Texture]) -> String {
             let _ = writeln!(x, r#"    </normalmap>"#);
         }
     }
-    for (t, _) in &used {
-        let (role, ty) = (t.role.name(), t.role.ty());
-        let node = if t.role == Role::Normal { "normal_map".to_string() } else { format!("{role}_image") };
-        let _ = writeln!(x, r#"    <output name="{role}_out" type="{ty}" nodename="{node}" />"#);
+    x.push_str(&translation.xml);
+    let mut outputs: Vec<(Role, String)> = used
+        .iter()
+        .map(|(t, _)| {
+            (t.role, if t.role == Role::Normal { "normal_map".into() } else { format!("{}_image", t.role.name()) })
+        })
+        .collect();
+    for (role, node) in &roles {
+        let node = if *role == Role::BaseColor {
+            // Patina's colours are RGBA; the shaders take RGB.
+            let _ = writeln!(x, r#"    <convert name="base_color_rgb" type="color3">"#);
+            let _ = writeln!(x, r#"      <input name="in" type="color4" nodename="{node}" />"#);
+            let _ = writeln!(x, r#"    </convert>"#);
+            "base_color_rgb".to_string()
+        } else {
+            node.clone()
+        };
+        outputs.push((*role, node));
+    }
+    for (role, node) in &outputs {
+        let _ = writeln!(x, r#"    <output name="{}_out" type="{}" nodename="{node}" />"#, role.name(), role.ty());
     }
     let _ = writeln!(x, r#"  </nodegraph>"#);
     let _ = writeln!(x, r#"  <{} name="SR_{id}" type="surfaceshader">"#, shader.name());
-    for (t, input) in &used {
-        let (role, ty) = (t.role.name(), t.role.ty());
-        let _ = writeln!(x, r#"    <input name="{input}" type="{ty}" nodegraph="NG_{id}" output="{role}_out" />"#);
+    for (role, _) in &outputs {
+        let (input, ty) = (shader.input(*role).expect("a used role"), role.ty());
+        let _ =
+            writeln!(x, r#"    <input name="{input}" type="{ty}" nodegraph="NG_{id}" output="{}_out" />"#, role.name());
     }
     let _ = writeln!(x, r#"  </{}>"#, shader.name());
     let _ = writeln!(x, r#"  <surfacematerial name="M_{id}" type="material">"#);

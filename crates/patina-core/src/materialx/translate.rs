@@ -1,0 +1,774 @@
+//! A graph as MaterialX 1.39 standard nodes (`--materialx hybrid` and `procedural`): the
+//! nodes with a counterpart become that counterpart, wired as in the graph, so the
+//! material stays editable in any MaterialX tool; in hybrid mode every other node's output
+//! is baked by Patina (a 16-bit PNG, scaled into [0, 1] and back) and read back through a
+//! `tiledimage`.
+//!
+//! [`fidelity`] says, for every node type, what becomes of it: `Exact` nodes compute the
+//! same formula (f32 rounding aside) and are translated in both modes; `Approximate` ones
+//! (noise: MaterialX has its own) only in procedural mode, baked in hybrid; the rest are
+//! baked, and refuse procedural mode. Subgraph instances are translated through the nodes
+//! they hold (the program is flat).
+
+use super::valid_name;
+use crate::ir::{Binding, CompiledNode, ParamVal, Program};
+use crate::value::{ValueType, LUMINANCE};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+/// How a MaterialX export writes the graph.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Mode {
+    /// Every channel a baked image.
+    Baked,
+    /// The nodes with a faithful counterpart translated; the rest baked and read as images.
+    #[default]
+    Hybrid,
+    /// Only MaterialX nodes, approximate ones (noise) included; a graph with a node that has
+    /// no counterpart is refused.
+    Procedural,
+}
+
+impl Mode {
+    /// Every mode, in the order the command line lists them.
+    pub const ALL: [Mode; 3] = [Mode::Hybrid, Mode::Baked, Mode::Procedural];
+
+    /// Its name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Baked => "baked",
+            Mode::Hybrid => "hybrid",
+            Mode::Procedural => "procedural",
+        }
+    }
+
+    /// The mode called `name`.
+    pub fn from_name(name: &str) -> Option<Mode> {
+        Mode::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
+
+/// What becomes of a node type in a MaterialX export.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fidelity {
+    /// The same formula in MaterialX nodes (the words say which).
+    Exact(&'static str),
+    /// A MaterialX node alike in kind that computes something else (the words say how).
+    Approximate(&'static str),
+    /// No counterpart: baked.
+    Baked,
+}
+
+/// What becomes of nodes of type `kind` (see [`Fidelity`]).
+pub fn fidelity(kind: &str) -> Fidelity {
+    use Fidelity::*;
+    match kind {
+        "value" | "color" | "vector" => Exact("`constant`"),
+        "math" => Exact(
+            "`add`, `subtract`, `multiply`, `divide`, `min`, `max`, `power`, `modulo`, `absval`, `sin`, `cos`, \
+             `floor`, `sqrt`; Patina's domain rules (0 for a division by 0, a power of a base <= 0, a root of a \
+             negative) through `ifequal` and `ifgreater`",
+        ),
+        "clamp" => Exact("`max` then `min`"),
+        "remap" => Exact("`subtract`, `divide`, `max`, `min`, `mix`"),
+        "smoothstep" => Exact("`smoothstep`"),
+        "mix" => Exact("`mix`"),
+        "invert" => Exact("`multiply` and `add` (a colour keeps its alpha)"),
+        "color_ramp" => Exact(
+            "one `mix` per stop, its weight a clamped `remap` (linear), a `smoothstep` (smooth) or an \
+             `ifgreatereq` (constant)",
+        ),
+        "uv" => Exact("`texcoord`, its v turned to grow downwards as Patina's does"),
+        "checker" => Exact("`floor`, `add`, `modulo` and `mix` at `p = (u, v, 0)`, as in a flat bake"),
+        "position" => {
+            Approximate("the texture coordinates `(u, v, 0)`, as a flat bake sees it; not the object's position")
+        }
+        "fbm" => Approximate(
+            "`fractal3d` with the same octaves, lacunarity, gain and amplitude at `p / wavelength`: MaterialX's \
+             own Perlin noise, so another pattern of the same character; no rotation, seed or period",
+        ),
+        _ => Baked,
+    }
+}
+
+/// Why a graph cannot be exported in procedural mode.
+#[derive(Debug, thiserror::Error, PartialEq)]
+#[error("node `{node}` ({kind}) has no MaterialX counterpart: export with --materialx hybrid, which bakes it")]
+pub struct NoCounterpart {
+    /// The node's id.
+    pub node: String,
+    /// Its type.
+    pub kind: &'static str,
+}
+
+/// A node output the document reads as an image Patina bakes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    /// The node (index into the program's nodes) and its output.
+    pub node: usize,
+    /// Which output.
+    pub output: usize,
+    /// Its type.
+    pub ty: ValueType,
+    /// The file name, beside the document.
+    pub file: String,
+}
+
+/// The translated part of a document: the nodegraph's nodes (XML), and the images they read.
+#[derive(Clone, Debug, Default)]
+pub struct Translation {
+    /// The nodes, indented for a nodegraph.
+    pub xml: String,
+    /// The images to bake.
+    pub images: Vec<Image>,
+}
+
+/// A value in the document: a node's output of a type, or a constant.
+#[derive(Clone, Debug)]
+enum Operand {
+    Node(String, ValueType),
+    Value(Vec<f32>, ValueType),
+}
+
+impl Operand {
+    fn ty(&self) -> ValueType {
+        match self {
+            Operand::Node(_, ty) | Operand::Value(_, ty) => *ty,
+        }
+    }
+
+    /// The input `name` of a MaterialX node, reading this.
+    fn input(&self, name: &str) -> String {
+        match self {
+            Operand::Node(node, ty) => format!(r#"<input name="{name}" type="{}" nodename="{node}" />"#, mx_type(*ty)),
+            Operand::Value(v, ty) => {
+                format!(r#"<input name="{name}" type="{}" value="{}" />"#, mx_type(*ty), values(v))
+            }
+        }
+    }
+}
+
+fn mx_type(ty: ValueType) -> &'static str {
+    match ty {
+        ValueType::Scalar => "float",
+        ValueType::Vec3 => "vector3",
+        ValueType::Color => "color4",
+    }
+}
+
+fn values(v: &[f32]) -> String {
+    v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(", ")
+}
+
+/// Translates what the Output node's inputs `inputs` (indices in its declaration) read,
+/// in `mode` (not [`Mode::Baked`]); images are named `{stem}_{node}_{output}.png`. Returns
+/// the translation and, for each input, the MaterialX node that gives its value (of the
+/// input's Patina type).
+pub fn translate(
+    program: &Program,
+    mode: Mode,
+    stem: &str,
+    inputs: &[usize],
+) -> Result<(Translation, Vec<String>), NoCounterpart> {
+    let mut w = Writer { program, mode, stem, out: Translation::default(), done: BTreeMap::new(), count: 0 };
+    let mut names = Vec::new();
+    for &k in inputs {
+        let v = w.input(program.output, k)?;
+        names.push(w.named(v));
+    }
+    Ok((w.out, names))
+}
+
+/// Placeholders of an image's scale and offset in a translation's XML (see [`finish`]).
+const SPAN: &str = "@SPAN";
+const LOW: &str = "@LOW";
+
+/// The values `data` of image `k` of `translation` scaled into [0, 1] (in place), its
+/// scale and offset written into the XML: the lowest and highest value, or 0 and 1 when
+/// all are in [0, 1] already.
+pub fn finish(translation: &mut Translation, k: usize, data: &mut [f32]) {
+    let finite = data.iter().copied().filter(|v| v.is_finite());
+    let (lo, hi) = finite.fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    let (low, span) = if lo >= 0.0 && hi <= 1.0 || lo > hi {
+        (0.0, 1.0)
+    } else if hi > lo {
+        (lo, hi - lo)
+    } else {
+        (lo, 1.0)
+    };
+    if (low, span) != (0.0, 1.0) {
+        data.iter_mut().for_each(|v| *v = (*v - low) / span);
+    }
+    translation.xml = translation
+        .xml
+        .replace(&format!("{SPAN}{k}@"), &format!("{span:?}"))
+        .replace(&format!("{LOW}{k}@"), &format!("{low:?}"));
+}
+
+/// The values of `image` over a `width x height` bake's texel centres, interleaved: what
+/// its `tiledimage` reads (after [`finish`]).
+pub fn bake_image(program: &Program, image: &Image, width: u32, height: u32) -> Vec<f32> {
+    use rayon::prelude::*;
+    let comps = image.ty.channels();
+    let u: Vec<f32> = (0..width).map(|x| (x as f32 + 0.5) / width as f32).collect();
+    let mut data = vec![0.0; width as usize * height as usize * comps];
+    data.par_chunks_mut(width as usize * comps).enumerate().for_each(|(y, row)| {
+        let v = (y as f32 + 0.5) / height as f32;
+        for (i, u) in u.chunks(256).enumerate() {
+            let batch = crate::value::Batch::flat(u.to_vec(), vec![v; u.len()]);
+            let out = &program.eval_node(image.node, &batch)[image.output];
+            for c in 0..comps {
+                for (x, &value) in out.channel(c).iter().enumerate() {
+                    row[(i * 256 + x) * comps + c] = value;
+                }
+            }
+        }
+    });
+    data
+}
+
+struct Writer<'a> {
+    program: &'a Program,
+    mode: Mode,
+    stem: &'a str,
+    out: Translation,
+    done: BTreeMap<(usize, usize), Operand>,
+    count: usize,
+}
+
+impl Writer<'_> {
+    /// A new MaterialX node of `category` and type `ty` reading `inputs`; its operand.
+    fn node(&mut self, category: &str, ty: ValueType, inputs: &[(&str, &Operand)]) -> Operand {
+        self.count += 1;
+        let name = format!("n{}_{category}", self.count);
+        let _ = writeln!(self.out.xml, r#"    <{category} name="{name}" type="{}">"#, mx_type(ty));
+        for (input, v) in inputs {
+            let _ = writeln!(self.out.xml, "      {}", v.input(input));
+        }
+        let _ = writeln!(self.out.xml, "    </{category}>");
+        Operand::Node(name, ty)
+    }
+
+    /// `v` as a node's name (a constant becomes a `constant` node).
+    fn named(&mut self, v: Operand) -> String {
+        let v = match v {
+            Operand::Value(..) => self.node("constant", v.ty(), &[("value", &v)]),
+            node => node,
+        };
+        match v {
+            Operand::Node(name, _) => name,
+            Operand::Value(..) => unreachable!("made a node above"),
+        }
+    }
+
+    fn float(x: f32) -> Operand {
+        Operand::Value(vec![x], ValueType::Scalar)
+    }
+
+    fn binary(&mut self, op: &str, a: &Operand, b: &Operand) -> Operand {
+        let ty = if a.ty() == ValueType::Scalar { b.ty() } else { a.ty() };
+        self.node(op, ty, &[("in1", a), ("in2", b)])
+    }
+
+    /// `cond ? then : otherwise` where `cond` is `a == b` (`ifequal`) or `a > b` (`ifgreater`).
+    fn choose(&mut self, test: &str, a: &Operand, b: &Operand, then: &Operand, otherwise: &Operand) -> Operand {
+        self.node(test, then.ty(), &[("value1", a), ("value2", b), ("in1", then), ("in2", otherwise)])
+    }
+
+    /// Channel `c` of `v`.
+    fn channel(&mut self, v: &Operand, c: usize) -> Operand {
+        match v {
+            Operand::Value(x, _) => Self::float(x[c]),
+            node if node.ty() == ValueType::Scalar => node.clone(),
+            Operand::Node(name, ty) => self.extract(name, mx_type(*ty), c),
+        }
+    }
+
+    /// Channel `c` of MaterialX node `name` of type `ty`.
+    fn extract(&mut self, name: &str, ty: &str, c: usize) -> Operand {
+        self.count += 1;
+        let out = format!("n{}_extract", self.count);
+        let x = &mut self.out.xml;
+        let _ = writeln!(x, r#"    <extract name="{out}" type="float">"#);
+        let _ = writeln!(x, r#"      <input name="in" type="{ty}" nodename="{name}" />"#);
+        let _ = writeln!(x, r#"      <input name="index" type="integer" value="{c}" />"#);
+        let _ = writeln!(x, "    </extract>");
+        Operand::Node(out, ValueType::Scalar)
+    }
+
+    /// `v` converted as Patina converts between types ([`crate::value::Value::convert`]).
+    fn convert(&mut self, v: Operand, to: ValueType) -> Operand {
+        let from = v.ty();
+        if from == to {
+            return v;
+        }
+        let parts: Vec<Operand> = match (from, to) {
+            (ValueType::Scalar, _) => {
+                let mut p = vec![v.clone(); to.channels()];
+                if to == ValueType::Color {
+                    p[3] = Self::float(1.0);
+                }
+                p
+            }
+            (ValueType::Vec3, ValueType::Color) => {
+                let mut p: Vec<Operand> = (0..3).map(|c| self.channel(&v, c)).collect();
+                p.push(Self::float(1.0));
+                p
+            }
+            (ValueType::Color, ValueType::Vec3) => (0..3).map(|c| self.channel(&v, c)).collect(),
+            (ValueType::Color, ValueType::Scalar) => {
+                let mut sum: Option<Operand> = None;
+                for (c, w) in LUMINANCE.into_iter().enumerate() {
+                    let part = self.channel(&v, c);
+                    let term = self.binary("multiply", &Self::float(w), &part);
+                    sum = Some(match sum {
+                        Some(s) => self.binary("add", &s, &term),
+                        None => term,
+                    });
+                }
+                return sum.expect("three channels");
+            }
+            // Refused by validation; keep x.
+            (ValueType::Vec3, ValueType::Scalar) => return self.channel(&v, 0),
+            _ => unreachable!("equal types return early"),
+        };
+        if let (true, Some(values)) = (
+            parts.iter().all(|p| matches!(p, Operand::Value(..))),
+            parts
+                .iter()
+                .map(|p| if let Operand::Value(x, _) = p { Some(x[0]) } else { None })
+                .collect::<Option<Vec<_>>>(),
+        ) {
+            return Operand::Value(values, to);
+        }
+        let names = ["in1", "in2", "in3", "in4"];
+        let inputs: Vec<(&str, &Operand)> = names.iter().copied().zip(&parts).collect();
+        self.node(if to == ValueType::Color { "combine4" } else { "combine3" }, to, &inputs)
+    }
+
+    /// Input `k` of compiled node `n` as an operand of the input's resolved type.
+    fn input(&mut self, n: usize, k: usize) -> Result<Operand, NoCounterpart> {
+        let node = &self.program.nodes[n];
+        let ty = node.input_types[k];
+        match &node.inputs[k] {
+            Binding::Constant(v) => Ok(Operand::Value(v.clone(), ty)),
+            Binding::Wire { node: from, output } => {
+                let v = self.output(*from, *output)?;
+                Ok(self.convert(v, ty))
+            }
+            // A built-in default the node computes itself: only noise's basis, handled there.
+            Binding::Builtin => Ok(Operand::Value(vec![0.0; ty.channels()], ty)),
+        }
+    }
+
+    /// Input `name` of node `n`.
+    fn named_input(&mut self, n: usize, name: &str) -> Result<Operand, NoCounterpart> {
+        let k = self.program.nodes[n].def.inputs.iter().position(|i| i.name == name).expect("a declared input");
+        self.input(n, k)
+    }
+
+    /// Output `o` of compiled node `n`, translated or baked.
+    fn output(&mut self, n: usize, o: usize) -> Result<Operand, NoCounterpart> {
+        if let Some(v) = self.done.get(&(n, o)) {
+            return Ok(v.clone());
+        }
+        let node = &self.program.nodes[n];
+        let translated = match fidelity(node.def.id) {
+            Fidelity::Exact(_) => true,
+            Fidelity::Approximate(_) => self.mode == Mode::Procedural,
+            Fidelity::Baked => false,
+        };
+        // fBm re-sampling a wired source is a field, not a point: baked.
+        let resampled = node.def.id == "fbm" && !matches!(node.inputs[0], Binding::Builtin);
+        let v = if translated && !resampled {
+            self.translated(n, o)?
+        } else if self.mode == Mode::Procedural {
+            return Err(NoCounterpart { node: node.id.clone(), kind: node.def.id });
+        } else {
+            self.image(n, o)
+        };
+        self.done.insert((n, o), v.clone());
+        Ok(v)
+    }
+
+    /// Output `o` of node `n` as an image Patina bakes, read by a `tiledimage`: a 16-bit PNG
+    /// (which every MaterialX build reads) of the values scaled into [0, 1], scaled back
+    /// by a `multiply` and an `add` whose factors [`finish`] writes once the image is baked.
+    fn image(&mut self, n: usize, o: usize) -> Operand {
+        let node = &self.program.nodes[n];
+        let ty = node.output_types[o];
+        let file = format!("{}_{}_{}.png", self.stem, valid_name(&node.id), node.def.outputs[o].name);
+        let k = self.out.images.len();
+        self.out.images.push(Image { node: n, output: o, ty, file: file.clone() });
+        self.count += 1;
+        let name = format!("n{}_image", self.count);
+        let (t, x) = (mx_type(ty), &mut self.out.xml);
+        let _ = writeln!(x, r#"    <tiledimage name="{name}" type="{t}">"#);
+        let _ = writeln!(x, r#"      <input name="file" type="filename" value="{}" />"#, super::attribute(&file));
+        let _ = writeln!(x, "    </tiledimage>");
+        let _ = writeln!(x, r#"    <multiply name="{name}_span" type="{t}">"#);
+        let _ = writeln!(x, r#"      <input name="in1" type="{t}" nodename="{name}" />"#);
+        let _ = writeln!(x, r#"      <input name="in2" type="float" value="{SPAN}{k}@" />"#);
+        let _ = writeln!(x, "    </multiply>");
+        let _ = writeln!(x, r#"    <add name="{name}_low" type="{t}">"#);
+        let _ = writeln!(x, r#"      <input name="in1" type="{t}" nodename="{name}_span" />"#);
+        let _ = writeln!(x, r#"      <input name="in2" type="float" value="{LOW}{k}@" />"#);
+        let _ = writeln!(x, "    </add>");
+        Operand::Node(format!("{name}_low"), ty)
+    }
+
+    /// Output `o` of node `n`, whose type translates.
+    fn translated(&mut self, n: usize, o: usize) -> Result<Operand, NoCounterpart> {
+        let node: &CompiledNode = &self.program.nodes[n];
+        let param = |name: &str| node.param(name).cloned();
+        Ok(match node.def.id {
+            "value" => Operand::Value(vec![node.float("value").unwrap_or(0.0)], ValueType::Scalar),
+            "color" => match param("color") {
+                Some(ParamVal::Color(c)) => Operand::Value(c.to_vec(), ValueType::Color),
+                _ => Operand::Value(vec![0.0, 0.0, 0.0, 1.0], ValueType::Color),
+            },
+            "vector" => match param("vector") {
+                Some(ParamVal::Vec3(v)) => Operand::Value(v.to_vec(), ValueType::Vec3),
+                _ => Operand::Value(vec![0.0; 3], ValueType::Vec3),
+            },
+            "math" => self.math(n)?,
+            "clamp" => {
+                let v = self.named_input(n, "value")?;
+                let (lo, hi) = (node.float("min").unwrap_or(0.0), node.float("max").unwrap_or(1.0));
+                let low = self.binary("max", &v, &Self::float(lo));
+                self.binary("min", &low, &Self::float(hi))
+            }
+            "remap" => self.remap(n)?,
+            "smoothstep" => {
+                let v = self.named_input(n, "value")?;
+                let (e0, e1) = (node.float("edge0").unwrap_or(0.0), node.float("edge1").unwrap_or(1.0));
+                self.node(
+                    "smoothstep",
+                    ValueType::Scalar,
+                    &[("in", &v), ("low", &Self::float(e0)), ("high", &Self::float(e1))],
+                )
+            }
+            "mix" => {
+                let (a, b, t) = (self.named_input(n, "a")?, self.named_input(n, "b")?, self.named_input(n, "t")?);
+                let ty = node.output_types[0];
+                let (a, b) = (self.convert(a, ty), self.convert(b, ty));
+                self.node("mix", ty, &[("fg", &b), ("bg", &a), ("mix", &t)])
+            }
+            "invert" => {
+                let v = self.input(n, 0)?;
+                let ty = v.ty();
+                let (scale, shift) = match ty {
+                    ValueType::Color => (vec![-1.0, -1.0, -1.0, 1.0], vec![1.0, 1.0, 1.0, 0.0]),
+                    t => (vec![-1.0; t.channels()], vec![1.0; t.channels()]),
+                };
+                let turned = self.node("multiply", ty, &[("in1", &v), ("in2", &Operand::Value(scale, ty))]);
+                self.node("add", ty, &[("in1", &turned), ("in2", &Operand::Value(shift, ty))])
+            }
+            "color_ramp" => self.ramp(n)?,
+            "uv" | "position" => self.uv(o),
+            "fbm" => self.fbm(n),
+            "checker" => self.checker(n, o),
+            _ => unreachable!("fidelity() lists only the kinds translated here"),
+        })
+    }
+
+    /// The `math` node's operator.
+    fn math(&mut self, n: usize) -> Result<Operand, NoCounterpart> {
+        use crate::node::Options as _;
+        use crate::nodes::math::Op;
+        let node = &self.program.nodes[n];
+        let op = match node.param("op") {
+            Some(ParamVal::Enum(i)) => Op::ALL[*i],
+            _ => Op::Add,
+        };
+        let (a, b) = (self.named_input(n, "a")?, self.named_input(n, "b")?);
+        let zero = Self::float(0.0);
+        Ok(match op {
+            Op::Add => self.binary("add", &a, &b),
+            Op::Subtract => self.binary("subtract", &a, &b),
+            Op::Multiply => self.binary("multiply", &a, &b),
+            Op::Divide => {
+                let q = self.binary("divide", &a, &b);
+                self.choose("ifequal", &b, &zero, &zero, &q)
+            }
+            Op::Minimum => self.binary("min", &a, &b),
+            Op::Maximum => self.binary("max", &a, &b),
+            Op::Power => {
+                let p = self.binary("power", &a, &b);
+                self.choose("ifgreater", &a, &zero, &p, &zero)
+            }
+            Op::Modulo => {
+                let m = self.binary("modulo", &a, &b);
+                self.choose("ifequal", &b, &zero, &zero, &m)
+            }
+            Op::Absolute => self.node("absval", ValueType::Scalar, &[("in", &a)]),
+            Op::Sine => self.node("sin", ValueType::Scalar, &[("in", &a)]),
+            Op::Cosine => self.node("cos", ValueType::Scalar, &[("in", &a)]),
+            Op::Floor => self.node("floor", ValueType::Scalar, &[("in", &a)]),
+            Op::Fract => {
+                let f = self.node("floor", ValueType::Scalar, &[("in", &a)]);
+                self.binary("subtract", &a, &f)
+            }
+            Op::Sqrt => {
+                let positive = self.binary("max", &a, &zero);
+                self.node("sqrt", ValueType::Scalar, &[("in", &positive)])
+            }
+        })
+    }
+
+    /// The `remap` node: `t = (value - from_min) / span` (0 for an empty span), clamped if
+    /// asked, then `mix(to_min, to_max, t)`.
+    fn remap(&mut self, n: usize) -> Result<Operand, NoCounterpart> {
+        let node = &self.program.nodes[n];
+        let f = |name: &str| node.float(name).unwrap_or(0.0);
+        let (a, b, c, d) = (f("from_min"), f("from_max"), f("to_min"), f("to_max"));
+        let clamp = matches!(node.param("clamp"), Some(ParamVal::Bool(true)));
+        let v = self.named_input(n, "value")?;
+        let mut t = if b - a == 0.0 {
+            Self::float(0.0)
+        } else {
+            let shifted = self.binary("subtract", &v, &Self::float(a));
+            self.binary("divide", &shifted, &Self::float(b - a))
+        };
+        if clamp {
+            t = self.unit(&t);
+        }
+        Ok(self.node("mix", ValueType::Scalar, &[("fg", &Self::float(d)), ("bg", &Self::float(c)), ("mix", &t)]))
+    }
+
+    /// `v` clamped to [0, 1].
+    fn unit(&mut self, v: &Operand) -> Operand {
+        let low = self.binary("max", v, &Self::float(0.0));
+        self.binary("min", &low, &Self::float(1.0))
+    }
+
+    /// The colour ramp: the first colour, then each stop's colour mixed in by its segment's
+    /// weight, in order (see [`fidelity`]).
+    fn ramp(&mut self, n: usize) -> Result<Operand, NoCounterpart> {
+        let node = &self.program.nodes[n];
+        let stops = match node.param("stops") {
+            Some(ParamVal::Ramp(s)) => s.clone(),
+            _ => vec![(0.0, [0.0, 0.0, 0.0, 1.0])],
+        };
+        let mode = match node.param("interpolation") {
+            Some(ParamVal::Enum(i)) => *i,
+            _ => 0,
+        };
+        let x = self.named_input(n, "value")?;
+        let color = |c: [f32; 4]| Operand::Value(c.to_vec(), ValueType::Color);
+        let mut out = color(stops[0].1);
+        for w in stops.windows(2).filter(|w| w[1].0 > w[0].0) {
+            let ((v0, _), (v1, c1)) = (w[0], w[1]);
+            out = match mode {
+                1 => self.node(
+                    "ifgreatereq",
+                    ValueType::Color,
+                    &[("value1", &x), ("value2", &Self::float(v1)), ("in1", &color(c1)), ("in2", &out)],
+                ),
+                _ => {
+                    let t = if mode == 2 {
+                        self.node(
+                            "smoothstep",
+                            ValueType::Scalar,
+                            &[("in", &x), ("low", &Self::float(v0)), ("high", &Self::float(v1))],
+                        )
+                    } else {
+                        let shifted = self.binary("subtract", &x, &Self::float(v0));
+                        let t = self.binary("divide", &shifted, &Self::float(v1 - v0));
+                        self.unit(&t)
+                    };
+                    self.node("mix", ValueType::Color, &[("fg", &color(c1)), ("bg", &out), ("mix", &t)])
+                }
+            };
+        }
+        Ok(out)
+    }
+
+    /// The `uv` node's output `o` (`(u, v, 0)`, `u`, `v`), v growing downwards.
+    fn uv(&mut self, o: usize) -> Operand {
+        self.count += 1;
+        let tc = format!("n{}_texcoord", self.count);
+        let _ = writeln!(self.out.xml, r#"    <texcoord name="{tc}" type="vector2" />"#);
+        let u = self.extract(&tc, "vector2", 0);
+        let up = self.extract(&tc, "vector2", 1);
+        let v = self.binary("subtract", &Self::float(1.0), &up);
+        match o {
+            1 => u,
+            2 => v,
+            3 => Self::float(0.0),
+            _ => self.node("combine3", ValueType::Vec3, &[("in1", &u), ("in2", &v), ("in3", &Self::float(0.0))]),
+        }
+    }
+
+    /// The checker's output `o` (colour, mask): `m = (floor(s u) + floor(s v)) mod 2` (`p.z`
+    /// is 0 in a flat bake).
+    fn checker(&mut self, n: usize, o: usize) -> Operand {
+        let node = &self.program.nodes[n];
+        let s = node.float("scale").unwrap_or(8.0);
+        let color = |name: &str| match node.param(name) {
+            Some(ParamVal::Color(c)) => Operand::Value(c.to_vec(), ValueType::Color),
+            _ => Operand::Value(vec![0.0, 0.0, 0.0, 1.0], ValueType::Color),
+        };
+        let (a, b) = (color("color_a"), color("color_b"));
+        let (u, v) = (self.uv(1), self.uv(2));
+        let [fu, fv] = [u, v].map(|c| {
+            let q = self.binary("multiply", &c, &Self::float(s));
+            self.node("floor", ValueType::Scalar, &[("in", &q)])
+        });
+        let sum = self.binary("add", &fu, &fv);
+        let m = self.binary("modulo", &sum, &Self::float(2.0));
+        match o {
+            1 => m,
+            _ => self.node("mix", ValueType::Color, &[("fg", &b), ("bg", &a), ("mix", &m)]),
+        }
+    }
+
+    /// The `fbm` node as `fractal3d` (see [`fidelity`]).
+    fn fbm(&mut self, n: usize) -> Operand {
+        let node = &self.program.nodes[n];
+        let f = |name: &str, default: f32| node.float(name).unwrap_or(default);
+        let (amplitude, wavelength) = (f("amplitude", 0.5), f("wavelength", 0.25));
+        let (lacunarity, gain) = (f("lacunarity", 2.0), f("gain", 0.5));
+        let octaves = match node.param("octaves") {
+            Some(ParamVal::Int(o)) => *o,
+            _ => 6,
+        };
+        let p = self.uv(0);
+        let p = self.binary("multiply", &p, &Self::float(1.0 / wavelength));
+        let Operand::Node(position, _) = p else { unreachable!("a node") };
+        self.count += 1;
+        let name = format!("n{}_fractal3d", self.count);
+        let x = &mut self.out.xml;
+        let _ = writeln!(x, r#"    <fractal3d name="{name}" type="float">"#);
+        let _ = writeln!(x, r#"      <input name="amplitude" type="float" value="{amplitude:?}" />"#);
+        let _ = writeln!(x, r#"      <input name="octaves" type="integer" value="{octaves}" />"#);
+        let _ = writeln!(x, r#"      <input name="lacunarity" type="float" value="{lacunarity:?}" />"#);
+        let _ = writeln!(x, r#"      <input name="diminish" type="float" value="{gain:?}" />"#);
+        let _ = writeln!(x, r#"      <input name="position" type="vector3" nodename="{position}" />"#);
+        let _ = writeln!(x, "    </fractal3d>");
+        Operand::Node(name, ValueType::Scalar)
+    }
+}
+
+/// The table of every node type in the registry and what a MaterialX export makes of it
+/// (Markdown rows for `docs/materialx.md`).
+pub fn node_table() -> String {
+    let mut t = String::from("| node | MaterialX | how |\n|---|---|---|\n");
+    for def in crate::nodes::REGISTRY.iter() {
+        let (what, how) = match fidelity(def.id) {
+            Fidelity::Exact(how) => ("exact", how.to_string()),
+            Fidelity::Approximate(how) => ("approximate (procedural mode; baked in hybrid)", how.to_string()),
+            Fidelity::Baked if crate::ir::is_passthrough(def.id) => {
+                ("passes through", "its wire, resolved when compiling".into())
+            }
+            Fidelity::Baked if def.id == crate::ir::OUTPUT_KIND => {
+                ("the material", "its inputs feed the surface shader".into())
+            }
+            Fidelity::Baked => ("baked (hybrid); refused in procedural mode", "a 16-bit PNG of its output".into()),
+        };
+        let _ = writeln!(t, "| {} (`{}`) | {what} | {how} |", def.label, def.id);
+    }
+    t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::graph::{Graph, Node, Source};
+
+    /// A node of a test graph: its id, type and wires (input, source node).
+    type TestNode<'a> = (&'a str, &'a str, &'a [(&'a str, &'a str)]);
+
+    fn graph(nodes: &[TestNode<'_>]) -> Program {
+        let mut g = Graph::default();
+        for (id, kind, inputs) in nodes {
+            let mut node = Node { kind: kind.to_string(), ..Node::default() };
+            for (input, from) in *inputs {
+                node.inputs.insert(input.to_string(), Source::node(from));
+            }
+            g.nodes.insert(id.to_string(), node);
+        }
+        crate::compile::compile(&g).expect("a valid graph")
+    }
+
+    #[test]
+    fn hybrid_bakes_noise_and_translates_the_ramp_procedural_translates_both() {
+        let p = graph(&[
+            ("noise", "fbm", &[]),
+            ("ramp", "color_ramp", &[("value", "noise")]),
+            ("half", "math", &[("a", "noise")]),
+            ("out", "output", &[("base_color", "ramp"), ("roughness", "half")]),
+        ]);
+        let (hybrid, names) = translate(&p, Mode::Hybrid, "g", &[0, 2]).unwrap();
+        assert_eq!(hybrid.images.len(), 1, "the fBm, baked once though read twice");
+        assert_eq!(hybrid.images[0].file, "g_noise_value.png");
+        assert!(hybrid.xml.contains("<tiledimage") && hybrid.xml.contains("<mix") && !hybrid.xml.contains("fractal3d"));
+        assert!(names.iter().all(|n| hybrid.xml.contains(&format!(r#"name="{n}""#))), "{names:?}");
+        let (procedural, _) = translate(&p, Mode::Procedural, "g", &[0, 2]).unwrap();
+        assert!(procedural.images.is_empty() && procedural.xml.contains("<fractal3d"));
+    }
+
+    #[test]
+    fn procedural_refuses_a_node_without_counterpart_and_names_it() {
+        let p = graph(&[("cells", "voronoi", &[]), ("out", "output", &[("roughness", "cells")])]);
+        let e = translate(&p, Mode::Procedural, "g", &[2]).unwrap_err();
+        assert_eq!(e, NoCounterpart { node: "cells".into(), kind: "voronoi" });
+        assert!(e.to_string().contains("--materialx hybrid"), "{e}");
+    }
+
+    #[test]
+    fn every_translated_node_kind_translates_on_every_output() {
+        // A registry sweep: each node with a counterpart, alone, on each of its outputs.
+        let mut translated = 0;
+        for def in crate::nodes::REGISTRY.iter().filter(|d| !matches!(fidelity(d.id), Fidelity::Baked)) {
+            for (k, output) in def.outputs.iter().enumerate() {
+                let mut g = Graph::default();
+                g.nodes.insert("n".into(), Node { kind: def.id.into(), ..Node::default() });
+                let mut out = Node { kind: "output".into(), ..Node::default() };
+                let from = if k == 0 { Source::node("n") } else { Source::port("n", output.name) };
+                out.inputs.insert("base_color".into(), from);
+                g.nodes.insert("out".into(), out);
+                let Ok(p) = crate::compile::compile(&g) else { continue };
+                let (t, names) = translate(&p, Mode::Procedural, "g", &[0]).unwrap();
+                assert!(t.images.is_empty(), "{}: nothing baked", def.id);
+                assert!(
+                    t.xml.contains(&format!(r#"name="{}""#, names[0])),
+                    "{} output {}: {}",
+                    def.id,
+                    output.name,
+                    t.xml
+                );
+                translated += 1;
+            }
+        }
+        assert!(translated >= 20, "only {translated} outputs compiled alone");
+    }
+
+    #[test]
+    fn the_docs_list_every_node() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/materialx.md");
+        let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let (start, end) = ("<!-- nodes: made by materialx::translate::node_table -->\n", "<!-- /nodes -->");
+        let (a, b) =
+            (text.find(start).expect("the start marker") + start.len(), text.find(end).expect("the end marker"));
+        if std::env::var_os("UPDATE_SNAPSHOTS").is_some() {
+            std::fs::write(&path, format!("{}{}{}", &text[..a], node_table(), &text[b..])).expect("docs written");
+            return;
+        }
+        assert_eq!(text[a..b], node_table(), "docs/materialx.md: rerun with UPDATE_SNAPSHOTS=1");
+    }
+
+    #[test]
+    fn an_image_is_scaled_into_the_unit_range_and_back() {
+        let p = graph(&[("cells", "voronoi", &[]), ("out", "output", &[("roughness", "cells")])]);
+        let (mut t, _) = translate(&p, Mode::Hybrid, "g", &[2]).unwrap();
+        let mut data = vec![-2.0, 0.0, 2.0];
+        finish(&mut t, 0, &mut data);
+        assert_eq!(data, [0.0, 0.5, 1.0]);
+        assert!(
+            t.xml.contains(r#"value="4.0""#) && t.xml.contains(r#"value="-2.0""#) && !t.xml.contains('@'),
+            "{}",
+            t.xml
+        );
+    }
+}
