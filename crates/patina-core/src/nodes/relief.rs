@@ -121,8 +121,13 @@ pub fn occlusion(h: &[f32], size: usize, look: &Occlusion) -> BufferImage {
 
 /// The 5 x 5 texels the sky hidden is averaged over (see [`occlusion`]): each one's weight,
 /// `1/2, 1, 1, 1, 1/2` on each axis, and the most its height may differ from the centre's
-/// (its distance over the depth: a slope of 45 degrees) for it to count. Past an edge or
-/// down a wall the texels stay apart, and the edge stays sharp.
+/// tangent plane (a quarter of a texel per texel of distance, in texels: [`BEND`]) for it
+/// to count. Across an edge, a pit or a bump the texels stay apart, so those stay sharp;
+/// along a smooth surface, sloped or not, they all count.
+/// See [`Near`]: how far off the tangent plane a neighbour may be, in texels per texel of
+/// distance.
+const BEND: f32 = 0.25;
+
 struct Near {
     weight: [f32; 25],
     rise: [f32; 25],
@@ -135,7 +140,7 @@ impl Near {
         for (t, (w, r)) in near.weight.iter_mut().zip(&mut near.rise).enumerate() {
             let (dx, dy) = (t % 5, t / 5);
             *w = axis[dx] * axis[dy];
-            let far = (((dx as f32 - 2.0).powi(2) + (dy as f32 - 2.0).powi(2)).sqrt()) / depth;
+            let far = BEND * (((dx as f32 - 2.0).powi(2) + (dy as f32 - 2.0).powi(2)).sqrt()) / depth;
             *r = if far.is_finite() { far } else { f32::MAX };
         }
         near
@@ -148,6 +153,8 @@ impl Near {
 struct Smoothing {
     hidden: [Vec<f32>; 5],
     heights: [Vec<f32>; 5],
+    /// The centre's slopes along x and y (central differences).
+    slopes: [Vec<f32>; 2],
     sum: Vec<f32>,
     weights: Vec<f32>,
 }
@@ -158,6 +165,7 @@ impl Smoothing {
         Smoothing {
             hidden: std::array::from_fn(|_| row()),
             heights: std::array::from_fn(|_| row()),
+            slopes: [vec![0.0; size], vec![0.0; size]],
             sum: vec![0.0; size],
             weights: vec![0.0; size],
         }
@@ -175,17 +183,30 @@ impl Smoothing {
     fn row(&mut self, near: &Near, out: &mut [f32]) {
         #[inline(always)]
         fn each(smoothing: &mut Smoothing, near: &Near, out: &mut [f32]) {
-            let Smoothing { hidden, heights, sum, weights } = smoothing;
+            let Smoothing { hidden, heights, slopes, sum, weights } = smoothing;
             let size = out.len();
             sum.fill(0.0);
             weights.fill(0.0);
             let centre = &heights[2][2..size + 2];
+            let [sx, sy] = slopes;
+            let across = heights[2][1..size + 1].iter().zip(&heights[2][3..size + 3]);
+            for (s, (l, r)) in sx.iter_mut().zip(across) {
+                *s = (r - l) * 0.5;
+            }
+            for (s, (u, d)) in sy.iter_mut().zip(heights[1][2..size + 2].iter().zip(&heights[3][2..size + 2])) {
+                *s = (d - u) * 0.5;
+            }
             for t in 0..25 {
                 let (dx, dy) = (t % 5, t / 5);
                 let (w, limit) = (near.weight[t], near.rise[t]);
-                let taps = hidden[dy][dx..size + dx].iter().zip(&heights[dy][dx..size + dx]).zip(centre);
-                for ((s, ws), ((&sky, &h), &c)) in sum.iter_mut().zip(weights.iter_mut()).zip(taps) {
-                    let w = if (h - c).abs() <= limit { w } else { 0.0 };
+                let (ox, oy) = (dx as f32 - 2.0, dy as f32 - 2.0);
+                let taps = hidden[dy][dx..size + dx].iter().zip(&heights[dy][dx..size + dx]);
+                let plane = centre.iter().zip(sx.iter()).zip(sy.iter());
+                for ((s, ws), ((&sky, &h), ((&c, &gx), &gy))) in
+                    sum.iter_mut().zip(weights.iter_mut()).zip(taps.zip(plane))
+                {
+                    let off = h - (c + gx * ox + gy * oy);
+                    let w = if off.abs() <= limit { w } else { 0.0 };
                     *s += w * sky;
                     *ws += w;
                 }
@@ -466,7 +487,7 @@ mod tests {
 
     /// [`occlusion`] one texel at a time, straight from its definition: the turn of the
     /// texel's place in its tile, each step's nearest coarse texel found from its position,
-    /// then the 5 x 5 average of the texels near its height.
+    /// then the 5 x 5 average of the texels near its tangent plane.
     fn one_at_a_time(h: &[f32], size: usize, look: &Occlusion) -> Vec<f32> {
         let steps = look.steps;
         let shift = ((look.radius / steps as f32).max(1.0).log2().floor() as u32).min(10);
@@ -501,8 +522,11 @@ mod tests {
                 for t in 0..25 {
                     let (dx, dy) = (t % 5, t / 5);
                     let j = e(y, dy as isize - 2) * size + e(x, dx as isize - 2);
-                    let far = ((dx as f32 - 2.0).powi(2) + (dy as f32 - 2.0).powi(2)).sqrt() / look.depth;
-                    if (h[j] - h[i]).abs() <= far {
+                    let far = BEND * ((dx as f32 - 2.0).powi(2) + (dy as f32 - 2.0).powi(2)).sqrt() / look.depth;
+                    let at = |x: isize, y: isize| h[e(i / size, y) * size + e(i % size, x)];
+                    let (gx, gy) = ((at(1, 0) - at(-1, 0)) * 0.5, (at(0, 1) - at(0, -1)) * 0.5);
+                    let off = h[j] - (h[i] + gx * (dx as f32 - 2.0) + gy * (dy as f32 - 2.0));
+                    if off.abs() <= far {
                         sum += axis[dx] * axis[dy] * hidden[j];
                         weights += axis[dx] * axis[dy];
                     }
