@@ -305,13 +305,13 @@ fn the_materialx_graph_is_translated_with_what_has_no_counterpart_baked_beside_i
     assert!(text.contains("<!-- fbm: Patina's graph as a MaterialX material. -->"), "{text}");
     assert!(text.contains("<mix ") && text.contains(r#"<convert name="base_color_rgb" type="color3">"#), "{text}");
     assert_eq!(text.matches("type=\"filename\"").count(), 2, "the fBm and the normal map: {text}");
-    let (_, comps) = pixels(&out.join("fbm_fbm_value.png"));
+    let (_, comps) = pixels(&out.join("fbm_node_fbm_value.png"));
     assert_eq!(comps, 1);
     // Procedural: MaterialX's own noise, nothing baked but the normal map.
     let (o, out) = export("graphs/fbm.ron", "procedural");
     check_exit(&o, 0, &[]);
     let text = std::fs::read_to_string(out.join("fbm.mtlx")).unwrap();
-    assert!(text.contains("<fractal3d ") && !text.contains("fbm_fbm_value.png"), "{text}");
+    assert!(text.contains("<fractal3d ") && !text.contains("fbm_node_fbm_value.png"), "{text}");
     // A node without a counterpart refuses procedural mode before any work.
     let (o, out) = export("graphs/wood.ron", "procedural");
     check_exit(&o, 1, &["node `plank` (transform) has no MaterialX counterpart: export with --materialx hybrid"]);

@@ -161,7 +161,7 @@ fn values(v: &[f32]) -> String {
 }
 
 /// Translates what the Output node's inputs `inputs` (indices in its declaration) read,
-/// in `mode` (not [`Mode::Baked`]); images are named `{stem}_{node}_{output}.png`. Returns
+/// in `mode` (not [`Mode::Baked`]); images are named `{stem}_node_{node}_{output}.png` (apart from the preset's `{graph}_{channel}` maps). Returns
 /// the translation and, for each input, the MaterialX node that gives its value (of the
 /// input's Patina type).
 pub fn translate(
@@ -397,7 +397,11 @@ impl Writer<'_> {
     fn image(&mut self, n: usize, o: usize) -> Operand {
         let node = &self.program.nodes[n];
         let ty = node.output_types[o];
-        let file = format!("{}_{}_{}.png", self.stem, valid_name(&node.id), node.def.outputs[o].name);
+        let mut file = format!("{}_node_{}_{}.png", self.stem, valid_name(&node.id), node.def.outputs[o].name);
+        if self.out.images.iter().any(|i| i.file == file) {
+            // Two ids alike but for what a MaterialX name cannot hold (`a-b`, `a_b`).
+            file = format!("{}_node_{}_{}_{n}.png", self.stem, valid_name(&node.id), node.def.outputs[o].name);
+        }
         let k = self.out.images.len();
         self.out.images.push(Image { node: n, output: o, ty, file: file.clone() });
         self.count += 1;
@@ -701,7 +705,7 @@ mod tests {
         ]);
         let (hybrid, names) = translate(&p, Mode::Hybrid, "g", &[0, 2]).unwrap();
         assert_eq!(hybrid.images.len(), 1, "the fBm, baked once though read twice");
-        assert_eq!(hybrid.images[0].file, "g_noise_value.png");
+        assert_eq!(hybrid.images[0].file, "g_node_noise_value.png");
         assert!(hybrid.xml.contains("<tiledimage") && hybrid.xml.contains("<mix") && !hybrid.xml.contains("fractal3d"));
         assert!(names.iter().all(|n| hybrid.xml.contains(&format!(r#"name="{n}""#))), "{names:?}");
         let (procedural, _) = translate(&p, Mode::Procedural, "g", &[0, 2]).unwrap();
