@@ -211,9 +211,15 @@ pub enum BakeError {
     /// The bake was cancelled by its caller.
     #[error("bake cancelled")]
     Cancelled,
-    /// A procedural MaterialX export of a graph with a node MaterialX has no counterpart for.
-    #[error(transparent)]
-    MaterialX(#[from] crate::materialx::translate::NoCounterpart),
+    /// A procedural MaterialX export of a graph with a node MaterialX has no counterpart for
+    /// (what `materialx::translate::NoCounterpart` becomes).
+    #[error("node `{node}` ({kind}) has no MaterialX counterpart: export with --materialx hybrid, which bakes it")]
+    NoCounterpart {
+        /// The node's id.
+        node: String,
+        /// Its type.
+        kind: &'static str,
+    },
 }
 
 /// The most memory a bake may plan to use.

@@ -101,6 +101,12 @@ pub struct NoCounterpart {
     pub kind: &'static str,
 }
 
+impl From<NoCounterpart> for crate::bake::BakeError {
+    fn from(e: NoCounterpart) -> Self {
+        crate::bake::BakeError::NoCounterpart { node: e.node, kind: e.kind }
+    }
+}
+
 /// A node output the document reads as an image Patina bakes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Image {
