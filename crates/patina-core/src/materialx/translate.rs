@@ -87,6 +87,14 @@ pub fn fidelity(kind: &str) -> Fidelity {
             "`fractal3d` with the same octaves, lacunarity, gain and amplitude at `p / wavelength`: MaterialX's \
              own Perlin noise, so another pattern of the same character; no rotation, seed or period",
         ),
+        "gradient_noise_2d" | "gradient_noise_3d" => Approximate(
+            "`noise3d` at `frequency * p`: MaterialX's own Perlin noise, signed like Patina's; no seed, period or \
+             smoothing choice",
+        ),
+        "voronoi" => Approximate(
+            "`worleynoise3d` at `scale * p` with the same jitter: the F1 distance of MaterialX's own cells; only \
+             F1 with the Euclidean metric, the rest baked in hybrid and refused in procedural mode",
+        ),
         _ => Baked,
     }
 }
@@ -183,6 +191,20 @@ pub fn translate(
         names.push(w.named(v));
     }
     Ok((w.out, names))
+}
+
+/// Whether output `o` of `node`, of a kind with a counterpart, has one with these
+/// parameters and wires.
+fn counterpart(node: &CompiledNode, o: usize) -> bool {
+    match node.def.id {
+        // fBm re-sampling a wired source is a field, not a point.
+        "fbm" => matches!(node.inputs[0], Binding::Builtin),
+        // F1, Euclidean: what `worleynoise3d` gives; not the cell colours.
+        "voronoi" => {
+            o == 0 && [node.param("feature"), node.param("metric")].iter().all(|p| matches!(p, Some(ParamVal::Enum(0))))
+        }
+        _ => true,
+    }
 }
 
 /// Placeholders of an image's scale and offset in a translation's XML (see [`finish`]).
@@ -384,9 +406,7 @@ impl Writer<'_> {
             Fidelity::Approximate(_) => self.mode == Mode::Procedural,
             Fidelity::Baked => false,
         };
-        // fBm re-sampling a wired source is a field, not a point: baked.
-        let resampled = node.def.id == "fbm" && !matches!(node.inputs[0], Binding::Builtin);
-        let v = if translated && !resampled {
+        let v = if translated && counterpart(node, o) {
             self.translated(n, o)?
         } else if self.mode == Mode::Procedural {
             return Err(NoCounterpart { node: node.id.clone(), kind: node.def.id });
@@ -478,6 +498,8 @@ impl Writer<'_> {
             "uv" | "position" => self.uv(o),
             "fbm" => self.fbm(n),
             "checker" => self.checker(n, o),
+            "gradient_noise_2d" | "gradient_noise_3d" => self.noise(n, o),
+            "voronoi" => self.cells(n),
             _ => unreachable!("fidelity() lists only the kinds translated here"),
         })
     }
@@ -633,6 +655,46 @@ impl Writer<'_> {
         }
     }
 
+    /// `p` (the texture coordinates, see [`Writer::uv`]) times `scale`.
+    fn scaled_p(&mut self, scale: f32) -> String {
+        let p = self.uv(0);
+        let p = self.binary("multiply", &p, &Self::float(scale));
+        self.named(p)
+    }
+
+    /// Gradient noise's output `o` (signed, unsigned) as `noise3d`.
+    fn noise(&mut self, n: usize, o: usize) -> Operand {
+        let frequency = self.program.nodes[n].float("frequency").unwrap_or(8.0);
+        let position = self.scaled_p(frequency);
+        self.count += 1;
+        let name = format!("n{}_noise3d", self.count);
+        let x = &mut self.out.xml;
+        let _ = writeln!(x, r#"    <noise3d name="{name}" type="float">"#);
+        let _ = writeln!(x, r#"      <input name="position" type="vector3" nodename="{position}" />"#);
+        let _ = writeln!(x, "    </noise3d>");
+        let value = Operand::Node(name, ValueType::Scalar);
+        if o == 1 {
+            let half = self.binary("multiply", &value, &Self::float(0.5));
+            return self.binary("add", &half, &Self::float(0.5));
+        }
+        value
+    }
+
+    /// Voronoi's F1 as `worleynoise3d`.
+    fn cells(&mut self, n: usize) -> Operand {
+        let node = &self.program.nodes[n];
+        let (scale, jitter) = (node.float("scale").unwrap_or(8.0), node.float("jitter").unwrap_or(1.0));
+        let position = self.scaled_p(scale);
+        self.count += 1;
+        let name = format!("n{}_worleynoise3d", self.count);
+        let x = &mut self.out.xml;
+        let _ = writeln!(x, r#"    <worleynoise3d name="{name}" type="float">"#);
+        let _ = writeln!(x, r#"      <input name="position" type="vector3" nodename="{position}" />"#);
+        let _ = writeln!(x, r#"      <input name="jitter" type="float" value="{jitter:?}" />"#);
+        let _ = writeln!(x, "    </worleynoise3d>");
+        Operand::Node(name, ValueType::Scalar)
+    }
+
     /// The `fbm` node as `fractal3d` (see [`fidelity`]).
     fn fbm(&mut self, n: usize) -> Operand {
         let node = &self.program.nodes[n];
@@ -682,103 +744,5 @@ pub fn node_table() -> String {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::graph::{Graph, Node, Source};
-
-    /// A node of a test graph: its id, type and wires (input, source node).
-    type TestNode<'a> = (&'a str, &'a str, &'a [(&'a str, &'a str)]);
-
-    fn graph(nodes: &[TestNode<'_>]) -> Program {
-        let mut g = Graph::default();
-        for (id, kind, inputs) in nodes {
-            let mut node = Node { kind: kind.to_string(), ..Node::default() };
-            for (input, from) in *inputs {
-                node.inputs.insert(input.to_string(), Source::node(from));
-            }
-            g.nodes.insert(id.to_string(), node);
-        }
-        crate::compile::compile(&g).expect("a valid graph")
-    }
-
-    #[test]
-    fn hybrid_bakes_noise_and_translates_the_ramp_procedural_translates_both() {
-        let p = graph(&[
-            ("noise", "fbm", &[]),
-            ("ramp", "color_ramp", &[("value", "noise")]),
-            ("half", "math", &[("a", "noise")]),
-            ("out", "output", &[("base_color", "ramp"), ("roughness", "half")]),
-        ]);
-        let (hybrid, names) = translate(&p, Mode::Hybrid, "g", &[0, 2]).unwrap();
-        assert_eq!(hybrid.images.len(), 1, "the fBm, baked once though read twice");
-        assert_eq!(hybrid.images[0].file, "g_node_noise_value.png");
-        assert!(hybrid.xml.contains("<tiledimage") && hybrid.xml.contains("<mix") && !hybrid.xml.contains("fractal3d"));
-        assert!(names.iter().all(|n| hybrid.xml.contains(&format!(r#"name="{n}""#))), "{names:?}");
-        let (procedural, _) = translate(&p, Mode::Procedural, "g", &[0, 2]).unwrap();
-        assert!(procedural.images.is_empty() && procedural.xml.contains("<fractal3d"));
-    }
-
-    #[test]
-    fn procedural_refuses_a_node_without_counterpart_and_names_it() {
-        let p = graph(&[("cells", "voronoi", &[]), ("out", "output", &[("roughness", "cells")])]);
-        let e = translate(&p, Mode::Procedural, "g", &[2]).unwrap_err();
-        assert_eq!(e, NoCounterpart { node: "cells".into(), kind: "voronoi" });
-        assert!(e.to_string().contains("--materialx hybrid"), "{e}");
-    }
-
-    #[test]
-    fn every_translated_node_kind_translates_on_every_output() {
-        // A registry sweep: each node with a counterpart, alone, on each of its outputs.
-        let mut translated = 0;
-        for def in crate::nodes::REGISTRY.iter().filter(|d| !matches!(fidelity(d.id), Fidelity::Baked)) {
-            for (k, output) in def.outputs.iter().enumerate() {
-                let mut g = Graph::default();
-                g.nodes.insert("n".into(), Node { kind: def.id.into(), ..Node::default() });
-                let mut out = Node { kind: "output".into(), ..Node::default() };
-                let from = if k == 0 { Source::node("n") } else { Source::port("n", output.name) };
-                out.inputs.insert("base_color".into(), from);
-                g.nodes.insert("out".into(), out);
-                let Ok(p) = crate::compile::compile(&g) else { continue };
-                let (t, names) = translate(&p, Mode::Procedural, "g", &[0]).unwrap();
-                assert!(t.images.is_empty(), "{}: nothing baked", def.id);
-                assert!(
-                    t.xml.contains(&format!(r#"name="{}""#, names[0])),
-                    "{} output {}: {}",
-                    def.id,
-                    output.name,
-                    t.xml
-                );
-                translated += 1;
-            }
-        }
-        assert!(translated >= 20, "only {translated} outputs compiled alone");
-    }
-
-    #[test]
-    fn the_docs_list_every_node() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/materialx.md");
-        let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let (start, end) = ("<!-- nodes: made by materialx::translate::node_table -->\n", "<!-- /nodes -->");
-        let (a, b) =
-            (text.find(start).expect("the start marker") + start.len(), text.find(end).expect("the end marker"));
-        if std::env::var_os("UPDATE_SNAPSHOTS").is_some() {
-            std::fs::write(&path, format!("{}{}{}", &text[..a], node_table(), &text[b..])).expect("docs written");
-            return;
-        }
-        assert_eq!(text[a..b], node_table(), "docs/materialx.md: rerun with UPDATE_SNAPSHOTS=1");
-    }
-
-    #[test]
-    fn an_image_is_scaled_into_the_unit_range_and_back() {
-        let p = graph(&[("cells", "voronoi", &[]), ("out", "output", &[("roughness", "cells")])]);
-        let (mut t, _) = translate(&p, Mode::Hybrid, "g", &[2]).unwrap();
-        let mut data = vec![-2.0, 0.0, 2.0];
-        finish(&mut t, 0, &mut data);
-        assert_eq!(data, [0.0, 0.5, 1.0]);
-        assert!(
-            t.xml.contains(r#"value="4.0""#) && t.xml.contains(r#"value="-2.0""#) && !t.xml.contains('@'),
-            "{}",
-            t.xml
-        );
-    }
-}
+#[path = "translate_tests.rs"]
+mod tests;

@@ -1,0 +1,92 @@
+//! Tests of the MaterialX translation: modes, refusals, images, a registry sweep, the docs' table.
+
+use super::*;
+use crate::graph::{Graph, Node, Source};
+
+/// A node of a test graph: its id, type and wires (input, source node).
+type TestNode<'a> = (&'a str, &'a str, &'a [(&'a str, &'a str)]);
+
+fn graph(nodes: &[TestNode<'_>]) -> Program {
+    let mut g = Graph::default();
+    for (id, kind, inputs) in nodes {
+        let mut node = Node { kind: kind.to_string(), ..Node::default() };
+        for (input, from) in *inputs {
+            node.inputs.insert(input.to_string(), Source::node(from));
+        }
+        g.nodes.insert(id.to_string(), node);
+    }
+    crate::compile::compile(&g).expect("a valid graph")
+}
+
+#[test]
+fn hybrid_bakes_noise_and_translates_the_ramp_procedural_translates_both() {
+    let p = graph(&[
+        ("noise", "fbm", &[]),
+        ("ramp", "color_ramp", &[("value", "noise")]),
+        ("half", "math", &[("a", "noise")]),
+        ("out", "output", &[("base_color", "ramp"), ("roughness", "half")]),
+    ]);
+    let (hybrid, names) = translate(&p, Mode::Hybrid, "g", &[0, 2]).unwrap();
+    assert_eq!(hybrid.images.len(), 1, "the fBm, baked once though read twice");
+    assert_eq!(hybrid.images[0].file, "g_node_noise_value.png");
+    assert!(hybrid.xml.contains("<tiledimage") && hybrid.xml.contains("<mix") && !hybrid.xml.contains("fractal3d"));
+    assert!(names.iter().all(|n| hybrid.xml.contains(&format!(r#"name="{n}""#))), "{names:?}");
+    let (procedural, _) = translate(&p, Mode::Procedural, "g", &[0, 2]).unwrap();
+    assert!(procedural.images.is_empty() && procedural.xml.contains("<fractal3d"));
+}
+
+#[test]
+fn procedural_refuses_a_node_without_counterpart_and_names_it() {
+    let p = graph(&[("wall", "bricks", &[]), ("out", "output", &[("roughness", "wall")])]);
+    let e = translate(&p, Mode::Procedural, "g", &[2]).unwrap_err();
+    assert_eq!(e, NoCounterpart { node: "wall".into(), kind: "bricks" });
+    assert!(e.to_string().contains("--materialx hybrid"), "{e}");
+}
+
+#[test]
+fn every_translated_node_kind_translates_on_every_output() {
+    // A registry sweep: each node with a counterpart, alone, on each of its outputs.
+    let mut translated = 0;
+    for def in crate::nodes::REGISTRY.iter().filter(|d| !matches!(fidelity(d.id), Fidelity::Baked)) {
+        for (k, output) in def.outputs.iter().enumerate() {
+            let mut g = Graph::default();
+            g.nodes.insert("n".into(), Node { kind: def.id.into(), ..Node::default() });
+            let mut out = Node { kind: "output".into(), ..Node::default() };
+            let from = if k == 0 { Source::node("n") } else { Source::port("n", output.name) };
+            out.inputs.insert("base_color".into(), from);
+            g.nodes.insert("out".into(), out);
+            let Ok(p) = crate::compile::compile(&g) else { continue };
+            if !counterpart(&p.nodes[p.index["n"]], k) {
+                continue;
+            }
+            let (t, names) = translate(&p, Mode::Procedural, "g", &[0]).unwrap();
+            assert!(t.images.is_empty(), "{}: nothing baked", def.id);
+            assert!(t.xml.contains(&format!(r#"name="{}""#, names[0])), "{} output {}: {}", def.id, output.name, t.xml);
+            translated += 1;
+        }
+    }
+    assert!(translated >= 20, "only {translated} outputs compiled alone");
+}
+
+#[test]
+fn the_docs_list_every_node() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/materialx.md");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let (start, end) = ("<!-- nodes: made by materialx::translate::node_table -->\n", "<!-- /nodes -->");
+    let (a, b) = (text.find(start).expect("the start marker") + start.len(), text.find(end).expect("the end marker"));
+    if std::env::var_os("UPDATE_SNAPSHOTS").is_some() {
+        std::fs::write(&path, format!("{}{}{}", &text[..a], node_table(), &text[b..])).expect("docs written");
+        return;
+    }
+    assert_eq!(text[a..b], node_table(), "docs/materialx.md: rerun with UPDATE_SNAPSHOTS=1");
+}
+
+#[test]
+fn an_image_is_scaled_into_the_unit_range_and_back() {
+    let p = graph(&[("cells", "voronoi", &[]), ("out", "output", &[("roughness", "cells")])]);
+    let (mut t, _) = translate(&p, Mode::Hybrid, "g", &[2]).unwrap();
+    let mut data = vec![-2.0, 0.0, 2.0];
+    finish(&mut t, 0, &mut data);
+    assert_eq!(data, [0.0, 0.5, 1.0]);
+    assert!(t.xml.contains(r#"value="4.0""#) && t.xml.contains(r#"value="-2.0""#) && !t.xml.contains('@'), "{}", t.xml);
+}
