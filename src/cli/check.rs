@@ -71,7 +71,7 @@ fn print_time(program: &patina::compile::Program, size: u32) -> Result<()> {
         "a bake at {size} px, every channel: about {} on one thread, {} on {threads} (predicted); most of it {} `{}` ({})",
         duration(e.seconds),
         duration(e.on(threads)),
-        if c.buffer { "computing the image of" } else { "the pixels through" },
+        c.what(),
         c.node,
         c.kind
     );

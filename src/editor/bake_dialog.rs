@@ -342,7 +342,7 @@ impl Editor {
             let seconds = estimate.on(threads);
             let long = seconds > crate::cost::time::DEFAULT_MAX_SECONDS;
             let c = &estimate.costliest;
-            let what = if c.buffer { "computing the image of" } else { "the pixels through" };
+            let what = c.what();
             let mut text = format!(
                 "about {} on {threads} thread(s) (predicted); most of it {what} `{}`",
                 crate::cost::time::duration(seconds),

@@ -518,9 +518,7 @@ pub fn export(
     }
     let mut written = write_preset(&images, preset, request)?;
     if let (Some(roles), Some((translation, nodes))) = (&preset.materialx, translated) {
-        // The baked-maps document the preset wrote is replaced by the graph's.
-        written.retain(|w| w.format != "mtlx");
-        written.extend(write_graph_materialx(program, preset, roles, request, &translation, &nodes)?);
+        written.extend(write_graph_materialx(program, preset, roles, request, translation, &nodes)?);
     }
     Ok(written)
 }
@@ -542,12 +540,12 @@ fn write_graph_materialx(
     preset: &Preset,
     roles: &MaterialXRoles,
     request: &ExportRequest,
-    translation: &crate::materialx::translate::Translation,
+    mut translation: crate::materialx::translate::Translation,
     nodes: &[String],
 ) -> Result<Vec<Written>, BakeError> {
     let mut written = Vec::new();
-    let mut translation = translation.clone();
-    for (k, image) in translation.images.clone().iter().enumerate() {
+    for k in 0..translation.images.len() {
+        let image = &translation.images[k].clone();
         let path = request.dir.join(&image.file);
         let mut data = crate::materialx::translate::bake_image(program, image, request.width, request.height);
         crate::materialx::translate::finish(&mut translation, k, &mut data);
@@ -600,7 +598,8 @@ pub fn write_preset(images: &[Image], preset: &Preset, request: &ExportRequest) 
         };
         written.extend(crate::gltf::write(&request.dir, &request.graph, request.mesh, &textures)?);
     }
-    if let Some(roles) = &preset.materialx {
+    // In hybrid and procedural mode `export` writes the graph's document instead.
+    if let (Some(roles), crate::materialx::Mode::Baked) = (&preset.materialx, request.materialx) {
         written.push(write_materialx(preset, roles, request)?);
     }
     Ok(written)

@@ -129,8 +129,20 @@ pub fn check_time(estimate: Estimate, (width, height): (u32, u32), threads: usiz
     Err(TooSlow { width, height, threads, estimate, limit })
 }
 
+impl Costliest {
+    /// What its time goes to, before its name: "computing the image of" a buffer node, or
+    /// "the pixels through" a point node.
+    pub fn what(&self) -> &'static str {
+        if self.buffer {
+            "computing the image of"
+        } else {
+            "the pixels through"
+        }
+    }
+}
+
 fn costliest(c: &Costliest, threads: usize) -> String {
-    let what = if c.buffer { "computing the image of" } else { "the pixels through" };
+    let what = c.what();
     format!("most of it ({}) is {what} node `{}` ({})", duration(c.seconds / threads.max(1) as f64), c.node, c.kind)
 }
 

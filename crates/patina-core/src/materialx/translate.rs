@@ -151,15 +151,19 @@ impl Operand {
         }
     }
 
-    /// The input `name` of a MaterialX node, reading this.
-    fn input(&self, name: &str) -> String {
+    /// Its MaterialX type and the attribute an input reading it has.
+    fn attr(&self) -> (&'static str, Attr) {
         match self {
-            Operand::Node(node, ty) => format!(r#"<input name="{name}" type="{}" nodename="{node}" />"#, mx_type(*ty)),
-            Operand::Value(v, ty) => {
-                format!(r#"<input name="{name}" type="{}" value="{}" />"#, mx_type(*ty), values(v))
-            }
+            Operand::Node(node, ty) => (mx_type(*ty), Attr::Node(node.clone())),
+            Operand::Value(v, ty) => (mx_type(*ty), Attr::Value(values(v))),
         }
     }
+}
+
+/// Where a MaterialX input's value comes from: a node, or a value as written.
+enum Attr {
+    Node(String),
+    Value(String),
 }
 
 fn mx_type(ty: ValueType) -> &'static str {
@@ -184,7 +188,8 @@ pub fn translate(
     stem: &str,
     inputs: &[usize],
 ) -> Result<(Translation, Vec<String>), NoCounterpart> {
-    let mut w = Writer { program, mode, stem, out: Translation::default(), done: BTreeMap::new(), count: 0 };
+    let mut w =
+        Writer { program, mode, stem, out: Translation::default(), done: BTreeMap::new(), count: 0, coords: None };
     let mut names = Vec::new();
     for &k in inputs {
         let v = w.input(program.output, k)?;
@@ -242,12 +247,12 @@ pub fn bake_image(program: &Program, image: &Image, width: u32, height: u32) -> 
     let mut data = vec![0.0; width as usize * height as usize * comps];
     data.par_chunks_mut(width as usize * comps).enumerate().for_each(|(y, row)| {
         let v = (y as f32 + 0.5) / height as f32;
-        for (i, u) in u.chunks(256).enumerate() {
+        for (i, u) in u.chunks(crate::value::MAX_LANES).enumerate() {
             let batch = crate::value::Batch::flat(u.to_vec(), vec![v; u.len()]);
             let out = &program.eval_node(image.node, &batch)[image.output];
             for c in 0..comps {
                 for (x, &value) in out.channel(c).iter().enumerate() {
-                    row[(i * 256 + x) * comps + c] = value;
+                    row[(i * crate::value::MAX_LANES + x) * comps + c] = value;
                 }
             }
         }
@@ -262,19 +267,42 @@ struct Writer<'a> {
     out: Translation,
     done: BTreeMap<(usize, usize), Operand>,
     count: usize,
+    /// The texture coordinates `(u, v)`, once read ([`Writer::uv`]).
+    coords: Option<[Operand; 2]>,
 }
 
 impl Writer<'_> {
     /// A new MaterialX node of `category` and type `ty` reading `inputs`; its operand.
     fn node(&mut self, category: &str, ty: ValueType, inputs: &[(&str, &Operand)]) -> Operand {
+        let inputs: Vec<(&str, &str, Attr)> = inputs
+            .iter()
+            .map(|(name, v)| {
+                let (t, attr) = v.attr();
+                (*name, t, attr)
+            })
+            .collect();
+        Operand::Node(self.raw(category, mx_type(ty), &inputs), ty)
+    }
+
+    /// A new MaterialX node of `category` and MaterialX type `ty` (also those Patina has
+    /// not: `vector2`, `integer`) with `inputs` (name, type, source); its name.
+    fn raw(&mut self, category: &str, ty: &str, inputs: &[(&str, &str, Attr)]) -> String {
         self.count += 1;
         let name = format!("n{}_{category}", self.count);
-        let _ = writeln!(self.out.xml, r#"    <{category} name="{name}" type="{}">"#, mx_type(ty));
-        for (input, v) in inputs {
-            let _ = writeln!(self.out.xml, "      {}", v.input(input));
+        let x = &mut self.out.xml;
+        if inputs.is_empty() {
+            let _ = writeln!(x, r#"    <{category} name="{name}" type="{ty}" />"#);
+            return name;
         }
-        let _ = writeln!(self.out.xml, "    </{category}>");
-        Operand::Node(name, ty)
+        let _ = writeln!(x, r#"    <{category} name="{name}" type="{ty}">"#);
+        for (input, t, attr) in inputs {
+            let _ = match attr {
+                Attr::Node(node) => writeln!(x, r#"      <input name="{input}" type="{t}" nodename="{node}" />"#),
+                Attr::Value(v) => writeln!(x, r#"      <input name="{input}" type="{t}" value="{v}" />"#),
+            };
+        }
+        let _ = writeln!(x, "    </{category}>");
+        name
     }
 
     /// `v` as a node's name (a constant becomes a `constant` node).
@@ -314,14 +342,8 @@ impl Writer<'_> {
 
     /// Channel `c` of MaterialX node `name` of type `ty`.
     fn extract(&mut self, name: &str, ty: &str, c: usize) -> Operand {
-        self.count += 1;
-        let out = format!("n{}_extract", self.count);
-        let x = &mut self.out.xml;
-        let _ = writeln!(x, r#"    <extract name="{out}" type="float">"#);
-        let _ = writeln!(x, r#"      <input name="in" type="{ty}" nodename="{name}" />"#);
-        let _ = writeln!(x, r#"      <input name="index" type="integer" value="{c}" />"#);
-        let _ = writeln!(x, "    </extract>");
-        Operand::Node(out, ValueType::Scalar)
+        let inputs = [("in", ty, Attr::Node(name.into())), ("index", "integer", Attr::Value(c.to_string()))];
+        Operand::Node(self.raw("extract", "float", &inputs), ValueType::Scalar)
     }
 
     /// `v` converted as Patina converts between types ([`crate::value::Value::convert`]).
@@ -430,21 +452,16 @@ impl Writer<'_> {
         }
         let k = self.out.images.len();
         self.out.images.push(Image { node: n, output: o, ty, file: file.clone() });
-        self.count += 1;
-        let name = format!("n{}_image", self.count);
-        let (t, x) = (mx_type(ty), &mut self.out.xml);
-        let _ = writeln!(x, r#"    <tiledimage name="{name}" type="{t}">"#);
-        let _ = writeln!(x, r#"      <input name="file" type="filename" value="{}" />"#, super::attribute(&file));
-        let _ = writeln!(x, "    </tiledimage>");
-        let _ = writeln!(x, r#"    <multiply name="{name}_span" type="{t}">"#);
-        let _ = writeln!(x, r#"      <input name="in1" type="{t}" nodename="{name}" />"#);
-        let _ = writeln!(x, r#"      <input name="in2" type="float" value="{SPAN}{k}@" />"#);
-        let _ = writeln!(x, "    </multiply>");
-        let _ = writeln!(x, r#"    <add name="{name}_low" type="{t}">"#);
-        let _ = writeln!(x, r#"      <input name="in1" type="{t}" nodename="{name}_span" />"#);
-        let _ = writeln!(x, r#"      <input name="in2" type="float" value="{LOW}{k}@" />"#);
-        let _ = writeln!(x, "    </add>");
-        Operand::Node(format!("{name}_low"), ty)
+        let t = mx_type(ty);
+        let image = self.raw("tiledimage", t, &[("file", "filename", Attr::Value(super::attribute(&file)))]);
+        let span = self.raw(
+            "multiply",
+            t,
+            &[("in1", t, Attr::Node(image)), ("in2", "float", Attr::Value(format!("{SPAN}{k}@")))],
+        );
+        let low =
+            self.raw("add", t, &[("in1", t, Attr::Node(span)), ("in2", "float", Attr::Value(format!("{LOW}{k}@")))]);
+        Operand::Node(low, ty)
     }
 
     /// Output `o` of node `n`, whose type translates.
@@ -616,14 +633,20 @@ impl Writer<'_> {
         Ok(out)
     }
 
-    /// The `uv` node's output `o` (`(u, v, 0)`, `u`, `v`), v growing downwards.
+    /// The `uv` node's output `o` (`(u, v, 0)`, `u`, `v`), v growing downwards; the
+    /// texture coordinates are read once per document.
     fn uv(&mut self, o: usize) -> Operand {
-        self.count += 1;
-        let tc = format!("n{}_texcoord", self.count);
-        let _ = writeln!(self.out.xml, r#"    <texcoord name="{tc}" type="vector2" />"#);
-        let u = self.extract(&tc, "vector2", 0);
-        let up = self.extract(&tc, "vector2", 1);
-        let v = self.binary("subtract", &Self::float(1.0), &up);
+        let [u, v] = match &self.coords {
+            Some(c) => c.clone(),
+            None => {
+                let tc = self.raw("texcoord", "vector2", &[]);
+                let u = self.extract(&tc, "vector2", 0);
+                let up = self.extract(&tc, "vector2", 1);
+                let v = self.binary("subtract", &Self::float(1.0), &up);
+                self.coords = Some([u.clone(), v.clone()]);
+                [u, v]
+            }
+        };
         match o {
             1 => u,
             2 => v,
@@ -666,12 +689,7 @@ impl Writer<'_> {
     fn noise(&mut self, n: usize, o: usize) -> Operand {
         let frequency = self.program.nodes[n].float("frequency").unwrap_or(8.0);
         let position = self.scaled_p(frequency);
-        self.count += 1;
-        let name = format!("n{}_noise3d", self.count);
-        let x = &mut self.out.xml;
-        let _ = writeln!(x, r#"    <noise3d name="{name}" type="float">"#);
-        let _ = writeln!(x, r#"      <input name="position" type="vector3" nodename="{position}" />"#);
-        let _ = writeln!(x, "    </noise3d>");
+        let name = self.raw("noise3d", "float", &[("position", "vector3", Attr::Node(position))]);
         let value = Operand::Node(name, ValueType::Scalar);
         if o == 1 {
             let half = self.binary("multiply", &value, &Self::float(0.5));
@@ -685,14 +703,9 @@ impl Writer<'_> {
         let node = &self.program.nodes[n];
         let (scale, jitter) = (node.float("scale").unwrap_or(8.0), node.float("jitter").unwrap_or(1.0));
         let position = self.scaled_p(scale);
-        self.count += 1;
-        let name = format!("n{}_worleynoise3d", self.count);
-        let x = &mut self.out.xml;
-        let _ = writeln!(x, r#"    <worleynoise3d name="{name}" type="float">"#);
-        let _ = writeln!(x, r#"      <input name="position" type="vector3" nodename="{position}" />"#);
-        let _ = writeln!(x, r#"      <input name="jitter" type="float" value="{jitter:?}" />"#);
-        let _ = writeln!(x, "    </worleynoise3d>");
-        Operand::Node(name, ValueType::Scalar)
+        let inputs =
+            [("position", "vector3", Attr::Node(position)), ("jitter", "float", Attr::Value(format!("{jitter:?}")))];
+        Operand::Node(self.raw("worleynoise3d", "float", &inputs), ValueType::Scalar)
     }
 
     /// The `fbm` node as `fractal3d` (see [`fidelity`]).
@@ -705,20 +718,16 @@ impl Writer<'_> {
             Some(ParamVal::Int(o)) => *o,
             _ => 6,
         };
-        let p = self.uv(0);
-        let p = self.binary("multiply", &p, &Self::float(1.0 / wavelength));
-        let Operand::Node(position, _) = p else { unreachable!("a node") };
-        self.count += 1;
-        let name = format!("n{}_fractal3d", self.count);
-        let x = &mut self.out.xml;
-        let _ = writeln!(x, r#"    <fractal3d name="{name}" type="float">"#);
-        let _ = writeln!(x, r#"      <input name="amplitude" type="float" value="{amplitude:?}" />"#);
-        let _ = writeln!(x, r#"      <input name="octaves" type="integer" value="{octaves}" />"#);
-        let _ = writeln!(x, r#"      <input name="lacunarity" type="float" value="{lacunarity:?}" />"#);
-        let _ = writeln!(x, r#"      <input name="diminish" type="float" value="{gain:?}" />"#);
-        let _ = writeln!(x, r#"      <input name="position" type="vector3" nodename="{position}" />"#);
-        let _ = writeln!(x, "    </fractal3d>");
-        Operand::Node(name, ValueType::Scalar)
+        let position = self.scaled_p(1.0 / wavelength);
+        let value = |v: f32| Attr::Value(format!("{v:?}"));
+        let inputs = [
+            ("amplitude", "float", value(amplitude)),
+            ("octaves", "integer", Attr::Value(octaves.to_string())),
+            ("lacunarity", "float", value(lacunarity)),
+            ("diminish", "float", value(gain)),
+            ("position", "vector3", Attr::Node(position)),
+        ];
+        Operand::Node(self.raw("fractal3d", "float", &inputs), ValueType::Scalar)
     }
 }
 
