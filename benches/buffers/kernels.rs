@@ -16,6 +16,7 @@ use patina::kernels::image::gaussian_blur;
 use patina::nodes::flood_fill::{fill, FillLook};
 use patina::nodes::relief::{bends, occlusion, Occlusion};
 use patina::nodes::slope_blur::smear;
+use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
 /// A mask: 1 inside the shapes, 0 outside.
@@ -138,6 +139,18 @@ pub fn alone(threads: &[usize]) {
         });
         line("flood fill, every output", texels, f, &[("imageproc", Some(ip))]);
         line("flood fill, value only", texels, v, &[("imageproc", Some(ip))]);
+        if mask.name == "disc" {
+            // The floor under the flood fill: its planes written once, fresh from the
+            // system (whose zeroing of the pages is in the time too), and nothing else.
+            for (what, planes) in [("fresh planes written: 7", 7), ("fresh planes written: 1", 1)] {
+                let written = ours(&|| {
+                    let mut data = patina::kernels::plane::zeroed::<f32>(planes * texels);
+                    data.par_chunks_mut(side * 16).for_each(|band| band.fill(1.0));
+                    drop(std::hint::black_box(data));
+                });
+                line(what, texels, written, &[]);
+            }
+        }
         if mask.name != "disc" {
             continue;
         }
@@ -188,7 +201,7 @@ fn relief(side: usize, all: usize) {
             let t = ours(&|| drop(std::hint::black_box(bends(h, side, radius, 4.0, true))));
             line(&format!("curvature r {radius}"), texels, t, &[]);
         }
-        let source = BufferImage::from_planes(side, 1, h.clone()).wrapping(true);
+        let source = BufferImage::from_planes(side, 1, patina::kernels::plane::copied(h)).wrapping(true);
         for length in [0.005f32, 0.02, 0.1] {
             let t = ours(&|| {
                 let (gx, gy) = patina::kernels::image::sobel(h, side, true);

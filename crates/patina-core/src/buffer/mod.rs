@@ -98,7 +98,7 @@ impl BufferImage {
     /// long), in order.
     pub fn from_values(size: usize, values: &[&Value]) -> BufferImage {
         let channels = values.iter().map(|v| v.ty().channels()).sum();
-        let mut data = Vec::with_capacity(size * size * channels);
+        let mut data = crate::kernels::plane::with_capacity(size * size * channels);
         for v in values {
             for c in 0..v.ty().channels() {
                 data.extend_from_slice(v.channel(c));

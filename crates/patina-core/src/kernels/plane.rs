@@ -19,9 +19,16 @@ pub fn zeroed<T: Copy + Default>(len: usize) -> Vec<T> {
 
 /// A copy of `source`, on huge pages where large.
 pub fn copied<T: Copy>(source: &[T]) -> Vec<T> {
-    let mut plane = Vec::with_capacity(source.len());
-    advise(plane.as_mut_ptr(), source.len());
+    let mut plane = with_capacity(source.len());
     plane.extend_from_slice(source);
+    plane
+}
+
+/// An empty vector with room for `len` values, on huge pages where large: for planes
+/// filled by pushing (several planes one after the other, say).
+pub fn with_capacity<T>(len: usize) -> Vec<T> {
+    let mut plane = Vec::with_capacity(len);
+    advise(plane.as_mut_ptr(), len);
     plane
 }
 

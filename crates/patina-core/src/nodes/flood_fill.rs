@@ -97,18 +97,21 @@ fn runs_of(row: &[bool], runs: &mut Vec<Run>) {
     }
 }
 
-/// The first texel from `from` on that is not `now`, or the row's length: eight texels at a
+/// The first texel from `from` on that is not `now`, or the row's length: 32 texels at a
 /// time where they all are.
 #[inline]
 fn next_change(row: &[bool], from: usize, now: bool) -> usize {
+    // SAFETY: a `bool` is one byte, 0 or 1.
+    let bytes = unsafe { std::slice::from_raw_parts(row.as_ptr() as *const u8, row.len()) };
     let all = if now { 0x0101_0101_0101_0101u64 } else { 0 };
+    let word = |x: usize| u64::from_le_bytes(bytes[x..x + 8].try_into().unwrap_or_default());
     let mut x = from;
-    while x + 8 <= row.len() {
-        let word: [u8; 8] = std::array::from_fn(|k| row[x + k] as u8);
-        if u64::from_le_bytes(word) != all {
+    while x + 32 <= row.len() {
+        let same = (word(x) ^ all) | (word(x + 8) ^ all) | (word(x + 16) ^ all) | (word(x + 24) ^ all);
+        if same != 0 {
             break;
         }
-        x += 8;
+        x += 32;
     }
     x + row[x..].iter().position(|&v| v != now).unwrap_or(row.len() - x)
 }
@@ -249,7 +252,7 @@ pub static FLOOD_FILL: NodeDef = NodeDef {
 fn flood_fill(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
     let size = job.size();
     let periodic = job.flag("tileable");
-    let inside: Vec<bool> = job.raster("mask").channel(0).iter().map(|&m| m >= 0.5).collect();
+    let inside: Vec<bool> = job.raster("mask").channel(0).par_iter().map(|&m| m >= 0.5).collect();
     let look = FillLook {
         seed: seed_hash(job.seed("seed")),
         angle: job.float("angle"),
@@ -425,6 +428,28 @@ mod tests {
             }
         }
         (region, at, round)
+    }
+
+    #[test]
+    fn runs_end_where_a_texel_by_texel_scan_ends_them() {
+        let mut state = 3u32;
+        for case in 0..300 {
+            let len = case % 151 + 1;
+            // Long runs: a change every 1 to 100 texels.
+            let (mut row, mut now) = (Vec::with_capacity(len), case % 2 == 0);
+            while row.len() < len {
+                state = rehash(state, 2);
+                let run = 1 + (to_unit(state) * 100.0) as usize;
+                row.extend(std::iter::repeat_n(now, run.min(len - row.len())));
+                now = !now;
+            }
+            for from in 0..len {
+                for now in [false, true] {
+                    let scan = (from..len).find(|&x| row[x] != now).unwrap_or(len);
+                    assert_eq!(next_change(&row, from, now), scan, "case {case}, from {from}");
+                }
+            }
+        }
     }
 
     #[test]

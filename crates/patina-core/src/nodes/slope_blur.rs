@@ -19,7 +19,9 @@ pub static SLOPE_BLUR: NodeDef = NodeDef {
     doc: "Smears `source` downhill along the slopes of `slope`: each texel averages `samples` \
           texels of `source` on a path `intensity` long (texture units) that follows the slope's \
           gradient down (uphill with a negative intensity). Flows, drips, eroded and organic \
-          looks: bark, leather, rock worn by water. Flat places are left as they are.",
+          looks: bark, leather, rock worn by water. Flat places are left as they are. Where the \
+          samples lie 8 texels or more apart, they read `source` averaged over squares of a \
+          quarter of that spacing, as a renderer reads a texture's smaller copies far away.",
     params: &[
         resolution(Resolution::OUTPUT),
         float("intensity", "How long the path is, in texture units (negative: uphill).", 0.02, -1.0, 1.0)
@@ -53,24 +55,23 @@ fn slope_blur(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
 
 /// `source` smeared along the downhill direction of the slopes `(gx, gy)`: each texel the
 /// mean of `steps` texels on a path `length` texels long (uphill when negative; at most
-/// the image's side), wrapping or clamping at the edges as `source` does.
+/// the image's side), wrapping or clamping at the edges as `source` does. Steps 8 or more
+/// texels apart read `source` averaged over squares of at most a quarter of their spacing
+/// (see [`Coarse`]).
 pub fn smear(source: &BufferImage, gx: &[f32], gy: &[f32], length: f32, steps: usize) -> BufferImage {
     let size = source.size;
     let length = length.clamp(-(size as f32), size as f32);
     // The distance of each step along the path, computed once.
     let along: Vec<f32> = (0..steps).map(|k| length * (k as f32 + 0.5) / steps as f32).collect();
     let channels = source.channels;
+    let coarse = Coarse::of(source, length.abs() / steps as f32);
     // Row after row, each row's planes one after the other: for one plane, the image.
     let mut rows = crate::kernels::plane::zeroed(channels * size * size);
     rows.par_chunks_mut(channels * size).enumerate().for_each_init(
-        || Path {
-            from: [vec![0.0; size], vec![0.0; size]],
-            dir: [vec![0.0; size], vec![0.0; size]],
-            at: [vec![0; size], vec![0; size]],
-        },
+        || Path { from: [vec![0.0; size], vec![0.0; size]], dir: [vec![0.0; size], vec![0.0; size]] },
         |path, (y, row)| {
             path.start(&gx[y * size..][..size], &gy[y * size..][..size], y);
-            path.march(row, &along, source);
+            path.march(row, &along, &coarse);
             row.iter_mut().for_each(|s| *s /= steps as f32);
         },
     );
@@ -91,8 +92,6 @@ pub fn smear(source: &BufferImage, gx: &[f32], gy: &[f32], length: f32, steps: u
 struct Path {
     from: [Vec<f32>; 2],
     dir: [Vec<f32>; 2],
-    /// Each texel's column and row read, then the column becomes the texel's index.
-    at: [Vec<i32>; 2],
 }
 
 impl Path {
@@ -112,34 +111,42 @@ impl Path {
 
     /// The sums along each path of the row (after [`Path::start`]) of every plane of
     /// `source`, into `row` (plane after plane): a step at each of the distances `along`,
-    /// all in one call of the CPU's widest SIMD copy.
-    fn march(&mut self, row: &mut [f32], along: &[f32], source: &BufferImage) {
+    /// all in one call of the CPU's widest SIMD copy. The row goes in chunks of [`CHUNK`]
+    /// texels, each through every step, so that what a step reads and writes beside the
+    /// source stays in the first-level cache.
+    fn march(&mut self, row: &mut [f32], along: &[f32], source: &Coarse<'_>) {
         #[inline(always)]
-        fn each(paths: &mut Path, row: &mut [f32], along: &[f32], source: &BufferImage) {
-            let (n, plane) = (source.size, source.size * source.size);
-            for &t in along {
-                paths.step(t, n as i32, source.wrap);
-                for (sums, data) in row.chunks_exact_mut(n).zip(source.data.chunks_exact(plane)) {
-                    for (s, &at) in sums.iter_mut().zip(&paths.at[0]) {
-                        // `step` keeps both coordinates on the image; the clamp makes it certain.
-                        let at = (at.max(0) as usize).min(plane - 1);
-                        // SAFETY: `at < plane == data.len()`.
-                        *s += unsafe { *data.get_unchecked(at) };
+        fn each(paths: &mut Path, row: &mut [f32], along: &[f32], source: &Coarse<'_>) {
+            let n = source.size;
+            let plane = (n >> source.shift) * (n >> source.shift);
+            let mut at = [[0i32; CHUNK]; 2];
+            for start in (0..n).step_by(CHUNK) {
+                let len = CHUNK.min(n - start);
+                for &t in along {
+                    paths.step(&mut at, start..start + len, t, source);
+                    for (sums, data) in row.chunks_exact_mut(n).zip(source.data.chunks_exact(plane)) {
+                        for (s, &at) in sums[start..][..len].iter_mut().zip(&at[0][..len]) {
+                            // SAFETY: `step` clamps `at` into `0..plane`, and `plane == data.len()`.
+                            *s += unsafe { *data.get_unchecked(at as usize) };
+                        }
                     }
                 }
             }
         }
         let paths = self;
-        crate::kernels::simd_call!(each(paths: &mut Path, row: &mut [f32], along: &[f32], source: &BufferImage))
+        crate::kernels::simd_call!(each(paths: &mut Path, row: &mut [f32], along: &[f32], source: &Coarse<'_>))
     }
 
-    /// Where each path reads `t` texels along, on an image of side `n`: the columns, then
-    /// the rows, each in a loop simple enough to run in SIMD, into `at[0]`.
+    /// Where the paths of the texels of columns `cols` read, `t` texels along: their
+    /// index into the plane of `source` they read, into `at[0]`. The columns, then the
+    /// rows, each in loops simple enough to run in SIMD.
     #[inline(always)]
-    fn step(&mut self, t: f32, n: i32, periodic: bool) {
-        let Path { from, dir, at } = self;
-        for (axis, (from, dir)) in from.iter().zip(dir.iter()).enumerate() {
-            let q = &mut at[axis];
+    fn step(&self, at: &mut [[i32; CHUNK]; 2], cols: std::ops::Range<usize>, t: f32, source: &Coarse<'_>) {
+        let (n, periodic, shift) = (source.size as i32, source.wrap, source.shift);
+        let len = cols.len();
+        for (axis, q) in at.iter_mut().enumerate() {
+            let q = &mut q[..len];
+            let (from, dir) = (&self.from[axis][cols.clone()], &self.dir[axis][cols.clone()]);
             for ((q, f), d) in q.iter_mut().zip(from).zip(dir) {
                 *q = round(f + d * t);
             }
@@ -147,10 +154,62 @@ impl Path {
             q.iter_mut().for_each(|q| *q = edge_near(*q, n, periodic));
         }
         let [qx, qy] = at;
-        for (qx, qy) in qx.iter_mut().zip(&*qy) {
-            *qx += qy * n;
+        let m = n >> shift;
+        for (qx, qy) in qx[..len].iter_mut().zip(&qy[..len]) {
+            // Both coordinates are on the image; the clamp makes it certain.
+            *qx = ((*qx >> shift) + (qy >> shift) * m).clamp(0, m * m - 1);
         }
     }
+}
+
+/// Texels of a row that go through every step together (see [`Path::march`]).
+const CHUNK: usize = 256;
+
+/// The planes a path reads: the source itself, or where the steps lie far apart, its
+/// averages over squares of `2^shift` texels (a level of detail, as in mip mapping), so
+/// that the reads stay in the cache.
+struct Coarse<'a> {
+    size: usize,
+    shift: u32,
+    wrap: bool,
+    data: std::borrow::Cow<'a, [f32]>,
+}
+
+impl<'a> Coarse<'a> {
+    /// The level for steps `spacing` texels apart: squares of 2, 4 or 8 texels, at most a
+    /// quarter of the spacing (the source itself below 8 texels), on sides they divide.
+    fn of(source: &'a BufferImage, spacing: f32) -> Coarse<'a> {
+        let n = source.size;
+        let mut shift = 0;
+        while shift < 3 && spacing >= (8u32 << shift) as f32 && n % (2usize << shift) == 0 {
+            shift += 1;
+        }
+        let data = if shift == 0 {
+            std::borrow::Cow::Borrowed(&source.data[..])
+        } else {
+            std::borrow::Cow::Owned(average(&source.data, n, source.channels, shift))
+        };
+        Coarse { size: n, shift, wrap: source.wrap, data }
+    }
+}
+
+/// Each plane of `data` (`channels` planes of side `n`) averaged over squares of
+/// `2^shift` texels.
+fn average(data: &[f32], n: usize, channels: usize, shift: u32) -> Vec<f32> {
+    let (k, m) = (1usize << shift, n >> shift);
+    let scale = 1.0 / (k * k) as f32;
+    let mut out = crate::kernels::plane::zeroed(channels * m * m);
+    out.par_chunks_mut(m).enumerate().for_each(|(r, row)| {
+        let (c, j) = (r / m, r % m);
+        let plane = &data[c * n * n..][..n * n];
+        for y in j * k..(j + 1) * k {
+            for (i, v) in row.iter_mut().enumerate() {
+                *v += plane[y * n + i * k..][..k].iter().sum::<f32>();
+            }
+        }
+        row.iter_mut().for_each(|v| *v *= scale);
+    });
+    out
 }
 
 /// `v` to the nearest whole number, halves away from zero, as `f32::round` then `as`
@@ -166,4 +225,105 @@ fn round(v: f32) -> i32 {
     let whole = unsafe { c.to_int_unchecked::<i32>() };
     let rest = c - whole as f32;
     whole + (rest >= 0.5) as i32 - (rest <= -0.5) as i32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The smear of `source` computed texel by texel from its definition: each path's steps
+    /// rounded to the nearest texel, wrapped or clamped, and read from the level of detail
+    /// (the mean of the square of `2^shift` texels holding that texel).
+    fn one_texel_at_a_time(
+        source: &BufferImage,
+        gx: &[f32],
+        gy: &[f32],
+        length: f32,
+        steps: usize,
+        shift: u32,
+    ) -> Vec<f32> {
+        let n = source.size as i64;
+        let k = 1i64 << shift;
+        let level = |c: usize, qx: i64, qy: i64| {
+            let (x0, y0) = (qx / k * k, qy / k * k);
+            let plane = source.plane(c);
+            let mut sum = 0.0f32;
+            for y in y0..y0 + k {
+                let row: f32 = (x0..x0 + k).map(|x| plane[(y * n + x) as usize]).sum();
+                sum += row;
+            }
+            sum * (1.0 / (k * k) as f32)
+        };
+        let on = |q: i64| if source.wrap { q.rem_euclid(n) } else { q.clamp(0, n - 1) };
+        let mut out = vec![0.0; source.channels * (n * n) as usize];
+        for c in 0..source.channels {
+            for y in 0..n {
+                for x in 0..n {
+                    let i = (y * n + x) as usize;
+                    let (gx, gy) = (gx[i], gy[i]);
+                    let g = (gx * gx + gy * gy).sqrt();
+                    let (dx, dy) = if g > 1e-12 { (-gx / g, -gy / g) } else { (0.0, 0.0) };
+                    let mut sum = 0.0;
+                    for s in 0..steps {
+                        let t = length * (s as f32 + 0.5) / steps as f32;
+                        let qx = on((x as f32 + dx * t).round() as i64);
+                        let qy = on((y as f32 + dy * t).round() as i64);
+                        sum += level(c, qx, qy);
+                    }
+                    out[c * (n * n) as usize + i] = sum / steps as f32;
+                }
+            }
+        }
+        out
+    }
+
+    fn rolling(n: usize, phase: f32) -> Vec<f32> {
+        (0..n * n)
+            .map(|i| {
+                let (x, y) = ((i % n) as f32 / n as f32, (i / n) as f32 / n as f32);
+                let tau = std::f32::consts::TAU;
+                (tau * (2.0 * x + y + phase)).sin() * (tau * 3.0 * y).cos() + 0.3 * (tau * (5.0 * x - 4.0 * y)).sin()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn slope_blur_is_its_definition_one_texel_at_a_time() {
+        // Sides a square divides and one none does (37: always the texels themselves);
+        // spacings below 8 texels, then 8, 16 and 32 or more (squares of 2, 4 and 8).
+        for (n, length, steps, shift) in [
+            (64, 20.0f32, 16, 0),
+            (64, -64.0, 8, 1),
+            (64, 64.0, 4, 2),
+            (64, -64.0, 2, 3),
+            (48, 48.0, 1, 3),
+            (37, 37.0, 2, 0),
+        ] {
+            for wrap in [true, false] {
+                let height = rolling(n, 0.0);
+                let (gx, gy) = sobel(&height, n, wrap);
+                let mut planes = rolling(n, 0.3);
+                planes.extend(height.iter().map(|h| h * h));
+                planes.extend((0..n * n).map(|i| (i % 7) as f32));
+                for channels in [1, 3] {
+                    let source =
+                        BufferImage::from_planes(n, channels, planes[..channels * n * n].to_vec()).wrapping(wrap);
+                    assert_eq!(
+                        Coarse::of(&source, length.abs() / steps as f32).shift,
+                        shift,
+                        "side {n}, length {length}"
+                    );
+                    let ours = smear(&source, &gx, &gy, length, steps);
+                    let theirs = one_texel_at_a_time(&source, &gx, &gy, length, steps, shift);
+                    for (i, (a, b)) in ours.data.iter().zip(&theirs).enumerate() {
+                        assert_eq!(
+                            a.to_bits(),
+                            b.to_bits(),
+                            "side {n}, length {length}, wrap {wrap}, texel {i}: {a} against {b}"
+                        );
+                    }
+                }
+            }
+        }
+    }
 }
