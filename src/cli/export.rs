@@ -141,7 +141,10 @@ fn export_one(
     let size = args.size as u32;
     let mesh = GltfMesh::from_name(&args.mesh).unwrap_or_default();
     let (shader, materialx) = (args.shader, args.materialx);
-    let request = ExportRequest { width: size, height: size, graph: name, seed, dir, mesh, shader, materialx };
+    // Read once more for its exposed parameters (the program has them applied): the file
+    // loaded a moment ago, so a failure here leaves the interface empty.
+    let exposed = patina::file::load(graph).map(|g| g.params).unwrap_or_default();
+    let request = ExportRequest { width: size, height: size, graph: name, seed, dir, mesh, shader, materialx, exposed };
     let bar = rows_bar(graph, size as u64);
     let files = export::export(&program, preset, &request, &|done, _| bar.set_position(done), &|| false);
     bar.finish_and_clear();

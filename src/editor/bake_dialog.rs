@@ -110,6 +110,7 @@ impl Editor {
                 mesh,
                 shader: self.bake.shader,
                 materialx: self.bake.materialx,
+                exposed: self.graph.params.clone(),
             };
             return Some(BakeWork::Preset(Box::new(preset), request));
         }

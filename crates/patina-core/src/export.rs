@@ -476,6 +476,9 @@ pub struct ExportRequest {
     /// How the MaterialX document writes the graph: baked maps, translated nodes with the
     /// rest baked (the default), or translated nodes only.
     pub materialx: crate::materialx::Mode,
+    /// The graph's exposed parameters: those translated nodes read become the MaterialX
+    /// nodegraph's interface inputs.
+    pub exposed: std::collections::BTreeMap<String, crate::graph::Exposed>,
 }
 
 /// `pattern` with the placeholders filled in.
@@ -507,7 +510,8 @@ pub fn export(
     // any work.
     let translated = match (&preset.materialx, request.materialx) {
         (Some(_), mode) if mode != crate::materialx::Mode::Baked => {
-            Some(crate::materialx::translate::translate(program, mode, &request.graph, &TRANSLATED.map(|(_, k)| k))?)
+            let inputs = TRANSLATED.map(|(_, k)| k);
+            Some(crate::materialx::translate::translate(program, mode, &request.graph, &inputs, &request.exposed)?)
         }
         _ => None,
     };

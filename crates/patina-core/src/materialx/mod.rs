@@ -150,6 +150,10 @@ pub fn graph_document(
     let _ = writeln!(x, r#"<!-- {}: {what} as a MaterialX material. -->"#, attribute(name));
     let _ = writeln!(x, r#"<materialx version="1.39" colorspace="lin_rec709">"#);
     let _ = writeln!(x, r#"  <nodegraph name="NG_{id}">"#);
+    for i in &translation.interface {
+        let doc = if i.doc.is_empty() { String::new() } else { format!(r#" doc="{}""#, attribute(&i.doc)) };
+        let _ = writeln!(x, r#"    <input name="{}" type="{}" value="{}"{doc} />"#, i.name, i.ty, i.value);
+    }
     for (t, _) in &used {
         let (role, ty) = (t.role.name(), t.role.ty());
         let space = if t.srgb { r#" colorspace="srgb_texture""# } else { "" };

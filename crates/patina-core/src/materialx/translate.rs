@@ -11,8 +11,10 @@
 //! they hold (the program is flat).
 
 use super::valid_name;
+use crate::graph::Exposed;
 use crate::ir::{Binding, CompiledNode, ParamVal, Program};
 use crate::value::{ValueType, LUMINANCE};
+pub use interface::Interface;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
@@ -71,7 +73,11 @@ pub fn fidelity(kind: &str) -> Fidelity {
         ),
         "clamp" => Exact("`max` then `min`"),
         "remap" => Exact("`subtract`, `divide`, `max`, `min`, `mix`"),
-        "smoothstep" => Exact("`smoothstep`"),
+        "smoothstep" => Exact(
+            "`smoothstep` where the edges rise; where they fall, are equal or are exposed, its formula in \
+             `subtract`, `divide`, `max`, `min`, `multiply` (MaterialX's node gives 1 above `high` even when \
+             `high < low`)",
+        ),
         "mix" => Exact("`mix`"),
         "invert" => Exact("`multiply` and `add` (a colour keeps its alpha)"),
         "color_ramp" => Exact(
@@ -79,6 +85,26 @@ pub fn fidelity(kind: &str) -> Fidelity {
              `ifgreatereq` (constant)",
         ),
         "uv" => Exact("`texcoord`, its v turned to grow downwards as Patina's does"),
+        "blend" => Exact(
+            "per channel, `mix` of the base and the mode's result (`multiply`, `add`, `subtract`, `min`, `max`, \
+             `absval`; overlay and soft light through `ifgreater`) by `opacity` times the layer's alpha; the \
+             base's alpha kept",
+        ),
+        "quantize" => Exact("per channel `max`, `min`, `multiply`, `floor`, `divide` (a colour keeps its alpha)"),
+        "levels" => Exact(
+            "per channel `subtract`, `divide`, `max`, `min`, `power`, `multiply`, `add` (a colour keeps its \
+             alpha; a step through `ifgreatereq` for equal input black and white)",
+        ),
+        "split" => Exact("`extract`"),
+        "combine" => Exact("`combine4` (colour) and `combine3` (vector)"),
+        "graph_input" | "graph_input_color" | "graph_input_vector" => {
+            Exact("what the instance wires in, or its default as a value (a port left unwired inside an instance)")
+        }
+        "hsv" => Exact(
+            "`rgbtohsv`, the hue turned, the saturation scaled and clamped to [0, 1], the value scaled, then \
+             `hsvtorgb` (which gives pure grey below a saturation of 0.0001, where Patina's colour differs by \
+             less than 0.0001 of its value)",
+        ),
         "checker" => Exact("`floor`, `add`, `modulo` and `mix` at `p = (u, v, 0)`, as in a flat bake"),
         "position" => {
             Approximate("the texture coordinates `(u, v, 0)`, as a flat bake sees it; not the object's position")
@@ -135,6 +161,8 @@ pub struct Translation {
     pub xml: String,
     /// The images to bake.
     pub images: Vec<Image>,
+    /// The nodegraph's interface: the exposed parameters translated nodes read.
+    pub interface: Vec<Interface>,
 }
 
 /// A value in the document: a node's output of a type, or a constant.
@@ -160,10 +188,12 @@ impl Operand {
     }
 }
 
-/// Where a MaterialX input's value comes from: a node, or a value as written.
+/// Where a MaterialX input's value comes from: a node, a value as written, or an input of
+/// the nodegraph's interface.
 enum Attr {
     Node(String),
     Value(String),
+    Interface(String),
 }
 
 fn mx_type(ty: ValueType) -> &'static str {
@@ -179,17 +209,29 @@ fn values(v: &[f32]) -> String {
 }
 
 /// Translates what the Output node's inputs `inputs` (indices in its declaration) read,
-/// in `mode` (not [`Mode::Baked`]); images are named `{stem}_node_{node}_{output}.png` (apart from the preset's `{graph}_{channel}` maps). Returns
-/// the translation and, for each input, the MaterialX node that gives its value (of the
-/// input's Patina type).
+/// in `mode` (not [`Mode::Baked`]); images are named `{stem}_node_{node}_{output}.png`
+/// (apart from the preset's `{graph}_{channel}` maps). The graph's `exposed` parameters
+/// that translated nodes read become the interface's inputs. Returns the translation and,
+/// for each input, the MaterialX node that gives its value (of the input's Patina type).
 pub fn translate(
     program: &Program,
     mode: Mode,
     stem: &str,
     inputs: &[usize],
+    exposed: &BTreeMap<String, Exposed>,
 ) -> Result<(Translation, Vec<String>), NoCounterpart> {
-    let mut w =
-        Writer { program, mode, stem, out: Translation::default(), done: BTreeMap::new(), count: 0, coords: None };
+    let mut w = Writer {
+        program,
+        mode,
+        stem,
+        out: Translation::default(),
+        done: BTreeMap::new(),
+        count: 0,
+        coords: None,
+        exposed,
+        exposures: interface::exposures(exposed),
+        interface_nodes: BTreeMap::new(),
+    };
     let mut names = Vec::new();
     for &k in inputs {
         let v = w.input(program.output, k)?;
@@ -269,6 +311,11 @@ struct Writer<'a> {
     count: usize,
     /// The texture coordinates `(u, v)`, once read ([`Writer::uv`]).
     coords: Option<[Operand; 2]>,
+    /// The graph's exposed parameters, and which of them sets each node's parameter.
+    exposed: &'a BTreeMap<String, Exposed>,
+    exposures: interface::Exposures,
+    /// The `constant` node reading each interface input, once made.
+    interface_nodes: BTreeMap<String, String>,
 }
 
 impl Writer<'_> {
@@ -299,6 +346,7 @@ impl Writer<'_> {
             let _ = match attr {
                 Attr::Node(node) => writeln!(x, r#"      <input name="{input}" type="{t}" nodename="{node}" />"#),
                 Attr::Value(v) => writeln!(x, r#"      <input name="{input}" type="{t}" value="{v}" />"#),
+                Attr::Interface(i) => writeln!(x, r#"      <input name="{input}" type="{t}" interfacename="{i}" />"#),
             };
         }
         let _ = writeln!(x, "    </{category}>");
@@ -401,7 +449,13 @@ impl Writer<'_> {
         let node = &self.program.nodes[n];
         let ty = node.input_types[k];
         match &node.inputs[k] {
-            Binding::Constant(v) => Ok(Operand::Value(v.clone(), ty)),
+            Binding::Constant(v) => {
+                let value = Operand::Value(v.clone(), ty);
+                Ok(match node.def.inputs[k].default {
+                    crate::node::InputDefault::Param(p) => self.param(n, p, value),
+                    _ => value,
+                })
+            }
             Binding::Wire { node: from, output } => {
                 let v = self.output(*from, *output)?;
                 Ok(self.convert(v, ty))
@@ -469,32 +523,30 @@ impl Writer<'_> {
         let node: &CompiledNode = &self.program.nodes[n];
         let param = |name: &str| node.param(name).cloned();
         Ok(match node.def.id {
-            "value" => Operand::Value(vec![node.float("value").unwrap_or(0.0)], ValueType::Scalar),
-            "color" => match param("color") {
-                Some(ParamVal::Color(c)) => Operand::Value(c.to_vec(), ValueType::Color),
-                _ => Operand::Value(vec![0.0, 0.0, 0.0, 1.0], ValueType::Color),
-            },
-            "vector" => match param("vector") {
-                Some(ParamVal::Vec3(v)) => Operand::Value(v.to_vec(), ValueType::Vec3),
-                _ => Operand::Value(vec![0.0; 3], ValueType::Vec3),
-            },
+            "value" => self.float_param(n, "value", 0.0),
+            "color" => {
+                let c = match param("color") {
+                    Some(ParamVal::Color(c)) => c.to_vec(),
+                    _ => vec![0.0, 0.0, 0.0, 1.0],
+                };
+                self.param(n, "color", Operand::Value(c, ValueType::Color))
+            }
+            "vector" => {
+                let v = match param("vector") {
+                    Some(ParamVal::Vec3(v)) => v.to_vec(),
+                    _ => vec![0.0; 3],
+                };
+                self.param(n, "vector", Operand::Value(v, ValueType::Vec3))
+            }
             "math" => self.math(n)?,
             "clamp" => {
                 let v = self.named_input(n, "value")?;
-                let (lo, hi) = (node.float("min").unwrap_or(0.0), node.float("max").unwrap_or(1.0));
-                let low = self.binary("max", &v, &Self::float(lo));
-                self.binary("min", &low, &Self::float(hi))
+                let (lo, hi) = (self.float_param(n, "min", 0.0), self.float_param(n, "max", 1.0));
+                let low = self.binary("max", &v, &lo);
+                self.binary("min", &low, &hi)
             }
             "remap" => self.remap(n)?,
-            "smoothstep" => {
-                let v = self.named_input(n, "value")?;
-                let (e0, e1) = (node.float("edge0").unwrap_or(0.0), node.float("edge1").unwrap_or(1.0));
-                self.node(
-                    "smoothstep",
-                    ValueType::Scalar,
-                    &[("in", &v), ("low", &Self::float(e0)), ("high", &Self::float(e1))],
-                )
-            }
+            "smoothstep" => self.smoothstep(n)?,
             "mix" => {
                 let (a, b, t) = (self.named_input(n, "a")?, self.named_input(n, "b")?, self.named_input(n, "t")?);
                 let ty = node.output_types[0];
@@ -512,6 +564,24 @@ impl Writer<'_> {
                 self.node("add", ty, &[("in1", &turned), ("in2", &Operand::Value(shift, ty))])
             }
             "color_ramp" => self.ramp(n)?,
+            "blend" => self.blend(n)?,
+            "quantize" => self.quantize(n)?,
+            "levels" => self.levels(n)?,
+            "split" => {
+                let c = self.named_input(n, "color")?;
+                self.channel(&c, o)
+            }
+            "combine" => {
+                let parts = ["r", "g", "b", "a"].map(|k| self.named_input(n, k));
+                let parts: Vec<Operand> = parts.into_iter().collect::<Result<_, _>>()?;
+                let (ty, count, category) =
+                    if o == 0 { (ValueType::Color, 4, "combine4") } else { (ValueType::Vec3, 3, "combine3") };
+                let inputs: Vec<(&str, &Operand)> =
+                    ["in1", "in2", "in3", "in4"].into_iter().zip(&parts).take(count).collect();
+                self.node(category, ty, &inputs)
+            }
+            "graph_input" | "graph_input_color" | "graph_input_vector" => self.input(n, 0)?,
+            "hsv" => self.hsv(n)?,
             "uv" | "position" => self.uv(o),
             "fbm" => self.fbm(n),
             "checker" => self.checker(n, o),
@@ -519,118 +589,6 @@ impl Writer<'_> {
             "voronoi" => self.cells(n),
             _ => unreachable!("fidelity() lists only the kinds translated here"),
         })
-    }
-
-    /// The `math` node's operator.
-    fn math(&mut self, n: usize) -> Result<Operand, NoCounterpart> {
-        use crate::node::Options as _;
-        use crate::nodes::math::Op;
-        let node = &self.program.nodes[n];
-        let op = match node.param("op") {
-            Some(ParamVal::Enum(i)) => Op::ALL[*i],
-            _ => Op::Add,
-        };
-        let (a, b) = (self.named_input(n, "a")?, self.named_input(n, "b")?);
-        let zero = Self::float(0.0);
-        Ok(match op {
-            Op::Add => self.binary("add", &a, &b),
-            Op::Subtract => self.binary("subtract", &a, &b),
-            Op::Multiply => self.binary("multiply", &a, &b),
-            Op::Divide => {
-                let q = self.binary("divide", &a, &b);
-                self.choose("ifequal", &b, &zero, &zero, &q)
-            }
-            Op::Minimum => self.binary("min", &a, &b),
-            Op::Maximum => self.binary("max", &a, &b),
-            Op::Power => {
-                let p = self.binary("power", &a, &b);
-                self.choose("ifgreater", &a, &zero, &p, &zero)
-            }
-            Op::Modulo => {
-                let m = self.binary("modulo", &a, &b);
-                self.choose("ifequal", &b, &zero, &zero, &m)
-            }
-            Op::Absolute => self.node("absval", ValueType::Scalar, &[("in", &a)]),
-            Op::Sine => self.node("sin", ValueType::Scalar, &[("in", &a)]),
-            Op::Cosine => self.node("cos", ValueType::Scalar, &[("in", &a)]),
-            Op::Floor => self.node("floor", ValueType::Scalar, &[("in", &a)]),
-            Op::Fract => {
-                let f = self.node("floor", ValueType::Scalar, &[("in", &a)]);
-                self.binary("subtract", &a, &f)
-            }
-            Op::Sqrt => {
-                let positive = self.binary("max", &a, &zero);
-                self.node("sqrt", ValueType::Scalar, &[("in", &positive)])
-            }
-        })
-    }
-
-    /// The `remap` node: `t = (value - from_min) / span` (0 for an empty span), clamped if
-    /// asked, then `mix(to_min, to_max, t)`.
-    fn remap(&mut self, n: usize) -> Result<Operand, NoCounterpart> {
-        let node = &self.program.nodes[n];
-        let f = |name: &str| node.float(name).unwrap_or(0.0);
-        let (a, b, c, d) = (f("from_min"), f("from_max"), f("to_min"), f("to_max"));
-        let clamp = matches!(node.param("clamp"), Some(ParamVal::Bool(true)));
-        let v = self.named_input(n, "value")?;
-        let mut t = if b - a == 0.0 {
-            Self::float(0.0)
-        } else {
-            let shifted = self.binary("subtract", &v, &Self::float(a));
-            self.binary("divide", &shifted, &Self::float(b - a))
-        };
-        if clamp {
-            t = self.unit(&t);
-        }
-        Ok(self.node("mix", ValueType::Scalar, &[("fg", &Self::float(d)), ("bg", &Self::float(c)), ("mix", &t)]))
-    }
-
-    /// `v` clamped to [0, 1].
-    fn unit(&mut self, v: &Operand) -> Operand {
-        let low = self.binary("max", v, &Self::float(0.0));
-        self.binary("min", &low, &Self::float(1.0))
-    }
-
-    /// The colour ramp: the first colour, then each stop's colour mixed in by its segment's
-    /// weight, in order (see [`fidelity`]).
-    fn ramp(&mut self, n: usize) -> Result<Operand, NoCounterpart> {
-        let node = &self.program.nodes[n];
-        let stops = match node.param("stops") {
-            Some(ParamVal::Ramp(s)) => s.clone(),
-            _ => vec![(0.0, [0.0, 0.0, 0.0, 1.0])],
-        };
-        let mode = match node.param("interpolation") {
-            Some(ParamVal::Enum(i)) => *i,
-            _ => 0,
-        };
-        let x = self.named_input(n, "value")?;
-        let color = |c: [f32; 4]| Operand::Value(c.to_vec(), ValueType::Color);
-        let mut out = color(stops[0].1);
-        for w in stops.windows(2).filter(|w| w[1].0 > w[0].0) {
-            let ((v0, _), (v1, c1)) = (w[0], w[1]);
-            out = match mode {
-                1 => self.node(
-                    "ifgreatereq",
-                    ValueType::Color,
-                    &[("value1", &x), ("value2", &Self::float(v1)), ("in1", &color(c1)), ("in2", &out)],
-                ),
-                _ => {
-                    let t = if mode == 2 {
-                        self.node(
-                            "smoothstep",
-                            ValueType::Scalar,
-                            &[("in", &x), ("low", &Self::float(v0)), ("high", &Self::float(v1))],
-                        )
-                    } else {
-                        let shifted = self.binary("subtract", &x, &Self::float(v0));
-                        let t = self.binary("divide", &shifted, &Self::float(v1 - v0));
-                        self.unit(&t)
-                    };
-                    self.node("mix", ValueType::Color, &[("fg", &color(c1)), ("bg", &out), ("mix", &t)])
-                }
-            };
-        }
-        Ok(out)
     }
 
     /// The `uv` node's output `o` (`(u, v, 0)`, `u`, `v`), v growing downwards; the
@@ -659,15 +617,16 @@ impl Writer<'_> {
     /// is 0 in a flat bake).
     fn checker(&mut self, n: usize, o: usize) -> Operand {
         let node = &self.program.nodes[n];
-        let s = node.float("scale").unwrap_or(8.0);
         let color = |name: &str| match node.param(name) {
             Some(ParamVal::Color(c)) => Operand::Value(c.to_vec(), ValueType::Color),
             _ => Operand::Value(vec![0.0, 0.0, 0.0, 1.0], ValueType::Color),
         };
         let (a, b) = (color("color_a"), color("color_b"));
+        let (a, b) = (self.param(n, "color_a", a), self.param(n, "color_b", b));
+        let s = self.float_param(n, "scale", 8.0);
         let (u, v) = (self.uv(1), self.uv(2));
         let [fu, fv] = [u, v].map(|c| {
-            let q = self.binary("multiply", &c, &Self::float(s));
+            let q = self.binary("multiply", &c, &s);
             self.node("floor", ValueType::Scalar, &[("in", &q)])
         });
         let sum = self.binary("add", &fu, &fv);
@@ -676,58 +635,6 @@ impl Writer<'_> {
             1 => m,
             _ => self.node("mix", ValueType::Color, &[("fg", &b), ("bg", &a), ("mix", &m)]),
         }
-    }
-
-    /// `p` (the texture coordinates, see [`Writer::uv`]) times `scale`.
-    fn scaled_p(&mut self, scale: f32) -> String {
-        let p = self.uv(0);
-        let p = self.binary("multiply", &p, &Self::float(scale));
-        self.named(p)
-    }
-
-    /// Gradient noise's output `o` (signed, unsigned) as `noise3d`.
-    fn noise(&mut self, n: usize, o: usize) -> Operand {
-        let frequency = self.program.nodes[n].float("frequency").unwrap_or(8.0);
-        let position = self.scaled_p(frequency);
-        let name = self.raw("noise3d", "float", &[("position", "vector3", Attr::Node(position))]);
-        let value = Operand::Node(name, ValueType::Scalar);
-        if o == 1 {
-            let half = self.binary("multiply", &value, &Self::float(0.5));
-            return self.binary("add", &half, &Self::float(0.5));
-        }
-        value
-    }
-
-    /// Voronoi's F1 as `worleynoise3d`.
-    fn cells(&mut self, n: usize) -> Operand {
-        let node = &self.program.nodes[n];
-        let (scale, jitter) = (node.float("scale").unwrap_or(8.0), node.float("jitter").unwrap_or(1.0));
-        let position = self.scaled_p(scale);
-        let inputs =
-            [("position", "vector3", Attr::Node(position)), ("jitter", "float", Attr::Value(format!("{jitter:?}")))];
-        Operand::Node(self.raw("worleynoise3d", "float", &inputs), ValueType::Scalar)
-    }
-
-    /// The `fbm` node as `fractal3d` (see [`fidelity`]).
-    fn fbm(&mut self, n: usize) -> Operand {
-        let node = &self.program.nodes[n];
-        let f = |name: &str, default: f32| node.float(name).unwrap_or(default);
-        let (amplitude, wavelength) = (f("amplitude", 0.5), f("wavelength", 0.25));
-        let (lacunarity, gain) = (f("lacunarity", 2.0), f("gain", 0.5));
-        let octaves = match node.param("octaves") {
-            Some(ParamVal::Int(o)) => *o,
-            _ => 6,
-        };
-        let position = self.scaled_p(1.0 / wavelength);
-        let value = |v: f32| Attr::Value(format!("{v:?}"));
-        let inputs = [
-            ("amplitude", "float", value(amplitude)),
-            ("octaves", "integer", Attr::Value(octaves.to_string())),
-            ("lacunarity", "float", value(lacunarity)),
-            ("diminish", "float", value(gain)),
-            ("position", "vector3", Attr::Node(position)),
-        ];
-        Operand::Node(self.raw("fractal3d", "float", &inputs), ValueType::Scalar)
     }
 }
 
@@ -752,6 +659,19 @@ pub fn node_table() -> String {
     t
 }
 
+#[path = "translate_colour.rs"]
+mod colour;
+#[path = "translate_interface.rs"]
+mod interface;
+#[path = "translate_math.rs"]
+mod math;
+#[path = "translate_noise.rs"]
+mod noise;
+
 #[cfg(test)]
 #[path = "translate_tests.rs"]
 mod tests;
+
+#[cfg(test)]
+#[path = "translate_check.rs"]
+mod check;

@@ -26,19 +26,19 @@ fn hybrid_bakes_noise_and_translates_the_ramp_procedural_translates_both() {
         ("half", "math", &[("a", "noise")]),
         ("out", "output", &[("base_color", "ramp"), ("roughness", "half")]),
     ]);
-    let (hybrid, names) = translate(&p, Mode::Hybrid, "g", &[0, 2]).unwrap();
+    let (hybrid, names) = translate(&p, Mode::Hybrid, "g", &[0, 2], &BTreeMap::new()).unwrap();
     assert_eq!(hybrid.images.len(), 1, "the fBm, baked once though read twice");
     assert_eq!(hybrid.images[0].file, "g_node_noise_value.png");
     assert!(hybrid.xml.contains("<tiledimage") && hybrid.xml.contains("<mix") && !hybrid.xml.contains("fractal3d"));
     assert!(names.iter().all(|n| hybrid.xml.contains(&format!(r#"name="{n}""#))), "{names:?}");
-    let (procedural, _) = translate(&p, Mode::Procedural, "g", &[0, 2]).unwrap();
+    let (procedural, _) = translate(&p, Mode::Procedural, "g", &[0, 2], &BTreeMap::new()).unwrap();
     assert!(procedural.images.is_empty() && procedural.xml.contains("<fractal3d"));
 }
 
 #[test]
 fn procedural_refuses_a_node_without_counterpart_and_names_it() {
     let p = graph(&[("wall", "bricks", &[]), ("out", "output", &[("roughness", "wall")])]);
-    let e = translate(&p, Mode::Procedural, "g", &[2]).unwrap_err();
+    let e = translate(&p, Mode::Procedural, "g", &[2], &BTreeMap::new()).unwrap_err();
     assert_eq!(e, NoCounterpart { node: "wall".into(), kind: "bricks" });
     assert!(e.to_string().contains("--materialx hybrid"), "{e}");
 }
@@ -59,7 +59,7 @@ fn every_translated_node_kind_translates_on_every_output() {
             if !counterpart(&p.nodes[p.index["n"]], k) {
                 continue;
             }
-            let (t, names) = translate(&p, Mode::Procedural, "g", &[0]).unwrap();
+            let (t, names) = translate(&p, Mode::Procedural, "g", &[0], &BTreeMap::new()).unwrap();
             assert!(t.images.is_empty(), "{}: nothing baked", def.id);
             assert!(t.xml.contains(&format!(r#"name="{}""#, names[0])), "{} output {}: {}", def.id, output.name, t.xml);
             translated += 1;
@@ -84,9 +84,36 @@ fn the_docs_list_every_node() {
 #[test]
 fn an_image_is_scaled_into_the_unit_range_and_back() {
     let p = graph(&[("cells", "voronoi", &[]), ("out", "output", &[("roughness", "cells")])]);
-    let (mut t, _) = translate(&p, Mode::Hybrid, "g", &[2]).unwrap();
+    let (mut t, _) = translate(&p, Mode::Hybrid, "g", &[2], &BTreeMap::new()).unwrap();
     let mut data = vec![-2.0, 0.0, 2.0];
     finish(&mut t, 0, &mut data);
     assert_eq!(data, [0.0, 0.5, 1.0]);
     assert!(t.xml.contains(r#"value="4.0""#) && t.xml.contains(r#"value="-2.0""#) && !t.xml.contains('@'), "{}", t.xml);
+}
+
+#[test]
+fn exposed_parameters_of_translated_nodes_become_interface_inputs() {
+    let mut g = Graph::default();
+    let mut edge = Node { kind: "smoothstep".into(), ..Node::default() };
+    edge.params.insert("edge1".into(), crate::graph::ParamValue::Float(0.25));
+    edge.inputs.insert("value".into(), Source::port("uv", "u"));
+    g.nodes.insert("uv".into(), Node { kind: "uv".into(), ..Node::default() });
+    g.nodes.insert("edge".into(), edge);
+    g.nodes.insert("grain".into(), Node { kind: "value_noise".into(), ..Node::default() });
+    let mut out = Node { kind: "output".into(), ..Node::default() };
+    out.inputs.insert("roughness".into(), Source::node("edge"));
+    out.inputs.insert("metallic".into(), Source::node("grain"));
+    g.nodes.insert("out".into(), out);
+    let bind = |b: &str| crate::graph::Exposed { doc: "How wide.".into(), bind: vec![b.into()], ..Default::default() };
+    let exposed: BTreeMap<String, Exposed> =
+        [("width".to_string(), bind("edge.edge1")), ("grain size".to_string(), bind("grain.frequency"))].into();
+    let p = crate::compile::compile(&g).expect("a valid graph");
+    let (t, _) = translate(&p, Mode::Hybrid, "g", &[2, 3], &exposed).unwrap();
+    // The smoothstep's edge reads the interface; the baked noise's frequency is in its image.
+    assert_eq!(
+        t.interface,
+        [Interface { name: "width".into(), ty: "float", value: "0.25".into(), doc: "How wide.".into() }]
+    );
+    assert!(t.xml.contains(r#"interfacename="width""#), "{}", t.xml);
+    assert!(!t.xml.contains("grain_size"), "{}", t.xml);
 }
