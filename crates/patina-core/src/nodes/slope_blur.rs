@@ -20,8 +20,8 @@ pub static SLOPE_BLUR: NodeDef = NodeDef {
           texels of `source` on a path `intensity` long (texture units) that follows the slope's \
           gradient down (uphill with a negative intensity). Flows, drips, eroded and organic \
           looks: bark, leather, rock worn by water. Flat places are left as they are. Where the \
-          samples lie 8 texels or more apart, they read `source` averaged over squares of a \
-          quarter of that spacing, as a renderer reads a texture's smaller copies far away.",
+          samples lie 4 texels or more apart, they read `source` averaged over squares of up to \
+          half that spacing, as a renderer reads a texture's smaller copies far away.",
     params: &[
         resolution(Resolution::OUTPUT),
         float("intensity", "How long the path is, in texture units (negative: uphill).", 0.02, -1.0, 1.0)
@@ -55,9 +55,9 @@ fn slope_blur(job: &mut BufferJob<'_>) -> Result<BufferImage, BufferError> {
 
 /// `source` smeared along the downhill direction of the slopes `(gx, gy)`: each texel the
 /// mean of `steps` texels on a path `length` texels long (uphill when negative; at most
-/// the image's side), wrapping or clamping at the edges as `source` does. Steps 8 or more
-/// texels apart read `source` averaged over squares of at most a quarter of their spacing
-/// (see [`Coarse`]).
+/// the image's side), wrapping or clamping at the edges as `source` does. Steps 4 or more
+/// texels apart read `source` averaged over squares of at most half their spacing (see
+/// [`Coarse`]).
 pub fn smear(source: &BufferImage, gx: &[f32], gy: &[f32], length: f32, steps: usize) -> BufferImage {
     let size = source.size;
     let length = length.clamp(-(size as f32), size as f32);
@@ -176,12 +176,12 @@ struct Coarse<'a> {
 }
 
 impl<'a> Coarse<'a> {
-    /// The level for steps `spacing` texels apart: squares of 2, 4 or 8 texels, at most a
-    /// quarter of the spacing (the source itself below 8 texels), on sides they divide.
+    /// The level for steps `spacing` texels apart: squares of 2, 4 or 8 texels, at most half
+    /// the spacing (the source itself below 4 texels), on sides they divide.
     fn of(source: &'a BufferImage, spacing: f32) -> Coarse<'a> {
         let n = source.size;
         let mut shift = 0;
-        while shift < 3 && spacing >= (8u32 << shift) as f32 && n % (2usize << shift) == 0 {
+        while shift < 3 && spacing >= (4u32 << shift) as f32 && n % (2usize << shift) == 0 {
             shift += 1;
         }
         let data = if shift == 0 {
@@ -290,12 +290,12 @@ mod tests {
     #[test]
     fn slope_blur_is_its_definition_one_texel_at_a_time() {
         // Sides a square divides and one none does (37: always the texels themselves);
-        // spacings below 8 texels, then 8, 16 and 32 or more (squares of 2, 4 and 8).
+        // spacings below 4 texels, then 4, 8 and 16 or more (squares of 2, 4 and 8).
         for (n, length, steps, shift) in [
             (64, 20.0f32, 16, 0),
-            (64, -64.0, 8, 1),
-            (64, 64.0, 4, 2),
-            (64, -64.0, 2, 3),
+            (64, -48.0, 8, 1),
+            (64, 64.0, 8, 2),
+            (64, -64.0, 4, 3),
             (48, 48.0, 1, 3),
             (37, 37.0, 2, 0),
         ] {
