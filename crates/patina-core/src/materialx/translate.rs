@@ -85,6 +85,10 @@ pub fn fidelity(kind: &str) -> Fidelity {
              `ifgreatereq` (constant)",
         ),
         "uv" => Exact("`texcoord`, its v turned to grow downwards as Patina's does"),
+        "transform" => Exact(
+            "the point scaled (`multiply`), turned by the rotation's matrix (a `dotproduct` per row) and moved \
+             (`add`), for the translated nodes it re-samples; baked where it re-samples a baked node",
+        ),
         "blend" => Exact(
             "per channel, `mix` of the base and the mode's result (`multiply`, `add`, `subtract`, `min`, `max`, \
              `absval`; overlay and soft light through `ifgreater`) by `opacity` times the layer's alpha; the \
@@ -228,6 +232,8 @@ pub fn translate(
         done: BTreeMap::new(),
         count: 0,
         coords: None,
+        points: vec![None],
+        point: 0,
         exposed,
         exposures: interface::exposures(exposed),
         interface_nodes: BTreeMap::new(),
@@ -307,10 +313,16 @@ struct Writer<'a> {
     mode: Mode,
     stem: &'a str,
     out: Translation,
-    done: BTreeMap<(usize, usize), Operand>,
+    /// Each node output translated, in each point context (see [`Writer::point`]).
+    done: BTreeMap<(usize, usize, usize), Operand>,
     count: usize,
     /// The texture coordinates `(u, v)`, once read ([`Writer::uv`]).
     coords: Option<[Operand; 2]>,
+    /// The points nodes are evaluated at: `None`, a flat bake's `(u, v, 0)`, then the
+    /// points transform nodes move them to ([`Writer::transform`]).
+    points: Vec<Option<Operand>>,
+    /// The one the nodes being translated are evaluated at.
+    point: usize,
     /// The graph's exposed parameters, and which of them sets each node's parameter.
     exposed: &'a BTreeMap<String, Exposed>,
     exposures: interface::Exposures,
@@ -473,7 +485,7 @@ impl Writer<'_> {
 
     /// Output `o` of compiled node `n`, translated or baked.
     fn output(&mut self, n: usize, o: usize) -> Result<Operand, NoCounterpart> {
-        if let Some(v) = self.done.get(&(n, o)) {
+        if let Some(v) = self.done.get(&(n, o, self.point)) {
             return Ok(v.clone());
         }
         let node = &self.program.nodes[n];
@@ -484,12 +496,13 @@ impl Writer<'_> {
         };
         let v = if translated && counterpart(node, o) {
             self.translated(n, o)?
-        } else if self.mode == Mode::Procedural {
+        } else if self.mode == Mode::Procedural || self.point != 0 {
+            // An image holds a node's values at the flat bake's points only.
             return Err(NoCounterpart { node: node.id.clone(), kind: node.def.id });
         } else {
             self.image(n, o)
         };
-        self.done.insert((n, o), v.clone());
+        self.done.insert((n, o, self.point), v.clone());
         Ok(v)
     }
 
@@ -582,7 +595,17 @@ impl Writer<'_> {
             }
             "graph_input" | "graph_input_color" | "graph_input_vector" => self.input(n, 0)?,
             "hsv" => self.hsv(n)?,
-            "uv" | "position" => self.uv(o),
+            "uv" => self.uv(o),
+            "position" if self.point == 0 => self.uv(o),
+            "position" => {
+                let p = self.p();
+                if o == 0 {
+                    p
+                } else {
+                    self.channel(&p, o - 1)
+                }
+            }
+            "transform" => self.transform(n)?,
             "fbm" => self.fbm(n),
             "checker" => self.checker(n, o),
             "gradient_noise_2d" | "gradient_noise_3d" => self.noise(n, o),
@@ -613,8 +636,8 @@ impl Writer<'_> {
         }
     }
 
-    /// The checker's output `o` (colour, mask): `m = (floor(s u) + floor(s v)) mod 2` (`p.z`
-    /// is 0 in a flat bake).
+    /// The checker's output `o` (colour, mask): `m = (floor(s x) + floor(s y) + floor(s z))
+    /// mod 2` at the point (`(u, v, 0)` in a flat bake, where `z` adds nothing).
     fn checker(&mut self, n: usize, o: usize) -> Operand {
         let node = &self.program.nodes[n];
         let color = |name: &str| match node.param(name) {
@@ -624,12 +647,22 @@ impl Writer<'_> {
         let (a, b) = (color("color_a"), color("color_b"));
         let (a, b) = (self.param(n, "color_a", a), self.param(n, "color_b", b));
         let s = self.float_param(n, "scale", 8.0);
-        let (u, v) = (self.uv(1), self.uv(2));
-        let [fu, fv] = [u, v].map(|c| {
+        let axes: Vec<Operand> = if self.point == 0 {
+            vec![self.uv(1), self.uv(2)]
+        } else {
+            let p = self.p();
+            (0..3).map(|c| self.channel(&p, c)).collect()
+        };
+        let mut sum: Option<Operand> = None;
+        for c in axes {
             let q = self.binary("multiply", &c, &s);
-            self.node("floor", ValueType::Scalar, &[("in", &q)])
-        });
-        let sum = self.binary("add", &fu, &fv);
+            let f = self.node("floor", ValueType::Scalar, &[("in", &q)]);
+            sum = Some(match sum {
+                Some(total) => self.binary("add", &total, &f),
+                None => f,
+            });
+        }
+        let sum = sum.expect("two or three axes");
         let m = self.binary("modulo", &sum, &Self::float(2.0));
         match o {
             1 => m,

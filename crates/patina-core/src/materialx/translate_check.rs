@@ -136,6 +136,10 @@ impl Run<'_> {
                 }]
             }
             "extract" => vec![input("in")[input("index")[0] as usize]],
+            "dotproduct" => {
+                let (a, b) = (input("in1"), input("in2"));
+                vec![a[0] * b[0] + a[1] * b[1] + a[2] * b[2]]
+            }
             "combine3" => ["in1", "in2", "in3"].iter().map(|k| input(k)[0]).collect(),
             "combine4" => ["in1", "in2", "in3", "in4"].iter().map(|k| input(k)[0]).collect(),
             "rgbtohsv" => {
@@ -180,6 +184,12 @@ impl Rng {
             ParamKind::Color { .. } => {
                 ParamValue::List((0..4).map(|_| ParamValue::Float(self.next() as f64)).collect())
             }
+            ParamKind::Vec3 { .. } => {
+                ParamValue::List((0..3).map(|_| ParamValue::Float((4.0 * self.next() - 2.0) as f64)).collect())
+            }
+            ParamKind::Rotation { .. } => {
+                ParamValue::List((0..3).map(|_| ParamValue::Float((360.0 * self.next() - 180.0) as f64)).collect())
+            }
             _ => return None,
         })
     }
@@ -212,6 +222,11 @@ fn graph_of(kind: &str, o: usize, rng: &mut Rng) -> Graph {
     }
     for (k, input) in def.inputs.iter().enumerate() {
         let from = match input.ty {
+            // What a transform moves must read the point: a checker.
+            _ if kind == "transform" => {
+                g.nodes.insert("board".into(), Node { kind: "checker".into(), ..Node::default() });
+                Source::node("board")
+            }
             crate::node::InputType::Fixed(ValueType::Color) => {
                 Source::node(if k % 2 == 0 { "ramp_u" } else { "ramp_v" })
             }

@@ -7,9 +7,18 @@ use crate::ir::ParamVal;
 use crate::value::ValueType;
 
 impl Writer<'_> {
-    /// `p` (the texture coordinates, see [`Writer::uv`]) times `scale`.
+    /// The point nodes are evaluated at: `(u, v, 0)` in a flat bake (see [`Writer::uv`]),
+    /// or where a transform moved it.
+    pub(super) fn p(&mut self) -> Operand {
+        match &self.points[self.point] {
+            Some(p) => p.clone(),
+            None => self.uv(0),
+        }
+    }
+
+    /// The point times `scale`.
     fn scaled_p(&mut self, scale: &Operand) -> String {
-        let p = self.uv(0);
+        let p = self.p();
         let p = self.binary("multiply", &p, scale);
         self.named(p)
     }
@@ -62,5 +71,50 @@ impl Writer<'_> {
             ("position", "vector3", Attr::Node(position)),
         ];
         Operand::Node(self.raw("fractal3d", "float", &inputs), ValueType::Scalar)
+    }
+
+    /// The `transform` node: its source translated at `R (s p) + t`, or baked (in hybrid
+    /// mode) where the source reads a node that only an image holds, which is at the flat
+    /// bake's points.
+    pub(super) fn transform(&mut self, n: usize) -> Result<Operand, super::NoCounterpart> {
+        let node = &self.program.nodes[n];
+        let vec3 = |name: &str, default: f32| match node.param(name) {
+            Some(ParamVal::Vec3(v)) => *v,
+            _ => [default; 3],
+        };
+        let (scale, translate) = (vec3("scale", 1.0), vec3("translate", 0.0));
+        let matrix = match node.param("rotate") {
+            Some(ParamVal::Rotation { matrix, .. }) => *matrix,
+            _ => glam::Mat3::IDENTITY,
+        };
+        let point = self.point;
+        // What an attempt that fails must take back: what it wrote and what it cached.
+        let (xml, images, interface) = (self.out.xml.len(), self.out.images.len(), self.out.interface.len());
+        let (coords, interface_nodes) = (self.coords.clone(), self.interface_nodes.clone());
+        let p = self.p();
+        let scaled = self.binary("multiply", &p, &Operand::Value(scale.to_vec(), ValueType::Vec3));
+        let rows: Vec<Operand> = (0..3)
+            .map(|r| {
+                let row = Operand::Value(matrix.row(r).to_array().to_vec(), ValueType::Vec3);
+                self.node("dotproduct", ValueType::Scalar, &[("in1", &scaled), ("in2", &row)])
+            })
+            .collect();
+        let turned = self.node("combine3", ValueType::Vec3, &[("in1", &rows[0]), ("in2", &rows[1]), ("in3", &rows[2])]);
+        let moved = self.binary("add", &turned, &Operand::Value(translate.to_vec(), ValueType::Vec3));
+        self.points.push(Some(moved));
+        self.point = self.points.len() - 1;
+        let source = self.input(n, 0);
+        self.point = point;
+        match source {
+            Err(_) if self.mode == super::Mode::Hybrid && point == 0 => {
+                // Forget what the attempt wrote; the transform is baked whole.
+                self.out.xml.truncate(xml);
+                self.out.images.truncate(images);
+                self.out.interface.truncate(interface);
+                (self.coords, self.interface_nodes) = (coords, interface_nodes);
+                Ok(self.image(n, 0))
+            }
+            other => other,
+        }
     }
 }

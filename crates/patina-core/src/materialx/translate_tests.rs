@@ -117,3 +117,26 @@ fn exposed_parameters_of_translated_nodes_become_interface_inputs() {
     assert!(t.xml.contains(r#"interfacename="width""#), "{}", t.xml);
     assert!(!t.xml.contains("grain_size"), "{}", t.xml);
 }
+
+#[test]
+fn a_transform_of_a_baked_node_is_baked_whole_and_of_a_translated_one_translated() {
+    // Of bricks (baked): the transform's own image, nothing of the attempt left behind.
+    let p = graph(&[
+        ("wall", "bricks", &[]),
+        ("turned", "transform", &[("source", "wall")]),
+        ("out", "output", &[("roughness", "turned")]),
+    ]);
+    let (t, _) = translate(&p, Mode::Hybrid, "g", &[2], &BTreeMap::new()).unwrap();
+    assert_eq!(t.images.iter().map(|i| i.file.as_str()).collect::<Vec<_>>(), ["g_node_turned_value.png"]);
+    assert!(!t.xml.contains("dotproduct"), "{}", t.xml);
+    let e = translate(&p, Mode::Procedural, "g", &[2], &BTreeMap::new()).unwrap_err();
+    assert_eq!(e.node, "wall", "procedural mode names the node that blocks it");
+    // Of a checker: the moved point, read by the checker.
+    let p = graph(&[
+        ("board", "checker", &[]),
+        ("turned", "transform", &[("source", "board")]),
+        ("out", "output", &[("base_color", "turned")]),
+    ]);
+    let (t, _) = translate(&p, Mode::Procedural, "g", &[0], &BTreeMap::new()).unwrap();
+    assert!(t.images.is_empty() && t.xml.matches("<dotproduct").count() == 3, "{}", t.xml);
+}
