@@ -1,6 +1,7 @@
-//! The noise nodes' approximate counterparts (procedural mode): gradient noise as
-//! `noise3d`, Voronoi's F1 as `worleynoise3d`, fBm as `fractal3d`; MaterialX's own noise,
-//! at Patina's scales.
+//! The point nodes are evaluated at, and what reads it: `transform` (exact: the point it
+//! moves, for what it re-samples) and the noise nodes' approximate counterparts
+//! (procedural mode): gradient noise as `noise3d`, Voronoi's F1 as `worleynoise3d`, fBm as
+//! `fractal3d`, MaterialX's own noise at Patina's scales.
 
 use super::{Attr, Operand, Writer};
 use crate::ir::ParamVal;
