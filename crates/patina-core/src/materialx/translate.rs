@@ -109,7 +109,7 @@ pub fn fidelity(kind: &str) -> Fidelity {
              `hsvtorgb` (which gives pure grey below a saturation of 0.0001, where Patina's colour differs by \
              less than 0.0001 of its value)",
         ),
-        "checker" => Exact("`floor`, `add`, `modulo` and `mix` at `p = (u, v, 0)`, as in a flat bake"),
+        "checker" => Exact("`floor`, `add`, `modulo` and `mix` at the point: `(u, v, 0)` in a flat bake, or where a transform moves it"),
         "position" => {
             Approximate("the texture coordinates `(u, v, 0)`, as a flat bake sees it; not the object's position")
         }
