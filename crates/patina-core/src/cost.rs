@@ -29,7 +29,7 @@ pub mod time;
 use crate::diagnostic::{Diagnostic, Severity};
 pub use crate::ir::Costs;
 use crate::ir::{Binding, CompiledNode, ParamVal};
-use crate::node::{Sampling, Taps};
+use crate::node::{Sampling, Taps, Work};
 
 /// Evaluations per pixel above which a node gets a warning: a 2048 x 2048 bake of it takes
 /// about a second on one core, and the editor's previews slow down.
@@ -39,6 +39,19 @@ pub const WARN_COST: f64 = 64.0;
 /// would take more than about 10 s on one core (measured: three nested 8-octave fBm, 585
 /// evaluations, take 9.1 s), and a GPU could hit its driver's timeout.
 pub const MAX_COST: f64 = 640.0;
+
+/// Node `node`'s own work with its parameters, in kernel evaluations (see [`Work`]).
+pub fn work(node: &CompiledNode) -> f64 {
+    let Work { fixed, per } = node.def.work;
+    let per = per.map_or(0.0, |(name, each)| {
+        each * match node.param(name) {
+            Some(ParamVal::Int(n)) => *n as f64,
+            Some(ParamVal::Float(f)) => *f as f64,
+            _ => 0.0,
+        }
+    });
+    fixed + per
+}
 
 /// How many points node `node` samples its field input at per point, for `taps`.
 fn taps(node: &CompiledNode, taps: Taps) -> f64 {
@@ -82,6 +95,8 @@ pub fn costs(nodes: &[CompiledNode]) -> Costs {
     let mut own = vec![0.0; n];
     let mut point = vec![0.0; n];
     let mut raster = vec![0.0; n];
+    // The same, each node's own evaluation weighed by its work.
+    let (mut own_work, mut work_point, mut work_raster) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     for (i, node) in nodes.iter().enumerate() {
         let mut set = vec![0u64; words];
         set[i / 64] |= 1 << (i % 64);
@@ -93,16 +108,19 @@ pub fn costs(nodes: &[CompiledNode]) -> Costs {
             }
         }
         let (fields, _) = field_cost(node, &point);
+        let (weighed, _) = field_cost(node, &work_point);
         if node.def.buffer.is_some() {
-            own[i] = 1.0;
-            raster[i] = fields;
+            (own[i], own_work[i]) = (1.0, 1.0);
+            (raster[i], work_raster[i]) = (fields, weighed);
         } else {
             own[i] = 1.0 + fields;
+            own_work[i] = work(node) + weighed;
         }
         point[i] = members(&set).map(|j| own[j]).sum();
+        work_point[i] = members(&set).map(|j| own_work[j]).sum();
         closure.push(set);
     }
-    Costs { point, raster }
+    Costs { point, raster, work: work_point, work_raster }
 }
 
 /// The indices in bit set `set`.

@@ -169,6 +169,11 @@ pub struct Costs {
     pub point: Vec<f64>,
     /// Kernel evaluations per texel of buffer node `i`'s image (0 for point nodes).
     pub raster: Vec<f64>,
+    /// `point` with each node's own work weighed (see [`crate::node::Work`]): what the
+    /// predicted time counts.
+    pub work: Vec<f64>,
+    /// `raster` weighed so (the rasterised inputs; the buffer kernel's own work apart).
+    pub work_raster: Vec<f64>,
 }
 
 impl Costs {

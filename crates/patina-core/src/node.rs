@@ -74,6 +74,32 @@ pub struct NodeDef {
     /// For a buffer node (see [`crate::buffer`]): computes its image from its rasterised
     /// inputs, before any point is evaluated. `None` for a point-wise node.
     pub buffer: Option<BufferFn>,
+    /// What its own kernel does, for the predicted time of a bake (see [`Work`]).
+    pub work: Work,
+}
+
+/// What a node's own kernel does, in ordinary kernel evaluations (`cost::time`'s
+/// `NS_PER_EVALUATION` each on one core): per point of a point node, per texel of a buffer
+/// node's image. Only the predicted time reads it; the compile limits count evaluations.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Work {
+    /// Evaluations whatever the parameters.
+    pub fixed: f64,
+    /// More evaluations per unit of a number parameter: its name, and how many each.
+    pub per: Option<(&'static str, f64)>,
+}
+
+impl Work {
+    /// One evaluation: most point nodes.
+    pub const ONE: Work = Work { fixed: 1.0, per: None };
+    /// A buffer kernel measured at up to about 100 ns a texel (ambient occlusion, distance,
+    /// blur...).
+    pub const BUFFER: Work = Work { fixed: 14.0, per: None };
+
+    /// `fixed` evaluations, and `each` more per unit of parameter `name`.
+    pub const fn per(fixed: f64, name: &'static str, each: f64) -> Work {
+        Work { fixed, per: Some((name, each)) }
+    }
 }
 
 /// A Rust enum whose variants are an enum parameter's options, declared with

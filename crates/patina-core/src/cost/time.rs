@@ -13,11 +13,6 @@ use crate::ir::Program;
 /// `tile_sampler`, the synthesis nodes' iterations) take 4.5 to 11 times.
 pub const NS_PER_EVALUATION: f64 = 7.0;
 
-/// Nanoseconds a buffer node's own kernel takes per texel on one core, beyond rasterising
-/// its inputs: the slowest measured (ambient occlusion, 67 to 83 ns; distance, blur and
-/// flood fill take 4 to 40).
-pub const NS_PER_BUFFER_TEXEL: f64 = 100.0;
-
 /// The default limit on a bake's predicted time: 10 minutes.
 pub const DEFAULT_MAX_SECONDS: f64 = 600.0;
 
@@ -56,7 +51,7 @@ impl Estimate {
 pub fn estimate(program: &Program, width: u32, height: u32, normal: bool) -> Estimate {
     let pixels = width as f64 * height as f64;
     let taps = if normal { 5.0 } else { 1.0 };
-    let point = pixels * program.costs.point[program.output] * taps * NS_PER_EVALUATION * 1e-9;
+    let point = pixels * program.costs.work[program.output] * taps * NS_PER_EVALUATION * 1e-9;
     let heaviest = (0..program.nodes.len())
         .filter(|&i| i != program.output && program.nodes[i].def.buffer.is_none())
         .max_by(|&a, &b| own(program, a).total_cmp(&own(program, b)))
@@ -70,7 +65,8 @@ pub fn estimate(program: &Program, width: u32, height: u32, normal: bool) -> Est
     let mut seconds = point;
     let footprint = program.buffer_footprint(width.max(height), Some(program.output));
     for node in &footprint.nodes {
-        let per_texel = program.costs.raster[node.node] * NS_PER_EVALUATION + NS_PER_BUFFER_TEXEL;
+        let own = crate::cost::work(&program.nodes[node.node]);
+        let per_texel = (program.costs.work_raster[node.node] + own) * NS_PER_EVALUATION;
         let s = node.texels() as f64 * per_texel * 1e-9;
         seconds += s;
         if s > costliest.seconds {
@@ -91,11 +87,11 @@ fn own(program: &Program, i: usize) -> f64 {
         .zip(&node.inputs)
         .filter(|(input, _)| !input.sampling.is_field())
         .filter_map(|(_, binding)| match binding {
-            crate::ir::Binding::Wire { node, .. } => Some(program.costs.point[*node]),
+            crate::ir::Binding::Wire { node, .. } => Some(program.costs.work[*node]),
             _ => None,
         })
         .fold(0.0, f64::max);
-    program.costs.point[i] - upstream
+    program.costs.work[i] - upstream
 }
 
 /// Why a bake is refused before it starts.
@@ -216,5 +212,31 @@ mod tests {
         assert_eq!(duration(40.0), "40 s");
         assert_eq!(duration(720.0), "12 min");
         assert_eq!(duration(12_600.0), "3.5 h");
+    }
+
+    fn scatter(count: i64) -> Program {
+        use crate::graph::{Graph, Node, ParamValue, Source};
+        let mut g = Graph::default();
+        let mut stones = Node { kind: "scatter".into(), ..Node::default() };
+        stones.params.insert("count".into(), ParamValue::Int(count));
+        g.nodes.insert("stones".into(), stones);
+        let out = Node {
+            kind: "output".into(),
+            inputs: [("roughness".into(), Source::node("stones"))].into(),
+            ..Node::default()
+        };
+        g.nodes.insert("out".into(), out);
+        crate::compile::compile(&g).expect("a valid graph")
+    }
+
+    #[test]
+    fn a_node_that_does_more_per_point_is_predicted_to_take_longer() {
+        // Scatter draws `count` instances in each of 9 cells: its work grows with the count,
+        // while the evaluations the compile limits count do not.
+        let (one, eight) = (scatter(1), scatter(8));
+        let (a, b) = (estimate(&one, 1024, 1024, false), estimate(&eight, 1024, 1024, false));
+        assert!(b.seconds > 6.0 * a.seconds, "{} s against {} s", b.seconds, a.seconds);
+        assert_eq!(one.costs.point, eight.costs.point);
+        assert_eq!(b.costliest.node, "stones");
     }
 }

@@ -34,6 +34,7 @@ pub static INVERT: NodeDef = NodeDef {
     id: "invert",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Invert",
     category: crate::node::Category::Color,
     doc: "`1 - x` per channel (a colour keeps its alpha).",
@@ -66,6 +67,7 @@ pub static LEVELS: NodeDef = NodeDef {
     id: "levels",
     discontinuity: Some(Discontinuity::moving("equal input black and white make a step")),
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Levels",
     category: crate::node::Category::Color,
     doc: "Photo-editor levels per channel: `t = clamp((x - in_black) / (in_white - in_black), 0, 1)^(1 / gamma)`, \

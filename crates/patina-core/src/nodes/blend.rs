@@ -81,6 +81,7 @@ pub static BLEND: NodeDef = NodeDef {
     id: "blend",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Blend",
     category: crate::node::Category::Color,
     doc: "Composites `layer` over `base`: `rgb = base + opacity * layer.a * (mode(base, layer) - base)`; \

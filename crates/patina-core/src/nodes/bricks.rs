@@ -12,6 +12,7 @@ pub static BRICKS: NodeDef = NodeDef {
         "brick joints: the mask, value, colour and number jump from one brick to the next",
     )),
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Bricks",
     category: crate::node::Category::Pattern,
     doc: "Rows of bricks over the unit square, each row shifted by `offset` bricks (0.5: a running \

@@ -32,6 +32,7 @@ pub static CACHE: NodeDef = NodeDef {
     id: "cache",
     discontinuity: None,
     buffer: Some(cache),
+    work: crate::node::Work::BUFFER,
     label: "Cache",
     category: crate::node::Category::Buffer,
     doc: "Freezes an expensive upstream subgraph: rasterises `source` once at `resolution` and \
@@ -54,6 +55,7 @@ pub static BLUR: NodeDef = NodeDef {
     id: "blur",
     discontinuity: None,
     buffer: Some(blur),
+    work: crate::node::Work::BUFFER,
     label: "Blur",
     category: crate::node::Category::Buffer,
     doc: "Separable Gaussian blur of `source` rasterised at `resolution`: standard deviation \
@@ -88,6 +90,7 @@ pub static SOBEL_NORMAL: NodeDef = NodeDef {
     id: "sobel_normal",
     discontinuity: None,
     buffer: Some(sobel_normal),
+    work: crate::node::Work::BUFFER,
     label: "Normal map (Sobel)",
     category: crate::node::Category::Buffer,
     doc: "A normal map from a height buffer: `height` rasterised at `resolution`, slopes by the \
@@ -127,6 +130,7 @@ pub static AUTO_LEVELS: NodeDef = NodeDef {
     id: "auto_levels",
     discontinuity: None,
     buffer: Some(auto_levels),
+    work: crate::node::Work::BUFFER,
     label: "Auto levels",
     category: crate::node::Category::Buffer,
     doc: "Stretches a number over the whole of [0, 1]: `source` rasterised at `resolution`, then \

@@ -12,6 +12,7 @@ pub static CHECKER: NodeDef = NodeDef {
         on: &[[0.125, 0.3, 0.7], [0.5, 0.25, -0.375], [-1.0, 0.0, 2.0], [0.0, 0.0, 0.0], [-0.625, 1.5, 0.0625]],
     }),
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Checker",
     category: crate::node::Category::Pattern,
     doc: "A 3D checkerboard: with `q = scale * p`, `m = (floor(q.x) + floor(q.y) + floor(q.z)) mod 2` \

@@ -113,6 +113,7 @@ pub static COLOR_RAMP: NodeDef = NodeDef {
     id: "color_ramp",
     discontinuity: Some(Discontinuity::moving("the constant interpolation jumps at each stop")),
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Colour ramp",
     category: crate::node::Category::Color,
     doc: "Maps a number to a colour through key colours `c_k` at positions `v_k`, with \

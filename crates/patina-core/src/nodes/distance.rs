@@ -15,6 +15,7 @@ pub static DISTANCE: NodeDef = NodeDef {
     id: "distance",
     discontinuity: None,
     buffer: Some(distance_image),
+    work: crate::node::Work::BUFFER,
     label: "Distance",
     category: crate::node::Category::Buffer,
     doc: "How far each point is from the nearest shape of `mask` (where it is at least 0.5), in \
@@ -85,6 +86,7 @@ pub static BEVEL: NodeDef = NodeDef {
     id: "bevel",
     discontinuity: None,
     buffer: Some(bevel_image),
+    work: crate::node::Work::BUFFER,
     label: "Bevel",
     category: crate::node::Category::Buffer,
     doc: "Turns a mask's shapes into raised, bevelled heights: with `d` the distance from a point \
@@ -125,6 +127,7 @@ pub static EDGE_DETECT: NodeDef = NodeDef {
     id: "edge_detect",
     discontinuity: None,
     buffer: Some(edge_image),
+    work: crate::node::Work::BUFFER,
     label: "Edge detect",
     category: crate::node::Category::Buffer,
     doc: "Outlines the shapes of a mask: 1 on their edges (where the mask crosses 0.5), falling \

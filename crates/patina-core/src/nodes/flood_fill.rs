@@ -223,6 +223,7 @@ pub static FLOOD_FILL: NodeDef = NodeDef {
     id: "flood_fill",
     discontinuity: None,
     buffer: Some(flood_fill),
+    work: crate::node::Work::BUFFER,
     label: "Flood fill",
     category: crate::node::Category::Buffer,
     doc: "Finds the separate shapes of `mask` (where it is at least 0.5; bricks, tiles, cells \

@@ -366,6 +366,7 @@ pub static FBM: NodeDef = NodeDef {
     id: "fbm",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "fBm",
     category: crate::node::Category::Fractal,
     doc: "Fractional Brownian motion: `sum_k a_k n(R_k p / lambda_k)` with `a_k = a_0 gain^k`, \
@@ -383,6 +384,7 @@ pub static TURBULENCE: NodeDef = NodeDef {
     id: "turbulence",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Turbulence",
     category: crate::node::Category::Fractal,
     doc: "Turbulence (Ebert 1998): the fBm sum over `|n|`, `sum_k a_k |n(R_k p / lambda_k)|`. \
@@ -399,6 +401,7 @@ pub static RIDGED: NodeDef = NodeDef {
     id: "ridged",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Ridged",
     category: crate::node::Category::Fractal,
     doc: "Ridged fractal: `sum_k a_k (1 - |n(R_k p / lambda_k)|)^2`, sharp crests where \

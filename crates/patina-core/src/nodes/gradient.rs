@@ -47,6 +47,7 @@ pub static GRADIENT: NodeDef = NodeDef {
     id: "gradient",
     discontinuity: Some(Discontinuity::moving("a repeat's wrap, and the angular gradient's seam behind its angle")),
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Gradient",
     category: crate::node::Category::Pattern,
     doc: "A ramp over the plane. With `q` the point relative to `center` turned by `-angle` (u \

@@ -84,6 +84,7 @@ pub static GRADIENT_NOISE_2D: NodeDef = NodeDef {
     id: "gradient_noise_2d",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Gradient noise 2D",
     category: crate::node::Category::Noise,
     doc: "Perlin gradient noise of `frequency * p.xy`: random gradients (8 directions) at \
@@ -104,6 +105,7 @@ pub static GRADIENT_NOISE_3D: NodeDef = NodeDef {
     id: "gradient_noise_3d",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Gradient noise 3D",
     category: crate::node::Category::Noise,
     doc: "Perlin gradient noise of `frequency * p`: Perlin's 12 edge gradients at hashed \

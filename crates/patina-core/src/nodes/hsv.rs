@@ -12,6 +12,7 @@ pub static HSV: NodeDef = NodeDef {
         "near greys the hue is ill-defined, and a hue shift crosses the red boundary",
     )),
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "HSV adjust",
     category: crate::node::Category::Color,
     doc: "Converts a colour to hue, saturation and value (the hexcone model), turns the hue by \

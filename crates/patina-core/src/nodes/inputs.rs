@@ -7,6 +7,7 @@ pub static POSITION: NodeDef = NodeDef {
     id: "position",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Position",
     category: crate::node::Category::Input,
     doc: "The point `p` being evaluated: object space in 3D, `(u, v, 0)` in a flat bake \
@@ -34,6 +35,7 @@ pub static UV: NodeDef = NodeDef {
     id: "uv",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "UV",
     category: crate::node::Category::Input,
     doc: "The surface's texture coordinates `(u, v)`; in a flat bake the pixel's position in [0, 1].",
@@ -55,6 +57,7 @@ pub static NORMAL: NodeDef = NodeDef {
     id: "normal",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Normal",
     category: crate::node::Category::Input,
     doc: "The surface normal `n` (unit length); `(0, 0, 1)` in a flat bake.",

@@ -38,6 +38,7 @@ pub static GRAPH_INPUT: NodeDef = NodeDef {
     id: "graph_input",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Graph input (number)",
     category: crate::node::Category::Graph,
     doc: "An input port of this graph when it is used as a subgraph, named by this node's id. \

@@ -123,6 +123,7 @@ pub static MAPPING: NodeDef = NodeDef {
         ],
     }),
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Mapping",
     category: crate::node::Category::Transform,
     doc: "Places a flat texture on a surface by inverse coordinates `(u, v) = f^-1(p)`: the \
@@ -178,6 +179,7 @@ pub static TRIPLANAR: NodeDef = NodeDef {
     id: "triplanar",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Tri-planar",
     category: crate::node::Category::Transform,
     doc: "Tri-planar projection, no parameterisation needed: with `u = x / l, v = y / l, \

@@ -9,6 +9,7 @@ pub static MARBLE: NodeDef = NodeDef {
     id: "marble",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Marble",
     category: crate::node::Category::Pattern,
     doc: "Marble veins: `r = 0.5 (1 + sin(2 pi frequency (p.x + amount * turbulence(p))))`, \

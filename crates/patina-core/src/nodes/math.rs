@@ -97,6 +97,7 @@ pub static MATH: NodeDef = NodeDef {
     id: "math",
     discontinuity: Some(Discontinuity::moving("floor, fract and modulo jump at whole numbers")),
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Math",
     category: crate::node::Category::Math,
     doc: "`op(a, b)` on numbers. One-argument operators (absolute, sine, cosine, floor, \
@@ -121,6 +122,7 @@ pub static CLAMP: NodeDef = NodeDef {
     id: "clamp",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Clamp",
     category: crate::node::Category::Math,
     doc: "`min(max(value, min), max)`.",
@@ -146,6 +148,7 @@ pub static REMAP: NodeDef = NodeDef {
     id: "remap",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Remap",
     category: crate::node::Category::Math,
     doc: "Maps `[from_min, from_max]` linearly onto `[to_min, to_max]`: \
@@ -183,6 +186,7 @@ pub static SMOOTHSTEP: NodeDef = NodeDef {
     id: "smoothstep",
     discontinuity: Some(Discontinuity::moving("equal edges make a step")),
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Smoothstep",
     category: crate::node::Category::Math,
     doc: "`t = clamp((value - edge0) / (edge1 - edge0), 0, 1)`, then `3t^2 - 2t^3` \
@@ -221,6 +225,7 @@ pub static MIX: NodeDef = NodeDef {
     id: "mix",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Mix",
     category: crate::node::Category::Math,
     doc: "`a + t (b - a)` per channel, on numbers, vectors or colours (the output has the \

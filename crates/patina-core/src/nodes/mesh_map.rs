@@ -36,6 +36,7 @@ pub static MESH_MAP: NodeDef = NodeDef {
     id: "mesh_map",
     discontinuity: None,
     buffer: Some(compute),
+    work: crate::node::Work::BUFFER,
     label: "Mesh map",
     category: crate::node::Category::Input,
     doc: "A map of the mesh the texture is for, over its uv layout: `ao` (1 open, 0 where nearby \

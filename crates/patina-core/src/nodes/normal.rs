@@ -9,6 +9,7 @@ pub static NORMAL_FROM_HEIGHT: NodeDef = NodeDef {
     id: "normal_from_height",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Normal from height",
     category: crate::node::Category::Transform,
     doc: "The normal of the surface `z = strength * height(p)`, from central differences \

@@ -18,6 +18,7 @@ pub static OUTPUT: NodeDef = NodeDef {
     id: "output",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Material output",
     category: crate::node::Category::Output,
     doc: "The material's channels. Unconnected channels take their defaults. The normal \

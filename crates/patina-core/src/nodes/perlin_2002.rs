@@ -19,6 +19,7 @@ pub static PERLIN_2002: NodeDef = NodeDef {
     id: "perlin_2002",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Perlin 2002 (reference)",
     category: crate::node::Category::Noise,
     doc: "Perlin's published improved noise of `frequency * p`, with his permutation \

@@ -27,6 +27,7 @@ pub static IMAGE: NodeDef = NodeDef {
     id: "image",
     discontinuity: None,
     buffer: Some(compute),
+    work: crate::node::Work::BUFFER,
     label: "Image",
     category: crate::node::Category::Input,
     doc: "A picture placed over the texture's unit square (stretched to it), read bilinearly: \

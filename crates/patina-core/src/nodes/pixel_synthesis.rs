@@ -123,6 +123,10 @@ pub static PIXEL_SYNTHESIS: NodeDef = NodeDef {
     id: "pixel_synthesis",
     discontinuity: None,
     buffer: Some(compute),
+    // Each pass compares neighbourhoods at every texel: about 385 evaluations a texel a
+    // pass at the defaults (fitted to `pixel_marble.ron`'s bake on this project's AVX2
+    // machine).
+    work: crate::node::Work::per(14.0, "passes", 385.0),
     label: "Pixel synthesis (example-based)",
     category: crate::node::Category::Synthesis,
     doc: "Example-based synthesis pixel by pixel (Ashikhmin 2001): each output pixel copies the \

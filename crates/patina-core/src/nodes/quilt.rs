@@ -296,6 +296,10 @@ pub static QUILT: NodeDef = NodeDef {
     id: "quilt",
     discontinuity: None,
     buffer: Some(compute),
+    // The search of the example for each patch: about 580 evaluations a texel at the
+    // defaults (fitted to `quilt_cells.ron`'s bake on this project's AVX2 machine, a
+    // 256-texel example; a larger example searches longer).
+    work: crate::node::Work { fixed: 580.0, per: None },
     label: "Quilt (example-based)",
     category: crate::node::Category::Synthesis,
     doc: "Example-based synthesis by image quilting (Efros-Freeman 2001): square patches of the \

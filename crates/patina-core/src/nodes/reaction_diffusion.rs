@@ -258,6 +258,9 @@ pub static REACTION_DIFFUSION: NodeDef = NodeDef {
     id: "reaction_diffusion",
     discontinuity: None,
     buffer: Some(compute),
+    // A step of the stencil per texel: about 1.5 ns, 0.22 evaluations (fitted to
+    // `reaction_diffusion.ron`'s bake on this project's AVX2 machine).
+    work: crate::node::Work::per(14.0, "iterations", 0.22),
     label: "Reaction-diffusion",
     category: crate::node::Category::Synthesis,
     doc: "Gray-Scott reaction-diffusion (Turk 1991): `da/dt = Da lap(a) - a b^2 + F (1 - a)`, \

@@ -15,6 +15,7 @@ pub static AMBIENT_OCCLUSION: NodeDef = NodeDef {
     id: "ambient_occlusion",
     discontinuity: None,
     buffer: Some(ambient_occlusion),
+    work: crate::node::Work::BUFFER,
     label: "Ambient occlusion",
     category: crate::node::Category::Buffer,
     doc: "How much of the sky each point of a height field sees (horizon-based, after Bavoil and \
@@ -406,6 +407,7 @@ pub static CURVATURE: NodeDef = NodeDef {
     id: "curvature",
     discontinuity: None,
     buffer: Some(curvature),
+    work: crate::node::Work::BUFFER,
     label: "Curvature",
     category: crate::node::Category::Buffer,
     doc: "Where a height field bends: the height smoothed over `radius`, then its Laplacian `k` \

@@ -8,6 +8,7 @@ pub static RINGS: NodeDef = NodeDef {
     id: "rings",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Axial rings",
     category: crate::node::Category::Pattern,
     doc: "Concentric rings around an axis parallel to z: `r = length(p.xy - center.xy)`, \

@@ -82,6 +82,7 @@ pub static SHAPE: NodeDef = NodeDef {
         "with no softness the mask steps at the outline; a polygon's distance has creases on its corners' bisectors",
     )),
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Shape",
     category: crate::node::Category::Pattern,
     doc: "A disc, ring, rounded rectangle, regular polygon or star centred on `center`, turned \

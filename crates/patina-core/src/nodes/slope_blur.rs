@@ -14,6 +14,7 @@ pub static SLOPE_BLUR: NodeDef = NodeDef {
     id: "slope_blur",
     discontinuity: None,
     buffer: Some(slope_blur),
+    work: crate::node::Work::BUFFER,
     label: "Slope blur",
     category: crate::node::Category::Buffer,
     doc: "Smears `source` downhill along the slopes of `slope`: each texel averages `samples` \

@@ -231,6 +231,9 @@ pub static TILE_SAMPLER: NodeDef = NodeDef {
     id: "tile_sampler",
     discontinuity: Some(Discontinuity::moving("instance edges, and where one instance overtakes another")),
     buffer: None,
+    // Each of the 9 cells around a point draws its instance: about 4 evaluations each
+    // (fitted to `ceramic_tiles.ron`'s bake on this project's AVX2 machine).
+    work: crate::node::Work { fixed: 36.0, per: None },
     label: "Tile sampler",
     category: crate::node::Category::Pattern,
     doc: "A grid of `columns` x `rows` cells with one instance in each: a soft disc, a soft \
@@ -258,6 +261,9 @@ pub static SCATTER: NodeDef = NodeDef {
     id: "scatter",
     discontinuity: Some(Discontinuity::moving("instance edges, and where one instance overtakes another")),
     buffer: None,
+    // `count` instances in each of the 9 cells around a point, about 4 evaluations each
+    // (fitted to `pebbles.ron`'s bake).
+    work: crate::node::Work::per(1.0, "count", 36.0),
     label: "Scatter",
     category: crate::node::Category::Pattern,
     doc: "Splatters `count` instances in each of `columns` x `rows` cells at random places \

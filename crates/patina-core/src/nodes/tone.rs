@@ -15,6 +15,7 @@ pub static QUANTIZE: NodeDef = NodeDef {
     id: "quantize",
     discontinuity: Some(Discontinuity::moving("each step is a jump")),
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Quantize",
     category: crate::node::Category::Color,
     doc: "Posterises into `levels` flat steps from 0 to 1: `min(floor(clamp(x, 0, 1) levels), levels - 1) / (levels - 1)` \
@@ -45,6 +46,7 @@ pub static HISTOGRAM_SCAN: NodeDef = NodeDef {
     id: "histogram_scan",
     discontinuity: Some(Discontinuity::moving("full contrast makes a step")),
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Histogram scan",
     category: crate::node::Category::Color,
     doc: "Turns a gradient or a noise into a mask: values around `1 - position` become a ramp \
@@ -68,6 +70,7 @@ pub static HISTOGRAM_RANGE: NodeDef = NodeDef {
     id: "histogram_range",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Histogram range",
     category: crate::node::Category::Color,
     doc: "Squeezes values in [0, 1] into a range `range` wide, placed by `position`: \

@@ -15,6 +15,7 @@ pub static TRANSFORM: NodeDef = NodeDef {
     id: "transform",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Transform",
     category: crate::node::Category::Transform,
     doc: "Evaluates `source` at `p' = R (s * p) + t`: scale (per axis) first, then rotate \

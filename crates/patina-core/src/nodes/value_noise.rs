@@ -9,6 +9,7 @@ pub static VALUE_NOISE: NodeDef = NodeDef {
     id: "value_noise",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Value noise",
     category: crate::node::Category::Noise,
     doc: "3D value noise of `frequency * p`: a hashed random value in [-1, 1] at each \

@@ -37,6 +37,7 @@ pub static VORONOI: NodeDef = NodeDef {
     id: "voronoi",
     discontinuity: Some(Discontinuity::moving("cell borders: where two feature points are nearly equidistant, rounding may pick either cell (cell value, colour, F2 - F1's kink)")),
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Voronoi",
     category: crate::node::Category::Noise,
     doc: "Cellular noise of `scale * p`: one feature point per lattice cell at a hashed \

@@ -10,6 +10,7 @@ pub static WARP: NodeDef = NodeDef {
     id: "warp",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Warp",
     category: crate::node::Category::Transform,
     doc: "Evaluates `source` at `w(p) = p + strength * offset(p)`. A scalar offset is \
@@ -43,6 +44,7 @@ pub static DIRECTIONAL_WARP: NodeDef = NodeDef {
     id: "directional_warp",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Directional warp",
     category: crate::node::Category::Transform,
     doc: "Pushes `source` along one direction by an amount that varies: evaluates it at \

@@ -62,6 +62,7 @@ pub static RUST: NodeDef = NodeDef {
     id: "rust",
     discontinuity: None,
     buffer: Some(rust),
+    work: crate::node::Work::BUFFER,
     label: "Rust mask",
     category: crate::node::Category::Weathering,
     doc: "Oxidation that starts in cavities and spreads: `c` = depth below the local mean height \
@@ -103,6 +104,7 @@ pub static DIRT: NodeDef = NodeDef {
     id: "dirt",
     discontinuity: None,
     buffer: Some(dirt),
+    work: crate::node::Work::BUFFER,
     label: "Dirt",
     category: crate::node::Category::Weathering,
     doc: "Dirt accumulated in cavities: the depth below the local mean height at `radius` and at \
@@ -137,6 +139,7 @@ pub static EDGE_WEAR: NodeDef = NodeDef {
     id: "edge_wear",
     discontinuity: None,
     buffer: Some(edge_wear),
+    work: crate::node::Work::BUFFER,
     label: "Edge wear",
     category: crate::node::Category::Weathering,
     doc: "Paint worn off convex edges: `e` = height above the local mean (Gaussian of `radius`, \
@@ -174,6 +177,7 @@ pub static MOSS: NodeDef = NodeDef {
     id: "moss",
     discontinuity: None,
     buffer: Some(moss),
+    work: crate::node::Work::BUFFER,
     label: "Moss / lichen",
     category: crate::node::Category::Weathering,
     doc: "Moss and lichen where water stays and light falls: `c` = depth below the local mean \
@@ -222,6 +226,7 @@ pub static STREAKS: NodeDef = NodeDef {
     id: "streaks",
     discontinuity: None,
     buffer: Some(streaks),
+    work: crate::node::Work::BUFFER,
     label: "Flow streaks",
     category: crate::node::Category::Weathering,
     doc: "Drips (coulures) run down the texture from `source`: each texel starts a drip with \

@@ -9,6 +9,7 @@ pub static WOOD: NodeDef = NodeDef {
     id: "wood",
     discontinuity: None,
     buffer: None,
+    work: crate::node::Work::ONE,
     label: "Wood",
     category: crate::node::Category::Pattern,
     doc: "Wood grain seen across the trunk: concentric rings around `center`, bent by \
