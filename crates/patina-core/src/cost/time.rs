@@ -8,9 +8,8 @@ use crate::ir::Program;
 /// Nanoseconds one kernel evaluation takes per point on one core, everything a bake does
 /// per pixel included (the normal's slopes, quantising, compressing): fitted so that the 35
 /// example graphs' one-thread bakes at 1024 take the predicted time at the median, on a
-/// 2-core AMD EPYC with AVX2. 30 of them take 0.3 to 3.1 times the prediction; graphs with
-/// nodes whose own kernel does much more than one evaluation (`scatter`'s instances,
-/// `tile_sampler`, the synthesis nodes' iterations) take 4.5 to 11 times.
+/// 2-core AMD EPYC with AVX2. With each node's own work weighed (`NodeDef::work`), all 35
+/// take 0.3 to 3.1 times the prediction (2026-12-24).
 pub const NS_PER_EVALUATION: f64 = 7.0;
 
 /// The default limit on a bake's predicted time: 10 minutes.
