@@ -450,12 +450,23 @@ impl Editor {
                             .map(|w| w.into_iter().map(|w| w.path).collect())
                     }
                 };
-                written.map_err(|e| e.to_string())
+                written.map_err(|e| dialog_words(&e))
             });
             let _ = tx.send(result);
         });
         self.bake.job = Some(BakeJob { done_rows, buffer, total_rows: size as u64, cancel, result: rx });
         self.bake.message.clear();
+    }
+}
+
+/// What the dialog says of a failed bake: the error, with the dialog's own words where the
+/// library's name a command-line option.
+fn dialog_words(e: &bake::BakeError) -> String {
+    match e {
+        bake::BakeError::NoCounterpart { node, kind } => {
+            format!("node `{node}` ({kind}) has no MaterialX counterpart: choose Graph: hybrid, which bakes it")
+        }
+        e => e.to_string(),
     }
 }
 
