@@ -50,6 +50,35 @@ pub fn edge_near(q: i32, n: i32, periodic: bool) -> i32 {
     }
 }
 
+/// `plane` averaged over blocks of `factor x factor` texels (wrapping or clamping past its
+/// edges), and the new side; `plane` itself for a factor of 1.
+pub fn block_average(
+    plane: &[f32],
+    size: usize,
+    factor: usize,
+    periodic: bool,
+) -> (std::borrow::Cow<'_, [f32]>, usize) {
+    if factor <= 1 {
+        return (std::borrow::Cow::Borrowed(plane), size);
+    }
+    let side = size.div_ceil(factor);
+    let n = size as isize;
+    let mut out = crate::kernels::plane::zeroed(side * side);
+    out.par_chunks_mut(side).enumerate().for_each(|(j, row)| {
+        for (i, o) in row.iter_mut().enumerate() {
+            let mut sum = 0.0;
+            for y in j * factor..(j + 1) * factor {
+                let line = &plane[edge(y as isize, n, periodic) * size..][..size];
+                for x in i * factor..(i + 1) * factor {
+                    sum += line[edge(x as isize, n, periodic)];
+                }
+            }
+            *o = sum / (factor * factor) as f32;
+        }
+    });
+    (std::borrow::Cow::Owned(out), side)
+}
+
 /// The largest standard deviation, in texels, blurred with exact Gaussian taps; wider ones
 /// take [`BOX_PASSES`] box filters, whose cost does not grow with the radius.
 pub const EXACT_SIGMA: f32 = 3.0;

@@ -451,9 +451,15 @@ impl Writer<'_> {
         ) {
             return Operand::Value(values, to);
         }
-        let names = ["in1", "in2", "in3", "in4"];
-        let inputs: Vec<(&str, &Operand)> = names.iter().copied().zip(&parts).collect();
-        self.node(if to == ValueType::Color { "combine4" } else { "combine3" }, to, &inputs)
+        self.combine(&parts)
+    }
+
+    /// A colour of four parts or a vector of three (`combine4`, `combine3`).
+    fn combine(&mut self, parts: &[Operand]) -> Operand {
+        let (category, ty) =
+            if parts.len() == 4 { ("combine4", ValueType::Color) } else { ("combine3", ValueType::Vec3) };
+        let inputs: Vec<(&str, &Operand)> = ["in1", "in2", "in3", "in4"].into_iter().zip(parts).collect();
+        self.node(category, ty, &inputs)
     }
 
     /// Input `k` of compiled node `n` as an operand of the input's resolved type.
@@ -587,11 +593,7 @@ impl Writer<'_> {
             "combine" => {
                 let parts = ["r", "g", "b", "a"].map(|k| self.named_input(n, k));
                 let parts: Vec<Operand> = parts.into_iter().collect::<Result<_, _>>()?;
-                let (ty, count, category) =
-                    if o == 0 { (ValueType::Color, 4, "combine4") } else { (ValueType::Vec3, 3, "combine3") };
-                let inputs: Vec<(&str, &Operand)> =
-                    ["in1", "in2", "in3", "in4"].into_iter().zip(&parts).take(count).collect();
-                self.node(category, ty, &inputs)
+                self.combine(&parts[..if o == 0 { 4 } else { 3 }])
             }
             "graph_input" | "graph_input_color" | "graph_input_vector" => self.input(n, 0)?,
             "hsv" => self.hsv(n)?,

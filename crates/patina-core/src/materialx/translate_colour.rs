@@ -26,8 +26,7 @@ impl Writer<'_> {
             parts.push(self.node("mix", ValueType::Scalar, &[("fg", &m), ("bg", &b), ("mix", &t)]));
         }
         parts.push(self.channel(&base, 3));
-        let inputs: Vec<(&str, &Operand)> = ["in1", "in2", "in3", "in4"].into_iter().zip(&parts).collect();
-        Ok(self.node("combine4", ValueType::Color, &inputs))
+        Ok(self.combine(&parts))
     }
 
     /// One channel of `mode(b, l)`, in the order of `nodes::blend::blend_channel`.
@@ -106,9 +105,7 @@ impl Writer<'_> {
         let s = self.binary("multiply", &s, &ds);
         let s = self.unit(&s);
         let v = self.binary("multiply", &v, &dv);
-        let parts = [h, s, v, a];
-        let inputs: Vec<(&str, &Operand)> = ["in1", "in2", "in3", "in4"].into_iter().zip(&parts).collect();
-        let adjusted = self.node("combine4", ValueType::Color, &inputs);
+        let adjusted = self.combine(&[h, s, v, a]);
         Ok(self.node("hsvtorgb", ValueType::Color, &[("in", &adjusted)]))
     }
 }

@@ -172,8 +172,7 @@ impl Writer<'_> {
         if ty == ValueType::Color {
             parts.push(self.channel(v, 3));
         }
-        let inputs: Vec<(&str, &Operand)> = ["in1", "in2", "in3", "in4"].into_iter().zip(&parts).collect();
-        self.node(if ty == ValueType::Color { "combine4" } else { "combine3" }, ty, &inputs)
+        self.combine(&parts)
     }
 
     /// The `quantize` node: `min(floor(clamp(x, 0, 1) levels), levels - 1) / (levels - 1)`

@@ -2,7 +2,7 @@
 //! off a surface's shape.
 
 use crate::buffer::{BufferError, BufferImage, BufferJob, Resolution, SAMPLE_WGSL};
-use crate::kernels::image::{edge, edge_near, gaussian_blur, pad_row};
+use crate::kernels::image::{block_average, edge, edge_near, gaussian_blur, pad_row};
 use crate::node::{field_in, flag, float, int, resolution, scalar_out, NodeDef};
 use crate::value::ValueType;
 use rayon::prelude::*;
@@ -376,30 +376,6 @@ fn sky(row: &mut Row, count: usize, at: [i32; 3], march: &March, lines: &Lines) 
         }
     }
     crate::kernels::simd_call!(each(row: &mut Row, count: usize, at: [i32; 3], march: &March, lines: &Lines))
-}
-
-/// `plane` averaged over blocks of `factor x factor` texels (wrapping or clamping past its
-/// edges), and the new side; `plane` itself for a factor of 1.
-fn block_average(plane: &[f32], size: usize, factor: usize, periodic: bool) -> (std::borrow::Cow<'_, [f32]>, usize) {
-    if factor <= 1 {
-        return (std::borrow::Cow::Borrowed(plane), size);
-    }
-    let side = size.div_ceil(factor);
-    let n = size as isize;
-    let mut out = crate::kernels::plane::zeroed(side * side);
-    out.par_chunks_mut(side).enumerate().for_each(|(j, row)| {
-        for (i, o) in row.iter_mut().enumerate() {
-            let mut sum = 0.0;
-            for y in j * factor..(j + 1) * factor {
-                let line = &plane[edge(y as isize, n, periodic) * size..][..size];
-                for x in i * factor..(i + 1) * factor {
-                    sum += line[edge(x as isize, n, periodic)];
-                }
-            }
-            *o = sum / (factor * factor) as f32;
-        }
-    });
-    (std::borrow::Cow::Owned(out), side)
 }
 
 /// The curvature node.

@@ -1,7 +1,7 @@
 //! Slope blur: a texture smeared along the slopes of another.
 
 use crate::buffer::{BufferError, BufferImage, BufferJob, Resolution, SAMPLE_WGSL};
-use crate::kernels::image::{edge_near, sobel};
+use crate::kernels::image::{block_average, edge_near, sobel};
 use crate::node::{
     field_in, flag, float, int, resolution, InputDef, InputDefault, InputType, NodeDef, OutputDef, OutputType,
     Sampling, Taps,
@@ -188,29 +188,11 @@ impl<'a> Coarse<'a> {
         let data = if shift == 0 {
             std::borrow::Cow::Borrowed(&source.data[..])
         } else {
-            std::borrow::Cow::Owned(average(&source.data, n, source.channels, shift))
+            let planes = (0..source.channels).map(|c| block_average(source.plane(c), n, 1 << shift, source.wrap).0);
+            std::borrow::Cow::Owned(planes.flat_map(|p| p.into_owned()).collect())
         };
         Coarse { size: n, shift, wrap: source.wrap, data }
     }
-}
-
-/// Each plane of `data` (`channels` planes of side `n`) averaged over squares of
-/// `2^shift` texels.
-fn average(data: &[f32], n: usize, channels: usize, shift: u32) -> Vec<f32> {
-    let (k, m) = (1usize << shift, n >> shift);
-    let scale = 1.0 / (k * k) as f32;
-    let mut out = crate::kernels::plane::zeroed(channels * m * m);
-    out.par_chunks_mut(m).enumerate().for_each(|(r, row)| {
-        let (c, j) = (r / m, r % m);
-        let plane = &data[c * n * n..][..n * n];
-        for y in j * k..(j + 1) * k {
-            for (i, v) in row.iter_mut().enumerate() {
-                *v += plane[y * n + i * k..][..k].iter().sum::<f32>();
-            }
-        }
-        row.iter_mut().for_each(|v| *v *= scale);
-    });
-    out
 }
 
 /// `v` to the nearest whole number, halves away from zero, as `f32::round` then `as`
@@ -250,10 +232,11 @@ mod tests {
             let plane = source.plane(c);
             let mut sum = 0.0f32;
             for y in y0..y0 + k {
-                let row: f32 = (x0..x0 + k).map(|x| plane[(y * n + x) as usize]).sum();
-                sum += row;
+                for x in x0..x0 + k {
+                    sum += plane[(y * n + x) as usize];
+                }
             }
-            sum * (1.0 / (k * k) as f32)
+            sum / (k * k) as f32
         };
         let on = |q: i64| if source.wrap { q.rem_euclid(n) } else { q.clamp(0, n - 1) };
         let mut out = vec![0.0; source.channels * (n * n) as usize];
