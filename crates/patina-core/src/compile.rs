@@ -110,6 +110,7 @@ pub fn compile_costed(graph: &Graph, cx: &Context) -> (Result<Program, Vec<Diagn
     }
     if let Ok(p) = &mut result {
         p.instances = flat.instances;
+        p.subgraphs = flat.subgraphs;
     }
     (result, costs)
 }
@@ -146,7 +147,19 @@ fn compile_into(
     let buffers = vec![None; compiled.len()];
     let instances = BTreeMap::new();
     let read_outputs = read_outputs(&compiled);
-    Ok(Program { nodes: compiled, index, output, seed_offset: 0, warnings, buffers, costs, instances, read_outputs })
+    let subgraphs = BTreeMap::new();
+    Ok(Program {
+        nodes: compiled,
+        index,
+        output,
+        seed_offset: 0,
+        warnings,
+        buffers,
+        costs,
+        instances,
+        subgraphs,
+        read_outputs,
+    })
 }
 
 /// [`Program::read_outputs`] of `nodes`.

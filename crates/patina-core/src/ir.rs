@@ -124,6 +124,9 @@ pub struct Program {
     /// Each top-level subgraph instance's output ports and the flattened nodes behind
     /// them (see [`crate::subgraph`]); empty for a graph without instances.
     pub instances: BTreeMap<NodeId, Vec<(String, crate::graph::Source)>>,
+    /// Every subgraph instance, nested ones included, by its path (`wall`, `wall/inner`):
+    /// what a MaterialX export writes as a node of its own definition.
+    pub subgraphs: BTreeMap<NodeId, Instance>,
     /// For each node, a bit per output that some wire reads (bit `k` for output `k`; the
     /// last bit stands for any output past it): a kernel may skip computing the others
     /// (see [`crate::eval::Eval::wants`]) unless the node itself is being inspected.
@@ -154,6 +157,24 @@ impl Program {
         };
         self.node_of(&src.node, src.output.as_deref())
     }
+}
+
+/// A subgraph instance of a flattened program: the graph it instances and where its ports
+/// and parameters went (see [`crate::subgraph::flatten`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Instance {
+    /// The graph's name: a library or embedded graph's, a file's stem.
+    pub graph: String,
+    /// What the graph makes (its `doc`).
+    pub doc: String,
+    /// Input ports, in id order: name and the flattened `graph_input*` node.
+    pub inputs: Vec<(String, NodeId)>,
+    /// Output ports, in id order: name and the flattened `graph_output` node.
+    pub outputs: Vec<(String, NodeId)>,
+    /// The graph's exposed parameters, binds as the graph writes them (relative to it),
+    /// each `default` filled in where the graph gives one (its own, or the first bound
+    /// parameter's as written).
+    pub params: BTreeMap<String, crate::graph::Exposed>,
 }
 
 /// The bit of output `k` in [`Program::read_outputs`].

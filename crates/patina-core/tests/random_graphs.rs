@@ -176,8 +176,17 @@ fn more_random_graphs_compile_save_and_bake_the_same_on_any_thread_count() {
     run(SEEDS.end / 2..SEEDS.end);
 }
 
+/// Seeds run by `--ignored`, after [`SEEDS`], in two tests.
+const MORE_SEEDS: u64 = 3000;
+
 #[test]
 #[ignore = "thousands of graphs: run with --release"]
 fn thousands_of_random_graphs() {
-    run(SEEDS.end..SEEDS.end + 3000);
+    run(SEEDS.end..SEEDS.end + MORE_SEEDS / 2);
+}
+
+#[test]
+#[ignore = "thousands of graphs: run with --release"]
+fn thousands_more_random_graphs() {
+    run(SEEDS.end + MORE_SEEDS / 2..SEEDS.end + MORE_SEEDS);
 }

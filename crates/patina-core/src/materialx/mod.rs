@@ -149,6 +149,7 @@ pub fn graph_document(
     let what = if roles.is_empty() { "Patina's baked maps" } else { "Patina's graph" };
     let _ = writeln!(x, r#"<!-- {}: {what} as a MaterialX material. -->"#, attribute(name));
     let _ = writeln!(x, r#"<materialx version="1.39" colorspace="lin_rec709">"#);
+    x.push_str(&translation.definitions);
     let _ = writeln!(x, r#"  <nodegraph name="NG_{id}">"#);
     for i in &translation.interface {
         let doc = if i.doc.is_empty() { String::new() } else { format!(r#" doc="{}""#, attribute(&i.doc)) };

@@ -8,7 +8,8 @@
 //! same formula (f32 rounding aside) and are translated in both modes; `Approximate` ones
 //! (noise: MaterialX has its own) only in procedural mode, baked in hybrid; the rest are
 //! baked, and refuse procedural mode. Subgraph instances are translated through the nodes
-//! they hold (the program is flat).
+//! they hold: as a node of their own `nodedef` where all of it translates ([`subgraph`]),
+//! else node by node (the program is flat).
 
 use super::valid_name;
 use crate::graph::Exposed;
@@ -110,9 +111,10 @@ pub fn fidelity(kind: &str) -> Fidelity {
              less than 0.0001 of its value)",
         ),
         "checker" => Exact("`floor`, `add`, `modulo` and `mix` at the point: `(u, v, 0)` in a flat bake, or where a transform moves it"),
-        "position" => {
-            Approximate("the texture coordinates `(u, v, 0)`, as a flat bake sees it; not the object's position")
-        }
+        "position" => Exact(
+            "the texture coordinates `(u, v, 0)`: the point of a flat bake, which Patina's maps are (not the \
+             object's position, which the 3D preview reads)",
+        ),
         "fbm" => Approximate(
             "`fractal3d` with the same octaves, lacunarity, gain and amplitude at `p / wavelength`: MaterialX's \
              own Perlin noise, so another pattern of the same character; no rotation, seed or period",
@@ -167,6 +169,11 @@ pub struct Translation {
     pub images: Vec<Image>,
     /// The nodegraph's interface: the exposed parameters translated nodes read.
     pub interface: Vec<Interface>,
+    /// The `nodedef`s and their nodegraphs of the subgraphs translated as nodes of their own
+    /// (see [`subgraph`]), written before the material's nodegraph.
+    pub definitions: String,
+    /// Each definition's node category and what it holds, to write each once.
+    defined: Vec<(String, String)>,
 }
 
 /// A value in the document: a node's output of a type, or a constant.
@@ -194,10 +201,13 @@ impl Operand {
 
 /// Where a MaterialX input's value comes from: a node, a value as written, or an input of
 /// the nodegraph's interface.
+#[derive(Clone)]
 enum Attr {
     Node(String),
     Value(String),
     Interface(String),
+    /// Output `.1` of a node with several (a subgraph's).
+    Output(String, String),
 }
 
 fn mx_type(ty: ValueType) -> &'static str {
@@ -224,20 +234,7 @@ pub fn translate(
     inputs: &[usize],
     exposed: &BTreeMap<String, Exposed>,
 ) -> Result<(Translation, Vec<String>), NoCounterpart> {
-    let mut w = Writer {
-        program,
-        mode,
-        stem,
-        out: Translation::default(),
-        done: BTreeMap::new(),
-        count: 0,
-        coords: None,
-        points: vec![None],
-        point: 0,
-        exposed,
-        exposures: interface::exposures(exposed),
-        interface_nodes: BTreeMap::new(),
-    };
+    let mut w = Writer::new(program, mode, stem, exposed, "");
     let mut names = Vec::new();
     for &k in inputs {
         let v = w.input(program.output, k)?;
@@ -328,6 +325,41 @@ struct Writer<'a> {
     exposures: interface::Exposures,
     /// The `constant` node reading each interface input, once made.
     interface_nodes: BTreeMap<String, String>,
+    /// Where this writer writes a subgraph's definition: its ports, which stand for what
+    /// is outside it.
+    body: Option<subgraph::Body>,
+    /// Each instance's outputs as a node of its own definition, once tried (`None`: it
+    /// has no definition, and its nodes are translated one by one).
+    instances: BTreeMap<String, Option<Vec<Operand>>>,
+}
+
+impl<'a> Writer<'a> {
+    /// A writer of `program`'s nodes, the parameters `exposed` exposes (their bindings'
+    /// nodes under `prefix`) as interface inputs.
+    fn new(
+        program: &'a Program,
+        mode: Mode,
+        stem: &'a str,
+        exposed: &'a BTreeMap<String, Exposed>,
+        prefix: &str,
+    ) -> Writer<'a> {
+        Writer {
+            program,
+            mode,
+            stem,
+            out: Translation::default(),
+            done: BTreeMap::new(),
+            count: 0,
+            coords: None,
+            points: vec![None],
+            point: 0,
+            exposed,
+            exposures: interface::exposures(exposed, prefix),
+            interface_nodes: BTreeMap::new(),
+            body: None,
+            instances: BTreeMap::new(),
+        }
+    }
 }
 
 impl Writer<'_> {
@@ -359,6 +391,9 @@ impl Writer<'_> {
                 Attr::Node(node) => writeln!(x, r#"      <input name="{input}" type="{t}" nodename="{node}" />"#),
                 Attr::Value(v) => writeln!(x, r#"      <input name="{input}" type="{t}" value="{v}" />"#),
                 Attr::Interface(i) => writeln!(x, r#"      <input name="{input}" type="{t}" interfacename="{i}" />"#),
+                Attr::Output(node, o) => {
+                    writeln!(x, r#"      <input name="{input}" type="{t}" nodename="{node}" output="{o}" />"#)
+                }
             };
         }
         let _ = writeln!(x, "    </{category}>");
@@ -494,6 +529,10 @@ impl Writer<'_> {
         if let Some(v) = self.done.get(&(n, o, self.point)) {
             return Ok(v.clone());
         }
+        if let Some(v) = self.outside(n, o)?.or_else(|| self.instance_output(n, o)) {
+            self.done.insert((n, o, self.point), v.clone());
+            return Ok(v);
+        }
         let node = &self.program.nodes[n];
         let translated = match fidelity(node.def.id) {
             Fidelity::Exact(_) => true,
@@ -502,8 +541,9 @@ impl Writer<'_> {
         };
         let v = if translated && counterpart(node, o) {
             self.translated(n, o)?
-        } else if self.mode == Mode::Procedural || self.point != 0 {
-            // An image holds a node's values at the flat bake's points only.
+        } else if self.mode == Mode::Procedural || self.point != 0 || self.body.is_some() {
+            // An image holds a node's values at the flat bake's points only (and one
+            // instance's: a definition has none).
             return Err(NoCounterpart { node: node.id.clone(), kind: node.def.id });
         } else {
             self.image(n, o)
@@ -702,6 +742,8 @@ mod interface;
 mod math;
 #[path = "translate_noise.rs"]
 mod noise;
+#[path = "translate_subgraph.rs"]
+mod subgraph;
 
 #[cfg(test)]
 #[path = "translate_tests.rs"]

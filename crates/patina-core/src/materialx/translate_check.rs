@@ -16,29 +16,71 @@ struct MxNode {
 
 enum From {
     Node(String),
+    /// A node's named output (a definition's with several).
+    Output(String, String),
     Value(Vec<f32>),
     Interface(String),
 }
 
+/// A `nodedef` and its nodegraph: inputs' defaults, nodes, and outputs (name, node).
+struct Definition {
+    defaults: HashMap<String, Vec<f32>>,
+    nodes: HashMap<String, MxNode>,
+    outputs: Vec<(String, String)>,
+}
+
+fn numbers(text: &str) -> Vec<f32> {
+    text.split(',').filter_map(|x| x.trim().parse().ok()).collect()
+}
+
+/// The value of attribute `name` on an XML line.
+fn attr(line: &str, name: &str) -> Option<String> {
+    let key = format!(r#" {name}=""#);
+    let start = line.find(&key)? + key.len();
+    Some(line[start..][..line[start..].find('"')?].to_string())
+}
+
+/// The definitions of a translation's `definitions` XML, by node category.
+fn parse_definitions(xml: &str) -> HashMap<String, Definition> {
+    let mut defs = HashMap::new();
+    let mut lines = xml.lines().map(str::trim).peekable();
+    while let Some(line) = lines.next() {
+        let Some(category) = line.strip_prefix("<nodedef ").and_then(|l| attr(&format!(" {l}"), "node")) else {
+            continue;
+        };
+        let mut d = Definition { defaults: HashMap::new(), nodes: HashMap::new(), outputs: Vec::new() };
+        for line in lines.by_ref().take_while(|l| !l.starts_with("</nodedef")) {
+            if line.starts_with("<input ") {
+                d.defaults
+                    .insert(attr(line, "name").expect("named"), numbers(&attr(line, "value").expect("a default")));
+            }
+        }
+        let graph: Vec<&str> = lines.by_ref().skip(1).take_while(|l| !l.starts_with("</nodegraph")).collect();
+        let (outputs, nodes): (Vec<&str>, Vec<&str>) = graph.into_iter().partition(|l| l.starts_with("<output "));
+        d.outputs =
+            outputs.iter().map(|l| (attr(l, "name").expect("named"), attr(l, "nodename").expect("a node"))).collect();
+        d.nodes = parse(&nodes.join("\n"));
+        defs.insert(category, d);
+    }
+    defs
+}
+
 /// The nodes of a translation's XML, by name (the writer's one-input-per-line layout).
 fn parse(xml: &str) -> HashMap<String, MxNode> {
-    let attr = |line: &str, name: &str| {
-        let key = format!(r#" {name}=""#);
-        let start = line.find(&key)? + key.len();
-        Some(line[start..][..line[start..].find('"')?].to_string())
-    };
     let mut nodes = HashMap::new();
     let mut current: Option<(String, MxNode)> = None;
     for line in xml.lines().map(str::trim) {
         if line.starts_with("<input ") {
             let rest = line;
-            let from = if let Some(n) = attr(rest, "nodename") {
+            let from = if let (Some(n), Some(o)) = (attr(rest, "nodename"), attr(rest, "output")) {
+                From::Output(n, o)
+            } else if let Some(n) = attr(rest, "nodename") {
                 From::Node(n)
             } else if let Some(i) = attr(rest, "interfacename") {
                 From::Interface(i)
             } else {
                 let v = attr(rest, "value").expect("an input with a value");
-                From::Value(v.split(',').filter_map(|x| x.trim().parse().ok()).collect())
+                From::Value(numbers(&v))
             };
             current.as_mut().expect("an input inside a node").1.inputs.insert(attr(rest, "name").expect("named"), from);
         } else if line.starts_with("</") {
@@ -62,21 +104,46 @@ fn parse(xml: &str) -> HashMap<String, MxNode> {
 /// texture coordinates (MaterialX's `texcoord` has v growing upwards).
 struct Run<'a> {
     nodes: &'a HashMap<String, MxNode>,
-    interface: &'a [Interface],
+    /// The interface inputs' values.
+    interface: HashMap<String, Vec<f32>>,
+    defs: &'a HashMap<String, Definition>,
     uv: [f32; 2],
 }
 
-impl Run<'_> {
+impl<'a> Run<'a> {
+    /// A run of a translation's nodegraph, its interface at the values written.
+    fn of(
+        nodes: &'a HashMap<String, MxNode>,
+        t: &Translation,
+        defs: &'a HashMap<String, Definition>,
+        uv: [f32; 2],
+    ) -> Run<'a> {
+        let interface = t.interface.iter().map(|i| (i.name.clone(), numbers(&i.value))).collect();
+        Run { nodes, interface, defs, uv }
+    }
+
     fn input(&self, node: &MxNode, name: &str) -> Vec<f32> {
         match node.inputs.get(name) {
-            Some(From::Node(n)) => self.eval(n),
+            Some(From::Node(n)) => self.eval_output(n, None),
+            Some(From::Output(n, o)) => self.eval_output(n, Some(o)),
             Some(From::Value(v)) => v.clone(),
-            Some(From::Interface(i)) => {
-                let i = self.interface.iter().find(|x| &x.name == i).expect("a declared interface input");
-                i.value.split(',').filter_map(|x| x.trim().parse().ok()).collect()
-            }
+            Some(From::Interface(i)) => self.interface.get(i).expect("a declared interface input").clone(),
             None => panic!("{}: no input `{name}`", node.category),
         }
+    }
+
+    /// Output `output` (the only one: `None`) of node `name`: a definition's computed by
+    /// its nodegraph, its inputs what the node sets or their defaults.
+    fn eval_output(&self, name: &str, output: Option<&str>) -> Vec<f32> {
+        let node = &self.nodes[name];
+        let Some(def) = self.defs.get(&node.category) else { return self.eval(name) };
+        let interface = def
+            .defaults
+            .iter()
+            .map(|(k, v)| (k.clone(), if node.inputs.contains_key(k) { self.input(node, k) } else { v.clone() }))
+            .collect();
+        let (_, out) = def.outputs.iter().find(|(o, _)| output.is_none_or(|n| n == o)).expect("the output");
+        Run { nodes: &def.nodes, interface, defs: self.defs, uv: self.uv }.eval_output(out, None)
     }
 
     fn eval(&self, name: &str) -> Vec<f32> {
@@ -102,6 +169,7 @@ impl Run<'_> {
         };
         match node.category.as_str() {
             "constant" => input("value"),
+            "dot" => input("in"),
             "texcoord" => vec![self.uv[0], 1.0 - self.uv[1]],
             "add" => binary(&|a, b| a + b),
             "subtract" => binary(&|a, b| a - b),
@@ -258,7 +326,7 @@ fn exact_translations_compute_what_patina_computes() {
                 let (t, names) =
                     translate(&p, Mode::Hybrid, "g", &[0], &BTreeMap::new()).expect("exact nodes translate");
                 assert!(t.images.is_empty(), "{}: nothing baked", def.id);
-                let nodes = parse(&t.xml);
+                let (nodes, defs) = (parse(&t.xml), HashMap::new());
                 let output = p.nodes[p.output].inputs[0].clone();
                 let crate::ir::Binding::Wire { node, output } = output else { panic!("the base colour is wired") };
                 for k in 0..16 {
@@ -268,7 +336,7 @@ fn exact_translations_compute_what_patina_computes() {
                         let v = p.eval_node(node, &batch)[output].convert(ValueType::Color);
                         (0..4).map(|c| v.channel(c)[0]).collect::<Vec<f32>>()
                     };
-                    let theirs = Run { nodes: &nodes, interface: &t.interface, uv }.eval(&names[0]);
+                    let theirs = Run::of(&nodes, &t, &defs, uv).eval(&names[0]);
                     let patina = ours(uv);
                     let close =
                         |a: &[f32], b: &[f32]| a.iter().zip(b).all(|(a, b)| (a - b).abs() <= 1e-4 * (1.0 + a.abs()));
@@ -289,4 +357,105 @@ fn exact_translations_compute_what_patina_computes() {
         }
     }
     assert!(checked >= 400, "only {checked} graphs compiled");
+}
+
+/// Translates `graph` in `mode` and checks its base colour and roughness against Patina's
+/// at 16 points; returns the translation.
+fn check_graph(graph: &Graph, mode: Mode) -> Translation {
+    let p = crate::compile::compile(graph).expect("a valid graph");
+    let (t, names) = translate(&p, mode, "g", &[0, 2], &graph.params).expect("it translates");
+    let (nodes, defs) = (parse(&t.xml), parse_definitions(&t.definitions));
+    let mut rng = Rng(11);
+    for (k, name) in names.iter().enumerate() {
+        let crate::ir::Binding::Wire { node, output } = p.nodes[p.output].inputs[[0, 2][k]].clone() else {
+            continue;
+        };
+        for i in 0..16 {
+            let uv = [(i % 4) as f32 / 4.0 + 0.2 * rng.next(), (i / 4) as f32 / 4.0 + 0.2 * rng.next()];
+            let batch = crate::value::Batch::flat(vec![uv[0]], vec![uv[1]]);
+            let v = &p.eval_node(node, &batch)[output];
+            let patina: Vec<f32> = (0..v.ty().channels()).map(|c| v.channel(c)[0]).collect();
+            let theirs = Run::of(&nodes, &t, &defs, uv).eval_output(name, None);
+            let close = patina.iter().zip(&theirs).all(|(a, b)| (a - b).abs() <= 1e-4 * (1.0 + a.abs()));
+            assert!(close, "output {k} at {uv:?}: Patina {patina:?}, MaterialX {theirs:?}\n{}{}", t.definitions, t.xml);
+        }
+    }
+    t
+}
+
+fn example(name: &str) -> Graph {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../graphs").join(name);
+    crate::file::load(&path).expect("the example loads")
+}
+
+#[test]
+fn a_subgraph_is_one_definition_and_its_instances_nodes_of_it() {
+    let awning = example("awning.ron");
+    for mode in [Mode::Hybrid, Mode::Procedural] {
+        let t = check_graph(&awning, mode);
+        assert!(t.images.is_empty(), "nothing baked");
+        assert_eq!(t.definitions.matches("<nodedef ").count(), 1, "{}", t.definitions);
+        assert!(t.definitions.contains(r#"<nodedef name="ND_patina_stripes" node="patina_stripes""#));
+        // The graph's own default (8 stripes), not an instance's.
+        assert!(t.definitions.contains(r#"<input name="stripes" type="float" value="8.0""#), "{}", t.definitions);
+        assert_eq!(t.xml.matches(r#"<patina_stripes name=""#).count(), 2, "{}", t.xml);
+        // The awning's exposed `band_count` sets the first instance's `stripes`.
+        assert!(t.interface.iter().any(|i| i.name == "band_count"));
+    }
+}
+
+#[test]
+fn subgraphs_inside_subgraphs_are_definitions_that_use_definitions() {
+    let text = r#"(
+        version: 2,
+        nodes: {
+            "t": (type: "uv"),
+            "ramp": (type: "color_ramp", inputs: {"value": "t.u"}),
+            "a": (type: "subgraph", graph: Embedded("tinted"), params: {"amount": 0.3}, inputs: {"tint": "ramp"}),
+            "b": (type: "subgraph", graph: Embedded("tinted"), params: {"amount": 0.8}),
+            "both": (type: "mix", inputs: {"a": "a", "b": "b", "t": "t.v"}),
+            "out": (type: "output", inputs: {"base_color": "both", "roughness": "a.lines"}),
+        },
+        subgraphs: {
+            "tinted": (
+                params: {"amount": (bind: ["k.value"])},
+                nodes: {
+                    "tint": (type: "graph_input_color", params: {"default": [1.0, 0.0, 0.0, 1.0]}),
+                    "s": (type: "subgraph", graph: Library("stripes"), params: {"stripes": 5}),
+                    "k": (type: "value", params: {"value": 0.5}),
+                    "m": (type: "mix", inputs: {"a": "s", "b": "tint", "t": "k"}),
+                    "color": (type: "graph_output", inputs: {"value": "m"}),
+                    "lines": (type: "graph_output", inputs: {"value": "s.mask"}),
+                },
+            ),
+        },
+    )"#;
+    let g = crate::file::from_str(text, "test").expect("a valid file");
+    let t = check_graph(&g, Mode::Hybrid);
+    assert!(t.images.is_empty());
+    assert_eq!(t.definitions.matches("<nodedef ").count(), 2, "{}", t.definitions);
+    let tinted = &t.definitions[t.definitions.find(r#"<nodegraph name="NG_patina_tinted""#).expect("tinted's graph")..];
+    assert!(tinted.contains("<patina_stripes name="), "{tinted}");
+    assert!(t.definitions.contains(r#"<input name="tint" type="color4" value="1.0, 0.0, 0.0, 1.0" />"#));
+    assert_eq!(t.xml.matches("<patina_tinted name=").count(), 2, "{}", t.xml);
+}
+
+#[test]
+fn an_instance_that_holds_a_node_to_bake_or_is_moved_is_translated_node_by_node() {
+    // Cobbles' stones hold Voronoi cell values (baked in hybrid mode).
+    let p = crate::compile::compile(&example("cobbles.ron")).expect("a valid graph");
+    let (t, _) = translate(&p, Mode::Hybrid, "g", &[0, 2], &BTreeMap::new()).expect("it translates");
+    assert!(t.definitions.is_empty() && !t.images.is_empty(), "{}", t.definitions);
+    let text = r#"(
+        version: 2,
+        nodes: {
+            "s": (type: "subgraph", graph: Library("stripes")),
+            "turned": (type: "transform", params: {"rotate": [0.0, 0.0, 30.0]}, inputs: {"source": "s"}),
+            "out": (type: "output", inputs: {"base_color": "turned", "roughness": "s.mask"}),
+        },
+    )"#;
+    let t = check_graph(&crate::file::from_str(text, "test").expect("a valid file"), Mode::Hybrid);
+    // The mask is read unmoved, through the definition; the turned colour node by node.
+    assert_eq!(t.xml.matches("<patina_stripes name=").count(), 1, "{}", t.xml);
+    assert!(t.xml.contains("<dotproduct"), "{}", t.xml);
 }

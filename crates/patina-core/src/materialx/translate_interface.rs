@@ -10,13 +10,14 @@ use std::collections::BTreeMap;
 /// Which exposed parameter sets each `(node, parameter)`.
 pub(super) type Exposures = BTreeMap<(String, String), String>;
 
-/// The exposures of a graph's exposed parameters (`bind: ["node.parameter", ...]`).
-pub(super) fn exposures(exposed: &BTreeMap<String, Exposed>) -> Exposures {
+/// The exposures of a graph's exposed parameters (`bind: ["node.parameter", ...]`), its
+/// nodes' ids under `prefix` (an instance's path and `/`) in the program.
+pub(super) fn exposures(exposed: &BTreeMap<String, Exposed>, prefix: &str) -> Exposures {
     let mut by_target = Exposures::new();
     for (name, e) in exposed {
         for target in &e.bind {
             if let Some((node, param)) = target.split_once('.') {
-                by_target.insert((node.to_string(), param.to_string()), name.clone());
+                by_target.insert((format!("{prefix}{node}"), param.to_string()), name.clone());
             }
         }
     }
@@ -67,11 +68,35 @@ impl Writer<'_> {
         self.exposures.contains_key(&(self.program.nodes[n].id.clone(), name.to_string()))
     }
 
+    /// The `constant` node reading interface input `input` of MaterialX type `ty`: one
+    /// node per input.
+    pub(super) fn interface_constant(&mut self, input: &str, ty: &'static str) -> String {
+        if let Some(node) = self.interface_nodes.get(input) {
+            return node.clone();
+        }
+        let node = self.raw("constant", ty, &[("value", ty, Attr::Interface(input.to_string()))]);
+        self.interface_nodes.insert(input.to_string(), node.clone());
+        node
+    }
+
     /// The `constant` node reading the interface input that parameter `name` of node `n`
     /// is exposed as (declared on first use, with this `value`), if it is exposed with this
     /// type: one node per input.
     fn interface_node(&mut self, n: usize, name: &str, ty: &'static str, value: String) -> Option<String> {
-        let exposed = self.exposures.get(&(self.program.nodes[n].id.clone(), name.to_string()))?.clone();
+        let id = self.program.nodes[n].id.clone();
+        self.interface_node_of(&id, name, ty, value)
+    }
+
+    /// [`Writer::interface_node`] of parameter `name` of graph node `id` (an instance's
+    /// too).
+    pub(super) fn interface_node_of(
+        &mut self,
+        id: &str,
+        name: &str,
+        ty: &'static str,
+        value: String,
+    ) -> Option<String> {
+        let exposed = self.exposures.get(&(id.to_string(), name.to_string()))?.clone();
         let input = super::super::valid_name(&exposed);
         if let Some(known) = self.out.interface.iter().find(|i| i.name == input) {
             if known.ty != ty {
@@ -82,11 +107,6 @@ impl Writer<'_> {
             let doc = self.exposed.get(&exposed).map(|e| e.doc.clone()).unwrap_or_default();
             self.out.interface.push(Interface { name: input.clone(), ty, value, doc });
         }
-        if let Some(node) = self.interface_nodes.get(&input) {
-            return Some(node.clone());
-        }
-        let node = self.raw("constant", ty, &[("value", ty, Attr::Interface(input.clone()))]);
-        self.interface_nodes.insert(input, node.clone());
-        Some(node)
+        Some(self.interface_constant(&input, ty))
     }
 }

@@ -292,6 +292,8 @@ pub struct Flat {
     pub graph: Graph,
     /// Top-level instance id -> its output ports and the flattened sources behind them.
     pub instances: BTreeMap<NodeId, Vec<(String, Source)>>,
+    /// Every instance, nested ones included, by path.
+    pub subgraphs: BTreeMap<NodeId, crate::ir::Instance>,
 }
 
 /// Replaces every `subgraph` node of `graph` by its graph's nodes, or returns the errors
@@ -304,7 +306,7 @@ pub fn flatten(graph: &Graph, cx: &Context) -> Result<Flat, Vec<Diagnostic>> {
     if f.diags.is_empty() {
         let instances = ports.instances.into_iter().map(|(id, p)| (id.to_string(), p)).collect();
         let flat = Graph { nodes: f.out, ..Graph::default() };
-        Ok(Flat { graph: preview_output(flat, f.registry), instances })
+        Ok(Flat { graph: preview_output(flat, f.registry), instances, subgraphs: f.subgraphs })
     } else {
         Err(f.diags)
     }
@@ -361,6 +363,8 @@ struct Flattener<'a> {
     library: &'a Library,
     registry: Registry,
     out: BTreeMap<NodeId, Node>,
+    /// Every instance expanded, by path.
+    subgraphs: BTreeMap<NodeId, crate::ir::Instance>,
     diags: Vec<Diagnostic>,
     /// The graphs being expanded, outermost first: (key, label).
     chain: Vec<(String, String)>,
@@ -377,7 +381,8 @@ impl<'a> Flattener<'a> {
     fn new(cx: &Context<'a>) -> Flattener<'a> {
         let root_dir = cx.dir.map(Path::to_path_buf);
         let (out, diags, chain) = (BTreeMap::new(), Vec::new(), Vec::new());
-        Flattener { library: cx.library, registry: cx.registry, out, diags, chain, root_dir }
+        let subgraphs = BTreeMap::new();
+        Flattener { library: cx.library, registry: cx.registry, out, subgraphs, diags, chain, root_dir }
     }
 
     fn error(&mut self, node: String, message: String) {
@@ -460,6 +465,7 @@ impl<'a> Flattener<'a> {
         let prefix = format!("{path}/");
         let ports = self.expand(&inner, &resolved.scope, &prefix, seed + own_seed, false);
         self.chain.pop();
+        self.subgraphs.insert(path.to_string(), record(r, &resolved, &inner, &ports));
         for port in node.inputs.keys() {
             if !ports.inputs.contains_key(port) {
                 let known: Vec<&str> = ports.inputs.keys().map(String::as_str).collect();
@@ -576,6 +582,28 @@ impl<'a> Flattener<'a> {
             }
         }
         ok.then_some(inner)
+    }
+}
+
+/// What a MaterialX export needs of instance `graph` of `r`, expanded into `ports`.
+fn record(r: &GraphRef, resolved: &Resolved, graph: &Graph, ports: &Ports) -> crate::ir::Instance {
+    let name = match r {
+        GraphRef::Library(n) | GraphRef::Embedded(n) => n.clone(),
+        GraphRef::File(p) => Path::new(p).file_stem().map_or_else(|| p.clone(), |s| s.to_string_lossy().into()),
+    };
+    let mut params = graph.params.clone();
+    for e in params.values_mut() {
+        if e.default.is_none() {
+            let first = e.bind.first().and_then(|t| t.split_once('.'));
+            e.default = first.and_then(|(n, p)| resolved.graph.nodes.get(n)?.params.get(p).cloned());
+        }
+    }
+    crate::ir::Instance {
+        graph: name,
+        doc: graph.doc.clone(),
+        inputs: ports.inputs.iter().map(|(k, v)| (k.clone(), v.clone())).collect(),
+        outputs: ports.outputs.iter().map(|(k, s)| (k.clone(), s.node.clone())).collect(),
+        params,
     }
 }
 
