@@ -90,6 +90,11 @@ pub fn fidelity(kind: &str) -> Fidelity {
             "the point scaled (`multiply`), turned by the rotation's matrix (a `dotproduct` per row) and moved \
              (`add`), for the translated nodes it re-samples; baked where it re-samples a baked node",
         ),
+        "warp" => Exact(
+            "the point moved (`multiply`, `add`: `p + strength * offset`, the offset at the unmoved point), for \
+             the translated nodes it re-samples; baked where it re-samples a baked node",
+        ),
+        "normal" => Exact("the constant `(0, 0, 1)`: a flat bake's normal"),
         "blend" => Exact(
             "per channel, `mix` of the base and the mode's result (`multiply`, `add`, `subtract`, `min`, `max`, \
              `absval`; overlay and soft light through `ifgreater`) by `opacity` times the layer's alpha; the \
@@ -119,13 +124,25 @@ pub fn fidelity(kind: &str) -> Fidelity {
             "`fractal3d` with the same octaves, lacunarity, gain and amplitude at `p / wavelength`: MaterialX's \
              own Perlin noise, so another pattern of the same character; no rotation, seed or period",
         ),
+        "sobel_normal" => Approximate(
+            "`heighttonormal` of the translated height, its scale 16 x `strength` so that its slopes match: \
+             MaterialX's slopes are screen-space derivatives at the shading rate, not a Sobel filter at the \
+             node's resolution; y turned into Patina's frame",
+        ),
+        "value_noise" => Approximate(
+            "`cellnoise3d` at the 8 corners of the lattice cell of `frequency * p`, blended by the same \
+             smoothing polynomial: the same lattice and smoothness, MaterialX's own random values; no seed or \
+             period",
+        ),
         "gradient_noise_2d" | "gradient_noise_3d" => Approximate(
             "`noise3d` at `frequency * p`: MaterialX's own Perlin noise, signed like Patina's; no seed, period or \
              smoothing choice",
         ),
         "voronoi" => Approximate(
-            "`worleynoise3d` at `scale * p` with the same jitter: the F1 distance of MaterialX's own cells; only \
-             F1 with the Euclidean metric, the rest baked in hybrid and refused in procedural mode",
+            "`worleynoise3d` at `scale * p` with the same jitter, MaterialX's own cells: F1 its distance, F2 and \
+             F2 - F1 from its two distances (`vector2`), the cell value and colour its `Solid` style (a random \
+             value or colour per cell); Euclidean only, the other metrics baked in hybrid and refused in \
+             procedural mode",
         ),
         _ => Baked,
     }
@@ -243,16 +260,14 @@ pub fn translate(
     Ok((w.out, names))
 }
 
-/// Whether output `o` of `node`, of a kind with a counterpart, has one with these
+/// Whether `node`, of a kind with a counterpart, has one with these
 /// parameters and wires.
-fn counterpart(node: &CompiledNode, o: usize) -> bool {
+fn counterpart(node: &CompiledNode) -> bool {
     match node.def.id {
         // fBm re-sampling a wired source is a field, not a point.
         "fbm" => matches!(node.inputs[0], Binding::Builtin),
-        // F1, Euclidean: what `worleynoise3d` gives; not the cell colours.
-        "voronoi" => {
-            o == 0 && [node.param("feature"), node.param("metric")].iter().all(|p| matches!(p, Some(ParamVal::Enum(0))))
-        }
+        // `worleynoise3d` measures Euclidean distances only.
+        "voronoi" => matches!(node.param("metric"), Some(ParamVal::Enum(0))),
         _ => true,
     }
 }
@@ -417,8 +432,23 @@ impl Writer<'_> {
     }
 
     fn binary(&mut self, op: &str, a: &Operand, b: &Operand) -> Operand {
-        let ty = if a.ty() == ValueType::Scalar { b.ty() } else { a.ty() };
-        self.node(op, ty, &[("in1", a), ("in2", b)])
+        if a.ty() == ValueType::Scalar && b.ty() != ValueType::Scalar {
+            // MaterialX's forms of a vector and a float take the float second.
+            if matches!(op, "add" | "multiply" | "min" | "max") {
+                return self.binary(op, b, a);
+            }
+            let wide = self.broadcast(a, b.ty());
+            return self.binary(op, &wide, b);
+        }
+        self.node(op, a.ty(), &[("in1", a), ("in2", b)])
+    }
+
+    /// Number `x` in every channel of type `ty` (a colour's alpha too).
+    fn broadcast(&mut self, x: &Operand, ty: ValueType) -> Operand {
+        match x {
+            Operand::Value(v, _) => Operand::Value(vec![v[0]; ty.channels()], ty),
+            node => self.combine(&vec![node.clone(); ty.channels()]),
+        }
     }
 
     /// `cond ? then : otherwise` where `cond` is `a == b` (`ifequal`) or `a > b` (`ifgreater`).
@@ -539,7 +569,7 @@ impl Writer<'_> {
             Fidelity::Approximate(_) => self.mode == Mode::Procedural,
             Fidelity::Baked => false,
         };
-        let v = if translated && counterpart(node, o) {
+        let v = if translated && counterpart(node) {
             self.translated(n, o)?
         } else if self.mode == Mode::Procedural || self.point != 0 || self.body.is_some() {
             // An image holds a node's values at the flat bake's points only (and one
@@ -638,6 +668,7 @@ impl Writer<'_> {
             "graph_input" | "graph_input_color" | "graph_input_vector" => self.input(n, 0)?,
             "hsv" => self.hsv(n)?,
             "uv" => self.uv(o),
+            "normal" => Operand::Value(vec![0.0, 0.0, 1.0], ValueType::Vec3),
             "position" if self.point == 0 => self.uv(o),
             "position" => {
                 let p = self.p();
@@ -648,10 +679,13 @@ impl Writer<'_> {
                 }
             }
             "transform" => self.transform(n)?,
+            "warp" => self.warp(n)?,
             "fbm" => self.fbm(n),
             "checker" => self.checker(n, o),
             "gradient_noise_2d" | "gradient_noise_3d" => self.noise(n, o),
-            "voronoi" => self.cells(n),
+            "value_noise" => self.value_noise(n, o)?,
+            "sobel_normal" => self.height_to_normal(n, o)?,
+            "voronoi" => self.cells(n, o),
             _ => unreachable!("fidelity() lists only the kinds translated here"),
         })
     }

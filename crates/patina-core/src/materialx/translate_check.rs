@@ -221,6 +221,14 @@ impl<'a> Run<'a> {
                 let [r, g, b] = if c[1] < 1e-4 { [c[2]; 3] } else { crate::kernels::hsv::hsv_to_rgb(c[0], c[1], c[2]) };
                 vec![r, g, b, c[3]]
             }
+            // Patina's lattice hash at seed 0 where MaterialX has its own: what makes
+            // Patina's value noise from the corners the translation reads.
+            "cellnoise3d" => {
+                let p = input("position");
+                let seed = crate::kernels::hash::seed_hash(0);
+                let (h, _) = crate::kernels::gradient::cell3(p[0], p[1], p[2], seed, 0);
+                vec![crate::kernels::hash::to_unit(crate::kernels::hash::finalize(h[0] ^ h[2] ^ h[4]))]
+            }
             other => panic!("the check does not know `{other}`"),
         }
     }
@@ -290,8 +298,8 @@ fn graph_of(kind: &str, o: usize, rng: &mut Rng) -> Graph {
     }
     for (k, input) in def.inputs.iter().enumerate() {
         let from = match input.ty {
-            // What a transform moves must read the point: a checker.
-            _ if kind == "transform" => {
+            // What a transform or a warp moves must read the point: a checker.
+            _ if k == 0 && (kind == "transform" || kind == "warp") => {
                 g.nodes.insert("board".into(), Node { kind: "checker".into(), ..Node::default() });
                 Source::node("board")
             }
@@ -458,4 +466,22 @@ fn an_instance_that_holds_a_node_to_bake_or_is_moved_is_translated_node_by_node(
     // The mask is read unmoved, through the definition; the turned colour node by node.
     assert_eq!(t.xml.matches("<patina_stripes name=").count(), 1, "{}", t.xml);
     assert!(t.xml.contains("<dotproduct"), "{}", t.xml);
+}
+
+#[test]
+fn value_noise_reads_its_lattice_corners_and_blends_them_as_patina_does() {
+    // With Patina's hash standing for `cellnoise3d`, the translation is Patina's value noise.
+    let mut rng = Rng(5);
+    for case in 0..30 {
+        let smoothing = ["cubic", "quintic", "septic"][case % 3];
+        let frequency = 1.0 + 20.0 * rng.next() as f64;
+        let text = format!(
+            r#"(version: 2, nodes: {{
+                "n": (type: "value_noise", params: {{"frequency": {frequency:?}, "smoothing": "{smoothing}", "seed": 0}}),
+                "out": (type: "output", inputs: {{"base_color": "n", "roughness": "n.unsigned"}}),
+            }})"#
+        );
+        let t = check_graph(&crate::file::from_str(&text, "test").expect("a valid file"), Mode::Procedural);
+        assert_eq!(t.xml.matches("<cellnoise3d ").count(), 8, "{}", t.xml);
+    }
 }

@@ -107,6 +107,9 @@ impl<'a> Writer<'a> {
             let v = body.convert(v, ty);
             outputs.push((valid_name(port), body.named(v), ty));
         }
+        if !body.out.images.is_empty() {
+            return None;
+        }
         let inputs = self.definition_inputs(instance, &body)?;
         for output in &mut outputs {
             if inputs.iter().any(|i| i.0 == output.0) {

@@ -56,7 +56,7 @@ fn every_translated_node_kind_translates_on_every_output() {
             out.inputs.insert("base_color".into(), from);
             g.nodes.insert("out".into(), out);
             let Ok(p) = crate::compile::compile(&g) else { continue };
-            if !counterpart(&p.nodes[p.index["n"]], k) {
+            if !counterpart(&p.nodes[p.index["n"]]) {
                 continue;
             }
             let (t, names) = translate(&p, Mode::Procedural, "g", &[0], &BTreeMap::new()).unwrap();
