@@ -313,9 +313,9 @@ fn the_materialx_graph_is_translated_with_what_has_no_counterpart_baked_beside_i
     let text = std::fs::read_to_string(out.join("fbm.mtlx")).unwrap();
     assert!(text.contains("<fractal3d ") && !text.contains("fbm_node_fbm_value.png"), "{text}");
     // A node without a counterpart refuses procedural mode before any work.
-    let (o, out) = export("graphs/wood.ron", "procedural");
-    check_exit(&o, 1, &["node `bent` (warp) has no MaterialX counterpart: export with --materialx hybrid"]);
-    assert!(!out.join("wood.mtlx").exists() && !out.join("wood_base_color.png").exists());
+    let (o, out) = export("graphs/reaction_diffusion.ron", "procedural");
+    check_exit(&o, 1, &["node `rd` (reaction_diffusion) has no MaterialX counterpart: export with --materialx hybrid"]);
+    assert!(!out.join("reaction_diffusion.mtlx").exists() && !out.join("reaction_diffusion_base_color.png").exists());
     let (o, _) = export("graphs/wood.ron", "painted");
     check_exit(&o, 2, &["`painted` is not a MaterialX mode: hybrid, baked, procedural"]);
     std::fs::remove_dir_all(&dir).unwrap();

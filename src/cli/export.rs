@@ -39,7 +39,7 @@ pub struct Args {
     shader: Shader,
     /// How a MaterialX preset's material holds the graph: hybrid (the nodes with a
     /// faithful MaterialX counterpart translated, editable in any MaterialX tool, the
-    /// rest baked beside it as EXR images), baked (every channel a baked map) or
+    /// rest baked beside it as 16-bit PNG images), baked (every channel a baked map) or
     /// procedural (MaterialX nodes only, noise approximated; refused for a graph with a
     /// node that has no counterpart). docs/materialx.md lists every node.
     #[arg(long, default_value = "hybrid", value_parser = parse_materialx_mode)]

@@ -90,6 +90,7 @@ pub fn fidelity(kind: &str) -> Fidelity {
             "the point scaled (`multiply`), turned by the rotation's matrix (a `dotproduct` per row) and moved \
              (`add`), for the translated nodes it re-samples; baked where it re-samples a baked node",
         ),
+        "rings" => Exact("`subtract`, `multiply`, `add`, `sqrt` and `cos` at the point, as Patina computes it"),
         "warp" => Exact(
             "the point moved (`multiply`, `add`: `p + strength * offset`, the offset at the unmoved point), for \
              the translated nodes it re-samples; baked where it re-samples a baked node",
@@ -133,6 +134,11 @@ pub fn fidelity(kind: &str) -> Fidelity {
             "`cellnoise3d` at the 8 corners of the lattice cell of `frequency * p`, blended by the same \
              smoothing polynomial: the same lattice and smoothness, MaterialX's own random values; no seed or \
              period",
+        ),
+        "turbulence" | "ridged" => Approximate(
+            "its octaves summed, each a `noise3d` at `p * lacunarity^k / wavelength`, `|n|` (turbulence) or \
+             `(1 - |n|)^2` (ridged) weighed by `amplitude * gain^k`: MaterialX's own Perlin noise, so another \
+             pattern of the same character; no rotation, seed or period; a wired source is baked",
         ),
         "gradient_noise_2d" | "gradient_noise_3d" => Approximate(
             "`noise3d` at `frequency * p`: MaterialX's own Perlin noise, signed like Patina's; no seed, period or \
@@ -264,8 +270,8 @@ pub fn translate(
 /// parameters and wires.
 fn counterpart(node: &CompiledNode) -> bool {
     match node.def.id {
-        // fBm re-sampling a wired source is a field, not a point.
-        "fbm" => matches!(node.inputs[0], Binding::Builtin),
+        // A fractal re-sampling a wired source is a field, not a point.
+        "fbm" | "turbulence" | "ridged" => matches!(node.inputs[0], Binding::Builtin),
         // `worleynoise3d` measures Euclidean distances only.
         "voronoi" => matches!(node.param("metric"), Some(ParamVal::Enum(0))),
         _ => true,
@@ -681,6 +687,8 @@ impl Writer<'_> {
             "transform" => self.transform(n)?,
             "warp" => self.warp(n)?,
             "fbm" => self.fbm(n),
+            "rings" => self.rings(n),
+            "turbulence" | "ridged" => self.fractal_sum(n, node.def.id == "ridged"),
             "checker" => self.checker(n, o),
             "gradient_noise_2d" | "gradient_noise_3d" => self.noise(n, o),
             "value_noise" => self.value_noise(n, o)?,

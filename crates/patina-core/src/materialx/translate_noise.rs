@@ -169,6 +169,69 @@ impl Writer<'_> {
         Ok(self.binary("multiply", &decoded, &Operand::Value(vec![1.0, -1.0, 1.0], ValueType::Vec3)))
     }
 
+    /// Turbulence (`ridged`: false) or the ridged fractal as its octaves' sum, each a
+    /// `noise3d` at `p * lacunarity^k / wavelength`: `a_k |n|` or `a_k (1 - |n|)^2`, with
+    /// `a_k = amplitude * gain^k` (MaterialX's `fractal3d` sums the signed noise only).
+    pub(super) fn fractal_sum(&mut self, n: usize, ridged: bool) -> Operand {
+        let node = &self.program.nodes[n];
+        let f = |name: &str, default: f32| node.float(name).unwrap_or(default);
+        let (amplitude, wavelength) = (f("amplitude", 0.5), f("wavelength", 0.25));
+        let (lacunarity, gain) = (f("lacunarity", 2.0), f("gain", 0.5));
+        let octaves = match node.param("octaves") {
+            Some(ParamVal::Int(o)) => *o,
+            _ => 6,
+        };
+        let p = self.p();
+        let (mut sum, mut frequency, mut weight) = (None, 1.0 / wavelength, amplitude);
+        for _ in 0..octaves {
+            let at = self.binary("multiply", &p, &Self::float(frequency));
+            let noise = self.node("noise3d", ValueType::Scalar, &[("position", &at)]);
+            let mut v = self.node("absval", ValueType::Scalar, &[("in", &noise)]);
+            if ridged {
+                let crest = self.binary("subtract", &Self::float(1.0), &v);
+                v = self.binary("multiply", &crest, &crest);
+            }
+            let term = self.binary("multiply", &v, &Self::float(weight));
+            sum = Some(match sum {
+                Some(total) => self.binary("add", &total, &term),
+                None => term,
+            });
+            (frequency, weight) = (frequency * lacunarity, weight * gain);
+        }
+        sum.unwrap_or(Self::float(0.0))
+    }
+
+    /// Axial rings: `0.5 + 0.5 cos(2 pi frequency r)`, `r` the distance of the point from
+    /// the axis through `center` (as Patina sums it).
+    pub(super) fn rings(&mut self, n: usize) -> Operand {
+        let node = &self.program.nodes[n];
+        let center = match node.param("center") {
+            Some(ParamVal::Vec3(c)) => *c,
+            _ => [0.5, 0.5, 0.0],
+        };
+        let frequency = node.float("frequency").unwrap_or(8.0);
+        let turns = if self.is_exposed(n, "frequency") {
+            let f = self.float_param(n, "frequency", 8.0);
+            self.binary("multiply", &Self::float(std::f32::consts::TAU), &f)
+        } else {
+            Self::float(std::f32::consts::TAU * frequency)
+        };
+        let p = self.p();
+        let squares: Vec<Operand> = (0..2)
+            .map(|c| {
+                let axis = self.channel(&p, c);
+                let d = self.binary("subtract", &axis, &Self::float(center[c]));
+                self.binary("multiply", &d, &d)
+            })
+            .collect();
+        let sum = self.binary("add", &squares[0], &squares[1]);
+        let r = self.node("sqrt", ValueType::Scalar, &[("in", &sum)]);
+        let angle = self.binary("multiply", &turns, &r);
+        let wave = self.node("cos", ValueType::Scalar, &[("in", &angle)]);
+        let half = self.binary("multiply", &Self::float(0.5), &wave);
+        self.binary("add", &Self::float(0.5), &half)
+    }
+
     /// The `fbm` node as `fractal3d` (see [`super::fidelity`]).
     pub(super) fn fbm(&mut self, n: usize) -> Operand {
         let node = &self.program.nodes[n];
@@ -238,9 +301,11 @@ impl Writer<'_> {
     fn mark(&self) -> Mark {
         let out = &self.out;
         Mark {
-            lengths: [out.xml.len(), out.images.len(), out.interface.len()],
+            lengths: [out.xml.len(), out.images.len(), out.interface.len(), out.definitions.len(), out.defined.len()],
             coords: self.coords.clone(),
             interface_nodes: self.interface_nodes.clone(),
+            done: self.done.clone(),
+            instances: self.instances.clone(),
         }
     }
 
@@ -255,11 +320,14 @@ impl Writer<'_> {
         self.point = point;
         match source {
             Err(_) if self.mode == super::Mode::Hybrid && point == 0 && self.body.is_none() => {
-                let [xml, images, interface] = mark.lengths;
+                let [xml, images, interface, definitions, defined] = mark.lengths;
                 self.out.xml.truncate(xml);
                 self.out.images.truncate(images);
                 self.out.interface.truncate(interface);
+                self.out.definitions.truncate(definitions);
+                self.out.defined.truncate(defined);
                 (self.coords, self.interface_nodes) = (mark.coords, mark.interface_nodes);
+                (self.done, self.instances) = (mark.done, mark.instances);
                 Ok(self.image(n, 0))
             }
             other => other,
@@ -269,8 +337,11 @@ impl Writer<'_> {
 
 /// See [`Writer::mark`].
 struct Mark {
-    /// The lengths of the XML, the images and the interface.
-    lengths: [usize; 3],
+    /// The lengths of the XML, the images, the interface, the definitions' XML and list.
+    lengths: [usize; 5],
     coords: Option<[Operand; 2]>,
     interface_nodes: std::collections::BTreeMap<String, String>,
+    /// What was translated (operands naming nodes the attempt may write).
+    done: std::collections::BTreeMap<(usize, usize, usize), Operand>,
+    instances: std::collections::BTreeMap<String, Option<Vec<Operand>>>,
 }

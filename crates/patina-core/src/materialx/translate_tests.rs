@@ -140,3 +140,27 @@ fn a_transform_of_a_baked_node_is_baked_whole_and_of_a_translated_one_translated
     let (t, _) = translate(&p, Mode::Procedural, "g", &[0], &BTreeMap::new()).unwrap();
     assert!(t.images.is_empty() && t.xml.matches("<dotproduct").count() == 3, "{}", t.xml);
 }
+
+/// The nodes `xml` reads (`nodename`) that it does not define.
+fn dangling(xml: &str) -> Vec<String> {
+    let names: Vec<&str> = xml.split(r#" name=""#).skip(1).filter_map(|s| s.split('"').next()).collect();
+    let read = xml.split(r#"nodename=""#).skip(1).filter_map(|s| s.split('"').next());
+    read.filter(|r| !names.contains(r)).map(str::to_string).collect()
+}
+
+#[test]
+fn a_warp_baked_whole_forgets_what_its_attempt_wrote_and_read() {
+    // The warp's offset is translated inside the attempt, which fails at the bricks (baked);
+    // the mix reads the same offset afterwards, and must not read the nodes taken back.
+    let p = graph(&[
+        ("t", "checker", &[]),
+        ("k", "math", &[("a", "t")]),
+        ("b", "bricks", &[]),
+        ("w", "warp", &[("source", "b"), ("offset", "k")]),
+        ("m", "mix", &[("a", "w"), ("t", "k")]),
+        ("out", "output", &[("base_color", "m")]),
+    ]);
+    let (t, _) = translate(&p, Mode::Hybrid, "g", &[0], &BTreeMap::new()).unwrap();
+    assert_eq!(t.images.len(), 1, "the warp, baked whole");
+    assert_eq!(dangling(&t.xml), Vec::<String>::new(), "{}", t.xml);
+}
