@@ -173,14 +173,7 @@ impl Writer<'_> {
     /// `noise3d` at `p * lacunarity^k / wavelength`: `a_k |n|` or `a_k (1 - |n|)^2`, with
     /// `a_k = amplitude * gain^k` (MaterialX's `fractal3d` sums the signed noise only).
     pub(super) fn fractal_sum(&mut self, n: usize, ridged: bool) -> Operand {
-        let node = &self.program.nodes[n];
-        let f = |name: &str, default: f32| node.float(name).unwrap_or(default);
-        let (amplitude, wavelength) = (f("amplitude", 0.5), f("wavelength", 0.25));
-        let (lacunarity, gain) = (f("lacunarity", 2.0), f("gain", 0.5));
-        let octaves = match node.param("octaves") {
-            Some(ParamVal::Int(o)) => *o,
-            _ => 6,
-        };
+        let Fractal { octaves, amplitude, wavelength, lacunarity, gain } = Fractal::of(&self.program.nodes[n]);
         let p = self.p();
         let (mut sum, mut frequency, mut weight) = (None, 1.0 / wavelength, amplitude);
         for _ in 0..octaves {
@@ -234,14 +227,7 @@ impl Writer<'_> {
 
     /// The `fbm` node as `fractal3d` (see [`super::fidelity`]).
     pub(super) fn fbm(&mut self, n: usize) -> Operand {
-        let node = &self.program.nodes[n];
-        let f = |name: &str, default: f32| node.float(name).unwrap_or(default);
-        let (amplitude, wavelength) = (f("amplitude", 0.5), f("wavelength", 0.25));
-        let (lacunarity, gain) = (f("lacunarity", 2.0), f("gain", 0.5));
-        let octaves = match node.param("octaves") {
-            Some(ParamVal::Int(o)) => *o,
-            _ => 6,
-        };
+        let Fractal { octaves, amplitude, wavelength, lacunarity, gain } = Fractal::of(&self.program.nodes[n]);
         let frequency = if self.is_exposed(n, "wavelength") {
             let w = self.float_param(n, "wavelength", 0.25);
             self.binary("divide", &Self::float(1.0), &w)
@@ -331,6 +317,33 @@ impl Writer<'_> {
                 Ok(self.image(n, 0))
             }
             other => other,
+        }
+    }
+}
+
+/// A fractal node's parameters (`nodes::fractal::FRACTAL_PARAMS`), their defaults where
+/// missing.
+struct Fractal {
+    octaves: i32,
+    amplitude: f32,
+    wavelength: f32,
+    lacunarity: f32,
+    gain: f32,
+}
+
+impl Fractal {
+    fn of(node: &crate::ir::CompiledNode) -> Fractal {
+        let f = |name: &str, default: f32| node.float(name).unwrap_or(default);
+        let octaves = match node.param("octaves") {
+            Some(ParamVal::Int(o)) => *o,
+            _ => 6,
+        };
+        Fractal {
+            octaves,
+            amplitude: f("amplitude", 0.5),
+            wavelength: f("wavelength", 0.25),
+            lacunarity: f("lacunarity", 2.0),
+            gain: f("gain", 0.5),
         }
     }
 }
