@@ -28,10 +28,12 @@ def check(path, stdlib, search):
         mx.readFromXmlFile(doc, path)
     except mx.Exception as e:
         return f"does not load: {e}"
-    # The document's own file inputs, before the libraries are imported into it.
+    # The document's own file inputs, before the libraries are imported into it (a
+    # definition's default is no file: each instance sets its own, checked here too).
     folder = os.path.dirname(path)
     for element in doc.traverseTree():
-        if element.isA(mx.Input) and element.getType() == "filename":
+        reads_definition = element.isA(mx.Input) and (element.getParent().isA(mx.NodeDef) or element.getInterfaceName())
+        if element.isA(mx.Input) and element.getType() == "filename" and not reads_definition:
             if not os.path.isfile(os.path.join(folder, element.getValueString())):
                 return f"{element.getNamePath()}: no file {element.getValueString()}"
     doc.importLibrary(stdlib)

@@ -8,13 +8,15 @@
 //! same formula (f32 rounding aside) and are translated in both modes; `Approximate` ones
 //! (noise: MaterialX has its own) only in procedural mode, baked in hybrid; the rest are
 //! baked, and refuse procedural mode. Subgraph instances are translated through the nodes
-//! they hold: as a node of their own `nodedef` where all of it translates ([`subgraph`]),
-//! else node by node (the program is flat).
+//! they hold: as a node of their own `nodedef`, what it bakes read through inputs each
+//! instance sets ([`subgraph`]); node by node (the program is flat) where a transform or a
+//! warp moves them.
 
 use super::valid_name;
 use crate::graph::Exposed;
 use crate::ir::{Binding, CompiledNode, ParamVal, Program};
 use crate::value::{ValueType, LUMINANCE};
+pub use fidelity::{fidelity, node_table, Fidelity};
 pub use interface::Interface;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -48,109 +50,6 @@ impl Mode {
     /// The mode called `name`.
     pub fn from_name(name: &str) -> Option<Mode> {
         Mode::ALL.into_iter().find(|m| m.name() == name)
-    }
-}
-
-/// What becomes of a node type in a MaterialX export.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Fidelity {
-    /// The same formula in MaterialX nodes (the words say which).
-    Exact(&'static str),
-    /// A MaterialX node alike in kind that computes something else (the words say how).
-    Approximate(&'static str),
-    /// No counterpart: baked.
-    Baked,
-}
-
-/// What becomes of nodes of type `kind` (see [`Fidelity`]).
-pub fn fidelity(kind: &str) -> Fidelity {
-    use Fidelity::*;
-    match kind {
-        "value" | "color" | "vector" => Exact("`constant`"),
-        "math" => Exact(
-            "`add`, `subtract`, `multiply`, `divide`, `min`, `max`, `power`, `modulo`, `absval`, `sin`, `cos`, \
-             `floor`, `sqrt`; Patina's domain rules (0 for a division by 0, a power of a base <= 0, a root of a \
-             negative) through `ifequal` and `ifgreater`",
-        ),
-        "clamp" => Exact("`max` then `min`"),
-        "remap" => Exact("`subtract`, `divide`, `max`, `min`, `mix`"),
-        "smoothstep" => Exact(
-            "`smoothstep` where the edges rise; where they fall, are equal or are exposed, its formula in \
-             `subtract`, `divide`, `max`, `min`, `multiply` (MaterialX's node gives 1 above `high` even when \
-             `high < low`)",
-        ),
-        "mix" => Exact("`mix`"),
-        "invert" => Exact("`multiply` and `add` (a colour keeps its alpha)"),
-        "color_ramp" => Exact(
-            "one `mix` per stop, its weight a clamped `remap` (linear), a `smoothstep` (smooth) or an \
-             `ifgreatereq` (constant)",
-        ),
-        "uv" => Exact("`texcoord`, its v turned to grow downwards as Patina's does"),
-        "transform" => Exact(
-            "the point scaled (`multiply`), turned by the rotation's matrix (a `dotproduct` per row) and moved \
-             (`add`), for the translated nodes it re-samples; baked where it re-samples a baked node",
-        ),
-        "rings" => Exact("`subtract`, `multiply`, `add`, `sqrt` and `cos` at the point, as Patina computes it"),
-        "warp" => Exact(
-            "the point moved (`multiply`, `add`: `p + strength * offset`, the offset at the unmoved point), for \
-             the translated nodes it re-samples; baked where it re-samples a baked node",
-        ),
-        "normal" => Exact("the constant `(0, 0, 1)`: a flat bake's normal"),
-        "blend" => Exact(
-            "per channel, `mix` of the base and the mode's result (`multiply`, `add`, `subtract`, `min`, `max`, \
-             `absval`; overlay and soft light through `ifgreater`) by `opacity` times the layer's alpha; the \
-             base's alpha kept",
-        ),
-        "quantize" => Exact("per channel `max`, `min`, `multiply`, `floor`, `divide` (a colour keeps its alpha)"),
-        "levels" => Exact(
-            "per channel `subtract`, `divide`, `max`, `min`, `power`, `multiply`, `add` (a colour keeps its \
-             alpha; a step through `ifgreatereq` for equal input black and white)",
-        ),
-        "split" => Exact("`extract`"),
-        "combine" => Exact("`combine4` (colour) and `combine3` (vector)"),
-        "graph_input" | "graph_input_color" | "graph_input_vector" => {
-            Exact("what the instance wires in, or its default as a value (a port left unwired inside an instance)")
-        }
-        "hsv" => Exact(
-            "`rgbtohsv`, the hue turned, the saturation scaled and clamped to [0, 1], the value scaled, then \
-             `hsvtorgb` (which gives pure grey below a saturation of 0.0001, where Patina's colour differs by \
-             less than 0.0001 of its value)",
-        ),
-        "checker" => Exact("`floor`, `add`, `modulo` and `mix` at the point: `(u, v, 0)` in a flat bake, or where a transform moves it"),
-        "position" => Exact(
-            "the texture coordinates `(u, v, 0)`: the point of a flat bake, which Patina's maps are (not the \
-             object's position, which the 3D preview reads)",
-        ),
-        "fbm" => Approximate(
-            "`fractal3d` with the same octaves, lacunarity, gain and amplitude at `p / wavelength`: MaterialX's \
-             own Perlin noise, so another pattern of the same character; no rotation, seed or period",
-        ),
-        "sobel_normal" => Approximate(
-            "`heighttonormal` of the translated height, its scale 16 x `strength` so that its slopes match: \
-             MaterialX's slopes are screen-space derivatives at the shading rate, not a Sobel filter at the \
-             node's resolution; y turned into Patina's frame",
-        ),
-        "value_noise" => Approximate(
-            "`cellnoise3d` at the 8 corners of the lattice cell of `frequency * p`, blended by the same \
-             smoothing polynomial: the same lattice and smoothness, MaterialX's own random values; no seed or \
-             period",
-        ),
-        "turbulence" | "ridged" => Approximate(
-            "its octaves summed, each a `noise3d` at `p * lacunarity^k / wavelength`, `|n|` (turbulence) or \
-             `(1 - |n|)^2` (ridged) weighed by `amplitude * gain^k`: MaterialX's own Perlin noise, so another \
-             pattern of the same character; no rotation, seed or period; a wired source is baked",
-        ),
-        "gradient_noise_2d" | "gradient_noise_3d" => Approximate(
-            "`noise3d` at `frequency * p`: MaterialX's own Perlin noise, signed like Patina's; no seed, period or \
-             smoothing choice",
-        ),
-        "voronoi" => Approximate(
-            "`worleynoise3d` at `scale * p` with the same jitter, MaterialX's own cells: F1 its distance, F2 and \
-             F2 - F1 from its two distances (`vector2`), the cell value and colour its `Solid` style (a random \
-             value or colour per cell); Euclidean only, the other metrics baked in hybrid and refused in \
-             procedural mode",
-        ),
-        _ => Baked,
     }
 }
 
@@ -577,9 +476,8 @@ impl Writer<'_> {
         };
         let v = if translated && counterpart(node) {
             self.translated(n, o)?
-        } else if self.mode == Mode::Procedural || self.point != 0 || self.body.is_some() {
-            // An image holds a node's values at the flat bake's points only (and one
-            // instance's: a definition has none).
+        } else if self.mode == Mode::Procedural || self.point != 0 {
+            // An image holds a node's values at the flat bake's points only.
             return Err(NoCounterpart { node: node.id.clone(), kind: node.def.id });
         } else {
             self.image(n, o)
@@ -592,25 +490,38 @@ impl Writer<'_> {
     /// (which every MaterialX build reads) of the values scaled into [0, 1], scaled back
     /// by a `multiply` and an `add` whose factors [`finish`] writes once the image is baked.
     fn image(&mut self, n: usize, o: usize) -> Operand {
+        let ty = self.program.nodes[n].output_types[o];
+        let [file, span, low] = self.image_inputs(n, o);
+        let t = mx_type(ty);
+        let image = self.raw("tiledimage", t, &[("file", "filename", file)]);
+        let span = self.raw("multiply", t, &[("in1", t, Attr::Node(image)), ("in2", "float", span)]);
+        let low = self.raw("add", t, &[("in1", t, Attr::Node(span)), ("in2", "float", low)]);
+        Operand::Node(low, ty)
+    }
+
+    /// Where the file, scale and offset of the image of output `o` of node `n` come from.
+    /// In the material's nodegraph: the file (added to the images to bake) and placeholders
+    /// [`finish`] fills. In a definition: inputs of its own (`image{j}`, `image{j}_scale`,
+    /// `image{j}_offset`), which each instance sets to its own image.
+    pub(super) fn image_inputs(&mut self, n: usize, o: usize) -> [Attr; 3] {
         let node = &self.program.nodes[n];
-        let ty = node.output_types[o];
+        let (ty, k) = (node.output_types[o], self.out.images.len());
+        if self.body.is_some() {
+            self.out.images.push(Image { node: n, output: o, ty, file: String::new() });
+            let name = format!("image{k}");
+            return [
+                Attr::Interface(name.clone()),
+                Attr::Interface(format!("{name}_scale")),
+                Attr::Interface(format!("{name}_offset")),
+            ];
+        }
         let mut file = format!("{}_node_{}_{}.png", self.stem, valid_name(&node.id), node.def.outputs[o].name);
         if self.out.images.iter().any(|i| i.file == file) {
             // Two ids alike but for what a MaterialX name cannot hold (`a-b`, `a_b`).
             file = format!("{}_node_{}_{}_{n}.png", self.stem, valid_name(&node.id), node.def.outputs[o].name);
         }
-        let k = self.out.images.len();
         self.out.images.push(Image { node: n, output: o, ty, file: file.clone() });
-        let t = mx_type(ty);
-        let image = self.raw("tiledimage", t, &[("file", "filename", Attr::Value(super::attribute(&file)))]);
-        let span = self.raw(
-            "multiply",
-            t,
-            &[("in1", t, Attr::Node(image)), ("in2", "float", Attr::Value(format!("{SPAN}{k}@")))],
-        );
-        let low =
-            self.raw("add", t, &[("in1", t, Attr::Node(span)), ("in2", "float", Attr::Value(format!("{LOW}{k}@")))]);
-        Operand::Node(low, ty)
+        [Attr::Value(super::attribute(&file)), Attr::Value(format!("{SPAN}{k}@")), Attr::Value(format!("{LOW}{k}@"))]
     }
 
     /// Output `o` of node `n`, whose type translates.
@@ -755,29 +666,10 @@ impl Writer<'_> {
     }
 }
 
-/// The table of every node type in the registry and what a MaterialX export makes of it
-/// (Markdown rows for `docs/materialx.md`).
-pub fn node_table() -> String {
-    let mut t = String::from("| node | MaterialX | how |\n|---|---|---|\n");
-    for def in crate::nodes::REGISTRY.iter() {
-        let (what, how) = match fidelity(def.id) {
-            Fidelity::Exact(how) => ("exact", how.to_string()),
-            Fidelity::Approximate(how) => ("approximate (procedural mode; baked in hybrid)", how.to_string()),
-            Fidelity::Baked if crate::ir::is_passthrough(def.id) => {
-                ("passes through", "its wire, resolved when compiling".into())
-            }
-            Fidelity::Baked if def.id == crate::ir::OUTPUT_KIND => {
-                ("the material", "its inputs feed the surface shader".into())
-            }
-            Fidelity::Baked => ("baked (hybrid); refused in procedural mode", "a 16-bit PNG of its output".into()),
-        };
-        let _ = writeln!(t, "| {} (`{}`) | {what} | {how} |", def.label, def.id);
-    }
-    t
-}
-
 #[path = "translate_colour.rs"]
 mod colour;
+#[path = "translate_fidelity.rs"]
+mod fidelity;
 #[path = "translate_interface.rs"]
 mod interface;
 #[path = "translate_math.rs"]

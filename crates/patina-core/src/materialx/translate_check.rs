@@ -449,11 +449,33 @@ fn subgraphs_inside_subgraphs_are_definitions_that_use_definitions() {
 }
 
 #[test]
-fn an_instance_that_holds_a_node_to_bake_or_is_moved_is_translated_node_by_node() {
-    // Cobbles' stones hold Voronoi cell values (baked in hybrid mode).
+fn an_instance_reads_its_own_images_through_its_definition_and_one_moved_is_node_by_node() {
+    // Cobbles' two stones instances hold Voronoi cell values, baked in hybrid mode: each
+    // instance its own, which the one definition reads through its inputs.
     let p = crate::compile::compile(&example("cobbles.ron")).expect("a valid graph");
     let (t, _) = translate(&p, Mode::Hybrid, "g", &[0, 2], &BTreeMap::new()).expect("it translates");
-    assert!(t.definitions.is_empty() && !t.images.is_empty(), "{}", t.definitions);
+    assert_eq!(t.definitions.matches("<nodedef ").count(), 1, "{}", t.definitions);
+    assert!(
+        t.definitions.contains(
+            r#"<tiledimage name="n1_tiledimage" type="float">
+      <input name="file" type="filename" interfacename="image0" />"#
+        ),
+        "{}",
+        t.definitions
+    );
+    let files: Vec<&str> = t.images.iter().map(|i| i.file.as_str()).collect();
+    assert_eq!(
+        files,
+        [
+            "g_node_large_tones_value.png",
+            "g_node_large_cells_value.png",
+            "g_node_small_tones_value.png",
+            "g_node_small_cells_value.png",
+            "g_node_patches_value.png"
+        ]
+    );
+    assert!(t.xml.contains(r#"<input name="image1" type="filename" value="g_node_small_cells_value.png" />"#));
+    assert!(t.xml.contains(r#"<input name="image1_scale" type="float" value="@SPAN3@" />"#), "{}", t.xml);
     let text = r#"(
         version: 2,
         nodes: {
@@ -484,4 +506,37 @@ fn value_noise_reads_its_lattice_corners_and_blends_them_as_patina_does() {
         let t = check_graph(&crate::file::from_str(&text, "test").expect("a valid file"), Mode::Procedural);
         assert_eq!(t.xml.matches("<cellnoise3d ").count(), 8, "{}", t.xml);
     }
+}
+
+#[test]
+fn an_instance_inside_an_instance_passes_its_images_through_its_definition() {
+    let text = r#"(
+        version: 2,
+        nodes: {
+            "a": (type: "subgraph", graph: Embedded("wrap")),
+            "out": (type: "output", inputs: {"base_color": "a"}),
+        },
+        subgraphs: {
+            "wrap": (nodes: {
+                "s": (type: "subgraph", graph: Embedded("cells")),
+                "color": (type: "graph_output", inputs: {"value": "s"}),
+            }),
+            "cells": (nodes: {
+                "tones": (type: "voronoi", params: {"feature": "cell_value"}),
+                "ramp": (type: "color_ramp", inputs: {"value": "tones"}),
+                "color": (type: "graph_output", inputs: {"value": "ramp"}),
+            }),
+        },
+    )"#;
+    let p = crate::compile::compile(&crate::file::from_str(text, "test").expect("a valid file")).expect("compiles");
+    let (t, _) = translate(&p, Mode::Hybrid, "g", &[0], &BTreeMap::new()).expect("it translates");
+    assert_eq!(t.definitions.matches("<nodedef ").count(), 2, "{}", t.definitions);
+    let wrap = &t.definitions[t.definitions.find(r#"<nodegraph name="NG_patina_wrap""#).expect("wrap's graph")..];
+    assert!(wrap.contains(r#"<input name="image0" type="filename" interfacename="image0" />"#), "{wrap}");
+    assert!(
+        t.xml.contains(r#"<input name="image0" type="filename" value="g_node_a_s_tones_value.png" />"#),
+        "{}",
+        t.xml
+    );
+    assert_eq!(t.images.len(), 1);
 }

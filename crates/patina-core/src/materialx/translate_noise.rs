@@ -305,7 +305,7 @@ impl Writer<'_> {
         let source = self.input(n, 0);
         self.point = point;
         match source {
-            Err(_) if self.mode == super::Mode::Hybrid && point == 0 && self.body.is_none() => {
+            Err(_) if self.mode == super::Mode::Hybrid && point == 0 => {
                 let [xml, images, interface, definitions, defined] = mark.lengths;
                 self.out.xml.truncate(xml);
                 self.out.images.truncate(images);

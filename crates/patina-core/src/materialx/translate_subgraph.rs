@@ -6,7 +6,10 @@
 //! instance as Patina's inspector does. Instances inside instances become definitions
 //! used by definitions.
 //!
-//! An instance re-sampled by a transform, or whose graph holds a node to bake, is
+//! In hybrid mode, what the graph holds that has no counterpart is baked per instance, and
+//! the definition reads it through inputs of its own (`image0` and its scale and offset),
+//! which each instance sets to its own image. An instance re-sampled by a transform or a
+//! warp, or (in procedural mode) whose graph holds a node without a counterpart, is
 //! translated node by node instead, as if it were not one.
 
 use super::{mx_type, valid_name, values, Attr, NoCounterpart, Operand, Writer};
@@ -107,9 +110,6 @@ impl<'a> Writer<'a> {
             let v = body.convert(v, ty);
             outputs.push((valid_name(port), body.named(v), ty));
         }
-        if !body.out.images.is_empty() {
-            return None;
-        }
         let inputs = self.definition_inputs(instance, &body)?;
         for output in &mut outputs {
             if inputs.iter().any(|i| i.0 == output.0) {
@@ -161,6 +161,14 @@ impl<'a> Writer<'a> {
                 (written.len() == i.value.split(',').count()).then(|| values(&written))
             });
             inputs.push((i.name.clone(), i.ty, graph_default.unwrap_or_else(|| i.value.clone()), i.doc.clone()));
+        }
+        for (j, image) in body.out.images.iter().enumerate() {
+            let node = &self.program.nodes[image.node];
+            let id = node.id.strip_prefix(&body.body.as_ref()?.prefix).unwrap_or(&node.id);
+            let doc = format!("The image Patina baked of node `{id}`'s `{}`.", node.def.outputs[image.output].name);
+            inputs.push((format!("image{j}"), "filename", String::new(), doc));
+            inputs.push((format!("image{j}_scale"), "float", "1.0".into(), "Its values' span.".into()));
+            inputs.push((format!("image{j}_offset"), "float", "0.0".into(), "Its lowest value.".into()));
         }
         Some(inputs)
     }
@@ -238,6 +246,12 @@ impl<'a> Writer<'a> {
                 None => Attr::Value(i.value.clone()),
             };
             set.push((i.name.clone(), i.ty, attr));
+        }
+        for (j, image) in body.out.images.iter().enumerate() {
+            let [file, span, low] = self.image_inputs(image.node, image.output);
+            set.push((format!("image{j}"), "filename", file));
+            set.push((format!("image{j}_scale"), "float", span));
+            set.push((format!("image{j}_offset"), "float", low));
         }
         let refs: Vec<(&str, &str, Attr)> = set.iter().map(|(n, t, a)| (n.as_str(), *t, a.clone())).collect();
         let ty = match outputs {
