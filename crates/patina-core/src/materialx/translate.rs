@@ -601,7 +601,7 @@ impl Writer<'_> {
             "rings" => self.rings(n),
             "turbulence" | "ridged" => self.fractal_sum(n, node.def.id == "ridged"),
             "checker" => self.checker(n, o),
-            "gradient_noise_2d" | "gradient_noise_3d" => self.noise(n, o),
+            "gradient_noise_2d" | "gradient_noise_3d" => self.noise(n, o)?,
             "value_noise" => self.value_noise(n, o)?,
             "sobel_normal" => self.height_to_normal(n, o)?,
             "voronoi" => self.cells(n, o),

@@ -24,17 +24,22 @@ impl Writer<'_> {
         self.named(p)
     }
 
+    /// `0.5 + 0.5 v`: a signed value (or a unit vector) into [0, 1].
+    fn unsigned(&mut self, v: &Operand) -> Operand {
+        let half = self.binary("multiply", v, &Self::float(0.5));
+        self.binary("add", &half, &Self::float(0.5))
+    }
+
     /// Gradient noise's output `o` (signed, unsigned) as `noise3d`.
-    pub(super) fn noise(&mut self, n: usize, o: usize) -> Operand {
+    pub(super) fn noise(&mut self, n: usize, o: usize) -> Result<Operand, super::NoCounterpart> {
+        if o == 1 {
+            let value = self.output(n, 0)?;
+            return Ok(self.unsigned(&value));
+        }
         let frequency = self.float_param(n, "frequency", 8.0);
         let position = self.scaled_p(&frequency);
         let name = self.raw("noise3d", "float", &[("position", "vector3", Attr::Node(position))]);
-        let value = Operand::Node(name, ValueType::Scalar);
-        if o == 1 {
-            let half = self.binary("multiply", &value, &Self::float(0.5));
-            return self.binary("add", &half, &Self::float(0.5));
-        }
-        value
+        Ok(Operand::Node(name, ValueType::Scalar))
     }
 
     /// Voronoi's output `o` as `worleynoise3d`: F1 its distance, F2 and F2 - F1 from its two
@@ -83,8 +88,7 @@ impl Writer<'_> {
     pub(super) fn value_noise(&mut self, n: usize, o: usize) -> Result<Operand, super::NoCounterpart> {
         if o == 1 {
             let value = self.output(n, 0)?;
-            let half = self.binary("multiply", &value, &Self::float(0.5));
-            return Ok(self.binary("add", &half, &Self::float(0.5)));
+            return Ok(self.unsigned(&value));
         }
         let frequency = self.float_param(n, "frequency", 8.0);
         let smoothing = match self.program.nodes[n].param("smoothing") {
@@ -156,8 +160,7 @@ impl Writer<'_> {
     pub(super) fn height_to_normal(&mut self, n: usize, o: usize) -> Result<Operand, super::NoCounterpart> {
         if o == 1 {
             let unit = self.output(n, 0)?;
-            let half = self.binary("multiply", &unit, &Self::float(0.5));
-            let color = self.binary("add", &half, &Self::float(0.5));
+            let color = self.unsigned(&unit);
             return Ok(self.convert(color, ValueType::Color));
         }
         let height = self.input(n, 0)?;
@@ -221,8 +224,7 @@ impl Writer<'_> {
         let r = self.node("sqrt", ValueType::Scalar, &[("in", &sum)]);
         let angle = self.binary("multiply", &turns, &r);
         let wave = self.node("cos", ValueType::Scalar, &[("in", &angle)]);
-        let half = self.binary("multiply", &Self::float(0.5), &wave);
-        self.binary("add", &Self::float(0.5), &half)
+        self.unsigned(&wave)
     }
 
     /// The `fbm` node as `fractal3d` (see [`super::fidelity`]).
@@ -285,9 +287,8 @@ impl Writer<'_> {
 
     /// What an attempt to re-sample must take back if it fails: what it wrote and cached.
     fn mark(&self) -> Mark {
-        let out = &self.out;
         Mark {
-            lengths: [out.xml.len(), out.images.len(), out.interface.len(), out.definitions.len(), out.defined.len()],
+            out: self.out.clone(),
             coords: self.coords.clone(),
             interface_nodes: self.interface_nodes.clone(),
             done: self.done.clone(),
@@ -306,13 +307,7 @@ impl Writer<'_> {
         self.point = point;
         match source {
             Err(_) if self.mode == super::Mode::Hybrid && point == 0 => {
-                let [xml, images, interface, definitions, defined] = mark.lengths;
-                self.out.xml.truncate(xml);
-                self.out.images.truncate(images);
-                self.out.interface.truncate(interface);
-                self.out.definitions.truncate(definitions);
-                self.out.defined.truncate(defined);
-                (self.coords, self.interface_nodes) = (mark.coords, mark.interface_nodes);
+                (self.out, self.coords, self.interface_nodes) = (mark.out, mark.coords, mark.interface_nodes);
                 (self.done, self.instances) = (mark.done, mark.instances);
                 Ok(self.image(n, 0))
             }
@@ -348,10 +343,9 @@ impl Fractal {
     }
 }
 
-/// See [`Writer::mark`].
+/// What a writer had written and cached ([`Writer::mark`]).
 struct Mark {
-    /// The lengths of the XML, the images, the interface, the definitions' XML and list.
-    lengths: [usize; 5],
+    out: super::Translation,
     coords: Option<[Operand; 2]>,
     interface_nodes: std::collections::BTreeMap<String, String>,
     /// What was translated (operands naming nodes the attempt may write).
